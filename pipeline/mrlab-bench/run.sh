@@ -76,7 +76,9 @@ names = {"doe_quadratic_anova_27": "quadratic fit + type-III ANOVA, 27 runs (sta
          "flow_bingham_50": "Bingham fit, 50 points (scipy curve_fit)",
          "flow_hb_50": "Herschel-Bulkley fit, 50 points (scipy curve_fit)",
          "pso_100x1000_table46": "PSO 100 x 1000 on Table 4.6 shear stress (pyswarms)",
-         "quarter_fuzzy_100s_1khz": "quarter car + fuzzy MR damper, 100 s at 1 kHz (scipy solve_ivp RK45)"}
+         "quarter_fuzzy_100s_1khz": "quarter car + fuzzy MR damper, 100 s at 1 kHz (scipy solve_ivp RK45)",
+         "spencer_10s_10khz": "Spencer MR damper model, 10 s record at 10 kHz (scipy solve_ivp RK45)",
+         "bw_identify_per_test": "Bouc-Wen identification, global + local, 6 cycles at 1 kHz (scipy differential_evolution + least_squares)"}
 res = json.load(open(sys.argv[3]))
 res["analysis"] = {}
 print(f"{'case':<78} {'mrlab':>12} {'python':>12} {'speed-up':>9}")

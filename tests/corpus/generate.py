@@ -131,3 +131,29 @@ with open("bad/binary_garbage.bin", "wb") as f:
     import random
     r = random.Random(20261212)
     f.write(bytes([0x89, 0x50, 0x4E, 0x47]) + bytes(r.randrange(256) for _ in range(4096)))
+
+
+# ---- damper-rig records that `mrlab rig analyze` / `mrlab fit damper` must reject (bad_rig/)
+def rig_rows(n, dt=0.002, f=1.0, gap_at=None, force=True, extra=None):
+    rows = []
+    t = 0.0
+    for k in range(n):
+        if gap_at is not None and k == gap_at:
+            t += 0.05
+        x = 10 * math.sin(2 * math.pi * f * t)
+        v = 10 * 2 * math.pi * f * math.cos(2 * math.pi * f * t)
+        cells = [f"{t:.4f}", f"{x:.5f}"]
+        if force:
+            cells.append(f"{300 * math.tanh(v / 20) + 2 * v:.3f}")
+        if extra is not None:
+            cells.append(extra)
+        rows.append(",".join(cells))
+        t += dt
+    return "\n".join(rows) + "\n"
+
+os.makedirs("bad_rig", exist_ok=True)
+w("bad_rig/no_force_10mm1Hz0x5A.csv", "time (s),displacement (mm)\n" + rig_rows(2000, force=False))
+w("bad_rig/gap_10mm1Hz0x5A.csv", "time (s),displacement (mm),force (N)\n" + rig_rows(2000, gap_at=700))
+w("bad_rig/short_10mm1Hz0x5A.csv", "time (s),displacement (mm),force (N)\n" + rig_rows(750))
+w("bad_rig/no_command_10mm1Hz.csv", "time (s),displacement (mm),force (N)\n" + rig_rows(2000))
+w("bad_rig/current_in_volts_10mm1Hz.csv", "time (s),displacement (mm),force (N),current (V)\n" + rig_rows(2000, extra="0.5"))

@@ -2,6 +2,7 @@
 
 mod analysis;
 mod cli;
+mod damper;
 mod corpus;
 mod real_data;
 mod reports;

@@ -9,10 +9,26 @@ pub fn repo_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().map(Path::to_path_buf).unwrap_or_default()
 }
 
-/// `../shared/data` when present (a user's clone has none).
+/// `../shared/data` when present (a user's clone has none); with `MRLAB_REQUIRE_SHARED=1` (CI) a
+/// missing folder is a failure, not a skip.
 pub fn shared_data() -> Option<PathBuf> {
     let p = repo_root().join("../shared/data");
-    p.is_dir().then_some(p)
+    if p.is_dir() {
+        return Some(p);
+    }
+    assert!(!std::env::var("MRLAB_REQUIRE_SHARED").is_ok_and(|v| !v.is_empty() && v != "0"), "{} is missing and MRLAB_REQUIRE_SHARED is set (CI must not skip)", p.display());
+    None
+}
+
+/// `../shared/data/<rel>` when present; a skip notice otherwise, a failure in CI.
+pub fn shared_file(rel: &str, test: &str) -> Option<PathBuf> {
+    let p = repo_root().join("../shared/data").join(rel);
+    if p.exists() {
+        return Some(p);
+    }
+    assert!(!std::env::var("MRLAB_REQUIRE_SHARED").is_ok_and(|v| !v.is_empty() && v != "0"), "{test}: {} is missing and MRLAB_REQUIRE_SHARED is set (CI must not skip)", p.display());
+    eprintln!("SKIP {test}: ../shared/data/{rel} is not present (a user's clone has no external datasets)");
+    None
 }
 
 /// The `mrlab` binary: `$MRLAB_BIN`, else the one next to the test executable's `deps/` dir.

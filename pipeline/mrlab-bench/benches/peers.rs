@@ -73,6 +73,82 @@ fn main() {
     });
     println!("{}", serde_json::json!({"case": "pso_100x1000_table46", "median_s": med, "best": best}));
     vehicle(&root);
+    damper(&root);
+}
+
+/// Spencer's model over a 10 s, 10 kHz record (vs scipy solve_ivp), and one per-test Bouc-Wen
+/// identification, global search + local least squares (vs scipy differential_evolution +
+/// least_squares), on a record written to CSV so the peer fits the same samples.
+fn damper(root: &std::path::Path) {
+    use mrlab_damper::analysis::{AnalysisSettings, analyze};
+    use mrlab_damper::identify::{IdentifySettings, identify};
+    use mrlab_damper::integrate::{ParamMap, Scheme, SimInput, forces};
+    use mrlab_damper::model::{Layout, ModelKind};
+    use mrlab_damper::{Command, CommandKind, RawRig, RigRecord};
+    let dir = root.join("target/bench");
+    std::fs::create_dir_all(&dir).expect("bench dir");
+    // --- Spencer, 10 mm at 2 Hz, 10 s sampled at 10 kHz
+    let (fs, f_hz, xa) = (10_000.0, 2.0, 0.01);
+    let w = 2.0 * std::f64::consts::PI * f_hz;
+    let n = (10.0 * fs) as usize + 1;
+    let x: Vec<f64> = (0..n).map(|k| xa * (w * k as f64 / fs).sin()).collect();
+    let v: Vec<f64> = (0..n).map(|k| xa * w * (w * k as f64 / fs).cos()).collect();
+    let a = vec![0.0; n];
+    // alpha, c0, c1, k0, k1, A, r, n, f0 (SI)
+    let theta = [700.0, 4000.0, 40000.0, 20000.0, 500.0, 3000.0, 0.2, 2.0, 0.0];
+    let layout = Layout::per_test(ModelKind::Spencer);
+    let ranges = vec![(f64::NEG_INFINITY, f64::INFINITY); layout.n_params];
+    let pm = ParamMap { layout: &layout, theta: &theta, ranges: &ranges };
+    let model = ModelKind::Spencer.dynamics();
+    let inp = SimInput { dt: 1.0 / fs, x: &x, v: &v, a: &a, u: &[0.5] };
+    let mut out = Vec::new();
+    let med = time(2, 10, || {
+        out = black_box(forces(model.as_ref(), &pm, &inp, Scheme::Auto).0);
+    });
+    let rms = (out.iter().map(|f| f * f).sum::<f64>() / n as f64).sqrt();
+    let mut csv = String::from("t,F\n");
+    for (k, f) in out.iter().enumerate().step_by(10) {
+        csv.push_str(&format!("{},{f:e}\n", k as f64 / fs));
+    }
+    std::fs::write(dir.join("spencer_bench.csv"), csv).expect("spencer csv");
+    println!("{}", serde_json::json!({"case": "spencer_10s_10khz", "median_s": med, "rms_force": rms}));
+    // --- Bouc-Wen identification on 6 cycles of 10 mm / 1 Hz at 1 kHz with 1 N noise
+    let (fs, f_hz) = (1000.0, 1.0);
+    let w = 2.0 * std::f64::consts::PI * f_hz;
+    let n = (6.0 * fs) as usize + 1;
+    let t: Vec<f64> = (0..n).map(|k| k as f64 / fs).collect();
+    let x: Vec<f64> = t.iter().map(|t| xa * (w * t).sin()).collect();
+    let v: Vec<f64> = t.iter().map(|t| xa * w * (w * t).cos()).collect();
+    let a0 = vec![0.0; n];
+    let truth = [800.0, 2000.0, 150.0, 3000.0, 0.5, 1.5, 5.0];
+    let bl = Layout::per_test(ModelKind::BoucWen);
+    let br = vec![(f64::NEG_INFINITY, f64::INFINITY); bl.n_params];
+    let bpm = ParamMap { layout: &bl, theta: &truth, ranges: &br };
+    let bw = ModelKind::BoucWen.dynamics();
+    let clean = forces(bw.as_ref(), &bpm, &SimInput { dt: 1.0 / fs, x: &x, v: &v, a: &a0, u: &[0.5] }, Scheme::Rk4 { substeps: 8 }).0;
+    // deterministic noise (same LCG in the peer is not needed: the peer reads the CSV)
+    let mut s: u64 = 7;
+    let f: Vec<f64> = clean.iter().map(|c| {
+        let mut acc = 0.0;
+        for _ in 0..12 {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            acc += (s >> 11) as f64 / (1u64 << 53) as f64;
+        }
+        c + (acc - 6.0)
+    }).collect();
+    let mut csv = String::from("t,x,v,F\n");
+    for k in 0..n {
+        csv.push_str(&format!("{},{:e},{:e},{:e}\n", t[k], x[k], v[k], f[k]));
+    }
+    std::fs::write(dir.join("bw_bench.csv"), csv).expect("bw csv");
+    let rec = RigRecord::new(RawRig { id: "bench".into(), source: "bench".into(), t_s: Some(t), x_m: Some(x), v_m_s: Some(v), f_n: Some(f), command: Some(Command::Constant { value: 0.5, kind: CommandKind::Current }), ..RawRig::default() }).expect("record");
+    let an = analyze(&rec, &AnalysisSettings::default()).expect("analysis");
+    let mut nrmse = 0.0;
+    let med = time(1, 5, || {
+        let id = identify(ModelKind::BoucWen, Layout::per_test(ModelKind::BoucWen), &[(&rec, Some(&an))], &IdentifySettings::default(), None, &mut ()).expect("fit");
+        nrmse = black_box(id.median_nrmse());
+    });
+    println!("{}", serde_json::json!({"case": "bw_identify_per_test", "median_s": med, "nrmse": nrmse}));
 }
 
 /// Quarter car with the fuzzy controller, 100 s at 1 kHz on a class D road written to CSV (so

@@ -4,7 +4,7 @@
 * scipy.optimize.curve_fit of Bingham and Herschel-Bulkley on the same 50-point flow curve
 * pyswarms GlobalBestPSO, 100 particles x 1000 iterations, on the Table 4.6 shear stress
 """
-import json, sys, time, timeit
+import json, os, sys, time, timeit
 
 import numpy as np
 
@@ -154,3 +154,86 @@ def run_qc():
 
 
 print(json.dumps({"case": "quarter_fuzzy_100s_1khz", "median_s": median_time(run_qc, 1, warm=0), "rms_acc": qc["rms"]}))
+
+
+# ---- Spencer's modified Bouc-Wen over 10 s at 10 kHz (same parameters and input as the Rust side)
+AL, C0, C1, K0, K1, A_BW, R_BW, N_BW = 700.0, 4000.0, 40000.0, 20000.0, 500.0, 3000.0, 0.2, 2.0
+BETA, GAMMA = A_BW * (1 - R_BW) / 2, A_BW * (1 + R_BW) / 2
+XA, W = 0.01, 2 * np.pi * 2.0
+
+
+def spencer_rhs(t, s):
+    z, y = s
+    x, v = XA * np.sin(W * t), XA * W * np.cos(W * t)
+    yd = (AL * z + C0 * v + K0 * (x - y)) / (C0 + C1)
+    wv = v - yd
+    zd = A_BW * wv - BETA * wv * abs(z) ** N_BW - GAMMA * abs(wv) * z * abs(z) ** (N_BW - 1)
+    return [zd, yd]
+
+
+sp = {}
+ts = np.arange(100001) / 10000.0
+
+
+def run_spencer():
+    sol = solve_ivp(spencer_rhs, (0.0, 10.0), [0.0, 0.0], method="RK45", t_eval=ts, rtol=1e-6, atol=1e-9)
+    z, y = sol.y
+    x, v = XA * np.sin(W * ts), XA * W * np.cos(W * ts)
+    f = C1 * (AL * z + C0 * v + K0 * (x - y)) / (C0 + C1) + K1 * x
+    sp["rms"] = float(np.sqrt(np.mean(f ** 2)))
+    try:
+        import csv as _csv
+        ref = np.array([[float(a), float(b)] for a, b in list(_csv.reader(open(os.path.join(root, "target/bench/spencer_bench.csv"))))[1:]])
+        sp["nrmse_vs_mrlab"] = float(np.sqrt(np.mean((f[::10][: len(ref)] - ref[:, 1]) ** 2)) / np.max(np.abs(ref[:, 1])))
+    except Exception:
+        pass
+
+
+print(json.dumps({"case": "spencer_10s_10khz", "median_s": median_time(run_spencer, 1, warm=0), "rms_force": sp["rms"], **({"nrmse_vs_mrlab": sp["nrmse_vs_mrlab"]} if "nrmse_vs_mrlab" in sp else {})}))
+
+
+# ---- one per-test Bouc-Wen identification: differential_evolution then least_squares on the
+# full parameter vector (c0, k0, alpha, A, r, n, f0), as a scipy user would write it
+from scipy.optimize import differential_evolution, least_squares
+
+try:
+    bwd = np.loadtxt(os.path.join(root, "target/bench/bw_bench.csv"), delimiter=",", skiprows=1)
+    bt, bx, bv, bf = bwd.T
+    bdt = bt[1] - bt[0]
+    fmax = np.max(np.abs(bf))
+    vmax, xmax = np.max(np.abs(bv)), np.max(np.abs(bx))
+    sel = slice(int(1.0 / bdt), None)  # after the first cycle, as mrlab's warm-up
+
+    def bw_sim(p):
+        c0, k0, al, a, r, n, f0 = p
+        be, ga = a * (1 - r) / 2, a * (1 + r) / 2
+        z = 0.0
+        out = np.empty_like(bv)
+        h = bdt / 4
+        for i in range(len(bv)):
+            out[i] = c0 * bv[i] + k0 * bx[i] + al * z + f0
+            if i + 1 < len(bv):
+                for k in range(4):
+                    vv = bv[i] + (bv[i + 1] - bv[i]) * (k + 0.5) / 4
+                    def g(z):
+                        return a * vv - be * vv * abs(z) ** n - ga * abs(vv) * z * abs(z) ** (n - 1)
+                    k1 = g(z); k2 = g(z + h / 2 * k1); k3 = g(z + h / 2 * k2); k4 = g(z + h * k3)
+                    z += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        return out
+
+    lo = [0, -fmax / xmax, 0, 1 / xmax, -0.999, 1, -0.3 * fmax]
+    hi = [5 * fmax / vmax, fmax / xmax, 2 * fmax, 3000 / xmax, 0.999, 4, 0.3 * fmax]
+
+    def resid(p):
+        return (bw_sim(p) - bf)[sel] / fmax
+
+    bwres = {}
+
+    def run_bw():
+        de = differential_evolution(lambda p: float(np.sum(resid(p) ** 2)), list(zip(lo, hi)), seed=1, maxiter=20, popsize=10, tol=1e-8, polish=False)
+        ls = least_squares(resid, de.x, bounds=(lo, hi))
+        bwres["nrmse"] = float(np.sqrt(np.mean(ls.fun ** 2)))
+
+    print(json.dumps({"case": "bw_identify_per_test", "median_s": median_time(run_bw, 1, warm=0), "nrmse": bwres.get("nrmse")}))
+except FileNotFoundError:
+    pass

@@ -50,3 +50,58 @@ impl WarningLog {
         self.inner.lock().map(|mut v| std::mem::take(&mut *v)).unwrap_or_default()
     }
 }
+
+/// The state of one iteration of any fitter or optimiser (Levenberg-Marquardt, PSO, MOPSO,
+/// differential evolution, ...): one vocabulary, so that a global search followed by a local
+/// fit reports to the same observer (argmin's `Observe`).
+#[derive(Debug, Clone, Copy)]
+pub struct IterState<'a> {
+    /// The solver (`lm`, `pso`, `mopso`, ...).
+    pub solver: &'static str,
+    /// Iteration number (1-based).
+    pub iter: usize,
+    /// Best cost so far (sum of squares for least squares; `NaN` for multi-objective runs).
+    pub cost: f64,
+    /// Best parameters so far (empty where the solver has no single best point).
+    pub best: &'a [f64],
+    /// Objective evaluations so far.
+    pub evaluations: usize,
+    /// Solver-specific extras (`("lambda", 1e-3)`, `("archive", 42.0)`).
+    pub detail: &'a [(&'static str, f64)],
+}
+
+/// Observer of fitters and optimisers. Algorithms emit, observers consume (progress bars,
+/// traces, report collection); tests pass `&mut ()`.
+pub trait Observe {
+    /// Called after every iteration.
+    fn observe(&mut self, _state: &IterState<'_>) {}
+}
+
+impl Observe for () {}
+
+/// Records every iteration's cost (convergence plots, tests).
+#[derive(Debug, Default, Clone, PartialEq)]
+pub struct CostHistory {
+    /// `(solver, iteration, cost)` in call order.
+    pub entries: Vec<(&'static str, usize, f64)>,
+}
+
+impl Observe for CostHistory {
+    fn observe(&mut self, s: &IterState<'_>) {
+        self.entries.push((s.solver, s.iter, s.cost));
+    }
+}
+
+/// A scalar objective to minimise. Closures implement it; least-squares problems implement it
+/// as their sum of squares, so a global optimiser can search the same problem a local fitter
+/// refines.
+pub trait Cost {
+    /// The objective at `p` (`+inf` or `NaN` where undefined).
+    fn cost(&self, p: &[f64]) -> f64;
+}
+
+impl<F: Fn(&[f64]) -> f64 + ?Sized> Cost for F {
+    fn cost(&self, p: &[f64]) -> f64 {
+        self(p)
+    }
+}

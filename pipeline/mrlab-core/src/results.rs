@@ -86,14 +86,29 @@ impl Published {
     }
 }
 
-/// How a published number fared.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, PartialOrd, Ord)]
+/// How a published number fared, and what kind of agreement a match is.
+///
+/// A match within tolerance is one of three different statements, and the reports count them
+/// separately: [`Reproduced`](Self::Reproduced) (recomputed from the thesis's inputs or from
+/// independent data), [`Consistent`](Self::Consistent) (the thesis agrees with itself: one
+/// printed number against another, or a refit of data that mrlab reconstructed from the thesis's
+/// own numbers), [`Verified`](Self::Verified) (mrlab's own machinery checked against what it was
+/// given, such as a road generator returning its PSD level).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
 #[serde(rename_all = "snake_case")]
 pub enum Verdict {
-    /// Within the stated tolerance.
+    /// Recomputed from the thesis's inputs or from independent data, within the tolerance.
     Reproduced,
+    /// Within the tolerance, but only the thesis checked against itself (table vs table, text vs
+    /// figure, or a refit of data reconstructed from its own numbers): not a confirmation.
+    Consistent,
+    /// mrlab's own machinery checked against the values it was given (a self-check).
+    Verified,
     /// Computed, but outside the tolerance; the row's `reason` explains what differs.
     Deviates,
+    /// The 95 % interval of the reproduced value straddles the tolerance band: the data cannot
+    /// decide.
+    Inconclusive,
     /// Cannot be computed from what was published (data not released, ill-defined claim);
     /// the row's `reason` says why.
     NotReproducible,
@@ -102,15 +117,98 @@ pub enum Verdict {
 }
 
 impl Verdict {
+    /// Every verdict, in report order.
+    pub const ALL: [Self; 7] = [Self::Reproduced, Self::Consistent, Self::Verified, Self::Deviates, Self::Inconclusive, Self::NotReproducible, Self::NotYetReproduced];
+
     /// Text shown in reports.
     pub fn label(self) -> &'static str {
         match self {
             Self::Reproduced => "reproduced",
+            Self::Consistent => "consistent",
+            Self::Verified => "verified",
             Self::Deviates => "deviates",
+            Self::Inconclusive => "inconclusive",
             Self::NotReproducible => "not reproducible",
             Self::NotYetReproduced => "not yet reproduced",
         }
     }
+
+    /// One sentence saying what the verdict means (legends of the reports).
+    pub fn meaning(self) -> &'static str {
+        match self {
+            Self::Reproduced => "recomputed from the thesis's inputs or independent data, within the tolerance",
+            Self::Consistent => "within the tolerance, but the thesis checked against itself (table vs table, or a refit of data reconstructed from its own numbers): not a confirmation",
+            Self::Verified => "mrlab's own machinery checked against the values it was given",
+            Self::Deviates => "computed, outside the tolerance; the reason says what differs",
+            Self::Inconclusive => "the 95 % interval of the reproduced value straddles the tolerance: the data cannot decide",
+            Self::NotReproducible => "cannot be computed from what was published; the reason says why",
+            Self::NotYetReproduced => "the chapter is not built yet",
+        }
+    }
+}
+
+/// Counts of rows per verdict, in [`Verdict::ALL`] order.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Tally(pub [usize; 7]);
+
+impl Tally {
+    /// Counts `rows`.
+    pub fn of<'a>(rows: impl IntoIterator<Item = &'a ResultRow>) -> Self {
+        let mut t = [0; 7];
+        for r in rows {
+            t[r.verdict as usize] += 1;
+        }
+        Self(t)
+    }
+    /// Rows with verdict `v`.
+    pub fn get(&self, v: Verdict) -> usize {
+        self.0[v as usize]
+    }
+    /// All rows.
+    pub fn total(&self) -> usize {
+        self.0.iter().sum()
+    }
+    /// `"3 reproduced, 1 consistent, 2 deviate"`: the non-zero counts in report order.
+    pub fn summary(&self) -> String {
+        let parts: Vec<String> = Verdict::ALL.iter().filter(|v| self.get(**v) > 0).map(|v| format!("{} {}", self.get(*v), v.label())).collect();
+        if parts.is_empty() { "none".to_owned() } else { parts.join(", ") }
+    }
+}
+
+/// What kind of agreement a within-tolerance match is (see [`Verdict`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Agreement {
+    /// Independent recomputation.
+    Reproduced,
+    /// The thesis against itself.
+    Consistent,
+    /// A self-check of mrlab's machinery.
+    Verified,
+}
+
+impl Agreement {
+    fn verdict(self) -> Verdict {
+        match self {
+            Self::Reproduced => Verdict::Reproduced,
+            Self::Consistent => Verdict::Consistent,
+            Self::Verified => Verdict::Verified,
+        }
+    }
+}
+
+/// Half a unit of the last printed digit of `text`, relative to its value: the tolerance that
+/// the printed precision implies (`1.92` -> 0.005 / 1.92). `None` for non-numbers and zero.
+pub fn printed_precision_rel(text: &str) -> Option<f64> {
+    let t = text.trim().trim_start_matches(['<', '>']).trim();
+    let v: f64 = t.parse().ok()?;
+    if v == 0.0 {
+        return None;
+    }
+    let mantissa = t.split(['e', 'E']).next().unwrap_or(t);
+    let exp: i32 = t.split(['e', 'E']).nth(1).and_then(|e| e.parse().ok()).unwrap_or(0);
+    let decimals = mantissa.split_once('.').map_or(0, |(_, d)| d.len()) as i32;
+    Some(0.5 * 10f64.powi(exp - decimals) / v.abs())
 }
 
 /// One compared number.
@@ -142,14 +240,38 @@ pub struct ResultRow {
     pub reason: String,
     /// Anchor of the report section that explains the row (`ch4.html#pso`).
     pub link: String,
+    /// 95 % interval of the reproduced value, where the method gives one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interval: Option<(f64, f64)>,
 }
 
 impl ResultRow {
-    /// Judges a reproduced value against the published text with a relative tolerance.
+    /// Judges a reproduced value against the published text with a relative tolerance; a match
+    /// is an independent reproduction ([`Agreement::Reproduced`]). See [`Self::judged_as`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn judged(
+        id: &str,
+        chapter: u32,
+        section: &str,
+        quantity: &str,
+        unit: &str,
+        condition: &str,
+        published_text: &str,
+        reproduced: f64,
+        tolerance_rel: f64,
+        reason: impl Into<String>,
+        link: &str,
+    ) -> Self {
+        Self::judged_as(Agreement::Reproduced, id, chapter, section, quantity, unit, condition, published_text, reproduced, tolerance_rel, reason, link)
+    }
+
+    /// Judges a reproduced value against the published text with a relative tolerance; a match
+    /// gets the verdict of `agreement`, a miss [`Verdict::Deviates`].
     ///
     /// The tolerance should reflect the printed precision and the method (state it in `reason`).
     #[allow(clippy::too_many_arguments)]
-    pub fn judged(
+    pub fn judged_as(
+        agreement: Agreement,
         id: &str,
         chapter: u32,
         section: &str,
@@ -165,7 +287,7 @@ impl ResultRow {
         let published = Published::parse(published_text);
         let deviation_rel = published.as_ref().map(|p| p.deviation(reproduced));
         let verdict = match deviation_rel {
-            Some(d) if reproduced.is_finite() && d.abs() <= tolerance_rel => Verdict::Reproduced,
+            Some(d) if reproduced.is_finite() && d.abs() <= tolerance_rel => agreement.verdict(),
             Some(_) => Verdict::Deviates,
             None => Verdict::NotReproducible,
         };
@@ -183,7 +305,27 @@ impl ResultRow {
             verdict,
             reason: reason.into(),
             link: link.to_owned(),
+            interval: None,
         }
+    }
+
+    /// Attaches the 95 % interval `(lo, hi)` of the reproduced value and re-judges: when the
+    /// interval reaches both inside and outside the tolerance band around the published value,
+    /// the verdict becomes [`Verdict::Inconclusive`] (a match or a miss that the data cannot
+    /// decide).
+    #[must_use]
+    pub fn with_interval(mut self, lo: f64, hi: f64) -> Self {
+        self.interval = Some((lo.min(hi), lo.max(hi)));
+        if let (Some(p), Some(tol)) = (Published::parse(&self.published_text), self.tolerance_rel) {
+            let (dlo, dhi) = (p.deviation(lo.min(hi)), p.deviation(lo.max(hi)));
+            let inside = |d: f64| d.abs() <= tol;
+            // the interval crosses the band edge: one end in, one out, or it spans the band
+            let straddles = inside(dlo) != inside(dhi) || (dlo < -tol && dhi > tol);
+            if straddles && matches!(self.verdict, Verdict::Reproduced | Verdict::Consistent | Verdict::Verified | Verdict::Deviates) {
+                self.verdict = Verdict::Inconclusive;
+            }
+        }
+        self
     }
 
     /// A row that cannot be computed, with the reason.
@@ -202,12 +344,20 @@ impl ResultRow {
             verdict: Verdict::NotReproducible,
             reason: reason.into(),
             link: link.to_owned(),
+            interval: None,
         }
     }
 
-    /// Builds a judged row for a claim of `published_claims.csv`.
+    /// Builds a judged row for a claim of `published_claims.csv` (an independent reproduction
+    /// when it matches; see [`Self::for_claim_as`]).
     pub fn for_claim(claim: &Claim, reproduced: f64, tolerance_rel: f64, reason: impl Into<String>, link: &str) -> Self {
-        Self::judged(
+        Self::for_claim_as(Agreement::Reproduced, claim, reproduced, tolerance_rel, reason, link)
+    }
+
+    /// Builds a judged row for a claim with the given kind of agreement.
+    pub fn for_claim_as(agreement: Agreement, claim: &Claim, reproduced: f64, tolerance_rel: f64, reason: impl Into<String>, link: &str) -> Self {
+        Self::judged_as(
+            agreement,
             &claim.id,
             claim.chapter,
             &claim.section,
@@ -268,13 +418,9 @@ impl ChapterResults {
         s
     }
 
-    /// Counts rows per verdict in [`Verdict`] order.
-    pub fn tally(&self) -> [usize; 4] {
-        let mut t = [0; 4];
-        for r in &self.rows {
-            t[r.verdict as usize] += 1;
-        }
-        t
+    /// Counts rows per verdict.
+    pub fn tally(&self) -> Tally {
+        Tally::of(&self.rows)
     }
 }
 
@@ -380,6 +526,30 @@ mod tests {
         assert_eq!(row.verdict, Verdict::Reproduced);
         let row = ResultRow::judged("x", 4, "s", "q", "Pa", "", "100", 106.0, 0.05, "", "");
         assert_eq!(row.verdict, Verdict::Deviates);
+        let row = ResultRow::judged_as(Agreement::Consistent, "x", 4, "s", "q", "Pa", "", "100", 104.0, 0.05, "", "");
+        assert_eq!(row.verdict, Verdict::Consistent);
+    }
+
+    #[test]
+    fn intervals_that_straddle_the_band_are_inconclusive() {
+        // 1.68 +- 0.64 against 1.6 +- 10 %: the interval reaches 1.04..2.32, both in and out
+        let row = ResultRow::judged("x", 8, "s", "q", "Hz", "", "1.6", 1.68, 0.10, "", "").with_interval(1.04, 2.32);
+        assert_eq!(row.verdict, Verdict::Inconclusive);
+        // a tight interval inside the band keeps the match
+        let row = ResultRow::judged("x", 8, "s", "q", "Hz", "", "1.6", 1.62, 0.10, "", "").with_interval(1.60, 1.64);
+        assert_eq!(row.verdict, Verdict::Reproduced);
+        // a tight interval outside the band keeps the miss
+        let row = ResultRow::judged("x", 8, "s", "q", "Hz", "", "1.6", 2.0, 0.10, "", "").with_interval(1.95, 2.05);
+        assert_eq!(row.verdict, Verdict::Deviates);
+    }
+
+    #[test]
+    fn printed_precision() {
+        // 1.92: half a unit of the second decimal
+        assert!((printed_precision_rel("1.92").unwrap_or(0.0) - 0.005 / 1.92).abs() < 1e-15);
+        assert!((printed_precision_rel("4200").unwrap_or(0.0) - 0.5 / 4200.0).abs() < 1e-15);
+        assert!((printed_precision_rel("6.3e-3").unwrap_or(0.0) - 0.05e-3 / 6.3e-3).abs() < 1e-12);
+        assert_eq!(printed_precision_rel("abc"), None);
     }
 
     #[test]

@@ -3,6 +3,8 @@
 use nalgebra::{DMatrix, DVector};
 use statrs::distribution::{ContinuousCDF as _, StudentsT};
 
+use mrlab_core::{Cost, IterState, Observe};
+
 use crate::{FitError, Result};
 
 /// A least-squares problem: residuals `r(p)` and optionally their Jacobian.
@@ -96,13 +98,20 @@ pub enum Termination {
     MaxIterations,
 }
 
-/// Observer of the iterations (progress, traces). Tests use `()`.
-pub trait FitObserver {
-    /// Called after every accepted step.
-    fn iteration(&mut self, _iter: usize, _ssr: f64, _lambda: f64) {}
-}
+/// A least-squares [`Problem`] seen as a scalar [`Cost`] (its sum of squares), so a global
+/// optimiser (PSO, differential evolution) can search the very problem that
+/// [`levenberg_marquardt`] then refines.
+#[derive(Debug, Clone, Copy)]
+pub struct SumOfSquares<'a, P: ?Sized>(pub &'a P);
 
-impl FitObserver for () {}
+impl<P: Problem + ?Sized> Cost for SumOfSquares<'_, P> {
+    fn cost(&self, p: &[f64]) -> f64 {
+        let mut r = vec![0.0; self.0.n_residuals()];
+        self.0.residuals(p, &mut r);
+        let s = ssq(&r);
+        if s.is_finite() { s } else { f64::INFINITY }
+    }
+}
 
 /// Result of a fit, with inference statistics from the Jacobian at the solution.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -146,7 +155,7 @@ fn ssq(r: &[f64]) -> f64 {
 /// # Errors
 /// [`FitError::Dimensions`] for inconsistent sizes, [`FitError::NonFinite`] when the residuals
 /// are not finite at the start, [`FitError::TooFewPoints`] when `m <= n`.
-pub fn levenberg_marquardt<P: Problem + ?Sized>(prob: &P, p0: &[f64], s: &LmSettings, obs: &mut dyn FitObserver) -> Result<FitReport> {
+pub fn levenberg_marquardt<P: Problem + ?Sized>(prob: &P, p0: &[f64], s: &LmSettings, obs: &mut dyn Observe) -> Result<FitReport> {
     let n = prob.n_params();
     let m = prob.n_residuals();
     if p0.len() != n || s.lower.len() != n || s.upper.len() != n {
@@ -239,7 +248,7 @@ pub fn levenberg_marquardt<P: Problem + ?Sized>(prob: &P, p0: &[f64], s: &LmSett
             prob.jacobian(&p, &mut j);
             lambda *= (1.0 / 3.0f64).max(1.0 - (2.0 * rho - 1.0).powi(3));
             nu = 2.0;
-            obs.iteration(iter, f, lambda);
+            obs.observe(&IterState { solver: "lm", iter, cost: f, best: &p, evaluations: iter + 1, detail: &[("lambda", lambda)] });
             if rel <= s.ftol && pred / f.max(f64::MIN_POSITIVE) <= s.ftol {
                 termination = Termination::SmallReduction;
                 break;

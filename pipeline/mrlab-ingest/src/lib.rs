@@ -11,6 +11,8 @@
 //! * [`write_test`] / [`read_test`] store and load a test (zstd, page statistics, SI units in
 //!   Arrow field metadata, provenance as JSON in the file metadata).
 //! * [`RestDetector`] splits multi-level rig records at the rests between levels.
+//! * [`select::Filter`] selects tests by condition (`--where 'current_a >= 0.5'`).
+//! * [`frame::Frame`] groups, aggregates and joins result tables by condition (polars, eager).
 //!
 //! Formats: Anton Paar RheoCompass exports (UTF-16/UTF-8, English/German/French, decimal commas),
 //! generic CSV with units in the header, DAQ exports with channel scaling, headerless
@@ -20,12 +22,14 @@ mod error;
 mod fastnum;
 mod fields;
 mod formats;
+pub mod frame;
 mod index;
 mod infer;
 mod model;
 mod names;
 mod parquet_io;
 mod segment;
+pub mod select;
 mod settings;
 mod text;
 
@@ -149,13 +153,26 @@ pub fn parse_file(path: &Path, format: Option<Format>, sidecar: Option<&Sidecar>
 /// # Errors
 /// As [`parse_file`].
 pub fn parse_text(path: &Path, text: &str, format: Format, sidecar: &Sidecar, group_by: Option<&[String]>) -> Result<Vec<Test>> {
-    match format {
-        Format::Rheocompass => formats::rheocompass::parse(path, text),
-        Format::Csv => formats::csv::parse(path, text, formats::csv::Mode::Measurement, group_by),
-        Format::Table => formats::csv::parse(path, text, formats::csv::Mode::Table, group_by),
-        Format::Daq => formats::daq::parse(path, text, sidecar),
-        Format::RigColumns => formats::rig::parse(path, text, sidecar),
+    let mut tests = match format {
+        Format::Rheocompass => formats::rheocompass::parse(path, text)?,
+        Format::Csv => formats::csv::parse(path, text, formats::csv::Mode::Measurement, group_by)?,
+        Format::Table => formats::csv::parse(path, text, formats::csv::Mode::Table, group_by)?,
+        Format::Daq => formats::daq::parse(path, text, sidecar)?,
+        Format::RigColumns => formats::rig::parse(path, text, sidecar)?,
+    };
+    // a damper-rig table (CSV with a header) takes the conditions it lacks from its file name
+    // (`10mm1x5Hz0x2A.csv`), as the headerless rig format does
+    if matches!(format, Format::Csv | Format::Table) {
+        let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let named = conditions_from_name(&stem);
+        for t in tests.iter_mut().filter(|t| t.kind == TestKind::DamperRig) {
+            let c = &mut t.conditions;
+            c.current_a = c.current_a.or(named.current_a);
+            c.frequency_hz = c.frequency_hz.or(named.frequency_hz);
+            c.amplitude_m = c.amplitude_m.or(named.amplitude_m);
+        }
     }
+    Ok(tests)
 }
 
 /// Decodes bytes (UTF-8 or UTF-16 with BOM) and parses them; the entry point of the

@@ -34,6 +34,8 @@ pub enum Quantity {
     Viscosity,
     /// Coil current [A].
     Current,
+    /// Voltage (driver command) [V].
+    Voltage,
     /// Magnetic flux density [T].
     FluxDensity,
     /// Magnetic field strength [A/m].
@@ -75,6 +77,7 @@ impl Quantity {
             Self::ShearStress => "shear_stress",
             Self::Viscosity => "viscosity",
             Self::Current => "current",
+            Self::Voltage => "voltage",
             Self::FluxDensity => "flux_density",
             Self::FieldStrength => "field_strength",
             Self::Torque => "torque",
@@ -101,6 +104,7 @@ impl Quantity {
             Self::ShearStress | Self::StorageModulus | Self::LossModulus => "Pa",
             Self::Viscosity => "Pa·s",
             Self::Current => "A",
+            Self::Voltage => "V",
             Self::FluxDensity => "T",
             Self::FieldStrength => "A/m",
             Self::Torque => "N·m",
@@ -135,6 +139,8 @@ impl Quantity {
             Self::FieldStrength
         } else if has("current") || has("strom") || has("courant") {
             Self::Current
+        } else if has("voltage") || has("spannung") {
+            Self::Voltage
         } else if has("normal force") || has("normalkraft") || has("force normale") {
             Self::NormalForce
         } else if has("torque") || has("drehmoment") || has("couple") {

@@ -220,6 +220,7 @@ fn quantity_from_stem(s: &str) -> Quantity {
         Q::ShearStress,
         Q::Viscosity,
         Q::Current,
+        Q::Voltage,
         Q::FluxDensity,
         Q::FieldStrength,
         Q::Torque,

@@ -80,6 +80,7 @@ impl ChannelScaling {
             "force" => Quantity::Force,
             "velocity" => Quantity::Velocity,
             "current" => Quantity::Current,
+            "voltage" => Quantity::Voltage,
             "time" => Quantity::Time,
             "temperature" => Quantity::Temperature,
             _ => Quantity::Other,

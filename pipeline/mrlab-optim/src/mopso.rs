@@ -46,14 +46,6 @@ pub struct ParetoPoint {
     pub f: Vec<f64>,
 }
 
-/// Observer of MOPSO progress.
-pub trait MopsoObserver {
-    /// After each iteration: iteration number and archive size.
-    fn iteration(&mut self, _iter: usize, _archive: usize) {}
-}
-
-impl MopsoObserver for () {}
-
 /// `a` dominates `b` (all ≤, one <).
 pub fn dominates(a: &[f64], b: &[f64]) -> bool {
     a.iter().zip(b).all(|(x, y)| x <= y) && a.iter().zip(b).any(|(x, y)| x < y)
@@ -99,7 +91,7 @@ fn insert(archive: &mut Vec<ParetoPoint>, p: ParetoPoint, max: usize) {
 ///
 /// # Errors
 /// Invalid settings.
-pub fn mopso(f: &dyn Fn(&[f64]) -> Vec<f64>, bounds: &Bounds, s: &MopsoSettings, obs: &mut dyn MopsoObserver) -> Result<Vec<ParetoPoint>> {
+pub fn mopso(f: &dyn Fn(&[f64]) -> Vec<f64>, bounds: &Bounds, s: &MopsoSettings, obs: &mut dyn mrlab_core::Observe) -> Result<Vec<ParetoPoint>> {
     if s.particles == 0 || s.iterations == 0 || s.archive_size == 0 {
         return Err(OptimError::Settings("particles, iterations and archive size must be positive".into()));
     }
@@ -156,7 +148,7 @@ pub fn mopso(f: &dyn Fn(&[f64]) -> Vec<f64>, bounds: &Bounds, s: &MopsoSettings,
             }
         }
         w *= s.w_damp;
-        obs.iteration(it, archive.len());
+        obs.observe(&mrlab_core::IterState { solver: "mopso", iter: it, cost: f64::NAN, best: &[], evaluations: s.particles * (it + 1), detail: &[("archive", archive.len() as f64)] });
     }
     archive.sort_by(|a, b| a.f[0].total_cmp(&b.f[0]));
     Ok(archive)

@@ -4,6 +4,8 @@ use rand::{Rng as _, SeedableRng as _};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use mrlab_core::{Cost, IterState, Observe};
+
 use crate::{Bounds, OptimError, Result};
 
 /// What happens to a particle that leaves the box.
@@ -54,13 +56,6 @@ impl PsoSettings {
     }
 }
 
-/// Observer of PSO progress.
-pub trait PsoObserver {
-    /// After each iteration: iteration number (1-based) and the best value so far.
-    fn iteration(&mut self, _iter: usize, _best: f64) {}
-}
-
-impl PsoObserver for () {}
 
 /// Outcome of a PSO run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -83,7 +78,7 @@ pub struct PsoResult {
 ///
 /// # Errors
 /// Zero particles or iterations.
-pub fn pso(f: &dyn Fn(&[f64]) -> f64, bounds: &Bounds, s: &PsoSettings, obs: &mut dyn PsoObserver) -> Result<PsoResult> {
+pub fn pso(f: &dyn Cost, bounds: &Bounds, s: &PsoSettings, obs: &mut dyn Observe) -> Result<PsoResult> {
     if s.particles == 0 || s.iterations == 0 {
         return Err(OptimError::Settings("particles and iterations must be positive".into()));
     }
@@ -93,7 +88,7 @@ pub fn pso(f: &dyn Fn(&[f64]) -> f64, bounds: &Bounds, s: &PsoSettings, obs: &mu
     let vmax: Option<Vec<f64>> = s.velocity_clamp.map(|c| range.iter().map(|r| c * r).collect());
     let mut x: Vec<Vec<f64>> = (0..s.particles).map(|_| (0..n).map(|k| bounds.lo[k] + rng.random::<f64>() * range[k]).collect()).collect();
     let mut v = vec![vec![0.0; n]; s.particles];
-    let mut fx: Vec<f64> = x.iter().map(|p| f(p)).collect();
+    let mut fx: Vec<f64> = x.iter().map(|p| nan_last(f.cost(p))).collect();
     let mut evaluations = s.particles;
     let mut pbest = x.clone();
     let mut pbest_f = fx.clone();
@@ -138,7 +133,7 @@ pub fn pso(f: &dyn Fn(&[f64]) -> f64, bounds: &Bounds, s: &PsoSettings, obs: &mu
                 v[i][k] = vk;
                 x[i][k] = xk;
             }
-            fx[i] = f(&x[i]);
+            fx[i] = nan_last(f.cost(&x[i]));
             evaluations += 1;
             if fx[i] < pbest_f[i] {
                 pbest[i].copy_from_slice(&x[i]);
@@ -150,8 +145,13 @@ pub fn pso(f: &dyn Fn(&[f64]) -> f64, bounds: &Bounds, s: &PsoSettings, obs: &mu
             }
         }
         history.push(gbest_f);
-        obs.iteration(it, gbest_f);
+        obs.observe(&IterState { solver: "pso", iter: it, cost: gbest_f, best: &gbest, evaluations, detail: &[("inertia", w)] });
         w *= s.w_damp;
     }
     Ok(PsoResult { x: gbest, f: gbest_f, history, evaluations })
+}
+
+/// `NaN` costs (undefined objective) rank after every number.
+fn nan_last(v: f64) -> f64 {
+    if v.is_nan() { f64::INFINITY } else { v }
 }

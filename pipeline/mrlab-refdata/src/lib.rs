@@ -5,11 +5,14 @@
 //!
 //! * [`nist`] reads NIST Statistical Reference Datasets (`.dat` files with certified values in
 //!   their headers): linear regression, one-way ANOVA and nonlinear regression.
+//! * [`shared`] locates the real external datasets of `../shared/data` for tests, skipping
+//!   on a user's clone and failing in CI (`MRLAB_REQUIRE_SHARED=1`).
 //! * [`functions`] holds analytic test problems: the ZDT bi-objective suite with known Pareto
 //!   fronts and classic single-objective functions with known minima.
 
 pub mod functions;
 pub mod nist;
+pub mod shared;
 
 /// Errors reading reference data.
 #[derive(Debug, thiserror::Error)]

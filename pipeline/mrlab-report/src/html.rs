@@ -260,6 +260,7 @@ caption{caption-side:top;text-align:left;font-weight:600;padding:4px 0;color:var
 th,td{border:1px solid var(--line);padding:4px 8px;vertical-align:top}th{background:var(--bg2);text-align:left}
 td.num{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}
 td.good,span.good{color:var(--good);font-weight:600}td.bad,span.bad{color:var(--bad);font-weight:600}td.warn,span.warn{color:var(--warn);font-weight:600}td.muted{color:var(--muted)}
+td.consistent,span.consistent{color:#3b5b92;font-weight:600}td.verified,span.verified{color:#5a5f66;font-weight:600}td.inconclusive,span.inconclusive{color:#8a4f9e;font-weight:600}
 .eq{font-family:"DejaVu Serif",Georgia,serif;font-size:1.05rem;background:var(--bg2);border-left:3px solid var(--accent);padding:8px 14px;margin:10px 0;display:flex;justify-content:space-between;gap:16px;overflow-x:auto}
 .eq .lab{color:var(--muted)}figure{margin:14px 0}figure img{max-width:100%;border:1px solid var(--line)}figcaption{color:var(--muted);font-size:.9rem}
 .note{background:#fff8e6;border:1px solid #f0d9a0;border-radius:6px;padding:8px 14px;margin:12px 0}
@@ -432,6 +433,16 @@ pub fn claims_table(caption: &str, rows: &[ResultRow]) -> Table {
     t
 }
 
+/// A list explaining every verdict class (legends of the chapter pages and the index).
+pub fn verdict_legend() -> Block {
+    Block::List(
+        Verdict::ALL
+            .iter()
+            .map(|v| vec![Inline::Strong(v.label().to_owned()), Inline::Text(format!(": {}", v.meaning()))])
+            .collect(),
+    )
+}
+
 /// `value unit`, without a unit for dimensionless quantities (`-`, `1`, empty).
 pub(crate) fn with_unit(value: &str, unit: &str) -> String {
     match unit.trim() {
@@ -441,10 +452,13 @@ pub(crate) fn with_unit(value: &str, unit: &str) -> String {
 }
 
 /// CSS class and label for a verdict.
-pub(crate) fn verdict_cell(v: Verdict) -> (&'static str, &'static str) {
+pub fn verdict_cell(v: Verdict) -> (&'static str, &'static str) {
     match v {
         Verdict::Reproduced => ("good", v.label()),
+        Verdict::Consistent => ("consistent", v.label()),
+        Verdict::Verified => ("verified", v.label()),
         Verdict::Deviates => ("warn", v.label()),
+        Verdict::Inconclusive => ("inconclusive", v.label()),
         Verdict::NotReproducible => ("bad", v.label()),
         Verdict::NotYetReproduced => ("muted", v.label()),
     }

@@ -3,9 +3,9 @@
 use std::collections::BTreeMap;
 
 use mrlab_core::RunInfo;
-use mrlab_core::results::{ChapterResults, Claim, DatasetRef, ResultRow, Verdict};
+use mrlab_core::results::{ChapterResults, Claim, DatasetRef, ResultRow, Tally, Verdict};
 
-use crate::html::{Block, Cell, Inline, Page, Section, Table, fmt_sig, verdict_cell, with_unit};
+use crate::html::{Block, Cell, Inline, Page, Section, Table, fmt_sig, verdict_cell, verdict_legend, with_unit};
 
 /// Chapter titles of the thesis, for the index.
 pub const CHAPTER_TITLES: [(u32, &str); 5] = [
@@ -42,48 +42,32 @@ pub fn index_page(claims: &[Claim], chapters: &BTreeMap<u32, ChapterResults>, da
     intro.rich(vec![
         Inline::Text("mrlab reproduces, end to end, a PhD thesis on magnetorheological (MR) fluids, MR dampers and semi-active vehicle suspension, and re-runs the same analysis on new lab data. This page compares every headline number the thesis states (".into()),
         Inline::Code("published_claims.csv".into()),
-        Inline::Text(") with what the pipeline computes. Verdicts: ".into()),
-        Inline::Strong("reproduced".into()),
-        Inline::Text(" (within the stated tolerance), ".into()),
-        Inline::Strong("deviates".into()),
-        Inline::Text(" (computed, outside tolerance; the reason column says what differs), ".into()),
-        Inline::Strong("not reproducible".into()),
-        Inline::Text(" (cannot be computed from what was published; the reason says why), ".into()),
-        Inline::Strong("not yet reproduced".into()),
-        Inline::Text(" (chapter not built yet).".into()),
+        Inline::Text(") with what the pipeline computes. A match within tolerance is one of three different statements, counted separately below: an independent reproduction, the thesis agreeing with itself, or a self-check of mrlab. Verdicts:".into()),
     ]);
-    let mut tally = [0usize; 4];
-    for r in &rows {
-        tally[r.verdict as usize] += 1;
-    }
-    intro.rich(vec![Inline::Strong(format!(
-        "{} claims: {} reproduced, {} deviate, {} not reproducible, {} not yet reproduced.",
-        rows.len(),
-        tally[0],
-        tally[1],
-        tally[2],
-        tally[3]
-    ))]);
-    let mut chap = Table::new("Chapters", &["chapter", "title", "report", "claims", "reproduced", "deviates", "not reproducible", "not yet", "table cells compared"]);
+    intro.push(verdict_legend());
+    let tally = Tally::of(&rows);
+    intro.rich(vec![Inline::Strong(format!("{} claims: {}.", rows.len(), tally.summary()))]);
+    let mut header = vec!["chapter", "title", "report", "claims"];
+    header.extend(Verdict::ALL.iter().map(|v| v.label()));
+    header.push("table cells compared");
+    let mut chap = Table::new("Chapters (claims per verdict)", &header);
     for (n, title) in CHAPTER_TITLES {
         let mine: Vec<&ResultRow> = rows.iter().filter(|r| r.chapter == n).collect();
-        let mut t = [0usize; 4];
-        for r in &mine {
-            t[r.verdict as usize] += 1;
-        }
+        let t = Tally::of(mine.iter().copied());
         let built = chapters.get(&n);
         let cells = built.map_or(0, |c| c.rows.iter().filter(|r| !claims.iter().any(|cl| cl.id == r.id)).count());
-        chap.row(vec![
+        let mut row = vec![
             Cell::int(n as usize),
             Cell::text(title),
             Cell::text(if built.is_some() { format!("ch{n}.html") } else { "not built yet".into() }),
             Cell::int(mine.len()),
-            Cell::class(t[0].to_string(), "good"),
-            Cell::class(t[1].to_string(), "warn"),
-            Cell::class(t[2].to_string(), "bad"),
-            Cell::class(t[3].to_string(), "muted"),
-            Cell::int(cells),
-        ]);
+        ];
+        for v in Verdict::ALL {
+            let (class, _) = verdict_cell(v);
+            row.push(if t.get(v) == 0 { Cell::class("0", "muted") } else { Cell::class(t.get(v).to_string(), class) });
+        }
+        row.push(Cell::int(cells));
+        chap.row(row);
     }
     intro.table(chap);
     let mut links = Vec::new();

@@ -1,6 +1,6 @@
 //! State shared by a chapter's sections while it is built.
 
-use mrlab_core::results::{ChapterResults, Claim, DatasetRef, ResultRow};
+use mrlab_core::results::{Agreement, ChapterResults, Claim, DatasetRef, ResultRow};
 use mrlab_report::{Block, Inline, Page, Section, claims_table};
 
 use crate::{ChapterOutput, Context, Result};
@@ -43,6 +43,33 @@ impl<'a> Chapter<'a> {
         self.rows.push(ResultRow::for_claim(&c, reproduced, tol, reason, &format!("ch{}.html#{anchor}", self.number)));
     }
 
+    /// Adds a judged claim row whose match is the given kind of agreement.
+    pub fn claim_row_as(&mut self, agreement: Agreement, id: &str, reproduced: f64, tol: f64, reason: impl Into<String>, anchor: &str) {
+        let c = self.claim(id);
+        self.rows.push(ResultRow::for_claim_as(agreement, &c, reproduced, tol, reason, &format!("ch{}.html#{anchor}", self.number)));
+    }
+
+    /// Adds a table-cell row whose match is the given kind of agreement.
+    #[allow(clippy::too_many_arguments)]
+    pub fn cell_as(&mut self, agreement: Agreement, id: &str, section: &str, quantity: &str, unit: &str, condition: &str, published: &str, reproduced: f64, tol: f64, reason: impl Into<String>, anchor: &str) {
+        self.rows.push(ResultRow::judged_as(agreement, id, self.number, section, quantity, unit, condition, published, reproduced, tol, reason, &format!("ch{}.html#{anchor}", self.number)));
+    }
+
+    /// The files of a catalogued dataset (a folder with a pattern), each recorded for the
+    /// provenance footer as `id/file name`.
+    pub fn dataset_files(&mut self, id: &str) -> Result<Vec<std::path::PathBuf>> {
+        let entry = self.ctx.catalog.get(id).ok_or_else(|| self.ctx.missing(id, "not in the catalog"))?.clone();
+        let files = self.ctx.catalog.files(&entry);
+        for f in &files {
+            let name = f.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            let rid = format!("{id}/{name}");
+            if !self.datasets.iter().any(|d| d.id == rid) {
+                self.datasets.push(self.ctx.file_ref(&rid, f)?);
+            }
+        }
+        Ok(files)
+    }
+
     /// Adds a claim that cannot be computed.
     pub fn claim_not_reproducible(&mut self, id: &str, reason: impl Into<String>, anchor: &str) {
         let c = self.claim(id);
@@ -82,30 +109,13 @@ impl<'a> Chapter<'a> {
     let mut rows = claim_rows.clone();
     rows.extend(cells.clone());
     // overview section first
-    let tally = |rs: &[ResultRow]| {
-        let mut t = [0usize; 4];
-        for r in rs {
-            t[r.verdict as usize] += 1;
-        }
-        t
-    };
-    let tc = tally(&claim_rows);
-    let tt = tally(&cells);
+    let tc = mrlab_core::results::Tally::of(&claim_rows);
+    let tt = mrlab_core::results::Tally::of(&cells);
     let mut overview = Section::new("overview", "Overview: what reproduces");
-    overview.rich(vec![Inline::Text(
-        intro.into(),
-    )]);
-    overview.rich(vec![Inline::Strong(format!(
-        "{} headline claims: {} reproduced, {} deviate, {} not reproducible. {} table cells compared: {} reproduced, {} deviate, {} not reproducible.",
-        claim_rows.len(),
-        tc[0],
-        tc[1],
-        tc[2],
-        cells.len(),
-        tt[0],
-        tt[1],
-        tt[2]
-    ))]);
+    overview.rich(vec![Inline::Text(intro.into())]);
+    overview.rich(vec![Inline::Strong(format!("{} headline claims: {}. {} table cells compared: {}.", claim_rows.len(), tc.summary(), cells.len(), tt.summary()))]);
+    overview.para("What the verdicts mean (a match is one of three different statements):");
+    overview.push(mrlab_report::verdict_legend());
     overview.para("Key findings (each computed below, with the analysis that supports it):");
     overview.push(Block::List(self.findings.iter().map(|f| vec![Inline::Text(f.clone())]).collect()));
     overview.table(claims_table(&format!("Published vs reproduced: headline claims of chapter {}", self.number), &claim_rows));

@@ -39,6 +39,9 @@ pub enum ReproError {
     /// Core failure.
     #[error(transparent)]
     Core(#[from] mrlab_core::CoreError),
+    /// Damper analysis or identification failure.
+    #[error(transparent)]
+    Damper(#[from] mrlab_damper::DamperError),
 }
 
 impl ReproError {
@@ -47,6 +50,7 @@ impl ReproError {
         match self {
             Self::UnknownChapter { .. } | Self::Dataset { .. } => true,
             Self::Ingest(e) => e.is_bad_input(),
+            Self::Damper(e) => matches!(e, mrlab_damper::DamperError::Record { .. } | mrlab_damper::DamperError::NotSinusoidal { .. } | mrlab_damper::DamperError::Settings(_) | mrlab_damper::DamperError::ModelFile { .. }),
             _ => false,
         }
     }

@@ -8,10 +8,12 @@
 //! scoreboard from whatever chapter results exist.
 
 mod ch4;
+mod ch5;
 mod ch8;
 mod chapter;
 mod context;
 mod error;
+pub mod rig;
 pub mod synth;
 pub mod tables;
 
@@ -34,7 +36,7 @@ pub struct ChapterOutput {
 }
 
 /// Chapters this version can build.
-pub const BUILT_CHAPTERS: [u32; 2] = [4, 8];
+pub const BUILT_CHAPTERS: [u32; 3] = [4, 5, 8];
 
 /// Builds one chapter.
 ///
@@ -51,6 +53,7 @@ pub fn build_chapter(ctx: &Context, chapter: u32, progress: &mut dyn mrlab_core:
 pub fn build_chapter_with_traces(ctx: &Context, chapter: u32, progress: &mut dyn mrlab_core::Progress, traces: &mut dyn mrlab_vehicle::trace::TraceObserver) -> Result<ChapterOutput> {
     match chapter {
         4 => ch4::build(ctx, progress),
+        5 => ch5::build(ctx, progress),
         8 => ch8::build(ctx, progress, traces),
         _ => Err(ReproError::UnknownChapter { chapter, built: BUILT_CHAPTERS.to_vec() }),
     }

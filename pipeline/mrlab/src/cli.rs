@@ -37,8 +37,14 @@ pub enum Command {
     #[command(subcommand, after_help = "Examples:\n  mrlab optimize pso --objective thesis-shear --maximize --json\n  mrlab optimize mopso --objective thesis-shear --objective thesis-force --maximize")]
     Optimize(OptimizeCommand),
     /// Generate reconstructed instrument files from published fits (labelled as such).
-    #[command(after_help = "Examples:\n  mrlab synth rheometer --out datasets/reconstructed")]
+    #[command(after_help = "Examples:\n  mrlab synth rheometer --out datasets/reconstructed\n  mrlab synth rig --out datasets/reconstructed/rig --seed 5")]
     Synth(SynthArgs),
+    /// Damper-rig records: per-cycle analysis (peak forces, energy, Ceq, dynamic stiffness, dynamic range).
+    #[command(subcommand, after_help = "Examples:\n  mrlab rig analyze --input ../shared/data/quiroz-mr-damper/preprocessed --where 'frequency_hz == 1'\n  mrlab rig analyze --input build/ingest/rig --out build/rig-analysis --json")]
+    Rig(RigCommand),
+    /// Fitted damper models: predictions and metrics on any record.
+    #[command(subcommand, after_help = "Examples:\n  mrlab damper predict --model spencer.json --input ../shared/data/quiroz-mr-damper/preprocessed/5mm3Hz0x5A.txt")]
+    Damper(DamperCommand),
     /// Regenerate chapter reports (HTML, PNG, results JSON) and the index scoreboard.
     #[command(after_help = "Examples:\n  mrlab report index --out reports\n  mrlab report ch4 --out reports\n  mrlab report ch8 --out reports            # also writes reports/ch8.rrd\n  mrlab report all --out /tmp/r --no-rrd")]
     Report(ReportArgs),
@@ -54,6 +60,105 @@ pub enum Command {
     /// Open a rerun recording (.rrd) in the rerun viewer.
     #[command(after_help = "Examples:\n  mrlab view reports/ch8.rrd")]
     View(ViewArgs),
+}
+
+#[derive(Debug, Subcommand)]
+pub enum RigCommand {
+    /// Analyse sinusoid rig tests cycle by cycle (thesis section 5.2.1).
+    #[command(after_help = "Examples:\n  mrlab rig analyze --input ../shared/data/quiroz-mr-damper/preprocessed\n  mrlab rig analyze --input build/ingest/rig --where 'current_a >= 0.5 && frequency_hz == 1' --out build/rig\n  mrlab rig analyze --input datasets/reconstructed/rig --smooth 20 --json")]
+    Analyze(RigAnalyzeArgs),
+}
+
+/// Inputs and selection shared by the damper commands.
+#[derive(Debug, Args)]
+pub struct RigInputs {
+    /// Rig records: instrument files (sidecars beside them), ingested Parquet files, or `mrlab
+    /// ingest --out` directories; a plain folder of instrument files is read file by file.
+    #[arg(long = "input", required = true, num_args = 1..)]
+    pub inputs: Vec<PathBuf>,
+    /// Select tests by condition, e.g. 'current_a >= 0.5 && frequency_hz == 2' (fields:
+    /// current_a, frequency_hz, amplitude_mm, amplitude_m, id, sample, ...).
+    #[arg(long = "where", value_name = "EXPR")]
+    pub filter: Option<String>,
+}
+
+#[derive(Debug, Args)]
+pub struct RigAnalyzeArgs {
+    #[command(flatten)]
+    pub inputs: RigInputs,
+    /// Write cycles.parquet (one row per cycle), tests.parquet (per test, joined with the
+    /// off-state test for the dynamic range) and analysis.json into this directory.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Zero-phase Savitzky-Golay smoothing of force and displacement, cut-off at this multiple
+    /// of the excitation frequency (0: none).
+    #[arg(long, value_name = "FACTOR", default_value_t = mrlab_damper::analysis::DEFAULT_SMOOTHING)]
+    pub smooth: f64,
+    /// Complete cycles dropped at the start of each record.
+    #[arg(long, default_value_t = 1)]
+    pub transient_cycles: usize,
+    /// Keep the mean force (static gas force, load-cell zero) instead of removing it.
+    #[arg(long)]
+    pub keep_force_offset: bool,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum DamperCommand {
+    /// Predict records with a saved model and report NRMSE, R², energy and peak-force errors.
+    #[command(after_help = "Examples:\n  mrlab damper predict --model spencer.json --input ../shared/data/quiroz-mr-damper/preprocessed --where 'amplitude_mm == 25'")]
+    Predict(DamperPredictArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct DamperPredictArgs {
+    /// A model saved by `mrlab fit damper --save`.
+    #[arg(long)]
+    pub model: PathBuf,
+    #[command(flatten)]
+    pub inputs: RigInputs,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum, PartialEq, Eq)]
+pub enum FitModeArg {
+    /// One model per test.
+    PerTest,
+    /// One command-dependent model over all tests.
+    Global,
+}
+
+#[derive(Debug, Args)]
+pub struct FitDamperArgs {
+    /// Models (comma separated or `all`): bingham, bouc-wen, spencer, dahl, lugre, tanh,
+    /// polynomial, svr (data-driven).
+    #[arg(long, value_delimiter = ',', default_value = "spencer")]
+    pub model: Vec<String>,
+    #[command(flatten)]
+    pub inputs: RigInputs,
+    /// Per test, or one global model whose force parameters depend on the command.
+    #[arg(long, value_enum, default_value_t = FitModeArg::PerTest)]
+    pub mode: FitModeArg,
+    /// Command law of the dependent parameters in a global model: linear or quadratic.
+    #[arg(long, default_value = "quadratic")]
+    pub law: String,
+    /// Hold a parameter fixed, e.g. --fix n=2 --fix A=300 (SI units).
+    #[arg(long = "fix", value_name = "NAME=VALUE")]
+    pub fix: Vec<String>,
+    /// Cross-validate the global model holding out whole groups: condition (amplitude and
+    /// frequency), frequency, amplitude or current.
+    #[arg(long, value_name = "KEY")]
+    pub cv: Option<String>,
+    /// No rig inertia term m_e·a in global models.
+    #[arg(long)]
+    pub no_rig_mass: bool,
+    /// Steady cycles per test in the local fit.
+    #[arg(long, default_value_t = 4)]
+    pub cycles: usize,
+    /// Seed of the global search.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Save the fitted model (one model; one test, or --mode global) as JSON.
+    #[arg(long)]
+    pub save: Option<PathBuf>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -270,7 +375,8 @@ pub struct ReportArgs {
 
 #[derive(Debug, Args)]
 pub struct SynthArgs {
-    /// What to generate: `rheometer` (RheoCompass current sweeps from thesis Table 4.5).
+    /// What to generate: `rheometer` (RheoCompass current sweeps from thesis Table 4.5) or
+    /// `rig` (chapter-5 damper-rig records from a model calibrated to section 5.4).
     pub what: String,
     /// Output directory.
     #[arg(long)]
@@ -281,6 +387,10 @@ pub struct SynthArgs {
     /// Table 4.5 CSV.
     #[arg(long, default_value = "datasets/thesis/table_4_5_tau_polynomials.csv")]
     pub table: PathBuf,
+    /// `rig`: calibrate without the physical constraints (the yield force may then fall as the
+    /// current rises).
+    #[arg(long)]
+    pub unconstrained: bool,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -306,6 +416,9 @@ pub enum FitCommand {
     /// Fit yield stress against current (polynomials and saturating laws, ranked by AICc) for every current sweep of an input.
     #[command(after_help = "Examples:\n  mrlab fit yield-current --input datasets/reconstructed/cs_35pct_0p25mm.txt")]
     YieldCurrent(FitYieldArgs),
+    /// Fit damper models (Bingham, Bouc-Wen, Spencer, Dahl, LuGre, tanh, polynomial, SVR) to rig records: global search then least squares.
+    #[command(after_help = "Examples:\n  mrlab fit damper --model spencer --input ../shared/data/quiroz-mr-damper/preprocessed/10mm1Hz0x5A.txt --save spencer.json\n  mrlab fit damper --model all --input ../shared/data/quiroz-mr-damper/preprocessed --where 'frequency_hz == 1'\n  mrlab fit damper --model bouc-wen --mode global --cv condition --input ../shared/data/quiroz-mr-damper/preprocessed --save bw.json")]
+    Damper(FitDamperArgs),
 }
 
 #[derive(Debug, Args)]

@@ -66,3 +66,11 @@ impl Progress for Bars {
         self.warnings.push(warning);
     }
 }
+
+/// Iterations of a fitter or optimiser advance the current bar by one (the algorithms emit
+/// [`mrlab_core::IterState`]; the bar is one of their observers).
+impl mrlab_core::Observe for Bars {
+    fn observe(&mut self, _state: &mrlab_core::IterState<'_>) {
+        self.advance(1);
+    }
+}

@@ -8,13 +8,7 @@ mod rsm_chemreact;
 
 use std::path::PathBuf;
 
-/// `../shared/data/<rel>` or `None` with a skip notice.
+/// `../shared/data/<rel>` or `None` with a skip notice (a failure in CI).
 pub fn shared(rel: &str) -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data").join(rel);
-    if p.exists() {
-        Some(p)
-    } else {
-        eprintln!("SKIP: {rel} not present (../shared/data is absent on a user's clone)");
-        None
-    }
+    mrlab_refdata::shared::path(rel, "mrlab-doe")
 }

@@ -2,18 +2,12 @@
 //! reproduced to at least 6 significant digits (log relative error >= 6) from both NIST
 //! starting points. Jacobians are analytic.
 
-use std::path::PathBuf;
-
 use mrlab_fit::{LmSettings, Problem, levenberg_marquardt};
 use mrlab_refdata::nist::{Dataset, lre};
 use nalgebra::DMatrix;
 
 fn data(name: &str) -> Option<Dataset> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/nist-strd").join(format!("{name}.dat"));
-    if !p.exists() {
-        eprintln!("SKIP NIST {name}: ../shared/data is absent");
-        return None;
-    }
+    let p = mrlab_refdata::shared::path(&format!("nist-strd/{name}.dat"), "NIST nonlinear")?;
     Some(Dataset::read(&p).expect("NIST file"))
 }
 

@@ -14,13 +14,7 @@ pub fn root() -> PathBuf {
 
 /// `../shared/data`, or `None` with a skip notice.
 pub fn shared(test: &str) -> Option<PathBuf> {
-    let p = root().join("../shared/data");
-    if p.is_dir() {
-        Some(p)
-    } else {
-        eprintln!("SKIP {test}: ../shared/data is absent (a user's clone has no external datasets)");
-        None
-    }
+    mrlab_refdata::shared::path("", test)
 }
 
 /// A temp dir unique to a test.

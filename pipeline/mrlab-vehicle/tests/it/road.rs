@@ -7,13 +7,7 @@ use mrlab_vehicle::road::{self, RoadClass};
 use mrlab_vehicle::signal::{loglog_fit, welch};
 
 fn shared(rel: &str) -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data").join(rel);
-    if p.exists() {
-        Some(p)
-    } else {
-        eprintln!("skipping: {} not found (../shared/data is only present in the development checkout)", p.display());
-        None
-    }
+    mrlab_refdata::shared::path(rel, "mrlab-vehicle road")
 }
 
 #[test]

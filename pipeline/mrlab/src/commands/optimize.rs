@@ -66,13 +66,7 @@ fn run_pso(a: PsoArgs, g: &mut Global) -> Result<(), Failure> {
     let obj = |x: &[f64]| sign * f(x);
     let s = PsoSettings { particles: a.particles, iterations: a.iterations, w: a.w, w_damp: a.w_damp, c1: a.c1, c2: a.c2, velocity_clamp: a.velocity_clamp, boundary: Boundary::Clamp, seed: a.seed };
     mrlab_core::Progress::start(&mut g.progress, "PSO", Some(a.iterations as u64));
-    struct Obs<'a>(&'a mut crate::progress::Bars);
-    impl mrlab_optim::pso::PsoObserver for Obs<'_> {
-        fn iteration(&mut self, _i: usize, _b: f64) {
-            mrlab_core::Progress::advance(self.0, 1);
-        }
-    }
-    let r = pso(&obj, &bounds, &s, &mut Obs(&mut g.progress)).map_err(Failure::bad_input)?;
+    let r = pso(&obj, &bounds, &s, &mut g.progress).map_err(Failure::bad_input)?;
     mrlab_core::Progress::finish(&mut g.progress);
     let m = if vars.len() <= 3 { 101 } else if vars.len() <= 5 { 21 } else { 5 };
     let v = verify_minimum(&obj, &bounds, m);

@@ -35,7 +35,7 @@ pub fn run(a: ReportArgs, g: &mut Global) -> Result<(), Failure> {
         };
         mrlab_repro::write_chapter(&ctx, n, &out).with_context(|| format!("writing chapter {n}"))?;
         let tally = out.results.tally();
-        summary.push(serde_json::json!({"target": t, "file": ctx.out_dir.join(format!("ch{n}.html")), "rows": out.results.rows.len(), "reproduced": tally[0], "deviates": tally[1], "not_reproducible": tally[2]}));
+        summary.push(serde_json::json!({"target": t, "file": ctx.out_dir.join(format!("ch{n}.html")), "rows": out.results.rows.len(), "verdicts": mrlab_core::results::Verdict::ALL.iter().map(|v| (v.label().replace(' ', "_"), serde_json::Value::from(tally.get(*v)))).collect::<serde_json::Map<String, serde_json::Value>>()}));
     }
     if g.json {
         print_json(&summary)?;

@@ -1,0 +1,101 @@
+//! # mrlab-damper
+//!
+//! Brief overview: what a lab does with an MR damper on a test rig (thesis chapter 5), on real
+//! records.
+//!
+//! * [`RigRecord`] is one validated rig test in SI units: time, displacement, velocity (measured
+//!   or derived with a differentiating filter), force and the command (a constant coil current or
+//!   voltage, or a command column that varies in time).
+//! * [`signal`] holds the preprocessing: offset and drift removal, zero-phase Savitzky-Golay
+//!   smoothing and differentiation, excitation frequency/amplitude detection and cycle splitting.
+//! * [`analysis`] measures each steady cycle (peak forces, force at zero velocity, energy
+//!   dissipated, equivalent damping `Ceq = E / (π ω X²)` (eq. 5.7), dynamic stiffness (eq. 5.4))
+//!   and the controllable force and dynamic range (eqs. 5.1-5.3) against the off-state test.
+//! * [`law`] fits `Ceq(I) = a exp(b I)` (eq. 5.8) and the saturating alternatives, ranked by AICc.
+//! * [`model`] is the damper model zoo, each a forward model `F(x, v, u, t)` integrated over the
+//!   record ([`integrate`]: RK4 with sub-steps chosen from the model's rates, an L-stable SDIRK
+//!   where the model is stiff): Bingham, Bouc-Wen, Spencer's modified Bouc-Wen, viscous Dahl,
+//!   LuGre, hyperbolic tangent and the non-parametric polynomial; [`ml`] adds a data-driven
+//!   support-vector regressor (linfa).
+//! * [`identify`] fits them: seeded global search (PSO) then local least squares (the
+//!   Levenberg-Marquardt of `mrlab-fit`), per test or one command-dependent model over many
+//!   tests, with parameter intervals, identifiability warnings and cross-validation by held-out
+//!   frequency, amplitude or current.
+//! * [`inverse`] gives the command that yields a requested force; [`saved`] stores a fitted model
+//!   with its training data ids (sha256), settings and metrics.
+//! * [`synth`] generates reconstructed rig records from a calibrated hysteretic model.
+//!
+//! All quantities are SI (m, m/s, N, s, A or V) inside; units appear in names.
+
+pub mod analysis;
+pub mod identify;
+pub mod integrate;
+pub mod inverse;
+pub mod law;
+pub mod metrics;
+pub mod ml;
+pub mod model;
+mod record;
+pub mod saved;
+mod serde_nan;
+pub mod signal;
+pub mod synth;
+
+pub use record::{Command, CommandKind, MAX_STEP_JITTER, MIN_SAMPLES, RawRig, RigRecord, VelocitySource};
+
+/// Errors of the damper stage. Input errors name the record (file), the column and what was
+/// expected.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum DamperError {
+    /// A record is unusable: missing force, non-uniform time, too short, bad command units.
+    #[error("{source_name}: column '{column}': {message}")]
+    Record {
+        /// The record (file path or test id).
+        source_name: String,
+        /// The column concerned (`force`, `time`, ...).
+        column: String,
+        /// What was expected and what was found.
+        message: String,
+    },
+    /// The displacement is not a sinusoid: the record has no cycles to analyse (random
+    /// excitation), which model fits accept.
+    #[error("{source_name}: column 'displacement': expected a sinusoidal excitation (sine fit R² {r2:.3} < {min_r2} over the middle 60 % of the record); records with random excitation can be fitted with `mrlab fit damper`, which does not need cycles")]
+    NotSinusoidal {
+        /// The record.
+        source_name: String,
+        /// R² of the sine fit.
+        r2: f64,
+        /// The threshold.
+        min_r2: f64,
+    },
+    /// Inconsistent settings or a request the model cannot honour.
+    #[error("{0}")]
+    Settings(String),
+    /// A saved model file is malformed.
+    #[error("{path}: {message}")]
+    ModelFile {
+        /// The file.
+        path: String,
+        /// What was wrong.
+        message: String,
+    },
+    /// A fit failed.
+    #[error("fit: {0}")]
+    Fit(#[from] mrlab_fit::FitError),
+    /// An optimiser failed.
+    #[error("optimiser: {0}")]
+    Optim(#[from] mrlab_optim::OptimError),
+    /// The data-driven regressor failed.
+    #[error("regressor: {0}")]
+    Learn(String),
+}
+
+impl DamperError {
+    pub(crate) fn record(source_name: &str, column: &str, message: impl Into<String>) -> Self {
+        Self::Record { source_name: source_name.to_owned(), column: column.to_owned(), message: message.into() }
+    }
+}
+
+/// Result alias.
+pub type Result<T> = std::result::Result<T, DamperError>;

@@ -1,0 +1,335 @@
+//! The damper model zoo: forward models `F(x, v, u, t)` with internal states.
+//!
+//! Every model is a [`Dynamics`]: parameters described by [`ParamSpec`]s (name, unit, physical
+//! range scaled to the data, whether the force is linear in it, whether it depends on the command
+//! in a global model), internal states with their right-hand side, and the force as a function of
+//! states and inputs. Parameters in which the force is linear and which do not enter the state
+//! equations are solved by linear least squares inside the nonlinear search (variable
+//! projection, Golub & Pereyra 1973), so the global search only sees the few shape parameters.
+//!
+//! A [`Layout`] maps a fit vector to the model's parameters at a command `u`: shared parameters
+//! are one number; command-dependent ones follow a [`CommandLaw`] `p(u) = a + b u (+ c u²)`, as in
+//! Spencer et al. (1997), where `α`, `c0` and `c1` are linear in the filtered command.
+
+mod zoo;
+
+use serde::{Deserialize, Serialize};
+
+pub use zoo::{Bingham, BoucWen, Dahl, LuGre, POLY_ORDER, Polynomial, Spencer, Tanh};
+
+/// The models mrlab fits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModelKind {
+    /// Bingham plastic (Stanway et al. 1987): `F = f_c sgn(v) + c0 v + f0`.
+    Bingham,
+    /// Bouc-Wen hysteresis (Wen 1976) with a viscous and a stiffness element.
+    BoucWen,
+    /// Spencer's modified Bouc-Wen (Spencer, Dyke, Sain & Carlson 1997): Bouc-Wen element in
+    /// series with an internal dashpot `c1`, plus accumulator stiffness `k1`.
+    Spencer,
+    /// Viscous Dahl (Dahl 1968; Ikhouane & Dyke 2007).
+    Dahl,
+    /// LuGre friction model (Canudas de Wit et al. 1995) as used for MR dampers (Jiménez &
+    /// Álvarez-Icaza 2005), with a Stribeck curve.
+    LuGre,
+    /// Hyperbolic tangent model (Kwok et al. 2006).
+    Tanh,
+    /// Non-parametric polynomial in velocity with one coefficient set per branch (sign of the
+    /// acceleration), coefficients linear in the current (Choi, Lee & Park 2001).
+    Polynomial,
+}
+
+impl ModelKind {
+    /// Every parametric model, in report order.
+    pub const ALL: [Self; 7] = [Self::Bingham, Self::BoucWen, Self::Spencer, Self::Dahl, Self::LuGre, Self::Tanh, Self::Polynomial];
+
+    /// Command-line / file name (`bouc-wen`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Bingham => "bingham",
+            Self::BoucWen => "bouc-wen",
+            Self::Spencer => "spencer",
+            Self::Dahl => "dahl",
+            Self::LuGre => "lugre",
+            Self::Tanh => "tanh",
+            Self::Polynomial => "polynomial",
+        }
+    }
+
+    /// Name in reports (`Spencer modified Bouc-Wen`).
+    pub fn title(self) -> &'static str {
+        match self {
+            Self::Bingham => "Bingham (Stanway 1987)",
+            Self::BoucWen => "Bouc-Wen",
+            Self::Spencer => "Spencer modified Bouc-Wen (1997)",
+            Self::Dahl => "viscous Dahl",
+            Self::LuGre => "LuGre",
+            Self::Tanh => "hyperbolic tangent (Kwok 2006)",
+            Self::Polynomial => "polynomial, two branches (Choi 2001)",
+        }
+    }
+
+    /// Parses a name (`bouc-wen`, `boucwen`, `bw`, `spencer`, ...).
+    pub fn parse(s: &str) -> Option<Self> {
+        match s.trim().to_ascii_lowercase().replace(['_', ' '], "-").as_str() {
+            "bingham" => Some(Self::Bingham),
+            "bouc-wen" | "boucwen" | "bw" => Some(Self::BoucWen),
+            "spencer" | "modified-bouc-wen" | "mbw" => Some(Self::Spencer),
+            "dahl" | "viscous-dahl" => Some(Self::Dahl),
+            "lugre" => Some(Self::LuGre),
+            "tanh" | "kwok" | "hyperbolic-tangent" => Some(Self::Tanh),
+            "polynomial" | "poly" | "choi" => Some(Self::Polynomial),
+            _ => None,
+        }
+    }
+
+    /// The model's dynamics.
+    pub fn dynamics(self) -> Box<dyn Dynamics> {
+        match self {
+            Self::Bingham => Box::new(Bingham),
+            Self::BoucWen => Box::new(BoucWen),
+            Self::Spencer => Box::new(Spencer),
+            Self::Dahl => Box::new(Dahl),
+            Self::LuGre => Box::new(LuGre),
+            Self::Tanh => Box::new(Tanh),
+            Self::Polynomial => Box::new(Polynomial),
+        }
+    }
+}
+
+/// What a parameter scales with, so that its search range follows the data (a 20 N damper and
+/// a 20 kN damper get the same relative ranges).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Scale {
+    /// Force: `max |F|` [N].
+    Force,
+    /// Damping: `max |F| / max |v|` [N·s/m].
+    Damping,
+    /// Stiffness: `max |F| / max |x|` [N/m].
+    Stiffness,
+    /// Inverse displacement: `1 / max |x|` [1/m].
+    InvDisplacement,
+    /// Inverse velocity: `1 / max |v|` [s/m].
+    InvVelocity,
+    /// Velocity: `max |v|` [m/s].
+    Velocity,
+    /// Dimensionless (the factors are the range).
+    One,
+}
+
+/// Characteristic magnitudes of a data set (all positive).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DataScales {
+    /// `max |F|` [N].
+    pub force_n: f64,
+    /// `max |v|` [m/s].
+    pub velocity_m_s: f64,
+    /// `max |x|` [m].
+    pub displacement_m: f64,
+}
+
+impl DataScales {
+    /// The magnitude a [`Scale`] stands for.
+    pub fn of(&self, s: Scale) -> f64 {
+        match s {
+            Scale::Force => self.force_n,
+            Scale::Damping => self.force_n / self.velocity_m_s,
+            Scale::Stiffness => self.force_n / self.displacement_m,
+            Scale::InvDisplacement => 1.0 / self.displacement_m,
+            Scale::InvVelocity => 1.0 / self.velocity_m_s,
+            Scale::Velocity => self.velocity_m_s,
+            Scale::One => 1.0,
+        }
+    }
+}
+
+/// One model parameter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParamSpec {
+    /// Symbol (`alpha`, `c0`).
+    pub name: &'static str,
+    /// SI unit.
+    pub unit: &'static str,
+    /// What it scales with.
+    pub scale: Scale,
+    /// Lower end of the search range, in units of the scale.
+    pub lo: f64,
+    /// Upper end of the search range, in units of the scale.
+    pub hi: f64,
+    /// Searched on a log scale (positive parameters spanning decades).
+    pub log: bool,
+    /// The force is linear in it and it does not enter the state equations (solved by linear
+    /// least squares inside the search).
+    pub linear: bool,
+    /// Depends on the command in a global model by default.
+    pub dependent: bool,
+}
+
+impl ParamSpec {
+    /// Physical range `(lo, hi)` for data of scales `s`.
+    pub fn range(&self, s: &DataScales) -> (f64, f64) {
+        let m = s.of(self.scale);
+        (self.lo * m, self.hi * m)
+    }
+}
+
+/// A forward damper model with internal states.
+///
+/// `p` is always the model's own parameter vector (in [`Dynamics::params`] order) at the
+/// current command; states live in `st`.
+pub trait Dynamics: Send + Sync {
+    /// Which model.
+    fn kind(&self) -> ModelKind;
+    /// Parameters in order.
+    fn params(&self) -> Vec<ParamSpec>;
+    /// Number of internal states (0 for algebraic models).
+    fn n_states(&self) -> usize;
+    /// Initial states at rest at displacement `x0`.
+    fn init(&self, _p: &[f64], _x0: f64, st: &mut [f64]) {
+        st.iter_mut().for_each(|s| *s = 0.0);
+    }
+    /// Time derivatives of the states.
+    fn rhs(&self, _p: &[f64], _st: &[f64], _x: f64, _v: f64, _out: &mut [f64]) {}
+    /// The force.
+    fn force(&self, p: &[f64], st: &[f64], x: f64, v: f64, a: f64) -> f64;
+    /// Regressors of the linear parameters: `F = Σ p_k φ_k + rest` over the indices of the
+    /// linear parameters, in order; `rest` (the part of the force that is not linear in them) is
+    /// returned. Only called for models with linear parameters.
+    fn basis(&self, p: &[f64], st: &[f64], x: f64, v: f64, a: f64, phi: &mut [f64]) -> f64;
+    /// An upper bound of the states' rate of change [1/s] at velocities up to `v_max` (chooses
+    /// the integration step: stiff when large against the sample rate).
+    fn rate_bound(&self, _p: &[f64], _v_max: f64) -> f64 {
+        0.0
+    }
+}
+
+/// How a command-dependent parameter varies with the (filtered) command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CommandLaw {
+    /// `p(u) = a + b u` (Spencer et al. 1997).
+    Linear,
+    /// `p(u) = a + b u + c u²` (captures the saturation of real coils over 0-1 A).
+    Quadratic,
+}
+
+impl CommandLaw {
+    /// Coefficients per dependent parameter.
+    pub fn terms(self) -> usize {
+        match self {
+            Self::Linear => 2,
+            Self::Quadratic => 3,
+        }
+    }
+    /// Parses `linear` / `quadratic`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "linear" => Some(Self::Linear),
+            "quadratic" => Some(Self::Quadratic),
+            _ => None,
+        }
+    }
+}
+
+/// One entry of a fit vector.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Slot {
+    /// Index of the model parameter.
+    pub param: usize,
+    /// Power of `u` it multiplies (0 for shared parameters and intercepts).
+    pub power: u32,
+    /// Display name (`alpha`, `alpha·u`, `alpha·u²`).
+    pub name: String,
+    /// Unit (the parameter's unit, divided by the command unit per power).
+    pub unit: String,
+}
+
+/// Maps a fit vector to model parameters at a command.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Layout {
+    /// The model.
+    pub model: ModelKind,
+    /// Slots of the fit vector, in order.
+    pub slots: Vec<Slot>,
+    /// Number of model parameters.
+    pub n_params: usize,
+    /// Whether a rig inertia term `m_e a` is appended (last slot) to the force.
+    pub rig_mass: bool,
+    /// Unit of the command (`A` or `V`), for slot units.
+    pub command_unit: String,
+}
+
+impl Layout {
+    /// A layout with one number per parameter (per-test fits, constant command).
+    pub fn per_test(model: ModelKind) -> Self {
+        let specs = model.dynamics().params();
+        let slots = specs.iter().enumerate().map(|(k, p)| Slot { param: k, power: 0, name: p.name.to_owned(), unit: p.unit.to_owned() }).collect();
+        Self { model, slots, n_params: specs.len(), rig_mass: false, command_unit: "A".into() }
+    }
+
+    /// A global layout: the model's default command-dependent parameters (or `dependent` by
+    /// name, when given) follow `law`; the others are shared. `rig_mass` appends an inertia term.
+    pub fn global(model: ModelKind, law: CommandLaw, dependent: Option<&[String]>, rig_mass: bool, command_unit: &str) -> Self {
+        let specs = model.dynamics().params();
+        let mut slots = Vec::new();
+        for (k, p) in specs.iter().enumerate() {
+            let dep = dependent.map_or(p.dependent, |d| d.iter().any(|n| n == p.name));
+            let powers = if dep { law.terms() } else { 1 };
+            for q in 0..powers as u32 {
+                let (name, unit) = match q {
+                    0 => (p.name.to_owned(), p.unit.to_owned()),
+                    1 => (format!("{}·u", p.name), format!("{}/{command_unit}", p.unit)),
+                    _ => (format!("{}·u²", p.name), format!("{}/{command_unit}²", p.unit)),
+                };
+                slots.push(Slot { param: k, power: q, name, unit });
+            }
+        }
+        if rig_mass {
+            slots.push(Slot { param: usize::MAX, power: 0, name: "m_e".into(), unit: "kg".into() });
+        }
+        Self { model, slots, n_params: specs.len(), rig_mass, command_unit: command_unit.into() }
+    }
+
+    /// Length of the fit vector.
+    pub fn len(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// True when the fit vector is empty (never for a real model).
+    pub fn is_empty(&self) -> bool {
+        self.slots.is_empty()
+    }
+
+    /// True when any parameter depends on the command.
+    pub fn is_command_dependent(&self) -> bool {
+        self.slots.iter().any(|s| s.power > 0)
+    }
+
+    /// Model parameters at command `u` from the fit vector `theta`, clamped to `ranges` (the
+    /// physical ranges) when given.
+    pub fn params_at(&self, theta: &[f64], u: f64, ranges: Option<&[(f64, f64)]>, out: &mut [f64]) {
+        out.iter_mut().for_each(|v| *v = 0.0);
+        for (s, th) in self.slots.iter().zip(theta) {
+            if s.param < self.n_params {
+                out[s.param] += th * u.powi(s.power as i32);
+            }
+        }
+        if let Some(r) = ranges {
+            for (k, v) in out.iter_mut().enumerate() {
+                let (lo, hi) = r[k];
+                if *v < lo.min(hi) {
+                    *v = lo.min(hi);
+                } else if *v > hi.max(lo) {
+                    *v = hi.max(lo);
+                }
+            }
+        }
+    }
+
+    /// The rig mass in `theta`, if the layout has one.
+    pub fn rig_mass(&self, theta: &[f64]) -> f64 {
+        if self.rig_mass { theta.last().copied().unwrap_or(0.0) } else { 0.0 }
+    }
+}

@@ -1,0 +1,156 @@
+//! Saved damper models (`--save MODEL.json`): the fitted model with its training data ids
+//! (sha256 of each source file), settings and metrics, so that a prediction months later says
+//! what it was trained on. Written atomically; read back with format and version checks.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::identify::{Identified, IdentifySettings, Window, predict, window};
+use crate::analysis::TestAnalysis;
+use crate::metrics::Metrics;
+use crate::ml::SvrModel;
+use crate::{CommandKind, DamperError, Result, RigRecord};
+
+/// `format` field of a saved model.
+pub const FORMAT: &str = "mrlab-damper-model";
+/// Current format version.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// One training record.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrainingRef {
+    /// Record id.
+    pub id: String,
+    /// Source file.
+    pub source: String,
+    /// SHA-256 of the source file.
+    pub sha256: String,
+    /// Command range of the record.
+    pub command: (f64, f64),
+    /// Nominal frequency [Hz].
+    pub frequency_hz: Option<f64>,
+    /// Nominal amplitude [m].
+    pub amplitude_m: Option<f64>,
+}
+
+impl TrainingRef {
+    /// The reference of a record.
+    pub fn of(rec: &RigRecord) -> Self {
+        Self { id: rec.id.clone(), source: rec.source.clone(), sha256: rec.sha256.clone(), command: rec.command.range(), frequency_hz: rec.nominal_frequency_hz, amplitude_m: rec.nominal_amplitude_m }
+    }
+}
+
+/// The fitted model itself.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum Fitted {
+    /// A parametric model.
+    Parametric(Box<Identified>),
+    /// The support-vector regressor.
+    Svr(Box<SvrModel>),
+}
+
+/// A saved model file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SavedModel {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// Format version.
+    pub format_version: u32,
+    /// mrlab version that wrote it.
+    pub mrlab_version: String,
+    /// `per-test` or `global`.
+    pub mode: String,
+    /// Current or voltage.
+    pub command_kind: CommandKind,
+    /// Command range of the training data (the model's validity range).
+    pub command_range: (f64, f64),
+    /// The model.
+    pub fitted: Fitted,
+    /// Identification settings.
+    pub settings: IdentifySettings,
+    /// Training records.
+    pub training: Vec<TrainingRef>,
+    /// Metrics on each training record.
+    pub metrics: Vec<(String, Metrics)>,
+}
+
+impl SavedModel {
+    /// Name of the model (`spencer`, `svr`).
+    pub fn model_name(&self) -> &'static str {
+        match &self.fitted {
+            Fitted::Parametric(id) => id.model.name(),
+            Fitted::Svr(_) => "svr",
+        }
+    }
+
+    /// Writes the model as pretty JSON, atomically.
+    ///
+    /// # Errors
+    /// I/O failures.
+    pub fn save(&self, path: &Path) -> Result<()> {
+        let mut s = serde_json::to_string_pretty(self).map_err(|e| DamperError::ModelFile { path: path.display().to_string(), message: e.to_string() })?;
+        s.push('\n');
+        mrlab_core::write_atomic(path, s.as_bytes()).map_err(|e| DamperError::ModelFile { path: path.display().to_string(), message: e.to_string() })
+    }
+
+    /// Reads a model file.
+    ///
+    /// # Errors
+    /// [`DamperError::ModelFile`] for unreadable files, malformed JSON (with line and column),
+    /// another format or a newer version.
+    pub fn load(path: &Path) -> Result<Self> {
+        let p = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| DamperError::ModelFile { path: p.clone(), message: format!("cannot read: {e}") })?;
+        let head: serde_json::Value = serde_json::from_str(&text).map_err(|e| DamperError::ModelFile { path: p.clone(), message: format!("line {}, column {}: {e}", e.line(), e.column()) })?;
+        match head.get("format").and_then(|v| v.as_str()) {
+            Some(FORMAT) => {}
+            other => return Err(DamperError::ModelFile { path: p, message: format!("expected \"format\": \"{FORMAT}\", found {}", other.map_or("nothing".to_owned(), |s| format!("\"{s}\""))) }),
+        }
+        let version = head.get("format_version").and_then(serde_json::Value::as_u64).unwrap_or(0);
+        if version == 0 || version > u64::from(FORMAT_VERSION) {
+            return Err(DamperError::ModelFile { path: p, message: format!("format_version {version} is not supported (this mrlab reads 1..={FORMAT_VERSION})") });
+        }
+        serde_json::from_str(&text).map_err(|e| DamperError::ModelFile { path: p, message: format!("line {}, column {}: {e}", e.line(), e.column()) })
+    }
+
+    /// Predicts a record over its fit window; warns (second value) when the record's command is
+    /// outside the training range or of another kind.
+    pub fn predict(&self, rec: &RigRecord, analysis: Option<&TestAnalysis>) -> (Vec<f64>, Window, Metrics, Vec<String>) {
+        let mut warnings = Vec::new();
+        let (lo, hi) = rec.command.range();
+        let tol = 1e-9 * (self.command_range.1 - self.command_range.0).abs().max(1.0);
+        if lo < self.command_range.0 - tol || hi > self.command_range.1 + tol {
+            warnings.push(format!(
+                "{}: command {}..{} {} is outside the training range {}..{} {}: the model extrapolates",
+                rec.id,
+                lo,
+                hi,
+                rec.command.kind().unit(),
+                self.command_range.0,
+                self.command_range.1,
+                self.command_kind.unit()
+            ));
+        }
+        if rec.command.kind() != self.command_kind {
+            warnings.push(format!("{}: the record's command is a {} but the model was trained on {}", rec.id, rec.command.kind().unit(), self.command_kind.unit()));
+        }
+        match &self.fitted {
+            Fitted::Parametric(id) => {
+                let (f, w, m) = predict(id, rec, analysis, &self.settings);
+                (f, w, m, warnings)
+            }
+            Fitted::Svr(svr) => {
+                let w = window(rec, analysis, self.settings.max_cycles, self.settings.warmup_cycles);
+                let (f, m) = svr.evaluate(rec, &w);
+                // report forces over the simulated range for a uniform interface
+                let mut full = vec![f64::NAN; w.sim.len()];
+                for (k, v) in f.iter().enumerate() {
+                    full[w.fit.start - w.sim.start + k] = *v;
+                }
+                (full, w, m, warnings)
+            }
+        }
+    }
+}

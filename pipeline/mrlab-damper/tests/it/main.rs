@@ -1,0 +1,12 @@
+//! Integration tests of mrlab-damper against independent references: analytic loops (energy,
+//! peak, C_eq, dynamic stiffness of a Bingham loop), the exact solution of the Dahl evolution
+//! (integrator order), known-parameter recovery, the inverse model, saved-model round trips,
+//! and the real Quiroz et al. (2022) records (per-test and cross-validated targets).
+
+mod analysis;
+mod data;
+mod identify;
+mod integrate;
+mod real;
+mod saved;
+mod synthetic;

@@ -1,0 +1,296 @@
+//! The damper model zoo fitted on the real records: per test, one global command-dependent
+//! model, cross-validation by held-out condition and current, the data-driven regressor, and
+//! the inverse model.
+
+use mrlab_damper::analysis::TestAnalysis;
+use mrlab_damper::identify::{Fold, Identified, IdentifySettings, cross_validate, identify_global, predict, window};
+use mrlab_damper::inverse::{Clamp, InverseModel};
+use mrlab_damper::metrics::median;
+use mrlab_damper::ml::{SvrSettings, train};
+use mrlab_damper::model::{Layout, ModelKind};
+use mrlab_damper::RigRecord;
+use mrlab_report::plot::{Style, XyPlot};
+use mrlab_report::{Cell, Inline, Section, Table, fmt_sig};
+
+use super::Ch5;
+use super::real::RealData;
+use crate::Result;
+use crate::rig::{GroupKey, fit_per_test, groups, parallel_map};
+
+/// Models fitted globally and cross-validated (the fast-to-fit and the most flexible).
+const GLOBAL_MODELS: [ModelKind; 4] = [ModelKind::Spencer, ModelKind::BoucWen, ModelKind::Tanh, ModelKind::Polynomial];
+
+/// Tests whose loops are shown: a typical one, the hardest, and one sampled at 200 Hz.
+const SHOWN: [&str; 3] = ["10mm1Hz0x5A", "25mm0x1Hz0A", "2mm5Hz1A"];
+
+pub(super) fn sections(ch: &mut Ch5<'_>, data: &RealData, progress: &mut dyn mrlab_core::Progress) -> Result<()> {
+    let pairs: Vec<(&RigRecord, Option<&TestAnalysis>)> = data.recs.iter().zip(&data.analyses).map(|(r, a)| (r, Some(a))).collect();
+    let s = IdentifySettings::default();
+    ch.param("ch5 identification", format!("seeded PSO ({} iterations, 10 + 3 x free parameters particles, seed {}) on {} cycles at {} samples/cycle, then Levenberg-Marquardt on {} cycles at {} samples/cycle; global models: {} law, rig mass term", s.iterations, s.seed, s.search_cycles, s.search_samples_per_cycle, s.max_cycles, s.fit_samples_per_cycle, "quadratic"));
+    // --- per test, every model
+    let mut per: Vec<(ModelKind, Vec<Identified>)> = Vec::new();
+    for m in ModelKind::ALL {
+        progress.start(&format!("chapter 5: {} per test", m.name()), Some(pairs.len() as u64));
+        per.push((m, fit_per_test(m, &pairs, &s, progress)?));
+        progress.finish();
+    }
+    let mut zoo = Section::new("model-zoo", "Damper models fitted per test on the real records");
+    zoo.rich(vec![
+        Inline::Text("Every model is a forward model F(x, v, u, t) integrated over the record (RK4, or the L-stable SDIRK2 where the model is stiff against the sample interval, with sub-steps chosen from the model's rates and checked by halving the step). Parameters in which the force is linear are solved by (sign-constrained) linear least squares inside the search; the shape parameters are searched by a seeded PSO and refined by Levenberg-Marquardt; intervals come from the Jacobian at the optimum, widened for the residuals' autocorrelation. Fit windows are four steady cycles after a one-cycle warm-up; metrics are computed at the full sample rate: ".into()),
+        Inline::Code("NRMSE = RMSE / max|F|".into()),
+        Inline::Text(".".into()),
+    ]);
+    let mut summary = Table::new("Per-test fit quality on the 30 real tests", &["model", "free / linear parameters", "median NRMSE", "worst NRMSE (test)", "median |energy error|", "median |peak error|", "largest step-halving change"]);
+    for (m, fits) in &per {
+        let nrmse: Vec<f64> = fits.iter().map(|f| f.per_record[0].1.nrmse).collect();
+        let (wi, wv) = nrmse.iter().enumerate().fold((0, 0.0f64), |acc, (i, v)| if *v > acc.1 { (i, *v) } else { acc });
+        let specs = m.dynamics().params();
+        let lin = specs.iter().filter(|p| p.linear).count();
+        summary.row(vec![
+            Cell::text(m.title()),
+            Cell::text(format!("{} / {}", specs.len() - lin, lin)),
+            Cell::sig(median(nrmse.iter().copied()), 3),
+            Cell::text(format!("{} ({})", fmt_sig(wv, 3), data.recs[wi].id)),
+            Cell::class(format!("{:.2} %", median(fits.iter().map(|f| f.per_record[0].1.energy_error_rel.abs())) * 100.0), "num"),
+            Cell::class(format!("{:.1} %", median(fits.iter().map(|f| f.per_record[0].1.peak_error_rel.abs())) * 100.0), "num"),
+            Cell::sig(fits.iter().map(|f| f.step_check.change_nrmse).fold(0.0f64, f64::max), 2),
+        ]);
+    }
+    zoo.table(summary);
+    // computed remarks on the table
+    let bw_fits = per.iter().find(|p| p.0 == ModelKind::BoucWen).map(|p| &p.1);
+    let dahl_fits = per.iter().find(|p| p.0 == ModelKind::Dahl).map(|p| &p.1);
+    if let (Some(b), Some(d)) = (bw_fits, dahl_fits) {
+        let same = b.iter().zip(d).filter(|(x, y)| (x.per_record[0].1.nrmse - y.per_record[0].1.nrmse).abs() <= 1e-3 * y.per_record[0].1.nrmse).count();
+        let n1 = b.iter().filter(|f| f.estimates.iter().any(|e| e.name == "n" && (e.value - 1.0).abs() < 1e-3)).count();
+        zoo.para(format!("The Bouc-Wen fits end at n = 1 with γ ≫ β on {n1} of {} tests; there the Bouc-Wen evolution ż = A v − β v|z| − γ|v| z becomes the viscous Dahl model ż = σ (v − |v| z), which is why the two rows agree ({same} tests within 0.1 %). Energy errors are near zero for every model with a viscous term solved by least squares: the residual is then orthogonal to the velocity, so the fitted force dissipates the measured energy.", b.len()));
+    }
+    let spencer = &per.iter().find(|p| p.0 == ModelKind::Spencer).map(|p| &p.1).cloned().unwrap_or_default();
+    let bw = &per.iter().find(|p| p.0 == ModelKind::BoucWen).map(|p| &p.1).cloned().unwrap_or_default();
+    let sp_med = median(spencer.iter().map(|f| f.per_record[0].1.nrmse));
+    let sp_worst = spencer.iter().map(|f| f.per_record[0].1.nrmse).fold(0.0f64, f64::max);
+    let bw_med = median(bw.iter().map(|f| f.per_record[0].1.nrmse));
+    zoo.para(format!(
+        "Targets of this work: per-test Bouc-Wen or Spencer median NRMSE ≤ 0.06 and worst ≤ 0.10. Spencer's model reaches a median of {} and a worst of {} ({}); the data's authors, with A = 300 and n = 2 fixed and four free parameters, report 0.062 and 0.100. The plain Bouc-Wen, without Spencer's internal dashpot, stays at a median of {}: its loop cannot roll off at low velocity.",
+        fmt_sig(sp_med, 3),
+        fmt_sig(sp_worst, 3),
+        if sp_med <= 0.06 && sp_worst <= 0.10 { "both met" } else { "not met" },
+        fmt_sig(bw_med, 3)
+    ));
+    ch.findings.push(format!("Spencer's modified Bouc-Wen fits the 30 real tests with a median NRMSE of {} (worst {}), against 0.062 / 0.100 reported by the data's authors with two parameters fixed; the plain Bouc-Wen stays at {}.", fmt_sig(sp_med, 3), fmt_sig(sp_worst, 3), fmt_sig(bw_med, 3)));
+    // full matrix
+    let mut header: Vec<&str> = vec!["test"];
+    header.extend(ModelKind::ALL.iter().map(|m| m.name()));
+    let mut full = Table::new("NRMSE of every model on every test (per-test fits)", &header);
+    for (k, r) in data.recs.iter().enumerate() {
+        let mut row = vec![Cell::text(&r.id)];
+        for (_, fits) in &per {
+            row.push(Cell::sig(fits[k].per_record[0].1.nrmse, 3));
+        }
+        full.row(row);
+    }
+    zoo.table(full);
+    // loops of the shown tests
+    for stem in SHOWN {
+        let Some(k) = data.recs.iter().position(|r| r.id == stem) else { continue };
+        let rec = &data.recs[k];
+        let a = &data.analyses[k];
+        let mut px = XyPlot::new(format!("{stem}: force vs displacement"), "displacement [mm]", "force [N]");
+        let mut pv = XyPlot::new(format!("{stem}: force vs velocity"), "velocity [mm/s]", "force [N]");
+        let (f_sp, w, _) = predict(&spencer[k], rec, Some(a), &s);
+        let (f_bw, _, _) = predict(&bw[k], rec, Some(a), &s);
+        let range = w.fit.clone();
+        let sim0 = w.sim.start;
+        let meas: Vec<usize> = range.clone().collect();
+        px.add("measured", meas.iter().map(|&i| (rec.x_m[i] * 1e3, rec.f_n[i])).collect(), Style::Points, 7);
+        px.add("Spencer", meas.iter().map(|&i| (rec.x_m[i] * 1e3, f_sp[i - sim0])).collect(), Style::Line, 0);
+        px.add("Bouc-Wen", meas.iter().map(|&i| (rec.x_m[i] * 1e3, f_bw[i - sim0])).collect(), Style::Dashed, 1);
+        pv.add("measured", meas.iter().map(|&i| (rec.v_m_s[i] * 1e3, rec.f_n[i])).collect(), Style::Points, 7);
+        pv.add("Spencer", meas.iter().map(|&i| (rec.v_m_s[i] * 1e3, f_sp[i - sim0])).collect(), Style::Line, 0);
+        pv.add("Bouc-Wen", meas.iter().map(|&i| (rec.v_m_s[i] * 1e3, f_bw[i - sim0])).collect(), Style::Dashed, 1);
+        let caption = format!(
+            "{stem} ({} Hz, {} samples per cycle): measured force (points) over the fit window and the per-test Spencer (NRMSE {}) and Bouc-Wen (NRMSE {}) fits.",
+            fmt_sig(a.excitation.frequency_hz, 3),
+            ((1.0 / a.excitation.frequency_hz) / rec.dt_s).round(),
+            fmt_sig(spencer[k].per_record[0].1.nrmse, 3),
+            fmt_sig(bw[k].per_record[0].1.nrmse, 3)
+        );
+        zoo.figure(&format!("fig-loop-x-{stem}"), px.png()?, format!("Force against displacement. {caption}"));
+        zoo.figure(&format!("fig-loop-v-{stem}"), pv.png()?, format!("Force against velocity (the same window). {caption}"));
+    }
+    // Spencer parameters of one test
+    if let Some(k) = data.recs.iter().position(|r| r.id == SHOWN[0]) {
+        let id = &spencer[k];
+        let mut t = Table::new(format!("Spencer parameters, {} (95 % intervals widened for residual autocorrelation, lag-1 ρ = {:.3})", SHOWN[0], id.residual_lag1), &["parameter", "value", "unit", "95 % interval"]);
+        for e in &id.estimates {
+            t.row(vec![Cell::text(&e.name), Cell::sig(e.value, 5), Cell::text(&e.unit), Cell::text(if e.fixed { "fixed".to_owned() } else { format!("{} … {}", fmt_sig(e.interval.0, 4), fmt_sig(e.interval.1, 4)) })]);
+        }
+        zoo.table(t);
+        if !id.warnings.is_empty() {
+            zoo.push(mrlab_report::Block::List(id.warnings.iter().map(|w| vec![Inline::Text(w.clone())]).collect()));
+        }
+        zoo.para("Identifiability: Spencer's α, c0, c1 and the yield displacement 1/A trade off against each other on a single sinusoid; the warnings list the correlated pairs. A negative k1 is the rig's moving mass (inertia m·a = −m ω² x looks like a negative stiffness on a sinusoid), which a per-test fit cannot separate from stiffness.");
+    }
+    let s200 = spencer.iter().zip(&data.recs).filter(|(_, r)| r.dt_s > 0.004).map(|(f, _)| f.step_check.change_nrmse).fold(0.0f64, f64::max);
+    zoo.para(format!("Records sampled at 200 Hz (the 2 mm and 25 mm tests) are integrated with sub-steps; halving the step changes the Spencer output by at most {} (in NRMSE units) on them, far below the fit errors.", fmt_sig(s200, 2)));
+    ch.sections.push(zoo);
+
+    // --- global models and cross-validation
+    let unit = "A";
+    let mut glob = Section::new("global-models", "One model for all tests, and how well it predicts tests it has not seen");
+    glob.para("A global model shares its shape parameters across all tests; its force parameters follow the coil current by a quadratic law p(u) = a + b u + c u² (Spencer et al. 1997 used a linear one; over 0-1 A this coil saturates), and a rig inertia term m_e·a separates the moving mass from stiffness across frequencies. It starts from the per-test fits (regression of their parameters on the current, and each test's shape) and is refined on two steady cycles of every test. Cross-validation refits it without a group of tests and predicts the group.");
+    let folds_cond = groups(&pairs, GroupKey::Condition);
+    let folds_cur = groups(&pairs, GroupKey::Command);
+    let mut globals: Vec<(ModelKind, Identified, Vec<Fold>, Vec<Fold>)> = Vec::new();
+    for m in GLOBAL_MODELS {
+        let per_m: Vec<&Identified> = per.iter().find(|p| p.0 == m).map(|p| p.1.iter().collect()).unwrap_or_default();
+        progress.start(&format!("chapter 5: {} global + cross-validation", m.name()), None);
+        let layout = Layout::global(m, s.law, None, s.rig_mass, unit);
+        let g = identify_global(m, layout, &pairs, &per_m, &s, &mut ())?;
+        // folds in parallel: each fold is an independent fit
+        let all: Vec<(String, Vec<usize>, bool)> = folds_cond.iter().map(|(l, i)| (l.clone(), i.clone(), true)).chain(folds_cur.iter().map(|(l, i)| (l.clone(), i.clone(), false))).collect();
+        let results = parallel_map(all.len(), |k| cross_validate(m, &pairs, &per_m, std::slice::from_ref(&(all[k].0.clone(), all[k].1.clone())), &s, unit, &mut ()), progress);
+        progress.finish();
+        let mut fc = Vec::new();
+        let mut fu = Vec::new();
+        for (r, (_, _, cond)) in results.into_iter().zip(&all) {
+            for f in r? {
+                if *cond { fc.push(f) } else { fu.push(f) }
+            }
+        }
+        globals.push((m, g, fc, fu));
+    }
+    // the data-driven regressor on the same splits
+    let windows: Vec<(&RigRecord, mrlab_damper::identify::Window)> = pairs.iter().map(|(r, a)| (*r, window(r, *a, s.max_cycles, s.warmup_cycles))).collect();
+    let svr_settings = SvrSettings::default();
+    let train_windows: Vec<(&RigRecord, mrlab_damper::identify::Window)> = pairs.iter().map(|(r, a)| (*r, window(r, *a, svr_settings.cycles, s.warmup_cycles))).collect();
+    let svr_all = train(&train_windows, &svr_settings)?;
+    let svr_in: Vec<f64> = windows.iter().map(|(r, w)| svr_all.evaluate(r, w).1.nrmse).collect();
+    let svr_fold = |groups: &[(String, Vec<usize>)]| -> Result<Vec<(String, f64)>> {
+        let res = parallel_map(groups.len(), |k| {
+            let idx = &groups[k].1;
+            let tr: Vec<_> = train_windows.iter().enumerate().filter(|(i, _)| !idx.contains(i)).map(|(_, w)| w.clone()).collect();
+            train(&tr, &svr_settings).map(|m| median(idx.iter().map(|&i| m.evaluate(windows[i].0, &windows[i].1).1.nrmse)))
+        }, &mut mrlab_core::NullProgress);
+        groups.iter().zip(res).map(|(g, r)| Ok((g.0.clone(), r?))).collect()
+    };
+    let svr_cond = svr_fold(&folds_cond)?;
+    let svr_cur = svr_fold(&folds_cur)?;
+    // tables
+    let mut header = vec!["held out".to_owned()];
+    header.extend(globals.iter().map(|g| g.0.name().to_owned()));
+    header.push("svr".into());
+    let hdr: Vec<&str> = header.iter().map(String::as_str).collect();
+    let mut tin = Table::new("Median NRMSE on the training tests (in sample)", &hdr);
+    let mut row = vec![Cell::text("none (all 30 tests)")];
+    row.extend(globals.iter().map(|g| Cell::sig(g.1.median_nrmse(), 3)));
+    row.push(Cell::sig(median(svr_in.iter().copied()), 3));
+    tin.row(row);
+    glob.table(tin);
+    for (title, which, svr) in [("Held out by amplitude and frequency (median NRMSE over the held-out tests)", true, &svr_cond), ("Held out by current (median NRMSE over the held-out tests)", false, &svr_cur)] {
+        let mut t = Table::new(title, &hdr);
+        let labels: Vec<String> = if which { folds_cond.iter().map(|f| f.0.clone()).collect() } else { folds_cur.iter().map(|f| f.0.clone()).collect() };
+        for l in &labels {
+            let mut row = vec![Cell::text(l)];
+            for g in &globals {
+                let folds = if which { &g.2 } else { &g.3 };
+                row.push(folds.iter().find(|f| &f.label == l).map_or(Cell::class("–", "muted"), |f| Cell::class(fmt_sig(f.median_nrmse, 3), if f.median_nrmse <= 0.12 { "good" } else { "warn" })));
+            }
+            row.push(svr.iter().find(|f| &f.0 == l).map_or(Cell::class("–", "muted"), |f| Cell::class(fmt_sig(f.1, 3), if f.1 <= 0.12 { "good" } else { "warn" })));
+            t.row(row);
+        }
+        glob.table(t);
+    }
+    // where each kind wins (computed)
+    let sp = globals.iter().find(|g| g.0 == ModelKind::Spencer);
+    if let Some((_, g, fc, fu)) = sp {
+        let inside: Vec<&Fold> = fc.iter().filter(|f| !is_extreme(&f.label)).collect();
+        let outside: Vec<&Fold> = fc.iter().filter(|f| is_extreme(&f.label)).collect();
+        let svr_inside = median(svr_cond.iter().filter(|f| !is_extreme(&f.0)).map(|f| f.1));
+        let svr_outside = median(svr_cond.iter().filter(|f| is_extreme(&f.0)).map(|f| f.1));
+        let sp_inside = median(inside.iter().map(|f| f.median_nrmse));
+        let sp_outside = median(outside.iter().map(|f| f.median_nrmse));
+        let worst_inside = inside.iter().map(|f| f.median_nrmse).fold(0.0f64, f64::max);
+        glob.rich(vec![
+            Inline::Strong("Where each kind wins. ".into()),
+            Inline::Text(format!(
+                "In sample the support-vector regressor reaches a median NRMSE of {} and the global Spencer model {}. Held out, the conditions inside the training range (10 mm at 1 Hz, 5 mm at 3 Hz, 25 mm at 0.25 and 0.5 Hz: velocities and amplitudes bracketed by other tests) are predicted by Spencer's model with a median NRMSE of {} (worst held-out condition {}), by the regressor with {}. The extreme conditions (2 mm at 5 Hz, the smallest stroke; 25 mm at 0.1 Hz, the slowest) are extrapolation: Spencer {}, regressor {}. Held-out currents: Spencer {} (0 and 1 A are outside the training range of the other folds).",
+                fmt_sig(median(svr_in.iter().copied()), 3),
+                fmt_sig(g.median_nrmse(), 3),
+                fmt_sig(sp_inside, 3),
+                fmt_sig(worst_inside, 3),
+                fmt_sig(svr_inside, 3),
+                fmt_sig(sp_outside, 3),
+                fmt_sig(svr_outside, 3),
+                fmt_sig(median(fu.iter().map(|f| f.median_nrmse)), 3)
+            )),
+        ]);
+        ch.findings.push(format!(
+            "A single Spencer model for all 30 tests (quadratic in the current) predicts held-out amplitude/frequency conditions inside the training range with a median NRMSE of {} (target ≤ 0.12), and extrapolates to the slowest and smallest strokes with {}; the support-vector regressor gives {} and {} on the same splits.",
+            fmt_sig(sp_inside, 3),
+            fmt_sig(sp_outside, 3),
+            fmt_sig(svr_inside, 3),
+            fmt_sig(svr_outside, 3)
+        ));
+        let mut t = Table::new("Global Spencer model: parameters (95 % intervals)", &["parameter", "value", "unit", "95 % interval"]);
+        for e in &g.estimates {
+            t.row(vec![Cell::text(&e.name), Cell::sig(e.value, 5), Cell::text(&e.unit), Cell::text(if e.fixed { "fixed".to_owned() } else { format!("{} … {}", fmt_sig(e.interval.0, 4), fmt_sig(e.interval.1, 4)) })]);
+        }
+        glob.table(t);
+        // inverse model check on the global Spencer model
+        inverse_check(&mut glob, g, &data.recs)?;
+    }
+    ch.sections.push(glob);
+    Ok(())
+}
+
+/// The held-out conditions outside the range of the others (smallest stroke, slowest test).
+fn is_extreme(label: &str) -> bool {
+    label.starts_with("2 mm") || label.contains("0.1 Hz")
+}
+
+/// forward(inverse(F)) = F inside the achievable range, clamping outside, along a record.
+fn inverse_check(sec: &mut Section, g: &Identified, recs: &[RigRecord]) -> Result<()> {
+    let Some(rec) = recs.iter().find(|r| r.id == "10mm1Hz0x5A") else { return Ok(()) };
+    let mut inv = InverseModel::new(g, (0.0, 1.0));
+    let model = g.model.dynamics();
+    let mut st = vec![0.0; model.n_states()];
+    let mut p = vec![0.0; g.layout.n_params];
+    g.layout.params_at(&g.theta, 0.5, Some(&g.ranges), &mut p);
+    model.init(&p, rec.x_m[0], &mut st);
+    let (mut worst, mut clamped, mut n) = (0.0f64, 0usize, 0usize);
+    let mut out_of_range = 0usize;
+    // states along the record at 0.5 A; at each state request forces across and beyond the band
+    let inp_u = [0.5];
+    let inp = mrlab_damper::integrate::SimInput { dt: rec.dt_s, x: &rec.x_m, v: &rec.v_m_s, a: &rec.a_m_s2, u: &inp_u };
+    let pm = mrlab_damper::integrate::ParamMap { layout: &g.layout, theta: &g.theta, ranges: &g.ranges };
+    let mut states: Vec<(usize, Vec<f64>)> = Vec::new();
+    mrlab_damper::integrate::simulate(model.as_ref(), &pm, &inp, mrlab_damper::integrate::Scheme::Auto, |i, _, s| {
+        if i % 50 == 0 {
+            states.push((i, s.to_vec()));
+        }
+    });
+    for (i, s) in &states {
+        let (x, v, a) = (rec.x_m[*i], rec.v_m_s[*i], rec.a_m_s2[*i]);
+        let f0 = inv.force_at(0.0, s, x, v, a);
+        let f1 = inv.force_at(1.0, s, x, v, a);
+        for frac in [-0.2, 0.1, 0.5, 0.9, 1.2] {
+            let target = f0 + frac * (f1 - f0);
+            let r = inv.command(target, s, x, v, a);
+            n += 1;
+            if (0.0..=1.0).contains(&frac) {
+                worst = worst.max((r.force_n - target).abs() / (f1 - f0).abs().max(1e-9));
+            } else {
+                out_of_range += 1;
+                clamped += usize::from(r.clamp != Clamp::None);
+            }
+        }
+    }
+    sec.para(format!(
+        "Inverse model (the command for a requested force, for the chapter-8 controllers): along the 10 mm / 1 Hz record at {} states, forces requested inside the achievable band [F(0 A), F(1 A)] are met to within {:.1e} of the band width after inversion ({n} requests); all {clamped} of {out_of_range} requests outside the band return the nearest end of the range, flagged as clamped.",
+        states.len(),
+        worst
+    ));
+    let _ = st;
+    Ok(())
+}

@@ -1,0 +1,368 @@
+//! Damper-rig records from what ingest reads: ingested Parquet files, ingest output directories
+//! (selected by condition through their `index.json`), or instrument files parsed on the fly.
+
+use std::path::{Path, PathBuf};
+
+use mrlab_damper::{Command, CommandKind, RawRig, RigRecord};
+use mrlab_ingest::select::{Filter, Subject};
+use mrlab_ingest::{DatasetIndex, Quantity, Test, TestKind};
+
+use crate::{ReproError, Result};
+
+/// A rig record with the conditions ingest found for it.
+#[derive(Debug, Clone)]
+pub struct LoadedRecord {
+    /// The record.
+    pub record: RigRecord,
+    /// Ingest conditions (SI).
+    pub conditions: mrlab_ingest::Conditions,
+}
+
+/// Converts an ingested damper-rig test into a record.
+///
+/// The command is a current or voltage column when the test has one (constant columns become a
+/// constant command), else the current in its conditions (file name, sidecar). A column named
+/// like a command whose unit ingest could not read is an error, never a silent guess.
+///
+/// # Errors
+/// [`ReproError::Damper`] naming the source and column (no force, no displacement, no command,
+/// a command in unknown units, non-uniform time, too short).
+pub fn record_from_test(test: &Test, source: &str, sha256: &str) -> Result<RigRecord> {
+    let col = |q: Quantity| test.column(q).map(|c| c.values.clone());
+    for c in &test.columns {
+        let n = c.source_name.to_lowercase();
+        if c.quantity == Quantity::Other && (n.contains("current") || n.contains("voltage") || n.contains("command")) {
+            let head = if c.source_unit.is_empty() { c.source_name.clone() } else { format!("{} ({})", c.source_name, c.source_unit) };
+            let what = if n.contains("current") { format!("a current in '{}'; expected A or mA (a voltage command belongs in a column named 'voltage (V)')", c.source_unit) } else { format!("a command in '{}'; expected a current (A, mA) or a voltage (V, mV)", c.source_unit) };
+            return Err(ReproError::Damper(mrlab_damper::DamperError::Record { source_name: source.to_owned(), column: head, message: what }));
+        }
+    }
+    let series = |q: Quantity, kind: CommandKind| -> Option<Command> {
+        let v = col(q)?;
+        let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(*x), b.max(*x)));
+        Some(if hi - lo <= 1e-9 * hi.abs().max(1e-12) { Command::Constant { value: lo, kind } } else { Command::Series { values: v, kind } })
+    };
+    let command = series(Quantity::Current, CommandKind::Current)
+        .or_else(|| series(Quantity::Voltage, CommandKind::Voltage))
+        .or_else(|| test.conditions.current_a.map(|value| Command::Constant { value, kind: CommandKind::Current }));
+    let raw = RawRig {
+        id: test.id.clone(),
+        source: source.to_owned(),
+        sha256: sha256.to_owned(),
+        t_s: col(Quantity::Time),
+        dt_s: None,
+        x_m: col(Quantity::Displacement),
+        v_m_s: col(Quantity::Velocity),
+        f_n: col(Quantity::Force),
+        command,
+        nominal_frequency_hz: test.conditions.frequency_hz,
+        nominal_amplitude_m: test.conditions.amplitude_m,
+    };
+    Ok(RigRecord::new(raw)?)
+}
+
+fn subject<'a>(t: &'a Test) -> Subject<'a> {
+    Subject { id: &t.id, kind: t.kind, conditions: &t.conditions }
+}
+
+/// Loads every damper-rig test of `inputs` that `filter` accepts, in a stable order (inputs in
+/// the given order; tests of a directory by id).
+///
+/// An input is an ingested Parquet file, an ingest output directory (with `index.json`), or an
+/// instrument file, parsed with its sidecar (`NAME.toml` or `NAME.ext.toml`) when present.
+///
+/// # Errors
+/// Unreadable inputs, malformed files, or records that fail validation.
+pub fn load_records(inputs: &[PathBuf], filter: Option<&Filter>) -> Result<Vec<LoadedRecord>> {
+    let mut out = Vec::new();
+    for input in inputs {
+        if input.is_dir() && !input.join(DatasetIndex::FILE).exists() {
+            // a plain folder of instrument files: each file in name order (sidecars skipped)
+            let mut files: Vec<PathBuf> = std::fs::read_dir(input)
+                .map_err(|e| ReproError::Dataset { id: input.display().to_string(), message: format!("cannot list: {e}") })?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.is_file() && !p.extension().is_some_and(|e| e == "toml" || e == "json") && !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.')))
+                .collect();
+            files.sort();
+            if files.is_empty() {
+                return Err(ReproError::Dataset { id: input.display().to_string(), message: "an empty folder: expected instrument files or an `mrlab ingest --out` directory".into() });
+            }
+            out.extend(load_records(&files, filter)?);
+        } else if input.is_dir() {
+            let index = DatasetIndex::load(input)?;
+            if index.tests.is_empty() {
+                return Err(ReproError::Dataset { id: input.display().to_string(), message: "index.json lists no tests".into() });
+            }
+            let mut entries: Vec<_> = index.tests.iter().filter(|e| e.kind == TestKind::DamperRig).collect();
+            entries.sort_by(|a, b| a.id.cmp(&b.id));
+            for e in entries {
+                if let Some(f) = filter {
+                    if !f.matches(&Subject { id: &e.id, kind: e.kind, conditions: &e.conditions }) {
+                        continue;
+                    }
+                }
+                let stored = mrlab_ingest::read_test(&input.join(&e.file))?;
+                let record = record_from_test(&stored.test, &stored.provenance.source_path, &stored.provenance.source_sha256)?;
+                out.push(LoadedRecord { record, conditions: stored.test.conditions.clone() });
+            }
+        } else if input.extension().is_some_and(|e| e.eq_ignore_ascii_case("parquet")) {
+            let stored = mrlab_ingest::read_test(input)?;
+            if stored.test.kind != TestKind::DamperRig {
+                return Err(ReproError::Dataset { id: input.display().to_string(), message: format!("expected a damper-rig test, found a {:?} test", stored.test.kind) });
+            }
+            if filter.is_some_and(|f| !f.matches(&subject(&stored.test))) {
+                continue;
+            }
+            let record = record_from_test(&stored.test, &stored.provenance.source_path, &stored.provenance.source_sha256)?;
+            out.push(LoadedRecord { record, conditions: stored.test.conditions.clone() });
+        } else {
+            let sidecar = sidecar_for(input).map(|p| mrlab_ingest::Sidecar::read(&p)).transpose()?;
+            let parsed = mrlab_ingest::parse_file(input, None, sidecar.as_ref(), None)?;
+            let rig: Vec<&Test> = parsed.tests.iter().filter(|t| t.kind == TestKind::DamperRig).collect();
+            if rig.is_empty() {
+                // a table that looks like a rig record but lacks a column gets the record's own
+                // error (which column, what was expected)
+                if let Some(t) = parsed.tests.iter().find(|t| t.column(Quantity::Displacement).is_some() || t.column(Quantity::Force).is_some()) {
+                    record_from_test(t, &input.display().to_string(), &parsed.sha256)?;
+                }
+                return Err(ReproError::Dataset { id: input.display().to_string(), message: "no damper-rig test in this file (expected columns such as time (s), displacement (mm), force (N))".into() });
+            }
+            for t in rig {
+                if filter.is_some_and(|f| !f.matches(&subject(t))) {
+                    continue;
+                }
+                let record = record_from_test(t, &input.display().to_string(), &parsed.sha256)?;
+                out.push(LoadedRecord { record, conditions: t.conditions.clone() });
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The sidecar of an instrument file: `NAME.toml` next to `NAME.ext`, or `NAME.ext.toml`.
+pub fn sidecar_for(path: &Path) -> Option<PathBuf> {
+    let mut long = path.as_os_str().to_owned();
+    long.push(".toml");
+    let long = PathBuf::from(long);
+    if long.exists() {
+        return Some(long);
+    }
+    let short = path.with_extension("toml");
+    (short != path && short.exists()).then_some(short)
+}
+
+/// Analyses every record that is a sinusoid test (others get `None`: random-excitation records
+/// are fitted without cycles), in parallel, in input order.
+pub fn analyze_all(recs: &[&RigRecord], s: &mrlab_damper::analysis::AnalysisSettings) -> Vec<std::result::Result<mrlab_damper::analysis::TestAnalysis, mrlab_damper::DamperError>> {
+    parallel_map(recs.len(), |i| mrlab_damper::analysis::analyze(recs[i], s), &mut mrlab_core::NullProgress)
+}
+
+/// Runs `f(0..n)` on all cores, returns the results in index order; `progress` advances by one
+/// per finished item (from the calling thread).
+pub fn parallel_map<T: Send, F: Fn(usize) -> T + Sync>(n: usize, f: F, progress: &mut dyn mrlab_core::Progress) -> Vec<T> {
+    let workers = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get).min(n.max(1));
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let (tx, rx) = std::sync::mpsc::channel::<(usize, T)>();
+    let mut slots: Vec<Option<T>> = (0..n).map(|_| None).collect();
+    std::thread::scope(|sc| {
+        for _ in 0..workers {
+            let tx = tx.clone();
+            let (next, f) = (&next, &f);
+            sc.spawn(move || loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                if i >= n {
+                    break;
+                }
+                if tx.send((i, f(i))).is_err() {
+                    break;
+                }
+            });
+        }
+        drop(tx);
+        for (i, v) in rx {
+            slots[i] = Some(v);
+            progress.advance(1);
+        }
+    });
+    slots.into_iter().flatten().collect()
+}
+
+/// Per-test identification of `model` on every record (in parallel, each seeded the same).
+///
+/// # Errors
+/// The first fit that fails.
+pub fn fit_per_test(
+    model: mrlab_damper::model::ModelKind,
+    pairs: &[(&RigRecord, Option<&mrlab_damper::analysis::TestAnalysis>)],
+    s: &mrlab_damper::identify::IdentifySettings,
+    progress: &mut dyn mrlab_core::Progress,
+) -> Result<Vec<mrlab_damper::identify::Identified>> {
+    let layout = mrlab_damper::model::Layout::per_test(model);
+    let results = parallel_map(pairs.len(), |i| mrlab_damper::identify::identify(model, layout.clone(), &[pairs[i]], s, None, &mut ()), progress);
+    results.into_iter().map(|r| r.map_err(ReproError::from)).collect()
+}
+
+/// How records are grouped for cross-validation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GroupKey {
+    /// Same amplitude and frequency.
+    Condition,
+    /// Same frequency.
+    Frequency,
+    /// Same amplitude.
+    Amplitude,
+    /// Same command (current or voltage).
+    Command,
+}
+
+impl GroupKey {
+    /// Parses `condition`, `frequency`, `amplitude`, `current` (or `command`).
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "condition" => Some(Self::Condition),
+            "frequency" => Some(Self::Frequency),
+            "amplitude" => Some(Self::Amplitude),
+            "current" | "command" | "voltage" => Some(Self::Command),
+            _ => None,
+        }
+    }
+}
+
+fn round3(v: f64) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let e = v.abs().log10().floor() as i32 - 2;
+    let m = 10f64.powi(e);
+    (v / m).round() * m
+}
+
+/// Nominal (or detected) frequency [Hz] and amplitude [m] of a record, to three digits.
+pub fn nominal(rec: &RigRecord, a: Option<&mrlab_damper::analysis::TestAnalysis>) -> (Option<f64>, Option<f64>) {
+    let f = rec.nominal_frequency_hz.or_else(|| a.map(|a| a.excitation.frequency_hz)).map(round3);
+    let x = rec.nominal_amplitude_m.or_else(|| a.map(|a| a.excitation.amplitude)).map(round3);
+    (f, x)
+}
+
+/// Groups of record indices sharing a key, labelled, in order of first appearance.
+pub fn groups(pairs: &[(&RigRecord, Option<&mrlab_damper::analysis::TestAnalysis>)], key: GroupKey) -> Vec<(String, Vec<usize>)> {
+    let mut out: Vec<(String, Vec<usize>)> = Vec::new();
+    for (i, (r, a)) in pairs.iter().enumerate() {
+        let (f, x) = nominal(r, *a);
+        let fs = f.map_or("? Hz".to_owned(), |v| format!("{v} Hz"));
+        let xs = x.map_or("? mm".to_owned(), |v| format!("{} mm", round3(v * 1e3)));
+        let label = match key {
+            GroupKey::Condition => format!("{xs} at {fs}"),
+            GroupKey::Frequency => fs,
+            GroupKey::Amplitude => xs,
+            GroupKey::Command => {
+                let (lo, hi) = r.command.range();
+                let unit = r.command.kind().unit();
+                if lo == hi { format!("{} {unit}", round3(lo)) } else { format!("{}-{} {unit}", round3(lo), round3(hi)) }
+            }
+        };
+        match out.iter_mut().find(|g| g.0 == label) {
+            Some(g) => g.1.push(i),
+            None => out.push((label, vec![i])),
+        }
+    }
+    out
+}
+
+/// The rig analysis as condition tables (built and aggregated with polars).
+#[derive(Debug, Clone)]
+pub struct CycleTables {
+    /// One row per kept cycle: test, condition, command, nominal frequency and amplitude, cycle
+    /// number and every metric.
+    pub cycles: mrlab_ingest::frame::Frame,
+    /// One row per test: mean and cycle-to-cycle sd of every metric, the off-state peak force
+    /// of the same condition, controllable force and dynamic range.
+    pub tests: mrlab_ingest::frame::Frame,
+    /// (test, controllable force [N], dynamic range) for tests with an off-state partner.
+    pub dynamic_range: Vec<(String, f64, f64)>,
+}
+
+impl CycleTables {
+    /// The per-test table as JSON rows.
+    pub fn by_test_json(&self) -> serde_json::Value {
+        self.tests.to_json()
+    }
+}
+
+/// Builds the condition tables of analysed records. The controllable force and the dynamic range
+/// (eqs. 5.1-5.3 in their measured form) compare each test's mean peak force with the off-state
+/// test (command 0) of the same amplitude and frequency: `F_c = F(I) − F(0)`, `D = F(I) / F(0)`.
+///
+/// # Errors
+/// Table operation failures.
+pub fn cycle_tables(pairs: &[(&RigRecord, Option<&mrlab_damper::analysis::TestAnalysis>)]) -> Result<CycleTables> {
+    use mrlab_damper::analysis::CYCLE_COLUMNS;
+    let mut test = Vec::new();
+    let mut cond = Vec::new();
+    let mut unit = Vec::new();
+    let mut num: Vec<Vec<f64>> = vec![Vec::new(); 4 + CYCLE_COLUMNS.len()];
+    for (r, a) in pairs {
+        let Some(a) = a else { continue };
+        let (f, x) = nominal(r, Some(a));
+        let label = groups(&[(*r, Some(a))], GroupKey::Condition).first().map(|g| g.0.clone()).unwrap_or_default();
+        for c in &a.cycles {
+            test.push(r.id.clone());
+            cond.push(label.clone());
+            unit.push(r.command.kind().unit().to_owned());
+            num[0].push(a.command.unwrap_or(f64::NAN));
+            num[1].push(f.unwrap_or(f64::NAN));
+            num[2].push(x.unwrap_or(f64::NAN));
+            num[3].push(c.index as f64);
+            for (k, v) in c.values().iter().enumerate() {
+                num[4 + k].push(*v);
+            }
+        }
+    }
+    let mut named: Vec<(String, String, Vec<f64>)> = vec![
+        ("command".into(), unit.first().cloned().unwrap_or_else(|| "A".into()), std::mem::take(&mut num[0])),
+        ("nominal_frequency_hz".into(), "Hz".into(), std::mem::take(&mut num[1])),
+        ("nominal_amplitude_m".into(), "m".into(), std::mem::take(&mut num[2])),
+        ("cycle".into(), "1".into(), std::mem::take(&mut num[3])),
+    ];
+    for (k, (name, u)) in CYCLE_COLUMNS.iter().enumerate() {
+        named.push(((*name).to_owned(), (*u).to_owned(), std::mem::take(&mut num[4 + k])));
+    }
+    let cycles = mrlab_ingest::frame::Frame::new(vec![("test".into(), test), ("condition".into(), cond), ("command_unit".into(), unit)], named)?;
+    let metrics: Vec<&str> = CYCLE_COLUMNS.iter().map(|c| c.0).collect();
+    let by_test = cycles.group_mean_sd(&["test", "condition", "command_unit", "command", "nominal_frequency_hz", "nominal_amplitude_m"], &metrics)?;
+    let off = by_test.filter_eq("command", 0.0)?.select(&["condition", "peak_force_n_mean"])?.rename("peak_force_n_mean", "off_state_peak_force_n")?;
+    let joined = by_test.join_left(&off, &["condition"])?;
+    let ids = joined.text("test")?;
+    let peak = joined.num("peak_force_n_mean")?;
+    let peak_off = joined.num("off_state_peak_force_n")?;
+    let fc: Vec<f64> = peak.iter().zip(&peak_off).map(|(p, o)| p - o).collect();
+    let d: Vec<f64> = peak.iter().zip(&peak_off).map(|(p, o)| p / o).collect();
+    let tests = joined.with_num("controllable_force_n", "N", fc.clone())?.with_num("dynamic_range", "1", d.clone())?;
+    let dynamic_range = ids.into_iter().zip(fc).zip(d).filter(|((_, f), _)| f.is_finite()).map(|((i, f), d)| (i, f, d)).collect();
+    Ok(CycleTables { cycles, tests, dynamic_range })
+}
+
+/// Writes `cycles.parquet` and `tests.parquet` into `dir` (zstd, units in the field metadata),
+/// each atomically.
+///
+/// # Errors
+/// Table conversion or I/O failures.
+pub fn write_tables(dir: &Path, t: &CycleTables) -> Result<()> {
+    for (name, frame) in [("cycles", &t.cycles), ("tests", &t.tests)] {
+        let test = frame.to_test(name)?;
+        let prov = mrlab_ingest::Provenance {
+            test_id: name.into(),
+            kind: TestKind::Table,
+            source_path: "mrlab rig analyze".into(),
+            source_sha256: String::new(),
+            parser: "mrlab-damper analysis".into(),
+            parser_version: mrlab_ingest::PARSER_VERSION.into(),
+            scaling: Vec::new(),
+            conditions: Default::default(),
+            metadata: vec![("description".into(), if name == "cycles" { "one row per steady cycle".into() } else { "one row per test: mean and sd over its cycles, off-state peak force, controllable force, dynamic range".into() })],
+            source_lines: (1, frame.height()),
+        };
+        mrlab_ingest::write_test(&dir.join(format!("{name}.parquet")), &test, &prov, 3, 1 << 16)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,355 @@
+//! `mrlab rig analyze`, `mrlab fit damper`, `mrlab damper predict`.
+
+use std::path::Path;
+
+use anyhow::Context as _;
+use mrlab_core::Progress as _;
+use mrlab_damper::analysis::{AnalysisSettings, TestAnalysis};
+use mrlab_damper::identify::{Identified, IdentifySettings, cross_validate, identify_global};
+use mrlab_damper::law::fit_laws;
+use mrlab_damper::ml::{SvrSettings, train};
+use mrlab_damper::model::{CommandLaw, Layout, ModelKind};
+use mrlab_damper::saved::{FORMAT, FORMAT_VERSION, Fitted, SavedModel, TrainingRef};
+use mrlab_damper::RigRecord;
+use mrlab_ingest::select::Filter;
+use mrlab_repro::rig::{GroupKey, LoadedRecord, analyze_all, fit_per_test, groups, load_records};
+
+use super::Global;
+use crate::cli::{DamperPredictArgs, FitDamperArgs, FitModeArg, RigAnalyzeArgs, RigInputs};
+use crate::output::{BadInput, Failure, print_json};
+
+fn bad(msg: impl Into<String>) -> Failure {
+    Failure::bad_input(BadInput(msg.into()))
+}
+
+fn load(inputs: &RigInputs) -> Result<Vec<LoadedRecord>, Failure> {
+    let filter = inputs.filter.as_deref().map(Filter::parse).transpose().map_err(Failure::bad_input)?;
+    for p in &inputs.inputs {
+        if !p.exists() {
+            return Err(bad(format!("{}: no such file or directory", p.display())));
+        }
+    }
+    let recs = load_records(&inputs.inputs, filter.as_ref()).map_err(anyhow::Error::from)?;
+    if recs.is_empty() {
+        return Err(bad(match &inputs.filter {
+            Some(f) => format!("no damper-rig test matches --where '{f}'"),
+            None => "no damper-rig tests in the inputs".to_owned(),
+        }));
+    }
+    Ok(recs)
+}
+
+fn fmt(v: f64, digits: usize) -> String {
+    mrlab_report::fmt_sig(v, digits)
+}
+
+pub fn analyze(a: RigAnalyzeArgs, g: &mut Global) -> Result<(), Failure> {
+    let recs = load(&a.inputs)?;
+    let settings = AnalysisSettings { smoothing_cutoff_factor: (a.smooth > 0.0).then_some(a.smooth), transient_cycles: a.transient_cycles, remove_force_offset: !a.keep_force_offset, ..AnalysisSettings::default() };
+    let refs: Vec<&RigRecord> = recs.iter().map(|r| &r.record).collect();
+    let results = analyze_all(&refs, &settings);
+    let mut analyses = Vec::new();
+    for (r, res) in refs.iter().zip(results) {
+        match res {
+            Ok(an) => analyses.push((*r, an)),
+            Err(e) => return Err(Failure::bad_input(anyhow::Error::from(e).context(format!("analysing {}", r.id)))),
+        }
+    }
+    let pairs: Vec<(&RigRecord, Option<&TestAnalysis>)> = analyses.iter().map(|(r, an)| (*r, Some(an))).collect();
+    let tables = mrlab_repro::rig::cycle_tables(&pairs).map_err(anyhow::Error::from)?;
+    // Ceq(I) laws per amplitude and frequency, where a group has at least three commands
+    let mut laws = Vec::new();
+    for (label, idx) in groups(&pairs, GroupKey::Condition) {
+        let pts: Vec<(f64, f64, f64)> = idx.iter().filter_map(|&i| {
+            let an = &analyses[i].1;
+            let c = an.metric("ceq_n_s_m")?;
+            Some((an.command?, c.mean, c.sd))
+        }).collect();
+        if pts.len() < 3 {
+            continue;
+        }
+        let (i, c): (Vec<f64>, Vec<f64>) = pts.iter().map(|p| (p.0, p.1)).unzip();
+        let sd: Vec<f64> = pts.iter().map(|p| p.2).collect();
+        if let Ok(fits) = fit_laws(&i, &c, Some(&sd)) {
+            laws.push((label, fits));
+        }
+    }
+    if let Some(out) = &a.out {
+        std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+        mrlab_repro::rig::write_tables(out, &tables).map_err(anyhow::Error::from)?;
+        let json = serde_json::json!({"analyses": analyses.iter().map(|(_, an)| an).collect::<Vec<_>>(), "ceq_laws": laws});
+        mrlab_core::write_atomic(out.join("analysis.json"), format!("{}\n", serde_json::to_string_pretty(&json).map_err(anyhow::Error::from)?).as_bytes()).with_context(|| format!("writing {}", out.display()))?;
+    }
+    if g.json {
+        print_json(&serde_json::json!({"analyses": analyses.iter().map(|(_, an)| an).collect::<Vec<_>>(), "by_test": tables.by_test_json(), "ceq_laws": laws}))?;
+        return Ok(());
+    }
+    println!("{:<22} {:>8} {:>7} {:>7} {:>6} {:>16} {:>16} {:>14} {:>16} {:>14}", "test", "command", "f [Hz]", "X [mm]", "cycles", "F_max+ [N]", "F_max- [N]", "E [J]", "Ceq [N·s/m]", "K_dyn [N/m]");
+    for (r, an) in &analyses {
+        let m = |n: &str| an.metric(n).map_or("–".to_owned(), |s| format!("{}±{}", fmt(s.mean, 4), fmt(s.sd, 2)));
+        let cmd = an.command.map_or("series".to_owned(), |c| format!("{} {}", fmt(c, 3), an.command_unit));
+        println!(
+            "{:<22} {:>8} {:>7} {:>7} {:>6} {:>16} {:>16} {:>14} {:>16} {:>14}",
+            r.id,
+            cmd,
+            fmt(an.excitation.frequency_hz, 4),
+            fmt(an.excitation.amplitude * 1e3, 4),
+            format!("{}/{}", an.cycles.len(), an.cycles_found),
+            m("peak_tension_n"),
+            m("peak_compression_n"),
+            m("energy_j"),
+            m("ceq_n_s_m"),
+            m("dynamic_stiffness_n_m")
+        );
+    }
+    if !tables.dynamic_range.is_empty() {
+        println!("\ndynamic range against the off-state test of the same amplitude and frequency (eqs. 5.1-5.3):");
+        for d in &tables.dynamic_range {
+            println!("  {:<22} controllable force {:>9} N, dynamic range {:>7}", d.0, fmt(d.1, 4), fmt(d.2, 4));
+        }
+    }
+    for (label, fits) in &laws {
+        let crit = if fits.iter().all(|f| f.aicc.is_finite()) { "AICc" } else { "AIC (too few currents for AICc)" };
+        println!("\nCeq(I) at {label}, ranked by {crit}:");
+        for f in fits {
+            let p: Vec<String> = f.law.param_names().iter().zip(&f.fit.params).zip(&f.fit.intervals).map(|((n, v), iv)| format!("{n} = {} [{}, {}]", fmt(*v, 4), fmt(iv.0, 3), fmt(iv.1, 3))).collect();
+            println!("  {:<26} AIC {:>8} AICc {:>8}  RMSE {:>8}  {}", f.law.formula(), fmt(f.aic, 4), fmt(f.aicc, 4), fmt(f.rmse, 3), p.join(", "));
+        }
+    }
+    Ok(())
+}
+
+/// Cycle analyses for fitting: sinusoid tests are analysed (and must have at least two cycles),
+/// records without a sinusoidal excitation are fitted whole.
+fn fit_analyses(refs: &[&RigRecord]) -> Result<Vec<Option<TestAnalysis>>, Failure> {
+    let s = AnalysisSettings::default();
+    let out = mrlab_repro::rig::parallel_map(refs.len(), |i| mrlab_damper::analysis::analyze_for_fit(refs[i], &s), &mut mrlab_core::NullProgress);
+    out.into_iter().zip(refs).map(|(r, rec)| r.map_err(|e| Failure::bad_input(anyhow::Error::from(e).context(format!("analysing {}", rec.id))))).collect()
+}
+
+fn parse_models(names: &[String]) -> Result<(Vec<ModelKind>, bool), Failure> {
+    let mut models = Vec::new();
+    let mut svr = false;
+    for n in names {
+        match n.trim() {
+            "all" => {
+                models.extend(ModelKind::ALL);
+                svr = true;
+            }
+            "svr" => svr = true,
+            other => match ModelKind::parse(other) {
+                Some(m) => models.push(m),
+                None => return Err(bad(format!("unknown damper model '{other}': expected bingham, bouc-wen, spencer, dahl, lugre, tanh, polynomial, svr or all"))),
+            },
+        }
+    }
+    models.dedup();
+    Ok((models, svr))
+}
+
+fn settings(a: &FitDamperArgs) -> Result<IdentifySettings, Failure> {
+    let law = CommandLaw::parse(&a.law).ok_or_else(|| bad(format!("--law '{}': expected linear or quadratic", a.law)))?;
+    let mut fixed = Vec::new();
+    for f in &a.fix {
+        let (n, v) = f.split_once('=').ok_or_else(|| bad(format!("--fix '{f}': expected NAME=VALUE, e.g. n=2")))?;
+        let v: f64 = v.trim().parse().map_err(|_| bad(format!("--fix '{f}': '{v}' is not a number")))?;
+        fixed.push((n.trim().to_owned(), v));
+    }
+    if a.cycles == 0 {
+        return Err(bad("--cycles must be at least 1"));
+    }
+    Ok(IdentifySettings { law, fixed, rig_mass: !a.no_rig_mass, max_cycles: a.cycles, seed: a.seed, ..IdentifySettings::default() })
+}
+
+fn command_range(recs: &[&RigRecord]) -> (f64, f64) {
+    recs.iter().map(|r| r.command.range()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (c, d)| (a.min(c), b.max(d)))
+}
+
+fn print_estimates(id: &Identified) {
+    for e in &id.estimates {
+        let iv = if e.fixed { "fixed".to_owned() } else { format!("[{}, {}]", fmt(e.interval.0, 4), fmt(e.interval.1, 4)) };
+        println!("    {:<12} {:>12} {:<12} {}", e.name, fmt(e.value, 5), e.unit, iv);
+    }
+    for w in &id.warnings {
+        println!("    warning: {w}");
+    }
+}
+
+pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
+    let (models, svr) = parse_models(&a.model)?;
+    let s = settings(&a)?;
+    let cv_key = a.cv.as_deref().map(|k| GroupKey::parse(k).ok_or_else(|| bad(format!("--cv '{k}': expected condition, frequency, amplitude or current")))).transpose()?;
+    if cv_key.is_some() && a.mode != FitModeArg::Global {
+        return Err(bad("--cv needs --mode global"));
+    }
+    if a.save.is_some() && models.len() + usize::from(svr) != 1 {
+        return Err(bad("--save takes one model: give a single --model"));
+    }
+    let recs = load(&a.inputs)?;
+    let refs: Vec<&RigRecord> = recs.iter().map(|r| &r.record).collect();
+    if a.save.is_some() && a.mode == FitModeArg::PerTest && refs.len() != 1 {
+        return Err(bad(format!("--save with --mode per-test needs exactly one test, found {}; select one with --where or save a --mode global model", refs.len())));
+    }
+    let kinds: Vec<_> = refs.iter().map(|r| r.command.kind()).collect();
+    if kinds.windows(2).any(|w| w[0] != w[1]) {
+        return Err(bad("the records mix current and voltage commands; select one kind with --where"));
+    }
+    let unit = kinds[0].unit();
+    let analyses = fit_analyses(&refs)?;
+    let pairs: Vec<(&RigRecord, Option<&TestAnalysis>)> = refs.iter().zip(&analyses).map(|(r, an)| (*r, an.as_ref())).collect();
+    let mut report = Vec::new();
+    let mut saved: Option<SavedModel> = None;
+    let training: Vec<TrainingRef> = refs.iter().map(|r| TrainingRef::of(r)).collect();
+    let mode_name = if a.mode == FitModeArg::Global { "global" } else { "per-test" };
+    for &m in &models {
+        g.progress.start(&format!("{} per test", m.name()), Some(pairs.len() as u64));
+        let per = fit_per_test(m, &pairs, &s, &mut g.progress).map_err(anyhow::Error::from)?;
+        g.progress.finish();
+        if a.mode == FitModeArg::PerTest {
+            if !g.json {
+                println!("{} ({}), per test:", m.title(), m.name());
+                println!("  {:<22} {:>8} {:>8} {:>10} {:>10}  scheme", "test", "NRMSE", "R²", "energy", "peak");
+            }
+            for (id, r) in per.iter().zip(&refs) {
+                let (_, mt) = &id.per_record[0];
+                if !g.json {
+                    println!("  {:<22} {:>8} {:>8} {:>+9.1}% {:>+9.1}%  {}", r.id, fmt(mt.nrmse, 3), fmt(mt.r2, 4), mt.energy_error_rel * 100.0, mt.peak_error_rel * 100.0, id.step_check.scheme.describe());
+                    if refs.len() == 1 {
+                        print_estimates(id);
+                    }
+                }
+            }
+            report.push(serde_json::json!({"model": m.name(), "mode": "per-test", "fits": per}));
+            if a.save.is_some() {
+                saved = Some(SavedModel {
+                    format: FORMAT.into(),
+                    format_version: FORMAT_VERSION,
+                    mrlab_version: env!("CARGO_PKG_VERSION").into(),
+                    mode: mode_name.into(),
+                    command_kind: kinds[0],
+                    command_range: command_range(&refs),
+                    metrics: per[0].per_record.clone(),
+                    fitted: Fitted::Parametric(Box::new(per[0].clone())),
+                    settings: s.clone(),
+                    training: training.clone(),
+                });
+            }
+            continue;
+        }
+        g.progress.start(&format!("{} global", m.name()), None);
+        let per_refs: Vec<&Identified> = per.iter().collect();
+        let layout = Layout::global(m, s.law, s.dependent.as_deref(), s.rig_mass, unit);
+        let global = identify_global(m, layout, &pairs, &per_refs, &s, &mut g.progress).map_err(anyhow::Error::from)?;
+        g.progress.finish();
+        let folds = match cv_key {
+            Some(k) => {
+                g.progress.start(&format!("{} cross-validation", m.name()), None);
+                let f = cross_validate(m, &pairs, &per_refs, &groups(&pairs, k), &s, unit, &mut g.progress).map_err(anyhow::Error::from)?;
+                g.progress.finish();
+                f
+            }
+            None => Vec::new(),
+        };
+        if !g.json {
+            println!("{} ({}), one model over {} tests, {} law in the {}:", m.title(), m.name(), refs.len(), a.law, if unit == "A" { "current" } else { "voltage" });
+            println!("  median NRMSE {} over the training tests", fmt(global.median_nrmse(), 3));
+            print_estimates(&global);
+            for f in &folds {
+                println!("  held out {:<24} median NRMSE {}", f.label, fmt(f.median_nrmse, 3));
+            }
+        }
+        report.push(serde_json::json!({"model": m.name(), "mode": "global", "fit": global, "cross_validation": folds}));
+        if a.save.is_some() {
+            saved = Some(SavedModel {
+                format: FORMAT.into(),
+                format_version: FORMAT_VERSION,
+                mrlab_version: env!("CARGO_PKG_VERSION").into(),
+                mode: mode_name.into(),
+                command_kind: kinds[0],
+                command_range: command_range(&refs),
+                metrics: global.per_record.clone(),
+                fitted: Fitted::Parametric(Box::new(global)),
+                settings: s.clone(),
+                training: training.clone(),
+            });
+        }
+    }
+    if svr {
+        let windows: Vec<(&RigRecord, mrlab_damper::identify::Window)> = pairs.iter().map(|(r, an)| (*r, mrlab_damper::identify::window(r, *an, s.max_cycles, s.warmup_cycles))).collect();
+        let svr_settings = SvrSettings::default();
+        let train_windows: Vec<(&RigRecord, mrlab_damper::identify::Window)> = pairs.iter().map(|(r, an)| (*r, mrlab_damper::identify::window(r, *an, svr_settings.cycles, s.warmup_cycles))).collect();
+        g.progress.start("svr", None);
+        let model = train(&train_windows, &svr_settings).map_err(anyhow::Error::from)?;
+        g.progress.finish();
+        let metrics: Vec<(String, mrlab_damper::metrics::Metrics)> = windows.iter().map(|(r, w)| (r.id.clone(), model.evaluate(r, w).1)).collect();
+        let mut folds = Vec::new();
+        if let Some(k) = cv_key {
+            for (label, idx) in groups(&pairs, k) {
+                let train_w: Vec<_> = train_windows.iter().enumerate().filter(|(i, _)| !idx.contains(i)).map(|(_, w)| w.clone()).collect();
+                if train_w.is_empty() {
+                    continue;
+                }
+                let fold = train(&train_w, &svr_settings).map_err(anyhow::Error::from)?;
+                let m: Vec<f64> = idx.iter().map(|&i| fold.evaluate(windows[i].0, &windows[i].1).1.nrmse).collect();
+                folds.push((label, mrlab_damper::metrics::median(m)));
+            }
+        }
+        if !g.json {
+            println!("support-vector regression (linfa, Gaussian kernel) on (x, v, a, command), trained on {} points of {} tests:", model.n_train, refs.len());
+            println!("  median NRMSE {} on the training tests", fmt(mrlab_damper::metrics::median(metrics.iter().map(|m| m.1.nrmse)), 3));
+            for (label, m) in &folds {
+                println!("  held out {label:<24} median NRMSE {}", fmt(*m, 3));
+            }
+        }
+        report.push(serde_json::json!({"model": "svr", "mode": mode_name, "metrics": metrics, "cross_validation": folds}));
+        if a.save.is_some() {
+            saved = Some(SavedModel {
+                format: FORMAT.into(),
+                format_version: FORMAT_VERSION,
+                mrlab_version: env!("CARGO_PKG_VERSION").into(),
+                mode: mode_name.into(),
+                command_kind: kinds[0],
+                command_range: command_range(&refs),
+                metrics,
+                fitted: Fitted::Svr(Box::new(model)),
+                settings: s.clone(),
+                training: training.clone(),
+            });
+        }
+    }
+    if let (Some(path), Some(m)) = (&a.save, &saved) {
+        m.save(path).map_err(anyhow::Error::from).with_context(|| format!("saving {}", path.display()))?;
+        if !g.json {
+            println!("saved {} ({} model, trained on {} tests)", path.display(), m.model_name(), m.training.len());
+        }
+    }
+    if g.json {
+        print_json(&report)?;
+    }
+    Ok(())
+}
+
+pub fn predict(a: DamperPredictArgs, g: &mut Global) -> Result<(), Failure> {
+    let model = SavedModel::load(Path::new(&a.model)).map_err(Failure::bad_input)?;
+    let recs = load(&a.inputs)?;
+    let refs: Vec<&RigRecord> = recs.iter().map(|r| &r.record).collect();
+    let analyses = fit_analyses(&refs)?;
+    let mut rows = Vec::new();
+    for (r, an) in refs.iter().zip(&analyses) {
+        let (_, _, m, warnings) = model.predict(r, an.as_ref());
+        for w in &warnings {
+            g.progress.warn(mrlab_core::Warning { stage: "damper".into(), message: w.clone() });
+        }
+        rows.push((r.id.clone(), m, warnings));
+    }
+    if g.json {
+        print_json(&serde_json::json!({"model": a.model, "model_name": model.model_name(), "mode": model.mode, "trained_on": model.training.iter().map(|t| &t.id).collect::<Vec<_>>(), "predictions": rows.iter().map(|(id, m, w)| serde_json::json!({"test": id, "metrics": m, "warnings": w})).collect::<Vec<_>>()}))?;
+        return Ok(());
+    }
+    println!("{} ({} model trained on {} tests)", a.model.display(), model.model_name(), model.training.len());
+    println!("  {:<22} {:>8} {:>8} {:>10} {:>10}", "test", "NRMSE", "R²", "energy", "peak");
+    for (id, m, _) in &rows {
+        println!("  {:<22} {:>8} {:>8} {:>+9.1}% {:>+9.1}%", id, fmt(m.nrmse, 3), fmt(m.r2, 4), m.energy_error_rel * 100.0, m.peak_error_rel * 100.0);
+    }
+    Ok(())
+}

@@ -1,0 +1,121 @@
+//! `mrlab rig analyze`, `mrlab fit damper`, `mrlab damper predict` and `mrlab synth rig` through
+//! the binary: real records, saved models, and the bad-record corpus.
+
+use mrlab_e2e::{TempDir, files_under, mrlab, repo_root, shared_file};
+
+fn ok(o: &std::process::Output) -> serde_json::Value {
+    assert_eq!(o.status.code(), Some(0), "stderr: {}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("JSON on stdout: {e}: {}", String::from_utf8_lossy(&o.stdout)))
+}
+
+#[test]
+fn rig_analyze_selects_by_condition_and_writes_condition_tables() {
+    let Some(dir) = shared_file("quiroz-mr-damper/preprocessed", "rig_analyze") else { return };
+    let t = TempDir::new("rig-analyze");
+    let out = t.path().join("out");
+    let v = ok(&mrlab(&["rig", "analyze", "--input", dir.to_str().unwrap(), "--where", "amplitude_mm == 10 && current_a >= 0.5", "--out", out.to_str().unwrap(), "--json"]));
+    let analyses = v["analyses"].as_array().expect("analyses");
+    assert_eq!(analyses.len(), 3, "10 mm tests at 0.5, 0.75 and 1 A");
+    for f in ["cycles.parquet", "tests.parquet", "analysis.json"] {
+        assert!(out.join(f).exists(), "{f} written");
+    }
+    // the per-test table: one row per test, the metrics of the cycles it aggregates
+    let tests = mrlab_ingest::read_test(&out.join("tests.parquet")).expect("tests.parquet").test;
+    assert_eq!(tests.n_rows(), 3);
+    let cycles = mrlab_ingest::read_test(&out.join("cycles.parquet")).expect("cycles.parquet").test;
+    let n: f64 = tests.columns.iter().find(|c| c.name == "n").expect("n").values.iter().sum();
+    assert_eq!(n as usize, cycles.n_rows(), "every kept cycle is in one test's mean");
+    let unit = tests.columns.iter().find(|c| c.name == "energy_j_mean").expect("energy").unit.clone();
+    assert_eq!(unit, "J");
+    // no 0 A test selected: no off-state partner, no dynamic range
+    assert!(tests.columns.iter().find(|c| c.name == "dynamic_range").expect("D").values.iter().all(|v| v.is_nan()));
+    // with the 0 A test in the selection, D(0 A) = 1 exactly
+    let v = ok(&mrlab(&["rig", "analyze", "--input", dir.to_str().unwrap(), "--where", "amplitude_mm == 10", "--json"]));
+    let rows = v["by_test"].as_array().expect("by_test");
+    let off = rows.iter().find(|r| r["test"] == "10mm1Hz0A").expect("0 A row");
+    assert_eq!(off["dynamic_range"].as_f64(), Some(1.0));
+    let full = rows.iter().find(|r| r["test"] == "10mm1Hz1A").expect("1 A row");
+    assert!(full["dynamic_range"].as_f64().expect("D") > 5.0);
+}
+
+#[test]
+fn a_saved_model_predicts_what_it_was_fitted_to() {
+    let Some(file) = shared_file("quiroz-mr-damper/preprocessed/5mm3Hz0x5A.txt", "saved_model") else { return };
+    let t = TempDir::new("fit-save");
+    let model = t.path().join("bw.json");
+    let fit = ok(&mrlab(&["fit", "damper", "--model", "bouc-wen", "--input", file.to_str().unwrap(), "--save", model.to_str().unwrap(), "--json"]));
+    let nrmse = fit[0]["fits"][0]["per_record"][0][1]["nrmse"].as_f64().expect("nrmse");
+    assert!(nrmse < 0.1, "Bouc-Wen on 5 mm / 3 Hz: {nrmse}");
+    let saved: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&model).expect("model file")).expect("json");
+    assert_eq!(saved["format"], "mrlab-damper-model");
+    assert_eq!(saved["training"][0]["id"], "5mm3Hz0x5A");
+    assert_eq!(saved["training"][0]["sha256"].as_str().map(str::len), Some(64), "training data id is the file's sha256");
+    let pred = ok(&mrlab(&["damper", "predict", "--model", model.to_str().unwrap(), "--input", file.to_str().unwrap(), "--json"]));
+    let again = pred["predictions"][0]["metrics"]["nrmse"].as_f64().expect("nrmse");
+    assert!((again - nrmse).abs() <= 1e-12 * nrmse, "{again} vs {nrmse}");
+    // another current: predicted, and flagged as outside the training range
+    let other = file.with_file_name("5mm3Hz1A.txt");
+    let pred = ok(&mrlab(&["damper", "predict", "--model", model.to_str().unwrap(), "--input", other.to_str().unwrap(), "--json"]));
+    assert!(pred["predictions"][0]["warnings"][0].as_str().unwrap_or("").contains("outside the training range"));
+}
+
+#[derive(serde::Deserialize)]
+struct Cases {
+    case: Vec<Case>,
+}
+
+#[derive(serde::Deserialize)]
+struct Case {
+    file: String,
+    column: String,
+    message: String,
+}
+
+#[test]
+fn bad_rig_records_fail_with_file_column_and_nothing_written() {
+    let dir = repo_root().join("tests/corpus/bad_rig");
+    let cases: Cases = toml::from_str(&std::fs::read_to_string(dir.join("expected.toml")).expect("expected.toml")).expect("toml");
+    assert_eq!(cases.case.len(), 5);
+    let mut failures = Vec::new();
+    for c in &cases.case {
+        let rel = format!("tests/corpus/bad_rig/{}", c.file);
+        let t = TempDir::new(&format!("badrig-{}", c.file.replace('.', "_")));
+        let out = t.path().join("analysis");
+        let model = t.path().join("m.json");
+        for args in [vec!["rig", "analyze", "--input", &rel, "--out", out.to_str().unwrap()], vec!["fit", "damper", "--model", "bingham", "--input", &rel, "--save", model.to_str().unwrap()]] {
+            let o = mrlab(&args);
+            let err = String::from_utf8_lossy(&o.stderr);
+            let want = format!("column '{}'", c.column);
+            if o.status.code() != Some(2) || !err.contains(&c.file) || !err.contains(&want) || !err.contains(&c.message) || !files_under(t.path()).is_empty() {
+                failures.push(format!("{} ({}): exit {:?}, stderr: {err}, outputs {:?}", c.file, args[0], o.status.code(), files_under(t.path())));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn synth_rig_regenerates_the_shipped_records_byte_for_byte() {
+    let t = TempDir::new("synth-rig");
+    let o = mrlab(&["synth", "rig", "--out", t.path().to_str().unwrap(), "--json"]);
+    let v = ok(&o);
+    let files = v["files"].as_array().expect("files");
+    assert_eq!(files.len(), 12);
+    for f in files {
+        let p = std::path::PathBuf::from(f.as_str().expect("path"));
+        let name = p.file_name().expect("name");
+        let shipped = repo_root().join("datasets/reconstructed/rig").join(name);
+        assert_eq!(std::fs::read(&p).expect("new"), std::fs::read(&shipped).unwrap_or_default(), "{} differs from the shipped file", name.to_string_lossy());
+    }
+}
+
+#[test]
+fn where_expressions_with_errors_are_usage_errors() {
+    let o = mrlab(&["rig", "analyze", "--input", "datasets/reconstructed/rig", "--where", "curent_a > 1"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("unknown field 'curent_a'") && err.contains("current_a"), "{err}");
+    let o = mrlab(&["rig", "analyze", "--input", "datasets/reconstructed/rig", "--where", "current_a > 9"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no damper-rig test matches"));
+}
