@@ -130,9 +130,12 @@ fn chapter_8_report_has_every_claim_and_the_recording() {
         assert!(row["reproduced"].as_f64().is_some_and(f64::is_finite), "{id} has a number");
         assert!(!row["reason"].as_str().unwrap().is_empty());
     }
-    // the quarter car's body mode lies below 2 Hz, as published
+    // the quarter car's body mode lies below 2 Hz on average, but the 95 % interval over the
+    // roads reaches above 2 Hz: the data cannot decide the published "< 2 Hz"
     let f = rows.iter().find(|x| x["id"] == "c8.resonance_freq").unwrap();
-    assert_eq!(f["verdict"], "reproduced", "{f}");
+    let (lo, hi) = (f["interval"][0].as_f64().unwrap(), f["interval"][1].as_f64().unwrap());
+    assert!(f["reproduced"].as_f64().unwrap() < 2.0 && lo < 2.0, "{f}");
+    assert_eq!(f["verdict"], if hi > 2.0 { "inconclusive" } else { "reproduced" }, "{f}");
     let s = mrlab_trace::read_summary(&t.path().join("ch8.rrd")).expect("decodes");
     // 20 s at 1 kHz kept every 4th sample: 5001 per series
     assert_eq!(s.samples.get("quarter_car/B_25ms/fuzzy/body/acceleration"), Some(&5001));

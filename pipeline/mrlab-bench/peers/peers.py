@@ -157,14 +157,20 @@ print(json.dumps({"case": "quarter_fuzzy_100s_1khz", "median_s": median_time(run
 
 
 # ---- Spencer's modified Bouc-Wen over 10 s at 10 kHz (same parameters and input as the Rust side)
+from scipy.integrate import solve_ivp
 AL, C0, C1, K0, K1, A_BW, R_BW, N_BW = 700.0, 4000.0, 40000.0, 20000.0, 500.0, 3000.0, 0.2, 2.0
 BETA, GAMMA = A_BW * (1 - R_BW) / 2, A_BW * (1 + R_BW) / 2
 XA, W = 0.01, 2 * np.pi * 2.0
 
 
+TS = np.arange(100001) / 10000.0
+XS, VS_ = XA * np.sin(W * TS), XA * W * np.cos(W * TS)
+
+
 def spencer_rhs(t, s):
+    # the input is a sampled record (as in identification), interpolated linearly like mrlab does
     z, y = s
-    x, v = XA * np.sin(W * t), XA * W * np.cos(W * t)
+    x, v = np.interp(t, TS, XS), np.interp(t, TS, VS_)
     yd = (AL * z + C0 * v + K0 * (x - y)) / (C0 + C1)
     wv = v - yd
     zd = A_BW * wv - BETA * wv * abs(z) ** N_BW - GAMMA * abs(wv) * z * abs(z) ** (N_BW - 1)
@@ -225,7 +231,9 @@ try:
     hi = [5 * fmax / vmax, fmax / xmax, 2 * fmax, 3000 / xmax, 0.999, 4, 0.3 * fmax]
 
     def resid(p):
-        return (bw_sim(p) - bf)[sel] / fmax
+        # an unstable explicit step at a sharp yield gives inf/NaN: a large residual instead
+        r = (bw_sim(p) - bf)[sel] / fmax
+        return np.where(np.isfinite(r), r, 1e3)
 
     bwres = {}
 

@@ -208,6 +208,11 @@ fn command_series(rec: &RigRecord, eta: Option<f64>, range: Range<usize>) -> Vec
     }
 }
 
+/// The simulation input of the samples `sim` of a record.
+fn sim_input<'a>(rec: &'a RigRecord, sim: Range<usize>, u: &'a [f64]) -> SimInput<'a> {
+    SimInput { dt: rec.dt_s, x: &rec.x_m[sim.clone()], v: &rec.v_m_s[sim.clone()], a: &rec.a_m_s2[sim], u }
+}
+
 /// What kind of fit vector slot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum SlotRole {
@@ -387,7 +392,7 @@ impl<'a> IdProblem<'a> {
                 let rec: &RigRecord = &fr.rec;
                 let sim = fr.window.sim.clone();
                 let u = command_series(rec, eta, sim.clone());
-                let inp = SimInput { dt: rec.dt_s, x: &rec.x_m[sim.clone()], v: &rec.v_m_s[sim.clone()], a: &rec.a_m_s2[sim.clone()], u: &u };
+                let inp = sim_input(rec, sim.clone(), &u);
                 let pm = ParamMap { layout: &self.layout, theta: &theta, ranges: &self.ranges };
                 let fit = fr.window.fit.start - sim.start..fr.window.fit.end - sim.start;
                 let stats = simulate(self.model.as_ref(), &pm, &inp, self.scheme, |i, p, st| {
@@ -428,7 +433,7 @@ impl<'a> IdProblem<'a> {
             let rec: &RigRecord = &fr.rec;
             let sim = fr.window.sim.clone();
             let u = command_series(rec, eta, sim.clone());
-            let inp = SimInput { dt: rec.dt_s, x: &rec.x_m[sim.clone()], v: &rec.v_m_s[sim.clone()], a: &rec.a_m_s2[sim.clone()], u: &u };
+            let inp = sim_input(rec, sim.clone(), &u);
             let pm = ParamMap { layout: &self.layout, theta: &theta, ranges: &self.ranges };
             let (f, _) = forces(self.model.as_ref(), &pm, &inp, self.scheme);
             for i in fr.window.fit.clone() {
@@ -885,7 +890,7 @@ fn full_rate_metrics(model: &dyn Dynamics, layout: &Layout, theta: &[f64], range
         let w = window(rec, *a, s.max_cycles, s.warmup_cycles);
         let sim = w.sim.clone();
         let u = command_series(rec, eta, sim.clone());
-        let inp = SimInput { dt: rec.dt_s, x: &rec.x_m[sim.clone()], v: &rec.v_m_s[sim.clone()], a: &rec.a_m_s2[sim.clone()], u: &u };
+        let inp = sim_input(rec, sim.clone(), &u);
         let pm = ParamMap { layout, theta, ranges };
         let (f, _) = forces(model, &pm, &inp, scheme);
         let fit = w.fit.start - sim.start..w.fit.end - sim.start;
@@ -898,7 +903,7 @@ fn full_rate_metrics(model: &dyn Dynamics, layout: &Layout, theta: &[f64], range
     let (wrec, wa) = recs[worst.0];
     let sim = window(wrec, wa, s.max_cycles, s.warmup_cycles).sim;
     let u = command_series(wrec, eta, sim.clone());
-    let inp = SimInput { dt: wrec.dt_s, x: &wrec.x_m[sim.clone()], v: &wrec.v_m_s[sim.clone()], a: &wrec.a_m_s2[sim.clone()], u: &u };
+    let inp = sim_input(wrec, sim.clone(), &u);
     let pm = ParamMap { layout, theta, ranges };
     (per_record, step_convergence(model, &pm, &inp, scheme))
 }
@@ -1039,7 +1044,7 @@ pub fn predict(id: &Identified, rec: &RigRecord, analysis: Option<&TestAnalysis>
     let model = id.model.dynamics();
     let sim = w.sim.clone();
     let u = command_series(rec, id.eta_1_s, sim.clone());
-    let inp = SimInput { dt: rec.dt_s, x: &rec.x_m[sim.clone()], v: &rec.v_m_s[sim.clone()], a: &rec.a_m_s2[sim.clone()], u: &u };
+    let inp = sim_input(rec, sim.clone(), &u);
     let pm = ParamMap { layout: &id.layout, theta: &id.theta, ranges: &id.ranges };
     let (f, _) = forces(model.as_ref(), &pm, &inp, id.scheme);
     let fit = w.fit.start - sim.start..w.fit.end - sim.start;

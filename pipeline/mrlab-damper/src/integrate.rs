@@ -45,6 +45,14 @@ pub enum Scheme {
         /// Sub-steps per sample interval.
         substeps: usize,
     },
+    /// One RK4 step over `samples` sample intervals (an even number: the midpoint stage falls on
+    /// a sample), the states at the samples in between by cubic Hermite interpolation with the
+    /// exact derivatives at both ends: for records sampled far faster than the model moves
+    /// (a 10 kHz record of a 2 Hz test).
+    Rk4Span {
+        /// Sample intervals per step (even, ≥ 2).
+        samples: usize,
+    },
 }
 
 impl Scheme {
@@ -53,6 +61,7 @@ impl Scheme {
         match self {
             Self::Auto => Self::AutoRefined { doublings: 1 },
             Self::AutoRefined { doublings } => Self::AutoRefined { doublings: doublings + 1 },
+            Self::Rk4Span { samples } => halve_span(samples),
             Self::Rk4 { substeps } => Self::Rk4 { substeps: 2 * substeps },
             Self::Sdirk2 { substeps } => Self::Sdirk2 { substeps: 2 * substeps },
         }
@@ -60,7 +69,7 @@ impl Scheme {
     /// Sub-steps per sample interval (0 for `Auto`).
     pub fn substeps(self) -> usize {
         match self {
-            Self::Auto | Self::AutoRefined { .. } => 0,
+            Self::Auto | Self::AutoRefined { .. } | Self::Rk4Span { .. } => 0,
             Self::Rk4 { substeps } | Self::Sdirk2 { substeps } => substeps,
         }
     }
@@ -71,6 +80,7 @@ impl Scheme {
             Self::AutoRefined { doublings } => format!("auto, sub-steps doubled {doublings} time(s)"),
             Self::Rk4 { substeps } => format!("RK4, {substeps} sub-step(s) per sample"),
             Self::Sdirk2 { substeps } => format!("SDIRK2 (L-stable), {substeps} sub-step(s) per sample"),
+            Self::Rk4Span { samples } => format!("RK4, one step per {samples} samples (Hermite in between)"),
         }
     }
 }
@@ -127,6 +137,15 @@ pub struct SimStats {
     pub diverged: bool,
 }
 
+/// Half the span of an [`Scheme::Rk4Span`] (a span of 2 halves to one step per sample).
+fn halve_span(samples: usize) -> Scheme {
+    let half = samples / 2;
+    if half >= 2 && half % 2 == 0 { Scheme::Rk4Span { samples: half } } else if half >= 4 { Scheme::Rk4Span { samples: half - half % 2 } } else { Scheme::Rk4 { substeps: 1 } }
+}
+
+/// Longest span [`Scheme::Auto`] uses for an oversampled record.
+pub const AUTO_MAX_SPAN: usize = 16;
+
 /// The scheme [`Scheme::Auto`] resolves to for these parameters and inputs.
 pub fn resolve(model: &dyn Dynamics, pm: &ParamMap<'_>, inp: &SimInput<'_>, scheme: Scheme) -> Scheme {
     if let Scheme::AutoRefined { doublings } = scheme {
@@ -135,6 +154,7 @@ pub fn resolve(model: &dyn Dynamics, pm: &ParamMap<'_>, inp: &SimInput<'_>, sche
             s = match s {
                 Scheme::Rk4 { substeps } => Scheme::Rk4 { substeps: 2 * substeps },
                 Scheme::Sdirk2 { substeps } => Scheme::Sdirk2 { substeps: 2 * substeps },
+                Scheme::Rk4Span { samples } => halve_span(samples),
                 other => other,
             };
         }
@@ -154,8 +174,15 @@ pub fn resolve(model: &dyn Dynamics, pm: &ParamMap<'_>, inp: &SimInput<'_>, sche
         pm.at(u, &mut p);
         rate = rate.max(model.rate_bound(&p, v_max));
     }
-    let need = (rate * inp.dt / 0.5).ceil();
-    if !need.is_finite() || need <= 1.0 {
+    let need_exact = rate * inp.dt / 0.5;
+    let need = need_exact.ceil();
+    // an oversampled record: one step may span several samples (λ h ≤ 0.5 still holds)
+    let span = if need_exact > 0.0 { (1.0 / need_exact).floor() as usize } else { AUTO_MAX_SPAN };
+    let span = span.min(AUTO_MAX_SPAN);
+    let span = span - span % 2;
+    if span >= 2 && inp.constant_u() && inp.x.len() > 2 * span {
+        Scheme::Rk4Span { samples: span }
+    } else if !need.is_finite() || need <= 1.0 {
         Scheme::Rk4 { substeps: 1 }
     } else if need as usize <= AUTO_MAX_RK4_SUBSTEPS {
         Scheme::Rk4 { substeps: need as usize }
@@ -177,6 +204,11 @@ pub fn simulate<F: FnMut(usize, &[f64], &[f64])>(model: &dyn Dynamics, pm: &Para
     model.init(&p, inp.x.first().copied().unwrap_or(0.0), &mut st[..ns]);
     let mut diverged = false;
     let mut ws = Work::new(pm.layout.n_params);
+    if let Scheme::Rk4Span { samples } = scheme {
+        if ns > 0 && const_u && samples >= 2 {
+            return simulate_span(model, inp, &p, &mut st, ns, samples, scheme, at_sample);
+        }
+    }
     for i in 0..n {
         if !const_u {
             pm.at(inp.u_at(i), &mut p);
@@ -203,6 +235,73 @@ pub fn simulate<F: FnMut(usize, &[f64], &[f64])>(model: &dyn Dynamics, pm: &Para
             diverged = true;
             st[..ns].iter_mut().for_each(|s| *s = f64::NAN);
         }
+    }
+    SimStats { scheme, diverged }
+}
+
+/// [`Scheme::Rk4Span`]: RK4 steps over `m` samples at a constant command; the states at the
+/// samples inside a step by cubic Hermite interpolation with the derivatives at both ends (the
+/// end derivative is the next step's first stage). The last partial step, if any, uses
+/// one-sample RK4 steps.
+#[allow(clippy::too_many_arguments)]
+fn simulate_span<F: FnMut(usize, &[f64], &[f64])>(model: &dyn Dynamics, inp: &SimInput<'_>, p: &[f64], st: &mut [f64; MAX_STATES], ns: usize, m: usize, scheme: Scheme, mut at_sample: F) -> SimStats {
+    let n = inp.x.len();
+    let dt = inp.dt;
+    let mut diverged = false;
+    let mut d0 = [0.0; MAX_STATES];
+    model.rhs(p, &st[..ns], inp.x[0], inp.v[0], &mut d0[..ns]);
+    let mut i = 0;
+    let mut k2 = [0.0; MAX_STATES];
+    let mut k3 = [0.0; MAX_STATES];
+    let mut k4 = [0.0; MAX_STATES];
+    let mut tmp = [0.0; MAX_STATES];
+    let mut s1 = [0.0; MAX_STATES];
+    let mut d1 = [0.0; MAX_STATES];
+    let mut si = [0.0; MAX_STATES];
+    while i < n {
+        at_sample(i, p, &st[..ns]);
+        if i + 1 == n {
+            break;
+        }
+        let span = if i + m < n { m } else { 1 };
+        let h = span as f64 * dt;
+        let (xm, vm) = if span == 1 { (0.5 * (inp.x[i] + inp.x[i + 1]), 0.5 * (inp.v[i] + inp.v[i + 1])) } else { (inp.x[i + span / 2], inp.v[i + span / 2]) };
+        let (x1, v1) = (inp.x[i + span], inp.v[i + span]);
+        for j in 0..ns {
+            tmp[j] = st[j] + 0.5 * h * d0[j];
+        }
+        model.rhs(p, &tmp[..ns], xm, vm, &mut k2[..ns]);
+        for j in 0..ns {
+            tmp[j] = st[j] + 0.5 * h * k2[j];
+        }
+        model.rhs(p, &tmp[..ns], xm, vm, &mut k3[..ns]);
+        for j in 0..ns {
+            tmp[j] = st[j] + h * k3[j];
+        }
+        model.rhs(p, &tmp[..ns], x1, v1, &mut k4[..ns]);
+        for j in 0..ns {
+            s1[j] = st[j] + h / 6.0 * (d0[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+        }
+        if s1[..ns].iter().any(|s| !s.is_finite()) {
+            diverged = true;
+            for q in i + 1..n {
+                let nan = [f64::NAN; MAX_STATES];
+                at_sample(q, p, &nan[..ns]);
+            }
+            break;
+        }
+        model.rhs(p, &s1[..ns], x1, v1, &mut d1[..ns]);
+        for q in 1..span {
+            let th = q as f64 / span as f64;
+            let (h00, h10, h01, h11) = (2.0 * th.powi(3) - 3.0 * th * th + 1.0, th.powi(3) - 2.0 * th * th + th, -2.0 * th.powi(3) + 3.0 * th * th, th.powi(3) - th * th);
+            for j in 0..ns {
+                si[j] = h00 * st[j] + h10 * h * d0[j] + h01 * s1[j] + h11 * h * d1[j];
+            }
+            at_sample(i + q, p, &si[..ns]);
+        }
+        st[..ns].copy_from_slice(&s1[..ns]);
+        d0[..ns].copy_from_slice(&d1[..ns]);
+        i += span;
     }
     SimStats { scheme, diverged }
 }
@@ -404,6 +503,7 @@ pub fn step_convergence(model: &dyn Dynamics, pm: &ParamMap<'_>, inp: &SimInput<
     let r = match s {
         Scheme::Rk4 { substeps } => Scheme::Rk4 { substeps: 2 * substeps },
         Scheme::Sdirk2 { substeps } => Scheme::Sdirk2 { substeps: 2 * substeps },
+        Scheme::Rk4Span { samples } => halve_span(samples),
         other => other,
     };
     let (a, _) = forces(model, pm, inp, s);

@@ -70,6 +70,22 @@ impl<'a> Chapter<'a> {
         Ok(files)
     }
 
+    /// Attaches the 95 % interval of the reproduced value to the last row (re-judged: a row
+    /// whose interval straddles the tolerance becomes inconclusive).
+    pub fn with_interval(&mut self, lo: f64, hi: f64) {
+        if let Some(r) = self.rows.pop() {
+            self.rows.push(r.with_interval(lo, hi));
+        }
+    }
+
+    /// Overrides the verdict of the last row (a multi-objective point judged as a point).
+    pub fn set_last_verdict(&mut self, v: mrlab_core::results::Verdict, reason_suffix: &str) {
+        if let Some(r) = self.rows.last_mut() {
+            r.verdict = v;
+            r.reason.push_str(reason_suffix);
+        }
+    }
+
     /// Adds a claim that cannot be computed.
     pub fn claim_not_reproducible(&mut self, id: &str, reason: impl Into<String>, anchor: &str) {
         let c = self.claim(id);

@@ -74,3 +74,25 @@ fn sdirk2_stays_stable_where_rk4_with_one_step_blows_up() {
     let err = sd.iter().zip(&z).map(|(p, q)| (p - q).abs()).fold(0.0f64, f64::max);
     assert!(err < 0.05, "L-stable SDIRK2 keeps |z| <= 1 and tracks the exact solution: {err}");
 }
+
+#[test]
+fn an_oversampled_record_is_stepped_over_several_samples_and_stays_accurate() {
+    // 10 kHz record of a 2 Hz test: the automatic scheme steps over several samples and
+    // interpolates the states between them (cubic Hermite)
+    use mrlab_damper::integrate::{ParamMap, SimInput, resolve};
+    use mrlab_damper::model::Layout;
+    let (_, x, v, a) = sine(0.01, 2.0, 10_000.0, 2.0);
+    let dt = 1e-4;
+    let sigma = 300.0;
+    let theta = [0.0, 0.0, 1.0, sigma, 0.0];
+    let layout = Layout::per_test(ModelKind::Dahl);
+    let ranges = vec![(f64::NEG_INFINITY, f64::INFINITY); layout.n_params];
+    let pm = ParamMap { layout: &layout, theta: &theta, ranges: &ranges };
+    let dynamics = ModelKind::Dahl.dynamics();
+    let scheme = resolve(dynamics.as_ref(), &pm, &SimInput { dt, x: &x, v: &v, a: &a, u: &[0.5] }, Scheme::Auto);
+    assert!(matches!(scheme, Scheme::Rk4Span { samples } if samples >= 4), "{scheme:?}");
+    let z = exact_dahl_z(&v, dt, sigma);
+    let f = model_force(ModelKind::Dahl, &theta, &x, &v, &a, dt, Scheme::Auto);
+    let err = f.iter().zip(&z).map(|(p, q)| (p - q).abs()).fold(0.0f64, f64::max);
+    assert!(err < 1e-4, "span stepping error {err}");
+}

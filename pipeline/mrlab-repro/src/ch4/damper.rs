@@ -24,16 +24,19 @@ struct VelocityFit<'a> {
     force: &'a [f64],
 }
 
+/// Eq. 4.6 depends on η and u only through their product (Q η = A_p u η in both terms), so the
+/// fit has one parameter, `p = η u` [Pa·m]: `eq46(g, τ, p, 1)` is eq. 4.6 at any (η, u) with
+/// η u = p.
 impl Problem for VelocityFit<'_> {
     fn n_params(&self) -> usize {
-        2
+        1
     }
     fn n_residuals(&self) -> usize {
         self.force.len()
     }
     fn residuals(&self, p: &[f64], r: &mut [f64]) {
         for i in 0..self.force.len() {
-            r[i] = eq46(&self.geoms[i], self.tau[i], p[0], p[1]).total_n.ln() - self.force[i].ln();
+            r[i] = eq46(&self.geoms[i], self.tau[i], p[0], 1.0).total_n.ln() - self.force[i].ln();
         }
     }
 }
@@ -102,12 +105,14 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
     let t_k: Vec<f64> = keep.iter().map(|&i| tau[i]).collect();
     let f_k: Vec<f64> = keep.iter().map(|&i| force[i]).collect();
     let prob = VelocityFit { geoms: &g_k, tau: &t_k, force: &f_k };
-    let fit = levenberg_marquardt(&prob, &[0.3, 0.05], &LmSettings::new(2).with_bounds(vec![1e-4, 1e-5], vec![100.0, 10.0]), &mut ())?;
-    let (eta_hat, u_hat) = (fit.params[0], fit.params[1]);
-    ch.param("Table 4.7 force: estimated viscosity and velocity", format!("η = {} Pa·s (95 % CI {}…{}), u = {} m/s (95 % CI {}…{}), least squares on ln F excluding run 14", fmt_sig(eta_hat, 4), fmt_sig(fit.intervals[0].0, 3), fmt_sig(fit.intervals[0].1, 3), fmt_sig(u_hat, 4), fmt_sig(fit.intervals[1].0, 3), fmt_sig(fit.intervals[1].1, 3)));
+    let fit = levenberg_marquardt(&prob, &[0.015], &LmSettings::new(1).with_bounds(vec![1e-9], vec![1e3]), &mut ())?;
+    let eta_u = fit.params[0];
+    // any pair with this product gives the same forces; shown at u = 1 m/s
+    let (eta_hat, u_hat) = (eta_u, 1.0);
+    ch.param("Table 4.7 force: estimated η·u", format!("η·u = {} Pa·m (95 % CI {}…{}), least squares on ln F excluding run 14; eq. 4.6 depends on η and u only through their product", fmt_sig(eta_u, 4), fmt_sig(fit.intervals[0].0, 3), fmt_sig(fit.intervals[0].1, 3)));
     let printed = table_4_5(&ch.dataset("thesis.table_4_5_tau_polynomials")?).map_err(|m| ch.ctx.missing("thesis.table_4_5_tau_polynomials", m))?;
     let polys = reconstruction_rows(&printed);
-    let mut t = Table::new(format!("Table 4.7 damping force: printed vs eq. 4.6 with the estimated η = {} Pa·s and u = {} m/s", fmt_sig(eta_hat, 3), fmt_sig(u_hat, 3)), &["run", "h [mm]", "P [%]", "C [A]", "printed F [N]", "eq. 4.6 with printed τ [N]", "ratio", "eq. 4.6 with τ_y(I) of Table 4.5 [N]"]);
+    let mut t = Table::new(format!("Table 4.7 damping force: printed vs eq. 4.6 with the estimated η·u = {} Pa·m", fmt_sig(eta_u, 3)), &["run", "h [mm]", "P [%]", "C [A]", "printed F [N]", "eq. 4.6 with printed τ [N]", "ratio", "eq. 4.6 with τ_y(I) of Table 4.5 [N]"]);
     let mut within = 0;
     for i in 0..runs.len() {
         let e = eq46(&geoms[i], tau[i], eta_hat, u_hat).total_n;
@@ -115,7 +120,8 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
         let e2 = eq46(&geoms[i], tp, eta_hat, u_hat).total_n;
         let ratio = e / force[i];
         within += usize::from((ratio - 1.0).abs() <= 0.1);
-        ch.cell(
+        ch.cell_as(
+            mrlab_core::results::Agreement::Consistent,
             &format!("t4.7.force.run{}", runs[i]),
             "Table 4.7",
             &format!("damping force, run {}", runs[i]),
@@ -124,19 +130,21 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
             &format!("{}", force[i]),
             e,
             0.10,
-            if runs[i] == 14.0 { "printed value repeats run 9 (1.0 mm) although run 14 is at 0.25 mm; eq. 4.6 with the printed τ".to_owned() } else { format!("eq. 4.6 with the printed τ and the η, u estimated from the whole column; tolerance 10 %") },
+            if runs[i] == 14.0 { "printed value repeats run 9 (1.0 mm) although run 14 is at 0.25 mm; eq. 4.6 with the printed τ".to_owned() } else { format!("eq. 4.6 with the printed τ and the viscous term η·u fitted to this same column (a consistency check, not a confirmation); tolerance 10 %") },
             "damper-force",
         );
         t.row(vec![Cell::int(runs[i] as usize), Cell::num(h[i]), Cell::num(pct[i]), Cell::num(cur[i]), Cell::num(force[i]), Cell::num(e), Cell::class(format!("{ratio:.3}"), if (ratio - 1.0).abs() <= 0.1 { "good" } else { "warn" }), Cell::num(e2)]);
     }
     sec.rich(vec![Inline::Text(format!(
-        "The thesis computed Table 4.7's force column from eq. 4.6 without stating u or η. The best single pair (least squares on ln F over 26 runs, run 14 excluded) is η = {} Pa·s and u = {} m/s, and it leaves a residual standard deviation of {:.0} % in F: only {within} of 27 printed forces are matched within 10 %. No single (η, u) reproduces the column; per-sample viscosities reduce but do not remove the scatter (the gap dependence of the printed forces is weaker than eq. 4.6's 1/h³), so the column is reported as not reproducible from the published information.",
-        fmt_sig(eta_hat, 3),
-        fmt_sig(u_hat, 3),
+        "The thesis computed Table 4.7's force column from eq. 4.6 without stating u or η. Eq. 4.6 depends on them only through their product (Q η = A_p u η in both terms), so only η·u can be estimated: least squares on ln F over 26 runs (run 14 excluded) gives η·u = {} Pa·m (95 % CI {}…{}; for example η = {} Pa·s at u = 0.05 m/s). It leaves a residual standard deviation of {:.0} % in F: only {within} of 27 printed forces are matched within 10 %. No single η·u reproduces the column; per-sample viscosities reduce but do not remove the scatter (the gap dependence of the printed forces is weaker than eq. 4.6's 1/h³), so the column is reported as not reproducible from the published information.",
+        fmt_sig(eta_u, 3),
+        fmt_sig(fit.intervals[0].0, 3),
+        fmt_sig(fit.intervals[0].1, 3),
+        fmt_sig(eta_u / 0.05, 3),
         100.0 * (fit.residual_sd.exp() - 1.0)
     ))]);
     sec.table(t);
-    ch.findings.push(format!("Table 4.7's damping-force column cannot be regenerated from eq. 4.6: with the best single viscosity and velocity ({} Pa·s, {} m/s) only {within}/27 forces match within 10 %; run 14's force (122.45 N at 0.25 mm) repeats run 9's (1.0 mm).", fmt_sig(eta_hat, 3), fmt_sig(u_hat, 3)));
+    ch.findings.push(format!("Table 4.7's damping-force column cannot be regenerated from eq. 4.6: with the best single η·u = {} Pa·m (the only identifiable combination of viscosity and velocity) only {within}/27 forces match within 10 %; run 14's force (122.45 N at 0.25 mm) repeats run 9's (1.0 mm).", fmt_sig(eta_u, 3)));
     ch.sections.push(sec);
     Ok(())
 }

@@ -126,7 +126,7 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
                 "no polynomial gives this value".to_owned()
             }
         };
-        ch.cell(&format!("t4.7.shear.run{}", d.runs[i]), "Table 4.7", &format!("shear stress, run {}", d.runs[i]), "Pa", &format!("h = {h} mm, P = {p} %, C = {c} A"), &format!("{}", d.shear[i]), own, 0.01, format!("Table 4.5 polynomial at the run's labelled sample, gap and current: {finding}"), "shear-column");
+        ch.cell_as(mrlab_core::results::Agreement::Consistent, &format!("t4.7.shear.run{}", d.runs[i]), "Table 4.7", &format!("shear stress, run {}", d.runs[i]), "Pa", &format!("h = {h} mm, P = {p} %, C = {c} A"), &format!("{}", d.shear[i]), own, 0.01, format!("Table 4.5 polynomial at the run's labelled sample, gap and current: {finding}"), "shear-column");
         t.row(vec![Cell::int(d.runs[i] as usize), Cell::num(h), Cell::num(p), Cell::num(c), Cell::num(d.shear[i]), Cell::num(own), Cell::text(matching.map_or("–".into(), |m| format!("{} % / {} mm", m.sample_pct, m.gap_mm))), Cell::class(finding.clone(), if finding.starts_with("equals") { "good" } else { "warn" })]);
     }
     sec.rich(vec![Inline::Text(format!("{exact} runs equal the polynomial of their own sample and gap to printed precision, {swapped} equal the polynomial of another sample (at 1 and 2 A the 25 % and 30 % labels are swapped; at 0.5 mm the 30 %-labelled runs carry the 25 % values), and {unmatched} match no polynomial (all 0.25 A runs, where the polynomials give 290-620 Pa but the table 660-1510 Pa; presumably measured values)."))]);
@@ -303,8 +303,11 @@ fn anova_cells(ch: &mut Ch4<'_>, sec: &mut Section, prefix: &str, table: &str, r
         let ss_text = format!("{ss}");
         let decimals = ss_text.split('.').nth(1).map_or(0, str::len) as i32;
         let ss_tol = (0.5 * 10f64.powi(-decimals) / ss.abs()).max(1e-6);
-        ch.cell(&format!("{prefix}.{}.ss", key.to_lowercase()), table, &format!("{resp}: SS {src}"), "", "", &ss_text, r.ss, ss_tol, format!("{how}; tolerance half a unit of the printed last digit"), "anova");
-        ch.cell(&format!("{prefix}.{}.f", key.to_lowercase()), table, &format!("{resp}: F {src}"), "", "", &format!("{f}"), r.f, 0.01, format!("{how}; tolerance 1 % for the printed precision of the inputs"), "anova");
+        // the corrected run-14 force is solved for by minimising the mismatch to these very
+        // printed values: a match is the thesis agreeing with itself
+        let agreement = if prefix == "t4.9c" { mrlab_core::results::Agreement::Consistent } else { mrlab_core::results::Agreement::Reproduced };
+        ch.cell_as(agreement, &format!("{prefix}.{}.ss", key.to_lowercase()), table, &format!("{resp}: SS {src}"), "", "", &ss_text, r.ss, ss_tol, format!("{how}; tolerance half a unit of the printed last digit"), "anova");
+        ch.cell_as(agreement, &format!("{prefix}.{}.f", key.to_lowercase()), table, &format!("{resp}: F {src}"), "", "", &format!("{f}"), r.f, 0.01, format!("{how}; tolerance 1 % for the printed precision of the inputs"), "anova");
         t.row(vec![Cell::text(src), Cell::num(*ss), Cell::sig(r.ss, 5), Cell::num(r.df), Cell::num(*f), Cell::sig(r.f, 6), Cell::sig(r.p, 3)]);
     }
     for extra in ["Residual", "Cor Total"] {

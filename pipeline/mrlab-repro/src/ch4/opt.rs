@@ -119,8 +119,19 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
         "The front runs from the shear-stress maximum to the force maximum along the small-gap, maximum-current edge, the particle fraction trading one objective against the other. The published Table 4.11 point evaluates under Table 4.6 to S = {} Pa and F = {} N (printed {} and {}), and is {} by the front.",
         fmt_sig(table46(&shear, &pub_x), 5), fmt_sig(table46(&force, &pub_x), 5), pub_s, pub_f, if dominated { "dominated" } else { "not dominated" }
     ))]);
+    // a multi-objective optimum is a point: the published (h, P, C) must be reproduced too, to
+    // half a unit of its printed digits (0.005 mm, 0.5 %, 0.05 A)
+    let point_tol = [0.005, 0.5, 0.05];
+    let off: Vec<String> = (0..3).filter(|&k| (cp.x[k] - pub_x[k]).abs() > point_tol[k]).map(|k| format!("{} = {:.3} {} (published {})", ["h", "P", "C"][k], cp.x[k], ["mm", "%", "A"][k], pub_x[k])).collect();
+    let point_note = if off.is_empty() { String::new() } else { format!("; the compromise point differs from the published one in {}, so the pair is judged at a different point: deviates", off.join(", ")) };
     ch.claim_row("c4.mopso_tau", -cp.f[0], 0.005, format!("shear stress at the MOPSO compromise point (h = {:.3} mm, P = {:.2} %, C = {:.3} A) of the Table 4.6 front; the published point gives {} Pa under Table 4.6", cp.x[0], cp.x[1], cp.x[2], fmt_sig(table46(&shear, &pub_x), 5)), "mopso");
+    if !off.is_empty() {
+        ch.set_last_verdict(mrlab_core::results::Verdict::Deviates, &point_note);
+    }
     ch.claim_row("c4.mopso_force", -cp.f[1], 0.005, format!("damping force at the same compromise point; the published point gives {} N under Table 4.6", fmt_sig(table46(&force, &pub_x), 5)), "mopso");
+    if !off.is_empty() {
+        ch.set_last_verdict(mrlab_core::results::Verdict::Deviates, &point_note);
+    }
     ch.claim_row("c4.optimal_fraction", cp.x[1], 0.0, format!("particle fraction of the MOPSO compromise point; the single-objective optima are at {:.1} % (shear) and {:.1} % (force), the knee at {:.1} %", single[0].0[1], single[1].0[1], kp.x[1]), "mopso");
     ch.findings.push(format!("The MOPSO compromise of the two Table 4.6 objectives is at P = {:.1} % (knee {:.1} %); the thesis's 31-33 % is {}.", cp.x[1], kp.x[1], if (31.0..=33.0).contains(&cp.x[1]) { "confirmed" } else { "not confirmed" }));
     ch.sections.push(sec);

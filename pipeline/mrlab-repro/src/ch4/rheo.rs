@@ -74,11 +74,16 @@ pub(super) fn reconstructed(ch: &mut Ch4<'_>) -> Result<()> {
             let id = format!("t4.5.{pct}pct.{}mm.a{k}", format!("{gap_mm}").replace('.', "p"));
             let tol = ((p.ci95.1 - p.value).abs() / pr.a[k].abs().max(1e-12)).max(1e-9);
             let reason = if pr.note.is_empty() && gen_row.note.is_empty() {
-                format!("refit of the reconstructed sweep; verdict: printed value inside the 95 % interval ({:.4}…{:.4})", p.ci95.0, p.ci95.1)
+                format!(
+                    "refit of a sweep that mrlab reconstructed from this printed polynomial (a consistency check, not a confirmation); the printed value lies {} the refit's 95 % interval ({:.4}…{:.4})",
+                    if inside { "inside" } else { "outside" },
+                    p.ci95.0,
+                    p.ci95.1
+                )
             } else {
                 format!("printed row is inconsistent: {}", gen_row.note)
             };
-            ch.cell(&id, "Table 4.5", &format!("a{k}, {}", label(pr)), "Pa/A^k", &label(pr), &format!("{}", pr.a[k]), p.value, tol, reason, "yield-current");
+            ch.cell_as(mrlab_core::results::Agreement::Consistent, &id, "Table 4.5", &format!("a{k}, {}", label(pr)), "Pa/A^k", &label(pr), &format!("{}", pr.a[k]), p.value, tol, reason, "yield-current");
             coef_table.row(vec![
                 Cell::text(label(pr)),
                 Cell::text(format!("a{k}")),
@@ -134,7 +139,8 @@ pub(super) fn reconstructed(ch: &mut Ch4<'_>) -> Result<()> {
     }
     if let (Some(a), Some(b)) = (printed.iter().find(|r| r.sample_pct == 35.0 && r.gap_mm == 0.25), printed.iter().find(|r| r.sample_pct == 35.0 && r.gap_mm == 1.0)) {
         let ratio = a.eval(2.0) / b.eval(2.0);
-        ch.claim_row("c4.gap_ratio_35", ratio, tol_fit, format!("τ_y(0.25 mm) / τ_y(1.0 mm) of the 35 % polynomials at 2 A = {:.0} / {:.0} Pa", a.eval(2.0), b.eval(2.0)), "yield-current");
+        let tol = mrlab_core::results::printed_precision_rel("1.92").unwrap_or(0.0);
+        ch.claim_row("c4.gap_ratio_35", ratio, tol, format!("τ_y(0.25 mm) / τ_y(1.0 mm) of the 35 % polynomials at 2 A = {:.0} / {:.0} Pa; tolerance half a unit of the printed last digit (a ratio of two printed polynomials is exact)", a.eval(2.0), b.eval(2.0)), "yield-current");
     }
     // Table 4.5 problem
     if let Some(bad) = printed.iter().find(|r| r.sample_pct == 30.0 && r.gap_mm == 0.5) {

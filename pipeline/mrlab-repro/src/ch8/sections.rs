@@ -104,8 +104,8 @@ pub(crate) fn roads(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> Result<()
         let (sf, gf) = loglog_fit(&ns, &gs, 0.1, 2.0, 0.1).unwrap_or((f64::NAN, f64::NAN));
         t.row(vec![Cell::text(class.letter().to_string()), Cell::sig(gq * 1e6, 4), Cell::sig(gh * 1e6, 4), Cell::sig(sh, 3), Cell::sig(gf * 1e6, 4), Cell::sig(sf, 3)]);
         let c = class.letter();
-        ch.cell(&format!("t8.2.gd.{c}.harmonic"), "Table 8.2", "G_d(n0) of a generated harmonic road", "1e-6 m³", &format!("class {c}"), &format!("{}", gq * 1e6), gh * 1e6, 0.10, "Welch estimate of a 4 km generated road, fitted over 0.05-2 cycles/m; ±10 % covers the estimator's scatter", "roads");
-        ch.cell(&format!("t8.2.gd.{c}.eq84"), "Table 8.2", "G_d(n0) of the eq. 8.4 road", "1e-6 m³", &format!("class {c}, 20 m/s"), &format!("{}", gq * 1e6), gf * 1e6, 0.10, "Welch estimate of 200 s of the exact discretisation of eq. 8.4, converted to spatial frequency; ±10 % covers the estimator's scatter", "roads");
+        ch.cell_as(mrlab_core::results::Agreement::Verified, &format!("t8.2.gd.{c}.harmonic"), "Table 8.2", "G_d(n0) of a generated harmonic road", "1e-6 m³", &format!("class {c}"), &format!("{}", gq * 1e6), gh * 1e6, 0.10, "mrlab's road generator returns the PSD level it was given (a self-check): Welch estimate of a 4 km generated road, fitted over 0.05-2 cycles/m; ±10 % covers the estimator's scatter", "roads");
+        ch.cell_as(mrlab_core::results::Agreement::Verified, &format!("t8.2.gd.{c}.eq84"), "Table 8.2", "G_d(n0) of the eq. 8.4 road", "1e-6 m³", &format!("class {c}, 20 m/s"), &format!("{}", gq * 1e6), gf * 1e6, 0.10, "mrlab's eq. 8.4 road returns the PSD level it was given (a self-check): Welch estimate of 200 s of the exact discretisation, converted to spatial frequency; ±10 % covers the estimator's scatter", "roads");
     }
     sec.table(t);
     // Figure 8.2
@@ -341,7 +341,13 @@ pub(crate) fn quarter_sweep(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, prog
             )
         };
         ch.claim_row(acc_id, a.mean, 0.10, why(&a, "RMS sprung acceleration"), "quarter-random");
+        if a.ci95.is_finite() {
+            ch.with_interval(a.mean - a.ci95, a.mean + a.ci95);
+        }
         ch.claim_row(hold_id, h.mean, 0.10, why(&h, "RMS road holding"), "quarter-random");
+        if h.ci95.is_finite() {
+            ch.with_interval(h.mean - h.ci95, h.mean + h.ci95);
+        }
     }
     // summary table over controllers
     let mut t = Table::new("All controllers against passive, pooled over speeds (paired % reductions, 95 % CI; P = performance indices of eqs. 8.5-8.6, < 1 is better)", &["class", "controller", "RMS acc. reduction", "road-holding reduction", "Wk a_w [m/s²]", "VDV [m/s^1.75]", "RMS travel [mm]", "RMS tyre load / static", "P_comfort", "P_road holding"]);
@@ -393,11 +399,17 @@ pub(crate) fn resonance(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, r: &Swee
         };
         let e = s.resonance_reduction_pct;
         ch.claim_row(id, e.mean, 0.10, format!("body-mode peak of √PSD of the sprung acceleration, fuzzy vs passive at {u} m/s, paired over {} roads: {} % (95 % CI); ±10 % relative tolerance", e.n, est(&e, 1)), "resonance");
+        if e.ci95.is_finite() {
+            ch.with_interval(e.mean - e.ci95, e.mean + e.ci95);
+        }
     }
     // resonance frequency of the passive car
     let pf: Vec<f64> = r.records.iter().filter(|x| x.controller == ControllerKind::Passive && x.job.speed_m_s == u).map(|x| x.ride.acc_peak_hz).collect();
     let f_est = Estimate::from(&pf);
-    ch.claim_row("c8.resonance_freq", f_est.mean, 0.0, format!("frequency of the body-mode maximum of the passive sprung-acceleration PSD at {u} m/s: {} Hz over {} roads; undamped body frequency {:.2} Hz", est(&f_est, 2), f_est.n, inp.car.body_frequency_hz()), "resonance");
+    ch.claim_row("c8.resonance_freq", f_est.mean, 0.0, format!("frequency of the body-mode maximum of the passive sprung-acceleration PSD at {u} m/s: {} Hz over {} roads; undamped body frequency {:.2} Hz; a 95 % interval reaching above 2 Hz makes it inconclusive", est(&f_est, 2), f_est.n, inp.car.body_frequency_hz()), "resonance");
+    if f_est.ci95.is_finite() {
+        ch.with_interval(f_est.mean - f_est.ci95, f_est.mean + f_est.ci95);
+    }
     // figures for the first realisation
     let mut pt = XyPlot::new(format!("Figure 8.9: sprung acceleration at {u} m/s"), "time [s]", "sprung acceleration [m/s²]");
     let mut pf_plot = XyPlot::new(format!("Figure 8.10: spectrum of sprung acceleration at {u} m/s"), "frequency [Hz]", "√PSD [m/s²/√Hz]");
@@ -475,8 +487,15 @@ pub(crate) fn three_wheeler(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, prog
     let disp_pk = peaks(SEMI, &|t| t.modes[0].disp_peak_hz);
     let acc_pk_p = peaks(ControllerKind::Passive, &|t| t.modes[0].acc_peak_hz);
     let disp_pk_p = peaks(ControllerKind::Passive, &|t| t.modes[0].disp_peak_hz);
+    let (acc_lo, acc_hi) = (acc_pk.mean - acc_pk.ci95, acc_pk.mean + acc_pk.ci95);
     ch.claim_row("c8.tw_bounce_acc_peak", acc_pk.mean, 0.10, format!("maximum of the bounce-acceleration PSD in 0.5-5 Hz, fuzzy MR dampers, class {} at {u} m/s: {} Hz over {} roads (passive: {} Hz); PSD resolution 0.12 Hz, so ±10 % relative", class.letter(), est(&acc_pk, 2), acc_pk.n, est(&acc_pk_p, 2)), "three-wheeler");
+    if acc_pk.ci95.is_finite() {
+        ch.with_interval(acc_lo, acc_hi);
+    }
     ch.claim_row("c8.tw_bounce_disp_peak", disp_pk.mean, 0.10, format!("largest local maximum of the bounce-displacement PSD in 0.5-5 Hz (below 0.5 Hz the road's n⁻² spectrum dominates), fuzzy, class {} at {u} m/s: {} Hz (passive: {} Hz); ±10 % relative", class.letter(), est(&disp_pk, 2), est(&disp_pk_p, 2)), "three-wheeler");
+    if disp_pk.ci95.is_finite() {
+        ch.with_interval(disp_pk.mean - disp_pk.ci95, disp_pk.mean + disp_pk.ci95);
+    }
     // Figure 8.13: PSDs of one realisation
     let job = montecarlo::Job { index: 0, class, speed_m_s: u, seed: spec.first_seed };
     let road = spec.road_input(&job);

@@ -34,9 +34,14 @@ fn chapter_4_reproduces_what_the_tables_support() {
         let r = row(&rows, &format!("t4.8.{src}.f"));
         assert_eq!(r.verdict, Verdict::Reproduced, "{} {:?} {:?}", r.id, r.reproduced, r.deviation_rel);
     }
-    // Table 4.9 deviates with the printed run 14 and reproduces with it corrected
+    // Table 4.9 deviates with the printed run 14; with run 14 solved for from the printed table
+    // it matches, which is the table agreeing with itself (consistent), not a reproduction
     assert_eq!(row(&rows, "t4.9.model.f").verdict, Verdict::Deviates);
-    assert_eq!(row(&rows, "t4.9c.model.f").verdict, Verdict::Reproduced);
+    assert_eq!(row(&rows, "t4.9c.model.f").verdict, Verdict::Consistent);
+    // refits of the reconstructed sweeps and the η·u-fitted force column are consistency checks
+    assert!(rows.iter().filter(|r| r.id.starts_with("t4.5.") || r.id.starts_with("t4.7.")).all(|r| matches!(r.verdict, Verdict::Consistent | Verdict::Deviates)));
+    // the 1.92 gap ratio is judged at its printed precision: 1.887 deviates
+    assert_eq!(row(&rows, "c4.gap_ratio_35").verdict, Verdict::Deviates);
     // PSO maximum of the Table 4.6 shear stress: the corner (0.25 mm, 35 %, 2 A), evaluated by hand
     let s = 44468.49 + 2561.72 * 0.25 - 3026.73 * 35.0 + 108.92 * 2.0 - 116.71 * 0.25 * 35.0 - 1634.89 * 0.25 * 2.0 + 81.46 * 35.0 * 2.0 + 934.58 * 0.0625 + 51.41 * 1225.0 + 217.35 * 4.0;
     let pso = row(&rows, "c4.pso_tau");

@@ -165,6 +165,22 @@ fn command_range(recs: &[&RigRecord]) -> (f64, f64) {
     recs.iter().map(|r| r.command.range()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (c, d)| (a.min(c), b.max(d)))
 }
 
+/// A model file for `--save`.
+fn saved_model(mode: &str, refs: &[&RigRecord], metrics: Vec<(String, mrlab_damper::metrics::Metrics)>, fitted: Fitted, s: &IdentifySettings, training: &[TrainingRef]) -> SavedModel {
+    SavedModel {
+        format: FORMAT.into(),
+        format_version: FORMAT_VERSION,
+        mrlab_version: env!("CARGO_PKG_VERSION").into(),
+        mode: mode.into(),
+        command_kind: refs[0].command.kind(),
+        command_range: command_range(refs),
+        metrics,
+        fitted,
+        settings: s.clone(),
+        training: training.to_vec(),
+    }
+}
+
 fn print_estimates(id: &Identified) {
     for e in &id.estimates {
         let iv = if e.fixed { "fixed".to_owned() } else { format!("[{}, {}]", fmt(e.interval.0, 4), fmt(e.interval.1, 4)) };
@@ -221,18 +237,7 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
             }
             report.push(serde_json::json!({"model": m.name(), "mode": "per-test", "fits": per}));
             if a.save.is_some() {
-                saved = Some(SavedModel {
-                    format: FORMAT.into(),
-                    format_version: FORMAT_VERSION,
-                    mrlab_version: env!("CARGO_PKG_VERSION").into(),
-                    mode: mode_name.into(),
-                    command_kind: kinds[0],
-                    command_range: command_range(&refs),
-                    metrics: per[0].per_record.clone(),
-                    fitted: Fitted::Parametric(Box::new(per[0].clone())),
-                    settings: s.clone(),
-                    training: training.clone(),
-                });
+                saved = Some(saved_model(mode_name, &refs, per[0].per_record.clone(), Fitted::Parametric(Box::new(per[0].clone())), &s, &training));
             }
             continue;
         }
@@ -260,18 +265,7 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
         }
         report.push(serde_json::json!({"model": m.name(), "mode": "global", "fit": global, "cross_validation": folds}));
         if a.save.is_some() {
-            saved = Some(SavedModel {
-                format: FORMAT.into(),
-                format_version: FORMAT_VERSION,
-                mrlab_version: env!("CARGO_PKG_VERSION").into(),
-                mode: mode_name.into(),
-                command_kind: kinds[0],
-                command_range: command_range(&refs),
-                metrics: global.per_record.clone(),
-                fitted: Fitted::Parametric(Box::new(global)),
-                settings: s.clone(),
-                training: training.clone(),
-            });
+            saved = Some(saved_model(mode_name, &refs, global.per_record.clone(), Fitted::Parametric(Box::new(global)), &s, &training));
         }
     }
     if svr {
@@ -303,18 +297,7 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
         }
         report.push(serde_json::json!({"model": "svr", "mode": mode_name, "metrics": metrics, "cross_validation": folds}));
         if a.save.is_some() {
-            saved = Some(SavedModel {
-                format: FORMAT.into(),
-                format_version: FORMAT_VERSION,
-                mrlab_version: env!("CARGO_PKG_VERSION").into(),
-                mode: mode_name.into(),
-                command_kind: kinds[0],
-                command_range: command_range(&refs),
-                metrics,
-                fitted: Fitted::Svr(Box::new(model)),
-                settings: s.clone(),
-                training: training.clone(),
-            });
+            saved = Some(saved_model(mode_name, &refs, metrics, Fitted::Svr(Box::new(model)), &s, &training));
         }
     }
     if let (Some(path), Some(m)) = (&a.save, &saved) {

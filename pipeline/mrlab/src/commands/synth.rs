@@ -13,13 +13,7 @@ pub fn run(a: SynthArgs, g: &mut Global) -> Result<(), Failure> {
     }
     let printed = mrlab_repro::synth::table_4_5(&a.table).map_err(|m| Failure::bad_input(BadInput(m)))?;
     let rows = mrlab_repro::synth::reconstruction_rows(&printed);
-    let files = mrlab_repro::synth::all_exports(&rows, a.seed);
-    let mut written = Vec::new();
-    for (name, bytes) in &files {
-        let p = a.out.join(name);
-        mrlab_core::write_atomic(&p, bytes).with_context(|| format!("writing {}", p.display()))?;
-        written.push(p);
-    }
+    let written = write_all(&a.out, &mrlab_repro::synth::all_exports(&rows, a.seed))?;
     if g.json {
         print_json(&serde_json::json!({"files": written, "seed": a.seed}))?;
     } else {
@@ -38,13 +32,7 @@ fn rig(a: &SynthArgs, g: &mut Global) -> Result<(), Failure> {
     // the default --seed belongs to the rheometer exports; the rig records use their own
     let seed = if a.seed == 4501 { mrlab_damper::synth::RigNoise::default().seed } else { a.seed };
     let noise = mrlab_damper::synth::RigNoise { seed, ..Default::default() };
-    let files = mrlab_repro::synth::rig_exports(&cal, &noise);
-    let mut written = Vec::new();
-    for (name, bytes) in &files {
-        let p = a.out.join(name);
-        mrlab_core::write_atomic(&p, bytes).with_context(|| format!("writing {}", p.display()))?;
-        written.push(p);
-    }
+    let written = write_all(&a.out, &mrlab_repro::synth::rig_exports(&cal, &noise))?;
     if g.json {
         print_json(&serde_json::json!({"files": written, "seed": seed, "calibration": cal, "misses": cal.misses()}))?;
     } else {
@@ -66,4 +54,15 @@ fn rig(a: &SynthArgs, g: &mut Global) -> Result<(), Failure> {
         );
     }
     Ok(())
+}
+
+/// Writes generated files into `dir`, each atomically; returns their paths.
+fn write_all(dir: &std::path::Path, files: &[(String, Vec<u8>)]) -> anyhow::Result<Vec<std::path::PathBuf>> {
+    let mut written = Vec::new();
+    for (name, bytes) in files {
+        let p = dir.join(name);
+        mrlab_core::write_atomic(&p, bytes).with_context(|| format!("writing {}", p.display()))?;
+        written.push(p);
+    }
+    Ok(written)
 }
