@@ -49,8 +49,9 @@ $(REPORTS)/results/%.json: $(BIN) $(CATALOG)
 
 $(REPORTS)/results/ch4.json: $(CH4_INPUTS)
 $(REPORTS)/results/ch5.json: $(CH5_INPUTS)
-# chapter 8 also writes $(REPORTS)/ch8.rrd (the rerun recording of its showcase runs)
-$(REPORTS)/results/ch8.json: $(CH8_INPUTS)
+# chapter 8 also writes $(REPORTS)/ch8.rrd (the rerun recording of its showcase runs), and runs
+# the damper model chapter 5 saves in $(REPORTS)/models/ (when the real records are present)
+$(REPORTS)/results/ch8.json: $(CH8_INPUTS) $(REPORTS)/results/ch5.json
 
 $(CHAPTERS): %: $(REPORTS)/results/%.json
 
@@ -66,4 +67,4 @@ bench: $(BIN)
 	MRLAB_BIN=$(BIN) pipeline/mrlab-bench/run.sh
 
 clean:
-	rm -rf $(REPORTS)/*.html $(REPORTS)/*.png $(REPORTS)/*.rrd $(REPORTS)/results $(REPORTS)/figures $(WORK)
+	rm -rf $(REPORTS)/*.html $(REPORTS)/*.png $(REPORTS)/*.rrd $(REPORTS)/results $(REPORTS)/figures $(REPORTS)/models $(WORK)

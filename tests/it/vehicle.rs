@@ -146,3 +146,34 @@ fn chapter_8_report_has_every_claim_and_the_recording() {
         assert!(html.contains(&format!("id=\"{fig}\"")), "figure {fig}");
     }
 }
+
+#[test]
+fn a_fitted_damper_model_drives_the_quarter_car() {
+    // a Dahl model fitted on one real test, saved, and run in the loop: the command spans the
+    // model's training range, the damper dissipates, and a stronger setting damps the body
+    // motion more than the off state (c_x and F_d grow with the current, the law being fitted
+    // per test here: a single current, so passive-soft and passive-hard are the same damper)
+    let Some(file) = mrlab_e2e::shared_file("quiroz-mr-damper/preprocessed/10mm1Hz0x5A.txt", "fitted_damper_in_the_loop") else { return };
+    let t = TempDir::new("fitted-loop");
+    let model = t.path().join("dahl.json");
+    json(&mrlab(&["fit", "damper", "--model", "dahl", "--input", file.to_str().unwrap(), "--save", model.to_str().unwrap(), "--json"]));
+    let v = json(&mrlab(&["simulate", "quarter-car", "--damper-model", model.to_str().unwrap(), "--controller", "passive-soft,passive-hard,skyhook-on-off", "--class", "C", "--speed", "20", "--duration", "6", "--json"]));
+    assert_eq!(v["damper"], "fitted");
+    assert_eq!(v["damper_i_max"].as_f64(), Some(0.5), "a single 0.5 A test: the range is that current");
+    let runs = v["runs"].as_array().expect("runs");
+    let acc = |k: usize| runs[k]["metrics"]["rms_acc_m_s2"].as_f64().expect("rms");
+    for k in 0..3 {
+        assert!(acc(k).is_finite() && acc(k) > 0.0);
+        assert!(runs[k]["metrics"]["damper_power_w"].as_f64().expect("power") > 0.0, "the fitted damper dissipates");
+    }
+    assert!((acc(0) - acc(1)).abs() <= 1e-12 * acc(0), "one current: soft and hard are the same damper");
+    // bad model files: exit 2 with the file named
+    let bad = t.path().join("bad.json");
+    std::fs::write(&bad, "{\"format\": \"mrlab-damper-model\", \"format_version\": 1,").unwrap();
+    let o = mrlab(&["simulate", "quarter-car", "--damper-model", bad.to_str().unwrap(), "--duration", "5"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("bad.json"), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = mrlab(&["simulate", "quarter-car", "--damper", "coulomb", "--duration", "5"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("expected bingham, tanh-viscous or viscous"));
+}

@@ -172,8 +172,9 @@ fn vehicle(root: &std::path::Path) {
     std::fs::write(dir.join("road_bench.csv"), csv).expect("road csv");
     let car = QuarterCar::TABLE_8_5;
     let control = ControlParams::thesis(thesis::RULES_8_3, thesis::PID_8_4);
+    // the tanh-viscous reading: the scipy peer integrates the same force law
     let damper = PolyDamper::table_8_1(thesis::SHEAR_8_1);
-    let s = RunSettings { controller: ControllerKind::Fuzzy, control: control.clone(), damper, integrator: Integrator::Rk4, warmup_s: 0.0 };
+    let s = RunSettings { controller: ControllerKind::Fuzzy, control: control.clone(), damper: damper.into(), integrator: Integrator::Rk4, warmup_s: 0.0 };
     let road_in = RoadInput { dt_s: dt, z_m: vec![z] };
     let mut rms = 0.0;
     let med = time(1, 7, || {
@@ -194,7 +195,7 @@ fn vehicle(root: &std::path::Path) {
         dt_s: dt,
         warmup_s: 1.0,
         control,
-        damper,
+        damper: damper.into(),
         integrator: Integrator::Rk4,
     };
     let mut t = [0.0; 2];

@@ -77,6 +77,23 @@ pub struct SavedModel {
 }
 
 impl SavedModel {
+    /// A model file for a fit on `refs` (non-empty) in `mode` (`per-test` or `global`).
+    pub fn new(mode: &str, refs: &[&RigRecord], metrics: Vec<(String, Metrics)>, fitted: Fitted, settings: &IdentifySettings) -> Self {
+        let command_range = refs.iter().map(|r| r.command.range()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (c, d)| (a.min(c), b.max(d)));
+        Self {
+            format: FORMAT.into(),
+            format_version: FORMAT_VERSION,
+            mrlab_version: env!("CARGO_PKG_VERSION").into(),
+            mode: mode.into(),
+            command_kind: refs.first().map_or(CommandKind::Current, |r| r.command.kind()),
+            command_range,
+            metrics,
+            fitted,
+            settings: settings.clone(),
+            training: refs.iter().map(|r| TrainingRef::of(r)).collect(),
+        }
+    }
+
     /// Name of the model (`spencer`, `svr`).
     pub fn model_name(&self) -> &'static str {
         match &self.fitted {

@@ -38,6 +38,10 @@ pub struct ChapterOutput {
 /// Chapters this version can build.
 pub const BUILT_CHAPTERS: [u32; 3] = [4, 5, 8];
 
+/// Where chapter 5 saves the global Spencer model of the real Quiroz et al. damper (relative
+/// to the reports directory); chapter 8 runs it in the vehicle (`datasets/params/ch8.toml`).
+pub const QUIROZ_MODEL: &str = "models/quiroz_spencer_global.json";
+
 /// Builds one chapter.
 ///
 /// # Errors

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::damper::PolyDamper;
+use crate::damper::DamperModel;
 use crate::fuzzy::Mamdani;
 
 /// What a controller sees at one corner each control step.
@@ -48,11 +48,20 @@ pub enum ControllerKind {
     Groundhook,
     /// Hybrid: average of on-off skyhook and groundhook currents.
     Hybrid,
+    /// The ideal active skyhook (no MR damper): an actuator force `F_d = C1 v_rel + c_sky v_s`,
+    /// the passive damper plus a damper to the sky. Linear, so its stationary RMS is exact
+    /// (Lyapunov); the envelope no semi-active damper can exceed in comfort.
+    ActiveSkyhook,
 }
 
 impl ControllerKind {
     /// All controllers in report order.
-    pub const ALL: [Self; 10] = [Self::Passive, Self::PassiveSoft, Self::PassiveHard, Self::Fuzzy, Self::FuzzyClipped, Self::Pid, Self::SkyhookOnOff, Self::Skyhook, Self::Groundhook, Self::Hybrid];
+    pub const ALL: [Self; 11] = [Self::Passive, Self::PassiveSoft, Self::PassiveHard, Self::Fuzzy, Self::FuzzyClipped, Self::Pid, Self::SkyhookOnOff, Self::Skyhook, Self::Groundhook, Self::Hybrid, Self::ActiveSkyhook];
+
+    /// True for the controllers that use no MR damper (a linear passive or active force).
+    pub fn is_linear(self) -> bool {
+        matches!(self, Self::Passive | Self::ActiveSkyhook)
+    }
 
     /// CLI name.
     pub fn name(self) -> &'static str {
@@ -67,6 +76,7 @@ impl ControllerKind {
             Self::Skyhook => "skyhook",
             Self::Groundhook => "groundhook",
             Self::Hybrid => "hybrid",
+            Self::ActiveSkyhook => "active-skyhook",
         }
     }
 
@@ -89,7 +99,8 @@ pub struct ControlParams {
 
 impl ControlParams {
     /// Default skyhook gain [N·s/m]: the passive damping C1 of Table 8.5 (ζ_sky ≈ 0.2 on the
-    /// body mode). The thesis has no skyhook controller; this is mrlab's baseline setting.
+    /// body mode). The thesis has no skyhook controller; this is mrlab's baseline setting (also
+    /// the sky damper of [`ControllerKind::ActiveSkyhook`]).
     pub const DEFAULT_C_SKY: f64 = 3000.0;
 
     /// The thesis's controllers: the Table 8.3 fuzzy rule base and the Table 8.4 PID gains,
@@ -115,19 +126,26 @@ impl Controller {
         Self { kind, params, integral: 0.0, prev_error: None }
     }
 
-    /// Current command [A] (before saturation and the coil lag).
-    pub fn command(&mut self, m: &Measurement, d: &PolyDamper) -> f64 {
+    /// Current command [A] (before saturation and the coil lag) for damper `d` whose internal
+    /// states are `st`.
+    ///
+    /// The fuzzy and PID outputs are currents on the 0-0.5 A scale of Table 8.3 (the fuzzy
+    /// output universe); for a damper with another command range they are scaled by
+    /// `I_max / 0.5 A`, so full output means full command on any damper.
+    pub fn command(&mut self, m: &Measurement, d: &DamperModel, st: &[f64]) -> f64 {
         let v_rel = m.v_s - m.v_u;
-        let imax = d.i_max_a;
+        let imax = d.i_max();
+        let imin = d.i_off();
+        let scale = imax / self.params.fuzzy.out_range;
         match self.kind {
-            ControllerKind::Passive | ControllerKind::PassiveSoft => 0.0,
+            ControllerKind::Passive | ControllerKind::PassiveSoft | ControllerKind::ActiveSkyhook => imin,
             ControllerKind::PassiveHard => imax,
-            ControllerKind::Fuzzy => self.params.fuzzy.eval(v_rel, m.v_s),
+            ControllerKind::Fuzzy => scale * self.params.fuzzy.eval(v_rel, m.v_s),
             ControllerKind::FuzzyClipped => {
                 let u = self.params.fuzzy.eval(v_rel, m.v_s);
                 // u > 0 read as "push the body up"; the damper's force on the body is −F_d, which
                 // is positive only while v_rel < 0
-                if u * v_rel < 0.0 { u.abs() } else { 0.0 }
+                if u * v_rel < 0.0 { scale * u.abs() } else { imin }
             }
             ControllerKind::Pid => {
                 let e = m.x_s - m.x_u;
@@ -135,23 +153,15 @@ impl Controller {
                 let de = self.prev_error.map_or(0.0, |p| (e - p) / m.dt);
                 self.prev_error = Some(e);
                 let (kp, ki, kd) = self.params.pid;
-                kp * e + ki * self.integral + kd * de
+                scale * (kp * e + ki * self.integral + kd * de)
             }
-            ControllerKind::SkyhookOnOff => if m.v_s * v_rel > 0.0 { imax } else { 0.0 },
-            ControllerKind::Skyhook => {
-                if m.v_s * v_rel > 0.0 {
-                    let want = self.params.c_sky * m.v_s.abs() - d.viscous_n_s_m * v_rel.abs();
-                    // F(I) tanh(v/v_s) = want  →  F(I) = want / tanh(|v|/v_s)
-                    let t = (v_rel.abs() / d.v_smooth_m_s).tanh().max(1e-6);
-                    d.current_for(want / t)
-                } else {
-                    0.0
-                }
-            }
-            ControllerKind::Groundhook => if -m.v_u * v_rel > 0.0 { imax } else { 0.0 },
+            ControllerKind::SkyhookOnOff => if m.v_s * v_rel > 0.0 { imax } else { imin },
+            // the current whose force magnitude at this state is c_sky |v_s|
+            ControllerKind::Skyhook => if m.v_s * v_rel > 0.0 { d.current_for(self.params.c_sky * m.v_s.abs(), m.x_s - m.x_u, v_rel, st) } else { imin },
+            ControllerKind::Groundhook => if -m.v_u * v_rel > 0.0 { imax } else { imin },
             ControllerKind::Hybrid => {
-                let sky = if m.v_s * v_rel > 0.0 { imax } else { 0.0 };
-                let gnd = if -m.v_u * v_rel > 0.0 { imax } else { 0.0 };
+                let sky = if m.v_s * v_rel > 0.0 { imax } else { imin };
+                let gnd = if -m.v_u * v_rel > 0.0 { imax } else { imin };
                 0.5 * (sky + gnd)
             }
         }

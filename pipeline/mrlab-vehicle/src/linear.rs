@@ -1,4 +1,4 @@
-//! Exact references for the linear passive quarter car: frequency response to a harmonic road
+//! Exact references for the linear passive (and ideal active-skyhook) quarter car: frequency response to a harmonic road
 //! and stationary covariance under white-noise road velocity (Lyapunov equation).
 
 use nalgebra::{DMatrix, DVector};
@@ -27,13 +27,18 @@ pub fn transmissibility(car: &QuarterCar, f_hz: f64) -> (Complex<f64>, Complex<f
 /// State matrix `A` and input vector `B` of the passive quarter car with states
 /// `[x1 − x2, x2 − z_r, ẋ1, ẋ2]` and input `ż_r`.
 pub fn state_space(car: &QuarterCar) -> (DMatrix<f64>, DVector<f64>) {
+    state_space_sky(car, 0.0)
+}
+
+/// The same with the ideal active skyhook force `F_d = C1 (ẋ1 − ẋ2) + c_sky ẋ1`.
+pub fn state_space_sky(car: &QuarterCar, c_sky: f64) -> (DMatrix<f64>, DVector<f64>) {
     let (m1, m2, k1, k2, c1, c2) = (car.m_s_kg, car.m_u_kg, car.k_s_n_m, car.k_t_n_m, car.c_s_n_s_m, car.c_t_n_s_m);
     #[rustfmt::skip]
     let a = DMatrix::from_row_slice(4, 4, &[
         0.0, 0.0, 1.0, -1.0,
         0.0, 0.0, 0.0, 1.0,
-        -k1 / m1, 0.0, -c1 / m1, c1 / m1,
-        k1 / m2, -k2 / m2, c1 / m2, -(c1 + c2) / m2,
+        -k1 / m1, 0.0, -(c1 + c_sky) / m1, c1 / m1,
+        k1 / m2, -k2 / m2, (c1 + c_sky) / m2, -(c1 + c2) / m2,
     ]);
     let b = DVector::from_row_slice(&[0.0, -1.0, 0.0, c2 / m2]);
     (a, b)
@@ -76,9 +81,17 @@ pub struct WhiteNoiseRms {
 /// # Errors
 /// See [`lyapunov`].
 pub fn white_noise_rms(car: &QuarterCar, q: f64) -> Result<WhiteNoiseRms> {
-    let (a, b) = state_space(car);
+    white_noise_rms_sky(car, 0.0, q)
+}
+
+/// Exact stationary RMS values of the active-skyhook car (`c_sky = 0`: the passive car).
+///
+/// # Errors
+/// See [`lyapunov`].
+pub fn white_noise_rms_sky(car: &QuarterCar, c_sky: f64, q: f64) -> Result<WhiteNoiseRms> {
+    let (a, b) = state_space_sky(car, c_sky);
     let p = lyapunov(&a, &(&b * b.transpose() * q))?;
-    let c = DVector::from_row_slice(&[-car.k_s_n_m / car.m_s_kg, 0.0, -car.c_s_n_s_m / car.m_s_kg, car.c_s_n_s_m / car.m_s_kg]);
+    let c = DVector::from_row_slice(&[-car.k_s_n_m / car.m_s_kg, 0.0, -(car.c_s_n_s_m + c_sky) / car.m_s_kg, car.c_s_n_s_m / car.m_s_kg]);
     let var_a = (c.transpose() * &p * &c)[(0, 0)];
     Ok(WhiteNoiseRms { travel_m: p[(0, 0)].sqrt(), road_holding_m: p[(1, 1)].sqrt(), body_velocity_m_s: p[(2, 2)].sqrt(), body_acc_m_s2: var_a.sqrt() })
 }

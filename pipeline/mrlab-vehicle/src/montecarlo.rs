@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF as _, StudentsT};
 
 use crate::control::{ControlParams, ControllerKind};
-use crate::damper::PolyDamper;
+use crate::damper::DamperModel;
 use crate::quarter::{Integrator, QuarterCar, RideMetrics, RoadInput, RunSettings};
 use crate::road::{self, RoadClass};
 use crate::three_wheeler::{ThreeWheeler, ThreeWheelerMetrics};
@@ -66,9 +66,12 @@ pub struct SweepSpec {
     /// Controller parameters.
     pub control: ControlParams,
     /// MR damper.
-    pub damper: PolyDamper,
+    pub damper: DamperModel,
     /// Integrator.
     pub integrator: Integrator,
+    /// Tyre contact.
+    #[serde(default)]
+    pub tyre: crate::quarter::TyreContact,
 }
 
 /// One (class, speed, seed) realisation.
@@ -210,7 +213,7 @@ impl SweepSpec {
         self.controllers
             .iter()
             .map(|&controller| {
-                let s = RunSettings { controller, control: self.control.clone(), damper: self.damper, integrator: self.integrator, warmup_s: self.warmup_s };
+                let s = RunSettings { controller, control: self.control.clone(), damper: self.damper.clone(), integrator: self.integrator, warmup_s: self.warmup_s, tyre: self.tyre };
                 match &self.vehicle {
                     Vehicle::QuarterCar(car) => {
                         let r = crate::quarter::simulate(car, &road, &s, "", &mut NullTrace)?;

@@ -5,15 +5,19 @@
 //! M1 ẍ1 = −K1 (x1 − x2) − F_d
 //! M2 ẍ2 =  K1 (x1 − x2) + F_d − K2 (x2 − z_r) − C2 (ẋ2 − ż_r)
 //! F_d   =  C1 (ẋ1 − ẋ2)                       (passive)
-//! F_d   =  F(i) tanh((ẋ1 − ẋ2)/v_s) + c_v (ẋ1 − ẋ2),   di/dt = (sat(i_cmd) − i)/τ   (MR)
+//! F_d   =  F_d(x1 − x2, ẋ1 − ẋ2, i, s),  ṡ = g(x1 − x2, ẋ1 − ẋ2, i, s),
+//!          di/dt = (sat(i_cmd) − i)/τ                                                   (MR)
 //! ```
-//! Displacements are measured from static equilibrium; the road is piecewise linear between
-//! its samples, so `ż_r` is exact within each step.
+//! `F_d` is any [`DamperModel`] (Bingham, tanh-viscous, viscous, or a model identified on rig
+//! records with internal states `s`, integrated with the car). Displacements are measured from
+//! static equilibrium; the road is piecewise linear between its samples, so `ż_r` is exact
+//! within each step. Damper models with fast internal states are sub-stepped (RK4 at
+//! `rate · h ≤ 0.5`) within the control interval.
 
 use serde::{Deserialize, Serialize};
 
 use crate::control::{ControlParams, Controller, ControllerKind, Measurement};
-use crate::damper::PolyDamper;
+use crate::damper::DamperModel;
 use crate::integrate::{dopri45, rk4_step, rk4_work};
 use crate::trace::{Series, TraceObserver, TraceSet};
 use crate::{Result, VehicleError};
@@ -76,6 +80,30 @@ pub enum Integrator {
     },
 }
 
+/// How the tyre meets the road.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TyreContact {
+    /// The tyre only pushes: when `K2 δ + C2 δ̇` exceeds the static load the wheel leaves the
+    /// road and the contact force is zero (the dynamic tyre force is then the static load).
+    #[default]
+    Unilateral,
+    /// A linear spring-damper that can pull the wheel down (the textbook linear model; the
+    /// reference for the exact linear results).
+    Bilateral,
+}
+
+impl TyreContact {
+    /// The dynamic tyre force `K2 δ + C2 δ̇` limited by the contact, and whether the wheel is
+    /// off the road.
+    pub fn force(self, f: f64, static_load_n: f64) -> (f64, bool) {
+        match self {
+            Self::Unilateral if f > static_load_n => (static_load_n, true),
+            _ => (f, false),
+        }
+    }
+}
+
 /// How a run is set up.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunSettings {
@@ -84,11 +112,14 @@ pub struct RunSettings {
     /// Controller gains and tables.
     pub control: ControlParams,
     /// MR damper (unused by [`ControllerKind::Passive`]).
-    pub damper: PolyDamper,
+    pub damper: DamperModel,
     /// Integrator.
     pub integrator: Integrator,
     /// Initial part of the record left out of the metrics [s] (start-up transient).
     pub warmup_s: f64,
+    /// Tyre contact.
+    #[serde(default)]
+    pub tyre: TyreContact,
 }
 
 /// One road input per wheel, sampled every `dt_s` (which is also the control interval).
@@ -151,7 +182,8 @@ pub struct QuarterTrace {
     pub wheel_acc_m_s2: Vec<f64>,
     /// Suspension travel x1 − x2 [m].
     pub travel_m: Vec<f64>,
-    /// Dynamic tyre force K2 (x2 − z_r) + C2 (ẋ2 − ż_r) [N] (compression negative).
+    /// Dynamic tyre force K2 (x2 − z_r) + C2 (ẋ2 − ż_r) [N] (compression negative), limited to
+    /// the static load when the tyre is unilateral (the wheel is then off the road).
     pub tyre_force_n: Vec<f64>,
     /// Damper force F_d [N].
     pub damper_force_n: Vec<f64>,
@@ -182,8 +214,11 @@ pub struct RideMetrics {
     pub acc_peak_hz: f64,
     /// Amplitude spectrum sqrt(PSD) of the sprung acceleration at that peak [m/s²/√Hz].
     pub acc_peak_amp: f64,
-    /// Mean power dissipated by the damper [W].
+    /// Mean power dissipated by the damper [W] (negative: the force element feeds energy in).
     pub damper_power_w: f64,
+    /// Fraction of the time the wheel is off the road (unilateral tyre).
+    #[serde(default)]
+    pub airborne_fraction: f64,
 }
 
 /// Result of one quarter-car run.
@@ -210,7 +245,7 @@ pub(crate) fn psd_segment(n: usize, fs: f64) -> usize {
 }
 
 /// Metrics of a sprung acceleration record plus travel, tyre force and road holding.
-pub(crate) fn ride_metrics(acc: &[f64], travel: &[f64], tyre: &[f64], holding: &[f64], power: f64, static_load: f64, fs: f64) -> RideMetrics {
+pub(crate) fn ride_metrics(acc: &[f64], travel: &[f64], tyre: &[f64], holding: &[f64], power: f64, static_load: f64, fs: f64, airborne: f64) -> RideMetrics {
     // below 250 Hz the Wk band limit cannot be realised: the weighted metrics are then NaN,
     // never silently unweighted
     let cm = match crate::comfort::weight(acc, fs, crate::comfort::Weighting::Wk) {
@@ -231,6 +266,7 @@ pub(crate) fn ride_metrics(acc: &[f64], travel: &[f64], tyre: &[f64], holding: &
         acc_peak_hz: pk_f,
         acc_peak_amp: pk_p.sqrt(),
         damper_power_w: power,
+        airborne_fraction: airborne,
     }
 }
 
@@ -243,34 +279,44 @@ pub fn simulate(car: &QuarterCar, road: &RoadInput, s: &RunSettings, entity: &st
     let n = road.len();
     let dt = road.dt_s;
     let z = &road.z_m[0];
-    let passive = s.controller == ControllerKind::Passive;
-    let d = s.damper;
+    let passive = s.controller.is_linear();
+    let c_sky = if s.controller == ControllerKind::ActiveSkyhook { s.control.c_sky } else { 0.0 };
+    let d = &s.damper;
     let car = *car;
+    let w = car.static_load_n();
+    let tyre = s.tyre;
+    let mut airborne = 0usize;
     let mut ctl = Controller::new(s.controller, s.control.clone());
-    // state: x1, x2, v1, v2, i
+    // state: x1, x2, v1, v2, i, damper states
+    let ns = if passive { 0 } else { d.n_states() };
     let z0 = z[0];
-    let mut y = [z0, z0, 0.0, 0.0, 0.0];
-    if matches!(s.controller, ControllerKind::PassiveHard) {
-        y[4] = d.i_max_a;
+    let mut y = vec![0.0; 5 + ns];
+    y[0] = z0;
+    y[1] = z0;
+    y[4] = if matches!(s.controller, ControllerKind::PassiveHard) { d.i_max() } else { d.i_min() };
+    if ns > 0 {
+        d.init(0.0, &mut y[5..]);
     }
+    let (i_lo, i_hi) = (d.i_min(), d.i_max());
+    let tau = d.tau_s();
     let mut tr = QuarterTrace::default();
     for v in [&mut tr.road_m, &mut tr.body_m, &mut tr.wheel_m, &mut tr.body_acc_m_s2, &mut tr.wheel_acc_m_s2, &mut tr.travel_m, &mut tr.tyre_force_n, &mut tr.damper_force_n, &mut tr.current_cmd_a, &mut tr.current_a] {
         v.reserve(n);
     }
-    let mut work = rk4_work(5);
+    let mut work = rk4_work(5 + ns);
     let mut power = 0.0;
-    let mut icmd = 0.0;
+    let mut icmd = y[4];
     for k in 0..n {
         // command at the start of the interval (zero-order hold)
         let m = Measurement { x_s: y[0], v_s: y[2], x_u: y[1], v_u: y[3], dt };
         if !passive {
-            icmd = ctl.command(&m, &d).clamp(0.0, d.i_max_a);
+            icmd = ctl.command(&m, d, &y[5..]).clamp(i_lo, i_hi);
         }
         let zk = z[k];
         let zdot = if k + 1 < n { (z[k + 1] - zk) / dt } else { (zk - z[k - 1]) / dt };
         // outputs at t_k
-        let fd = if passive { car.c_s_n_s_m * (y[2] - y[3]) } else { d.force(y[2] - y[3], y[4]) };
-        let ft = car.k_t_n_m * (y[1] - zk) + car.c_t_n_s_m * (y[3] - zdot);
+        let fd = if passive { car.c_s_n_s_m * (y[2] - y[3]) + c_sky * y[2] } else { d.force(y[0] - y[1], y[2] - y[3], y[4], &y[5..]) };
+        let (ft, off) = tyre.force(car.k_t_n_m * (y[1] - zk) + car.c_t_n_s_m * (y[3] - zdot), w);
         let fs_ = car.k_s_n_m * (y[0] - y[1]) + fd;
         tr.road_m.push(zk);
         tr.body_m.push(y[0]);
@@ -284,6 +330,7 @@ pub fn simulate(car: &QuarterCar, road: &RoadInput, s: &RunSettings, entity: &st
         tr.current_a.push(y[4]);
         if k >= warm {
             power += fd * (y[2] - y[3]);
+            airborne += usize::from(off);
         }
         if k + 1 == n {
             break;
@@ -291,18 +338,27 @@ pub fn simulate(car: &QuarterCar, road: &RoadInput, s: &RunSettings, entity: &st
         let t0 = k as f64 * dt;
         let mut f = |t: f64, x: &[f64], dx: &mut [f64]| {
             let zr = zk + zdot * (t - t0);
-            let vrel = x[2] - x[3];
-            let fd = if passive { car.c_s_n_s_m * vrel } else { d.force(vrel, x[4]) };
-            let fs_ = car.k_s_n_m * (x[0] - x[1]) + fd;
-            let ft = car.k_t_n_m * (x[1] - zr) + car.c_t_n_s_m * (x[3] - zdot);
+            let (xrel, vrel) = (x[0] - x[1], x[2] - x[3]);
+            let fd = if passive { car.c_s_n_s_m * vrel + c_sky * x[2] } else { d.force(xrel, vrel, x[4], &x[5..]) };
+            let fs_ = car.k_s_n_m * xrel + fd;
+            let ft = tyre.force(car.k_t_n_m * (x[1] - zr) + car.c_t_n_s_m * (x[3] - zdot), w).0;
             dx[0] = x[2];
             dx[1] = x[3];
             dx[2] = -fs_ / car.m_s_kg;
             dx[3] = (fs_ - ft) / car.m_u_kg;
-            dx[4] = if passive { 0.0 } else { (icmd - x[4]) / d.tau_s };
+            dx[4] = if passive { 0.0 } else { (icmd - x[4]) / tau };
+            if ns > 0 {
+                d.rhs(xrel, vrel, x[4], &x[5..], &mut dx[5..]);
+            }
         };
         match s.integrator {
-            Integrator::Rk4 => rk4_step(&mut f, t0, &mut y, dt, &mut work),
+            Integrator::Rk4 => {
+                let sub = if ns > 0 { d.substeps(dt, y[2] - y[3]) } else { 1 };
+                let h = dt / sub as f64;
+                for j in 0..sub {
+                    rk4_step(&mut f, t0 + j as f64 * h, &mut y, h, &mut work);
+                }
+            }
             Integrator::Dopri45 { rtol, atol } => {
                 dopri45(&mut f, t0, t0 + dt, &mut y, rtol, atol, dt);
             }
@@ -310,7 +366,7 @@ pub fn simulate(car: &QuarterCar, road: &RoadInput, s: &RunSettings, entity: &st
     }
     let fs = 1.0 / dt;
     let holding: Vec<f64> = tr.wheel_m[warm..].iter().zip(&tr.road_m[warm..]).map(|(a, b)| a - b).collect();
-    let metrics = ride_metrics(&tr.body_acc_m_s2[warm..], &tr.travel_m[warm..], &tr.tyre_force_n[warm..], &holding, power / (n - warm) as f64, car.static_load_n(), fs);
+    let metrics = ride_metrics(&tr.body_acc_m_s2[warm..], &tr.travel_m[warm..], &tr.tyre_force_n[warm..], &holding, power / (n - warm) as f64, car.static_load_n(), fs, airborne as f64 / (n - warm) as f64);
     if obs.wants_traces() {
         obs.on_trace(&quarter_trace_set(entity, dt, &tr));
     }

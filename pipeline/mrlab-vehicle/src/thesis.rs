@@ -13,3 +13,18 @@ pub const MIXED_8_1: [f64; 4] = [175.3, -263.4, 277.3, 68.17];
 
 /// Table 8.4: Kp, Ki, Kd.
 pub const PID_8_4: (f64, f64, f64) = (10.0, 0.05, 15.0);
+
+/// Table 7.6: coil current [A] and the yield stress of the fluid in the gap [Pa] (the split of
+/// the Bingham reading of eq. 8.2).
+pub const YIELD_7_6: [(f64, f64); 5] = [(0.5, 4087.0), (0.4, 3528.0), (0.3, 3033.0), (0.2, 2503.0), (0.1, 2012.0)];
+
+/// The CFD stroke of section 7.3.2: amplitude X_m [m] and the default frequency [Hz] at
+/// which eq. 8.2's forces are read as peak forces.
+pub const STROKE_7_3: (f64, f64) = (0.010, 2.0);
+
+/// The Bingham reading of a Table 8.1 column (see [`crate::damper::BinghamDamper`]) with
+/// v_s = 0.01 m/s, I_max = 0.5 A and τ = 10 ms, at the stroke frequency `f_hz`.
+pub fn bingham(c: [f64; 4], f_hz: f64) -> crate::damper::BinghamDamper {
+    let split = crate::damper::BinghamDamper::split(c, &YIELD_7_6).expect("Table 7.6 has five distinct yield stresses");
+    crate::damper::BinghamDamper::from_split(c, &split, std::f64::consts::TAU * f_hz * STROKE_7_3.0, 0.01, 0.5, 0.010)
+}

@@ -222,20 +222,29 @@ pub fn simulate(car: &ThreeWheeler, road: &RoadInput, s: &RunSettings, entity: &
     let warm = road.check_with_warmup(3, s.warmup_s)?;
     let n = road.len();
     let dt = road.dt_s;
-    let passive = s.controller == ControllerKind::Passive;
-    let d = s.damper;
+    let passive = s.controller.is_linear();
+    let c_sky = if s.controller == ControllerKind::ActiveSkyhook { s.control.c_sky } else { 0.0 };
+    let loads = car.static_loads_n();
+    let tyre = s.tyre;
+    let mut airborne = 0usize;
+    let d = &s.damper;
+    let ns = if passive { 0 } else { d.n_states() };
+    let (i_lo, i_hi) = (d.i_min(), d.i_max());
+    let tau = d.tau_s();
     let car = *car;
     let g = car.geometry();
     let mut ctl: Vec<Controller> = (0..3).map(|_| Controller::new(s.controller, s.control.clone())).collect();
-    // state: U β α Ua Ub Uc | U' β' α' Ua' Ub' Uc' | ia ib ic
-    let mut y = [0.0f64; 15];
+    // state: U β α Ua Ub Uc | U' β' α' Ua' Ub' Uc' | ia ib ic | damper states a, b, c
+    let dim = 15 + 3 * ns;
+    let mut y = vec![0.0f64; dim];
     for j in 0..3 {
         y[3 + j] = road.z_m[j][0];
     }
     y[0] = (road.z_m[0][0] + 0.5 * (road.z_m[1][0] + road.z_m[2][0])) / 2.0;
-    if s.controller == ControllerKind::PassiveHard {
-        for j in 0..3 {
-            y[12 + j] = d.i_max_a;
+    for j in 0..3 {
+        y[12 + j] = if s.controller == ControllerKind::PassiveHard { i_hi } else { i_lo };
+        if ns > 0 {
+            d.init(0.0, &mut y[15 + j * ns..15 + (j + 1) * ns]);
         }
     }
     let names = ["bounce", "pitch", "roll"];
@@ -248,26 +257,31 @@ pub fn simulate(car: &ThreeWheeler, road: &RoadInput, s: &RunSettings, entity: &
     let mut w_tyre: [Vec<f64>; 3] = Default::default();
     let mut w_fd: [Vec<f64>; 3] = Default::default();
     let mut w_i: [Vec<f64>; 3] = Default::default();
-    let mut work = rk4_work(15);
-    let mut icmd = [0.0f64; 3];
+    let mut work = rk4_work(dim);
+    let mut icmd = [y[12], y[13], y[14]];
     let mut power = 0.0;
     let corner = |x: &[f64], j: usize| -> (f64, f64) {
         let gj = g[j];
         (gj[0] * x[0] + gj[1] * x[1] + gj[2] * x[2], gj[0] * x[6] + gj[1] * x[7] + gj[2] * x[8])
     };
-    let rhs = |x: &[f64], zr: &[f64; 3], zd: &[f64; 3], icmd: &[f64; 3], dx: &mut [f64], out: Option<&mut [[f64; 4]; 3]>| {
+    let rhs = |x: &[f64], zr: &[f64; 3], zd: &[f64; 3], icmd: &[f64; 3], dx: &mut [f64], out: Option<&mut [[f64; 5]; 3]>| {
         let mut fj = [0.0; 3];
-        let mut rec = [[0.0; 4]; 3];
+        let mut rec = [[0.0; 5]; 3];
         for j in 0..3 {
             let (zc, vc) = corner(x, j);
             let vrel = vc - x[9 + j];
-            let fd = if passive { car.c_s_n_s_m[j] * vrel } else { d.force(vrel, x[12 + j]) };
+            let xrel = zc - x[3 + j];
+            let sj = 15 + j * ns;
+            let fd = if passive { car.c_s_n_s_m[j] * vrel + c_sky * vc } else { d.force(xrel, vrel, x[12 + j], &x[sj..sj + ns]) };
+            if ns > 0 {
+                d.rhs(xrel, vrel, x[12 + j], &x[sj..sj + ns], &mut dx[sj..sj + ns]);
+            }
             fj[j] = car.k_s_n_m[j] * (zc - x[3 + j]) + fd;
-            let ft = car.k_t_n_m[j] * (x[3 + j] - zr[j]) + car.c_t_n_s_m[j] * (x[9 + j] - zd[j]);
+            let (ft, off) = tyre.force(car.k_t_n_m[j] * (x[3 + j] - zr[j]) + car.c_t_n_s_m[j] * (x[9 + j] - zd[j]), loads[j]);
             dx[3 + j] = x[9 + j];
             dx[9 + j] = (fj[j] - ft) / car.m_u_kg[j];
-            dx[12 + j] = if passive { 0.0 } else { (icmd[j] - x[12 + j]) / d.tau_s };
-            rec[j] = [fd, ft, zc - x[3 + j], fd * vrel];
+            dx[12 + j] = if passive { 0.0 } else { (icmd[j] - x[12 + j]) / tau };
+            rec[j] = [fd, ft, zc - x[3 + j], fd * vrel, if off { 1.0 } else { 0.0 }];
         }
         let [l1, l2] = car.l_lat_m;
         let [l3, l4] = car.l_long_m;
@@ -281,7 +295,7 @@ pub fn simulate(car: &ThreeWheeler, road: &RoadInput, s: &RunSettings, entity: &
             *o = rec;
         }
     };
-    let mut dx = [0.0f64; 15];
+    let mut dx = vec![0.0f64; dim];
     for k in 0..n {
         let mut zr = [0.0; 3];
         let mut zd = [0.0; 3];
@@ -294,10 +308,10 @@ pub fn simulate(car: &ThreeWheeler, road: &RoadInput, s: &RunSettings, entity: &
             for j in 0..3 {
                 let (zc, vc) = corner(&y, j);
                 let m = Measurement { x_s: zc, v_s: vc, x_u: y[3 + j], v_u: y[9 + j], dt };
-                icmd[j] = ctl[j].command(&m, &d).clamp(0.0, d.i_max_a);
+                icmd[j] = ctl[j].command(&m, d, &y[15 + j * ns..15 + (j + 1) * ns]).clamp(i_lo, i_hi);
             }
         }
-        let mut rec = [[0.0; 4]; 3];
+        let mut rec = [[0.0; 5]; 3];
         rhs(&y, &zr, &zd, &icmd, &mut dx, Some(&mut rec));
         for m in 0..3 {
             body[m].push(y[m]);
@@ -313,6 +327,9 @@ pub fn simulate(car: &ThreeWheeler, road: &RoadInput, s: &RunSettings, entity: &
             w_i[j].push(y[12 + j]);
             if k >= warm {
                 power += rec[j][3];
+                if rec[j][4] > 0.0 {
+                    airborne += 1;
+                }
             }
         }
         if k + 1 == n {
@@ -325,16 +342,21 @@ pub fn simulate(car: &ThreeWheeler, road: &RoadInput, s: &RunSettings, entity: &
             rhs(x, &z, &zd, &icmd, out, None);
         };
         match s.integrator {
-            Integrator::Rk4 => rk4_step(&mut f, t0, &mut y, dt, &mut work),
+            Integrator::Rk4 => {
+                let sub = if ns > 0 { (0..3).map(|j| d.substeps(dt, corner(&y, j).1 - y[9 + j])).max().unwrap_or(1) } else { 1 };
+                let h = dt / sub as f64;
+                for q in 0..sub {
+                    rk4_step(&mut f, t0 + q as f64 * h, &mut y, h, &mut work);
+                }
+            }
             Integrator::Dopri45 { rtol, atol } => {
                 dopri45(&mut f, t0, t0 + dt, &mut y, rtol, atol, dt);
             }
         }
     }
     let fs = 1.0 / dt;
-    let loads = car.static_loads_n();
     let holding: Vec<Vec<f64>> = (0..3).map(|j| w_disp[j][warm..].iter().zip(&w_road[j][warm..]).map(|(a, b)| a - b).collect()).collect();
-    let ride = ride_metrics(&body_acc[0][warm..], &w_travel[0][warm..], &w_tyre[0][warm..], &holding[0], power / (n - warm) as f64, loads[0], fs);
+    let ride = ride_metrics(&body_acc[0][warm..], &w_travel[0][warm..], &w_tyre[0][warm..], &holding[0], power / (n - warm) as f64, loads[0], fs, airborne as f64 / (3 * (n - warm)) as f64);
     let seg = crate::quarter::psd_segment(n - warm, fs);
     let modes = [0, 1, 2].map(|m| {
         let (f, pd) = crate::signal::welch(&body[m][warm..], fs, seg);

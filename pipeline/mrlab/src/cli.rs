@@ -276,10 +276,22 @@ pub struct SimulateArgs {
     /// Measured road from an OpenCRG file (tracks at the vehicle's wheel positions).
     #[arg(long)]
     pub road_crg: Option<PathBuf>,
+    /// In-loop damper: bingham (eq. 8.2 read as the peak force of the chapter-7 stroke, split
+    /// into yield and viscous parts by Table 7.6), tanh-viscous (F(I) tanh(v/v_s) + c_v v) or
+    /// viscous (c(I) = F(I)/v_ref, no yield force).
+    #[arg(long, default_value = "bingham")]
+    pub damper: String,
+    /// A damper model fitted on rig records (`mrlab fit damper --save`), used instead of
+    /// --damper; the command spans its training range.
+    #[arg(long, value_name = "MODEL.json")]
+    pub damper_model: Option<PathBuf>,
     /// Damper mode of Table 8.1.
     #[arg(long, default_value = "shear")]
     pub damper_mode: String,
-    /// Off-state viscous damping of the MR damper [N·s/m].
+    /// Stroke frequency at which eq. 8.2 gives the peak force (bingham, viscous) [Hz].
+    #[arg(long, default_value_t = 2.0)]
+    pub stroke_frequency: f64,
+    /// Off-state viscous damping of the tanh-viscous damper [N·s/m].
     #[arg(long, default_value_t = 1000.0)]
     pub viscous: f64,
     /// Maximum coil current [A].
@@ -291,6 +303,10 @@ pub struct SimulateArgs {
     /// Integrator: rk4 or dopri45.
     #[arg(long, default_value = "rk4")]
     pub integrator: String,
+    /// Tyre contact: unilateral (the wheel can leave the road) or bilateral (linear spring
+    /// that can pull, the textbook model).
+    #[arg(long, default_value = "unilateral")]
+    pub tyre: String,
     /// Stream traces to this rerun recording (single runs).
     #[arg(long)]
     pub rrd: Option<PathBuf>,

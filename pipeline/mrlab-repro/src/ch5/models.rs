@@ -239,6 +239,19 @@ pub(super) fn sections(ch: &mut Ch5<'_>, data: &RealData, progress: &mut dyn mrl
         glob.table(t);
         // inverse model check on the global Spencer model
         inverse_check(&mut glob, g, &data.recs)?;
+        // the model file: chapter 8 runs it in the vehicle, users predict with it
+        let refs: Vec<&RigRecord> = data.recs.iter().collect();
+        let saved = mrlab_damper::saved::SavedModel::new("global", &refs, g.per_record.clone(), mrlab_damper::saved::Fitted::Parametric(Box::new(g.clone())), &s);
+        saved.save(&ch.ctx.out_dir.join(crate::QUIROZ_MODEL))?;
+        glob.rich(vec![
+            Inline::Text("The global Spencer model is saved as ".into()),
+            Inline::Code(format!("reports/{}", crate::QUIROZ_MODEL)),
+            Inline::Text(" (training records with their SHA-256, settings, metrics): ".into()),
+            Inline::Code(format!("mrlab damper predict --model reports/{} --input RECORD", crate::QUIROZ_MODEL)),
+            Inline::Text(" predicts any record with it, ".into()),
+            Inline::Code(format!("mrlab simulate quarter-car --damper-model reports/{}", crate::QUIROZ_MODEL)),
+            Inline::Text(" drives a vehicle with it, and chapter 8 compares it with the thesis's damper in the loop.".into()),
+        ]);
     }
     ch.sections.push(glob);
     Ok(())

@@ -3,7 +3,7 @@
 use serde::Deserialize;
 
 use mrlab_vehicle::control::ControlParams;
-use mrlab_vehicle::damper::PolyDamper;
+use mrlab_vehicle::damper::{BinghamDamper, DamperModel, FittedDamper, PolyDamper, YieldSplit};
 use mrlab_vehicle::fuzzy::{Mamdani, term_index};
 use mrlab_vehicle::quarter::QuarterCar;
 use mrlab_vehicle::road::RoadClass;
@@ -30,10 +30,56 @@ pub(crate) struct SimP {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct DamperP {
-    pub v_smooth_m_s: f64,
-    pub viscous_n_s_m: f64,
+    pub model: String,
     pub i_max_a: f64,
     pub tau_s: f64,
+    pub bingham: BinghamP,
+    pub tanh_viscous: TanhP,
+    pub fitted: FittedP,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct BinghamP {
+    pub stroke_amplitude_m: f64,
+    pub stroke_frequency_hz: f64,
+    pub alternative_frequencies_hz: Vec<f64>,
+    pub v_smooth_m_s: f64,
+}
+
+impl BinghamP {
+    /// Peak velocity of the reference stroke at `f` [m/s].
+    pub fn v_ref(&self, f: f64) -> f64 {
+        std::f64::consts::TAU * f * self.stroke_amplitude_m
+    }
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct TanhP {
+    pub v_smooth_m_s: f64,
+    pub viscous_n_s_m: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct FittedP {
+    pub model_file: String,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct EnvelopeP {
+    pub c_low_n_s_m: f64,
+    pub c_high_n_s_m: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct CompareP {
+    pub classes: Vec<String>,
+    pub speed_m_s: f64,
+    pub realisations: usize,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -85,6 +131,8 @@ pub(crate) struct Params {
     pub simulation: SimP,
     pub damper: DamperP,
     pub control: ControlP,
+    pub comparison: CompareP,
+    pub envelope: EnvelopeP,
     pub three_wheeler: TwP,
     pub belgian_block: BbP,
     pub sensitivity: SensP,
@@ -102,7 +150,17 @@ pub(crate) struct Inputs {
     pub pid: (f64, f64, f64),
     /// Table 8.2: class, printed Gq(n0) [m³].
     pub classes: Vec<(RoadClass, f64)>,
-    pub damper: PolyDamper,
+    /// The in-loop damper of every run (the `model` of ch8.toml).
+    pub damper: DamperModel,
+    /// The Bingham reading (shear column) at the default stroke frequency.
+    pub bingham: BinghamDamper,
+    /// Its split of F(I) by Table 7.6 (shear and mixed column).
+    pub split: YieldSplit,
+    pub split_mixed: YieldSplit,
+    /// The tanh-viscous reading (shear column).
+    pub tanh: PolyDamper,
+    /// The chapter-5 global Spencer model, when chapter 5 wrote it.
+    pub fitted: Option<(DamperModel, String)>,
     pub control: ControlParams,
     pub sim_classes: Vec<RoadClass>,
 }
@@ -187,7 +245,38 @@ pub(crate) fn read(ch: &mut Chapter<'_>) -> Result<(Inputs, Params)> {
     let gq = t.num("Gq_n0_1e-6_m3")?;
     let classes = t.rows.iter().zip(gq).map(|(r, g)| Ok((RoadClass::parse(&r[cls])?, g * 1e-6))).collect::<Result<Vec<_>>>()?;
 
-    let damper = PolyDamper { c: shear, v_smooth_m_s: p.damper.v_smooth_m_s, viscous_n_s_m: p.damper.viscous_n_s_m, i_max_a: p.damper.i_max_a, tau_s: p.damper.tau_s };
+    let id = "thesis.table_7_6_flux_yield";
+    let t = CsvTable::read(&ch.dataset(id)?)?;
+    let tau_y: Vec<(f64, f64)> = t.num("current_a")?.into_iter().zip(t.num("yield_stress_pa")?).collect();
+    let split = BinghamDamper::split(shear, &tau_y).ok_or_else(|| bad(id, "needs at least two currents with different yield stresses"))?;
+    let split_mixed = BinghamDamper::split(mixed, &tau_y).ok_or_else(|| bad(id, "needs at least two currents with different yield stresses"))?;
+    let dp = &p.damper;
+    let bp = &dp.bingham;
+    if !(bp.stroke_amplitude_m > 0.0 && bp.stroke_frequency_hz > 0.0 && bp.v_smooth_m_s > 0.0) {
+        return Err(bad("params.ch8", "damper.bingham: stroke amplitude, frequency and v_smooth must be > 0"));
+    }
+    let bingham = BinghamDamper::from_split(shear, &split, bp.v_ref(bp.stroke_frequency_hz), bp.v_smooth_m_s, dp.i_max_a, dp.tau_s);
+    let tanh = PolyDamper { c: shear, v_smooth_m_s: dp.tanh_viscous.v_smooth_m_s, viscous_n_s_m: dp.tanh_viscous.viscous_n_s_m, i_max_a: dp.i_max_a, tau_s: dp.tau_s };
+    let damper = match dp.model.as_str() {
+        "bingham" => DamperModel::Bingham(bingham),
+        "tanh-viscous" => DamperModel::TanhViscous(tanh),
+        m => return Err(bad("params.ch8", format!("damper.model '{m}': expected bingham or tanh-viscous"))),
+    };
+    // the chapter-5 model, when present (it needs the real records)
+    let mpath = ch.ctx.out_dir.join(&dp.fitted.model_file);
+    let fitted = if mpath.exists() {
+        let saved = mrlab_damper::saved::SavedModel::load(&mpath)?;
+        match saved.fitted {
+            mrlab_damper::saved::Fitted::Parametric(id) => {
+                let label = format!("{} (global, {} tests)", id.model.title(), saved.training.len());
+                let f = FittedDamper::new(*id, saved.command_range, 1.0, dp.tau_s, label.clone())?;
+                Some((DamperModel::Fitted(Box::new(f)), label))
+            }
+            mrlab_damper::saved::Fitted::Svr(_) => return Err(bad("params.ch8", format!("{}: a support-vector model has no states to run in a vehicle; save a parametric model", mpath.display()))),
+        }
+    } else {
+        None
+    };
     let control = ControlParams { fuzzy: Mamdani::table_8_3(rules), pid, c_sky: p.control.c_sky_n_s_m };
     let sim_classes = p.simulation.classes.iter().map(|c| RoadClass::parse(c)).collect::<std::result::Result<Vec<_>, _>>()?;
     for (k, v) in [
@@ -197,14 +286,18 @@ pub(crate) fn read(ch: &mut Chapter<'_>) -> Result<(Inputs, Params)> {
         ("ch8.realisations", p.simulation.realisations.to_string()),
         ("ch8.first_seed", p.simulation.first_seed.to_string()),
         ("ch8.speeds_m_s", format!("{:?}", p.simulation.speeds_m_s)),
-        ("ch8.damper.v_smooth_m_s", p.damper.v_smooth_m_s.to_string()),
-        ("ch8.damper.viscous_n_s_m", p.damper.viscous_n_s_m.to_string()),
+        ("ch8.damper.model", p.damper.model.clone()),
+        ("ch8.damper.bingham.stroke", format!("{} m at {} Hz", bp.stroke_amplitude_m, bp.stroke_frequency_hz)),
+        ("ch8.damper.bingham.v_smooth_m_s", bp.v_smooth_m_s.to_string()),
+        ("ch8.damper.tanh_viscous.v_smooth_m_s", p.damper.tanh_viscous.v_smooth_m_s.to_string()),
+        ("ch8.damper.tanh_viscous.viscous_n_s_m", p.damper.tanh_viscous.viscous_n_s_m.to_string()),
         ("ch8.damper.i_max_a", p.damper.i_max_a.to_string()),
         ("ch8.damper.tau_s", p.damper.tau_s.to_string()),
+        ("ch8.damper.fitted", if fitted.is_some() { p.damper.fitted.model_file.clone() } else { format!("{} (absent)", p.damper.fitted.model_file) }),
         ("ch8.c_sky_n_s_m", p.control.c_sky_n_s_m.to_string()),
         ("ch8.three_wheeler.zeta", format!("{:.4}", car.damping_ratio())),
     ] {
         ch.param(k, v);
     }
-    Ok((Inputs { car, tw, shear, mixed, rules, pid, classes, damper, control, sim_classes }, p))
+    Ok((Inputs { car, tw, shear, mixed, rules, pid, classes, damper, bingham, split, split_mixed, tanh, fitted, control, sim_classes }, p))
 }

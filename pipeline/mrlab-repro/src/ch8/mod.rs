@@ -26,13 +26,14 @@ pub(crate) fn build(ctx: &Context, progress: &mut dyn Progress, traces: &mut dyn
     let claims = crate::chapter_claims(ctx, 8)?;
     let mut ch = Chapter::new(ctx, 8, claims);
     let (inp, p) = inputs::read(&mut ch)?;
-    sections::damper(&mut ch, &inp)?;
+    sections::damper(&mut ch, &inp, &p)?;
     sections::roads(&mut ch, &inp, &p)?;
     sections::comfort(&mut ch)?;
     sections::models(&mut ch, &inp)?;
     sections::controllers(&mut ch, &inp)?;
     let sweep = sections::quarter_sweep(&mut ch, &inp, &p, progress)?;
     sections::resonance(&mut ch, &inp, &p, &sweep)?;
+    sections::damper_readings(&mut ch, &inp, &p, progress)?;
     sections::three_wheeler(&mut ch, &inp, &p, progress)?;
     progress.start("chapter 8: measured road and sensitivity", None);
     sections::belgian_block(&mut ch, &inp, &p)?;

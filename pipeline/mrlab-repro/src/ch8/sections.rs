@@ -5,9 +5,9 @@ use mrlab_report::plot::{Band, Heatmap, Style, XyPlot};
 use mrlab_report::{Block, Cell, Inline, Section, Table};
 use mrlab_vehicle::comfort::Weighting;
 use mrlab_vehicle::control::ControllerKind;
-use mrlab_vehicle::damper::PolyDamper;
+use mrlab_vehicle::damper::{BinghamDamper, DamperModel, LiteralForce, ViscousDamper, sinusoid_response};
 use mrlab_vehicle::montecarlo::{self, Estimate, RoadModel, RunRecord, Shard, SweepResult, SweepSpec, Vehicle};
-use mrlab_vehicle::quarter::{self, Integrator, RoadInput, RunSettings};
+use mrlab_vehicle::quarter::{self, Integrator, RoadInput, RunSettings, TyreContact};
 use mrlab_vehicle::road::{self, RoadClass};
 use mrlab_vehicle::signal::{loglog_fit, welch};
 use mrlab_vehicle::three_wheeler::{self, WHEELS};
@@ -27,56 +27,140 @@ fn est(e: &Estimate, digits: usize) -> String {
     if e.ci95.is_finite() { format!("{:.*} ± {:.*}", digits, e.mean, digits, e.ci95) } else { format!("{:.*}", digits, e.mean) }
 }
 
-fn settings(inp: &Inputs, controller: ControllerKind, damper: PolyDamper, warmup_s: f64) -> RunSettings {
-    RunSettings { controller, control: inp.control.clone(), damper, integrator: Integrator::Rk4, warmup_s }
+fn settings(inp: &Inputs, controller: ControllerKind, damper: &DamperModel, warmup_s: f64) -> RunSettings {
+    RunSettings { controller, control: inp.control.clone(), damper: damper.clone(), integrator: Integrator::Rk4, warmup_s, tyre: TyreContact::Unilateral }
+}
+
+/// The damper readings compared in the chapter: (name, what it is, model).
+pub(crate) fn readings(inp: &Inputs, p: &Params) -> Vec<(String, String, DamperModel)> {
+    let bp = &p.damper.bingham;
+    let b = inp.bingham;
+    let mut v = vec![(format!("bingham ({} Hz stroke)", bp.stroke_frequency_hz), "default: F(I) is the peak force of the 10 mm chapter-7 stroke; viscous part from the Table 7.6 split".to_owned(), DamperModel::Bingham(b))];
+    for &f in &bp.alternative_frequencies_hz {
+        v.push((format!("bingham ({f} Hz stroke)"), format!("the same split, F(I) read as the peak force at {f} Hz (v_ref = {:.3} m/s)", bp.v_ref(f)), DamperModel::Bingham(BinghamDamper::from_split(inp.shear, &inp.split, bp.v_ref(f), bp.v_smooth_m_s, b.i_max_a, b.tau_s))));
+    }
+    v.push(("bingham, mixed column".into(), "Table 8.1's mixed-mode coefficients as the damper (the columns look swapped, see above)".into(), DamperModel::Bingham(BinghamDamper::from_split(inp.mixed, &inp.split_mixed, b.v_ref_m_s, bp.v_smooth_m_s, b.i_max_a, b.tau_s))));
+    v.push((
+        "viscous, same peak forces".into(),
+        format!("c(I) = F(I)/v_ref, {:.0}-{:.0} N·s/m: no yield force", b.peak_force(0.0) / b.v_ref_m_s, b.peak_force(b.i_max_a) / b.v_ref_m_s),
+        DamperModel::Viscous(ViscousDamper { c_min_n_s_m: b.peak_force(0.0) / b.v_ref_m_s, c_max_n_s_m: b.peak_force(b.i_max_a) / b.v_ref_m_s, i_max_a: b.i_max_a, tau_s: b.tau_s }),
+    ));
+    v.push(("tanh-viscous".into(), format!("mrlab's first reading: F(I) as a yield force at every velocity plus c_v = {} N·s/m", inp.tanh.viscous_n_s_m), DamperModel::TanhViscous(inp.tanh)));
+    if let Some((d, label)) = &inp.fitted {
+        v.push(("fitted (chapter 5)".into(), format!("{label} identified on the real Quiroz et al. records, 0-1 A, forces as measured"), d.clone()));
+    }
+    v
 }
 
 // ---------------------------------------------------------------------------------------------
 
-pub(crate) fn damper(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<()> {
-    let mut sec = Section::new("damper", "The MR damper in the loop (eq. 8.2, Table 8.1)");
-    sec.para("Eq. 8.2 gives the damper force as a cubic in the coil current, fitted to the CFD force amplitudes of chapter 7 for a sinusoidal stroke. As printed it has no velocity, so it cannot be used in a vehicle model as it stands: a force that does not depend on the relative velocity would push the body even when the suspension is at rest, and could feed energy into the vehicle. mrlab uses the polynomial as the yield-force magnitude of a dissipative damper:");
-    sec.equation("F(I) = C1 I³ + C2 I² + C3 I + C4", "(8.2)");
-    sec.equation("F_d = F(I) tanh(v_rel / v_s) + c_v v_rel,   v_rel = ẋ1 − ẋ2,   I ∈ [0, I_max],   dI/dt = (I_cmd − I)/τ", "(mrlab)");
-    let d = inp.damper;
+pub(crate) fn damper(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> Result<()> {
+    let mut sec = Section::new("damper", "The MR damper in the loop (eqs. 8.1-8.2, Table 8.1)");
+    let bp = &p.damper.bingham;
+    let b = inp.bingham;
     sec.para(format!(
-        "tanh(v_rel/v_s) is the smooth sign (v_s = {} m/s sets the pre-yield slope F/v_s), c_v = {} N·s/m is the off-state viscous part (the thesis does not publish it; mrlab uses one third of the passive C1), the current saturates to [0, {} A] (a coil current cannot be negative), and the coil follows its command with τ = {} ms. F_d·v_rel > 0 for every v_rel ≠ 0, so the damper only dissipates (checked in the tests).",
-        d.v_smooth_m_s, d.viscous_n_s_m, d.i_max_a, d.tau_s * 1e3
+        "Eq. 8.1 fits the polynomial of eq. 8.2 to the force amplitudes of the CFD runs of chapter 7, a sinusoidal stroke x = X_m cos(2π f t) with X_m = {} mm at 0.5-3 Hz (section 7.3.2). F(I) is therefore the peak force of that stroke, reached at its peak velocity v_ref = 2π f X_m, and it already contains the fluid's viscous force. As printed it has no velocity, so it cannot be used in a vehicle model as it stands. mrlab's in-loop damper is a Bingham plastic whose peak force over the same stroke is F(I):",
+        bp.stroke_amplitude_m * 1e3
     ));
-    let shear = PolyDamper { c: inp.shear, ..d };
-    let mixed = PolyDamper { c: inp.mixed, ..d };
-    let mut t = Table::new("Table 8.1 force polynomials evaluated (N)", &["mode", "C1", "C2", "C3", "C4", "F(0 A)", "F(0.25 A)", "F(0.5 A)", "dynamic range F(0.5)/F(0)"]);
-    for (name, m) in [("shear", &shear), ("mixed", &mixed)] {
+    sec.equation("F(I) = C1 I³ + C2 I² + C3 I + C4", "(8.2)");
+    sec.equation("F_d = F_y(I) tanh(v_rel / v_s) + c_po v_rel,   F_y(I) = F(I) − c_po v_ref,   c_po = a / v_ref", "(mrlab)");
+    sec.equation("F(I_k) ≈ a + b τ_y(I_k),   k = 0.1 … 0.5 A (Table 7.6)", "(split)");
+    sec.para(format!(
+        "The split between the yield and the viscous part comes from the fluid: in a Bingham gap flow the yield part of the pressure drop is proportional to τ_y (eq. 4.6: ΔP_τ = c τ_y L / h), the viscous part does not depend on the field. Regressing F(I) on the Table 7.6 yield stresses at the five CFD currents leaves the viscous part as the intercept a. With the default stroke frequency {} Hz, v_ref = {:.4} m/s and c_po = {:.0} N·s/m; the current range is [0, {} A], the coil follows its command with τ = {} ms and v_s = {} m/s regularises the sign (pre-yield slope F_y/v_s). F_d·v_rel > 0 for every v_rel ≠ 0, so the damper only dissipates (checked in the tests).",
+        bp.stroke_frequency_hz,
+        b.v_ref_m_s,
+        b.c_po_n_s_m,
+        b.i_max_a,
+        b.tau_s * 1e3,
+        b.v_smooth_m_s
+    ));
+    // the split, with the eq. 4.6 reading of the slope
+    let id = "thesis.table_7_1_damper_geometry";
+    let t71 = crate::tables::CsvTable::read(&ch.dataset(id)?)?;
+    let pc = t71.col("parameter")?;
+    let sh = t71.num("shear_mode_mm")?;
+    let geo = |name: &str| t71.rows.iter().zip(&sh).find(|(r, _)| r[pc].trim() == name).map(|(_, v)| v * 1e-3).ok_or_else(|| crate::ReproError::Dataset { id: id.into(), message: format!("row '{name}' missing") });
+    let (d_p, gap, len) = (geo("piston diameter")?, geo("annular gap")?, geo("piston length")?);
+    let a_p = std::f64::consts::PI / 4.0 * d_p * d_p;
+    let mut t = Table::new("Split of F(I) by the Table 7.6 yield stress: F(I_k) ≈ a + b τ_y(I_k)", &["Table 8.1 column", "a: viscous part at v_ref [N]", "b [N/Pa]", "RMS residual [N]", "L_eff = b h / (c A_p), c = 2.07-3.07 [mm]", "c_po [N·s/m]", "F_y(0) [N]", "F_y(0.5 A) [N]"]);
+    for (name, c, sp) in [("shear", inp.shear, &inp.split), ("mixed", inp.mixed, &inp.split_mixed)] {
+        let d = BinghamDamper::from_split(c, sp, b.v_ref_m_s, b.v_smooth_m_s, b.i_max_a, b.tau_s);
         t.row(vec![
             Cell::text(name),
-            Cell::num(m.c[0]),
-            Cell::num(m.c[1]),
-            Cell::num(m.c[2]),
-            Cell::num(m.c[3]),
-            Cell::sig(m.yield_force(0.0), 4),
-            Cell::sig(m.yield_force(0.25), 4),
-            Cell::sig(m.yield_force(0.5), 4),
-            Cell::sig(m.yield_force(0.5) / m.yield_force(0.0), 3),
+            Cell::sig(sp.viscous_n, 4),
+            Cell::sig(sp.slope_n_pa, 4),
+            Cell::sig(sp.rms_residual_n, 3),
+            Cell::text(format!("{:.0}-{:.0}", sp.slope_n_pa * gap / (3.07 * a_p) * 1e3, sp.slope_n_pa * gap / (2.07 * a_p) * 1e3)),
+            Cell::sig(d.c_po_n_s_m, 4),
+            Cell::sig(d.yield_force(0.0), 4),
+            Cell::sig(d.yield_force(0.5), 4),
         ]);
     }
     sec.table(t);
-    let mut p = XyPlot::new("Eq. 8.2 force polynomials (Table 8.1)", "coil current I [A]", "yield force F(I) [N]");
-    let grid: Vec<f64> = (0..=50).map(|k| k as f64 * 0.01).collect();
-    p.add("shear mode", grid.iter().map(|&i| (i, shear.yield_force(i))).collect(), Style::Line, 0);
-    p.add("mixed mode", grid.iter().map(|&i| (i, mixed.yield_force(i))).collect(), Style::Line, 1);
-    sec.figure("fig-damper-fi", p.png()?, "Yield-force magnitude of eq. 8.2 for both modes over the current range of the controller (0-0.5 A).");
-    let mut p = XyPlot::new("Damper force in the loop (shear mode)", "relative velocity v_rel [m/s]", "damper force F_d [N]");
-    let vs: Vec<f64> = (-100..=100).map(|k| k as f64 * 0.005).collect();
-    for (c, i) in [0.0, 0.25, 0.5].into_iter().enumerate() {
-        p.add(format!("I = {i} A"), vs.iter().map(|&v| (v, shear.force(v, i))).collect(), Style::Line, c);
+    sec.para(format!(
+        "Reading the shear-column slope b through eq. 4.6 (A_p = π D_p²/4 with the Table 7.1 piston diameter {:.0} mm, gap h = {:.0} mm) gives the length over which the fluid would have to yield: {:.0}-{:.0} mm, against the {:.0} mm piston length of Table 7.1, i.e. the CFD force grows with τ_y as if the whole piston length were active. The residual of the straight line ({:.1} N) is the part of the cubic's curvature that τ_y does not explain.",
+        d_p * 1e3,
+        gap * 1e3,
+        inp.split.slope_n_pa * gap / (3.07 * a_p) * 1e3,
+        inp.split.slope_n_pa * gap / (2.07 * a_p) * 1e3,
+        len * 1e3,
+        inp.split.rms_residual_n
+    ));
+    // Table 8.1 columns against the chapter-7 shear damper forces
+    let f = |c: [f64; 4], i: f64| ((c[0] * i + c[1]) * i + c[2]) * i + c[3];
+    let mut t = Table::new("Table 8.1 against the CFD forces of the shear-mode damper printed in section 7.3.4 (maxima at 3 Hz)", &["current", "section 7.3.4 [N]", "Table 8.1 shear column F(I) [N]", "Table 8.1 mixed column F(I) [N]"]);
+    for (i, printed) in [(0.1, 110.2), (0.4, 190.25)] {
+        t.row(vec![Cell::text(format!("{i} A")), Cell::num(printed), Cell::sig(f(inp.shear, i), 4), Cell::sig(f(inp.mixed, i), 4)]);
+        ch.cell_as(mrlab_core::results::Agreement::Consistent, &format!("t8.1.shear_vs_7.3.4.{}A", i), "Table 8.1 / section 7.3.4", "shear-mode damper force F(I)", "N", &format!("{i} A"), &format!("{printed}"), f(inp.shear, i), 0.10, "Table 8.1's shear-mode polynomial evaluated at the current, against the maximum CFD force of the shear-mode damper printed in section 7.3.4 (at 3 Hz); eq. 8.1 says the polynomial was fitted to those CFD forces. ±10 %: the fit frequency is not printed", "damper");
     }
-    p.add(format!("passive C1 = {} N·s/m", inp.car.c_s_n_s_m), vs.iter().map(|&v| (v, inp.car.c_s_n_s_m * v)).collect(), Style::Dashed, 3);
-    sec.figure("fig-damper-fv", p.png()?, "Force-velocity characteristic of the in-loop damper at three currents, and the passive damper of Table 8.5.");
+    sec.table(t);
+    sec.para(format!(
+        "Eq. 8.1 says the polynomial was fitted to the chapter-7 CFD forces. The shear column gives {:.0}-{:.0} N at 0.1-0.4 A where section 7.3.4 prints 110-190 N for the shear-mode damper; the mixed column gives {:.0}-{:.0} N, and section 7.3.6 says the mixed-mode damper's forces are \"significantly higher\" than the others. The two columns of Table 8.1 look swapped. The chapter keeps the printed assignment (shear column) and shows the mixed column as a reading in the comparison below.",
+        f(inp.shear, 0.1),
+        f(inp.shear, 0.4),
+        f(inp.mixed, 0.1),
+        f(inp.mixed, 0.4)
+    ));
+    // force-velocity plot of the readings
+    let mut pl = XyPlot::new("Damper force in the loop: Bingham (default) and tanh-viscous readings", "relative velocity v_rel [m/s]", "damper force F_d [N]");
+    let vs: Vec<f64> = (-100..=100).map(|k| k as f64 * 0.005).collect();
+    let bm = DamperModel::Bingham(b);
+    let tm = DamperModel::TanhViscous(inp.tanh);
+    for (c, i) in [0.0, 0.25, 0.5].into_iter().enumerate() {
+        pl.add(format!("bingham, I = {i} A"), vs.iter().map(|&v| (v, bm.force(0.0, v, i, &[]))).collect(), Style::Line, c);
+        pl.add(format!("tanh-viscous, I = {i} A"), vs.iter().map(|&v| (v, tm.force(0.0, v, i, &[]))).collect(), Style::Dashed, c);
+    }
+    pl.add(format!("passive C1 = {} N·s/m", inp.car.c_s_n_s_m), vs.iter().map(|&v| (v, inp.car.c_s_n_s_m * v)).collect(), Style::Dashed, 3);
+    sec.figure("fig-damper-fv", pl.png()?, format!("Force-velocity characteristics at three currents: the Bingham reading (solid) meets F(I) at ±v_ref = ±{:.3} m/s; the tanh-viscous reading (dashed) adds c_v v to F(I) and exceeds it everywhere above a few cm/s. The passive damper of Table 8.5 for comparison.", b.v_ref_m_s));
+    let mut t = Table::new("Damper force of each reading [N] at 0.01 m/s and at v_ref (algebraic readings: at that steady velocity; the fitted model: on the 10 mm, 2 Hz stroke, the up-stroke sample at that velocity, so its hysteresis shows)", &["reading", "0 A, 0.01 m/s", "0 A, v_ref", "0.5 A, 0.01 m/s", "0.5 A, v_ref", "I_max", "I_max, v_ref"]);
+    for (name, _, d) in readings(inp, p) {
+        let at = |v: f64, i: f64| -> f64 {
+            if d.n_states() == 0 {
+                return d.force(0.0, v, i, &[]);
+            }
+            let r = sinusoid_response(&d, bp.stroke_amplitude_m, bp.stroke_frequency_hz, i, 3, 2000);
+            r.iter().filter(|q| q.1 > 0.0).min_by(|a, c| (a.1 - v).abs().total_cmp(&(c.1 - v).abs())).map_or(f64::NAN, |q| q.2)
+        };
+        t.row(vec![Cell::text(name), Cell::sig(at(0.01, 0.0), 3), Cell::sig(at(b.v_ref_m_s, 0.0), 4), Cell::sig(at(0.01, 0.5), 3), Cell::sig(at(b.v_ref_m_s, 0.5), 4), Cell::text(format!("{} A", d.i_max())), Cell::sig(at(b.v_ref_m_s, d.i_max()), 4)]);
+    }
+    sec.table(t);
+    if let Some((d, label)) = &inp.fitted {
+        let mut pl = XyPlot::new(format!("{label}: force over the chapter-7 stroke"), "velocity [m/s]", "force [N]");
+        for (c, i) in [0.0, 0.5, 1.0].into_iter().enumerate() {
+            let r = sinusoid_response(d, bp.stroke_amplitude_m, bp.stroke_frequency_hz, i, 3, 2000);
+            pl.add(format!("I = {i} A"), r.iter().map(|q| (q.1, q.2)).collect(), Style::Line, c);
+        }
+        sec.figure("fig-damper-fitted", pl.png()?, format!("The real damper of chapter 5 (global model, static force removed) on the {} mm, {} Hz stroke: a hysteretic force-velocity loop at each current.", bp.stroke_amplitude_m * 1e3, bp.stroke_frequency_hz));
+    } else {
+        sec.note("The damper fitted on the real Quiroz et al. records in chapter 5 is not available (its records are not in this checkout, or chapter 5 has not run), so the fitted reading is left out of this chapter.");
+    }
     ch.findings.push(format!(
-        "Eq. 8.2 has no velocity term: mrlab makes it dissipative (F(I) tanh(v/v_s) + c_v v). Its controllable range is small: F(0.5 A)/F(0) = {:.2} in shear mode ({:.0} → {:.0} N).",
-        shear.yield_force(0.5) / shear.yield_force(0.0),
-        shear.yield_force(0.0),
-        shear.yield_force(0.5)
+        "Eq. 8.1 fits F(I) to peak CFD forces of a sinusoidal stroke, so mrlab's in-loop damper is the Bingham plastic whose peak force over that stroke is F(I): the Table 7.6 split puts {:.0} N of the shear-mode force in the viscous part (c_po = {:.0} N·s/m at a {} Hz stroke) and leaves a yield force of {:.0}-{:.0} N over 0-0.5 A. Table 8.1's two columns look swapped against the chapter-7 forces.",
+        inp.split.viscous_n,
+        b.c_po_n_s_m,
+        bp.stroke_frequency_hz,
+        b.yield_force(0.0),
+        b.yield_force(b.i_max_a)
     ));
     ch.sections.push(sec);
     Ok(())
@@ -184,7 +268,7 @@ pub(crate) fn models(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<()> {
     for f in [0.5, 1.0, 1.5, 1.9, 3.0, 6.0, 10.0, 16.0, 25.0] {
         let n = ((30.0f64).max(30.0 / f) / dt) as usize;
         let z: Vec<f64> = (0..n).map(|k| 0.01 * (std::f64::consts::TAU * f * k as f64 * dt).sin()).collect();
-        let r = quarter::simulate(&car, &RoadInput { dt_s: dt, z_m: vec![z] }, &settings(inp, ControllerKind::Passive, inp.damper, 0.0), "", &mut NullTrace)?;
+        let r = quarter::simulate(&car, &RoadInput { dt_s: dt, z_m: vec![z] }, &settings(inp, ControllerKind::Passive, &inp.damper, 0.0), "", &mut NullTrace)?;
         let peak = r.trace.body_m[3 * n / 4..].iter().fold(0.0f64, |m, v| m.max(v.abs())) / 0.01;
         worst = worst.max((peak / linear::transmissibility(&car, f).0.norm() - 1.0).abs());
         sim_pts.push((f, peak));
@@ -206,7 +290,7 @@ pub(crate) fn models(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<()> {
         let e: f64 = StandardNormal.sample(&mut rng);
         zk += sd * e * dt;
     }
-    let sim = quarter::simulate(&car, &RoadInput { dt_s: dt, z_m: vec![z] }, &settings(inp, ControllerKind::Passive, inp.damper, 5.0), "", &mut NullTrace)?;
+    let sim = quarter::simulate(&car, &RoadInput { dt_s: dt, z_m: vec![z] }, &settings(inp, ControllerKind::Passive, &inp.damper, 5.0), "", &mut NullTrace)?;
     sec.para(format!("Stationary check: for a white-noise road velocity of two-sided intensity q = {q} m²/s, the Lyapunov equation A P + P Aᵀ + q B Bᵀ = 0 gives the exact stationary RMS responses; the simulator ({t_total} s, RK4, Δt = 1 ms) must agree within its statistical scatter (about 2 % for this record length)."));
     let mut t = Table::new("Passive quarter car under white-noise road velocity: exact vs simulated", &["quantity", "Lyapunov (exact)", "simulated", "deviation"]);
     for (name, e, s_) in [("RMS suspension travel [mm]", ex.travel_m * 1e3, sim.metrics.rms_travel_m * 1e3), ("RMS tyre deflection x2 − z_r [mm]", ex.road_holding_m * 1e3, sim.metrics.rms_road_holding_m * 1e3), ("RMS sprung acceleration [m/s²]", ex.body_acc_m_s2, sim.metrics.rms_acc_m_s2)] {
@@ -242,7 +326,7 @@ pub(crate) fn controllers(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<()> {
     ));
     sec.para(format!("PID (Table 8.4): I = Kp e + Ki ∫e dt + Kd ė on the relative displacement e = x1 − x2 with Kp = {}, Ki = {}, Kd = {}, saturated to [0, I_max].", inp.pid.0, inp.pid.1, inp.pid.2));
     sec.para(format!(
-        "Baselines (not in the thesis): passive-soft (0 A) and passive-hard (I_max); on-off skyhook (I_max when ẋ1 (ẋ1 − ẋ2) > 0); continuous skyhook (the current whose force is c_sky |ẋ1|, c_sky = {} N·s/m); on-off groundhook (I_max when −ẋ2 (ẋ1 − ẋ2) > 0); hybrid (mean of skyhook and groundhook).",
+        "Baselines (not in the thesis): passive-soft (0 A) and passive-hard (I_max); on-off skyhook (I_max when ẋ1 (ẋ1 − ẋ2) > 0); continuous skyhook (the current whose force is c_sky |ẋ1|, c_sky = {} N·s/m); on-off groundhook (I_max when −ẋ2 (ẋ1 − ẋ2) > 0); hybrid (mean of skyhook and groundhook); active-skyhook, an ideal actuator F_d = C1 (ẋ1 − ẋ2) + c_sky ẋ1 with no MR damper (the comfort envelope). The fuzzy and PID outputs are currents on the 0-0.5 A scale of Table 8.3; a damper with another command range (the fitted one, 0-1 A) gets them scaled to its range.",
         inp.control.c_sky
     ));
     ch.sections.push(sec);
@@ -264,8 +348,9 @@ pub(crate) fn quarter_spec(inp: &Inputs, p: &Params) -> SweepSpec {
         dt_s: p.simulation.dt_s,
         warmup_s: p.simulation.warmup_s,
         control: inp.control.clone(),
-        damper: inp.damper,
+        damper: inp.damper.clone(),
         integrator: Integrator::Rk4,
+        tyre: TyreContact::Unilateral,
     }
 }
 
@@ -335,7 +420,8 @@ pub(crate) fn quarter_sweep(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, prog
         let h = pooled_reduction(&r, class, SEMI, &|x| x.ride.rms_road_holding_m);
         let why = |e: &Estimate, what: &str| {
             format!(
-                "fuzzy (Table 8.3, current ≥ 0) vs passive C1, {what}, paired over {} (speed, road) pairs: {} % (95 % CI); the thesis does not state its speeds, run length or damper off-state, so ±10 % relative is the tolerance (≈ 3 points)",
+                "fuzzy (Table 8.3, current ≥ 0) with the {} damper reading vs passive C1, {what}, paired over {} (speed, road) pairs: {} % (95 % CI); the result depends on the damper reading (section damper-readings); the thesis does not state its speeds, run length or damper force law, so ±10 % relative is the tolerance (≈ 3 points)",
+                inp.damper.name(),
                 e.n,
                 est(e, 1)
             )
@@ -350,7 +436,7 @@ pub(crate) fn quarter_sweep(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, prog
         }
     }
     // summary table over controllers
-    let mut t = Table::new("All controllers against passive, pooled over speeds (paired % reductions, 95 % CI; P = performance indices of eqs. 8.5-8.6, < 1 is better)", &["class", "controller", "RMS acc. reduction", "road-holding reduction", "Wk a_w [m/s²]", "VDV [m/s^1.75]", "RMS travel [mm]", "RMS tyre load / static", "P_comfort", "P_road holding"]);
+    let mut t = Table::new("All controllers against passive, pooled over speeds (paired % reductions, 95 % CI; P = performance indices of eqs. 8.5-8.6, < 1 is better)", &["class", "controller", "RMS acc. reduction", "road-holding reduction", "Wk a_w [m/s²]", "VDV [m/s^1.75]", "RMS travel [mm]", "RMS tyre load / static", "airborne [%]", "P_comfort", "P_road holding"]);
     for &class in &spec.classes {
         let base: Vec<&RunRecord> = r.records.iter().filter(|x| x.job.class == class && x.controller == ControllerKind::Passive).collect();
         for &k in &spec.controllers {
@@ -370,16 +456,28 @@ pub(crate) fn quarter_sweep(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, prog
                 Cell::text(est(&mean(&|x| x.ride.vdv_m_s175), 2)),
                 Cell::text(est(&mean(&|x| x.ride.rms_travel_m * 1e3), 2)),
                 Cell::text(est(&mean(&|x| x.ride.dtl_ratio), 3)),
+                {
+                    let air = mean(&|x| 100.0 * x.ride.airborne_fraction);
+                    if air.mean > 1.0 { Cell::class(est(&air, 2), "warn") } else { Cell::text(est(&air, 2)) }
+                },
                 Cell::text(est(&ratio(&|x| x.ride.rms_acc_m_s2), 3)),
                 Cell::text(est(&ratio(&|x| x.ride.rms_tyre_force_n), 3)),
             ]);
         }
     }
     sec.table(t);
+    let worst_air = r.records.iter().map(|x| (x.ride.airborne_fraction, x.job.class, x.job.speed_m_s, x.controller)).fold((0.0, RoadClass::B, 0.0, ControllerKind::Passive), |m, x| if x.0 > m.0 { x } else { m });
+    sec.para(format!(
+        "The tyre is unilateral: when K2 δ + C2 δ̇ exceeds the static load the wheel leaves the road and carries no load (a linear tyre would pull it down). The largest airborne fraction in the sweep is {:.2} % of the time (class {}, {} m/s, {}); cells above 1 % are marked, and there the dynamic tyre load saturates at the static load, so road-holding figures are lower bounds of how bad it is.",
+        100.0 * worst_air.0,
+        worst_air.1.letter(),
+        worst_air.2,
+        worst_air.3.name()
+    ));
     if spec.classes.contains(&RoadClass::B) {
         let a = pooled_reduction(&r, RoadClass::B, SEMI, &|x| x.ride.rms_acc_m_s2);
         let s = pooled_reduction(&r, RoadClass::B, ControllerKind::SkyhookOnOff, &|x| x.ride.rms_acc_m_s2);
-        ch.findings.push(format!("Quarter car, class B, against the passive C1 damper: the thesis's fuzzy controller {} (RMS sprung acceleration; published: a 29 % reduction); on-off skyhook with the same MR damper {}.", change(a.mean), change(s.mean)));
+        ch.findings.push(format!("Quarter car, class B, against the passive C1 damper, with mrlab's {} reading of eq. 8.2 in the loop: the thesis's fuzzy controller {} (RMS sprung acceleration; published: a 29 % reduction); on-off skyhook with the same MR damper {}. This is a property of the damper reading as much as of the controller: see the comparison of readings.", inp.damper.name(), change(a.mean), change(s.mean)));
     }
     ch.sections.push(sec);
     Ok(r)
@@ -421,7 +519,7 @@ pub(crate) fn resonance(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, r: &Swee
         let job = montecarlo::Job { index: 0, class, speed_m_s: u, seed: spec.first_seed };
         let road = spec.road_input(&job);
         for k in [ControllerKind::Passive, SEMI] {
-            let run = quarter::simulate(&inp.car, &road, &settings(inp, k, inp.damper, spec.warmup_s), "", &mut NullTrace)?;
+            let run = quarter::simulate(&inp.car, &road, &settings(inp, k, &inp.damper, spec.warmup_s), "", &mut NullTrace)?;
             let dt = spec.dt_s;
             let w0 = (spec.warmup_s / dt) as usize;
             let acc = &run.trace.body_acc_m_s2;
@@ -499,7 +597,7 @@ pub(crate) fn three_wheeler(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, prog
     // Figure 8.13: PSDs of one realisation
     let job = montecarlo::Job { index: 0, class, speed_m_s: u, seed: spec.first_seed };
     let road = spec.road_input(&job);
-    let run = three_wheeler::simulate(&inp.tw, &road, &settings(inp, SEMI, inp.damper, spec.warmup_s), "", &mut NullTrace)?;
+    let run = three_wheeler::simulate(&inp.tw, &road, &settings(inp, SEMI, &inp.damper, spec.warmup_s), "", &mut NullTrace)?;
     let w0 = (spec.warmup_s / spec.dt_s) as usize;
     for name in ["bounce", "pitch", "roll"] {
         let mut pl = XyPlot::new(format!("Figure 8.13: {name} (fuzzy, class {} at {u} m/s)", class.letter()), "frequency [Hz]", "PSD / max");
@@ -574,7 +672,7 @@ pub(crate) fn belgian_block(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> R
     let centre = make(0.0)?;
     let rms = mrlab_vehicle::signal::rms(&road::detrended(&crg.track(0.0)?).z_m);
     sec.para(format!(
-        "The measured pavé ({:.1} m long, {:.1} m wide on a {:.0} mm grid; RMS height of the detrended centre line {:.1} mm) is driven at {u} m/s with a {} m flat lead-in and {} m run-out. A single short event, so the metrics are transient ones: VDV, peak sprung acceleration, largest suspension travel and the lowest tyre load (a negative value means the wheel leaves the ground).",
+        "The measured pavé ({:.1} m long, {:.1} m wide on a {:.0} mm grid; RMS height of the detrended centre line {:.1} mm) is driven at {u} m/s with a {} m flat lead-in and {} m run-out. A single short event, so the metrics are transient ones: VDV, peak sprung acceleration, largest suspension travel and the lowest tyre load (zero: the wheel leaves the ground; the tyre cannot pull it down) and the fraction of the event spent off the road.",
         crg.du_m * (crg.z_m.len() as f64 - 1.0),
         crg.dv_m * (crg.z_m.first().map_or(0, Vec::len) as f64 - 1.0),
         crg.du_m * 1e3,
@@ -582,11 +680,11 @@ pub(crate) fn belgian_block(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> R
         bp.lead_in_m,
         bp.run_out_m
     ));
-    let mut t = Table::new(format!("Quarter car over the Belgian block at {u} m/s (centre line)"), &["controller", "VDV Wk [m/s^1.75]", "peak |acc| [m/s²]", "max |travel| [mm]", "min tyre load / static", "RMS acc [m/s²]"]);
+    let mut t = Table::new(format!("Quarter car over the Belgian block at {u} m/s (centre line)"), &["controller", "VDV Wk [m/s^1.75]", "peak |acc| [m/s²]", "max |travel| [mm]", "min tyre load / static", "airborne [%]", "RMS acc [m/s²]"]);
     let static_load = inp.car.static_load_n();
     let mut pl = XyPlot::new(format!("Sprung acceleration over the Belgian block at {u} m/s"), "time [s]", "sprung acceleration [m/s²]");
     for (c, k) in ControllerKind::ALL.into_iter().enumerate() {
-        let run = quarter::simulate(&inp.car, &RoadInput { dt_s: dt, z_m: vec![centre.clone()] }, &settings(inp, k, inp.damper, 0.0), "", &mut NullTrace)?;
+        let run = quarter::simulate(&inp.car, &RoadInput { dt_s: dt, z_m: vec![centre.clone()] }, &settings(inp, k, &inp.damper, 0.0), "", &mut NullTrace)?;
         let tr = &run.trace;
         let aw = mrlab_vehicle::comfort::weight(&tr.body_acc_m_s2, 1.0 / dt, Weighting::Wk)?;
         let cm = mrlab_vehicle::comfort::metrics(&aw, 1.0 / dt);
@@ -594,7 +692,7 @@ pub(crate) fn belgian_block(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> R
         let travel = tr.travel_m.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         // tyre load = static − (K2 (x2 − z_r) + C2 (ẋ2 − ż_r)): an extended tyre carries less
         let min_load = tr.tyre_force_n.iter().fold(f64::INFINITY, |m, f| m.min(static_load - f)) / static_load;
-        t.row(vec![Cell::text(k.name()), Cell::sig(cm.vdv, 3), Cell::sig(peak, 3), Cell::sig(travel * 1e3, 3), Cell::sig(min_load, 3), Cell::sig(mrlab_vehicle::signal::rms(&tr.body_acc_m_s2), 3)]);
+        t.row(vec![Cell::text(k.name()), Cell::sig(cm.vdv, 3), Cell::sig(peak, 3), Cell::sig(travel * 1e3, 3), Cell::sig(min_load, 3), Cell::sig(100.0 * run.metrics.airborne_fraction, 3), Cell::sig(mrlab_vehicle::signal::rms(&tr.body_acc_m_s2), 3)]);
         if matches!(k, ControllerKind::Passive | ControllerKind::Fuzzy | ControllerKind::SkyhookOnOff) {
             pl.add(k.name(), tr.body_acc_m_s2.iter().enumerate().step_by(4).map(|(i, a)| (i as f64 * dt, *a)).collect(), Style::Line, c % 10);
         }
@@ -611,26 +709,39 @@ pub(crate) fn sensitivity(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> Res
     let sp = &p.sensitivity;
     let class = RoadClass::parse(&sp.class)?;
     let mut sec = Section::new("sensitivity", "Sensitivity to the damper settings the thesis does not state");
-    sec.para(format!("The fuzzy controller's benefit depends on parameters of the in-loop damper that the thesis does not publish. The table repeats the class {} comparison at {} m/s ({} roads) over the off-state viscous coefficient c_v and the smoothing velocity v_s.", class.letter(), sp.speed_m_s, sp.realisations));
-    let mut t = Table::new("Fuzzy vs passive: paired reduction of RMS sprung acceleration / road holding (%)", &["c_v [N·s/m]", "v_s [m/s]", "acc. reduction", "road-holding reduction"]);
+    sec.para(format!("The fuzzy controller's benefit depends on settings of the in-loop damper that the thesis does not publish. The first table repeats the class {} comparison at {} m/s ({} roads) over the smoothing velocity v_s of the Bingham reading and, for the tanh-viscous variant, over its viscous coefficient c_v and v_s.", class.letter(), sp.speed_m_s, sp.realisations));
+    let mut t = Table::new("Fuzzy vs passive: paired reduction of RMS sprung acceleration / road holding (%)", &["reading", "c_v [N·s/m]", "v_s [m/s]", "acc. reduction", "road-holding reduction"]);
+    let mut variants: Vec<(String, String, DamperModel)> = Vec::new();
+    for &vs in &sp.v_smooth_m_s {
+        variants.push(("bingham".into(), format!("{:.0} (c_po)", inp.bingham.c_po_n_s_m), DamperModel::Bingham(BinghamDamper { v_smooth_m_s: vs, ..inp.bingham })));
+    }
     for &cv in &sp.viscous_n_s_m {
         for &vs in &sp.v_smooth_m_s {
-            let mut spec = quarter_spec(inp, p);
-            spec.classes = vec![class];
-            spec.speeds_m_s = vec![sp.speed_m_s];
-            spec.realisations = sp.realisations;
-            spec.controllers = vec![ControllerKind::Passive, SEMI];
-            spec.damper = PolyDamper { viscous_n_s_m: cv, v_smooth_m_s: vs, ..inp.damper };
-            let r = montecarlo::run(&spec, Shard::ALL, p.simulation.threads, &mut |_, _| {})?;
-            let a = pooled_reduction(&r, class, SEMI, &|x| x.ride.rms_acc_m_s2);
-            let h = pooled_reduction(&r, class, SEMI, &|x| x.ride.rms_road_holding_m);
-            t.row(vec![Cell::num(cv), Cell::num(vs), Cell::text(est(&a, 1)), Cell::text(est(&h, 1))]);
+            variants.push(("tanh-viscous".into(), format!("{cv}"), DamperModel::TanhViscous(mrlab_vehicle::damper::PolyDamper { viscous_n_s_m: cv, v_smooth_m_s: vs, ..inp.tanh })));
         }
+    }
+    for (name, cv, d) in variants {
+        let mut spec = quarter_spec(inp, p);
+        spec.classes = vec![class];
+        spec.speeds_m_s = vec![sp.speed_m_s];
+        spec.realisations = sp.realisations;
+        spec.controllers = vec![ControllerKind::Passive, SEMI];
+        let vs = match &d {
+            DamperModel::Bingham(b) => b.v_smooth_m_s,
+            DamperModel::TanhViscous(b) => b.v_smooth_m_s,
+            _ => f64::NAN,
+        };
+        spec.damper = d;
+        let r = montecarlo::run(&spec, Shard::ALL, p.simulation.threads, &mut |_, _| {})?;
+        let a = pooled_reduction(&r, class, SEMI, &|x| x.ride.rms_acc_m_s2);
+        let h = pooled_reduction(&r, class, SEMI, &|x| x.ride.rms_road_holding_m);
+        t.row(vec![Cell::text(name), Cell::text(cv), Cell::num(vs), Cell::text(est(&a, 1)), Cell::text(est(&h, 1))]);
     }
     sec.table(t);
     // how strong would the damper have to be?
-    sec.para(format!("The Table 8.1 damper can only vary its force between {:.0} and {:.0} N, and its off-state damping is below the passive C1. The second table scales the whole force polynomial F(I) by a factor (same c_v) to show how large the controllable force must be before a controller beats the passive suspension on these roads.", inp.damper.yield_force(0.0), inp.damper.yield_force(inp.damper.i_max_a)));
-    let mut t = Table::new(format!("Force-scale study at {} m/s ({} roads per class): paired RMS-acceleration reduction vs passive (%)", sp.speed_m_s, sp.realisations), &["F(I) scale", "class", "fuzzy", "fuzzy-clipped", "skyhook-on-off", "passive-hard"]);
+    let d = &inp.damper;
+    sec.para(format!("The in-loop damper ({}) can only vary its force at v_ref between {:.0} and {:.0} N. The second table multiplies every force of the damper by a factor to show how large the controllable force must be before a controller beats the passive suspension on these roads.", d.name(), d.force(0.0, inp.bingham.v_ref_m_s, 0.0, &[]), d.force(0.0, inp.bingham.v_ref_m_s, d.i_max(), &[])));
+    let mut t = Table::new(format!("Force-scale study at {} m/s ({} roads per class): paired RMS-acceleration reduction vs passive (%)", sp.speed_m_s, sp.realisations), &["force scale", "class", "fuzzy", "fuzzy-clipped", "skyhook-on-off", "passive-hard"]);
     let ks = [SEMI, ControllerKind::FuzzyClipped, ControllerKind::SkyhookOnOff, ControllerKind::PassiveHard];
     for &scale in &sp.force_scale {
         for &cl in &inp.sim_classes {
@@ -639,7 +750,7 @@ pub(crate) fn sensitivity(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> Res
             spec.speeds_m_s = vec![sp.speed_m_s];
             spec.realisations = sp.realisations;
             spec.controllers = std::iter::once(ControllerKind::Passive).chain(ks).collect();
-            spec.damper = PolyDamper { c: inp.damper.c.map(|c| c * scale), ..inp.damper };
+            spec.damper = inp.damper.scaled(scale);
             let r = montecarlo::run(&spec, Shard::ALL, p.simulation.threads, &mut |_, _| {})?;
             let mut cells = vec![Cell::num(scale), Cell::text(cl.letter().to_string())];
             for k in ks {
@@ -649,6 +760,123 @@ pub(crate) fn sensitivity(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> Res
         }
     }
     sec.table(t);
+    ch.sections.push(sec);
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------------
+
+/// Every damper reading on the same roads: which results follow from the damper model.
+pub(crate) fn damper_readings(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, progress: &mut dyn Progress) -> Result<()> {
+    let cp = &p.comparison;
+    let classes = cp.classes.iter().map(|c| RoadClass::parse(c)).collect::<std::result::Result<Vec<_>, _>>()?;
+    let mut sec = Section::new("damper-readings", "What the damper model decides: every reading on the same roads");
+    sec.para(format!(
+        "The chapter's headline numbers depend on how eq. 8.2 is turned into a damper force, which the thesis does not say. Every reading below runs on the same {} roads per class at {} m/s (eq. 8.4, the chapter's seeds), with the same controllers; reductions are paired against the passive C1 car. A result that changes between rows follows from the damper reading, not from the controller.",
+        cp.realisations, cp.speed_m_s
+    ));
+    let ks = [SEMI, ControllerKind::FuzzyClipped, ControllerKind::SkyhookOnOff, ControllerKind::Skyhook, ControllerKind::PassiveSoft, ControllerKind::PassiveHard];
+    let mut hdr = vec!["reading", "class"];
+    hdr.extend(ks.iter().map(|k| k.name()));
+    hdr.push("fuzzy: road holding");
+    let mut t = Table::new(format!("Paired RMS sprung-acceleration reduction vs passive (%, 95 % CI) at {} m/s; last column: fuzzy's road-holding reduction", cp.speed_m_s), &hdr);
+    let rd = readings(inp, p);
+    progress.start("chapter 8: damper readings", Some((rd.len() * classes.len()) as u64));
+    let mut fuzzy_b: Vec<(String, Estimate)> = Vec::new();
+    let mut descr = Vec::new();
+    for (name, what, d) in &rd {
+        descr.push(vec![Inline::Strong(name.clone()), Inline::Text(format!(": {what}."))]);
+        for &cl in &classes {
+            let mut spec = quarter_spec(inp, p);
+            spec.classes = vec![cl];
+            spec.speeds_m_s = vec![cp.speed_m_s];
+            spec.realisations = cp.realisations;
+            spec.controllers = std::iter::once(ControllerKind::Passive).chain(ks).collect();
+            spec.damper = d.clone();
+            let r = montecarlo::run(&spec, Shard::ALL, p.simulation.threads, &mut |_, _| {})?;
+            let mut cells = vec![Cell::text(name.clone()), Cell::text(cl.letter().to_string())];
+            for k in ks {
+                let e = pooled_reduction(&r, cl, k, &|x| x.ride.rms_acc_m_s2);
+                if k == SEMI && cl == RoadClass::B {
+                    fuzzy_b.push((name.clone(), e));
+                }
+                cells.push(Cell::text(est(&e, 1)));
+            }
+            cells.push(Cell::text(est(&pooled_reduction(&r, cl, SEMI, &|x| x.ride.rms_road_holding_m), 1)));
+            t.row(cells);
+            progress.advance(1);
+        }
+    }
+    sec.push(Block::List(descr));
+    sec.table(t);
+    // the thesis's formulation read literally, and the envelope of an ideal damper
+    let b = inp.bingham;
+    let ep = &p.envelope;
+    let literal = DamperModel::Literal(LiteralForce { c: inp.shear, i_max_a: b.i_max_a, tau_s: b.tau_s });
+    let ideal = DamperModel::Viscous(ViscousDamper { c_min_n_s_m: ep.c_low_n_s_m, c_max_n_s_m: ep.c_high_n_s_m, i_max_a: b.i_max_a, tau_s: b.tau_s });
+    sec.para(format!(
+        "Two more readings bound the question. Eqs. 8.10-8.12 read literally put the damper force into the input vector u = [F_d, z_r, ż_r] in place of C1, and the fuzzy output is a signed current (Table 8.3: −0.5 to 0.5 A): F_d = sgn(I) F(|I|) with no velocity dependence, a force that can push as well as resist (an active actuator of {:.0}-{:.0} N, not an MR damper; a negative mean power means it feeds energy in). The envelope is what any semi-active damper could reach on this car: an ideal variable viscous damper between {} and {} N·s/m (switched by on-off skyhook, set by continuous skyhook or by the fuzzy rule base), and the ideal active skyhook F_d = C1 v_rel + c_sky ẋ1 (c_sky = {} N·s/m), a linear system whose stationary response the tests check against the Lyapunov solution.",
+        inp.shear[3],
+        b.peak_force(b.i_max_a),
+        ep.c_low_n_s_m,
+        ep.c_high_n_s_m,
+        inp.control.c_sky
+    ));
+    let mut t = Table::new(format!("The literal reading and the envelope at {} m/s (paired % reductions vs passive C1, 95 % CI; mean power of the force element; fraction of time a wheel is off the road)", cp.speed_m_s), &["reading", "controller", "class", "RMS acc. reduction", "road-holding reduction", "mean power [W]", "airborne [%]"]);
+    let cases: Vec<(&str, &DamperModel, Vec<ControllerKind>)> = vec![("literal eqs. 8.10-8.12", &literal, vec![SEMI]), ("ideal variable viscous", &ideal, vec![ControllerKind::SkyhookOnOff, ControllerKind::Skyhook, SEMI]), ("active skyhook (ideal actuator)", &inp.damper, vec![ControllerKind::ActiveSkyhook])];
+    let mut env_b_d: Vec<(String, f64, f64)> = Vec::new();
+    for (name, d, ks) in cases {
+        let mut per: Vec<(ControllerKind, Vec<f64>)> = ks.iter().map(|k| (*k, Vec::new())).collect();
+        for &cl in &classes {
+            let mut spec = quarter_spec(inp, p);
+            spec.classes = vec![cl];
+            spec.speeds_m_s = vec![cp.speed_m_s];
+            spec.realisations = cp.realisations;
+            spec.controllers = std::iter::once(ControllerKind::Passive).chain(ks.iter().copied()).collect();
+            spec.damper = d.clone();
+            let r = montecarlo::run(&spec, Shard::ALL, p.simulation.threads, &mut |_, _| {})?;
+            for (k, v) in per.iter_mut() {
+                let a = pooled_reduction(&r, cl, *k, &|x| x.ride.rms_acc_m_s2);
+                let h = pooled_reduction(&r, cl, *k, &|x| x.ride.rms_road_holding_m);
+                let recs: Vec<&RunRecord> = r.records.iter().filter(|x| x.controller == *k).collect();
+                let pw = Estimate::from(&recs.iter().map(|x| x.ride.damper_power_w).collect::<Vec<_>>());
+                let air = Estimate::from(&recs.iter().map(|x| 100.0 * x.ride.airborne_fraction).collect::<Vec<_>>());
+                t.row(vec![Cell::text(name), Cell::text(k.name()), Cell::text(cl.letter().to_string()), Cell::text(est(&a, 1)), Cell::text(est(&h, 1)), Cell::text(est(&pw, 1)), Cell::text(est(&air, 2))]);
+                v.push(a.mean);
+            }
+        }
+        for (k, v) in per {
+            if v.len() == 2 {
+                env_b_d.push((format!("{name}, {}", k.name()), v[0], v[1]));
+            }
+        }
+    }
+    progress.finish();
+    sec.table(t);
+    let published: f64 = ch.claim("c8.acc_red_B").value.parse().unwrap_or(f64::NAN);
+    let published_d: f64 = ch.claim("c8.acc_red_D").value.parse().unwrap_or(f64::NAN);
+    if classes.len() == 2 && published_d.is_finite() {
+        let lines: Vec<String> = env_b_d.iter().map(|(n, bv, dv)| format!("{n}: {bv:.1} % (B) / {dv:.1} % (D)")).collect();
+        let msg = format!(
+            "The thesis reports nearly the same reduction on both roads ({published} % on B, {published_d} % on D). A linear (viscous) force law responds to a road class in proportion to its amplitude, so its percentages do not depend on the class; friction-type (Bingham, tanh) dampers do, strongly, because their yield force is fixed while the road amplitude grows fourfold from B to D. At {} m/s: {}.",
+            cp.speed_m_s,
+            lines.join("; ")
+        );
+        sec.rich(vec![Inline::Strong("Class dependence. ".into()), Inline::Text(msg.clone())]);
+        ch.findings.push(msg);
+    }
+    if !fuzzy_b.is_empty() && published.is_finite() {
+        let mut hits: Vec<String> = fuzzy_b.iter().filter(|(_, e)| e.ci95.is_finite() && (e.mean - published).abs() <= e.ci95.max(0.1 * published)).map(|(n, _)| format!("fuzzy on {n}")).collect();
+        hits.extend(env_b_d.iter().filter(|(_, bv, _)| (bv - published).abs() <= 0.1 * published).map(|(n, _, _)| n.clone()));
+        let (lo, hi) = fuzzy_b.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (_, e)| (a.min(e.mean), b.max(e.mean)));
+        let msg = format!(
+            "Across the damper readings the fuzzy controller's class-B reduction at {} m/s ranges from {lo:.1} % to {hi:.1} % (published: {published} %). {}",
+            cp.speed_m_s,
+            if hits.is_empty() { "No damper reading, and no setting of the envelope, reproduces the published value within its 95 % interval or ±10 %.".to_owned() } else { format!("Within the 95 % interval (or ±10 %) of the published value: {}.", hits.join(", ")) }
+        );
+        sec.rich(vec![Inline::Strong("Which reading gives the published number. ".into()), Inline::Text(msg.clone())]);
+        ch.findings.push(msg);
+    }
     ch.sections.push(sec);
     Ok(())
 }
@@ -682,7 +910,7 @@ pub(crate) fn traces(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, obs: &mut d
         let tag = path_segment(&format!("{}_{}ms", class.letter(), rp.speed_m_s));
         for k in ControllerKind::ALL {
             let entity = format!("quarter_car/{tag}/{}", k.name());
-            quarter::simulate(&inp.car, &road_in, &settings(inp, k, inp.damper, 0.0), &entity, obs)?;
+            quarter::simulate(&inp.car, &road_in, &settings(inp, k, &inp.damper, 0.0), &entity, obs)?;
             paths.push(entity);
         }
         let spec = SweepSpec {
@@ -699,7 +927,7 @@ pub(crate) fn traces(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, obs: &mut d
         let road3 = spec.road_input(&montecarlo::Job { index: 0, class, speed_m_s: rp.speed_m_s, seed: p.simulation.first_seed });
         for k in [ControllerKind::Passive, SEMI] {
             let entity = format!("three_wheeler/{tag}/{}", k.name());
-            three_wheeler::simulate(&inp.tw, &road3, &settings(inp, k, inp.damper, 0.0), &entity, obs)?;
+            three_wheeler::simulate(&inp.tw, &road3, &settings(inp, k, &inp.damper, 0.0), &entity, obs)?;
             paths.push(entity);
         }
     }

@@ -17,6 +17,9 @@ fn built_in_constants_equal_the_shipped_tables() {
     let t = table("table_8_1_force_polynomial.csv");
     assert_eq!(t.num("shear_mode").unwrap(), thesis::SHEAR_8_1.to_vec());
     assert_eq!(t.num("mixed_mode").unwrap(), thesis::MIXED_8_1.to_vec());
+    let t = table("table_7_6_flux_yield.csv");
+    let tab: Vec<(f64, f64)> = t.num("current_a").unwrap().into_iter().zip(t.num("yield_stress_pa").unwrap()).collect();
+    assert_eq!(tab, thesis::YIELD_7_6.to_vec());
     let t = table("table_8_4_pid.csv");
     assert_eq!((t.num("Kp").unwrap()[0], t.num("Ki").unwrap()[0], t.num("Kd").unwrap()[0]), thesis::PID_8_4);
     let t = table("table_8_3_fuzzy_rules.csv");

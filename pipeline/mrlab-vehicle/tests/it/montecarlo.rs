@@ -22,7 +22,9 @@ fn spec() -> SweepSpec {
         dt_s: 1e-3,
         warmup_s: 1.0,
         control: ControlParams::thesis(RULES, PID),
-        damper: PolyDamper::table_8_1(SHEAR),
+        damper: PolyDamper::table_8_1(SHEAR).into(),
+        // the linear tyre: the class-scaling check below holds only while no wheel leaves the road
+        tyre: mrlab_vehicle::quarter::TyreContact::Bilateral,
         integrator: Integrator::Rk4,
     }
 }

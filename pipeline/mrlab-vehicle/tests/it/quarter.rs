@@ -3,7 +3,7 @@
 
 use mrlab_vehicle::control::ControllerKind;
 use mrlab_vehicle::linear;
-use mrlab_vehicle::quarter::{self, Integrator, QuarterCar, RoadInput};
+use mrlab_vehicle::quarter::{self, Integrator, QuarterCar, RoadInput, TyreContact};
 use mrlab_vehicle::trace::NullTrace;
 use rand::SeedableRng as _;
 use rand_distr::{Distribution as _, StandardNormal};
@@ -125,4 +125,162 @@ fn energy_balance_closes() {
     // central differences of the sampled trace: O(dt²) errors, ~1 % of the dissipated energy
     assert!((net - stored).abs() < 0.02 * dissipated, "balance: net input {net} J, stored {stored} J, dissipated {dissipated} J");
     assert!(dissipated > 0.0);
+}
+
+#[test]
+fn a_fitted_viscous_dahl_model_in_the_loop_is_the_passive_car() {
+    // Dahl with F_d = 0 and k_x = 0 is c_x v + f0; the static force f0 is taken off, so with
+    // c_x = C1 the car must be the passive one (the Dahl state is integrated but unused; σ = 1
+    // keeps one RK4 step per interval, so the arithmetic is the same to rounding)
+    use mrlab_damper::model::{Layout, ModelKind};
+    let dt = 1e-3;
+    let (z, _) = mrlab_vehicle::road::filtered_white_noise(mrlab_vehicle::road::RoadClass::D, 25.0, dt, 8000, 4);
+    let road = RoadInput { dt_s: dt, z_m: vec![z] };
+    let passive = quarter::simulate(&CAR, &road, &settings(ControllerKind::Passive, Integrator::Rk4, 0.0), "", &mut NullTrace).expect("passive");
+    let mut s = settings(ControllerKind::PassiveSoft, Integrator::Rk4, 0.0);
+    s.damper = crate::common::fitted(Layout::per_test(ModelKind::Dahl), vec![0.0, CAR.c_s_n_s_m, 0.0, 1.0, 80.0], (0.0, 1.0));
+    let fitted = quarter::simulate(&CAR, &road, &s, "", &mut NullTrace).expect("fitted");
+    let scale = passive.trace.body_acc_m_s2.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+    for (k, (a, b)) in passive.trace.body_acc_m_s2.iter().zip(&fitted.trace.body_acc_m_s2).enumerate() {
+        assert!((a - b).abs() < 1e-9 * scale, "sample {k}: {a} vs {b}");
+    }
+}
+
+#[test]
+fn a_fitted_hysteretic_model_is_sub_stepped_to_the_adaptive_reference() {
+    // a command-dependent Dahl model (c_x, F_d linear in the current) with σ = 3000 1/m: its
+    // state rate σ|v| reaches ~1500 1/s, beyond one RK4 step of 1 ms per interval; the
+    // simulator sub-steps it, and the result must agree with Dormand-Prince at rtol 1e-9 as
+    // closely as the linear car does (0.5 %), while dissipating energy on average
+    use mrlab_damper::model::{CommandLaw, Layout, ModelKind};
+    let dt = 1e-3;
+    let (z, _) = mrlab_vehicle::road::filtered_white_noise(mrlab_vehicle::road::RoadClass::D, 25.0, dt, 10_000, 9);
+    let road = RoadInput { dt_s: dt, z_m: vec![z] };
+    let layout = Layout::global(ModelKind::Dahl, CommandLaw::Linear, None, false, "A");
+    // k_x, c_x, c_x·u, F_d, F_d·u, σ, f0
+    let damper = crate::common::fitted(layout, vec![0.0, 800.0, 2000.0, 150.0, 400.0, 3000.0, 40.0], (0.0, 1.0));
+    assert!(damper.substeps(dt, 0.5) > 1, "the test needs a model beyond one step per interval");
+    for c in [ControllerKind::SkyhookOnOff, ControllerKind::Skyhook, ControllerKind::Fuzzy] {
+        let mut a = settings(c, Integrator::Rk4, 1.0);
+        a.damper = damper.clone();
+        let mut b = a.clone();
+        b.integrator = Integrator::Dopri45 { rtol: 1e-9, atol: 1e-12 };
+        let ra = quarter::simulate(&CAR, &road, &a, "", &mut NullTrace).expect("rk4");
+        let rb = quarter::simulate(&CAR, &road, &b, "", &mut NullTrace).expect("dopri");
+        let rel = (ra.metrics.rms_acc_m_s2 / rb.metrics.rms_acc_m_s2 - 1.0).abs();
+        assert!(rel < 5e-3, "{c:?}: rk4 {} vs dopri {}", ra.metrics.rms_acc_m_s2, rb.metrics.rms_acc_m_s2);
+        assert!(ra.metrics.damper_power_w > 0.0, "{c:?}: mean damper power {}", ra.metrics.damper_power_w);
+        let peak = ra.trace.current_a.iter().fold(0.0f64, |m, i| m.max(*i));
+        assert!(peak > 0.5 && peak <= 1.0, "{c:?}: the command uses the model's 0-1 A range: {peak}");
+    }
+}
+
+#[test]
+fn active_skyhook_matches_its_lyapunov_solution() {
+    // F_d = C1 v_rel + c_sky v1 is linear: the same exact stationary solution as the passive
+    // car with the sky damper in A; same record and tolerance argument as the passive check
+    let q: f64 = 1e-4;
+    let dt = 1e-3;
+    let n = (3000.0 / dt) as usize;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(43);
+    let mut z = Vec::with_capacity(n);
+    let mut zk = 0.0;
+    let sd = (q / dt).sqrt();
+    for _ in 0..n {
+        z.push(zk);
+        let e: f64 = StandardNormal.sample(&mut rng);
+        zk += sd * e * dt;
+    }
+    let s = settings(ControllerKind::ActiveSkyhook, Integrator::Rk4, 5.0);
+    let r = quarter::simulate(&CAR, &RoadInput { dt_s: dt, z_m: vec![z] }, &s, "", &mut NullTrace).expect("runs");
+    let exact = linear::white_noise_rms_sky(&CAR, s.control.c_sky, q).expect("stable");
+    let passive = linear::white_noise_rms(&CAR, q).expect("stable");
+    assert!(exact.body_acc_m_s2 < passive.body_acc_m_s2, "the sky damper improves comfort");
+    for (name, got, want) in [("travel", r.metrics.rms_travel_m, exact.travel_m), ("road holding", r.metrics.rms_road_holding_m, exact.road_holding_m), ("body acceleration", r.metrics.rms_acc_m_s2, exact.body_acc_m_s2)] {
+        assert!((got / want - 1.0).abs() < 0.05, "{name}: simulated {got} vs Lyapunov {want}");
+    }
+}
+
+#[test]
+fn a_wheel_off_the_road_falls_with_the_car_at_g() {
+    // the road drops 0.15 m under a car at rest: the unilateral tyre lets the wheel leave the
+    // road, and while it is off only gravity acts on the car, so its centre of mass accelerates
+    // at exactly −g (internal suspension forces cancel; RK4 integrates constant acceleration
+    // exactly). The bilateral tyre instead pulls the wheel down (tension beyond the static load).
+    let dt = 1e-3;
+    let n = 3000;
+    let z: Vec<f64> = (0..n).map(|k| if k < 500 { 0.0 } else { -0.15 }).collect();
+    let road = RoadInput { dt_s: dt, z_m: vec![z] };
+    let mut s = settings(ControllerKind::Passive, Integrator::Rk4, 0.0);
+    s.tyre = TyreContact::Unilateral;
+    let r = quarter::simulate(&CAR, &road, &s, "", &mut NullTrace).expect("runs");
+    let t = &r.trace;
+    let m = CAR.m_s_kg + CAR.m_u_kg;
+    let w = CAR.static_load_n();
+    let off: Vec<bool> = t.tyre_force_n.iter().map(|f| *f >= w).collect();
+    let first = off.iter().position(|o| *o).expect("the wheel leaves the road");
+    let flight = off[first..].iter().position(|o| !*o).expect("and lands again");
+    assert!(first <= 501 && flight > 50, "airborne from sample {first} for {flight} samples");
+    let g = 9.80665;
+    let x_cm: Vec<f64> = (0..n).map(|k| (CAR.m_s_kg * t.body_m[k] + CAR.m_u_kg * t.wheel_m[k]) / m).collect();
+    for k in first + 1..first + flight - 1 {
+        let a = (CAR.m_s_kg * t.body_acc_m_s2[k] + CAR.m_u_kg * t.wheel_acc_m_s2[k]) / m;
+        assert!((a + g).abs() < 1e-9 * g, "sample {k}: centre-of-mass acceleration {a}");
+        let dd = (x_cm[k + 1] - 2.0 * x_cm[k] + x_cm[k - 1]) / (dt * dt);
+        assert!((dd + g).abs() < 1e-6 * g, "sample {k}: integrated centre of mass {dd}");
+    }
+    // the contact force W − F_t is never negative; the bilateral tyre's is
+    assert!(t.tyre_force_n.iter().all(|f| w - f >= -1e-9 * w));
+    assert!(r.metrics.airborne_fraction > 0.0);
+    s.tyre = TyreContact::Bilateral;
+    let b = quarter::simulate(&CAR, &road, &s, "", &mut NullTrace).expect("runs");
+    assert!(b.trace.tyre_force_n.iter().any(|f| *f > 1.5 * w), "the linear tyre pulls the wheel down");
+    assert_eq!(b.metrics.airborne_fraction, 0.0);
+}
+
+#[test]
+fn mr_damper_settings_keep_their_order_under_a_second_integrator() {
+    // the chapter-8 Bingham damper on a class-B road at 25 m/s: RK4 at 1 ms and Dormand-Prince
+    // at rtol 1e-9 agree within 0.5 % for every setting, and the physics orders them: more
+    // damping (passive-hard) travels less than the off state, and on-off skyhook rides better
+    // than the off state (the report's sweep: +4.5 % vs −3.3 % against passive)
+    let dt = 1e-3;
+    let (z, _) = mrlab_vehicle::road::filtered_white_noise(mrlab_vehicle::road::RoadClass::B, 25.0, dt, 30_000, 8000);
+    let road = RoadInput { dt_s: dt, z_m: vec![z] };
+    let mut out = Vec::new();
+    for c in [ControllerKind::PassiveSoft, ControllerKind::PassiveHard, ControllerKind::SkyhookOnOff] {
+        let mut a = settings(c, Integrator::Rk4, 2.0);
+        a.damper = mrlab_vehicle::damper::DamperModel::Bingham(mrlab_vehicle::thesis::bingham(crate::common::SHEAR, 2.0));
+        a.tyre = TyreContact::Unilateral;
+        let mut b = a.clone();
+        b.integrator = Integrator::Dopri45 { rtol: 1e-9, atol: 1e-12 };
+        let ra = quarter::simulate(&CAR, &road, &a, "", &mut NullTrace).expect("rk4").metrics;
+        let rb = quarter::simulate(&CAR, &road, &b, "", &mut NullTrace).expect("dopri").metrics;
+        for (what, x, y) in [("acc", ra.rms_acc_m_s2, rb.rms_acc_m_s2), ("travel", ra.rms_travel_m, rb.rms_travel_m)] {
+            assert!((x / y - 1.0).abs() < 5e-3, "{c:?} {what}: rk4 {x} vs dopri {y}");
+        }
+        out.push(ra);
+    }
+    assert!(out[1].rms_travel_m < out[0].rms_travel_m, "hard {} < soft {}", out[1].rms_travel_m, out[0].rms_travel_m);
+    assert!(out[2].rms_acc_m_s2 < out[0].rms_acc_m_s2, "skyhook {} < soft {}", out[2].rms_acc_m_s2, out[0].rms_acc_m_s2);
+}
+
+#[test]
+fn the_literal_reading_is_a_signed_force_without_c1() {
+    use mrlab_vehicle::damper::{DamperModel, LiteralForce};
+    let d = DamperModel::Literal(LiteralForce { c: crate::common::SHEAR, i_max_a: 0.5, tau_s: 0.01 });
+    let f = |i: f64| ((crate::common::SHEAR[0] * i + crate::common::SHEAR[1]) * i + crate::common::SHEAR[2]) * i + crate::common::SHEAR[3];
+    assert_eq!(d.force(0.0, 0.3, 0.2, &[]), f(0.2));
+    assert_eq!(d.force(0.0, 0.3, -0.2, &[]), -f(0.2), "a negative current pushes the other way, whatever the velocity");
+    assert_eq!(d.force(0.0, 0.3, 0.0, &[]), 0.0);
+    assert_eq!(d.i_min(), -0.5);
+    let dt = 1e-3;
+    let (z, _) = mrlab_vehicle::road::filtered_white_noise(mrlab_vehicle::road::RoadClass::B, 20.0, dt, 6000, 3);
+    let mut s = settings(ControllerKind::Fuzzy, Integrator::Rk4, 1.0);
+    s.damper = d;
+    let r = quarter::simulate(&CAR, &RoadInput { dt_s: dt, z_m: vec![z] }, &s, "", &mut NullTrace).expect("runs");
+    assert!(r.trace.current_a.iter().any(|i| *i < -0.05) && r.trace.current_a.iter().any(|i| *i > 0.05), "the signed fuzzy current is applied");
+    // the force element is not dissipative: it works against the relative motion at times
+    let against = r.trace.damper_force_n.iter().zip(r.trace.travel_m.windows(2)).filter(|(f, w)| **f * (w[1] - w[0]) < 0.0).count();
+    assert!(against > 100, "{against} samples feeding energy in");
 }

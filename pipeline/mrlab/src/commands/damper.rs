@@ -9,7 +9,7 @@ use mrlab_damper::identify::{Identified, IdentifySettings, cross_validate, ident
 use mrlab_damper::law::fit_laws;
 use mrlab_damper::ml::{SvrSettings, train};
 use mrlab_damper::model::{CommandLaw, Layout, ModelKind};
-use mrlab_damper::saved::{FORMAT, FORMAT_VERSION, Fitted, SavedModel, TrainingRef};
+use mrlab_damper::saved::{Fitted, SavedModel};
 use mrlab_damper::RigRecord;
 use mrlab_ingest::select::Filter;
 use mrlab_repro::rig::{GroupKey, LoadedRecord, analyze_all, fit_per_test, groups, load_records};
@@ -161,26 +161,6 @@ fn settings(a: &FitDamperArgs) -> Result<IdentifySettings, Failure> {
     Ok(IdentifySettings { law, fixed, rig_mass: !a.no_rig_mass, max_cycles: a.cycles, seed: a.seed, ..IdentifySettings::default() })
 }
 
-fn command_range(recs: &[&RigRecord]) -> (f64, f64) {
-    recs.iter().map(|r| r.command.range()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (c, d)| (a.min(c), b.max(d)))
-}
-
-/// A model file for `--save`.
-fn saved_model(mode: &str, refs: &[&RigRecord], metrics: Vec<(String, mrlab_damper::metrics::Metrics)>, fitted: Fitted, s: &IdentifySettings, training: &[TrainingRef]) -> SavedModel {
-    SavedModel {
-        format: FORMAT.into(),
-        format_version: FORMAT_VERSION,
-        mrlab_version: env!("CARGO_PKG_VERSION").into(),
-        mode: mode.into(),
-        command_kind: refs[0].command.kind(),
-        command_range: command_range(refs),
-        metrics,
-        fitted,
-        settings: s.clone(),
-        training: training.to_vec(),
-    }
-}
-
 fn print_estimates(id: &Identified) {
     for e in &id.estimates {
         let iv = if e.fixed { "fixed".to_owned() } else { format!("[{}, {}]", fmt(e.interval.0, 4), fmt(e.interval.1, 4)) };
@@ -215,7 +195,6 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
     let pairs: Vec<(&RigRecord, Option<&TestAnalysis>)> = refs.iter().zip(&analyses).map(|(r, an)| (*r, an.as_ref())).collect();
     let mut report = Vec::new();
     let mut saved: Option<SavedModel> = None;
-    let training: Vec<TrainingRef> = refs.iter().map(|r| TrainingRef::of(r)).collect();
     let mode_name = if a.mode == FitModeArg::Global { "global" } else { "per-test" };
     for &m in &models {
         g.progress.start(&format!("{} per test", m.name()), Some(pairs.len() as u64));
@@ -237,7 +216,7 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
             }
             report.push(serde_json::json!({"model": m.name(), "mode": "per-test", "fits": per}));
             if a.save.is_some() {
-                saved = Some(saved_model(mode_name, &refs, per[0].per_record.clone(), Fitted::Parametric(Box::new(per[0].clone())), &s, &training));
+                saved = Some(SavedModel::new(mode_name, &refs, per[0].per_record.clone(), Fitted::Parametric(Box::new(per[0].clone())), &s));
             }
             continue;
         }
@@ -265,7 +244,7 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
         }
         report.push(serde_json::json!({"model": m.name(), "mode": "global", "fit": global, "cross_validation": folds}));
         if a.save.is_some() {
-            saved = Some(saved_model(mode_name, &refs, global.per_record.clone(), Fitted::Parametric(Box::new(global)), &s, &training));
+            saved = Some(SavedModel::new(mode_name, &refs, global.per_record.clone(), Fitted::Parametric(Box::new(global)), &s));
         }
     }
     if svr {
@@ -297,7 +276,7 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
         }
         report.push(serde_json::json!({"model": "svr", "mode": mode_name, "metrics": metrics, "cross_validation": folds}));
         if a.save.is_some() {
-            saved = Some(saved_model(mode_name, &refs, metrics, Fitted::Svr(Box::new(model)), &s, &training));
+            saved = Some(SavedModel::new(mode_name, &refs, metrics, Fitted::Svr(Box::new(model)), &s));
         }
     }
     if let (Some(path), Some(m)) = (&a.save, &saved) {

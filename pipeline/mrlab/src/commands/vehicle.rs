@@ -4,9 +4,9 @@ use anyhow::Context as _;
 use mrlab_core::Progress as _;
 use mrlab_vehicle::comfort::{self, Weighting};
 use mrlab_vehicle::control::{ControlParams, ControllerKind};
-use mrlab_vehicle::damper::PolyDamper;
+use mrlab_vehicle::damper::{DamperModel, FittedDamper, PolyDamper, ViscousDamper};
 use mrlab_vehicle::montecarlo::{self, RoadModel, Shard, SweepResult, SweepSpec, Vehicle};
-use mrlab_vehicle::quarter::{self, Integrator, QuarterCar, RoadInput, RunSettings};
+use mrlab_vehicle::quarter::{self, Integrator, QuarterCar, RoadInput, RunSettings, TyreContact};
 use mrlab_vehicle::road::{self, Profile, RoadClass};
 use mrlab_vehicle::three_wheeler::{self, ThreeWheeler};
 use mrlab_vehicle::trace::{NullTrace, TraceObserver, path_segment};
@@ -111,9 +111,10 @@ fn controllers(list: &[String]) -> Result<Vec<ControllerKind>, Failure> {
 struct Setup {
     controllers: Vec<ControllerKind>,
     classes: Vec<RoadClass>,
-    damper: PolyDamper,
+    damper: DamperModel,
     control: ControlParams,
     integrator: Integrator,
+    tyre: TyreContact,
 }
 
 fn setup(a: &SimulateArgs) -> Result<Setup, Failure> {
@@ -133,14 +134,36 @@ fn setup(a: &SimulateArgs) -> Result<Setup, Failure> {
         "dopri45" => Integrator::Dopri45 { rtol: 1e-6, atol: 1e-9 },
         i => return Err(bad(format!("--integrator '{i}': expected rk4 or dopri45"))),
     };
-    let mut damper = PolyDamper::table_8_1(c);
-    damper.viscous_n_s_m = a.viscous;
-    damper.i_max_a = a.i_max;
-    damper.tau_s = a.tau;
-    if !(a.i_max > 0.0) || !(a.tau > 0.0) || a.viscous < 0.0 {
-        return Err(bad("--i-max and --tau must be positive and --viscous non-negative"));
+    if !(a.i_max > 0.0) || !(a.tau > 0.0) || a.viscous < 0.0 || !(a.stroke_frequency > 0.0) {
+        return Err(bad("--i-max, --tau and --stroke-frequency must be positive and --viscous non-negative"));
     }
+    let damper = if let Some(path) = &a.damper_model {
+        let saved = mrlab_damper::saved::SavedModel::load(path).map_err(Failure::bad_input)?;
+        match saved.fitted {
+            mrlab_damper::saved::Fitted::Parametric(id) => {
+                let label = format!("{} ({})", id.model.name(), path.display());
+                DamperModel::Fitted(Box::new(FittedDamper::new(*id, saved.command_range, 1.0, a.tau, label).map_err(|e| bad(format!("{}: {e}", path.display())))?))
+            }
+            mrlab_damper::saved::Fitted::Svr(_) => return Err(bad(format!("{}: a support-vector model has no states to simulate in a vehicle; save a parametric model (spencer, bouc-wen, ...)", path.display()))),
+        }
+    } else {
+        let mut b = thesis::bingham(c, a.stroke_frequency);
+        b.i_max_a = a.i_max;
+        b.tau_s = a.tau;
+        match a.damper.as_str() {
+            "bingham" => DamperModel::Bingham(b),
+            "tanh-viscous" => DamperModel::TanhViscous(PolyDamper { viscous_n_s_m: a.viscous, i_max_a: a.i_max, tau_s: a.tau, ..PolyDamper::table_8_1(c) }),
+            "viscous" => DamperModel::Viscous(ViscousDamper { c_min_n_s_m: b.peak_force(0.0) / b.v_ref_m_s, c_max_n_s_m: b.peak_force(a.i_max) / b.v_ref_m_s, i_max_a: a.i_max, tau_s: a.tau }),
+            d => return Err(bad(format!("--damper '{d}': expected bingham, tanh-viscous or viscous"))),
+        }
+    };
+    let tyre = match a.tyre.as_str() {
+        "unilateral" => TyreContact::Unilateral,
+        "bilateral" => TyreContact::Bilateral,
+        t => return Err(bad(format!("--tyre '{t}': expected unilateral or bilateral"))),
+    };
     Ok(Setup {
+        tyre,
         controllers: controllers(&a.controller)?,
         classes: a.class.iter().map(|c| RoadClass::parse(c)).collect::<Result<Vec<_>, _>>()?,
         damper,
@@ -200,8 +223,9 @@ fn sweep_spec(a: &SimulateArgs, s: &Setup, three: bool) -> SweepSpec {
         dt_s: a.dt,
         warmup_s: a.warmup,
         control: s.control.clone(),
-        damper: s.damper,
+        damper: s.damper.clone(),
         integrator: s.integrator,
+        tyre: s.tyre,
     }
 }
 
@@ -250,7 +274,7 @@ fn run_sim(a: SimulateArgs, three: bool, g: &mut Global) -> Result<(), Failure> 
     };
     let mut results = Vec::new();
     for k in &s.controllers {
-        let rs = RunSettings { controller: *k, control: s.control.clone(), damper: s.damper, integrator: s.integrator, warmup_s: warmup };
+        let rs = RunSettings { controller: *k, control: s.control.clone(), damper: s.damper.clone(), integrator: s.integrator, warmup_s: warmup, tyre: s.tyre };
         let obs: &mut dyn TraceObserver = match writer.as_mut() {
             Some(w) => w,
             None => &mut NullTrace,
@@ -263,7 +287,7 @@ fn run_sim(a: SimulateArgs, three: bool, g: &mut Global) -> Result<(), Failure> 
     if let Some(w) = writer {
         w.finish().context("writing the recording")?;
     }
-    let res = serde_json::json!({"vehicle": if three { "three-wheeler" } else { "quarter-car" }, "road": road_name, "speed_m_s": speed, "samples": road.len(), "dt_s": a.dt, "runs": results, "rrd": a.rrd});
+    let res = serde_json::json!({"vehicle": if three { "three-wheeler" } else { "quarter-car" }, "road": road_name, "speed_m_s": speed, "samples": road.len(), "dt_s": a.dt, "damper": s.damper.name(), "damper_i_max": s.damper.i_max(), "runs": results, "rrd": a.rrd});
     if g.json {
         print_json(&res)?;
     } else {
