@@ -72,6 +72,8 @@ pub(crate) struct FittedP {
 pub(crate) struct EnvelopeP {
     pub c_low_n_s_m: f64,
     pub c_high_n_s_m: f64,
+    pub c_high_sweep_n_s_m: Vec<f64>,
+    pub c_sky_sweep_n_s_m: Vec<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -23,6 +23,9 @@ use crate::chapter::Chapter;
 /// The semi-active controller the thesis evaluates.
 const SEMI: ControllerKind = ControllerKind::Fuzzy;
 
+/// An optional skyhook gain for one row of a study.
+type ControlParamsOverride = Option<f64>;
+
 fn est(e: &Estimate, digits: usize) -> String {
     if e.ci95.is_finite() { format!("{:.*} ± {:.*}", digits, e.mean, digits, e.ci95) } else { format!("{:.*}", digits, e.mean) }
 }
@@ -851,10 +854,59 @@ pub(crate) fn damper_readings(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, pr
             }
         }
     }
-    progress.finish();
     sec.table(t);
+    // how strong the envelope would have to be
     let published: f64 = ch.claim("c8.acc_red_B").value.parse().unwrap_or(f64::NAN);
     let published_d: f64 = ch.claim("c8.acc_red_D").value.parse().unwrap_or(f64::NAN);
+    let mut hdr2 = vec!["envelope setting".to_owned()];
+    hdr2.extend(classes.iter().map(|c| format!("class {}: RMS acc. reduction", c.letter())));
+    hdr2.extend(classes.iter().map(|c| format!("class {}: road-holding reduction", c.letter())));
+    let hdr2r: Vec<&str> = hdr2.iter().map(String::as_str).collect();
+    let mut t2 = Table::new(format!("Envelope strength study at {} m/s: paired % reductions vs passive C1 (95 % CI)", cp.speed_m_s), &hdr2r);
+    let mut settings_list: Vec<(String, DamperModel, ControllerKind, ControlParamsOverride)> = Vec::new();
+    for &ch_ in &ep.c_high_sweep_n_s_m {
+        settings_list.push((format!("variable viscous {:.0}-{:.0} N·s/m, skyhook-on-off", ep.c_low_n_s_m, ch_), DamperModel::Viscous(ViscousDamper { c_min_n_s_m: ep.c_low_n_s_m, c_max_n_s_m: ch_, i_max_a: b.i_max_a, tau_s: b.tau_s }), ControllerKind::SkyhookOnOff, None));
+    }
+    for &cs in &ep.c_sky_sweep_n_s_m {
+        settings_list.push((format!("active skyhook, c_sky = {cs:.0} N·s/m"), inp.damper.clone(), ControllerKind::ActiveSkyhook, Some(cs)));
+    }
+    let mut matches = Vec::new();
+    for (name, d, k, c_sky) in settings_list {
+        let mut acc = Vec::new();
+        let mut hold = Vec::new();
+        for &cl in &classes {
+            let mut spec = quarter_spec(inp, p);
+            spec.classes = vec![cl];
+            spec.speeds_m_s = vec![cp.speed_m_s];
+            spec.realisations = cp.realisations;
+            spec.controllers = vec![ControllerKind::Passive, k];
+            spec.damper = d.clone();
+            if let Some(cs) = c_sky {
+                spec.control.c_sky = cs;
+            }
+            let r = montecarlo::run(&spec, Shard::ALL, p.simulation.threads, &mut |_, _| {})?;
+            acc.push(pooled_reduction(&r, cl, k, &|x| x.ride.rms_acc_m_s2));
+            hold.push(pooled_reduction(&r, cl, k, &|x| x.ride.rms_road_holding_m));
+        }
+        if classes == [RoadClass::B, RoadClass::D] && (acc[0].mean - published).abs() <= 0.1 * published && (acc[1].mean - published_d).abs() <= 0.1 * published_d {
+            matches.push(name.clone());
+        }
+        let mut row = vec![Cell::text(name)];
+        row.extend(acc.iter().map(|e| Cell::text(est(e, 1))));
+        row.extend(hold.iter().map(|e| Cell::text(est(e, 1))));
+        t2.row(row);
+    }
+    progress.finish();
+    sec.table(t2);
+    if published.is_finite() && published_d.is_finite() {
+        let msg = if matches.is_empty() {
+            format!("No envelope setting in the study gives both published comfort reductions ({published} % on B and {published_d} % on D) within ±10 %.")
+        } else {
+            format!("Envelope settings that give both published comfort reductions ({published} % on B, {published_d} % on D) within ±10 %: {}. These are linear (or switched linear) force laws; none is the Table 8.1 MR damper.", matches.join("; "))
+        };
+        sec.rich(vec![Inline::Strong("Which assumption gives the published reductions. ".into()), Inline::Text(msg.clone())]);
+        ch.findings.push(msg);
+    }
     if classes.len() == 2 && published_d.is_finite() {
         let lines: Vec<String> = env_b_d.iter().map(|(n, bv, dv)| format!("{n}: {bv:.1} % (B) / {dv:.1} % (D)")).collect();
         let msg = format!(
@@ -872,7 +924,7 @@ pub(crate) fn damper_readings(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, pr
         let msg = format!(
             "Across the damper readings the fuzzy controller's class-B reduction at {} m/s ranges from {lo:.1} % to {hi:.1} % (published: {published} %). {}",
             cp.speed_m_s,
-            if hits.is_empty() { "No damper reading, and no setting of the envelope, reproduces the published value within its 95 % interval or ±10 %.".to_owned() } else { format!("Within the 95 % interval (or ±10 %) of the published value: {}.", hits.join(", ")) }
+            if hits.is_empty() { "No damper reading with the thesis's controller, and none of the default envelope settings above, reproduces the published value within its 95 % interval or ±10 %; the strength study says what would.".to_owned() } else { format!("Within the 95 % interval (or ±10 %) of the published value: {}.", hits.join(", ")) }
         );
         sec.rich(vec![Inline::Strong("Which reading gives the published number. ".into()), Inline::Text(msg.clone())]);
         ch.findings.push(msg);
