@@ -3,6 +3,7 @@
 mod analysis;
 mod cli;
 mod damper;
+mod hardening;
 mod corpus;
 mod real_data;
 mod reports;

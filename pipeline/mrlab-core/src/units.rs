@@ -80,6 +80,7 @@ pub fn parse_unit(raw: &str) -> Result<UnitConversion> {
         // velocity, acceleration
         "m/s" => ("m/s", 1.0, 0.0),
         "mm/s" => ("m/s", 1e-3, 0.0),
+        "cm/s" => ("m/s", 1e-2, 0.0),
         "m/s²" | "m/s^2" | "m/s2" => ("m/s²", 1.0, 0.0),
         "g" => ("m/s²", 9.806_65, 0.0),
         // force, torque
@@ -90,7 +91,8 @@ pub fn parse_unit(raw: &str) -> Result<UnitConversion> {
         "n·m" => ("N·m", 1.0, 0.0),
         "nm" if raw.trim().trim_start_matches(['[', '(']).starts_with('N') => ("N·m", 1.0, 0.0),
         "mn·m" => ("N·m", 1e-3, 0.0),
-        "µn·m" => ("N·m", 1e-6, 0.0),
+        "µn·m" | "µnm" => ("N·m", 1e-6, 0.0),
+        "mnm" if raw.trim().trim_start_matches(['[', '(']).starts_with("mN") => ("N·m", 1e-3, 0.0),
         // mass, permeability
         "kg" => ("kg", 1.0, 0.0),
         "h/m" => ("H/m", 1.0, 0.0),
@@ -108,6 +110,7 @@ pub fn parse_unit(raw: &str) -> Result<UnitConversion> {
         "k" => ("K", 1.0, 0.0),
         // angle
         "rad" => ("rad", 1.0, 0.0),
+        "mrad" => ("rad", 1e-3, 0.0),
         "deg" | "°" => ("rad", std::f64::consts::PI / 180.0, 0.0),
         _ => return Err(CoreError::UnknownUnit { unit: raw.trim().to_owned(), expected: EXPECTED }),
     };

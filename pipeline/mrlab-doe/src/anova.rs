@@ -123,14 +123,14 @@ pub fn anova(fit: &Fit, x: &DMatrix<f64>, settings: &[Vec<f64>], ss_type: SsType
     let icols: Vec<usize> = fit.terms.iter().enumerate().filter(|(_, t)| **t == Term::Intercept).flat_map(|(i, _)| term_cols(i)).collect();
     let base_cols: Vec<usize> = base_terms.iter().flat_map(|&i| term_cols(i)).collect();
     let sse_base = sse_of(x, &base_cols, &y);
-    if let Some(bi) = fit.terms.iter().position(|t| *t == Term::Block) {
+    if let Some(bi) = fit.terms.iter().position(|t| *t == Term::Block).filter(|&bi| !fit.ranges[bi].is_empty()) {
         let ss = sse_of(x, &icols, &y) - sse_base;
         let df = fit.ranges[bi].len() as f64;
         rows.push(AnovaRow { source: "Block".into(), ss, df, ms: ss / df, f: f64::NAN, p: f64::NAN });
     }
     let df_model: usize = model_terms.iter().map(|&i| fit.ranges[i].len()).sum();
     rows.push(row("Model".into(), sse_base - sse_full, df_model as f64));
-    let names: Vec<String> = fit.terms.iter().enumerate().map(|(i, _)| fit.column_names[fit.ranges[i].start].clone()).collect();
+    let names: Vec<String> = (0..fit.terms.len()).map(|i| term_label(fit, i)).collect();
     match ss_type {
         SsType::Partial => {
             for &ti in &model_terms {
@@ -264,8 +264,8 @@ pub fn backward_elimination(
             if matches!(t, Term::Intercept | Term::Block) {
                 continue;
             }
-            let name = &fit.column_names[fit.ranges[ti].start];
-            let Some(r) = table.row(name) else { continue };
+            let name = term_label(&fit, ti);
+            let Some(r) = table.row(&name) else { continue };
             if hierarchical && contained_in_higher(t, &current) {
                 continue;
             }
@@ -289,4 +289,13 @@ fn contained_in_higher(t: &Term, all: &[Term]) -> bool {
         let Term::Monomial(g) = o else { return false };
         f.iter().all(|(v, tr, p)| g.iter().any(|(w, tw, q)| w == v && tw == tr && q >= p))
     })
+}
+
+/// The ANOVA row name of term `i`: `Block` for the block term (which has one column per block
+/// after the first, possibly none), otherwise the term's column name.
+fn term_label(fit: &Fit, i: usize) -> String {
+    if fit.terms[i] == Term::Block {
+        return "Block".into();
+    }
+    fit.ranges.get(i).and_then(|r| fit.column_names.get(r.start)).cloned().unwrap_or_default()
 }

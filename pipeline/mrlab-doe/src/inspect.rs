@@ -139,7 +139,7 @@ pub fn inspect(names: &[String], rows: &[Vec<f64>]) -> DesignReport {
         }
         max_abs_correlation = m;
         main_effects_orthogonal = (0..k).all(|a| (a + 1..k).all(|b| corr(&cols[a], &cols[b]).abs() < 1e-9));
-        let names: Vec<String> = terms.iter().map(|t| t.name(&letters)).collect();
+        let names = crate::model::column_names(&terms, &ranges, &letters);
         let y: Vec<f64> = (0..n).map(|i| i as f64).collect();
         if let Ok(f) = fit(&x, &y, &terms, &ranges, &names, 0.95) {
             vif = f.coefficients.iter().skip(1).map(|c| (c.name.clone(), c.vif)).collect();

@@ -21,6 +21,12 @@ pub enum VarTransform {
     Exp,
     /// 1/x.
     Inverse,
+    /// sgn(x) (0 at 0): Coulomb friction in a damper regression.
+    Sign,
+    /// tanh(x).
+    Tanh,
+    /// |x|.
+    Abs,
 }
 
 impl VarTransform {
@@ -32,6 +38,17 @@ impl VarTransform {
             Self::Sqrt => x.sqrt(),
             Self::Exp => x.exp(),
             Self::Inverse => 1.0 / x,
+            Self::Sign => {
+                if x > 0.0 {
+                    1.0
+                } else if x < 0.0 {
+                    -1.0
+                } else {
+                    0.0
+                }
+            }
+            Self::Tanh => x.tanh(),
+            Self::Abs => x.abs(),
         }
     }
     fn wrap(self, name: &str) -> String {
@@ -42,6 +59,9 @@ impl VarTransform {
             Self::Sqrt => format!("sqrt({name})"),
             Self::Exp => format!("exp({name})"),
             Self::Inverse => format!("inv({name})"),
+            Self::Sign => format!("sign({name})"),
+            Self::Tanh => format!("tanh({name})"),
+            Self::Abs => format!("abs({name})"),
         }
     }
 }
@@ -191,6 +211,20 @@ pub fn model_matrix(terms: &[Term], rows: &[Vec<f64>], blocks: Option<&[usize]>,
     Ok((x, ranges))
 }
 
+/// One name per model-matrix column: a term's name, and for the block term (one column per
+/// block after the first) `Block[2]`, `Block[3]`, ...
+pub fn column_names(terms: &[Term], ranges: &[std::ops::Range<usize>], names: &[String]) -> Vec<String> {
+    let mut out = Vec::new();
+    for (t, r) in terms.iter().zip(ranges) {
+        if *t == Term::Block {
+            out.extend((0..r.len()).map(|k| format!("{}[{}]", t.name(names), k + 2)));
+        } else {
+            out.extend(std::iter::repeat_n(t.name(names), r.len()));
+        }
+    }
+    out
+}
+
 /// Parses a term specification such as `x + x^2 + a*b + a:b + log(c) + poly(t,3)` over the
 /// given variable names. `1` or `intercept` terms are ignored (the intercept is controlled
 /// separately); `a*b` expands to `a + b + a:b`.
@@ -210,7 +244,7 @@ pub fn parse_terms(spec: &str, names: &[String]) -> Result<Vec<Term>> {
             _ => (f, 1),
         };
         let base = base.trim();
-        for (pre, t) in [("log10(", VarTransform::Log10), ("log(", VarTransform::Ln), ("ln(", VarTransform::Ln), ("sqrt(", VarTransform::Sqrt), ("exp(", VarTransform::Exp), ("inv(", VarTransform::Inverse)] {
+        for (pre, t) in [("log10(", VarTransform::Log10), ("log(", VarTransform::Ln), ("ln(", VarTransform::Ln), ("sqrt(", VarTransform::Sqrt), ("exp(", VarTransform::Exp), ("inv(", VarTransform::Inverse), ("sign(", VarTransform::Sign), ("sgn(", VarTransform::Sign), ("tanh(", VarTransform::Tanh), ("abs(", VarTransform::Abs)] {
             if let Some(inner) = base.strip_prefix(pre).and_then(|s| s.strip_suffix(')')) {
                 return Ok((find(inner)?, t, pow));
             }

@@ -34,10 +34,19 @@ pub(crate) fn constant_value(values: &[f64], abs_tol: f64) -> Option<f64> {
 /// columns reveal. Conditions already set (from metadata or file names) are kept.
 pub(crate) fn infer(test: &mut Test) {
     let has = |q| test.column(q).is_some();
-    let varies = |q, tol| test.column(q).is_some_and(|c| constant_value(&c.values, tol).is_none());
+    // at least two values that differ (a column of NaN, `******` in RHEOPLUS, does not vary)
+    let varies = |q, tol| test.column(q).is_some_and(|c| c.values.iter().filter(|v| v.is_finite()).count() >= 2 && constant_value(&c.values, tol).is_none());
     if test.kind == TestKind::Table {
-        test.kind = if has(Quantity::StorageModulus) {
-            TestKind::Oscillation
+        test.kind = if has(Quantity::RelaxationModulus) && !varies(Quantity::AngularFrequency, 1e-9) && !varies(Quantity::Frequency, 1e-9) {
+            TestKind::Relaxation
+        } else if has(Quantity::StorageModulus) {
+            if varies(Quantity::AngularFrequency, 1e-9) || varies(Quantity::Frequency, 1e-9) {
+                TestKind::FrequencySweep
+            } else if varies(Quantity::Strain, 1e-12) || varies(Quantity::ShearStress, 1e-9) {
+                TestKind::AmplitudeSweep
+            } else {
+                TestKind::Oscillation
+            }
         } else if has(Quantity::ShearStress) && (varies(Quantity::Current, 1e-3) || varies(Quantity::FluxDensity, 1e-3) || varies(Quantity::FieldStrength, 1.0)) && !varies(Quantity::ShearRate, 1e-3) {
             TestKind::CurrentSweep
         } else if has(Quantity::ShearStress) && varies(Quantity::ShearRate, 1e-6) {
@@ -60,4 +69,24 @@ pub(crate) fn infer(test: &mut Test) {
     c.shear_rate_1_s = c.shear_rate_1_s.or(rate);
     c.temperature_k = c.temperature_k.or(temp);
     c.field = c.field.or(field);
+}
+
+/// Refines the kind from an instrument's result name (`Amplitude sweep 1`, `Step strain`,
+/// `Viscosity curve 1`) when the columns alone left it open.
+pub(crate) fn kind_from_result_name(test: &mut Test, result: &str) {
+    let r = result.to_lowercase();
+    let hint = if r.contains("relax") || r.contains("step strain") || r.contains("sprung") {
+        Some(TestKind::Relaxation)
+    } else if r.contains("amplitude") || r.contains("amplitud") {
+        Some(TestKind::AmplitudeSweep)
+    } else if r.contains("frequency") || r.contains("frequenz") || r.contains("fréquence") || r.contains("frecuencia") {
+        Some(TestKind::FrequencySweep)
+    } else {
+        None
+    };
+    if let Some(k) = hint {
+        if matches!(test.kind, TestKind::Table | TestKind::Oscillation) {
+            test.kind = k;
+        }
+    }
 }

@@ -14,7 +14,8 @@
 //! * [`select::Filter`] selects tests by condition (`--where 'current_a >= 0.5'`).
 //! * [`frame::Frame`] groups, aggregates and joins result tables by condition (polars, eager).
 //!
-//! Formats: Anton Paar RheoCompass exports (UTF-16/UTF-8, English/German/French, decimal commas),
+//! Formats: Anton Paar RheoCompass exports (both layouts; UTF-16/UTF-8; English, German, French,
+//! Spanish and Italian labels; decimal commas) and RHEOPLUS/32 exports,
 //! generic CSV with units in the header, DAQ exports with channel scaling, headerless
 //! preprocessed rig columns, and plain tables.
 
@@ -64,10 +65,15 @@ pub struct ParsedFile {
     pub encoding: Encoding,
     /// Tests found.
     pub tests: Vec<Test>,
+    /// What was skipped or assumed while parsing (empty intervals, waveform sub-rows).
+    pub warnings: Vec<String>,
 }
 
 /// Detects the format of decoded text.
 pub fn detect_format(path: &Path, text: &str) -> Format {
+    if formats::rheocompass::sniff_rheoplus(text) {
+        return Format::Rheoplus;
+    }
     if formats::rheocompass::sniff(text) {
         return Format::Rheocompass;
     }
@@ -96,10 +102,10 @@ pub fn parse_file(path: &Path, format: Option<Format>, sidecar: Option<&Sidecar>
     let sidecar = match sidecar {
         Some(s) => s,
         None => {
-            let mut p = path.as_os_str().to_owned();
-            p.push(".toml");
-            let p = PathBuf::from(p);
-            owned_sidecar = if p.exists() { Sidecar::read(&p)? } else { Sidecar::default() };
+            owned_sidecar = match Sidecar::beside(path) {
+                Some(p) => Sidecar::read(&p)?,
+                None => Sidecar::default(),
+            };
             &owned_sidecar
         }
     };
@@ -126,7 +132,7 @@ pub fn parse_file(path: &Path, format: Option<Format>, sidecar: Option<&Sidecar>
         let tests = formats::daq::parse_reader(path, &mut reader, sidecar, size, Some(&mut hasher))?;
         let digest = sha2::Digest::finalize(hasher);
         let sha256 = digest.iter().map(|b| format!("{b:02x}")).collect();
-        return Ok(ParsedFile { path: path.to_path_buf(), sha256, format: Format::Daq, encoding: Encoding::Utf8, tests });
+        return Ok(ParsedFile { path: path.to_path_buf(), sha256, format: Format::Daq, encoding: Encoding::Utf8, tests, warnings: Vec::new() });
     }
     drop(file);
     let bytes = std::fs::read(path).map_err(|e| IngestError::io("reading", path, e))?;
@@ -139,13 +145,13 @@ pub fn parse_file(path: &Path, format: Option<Format>, sidecar: Option<&Sidecar>
                 return Err(IngestError::Parse { file: path.to_path_buf(), line: 1, column: 1, expected: "data".into(), found: "an empty file".into() });
             }
             let format = format.unwrap_or_else(|| detect_format(path, &text));
-            let tests = parse_text(path, &text, format, sidecar, group_by)?;
-            Ok((format, encoding, tests))
+            let (tests, warnings) = parse_text_warn(path, &text, format, sidecar, group_by)?;
+            Ok((format, encoding, tests, warnings))
         })();
         (h.join().unwrap_or_default(), parsed)
     });
-    let (format, encoding, tests) = parsed?;
-    Ok(ParsedFile { path: path.to_path_buf(), sha256, format, encoding, tests })
+    let (format, encoding, tests, warnings) = parsed?;
+    Ok(ParsedFile { path: path.to_path_buf(), sha256, format, encoding, tests, warnings })
 }
 
 /// Parses already-decoded text in a given format (used by [`parse_file`] and by fuzz tests).
@@ -153,8 +159,18 @@ pub fn parse_file(path: &Path, format: Option<Format>, sidecar: Option<&Sidecar>
 /// # Errors
 /// As [`parse_file`].
 pub fn parse_text(path: &Path, text: &str, format: Format, sidecar: &Sidecar, group_by: Option<&[String]>) -> Result<Vec<Test>> {
+    parse_text_warn(path, text, format, sidecar, group_by).map(|(t, _)| t)
+}
+
+fn parse_text_warn(path: &Path, text: &str, format: Format, sidecar: &Sidecar, group_by: Option<&[String]>) -> Result<(Vec<Test>, Vec<String>)> {
+    let mut warnings = Vec::new();
     let mut tests = match format {
-        Format::Rheocompass => formats::rheocompass::parse(path, text)?,
+        Format::Rheocompass | Format::Rheoplus => {
+            let dialect = if format == Format::Rheoplus { formats::rheocompass::Dialect::Rheoplus } else { formats::rheocompass::Dialect::RheoCompass };
+            let (t, w) = formats::rheocompass::parse(path, text, dialect)?;
+            warnings = w;
+            t
+        }
         Format::Csv => formats::csv::parse(path, text, formats::csv::Mode::Measurement, group_by)?,
         Format::Table => formats::csv::parse(path, text, formats::csv::Mode::Table, group_by)?,
         Format::Daq => formats::daq::parse(path, text, sidecar)?,
@@ -172,7 +188,7 @@ pub fn parse_text(path: &Path, text: &str, format: Format, sidecar: &Sidecar, gr
             c.amplitude_m = c.amplitude_m.or(named.amplitude_m);
         }
     }
-    Ok(tests)
+    Ok((tests, warnings))
 }
 
 /// Decodes bytes (UTF-8 or UTF-16 with BOM) and parses them; the entry point of the
@@ -195,6 +211,17 @@ pub fn parse_bytes(path: &Path, bytes: &[u8], format: Option<Format>) -> Result<
 /// Unreadable file, bad encoding, ragged rows.
 pub fn read_raw_table(path: &Path) -> Result<RawTable> {
     let bytes = std::fs::read(path).map_err(|e| IngestError::io("reading", path, e))?;
+    if bytes.starts_with(b"PAR1") {
+        // an ingested test: its SI columns by canonical name
+        let st = read_test(path)?;
+        let t = &st.test;
+        let n = t.n_rows();
+        let mut names: Vec<String> = t.columns.iter().map(|c| c.name.clone()).collect();
+        names.extend(t.text_columns.iter().map(|c| c.0.clone()));
+        let cells = (0..n).map(|r| t.columns.iter().map(|c| Some(c.values[r]).filter(|v| v.is_finite())).chain(t.text_columns.iter().map(|_| None)).collect()).collect();
+        let text = (0..n).map(|r| t.columns.iter().map(|c| c.values[r].to_string()).chain(t.text_columns.iter().map(|c| c.1[r].clone())).collect()).collect();
+        return Ok(RawTable { names, cells, text, lines: (1..=n).collect() });
+    }
     let (text, _) = text::decode(&bytes, &error::Loc { file: path })?;
     formats::csv::read_raw(path, &text)
 }
@@ -206,6 +233,8 @@ pub struct IngestOutcome {
     pub written: Vec<IndexEntry>,
     /// Path of the updated index.
     pub index_path: PathBuf,
+    /// Parser warnings of every input (skipped intervals, waveform sub-rows).
+    pub warnings: Vec<String>,
 }
 
 /// Runs an ingest: parse every input, then write every test and update the index.
@@ -276,5 +305,6 @@ pub fn ingest(settings: &IngestSettings, progress: &mut dyn Progress) -> Result<
     let mut index = DatasetIndex::load(&settings.out_dir)?;
     index.upsert(written.iter().cloned());
     index.save(&settings.out_dir)?;
-    Ok(IngestOutcome { written, index_path: settings.out_dir.join(DatasetIndex::FILE) })
+    let warnings = parsed.iter().flat_map(|f| f.warnings.iter().cloned()).collect();
+    Ok(IngestOutcome { written, index_path: settings.out_dir.join(DatasetIndex::FILE), warnings })
 }

@@ -12,8 +12,14 @@ pub enum TestKind {
     FlowCurve,
     /// Shear stress vs coil current (or field) at one shear rate.
     CurrentSweep,
-    /// Oscillatory sweep (G', G'').
+    /// Oscillatory test (G', G'') that is neither sweep below.
     Oscillation,
+    /// Oscillatory amplitude (strain or stress) sweep at one frequency.
+    AmplitudeSweep,
+    /// Oscillatory frequency sweep at one amplitude.
+    FrequencySweep,
+    /// Step strain / stress relaxation.
+    Relaxation,
     /// Damper rig force/displacement record.
     DamperRig,
     /// Any other table.
@@ -60,6 +66,10 @@ pub enum Quantity {
     LossModulus,
     /// Frequency [Hz].
     Frequency,
+    /// Angular frequency [rad/s].
+    AngularFrequency,
+    /// Relaxation modulus G(t) [Pa].
+    RelaxationModulus,
     /// Shear strain [1].
     Strain,
     /// Row counter.
@@ -90,6 +100,8 @@ impl Quantity {
             Self::StorageModulus => "storage_modulus",
             Self::LossModulus => "loss_modulus",
             Self::Frequency => "frequency",
+            Self::AngularFrequency => "angular_frequency",
+            Self::RelaxationModulus => "relaxation_modulus",
             Self::Strain => "strain",
             Self::PointNumber => "point",
             Self::Other => "value",
@@ -101,7 +113,7 @@ impl Quantity {
         match self {
             Self::Time => "s",
             Self::ShearRate => "1/s",
-            Self::ShearStress | Self::StorageModulus | Self::LossModulus => "Pa",
+            Self::ShearStress | Self::StorageModulus | Self::LossModulus | Self::RelaxationModulus => "Pa",
             Self::Viscosity => "Pa·s",
             Self::Current => "A",
             Self::Voltage => "V",
@@ -113,6 +125,7 @@ impl Quantity {
             Self::Temperature => "K",
             Self::Velocity => "m/s",
             Self::Frequency => "Hz",
+            Self::AngularFrequency => "rad/s",
             Self::Strain | Self::PointNumber | Self::Other => "1",
         }
     }
@@ -123,15 +136,22 @@ impl Quantity {
         let has = |w: &str| n.contains(w);
         if n == "point no." || n == "point" || n == "number" || n == "no." || n == "no" || n == "meas. pts." || n.starts_with("messpunkt") || n.starts_with("point no") || n == "n°" || has("sample number") && !has("paper") {
             Self::PointNumber
-        } else if has("shear rate") || has("scherrate") || has("vitesse de cisaillement") || n == "gamma dot" {
+        } else if has("complex viscosity") || has("komplexe viskosität") || has("viscosité complexe") || has("viscosidad compleja") || has("viscosità complessa") || has("loss factor") || has("damping factor") || has("verlustfaktor") || has("facteur de perte") {
+            // complex viscosity |η*| and tan δ are not the steady-shear quantities
+            Self::Other
+        } else if has("shear rate") || has("scherrate") || has("vitesse de cisaillement") || has("gradient de cisaillement") || has("velocidad de cizall") || has("velocità di taglio") || has("gradiente di taglio") || n == "gamma dot" {
             Self::ShearRate
-        } else if has("shear stress") || has("schubspannung") || has("contrainte de cisaillement") {
+        } else if has("shear stress") || has("schubspannung") || has("contrainte de cisaillement") || has("esfuerzo cortante") || has("esfuerzo de cizall") || has("tensión de cizall") || has("sforzo di taglio") || has("sollecitazione di taglio") {
             Self::ShearStress
-        } else if has("storage modulus") || has("speichermodul") || has("module de conservation") {
+        } else if has("storage modulus") || has("speichermodul") || has("module de conservation") || has("module de stockage") || has("módulo de almacenamiento") || has("modulo di conservazione") || has("modulo conservativo") {
             Self::StorageModulus
-        } else if has("loss modulus") || has("verlustmodul") || has("module de perte") {
+        } else if has("loss modulus") || has("verlustmodul") || has("module de perte") || has("módulo de pérdida") || has("modulo di perdita") || has("modulo dissipativo") {
             Self::LossModulus
-        } else if has("viscosity") || has("viskosität") || has("viscosité") {
+        } else if has("relaxation modulus") || has("relaxationsmodul") || has("module de relaxation") || has("módulo de relajación") || has("modulo di rilassamento") {
+            Self::RelaxationModulus
+        } else if has("angular frequency") || has("kreisfrequenz") || has("fréquence angulaire") || has("frecuencia angular") || has("frequenza angolare") {
+            Self::AngularFrequency
+        } else if has("viscosity") || has("viskosität") || has("viscosité") || has("viscosidad") || has("viscosità") {
             Self::Viscosity
         } else if has("flux density") || has("flussdichte") || has("induction") {
             Self::FluxDensity
@@ -155,11 +175,11 @@ impl Quantity {
             Self::Velocity
         } else if has("force") || has("kraft") || has("load") {
             Self::Force
-        } else if has("frequency") || has("frequenz") || has("fréquence") {
+        } else if has("frequency") || has("frequenz") || has("fréquence") || has("frecuencia") || has("frequenza") {
             Self::Frequency
-        } else if has("strain") || has("deformation") || has("déformation") {
+        } else if has("strain") || has("deformation") || has("déformation") || has("deformación") || has("deformazione") {
             Self::Strain
-        } else if has("time") || has("zeit") || has("temps") {
+        } else if has("time") || has("zeit") || has("temps") || has("tiempo") || has("tempo") {
             Self::Time
         } else {
             Self::Other

@@ -65,6 +65,40 @@ pub fn volume_fraction_from_text(s: &str) -> Option<f64> {
     num.parse::<f64>().ok().filter(|v| *v > 0.0 && *v < 100.0).map(|v| v / 100.0)
 }
 
+/// A temperature written in a test or result name: `Viscosity Curve-35C`, `LO80C`,
+/// `sweep 10C-cooling`, `25 °C` (returned in K). The number must end at `C`/`°C` followed by a
+/// non-letter (so `10Cu` or `CNF` do not count).
+pub fn temperature_from_text(s: &str) -> Option<f64> {
+    let c: Vec<char> = s.chars().collect();
+    let mut i = 0;
+    while i < c.len() {
+        if !c[i].is_ascii_digit() || (i > 0 && (c[i - 1].is_ascii_digit() || c[i - 1] == '.' || c[i - 1] == ',')) {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i < c.len() && (c[i].is_ascii_digit() || ((c[i] == '.' || c[i] == ',') && c.get(i + 1).is_some_and(char::is_ascii_digit))) {
+            i += 1;
+        }
+        let num: String = c[start..i].iter().map(|&ch| if ch == ',' { '.' } else { ch }).collect();
+        let mut j = i;
+        while j < c.len() && c[j] == ' ' {
+            j += 1;
+        }
+        if j < c.len() && c[j] == '°' {
+            j += 1;
+        }
+        if j < c.len() && c[j] == 'C' && c.get(j + 1).is_none_or(|n| !n.is_alphabetic()) {
+            if let Ok(v) = num.parse::<f64>() {
+                if (-150.0..=600.0).contains(&v) {
+                    return Some(v + 273.15);
+                }
+            }
+        }
+    }
+    None
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -74,6 +108,18 @@ mod tests {
         assert_eq!(volume_fraction_from_text("S1 CIP 25 vol% silicone oil"), Some(0.25));
         assert_eq!(volume_fraction_from_text("MRF 32,5Vol.-%"), Some(0.325));
         assert_eq!(volume_fraction_from_text("no fraction"), None);
+    }
+
+    #[test]
+    fn temperatures_in_test_names() {
+        let k = |s: &str| temperature_from_text(s).map(|t| ((t - 273.15) * 100.0).round() / 100.0);
+        assert_eq!(k("Steady State Viscosity Curve-35C"), Some(35.0));
+        assert_eq!(k("Steady State Viscosity Curve-LO80C"), Some(80.0));
+        assert_eq!(k("Frequency sweep 10C-cooling"), Some(10.0));
+        assert_eq!(k("HC1_stressrelaxation_20C_10"), Some(20.0));
+        assert_eq!(k("ramp at 25,5 °C"), Some(25.5));
+        assert_eq!(k("cnf(0.3%), mc(1.2%)"), None);
+        assert_eq!(k("10Cu alloy"), None);
     }
 
     #[test]

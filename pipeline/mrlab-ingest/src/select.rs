@@ -118,6 +118,9 @@ fn kind_name(k: TestKind) -> &'static str {
         TestKind::FlowCurve => "flow_curve",
         TestKind::CurrentSweep => "current_sweep",
         TestKind::Oscillation => "oscillation",
+        TestKind::AmplitudeSweep => "amplitude_sweep",
+        TestKind::FrequencySweep => "frequency_sweep",
+        TestKind::Relaxation => "relaxation",
         TestKind::DamperRig => "damper_rig",
         TestKind::Table => "table",
     }

@@ -15,6 +15,8 @@ use crate::{IngestError, Result};
 pub enum Format {
     /// Anton Paar RheoCompass text export.
     Rheocompass,
+    /// Anton Paar RHEOPLUS/32 text export.
+    Rheoplus,
     /// Delimited rheometer or rig file with units in the header.
     Csv,
     /// Plain table (thesis tables): header row, `#` comments, units as name suffixes.
@@ -30,6 +32,7 @@ impl Format {
     pub fn parser_name(self) -> &'static str {
         match self {
             Self::Rheocompass => "rheocompass",
+            Self::Rheoplus => "rheoplus",
             Self::Csv => "csv",
             Self::Table => "table",
             Self::Daq => "daq",
@@ -71,7 +74,27 @@ impl ChannelScaling {
         }
         let scale = p[2].parse().map_err(|_| bad())?;
         let offset = p.get(3).map(|s| s.parse()).transpose().map_err(|_| bad())?.unwrap_or(0.0);
-        Ok(Self { quantity: p[0].to_owned(), unit: p[1].to_owned(), scale, offset })
+        let s = Self { quantity: p[0].to_owned(), unit: p[1].to_owned(), scale, offset };
+        s.check(spec)?;
+        Ok(s)
+    }
+
+    /// Quantities a channel may be scaled to.
+    pub const QUANTITIES: [&'static str; 8] = ["displacement", "force", "velocity", "current", "voltage", "time", "temperature", "other"];
+
+    /// Checks the quantity name and the unit (`what` names the setting in the message).
+    ///
+    /// # Errors
+    /// An unknown quantity (the message lists the valid ones) or unit.
+    pub fn check(&self, what: &str) -> Result<()> {
+        if !Self::QUANTITIES.contains(&self.quantity.as_str()) {
+            return Err(IngestError::Settings(format!("channel scaling '{what}': unknown quantity '{}'; expected one of {}", self.quantity, Self::QUANTITIES.join(", "))));
+        }
+        mrlab_core::units::parse_unit(&self.unit).map_err(|e| IngestError::Settings(format!("channel scaling '{what}': {e}")))?;
+        if !(self.scale.is_finite() && self.offset.is_finite()) {
+            return Err(IngestError::Settings(format!("channel scaling '{what}': scale and offset must be finite")));
+        }
+        Ok(())
     }
 
     pub(crate) fn quantity(&self) -> Quantity {
@@ -158,7 +181,24 @@ impl Sidecar {
     /// I/O failure or invalid TOML (the message names the file and position).
     pub fn read(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| IngestError::io("reading", path, e))?;
-        toml::from_str(&text).map_err(|e| IngestError::Settings(format!("{}: {e}", path.display())))
+        let s: Self = toml::from_str(&text).map_err(|e| IngestError::Settings(format!("{}: {e}", path.display())))?;
+        for (name, c) in &s.channels {
+            c.check(&format!("{} [channels.{name}]", path.display()))?;
+        }
+        Ok(s)
+    }
+
+    /// The sidecar of an input file: `FILE.toml` (e.g. `ME5mm3Hz.txt.toml`) or, failing that,
+    /// the file name with its extension replaced (`ME5mm3Hz.toml`).
+    pub fn beside(input: &Path) -> Option<std::path::PathBuf> {
+        let mut p = input.as_os_str().to_owned();
+        p.push(".toml");
+        let full = std::path::PathBuf::from(p);
+        if full.exists() {
+            return Some(full);
+        }
+        let swapped = input.with_extension("toml");
+        (input.extension().is_some_and(|e| e != "toml") && swapped.exists()).then_some(swapped)
     }
 }
 

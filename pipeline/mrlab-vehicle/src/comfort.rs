@@ -166,6 +166,8 @@ pub struct AccelerationRecord {
     pub dt_s: f64,
     /// Samples [m/s²].
     pub values: Vec<f64>,
+    /// Units assumed for header cells without one (`time` → `s`, the column → `m/s²`).
+    pub assumed_units: Vec<String>,
 }
 
 /// Reads an acceleration record: a header row, the first column time (unit `s` or `ms` in
@@ -185,5 +187,6 @@ pub fn read_acceleration_csv(path: &std::path::Path, column: Option<&str>) -> Re
     t.require_unit(0, "s", "a time unit (s, ms)")?;
     t.require_unit(idx, "m/s²", "an acceleration unit (m/s², g)")?;
     let dt_s = t.uniform_step(0, 1e-3)?;
-    Ok(AccelerationRecord { name: t.names[idx].clone(), dt_s, values: std::mem::take(&mut t.cols[idx]) })
+    let assumed_units = t.assumed.iter().filter(|(n, _)| *n == t.names[0] || *n == t.names[idx]).map(|(n, u)| format!("{n}: {u}")).collect();
+    Ok(AccelerationRecord { name: t.names[idx].clone(), dt_s, values: std::mem::take(&mut t.cols[idx]), assumed_units })
 }

@@ -15,6 +15,8 @@ pub(crate) struct UnitTable {
     pub names: Vec<String>,
     /// SI unit of each column.
     pub si_units: Vec<&'static str>,
+    /// Columns whose header gave no unit, with the unit assumed for them.
+    pub assumed: Vec<(String, &'static str)>,
     /// Columns in SI units.
     pub cols: Vec<Vec<f64>>,
 }
@@ -75,8 +77,12 @@ pub(crate) fn read(path: &std::path::Path, default_unit: &dyn Fn(usize) -> &'sta
     let mut names = Vec::new();
     let mut si_units = Vec::new();
     let mut factors = Vec::new();
+    let mut assumed = Vec::new();
     for (c, cell) in header.split(',').enumerate() {
         let (name, unit) = split_header_cell(cell);
+        if unit.is_empty() {
+            assumed.push((name.to_owned(), default_unit(c)));
+        }
         let conv = parse_unit(if unit.is_empty() { default_unit(c) } else { unit }).map_err(|e| bad(header_line, format!("column {}: {e}", c + 1)))?;
         names.push(name.to_owned());
         si_units.push(conv.si_unit);
@@ -102,5 +108,5 @@ pub(crate) fn read(path: &std::path::Path, default_unit: &dyn Fn(usize) -> &'sta
     if cols[0].len() < min_rows {
         return Err(VehicleError::Format { path: p, message: format!("{} data rows: expected at least {min_rows}", cols[0].len()) });
     }
-    Ok(UnitTable { path: p, header_line, names, si_units, cols })
+    Ok(UnitTable { path: p, header_line, names, si_units, assumed, cols })
 }

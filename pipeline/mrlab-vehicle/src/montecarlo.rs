@@ -353,14 +353,19 @@ pub struct Summary {
     /// Controller.
     pub controller: ControllerKind,
     /// RMS sprung acceleration [m/s²].
+    #[serde(rename = "rms_acc_m_s2")]
     pub rms_acc: Estimate,
     /// Wk-weighted RMS acceleration [m/s²].
+    #[serde(rename = "aw_rms_m_s2")]
     pub aw_rms: Estimate,
     /// RMS road holding [m].
+    #[serde(rename = "rms_road_holding_m")]
     pub road_holding: Estimate,
     /// RMS suspension travel [m].
+    #[serde(rename = "rms_travel_m")]
     pub travel: Estimate,
     /// RMS dynamic tyre force [N].
+    #[serde(rename = "rms_tyre_force_n")]
     pub tyre_force: Estimate,
     /// Paired reduction of RMS acceleration vs the reference controller [%].
     pub acc_reduction_pct: Estimate,

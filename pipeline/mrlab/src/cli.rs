@@ -186,7 +186,7 @@ pub struct RoadGenerateArgs {
     #[arg(long, default_value_t = 20.0)]
     pub speed: f64,
     /// Profile length [m].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub length: f64,
     /// Seed.
     #[arg(long, default_value_t = 1)]
@@ -323,6 +323,9 @@ pub struct MergeArgs {
     /// Write the merged result here.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Accept a set of shards that does not cover the whole sweep (otherwise an error).
+    #[arg(long)]
+    pub allow_partial: bool,
 }
 
 #[derive(Debug, Args)]
@@ -334,6 +337,7 @@ pub struct ViewArgs {
 #[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum FormatArg {
     Rheocompass,
+    Rheoplus,
     Csv,
     Table,
     Daq,

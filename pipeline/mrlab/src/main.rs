@@ -24,7 +24,7 @@ fn main() -> ExitCode {
     match commands::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(failure) => {
-            eprintln!("error: {:#}", failure.error);
+            eprintln!("error: {}", output::chain_text(&failure.error));
             ExitCode::from(failure.code)
         }
     }

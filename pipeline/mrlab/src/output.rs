@@ -65,3 +65,25 @@ impl From<mrlab_trace::TraceError> for Failure {
         anyhow::Error::from(e).into()
     }
 }
+
+/// The error chain as one line, `outer: inner: ...`, leaving out a cause whose text the
+/// message before it already ends with (library errors that print their I/O cause).
+pub fn chain_text(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for c in e.chain() {
+        let t = c.to_string();
+        if out.is_empty() {
+            out = t;
+        } else if !out.ends_with(&t) {
+            out.push_str(": ");
+            out.push_str(&t);
+        }
+    }
+    out
+}
+
+/// A number for a text table with `digits` decimals, or nothing where it does not apply (NaN:
+/// the VIF of the intercept, the F of the residual).
+pub fn cell(v: f64, digits: usize) -> String {
+    if v.is_finite() { format!("{v:.digits$}") } else { String::new() }
+}

@@ -2,6 +2,7 @@
 //! the ChemReact CCD, and design properties.
 
 mod designs;
+mod no_panic;
 mod nist_anova;
 mod nist_linear;
 mod rsm_chemreact;

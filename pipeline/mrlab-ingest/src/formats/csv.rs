@@ -48,7 +48,12 @@ pub(crate) fn parse(path: &Path, text: &str, mode: Mode, group_by: Option<&[Stri
         return Err(loc.err(1, 1, "a header row", if text.trim().is_empty() { "an empty file".into() } else { "only comment lines".to_owned() }));
     };
     let delim = Delimiter::guess(header).unwrap_or(Delimiter::Comma);
-    let names: Vec<&str> = delim.split(header);
+    let mut names: Vec<&str> = delim.split(header);
+    // a delimiter at the end of every line (common in exported CSV) is no column
+    let trailing = names.len() > 1 && names.last().is_some_and(|n| n.trim().is_empty()) && names[..names.len() - 1].iter().all(|n| !n.trim().is_empty());
+    if trailing {
+        names.pop();
+    }
     if names.iter().any(|n| n.trim().is_empty()) {
         let c = names.iter().position(|n| n.trim().is_empty()).map_or(1, |p| p + 1);
         return Err(loc.err(hn, c, "a column name", "an empty header field"));
@@ -61,7 +66,10 @@ pub(crate) fn parse(path: &Path, text: &str, mode: Mode, group_by: Option<&[Stri
     let ends_with_newline = text.ends_with('\n');
     let mut rows: Vec<(usize, Vec<&str>)> = Vec::with_capacity(data.len());
     for (k, &(n, l)) in data.iter().enumerate() {
-        let f = delim.split(l);
+        let mut f = delim.split(l);
+        if trailing && f.len() == width + 1 && f[width].trim().is_empty() {
+            f.pop();
+        }
         if f.len() != width {
             let last = k + 1 == data.len() && !ends_with_newline;
             let other = [Delimiter::Comma, Delimiter::Semicolon, Delimiter::Tab].into_iter().find(|d| *d != delim && d.split(l).len() == width);
@@ -95,10 +103,26 @@ pub(crate) fn parse(path: &Path, text: &str, mode: Mode, group_by: Option<&[Stri
         }) && rows.iter().any(|(_, f)| !f[c].trim().is_empty());
         // a column with a unit in its header must be numeric (every cell is checked); a column
         // without a unit is numeric when all its cells are numbers, text otherwise
-        numeric[c] = match mode {
-            Mode::Measurement => unit.is_some() || all_numeric,
-            Mode::Table => all_numeric,
-        };
+        numeric[c] = unit.as_deref() != Some("text")
+            && match mode {
+                Mode::Measurement => unit.is_some() || all_numeric,
+                Mode::Table => all_numeric,
+            };
+        // one text cell (or at most 1 % of them) in a column of numbers is a typo, not a text
+        // column: name the first (a column meant as text says so in its header: `label (text)`).
+        // A real column of labels among numbers (Saberi's 'removed from the paper', 10 % of
+        // its cells) stays text.
+        if !numeric[c] && unit.as_deref() != Some("text") {
+            let kinds: Vec<(usize, bool)> = rows.iter().filter(|(_, f)| !f[c].trim().is_empty()).map(|(n, f)| (*n, matches!(crate::text::parse_cell(f[c].trim(), fmt), Ok(crate::text::Cell::Number(_))))).collect();
+            let n_num = kinds.iter().filter(|k| k.1).count();
+            let n_text = kinds.len() - n_num;
+            if n_num >= 3 && n_text >= 1 && (n_text == 1 || 100 * n_text <= kinds.len()) {
+                if let Some(&(ln, _)) = kinds.iter().find(|k| !k.1) {
+                    let raw = rows.iter().find(|(n, _)| *n == ln).map_or("", |(_, f)| f[c].trim());
+                    return Err(loc.err(ln, c + 1, format!("a number in column '{}' ({n_num} of its {} cells are numbers; name it '{} (text)' if it holds text)", name.trim(), kinds.len(), name.trim()), format!("'{raw}'")));
+                }
+            }
+        }
         if numeric[c] {
             let (name, unit_s) = if mode == Mode::Table && unit.is_none() { table_suffix_unit(&name) } else { (name, unit_s) };
             defs.push(Some(ColDef::resolve(&loc, hn, c + 1, &name, &unit_s)?));
@@ -254,31 +278,42 @@ fn assign_condition(c: &mut Conditions, name: &str, def: Option<&ColDef>, num: O
     }
 }
 
-/// Units encoded as a suffix in table column names (`gap_mm`, `shear_stress_pa`, `force_n`).
+/// Units encoded as a suffix in table column names, in the same grammar as header units:
+/// `gap_mm`, `shear_stress_pa`, `force_kn`, `voltage_v`, `velocity_cm_s` (cm/s),
+/// `shear_rate_1_s` (1/s), `viscosity_pa_s` (Pa·s), `permeability_H_per_m` (H/m),
+/// `particle_pct` (%). The longest trailing run of `_`-separated tokens that parses as a unit
+/// (joined by `/`, else `·`) and agrees with the quantity the rest of the name names is taken;
+/// a name without one is unitless.
 fn table_suffix_unit(name: &str) -> (String, String) {
-    const SUFFIXES: [(&str, &str); 12] = [
-        ("_mm", "mm"),
-        ("_m", "m"),
-        ("_pa", "Pa"),
-        ("_kpa", "kPa"),
-        ("_n", "N"),
-        ("_a", "A"),
-        ("_t", "T"),
-        ("_pct", "%"),
-        ("_s", "s"),
-        ("_hz", "Hz"),
-        ("_kg", "kg"),
-        ("_h_per_m", "H/m"),
-    ];
-    let lower = name.to_lowercase();
-    for (suf, unit) in SUFFIXES {
-        if lower.ends_with(suf) && lower.len() > suf.len() {
-            return (name.to_owned(), unit.to_owned());
+    let tokens: Vec<&str> = name.split('_').collect();
+    for k in (1..=3usize).rev() {
+        if tokens.len() <= k {
+            continue;
+        }
+        let (stem, tail) = tokens.split_at(tokens.len() - k);
+        if tail.iter().any(|t| t.is_empty()) {
+            continue;
+        }
+        let mut cands: Vec<String> = Vec::new();
+        if k == 3 && tail[1].eq_ignore_ascii_case("per") {
+            cands.push(format!("{}/{}", tail[0], tail[2]));
+        } else if !tail.iter().any(|t| t.eq_ignore_ascii_case("per")) {
+            cands.push(tail.join("/"));
+            if k > 1 {
+                cands.push(tail.join("·"));
+            }
+        }
+        for u in cands {
+            let u = if u.eq_ignore_ascii_case("pct") { "%".to_owned() } else { u };
+            let Ok(conv) = mrlab_core::units::parse_unit(&u) else { continue };
+            let q = Quantity::from_header(&stem.join(" "));
+            if q == Quantity::Other || q.si_unit() == conv.si_unit || conv.si_unit == "1" {
+                return (name.to_owned(), u);
+            }
         }
     }
     (name.to_owned(), String::new())
 }
-
 
 /// A delimited table read without unit conversion: header names verbatim, cells as numbers
 /// where they parse.

@@ -453,6 +453,10 @@ pub(crate) fn parse_reader(path: &Path, reader: &mut dyn Read, sidecar: &Sidecar
         values: time,
     }];
     let mut taken = vec!["time_s".to_owned()];
+    // a scaling for a channel the file does not have is a typo, not a no-op
+    if let Some(missing) = sidecar.channels.keys().find(|k| !h.channels.contains(k)) {
+        return Err(IngestError::Settings(format!("{}: channel scaling for '{missing}', which is not in the file; its channels are {}", path.display(), h.channels.join(", "))));
+    }
     for (name, raw) in h.channels.iter().zip(data.channels) {
         let col = match sidecar.channels.get(name) {
             Some(sc) => {

@@ -1,6 +1,8 @@
 //! Integration tests of the ingest stage (one test binary, topic modules).
 
+mod anton_paar;
 mod fixtures;
+mod hardening;
 mod no_panic;
 mod parquet_roundtrip;
 mod real_files;

@@ -127,6 +127,14 @@ fn do_inspect(a: DoeInspectArgs, g: &mut Global) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Levels symmetric about 0 that include the centre and ±1: a column already in coded units.
+fn already_coded(col: &[f64]) -> bool {
+    let has = |v: f64| col.iter().any(|x| (x - v).abs() < 1e-9);
+    let lo = col.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = col.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    has(0.0) && has(1.0) && has(-1.0) && (lo + hi).abs() < 1e-9 && col.iter().all(|x| has(-x))
+}
+
 fn fit_or_anova(a: DoeFitArgs, g: &mut Global, with_anova: bool) -> Result<(), Failure> {
     let k = a.factors.len();
     if k == 0 {
@@ -150,10 +158,16 @@ fn fit_or_anova(a: DoeFitArgs, g: &mut Global, with_anova: bool) -> Result<(), F
     let y = transform.apply(&y_raw).map_err(Failure::bad_input)?;
     let coding: Vec<(f64, f64)> = match a.coding.as_str() {
         "actual" => vec![(0.0, 1.0); k],
+        // from the data's range, unless the column is already coded (levels symmetric about 0
+        // with a centre and ±1, e.g. a CCD with axial points at ±α): then it is kept
         "data" => (0..k)
             .map(|j| {
-                let lo = actual.iter().map(|r| r[j]).fold(f64::INFINITY, f64::min);
-                let hi = actual.iter().map(|r| r[j]).fold(f64::NEG_INFINITY, f64::max);
+                let col: Vec<f64> = actual.iter().map(|r| r[j]).collect();
+                if already_coded(&col) {
+                    return (0.0, 1.0);
+                }
+                let lo = col.iter().copied().fold(f64::INFINITY, f64::min);
+                let hi = col.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                 (0.5 * (lo + hi), 0.5 * (hi - lo))
             })
             .collect(),
@@ -183,7 +197,7 @@ fn fit_or_anova(a: DoeFitArgs, g: &mut Global, with_anova: bool) -> Result<(), F
     }
     let build = |t: &[Term], yv: &[f64]| -> Result<(Fit, nalgebra::DMatrix<f64>), mrlab_doe::DoeError> {
         let (x, r) = model_matrix(t, &coded, blocks.as_deref(), &letters)?;
-        let cn: Vec<String> = t.iter().map(|q| q.name(&letters)).collect();
+        let cn = mrlab_doe::model::column_names(t, &r, &letters);
         Ok((fit(&x, yv, t, &r, &cn, 0.95)?, x))
     };
     let settings: Vec<Vec<f64>> = coded.iter().enumerate().map(|(i, r)| {
@@ -205,7 +219,7 @@ fn fit_or_anova(a: DoeFitArgs, g: &mut Global, with_anova: bool) -> Result<(), F
     let table = if with_anova { Some(anova(&f, &x, &settings, ss).map_err(Failure::bad_input)?) } else { None };
     let bc = if y_raw.iter().all(|v| *v > 0.0) {
         let (xr, rr) = model_matrix(&terms, &coded, blocks.as_deref(), &letters).map_err(Failure::bad_input)?;
-        let cn: Vec<String> = terms.iter().map(|q| q.name(&letters)).collect();
+        let cn = mrlab_doe::model::column_names(&terms, &rr, &letters);
         box_cox(&y_raw, f.df_resid, |z| Ok(fit(&xr, z, &terms, &rr, &cn, 0.95)?.sse)).ok()
     } else {
         None
@@ -221,16 +235,20 @@ fn fit_or_anova(a: DoeFitArgs, g: &mut Global, with_anova: bool) -> Result<(), F
         return Ok(());
     }
     println!("{} on {} ({}), transform {}, coding {}", a.response, a.factors.join(", "), letters.join(", "), transform.name(), a.coding);
+    if a.coding == "data" {
+        let desc: Vec<String> = a.factors.iter().enumerate().map(|(j, f)| if already_coded(&actual.iter().map(|r| r[j]).collect::<Vec<_>>()) { format!("{f}: already coded, kept") } else { format!("{f}: ({f} − {}) / {}", coding[j].0, coding[j].1) }).collect();
+        println!("coding applied: {}", desc.join("; "));
+    }
     println!("{:<14} {:>14} {:>12} {:>9} {:>10} {:>24} {:>8}", "term", "estimate", "std error", "t", "p", "95 % interval", "VIF");
     for c in &f.coefficients {
-        println!("{:<14} {:>14.6} {:>12.5} {:>9.3} {:>10.4} {:>24} {:>8.3}", c.name, c.estimate, c.std_error, c.t, c.p, format!("[{:.4}, {:.4}]", c.ci.0, c.ci.1), c.vif);
+        println!("{:<14} {:>14.6} {:>12.5} {:>9.3} {:>10.4} {:>24} {:>8}", c.name, c.estimate, c.std_error, c.t, c.p, format!("[{:.4}, {:.4}]", c.ci.0, c.ci.1), crate::output::cell(c.vif, 3));
     }
     println!("R² {:.5}  adj R² {:.5}  pred R² {:.5}  std dev {:.5}  CV {:.2} %  adeq precision {:.2}", f.r2, f.adj_r2, f.pred_r2(), f.std_dev(), f.cv_percent(), f.adequate_precision());
     if let Some(t) = &table {
         println!("\nANOVA ({:?} SS)", t.ss_type);
         println!("{:<14} {:>14} {:>5} {:>14} {:>12} {:>10}", "source", "SS", "df", "MS", "F", "p");
         for r in &t.rows {
-            println!("{:<14} {:>14.6} {:>5} {:>14.6} {:>12.4} {:>10.4}", r.source, r.ss, r.df, r.ms, r.f, r.p);
+            println!("{:<14} {:>14.6} {:>5} {:>14} {:>12} {:>10}", r.source, r.ss, r.df, crate::output::cell(r.ms, 6), crate::output::cell(r.f, 4), crate::output::cell(r.p, 4));
         }
     }
     if let Some(b) = &bc {

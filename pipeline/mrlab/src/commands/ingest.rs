@@ -12,6 +12,7 @@ fn resolve(a: IngestArgs) -> Result<IngestSettings, Failure> {
     s.group_by = a.group_by;
     s.format = a.format.map(|f| match f {
         FormatArg::Rheocompass => Format::Rheocompass,
+        FormatArg::Rheoplus => Format::Rheoplus,
         FormatArg::Csv => Format::Csv,
         FormatArg::Table => Format::Table,
         FormatArg::Daq => Format::Daq,
@@ -46,10 +47,14 @@ pub fn run(a: IngestArgs, g: &mut Global) -> Result<(), Failure> {
     let t0 = std::time::Instant::now();
     let outcome = mrlab_ingest::ingest(&settings, &mut g.progress).context("ingest failed")?;
     let elapsed = t0.elapsed().as_secs_f64();
+    for w in &outcome.warnings {
+        eprintln!("warning: {w}");
+    }
     if g.json {
         let v = serde_json::json!({
             "index": outcome.index_path,
             "tests": outcome.written,
+            "warnings": outcome.warnings,
             "elapsed_s": elapsed,
         });
         print_json(&v)?;

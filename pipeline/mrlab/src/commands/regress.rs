@@ -21,7 +21,7 @@ pub fn run(a: RegressArgs, g: &mut Global) -> Result<(), Failure> {
     let transform = parse_transform(&a.transform)?;
     let y = transform.apply(&y_raw).map_err(Failure::bad_input)?;
     let (x, ranges) = model_matrix(&terms, &rows, None, &vars).map_err(Failure::bad_input)?;
-    let cn: Vec<String> = terms.iter().map(|q| q.name(&vars)).collect();
+    let cn = mrlab_doe::model::column_names(&terms, &ranges, &vars);
     let f = fit(&x, &y, &terms, &ranges, &cn, 0.95).map_err(Failure::bad_input)?;
     if g.json {
         let model = FittedModel::from_fit(&a.response, &vars, &vec![(0.0, 1.0); vars.len()], &f, transform);
@@ -34,7 +34,7 @@ pub fn run(a: RegressArgs, g: &mut Global) -> Result<(), Failure> {
     println!("{} ~ {} ({} runs, transform {})", a.response, cn.join(" + "), f.n, transform.name());
     println!("{:<24} {:>16} {:>14} {:>9} {:>10} {:>8}", "term", "estimate", "std error", "t", "p", "VIF");
     for c in &f.coefficients {
-        println!("{:<24} {:>16.8} {:>14.6} {:>9.3} {:>10.4} {:>8.3}", c.name, c.estimate, c.std_error, c.t, c.p, c.vif);
+        println!("{:<24} {:>16.8} {:>14.6} {:>9.3} {:>10.4} {:>8}", c.name, c.estimate, c.std_error, c.t, c.p, crate::output::cell(c.vif, 3));
     }
     println!("R² {:.6}  adj R² {:.6}  pred R² {:.6}  residual sd {:.6}  df {}", f.r2, f.adj_r2, f.pred_r2(), f.std_dev(), f.df_resid);
     Ok(())

@@ -84,7 +84,10 @@ pub fn comfort(a: ComfortArgs, g: &mut Global) -> Result<(), Failure> {
     let aw = comfort::weight(&rec.values, fs, w)?;
     let m = comfort::metrics(&aw, fs);
     let unweighted = signal::rms(&rec.values);
-    let res = serde_json::json!({"file": a.input, "column": rec.name, "weighting": a.weighting.to_lowercase(), "samples": rec.values.len(), "sample_rate_hz": fs, "duration_s": rec.dt_s * rec.values.len() as f64, "rms_unweighted_m_s2": unweighted, "metrics": m});
+    let res = serde_json::json!({"file": a.input, "column": rec.name, "weighting": a.weighting.to_lowercase(), "samples": rec.values.len(), "sample_rate_hz": fs, "duration_s": rec.dt_s * rec.values.len() as f64, "rms_unweighted_m_s2": unweighted, "assumed_units": rec.assumed_units, "metrics": m});
+    for u in &rec.assumed_units {
+        eprintln!("warning: {}: no unit in the header, assumed {u}", a.input.display());
+    }
     if g.json {
         print_json(&res)?;
     } else {
@@ -134,6 +137,9 @@ fn setup(a: &SimulateArgs) -> Result<Setup, Failure> {
         "dopri45" => Integrator::Dopri45 { rtol: 1e-6, atol: 1e-9 },
         i => return Err(bad(format!("--integrator '{i}': expected rk4 or dopri45"))),
     };
+    if a.realisations == 0 {
+        return Err(bad("--realisations must be at least 1"));
+    }
     if !(a.i_max > 0.0) || !(a.tau > 0.0) || a.viscous < 0.0 || !(a.stroke_frequency > 0.0) {
         return Err(bad("--i-max, --tau and --stroke-frequency must be positive and --viscous non-negative"));
     }
@@ -242,6 +248,9 @@ fn run_sim(a: SimulateArgs, three: bool, g: &mut Global) -> Result<(), Failure> 
         let shard = a.shard.as_deref().map(Shard::parse).transpose()?.unwrap_or(Shard::ALL);
         let spec = sweep_spec(&a, &s, three);
         let n_jobs = spec.jobs().iter().filter(|j| j.index % shard.count == shard.index - 1).count();
+        if n_jobs == 0 {
+            return Err(bad(format!("shard {}/{} holds no jobs: the sweep has {} (classes × speeds × realisations); use at most that many shards", shard.index, shard.count, spec.jobs().len())));
+        }
         g.progress.start("simulating", Some(n_jobs as u64));
         let mut last = 0;
         let r = montecarlo::run(&spec, shard, a.threads, &mut |d, _| {
@@ -314,10 +323,15 @@ fn report_sweep(r: &SweepResult, file: Option<&std::path::Path>, g: &mut Global)
         println!("{} records from shard(s) {:?} of {}{}", r.records.len(), r.shards, r.shard_count, if r.is_complete() { "" } else { " (incomplete: merge the other shards for the full sweep)" });
         println!("{:<6} {:>6} {:<16} {:>20} {:>22} {:>20}", "class", "speed", "controller", "RMS acc [m/s²]", "acc. red. vs ref [%]", "road-hold. red. [%]");
         for s in &sums {
-            println!("{:<6} {:>6} {:<16} {:>20} {:>22} {:>20}", s.class.letter(), s.speed_m_s, s.controller.name(), format!("{:.4} ± {:.4}", s.rms_acc.mean, s.rms_acc.ci95), format!("{:.1} ± {:.1}", s.acc_reduction_pct.mean, s.acc_reduction_pct.ci95), format!("{:.1} ± {:.1}", s.holding_reduction_pct.mean, s.holding_reduction_pct.ci95));
+            println!("{:<6} {:>6} {:<16} {:>20} {:>22} {:>20}", s.class.letter(), s.speed_m_s, s.controller.name(), pm(s.rms_acc.mean, s.rms_acc.ci95, 4), pm(s.acc_reduction_pct.mean, s.acc_reduction_pct.ci95, 1), pm(s.holding_reduction_pct.mean, s.holding_reduction_pct.ci95, 1));
         }
     }
     Ok(())
+}
+
+/// `mean ± ci95`, or the mean alone where the interval does not exist (one realisation).
+fn pm(mean: f64, ci95: f64, digits: usize) -> String {
+    if ci95.is_finite() { format!("{mean:.digits$} ± {ci95:.digits$}") } else { format!("{mean:.digits$}") }
 }
 
 fn merge(a: MergeArgs, g: &mut Global) -> Result<(), Failure> {
@@ -328,6 +342,10 @@ fn merge(a: MergeArgs, g: &mut Global) -> Result<(), Failure> {
         parts.push(r);
     }
     let m = montecarlo::merge(&parts)?;
+    if !m.is_complete() && !a.allow_partial {
+        let missing: Vec<String> = (1..=m.shard_count).filter(|i| !m.shards.contains(i)).map(|i| format!("{i}/{}", m.shard_count)).collect();
+        return Err(bad(format!("the shards cover {} of {} parts of the sweep (missing {}); merge all of them, or pass --allow-partial", m.shards.len(), m.shard_count, missing.join(", "))));
+    }
     if let Some(out) = &a.out {
         let text = serde_json::to_string_pretty(&m).context("serialising")?;
         mrlab_core::write_atomic(out, text.as_bytes()).with_context(|| format!("writing {}", out.display()))?;

@@ -1,0 +1,159 @@
+//! A CLI that never gives wrong numbers silently: blocked designs against statsmodels, coded
+//! designs kept, sweeps that would do nothing refused, partial merges refused, ranges checked,
+//! errors printed once, regressions on ingested Parquet with friction terms.
+
+use mrlab_e2e::{TempDir, mrlab, repo_root};
+
+fn ok(o: &std::process::Output) -> serde_json::Value {
+    assert_eq!(o.status.code(), Some(0), "stderr: {}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("stdout is not JSON ({e}): {}", String::from_utf8_lossy(&o.stdout)))
+}
+
+fn fails(o: &std::process::Output, code: i32, needle: &str) -> String {
+    let e = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(code), "stderr: {e}");
+    assert!(e.contains(needle), "expected '{needle}' in: {e}");
+    e
+}
+
+#[test]
+fn a_ccd_in_three_blocks_matches_statsmodels() {
+    // tests/corpus/good/ccd_three_blocks.py prints these (statsmodels 0.15 OLS, treatment-coded
+    // blocks): estimate and standard error of every coefficient, 6 residual df
+    let want = [
+        ("Intercept", 80.4751343641, 0.4462746352),
+        ("Block[2]", 0.75, 0.6652535524),
+        ("Block[3]", 0.6244004673, 0.4933571151),
+        ("A", 1.1075672427, 0.2352204089),
+        ("B", 0.6734266874, 0.2352204089),
+        ("AB", 0.8, 0.4704052981),
+        ("A²", -1.8877212153, 0.2467327481),
+        ("B²", -1.3125475129, 0.2467327481),
+    ];
+    let input = repo_root().join("tests/corpus/good/ccd_three_blocks.csv");
+    let input = input.to_str().expect("path");
+    // the design is already coded (axial points at ±1.414): the default coding keeps it
+    let v = ok(&mrlab(&["doe", "anova", "--input", input, "--factors", "x1,x2", "--response", "y", "--block", "block", "--json"]));
+    let coefs = v["coefficients"].as_array().expect("coefficients");
+    assert_eq!(coefs.len(), want.len());
+    for (name, est, se) in want {
+        let c = coefs.iter().find(|c| c["name"] == name).unwrap_or_else(|| panic!("no coefficient {name}: {coefs:?}"));
+        // both solve the same least-squares problem: agreement to 1e-8 relative
+        assert!((c["estimate"].as_f64().expect("estimate") - est).abs() <= 1e-8 * est.abs().max(1.0), "{name}: {}", c["estimate"]);
+        assert!((c["std_error"].as_f64().expect("se") - se).abs() <= 1e-8 * se, "{name}: {}", c["std_error"]);
+    }
+    assert_eq!(v["coding"][0], serde_json::json!([0.0, 1.0]), "coded levels kept");
+    let rows = v["anova"]["rows"].as_array().expect("anova");
+    let resid = rows.iter().find(|r| r["source"] == "Residual").expect("residual row");
+    assert_eq!(resid["df"].as_f64(), Some(6.0));
+    let block = rows.iter().find(|r| r["source"] == "Block").expect("block row");
+    assert_eq!(block["df"].as_f64(), Some(2.0));
+    // the text table leaves cells that do not apply empty instead of printing NaN
+    let o = mrlab(&["doe", "anova", "--input", input, "--factors", "x1,x2", "--response", "y", "--block", "block"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(!text.contains("NaN"), "{text}");
+    assert!(text.contains("already coded, kept"), "{text}");
+}
+
+#[test]
+fn sweeps_that_would_do_nothing_and_partial_merges_are_refused() {
+    let t = TempDir::new("mc-hardening");
+    fails(&mrlab(&["simulate", "quarter-car", "--controller", "passive", "--realisations", "0", "--duration", "5"]), 2, "--realisations must be at least 1");
+    let common = ["simulate", "quarter-car", "--controller", "passive,skyhook-on-off", "--class", "B", "--speed", "20", "--realisations", "2", "--duration", "5"];
+    let mut a: Vec<&str> = common.to_vec();
+    a.extend(["--shard", "3/4"]);
+    fails(&mrlab(&a), 2, "holds no jobs");
+    let p1 = t.path().join("p1.json");
+    let mut a: Vec<&str> = common.to_vec();
+    a.extend(["--shard", "1/2", "--out", p1.to_str().expect("path"), "--json"]);
+    ok(&mrlab(&a));
+    fails(&mrlab(&["simulate", "merge", p1.to_str().expect("path")]), 2, "missing 2/2");
+    let v = ok(&mrlab(&["simulate", "merge", p1.to_str().expect("path"), "--allow-partial", "--json"]));
+    assert_eq!(v["complete"], false);
+    let row = &v["summary"][0];
+    assert!(row.get("rms_acc_m_s2").is_some() && row.get("rms_road_holding_m").is_some(), "metric names keep their units: {row}");
+    fails(&mrlab(&["road", "generate", "--class", "C", "--length", "-5"]), 2, "length");
+}
+
+#[test]
+fn a_missing_file_is_reported_once() {
+    let e = fails(&mrlab(&["comfort", "--input", "/nonexistent/seat.csv"]), 2, "/nonexistent/seat.csv");
+    let os = "No such file or directory";
+    assert_eq!(e.matches(os).count(), 1, "{e}");
+}
+
+#[test]
+fn comfort_says_which_units_it_assumed() {
+    let t = TempDir::new("comfort-units");
+    let f = t.path().join("seat.csv");
+    let mut s = String::from("time,az\n");
+    for k in 0..2000 {
+        s.push_str(&format!("{},{}\n", k as f64 / 1000.0, (k as f64 * 0.02).sin()));
+    }
+    std::fs::write(&f, s).expect("write");
+    let o = mrlab(&["comfort", "--input", f.to_str().expect("path"), "--json"]);
+    let v = ok(&o);
+    assert_eq!(v["assumed_units"], serde_json::json!(["time: s", "az: m/s²"]));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no unit in the header, assumed az: m/s²"));
+}
+
+#[test]
+fn regress_reads_ingested_parquet_with_friction_terms() {
+    // F = 40 sign(v) + 900 v + 5000 x exactly: the regression recovers the three coefficients
+    let t = TempDir::new("regress-parquet");
+    let csv = t.path().join("rig.csv");
+    let mut s = String::from("time (s),displacement (mm),velocity (m/s),force (N)\n");
+    for k in 0..200 {
+        let tt = k as f64 * 0.005;
+        let x = 0.01 * (std::f64::consts::TAU * tt).sin();
+        let v = 0.01 * std::f64::consts::TAU * (std::f64::consts::TAU * tt).cos();
+        let f = 40.0 * v.signum() + 900.0 * v + 5000.0 * x;
+        s.push_str(&format!("{tt},{},{v},{f}\n", x * 1e3));
+    }
+    std::fs::write(&csv, s).expect("write");
+    let out = t.path().join("ing");
+    ok(&mrlab(&["ingest", csv.to_str().expect("path"), "--out", out.to_str().expect("path"), "--json"]));
+    let pq = out.join("rig.parquet");
+    let v = ok(&mrlab(&["regress", "--input", pq.to_str().expect("path"), "--response", "force_N", "--terms", "sign(velocity_m_s) + velocity_m_s + displacement_m", "--no-intercept", "--json"]));
+    let c = v["coefficients"].as_array().expect("coefficients");
+    let est = |n: &str| c.iter().find(|x| x["name"] == n).unwrap_or_else(|| panic!("{n}: {c:?}"))["estimate"].as_f64().expect("estimate");
+    // exact data: agreement to rounding of the CSV's shortest round-trip decimals
+    assert!((est("sign(velocity_m_s)") - 40.0).abs() < 1e-6);
+    assert!((est("velocity_m_s") - 900.0).abs() < 1e-6);
+    assert!((est("displacement_m") - 5000.0).abs() < 1e-4);
+}
+
+#[test]
+fn every_genuine_flow_curve_export_ingests_and_fits() {
+    let Some(file) = mrlab_e2e::shared_file("rheocompass-exports/desdelgado__Steady_State_Viscosity_Curve-35C.csv", "flow_curve_exports_fit") else { return };
+    let t = TempDir::new("rc-fit");
+    let out = t.path().join("ing");
+    let dir = file.parent().expect("dir");
+    let mut files: Vec<String> = std::fs::read_dir(dir).expect("dir").flatten().map(|e| e.path()).filter(|p| !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("LICENSE") || n == "README.md")).map(|p| p.to_string_lossy().into_owned()).collect();
+    files.sort();
+    assert_eq!(files.len(), 10, "8 RheoCompass and 2 RHEOPLUS/32 exports");
+    let mut args: Vec<&str> = vec!["ingest"];
+    args.extend(files.iter().map(String::as_str));
+    args.extend(["--out", out.to_str().expect("path"), "--json"]);
+    let v = ok(&mrlab(&args));
+    let tests = v["tests"].as_array().expect("tests");
+    let kinds = |k: &str| tests.iter().filter(|t| t["kind"] == k).count();
+    assert_eq!((kinds("flow_curve"), kinds("amplitude_sweep"), kinds("frequency_sweep"), kinds("relaxation")), (12, 14, 3, 9), "{:?}", tests.iter().map(|t| (&t["id"], &t["kind"])).collect::<Vec<_>>());
+    assert_eq!(v["warnings"].as_array().map(Vec::len), Some(1), "the empty interval");
+    // every flow curve fits (Bingham: τ = τ_y + η γ̇); the 35 °C curve of a viscous fluid
+    let f = ok(&mrlab(&["fit", "rheology", "--model", "bingham", "--input", &file.to_string_lossy(), "--json"]));
+    let curves = f["curves"].as_array().expect("curves");
+    assert_eq!(curves.len(), 12, "{f}");
+    // physics as the reference: the plastic viscosity of an oil-based fluid falls as the
+    // temperature rises (Andrade). Compared over the curves whose 25 points all fit (the others
+    // lose low-rate points below the torque resolution, negative readings).
+    let mut by_t: Vec<(f64, f64)> = curves
+        .iter()
+        .filter(|c| c["fits"][0]["gof"]["n"] == 25)
+        .filter_map(|c| Some((c["conditions"]["temperature_k"].as_f64()?, c["fits"][0]["params"][1]["value"].as_f64()?)))
+        .collect();
+    by_t.sort_by(|a, b| a.0.total_cmp(&b.0));
+    assert!(by_t.len() >= 5, "{by_t:?}");
+    assert!(by_t.windows(2).all(|w| w[1].1 < w[0].1), "viscosity falls with temperature: {by_t:?}");
+}
