@@ -28,7 +28,7 @@ CH5_INPUTS := $(wildcard datasets/thesis/table_5_*.csv) $(wildcard datasets/reco
 CH8_INPUTS := $(wildcard datasets/thesis/table_8_*.csv) datasets/params/ch8.toml $(CLAIMS) \
 	$(wildcard ../shared/data/opencrg-belgian-block/belgian_block.crg)
 
-.PHONY: all index test bench clean $(CHAPTERS) help
+.PHONY: all index test bench clean lab $(CHAPTERS) help
 
 all: $(REPORTS)/index.html
 
@@ -37,6 +37,8 @@ help:
 	@echo "make chN      regenerate one chapter (available: $(CHAPTERS))"
 	@echo "make test     run the whole test suite"
 	@echo "make bench    run the benchmarks (Rust vs Python peers, figures for the README)"
+	@echo "make lab DATA=folder [BASELINE=earlier-out] [LAB_OUT=out]"
+	@echo "              re-fit every instrument file in a folder (default: a demo folder from ../shared/data)"
 	@echo "make clean    remove generated reports and intermediate files"
 
 $(BIN): $(RUST_SOURCES)
@@ -63,8 +65,20 @@ $(REPORTS)/index.html: $(BIN) $(CLAIMS) $(CATALOG) $(CHAPTER_RESULTS)
 test: $(BIN)
 	MRLAB_BIN=$(BIN) $(CARGO) test --release --locked --workspace --no-fail-fast
 
+# `make lab DATA=folder [BASELINE=earlier-output] [LAB_OUT=folder]`: one command from a folder
+# of instrument files to re-fitted models and a report (exit 3: some files were skipped, see the
+# report). Without DATA, a demonstration folder is assembled from ../shared/data.
+LAB_DEMO := $(WORK)/lab-demo
+DATA ?= $(LAB_DEMO)
+LAB_OUT ?= $(REPORTS)/lab
+lab: $(BIN)
+ifeq ($(DATA),$(LAB_DEMO))
+	scripts/lab-demo.sh $(LAB_DEMO)
+endif
+	$(BIN) lab $(DATA) --out $(LAB_OUT) $(if $(BASELINE),--baseline $(BASELINE))
+
 bench: $(BIN)
 	MRLAB_BIN=$(BIN) pipeline/mrlab-bench/run.sh
 
 clean:
-	rm -rf $(REPORTS)/*.html $(REPORTS)/*.png $(REPORTS)/*.rrd $(REPORTS)/results $(REPORTS)/figures $(REPORTS)/models $(WORK)
+	rm -rf $(REPORTS)/*.html $(REPORTS)/*.png $(REPORTS)/*.rrd $(REPORTS)/results $(REPORTS)/figures $(REPORTS)/models $(REPORTS)/lab $(WORK)

@@ -4,6 +4,7 @@ mod analysis;
 mod cli;
 mod damper;
 mod hardening;
+mod lab;
 mod corpus;
 mod real_data;
 mod reports;

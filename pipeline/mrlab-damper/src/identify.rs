@@ -964,6 +964,29 @@ pub fn identify_global(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Op
     identify_global_from(model, layout, recs, per_test, s, 2, obs)
 }
 
+/// The local-fit settings of a global model (fewer cycles and samples than a per-test fit).
+fn global_settings(s: &IdentifySettings) -> IdentifySettings {
+    IdentifySettings {
+        max_cycles: s.max_cycles.min(GLOBAL_CYCLES),
+        fit_samples_per_cycle: if s.fit_samples_per_cycle == 0 { GLOBAL_SAMPLES_PER_CYCLE } else { s.fit_samples_per_cycle.min(GLOBAL_SAMPLES_PER_CYCLE) },
+        tolerance: s.tolerance.max(GLOBAL_TOLERANCE),
+        ..s.clone()
+    }
+}
+
+/// Refits a global model from a known parameter vector (a previous global fit of the same
+/// layout, for example on last week's records): the local fit of [`identify_global`] without
+/// its candidate search. Used by incremental lab runs when tests were added or removed.
+///
+/// # Errors
+/// As [`identify_global`]; a start whose length differs from the layout's.
+pub fn refine_global(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&TestAnalysis>)], start: &[f64], s: &IdentifySettings, obs: &mut dyn Observe) -> Result<Identified> {
+    if start.len() != layout.len() || recs.is_empty() {
+        return Err(DamperError::Settings(format!("a start of {} values for a layout of {} parameters over {} records", start.len(), layout.len(), recs.len())));
+    }
+    identify(model, layout, recs, &global_settings(s), Some(start), obs)
+}
+
 /// [`identify_global`] refining the `starts_kept` best candidate starts (cross-validation uses
 /// one).
 ///
@@ -973,12 +996,7 @@ pub fn identify_global_from(model: ModelKind, layout: Layout, recs: &[(&RigRecor
     if recs.len() != per_test.len() || recs.is_empty() {
         return Err(DamperError::Settings(format!("{} records but {} per-test fits", recs.len(), per_test.len())));
     }
-    let gs = IdentifySettings {
-        max_cycles: s.max_cycles.min(GLOBAL_CYCLES),
-        fit_samples_per_cycle: if s.fit_samples_per_cycle == 0 { GLOBAL_SAMPLES_PER_CYCLE } else { s.fit_samples_per_cycle.min(GLOBAL_SAMPLES_PER_CYCLE) },
-        tolerance: s.tolerance.max(GLOBAL_TOLERANCE),
-        ..s.clone()
-    };
+    let gs = global_settings(s);
     let starts: Vec<(f64, &Identified)> = recs.iter().zip(per_test).map(|((r, _), id)| {
         let (a, b) = r.command.range();
         (0.5 * (a + b), *id)

@@ -24,6 +24,7 @@ pub mod design;
 pub mod inspect;
 pub mod model;
 pub mod regress;
+pub mod study;
 pub mod transform;
 
 pub use design::{Alpha, Factor, PointType, RunTable};

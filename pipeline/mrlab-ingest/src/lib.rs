@@ -31,6 +31,7 @@ mod names;
 mod parquet_io;
 mod segment;
 pub mod select;
+pub mod manifest;
 mod settings;
 mod text;
 
@@ -40,6 +41,7 @@ pub use error::{IngestError, Result};
 pub use fields::Delimiter;
 pub use formats::csv::RawTable;
 pub use index::{DatasetIndex, IndexColumn, IndexEntry};
+pub use manifest::Manifest;
 pub use model::{Column, Conditions, Quantity, Test, TestKind};
 pub use names::conditions_from_name;
 pub use parquet_io::{Provenance, StoredTest, read_test, write_test};
@@ -255,8 +257,23 @@ pub fn ingest(settings: &IngestSettings, progress: &mut dyn Progress) -> Result<
         progress.advance(1);
     }
     progress.finish();
+    let written = write_parsed(&mut parsed, &settings.out_dir, settings.zstd_level, settings.row_group_rows, progress)?;
+    let mut index = DatasetIndex::load(&settings.out_dir)?;
+    index.upsert(written.iter().cloned());
+    index.save(&settings.out_dir)?;
+    let warnings = parsed.iter().flat_map(|f| f.warnings.iter().cloned()).collect();
+    Ok(IngestOutcome { written, index_path: settings.out_dir.join(DatasetIndex::FILE), warnings })
+}
+
+/// Writes the tests of parsed files as Parquet into `out_dir` (one file per test, provenance
+/// in its metadata) and returns their index entries, in input order. Test ids that collide
+/// across files get a `.2`, `.3`... suffix in input order. The index itself is not touched.
+///
+/// # Errors
+/// An I/O failure while writing.
+pub fn write_parsed(parsed: &mut [ParsedFile], out_dir: &Path, zstd_level: i32, row_group_rows: usize, progress: &mut dyn Progress) -> Result<Vec<IndexEntry>> {
     let mut ids: Vec<String> = Vec::new();
-    for f in &mut parsed {
+    for f in parsed.iter_mut() {
         for t in &mut f.tests {
             let base = t.id.clone();
             let mut k = 2;
@@ -270,7 +287,7 @@ pub fn ingest(settings: &IngestSettings, progress: &mut dyn Progress) -> Result<
     let total: usize = parsed.iter().map(|f| f.tests.len()).sum();
     progress.start("writing parquet", Some(total as u64));
     let mut written = Vec::with_capacity(total);
-    for f in &parsed {
+    for f in parsed.iter() {
         let source_path = f.path.to_string_lossy().into_owned();
         for t in &f.tests {
             let prov = Provenance {
@@ -286,7 +303,7 @@ pub fn ingest(settings: &IngestSettings, progress: &mut dyn Progress) -> Result<
                 source_lines: t.source_lines,
             };
             let file = format!("{}.parquet", t.id);
-            write_test(&settings.out_dir.join(&file), t, &prov, settings.zstd_level, settings.row_group_rows)?;
+            write_test(&out_dir.join(&file), t, &prov, zstd_level, row_group_rows)?;
             written.push(IndexEntry {
                 id: t.id.clone(),
                 file,
@@ -302,9 +319,5 @@ pub fn ingest(settings: &IngestSettings, progress: &mut dyn Progress) -> Result<
         }
     }
     progress.finish();
-    let mut index = DatasetIndex::load(&settings.out_dir)?;
-    index.upsert(written.iter().cloned());
-    index.save(&settings.out_dir)?;
-    let warnings = parsed.iter().flat_map(|f| f.warnings.iter().cloned()).collect();
-    Ok(IngestOutcome { written, index_path: settings.out_dir.join(DatasetIndex::FILE), warnings })
+    Ok(written)
 }

@@ -68,8 +68,8 @@ fn subject<'a>(t: &'a Test) -> Subject<'a> {
 /// Loads every damper-rig test of `inputs` that `filter` accepts, in a stable order (inputs in
 /// the given order; tests of a directory by id).
 ///
-/// An input is an ingested Parquet file, an ingest output directory (with `index.json`), or an
-/// instrument file, parsed with its sidecar (`NAME.toml` or `NAME.ext.toml`) when present.
+/// An input is an ingested Parquet file, an ingest output directory (with `index.json`), a
+/// selection manifest (`mrlab datasets select --manifest`), or an instrument file, parsed with its sidecar (`NAME.toml` or `NAME.ext.toml`) when present.
 ///
 /// # Errors
 /// Unreadable inputs, malformed files, or records that fail validation.
@@ -105,6 +105,10 @@ pub fn load_records(inputs: &[PathBuf], filter: Option<&Filter>) -> Result<Vec<L
                 let record = record_from_test(&stored.test, &stored.provenance.source_path, &stored.provenance.source_sha256)?;
                 out.push(LoadedRecord { record, conditions: stored.test.conditions.clone() });
             }
+        } else if mrlab_ingest::Manifest::sniff(input) {
+            // a saved selection: its Parquet files, checked against the directory's index
+            let files = mrlab_ingest::Manifest::load(input)?.files(input)?;
+            out.extend(load_records(&files, filter)?);
         } else if input.extension().is_some_and(|e| e.eq_ignore_ascii_case("parquet")) {
             let stored = mrlab_ingest::read_test(input)?;
             if stored.test.kind != TestKind::DamperRig {

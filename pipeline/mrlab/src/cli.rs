@@ -60,6 +60,67 @@ pub enum Command {
     /// Open a rerun recording (.rrd) in the rerun viewer.
     #[command(after_help = "Examples:\n  mrlab view reports/ch8.rrd")]
     View(ViewArgs),
+    /// Re-fit everything in a folder of instrument files: ingest, flow-curve and yield laws, rig analysis, damper models per test and global, one report.
+    #[command(after_help = "Examples:\n  mrlab lab lab-data/2026-12-15 --out lab-out/2026-12-15\n  mrlab lab lab-data/2026-12-22 --out lab-out/2026-12-22 --baseline lab-out/2026-12-15\n  mrlab lab lab-data --out lab-out --strict --json\n\nExit codes: 0 every file was read; 3 the run completed but some files were skipped (listed in the report); 2 bad input (with --strict, the first unreadable file); 1 anything else.")]
+    Lab(LabArgs),
+    /// Ingested tests: list them with their conditions, select by condition (and save the selection for other commands).
+    #[command(subcommand, after_help = "Examples:\n  mrlab datasets list build/ingest/rig\n  mrlab datasets select build/ingest/rig --where 'current_a >= 0.5 && frequency_hz == 2' --manifest sel.json\n  mrlab fit damper --input sel.json --model spencer")]
+    Datasets(DatasetsCommand),
+}
+
+#[derive(Debug, Args)]
+pub struct LabArgs {
+    /// Folder of instrument files (searched recursively; sidecars `NAME.toml` or `NAME.ext.toml` beside the files).
+    pub input: PathBuf,
+    /// Output folder (report.html, results.json, tables/, models/, cache/); nothing is written outside it.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Output folder of an earlier run to compare with (parameters with their uncertainty, tests added and removed, rankings).
+    #[arg(long)]
+    pub baseline: Option<PathBuf>,
+    /// Fail on the first file that cannot be read (default: skip it and list it in the report, exit 3).
+    #[arg(long)]
+    pub strict: bool,
+    /// Damper models fitted per rig test (comma separated): bingham, bouc-wen, spencer, dahl, lugre, tanh, polynomial.
+    #[arg(long, value_delimiter = ',', default_value = "bingham,tanh,polynomial,bouc-wen,spencer")]
+    pub damper_models: Vec<String>,
+    /// Damper models fitted globally over all rig tests (each also among --damper-models).
+    #[arg(long, value_delimiter = ',', default_value = "tanh,polynomial,spencer")]
+    pub global_models: Vec<String>,
+    /// Global models that are cross-validated (`none` for none).
+    #[arg(long, value_delimiter = ',', default_value = "tanh,polynomial")]
+    pub cv_models: Vec<String>,
+    /// Cross-validation groups: condition (amplitude and frequency), frequency, amplitude or current.
+    #[arg(long, default_value = "condition")]
+    pub cv: String,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum DatasetsCommand {
+    /// List the tests of an ingest output directory with their conditions and row counts.
+    #[command(after_help = "Examples:\n  mrlab datasets list build/ingest/rig\n  mrlab datasets list reports/lab/tables --where 'kind == \"flow_curve\" && field >= 400' --json")]
+    List(DatasetsArgs),
+    /// Select tests by condition; print them, or save the selection as a manifest other commands take as --input.
+    #[command(after_help = "Examples:\n  mrlab datasets select build/ingest/rig --where 'current_a >= 0.5 && frequency_hz == 2' --manifest sel.json\n  mrlab rig analyze --input sel.json\n  mrlab fit damper --input sel.json --model spencer --mode global")]
+    Select(DatasetsSelectArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct DatasetsArgs {
+    /// An `mrlab ingest --out` (or `mrlab lab --out DIR/tables`) directory.
+    pub dir: PathBuf,
+    /// Select tests by condition, e.g. 'current_a >= 0.5 && frequency_hz == 2', 'sample == "MRF-35"', 'kind == "flow_curve"'.
+    #[arg(long = "where", value_name = "EXPR")]
+    pub filter: Option<String>,
+}
+
+#[derive(Debug, Args)]
+pub struct DatasetsSelectArgs {
+    #[command(flatten)]
+    pub common: DatasetsArgs,
+    /// Write the selection here (JSON manifest; fitting commands accept it as --input).
+    #[arg(long)]
+    pub manifest: Option<PathBuf>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -446,7 +507,8 @@ pub struct FitRheologyArgs {
     /// Model to fit (`all` fits the four and ranks them by AICc).
     #[arg(long, value_enum, default_value = "all")]
     pub model: ModelArg,
-    /// Input: a .parquet test, an ingest output directory (index.json), or an instrument file.
+    /// Input: a .parquet test, an ingest output directory (index.json), a selection manifest
+    /// (`mrlab datasets select --manifest`), or an instrument file.
     #[arg(long)]
     pub input: PathBuf,
     /// Residual definition.
@@ -461,13 +523,19 @@ pub struct FitRheologyArgs {
     /// Also fit all curves of each sample together (shared viscous parameters, one yield stress per level).
     #[arg(long)]
     pub global: bool,
+    /// Select tests by condition, e.g. 'sample == "MRF-35" && field >= 100000' (see `mrlab datasets list`).
+    #[arg(long = "where", value_name = "EXPR")]
+    pub filter: Option<String>,
 }
 
 #[derive(Debug, Args)]
 pub struct FitYieldArgs {
-    /// Input: a .parquet test, an ingest output directory, or an instrument file.
+    /// Input: a .parquet test, an ingest output directory, a selection manifest, or an instrument file.
     #[arg(long)]
     pub input: PathBuf,
+    /// Select tests by condition, e.g. 'gap_mm == 0.5'.
+    #[arg(long = "where", value_name = "EXPR")]
+    pub filter: Option<String>,
 }
 
 #[derive(Debug, Subcommand)]

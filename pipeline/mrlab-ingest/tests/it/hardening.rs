@@ -75,3 +75,27 @@ fn channel_scalings_and_sidecars_are_checked() {
     let f = mrlab_ingest::parse_file(&daq, None, None, None).expect("sidecar beside the record");
     assert_eq!(f.tests[0].column(Quantity::Force).expect("scaled").values[0], 2.2);
 }
+
+#[test]
+fn a_french_laos_export_reads_as_an_amplitude_sweep() {
+    // reproduced from the French-locale failure report: UTF-16LE, decimal commas, the data
+    // header's first cell `Interval données:`, a second header line (`Sinusoïdes`), localized
+    // names (`Gradient de Cisaillement`, `Module de Stockage`, `Module de Perte`), and 16
+    // waveform sub-rows under each of the 8 announced points
+    let p = crate::root().join("tests/corpus/good/rheocompass_fr_laos_utf16.txt");
+    let f = mrlab_ingest::parse_file(&p, None, None, None).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(f.format, Format::Rheocompass);
+    assert_eq!(f.tests.len(), 1);
+    let t = &f.tests[0];
+    assert_eq!((t.kind, t.n_rows()), (mrlab_ingest::TestKind::AmplitudeSweep, 8));
+    assert_eq!(t.conditions.current_a, Some(0.5));
+    // the values the file prints, in SI: 0,01 % strain is 1e-4; 1,2e6 Pa; 3,4e5 Pa
+    let g1 = t.column(Quantity::StorageModulus).expect("G'");
+    assert_eq!(g1.values[0], 1.2e6);
+    assert_eq!(t.column(Quantity::LossModulus).expect("G''").values[7], 3.4e5);
+    assert!(t.column(Quantity::ShearRate).is_some(), "Gradient de Cisaillement is the shear rate");
+    let strain = t.columns.iter().find(|c| c.source_name.starts_with("Déformation")).expect("strain");
+    assert!((strain.values[0] - 1e-4).abs() < 1e-18, "{:?}", strain.values);
+    assert_eq!(f.warnings.len(), 1);
+    assert!(f.warnings[0].contains("128 rows without a point number"), "{:?}", f.warnings);
+}

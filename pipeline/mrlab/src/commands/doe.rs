@@ -1,12 +1,12 @@
 use std::path::Path;
 
 use anyhow::Context as _;
-use mrlab_doe::anova::{SsType, anova, backward_elimination};
+use mrlab_doe::anova::SsType;
 use mrlab_doe::design::{Alpha, Factor, RunTable, box_behnken, ccd, fractional_factorial, full_factorial, three_level_factorial};
 use mrlab_doe::inspect::inspect;
-use mrlab_doe::model::{ModelSpec, Term, model_matrix};
-use mrlab_doe::regress::{Fit, FittedModel, canonical, fit};
-use mrlab_doe::transform::{Transform, box_cox};
+use mrlab_doe::model::ModelSpec;
+use mrlab_doe::study::{Coding, StudySettings, block_numbers, run_study};
+use mrlab_doe::transform::Transform;
 
 use super::Global;
 use crate::cli::{DesignType, DoeCommand, DoeDesignArgs, DoeFitArgs, DoeInspectArgs, ModelSpecArg, SsArg};
@@ -127,17 +127,8 @@ fn do_inspect(a: DoeInspectArgs, g: &mut Global) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Levels symmetric about 0 that include the centre and ±1: a column already in coded units.
-fn already_coded(col: &[f64]) -> bool {
-    let has = |v: f64| col.iter().any(|x| (x - v).abs() < 1e-9);
-    let lo = col.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = col.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    has(0.0) && has(1.0) && has(-1.0) && (lo + hi).abs() < 1e-9 && col.iter().all(|x| has(-x))
-}
-
 fn fit_or_anova(a: DoeFitArgs, g: &mut Global, with_anova: bool) -> Result<(), Failure> {
-    let k = a.factors.len();
-    if k == 0 {
+    if a.factors.is_empty() {
         return Err(bad("--factors: give the factor columns".into()));
     }
     let actual = read_columns(&a.input, &a.factors)?;
@@ -146,86 +137,44 @@ fn fit_or_anova(a: DoeFitArgs, g: &mut Global, with_anova: bool) -> Result<(), F
         Some(b) => {
             let t = mrlab_ingest::read_raw_table(&a.input).map_err(Failure::bad_input)?;
             let c = t.names.iter().position(|n| n == b).ok_or_else(|| bad(format!("no block column '{b}'")))?;
-            let mut labels: Vec<String> = t.text.iter().map(|r| r[c].clone()).collect();
-            let mut uniq = labels.clone();
-            uniq.sort();
-            uniq.dedup();
-            Some(labels.drain(..).map(|l| uniq.iter().position(|u| *u == l).unwrap_or(0) + 1).collect())
+            let labels: Vec<String> = t.text.iter().map(|r| r[c].clone()).collect();
+            Some(block_numbers(&labels))
         }
         None => None,
     };
     let transform = parse_transform(&a.transform)?;
-    let y = transform.apply(&y_raw).map_err(Failure::bad_input)?;
-    let coding: Vec<(f64, f64)> = match a.coding.as_str() {
-        "actual" => vec![(0.0, 1.0); k],
-        // from the data's range, unless the column is already coded (levels symmetric about 0
-        // with a centre and ±1, e.g. a CCD with axial points at ±α): then it is kept
-        "data" => (0..k)
-            .map(|j| {
-                let col: Vec<f64> = actual.iter().map(|r| r[j]).collect();
-                if already_coded(&col) {
-                    return (0.0, 1.0);
-                }
-                let lo = col.iter().copied().fold(f64::INFINITY, f64::min);
-                let hi = col.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                (0.5 * (lo + hi), 0.5 * (hi - lo))
-            })
-            .collect(),
-        spec => spec
-            .split(',')
-            .map(|r| {
-                let (lo, hi) = r.split_once(':').ok_or_else(|| bad(format!("coding '{r}': expected LO:HI")))?;
-                let lo: f64 = lo.parse().map_err(|_| bad(format!("coding '{r}': LO")))?;
-                let hi: f64 = hi.parse().map_err(|_| bad(format!("coding '{r}': HI")))?;
-                Ok((0.5 * (lo + hi), 0.5 * (hi - lo)))
-            })
-            .collect::<Result<_, Failure>>()?,
+    let coding = match a.coding.as_str() {
+        "actual" => Coding::Actual,
+        "data" => Coding::Data,
+        spec => Coding::Ranges(
+            spec.split(',')
+                .map(|r| {
+                    let (lo, hi) = r.split_once(':').ok_or_else(|| bad(format!("coding '{r}': expected LO:HI")))?;
+                    let lo: f64 = lo.parse().map_err(|_| bad(format!("coding '{r}': LO")))?;
+                    let hi: f64 = hi.parse().map_err(|_| bad(format!("coding '{r}': HI")))?;
+                    Ok((lo, hi))
+                })
+                .collect::<Result<_, Failure>>()?,
+        ),
     };
-    if coding.len() != k {
-        return Err(bad(format!("--coding gives {} ranges for {k} factors", coding.len())));
+    if let Coding::Ranges(r) = &coding {
+        if r.len() != a.factors.len() {
+            return Err(bad(format!("--coding gives {} ranges for {} factors", r.len(), a.factors.len())));
+        }
     }
-    let coded: Vec<Vec<f64>> = actual.iter().map(|r| r.iter().zip(&coding).map(|(x, (c, h))| (x - c) / h).collect()).collect();
     let spec = match a.model {
         ModelSpecArg::Linear => ModelSpec::Linear,
         ModelSpecArg::TwoFi => ModelSpec::TwoFactorInteraction,
         ModelSpecArg::Quadratic => ModelSpec::Quadratic,
     };
-    let letters: Vec<String> = if a.coding == "actual" { a.factors.clone() } else { (0..k).map(|i| ((b'A' + i as u8) as char).to_string()).collect() };
-    let mut terms = spec.terms(k);
-    if blocks.is_some() {
-        terms.insert(1, Term::Block);
-    }
-    let build = |t: &[Term], yv: &[f64]| -> Result<(Fit, nalgebra::DMatrix<f64>), mrlab_doe::DoeError> {
-        let (x, r) = model_matrix(t, &coded, blocks.as_deref(), &letters)?;
-        let cn = mrlab_doe::model::column_names(t, &r, &letters);
-        Ok((fit(&x, yv, t, &r, &cn, 0.95)?, x))
-    };
-    let settings: Vec<Vec<f64>> = coded.iter().enumerate().map(|(i, r)| {
-        let mut v = r.clone();
-        v.push(blocks.as_ref().map_or(0.0, |b| b[i] as f64));
-        v
-    }).collect();
-    let mut removed = Vec::new();
-    if let Some(alpha) = a.eliminate {
-        let (t2, rem) = backward_elimination(&terms, alpha, true, |t| build(t, &y), &settings).map_err(Failure::bad_input)?;
-        terms = t2;
-        removed = rem.iter().map(|(t, p)| serde_json::json!({"term": t.name(&letters), "p": p})).collect();
-    }
-    let (f, x) = build(&terms, &y).map_err(Failure::bad_input)?;
     let ss = match a.ss_type {
         SsArg::Partial => SsType::Partial,
         SsArg::Sequential => SsType::Sequential,
     };
-    let table = if with_anova { Some(anova(&f, &x, &settings, ss).map_err(Failure::bad_input)?) } else { None };
-    let bc = if y_raw.iter().all(|v| *v > 0.0) {
-        let (xr, rr) = model_matrix(&terms, &coded, blocks.as_deref(), &letters).map_err(Failure::bad_input)?;
-        let cn = mrlab_doe::model::column_names(&terms, &rr, &letters);
-        box_cox(&y_raw, f.df_resid, |z| Ok(fit(&xr, z, &terms, &rr, &cn, 0.95)?.sse)).ok()
-    } else {
-        None
-    };
-    let stationary = if spec == ModelSpec::Quadratic { canonical(&f, k).ok() } else { None };
-    let model = if blocks.is_none() { Some(FittedModel::from_fit(&a.response, &letters, &coding, &f, transform)) } else { None };
+    let settings = StudySettings { factors: a.factors.clone(), response: a.response.clone(), model: spec, coding, transform, anova: with_anova.then_some(ss), eliminate: a.eliminate };
+    let st = run_study(&actual, &y_raw, blocks.as_deref(), &settings).map_err(Failure::bad_input)?;
+    let (f, table, bc, stationary, model, coding, letters) = (&st.fit, &st.anova, &st.box_cox, &st.canonical, &st.model, &st.coding, &st.letters);
+    let removed: Vec<serde_json::Value> = st.eliminated.iter().map(|(t, p)| serde_json::json!({"term": t, "p": p})).collect();
     if g.json {
         print_json(&serde_json::json!({
             "response": a.response, "factors": a.factors, "coding": coding, "transform": transform,
@@ -236,25 +185,24 @@ fn fit_or_anova(a: DoeFitArgs, g: &mut Global, with_anova: bool) -> Result<(), F
     }
     println!("{} on {} ({}), transform {}, coding {}", a.response, a.factors.join(", "), letters.join(", "), transform.name(), a.coding);
     if a.coding == "data" {
-        let desc: Vec<String> = a.factors.iter().enumerate().map(|(j, f)| if already_coded(&actual.iter().map(|r| r[j]).collect::<Vec<_>>()) { format!("{f}: already coded, kept") } else { format!("{f}: ({f} − {}) / {}", coding[j].0, coding[j].1) }).collect();
-        println!("coding applied: {}", desc.join("; "));
+        println!("coding applied: {}", st.coding_notes.join("; "));
     }
     println!("{:<14} {:>14} {:>12} {:>9} {:>10} {:>24} {:>8}", "term", "estimate", "std error", "t", "p", "95 % interval", "VIF");
     for c in &f.coefficients {
         println!("{:<14} {:>14.6} {:>12.5} {:>9.3} {:>10.4} {:>24} {:>8}", c.name, c.estimate, c.std_error, c.t, c.p, format!("[{:.4}, {:.4}]", c.ci.0, c.ci.1), crate::output::cell(c.vif, 3));
     }
     println!("R² {:.5}  adj R² {:.5}  pred R² {:.5}  std dev {:.5}  CV {:.2} %  adeq precision {:.2}", f.r2, f.adj_r2, f.pred_r2(), f.std_dev(), f.cv_percent(), f.adequate_precision());
-    if let Some(t) = &table {
+    if let Some(t) = table {
         println!("\nANOVA ({:?} SS)", t.ss_type);
         println!("{:<14} {:>14} {:>5} {:>14} {:>12} {:>10}", "source", "SS", "df", "MS", "F", "p");
         for r in &t.rows {
             println!("{:<14} {:>14.6} {:>5} {:>14} {:>12} {:>10}", r.source, r.ss, r.df, crate::output::cell(r.ms, 6), crate::output::cell(r.f, 4), crate::output::cell(r.p, 4));
         }
     }
-    if let Some(b) = &bc {
+    if let Some(b) = bc {
         println!("Box-Cox: lambda {:.2} (95 % {:.2} .. {:.2}), suggested {}", b.best, b.ci95.0, b.ci95.1, b.suggested);
     }
-    if let Some(s) = &stationary {
+    if let Some(s) = stationary {
         println!("stationary point (model units) {:?}: {} , predicted {:.5}, eigenvalues {:?}", s.xs, s.nature, s.y_at_xs, s.eigenvalues);
     }
     let flagged: Vec<String> = f.cases.iter().enumerate().filter(|(_, c)| c.cooks_d > 1.0 || c.ext_studentized.abs() > 3.5).map(|(i, c)| format!("run {} (R-student {:.2}, Cook's D {:.2})", i + 1, c.ext_studentized, c.cooks_d)).collect();

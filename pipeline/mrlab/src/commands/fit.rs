@@ -4,25 +4,41 @@ use std::path::Path;
 use anyhow::Context as _;
 use mrlab_fit::rheology::{FlowFitSettings, FlowModel, Residuals, fit_flow_curve, fit_global};
 use mrlab_fit::yield_law::{YieldLaw, select_by_aicc};
-use mrlab_ingest::{DatasetIndex, Quantity, Test, TestKind};
+use mrlab_ingest::select::{Filter, Subject};
+use mrlab_ingest::{DatasetIndex, Manifest, Quantity, Test, TestKind};
 
 use super::Global;
 use crate::cli::{FitCommand, FitRheologyArgs, FitYieldArgs, ModelArg, ResidualArg};
 use crate::output::{BadInput, Failure, print_json};
 
-/// Tests of an input: an ingest directory, a Parquet test, or any instrument file.
-pub fn load_tests(input: &Path) -> anyhow::Result<Vec<Test>> {
+/// Tests of an input: an ingest directory, a selection manifest, a Parquet test, or any
+/// instrument file; with a filter, only the tests it accepts.
+pub fn load_tests(input: &Path, filter: Option<&str>) -> anyhow::Result<Vec<Test>> {
+    let filter = filter.map(Filter::parse).transpose()?;
+    let keep = |t: &Test| filter.as_ref().is_none_or(|f| f.matches(&Subject { id: &t.id, kind: t.kind, conditions: &t.conditions }));
     if input.is_dir() {
         let idx = DatasetIndex::load(input)?;
         if idx.tests.is_empty() {
             return Err(BadInput(format!("{}: no index.json with tests (run mrlab ingest first)", input.display())).into());
         }
-        return idx.tests.iter().map(|e| Ok(mrlab_ingest::read_test(&input.join(&e.file))?.test)).collect();
+        let sel = mrlab_ingest::manifest::select(&idx, filter.as_ref());
+        return sel.iter().map(|e| Ok(mrlab_ingest::read_test(&input.join(&e.file))?.test)).collect();
+    }
+    if Manifest::sniff(input) {
+        let files = Manifest::load(input)?.files(input)?;
+        let mut out = Vec::new();
+        for f in files {
+            let t = mrlab_ingest::read_test(&f)?.test;
+            if keep(&t) {
+                out.push(t);
+            }
+        }
+        return Ok(out);
     }
     if input.extension().is_some_and(|e| e == "parquet") {
-        return Ok(vec![mrlab_ingest::read_test(input)?.test]);
+        return Ok(std::iter::once(mrlab_ingest::read_test(input)?.test).filter(keep).collect());
     }
-    Ok(mrlab_ingest::parse_file(input, None, None, None)?.tests)
+    Ok(mrlab_ingest::parse_file(input, None, None, None)?.tests.into_iter().filter(keep).collect())
 }
 
 fn label(t: &Test) -> String {
@@ -52,7 +68,7 @@ pub fn run(c: FitCommand, g: &mut Global) -> Result<(), Failure> {
 }
 
 fn rheology(a: FitRheologyArgs, g: &mut Global) -> Result<(), Failure> {
-    let tests = load_tests(&a.input).with_context(|| format!("reading {}", a.input.display()))?;
+    let tests = load_tests(&a.input, a.filter.as_deref()).with_context(|| format!("reading {}", a.input.display()))?;
     let curves: Vec<&Test> = tests.iter().filter(|t| t.kind == TestKind::FlowCurve).collect();
     if curves.is_empty() {
         return Err(Failure::bad_input(BadInput(format!("{}: no flow curves (shear stress vs shear rate) found", a.input.display()))));
@@ -126,7 +142,7 @@ fn rheology(a: FitRheologyArgs, g: &mut Global) -> Result<(), Failure> {
 }
 
 fn yield_current(a: FitYieldArgs, g: &mut Global) -> Result<(), Failure> {
-    let tests = load_tests(&a.input).with_context(|| format!("reading {}", a.input.display()))?;
+    let tests = load_tests(&a.input, a.filter.as_deref()).with_context(|| format!("reading {}", a.input.display()))?;
     let sweeps: Vec<&Test> = tests.iter().filter(|t| t.kind == TestKind::CurrentSweep).collect();
     if sweeps.is_empty() {
         return Err(Failure::bad_input(BadInput(format!("{}: no current sweeps (shear stress vs current) found", a.input.display()))));

@@ -4,6 +4,7 @@ mod damper;
 mod doe;
 mod fit;
 mod ingest;
+mod lab;
 mod optimize;
 mod regress;
 mod report;
@@ -37,5 +38,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Comfort(a) => vehicle::comfort(a, &mut g),
         Command::Simulate(c) => vehicle::simulate(c, &mut g),
         Command::View(a) => vehicle::view(a, &mut g),
+        Command::Lab(a) => lab::lab(a, &mut g),
+        Command::Datasets(c) => lab::datasets(c, &mut g),
     }
 }

@@ -1,0 +1,167 @@
+//! One response-surface study of a run table: coding, model matrix, fit, ANOVA, Box-Cox,
+//! stationary point and optional backward elimination, as `mrlab doe fit|anova` and the lab
+//! run perform it.
+
+use nalgebra::DMatrix;
+use serde::Serialize;
+
+use crate::anova::{AnovaTable, SsType, anova, backward_elimination};
+use crate::model::{ModelSpec, Term, column_names, model_matrix};
+use crate::regress::{Canonical, Fit, FittedModel, canonical, fit};
+use crate::transform::{BoxCox, Transform, box_cox};
+use crate::{DoeError, Result};
+
+/// How the factors are coded before the fit.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Coding {
+    /// Actual units (coefficients in the factors' units, as Design-Expert's "actual" equation).
+    Actual,
+    /// From each column's range to ±1, unless the column is already coded (levels symmetric
+    /// about 0 with a centre and ±1, such as a CCD with axial points at ±α): then it is kept.
+    Data,
+    /// Given (low, high) per factor mapped to ±1.
+    Ranges(Vec<(f64, f64)>),
+}
+
+/// What to fit.
+#[derive(Debug, Clone)]
+pub struct StudySettings {
+    /// Factor names (columns).
+    pub factors: Vec<String>,
+    /// Response name.
+    pub response: String,
+    /// Model.
+    pub model: ModelSpec,
+    /// Coding of the factors.
+    pub coding: Coding,
+    /// Response transform.
+    pub transform: Transform,
+    /// ANOVA sums of squares (none: no ANOVA).
+    pub anova: Option<SsType>,
+    /// Backward elimination at this p-value (hierarchical).
+    pub eliminate: Option<f64>,
+}
+
+/// The result of a study.
+#[derive(Debug, Clone, Serialize)]
+pub struct Study {
+    /// (centre, half-range) per factor.
+    pub coding: Vec<(f64, f64)>,
+    /// Per factor, how it was coded.
+    pub coding_notes: Vec<String>,
+    /// Names the model uses for the factors (letters when coded).
+    pub letters: Vec<String>,
+    /// Terms of the final model.
+    #[serde(skip)]
+    pub terms: Vec<Term>,
+    /// The regression.
+    pub fit: Fit,
+    /// ANOVA, when asked for.
+    pub anova: Option<AnovaTable>,
+    /// Box-Cox profile (positive responses).
+    pub box_cox: Option<BoxCox>,
+    /// Stationary point of a quadratic model.
+    pub canonical: Option<Canonical>,
+    /// Terms removed by elimination, with their p-values.
+    pub eliminated: Vec<(String, f64)>,
+    /// The prediction equation (designs without blocks).
+    pub model: Option<FittedModel>,
+}
+
+/// Levels symmetric about 0 that include the centre and ±1: a column already in coded units.
+pub fn already_coded(col: &[f64]) -> bool {
+    let has = |v: f64| col.iter().any(|x| (x - v).abs() < 1e-9);
+    let lo = col.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = col.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    has(0.0) && has(1.0) && has(-1.0) && (lo + hi).abs() < 1e-9 && col.iter().all(|x| has(-x))
+}
+
+/// Block numbers 1, 2, ... from block labels (sorted label order).
+pub fn block_numbers(labels: &[String]) -> Vec<usize> {
+    let mut uniq = labels.to_vec();
+    uniq.sort();
+    uniq.dedup();
+    labels.iter().map(|l| uniq.iter().position(|u| u == l).map_or(1, |p| p + 1)).collect()
+}
+
+/// Runs a study on the run table `actual` (one row per run, one value per factor), the raw
+/// response and optional block numbers.
+///
+/// # Errors
+/// Inconsistent sizes, a transform the response does not allow, a singular model.
+pub fn run_study(actual: &[Vec<f64>], y_raw: &[f64], blocks: Option<&[usize]>, s: &StudySettings) -> Result<Study> {
+    let k = s.factors.len();
+    if k == 0 {
+        return Err(DoeError::Model("no factors given".into()));
+    }
+    if actual.len() != y_raw.len() || actual.iter().any(|r| r.len() != k) || blocks.is_some_and(|b| b.len() != y_raw.len()) {
+        return Err(DoeError::Data(format!("{} runs of factors, {} responses{}", actual.len(), y_raw.len(), blocks.map_or(String::new(), |b| format!(", {} block labels", b.len())))));
+    }
+    let y = s.transform.apply(y_raw)?;
+    let col = |j: usize| -> Vec<f64> { actual.iter().map(|r| r[j]).collect() };
+    let mut notes = Vec::new();
+    let coding: Vec<(f64, f64)> = match &s.coding {
+        Coding::Actual => vec![(0.0, 1.0); k],
+        Coding::Data => (0..k)
+            .map(|j| {
+                let c = col(j);
+                if already_coded(&c) {
+                    notes.push(format!("{}: already coded, kept", s.factors[j]));
+                    return (0.0, 1.0);
+                }
+                let lo = c.iter().copied().fold(f64::INFINITY, f64::min);
+                let hi = c.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                let (m, h) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+                notes.push(format!("{}: ({} − {m}) / {h}", s.factors[j], s.factors[j]));
+                (m, h)
+            })
+            .collect(),
+        Coding::Ranges(r) => {
+            if r.len() != k {
+                return Err(DoeError::Model(format!("{} coding ranges for {k} factors", r.len())));
+            }
+            r.iter().map(|(lo, hi)| (0.5 * (lo + hi), 0.5 * (hi - lo))).collect()
+        }
+    };
+    if coding.iter().any(|(_, h)| !(h.abs() > 0.0) || !h.is_finite()) {
+        return Err(DoeError::Data("a factor has a single level: it cannot be coded".into()));
+    }
+    let coded: Vec<Vec<f64>> = actual.iter().map(|r| r.iter().zip(&coding).map(|(x, (c, h))| (x - c) / h).collect()).collect();
+    let letters: Vec<String> = if s.coding == Coding::Actual { s.factors.clone() } else { (0..k).map(|i| char::from(b'A' + (i % 26) as u8).to_string()).collect() };
+    let mut terms = s.model.terms(k);
+    if blocks.is_some() {
+        terms.insert(1, Term::Block);
+    }
+    let build = |t: &[Term], yv: &[f64]| -> Result<(Fit, DMatrix<f64>)> {
+        let (x, r) = model_matrix(t, &coded, blocks, &letters)?;
+        let cn = column_names(t, &r, &letters);
+        Ok((fit(&x, yv, t, &r, &cn, 0.95)?, x))
+    };
+    let settings: Vec<Vec<f64>> = coded
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let mut v = r.clone();
+            v.push(blocks.map_or(0.0, |b| b[i] as f64));
+            v
+        })
+        .collect();
+    let mut eliminated = Vec::new();
+    if let Some(alpha) = s.eliminate {
+        let (t2, rem) = backward_elimination(&terms, alpha, true, |t| build(t, &y), &settings)?;
+        terms = t2;
+        eliminated = rem.iter().map(|(t, p)| (t.name(&letters), *p)).collect();
+    }
+    let (f, x) = build(&terms, &y)?;
+    let table = s.anova.map(|ss| anova(&f, &x, &settings, ss)).transpose()?;
+    let bc = if y_raw.iter().all(|v| *v > 0.0) {
+        let (xr, rr) = model_matrix(&terms, &coded, blocks, &letters)?;
+        let cn = column_names(&terms, &rr, &letters);
+        box_cox(y_raw, f.df_resid, |z| Ok(fit(&xr, z, &terms, &rr, &cn, 0.95)?.sse)).ok()
+    } else {
+        None
+    };
+    let stationary = if s.model == ModelSpec::Quadratic { canonical(&f, k).ok() } else { None };
+    let model = if blocks.is_none() { Some(FittedModel::from_fit(&s.response, &letters, &coding, &f, s.transform)) } else { None };
+    Ok(Study { coding, coding_notes: notes, letters, terms, fit: f, anova: table, box_cox: bc, canonical: stationary, eliminated, model })
+}

@@ -1,0 +1,522 @@
+//! What runs on each kind of test.
+
+use std::collections::BTreeMap;
+
+use mrlab_core::Progress;
+use mrlab_damper::analysis::{AnalysisSettings, TestAnalysis};
+use mrlab_damper::identify::{Identified, cross_validate, identify, identify_global, refine_global};
+use mrlab_damper::law::fit_laws;
+use mrlab_damper::model::Layout;
+use mrlab_damper::saved::{Fitted, SavedModel};
+use mrlab_damper::RigRecord;
+use mrlab_fit::rheology::{FlowFitSettings, FlowModel, GlobalFlowFit, fit_flow_curve, fit_global};
+use mrlab_fit::stats::akaike_weights;
+use mrlab_fit::yield_law::{YieldLaw, select_by_aicc};
+use mrlab_ingest::{Conditions, ParsedFile, Quantity, Test, TestKind};
+use mrlab_repro::rig::{GroupKey, groups, parallel_map, record_from_test};
+use serde::{Deserialize, Serialize};
+
+use crate::cache::Cache;
+use crate::results::{CeqLaws, CurrentSweep, DamperGlobal, Estimate, FlowCurve, FlowGlobal, FoundTest, InputFile, LabResults, ModelResult, Reuse, RigTest, opt};
+use crate::{LabSettings, MODELS_DIR, Result};
+
+fn kind_name(k: TestKind) -> String {
+    serde_json::to_value(k).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default()
+}
+
+/// Up to 4 significant digits without trailing zeros (`1 Hz`, `0.25 A`, `12.5 mm`).
+fn sig(v: f64) -> String {
+    let s = mrlab_report::fmt_sig(v, 4);
+    if s.contains('.') && !s.contains('e') { s.trim_end_matches('0').trim_end_matches('.').to_owned() } else { s }
+}
+
+/// Conditions as a compact, stable text (also the key that matches tests across runs).
+pub fn conditions_text(c: &Conditions) -> String {
+    let mut p = Vec::new();
+    if let Some(s) = &c.sample {
+        p.push(format!("sample {s}"));
+    }
+    let mut num = |name: &str, v: Option<f64>, scale: f64, unit: &str| {
+        if let Some(v) = v {
+            p.push(format!("{name} {}{unit}", sig(v * scale)));
+        }
+    };
+    num("I", c.current_a, 1.0, " A");
+    num("f", c.frequency_hz, 1.0, " Hz");
+    num("X", c.amplitude_m, 1e3, " mm");
+    num("gap", c.gap_m, 1e3, " mm");
+    num("H", c.field, 1.0, "");
+    num("rate", c.shear_rate_1_s, 1.0, " 1/s");
+    num("T", c.temperature_k.map(|k| k - 273.15), 1.0, " °C");
+    num("phi", c.volume_fraction, 100.0, " %");
+    for (k, v) in &c.other {
+        p.push(format!("{k} {v}"));
+    }
+    p.join(", ")
+}
+
+/// Keys that identify a unit of data across runs: its conditions, or the test id when it has
+/// none; repeated keys get `#2`, `#3`...
+struct Keys(BTreeMap<String, usize>);
+
+impl Keys {
+    fn key(&mut self, stage: &str, t: &Test) -> String {
+        let c = conditions_text(&t.conditions);
+        let base = format!("{stage}: {}", if c.is_empty() { t.id.clone() } else { c });
+        let n = self.0.entry(base.clone()).or_insert(0);
+        *n += 1;
+        if *n == 1 { base } else { format!("{base} #{n}") }
+    }
+}
+
+fn est(name: &str, unit: &str, value: f64, se: f64, ci: (f64, f64)) -> Estimate {
+    Estimate { name: name.to_owned(), unit: unit.to_owned(), value, std_error: opt(se), lo: opt(ci.0), hi: opt(ci.1) }
+}
+
+fn with_weights(mut fits: Vec<ModelResult>) -> Vec<ModelResult> {
+    fits.sort_by(|a, b| a.aicc.unwrap_or(f64::INFINITY).total_cmp(&b.aicc.unwrap_or(f64::INFINITY)));
+    let a: Vec<f64> = fits.iter().map(|f| f.aicc.unwrap_or(f64::INFINITY)).collect();
+    if a.iter().all(|v| v.is_finite()) {
+        for (f, w) in fits.iter_mut().zip(akaike_weights(&a)) {
+            f.weight = opt(w);
+        }
+    }
+    fits
+}
+
+/// A damper fit as a model result.
+pub(crate) fn damper_result(id: &Identified) -> ModelResult {
+    let m = id.per_record.first().map(|p| &p.1);
+    let params = id
+        .estimates
+        .iter()
+        .map(|e| if e.fixed { Estimate { name: e.name.clone(), unit: e.unit.clone(), value: e.value, std_error: None, lo: None, hi: None } } else { est(&e.name, &e.unit, e.value, e.std_error, e.interval) })
+        .collect();
+    let median = mrlab_damper::metrics::median(id.per_record.iter().map(|p| p.1.nrmse));
+    ModelResult {
+        model: id.model.name().to_owned(),
+        params,
+        n: id.per_record.iter().map(|p| p.1.samples).sum(),
+        rmse: if id.per_record.len() == 1 { m.and_then(|m| opt(m.rmse_n)) } else { None },
+        r2: if id.per_record.len() == 1 { m.and_then(|m| opt(m.r2)) } else { None },
+        aicc: None,
+        weight: None,
+        nrmse: opt(median),
+    }
+}
+
+fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    if !(lo > 0.0 && hi > lo) {
+        return vec![lo, hi];
+    }
+    (0..n).map(|k| lo * (hi / lo).powf(k as f64 / (n - 1) as f64)).collect()
+}
+
+#[derive(Serialize, Deserialize)]
+struct GlobalCached {
+    identified: Identified,
+    folds: Vec<(String, f64)>,
+    how: String,
+}
+
+/// A rig test ready for fitting.
+struct Rig<'a> {
+    test: &'a Test,
+    sha: String,
+    source: String,
+    record: RigRecord,
+    analysis: Option<TestAnalysis>,
+    key: String,
+}
+
+pub(crate) fn analyze(s: &LabSettings, files: &[ParsedFile], cache: &mut Cache, progress: &mut dyn Progress) -> Result<LabResults> {
+    let mut keys = Keys(BTreeMap::new());
+    let mut warnings: Vec<String> = files.iter().flat_map(|f| f.warnings.iter().map(move |w| format!("{}: {w}", f.path.display()))).collect();
+    let mut found = Vec::new();
+    let mut flow_curves = Vec::new();
+    let mut current_sweeps = Vec::new();
+    let mut rigs: Vec<Rig<'_>> = Vec::new();
+    let total: usize = files.iter().map(|f| f.tests.len()).sum();
+    progress.start("lab: flow curves, sweeps, rig analysis", Some(total as u64));
+    for f in files {
+        let source = f.path.to_string_lossy().into_owned();
+        for t in &f.tests {
+            let analysis = match t.kind {
+                TestKind::FlowCurve => {
+                    let key = keys.key("flow curve", t);
+                    let ck = format!("flow|{}|{}", f.sha256, t.id);
+                    let fc = match cache.get::<FlowCurve>("flow curves", &ck) {
+                        Some(mut fc) => {
+                            fc.key = key;
+                            fc.source.clone_from(&source);
+                            Some(fc)
+                        }
+                        None => {
+                            let fc = flow_curve(t, &source, key);
+                            if let Some(fc) = &fc {
+                                cache.put(&ck, fc)?;
+                            }
+                            fc
+                        }
+                    };
+                    match fc {
+                        Some(fc) => {
+                            for m in &fc.failed {
+                                warnings.push(format!("{}: {m}", t.id));
+                            }
+                            flow_curves.push(fc);
+                            "flow-curve models ranked by AICc, global fit per sample".to_owned()
+                        }
+                        None => "not analysed: fewer than 3 points with positive stress".to_owned(),
+                    }
+                }
+                TestKind::CurrentSweep => {
+                    let key = keys.key("current sweep", t);
+                    match current_sweep(t, &source, key) {
+                        Some(cs) => {
+                            current_sweeps.push(cs);
+                            "yield-stress laws of the current ranked by AICc".to_owned()
+                        }
+                        None => "not analysed: fewer than 5 points".to_owned(),
+                    }
+                }
+                TestKind::DamperRig => match record_from_test(t, &source, &f.sha256) {
+                    Ok(record) => {
+                        let analysis = mrlab_damper::analysis::analyze_for_fit(&record, &AnalysisSettings::default());
+                        let key = keys.key("rig test", t);
+                        match analysis {
+                            Ok(a) => {
+                                rigs.push(Rig { test: t, sha: f.sha256.clone(), source: source.clone(), record, analysis: a, key });
+                                "rig analysis, Ceq(I), damper models per test and global".to_owned()
+                            }
+                            Err(e) => {
+                                warnings.push(format!("{}: rig analysis failed: {e}", t.id));
+                                format!("not analysed: {e}")
+                            }
+                        }
+                    }
+                    Err(e) => {
+                        warnings.push(format!("{}: {e}", t.id));
+                        format!("not analysed: {e}")
+                    }
+                },
+                TestKind::Table => "not analysed: a generic table (DOE run tables are fitted with `mrlab doe fit`; the data are in tables/)".to_owned(),
+                k => format!("not analysed: the lab run has no model for {} tests yet (the data are in tables/)", kind_name(k).replace('_', " ")),
+            };
+            found.push(FoundTest { id: t.id.clone(), kind: kind_name(t.kind), source: source.clone(), rows: t.n_rows(), conditions: conditions_text(&t.conditions), analysis });
+            progress.advance(1);
+        }
+    }
+    progress.finish();
+    let flow_global = flow_globals(&flow_curves, files, cache, &mut warnings)?;
+    let (rig_tests, ceq_laws, damper_global) = damper(s, &rigs, cache, &mut warnings, progress)?;
+    Ok(LabResults {
+        format_version: crate::results::FORMAT_VERSION,
+        mrlab_version: env!("CARGO_PKG_VERSION").into(),
+        settings_fingerprint: String::new(),
+        files: files.iter().map(|f| InputFile { path: f.path.to_string_lossy().into_owned(), sha256: f.sha256.clone(), format: f.format.parser_name().to_owned(), tests: f.tests.len(), warnings: f.warnings.clone() }).collect(),
+        skipped: Vec::new(),
+        ignored: Vec::new(),
+        tests: found,
+        flow_curves,
+        flow_global,
+        current_sweeps,
+        rig_tests,
+        ceq_laws,
+        damper_global,
+        doe: Vec::new(),
+        warnings,
+        reuse: Reuse::default(),
+        comparison: None,
+    })
+}
+
+fn flow_points(t: &Test) -> Option<(Vec<f64>, Vec<f64>)> {
+    let (rate, tau) = (t.column(Quantity::ShearRate)?, t.column(Quantity::ShearStress)?);
+    let (g, ta): (Vec<f64>, Vec<f64>) = rate.values.iter().zip(&tau.values).filter(|(g, t)| g.is_finite() && t.is_finite() && **g > 0.0 && **t > 0.0).map(|(g, t)| (*g, *t)).unzip();
+    (g.len() >= 3).then_some((g, ta))
+}
+
+fn group_of(t: &Test, source: &str) -> String {
+    t.conditions.sample.clone().unwrap_or_else(|| source.to_owned())
+}
+
+fn flow_curve(t: &Test, source: &str, key: String) -> Option<FlowCurve> {
+    let (g, ta) = flow_points(t)?;
+    let mut fits = Vec::new();
+    let mut failed = Vec::new();
+    let mut best: Option<(f64, mrlab_fit::rheology::FlowFit)> = None;
+    for m in FlowModel::ALL {
+        match fit_flow_curve(&g, &ta, &FlowFitSettings::new(m)) {
+            Ok(f) => {
+                if best.as_ref().is_none_or(|b| f.gof.aicc < b.0) {
+                    best = Some((f.gof.aicc, f.clone()));
+                }
+                fits.push(ModelResult {
+                    model: m.name().to_owned(),
+                    params: f.params.iter().map(|p| est(&p.name, &p.unit, p.value, p.std_error, p.ci95)).collect(),
+                    n: f.gof.n,
+                    rmse: opt(f.gof.rmse),
+                    r2: opt(f.gof.r2),
+                    aicc: opt(f.gof.aicc),
+                    weight: None,
+                    nrmse: None,
+                });
+            }
+            Err(e) => failed.push(format!("{} fit failed: {e}", m.name())),
+        }
+    }
+    let (lo, hi) = g.iter().fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(*v), b.max(*v)));
+    let best_curve = best.map(|(_, f)| log_grid(lo, hi, 40).into_iter().map(|x| (x, f.predict(x))).collect()).unwrap_or_default();
+    Some(FlowCurve {
+        test: t.id.clone(),
+        key,
+        source: source.to_owned(),
+        group: group_of(t, source),
+        field: t.conditions.field,
+        temperature_k: t.conditions.temperature_k,
+        points: g.len(),
+        fits: with_weights(fits),
+        failed,
+        data: g.into_iter().zip(ta).collect(),
+        best_curve,
+    })
+}
+
+fn current_sweep(t: &Test, source: &str, key: String) -> Option<CurrentSweep> {
+    let (i, tau) = (t.column(Quantity::Current)?, t.column(Quantity::ShearStress)?);
+    let (x, y): (Vec<f64>, Vec<f64>) = i.values.iter().zip(&tau.values).filter(|(a, b)| a.is_finite() && b.is_finite()).map(|(a, b)| (*a, *b)).unzip();
+    if x.len() < 5 {
+        return None;
+    }
+    let ranked = select_by_aicc(&x, &y, &[YieldLaw::Polynomial(4), YieldLaw::Polynomial(3), YieldLaw::Tanh, YieldLaw::TanhLinear]);
+    let fits = ranked
+        .iter()
+        .map(|(f, w)| ModelResult {
+            model: f.law.name(),
+            params: f.params.iter().map(|p| est(&p.name, &p.unit, p.value, p.std_error, p.ci95)).collect(),
+            n: f.gof.n,
+            rmse: opt(f.gof.rmse),
+            r2: opt(f.gof.r2),
+            aicc: opt(f.gof.aicc),
+            weight: opt(*w),
+            nrmse: None,
+        })
+        .collect();
+    Some(CurrentSweep { test: t.id.clone(), key, source: source.to_owned(), fits, data: x.into_iter().zip(y).collect() })
+}
+
+fn flow_globals(curves: &[FlowCurve], files: &[ParsedFile], cache: &mut Cache, warnings: &mut Vec<String>) -> Result<Vec<FlowGlobal>> {
+    // the measured points of every curve, by test id (from the parsed files, not the summaries)
+    let by_id: BTreeMap<&str, &Test> = files.iter().flat_map(|f| f.tests.iter()).map(|t| (t.id.as_str(), t)).collect();
+    let sha_of: BTreeMap<&str, &str> = files.iter().flat_map(|f| f.tests.iter().map(move |t| (t.id.as_str(), f.sha256.as_str()))).collect();
+    let mut groups: BTreeMap<&str, Vec<&FlowCurve>> = BTreeMap::new();
+    for c in curves {
+        groups.entry(c.group.as_str()).or_default().push(c);
+    }
+    let mut out = Vec::new();
+    for (group, cs) in groups {
+        if cs.len() < 2 {
+            continue;
+        }
+        let members: Vec<String> = cs.iter().map(|c| format!("{}:{}", sha_of.get(c.test.as_str()).copied().unwrap_or(""), c.test)).collect();
+        let ck = format!("flow-global|{group}|{}", members.join(","));
+        if let Some(g) = cache.get::<Option<FlowGlobal>>("global flow fits", &ck) {
+            out.extend(g);
+            continue;
+        }
+        let data: Vec<(Vec<f64>, Vec<f64>)> = cs.iter().filter_map(|c| by_id.get(c.test.as_str()).and_then(|t| flow_points(t))).collect();
+        let mut best: Option<(String, GlobalFlowFit)> = None;
+        for m in FlowModel::ALL {
+            match fit_global(&data, &FlowFitSettings::new(m)) {
+                Ok(g) => {
+                    if best.as_ref().is_none_or(|b| g.gof.aicc < b.1.gof.aicc) {
+                        best = Some((m.name().to_owned(), g));
+                    }
+                }
+                Err(e) => warnings.push(format!("global {} fit of {group} failed: {e}", m.name())),
+            }
+        }
+        let g = best.map(|(model, g)| FlowGlobal {
+            group: group.to_owned(),
+            model,
+            shared: g.shared.iter().map(|p| est(&p.name, &p.unit, p.value, p.std_error, p.ci95)).collect(),
+            yield_stress: g.yield_stress.iter().zip(&cs).map(|(p, c)| (c.test.clone(), c.field, est(&p.name, &p.unit, p.value, p.std_error, p.ci95))).collect(),
+            aicc: opt(g.gof.aicc),
+            rmse: opt(g.gof.rmse),
+        });
+        cache.put(&ck, &g)?;
+        out.extend(g);
+    }
+    Ok(out)
+}
+
+type DamperOut = (Vec<RigTest>, Vec<CeqLaws>, Vec<DamperGlobal>);
+
+fn damper(s: &LabSettings, rigs: &[Rig<'_>], cache: &mut Cache, warnings: &mut Vec<String>, progress: &mut dyn Progress) -> Result<DamperOut> {
+    if rigs.is_empty() {
+        return Ok((Vec::new(), Vec::new(), Vec::new()));
+    }
+    let pairs: Vec<(&RigRecord, Option<&TestAnalysis>)> = rigs.iter().map(|r| (&r.record, r.analysis.as_ref())).collect();
+    // per test, every model: cached by source sha256 and test id
+    let mut per: BTreeMap<&'static str, Vec<Identified>> = BTreeMap::new();
+    for &m in &s.damper_per_test {
+        let cks: Vec<String> = rigs.iter().map(|r| format!("damper|{}|{}|{}", m.name(), r.sha, r.test.id)).collect();
+        let mut got: Vec<Option<Identified>> = cks.iter().map(|k| cache.get::<Identified>("per-test damper fits", k)).collect();
+        let todo: Vec<usize> = (0..rigs.len()).filter(|&i| got[i].is_none()).collect();
+        if !todo.is_empty() {
+            progress.start(&format!("lab: {} per test", m.name()), Some(todo.len() as u64));
+            let layout = Layout::per_test(m);
+            let fitted = parallel_map(todo.len(), |k| identify(m, layout.clone(), &[pairs[todo[k]]], &s.identify, None, &mut ()), progress);
+            progress.finish();
+            for (k, r) in todo.iter().zip(fitted) {
+                match r {
+                    Ok(id) => {
+                        cache.put(&cks[*k], &id)?;
+                        got[*k] = Some(id);
+                    }
+                    Err(e) => warnings.push(format!("{}: {} fit failed: {e}", rigs[*k].test.id, m.name())),
+                }
+            }
+        }
+        if got.iter().all(Option::is_some) {
+            per.insert(m.name(), got.into_iter().flatten().collect());
+        } else {
+            warnings.push(format!("{}: not every rig test could be fitted, so no global {} model", m.name(), m.name()));
+            // keep the per-test results that exist for the table
+            let partial: Vec<Identified> = got.into_iter().flatten().collect();
+            if partial.len() == rigs.len() {
+                per.insert(m.name(), partial);
+            }
+        }
+    }
+    // the per-test table
+    let mut rig_tests = Vec::new();
+    for (k, r) in rigs.iter().enumerate() {
+        let a = r.analysis.as_ref();
+        let models = s.damper_per_test.iter().filter_map(|m| per.get(m.name()).map(|v| damper_result(&v[k]))).collect();
+        rig_tests.push(RigTest {
+            test: r.test.id.clone(),
+            key: r.key.clone(),
+            source: r.source.clone(),
+            command: a.and_then(|a| a.command).or_else(|| match &r.record.command {
+                mrlab_damper::Command::Constant { value, .. } => Some(*value),
+                mrlab_damper::Command::Series { .. } => None,
+            }),
+            command_unit: r.record.command.kind().unit().to_owned(),
+            frequency_hz: a.map(|a| a.excitation.frequency_hz),
+            amplitude_m: a.map(|a| a.excitation.amplitude),
+            cycles: a.map_or((0, 0), |a| (a.cycles.len(), a.cycles_found)),
+            metrics: a.map(|a| a.summary.iter().map(|(n, sp)| (n.clone(), sp.mean, sp.sd)).collect()).unwrap_or_default(),
+            models,
+            note: a.is_none().then(|| "not a steady sinusoid (random or stepped excitation): no cycle metrics; models are fitted over the whole record".to_owned()),
+        });
+    }
+    // Ceq(I) per amplitude and frequency
+    let mut ceq_laws = Vec::new();
+    for (label, idx) in groups(&pairs, GroupKey::Condition) {
+        let pts: Vec<(f64, f64, f64)> = idx
+            .iter()
+            .filter_map(|&i| {
+                let a = rigs[i].analysis.as_ref()?;
+                let c = a.metric("ceq_n_s_m")?;
+                Some((a.command?, c.mean, c.sd))
+            })
+            .collect();
+        if pts.len() < 3 {
+            continue;
+        }
+        let (i, c): (Vec<f64>, Vec<f64>) = pts.iter().map(|p| (p.0, p.1)).unzip();
+        let sd: Vec<f64> = pts.iter().map(|p| p.2).collect();
+        let Ok(fits) = fit_laws(&i, &c, Some(&sd)) else { continue };
+        let (lo, hi) = i.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+        let best_curve = fits.first().map(|f| (0..30).map(|k| lo + (hi - lo) * k as f64 / 29.0).map(|x| (x, f.law.eval(&f.fit.params, x))).collect()).unwrap_or_default();
+        let results = fits
+            .iter()
+            .map(|f| ModelResult {
+                model: f.law.formula().to_owned(),
+                params: f.law.param_names().iter().enumerate().map(|(j, n)| est(n, "", f.fit.params[j], f.fit.std_errors.get(j).copied().unwrap_or(f64::NAN), f.fit.intervals.get(j).copied().unwrap_or((f64::NAN, f64::NAN)))).collect(),
+                n: pts.len(),
+                rmse: opt(f.rmse),
+                r2: None,
+                aicc: opt(f.aicc),
+                weight: None,
+                nrmse: None,
+            })
+            .collect();
+        ceq_laws.push(CeqLaws { group: label, points: pts, fits: with_weights(results), best_curve });
+    }
+    // global models over the tests of the most common command kind
+    let mut by_kind: BTreeMap<&'static str, Vec<usize>> = BTreeMap::new();
+    for (i, r) in rigs.iter().enumerate() {
+        by_kind.entry(r.record.command.kind().unit()).or_default().push(i);
+    }
+    let Some((unit, train)) = by_kind.into_iter().max_by_key(|(_, v)| v.len()) else { return Ok((rig_tests, ceq_laws, Vec::new())) };
+    let mut damper_global = Vec::new();
+    if train.len() < 2 {
+        warnings.push("fewer than two rig tests with the same kind of command: no global damper model".into());
+        return Ok((rig_tests, ceq_laws, damper_global));
+    }
+    if train.len() < rigs.len() {
+        warnings.push(format!("the global damper models use the {} tests commanded in {unit}; the others are fitted per test only", train.len()));
+    }
+    let tp: Vec<(&RigRecord, Option<&TestAnalysis>)> = train.iter().map(|&i| pairs[i]).collect();
+    let refs: Vec<&RigRecord> = tp.iter().map(|p| p.0).collect();
+    let members: Vec<String> = train.iter().map(|&i| format!("{}:{}", rigs[i].sha, rigs[i].test.id)).collect();
+    let models_dir = s.out_dir.join(MODELS_DIR);
+    std::fs::create_dir_all(&models_dir).map_err(|e| crate::LabError::Io { op: "creating", path: models_dir.clone(), source: e })?;
+    for &m in &s.damper_global {
+        let Some(per_m) = per.get(m.name()) else { continue };
+        let per_refs: Vec<&Identified> = train.iter().map(|&i| &per_m[i]).collect();
+        let cv = s.cross_validated.contains(&m);
+        let ck = format!("damper-global|{}|{unit}|cv {cv}|{}", m.name(), members.join(","));
+        let cached = match cache.get::<GlobalCached>("global damper models", &ck) {
+            Some(mut c) => {
+                c.how = "reused".into();
+                c
+            }
+            None => {
+                progress.start(&format!("lab: {} global", m.name()), None);
+                let layout = Layout::global(m, s.identify.law, s.identify.dependent.as_deref(), s.identify.rig_mass, unit);
+                let previous: Option<Identified> = cache.latest(&format!("global-{}-{unit}", m.name()));
+                let (identified, how) = match previous.filter(|p| p.theta.len() == layout.len() && p.layout == layout) {
+                    Some(p) => (refine_global(m, layout, &tp, &p.theta, &s.identify, &mut ())?, "refined".to_owned()),
+                    None => (identify_global(m, layout, &tp, &per_refs, &s.identify, &mut ())?, "search".to_owned()),
+                };
+                let folds = if cv {
+                    // folds are independent fits (each with its own search): run them in parallel
+                    let gr = groups(&tp, s.cv_key);
+                    let res = parallel_map(gr.len(), |k| cross_validate(m, &tp, &per_refs, &gr[k..=k], &s.identify, unit, &mut ()), &mut mrlab_core::NullProgress);
+                    let mut folds = Vec::new();
+                    for r in res {
+                        folds.extend(r?.into_iter().map(|f| (f.label, f.median_nrmse)));
+                    }
+                    folds
+                } else {
+                    Vec::new()
+                };
+                progress.finish();
+                let c = GlobalCached { identified, folds, how };
+                cache.put(&ck, &c)?;
+                c
+            }
+        };
+        cache.set_latest(&format!("global-{}-{unit}", m.name()), &cached.identified)?;
+        let file = format!("{}/{}_global.json", MODELS_DIR, m.name());
+        let saved = SavedModel::new("global", &refs, cached.identified.per_record.clone(), Fitted::Parametric(Box::new(cached.identified.clone())), &s.identify);
+        saved.save(&s.out_dir.join(&file))?;
+        // each training test predicted by the model as saved, over the same window as
+        // `mrlab damper predict` (the fit itself works on fewer cycles)
+        let per_test_nrmse: Vec<(String, f64)> = tp.iter().map(|(r, a)| (r.id.clone(), saved.predict(r, *a).2.nrmse)).collect();
+        damper_global.push(DamperGlobal {
+            model: m.name().to_owned(),
+            training: train.iter().map(|&i| rigs[i].test.id.clone()).collect(),
+            fit: ModelResult { nrmse: opt(mrlab_damper::metrics::median(per_test_nrmse.iter().map(|p| p.1))), ..damper_result(&cached.identified) },
+            per_test_nrmse,
+            cross_validation: cached.folds,
+            model_file: file,
+            how: cached.how,
+        });
+    }
+    Ok((rig_tests, ceq_laws, damper_global))
+}
