@@ -28,7 +28,7 @@ CH5_INPUTS := $(wildcard datasets/thesis/table_5_*.csv) $(wildcard datasets/reco
 CH8_INPUTS := $(wildcard datasets/thesis/table_8_*.csv) datasets/params/ch8.toml $(CLAIMS) \
 	$(wildcard ../shared/data/opencrg-belgian-block/belgian_block.crg)
 
-.PHONY: all index test bench clean lab $(CHAPTERS) help
+.PHONY: all index test lint bench clean lab $(CHAPTERS) help
 
 all: $(REPORTS)/index.html
 
@@ -36,6 +36,7 @@ help:
 	@echo "make          regenerate every chapter report and reports/index.html"
 	@echo "make chN      regenerate one chapter (available: $(CHAPTERS))"
 	@echo "make test     run the whole test suite"
+	@echo "make lint     rustfmt check and clippy with warnings as errors (every target, benches included)"
 	@echo "make bench    run the benchmarks (Rust vs Python peers, figures for the README)"
 	@echo "make lab DATA=folder [BASELINE=earlier-out] [LAB_OUT=out]"
 	@echo "              re-fit every instrument file in a folder (default: a demo folder from ../shared/data)"
@@ -76,6 +77,12 @@ ifeq ($(DATA),$(LAB_DEMO))
 	scripts/lab-demo.sh $(LAB_DEMO)
 endif
 	$(BIN) lab $(DATA) --out $(LAB_OUT) $(if $(BASELINE),--baseline $(BASELINE))
+
+# formatting (rustfmt.toml) and clippy on every target, benches and tests included, warnings as
+# errors; tests may unwrap (clippy.toml and their crate roots say so)
+lint:
+	$(CARGO) fmt --all --check
+	$(CARGO) clippy --release --locked --workspace --all-targets -- -D warnings
 
 bench: $(BIN)
 	MRLAB_BIN=$(BIN) pipeline/mrlab-bench/run.sh

@@ -13,8 +13,14 @@ fn json(args: &[&str]) -> serde_json::Value {
 #[test]
 fn regress_reproduces_table_4_6() {
     let v = json(&[
-        "regress", "--json", "--input", "datasets/thesis/table_4_7_doe_fluid.csv", "--response", "shear_stress_pa",
-        "--terms", "gap_mm + particle_pct + current_a + gap_mm:particle_pct + gap_mm:current_a + particle_pct:current_a + gap_mm^2 + particle_pct^2 + current_a^2",
+        "regress",
+        "--json",
+        "--input",
+        "datasets/thesis/table_4_7_doe_fluid.csv",
+        "--response",
+        "shear_stress_pa",
+        "--terms",
+        "gap_mm + particle_pct + current_a + gap_mm:particle_pct + gap_mm:current_a + particle_pct:current_a + gap_mm^2 + particle_pct^2 + current_a^2",
     ]);
     let published = [44468.49, 2561.72, -3026.73, 108.92, -116.71, -1634.89, 81.46, 934.58, 51.41, 217.35];
     let c = v["coefficients"].as_array().unwrap();
@@ -84,4 +90,25 @@ fn analysis_commands_reject_bad_input_with_exit_2() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("expected a number in column 'p'"));
     let o = mrlab(&["optimize", "pso", "--objective", "thesis-nothing"]);
     assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn nsga2_from_the_cli_prints_the_zdt_front_and_its_hypervolume() {
+    let o = mrlab_e2e::mrlab(&["optimize", "nsga2", "--problem", "zdt3", "--evaluations", "25000", "--seed", "4", "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let (hv, exact) = (v["hypervolume_archive"].as_f64().unwrap(), v["hypervolume_exact"].as_f64().unwrap());
+    // the exact value is the staircase of 200 001 points of the analytic front (1.3318 for
+    // the reference (1.1, 1.1)); the run's offline Pareto set within 1 % of it
+    assert!((exact - 1.33176).abs() < 1e-4, "{exact}");
+    assert!((exact - hv) / exact < 0.01 && hv <= exact, "{hv} vs {exact}");
+    // every point of the front lies on one of ZDT3's five arcs: f2 = 1 − √f1 − f1 sin(10π f1)
+    for p in v["front"].as_array().unwrap() {
+        let (f1, f2) = (p[0].as_f64().unwrap(), p[1].as_f64().unwrap());
+        let on = 1.0 - f1.sqrt() - f1 * (10.0 * std::f64::consts::PI * f1).sin();
+        assert!(f2 >= on - 1e-12 && f2 - on < 0.05, "({f1}, {f2}) vs the front's {on}");
+    }
+    let o = mrlab_e2e::mrlab(&["optimize", "nsga2", "--problem", "zdt9"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("expected zdt1, zdt2 or zdt3"));
 }

@@ -7,14 +7,8 @@ fn help_shows_examples_for_every_subcommand() {
     let top = mrlab(&["--help"]);
     assert_eq!(top.status.code(), Some(0));
     let text = String::from_utf8_lossy(&top.stdout);
-    let subcommands: Vec<&str> = text
-        .lines()
-        .skip_while(|l| !l.starts_with("Commands:"))
-        .skip(1)
-        .take_while(|l| l.starts_with("  "))
-        .filter_map(|l| l.split_whitespace().next())
-        .filter(|c| *c != "help")
-        .collect();
+    let subcommands: Vec<&str> =
+        text.lines().skip_while(|l| !l.starts_with("Commands:")).skip(1).take_while(|l| l.starts_with("  ")).filter_map(|l| l.split_whitespace().next()).filter(|c| *c != "help").collect();
     assert!(subcommands.contains(&"ingest") && subcommands.contains(&"report"), "{text}");
     let mut queue: Vec<Vec<String>> = subcommands.iter().map(|c| vec![(*c).to_owned()]).collect();
     let mut checked = 0;

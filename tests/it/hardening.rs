@@ -20,16 +20,7 @@ fn fails(o: &std::process::Output, code: i32, needle: &str) -> String {
 fn a_ccd_in_three_blocks_matches_statsmodels() {
     // tests/corpus/good/ccd_three_blocks.py prints these (statsmodels 0.15 OLS, treatment-coded
     // blocks): estimate and standard error of every coefficient, 6 residual df
-    let want = [
-        ("Intercept", 80.4751343641, 0.4462746352),
-        ("Block[2]", 0.75, 0.6652535524),
-        ("Block[3]", 0.6244004673, 0.4933571151),
-        ("A", 1.1075672427, 0.2352204089),
-        ("B", 0.6734266874, 0.2352204089),
-        ("AB", 0.8, 0.4704052981),
-        ("A²", -1.8877212153, 0.2467327481),
-        ("B²", -1.3125475129, 0.2467327481),
-    ];
+    let want = mrlab_e2e::CCD_THREE_BLOCKS_STATSMODELS;
     let input = repo_root().join("tests/corpus/good/ccd_three_blocks.csv");
     let input = input.to_str().expect("path");
     // the design is already coded (axial points at ±1.414): the default coding keeps it
@@ -130,7 +121,13 @@ fn every_genuine_flow_curve_export_ingests_and_fits() {
     let t = TempDir::new("rc-fit");
     let out = t.path().join("ing");
     let dir = file.parent().expect("dir");
-    let mut files: Vec<String> = std::fs::read_dir(dir).expect("dir").flatten().map(|e| e.path()).filter(|p| !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("LICENSE") || n == "README.md")).map(|p| p.to_string_lossy().into_owned()).collect();
+    let mut files: Vec<String> = std::fs::read_dir(dir)
+        .expect("dir")
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("LICENSE") || n == "README.md"))
+        .map(|p| p.to_string_lossy().into_owned())
+        .collect();
     files.sort();
     assert_eq!(files.len(), 10, "8 RheoCompass and 2 RHEOPLUS/32 exports");
     let mut args: Vec<&str> = vec!["ingest"];
@@ -139,7 +136,12 @@ fn every_genuine_flow_curve_export_ingests_and_fits() {
     let v = ok(&mrlab(&args));
     let tests = v["tests"].as_array().expect("tests");
     let kinds = |k: &str| tests.iter().filter(|t| t["kind"] == k).count();
-    assert_eq!((kinds("flow_curve"), kinds("amplitude_sweep"), kinds("frequency_sweep"), kinds("relaxation")), (12, 14, 3, 9), "{:?}", tests.iter().map(|t| (&t["id"], &t["kind"])).collect::<Vec<_>>());
+    assert_eq!(
+        (kinds("flow_curve"), kinds("amplitude_sweep"), kinds("frequency_sweep"), kinds("relaxation")),
+        (12, 14, 3, 9),
+        "{:?}",
+        tests.iter().map(|t| (&t["id"], &t["kind"])).collect::<Vec<_>>()
+    );
     assert_eq!(v["warnings"].as_array().map(Vec::len), Some(1), "the empty interval");
     // every flow curve fits (Bingham: τ = τ_y + η γ̇); the 35 °C curve of a viscous fluid
     let f = ok(&mrlab(&["fit", "rheology", "--model", "bingham", "--input", &file.to_string_lossy(), "--json"]));
@@ -148,11 +150,8 @@ fn every_genuine_flow_curve_export_ingests_and_fits() {
     // physics as the reference: the plastic viscosity of an oil-based fluid falls as the
     // temperature rises (Andrade). Compared over the curves whose 25 points all fit (the others
     // lose low-rate points below the torque resolution, negative readings).
-    let mut by_t: Vec<(f64, f64)> = curves
-        .iter()
-        .filter(|c| c["fits"][0]["gof"]["n"] == 25)
-        .filter_map(|c| Some((c["conditions"]["temperature_k"].as_f64()?, c["fits"][0]["params"][1]["value"].as_f64()?)))
-        .collect();
+    let mut by_t: Vec<(f64, f64)> =
+        curves.iter().filter(|c| c["fits"][0]["gof"]["n"] == 25).filter_map(|c| Some((c["conditions"]["temperature_k"].as_f64()?, c["fits"][0]["params"][1]["value"].as_f64()?))).collect();
     by_t.sort_by(|a, b| a.0.total_cmp(&b.0));
     assert!(by_t.len() >= 5, "{by_t:?}");
     assert!(by_t.windows(2).all(|w| w[1].1 < w[0].1), "viscosity falls with temperature: {by_t:?}");

@@ -169,13 +169,26 @@ fn a_selection_is_made_once_and_feeds_the_fitters() {
     let t = TempDir::new("datasets");
     let ing = t.path().join("ing");
     let rig = mrlab_e2e::repo_root().join("datasets/reconstructed/rig");
-    let mut files: Vec<String> = std::fs::read_dir(&rig).expect("dir").flatten().map(|e| e.path()).filter(|p| p.extension().is_some_and(|e| e == "csv") && p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("thesis_10mm1Hz"))).map(|p| p.to_string_lossy().into_owned()).collect();
+    let mut files: Vec<String> = std::fs::read_dir(&rig)
+        .expect("dir")
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|e| e == "csv") && p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("thesis_10mm1Hz")))
+        .map(|p| p.to_string_lossy().into_owned())
+        .collect();
     files.sort();
     assert_eq!(files.len(), 4, "{files:?}");
     let mut a = vec!["ingest"];
     a.extend(files.iter().map(String::as_str));
     a.extend(["--out", ing.to_str().expect("path")]);
-    json(&{ let mut a = a.clone(); a.push("--json"); mrlab(&a) }, 0);
+    json(
+        &{
+            let mut a = a.clone();
+            a.push("--json");
+            mrlab(&a)
+        },
+        0,
+    );
     let ing_s = ing.to_str().expect("path");
     let all = json(&mrlab(&["datasets", "list", ing_s, "--json"]), 0);
     assert_eq!(all["tests"].as_array().map(Vec::len), Some(4));
@@ -206,7 +219,13 @@ fn a_selection_is_made_once_and_feeds_the_fitters() {
     // fit commands take --where as well
     let rheo = t.path().join("rheo");
     let dir = mrlab_e2e::repo_root().join("datasets/reconstructed");
-    let mut cs: Vec<String> = std::fs::read_dir(&dir).expect("dir").flatten().map(|e| e.path()).filter(|p| p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("cs_"))).map(|p| p.to_string_lossy().into_owned()).collect();
+    let mut cs: Vec<String> = std::fs::read_dir(&dir)
+        .expect("dir")
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("cs_")))
+        .map(|p| p.to_string_lossy().into_owned())
+        .collect();
     cs.sort();
     let mut a = vec!["ingest"];
     a.extend(cs.iter().map(String::as_str));
@@ -236,7 +255,7 @@ fn a_run_table_named_in_lab_toml_is_fitted_as_statsmodels_does() {
     let r = results(&out);
     let d = &r["doe"][0];
     // statsmodels 0.15 OLS of the same model (tests/corpus/good/ccd_three_blocks.py)
-    let want = [("Intercept", 80.4751343641, 0.4462746352), ("Block[2]", 0.75, 0.6652535524), ("Block[3]", 0.6244004673, 0.4933571151), ("A", 1.1075672427, 0.2352204089), ("B", 0.6734266874, 0.2352204089), ("AB", 0.8, 0.4704052981), ("A²", -1.8877212153, 0.2467327481), ("B²", -1.3125475129, 0.2467327481)];
+    let want = mrlab_e2e::CCD_THREE_BLOCKS_STATSMODELS;
     let params = d["fit"]["params"].as_array().expect("params");
     assert_eq!(params.len(), want.len());
     for (name, est, se) in want {

@@ -30,9 +30,19 @@ fn every_shared_rheometer_and_rig_file_ingests() {
     let raw = data.join("quiroz-mr-damper/raw/ME5mm3Hz.txt");
     let out = t.path().join("raw");
     let o = mrlab(&[
-        "ingest", "--json", raw.to_str().unwrap(), "--out", out.to_str().unwrap(),
-        "--channel", "CHANNEL0=displacement:mm:10", "--channel", "CHANNEL1=force:N:980.665",
-        "--levels", "current=0,0.25,0.5,0.75,1", "--condition", "frequency_hz=3",
+        "ingest",
+        "--json",
+        raw.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--channel",
+        "CHANNEL0=displacement:mm:10",
+        "--channel",
+        "CHANNEL1=force:N:980.665",
+        "--levels",
+        "current=0,0.25,0.5,0.75,1",
+        "--condition",
+        "frequency_hz=3",
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();

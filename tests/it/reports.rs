@@ -92,7 +92,20 @@ fn render_without_network(browser: &std::path::Path, dir: &std::path::Path, page
         .output()
         .expect("run chromium");
     let dom = Command::new(browser)
-        .args(["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run", &format!("--proxy-server=http://127.0.0.1:{port}"), "--proxy-bypass-list=<-loopback>", &format!("--user-data-dir={}", profile.display()), "--dump-dom", &url])
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--no-first-run",
+            &format!("--proxy-server=http://127.0.0.1:{port}"),
+            "--proxy-bypass-list=<-loopback>",
+            &format!("--user-data-dir={}", profile.display()),
+            "--dump-dom",
+            &url,
+        ])
         .output()
         .expect("run chromium --dump-dom");
     stop.store(true, Ordering::Relaxed);

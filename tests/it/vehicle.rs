@@ -157,7 +157,21 @@ fn a_fitted_damper_model_drives_the_quarter_car() {
     let t = TempDir::new("fitted-loop");
     let model = t.path().join("dahl.json");
     json(&mrlab(&["fit", "damper", "--model", "dahl", "--input", file.to_str().unwrap(), "--save", model.to_str().unwrap(), "--json"]));
-    let v = json(&mrlab(&["simulate", "quarter-car", "--damper-model", model.to_str().unwrap(), "--controller", "passive-soft,passive-hard,skyhook-on-off", "--class", "C", "--speed", "20", "--duration", "6", "--json"]));
+    let v = json(&mrlab(&[
+        "simulate",
+        "quarter-car",
+        "--damper-model",
+        model.to_str().unwrap(),
+        "--controller",
+        "passive-soft,passive-hard,skyhook-on-off",
+        "--class",
+        "C",
+        "--speed",
+        "20",
+        "--duration",
+        "6",
+        "--json",
+    ]));
     assert_eq!(v["damper"], "fitted");
     assert_eq!(v["damper_i_max"].as_f64(), Some(0.5), "a single 0.5 A test: the range is that current");
     let runs = v["runs"].as_array().expect("runs");
@@ -176,4 +190,40 @@ fn a_fitted_damper_model_drives_the_quarter_car() {
     let o = mrlab(&["simulate", "quarter-car", "--damper", "coulomb", "--duration", "5"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("expected bingham, tanh-viscous or viscous"));
+}
+
+#[test]
+fn the_slurm_array_scripts_merge_to_the_single_machine_sweep() {
+    // the array tasks run as plain processes with Slurm's variables set (ids from 0, as
+    // `sbatch --array=0-2` gives them), then the merge script; the result must equal the
+    // unsharded run record for record, bit for bit
+    let t = TempDir::new("slurm");
+    let common = ["--controller", "passive,fuzzy", "--class", "C", "--speed", "10,20", "--realisations", "2", "--duration", "4"];
+    let full = t.path().join("full.json");
+    let mut a: Vec<&str> = vec!["simulate", "quarter-car"];
+    a.extend(common);
+    a.extend(["--out", full.to_str().unwrap(), "--json"]);
+    json(&mrlab(&a));
+    let out = t.path().join("array");
+    let o = std::process::Command::new("bash")
+        .arg(mrlab_e2e::repo_root().join("scripts/slurm/local-array.sh"))
+        .arg("3")
+        .arg(&out)
+        .args(common)
+        .env("MRLAB", mrlab_e2e::mrlab_bin())
+        .env("MIN", "0")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    for i in 1..=3 {
+        assert!(out.join(format!("part-{i}-of-3.json")).is_file(), "shard {i}");
+    }
+    let f: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&full).unwrap()).unwrap();
+    let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("sweep.json")).unwrap()).unwrap();
+    assert_eq!(f["records"], m["records"]);
+    assert_eq!(m["shards"], serde_json::json!([1, 2, 3]));
+    // outside an array `--shard slurm` says what is missing
+    let o = std::process::Command::new(mrlab_e2e::mrlab_bin()).args(["simulate", "quarter-car", "--realisations", "2", "--shard", "slurm"]).env_remove("SLURM_ARRAY_TASK_ID").output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("SLURM_ARRAY_TASK_ID is not set"), "{}", String::from_utf8_lossy(&o.stderr));
 }

@@ -96,3 +96,17 @@ pub fn files_under(dir: &Path) -> Vec<PathBuf> {
     out.sort();
     out
 }
+
+/// statsmodels 0.15 OLS of the quadratic model on `tests/corpus/good/ccd_three_blocks.csv`
+/// (treatment-coded blocks, printed by `tests/corpus/good/ccd_three_blocks.py`): name, estimate
+/// and standard error of every coefficient; 6 residual degrees of freedom.
+pub const CCD_THREE_BLOCKS_STATSMODELS: [(&str, f64, f64); 8] = [
+    ("Intercept", 80.4751343641, 0.4462746352),
+    ("Block[2]", 0.75, 0.6652535524),
+    ("Block[3]", 0.6244004673, 0.4933571151),
+    ("A", 1.1075672427, 0.2352204089),
+    ("B", 0.6734266874, 0.2352204089),
+    ("AB", 0.8, 0.4704052981),
+    ("A²", -1.8877212153, 0.2467327481),
+    ("B²", -1.3125475129, 0.2467327481),
+];

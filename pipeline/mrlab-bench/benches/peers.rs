@@ -128,20 +128,33 @@ fn damper(root: &std::path::Path) {
     let clean = forces(bw.as_ref(), &bpm, &SimInput { dt: 1.0 / fs, x: &x, v: &v, a: &a0, u: &[0.5] }, Scheme::Rk4 { substeps: 8 }).0;
     // deterministic noise (same LCG in the peer is not needed: the peer reads the CSV)
     let mut s: u64 = 7;
-    let f: Vec<f64> = clean.iter().map(|c| {
-        let mut acc = 0.0;
-        for _ in 0..12 {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            acc += (s >> 11) as f64 / (1u64 << 53) as f64;
-        }
-        c + (acc - 6.0)
-    }).collect();
+    let f: Vec<f64> = clean
+        .iter()
+        .map(|c| {
+            let mut acc = 0.0;
+            for _ in 0..12 {
+                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                acc += (s >> 11) as f64 / (1u64 << 53) as f64;
+            }
+            c + (acc - 6.0)
+        })
+        .collect();
     let mut csv = String::from("t,x,v,F\n");
     for k in 0..n {
         csv.push_str(&format!("{},{:e},{:e},{:e}\n", t[k], x[k], v[k], f[k]));
     }
     std::fs::write(dir.join("bw_bench.csv"), csv).expect("bw csv");
-    let rec = RigRecord::new(RawRig { id: "bench".into(), source: "bench".into(), t_s: Some(t), x_m: Some(x), v_m_s: Some(v), f_n: Some(f), command: Some(Command::Constant { value: 0.5, kind: CommandKind::Current }), ..RawRig::default() }).expect("record");
+    let rec = RigRecord::new(RawRig {
+        id: "bench".into(),
+        source: "bench".into(),
+        t_s: Some(t),
+        x_m: Some(x),
+        v_m_s: Some(v),
+        f_n: Some(f),
+        command: Some(Command::Constant { value: 0.5, kind: CommandKind::Current }),
+        ..RawRig::default()
+    })
+    .expect("record");
     let an = analyze(&rec, &AnalysisSettings::default()).expect("analysis");
     let mut nrmse = 0.0;
     let med = time(1, 5, || {
@@ -174,7 +187,14 @@ fn vehicle(root: &std::path::Path) {
     let control = ControlParams::thesis(thesis::RULES_8_3, thesis::PID_8_4);
     // the tanh-viscous reading: the scipy peer integrates the same force law
     let damper = PolyDamper::table_8_1(thesis::SHEAR_8_1);
-    let s = RunSettings { controller: ControllerKind::Fuzzy, control: control.clone(), damper: damper.into(), integrator: Integrator::Rk4, warmup_s: 0.0 };
+    let s = RunSettings {
+        controller: ControllerKind::Fuzzy,
+        control: control.clone(),
+        damper: damper.into(),
+        integrator: Integrator::Rk4,
+        warmup_s: 0.0,
+        tyre: mrlab_vehicle::quarter::TyreContact::Bilateral,
+    };
     let road_in = RoadInput { dt_s: dt, z_m: vec![z] };
     let mut rms = 0.0;
     let med = time(1, 7, || {
@@ -193,6 +213,7 @@ fn vehicle(root: &std::path::Path) {
         realisations: 1000,
         duration_s: 10.0,
         dt_s: dt,
+        tyre: mrlab_vehicle::quarter::TyreContact::Bilateral,
         warmup_s: 1.0,
         control,
         damper: damper.into(),
@@ -205,5 +226,8 @@ fn vehicle(root: &std::path::Path) {
             black_box(r.records.len());
         });
     }
-    println!("{}", serde_json::json!({"case": "mc_1000x2_10s", "median_s": t[0], "median_2_threads_s": t[1], "scaling_1_to_2": t[0] / t[1], "cores": std::thread::available_parallelism().map_or(1, |n| n.get())}));
+    println!(
+        "{}",
+        serde_json::json!({"case": "mc_1000x2_10s", "median_s": t[0], "median_2_threads_s": t[1], "scaling_1_to_2": t[0] / t[1], "cores": std::thread::available_parallelism().map_or(1, |n| n.get())})
+    );
 }

@@ -104,8 +104,7 @@ impl Catalog {
     /// [`CoreError::Catalog`] naming the problem.
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| CoreError::io("reading", path, e))?;
-        let mut cat: Catalog = toml::from_str(&text)
-            .map_err(|e| CoreError::Catalog { path: path.to_path_buf(), message: e.to_string() })?;
+        let mut cat: Catalog = toml::from_str(&text).map_err(|e| CoreError::Catalog { path: path.to_path_buf(), message: e.to_string() })?;
         cat.root = path.parent().map(Path::to_path_buf).unwrap_or_default();
         cat.validate(path)?;
         Ok(cat)
@@ -135,13 +134,7 @@ impl Catalog {
                 let found = crate::results::split_csv_line(header);
                 let declared: Vec<&str> = d.columns.iter().map(|c| c.name.as_str()).collect();
                 if found != declared {
-                    return Err(err(format!(
-                        "dataset '{}': header of {} is [{}] but the catalog declares [{}]",
-                        d.id,
-                        file.display(),
-                        found.join(", "),
-                        declared.join(", ")
-                    )));
+                    return Err(err(format!("dataset '{}': header of {} is [{}] but the catalog declares [{}]", d.id, file.display(), found.join(", "), declared.join(", "))));
                 }
             }
         }
@@ -162,11 +155,7 @@ impl Catalog {
         };
         let (pre, suf) = pat.split_once('*').unwrap_or((pat.as_str(), ""));
         let mut out: Vec<PathBuf> = std::fs::read_dir(&p)
-            .map(|rd| {
-                rd.filter_map(|e| e.ok().map(|e| e.path()))
-                    .filter(|f| f.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with(pre) && n.ends_with(suf)))
-                    .collect()
-            })
+            .map(|rd| rd.filter_map(|e| e.ok().map(|e| e.path())).filter(|f| f.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with(pre) && n.ends_with(suf))).collect())
             .unwrap_or_default();
         out.sort();
         out
@@ -182,9 +171,7 @@ impl Catalog {
     /// # Errors
     /// [`CoreError::Catalog`] when the id is unknown.
     pub fn path_of(&self, id: &str) -> Result<PathBuf> {
-        self.get(id)
-            .map(|d| self.resolve(d))
-            .ok_or_else(|| CoreError::Catalog { path: self.root.join("catalog.toml"), message: format!("no dataset with id '{id}'") })
+        self.get(id).map(|d| self.resolve(d)).ok_or_else(|| CoreError::Catalog { path: self.root.join("catalog.toml"), message: format!("no dataset with id '{id}'") })
     }
 }
 
@@ -219,11 +206,8 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("mrlab-cat-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         std::fs::write(dir.join("a.csv"), "x,y\n1,2\n").unwrap();
-        std::fs::write(
-            dir.join("catalog.toml"),
-            "[[dataset]]\nid='a'\nkind='parameter_table'\nfile='a.csv'\norigin='thesis'\nsource='s'\nlicence='l'\n[[dataset.columns]]\nname='x'\nunit='m'\n",
-        )
-        .unwrap();
+        std::fs::write(dir.join("catalog.toml"), "[[dataset]]\nid='a'\nkind='parameter_table'\nfile='a.csv'\norigin='thesis'\nsource='s'\nlicence='l'\n[[dataset.columns]]\nname='x'\nunit='m'\n")
+            .unwrap();
         let e = Catalog::load(&dir.join("catalog.toml")).unwrap_err().to_string();
         assert!(e.contains("header of") && e.contains("[x, y]"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();

@@ -80,8 +80,20 @@ impl Published {
                     0.0
                 }
             }
-            Self::Below { bound } => if reproduced < bound { 0.0 } else { rel(bound) },
-            Self::Above { bound } => if reproduced > bound { 0.0 } else { rel(bound) },
+            Self::Below { bound } => {
+                if reproduced < bound {
+                    0.0
+                } else {
+                    rel(bound)
+                }
+            }
+            Self::Above { bound } => {
+                if reproduced > bound {
+                    0.0
+                } else {
+                    rel(bound)
+                }
+            }
         }
     }
 }
@@ -356,20 +368,7 @@ impl ResultRow {
 
     /// Builds a judged row for a claim with the given kind of agreement.
     pub fn for_claim_as(agreement: Agreement, claim: &Claim, reproduced: f64, tolerance_rel: f64, reason: impl Into<String>, link: &str) -> Self {
-        Self::judged_as(
-            agreement,
-            &claim.id,
-            claim.chapter,
-            &claim.section,
-            &claim.quantity,
-            &claim.unit,
-            &claim.condition,
-            &claim.value,
-            reproduced,
-            tolerance_rel,
-            reason,
-            link,
-        )
+        Self::judged_as(agreement, &claim.id, claim.chapter, &claim.section, &claim.quantity, &claim.unit, &claim.condition, &claim.value, reproduced, tolerance_rel, reason, link)
     }
 }
 
@@ -466,15 +465,7 @@ pub fn read_claims(path: &Path) -> Result<Vec<Claim>> {
             return Err(bad(i + 1, format!("expected {} fields, found {}", expected.len(), f.len())));
         }
         let chapter = f[1].trim().parse().map_err(|_| bad(i + 1, format!("column 2: expected a chapter number, found '{}'", f[1])))?;
-        out.push(Claim {
-            id: f[0].clone(),
-            chapter,
-            section: f[2].clone(),
-            quantity: f[3].clone(),
-            value: f[4].clone(),
-            unit: f[5].clone(),
-            condition: f[6].clone(),
-        });
+        out.push(Claim { id: f[0].clone(), chapter, section: f[2].clone(), quantity: f[3].clone(), value: f[4].clone(), unit: f[5].clone(), condition: f[6].clone() });
     }
     Ok(out)
 }

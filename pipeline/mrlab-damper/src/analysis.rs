@@ -42,7 +42,15 @@ pub const DEFAULT_SMOOTHING: f64 = 30.0;
 
 impl Default for AnalysisSettings {
     fn default() -> Self {
-        Self { detrend_displacement: Detrend::Linear, remove_force_offset: true, smoothing_cutoff_factor: Some(DEFAULT_SMOOTHING), transient_cycles: 1, amplitude_tolerance: 0.03, period_tolerance: 0.05, min_sine_r2: 0.9 }
+        Self {
+            detrend_displacement: Detrend::Linear,
+            remove_force_offset: true,
+            smoothing_cutoff_factor: Some(DEFAULT_SMOOTHING),
+            transient_cycles: 1,
+            amplitude_tolerance: 0.03,
+            period_tolerance: 0.05,
+            min_sine_r2: 0.9,
+        }
     }
 }
 

@@ -20,8 +20,8 @@ use serde::{Deserialize, Serialize};
 
 use mrlab_core::{Cost, Observe};
 use mrlab_fit::{LmSettings, Problem, levenberg_marquardt};
-use mrlab_optim::pso::{Boundary, PsoSettings, pso};
 use mrlab_optim::Bounds;
+use mrlab_optim::pso::{Boundary, PsoSettings, pso};
 
 use crate::analysis::TestAnalysis;
 use crate::integrate::{ParamMap, Scheme, SimInput, StepCheck, forces, simulate, step_convergence};
@@ -197,11 +197,13 @@ fn command_series(rec: &RigRecord, eta: Option<f64>, range: Range<usize>) -> Vec
                     // starting settled at the first value
                     let g = (-eta * rec.dt_s).exp();
                     let mut u = v.first().copied().unwrap_or(0.0);
-                    v.iter().map(|c| {
-                        let out = u;
-                        u = c + (u - c) * g;
-                        out
-                    }).collect()
+                    v.iter()
+                        .map(|c| {
+                            let out = u;
+                            u = c + (u - c) * g;
+                            out
+                        })
+                        .collect()
                 }
             }
         }
@@ -273,13 +275,31 @@ impl<'a> IdProblem<'a> {
             }
             let spec = &specs[slot.param];
             let fixed = s.fixed.iter().find(|(n, _)| n == &slot.name || (slot.power == 0 && n == spec.name));
-            let role = if fixed.is_some() { SlotRole::Fixed } else if spec.linear { SlotRole::Linear } else { SlotRole::Free };
+            let role = if fixed.is_some() {
+                SlotRole::Fixed
+            } else if spec.linear {
+                SlotRole::Linear
+            } else {
+                SlotRole::Free
+            };
             let (lo, hi) = spec.range(&scales);
             let mid = if spec.log && lo > 0.0 { (lo * hi).sqrt() } else { 0.5 * (lo + hi) };
             let v0 = match (fixed, start) {
-                (Some((_, v)), _) => if slot.power == 0 { *v } else { 0.0 },
+                (Some((_, v)), _) => {
+                    if slot.power == 0 {
+                        *v
+                    } else {
+                        0.0
+                    }
+                }
                 (None, Some(st)) => st.get(j).copied().unwrap_or(mid),
-                (None, None) => if slot.power == 0 { mid } else { 0.0 },
+                (None, None) => {
+                    if slot.power == 0 {
+                        mid
+                    } else {
+                        0.0
+                    }
+                }
             };
             roles.push(role);
             template.push(v0);
@@ -317,16 +337,36 @@ impl<'a> IdProblem<'a> {
                 continue;
             }
             for &u in &grid {
-                let row: Vec<f64> = lin.iter().map(|&j| {
-                    let sl = &layout.slots[j];
-                    if sl.param == k { u.powi(sl.power as i32) } else { 0.0 }
-                }).collect();
+                let row: Vec<f64> = lin
+                    .iter()
+                    .map(|&j| {
+                        let sl = &layout.slots[j];
+                        if sl.param == k { u.powi(sl.power as i32) } else { 0.0 }
+                    })
+                    .collect();
                 if row.iter().any(|v| *v != 0.0) {
                     constraints.push(row);
                 }
             }
         }
-        Ok(Self { model: dynamics, specs, layout, recs, weights, ranges, roles, template, eta: s.eta, eta_value, scheme: s.scheme, n_res, scales, command_span: (u_lo, u_hi), calls: std::cell::Cell::new(0), constraints })
+        Ok(Self {
+            model: dynamics,
+            specs,
+            layout,
+            recs,
+            weights,
+            ranges,
+            roles,
+            template,
+            eta: s.eta,
+            eta_value,
+            scheme: s.scheme,
+            n_res,
+            scales,
+            command_span: (u_lo, u_hi),
+            calls: std::cell::Cell::new(0),
+            constraints,
+        })
     }
 
     /// Indices of the searched slots (plus `η` last when fitted).
@@ -706,9 +746,7 @@ pub fn identify(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&T
         // global search on a short window, in the unit cube (log where the range spans decades)
         let short = prepare(recs, s.search_cycles, s.warmup_cycles, s.search_samples_per_cycle);
         let sp = IdProblem::new(model, layout.clone(), short, s, None)?;
-        let to_nat = |u: &[f64]| -> Vec<f64> {
-            (0..nf).map(|k| if logs[k] { (lo[k].ln() + u[k] * (hi[k].ln() - lo[k].ln())).exp() } else { lo[k] + u[k] * (hi[k] - lo[k]) }).collect()
-        };
+        let to_nat = |u: &[f64]| -> Vec<f64> { (0..nf).map(|k| if logs[k] { (lo[k].ln() + u[k] * (hi[k].ln() - lo[k].ln())).exp() } else { lo[k] + u[k] * (hi[k] - lo[k]) }).collect() };
         let vp = VarPro { prob: &sp };
         let cost = |u: &[f64]| mrlab_fit::SumOfSquares(&vp).cost(&to_nat(u));
         let particles = if s.particles > 0 { s.particles } else { 10 + 3 * nf };
@@ -824,7 +862,11 @@ pub fn identify(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&T
             (theta[j], f64::NAN, false)
         } else {
             let se = rep.std_errors.get(k).copied().unwrap_or(f64::NAN) * inflate;
-            let ab = prob.roles[j] == SlotRole::Free && { let (a, b, _) = prob.slot_range(j); let span = (b - a).abs(); (theta[j] - a).abs() <= 1e-6 * span || (b - theta[j]).abs() <= 1e-6 * span };
+            let ab = prob.roles[j] == SlotRole::Free && {
+                let (a, b, _) = prob.slot_range(j);
+                let span = (b - a).abs();
+                (theta[j] - a).abs() <= 1e-6 * span || (b - theta[j]).abs() <= 1e-6 * span
+            };
             k += 1;
             (theta[j], se, ab)
         };
@@ -871,7 +913,22 @@ pub fn identify(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&T
     if step_check.change_nrmse > STEP_TOLERANCE * med {
         warnings.push(format!("the output changes by {:.2e} (NRMSE) when the step is halved, against a fit NRMSE of {med:.3}: use more sub-steps", step_check.change_nrmse));
     }
-    Ok(Identified { model, layout, theta, eta_1_s: eta_final, estimates, per_record, ranges: prob.ranges.clone(), scales: prob.scales, scheme: s.scheme, step_check, warnings, evaluations, residual_lag1: rho, correlation: corr })
+    Ok(Identified {
+        model,
+        layout,
+        theta,
+        eta_1_s: eta_final,
+        estimates,
+        per_record,
+        ranges: prob.ranges.clone(),
+        scales: prob.scales,
+        scheme: s.scheme,
+        step_check,
+        warnings,
+        evaluations,
+        residual_lag1: rho,
+        correlation: corr,
+    })
 }
 
 /// A fit counts as converged in the step when halving the step changes the model output by
@@ -883,7 +940,16 @@ pub const MAX_STEP_DOUBLINGS: u32 = 4;
 /// Metrics of every record at the full rate over its window, and the step check on the record
 /// that moves fastest per sample.
 #[allow(clippy::too_many_arguments)]
-fn full_rate_metrics(model: &dyn Dynamics, layout: &Layout, theta: &[f64], ranges: &[(f64, f64)], eta: Option<f64>, recs: &[(&RigRecord, Option<&TestAnalysis>)], s: &IdentifySettings, scheme: Scheme) -> (Vec<(String, Metrics)>, StepCheck) {
+fn full_rate_metrics(
+    model: &dyn Dynamics,
+    layout: &Layout,
+    theta: &[f64],
+    ranges: &[(f64, f64)],
+    eta: Option<f64>,
+    recs: &[(&RigRecord, Option<&TestAnalysis>)],
+    s: &IdentifySettings,
+    scheme: Scheme,
+) -> (Vec<(String, Metrics)>, StepCheck) {
     let mut per_record = Vec::new();
     let mut worst = (0usize, 0.0f64);
     for (r, (rec, a)) in recs.iter().enumerate() {
@@ -930,10 +996,13 @@ pub fn global_start(layout: &Layout, per_test: &[(f64, &Identified)]) -> Vec<f64
         if slot.param == usize::MAX {
             continue;
         }
-        let pts: Vec<(f64, f64)> = per_test.iter().filter_map(|(u, id)| {
-            let v = id.layout.slots.iter().position(|s| s.param == slot.param && s.power == 0).map(|k| id.theta[k])?;
-            v.is_finite().then_some((*u, v))
-        }).collect();
+        let pts: Vec<(f64, f64)> = per_test
+            .iter()
+            .filter_map(|(u, id)| {
+                let v = id.layout.slots.iter().position(|s| s.param == slot.param && s.power == 0).map(|k| id.theta[k])?;
+                v.is_finite().then_some((*u, v))
+            })
+            .collect();
         if pts.is_empty() {
             continue;
         }
@@ -992,15 +1061,27 @@ pub fn refine_global(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Opti
 ///
 /// # Errors
 /// As [`identify_global`].
-pub fn identify_global_from(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&TestAnalysis>)], per_test: &[&Identified], s: &IdentifySettings, starts_kept: usize, obs: &mut dyn Observe) -> Result<Identified> {
+pub fn identify_global_from(
+    model: ModelKind,
+    layout: Layout,
+    recs: &[(&RigRecord, Option<&TestAnalysis>)],
+    per_test: &[&Identified],
+    s: &IdentifySettings,
+    starts_kept: usize,
+    obs: &mut dyn Observe,
+) -> Result<Identified> {
     if recs.len() != per_test.len() || recs.is_empty() {
         return Err(DamperError::Settings(format!("{} records but {} per-test fits", recs.len(), per_test.len())));
     }
     let gs = global_settings(s);
-    let starts: Vec<(f64, &Identified)> = recs.iter().zip(per_test).map(|((r, _), id)| {
-        let (a, b) = r.command.range();
-        (0.5 * (a + b), *id)
-    }).collect();
+    let starts: Vec<(f64, &Identified)> = recs
+        .iter()
+        .zip(per_test)
+        .map(|((r, _), id)| {
+            let (a, b) = r.command.range();
+            (0.5 * (a + b), *id)
+        })
+        .collect();
     let base = global_start(&layout, &starts);
     let shared_slot = |j: usize| {
         let sl = &layout.slots[j];
@@ -1010,10 +1091,10 @@ pub fn identify_global_from(model: ModelKind, layout: Layout, recs: &[(&RigRecor
     for id in per_test {
         let mut c = base.clone();
         for j in 0..layout.len() {
-            if shared_slot(j) {
-                if let Some(k) = id.layout.slots.iter().position(|t| t.param == layout.slots[j].param && t.power == 0) {
-                    c[j] = id.theta[k];
-                }
+            if shared_slot(j)
+                && let Some(k) = id.layout.slots.iter().position(|t| t.param == layout.slots[j].param && t.power == 0)
+            {
+                c[j] = id.theta[k];
             }
         }
         candidates.push(c);
@@ -1021,16 +1102,20 @@ pub fn identify_global_from(model: ModelKind, layout: Layout, recs: &[(&RigRecor
     let short = prepare(recs, gs.search_cycles, gs.warmup_cycles, gs.search_samples_per_cycle);
     let sp = IdProblem::new(model, layout.clone(), short, &gs, None)?;
     let mut r = vec![0.0; sp.n_res];
-    let mut ranked: Vec<(f64, usize)> = candidates.iter().enumerate().map(|(k, c)| {
-        // clamp the free slots into their ranges before evaluating
-        let mut th = c.clone();
-        for j in sp.free() {
-            let (a, b, _) = sp.slot_range(j);
-            th[j] = th[j].clamp(a.min(b), a.max(b));
-        }
-        sp.evaluate(&th, sp.eta_value, true, &mut r);
-        (r.iter().map(|v| v * v).sum::<f64>(), k)
-    }).collect();
+    let mut ranked: Vec<(f64, usize)> = candidates
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            // clamp the free slots into their ranges before evaluating
+            let mut th = c.clone();
+            for j in sp.free() {
+                let (a, b, _) = sp.slot_range(j);
+                th[j] = th[j].clamp(a.min(b), a.max(b));
+            }
+            sp.evaluate(&th, sp.eta_value, true, &mut r);
+            (r.iter().map(|v| v * v).sum::<f64>(), k)
+        })
+        .collect();
     ranked.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let mut best: Option<(f64, Identified)> = None;
     for &(_, k) in ranked.iter().take(starts_kept.max(1)) {

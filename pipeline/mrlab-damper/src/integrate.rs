@@ -140,7 +140,13 @@ pub struct SimStats {
 /// Half the span of an [`Scheme::Rk4Span`] (a span of 2 halves to one step per sample).
 fn halve_span(samples: usize) -> Scheme {
     let half = samples / 2;
-    if half >= 2 && half % 2 == 0 { Scheme::Rk4Span { samples: half } } else if half >= 4 { Scheme::Rk4Span { samples: half - half % 2 } } else { Scheme::Rk4 { substeps: 1 } }
+    if half >= 2 && half.is_multiple_of(2) {
+        Scheme::Rk4Span { samples: half }
+    } else if half >= 4 {
+        Scheme::Rk4Span { samples: half - half % 2 }
+    } else {
+        Scheme::Rk4 { substeps: 1 }
+    }
 }
 
 /// Longest span [`Scheme::Auto`] uses for an oversampled record.
@@ -204,10 +210,12 @@ pub fn simulate<F: FnMut(usize, &[f64], &[f64])>(model: &dyn Dynamics, pm: &Para
     model.init(&p, inp.x.first().copied().unwrap_or(0.0), &mut st[..ns]);
     let mut diverged = false;
     let mut ws = Work::new(pm.layout.n_params);
-    if let Scheme::Rk4Span { samples } = scheme {
-        if ns > 0 && const_u && samples >= 2 {
-            return simulate_span(model, inp, &p, &mut st, ns, samples, scheme, at_sample);
-        }
+    if let Scheme::Rk4Span { samples } = scheme
+        && ns > 0
+        && const_u
+        && samples >= 2
+    {
+        return simulate_span(model, inp, &p, &mut st, ns, samples, scheme, at_sample);
     }
     for i in 0..n {
         if !const_u {

@@ -122,7 +122,9 @@ pub fn fit_laws(current: &[f64], value: &[f64], sd: Option<&[f64]>) -> Result<Ve
         let (p0, lo, hi): (Vec<f64>, Vec<f64>, Vec<f64>) = match law {
             Law::Exponential => (vec![a_exp.exp(), b_exp], vec![0.0, -1e3], vec![f64::INFINITY, 1e3]),
             Law::Linear => (vec![icpt, slope], vec![f64::NEG_INFINITY; 2], vec![f64::INFINITY; 2]),
-            Law::SaturatingExponential | Law::Tanh => (vec![icpt + slope * i0, 1.5 * (ymax - (icpt + slope * i0)).max(1e-9), span], vec![f64::NEG_INFINITY, f64::NEG_INFINITY, span * 1e-3], vec![f64::INFINITY, f64::INFINITY, span * 1e3]),
+            Law::SaturatingExponential | Law::Tanh => {
+                (vec![icpt + slope * i0, 1.5 * (ymax - (icpt + slope * i0)).max(1e-9), span], vec![f64::NEG_INFINITY, f64::NEG_INFINITY, span * 1e-3], vec![f64::INFINITY, f64::INFINITY, span * 1e3])
+            }
         };
         let prob = LawProblem { law, i: current, y: value, w: &w };
         let k = p0.len();

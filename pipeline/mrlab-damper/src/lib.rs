@@ -60,7 +60,9 @@ pub enum DamperError {
     },
     /// The displacement is not a sinusoid: the record has no cycles to analyse (random
     /// excitation), which model fits accept.
-    #[error("{source_name}: column 'displacement': expected a sinusoidal excitation (sine fit R² {r2:.3} < {min_r2} over the middle 60 % of the record); records with random excitation can be fitted with `mrlab fit damper`, which does not need cycles")]
+    #[error(
+        "{source_name}: column 'displacement': expected a sinusoidal excitation (sine fit R² {r2:.3} < {min_r2} over the middle 60 % of the record); records with random excitation can be fitted with `mrlab fit damper`, which does not need cycles"
+    )]
     NotSinusoidal {
         /// The record.
         source_name: String,

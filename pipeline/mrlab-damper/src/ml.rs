@@ -87,7 +87,7 @@ pub fn train(recs: &[(&RigRecord, Window)], s: &SvrSettings) -> Result<SvrModel>
     }
     let n = rows.len();
     let mut mean = vec![0.0; 4];
-    let mut sd = vec![0.0; 4];
+    let mut sd = [0.0; 4];
     for r in &rows {
         for k in 0..4 {
             mean[k] += r[k] / n as f64;

@@ -191,7 +191,8 @@ impl RigRecord {
             (None, Some(dt)) if dt > 0.0 && dt.is_finite() => (0.0, dt),
             _ => return Err(DamperError::record(src, "time", "the record has no time column and no sample interval")),
         };
-        let command = raw.command.ok_or_else(|| DamperError::record(src, "current", "no command: expected a current (A) or voltage (V) column, or the current in the file name (10mm1Hz0x5A) or a sidecar"))?;
+        let command =
+            raw.command.ok_or_else(|| DamperError::record(src, "current", "no command: expected a current (A) or voltage (V) column, or the current in the file name (10mm1Hz0x5A) or a sidecar"))?;
         match &command {
             Command::Constant { value, .. } if !value.is_finite() => return Err(DamperError::record(src, "current", format!("expected a finite command, found {value}"))),
             Command::Series { values, kind } => {
@@ -218,10 +219,7 @@ impl RigRecord {
                 }
                 (v, VelocitySource::Measured)
             }
-            None => (
-                savgol(&x, dt, half, 3, 1),
-                VelocitySource::Derived { filter: format!("Savitzky-Golay order 3, {} samples (-3 dB near {:.3} Hz)", 2 * half + 1, cutoff) },
-            ),
+            None => (savgol(&x, dt, half, 3, 1), VelocitySource::Derived { filter: format!("Savitzky-Golay order 3, {} samples (-3 dB near {:.3} Hz)", 2 * half + 1, cutoff) }),
         };
         let a = savgol(&x, dt, half, 3, 2);
         Ok(Self {
@@ -315,7 +313,11 @@ fn uniform_step(src: &str, t: &[f64], n: usize) -> Result<(f64, f64)> {
     // every step against the median step: a gap or a doubled sample names its row
     for (i, d) in steps.iter().enumerate() {
         if ((d - median) / median).abs() > MAX_STEP_JITTER {
-            return Err(DamperError::record(src, "time", format!("non-uniform sampling at row {}: step {d} s where the record's step is {median} s (more than {} % off); resample the record to a uniform rate", i + 2, MAX_STEP_JITTER * 100.0)));
+            return Err(DamperError::record(
+                src,
+                "time",
+                format!("non-uniform sampling at row {}: step {d} s where the record's step is {median} s (more than {} % off); resample the record to a uniform rate", i + 2, MAX_STEP_JITTER * 100.0),
+            ));
         }
     }
     let dt = (t[n - 1] - t[0]) / (n - 1) as f64;

@@ -6,8 +6,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::identify::{Identified, IdentifySettings, Window, predict, window};
 use crate::analysis::TestAnalysis;
+use crate::identify::{Identified, IdentifySettings, Window, predict, window};
 use crate::metrics::Metrics;
 use crate::ml::SvrModel;
 use crate::{CommandKind, DamperError, Result, RigRecord};

@@ -319,10 +319,12 @@ mod tests {
     #[test]
     fn savgol_is_exact_for_cubics_including_ends() {
         let dt = 0.01;
-        let y: Vec<f64> = (0..60).map(|i| {
-            let t = i as f64 * dt;
-            1.0 + 2.0 * t - 3.0 * t * t + 0.5 * t * t * t
-        }).collect();
+        let y: Vec<f64> = (0..60)
+            .map(|i| {
+                let t = i as f64 * dt;
+                1.0 + 2.0 * t - 3.0 * t * t + 0.5 * t * t * t
+            })
+            .collect();
         let s = savgol(&y, dt, 5, 3, 0);
         let d = savgol(&y, dt, 5, 3, 1);
         let dd = savgol(&y, dt, 5, 3, 2);

@@ -238,6 +238,9 @@ pub fn one_way(groups: &[f64], values: &[f64]) -> Result<OneWay> {
     Ok(OneWay { ss_between, ss_within, df_between, df_within, f, p: f_sf(f, df_between, df_within), r2: ss_between / (ss_between + ss_within), residual_sd: (ss_within / df_within).sqrt() })
 }
 
+/// The terms kept by [`backward_elimination`] and the terms removed with their p-values.
+pub type Elimination = (Vec<Term>, Vec<(Term, f64)>);
+
 /// Backward elimination: repeatedly drop the model term with the largest partial p-value
 /// above `alpha_out`, keeping the model hierarchical (a term is not dropped while a
 /// higher-order term containing its factors remains) when `hierarchical`.
@@ -247,13 +250,7 @@ pub fn one_way(groups: &[f64], values: &[f64]) -> Result<OneWay> {
 ///
 /// # Errors
 /// Errors of `refit`.
-pub fn backward_elimination(
-    terms: &[Term],
-    alpha_out: f64,
-    hierarchical: bool,
-    mut refit: impl FnMut(&[Term]) -> Result<(Fit, DMatrix<f64>)>,
-    settings: &[Vec<f64>],
-) -> Result<(Vec<Term>, Vec<(Term, f64)>)> {
+pub fn backward_elimination(terms: &[Term], alpha_out: f64, hierarchical: bool, mut refit: impl FnMut(&[Term]) -> Result<(Fit, DMatrix<f64>)>, settings: &[Vec<f64>]) -> Result<Elimination> {
     let mut current = terms.to_vec();
     let mut removed = Vec::new();
     loop {

@@ -130,14 +130,21 @@ pub fn full_factorial(factors: &[Factor]) -> Result<RunTable> {
     let k = factors.len();
     let coded: Vec<Vec<f64>> = (0..1usize << k).map(|i| (0..k).map(|j| if i >> j & 1 == 1 { 1.0 } else { -1.0 }).collect()).collect();
     let n = coded.len();
-    Ok(RunTable { name: format!("2^{k} full factorial"), factors: factors.to_vec(), coded, block: vec![1; n], point: vec![PointType::Factorial; n], resolution: None, defining_relation: Vec::new(), alpha: None })
+    Ok(RunTable {
+        name: format!("2^{k} full factorial"),
+        factors: factors.to_vec(),
+        coded,
+        block: vec![1; n],
+        point: vec![PointType::Factorial; n],
+        resolution: None,
+        defining_relation: Vec::new(),
+        alpha: None,
+    })
 }
 
 /// Letters of a word as factor indices.
 fn word_indices(w: &str, k: usize) -> Result<Vec<usize>> {
-    w.chars()
-        .map(|c| (0..k).find(|&i| letter(i) == c.to_ascii_uppercase()).ok_or_else(|| DoeError::Design(format!("unknown factor letter '{c}' in '{w}'"))))
-        .collect()
+    w.chars().map(|c| (0..k).find(|&i| letter(i) == c.to_ascii_uppercase()).ok_or_else(|| DoeError::Design(format!("unknown factor letter '{c}' in '{w}'")))).collect()
 }
 
 /// 2^(k-p) fractional factorial from generators such as `["D=ABC", "E=AB"]` (factor letters A,
@@ -203,7 +210,18 @@ pub fn three_level_factorial(factors: &[Factor]) -> Result<RunTable> {
     let k = factors.len();
     let n = 3usize.pow(k as u32);
     let coded: Vec<Vec<f64>> = (0..n).map(|i| (0..k).map(|j| ((i / 3usize.pow(j as u32)) % 3) as f64 - 1.0).collect()).collect();
-    let point = coded.iter().map(|r| if r.iter().all(|v| *v == 0.0) { PointType::Center } else if r.iter().all(|v| v.abs() == 1.0) { PointType::Factorial } else { PointType::Other }).collect();
+    let point = coded
+        .iter()
+        .map(|r| {
+            if r.iter().all(|v| *v == 0.0) {
+                PointType::Center
+            } else if r.iter().all(|v| v.abs() == 1.0) {
+                PointType::Factorial
+            } else {
+                PointType::Other
+            }
+        })
+        .collect();
     Ok(RunTable { name: format!("3^{k} full factorial"), factors: factors.to_vec(), coded, block: vec![1; n], point, resolution: None, defining_relation: Vec::new(), alpha: None })
 }
 

@@ -105,11 +105,7 @@ pub fn inspect(names: &[String], rows: &[Vec<f64>]) -> DesignReport {
     } else if nlev.iter().all(|&l| l == 3) {
         let axial_like = coded_rows.iter().filter(|r| r.iter().filter(|v| v.abs() > 1e-9).count() == 1).count();
         let corner = coded_rows.iter().filter(|r| r.iter().all(|v| (v.abs() - 1.0).abs() < 1e-9)).count();
-        if corner == 1 << k && axial_like == 2 * k {
-            "face-centred central composite design (α = 1)".into()
-        } else {
-            format!("three-level design with {distinct} of {full_size} combinations")
-        }
+        if corner == 1 << k && axial_like == 2 * k { "face-centred central composite design (α = 1)".into() } else { format!("three-level design with {distinct} of {full_size} combinations") }
     } else {
         format!("irregular design: levels per factor {nlev:?}, {distinct} distinct settings")
     };

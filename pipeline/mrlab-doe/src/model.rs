@@ -190,10 +190,10 @@ pub fn model_matrix(terms: &[Term], rows: &[Vec<f64>], blocks: Option<&[usize]>,
             Term::Block => {
                 let b = blocks.ok_or_else(|| DoeError::Model("the model has a Block term but the runs have no blocks".into()))?;
                 for i in 0..n {
-                    if let Some(pos) = block_levels.iter().position(|l| *l == b[i]) {
-                        if pos > 0 {
-                            x[(i, r.start + pos - 1)] = 1.0;
-                        }
+                    if let Some(pos) = block_levels.iter().position(|l| *l == b[i])
+                        && pos > 0
+                    {
+                        x[(i, r.start + pos - 1)] = 1.0;
                     }
                 }
             }
@@ -244,7 +244,18 @@ pub fn parse_terms(spec: &str, names: &[String]) -> Result<Vec<Term>> {
             _ => (f, 1),
         };
         let base = base.trim();
-        for (pre, t) in [("log10(", VarTransform::Log10), ("log(", VarTransform::Ln), ("ln(", VarTransform::Ln), ("sqrt(", VarTransform::Sqrt), ("exp(", VarTransform::Exp), ("inv(", VarTransform::Inverse), ("sign(", VarTransform::Sign), ("sgn(", VarTransform::Sign), ("tanh(", VarTransform::Tanh), ("abs(", VarTransform::Abs)] {
+        for (pre, t) in [
+            ("log10(", VarTransform::Log10),
+            ("log(", VarTransform::Ln),
+            ("ln(", VarTransform::Ln),
+            ("sqrt(", VarTransform::Sqrt),
+            ("exp(", VarTransform::Exp),
+            ("inv(", VarTransform::Inverse),
+            ("sign(", VarTransform::Sign),
+            ("sgn(", VarTransform::Sign),
+            ("tanh(", VarTransform::Tanh),
+            ("abs(", VarTransform::Abs),
+        ] {
             if let Some(inner) = base.strip_prefix(pre).and_then(|s| s.strip_suffix(')')) {
                 return Ok((find(inner)?, t, pow));
             }

@@ -129,12 +129,17 @@ impl Fit {
 
 /// Least squares `min ‖Xβ − y‖` by column-equilibrated Householder QR with one step of iterative
 /// refinement. Returns β and the scaled `R` factor.
-fn qr_solve(x: &DMatrix<f64>, y: &DVector<f64>, names: &[String]) -> Result<(DVector<f64>, DMatrix<f64>, DMatrix<f64>, Vec<f64>)> {
+/// β, Q, the scaled R and the column scales of a QR solve.
+type QrSolution = (DVector<f64>, DMatrix<f64>, DMatrix<f64>, Vec<f64>);
+
+fn qr_solve(x: &DMatrix<f64>, y: &DVector<f64>, names: &[String]) -> Result<QrSolution> {
     let (n, p) = x.shape();
-    let scale: Vec<f64> = (0..p).map(|j| {
-        let s = x.column(j).norm();
-        if s > 0.0 { s } else { 1.0 }
-    }).collect();
+    let scale: Vec<f64> = (0..p)
+        .map(|j| {
+            let s = x.column(j).norm();
+            if s > 0.0 { s } else { 1.0 }
+        })
+        .collect();
     let mut xs = x.clone();
     for j in 0..p {
         xs.column_mut(j).scale_mut(1.0 / scale[j]);
@@ -316,7 +321,13 @@ pub fn canonical(fit: &Fit, k: usize) -> Result<Canonical> {
     let eig = nalgebra::SymmetricEigen::new(bm);
     let mut ev: Vec<f64> = eig.eigenvalues.iter().copied().collect();
     ev.sort_by(f64::total_cmp);
-    let nature = if ev.iter().all(|v| *v < 0.0) { "maximum" } else if ev.iter().all(|v| *v > 0.0) { "minimum" } else { "saddle" };
+    let nature = if ev.iter().all(|v| *v < 0.0) {
+        "maximum"
+    } else if ev.iter().all(|v| *v > 0.0) {
+        "minimum"
+    } else {
+        "saddle"
+    };
     Ok(Canonical { xs: xs.iter().copied().collect(), y_at_xs, eigenvalues: ev, nature: nature.into() })
 }
 

@@ -45,7 +45,13 @@ impl Transform {
                 Self::Sqrt => v.sqrt(),
                 Self::Inverse => 1.0 / v,
                 Self::Power(l) => v.powf(l),
-                Self::BoxCox(l) => if l.abs() < 1e-12 { v.ln() } else { (v.powf(l) - 1.0) / l },
+                Self::BoxCox(l) => {
+                    if l.abs() < 1e-12 {
+                        v.ln()
+                    } else {
+                        (v.powf(l) - 1.0) / l
+                    }
+                }
             })
             .collect())
     }
@@ -59,7 +65,13 @@ impl Transform {
             Self::Sqrt => z * z,
             Self::Inverse => 1.0 / z,
             Self::Power(l) => z.powf(1.0 / l),
-            Self::BoxCox(l) => if l.abs() < 1e-12 { z.exp() } else { (l * z + 1.0).powf(1.0 / l) },
+            Self::BoxCox(l) => {
+                if l.abs() < 1e-12 {
+                    z.exp()
+                } else {
+                    (l * z + 1.0).powf(1.0 / l)
+                }
+            }
         }
     }
 
@@ -115,11 +127,7 @@ pub fn box_cox(y: &[f64], df_resid: usize, mut sse_of: impl FnMut(&[f64]) -> Res
     let inside: Vec<f64> = lambdas.iter().zip(&sse).filter(|(_, s)| **s <= limit).map(|(l, _)| *l).collect();
     let ci95 = (inside.first().copied().unwrap_or(f64::NAN), inside.last().copied().unwrap_or(f64::NAN));
     let best = lambdas[imin];
-    let suggested = [1.0, 0.0, 0.5, -0.5, -1.0, 2.0]
-        .iter()
-        .copied()
-        .filter(|s| *s >= ci95.0 - 1e-9 && *s <= ci95.1 + 1e-9)
-        .min_by(|a, b| (a - best).abs().total_cmp(&(b - best).abs()))
-        .unwrap_or(best);
+    let suggested =
+        [1.0, 0.0, 0.5, -0.5, -1.0, 2.0].iter().copied().filter(|s| *s >= ci95.0 - 1e-9 && *s <= ci95.1 + 1e-9).min_by(|a, b| (a - best).abs().total_cmp(&(b - best).abs())).unwrap_or(best);
     Ok(BoxCox { lambdas, ln_sse: sse.iter().map(|s| s.ln()).collect(), best, ci95, suggested })
 }

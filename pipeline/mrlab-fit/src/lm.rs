@@ -63,15 +63,7 @@ pub struct LmSettings {
 impl LmSettings {
     /// Unbounded settings with tight tolerances.
     pub fn new(n_params: usize) -> Self {
-        Self {
-            max_iter: 2000,
-            ftol: 1e-15,
-            xtol: 1e-15,
-            gtol: 1e-15,
-            lower: vec![f64::NEG_INFINITY; n_params],
-            upper: vec![f64::INFINITY; n_params],
-            confidence: 0.95,
-        }
+        Self { max_iter: 2000, ftol: 1e-15, xtol: 1e-15, gtol: 1e-15, lower: vec![f64::NEG_INFINITY; n_params], upper: vec![f64::INFINITY; n_params], confidence: 0.95 }
     }
 
     /// Sets bounds.
@@ -351,17 +343,5 @@ fn inference(p: &[f64], j: &DMatrix<f64>, ssr: f64, m: usize, s: &LmSettings, it
     let std_errors: Vec<f64> = (0..n).map(|k| cov[k][k].sqrt()).collect();
     let t = if dof > 0 { StudentsT::new(0.0, 1.0, dof as f64).map(|d| d.inverse_cdf(0.5 + s.confidence / 2.0)).unwrap_or(f64::NAN) } else { f64::NAN };
     let intervals = (0..n).map(|k| (p[k] - t * std_errors[k], p[k] + t * std_errors[k])).collect();
-    FitReport {
-        params: p.to_vec(),
-        std_errors,
-        intervals,
-        covariance: cov,
-        ssr,
-        dof,
-        residual_sd: s2.sqrt(),
-        at_bound,
-        iterations,
-        termination,
-        confidence: s.confidence,
-    }
+    FitReport { params: p.to_vec(), std_errors, intervals, covariance: cov, ssr, dof, residual_sd: s2.sqrt(), at_bound, iterations, termination, confidence: s.confidence }
 }

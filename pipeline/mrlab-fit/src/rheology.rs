@@ -252,12 +252,7 @@ pub fn fit_flow_curve(rate: &[f64], stress: &[f64], s: &FlowFitSettings) -> Resu
     if rate.len() != stress.len() {
         return Err(FitError::Dimensions(format!("{} shear rates, {} stresses", rate.len(), stress.len())));
     }
-    let (g, t): (Vec<f64>, Vec<f64>) = rate
-        .iter()
-        .zip(stress)
-        .filter(|(g, t)| g.is_finite() && t.is_finite() && **g >= s.rate_window.0 && **g <= s.rate_window.1)
-        .map(|(g, t)| (*g, *t))
-        .unzip();
+    let (g, t): (Vec<f64>, Vec<f64>) = rate.iter().zip(stress).filter(|(g, t)| g.is_finite() && t.is_finite() && **g >= s.rate_window.0 && **g <= s.rate_window.1).map(|(g, t)| (*g, *t)).unzip();
     let k = s.model.params().len();
     if g.len() < k + 2 {
         return Err(FitError::Data(format!("{} points in the shear-rate window {:?}, need at least {}", g.len(), s.rate_window, k + 2)));
@@ -279,10 +274,10 @@ pub fn fit_flow_curve(rate: &[f64], stress: &[f64], s: &FlowFitSettings) -> Resu
         if k == 1 && best.as_ref().is_some_and(|b| !b.at_bound[0]) {
             break;
         }
-        if let Ok(rep) = levenberg_marquardt(&prob, &p0, &settings, &mut ()) {
-            if best.as_ref().is_none_or(|b| rep.ssr < b.ssr) {
-                best = Some(rep);
-            }
+        if let Ok(rep) = levenberg_marquardt(&prob, &p0, &settings, &mut ())
+            && best.as_ref().is_none_or(|b| rep.ssr < b.ssr)
+        {
+            best = Some(rep);
         }
     }
     let report = best.ok_or_else(|| FitError::Data("the fit did not converge from any start".into()))?;
@@ -376,7 +371,13 @@ impl Problem for GlobalProblem<'_> {
 pub fn fit_global(curves: &[(Vec<f64>, Vec<f64>)], s: &FlowFitSettings) -> Result<GlobalFlowFit> {
     let filtered: Vec<(Vec<f64>, Vec<f64>)> = curves
         .iter()
-        .map(|(g, t)| g.iter().zip(t).filter(|(g, t)| g.is_finite() && t.is_finite() && **g >= s.rate_window.0 && **g <= s.rate_window.1 && (**t > 0.0 || s.residuals == Residuals::Absolute)).map(|(g, t)| (*g, *t)).unzip())
+        .map(|(g, t)| {
+            g.iter()
+                .zip(t)
+                .filter(|(g, t)| g.is_finite() && t.is_finite() && **g >= s.rate_window.0 && **g <= s.rate_window.1 && (**t > 0.0 || s.residuals == Residuals::Absolute))
+                .map(|(g, t)| (*g, *t))
+                .unzip()
+        })
         .collect();
     let m: usize = filtered.iter().map(|c| c.0.len()).sum();
     let nl = filtered.len();

@@ -74,12 +74,7 @@ fn split_quoted(line: &str, d: u8) -> Vec<&str> {
 /// Checks the length of a line.
 pub(crate) fn check_line_len(loc: &Loc<'_>, line_no: usize, line: &str) -> Result<()> {
     if line.len() > MAX_LINE_BYTES {
-        return Err(loc.err(
-            line_no,
-            1,
-            format!("lines shorter than {} bytes", MAX_LINE_BYTES),
-            format!("a line of {} bytes (missing line breaks, or not a text table?)", line.len()),
-        ));
+        return Err(loc.err(line_no, 1, format!("lines shorter than {} bytes", MAX_LINE_BYTES), format!("a line of {} bytes (missing line breaks, or not a text table?)", line.len())));
     }
     Ok(())
 }
@@ -97,10 +92,15 @@ impl ColDef {
     /// Resolves a header name and unit string. The unit may be empty (dimensionless or unknown).
     pub(crate) fn resolve(loc: &Loc<'_>, line: usize, column: usize, name: &str, unit: &str) -> Result<Self> {
         let conv = parse_unit(unit).map_err(|e| {
-            loc.err(line, column, format!("a known unit for column {}", quote(name)), match e {
-                mrlab_core::CoreError::UnknownUnit { unit, .. } => format!("unknown unit {}", quote(&unit)),
-                other => other.to_string(),
-            })
+            loc.err(
+                line,
+                column,
+                format!("a known unit for column {}", quote(name)),
+                match e {
+                    mrlab_core::CoreError::UnknownUnit { unit, .. } => format!("unknown unit {}", quote(&unit)),
+                    other => other.to_string(),
+                },
+            )
         })?;
         let mut quantity = Quantity::from_header(name);
         if quantity != Quantity::Other && quantity.si_unit() != conv.si_unit && conv.si_unit != "1" {
@@ -136,16 +136,7 @@ impl ColDef {
             }
         }
         let name = canonical_name(self.quantity, &stem_source, &unit, taken);
-        Column {
-            name,
-            quantity: self.quantity,
-            unit,
-            source_name: self.source_name,
-            source_unit: self.source_unit,
-            scale: self.conv.factor,
-            offset: self.conv.offset,
-            values,
-        }
+        Column { name, quantity: self.quantity, unit, source_name: self.source_name, source_unit: self.source_unit, scale: self.conv.factor, offset: self.conv.offset, values }
     }
 }
 
@@ -168,12 +159,7 @@ pub(crate) fn check_increasing(loc: &Loc<'_>, values: &[f64], line_of_row: impl 
         }
         if b <= a {
             let what = if b == a { "duplicated" } else { "decreasing" };
-            return Err(loc.err(
-                line_of_row(i),
-                column,
-                format!("strictly increasing {name} (previous row: {a})"),
-                format!("{b} ({what} {name})"),
-            ));
+            return Err(loc.err(line_of_row(i), column, format!("strictly increasing {name} (previous row: {a})"), format!("{b} ({what} {name})")));
         }
     }
     Ok(())

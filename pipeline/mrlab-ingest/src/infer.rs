@@ -84,9 +84,9 @@ pub(crate) fn kind_from_result_name(test: &mut Test, result: &str) {
     } else {
         None
     };
-    if let Some(k) = hint {
-        if matches!(test.kind, TestKind::Table | TestKind::Oscillation) {
-            test.kind = k;
-        }
+    if let Some(k) = hint
+        && matches!(test.kind, TestKind::Table | TestKind::Oscillation)
+    {
+        test.kind = k;
     }
 }

@@ -26,12 +26,12 @@ mod formats;
 pub mod frame;
 mod index;
 mod infer;
+pub mod manifest;
 mod model;
 mod names;
 mod parquet_io;
 mod segment;
 pub mod select;
-pub mod manifest;
 mod settings;
 mod text;
 
@@ -87,11 +87,7 @@ pub fn detect_format(path: &Path, text: &str) -> Format {
     }
     let header = text.lines().find(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#')).unwrap_or("");
     let d = Delimiter::guess(header).unwrap_or(Delimiter::Comma);
-    if formats::csv::header_has_units(header, d) || path.extension().is_some_and(|e| e == "txt") {
-        Format::Csv
-    } else {
-        Format::Table
-    }
+    if formats::csv::header_has_units(header, d) || path.extension().is_some_and(|e| e == "txt") { Format::Csv } else { Format::Table }
 }
 
 /// Reads, decodes and parses one file.
@@ -124,7 +120,7 @@ pub fn parse_file(path: &Path, format: Option<Format>, sidecar: Option<&Sidecar>
         }
     }
     head.truncate(n);
-    let head_text = std::str::from_utf8(&head).map_or_else(|e| std::str::from_utf8(&head[..e.valid_up_to()]).unwrap_or(""), |s| s);
+    let head_text = std::str::from_utf8(&head).unwrap_or_else(|e| std::str::from_utf8(&head[..e.valid_up_to()]).unwrap_or(""));
     let is_daq = format.map_or_else(|| !head.starts_with(&[0xFF, 0xFE]) && !head.starts_with(&[0xFE, 0xFF]) && formats::daq::sniff(head_text), |f| f == Format::Daq);
     if is_daq {
         std::io::Seek::rewind(&mut file).map_err(|e| IngestError::io("reading", path, e))?;
@@ -312,7 +308,12 @@ pub fn write_parsed(parsed: &mut [ParsedFile], out_dir: &Path, zstd_level: i32, 
                 source_sha256: f.sha256.clone(),
                 parser: prov.parser.clone(),
                 n_rows: t.n_rows(),
-                columns: t.columns.iter().map(|c| IndexColumn { name: c.name.clone(), unit: c.unit.clone() }).chain(t.text_columns.iter().map(|(n, _)| IndexColumn { name: n.clone(), unit: "text".into() })).collect(),
+                columns: t
+                    .columns
+                    .iter()
+                    .map(|c| IndexColumn { name: c.name.clone(), unit: c.unit.clone() })
+                    .chain(t.text_columns.iter().map(|(n, _)| IndexColumn { name: n.clone(), unit: "text".into() }))
+                    .collect(),
                 conditions: t.conditions.clone(),
             });
             progress.advance(1);

@@ -59,8 +59,7 @@ impl Manifest {
 
     /// True when `path` looks like a manifest (a `.json` file whose `format` is ours).
     pub fn sniff(path: &Path) -> bool {
-        path.extension().is_some_and(|e| e == "json")
-            && std::fs::read(path).ok().and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok()).is_some_and(|v| v["format"] == MANIFEST_FORMAT)
+        path.extension().is_some_and(|e| e == "json") && std::fs::read(path).ok().and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok()).is_some_and(|v| v["format"] == MANIFEST_FORMAT)
     }
 
     /// Reads a manifest.
@@ -69,7 +68,13 @@ impl Manifest {
     /// Unreadable file, malformed JSON (with line and column), or another format.
     pub fn load(path: &Path) -> Result<Self> {
         let bytes = std::fs::read(path).map_err(|e| IngestError::io("reading", path, e))?;
-        let m: Self = serde_json::from_slice(&bytes).map_err(|e| IngestError::Parse { file: path.to_path_buf(), line: e.line(), column: e.column(), expected: "a selection manifest written by `mrlab datasets select --manifest`".into(), found: e.to_string() })?;
+        let m: Self = serde_json::from_slice(&bytes).map_err(|e| IngestError::Parse {
+            file: path.to_path_buf(),
+            line: e.line(),
+            column: e.column(),
+            expected: "a selection manifest written by `mrlab datasets select --manifest`".into(),
+            found: e.to_string(),
+        })?;
         if m.format != MANIFEST_FORMAT {
             return Err(IngestError::Parse { file: path.to_path_buf(), line: 1, column: 1, expected: format!("format \"{MANIFEST_FORMAT}\""), found: format!("\"{}\"", m.format) });
         }

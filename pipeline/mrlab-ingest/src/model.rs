@@ -134,16 +134,58 @@ impl Quantity {
     pub fn from_header(name: &str) -> Self {
         let n = name.trim().to_lowercase().replace(['_', '-'], " ");
         let has = |w: &str| n.contains(w);
-        if n == "point no." || n == "point" || n == "number" || n == "no." || n == "no" || n == "meas. pts." || n.starts_with("messpunkt") || n.starts_with("point no") || n == "n°" || has("sample number") && !has("paper") {
+        if n == "point no."
+            || n == "point"
+            || n == "number"
+            || n == "no."
+            || n == "no"
+            || n == "meas. pts."
+            || n.starts_with("messpunkt")
+            || n.starts_with("point no")
+            || n == "n°"
+            || has("sample number") && !has("paper")
+        {
             Self::PointNumber
-        } else if has("complex viscosity") || has("komplexe viskosität") || has("viscosité complexe") || has("viscosidad compleja") || has("viscosità complessa") || has("loss factor") || has("damping factor") || has("verlustfaktor") || has("facteur de perte") {
+        } else if has("complex viscosity")
+            || has("komplexe viskosität")
+            || has("viscosité complexe")
+            || has("viscosidad compleja")
+            || has("viscosità complessa")
+            || has("loss factor")
+            || has("damping factor")
+            || has("verlustfaktor")
+            || has("facteur de perte")
+        {
             // complex viscosity |η*| and tan δ are not the steady-shear quantities
             Self::Other
-        } else if has("shear rate") || has("scherrate") || has("vitesse de cisaillement") || has("gradient de cisaillement") || has("velocidad de cizall") || has("velocità di taglio") || has("gradiente di taglio") || n == "gamma dot" {
+        } else if has("shear rate")
+            || has("scherrate")
+            || has("vitesse de cisaillement")
+            || has("gradient de cisaillement")
+            || has("velocidad de cizall")
+            || has("velocità di taglio")
+            || has("gradiente di taglio")
+            || n == "gamma dot"
+        {
             Self::ShearRate
-        } else if has("shear stress") || has("schubspannung") || has("contrainte de cisaillement") || has("esfuerzo cortante") || has("esfuerzo de cizall") || has("tensión de cizall") || has("sforzo di taglio") || has("sollecitazione di taglio") {
+        } else if has("shear stress")
+            || has("schubspannung")
+            || has("contrainte de cisaillement")
+            || has("esfuerzo cortante")
+            || has("esfuerzo de cizall")
+            || has("tensión de cizall")
+            || has("sforzo di taglio")
+            || has("sollecitazione di taglio")
+        {
             Self::ShearStress
-        } else if has("storage modulus") || has("speichermodul") || has("module de conservation") || has("module de stockage") || has("módulo de almacenamiento") || has("modulo di conservazione") || has("modulo conservativo") {
+        } else if has("storage modulus")
+            || has("speichermodul")
+            || has("module de conservation")
+            || has("module de stockage")
+            || has("módulo de almacenamiento")
+            || has("modulo di conservazione")
+            || has("modulo conservativo")
+        {
             Self::StorageModulus
         } else if has("loss modulus") || has("verlustmodul") || has("module de perte") || has("módulo de pérdida") || has("modulo di perdita") || has("modulo dissipativo") {
             Self::LossModulus
@@ -316,10 +358,10 @@ pub(crate) fn sanitize(s: &str) -> String {
 pub(crate) fn split_header_unit(h: &str) -> (String, Option<String>) {
     let t = h.trim();
     for (open, close) in [('[', ']'), ('(', ')')] {
-        if t.ends_with(close) {
-            if let Some(i) = t.rfind(open) {
-                return (t[..i].trim().to_owned(), Some(t[i + 1..t.len() - 1].trim().to_owned()));
-            }
+        if t.ends_with(close)
+            && let Some(i) = t.rfind(open)
+        {
+            return (t[..i].trim().to_owned(), Some(t[i + 1..t.len() - 1].trim().to_owned()));
         }
     }
     (t.to_owned(), None)

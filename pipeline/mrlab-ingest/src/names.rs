@@ -88,12 +88,13 @@ pub fn temperature_from_text(s: &str) -> Option<f64> {
         if j < c.len() && c[j] == '°' {
             j += 1;
         }
-        if j < c.len() && c[j] == 'C' && c.get(j + 1).is_none_or(|n| !n.is_alphabetic()) {
-            if let Ok(v) = num.parse::<f64>() {
-                if (-150.0..=600.0).contains(&v) {
-                    return Some(v + 273.15);
-                }
-            }
+        if j < c.len()
+            && c[j] == 'C'
+            && c.get(j + 1).is_none_or(|n| !n.is_alphabetic())
+            && let Ok(v) = num.parse::<f64>()
+            && (-150.0..=600.0).contains(&v)
+        {
+            return Some(v + 273.15);
         }
     }
     None

@@ -22,7 +22,8 @@ use crate::model::{Conditions, TestKind};
 use crate::{IngestError, Result};
 
 /// Numeric fields and how to read them from conditions.
-const NUMERIC: [&str; 12] = ["current_a", "frequency_hz", "amplitude_m", "amplitude_mm", "gap_m", "gap_mm", "field", "shear_rate_1_s", "temperature_k", "temperature_c", "volume_fraction", "volume_pct"];
+const NUMERIC: [&str; 12] =
+    ["current_a", "frequency_hz", "amplitude_m", "amplitude_mm", "gap_m", "gap_mm", "field", "shear_rate_1_s", "temperature_k", "temperature_c", "volume_fraction", "volume_pct"];
 /// Text fields.
 const TEXT: [&str; 3] = ["id", "kind", "sample"];
 
@@ -136,11 +137,7 @@ fn eval(n: &Node, s: &Subject<'_>) -> bool {
                 Value::Num(v) => {
                     let Some(x) = numeric(field, s.conditions) else { return false };
                     let tol = 1e-9 * x.abs().max(v.abs());
-                    if (x - v).abs() <= tol {
-                        std::cmp::Ordering::Equal
-                    } else {
-                        x.total_cmp(v)
-                    }
+                    if (x - v).abs() <= tol { std::cmp::Ordering::Equal } else { x.total_cmp(v) }
                 }
                 Value::Text(t) => {
                     let x = match field.as_str() {

@@ -59,7 +59,7 @@ fn memchr0(b: &[u8]) -> Option<usize> {
 }
 
 fn decode_utf16(rest: &[u8], le: bool, loc: &Loc<'_>) -> Result<String> {
-    if rest.len() % 2 != 0 {
+    if !rest.len().is_multiple_of(2) {
         return Err(loc.err(0, 0, "an even number of bytes in a UTF-16 file", format!("{} bytes after the BOM", rest.len())));
     }
     let units = rest.chunks_exact(2).map(|c| if le { u16::from_le_bytes([c[0], c[1]]) } else { u16::from_be_bytes([c[0], c[1]]) });
@@ -161,8 +161,7 @@ fn normalise_grouped(t: &str, fmt: NumberFormat) -> std::result::Result<Cell, St
         Some(g) => digits.split(|c: char| c == g || (fmt.decimal == ',' && (c == ' ' || c == '\u{a0}' || c == '\u{202f}'))).collect(),
         None => vec![digits],
     };
-    let grouped_ok = groups.len() == 1
-        || (!groups[0].is_empty() && groups[0].len() <= 3 && groups[1..].iter().all(|g| g.len() == 3));
+    let grouped_ok = groups.len() == 1 || (!groups[0].is_empty() && groups[0].len() <= 3 && groups[1..].iter().all(|g| g.len() == 3));
     let all_digits = |s: &str| s.bytes().all(|b| b.is_ascii_digit());
     if !grouped_ok || !groups.iter().all(|g| all_digits(g)) || frac_part.is_some_and(|f| !all_digits(f)) {
         let other = if fmt.decimal == '.' { ',' } else { '.' };
@@ -194,11 +193,7 @@ fn normalise_grouped(t: &str, fmt: NumberFormat) -> std::result::Result<Cell, St
 /// other than exactly three digits is decimal-comma evidence, likewise for `.`. Returns the
 /// detected format, or an error naming the first cell contradicting the majority (mixed
 /// separators within one file).
-pub(crate) fn detect_number_format<'a>(
-    cells: impl Iterator<Item = (usize, usize, &'a str)>,
-    hint: NumberFormat,
-    loc: &Loc<'_>,
-) -> Result<NumberFormat> {
+pub(crate) fn detect_number_format<'a>(cells: impl Iterator<Item = (usize, usize, &'a str)>, hint: NumberFormat, loc: &Loc<'_>) -> Result<NumberFormat> {
     let mut votes: Vec<(usize, usize, char, &'a str)> = Vec::new();
     for (line, col, c) in cells {
         let t = c.trim();

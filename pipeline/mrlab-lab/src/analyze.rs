@@ -3,12 +3,12 @@
 use std::collections::BTreeMap;
 
 use mrlab_core::Progress;
+use mrlab_damper::RigRecord;
 use mrlab_damper::analysis::{AnalysisSettings, TestAnalysis};
 use mrlab_damper::identify::{Identified, cross_validate, identify, identify_global, refine_global};
 use mrlab_damper::law::fit_laws;
 use mrlab_damper::model::Layout;
 use mrlab_damper::saved::{Fitted, SavedModel};
-use mrlab_damper::RigRecord;
 use mrlab_fit::rheology::{FlowFitSettings, FlowModel, GlobalFlowFit, fit_flow_curve, fit_global};
 use mrlab_fit::stats::akaike_weights;
 use mrlab_fit::yield_law::{YieldLaw, select_by_aicc};
@@ -90,7 +90,9 @@ pub(crate) fn damper_result(id: &Identified) -> ModelResult {
     let params = id
         .estimates
         .iter()
-        .map(|e| if e.fixed { Estimate { name: e.name.clone(), unit: e.unit.clone(), value: e.value, std_error: None, lo: None, hi: None } } else { est(&e.name, &e.unit, e.value, e.std_error, e.interval) })
+        .map(|e| {
+            if e.fixed { Estimate { name: e.name.clone(), unit: e.unit.clone(), value: e.value, std_error: None, lo: None, hi: None } } else { est(&e.name, &e.unit, e.value, e.std_error, e.interval) }
+        })
         .collect();
     let median = mrlab_damper::metrics::median(id.per_record.iter().map(|p| p.1.nrmse));
     ModelResult {
@@ -214,7 +216,10 @@ pub(crate) fn analyze(s: &LabSettings, files: &[ParsedFile], cache: &mut Cache, 
         format_version: crate::results::FORMAT_VERSION,
         mrlab_version: env!("CARGO_PKG_VERSION").into(),
         settings_fingerprint: String::new(),
-        files: files.iter().map(|f| InputFile { path: f.path.to_string_lossy().into_owned(), sha256: f.sha256.clone(), format: f.format.parser_name().to_owned(), tests: f.tests.len(), warnings: f.warnings.clone() }).collect(),
+        files: files
+            .iter()
+            .map(|f| InputFile { path: f.path.to_string_lossy().into_owned(), sha256: f.sha256.clone(), format: f.format.parser_name().to_owned(), tests: f.tests.len(), warnings: f.warnings.clone() })
+            .collect(),
         skipped: Vec::new(),
         ignored: Vec::new(),
         tests: found,
@@ -399,7 +404,7 @@ fn damper(s: &LabSettings, rigs: &[Rig<'_>], cache: &mut Cache, warnings: &mut V
             test: r.test.id.clone(),
             key: r.key.clone(),
             source: r.source.clone(),
-            command: a.and_then(|a| a.command).or_else(|| match &r.record.command {
+            command: a.and_then(|a| a.command).or(match &r.record.command {
                 mrlab_damper::Command::Constant { value, .. } => Some(*value),
                 mrlab_damper::Command::Series { .. } => None,
             }),
@@ -435,7 +440,13 @@ fn damper(s: &LabSettings, rigs: &[Rig<'_>], cache: &mut Cache, warnings: &mut V
             .iter()
             .map(|f| ModelResult {
                 model: f.law.formula().to_owned(),
-                params: f.law.param_names().iter().enumerate().map(|(j, n)| est(n, "", f.fit.params[j], f.fit.std_errors.get(j).copied().unwrap_or(f64::NAN), f.fit.intervals.get(j).copied().unwrap_or((f64::NAN, f64::NAN)))).collect(),
+                params: f
+                    .law
+                    .param_names()
+                    .iter()
+                    .enumerate()
+                    .map(|(j, n)| est(n, "", f.fit.params[j], f.fit.std_errors.get(j).copied().unwrap_or(f64::NAN), f.fit.intervals.get(j).copied().unwrap_or((f64::NAN, f64::NAN))))
+                    .collect(),
                 n: pts.len(),
                 rmse: opt(f.rmse),
                 r2: None,

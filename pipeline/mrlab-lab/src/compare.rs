@@ -59,10 +59,10 @@ pub(crate) fn compare(old: &LabResults, new: &LabResults, baseline: &str) -> Com
     let mut rankings = Vec::new();
     for (key, (ranked, fits_n)) in &un {
         let Some((_, fits_o)) = uo.get(key) else { continue };
-        if let (Some(a), Some(b)) = (best(*ranked, fits_o), best(*ranked, fits_n)) {
-            if a != b {
-                rankings.push((key.clone(), a, b));
-            }
+        if let (Some(a), Some(b)) = (best(*ranked, fits_o), best(*ranked, fits_n))
+            && a != b
+        {
+            rankings.push((key.clone(), a, b));
         }
         for fnw in fits_n {
             let Some(fo) = fits_o.iter().find(|f| f.model == fnw.model) else { continue };

@@ -114,7 +114,15 @@ pub(crate) fn study(dir: &Path, d: &DoeEntry) -> std::result::Result<DoeStudy, S
         "2fi" => ModelSpec::TwoFactorInteraction,
         _ => ModelSpec::Quadratic,
     };
-    let s = StudySettings { factors: d.factors.clone(), response: d.response.clone(), model, coding: if d.coding == "actual" { Coding::Actual } else { Coding::Data }, transform, anova: Some(SsType::Partial), eliminate: None };
+    let s = StudySettings {
+        factors: d.factors.clone(),
+        response: d.response.clone(),
+        model,
+        coding: if d.coding == "actual" { Coding::Actual } else { Coding::Data },
+        transform,
+        anova: Some(SsType::Partial),
+        eliminate: None,
+    };
     let st = run_study(&actual, &y, blocks.as_deref(), &s).map_err(|e| format!("{}: {e}", path.display()))?;
     let f = &st.fit;
     let params = f.coefficients.iter().map(|c| Estimate { name: c.name.clone(), unit: String::new(), value: c.estimate, std_error: opt(c.std_error), lo: opt(c.ci.0), hi: opt(c.ci.1) }).collect();

@@ -94,10 +94,10 @@ impl LabSettings {
         if !self.input_dir.is_dir() {
             return Err(LabError::Settings(format!("{}: not a folder (expected a folder of instrument files)", self.input_dir.display())));
         }
-        if let Some(b) = &self.baseline {
-            if !b.join("results.json").is_file() {
-                return Err(LabError::Settings(format!("--baseline {}: no results.json (expected the output folder of an earlier `mrlab lab` run)", b.display())));
-            }
+        if let Some(b) = &self.baseline
+            && !b.join("results.json").is_file()
+        {
+            return Err(LabError::Settings(format!("--baseline {}: no results.json (expected the output folder of an earlier `mrlab lab` run)", b.display())));
         }
         for m in &self.damper_global {
             if !self.damper_per_test.contains(m) {

@@ -76,7 +76,15 @@ fn summary(r: &LabResults) -> Section {
     }
     if let Some(c) = &r.comparison {
         let beyond = c.params.iter().filter(|p| p.verdict == "changed beyond its uncertainty").count();
-        items.push(vec![Inline::Text(format!("Against the baseline {}: {} tests added, {} removed, {} of {} parameters changed beyond their uncertainty, {} rankings changed.", c.baseline, c.added.len(), c.removed.len(), beyond, c.params.len(), c.rankings.len()))]);
+        items.push(vec![Inline::Text(format!(
+            "Against the baseline {}: {} tests added, {} removed, {} of {} parameters changed beyond their uncertainty, {} rankings changed.",
+            c.baseline,
+            c.added.len(),
+            c.removed.len(),
+            beyond,
+            c.params.len(),
+            c.rankings.len()
+        ))]);
     }
     if !r.warnings.is_empty() {
         items.push(vec![Inline::Text(format!("{} warnings (listed at the end).", r.warnings.len()))]);
@@ -142,7 +150,10 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
     if !r.flow_curves.is_empty() {
         let mut fc = Section::new("flow-curves", "Flow curves");
         fc.para("Each curve (points with positive stress) is fitted with the Bingham, Herschel-Bulkley, Casson and bi-viscous models by bounded Levenberg-Marquardt on relative residuals; models are ranked by AICc with Akaike weights in brackets. Intervals are 95 % from the Jacobian.");
-        let mut t = Table::new("Flow curves: best model by AICc and its yield stress (the full ranking of every curve is in results.json)", &["test", "field", "T [°C]", "points", "best model (Akaike weight)", "τ_y [Pa]", "95 % interval", "RMSE [Pa]", "runner-up (weight)"]);
+        let mut t = Table::new(
+            "Flow curves: best model by AICc and its yield stress (the full ranking of every curve is in results.json)",
+            &["test", "field", "T [°C]", "points", "best model (Akaike weight)", "τ_y [Pa]", "95 % interval", "RMSE [Pa]", "runner-up (weight)"],
+        );
         for c in &r.flow_curves {
             let b = c.fits.first();
             let ty = b.and_then(|b| b.params.iter().find(|p| p.name.starts_with("tau_y")));
@@ -181,16 +192,29 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
                 p.add(label, c.data.clone(), Style::Points, k);
                 p.add("", c.best_curve.clone(), Style::Line, k);
             }
-            fc.figure(&format!("fig-flow-{gi}"), p.png()?, format!("{g}: measured points (circles) and the best model by AICc (line) of each curve{}.", if idx.len() > 8 { format!(", first 8 of {}", idx.len()) } else { String::new() }));
+            fc.figure(
+                &format!("fig-flow-{gi}"),
+                p.png()?,
+                format!("{g}: measured points (circles) and the best model by AICc (line) of each curve{}.", if idx.len() > 8 { format!(", first 8 of {}", idx.len()) } else { String::new() }),
+            );
         }
         if !r.flow_global.is_empty() {
-            let mut t = Table::new("Global fit per group: shared parameters and a yield stress per curve (best model by AICc)", &["group", "model", "shared parameters", "yield stress per curve", "AICc", "RMSE [Pa]"]);
+            let mut t = Table::new(
+                "Global fit per group: shared parameters and a yield stress per curve (best model by AICc)",
+                &["group", "model", "shared parameters", "yield stress per curve", "AICc", "RMSE [Pa]"],
+            );
             for g in &r.flow_global {
                 t.row(vec![
                     Cell::text(&g.group),
                     Cell::text(&g.model),
                     Cell::text(g.shared.iter().map(est_text).collect::<Vec<_>>().join("; ")),
-                    Cell::text(g.yield_stress.iter().map(|(test, f, e)| format!("{}: {}", f.map_or_else(|| test.clone(), |f| format!("H {}", fmt_sig(f, 4))), fmt_sig(e.value, 4))).collect::<Vec<_>>().join("; ")),
+                    Cell::text(
+                        g.yield_stress
+                            .iter()
+                            .map(|(test, f, e)| format!("{}: {}", f.map_or_else(|| test.clone(), |f| format!("H {}", fmt_sig(f, 4))), fmt_sig(e.value, 4)))
+                            .collect::<Vec<_>>()
+                            .join("; "),
+                    ),
                     opt_cell(g.aicc, 5),
                     opt_cell(g.rmse, 3),
                 ]);
@@ -204,7 +228,11 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
                     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
                     p.add(g.group.clone(), pts, Style::LinePoints, k);
                 }
-                fc.figure("fig-yield-field", p.png()?, "Yield stress of the global fit of each group against the field of its curves (the field unit is the source's: A/m, or a level code where the file gives no unit).");
+                fc.figure(
+                    "fig-yield-field",
+                    p.png()?,
+                    "Yield stress of the global fit of each group against the field of its curves (the field unit is the source's: A/m, or a level code where the file gives no unit).",
+                );
             }
         }
         sections.push(fc);
@@ -217,7 +245,14 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
         let mut t = Table::new("Current sweeps: laws ranked by AICc", &["test", "points", "best law", "parameters [95 % interval]", "RMSE [Pa]", "ranking (Akaike weight)"]);
         for c in &r.current_sweeps {
             let b = c.fits.first();
-            t.row(vec![Cell::text(&c.test), Cell::int(c.data.len()), Cell::text(b.map_or("–", |b| b.model.as_str())), Cell::text(b.map_or(String::new(), |b| b.params.iter().map(est_text).collect::<Vec<_>>().join("; "))), opt_cell(b.and_then(|b| b.rmse), 3), Cell::text(ranking(&c.fits))]);
+            t.row(vec![
+                Cell::text(&c.test),
+                Cell::int(c.data.len()),
+                Cell::text(b.map_or("–", |b| b.model.as_str())),
+                Cell::text(b.map_or(String::new(), |b| b.params.iter().map(est_text).collect::<Vec<_>>().join("; "))),
+                opt_cell(b.and_then(|b| b.rmse), 3),
+                Cell::text(ranking(&c.fits)),
+            ]);
         }
         cs.table(t);
         sections.push(cs);
@@ -247,11 +282,21 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
             rs.para(format!("{}: {}", x.test, x.note.as_deref().unwrap_or("")));
         }
         if !r.ceq_laws.is_empty() {
-            let mut t = Table::new("Ceq against the command per amplitude and frequency, laws ranked by AICc (weighted by the cycle-to-cycle spread)", &["group", "points", "best law", "parameters [95 % interval]", "RMSE [N·s/m]", "ranking (Akaike weight)"]);
+            let mut t = Table::new(
+                "Ceq against the command per amplitude and frequency, laws ranked by AICc (weighted by the cycle-to-cycle spread)",
+                &["group", "points", "best law", "parameters [95 % interval]", "RMSE [N·s/m]", "ranking (Akaike weight)"],
+            );
             let mut p = XyPlot::new("Equivalent damping against the command", "command", "Ceq [N·s/m]");
             for (k, l) in r.ceq_laws.iter().enumerate() {
                 let b = l.fits.first();
-                t.row(vec![Cell::text(&l.group), Cell::int(l.points.len()), Cell::text(b.map_or("–", |b| b.model.as_str())), Cell::text(b.map_or(String::new(), |b| b.params.iter().map(est_text).collect::<Vec<_>>().join("; "))), opt_cell(b.and_then(|b| b.rmse), 3), Cell::text(ranking(&l.fits))]);
+                t.row(vec![
+                    Cell::text(&l.group),
+                    Cell::int(l.points.len()),
+                    Cell::text(b.map_or("–", |b| b.model.as_str())),
+                    Cell::text(b.map_or(String::new(), |b| b.params.iter().map(est_text).collect::<Vec<_>>().join("; "))),
+                    opt_cell(b.and_then(|b| b.rmse), 3),
+                    Cell::text(ranking(&l.fits)),
+                ]);
                 if k < 10 {
                     p.add(l.group.clone(), l.points.iter().map(|q| (q.0, q.1)).collect(), Style::Points, k);
                     p.add("", l.best_curve.clone(), Style::Line, k);
@@ -292,7 +337,11 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
                 Cell::text(&g.model),
                 Cell::int(g.training.len()),
                 opt_cell(g.fit.nrmse, 3),
-                Cell::text(if g.cross_validation.is_empty() { "not cross-validated (see settings)".to_owned() } else { g.cross_validation.iter().map(|(l, v)| format!("{l}: {}", fmt_sig(*v, 3))).collect::<Vec<_>>().join("; ") }),
+                Cell::text(if g.cross_validation.is_empty() {
+                    "not cross-validated (see settings)".to_owned()
+                } else {
+                    g.cross_validation.iter().map(|(l, v)| format!("{l}: {}", fmt_sig(*v, 3))).collect::<Vec<_>>().join("; ")
+                }),
                 Cell::text(match g.how.as_str() {
                     "search" => "candidate search + local fit",
                     "refined" => "refined from the previous run's parameters",
@@ -317,7 +366,20 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
         let mut ds = Section::new("doe", "DOE run tables");
         ds.para("Run tables named in lab.toml, fitted by QR least squares with the ANOVA on partial (type III) sums of squares, blocks entered first; the same computation as `mrlab doe anova`.");
         for d in &r.doe {
-            let mut t = Table::new(format!("{} ~ {} ({}; {}): R² {}, adjusted {}, predicted {}, {} residual df", d.response, d.factors.join(", "), d.file, d.coding.join("; "), d.fit.r2.map_or("–".into(), |v| fmt_sig(v, 4)), d.adj_r2.map_or("–".into(), |v| fmt_sig(v, 4)), d.pred_r2.map_or("–".into(), |v| fmt_sig(v, 4)), d.df_resid), &["term", "estimate", "std error", "95 % interval", "p"]);
+            let mut t = Table::new(
+                format!(
+                    "{} ~ {} ({}; {}): R² {}, adjusted {}, predicted {}, {} residual df",
+                    d.response,
+                    d.factors.join(", "),
+                    d.file,
+                    d.coding.join("; "),
+                    d.fit.r2.map_or("–".into(), |v| fmt_sig(v, 4)),
+                    d.adj_r2.map_or("–".into(), |v| fmt_sig(v, 4)),
+                    d.pred_r2.map_or("–".into(), |v| fmt_sig(v, 4)),
+                    d.df_resid
+                ),
+                &["term", "estimate", "std error", "95 % interval", "p"],
+            );
             for (e, (_, p)) in d.fit.params.iter().zip(&d.p_values) {
                 t.row(vec![Cell::text(&e.name), Cell::sig(e.value, 6), opt_cell(e.std_error, 4), Cell::text(interval(e)), Cell::sig(*p, 3)]);
             }

@@ -172,6 +172,9 @@ pub struct DamperGlobal {
     pub how: String,
 }
 
+/// One ANOVA row: source, SS, df, MS, F, p.
+pub type AnovaLine = (String, f64, f64, Option<f64>, Option<f64>, Option<f64>);
+
 /// A response-surface study of a DOE run table named in `lab.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DoeStudy {
@@ -196,7 +199,7 @@ pub struct DoeStudy {
     /// Residual degrees of freedom.
     pub df_resid: usize,
     /// ANOVA rows (source, SS, df, MS, F, p), partial sums of squares.
-    pub anova: Vec<(String, f64, f64, Option<f64>, Option<f64>, Option<f64>)>,
+    pub anova: Vec<AnovaLine>,
 }
 
 /// A file that could not be read.

@@ -8,12 +8,15 @@
 //!   handlers; seeded (ChaCha8) so every run is reproducible.
 //! * [`mopso`]: multi-objective PSO with an external Pareto archive pruned by crowding
 //!   distance, leaders drawn from the least crowded members, and knee / compromise selection.
+//! * [`nsga2`]: NSGA-II with SBX crossover, polynomial mutation, crowding distance and
+//!   constrained domination; two-objective hypervolume.
 //! * [`verify`]: independent checks of an optimum: a dense grid over the box and multi-start
 //!   bounded Nelder-Mead; and the non-dominated set of a dense grid for Pareto fronts.
 //!
 //! All optimisers minimise; maximise `f` by minimising `-f`. Progress goes to an observer.
 
 pub mod mopso;
+pub mod nsga2;
 pub mod pso;
 pub mod verify;
 

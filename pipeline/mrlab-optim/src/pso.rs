@@ -56,7 +56,6 @@ impl PsoSettings {
     }
 }
 
-
 /// Outcome of a PSO run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PsoResult {

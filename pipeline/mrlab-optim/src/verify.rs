@@ -124,10 +124,12 @@ pub fn verify_minimum(f: &dyn Fn(&[f64]) -> f64, bounds: &Bounds, m: usize) -> V
 /// The non-dominated subset of objective vectors evaluated on an `m`-per-dimension grid: a
 /// reference Pareto front independent of any optimiser.
 pub fn grid_front(f: &dyn Fn(&[f64]) -> Vec<f64>, bounds: &Bounds, m: usize) -> Vec<ParetoPoint> {
-    let mut pts: Vec<ParetoPoint> = grid_points(bounds, m).map(|x| {
-        let fx = f(&x);
-        ParetoPoint { x, f: fx }
-    }).collect();
+    let mut pts: Vec<ParetoPoint> = grid_points(bounds, m)
+        .map(|x| {
+            let fx = f(&x);
+            ParetoPoint { x, f: fx }
+        })
+        .collect();
     pts.sort_by(|a, b| a.f[0].total_cmp(&b.f[0]).then(a.f[1].total_cmp(&b.f[1])));
     let mut front: Vec<ParetoPoint> = Vec::new();
     for p in pts {

@@ -15,6 +15,41 @@ pub fn zdt2(x: &[f64]) -> [f64; 2] {
     [f1, g * (1.0 - (f1 / g).powi(2))]
 }
 
+/// ZDT3: a disconnected front, `f2 = 1 - sqrt(f1) - f1 sin(10 π f1)` on the non-dominated
+/// parts of `f1` in [0, 0.852], reached when `x[1..] = 0`.
+pub fn zdt3(x: &[f64]) -> [f64; 2] {
+    let f1 = x[0];
+    let g = 1.0 + 9.0 * x[1..].iter().sum::<f64>() / (x.len() - 1) as f64;
+    let r = f1 / g;
+    [f1, g * (1.0 - r.sqrt() - r * (10.0 * std::f64::consts::PI * f1).sin())]
+}
+
+/// The Pareto front of a ZDT problem (`which` = 1, 2, 3) as `n` points: `f2(f1)` at `x[1..] = 0`
+/// on an even grid of `f1`, reduced to its non-dominated points (which removes the dominated
+/// arcs of ZDT3).
+pub fn zdt_front(which: u8, n: usize) -> Vec<[f64; 2]> {
+    let pts: Vec<[f64; 2]> = (0..n)
+        .map(|k| {
+            let f1 = k as f64 / (n - 1).max(1) as f64;
+            match which {
+                1 => [f1, 1.0 - f1.sqrt()],
+                2 => [f1, 1.0 - f1 * f1],
+                _ => [f1, 1.0 - f1.sqrt() - f1 * (10.0 * std::f64::consts::PI * f1).sin()],
+            }
+        })
+        .collect();
+    // sorted by f1: a point is non-dominated when its f2 is below every earlier f2
+    let mut out = Vec::new();
+    let mut best = f64::INFINITY;
+    for p in pts {
+        if p[1] < best {
+            best = p[1];
+            out.push(p);
+        }
+    }
+    out
+}
+
 /// Rosenbrock function; minimum 0 at (1, ..., 1).
 pub fn rosenbrock(x: &[f64]) -> f64 {
     x.windows(2).map(|w| 100.0 * (w[1] - w[0] * w[0]).powi(2) + (1.0 - w[0]).powi(2)).sum()

@@ -70,11 +70,8 @@ impl Dataset {
         // the data section starts after the last "Data:" line
         let data_start = lines.iter().rposition(|l| l.trim_start().starts_with("Data:")).ok_or_else(|| RefError::Format { path: p.clone(), message: "no Data: section".into() })?;
         let rows: Vec<Vec<f64>> = lines[data_start + 1..].iter().map(|l| nums(l)).filter(|v| !v.is_empty()).collect();
-        let raw_rows: Vec<Vec<String>> = lines[data_start + 1..]
-            .iter()
-            .map(|l| l.split_whitespace().filter(|t| t.parse::<f64>().is_ok()).map(str::to_owned).collect::<Vec<_>>())
-            .filter(|v| !v.is_empty())
-            .collect();
+        let raw_rows: Vec<Vec<String>> =
+            lines[data_start + 1..].iter().map(|l| l.split_whitespace().filter(|t| t.parse::<f64>().is_ok()).map(str::to_owned).collect::<Vec<_>>()).filter(|v| !v.is_empty()).collect();
         let mut params = Vec::new();
         let mut residual_sd = None;
         let mut r_squared = None;

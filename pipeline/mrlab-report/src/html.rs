@@ -26,7 +26,13 @@ pub fn escape(s: &str) -> String {
 /// 1e-4..1e7. Used everywhere numbers are shown so tables are stable and readable.
 pub fn fmt_sig(v: f64, sig: usize) -> String {
     if !v.is_finite() {
-        return if v.is_nan() { "–".to_owned() } else if v > 0.0 { "∞".to_owned() } else { "−∞".to_owned() };
+        return if v.is_nan() {
+            "–".to_owned()
+        } else if v > 0.0 {
+            "∞".to_owned()
+        } else {
+            "−∞".to_owned()
+        };
     }
     if v == 0.0 {
         return "0".to_owned();
@@ -281,11 +287,7 @@ fn render_inline(out: &mut String, pieces: &[Inline]) {
             Inline::Link { href, text } => {
                 // only relative links: anchors and sibling pages (no network fetches)
                 let safe = !href.contains(':') && !href.starts_with("//");
-                if safe {
-                    write!(out, "<a href=\"{}\">{}</a>", escape(href), escape(text))
-                } else {
-                    write!(out, "{}", escape(text))
-                }
+                if safe { write!(out, "<a href=\"{}\">{}</a>", escape(href), escape(text)) } else { write!(out, "{}", escape(text)) }
             }
         };
     }
@@ -344,7 +346,7 @@ impl Page {
             o.push_str("</ol></nav>\n");
         }
         for s in &self.sections {
-            let _ = write!(o, "<section id=\"{}\"><h2>{}</h2>\n", escape(&s.id), escape(&s.title));
+            let _ = writeln!(o, "<section id=\"{}\"><h2>{}</h2>", escape(&s.id), escape(&s.title));
             for b in &s.blocks {
                 match b {
                     Block::Para(p) => {
@@ -362,21 +364,15 @@ impl Page {
                         o.push_str("</ul>\n");
                     }
                     Block::Equation { text, label } => {
-                        let _ = write!(o, "<div class=\"eq\"><span>{}</span><span class=\"lab\">{}</span></div>\n", escape(text), escape(label));
+                        let _ = writeln!(o, "<div class=\"eq\"><span>{}</span><span class=\"lab\">{}</span></div>", escape(text), escape(label));
                     }
                     Block::Table(t) => render_table(&mut o, t),
                     Block::Figure { png, caption, id } => {
                         let b64 = base64::engine::general_purpose::STANDARD.encode(png);
-                        let _ = write!(
-                            o,
-                            "<figure id=\"{}\"><img alt=\"{}\" src=\"data:image/png;base64,{b64}\"><figcaption>{}</figcaption></figure>\n",
-                            escape(id),
-                            escape(caption),
-                            escape(caption)
-                        );
+                        let _ = writeln!(o, "<figure id=\"{}\"><img alt=\"{}\" src=\"data:image/png;base64,{b64}\"><figcaption>{}</figcaption></figure>", escape(id), escape(caption), escape(caption));
                     }
                     Block::Pre(s) => {
-                        let _ = write!(o, "<pre>{}</pre>\n", escape(s));
+                        let _ = writeln!(o, "<pre>{}</pre>", escape(s));
                     }
                     Block::Note(p) => {
                         o.push_str("<div class=\"note\">");
@@ -435,12 +431,7 @@ pub fn claims_table(caption: &str, rows: &[ResultRow]) -> Table {
 
 /// A list explaining every verdict class (legends of the chapter pages and the index).
 pub fn verdict_legend() -> Block {
-    Block::List(
-        Verdict::ALL
-            .iter()
-            .map(|v| vec![Inline::Strong(v.label().to_owned()), Inline::Text(format!(": {}", v.meaning()))])
-            .collect(),
-    )
+    Block::List(Verdict::ALL.iter().map(|v| vec![Inline::Strong(v.label().to_owned()), Inline::Text(format!(": {}", v.meaning()))]).collect())
 }
 
 /// `value unit`, without a unit for dimensionless quantities (`-`, `1`, empty).

@@ -25,16 +25,8 @@ fn ensure_font() {
 }
 
 /// Palette (colour-blind friendly, Okabe-Ito).
-pub const PALETTE: [RGBColor; 8] = [
-    RGBColor(0, 114, 178),
-    RGBColor(213, 94, 0),
-    RGBColor(0, 158, 115),
-    RGBColor(204, 121, 167),
-    RGBColor(230, 159, 0),
-    RGBColor(86, 180, 233),
-    RGBColor(120, 120, 120),
-    RGBColor(0, 0, 0),
-];
+pub const PALETTE: [RGBColor; 8] =
+    [RGBColor(0, 114, 178), RGBColor(213, 94, 0), RGBColor(0, 158, 115), RGBColor(204, 121, 167), RGBColor(230, 159, 0), RGBColor(86, 180, 233), RGBColor(120, 120, 120), RGBColor(0, 0, 0)];
 
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -213,13 +205,7 @@ impl XyPlot {
         YR::CoordDescType: Ranged<ValueType = f64> + ValueFormatter<f64>,
     {
         let e = |e: &dyn std::fmt::Display| e.to_string();
-        let mut chart = ChartBuilder::on(root)
-            .caption(&self.title, ("sans-serif", 20))
-            .margin(12)
-            .x_label_area_size(42)
-            .y_label_area_size(72)
-            .build_cartesian_2d(xr, yr)
-            .map_err(|x| e(&x))?;
+        let mut chart = ChartBuilder::on(root).caption(&self.title, ("sans-serif", 20)).margin(12).x_label_area_size(42).y_label_area_size(72).build_cartesian_2d(xr, yr).map_err(|x| e(&x))?;
         chart
             .configure_mesh()
             .x_desc(self.x_label.as_str())
@@ -340,7 +326,15 @@ impl Heatmap {
                 .y_label_area_size(64)
                 .build_cartesian_2d(self.xs[0]..self.xs[nx - 1], self.ys[0]..self.ys[ny - 1])
                 .map_err(|x| e(&x))?;
-            chart.configure_mesh().disable_mesh().x_desc(self.x_label.as_str()).y_desc(self.y_label.as_str()).label_style(("sans-serif", 13)).axis_desc_style(("sans-serif", 15)).draw().map_err(|x| e(&x))?;
+            chart
+                .configure_mesh()
+                .disable_mesh()
+                .x_desc(self.x_label.as_str())
+                .y_desc(self.y_label.as_str())
+                .label_style(("sans-serif", 13))
+                .axis_desc_style(("sans-serif", 15))
+                .draw()
+                .map_err(|x| e(&x))?;
             // cells centred on grid nodes
             let mut cells = Vec::with_capacity(nx * ny);
             for j in 0..ny {

@@ -27,10 +27,7 @@ pub fn scoreboard_rows(claims: &[Claim], chapters: &BTreeMap<u32, ChapterResults
                 verdict: Verdict::NotYetReproduced,
                 ..ResultRow::not_reproducible(c, format!("chapter {} results do not contain this claim", c.chapter), &format!("ch{}.html", c.chapter))
             }),
-            None => ResultRow {
-                verdict: Verdict::NotYetReproduced,
-                ..ResultRow::not_reproducible(c, format!("chapter {} is not built yet", c.chapter), "")
-            },
+            None => ResultRow { verdict: Verdict::NotYetReproduced, ..ResultRow::not_reproducible(c, format!("chapter {} is not built yet", c.chapter), "") },
         })
         .collect()
 }
@@ -56,12 +53,7 @@ pub fn index_page(claims: &[Claim], chapters: &BTreeMap<u32, ChapterResults>, da
         let t = Tally::of(mine.iter().copied());
         let built = chapters.get(&n);
         let cells = built.map_or(0, |c| c.rows.iter().filter(|r| !claims.iter().any(|cl| cl.id == r.id)).count());
-        let mut row = vec![
-            Cell::int(n as usize),
-            Cell::text(title),
-            Cell::text(if built.is_some() { format!("ch{n}.html") } else { "not built yet".into() }),
-            Cell::int(mine.len()),
-        ];
+        let mut row = vec![Cell::int(n as usize), Cell::text(title), Cell::text(if built.is_some() { format!("ch{n}.html") } else { "not built yet".into() }), Cell::int(mine.len())];
         for v in Verdict::ALL {
             let (class, _) = verdict_cell(v);
             row.push(if t.get(v) == 0 { Cell::class("0", "muted") } else { Cell::class(t.get(v).to_string(), class) });

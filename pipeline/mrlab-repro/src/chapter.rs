@@ -24,7 +24,6 @@ impl<'a> Chapter<'a> {
         Self { number, ctx, claims, rows: Vec::new(), sections: Vec::new(), datasets: Vec::new(), params: Vec::new(), warnings: Vec::new(), findings: Vec::new() }
     }
 
-
     pub fn claim(&self, id: &str) -> Claim {
         self.claims.iter().find(|c| c.id == id).cloned().unwrap_or_else(|| Claim {
             id: id.into(),
@@ -51,7 +50,20 @@ impl<'a> Chapter<'a> {
 
     /// Adds a table-cell row whose match is the given kind of agreement.
     #[allow(clippy::too_many_arguments)]
-    pub fn cell_as(&mut self, agreement: Agreement, id: &str, section: &str, quantity: &str, unit: &str, condition: &str, published: &str, reproduced: f64, tol: f64, reason: impl Into<String>, anchor: &str) {
+    pub fn cell_as(
+        &mut self,
+        agreement: Agreement,
+        id: &str,
+        section: &str,
+        quantity: &str,
+        unit: &str,
+        condition: &str,
+        published: &str,
+        reproduced: f64,
+        tol: f64,
+        reason: impl Into<String>,
+        anchor: &str,
+    ) {
         self.rows.push(ResultRow::judged_as(agreement, id, self.number, section, quantity, unit, condition, published, reproduced, tol, reason, &format!("ch{}.html#{anchor}", self.number)));
     }
 
@@ -113,50 +125,43 @@ impl<'a> Chapter<'a> {
     /// Assembles the page: overview with the claims table first, then the sections, all
     /// compared cells and warnings.
     pub fn finish(mut self, results_title: &str, page_title: &str, subtitle: &str, intro: &str, cells_intro: &str) -> ChapterOutput {
-    // order: claims first (in published_claims order), then table cells
-    let order: Vec<String> = self.claims.iter().map(|c| c.id.clone()).collect();
-    let mut claim_rows: Vec<ResultRow> = Vec::new();
-    for id in &order {
-        if let Some(r) = self.rows.iter().find(|r| &r.id == id) {
-            claim_rows.push(r.clone());
+        // order: claims first (in published_claims order), then table cells
+        let order: Vec<String> = self.claims.iter().map(|c| c.id.clone()).collect();
+        let mut claim_rows: Vec<ResultRow> = Vec::new();
+        for id in &order {
+            if let Some(r) = self.rows.iter().find(|r| &r.id == id) {
+                claim_rows.push(r.clone());
+            }
         }
-    }
-    let cells: Vec<ResultRow> = self.rows.iter().filter(|r| !order.contains(&r.id)).cloned().collect();
-    let mut rows = claim_rows.clone();
-    rows.extend(cells.clone());
-    // overview section first
-    let tc = mrlab_core::results::Tally::of(&claim_rows);
-    let tt = mrlab_core::results::Tally::of(&cells);
-    let mut overview = Section::new("overview", "Overview: what reproduces");
-    overview.rich(vec![Inline::Text(intro.into())]);
-    overview.rich(vec![Inline::Strong(format!("{} headline claims: {}. {} table cells compared: {}.", claim_rows.len(), tc.summary(), cells.len(), tt.summary()))]);
-    overview.para("What the verdicts mean (a match is one of three different statements):");
-    overview.push(mrlab_report::verdict_legend());
-    overview.para("Key findings (each computed below, with the analysis that supports it):");
-    overview.push(Block::List(self.findings.iter().map(|f| vec![Inline::Text(f.clone())]).collect()));
-    overview.table(claims_table(&format!("Published vs reproduced: headline claims of chapter {}", self.number), &claim_rows));
-    let mut sections = vec![overview];
-    sections.append(&mut self.sections);
-    let mut cells_sec = Section::new("all-cells", "All compared table cells");
-    cells_sec.para(format!("{cells_intro} Ids are stable (results/ch{}.json).", self.number));
-    cells_sec.table(claims_table("Table cells", &cells));
-    sections.push(cells_sec);
-    if !self.warnings.is_empty() {
-        let mut w = Section::new("warnings", "Warnings");
-        w.push(Block::List(self.warnings.iter().map(|s| vec![Inline::Text(s.clone())]).collect()));
-        sections.push(w);
-    }
-    self.params.sort();
-    self.datasets.sort_by(|a, b| a.id.cmp(&b.id));
-    let results = ChapterResults { chapter: self.number, title: results_title.into(), rows, datasets: self.datasets.clone(), parameters: self.params.clone(), run: self.ctx.run.clone() };
-    let page = Page {
-        title: page_title.into(),
-        subtitle: subtitle.into(),
-        sections,
-        datasets: self.datasets,
-        parameters: self.params,
-        run: self.ctx.run.clone(),
-    };
-    ChapterOutput { page, results, extra_files: Vec::new() }
+        let cells: Vec<ResultRow> = self.rows.iter().filter(|r| !order.contains(&r.id)).cloned().collect();
+        let mut rows = claim_rows.clone();
+        rows.extend(cells.clone());
+        // overview section first
+        let tc = mrlab_core::results::Tally::of(&claim_rows);
+        let tt = mrlab_core::results::Tally::of(&cells);
+        let mut overview = Section::new("overview", "Overview: what reproduces");
+        overview.rich(vec![Inline::Text(intro.into())]);
+        overview.rich(vec![Inline::Strong(format!("{} headline claims: {}. {} table cells compared: {}.", claim_rows.len(), tc.summary(), cells.len(), tt.summary()))]);
+        overview.para("What the verdicts mean (a match is one of three different statements):");
+        overview.push(mrlab_report::verdict_legend());
+        overview.para("Key findings (each computed below, with the analysis that supports it):");
+        overview.push(Block::List(self.findings.iter().map(|f| vec![Inline::Text(f.clone())]).collect()));
+        overview.table(claims_table(&format!("Published vs reproduced: headline claims of chapter {}", self.number), &claim_rows));
+        let mut sections = vec![overview];
+        sections.append(&mut self.sections);
+        let mut cells_sec = Section::new("all-cells", "All compared table cells");
+        cells_sec.para(format!("{cells_intro} Ids are stable (results/ch{}.json).", self.number));
+        cells_sec.table(claims_table("Table cells", &cells));
+        sections.push(cells_sec);
+        if !self.warnings.is_empty() {
+            let mut w = Section::new("warnings", "Warnings");
+            w.push(Block::List(self.warnings.iter().map(|s| vec![Inline::Text(s.clone())]).collect()));
+            sections.push(w);
+        }
+        self.params.sort();
+        self.datasets.sort_by(|a, b| a.id.cmp(&b.id));
+        let results = ChapterResults { chapter: self.number, title: results_title.into(), rows, datasets: self.datasets.clone(), parameters: self.params.clone(), run: self.ctx.run.clone() };
+        let page = Page { title: page_title.into(), subtitle: subtitle.into(), sections, datasets: self.datasets, parameters: self.params, run: self.ctx.run.clone() };
+        ChapterOutput { page, results, extra_files: Vec::new() }
     }
 }

@@ -50,7 +50,10 @@ impl ReproError {
         match self {
             Self::UnknownChapter { .. } | Self::Dataset { .. } => true,
             Self::Ingest(e) => e.is_bad_input(),
-            Self::Damper(e) => matches!(e, mrlab_damper::DamperError::Record { .. } | mrlab_damper::DamperError::NotSinusoidal { .. } | mrlab_damper::DamperError::Settings(_) | mrlab_damper::DamperError::ModelFile { .. }),
+            Self::Damper(e) => matches!(
+                e,
+                mrlab_damper::DamperError::Record { .. } | mrlab_damper::DamperError::NotSinusoidal { .. } | mrlab_damper::DamperError::Settings(_) | mrlab_damper::DamperError::ModelFile { .. }
+            ),
             _ => false,
         }
     }

@@ -33,7 +33,11 @@ pub fn record_from_test(test: &Test, source: &str, sha256: &str) -> Result<RigRe
         let n = c.source_name.to_lowercase();
         if c.quantity == Quantity::Other && (n.contains("current") || n.contains("voltage") || n.contains("command")) {
             let head = if c.source_unit.is_empty() { c.source_name.clone() } else { format!("{} ({})", c.source_name, c.source_unit) };
-            let what = if n.contains("current") { format!("a current in '{}'; expected A or mA (a voltage command belongs in a column named 'voltage (V)')", c.source_unit) } else { format!("a command in '{}'; expected a current (A, mA) or a voltage (V, mV)", c.source_unit) };
+            let what = if n.contains("current") {
+                format!("a current in '{}'; expected A or mA (a voltage command belongs in a column named 'voltage (V)')", c.source_unit)
+            } else {
+                format!("a command in '{}'; expected a current (A, mA) or a voltage (V, mV)", c.source_unit)
+            };
             return Err(ReproError::Damper(mrlab_damper::DamperError::Record { source_name: source.to_owned(), column: head, message: what }));
         }
     }
@@ -96,10 +100,10 @@ pub fn load_records(inputs: &[PathBuf], filter: Option<&Filter>) -> Result<Vec<L
             let mut entries: Vec<_> = index.tests.iter().filter(|e| e.kind == TestKind::DamperRig).collect();
             entries.sort_by(|a, b| a.id.cmp(&b.id));
             for e in entries {
-                if let Some(f) = filter {
-                    if !f.matches(&Subject { id: &e.id, kind: e.kind, conditions: &e.conditions }) {
-                        continue;
-                    }
+                if let Some(f) = filter
+                    && !f.matches(&Subject { id: &e.id, kind: e.kind, conditions: &e.conditions })
+                {
+                    continue;
                 }
                 let stored = mrlab_ingest::read_test(&input.join(&e.file))?;
                 let record = record_from_test(&stored.test, &stored.provenance.source_path, &stored.provenance.source_sha256)?;
@@ -129,7 +133,10 @@ pub fn load_records(inputs: &[PathBuf], filter: Option<&Filter>) -> Result<Vec<L
                 if let Some(t) = parsed.tests.iter().find(|t| t.column(Quantity::Displacement).is_some() || t.column(Quantity::Force).is_some()) {
                     record_from_test(t, &input.display().to_string(), &parsed.sha256)?;
                 }
-                return Err(ReproError::Dataset { id: input.display().to_string(), message: "no damper-rig test in this file (expected columns such as time (s), displacement (mm), force (N))".into() });
+                return Err(ReproError::Dataset {
+                    id: input.display().to_string(),
+                    message: "no damper-rig test in this file (expected columns such as time (s), displacement (mm), force (N))".into(),
+                });
             }
             for t in rig {
                 if filter.is_some_and(|f| !f.matches(&subject(t))) {
@@ -172,13 +179,15 @@ pub fn parallel_map<T: Send, F: Fn(usize) -> T + Sync>(n: usize, f: F, progress:
         for _ in 0..workers {
             let tx = tx.clone();
             let (next, f) = (&next, &f);
-            sc.spawn(move || loop {
-                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                if i >= n {
-                    break;
-                }
-                if tx.send((i, f(i))).is_err() {
-                    break;
+            sc.spawn(move || {
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    if i >= n {
+                        break;
+                    }
+                    if tx.send((i, f(i))).is_err() {
+                        break;
+                    }
                 }
             });
         }
@@ -363,7 +372,10 @@ pub fn write_tables(dir: &Path, t: &CycleTables) -> Result<()> {
             parser_version: mrlab_ingest::PARSER_VERSION.into(),
             scaling: Vec::new(),
             conditions: Default::default(),
-            metadata: vec![("description".into(), if name == "cycles" { "one row per steady cycle".into() } else { "one row per test: mean and sd over its cycles, off-state peak force, controllable force, dynamic range".into() })],
+            metadata: vec![(
+                "description".into(),
+                if name == "cycles" { "one row per steady cycle".into() } else { "one row per test: mean and sd over its cycles, off-state peak force, controllable force, dynamic range".into() },
+            )],
             source_lines: (1, frame.height()),
         };
         mrlab_ingest::write_test(&dir.join(format!("{name}.parquet")), &test, &prov, 3, 1 << 16)?;

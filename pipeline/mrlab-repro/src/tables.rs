@@ -49,10 +49,7 @@ impl CsvTable {
     /// Unknown column or non-numeric cell.
     pub fn num(&self, name: &str) -> Result<Vec<f64>> {
         let c = self.col(name)?;
-        self.rows
-            .iter()
-            .map(|r| r[c].trim().parse::<f64>().map_err(|_| ReproError::Dataset { id: self.path.clone(), message: format!("column '{name}': '{}' is not a number", r[c]) }))
-            .collect()
+        self.rows.iter().map(|r| r[c].trim().parse::<f64>().map_err(|_| ReproError::Dataset { id: self.path.clone(), message: format!("column '{name}': '{}' is not a number", r[c]) })).collect()
     }
 
     /// A text cell by row predicate and column.

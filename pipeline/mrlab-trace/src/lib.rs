@@ -126,7 +126,10 @@ mod imp {
                 .layout
                 .iter()
                 .map(|(entity, groups)| {
-                    let views: Vec<ContainerLike> = groups.iter().map(|g| TimeSeriesView::new(if g.is_empty() { entity.clone() } else { g.clone() }).with_origin(format!("{entity}/{g}").trim_end_matches('/').to_owned()).into()).collect();
+                    let views: Vec<ContainerLike> = groups
+                        .iter()
+                        .map(|g| TimeSeriesView::new(if g.is_empty() { entity.clone() } else { g.clone() }).with_origin(format!("{entity}/{g}").trim_end_matches('/').to_owned()).into())
+                        .collect();
                     Grid::new(views).into()
                 })
                 .collect();

@@ -56,7 +56,8 @@ pub enum ControllerKind {
 
 impl ControllerKind {
     /// All controllers in report order.
-    pub const ALL: [Self; 11] = [Self::Passive, Self::PassiveSoft, Self::PassiveHard, Self::Fuzzy, Self::FuzzyClipped, Self::Pid, Self::SkyhookOnOff, Self::Skyhook, Self::Groundhook, Self::Hybrid, Self::ActiveSkyhook];
+    pub const ALL: [Self; 11] =
+        [Self::Passive, Self::PassiveSoft, Self::PassiveHard, Self::Fuzzy, Self::FuzzyClipped, Self::Pid, Self::SkyhookOnOff, Self::Skyhook, Self::Groundhook, Self::Hybrid, Self::ActiveSkyhook];
 
     /// True for the controllers that use no MR damper (a linear passive or active force).
     pub fn is_linear(self) -> bool {
@@ -155,10 +156,28 @@ impl Controller {
                 let (kp, ki, kd) = self.params.pid;
                 scale * (kp * e + ki * self.integral + kd * de)
             }
-            ControllerKind::SkyhookOnOff => if m.v_s * v_rel > 0.0 { imax } else { imin },
+            ControllerKind::SkyhookOnOff => {
+                if m.v_s * v_rel > 0.0 {
+                    imax
+                } else {
+                    imin
+                }
+            }
             // the current whose force magnitude at this state is c_sky |v_s|
-            ControllerKind::Skyhook => if m.v_s * v_rel > 0.0 { d.current_for(self.params.c_sky * m.v_s.abs(), m.x_s - m.x_u, v_rel, st) } else { imin },
-            ControllerKind::Groundhook => if -m.v_u * v_rel > 0.0 { imax } else { imin },
+            ControllerKind::Skyhook => {
+                if m.v_s * v_rel > 0.0 {
+                    d.current_for(self.params.c_sky * m.v_s.abs(), m.x_s - m.x_u, v_rel, st)
+                } else {
+                    imin
+                }
+            }
+            ControllerKind::Groundhook => {
+                if -m.v_u * v_rel > 0.0 {
+                    imax
+                } else {
+                    imin
+                }
+            }
             ControllerKind::Hybrid => {
                 let sky = if m.v_s * v_rel > 0.0 { imax } else { imin };
                 let gnd = if -m.v_u * v_rel > 0.0 { imax } else { imin };

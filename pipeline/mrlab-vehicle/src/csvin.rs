@@ -34,11 +34,7 @@ impl UnitTable {
 
     /// Requires column `c` to have the SI unit `si` (`what` names the kind for the message).
     pub fn require_unit(&self, c: usize, si: &str, what: &str) -> Result<()> {
-        if self.si_units[c] == si {
-            Ok(())
-        } else {
-            Err(self.err_at(self.header_line, format!("column {} '{}': expected {what}, got {}", c + 1, self.names[c], self.si_units[c])))
-        }
+        if self.si_units[c] == si { Ok(()) } else { Err(self.err_at(self.header_line, format!("column {} '{}': expected {what}, got {}", c + 1, self.names[c], self.si_units[c]))) }
     }
 
     /// The common step of column `c`, which must increase uniformly (relative tolerance `rel`).

@@ -193,11 +193,18 @@ impl FittedDamper {
     pub fn new(id: mrlab_damper::identify::Identified, command_range: (f64, f64), force_scale: f64, tau_s: f64, label: impl Into<String>) -> crate::Result<Self> {
         let m = id.model.dynamics();
         if m.n_states() > MAX_DAMPER_STATES || id.layout.n_params > MAX_PARAMS {
-            return Err(crate::VehicleError::Settings(format!("damper model {} has {} states and {} parameters; at most {MAX_DAMPER_STATES} and {MAX_PARAMS} are supported", id.model.name(), m.n_states(), id.layout.n_params)));
+            return Err(crate::VehicleError::Settings(format!(
+                "damper model {} has {} states and {} parameters; at most {MAX_DAMPER_STATES} and {MAX_PARAMS} are supported",
+                id.model.name(),
+                m.n_states(),
+                id.layout.n_params
+            )));
         }
         let (lo, hi) = (command_range.0.min(command_range.1), command_range.0.max(command_range.1));
-        if !(lo.is_finite() && hi.is_finite()) || !(force_scale.is_finite() && force_scale > 0.0) || !(tau_s > 0.0) {
-            return Err(crate::VehicleError::Settings(format!("fitted damper: command range [{lo}, {hi}] must be finite, force scale > 0 and τ > 0 (a model fitted at one command is a passive damper: its range is that command)")));
+        if !(lo.is_finite() && hi.is_finite() && force_scale.is_finite() && force_scale > 0.0 && tau_s > 0.0) {
+            return Err(crate::VehicleError::Settings(format!(
+                "fitted damper: command range [{lo}, {hi}] must be finite, force scale > 0 and τ > 0 (a model fitted at one command is a passive damper: its range is that command)"
+            )));
         }
         let mut d = Self { id, command_range: (lo, hi), force_scale, tau_s, static_force_n: 0.0, label: label.into() };
         let mut st = [0.0; MAX_DAMPER_STATES];
@@ -341,7 +348,13 @@ impl DamperModel {
             Self::Literal(d) => {
                 let a = i.abs().min(d.i_max_a);
                 let f = ((d.c[0] * a + d.c[1]) * a + d.c[2]) * a + d.c[3];
-                if i > 0.0 { f } else if i < 0.0 { -f } else { 0.0 }
+                if i > 0.0 {
+                    f
+                } else if i < 0.0 {
+                    -f
+                } else {
+                    0.0
+                }
             }
         }
     }

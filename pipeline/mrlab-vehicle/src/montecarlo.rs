@@ -127,6 +127,29 @@ impl Shard {
         }
         Ok(Self { index, count })
     }
+
+    /// The shard of a Slurm job-array task: `SLURM_ARRAY_TASK_ID` counted from
+    /// `SLURM_ARRAY_TASK_MIN` (arrays may start at 0 or 1), out of `SLURM_ARRAY_TASK_COUNT`.
+    /// The caller reads the variables (the library reads no environment).
+    ///
+    /// # Errors
+    /// A variable missing or not a number, or an id outside the array.
+    pub fn from_slurm(task_id: Option<&str>, task_min: Option<&str>, task_count: Option<&str>) -> Result<Self> {
+        let num = |name: &str, v: Option<&str>| -> Result<usize> {
+            let v = v.ok_or_else(|| VehicleError::Settings(format!("--shard slurm: {name} is not set (run inside a Slurm job array: sbatch --array=1-N)")))?;
+            v.trim().parse().map_err(|_| VehicleError::Settings(format!("--shard slurm: {name}='{v}' is not a number")))
+        };
+        let id = num("SLURM_ARRAY_TASK_ID", task_id)?;
+        let count = num("SLURM_ARRAY_TASK_COUNT", task_count)?;
+        let min = match task_min {
+            Some(m) => num("SLURM_ARRAY_TASK_MIN", Some(m))?,
+            None => 1,
+        };
+        if count == 0 || id < min || id - min >= count {
+            return Err(VehicleError::Settings(format!("--shard slurm: task {id} is outside an array of {count} tasks starting at {min}")));
+        }
+        Ok(Self { index: id - min + 1, count })
+    }
 }
 
 /// Results of a sweep or of a shard.

@@ -245,6 +245,8 @@ pub(crate) fn psd_segment(n: usize, fs: f64) -> usize {
 }
 
 /// Metrics of a sprung acceleration record plus travel, tyre force and road holding.
+// one argument per recorded signal and normalisation, shared by both vehicles
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn ride_metrics(acc: &[f64], travel: &[f64], tyre: &[f64], holding: &[f64], power: f64, static_load: f64, fs: f64, airborne: f64) -> RideMetrics {
     // below 250 Hz the Wk band limit cannot be realised: the weighted metrics are then NaN,
     // never silently unweighted
@@ -300,7 +302,18 @@ pub fn simulate(car: &QuarterCar, road: &RoadInput, s: &RunSettings, entity: &st
     let (i_lo, i_hi) = (d.i_min(), d.i_max());
     let tau = d.tau_s();
     let mut tr = QuarterTrace::default();
-    for v in [&mut tr.road_m, &mut tr.body_m, &mut tr.wheel_m, &mut tr.body_acc_m_s2, &mut tr.wheel_acc_m_s2, &mut tr.travel_m, &mut tr.tyre_force_n, &mut tr.damper_force_n, &mut tr.current_cmd_a, &mut tr.current_a] {
+    for v in [
+        &mut tr.road_m,
+        &mut tr.body_m,
+        &mut tr.wheel_m,
+        &mut tr.body_acc_m_s2,
+        &mut tr.wheel_acc_m_s2,
+        &mut tr.travel_m,
+        &mut tr.tyre_force_n,
+        &mut tr.damper_force_n,
+        &mut tr.current_cmd_a,
+        &mut tr.current_a,
+    ] {
         v.reserve(n);
     }
     let mut work = rk4_work(5 + ns);
@@ -366,7 +379,8 @@ pub fn simulate(car: &QuarterCar, road: &RoadInput, s: &RunSettings, entity: &st
     }
     let fs = 1.0 / dt;
     let holding: Vec<f64> = tr.wheel_m[warm..].iter().zip(&tr.road_m[warm..]).map(|(a, b)| a - b).collect();
-    let metrics = ride_metrics(&tr.body_acc_m_s2[warm..], &tr.travel_m[warm..], &tr.tyre_force_n[warm..], &holding, power / (n - warm) as f64, car.static_load_n(), fs, airborne as f64 / (n - warm) as f64);
+    let metrics =
+        ride_metrics(&tr.body_acc_m_s2[warm..], &tr.travel_m[warm..], &tr.tyre_force_n[warm..], &holding, power / (n - warm) as f64, car.static_load_n(), fs, airborne as f64 / (n - warm) as f64);
     if obs.wants_traces() {
         obs.on_trace(&quarter_trace_set(entity, dt, &tr));
     }

@@ -20,11 +20,11 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::Result;
 use crate::control::{Controller, ControllerKind, Measurement};
 use crate::integrate::{dopri45, rk4_step, rk4_work};
 use crate::quarter::{Integrator, RideMetrics, RoadInput, RunSettings, ride_metrics};
 use crate::trace::{Series, TraceObserver, TraceSet};
-use crate::Result;
 
 /// Wheel names in model order.
 pub const WHEELS: [&str; 3] = ["front", "rear_left", "rear_right"];
@@ -383,7 +383,15 @@ pub fn simulate(car: &ThreeWheeler, road: &RoadInput, s: &RunSettings, entity: &
         series.push(Series { name: format!("body/{}", names[m]), unit: units_d[m], values: v });
         series.push(Series { name: format!("body/{}_acceleration", names[m]), unit: units_a[m], values: a });
     }
-    let cols = [(w_road, "road/height", "m"), (w_disp, "wheel/displacement", "m"), (w_acc, "wheel/acceleration", "m/s²"), (w_travel, "suspension/travel", "m"), (w_tyre, "tyre/force", "N"), (w_fd, "damper/force", "N"), (w_i, "damper/current", "A")];
+    let cols = [
+        (w_road, "road/height", "m"),
+        (w_disp, "wheel/displacement", "m"),
+        (w_acc, "wheel/acceleration", "m/s²"),
+        (w_travel, "suspension/travel", "m"),
+        (w_tyre, "tyre/force", "N"),
+        (w_fd, "damper/force", "N"),
+        (w_i, "damper/current", "A"),
+    ];
     for (vals, name, unit) in cols {
         for (j, v) in vals.into_iter().enumerate() {
             series.push(Series { name: format!("{}/{name}", WHEELS[j]), unit, values: v });

@@ -19,52 +19,83 @@ pub struct Cli {
     pub command: Command,
 }
 
+// parsed once per process: the size difference between variants costs nothing
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Read rheometer and damper-rig files into Parquet (one file per test) plus index.json.
-    #[command(after_help = "Examples:\n  mrlab ingest ../shared/data/saberi-mr-flowcurves/flowcurves.csv --out build/ingest/saberi\n  mrlab ingest ../shared/data/quiroz-mr-damper/raw/ME5mm3Hz.txt --sidecar datasets/rig/ME5mm3Hz.toml --out build/ingest/rig\n  mrlab ingest raw.txt --channel CHANNEL0=displacement:mm:10 --channel CHANNEL1=force:N:980.665 --levels current=0,0.5,1 --out out/")]
+    #[command(
+        after_help = "Examples:\n  mrlab ingest ../shared/data/saberi-mr-flowcurves/flowcurves.csv --out build/ingest/saberi\n  mrlab ingest ../shared/data/quiroz-mr-damper/raw/ME5mm3Hz.txt --sidecar datasets/rig/ME5mm3Hz.toml --out build/ingest/rig\n  mrlab ingest raw.txt --channel CHANNEL0=displacement:mm:10 --channel CHANNEL1=force:N:980.665 --levels current=0,0.5,1 --out out/"
+    )]
     Ingest(IngestArgs),
     /// Fit rheological models: flow curves (Bingham, Herschel-Bulkley, Casson, bi-viscous) or yield stress vs current.
-    #[command(subcommand, after_help = "Examples:\n  mrlab fit rheology --model all --input ../shared/data/saberi-mr-flowcurves/flowcurves.csv --json\n  mrlab fit yield-current --input datasets/reconstructed/cs_25pct_0p25mm.txt")]
+    #[command(
+        subcommand,
+        after_help = "Examples:\n  mrlab fit rheology --model all --input ../shared/data/saberi-mr-flowcurves/flowcurves.csv --json\n  mrlab fit yield-current --input datasets/reconstructed/cs_25pct_0p25mm.txt"
+    )]
     Fit(FitCommand),
     /// Design of experiments: generate, inspect, fit response surfaces, ANOVA.
-    #[command(subcommand, after_help = "Examples:\n  mrlab doe design --type ccd --factors A:-:0:1,B:-:0:1 --json\n  mrlab doe inspect --input datasets/thesis/table_4_7_doe_fluid.csv --factors gap_mm,particle_pct,current_a")]
+    #[command(
+        subcommand,
+        after_help = "Examples:\n  mrlab doe design --type ccd --factors A:-:0:1,B:-:0:1 --json\n  mrlab doe inspect --input datasets/thesis/table_4_7_doe_fluid.csv --factors gap_mm,particle_pct,current_a"
+    )]
     Doe(DoeCommand),
     /// Least-squares regression on any CSV with a term specification.
-    #[command(after_help = "Examples:\n  mrlab regress --input datasets/thesis/table_4_7_doe_fluid.csv --response shear_stress_pa --terms \"gap_mm*current_a + particle_pct^2\"\n  mrlab regress --input data.csv --response y --terms \"poly(x,3) + log(t)\" --no-intercept --json")]
+    #[command(
+        after_help = "Examples:\n  mrlab regress --input datasets/thesis/table_4_7_doe_fluid.csv --response shear_stress_pa --terms \"gap_mm*current_a + particle_pct^2\"\n  mrlab regress --input data.csv --response y --terms \"poly(x,3) + log(t)\" --no-intercept --json"
+    )]
     Regress(RegressArgs),
     /// Optimise a fitted model (or the thesis's Table 4.6 functions) with PSO or multi-objective PSO.
-    #[command(subcommand, after_help = "Examples:\n  mrlab optimize pso --objective thesis-shear --maximize --json\n  mrlab optimize mopso --objective thesis-shear --objective thesis-force --maximize")]
+    #[command(
+        subcommand,
+        after_help = "Examples:\n  mrlab optimize pso --objective thesis-shear --maximize --json\n  mrlab optimize mopso --objective thesis-shear --objective thesis-force --maximize"
+    )]
     Optimize(OptimizeCommand),
     /// Generate reconstructed instrument files from published fits (labelled as such).
     #[command(after_help = "Examples:\n  mrlab synth rheometer --out datasets/reconstructed\n  mrlab synth rig --out datasets/reconstructed/rig --seed 5")]
     Synth(SynthArgs),
     /// Damper-rig records: per-cycle analysis (peak forces, energy, Ceq, dynamic stiffness, dynamic range).
-    #[command(subcommand, after_help = "Examples:\n  mrlab rig analyze --input ../shared/data/quiroz-mr-damper/preprocessed --where 'frequency_hz == 1'\n  mrlab rig analyze --input build/ingest/rig --out build/rig-analysis --json")]
+    #[command(
+        subcommand,
+        after_help = "Examples:\n  mrlab rig analyze --input ../shared/data/quiroz-mr-damper/preprocessed --where 'frequency_hz == 1'\n  mrlab rig analyze --input build/ingest/rig --out build/rig-analysis --json"
+    )]
     Rig(RigCommand),
     /// Fitted damper models: predictions and metrics on any record.
     #[command(subcommand, after_help = "Examples:\n  mrlab damper predict --model spencer.json --input ../shared/data/quiroz-mr-damper/preprocessed/5mm3Hz0x5A.txt")]
     Damper(DamperCommand),
     /// Regenerate chapter reports (HTML, PNG, results JSON) and the index scoreboard.
-    #[command(after_help = "Examples:\n  mrlab report index --out reports\n  mrlab report ch4 --out reports\n  mrlab report ch8 --out reports            # also writes reports/ch8.rrd\n  mrlab report all --out /tmp/r --no-rrd")]
+    #[command(
+        after_help = "Examples:\n  mrlab report index --out reports\n  mrlab report ch4 --out reports\n  mrlab report ch8 --out reports            # also writes reports/ch8.rrd\n  mrlab report all --out /tmp/r --no-rrd"
+    )]
     Report(ReportArgs),
     /// Random (ISO 8608) road profiles.
-    #[command(subcommand, after_help = "Examples:\n  mrlab road generate --class D --speed 20 --length 500 --seed 1 --out road.csv\n  mrlab road generate --class B --length 200 --tracks=0,0.575,-0.575 --rho 2 --json")]
+    #[command(
+        subcommand,
+        after_help = "Examples:\n  mrlab road generate --class D --speed 20 --length 500 --seed 1 --out road.csv\n  mrlab road generate --class B --length 200 --tracks=0,0.575,-0.575 --rho 2 --json"
+    )]
     Road(RoadCommand),
     /// ISO 2631-1 weighted comfort metrics of an acceleration record (CSV: time, acceleration).
     #[command(after_help = "Examples:\n  mrlab comfort --input seat.csv --weighting wk\n  mrlab comfort --input log.csv --column az --weighting wk --json")]
     Comfort(ComfortArgs),
     /// Vehicle simulations (quarter car, three-wheeler), single runs or Monte Carlo sweeps.
-    #[command(subcommand, after_help = "Examples:\n  mrlab simulate quarter-car --controller fuzzy --class D --speed 20 --rrd run.rrd\n  mrlab simulate quarter-car --controller all --realisations 100 --shard 1/4 --out part1.json\n  mrlab simulate merge part1.json part2.json part3.json part4.json --json")]
+    #[command(
+        subcommand,
+        after_help = "Examples:\n  mrlab simulate quarter-car --controller fuzzy --class D --speed 20 --rrd run.rrd\n  mrlab simulate quarter-car --controller all --realisations 100 --shard 1/4 --out part1.json\n  mrlab simulate merge part1.json part2.json part3.json part4.json --json"
+    )]
     Simulate(SimulateCommand),
     /// Open a rerun recording (.rrd) in the rerun viewer.
     #[command(after_help = "Examples:\n  mrlab view reports/ch8.rrd")]
     View(ViewArgs),
     /// Re-fit everything in a folder of instrument files: ingest, flow-curve and yield laws, rig analysis, damper models per test and global, one report.
-    #[command(after_help = "Examples:\n  mrlab lab lab-data/2026-12-15 --out lab-out/2026-12-15\n  mrlab lab lab-data/2026-12-22 --out lab-out/2026-12-22 --baseline lab-out/2026-12-15\n  mrlab lab lab-data --out lab-out --strict --json\n\nExit codes: 0 every file was read; 3 the run completed but some files were skipped (listed in the report); 2 bad input (with --strict, the first unreadable file); 1 anything else.")]
+    #[command(
+        after_help = "Examples:\n  mrlab lab lab-data/2026-12-15 --out lab-out/2026-12-15\n  mrlab lab lab-data/2026-12-22 --out lab-out/2026-12-22 --baseline lab-out/2026-12-15\n  mrlab lab lab-data --out lab-out --strict --json\n\nExit codes: 0 every file was read; 3 the run completed but some files were skipped (listed in the report); 2 bad input (with --strict, the first unreadable file); 1 anything else."
+    )]
     Lab(LabArgs),
     /// Ingested tests: list them with their conditions, select by condition (and save the selection for other commands).
-    #[command(subcommand, after_help = "Examples:\n  mrlab datasets list build/ingest/rig\n  mrlab datasets select build/ingest/rig --where 'current_a >= 0.5 && frequency_hz == 2' --manifest sel.json\n  mrlab fit damper --input sel.json --model spencer")]
+    #[command(
+        subcommand,
+        after_help = "Examples:\n  mrlab datasets list build/ingest/rig\n  mrlab datasets select build/ingest/rig --where 'current_a >= 0.5 && frequency_hz == 2' --manifest sel.json\n  mrlab fit damper --input sel.json --model spencer"
+    )]
     Datasets(DatasetsCommand),
 }
 
@@ -101,7 +132,9 @@ pub enum DatasetsCommand {
     #[command(after_help = "Examples:\n  mrlab datasets list build/ingest/rig\n  mrlab datasets list reports/lab/tables --where 'kind == \"flow_curve\" && field >= 400' --json")]
     List(DatasetsArgs),
     /// Select tests by condition; print them, or save the selection as a manifest other commands take as --input.
-    #[command(after_help = "Examples:\n  mrlab datasets select build/ingest/rig --where 'current_a >= 0.5 && frequency_hz == 2' --manifest sel.json\n  mrlab rig analyze --input sel.json\n  mrlab fit damper --input sel.json --model spencer --mode global")]
+    #[command(
+        after_help = "Examples:\n  mrlab datasets select build/ingest/rig --where 'current_a >= 0.5 && frequency_hz == 2' --manifest sel.json\n  mrlab rig analyze --input sel.json\n  mrlab fit damper --input sel.json --model spencer --mode global"
+    )]
     Select(DatasetsSelectArgs),
 }
 
@@ -126,7 +159,9 @@ pub struct DatasetsSelectArgs {
 #[derive(Debug, Subcommand)]
 pub enum RigCommand {
     /// Analyse sinusoid rig tests cycle by cycle (thesis section 5.2.1).
-    #[command(after_help = "Examples:\n  mrlab rig analyze --input ../shared/data/quiroz-mr-damper/preprocessed\n  mrlab rig analyze --input build/ingest/rig --where 'current_a >= 0.5 && frequency_hz == 1' --out build/rig\n  mrlab rig analyze --input datasets/reconstructed/rig --smooth 20 --json")]
+    #[command(
+        after_help = "Examples:\n  mrlab rig analyze --input ../shared/data/quiroz-mr-damper/preprocessed\n  mrlab rig analyze --input build/ingest/rig --where 'current_a >= 0.5 && frequency_hz == 1' --out build/rig\n  mrlab rig analyze --input datasets/reconstructed/rig --smooth 20 --json"
+    )]
     Analyze(RigAnalyzeArgs),
 }
 
@@ -288,10 +323,14 @@ pub struct ComfortArgs {
 #[derive(Debug, Subcommand)]
 pub enum SimulateCommand {
     /// Two-DOF quarter car (Table 8.5).
-    #[command(after_help = "Examples:\n  mrlab simulate quarter-car --controller fuzzy --class D --speed 20 --duration 30\n  mrlab simulate quarter-car --controller passive --road-csv road.csv --speed 10 --rrd qc.rrd\n  mrlab simulate quarter-car --controller all --realisations 200 --shard 2/8 --out part2.json")]
+    #[command(
+        after_help = "Examples:\n  mrlab simulate quarter-car --controller fuzzy --class D --speed 20 --duration 30\n  mrlab simulate quarter-car --controller passive --road-csv road.csv --speed 10 --rrd qc.rrd\n  mrlab simulate quarter-car --controller all --realisations 200 --shard 2/8 --out part2.json"
+    )]
     QuarterCar(SimulateArgs),
     /// Six-DOF three-wheeler (Table 8.6).
-    #[command(after_help = "Examples:\n  mrlab simulate three-wheeler --controller fuzzy --class B --speed 15 --rrd tw.rrd\n  mrlab simulate three-wheeler --controller passive,fuzzy --realisations 20 --json")]
+    #[command(
+        after_help = "Examples:\n  mrlab simulate three-wheeler --controller fuzzy --class B --speed 15 --rrd tw.rrd\n  mrlab simulate three-wheeler --controller passive,fuzzy --realisations 20 --json"
+    )]
     ThreeWheeler(SimulateArgs),
     /// Merge shard results of one sweep and summarise them.
     #[command(after_help = "Examples:\n  mrlab simulate merge part*.json --out sweep.json")]
@@ -325,7 +364,8 @@ pub struct SimulateArgs {
     /// Road realisations per (class, speed): more than 1 runs a Monte Carlo sweep.
     #[arg(long, default_value_t = 1)]
     pub realisations: usize,
-    /// Run only shard i of n of the sweep (1-based), e.g. 2/8.
+    /// Run only shard i of n of the sweep (1-based), e.g. 2/8; `slurm` takes i and n from the
+    /// Slurm job array (SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_MIN, SLURM_ARRAY_TASK_COUNT).
     #[arg(long)]
     pub shard: Option<String>,
     /// Worker threads (0: all cores).
@@ -492,13 +532,17 @@ pub enum ResidualArg {
 #[derive(Debug, Subcommand)]
 pub enum FitCommand {
     /// Fit flow-curve models to every flow curve of an input (Parquet from ingest, an ingest directory, or any instrument file).
-    #[command(after_help = "Examples:\n  mrlab fit rheology --model all --input ../shared/data/saberi-mr-flowcurves/flowcurves.csv\n  mrlab fit rheology --model herschel-bulkley --input build/ingest/saberi --rate-min 0.1 --global --json")]
+    #[command(
+        after_help = "Examples:\n  mrlab fit rheology --model all --input ../shared/data/saberi-mr-flowcurves/flowcurves.csv\n  mrlab fit rheology --model herschel-bulkley --input build/ingest/saberi --rate-min 0.1 --global --json"
+    )]
     Rheology(FitRheologyArgs),
     /// Fit yield stress against current (polynomials and saturating laws, ranked by AICc) for every current sweep of an input.
     #[command(after_help = "Examples:\n  mrlab fit yield-current --input datasets/reconstructed/cs_35pct_0p25mm.txt")]
     YieldCurrent(FitYieldArgs),
     /// Fit damper models (Bingham, Bouc-Wen, Spencer, Dahl, LuGre, tanh, polynomial, SVR) to rig records: global search then least squares.
-    #[command(after_help = "Examples:\n  mrlab fit damper --model spencer --input ../shared/data/quiroz-mr-damper/preprocessed/10mm1Hz0x5A.txt --save spencer.json\n  mrlab fit damper --model all --input ../shared/data/quiroz-mr-damper/preprocessed --where 'frequency_hz == 1'\n  mrlab fit damper --model bouc-wen --mode global --cv condition --input ../shared/data/quiroz-mr-damper/preprocessed --save bw.json")]
+    #[command(
+        after_help = "Examples:\n  mrlab fit damper --model spencer --input ../shared/data/quiroz-mr-damper/preprocessed/10mm1Hz0x5A.txt --save spencer.json\n  mrlab fit damper --model all --input ../shared/data/quiroz-mr-damper/preprocessed --where 'frequency_hz == 1'\n  mrlab fit damper --model bouc-wen --mode global --cv condition --input ../shared/data/quiroz-mr-damper/preprocessed --save bw.json"
+    )]
     Damper(FitDamperArgs),
 }
 
@@ -541,16 +585,22 @@ pub struct FitYieldArgs {
 #[derive(Debug, Subcommand)]
 pub enum DoeCommand {
     /// Generate a design as a run table (actual and coded units).
-    #[command(after_help = "Examples:\n  mrlab doe design --type ccd --alpha rotatable --factors gap:mm:0.25:1,P:%:25:35,C:A:0.5:2 --center 3,3\n  mrlab doe design --type fractional --factors A:-:0:1,B:-:0:1,C:-:0:1,D:-:0:1 --generators D=ABC --out design.csv")]
+    #[command(
+        after_help = "Examples:\n  mrlab doe design --type ccd --alpha rotatable --factors gap:mm:0.25:1,P:%:25:35,C:A:0.5:2 --center 3,3\n  mrlab doe design --type fractional --factors A:-:0:1,B:-:0:1,C:-:0:1,D:-:0:1 --generators D=ABC --out design.csv"
+    )]
     Design(DoeDesignArgs),
     /// Report the structure a run table actually has (levels, type, alpha, centre points, orthogonality, VIFs).
     #[command(after_help = "Examples:\n  mrlab doe inspect --input datasets/thesis/table_4_7_doe_fluid.csv --factors gap_mm,particle_pct,current_a")]
     Inspect(DoeInspectArgs),
     /// Fit a response-surface model (coefficients, intervals, VIFs, fit statistics, Box-Cox, diagnostics).
-    #[command(after_help = "Examples:\n  mrlab doe fit --input datasets/thesis/table_4_7_doe_fluid.csv --factors gap_mm,particle_pct,current_a --response shear_stress_pa --model quadratic --coding actual\n  mrlab doe fit ... --transform log10 --json > model.json")]
+    #[command(
+        after_help = "Examples:\n  mrlab doe fit --input datasets/thesis/table_4_7_doe_fluid.csv --factors gap_mm,particle_pct,current_a --response shear_stress_pa --model quadratic --coding actual\n  mrlab doe fit ... --transform log10 --json > model.json"
+    )]
     Fit(DoeFitArgs),
     /// ANOVA of a response-surface model (sequential or partial SS, lack of fit, R², pred R², adequate precision).
-    #[command(after_help = "Examples:\n  mrlab doe anova --input datasets/thesis/table_4_7_doe_fluid.csv --factors gap_mm,particle_pct,current_a --response shear_stress_pa --transform log10 --coding 0.25:1,25:35,0.5:2 --ss-type partial")]
+    #[command(
+        after_help = "Examples:\n  mrlab doe anova --input datasets/thesis/table_4_7_doe_fluid.csv --factors gap_mm,particle_pct,current_a --response shear_stress_pa --transform log10 --coding 0.25:1,25:35,0.5:2 --ss-type partial"
+    )]
     Anova(DoeFitArgs),
 }
 
@@ -670,6 +720,31 @@ pub enum OptimizeCommand {
     /// Multi-objective PSO over two objectives (Pareto archive, knee and compromise).
     #[command(after_help = "Examples:\n  mrlab optimize mopso --objective thesis-shear --objective thesis-force --maximize")]
     Mopso(MopsoArgs),
+    /// NSGA-II on a benchmark problem with a known front (ZDT1-3): the front, its hypervolume and the exact one.
+    #[command(after_help = "Examples:\n  mrlab optimize nsga2 --problem zdt1 --evaluations 25000 --seed 1\n  mrlab optimize nsga2 --problem zdt3 --evaluations 10000 --population 60 --json")]
+    Nsga2(Nsga2Args),
+}
+
+#[derive(Debug, Args)]
+pub struct Nsga2Args {
+    /// Benchmark problem: zdt1 (convex front), zdt2 (concave), zdt3 (disconnected).
+    #[arg(long)]
+    pub problem: String,
+    /// Decision variables (ZDT: 30 in the original suite).
+    #[arg(long, default_value_t = 30)]
+    pub variables: usize,
+    /// Function evaluations (population × (generations + 1)).
+    #[arg(long, default_value_t = 25_000)]
+    pub evaluations: usize,
+    /// Population size (even, at least 4).
+    #[arg(long, default_value_t = 100)]
+    pub population: usize,
+    /// RNG seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Write the offline Pareto set as CSV (x..., f1, f2).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

@@ -30,7 +30,12 @@ fn is_bad_input(e: &anyhow::Error) -> bool {
             || c.downcast_ref::<mrlab_core::CoreError>().is_some_and(|e| matches!(e, mrlab_core::CoreError::UnknownUnit { .. } | mrlab_core::CoreError::Catalog { .. }))
             || c.downcast_ref::<mrlab_vehicle::VehicleError>().is_some()
             || c.downcast_ref::<mrlab_trace::TraceError>().is_some_and(|e| matches!(e, mrlab_trace::TraceError::Read { .. }))
-            || c.downcast_ref::<mrlab_damper::DamperError>().is_some_and(|e| matches!(e, mrlab_damper::DamperError::Record { .. } | mrlab_damper::DamperError::NotSinusoidal { .. } | mrlab_damper::DamperError::Settings(_) | mrlab_damper::DamperError::ModelFile { .. }))
+            || c.downcast_ref::<mrlab_damper::DamperError>().is_some_and(|e| {
+                matches!(
+                    e,
+                    mrlab_damper::DamperError::Record { .. } | mrlab_damper::DamperError::NotSinusoidal { .. } | mrlab_damper::DamperError::Settings(_) | mrlab_damper::DamperError::ModelFile { .. }
+                )
+            })
             || c.downcast_ref::<BadInput>().is_some()
     })
 }

@@ -30,7 +30,10 @@ fn main() {
     row(1234567, &mut probe);
     // rows differ by a sign character at most: size the count so the file reaches the target
     let n = target.div_ceil(probe.len() as u64 - 1);
-    let _ = write!(w, "Header Size:  7\r\nVersion:  2\r\nSampling Interval:  0.001\r\nSampling Rate:  1000\r\nSample Count:  {n}\r\nDevice Serial Number:  0\r\nSample Number, Date/Time, CHANNEL0, CHANNEL1, Events\r\n");
+    let _ = write!(
+        w,
+        "Header Size:  7\r\nVersion:  2\r\nSampling Interval:  0.001\r\nSampling Rate:  1000\r\nSample Count:  {n}\r\nDevice Serial Number:  0\r\nSample Number, Date/Time, CHANNEL0, CHANNEL1, Events\r\n"
+    );
     for s in 1..=n {
         row(s, &mut body);
         if body.len() > (1 << 22) {

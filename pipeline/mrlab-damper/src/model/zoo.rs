@@ -5,6 +5,8 @@ use super::{Dynamics, ModelKind, ParamSpec, Scale};
 
 const INF: f64 = f64::INFINITY;
 
+// a table row constructor: one argument per column of the parameter table below
+#[allow(clippy::too_many_arguments)]
 const fn p(name: &'static str, unit: &'static str, scale: Scale, lo: f64, hi: f64, log: bool, linear: bool, dependent: bool) -> ParamSpec {
     ParamSpec { name, unit, scale, lo, hi, log, linear, dependent }
 }

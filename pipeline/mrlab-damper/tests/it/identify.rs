@@ -12,14 +12,16 @@ use super::synthetic::{model_force, record, sine};
 /// is reproducible without an RNG dependency).
 fn noisy(f: &[f64], sd: f64) -> Vec<f64> {
     let mut s: u64 = 12345;
-    f.iter().map(|v| {
-        let mut acc = 0.0;
-        for _ in 0..12 {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            acc += (s >> 11) as f64 / (1u64 << 53) as f64;
-        }
-        v + sd * (acc - 6.0)
-    }).collect()
+    f.iter()
+        .map(|v| {
+            let mut acc = 0.0;
+            for _ in 0..12 {
+                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                acc += (s >> 11) as f64 / (1u64 << 53) as f64;
+            }
+            v + sd * (acc - 6.0)
+        })
+        .collect()
 }
 
 #[test]
@@ -30,7 +32,8 @@ fn bouc_wen_parameters_are_recovered() {
     let f = model_force(ModelKind::BoucWen, &truth, &x, &v, &a, 1e-3, Scheme::Rk4 { substeps: 8 });
     let rec = record("bw-known", t, x, Some(v), noisy(&f, 0.05), 0.5);
     let an = analyze(&rec, &AnalysisSettings::default()).expect("analysis");
-    let id = identify(ModelKind::BoucWen, Layout::per_test(ModelKind::BoucWen), &[(&rec, Some(&an))], &IdentifySettings { fit_samples_per_cycle: 0, ..IdentifySettings::default() }, None, &mut ()).expect("fit");
+    let id = identify(ModelKind::BoucWen, Layout::per_test(ModelKind::BoucWen), &[(&rec, Some(&an))], &IdentifySettings { fit_samples_per_cycle: 0, ..IdentifySettings::default() }, None, &mut ())
+        .expect("fit");
     // noise 0.05 N on a ~210 N loop: NRMSE at the noise floor (2.4e-4)
     assert!(id.median_nrmse() < 5e-4, "NRMSE {}", id.median_nrmse());
     for (k, (e, t)) in id.estimates.iter().zip(truth).enumerate() {

@@ -2,6 +2,7 @@
 //! peak, C_eq, dynamic stiffness of a Bingham loop), the exact solution of the Dahl evolution
 //! (integrator order), known-parameter recovery, the inverse model, saved-model round trips,
 //! and the real Quiroz et al. (2022) records (per-test and cross-validated targets).
+#![allow(clippy::unwrap_used)] // tests may unwrap: a panic is the failure report
 
 mod analysis;
 mod data;

@@ -1,24 +1,26 @@
 //! The real Quiroz et al. (2022) records: per-test Spencer targets, and a cross-validated global
 //! model. Skips without ../shared/data (fails in CI).
 
+use mrlab_damper::RigRecord;
 use mrlab_damper::analysis::{AnalysisSettings, TestAnalysis, analyze};
 use mrlab_damper::identify::{Identified, IdentifySettings, cross_validate, identify};
 use mrlab_damper::metrics::median;
 use mrlab_damper::model::{Layout, ModelKind};
-use mrlab_damper::RigRecord;
 
 fn parallel<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
     let next = std::sync::atomic::AtomicUsize::new(0);
     let out = std::sync::Mutex::new((0..n).map(|_| None).collect::<Vec<Option<T>>>());
     std::thread::scope(|s| {
         for _ in 0..std::thread::available_parallelism().map_or(1, |p| p.get()) {
-            s.spawn(|| loop {
-                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                if i >= n {
-                    break;
+            s.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    if i >= n {
+                        break;
+                    }
+                    let v = f(i);
+                    out.lock().expect("lock")[i] = Some(v);
                 }
-                let v = f(i);
-                out.lock().expect("lock")[i] = Some(v);
             });
         }
     });
@@ -43,7 +45,13 @@ fn spencer_meets_the_per_test_and_held_out_targets() {
     assert!(med <= 0.06 && worst <= 0.10, "Spencer per test: median {med}, worst {worst}");
     // 200 Hz records are converged in the step
     for (p, r) in per.iter().zip(&recs) {
-        assert!(p.step_check.change_nrmse <= mrlab_damper::identify::STEP_TOLERANCE * p.per_record[0].1.nrmse, "{}: step change {} against NRMSE {}", r.id, p.step_check.change_nrmse, p.per_record[0].1.nrmse);
+        assert!(
+            p.step_check.change_nrmse <= mrlab_damper::identify::STEP_TOLERANCE * p.per_record[0].1.nrmse,
+            "{}: step change {} against NRMSE {}",
+            r.id,
+            p.step_check.change_nrmse,
+            p.per_record[0].1.nrmse
+        );
     }
     // a global model trained without the 10 mm / 1 Hz tests predicts them (inside the training
     // range of velocity and amplitude)

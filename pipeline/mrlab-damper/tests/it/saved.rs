@@ -57,7 +57,11 @@ fn saved_model_round_trips_and_predicts_the_same() {
 #[test]
 fn files_that_are_not_models_are_rejected_with_a_location() {
     let dir = tmp("bad");
-    let cases = [("syntax.json", "{\n  \"format\": \"mrlab-damper-model\",\n  oops\n}", "line 3"), ("other.json", "{\"format\": \"something-else\"}", "expected \"format\": \"mrlab-damper-model\""), ("newer.json", "{\"format\": \"mrlab-damper-model\", \"format_version\": 99}", "format_version 99")];
+    let cases = [
+        ("syntax.json", "{\n  \"format\": \"mrlab-damper-model\",\n  oops\n}", "line 3"),
+        ("other.json", "{\"format\": \"something-else\"}", "expected \"format\": \"mrlab-damper-model\""),
+        ("newer.json", "{\"format\": \"mrlab-damper-model\", \"format_version\": 99}", "format_version 99"),
+    ];
     for (name, text, expect) in cases {
         let p = dir.join(name);
         std::fs::write(&p, text).expect("write");

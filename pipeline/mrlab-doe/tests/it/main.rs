@@ -1,10 +1,11 @@
 //! Integration tests of the DOE stage against NIST StRD certified values, the R rsm results on
 //! the ChemReact CCD, and design properties.
+#![allow(clippy::unwrap_used)] // tests may unwrap: a panic is the failure report
 
 mod designs;
-mod no_panic;
 mod nist_anova;
 mod nist_linear;
+mod no_panic;
 mod rsm_chemreact;
 
 use std::path::PathBuf;

@@ -1,43 +1,36 @@
 //! Property tests: no run table, response or model makes the analysis panic. Random designs
 //! (1-6 blocks, duplicated and constant columns, NaN or infinite cells, fewer runs than
-//! terms) go through the model matrix, the fit, the ANOVA (both sums of squares), backward
-//! elimination, Box-Cox and the canonical analysis; each returns a value or an error.
+//! terms) go through the study the CLI and the lab run use (model matrix, fit, ANOVA of both
+//! sums of squares, backward elimination, Box-Cox, canonical analysis); each returns a value or
+//! an error.
 
-use mrlab_doe::anova::{SsType, anova, backward_elimination};
-use mrlab_doe::model::{ModelSpec, Term, column_names, model_matrix, parse_terms};
-use mrlab_doe::regress::{canonical, fit};
-use mrlab_doe::transform::box_cox;
+use mrlab_doe::anova::SsType;
+use mrlab_doe::model::{ModelSpec, column_names, model_matrix, parse_terms};
+use mrlab_doe::regress::fit;
+use mrlab_doe::study::{Coding, StudySettings, run_study};
+use mrlab_doe::transform::Transform;
 use proptest::prelude::*;
 
 fn cell() -> impl Strategy<Value = f64> {
     prop_oneof![8 => -3.0f64..3.0, 1 => Just(0.0), 1 => Just(1.0), 1 => Just(f64::NAN), 1 => Just(f64::INFINITY)]
 }
 
+/// Runs the study `mrlab doe fit|anova` and the lab run perform (coding, model matrix, fit,
+/// ANOVA of both kinds, elimination, Box-Cox, canonical analysis) under several settings.
 fn analyse(rows: &[Vec<f64>], y: &[f64], blocks: Option<&[usize]>, spec: ModelSpec) {
     let k = rows.first().map_or(0, Vec::len);
-    let names: Vec<String> = (0..k).map(|i| ((b'A' + i as u8) as char).to_string()).collect();
-    let mut terms = spec.terms(k);
-    if blocks.is_some() {
-        terms.insert(1, Term::Block);
+    let factors: Vec<String> = (0..k).map(|i| format!("x{i}")).collect();
+    let variants = [
+        (Coding::Data, Some(SsType::Partial), None, Transform::None),
+        (Coding::Actual, Some(SsType::Sequential), Some(0.1), Transform::None),
+        (Coding::Ranges(vec![(-1.0, 1.0); k]), None, Some(0.05), Transform::Log10),
+    ];
+    for (coding, anova, eliminate, transform) in variants {
+        let s = StudySettings { factors: factors.clone(), response: "y".into(), model: spec, coding, transform, anova, eliminate };
+        if let Ok(st) = run_study(rows, y, blocks, &s) {
+            let _ = st.fit.pred_r2();
+        }
     }
-    let settings: Vec<Vec<f64>> = rows.iter().enumerate().map(|(i, r)| {
-        let mut v = r.clone();
-        v.push(blocks.map_or(0.0, |b| b[i] as f64));
-        v
-    }).collect();
-    let build = |t: &[Term], yv: &[f64]| -> mrlab_doe::Result<(mrlab_doe::Fit, nalgebra::DMatrix<f64>)> {
-        let (x, r) = model_matrix(t, rows, blocks, &names)?;
-        let cn = column_names(t, &r, &names);
-        Ok((fit(&x, yv, t, &r, &cn, 0.95)?, x))
-    };
-    if let Ok((f, x)) = build(&terms, y) {
-        let _ = anova(&f, &x, &settings, SsType::Partial);
-        let _ = anova(&f, &x, &settings, SsType::Sequential);
-        let _ = canonical(&f, k);
-        let _ = f.pred_r2();
-        let _ = box_cox(y, f.df_resid, |z| Ok(build(&terms, z)?.0.sse));
-    }
-    let _ = backward_elimination(&terms, 0.1, true, |t| build(t, y), &settings);
 }
 
 proptest! {

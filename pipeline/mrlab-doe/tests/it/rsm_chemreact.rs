@@ -7,7 +7,10 @@ use mrlab_doe::anova::{SsType, anova};
 use mrlab_doe::model::{ModelSpec, Term, model_matrix};
 use mrlab_doe::regress::{canonical, fit};
 
-fn load() -> Option<(Vec<Vec<f64>>, Vec<usize>, Vec<f64>)> {
+/// Factor settings, block numbers and responses of the design.
+type Design = (Vec<Vec<f64>>, Vec<usize>, Vec<f64>);
+
+fn load() -> Option<Design> {
     let p = crate::shared("rsm-chemreact/ChemReact_CCD_2blocks.csv")?;
     let text = std::fs::read_to_string(p).unwrap();
     let mut rows = Vec::new();

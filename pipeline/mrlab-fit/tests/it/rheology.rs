@@ -11,12 +11,8 @@ fn rates() -> Vec<f64> {
 #[test]
 fn exact_data_give_the_generating_parameters() {
     let g = rates();
-    let cases: [(FlowModel, Vec<f64>); 4] = [
-        (FlowModel::Bingham, vec![1500.0, 0.8]),
-        (FlowModel::HerschelBulkley, vec![1500.0, 5.0, 0.7]),
-        (FlowModel::Casson, vec![1500.0, 0.5]),
-        (FlowModel::Biviscous, vec![1500.0, 0.8, 5000.0]),
-    ];
+    let cases: [(FlowModel, Vec<f64>); 4] =
+        [(FlowModel::Bingham, vec![1500.0, 0.8]), (FlowModel::HerschelBulkley, vec![1500.0, 5.0, 0.7]), (FlowModel::Casson, vec![1500.0, 0.5]), (FlowModel::Biviscous, vec![1500.0, 0.8, 5000.0])];
     for (model, p) in cases {
         let t: Vec<f64> = g.iter().map(|&x| model.stress(&p, x)).collect();
         for res in [Residuals::Absolute, Residuals::Relative] {

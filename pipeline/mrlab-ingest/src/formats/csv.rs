@@ -113,14 +113,22 @@ pub(crate) fn parse(path: &Path, text: &str, mode: Mode, group_by: Option<&[Stri
         // A real column of labels among numbers (Saberi's 'removed from the paper', 10 % of
         // its cells) stays text.
         if !numeric[c] && unit.as_deref() != Some("text") {
-            let kinds: Vec<(usize, bool)> = rows.iter().filter(|(_, f)| !f[c].trim().is_empty()).map(|(n, f)| (*n, matches!(crate::text::parse_cell(f[c].trim(), fmt), Ok(crate::text::Cell::Number(_))))).collect();
+            let kinds: Vec<(usize, bool)> =
+                rows.iter().filter(|(_, f)| !f[c].trim().is_empty()).map(|(n, f)| (*n, matches!(crate::text::parse_cell(f[c].trim(), fmt), Ok(crate::text::Cell::Number(_))))).collect();
             let n_num = kinds.iter().filter(|k| k.1).count();
             let n_text = kinds.len() - n_num;
-            if n_num >= 3 && n_text >= 1 && (n_text == 1 || 100 * n_text <= kinds.len()) {
-                if let Some(&(ln, _)) = kinds.iter().find(|k| !k.1) {
-                    let raw = rows.iter().find(|(n, _)| *n == ln).map_or("", |(_, f)| f[c].trim());
-                    return Err(loc.err(ln, c + 1, format!("a number in column '{}' ({n_num} of its {} cells are numbers; name it '{} (text)' if it holds text)", name.trim(), kinds.len(), name.trim()), format!("'{raw}'")));
-                }
+            if n_num >= 3
+                && n_text >= 1
+                && (n_text == 1 || 100 * n_text <= kinds.len())
+                && let Some(&(ln, _)) = kinds.iter().find(|k| !k.1)
+            {
+                let raw = rows.iter().find(|(n, _)| *n == ln).map_or("", |(_, f)| f[c].trim());
+                return Err(loc.err(
+                    ln,
+                    c + 1,
+                    format!("a number in column '{}' ({n_num} of its {} cells are numbers; name it '{} (text)' if it holds text)", name.trim(), kinds.len(), name.trim()),
+                    format!("'{raw}'"),
+                ));
             }
         }
         if numeric[c] {
@@ -159,9 +167,7 @@ pub(crate) fn parse(path: &Path, text: &str, mode: Mode, group_by: Option<&[Stri
         None if mode == Mode::Measurement => auto_condition_columns(&numeric, &num_vals, &text_vals, &defs),
         None => Vec::new(),
     };
-    let key = |r: usize| -> Vec<String> {
-        cond_cols.iter().map(|&c| if numeric[c] { format!("{}", num_vals[c][r]) } else { text_vals[c][r].clone() }).collect()
-    };
+    let key = |r: usize| -> Vec<String> { cond_cols.iter().map(|&c| if numeric[c] { format!("{}", num_vals[c][r]) } else { text_vals[c][r].clone() }).collect() };
     let mut groups: Vec<(usize, usize)> = Vec::new();
     let mut start = 0;
     for r in 1..=rows.len() {
@@ -216,16 +222,7 @@ pub(crate) fn parse(path: &Path, text: &str, mode: Mode, group_by: Option<&[Stri
             id = format!("{id}.g{}", g + 1);
         }
         used_ids.push(id.clone());
-        let mut test = Test {
-            id,
-            kind: TestKind::Table,
-            columns,
-            text_columns,
-            conditions,
-            metadata: Vec::new(),
-            scaling,
-            source_lines: (rows[a].0, rows[b - 1].0),
-        };
+        let mut test = Test { id, kind: TestKind::Table, columns, text_columns, conditions, metadata: Vec::new(), scaling, source_lines: (rows[a].0, rows[b - 1].0) };
         if mode == Mode::Measurement {
             infer(&mut test);
         }
@@ -247,12 +244,10 @@ fn auto_condition_columns(numeric: &[bool], num: &[Vec<f64>], text: &[Vec<String
         if n < 2 {
             continue;
         }
-        let changes = if numeric[c] {
-            num[c].windows(2).filter(|w| w[0] != w[1]).count()
-        } else {
-            text[c].windows(2).filter(|w| w[0] != w[1]).count()
-        };
-        let measured = defs[c].as_ref().is_some_and(|d| matches!(d.quantity, Quantity::ShearRate | Quantity::ShearStress | Quantity::Time | Quantity::Force | Quantity::Displacement | Quantity::Torque | Quantity::PointNumber));
+        let changes = if numeric[c] { num[c].windows(2).filter(|w| w[0] != w[1]).count() } else { text[c].windows(2).filter(|w| w[0] != w[1]).count() };
+        let measured = defs[c]
+            .as_ref()
+            .is_some_and(|d| matches!(d.quantity, Quantity::ShearRate | Quantity::ShearStress | Quantity::Time | Quantity::Force | Quantity::Displacement | Quantity::Torque | Quantity::PointNumber));
         if !measured && changes > 0 && changes * 5 <= n {
             out.push(c);
         }
@@ -337,11 +332,7 @@ impl RawTable {
     pub fn column(&self, path: &Path, name: &str) -> Result<Vec<f64>> {
         let loc = Loc { file: path };
         let c = self.names.iter().position(|n| n == name).ok_or_else(|| crate::IngestError::Settings(format!("{}: no column '{name}' (columns: {})", path.display(), self.names.join(", "))))?;
-        self.cells
-            .iter()
-            .enumerate()
-            .map(|(r, row)| row[c].ok_or_else(|| loc.err(self.lines[r], c + 1, format!("a number in column '{name}'"), format!("'{}'", self.text[r][c]))))
-            .collect()
+        self.cells.iter().enumerate().map(|(r, row)| row[c].ok_or_else(|| loc.err(self.lines[r], c + 1, format!("a number in column '{name}'"), format!("'{}'", self.text[r][c])))).collect()
     }
 }
 
@@ -361,10 +352,14 @@ pub(crate) fn read_raw(path: &Path, text: &str) -> Result<RawTable> {
         if f.len() != t.names.len() {
             return Err(loc.err(n, f.len().min(t.names.len()) + 1, format!("{} fields separated by {}", t.names.len(), delim.name()), format!("{} fields", f.len())));
         }
-        t.cells.push(f.iter().map(|c| match crate::text::parse_cell(c, fmt) {
-            Ok(crate::text::Cell::Number(v)) => Some(v),
-            _ => None,
-        }).collect());
+        t.cells.push(
+            f.iter()
+                .map(|c| match crate::text::parse_cell(c, fmt) {
+                    Ok(crate::text::Cell::Number(v)) => Some(v),
+                    _ => None,
+                })
+                .collect(),
+        );
         t.text.push(f.iter().map(|c| c.trim().to_owned()).collect());
         t.lines.push(n);
     }

@@ -63,10 +63,10 @@ fn parse_header(loc: &Loc<'_>, text: &str) -> Result<(Header, usize)> {
             if channels.is_empty() {
                 return Err(loc.err(n, 3, "at least one CHANNEL column", quote(line)));
             }
-            if let Some(sz) = declared_size {
-                if sz != n {
-                    return Err(loc.err(n, 1, format!("the column header at line {sz} (Header Size)"), format!("it at line {n}")));
-                }
+            if let Some(sz) = declared_size
+                && sz != n
+            {
+                return Err(loc.err(n, 1, format!("the column header at line {sz} (Header Size)"), format!("it at line {n}")));
             }
             let get = |k: &str| meta.iter().find(|(a, _): &&(String, String)| a == k).map(|(_, v)| v.clone());
             let dt_s = match get("Sampling Interval") {
@@ -109,19 +109,19 @@ fn parse_lines(loc: &Loc<'_>, b: &[u8], first_line: usize, names: &[String], has
     let mut vals = [0.0f64; 16];
     while pos < b.len() {
         // fast path: one pass over a well-formed line without events
-        if n_ch <= vals.len() {
-            if let Some((sample, next)) = fast_line(b, pos, n_ch, &mut vals) {
-                if out.first_timestamp.is_none() {
-                    break_first_timestamp(b, pos, out);
-                }
-                out.samples.push(sample);
-                for (col, v) in out.channels.iter_mut().zip(&vals[..n_ch]) {
-                    col.push(*v);
-                }
-                pos = next;
-                line_no += 1;
-                continue;
+        if n_ch <= vals.len()
+            && let Some((sample, next)) = fast_line(b, pos, n_ch, &mut vals)
+        {
+            if out.first_timestamp.is_none() {
+                break_first_timestamp(b, pos, out);
             }
+            out.samples.push(sample);
+            for (col, v) in out.channels.iter_mut().zip(&vals[..n_ch]) {
+                col.push(*v);
+            }
+            pos = next;
+            line_no += 1;
+            continue;
         }
         let (end, next, terminated) = match memchr::memchr(b'\n', &b[pos..]) {
             Some(i) => (pos + i, pos + i + 1, true),
@@ -353,7 +353,8 @@ pub(crate) fn parse_reader(path: &Path, reader: &mut dyn Read, sidecar: &Sidecar
     let rows_hint = size_hint.map_or(0, |n| (n as usize).saturating_sub(offset) / per_line.max(1) + 16);
     let mut data = Body { samples: Vec::with_capacity(rows_hint), channels: (0..h.channels.len()).map(|_| Vec::with_capacity(rows_hint)).collect(), events: Vec::new(), first_timestamp: None };
     let scratch_rows = CHUNK_BYTES / 2 / per_line.max(1) + 16;
-    let mut scratch = Body { samples: Vec::with_capacity(scratch_rows), channels: (0..h.channels.len()).map(|_| Vec::with_capacity(scratch_rows)).collect(), events: Vec::new(), first_timestamp: None };
+    let mut scratch =
+        Body { samples: Vec::with_capacity(scratch_rows), channels: (0..h.channels.len()).map(|_| Vec::with_capacity(scratch_rows)).collect(), events: Vec::new(), first_timestamp: None };
     let mut line_no = h.header_lines + 1;
     let mut start = offset;
     loop {
@@ -368,11 +369,7 @@ pub(crate) fn parse_reader(path: &Path, reader: &mut dyn Read, sidecar: &Sidecar
         // no separate encoding pass over gigabytes: numeric fields are validated by the number
         // parser, the text fields mrlab keeps (first timestamp, events) are checked as UTF-8
         let region = &buf[start..region_end];
-        let mid = if region.len() > (1 << 20) {
-            memchr::memchr(b'\n', &region[region.len() / 2..]).map_or(region.len(), |p| region.len() / 2 + p + 1)
-        } else {
-            region.len()
-        };
+        let mid = if region.len() > (1 << 20) { memchr::memchr(b'\n', &region[region.len() / 2..]).map_or(region.len(), |p| region.len() / 2 + p + 1) } else { region.len() };
         let (a, b) = region.split_at(mid);
         // the first half is parsed straight into the columns, the second into a scratch body
         // reused across steps; line numbers of the second half are fixed up afterwards
@@ -429,10 +426,10 @@ pub(crate) fn parse_reader(path: &Path, reader: &mut dyn Read, sidecar: &Sidecar
             return Err(loc.err(h.header_lines + 1 + i, 1, format!("sample number {} after {}", data.samples[i - 1] + 1, data.samples[i - 1]), format!("{} ({what})", data.samples[i])));
         }
     }
-    if let Some(count) = h.sample_count {
-        if count != n {
-            return Err(loc.err(h.header_lines + n, 0, format!("{count} samples (Sample Count in the header)"), format!("{n} data rows (truncated file?)")));
-        }
+    if let Some(count) = h.sample_count
+        && count != n
+    {
+        return Err(loc.err(h.header_lines + n, 0, format!("{count} samples (Sample Count in the header)"), format!("{n} data rows (truncated file?)")));
     }
     let dt = h.dt_s.ok_or_else(|| loc.err(0, 0, "a 'Sampling Interval' header line", "none"))?;
     // columns
@@ -442,16 +439,8 @@ pub(crate) fn parse_reader(path: &Path, reader: &mut dyn Read, sidecar: &Sidecar
     let event_samples: Vec<u64> = data.events.iter().map(|(r, _)| data.samples[*r]).collect();
     drop(std::mem::take(&mut data.samples));
     let mut scaling = vec![format!("time_s = (Sample Number - {first_sample}) x Sampling Interval {dt} s")];
-    let mut columns = vec![Column {
-        name: "time_s".into(),
-        quantity: Quantity::Time,
-        unit: "s".into(),
-        source_name: "Sample Number".into(),
-        source_unit: String::new(),
-        scale: dt,
-        offset: -t0 * dt,
-        values: time,
-    }];
+    let mut columns =
+        vec![Column { name: "time_s".into(), quantity: Quantity::Time, unit: "s".into(), source_name: "Sample Number".into(), source_unit: String::new(), scale: dt, offset: -t0 * dt, values: time }];
     let mut taken = vec!["time_s".to_owned()];
     // a scaling for a channel the file does not have is a typo, not a no-op
     if let Some(missing) = sidecar.channels.keys().find(|k| !h.channels.contains(k)) {
@@ -495,16 +484,8 @@ pub(crate) fn parse_reader(path: &Path, reader: &mut dyn Read, sidecar: &Sidecar
         meta.push((format!("Event at sample {sample}"), ev.clone()));
     }
     let stem = crate::model::sanitize_id(&stem_raw);
-    let whole = Test {
-        id: stem.clone(),
-        kind: TestKind::DamperRig,
-        columns,
-        text_columns: Vec::new(),
-        conditions: base,
-        metadata: meta,
-        scaling,
-        source_lines: (h.header_lines + 1, h.header_lines + n),
-    };
+    let whole =
+        Test { id: stem.clone(), kind: TestKind::DamperRig, columns, text_columns: Vec::new(), conditions: base, metadata: meta, scaling, source_lines: (h.header_lines + 1, h.header_lines + n) };
     let Some(seg) = &sidecar.segments else {
         return Ok(vec![whole]);
     };
@@ -535,7 +516,18 @@ pub(crate) fn parse_reader(path: &Path, reader: &mut dyn Read, sidecar: &Sidecar
         }
         let columns = whole.columns.iter().map(|col| Column { values: col.values[s.start..s.end].to_vec(), ..col.clone() }).collect();
         let mut scaling = whole.scaling.clone();
-        scaling.push(format!("level {} of {}: samples {}..{} ({:.3}-{:.3} s) by rest detection, labelled {} = {} {}", k + 1, segs.len(), s.start + 1, s.end, s.start as f64 * dt, s.end as f64 * dt, seg.by, label, seg.unit));
+        scaling.push(format!(
+            "level {} of {}: samples {}..{} ({:.3}-{:.3} s) by rest detection, labelled {} = {} {}",
+            k + 1,
+            segs.len(),
+            s.start + 1,
+            s.end,
+            s.start as f64 * dt,
+            s.end as f64 * dt,
+            seg.by,
+            label,
+            seg.unit
+        ));
         out.push(Test {
             id: format!("{stem}.{}{}", seg.by, sanitize(&format!("{label}")).replace('_', "p")),
             kind: TestKind::DamperRig,

@@ -240,18 +240,7 @@ pub(crate) fn parse(path: &Path, text: &str, dialect: Dialect) -> Result<(Vec<Te
                 empty_intervals.push((lines[u].0, index));
                 warnings.push(format!("{}: interval {index} (line {n}) holds no values; skipped", path.display()));
             } else {
-                blocks.push(Block {
-                    index,
-                    declared_points,
-                    marker_line: n,
-                    header: lines[h],
-                    extra_header,
-                    units: lines[u],
-                    rows,
-                    meta,
-                    test: test.clone(),
-                    result: result.clone(),
-                });
+                blocks.push(Block { index, declared_points, marker_line: n, header: lines[h], extra_header, units: lines[u], rows, meta, test: test.clone(), result: result.clone() });
             }
             i = k;
             continue;
@@ -337,10 +326,8 @@ fn block_ids(stem: &str, blocks: &[Block<'_>]) -> Vec<String> {
     for i in 0..out.len() {
         if out[..i].contains(&out[i]) || out[i + 1..].contains(&out[i]) {
             let base = out[i].clone();
-            let mut k = 1;
-            for o in out.iter_mut().filter(|o| **o == base) {
+            for (k, o) in (1..).zip(out.iter_mut().filter(|o| **o == base)) {
                 *o = format!("{base}.{k}");
-                k += 1;
             }
         }
     }
@@ -369,20 +356,26 @@ fn block_to_test(loc: &Loc<'_>, b: Block<'_>, fmt: NumberFormat, global: &[(Stri
     // waveform sub-rows: rows without a point number when the interval declares fewer points
     let point_col = cols.iter().position(|&(_, n)| Quantity::from_header(n) == Quantity::PointNumber).map(|p| cols[p].0);
     let mut data: Vec<(usize, &str)> = b.rows.clone();
-    if let (Some(declared), Some(pc)) = (b.declared_points, point_col) {
-        if data.len() > declared {
-            let kept: Vec<(usize, &str)> = data.iter().copied().filter(|&(_, l)| cells(l).get(pc).is_some_and(|c| !c.trim().is_empty())).collect();
-            if kept.len() == declared {
-                warnings.push(format!("{}: interval {} (line {}): {} rows without a point number (waveform sub-rows of an oscillation result) skipped", loc.file.display(), b.index, b.marker_line, data.len() - kept.len()));
-                data = kept;
-            }
+    if let (Some(declared), Some(pc)) = (b.declared_points, point_col)
+        && data.len() > declared
+    {
+        let kept: Vec<(usize, &str)> = data.iter().copied().filter(|&(_, l)| cells(l).get(pc).is_some_and(|c| !c.trim().is_empty())).collect();
+        if kept.len() == declared {
+            warnings.push(format!(
+                "{}: interval {} (line {}): {} rows without a point number (waveform sub-rows of an oscillation result) skipped",
+                loc.file.display(),
+                b.index,
+                b.marker_line,
+                data.len() - kept.len()
+            ));
+            data = kept;
         }
     }
-    if let Some(declared) = b.declared_points {
-        if declared != data.len() {
-            let last = data.last().map_or(un, |r| r.0);
-            return Err(loc.err(last, 0, format!("{declared} data points (declared at line {})", b.marker_line), format!("{} rows (truncated or padded interval?)", data.len())));
-        }
+    if let Some(declared) = b.declared_points
+        && declared != data.len()
+    {
+        let last = data.last().map_or(un, |r| r.0);
+        return Err(loc.err(last, 0, format!("{declared} data points (declared at line {})", b.marker_line), format!("{} rows (truncated or padded interval?)", data.len())));
     }
     // columns without a physical unit (`[]`, e.g. Status) may hold text such as `Dy_auto`
     let cell = |l: &str, k: usize| -> String {
@@ -390,10 +383,17 @@ fn block_to_test(loc: &Loc<'_>, b: Block<'_>, fmt: NumberFormat, global: &[(Stri
         if is_placeholder(c) { String::new() } else { c.to_owned() }
     };
     let unitless: Vec<bool> = cols.iter().map(|&(k, _)| units.get(k).is_none_or(|u| matches!(u.trim(), "" | "[]" | "[-]"))).collect();
-    let is_text: Vec<bool> = cols.iter().enumerate().map(|(ci, &(k, _))| unitless[ci] && data.iter().any(|&(_, rl)| {
-        let c = cell(rl, k);
-        !c.is_empty() && crate::text::parse_cell(&c, fmt).is_err()
-    })).collect();
+    let is_text: Vec<bool> = cols
+        .iter()
+        .enumerate()
+        .map(|(ci, &(k, _))| {
+            unitless[ci]
+                && data.iter().any(|&(_, rl)| {
+                    let c = cell(rl, k);
+                    !c.is_empty() && crate::text::parse_cell(&c, fmt).is_err()
+                })
+        })
+        .collect();
     let mut values: Vec<Vec<f64>> = vec![Vec::with_capacity(data.len()); cols.len()];
     let mut texts: Vec<Vec<String>> = vec![Vec::new(); cols.len()];
     for &(rn, rl) in &data {
@@ -429,7 +429,15 @@ fn block_to_test(loc: &Loc<'_>, b: Block<'_>, fmt: NumberFormat, global: &[(Stri
         let v: Vec<f64> = v.into_iter().map(|x| conv.to_si(x)).collect();
         let col = d.into_column(v, &taken);
         if !conv.is_identity() {
-            scaling.push(format!("{} [{}] -> {} [{}]: x{}{}", col.source_name, col.source_unit, col.name, col.unit, conv.factor, if conv.offset != 0.0 { format!(" + {}", conv.offset) } else { String::new() }));
+            scaling.push(format!(
+                "{} [{}] -> {} [{}]: x{}{}",
+                col.source_name,
+                col.source_unit,
+                col.name,
+                col.unit,
+                conv.factor,
+                if conv.offset != 0.0 { format!(" + {}", conv.offset) } else { String::new() }
+            ));
         }
         taken.push(col.name.clone());
         columns.push(col);
@@ -454,16 +462,7 @@ fn block_to_test(loc: &Loc<'_>, b: Block<'_>, fmt: NumberFormat, global: &[(Stri
             conditions.volume_fraction = conditions.volume_fraction.or_else(|| crate::names::volume_fraction_from_text(v));
         }
     }
-    let mut test = Test {
-        id,
-        kind: TestKind::Table,
-        columns,
-        text_columns,
-        conditions,
-        metadata,
-        scaling,
-        source_lines: (first_line, data.last().map_or(first_line, |r| r.0)),
-    };
+    let mut test = Test { id, kind: TestKind::Table, columns, text_columns, conditions, metadata, scaling, source_lines: (first_line, data.last().map_or(first_line, |r| r.0)) };
     crate::infer::infer(&mut test);
     if test.conditions.temperature_k.is_none() {
         let named = [b.test.as_deref(), b.result.as_deref()];

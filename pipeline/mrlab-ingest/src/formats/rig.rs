@@ -27,9 +27,7 @@ pub(crate) fn parse(path: &Path, text: &str, sidecar: &Sidecar) -> Result<Vec<Te
     let specs: Vec<(String, String)> = match &sidecar.columns {
         Some(cols) => cols
             .iter()
-            .map(|c| {
-                c.split_once(':').map(|(q, u)| (q.to_owned(), u.to_owned())).ok_or_else(|| IngestError::Settings(format!("sidecar columns entry '{c}': expected QUANTITY:UNIT, e.g. force:N")))
-            })
+            .map(|c| c.split_once(':').map(|(q, u)| (q.to_owned(), u.to_owned())).ok_or_else(|| IngestError::Settings(format!("sidecar columns entry '{c}': expected QUANTITY:UNIT, e.g. force:N"))))
             .collect::<Result<_>>()?,
         None => DEFAULT_COLUMNS.iter().map(|(q, u)| ((*q).to_owned(), (*u).to_owned())).collect(),
     };
@@ -50,7 +48,13 @@ pub(crate) fn parse(path: &Path, text: &str, sidecar: &Sidecar) -> Result<Vec<Te
         }
         let f: Vec<&str> = l.split_whitespace().collect();
         if f.len() != width {
-            let hint = if idx == last_nonempty && !ends_nl && f.len() < width { " (truncated last line?)" } else if l.contains(',') || l.contains(';') { " (wrong delimiter? expected whitespace)" } else { "" };
+            let hint = if idx == last_nonempty && !ends_nl && f.len() < width {
+                " (truncated last line?)"
+            } else if l.contains(',') || l.contains(';') {
+                " (wrong delimiter? expected whitespace)"
+            } else {
+                ""
+            };
             return Err(loc.err(n, f.len().min(width) + 1, format!("{width} whitespace-separated numbers (t x v F)"), format!("{} fields{hint}", f.len())));
         }
         for (k, raw) in f.iter().enumerate() {

@@ -13,7 +13,8 @@ fn table(text: &str) -> mrlab_ingest::Test {
 
 #[test]
 fn unit_suffixes_in_names_use_the_header_grammar() {
-    let t = table("displacement_cm,velocity_cm_s,voltage_v,force_kn,shear_rate_1_s,viscosity_pa_s,permeability_H_per_m,particle_pct,label_id\n2,3,1.5,2,10,0.2,1e-6,25,7\n4,6,2.5,3,20,0.3,2e-6,30,8\n");
+    let t =
+        table("displacement_cm,velocity_cm_s,voltage_v,force_kn,shear_rate_1_s,viscosity_pa_s,permeability_H_per_m,particle_pct,label_id\n2,3,1.5,2,10,0.2,1e-6,25,7\n4,6,2.5,3,20,0.3,2e-6,30,8\n");
     let col = |n: &str| t.columns.iter().find(|c| c.name == n).unwrap_or_else(|| panic!("no column {n}: {:?}", t.columns.iter().map(|c| &c.name).collect::<Vec<_>>()));
     // each value as written times the unit's factor to SI
     assert_eq!((col("displacement_m").values[0], col("displacement_m").quantity), (0.02, Quantity::Displacement));
@@ -63,7 +64,9 @@ fn channel_scalings_and_sidecars_are_checked() {
     assert_eq!(Sidecar::beside(&rec), Some(d.join("ME10mm2Hz.txt.toml")), "the full name wins");
     // a scaling for a channel the record does not have
     let daq = d.join("rec.txt");
-    let mut s = String::from("Header Size:  7\nVersion:  2\nSampling Interval:  0.001\nSampling Rate:  1000\nSample Count:  4\nDevice Serial Number:  0\nSample Number, Date/Time, CHANNEL0, CHANNEL1, Events\n");
+    let mut s = String::from(
+        "Header Size:  7\nVersion:  2\nSampling Interval:  0.001\nSampling Rate:  1000\nSample Count:  4\nDevice Serial Number:  0\nSample Number, Date/Time, CHANNEL0, CHANNEL1, Events\n",
+    );
     for k in 1..=4 {
         s.push_str(&format!("{k}, 05/13/2022 05:04:23.00{k} PM, 0.{k}, 1.{k}\n"));
     }

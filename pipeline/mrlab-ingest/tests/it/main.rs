@@ -1,4 +1,5 @@
 //! Integration tests of the ingest stage (one test binary, topic modules).
+#![allow(clippy::unwrap_used)] // tests may unwrap: a panic is the failure report
 
 mod anton_paar;
 mod fixtures;

@@ -1,7 +1,7 @@
 //! Parquet output: values, SI units in field metadata, provenance, zstd and statistics.
 
-use mrlab_ingest::{IngestSettings, Quantity, read_test};
 use mrlab_core::NullProgress;
+use mrlab_ingest::{IngestSettings, Quantity, read_test};
 use parquet::file::reader::{FileReader, SerializedFileReader};
 
 use crate::{root, tmp};

@@ -87,7 +87,15 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
     let mut t = Table::new("Structure of Table 4.7 (mrlab doe inspect)", &["property", "value"]);
     t.row(vec![Cell::text("design type"), Cell::text(&rep.design_type)]);
     for f in &rep.factors {
-        t.row(vec![Cell::text(format!("levels of {}", f.name)), Cell::text(format!("{:?} (coded {:?}), {}", f.levels, f.coded.iter().map(|c| (c * 1e4).round() / 1e4).collect::<Vec<_>>(), if f.equally_spaced { "equally spaced" } else { "unequally spaced" }))]);
+        t.row(vec![
+            Cell::text(format!("levels of {}", f.name)),
+            Cell::text(format!(
+                "{:?} (coded {:?}), {}",
+                f.levels,
+                f.coded.iter().map(|c| (c * 1e4).round() / 1e4).collect::<Vec<_>>(),
+                if f.equally_spaced { "equally spaced" } else { "unequally spaced" }
+            )),
+        ]);
     }
     t.row(vec![Cell::text("centre points"), Cell::int(rep.center_points)]);
     t.row(vec![Cell::text("replicated settings"), Cell::int(rep.replicated_settings)]);
@@ -106,7 +114,10 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
     // ---------------- shear stress column vs Table 4.5
     let printed = table_4_5(&ch.dataset("thesis.table_4_5_tau_polynomials")?).map_err(|m| ch.ctx.missing("thesis.table_4_5_tau_polynomials", m))?;
     let mut sec = Section::new("shear-column", "Table 4.7's shear-stress column against the Table 4.5 polynomials");
-    let mut t = Table::new("Each run's shear stress against the polynomial of its labelled sample and gap, and the polynomial it actually equals", &["run", "h [mm]", "P [%]", "C [A]", "printed τ [Pa]", "Table 4.5 at the labels [Pa]", "equals the polynomial of", "finding"]);
+    let mut t = Table::new(
+        "Each run's shear stress against the polynomial of its labelled sample and gap, and the polynomial it actually equals",
+        &["run", "h [mm]", "P [%]", "C [A]", "printed τ [Pa]", "Table 4.5 at the labels [Pa]", "equals the polynomial of", "finding"],
+    );
     let (mut exact, mut swapped, mut unmatched) = (0, 0, 0);
     for i in 0..d.runs.len() {
         let (h, p, c) = (d.actual[i][0], d.actual[i][1], d.actual[i][2]);
@@ -126,8 +137,29 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
                 "no polynomial gives this value".to_owned()
             }
         };
-        ch.cell_as(mrlab_core::results::Agreement::Consistent, &format!("t4.7.shear.run{}", d.runs[i]), "Table 4.7", &format!("shear stress, run {}", d.runs[i]), "Pa", &format!("h = {h} mm, P = {p} %, C = {c} A"), &format!("{}", d.shear[i]), own, 0.01, format!("Table 4.5 polynomial at the run's labelled sample, gap and current: {finding}"), "shear-column");
-        t.row(vec![Cell::int(d.runs[i] as usize), Cell::num(h), Cell::num(p), Cell::num(c), Cell::num(d.shear[i]), Cell::num(own), Cell::text(matching.map_or("–".into(), |m| format!("{} % / {} mm", m.sample_pct, m.gap_mm))), Cell::class(finding.clone(), if finding.starts_with("equals") { "good" } else { "warn" })]);
+        ch.cell_as(
+            mrlab_core::results::Agreement::Consistent,
+            &format!("t4.7.shear.run{}", d.runs[i]),
+            "Table 4.7",
+            &format!("shear stress, run {}", d.runs[i]),
+            "Pa",
+            &format!("h = {h} mm, P = {p} %, C = {c} A"),
+            &format!("{}", d.shear[i]),
+            own,
+            0.01,
+            format!("Table 4.5 polynomial at the run's labelled sample, gap and current: {finding}"),
+            "shear-column",
+        );
+        t.row(vec![
+            Cell::int(d.runs[i] as usize),
+            Cell::num(h),
+            Cell::num(p),
+            Cell::num(c),
+            Cell::num(d.shear[i]),
+            Cell::num(own),
+            Cell::text(matching.map_or("–".into(), |m| format!("{} % / {} mm", m.sample_pct, m.gap_mm))),
+            Cell::class(finding.clone(), if finding.starts_with("equals") { "good" } else { "warn" }),
+        ]);
     }
     sec.rich(vec![Inline::Text(format!("{exact} runs equal the polynomial of their own sample and gap to printed precision, {swapped} equal the polynomial of another sample (at 1 and 2 A the 25 % and 30 % labels are swapped; at 0.5 mm the 30 %-labelled runs carry the 25 % values), and {unmatched} match no polynomial (all 0.25 A runs, where the polynomials give 290-620 Pa but the table 660-1510 Pa; presumably measured values)."))]);
     sec.table(t);
@@ -153,21 +185,55 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
             let tol = unit / text.parse::<f64>().unwrap_or(1.0).abs();
             let printed: f64 = text.parse().unwrap_or(f64::NAN);
             let rounded = (est / unit).round() * unit;
-            let how = if (rounded - printed).abs() < unit * 1e-6 { "rounded" } else if ((est / unit).trunc() * unit - printed).abs() < unit * 1e-6 { "truncated (not rounded)" } else { "neither rounded nor truncated" };
+            let how = if (rounded - printed).abs() < unit * 1e-6 {
+                "rounded"
+            } else if ((est / unit).trunc() * unit - printed).abs() < unit * 1e-6 {
+                "truncated (not rounded)"
+            } else {
+                "neither rounded nor truncated"
+            };
             if how.starts_with("truncated") {
                 truncated += 1;
             }
             ch.cell(&format!("t4.6.{id}.{cname}"), "Table 4.6", &format!("{resp} coefficient {cname}"), "", "actual units", &text, est, tol, format!("OLS of the raw Table 4.7 response on the full quadratic in actual units; the printed value is the estimate {how}; tolerance one unit of the last printed digit (printed values may be truncated)"), "regression");
-            tab.row(vec![Cell::text(&f.coefficients[k].name), Cell::text(text), Cell::sig(est, 7), Cell::sig(f.coefficients[k].std_error, 4), Cell::sig(f.coefficients[k].t, 3), Cell::sig(f.coefficients[k].p, 3), Cell::sig(f.coefficients[k].vif, 4)]);
+            tab.row(vec![
+                Cell::text(&f.coefficients[k].name),
+                Cell::text(text),
+                Cell::sig(est, 7),
+                Cell::sig(f.coefficients[k].std_error, 4),
+                Cell::sig(f.coefficients[k].t, 3),
+                Cell::sig(f.coefficients[k].p, 3),
+                Cell::sig(f.coefficients[k].vif, 4),
+            ]);
         }
         sec.table(tab);
-        sec.rich(vec![Inline::Text(format!("{resp}: R² = {:.4}, adjusted R² = {:.4}, predicted R² = {:.4}, residual sd = {} (mean {}).", f.r2, f.adj_r2, f.pred_r2(), fmt_sig(f.std_dev(), 4), fmt_sig(f.mean(), 4)))]);
+        sec.rich(vec![Inline::Text(format!(
+            "{resp}: R² = {:.4}, adjusted R² = {:.4}, predicted R² = {:.4}, residual sd = {} (mean {}).",
+            f.r2,
+            f.adj_r2,
+            f.pred_r2(),
+            fmt_sig(f.std_dev(), 4),
+            fmt_sig(f.mean(), 4)
+        ))]);
         // Box-Cox on the raw response
         let terms = quad_terms();
         let (x, ranges) = model_matrix(&terms, &d.actual, None, &vars_actual)?;
         let cn: Vec<String> = terms.iter().map(|t| t.name(&vars_actual)).collect();
         let bc = box_cox(y, f.df_resid, |z| Ok(fit(&x, z, &terms, &ranges, &cn, 0.95)?.sse))?;
-        sec.rich(vec![Inline::Text(format!("Box-Cox for {resp}: λ̂ = {:.2}, 95 % interval {:.2} … {:.2}; suggested transform λ = {} ({}).", bc.best, bc.ci95.0, bc.ci95.1, bc.suggested, if bc.suggested == 0.0 { "log" } else if bc.suggested == 1.0 { "none" } else { "power" }))]);
+        sec.rich(vec![Inline::Text(format!(
+            "Box-Cox for {resp}: λ̂ = {:.2}, 95 % interval {:.2} … {:.2}; suggested transform λ = {} ({}).",
+            bc.best,
+            bc.ci95.0,
+            bc.ci95.1,
+            bc.suggested,
+            if bc.suggested == 0.0 {
+                "log"
+            } else if bc.suggested == 1.0 {
+                "none"
+            } else {
+                "power"
+            }
+        ))]);
         let mut p = XyPlot::new(format!("Box-Cox plot, {resp}"), "λ", "ln(SSE)");
         p.add("ln SSE(λ)", bc.lambdas.iter().copied().zip(bc.ln_sse.iter().copied()).collect(), Style::Line, 0);
         let lim = bc.ln_sse.iter().copied().fold(f64::INFINITY, f64::min) + (1.0 + mrlab_fit::stats::t_quantile(0.95, f.df_resid).powi(2) / f.df_resid as f64).ln();
@@ -198,7 +264,8 @@ fn anova_section(ch: &mut Ch4<'_>, d: &Design) -> Result<()> {
     let log_s = Transform::Log10.apply(&d.shear)?;
     let log_f = Transform::Log10.apply(&d.force)?;
     // search table: for shear stress, model F and C's F under the variants
-    let mut search = Table::new("Analyses tried for Table 4.8 (shear stress): model F and the F of each main effect", &["transform", "coding", "SS type", "model F", "F(A)", "F(B)", "F(C)", "F(AB)", "matches?"]);
+    let mut search =
+        Table::new("Analyses tried for Table 4.8 (shear stress): model F and the F of each main effect", &["transform", "coding", "SS type", "model F", "F(A)", "F(B)", "F(C)", "F(AB)", "matches?"]);
     let printed48 = printed_anova(ch, "thesis.table_4_8_anova_shear")?;
     let pf = |src: &str| printed48.iter().find(|r| source_name(&r.0) == src).map_or(f64::NAN, |r| r.2);
     for (tname, y) in [("none", d.shear.clone()), ("ln", Transform::Ln.apply(&d.shear)?), ("log10", log_s.clone())] {
@@ -208,11 +275,31 @@ fn anova_section(ch: &mut Ch4<'_>, d: &Design) -> Result<()> {
                 let a = anova(&f, &x, rows, st)?;
                 let g = |s: &str| a.row(s).map_or(f64::NAN, |r| r.f);
                 let ok = ["Model", "A", "B", "C", "AB", "AC", "BC"].iter().all(|s| (g(s) / pf(s) - 1.0).abs() < 0.01);
-                search.row(vec![Cell::text(tname), Cell::text(cname), Cell::text(format!("{st:?}")), Cell::sig(g("Model"), 5), Cell::sig(g("A"), 5), Cell::sig(g("B"), 5), Cell::sig(g("C"), 5), Cell::sig(g("AB"), 5), Cell::class(if ok { "yes" } else { "no" }, if ok { "good" } else { "muted" })]);
+                search.row(vec![
+                    Cell::text(tname),
+                    Cell::text(cname),
+                    Cell::text(format!("{st:?}")),
+                    Cell::sig(g("Model"), 5),
+                    Cell::sig(g("A"), 5),
+                    Cell::sig(g("B"), 5),
+                    Cell::sig(g("C"), 5),
+                    Cell::sig(g("AB"), 5),
+                    Cell::class(if ok { "yes" } else { "no" }, if ok { "good" } else { "muted" }),
+                ]);
             }
         }
     }
-    search.row(vec![Cell::text("printed (Table 4.8)"), Cell::text(""), Cell::text(""), Cell::num(pf("Model")), Cell::num(pf("A")), Cell::num(pf("B")), Cell::num(pf("C")), Cell::num(pf("AB")), Cell::text("")]);
+    search.row(vec![
+        Cell::text("printed (Table 4.8)"),
+        Cell::text(""),
+        Cell::text(""),
+        Cell::num(pf("Model")),
+        Cell::num(pf("A")),
+        Cell::num(pf("B")),
+        Cell::num(pf("C")),
+        Cell::num(pf("AB")),
+        Cell::text(""),
+    ]);
     sec.table(search);
     ch.param("ANOVA coding (as the thesis)", format!("h {:?}, P {:?}, C {:?} (Table 4.4)", ranges44[0], ranges44[1], ranges44[2]));
     // Table 4.8
@@ -266,28 +353,57 @@ fn anova_section(ch: &mut Ch4<'_>, d: &Design) -> Result<()> {
         fc.r2,
         a49c.row("Model").map_or(f64::NAN, |r| r.f)
     ))]);
-    anova_cells(ch, &mut sec, "t4.9c", "Table 4.9", "damping force (run 14 corrected)", &printed49, &a49c, &format!("log10 damping force with run 14 = {v14:.0} N (solved for), coded on Table 4.4 ranges, partial SS"));
+    anova_cells(
+        ch,
+        &mut sec,
+        "t4.9c",
+        "Table 4.9",
+        "damping force (run 14 corrected)",
+        &printed49,
+        &a49c,
+        &format!("log10 damping force with run 14 = {v14:.0} N (solved for), coded on Table 4.4 ranges, partial SS"),
+    );
     ch.param("Table 4.9: run-14 force that reproduces the printed ANOVA", format!("{v14:.1} N (printed 122.4525 N)"));
     ch.findings.push(format!("Tables 4.8-4.9 are ANOVAs of log10 responses with factors coded on the Table 4.4 range (current 0.5-2 A) and partial sums of squares; Table 4.9 also needs run 14's force = {v14:.0} N, not the printed 122.45 N (a copy of run 9's value)."));
     // fit statistics
     let mut st = Table::new("Fit statistics of the ANOVA models (Design-Expert style)", &["model", "std dev", "mean", "CV %", "R²", "adj R²", "pred R²", "adeq precision", "PRESS"]);
     for (name, a) in [("log10 shear stress", &a48), ("log10 force, as printed", &a49), ("log10 force, run 14 corrected", &a49c)] {
-        st.row(vec![Cell::text(name), Cell::sig(a.std_dev, 4), Cell::sig(a.mean, 4), Cell::sig(a.cv_percent, 3), Cell::sig(a.r2, 4), Cell::sig(a.adj_r2, 4), Cell::sig(a.pred_r2, 4), Cell::sig(a.adeq_precision, 4), Cell::sig(a.press, 4)]);
+        st.row(vec![
+            Cell::text(name),
+            Cell::sig(a.std_dev, 4),
+            Cell::sig(a.mean, 4),
+            Cell::sig(a.cv_percent, 3),
+            Cell::sig(a.r2, 4),
+            Cell::sig(a.adj_r2, 4),
+            Cell::sig(a.pred_r2, 4),
+            Cell::sig(a.adeq_precision, 4),
+            Cell::sig(a.press, 4),
+        ]);
     }
     sec.table(st);
     // backward elimination
     let elim = |y: &[f64]| -> Result<Vec<String>> {
-        let (terms, removed) = backward_elimination(&quad_terms(), 0.1, true, |t: &[Term]| {
-            let (x, r) = model_matrix(t, &coded44, None, &vars)?;
-            let cn: Vec<String> = t.iter().map(|q| q.name(&vars)).collect();
-            Ok((fit(&x, y, t, &r, &cn, 0.95)?, x))
-        }, &coded44)?;
+        let (terms, removed) = backward_elimination(
+            &quad_terms(),
+            0.1,
+            true,
+            |t: &[Term]| {
+                let (x, r) = model_matrix(t, &coded44, None, &vars)?;
+                let cn: Vec<String> = t.iter().map(|q| q.name(&vars)).collect();
+                Ok((fit(&x, y, t, &r, &cn, 0.95)?, x))
+            },
+            &coded44,
+        )?;
         let _ = terms;
         Ok(removed.iter().map(|(t, p)| format!("{} (p = {:.3})", t.name(&vars), p)).collect())
     };
     let rs = elim(&log_s)?;
     let rf = elim(&Transform::Log10.apply(&yc)?)?;
-    sec.rich(vec![Inline::Text(format!("Backward elimination (partial p > 0.10 removed, hierarchy kept) drops {} from the shear-stress model and {} from the corrected force model; the thesis keeps all ten terms.", if rs.is_empty() { "nothing".into() } else { rs.join(", ") }, if rf.is_empty() { "nothing".into() } else { rf.join(", ") }))]);
+    sec.rich(vec![Inline::Text(format!(
+        "Backward elimination (partial p > 0.10 removed, hierarchy kept) drops {} from the shear-stress model and {} from the corrected force model; the thesis keeps all ten terms.",
+        if rs.is_empty() { "nothing".into() } else { rs.join(", ") },
+        if rf.is_empty() { "nothing".into() } else { rf.join(", ") }
+    ))]);
     // diagnostics figures (Figures 4.7-4.9)
     diagnostics(ch, &mut sec, &[("log10 shear stress", &fs), ("log10 force (run 14 corrected)", &fc), ("log10 force (as printed)", &ff)], &d.runs)?;
     ch.sections.push(sec);
@@ -306,8 +422,32 @@ fn anova_cells(ch: &mut Ch4<'_>, sec: &mut Section, prefix: &str, table: &str, r
         // the corrected run-14 force is solved for by minimising the mismatch to these very
         // printed values: a match is the thesis agreeing with itself
         let agreement = if prefix == "t4.9c" { mrlab_core::results::Agreement::Consistent } else { mrlab_core::results::Agreement::Reproduced };
-        ch.cell_as(agreement, &format!("{prefix}.{}.ss", key.to_lowercase()), table, &format!("{resp}: SS {src}"), "", "", &ss_text, r.ss, ss_tol, format!("{how}; tolerance half a unit of the printed last digit"), "anova");
-        ch.cell_as(agreement, &format!("{prefix}.{}.f", key.to_lowercase()), table, &format!("{resp}: F {src}"), "", "", &format!("{f}"), r.f, 0.01, format!("{how}; tolerance 1 % for the printed precision of the inputs"), "anova");
+        ch.cell_as(
+            agreement,
+            &format!("{prefix}.{}.ss", key.to_lowercase()),
+            table,
+            &format!("{resp}: SS {src}"),
+            "",
+            "",
+            &ss_text,
+            r.ss,
+            ss_tol,
+            format!("{how}; tolerance half a unit of the printed last digit"),
+            "anova",
+        );
+        ch.cell_as(
+            agreement,
+            &format!("{prefix}.{}.f", key.to_lowercase()),
+            table,
+            &format!("{resp}: F {src}"),
+            "",
+            "",
+            &format!("{f}"),
+            r.f,
+            0.01,
+            format!("{how}; tolerance 1 % for the printed precision of the inputs"),
+            "anova",
+        );
         t.row(vec![Cell::text(src), Cell::num(*ss), Cell::sig(r.ss, 5), Cell::num(r.df), Cell::num(*f), Cell::sig(r.f, 6), Cell::sig(r.p, 3)]);
     }
     for extra in ["Residual", "Cor Total"] {
@@ -376,7 +516,9 @@ fn surfaces(ch: &mut Ch4<'_>, d: &Design, t46: &CsvTable) -> Result<()> {
     let p_star = -(shear[2] + shear[4] * hc + shear[6] * cc) / (2.0 * shear[8]);
     sec.para(format!("The Table 4.6 functions over the Table 4.4 box for every factor pair, the third factor held at the centre of its range; red points are the Table 4.7 runs. The shear-stress function has a positive P² coefficient ({}), so at h = {hc} mm and C = {cc} A it has a minimum in P at {:.1} % inside the box: not physical for a yield stress that grows with particle fraction.", shear[8], p_star));
     let grid = |lo: f64, hi: f64| -> Vec<f64> { (0..=60).map(|k| lo + (hi - lo) * k as f64 / 60.0).collect() };
-    let cases: [(&str, &str, &Vec<f64>, usize, usize, f64, &str); 6] = [
+    // (figure id, caption, response coefficients, x factor, y factor, third factor's value, z label)
+    type Case<'a> = (&'a str, &'a str, &'a Vec<f64>, usize, usize, f64, &'a str);
+    let cases: [Case<'_>; 6] = [
         ("fig-4-10", "Figure 4.10: damping force vs gap and particle fraction (C = 1.25 A)", &force, 0, 1, 1.25, "force [N]"),
         ("fig-4-11", "Figure 4.11: damping force vs gap and current (P = 30 %)", &force, 0, 2, 30.0, "force [N]"),
         ("fig-force-pc", "Damping force vs particle fraction and current (h = 0.625 mm; not in the thesis)", &force, 1, 2, 0.625, "force [N]"),

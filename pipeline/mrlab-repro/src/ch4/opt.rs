@@ -65,7 +65,18 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
             let text = t410.cell(ri, cols[k]).unwrap_or("").to_owned();
             let decimals = text.split('.').nth(1).map_or(0, str::len) as i32;
             let tol = 0.5 * 10f64.powi(-decimals) / px[k].abs();
-            ch.cell(&format!("t4.10.{}.{}", if ri == 0 { "tau" } else { "force" }, keys[k]), "Table 4.10", &format!("optimal {} for maximum {name}", names[k]), ["mm", "%", "A"][k], "", &text, a.x[k], tol, "PSO optimum of Table 4.6 in the Table 4.4 box", "pso");
+            ch.cell(
+                &format!("t4.10.{}.{}", if ri == 0 { "tau" } else { "force" }, keys[k]),
+                "Table 4.10",
+                &format!("optimal {} for maximum {name}", names[k]),
+                ["mm", "%", "A"][k],
+                "",
+                &text,
+                a.x[k],
+                tol,
+                "PSO optimum of Table 4.6 in the Table 4.4 box",
+                "pso",
+            );
         }
         single.push((a.x.clone(), -a.f, px, pv));
     }
@@ -86,7 +97,13 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
     let mut sec = Section::new("mopso", "Multi-objective PSO (Table 4.11)");
     let both = |x: &[f64]| vec![-table46(&shear, x), -table46(&force, x)];
     let s = MopsoSettings::new(seed);
-    ch.param("MOPSO", format!("{} particles, {} iterations, archive {}, w {} (damping {}), c1 {}, c2 {}, mutation {}, seed {}", s.particles, s.iterations, s.archive_size, s.w, s.w_damp, s.c1, s.c2, s.mutation, s.seed));
+    ch.param(
+        "MOPSO",
+        format!(
+            "{} particles, {} iterations, archive {}, w {} (damping {}), c1 {}, c2 {}, mutation {}, seed {}",
+            s.particles, s.iterations, s.archive_size, s.w, s.w_damp, s.c1, s.c2, s.mutation, s.seed
+        ),
+    );
     let front = mopso(&both, &bounds, &s, &mut ())?;
     let reference = grid_front(&both, &bounds, 61);
     let d = igd(&front.iter().map(|p| p.f.clone()).collect::<Vec<_>>(), &reference.iter().map(|p| p.f.clone()).collect::<Vec<_>>());
@@ -103,7 +120,15 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
     p.add("knee point", vec![(-kp.f[0], -kp.f[1])], Style::Points, 2);
     p.add("Table 4.11 (as printed)", vec![(pub_s, pub_f)], Style::Points, 3);
     p.add("Table 4.6 at the Table 4.11 point", vec![(table46(&shear, &pub_x), table46(&force, &pub_x))], Style::Points, 4);
-    sec.figure("fig-pareto", p.png()?, format!("Pareto front of the two Table 4.6 objectives over the Table 4.4 box: MOPSO archive ({} points) against the non-dominated set of a 61³ grid (IGD = {} in objective units).", front.len(), fmt_sig(d, 3)));
+    sec.figure(
+        "fig-pareto",
+        p.png()?,
+        format!(
+            "Pareto front of the two Table 4.6 objectives over the Table 4.4 box: MOPSO archive ({} points) against the non-dominated set of a 61³ grid (IGD = {} in objective units).",
+            front.len(),
+            fmt_sig(d, 3)
+        ),
+    );
     let mut tab = Table::new("Table 4.11 vs MOPSO", &["point", "h [mm]", "P [%]", "C [A]", "shear stress [Pa]", "force [N]"]);
     for (name, x, sv, fv) in [
         ("compromise (closest to the ideal point)", cp.x.clone(), -cp.f[0], -cp.f[1]),
@@ -122,18 +147,52 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
     // a multi-objective optimum is a point: the published (h, P, C) must be reproduced too, to
     // half a unit of its printed digits (0.005 mm, 0.5 %, 0.05 A)
     let point_tol = [0.005, 0.5, 0.05];
-    let off: Vec<String> = (0..3).filter(|&k| (cp.x[k] - pub_x[k]).abs() > point_tol[k]).map(|k| format!("{} = {:.3} {} (published {})", ["h", "P", "C"][k], cp.x[k], ["mm", "%", "A"][k], pub_x[k])).collect();
-    let point_note = if off.is_empty() { String::new() } else { format!("; the compromise point differs from the published one in {}, so the pair is judged at a different point: deviates", off.join(", ")) };
-    ch.claim_row("c4.mopso_tau", -cp.f[0], 0.005, format!("shear stress at the MOPSO compromise point (h = {:.3} mm, P = {:.2} %, C = {:.3} A) of the Table 4.6 front; the published point gives {} Pa under Table 4.6", cp.x[0], cp.x[1], cp.x[2], fmt_sig(table46(&shear, &pub_x), 5)), "mopso");
+    let off: Vec<String> =
+        (0..3).filter(|&k| (cp.x[k] - pub_x[k]).abs() > point_tol[k]).map(|k| format!("{} = {:.3} {} (published {})", ["h", "P", "C"][k], cp.x[k], ["mm", "%", "A"][k], pub_x[k])).collect();
+    let point_note =
+        if off.is_empty() { String::new() } else { format!("; the compromise point differs from the published one in {}, so the pair is judged at a different point: deviates", off.join(", ")) };
+    ch.claim_row(
+        "c4.mopso_tau",
+        -cp.f[0],
+        0.005,
+        format!(
+            "shear stress at the MOPSO compromise point (h = {:.3} mm, P = {:.2} %, C = {:.3} A) of the Table 4.6 front; the published point gives {} Pa under Table 4.6",
+            cp.x[0],
+            cp.x[1],
+            cp.x[2],
+            fmt_sig(table46(&shear, &pub_x), 5)
+        ),
+        "mopso",
+    );
     if !off.is_empty() {
         ch.set_last_verdict(mrlab_core::results::Verdict::Deviates, &point_note);
     }
-    ch.claim_row("c4.mopso_force", -cp.f[1], 0.005, format!("damping force at the same compromise point; the published point gives {} N under Table 4.6", fmt_sig(table46(&force, &pub_x), 5)), "mopso");
+    ch.claim_row(
+        "c4.mopso_force",
+        -cp.f[1],
+        0.005,
+        format!("damping force at the same compromise point; the published point gives {} N under Table 4.6", fmt_sig(table46(&force, &pub_x), 5)),
+        "mopso",
+    );
     if !off.is_empty() {
         ch.set_last_verdict(mrlab_core::results::Verdict::Deviates, &point_note);
     }
-    ch.claim_row("c4.optimal_fraction", cp.x[1], 0.0, format!("particle fraction of the MOPSO compromise point; the single-objective optima are at {:.1} % (shear) and {:.1} % (force), the knee at {:.1} %", single[0].0[1], single[1].0[1], kp.x[1]), "mopso");
-    ch.findings.push(format!("The MOPSO compromise of the two Table 4.6 objectives is at P = {:.1} % (knee {:.1} %); the thesis's 31-33 % is {}.", cp.x[1], kp.x[1], if (31.0..=33.0).contains(&cp.x[1]) { "confirmed" } else { "not confirmed" }));
+    ch.claim_row(
+        "c4.optimal_fraction",
+        cp.x[1],
+        0.0,
+        format!(
+            "particle fraction of the MOPSO compromise point; the single-objective optima are at {:.1} % (shear) and {:.1} % (force), the knee at {:.1} %",
+            single[0].0[1], single[1].0[1], kp.x[1]
+        ),
+        "mopso",
+    );
+    ch.findings.push(format!(
+        "The MOPSO compromise of the two Table 4.6 objectives is at P = {:.1} % (knee {:.1} %); the thesis's 31-33 % is {}.",
+        cp.x[1],
+        kp.x[1],
+        if (31.0..=33.0).contains(&cp.x[1]) { "confirmed" } else { "not confirmed" }
+    ));
     ch.sections.push(sec);
     Ok(())
 }

@@ -35,9 +35,9 @@ pub(super) fn reconstructed(ch: &mut Ch4<'_>) -> Result<()> {
     let outcome = mrlab_ingest::ingest(&IngestSettings::new(inputs, out.clone()), &mut NullProgress)?;
     ch.param("reconstruction noise", "sd = 0.5 Pa + 1.5 % of tau, seeds 4501..4509 (mrlab synth rheometer)");
     let mut sec = Section::new("yield-current", "Yield stress against current (Table 4.5, Figure 4.4)");
-    sec.rich(vec![
-        Inline::Text("The thesis measured current sweeps 0-2 A at a shear rate of 1 s⁻¹ for each sample and plate gap and published only the 4th-order polynomials fitted to them (Table 4.5):".into()),
-    ]);
+    sec.rich(vec![Inline::Text(
+        "The thesis measured current sweeps 0-2 A at a shear rate of 1 s⁻¹ for each sample and plate gap and published only the 4th-order polynomials fitted to them (Table 4.5):".into(),
+    )]);
     sec.equation("τ_y(I) = a₄ I⁴ + a₃ I³ + a₂ I² + a₁ I + a₀     (τ_y in Pa, I in A, 0 ≤ I ≤ 2 A)", "(Table 4.5)");
     sec.rich(vec![
         Inline::Strong("Reconstructed data. ".into()),
@@ -45,8 +45,13 @@ pub(super) fn reconstructed(ch: &mut Ch4<'_>) -> Result<()> {
         Inline::Code("mrlab synth rheometer".into()),
         Inline::Text(", 21 currents, noise σ = 0.5 Pa + 1.5 % of τ, seeded), ingests them through the same RheoCompass parser as real instrument files and refits. These points are labelled 'reconstructed from published fits' everywhere: they test the pipeline and show how well Table 4.5 is recoverable, they are not measurements.".into()),
     ]);
-    let mut coef_table = Table::new("Table 4.5 as printed vs refitted from the reconstructed sweeps (4th-order polynomial, 95 % intervals)", &["sample / gap", "coefficient", "printed", "refit", "95 % interval", "printed value within interval", "AICc-preferred law", "Akaike weight"]);
-    let mut fits: BTreeMap<(i64, i64), (Vec<(f64, f64)>, mrlab_fit::yield_law::YieldFit, mrlab_fit::yield_law::YieldFit)> = BTreeMap::new();
+    let mut coef_table = Table::new(
+        "Table 4.5 as printed vs refitted from the reconstructed sweeps (4th-order polynomial, 95 % intervals)",
+        &["sample / gap", "coefficient", "printed", "refit", "95 % interval", "printed value within interval", "AICc-preferred law", "Akaike weight"],
+    );
+    // (points, printed-polynomial refit, AICc-preferred law) per (sample, gap)
+    type Refit = (Vec<(f64, f64)>, mrlab_fit::yield_law::YieldFit, mrlab_fit::yield_law::YieldFit);
+    let mut fits: BTreeMap<(i64, i64), Refit> = BTreeMap::new();
     let mut covered = 0;
     let mut total = 0;
     for e in &outcome.written {
@@ -83,7 +88,19 @@ pub(super) fn reconstructed(ch: &mut Ch4<'_>) -> Result<()> {
             } else {
                 format!("printed row is inconsistent: {}", gen_row.note)
             };
-            ch.cell_as(mrlab_core::results::Agreement::Consistent, &id, "Table 4.5", &format!("a{k}, {}", label(pr)), "Pa/A^k", &label(pr), &format!("{}", pr.a[k]), p.value, tol, reason, "yield-current");
+            ch.cell_as(
+                mrlab_core::results::Agreement::Consistent,
+                &id,
+                "Table 4.5",
+                &format!("a{k}, {}", label(pr)),
+                "Pa/A^k",
+                &label(pr),
+                &format!("{}", pr.a[k]),
+                p.value,
+                tol,
+                reason,
+                "yield-current",
+            );
             coef_table.row(vec![
                 Cell::text(label(pr)),
                 Cell::text(format!("a{k}")),
@@ -113,10 +130,10 @@ pub(super) fn reconstructed(ch: &mut Ch4<'_>) -> Result<()> {
             let band = poly.band(&grid);
             p.bands.push(Band { name: String::new(), points: grid.iter().zip(&band).map(|(x, b)| (*x, b.1, b.2)).collect(), color: ci });
             p.add(format!("{gmm} mm refit (95 % band)"), grid.iter().zip(&band).map(|(x, b)| (*x, b.0)).collect(), Style::Line, ci);
-            if let Some(pr) = printed.iter().find(|r| r.sample_pct == pct as f64 && r.gap_mm == gmm) {
-                if pr.eval(2.0) < 50_000.0 {
-                    p.add(format!("{gmm} mm Table 4.5 as printed"), grid.iter().map(|&x| (x, pr.eval(x))).collect(), Style::Dashed, ci);
-                }
+            if let Some(pr) = printed.iter().find(|r| r.sample_pct == pct as f64 && r.gap_mm == gmm)
+                && pr.eval(2.0) < 50_000.0
+            {
+                p.add(format!("{gmm} mm Table 4.5 as printed"), grid.iter().map(|&x| (x, pr.eval(x))).collect(), Style::Dashed, ci);
             }
         }
         sec.figure(&format!("fig-4-4-{pct}"), p.png()?, format!("Shear stress vs current at 1 1/s for the {pct} vol% sample and three gaps: reconstructed sweeps (points, from the published polynomials + noise), refitted 4th-order polynomial with its 95 % confidence band, and the printed Table 4.5 polynomial (dashed)."));
@@ -140,7 +157,17 @@ pub(super) fn reconstructed(ch: &mut Ch4<'_>) -> Result<()> {
     if let (Some(a), Some(b)) = (printed.iter().find(|r| r.sample_pct == 35.0 && r.gap_mm == 0.25), printed.iter().find(|r| r.sample_pct == 35.0 && r.gap_mm == 1.0)) {
         let ratio = a.eval(2.0) / b.eval(2.0);
         let tol = mrlab_core::results::printed_precision_rel("1.92").unwrap_or(0.0);
-        ch.claim_row("c4.gap_ratio_35", ratio, tol, format!("τ_y(0.25 mm) / τ_y(1.0 mm) of the 35 % polynomials at 2 A = {:.0} / {:.0} Pa; tolerance half a unit of the printed last digit (a ratio of two printed polynomials is exact)", a.eval(2.0), b.eval(2.0)), "yield-current");
+        ch.claim_row(
+            "c4.gap_ratio_35",
+            ratio,
+            tol,
+            format!(
+                "τ_y(0.25 mm) / τ_y(1.0 mm) of the 35 % polynomials at 2 A = {:.0} / {:.0} Pa; tolerance half a unit of the printed last digit (a ratio of two printed polynomials is exact)",
+                a.eval(2.0),
+                b.eval(2.0)
+            ),
+            "yield-current",
+        );
     }
     // Table 4.5 problem
     if let Some(bad) = printed.iter().find(|r| r.sample_pct == 30.0 && r.gap_mm == 0.5) {
@@ -158,7 +185,9 @@ pub(super) fn real_flow_curves(ch: &mut Ch4<'_>, progress: &mut dyn mrlab_core::
     let id = "real.saberi.flowcurves";
     let mut sec = Section::new("real-flow-curves", "Real data: flow curves of magnetite MR fluids (Saberi et al. 2021)");
     if !ch.ctx.has_external(id) {
-        sec.note("The real flow-curve dataset (../shared/data/saberi-mr-flowcurves) is not present on this machine; this section is skipped. Run from a checkout next to the shared data to regenerate it.");
+        sec.note(
+            "The real flow-curve dataset (../shared/data/saberi-mr-flowcurves) is not present on this machine; this section is skipped. Run from a checkout next to the shared data to regenerate it.",
+        );
         ch.sections.push(sec);
         return Ok(());
     }
@@ -171,7 +200,9 @@ pub(super) fn real_flow_curves(ch: &mut Ch4<'_>, progress: &mut dyn mrlab_core::
     ))]);
     sec.equation("Bingham τ = τ_y + η_p γ̇;   Herschel-Bulkley τ = τ_y + K γ̇ⁿ;   Casson √τ = √τ_y + √(η_c γ̇);   bi-viscous τ = η_r γ̇ (γ̇ < γ̇_c), τ_y + η_p γ̇ (γ̇ ≥ γ̇_c)", "(2.1)-(2.3), (7.6)");
     // group by sample
-    let mut by_sample: BTreeMap<String, Vec<(f64, Vec<f64>, Vec<f64>)>> = BTreeMap::new();
+    // (field, shear rates, stresses) of every curve of a sample
+    type Curve = (f64, Vec<f64>, Vec<f64>);
+    let mut by_sample: BTreeMap<String, Vec<Curve>> = BTreeMap::new();
     for e in &outcome.written {
         let t = read_test(&out.join(&e.file))?.test;
         let (Some(s), Some(f)) = (t.conditions.sample.clone(), t.conditions.field) else { continue };
@@ -186,9 +217,15 @@ pub(super) fn real_flow_curves(ch: &mut Ch4<'_>, progress: &mut dyn mrlab_core::
     }
     let field_ka = |code: f64| SABERI_FIELD_KA_M.iter().find(|(c, _)| *c == code).map_or(code, |x| x.1);
     let mut wins: BTreeMap<FlowModel, usize> = BTreeMap::new();
-    let mut cmp = Table::new("Model comparison per sample: models ranked by AICc at each field (relative residuals); τ_y of the AICc-best model", &["sample", "field [kA/m]", "points", "best model", "ΔAICc to 2nd", "τ_y best [Pa]", "τ_y HB [Pa] (95 % CI)", "n (HB)", "RMSE HB [Pa]", "R² HB"]);
+    let mut cmp = Table::new(
+        "Model comparison per sample: models ranked by AICc at each field (relative residuals); τ_y of the AICc-best model",
+        &["sample", "field [kA/m]", "points", "best model", "ΔAICc to 2nd", "τ_y best [Pa]", "τ_y HB [Pa] (95 % CI)", "n (HB)", "RMSE HB [Pa]", "R² HB"],
+    );
     let mut yield_plot = XyPlot::new("Yield stress vs field (Herschel-Bulkley, 95 % intervals as bands)", "field strength H [kA/m]", "τ_y [Pa]");
-    let mut global_table = Table::new("All field levels of a sample fitted together (Herschel-Bulkley with shared K, n) vs one by one", &["sample", "K shared [Pa·sⁿ]", "n shared", "AICc global", "AICc individual (sum of levels)", "preferred"]);
+    let mut global_table = Table::new(
+        "All field levels of a sample fitted together (Herschel-Bulkley with shared K, n) vs one by one",
+        &["sample", "K shared [Pa·sⁿ]", "n shared", "AICc global", "AICc individual (sum of levels)", "preferred"],
+    );
     let mut n_fits = 0;
     let total_samples = by_sample.len().max(1);
     progress.start("fitting real flow curves", Some(total_samples as u64));
@@ -236,7 +273,7 @@ pub(super) fn real_flow_curves(ch: &mut Ch4<'_>, progress: &mut dyn mrlab_core::
         if si < 5 {
             let ci = si;
             yield_plot.add(sample.clone(), yl.iter().map(|p| (p.0, p.1)).collect(), Style::LinePoints, ci);
-            yield_plot.bands.push(Band { name: String::new(), points: yl.iter().map(|p| (p.0, p.2 .0, p.2 .1)).collect(), color: ci });
+            yield_plot.bands.push(Band { name: String::new(), points: yl.iter().map(|p| (p.0, p.2.0, p.2.1)).collect(), color: ci });
         }
         // global fit
         let cv: Vec<(Vec<f64>, Vec<f64>)> = curves.iter().map(|c| (c.1.clone(), c.2.clone())).collect();

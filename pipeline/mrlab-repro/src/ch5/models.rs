@@ -2,13 +2,13 @@
 //! model, cross-validation by held-out condition and current, the data-driven regressor, and
 //! the inverse model.
 
+use mrlab_damper::RigRecord;
 use mrlab_damper::analysis::TestAnalysis;
 use mrlab_damper::identify::{Fold, Identified, IdentifySettings, cross_validate, identify_global, predict, window};
 use mrlab_damper::inverse::{Clamp, InverseModel};
 use mrlab_damper::metrics::median;
 use mrlab_damper::ml::{SvrSettings, train};
 use mrlab_damper::model::{Layout, ModelKind};
-use mrlab_damper::RigRecord;
 use mrlab_report::plot::{Style, XyPlot};
 use mrlab_report::{Cell, Inline, Section, Table, fmt_sig};
 
@@ -40,7 +40,10 @@ pub(super) fn sections(ch: &mut Ch5<'_>, data: &RealData, progress: &mut dyn mrl
         Inline::Code("NRMSE = RMSE / max|F|".into()),
         Inline::Text(".".into()),
     ]);
-    let mut summary = Table::new("Per-test fit quality on the 30 real tests", &["model", "free / linear parameters", "median NRMSE", "worst NRMSE (test)", "median |energy error|", "median |peak error|", "largest step-halving change"]);
+    let mut summary = Table::new(
+        "Per-test fit quality on the 30 real tests",
+        &["model", "free / linear parameters", "median NRMSE", "worst NRMSE (test)", "median |energy error|", "median |peak error|", "largest step-halving change"],
+    );
     for (m, fits) in &per {
         let nrmse: Vec<f64> = fits.iter().map(|f| f.per_record[0].1.nrmse).collect();
         let (wi, wv) = nrmse.iter().enumerate().fold((0, 0.0f64), |acc, (i, v)| if *v > acc.1 { (i, *v) } else { acc });
@@ -121,9 +124,17 @@ pub(super) fn sections(ch: &mut Ch5<'_>, data: &RealData, progress: &mut dyn mrl
     // Spencer parameters of one test
     if let Some(k) = data.recs.iter().position(|r| r.id == SHOWN[0]) {
         let id = &spencer[k];
-        let mut t = Table::new(format!("Spencer parameters, {} (95 % intervals widened for residual autocorrelation, lag-1 ρ = {:.3})", SHOWN[0], id.residual_lag1), &["parameter", "value", "unit", "95 % interval"]);
+        let mut t = Table::new(
+            format!("Spencer parameters, {} (95 % intervals widened for residual autocorrelation, lag-1 ρ = {:.3})", SHOWN[0], id.residual_lag1),
+            &["parameter", "value", "unit", "95 % interval"],
+        );
         for e in &id.estimates {
-            t.row(vec![Cell::text(&e.name), Cell::sig(e.value, 5), Cell::text(&e.unit), Cell::text(if e.fixed { "fixed".to_owned() } else { format!("{} … {}", fmt_sig(e.interval.0, 4), fmt_sig(e.interval.1, 4)) })]);
+            t.row(vec![
+                Cell::text(&e.name),
+                Cell::sig(e.value, 5),
+                Cell::text(&e.unit),
+                Cell::text(if e.fixed { "fixed".to_owned() } else { format!("{} … {}", fmt_sig(e.interval.0, 4), fmt_sig(e.interval.1, 4)) }),
+            ]);
         }
         zoo.table(t);
         if !id.warnings.is_empty() {
@@ -167,11 +178,15 @@ pub(super) fn sections(ch: &mut Ch5<'_>, data: &RealData, progress: &mut dyn mrl
     let svr_all = train(&train_windows, &svr_settings)?;
     let svr_in: Vec<f64> = windows.iter().map(|(r, w)| svr_all.evaluate(r, w).1.nrmse).collect();
     let svr_fold = |groups: &[(String, Vec<usize>)]| -> Result<Vec<(String, f64)>> {
-        let res = parallel_map(groups.len(), |k| {
-            let idx = &groups[k].1;
-            let tr: Vec<_> = train_windows.iter().enumerate().filter(|(i, _)| !idx.contains(i)).map(|(_, w)| w.clone()).collect();
-            train(&tr, &svr_settings).map(|m| median(idx.iter().map(|&i| m.evaluate(windows[i].0, &windows[i].1).1.nrmse)))
-        }, &mut mrlab_core::NullProgress);
+        let res = parallel_map(
+            groups.len(),
+            |k| {
+                let idx = &groups[k].1;
+                let tr: Vec<_> = train_windows.iter().enumerate().filter(|(i, _)| !idx.contains(i)).map(|(_, w)| w.clone()).collect();
+                train(&tr, &svr_settings).map(|m| median(idx.iter().map(|&i| m.evaluate(windows[i].0, &windows[i].1).1.nrmse)))
+            },
+            &mut mrlab_core::NullProgress,
+        );
         groups.iter().zip(res).map(|(g, r)| Ok((g.0.clone(), r?))).collect()
     };
     let svr_cond = svr_fold(&folds_cond)?;
@@ -187,7 +202,9 @@ pub(super) fn sections(ch: &mut Ch5<'_>, data: &RealData, progress: &mut dyn mrl
     row.push(Cell::sig(median(svr_in.iter().copied()), 3));
     tin.row(row);
     glob.table(tin);
-    for (title, which, svr) in [("Held out by amplitude and frequency (median NRMSE over the held-out tests)", true, &svr_cond), ("Held out by current (median NRMSE over the held-out tests)", false, &svr_cur)] {
+    for (title, which, svr) in
+        [("Held out by amplitude and frequency (median NRMSE over the held-out tests)", true, &svr_cond), ("Held out by current (median NRMSE over the held-out tests)", false, &svr_cur)]
+    {
         let mut t = Table::new(title, &hdr);
         let labels: Vec<String> = if which { folds_cond.iter().map(|f| f.0.clone()).collect() } else { folds_cur.iter().map(|f| f.0.clone()).collect() };
         for l in &labels {
@@ -234,7 +251,12 @@ pub(super) fn sections(ch: &mut Ch5<'_>, data: &RealData, progress: &mut dyn mrl
         ));
         let mut t = Table::new("Global Spencer model: parameters (95 % intervals)", &["parameter", "value", "unit", "95 % interval"]);
         for e in &g.estimates {
-            t.row(vec![Cell::text(&e.name), Cell::sig(e.value, 5), Cell::text(&e.unit), Cell::text(if e.fixed { "fixed".to_owned() } else { format!("{} … {}", fmt_sig(e.interval.0, 4), fmt_sig(e.interval.1, 4)) })]);
+            t.row(vec![
+                Cell::text(&e.name),
+                Cell::sig(e.value, 5),
+                Cell::text(&e.unit),
+                Cell::text(if e.fixed { "fixed".to_owned() } else { format!("{} … {}", fmt_sig(e.interval.0, 4), fmt_sig(e.interval.1, 4)) }),
+            ]);
         }
         glob.table(t);
         // inverse model check on the global Spencer model

@@ -2,9 +2,9 @@
 //! record checked against the authors' preprocessing.
 
 use mrlab_core::NullProgress;
+use mrlab_damper::RigRecord;
 use mrlab_damper::analysis::{AnalysisSettings, TestAnalysis};
 use mrlab_damper::law::{Law, fit_laws};
-use mrlab_damper::RigRecord;
 use mrlab_damper::metrics::median;
 use mrlab_ingest::IngestSettings;
 use mrlab_report::plot::{Band, Style, XyPlot};
@@ -40,7 +40,10 @@ pub(super) fn section(ch: &mut Ch5<'_>) -> Result<Option<RealData>> {
     ]);
     let pairs: Vec<(&RigRecord, Option<&TestAnalysis>)> = recs.iter().zip(&analyses).map(|(r, a)| (r, Some(a))).collect();
     let tables = cycle_tables(&pairs)?;
-    let mut t = Table::new("Per-test results (mean ± cycle-to-cycle sd over the kept cycles); controllable force and dynamic range against the 0 A test of the same amplitude and frequency (eqs. 5.1-5.3, measured form: D = F(I) / F(0 A))", &["test", "I [A]", "f [Hz]", "X [mm]", "cycles", "peak force [N]", "energy [J]", "C_eq [N·s/m]", "K_dyn [N/m]", "F_c [N]", "D"]);
+    let mut t = Table::new(
+        "Per-test results (mean ± cycle-to-cycle sd over the kept cycles); controllable force and dynamic range against the 0 A test of the same amplitude and frequency (eqs. 5.1-5.3, measured form: D = F(I) / F(0 A))",
+        &["test", "I [A]", "f [Hz]", "X [mm]", "cycles", "peak force [N]", "energy [J]", "C_eq [N·s/m]", "K_dyn [N/m]", "F_c [N]", "D"],
+    );
     let ids = tables.tests.text("test")?;
     let fc = tables.tests.num("controllable_force_n")?;
     let dr = tables.tests.num("dynamic_range")?;
@@ -65,7 +68,10 @@ pub(super) fn section(ch: &mut Ch5<'_>) -> Result<Option<RealData>> {
     let d_max = dr.iter().copied().filter(|v| v.is_finite()).fold(0.0f64, f64::max);
     sec.para(format!("The per-cycle table (every kept cycle with its test conditions) and the per-test table are built and aggregated with polars (group by test and condition, join with the off-state test of the same amplitude and frequency) and written as Parquet by `mrlab rig analyze --out`. At 1 A this damper reaches a dynamic range of up to {d_max:.1}."));
     // Ceq(I): eq. 5.8 against the saturating laws
-    let mut lt = Table::new("C_eq(I) per amplitude and frequency: eq. 5.8 against the alternatives (five currents, weighted by the cycle-to-cycle spread; ranked by AIC)", &["condition", "best law", "eq. 5.8 a·exp(b·I)", "eq. 5.8 RMSE / best RMSE", "ΔAIC of eq. 5.8"]);
+    let mut lt = Table::new(
+        "C_eq(I) per amplitude and frequency: eq. 5.8 against the alternatives (five currents, weighted by the cycle-to-cycle spread; ranked by AIC)",
+        &["condition", "best law", "eq. 5.8 a·exp(b·I)", "eq. 5.8 RMSE / best RMSE", "ΔAIC of eq. 5.8"],
+    );
     let mut plot = XyPlot::new("C_eq against current, real damper: eq. 5.8 (dashed) and the best law (solid)", "current I [A]", "C_eq [kN·s/m]");
     plot.log_y = true;
     let grid: Vec<f64> = (0..=50).map(|k| k as f64 / 50.0).collect();
@@ -73,11 +79,14 @@ pub(super) fn section(ch: &mut Ch5<'_>) -> Result<Option<RealData>> {
     let mut n_groups = 0usize;
     let mut best_laws: Vec<Law> = Vec::new();
     for (ci, (label, idx)) in groups(&pairs, GroupKey::Condition).into_iter().enumerate() {
-        let pts: Vec<(f64, f64, f64)> = idx.iter().filter_map(|&i| {
-            let a = &analyses[i];
-            let c = a.metric("ceq_n_s_m")?;
-            Some((a.command?, c.mean, c.sd))
-        }).collect();
+        let pts: Vec<(f64, f64, f64)> = idx
+            .iter()
+            .filter_map(|&i| {
+                let a = &analyses[i];
+                let c = a.metric("ceq_n_s_m")?;
+                Some((a.command?, c.mean, c.sd))
+            })
+            .collect();
         if pts.len() < 3 {
             continue;
         }
@@ -90,7 +99,13 @@ pub(super) fn section(ch: &mut Ch5<'_>) -> Result<Option<RealData>> {
         n_groups += 1;
         exp_best += usize::from(best.law == Law::Exponential);
         best_laws.push(best.law);
-        lt.row(vec![Cell::text(&label), Cell::text(format!("{}: {}", best.law.formula(), law_params_or_degenerate(best))), Cell::text(law_params(exp)), Cell::sig(exp.rmse / best.rmse, 3), Cell::sig(exp.aic - best.aic, 3)]);
+        lt.row(vec![
+            Cell::text(&label),
+            Cell::text(format!("{}: {}", best.law.formula(), law_params_or_degenerate(best))),
+            Cell::text(law_params(exp)),
+            Cell::sig(exp.rmse / best.rmse, 3),
+            Cell::sig(exp.aic - best.aic, 3),
+        ]);
         plot.add(label.clone(), i.iter().zip(&c).map(|(x, y)| (*x, y / 1e3)).collect(), Style::Points, ci % 8);
         plot.add(String::new(), grid.iter().map(|&x| (x, exp.law.eval(&exp.fit.params, x) / 1e3)).collect(), Style::Dashed, ci % 8);
         let band: Vec<(f64, f64, f64)> = grid.iter().map(|&x| best.band(x)).collect();
@@ -102,7 +117,10 @@ pub(super) fn section(ch: &mut Ch5<'_>) -> Result<Option<RealData>> {
     let count = |l: Law| best_laws.iter().filter(|b| **b == l).count();
     let tally: Vec<String> = Law::ALL.iter().filter(|l| count(**l) > 0).map(|l| format!("{} for {}", l.formula(), count(*l))).collect();
     sec.para(format!("AIC-best law per condition: {}. Eq. 5.8 is the best law for {exp_best} of {n_groups} conditions: its curvature is fixed by the exponential (the increments of C_eq grow with current), while this damper's C_eq grows about linearly up to 1 A with the increments shrinking at the top, where the coil begins to saturate. In the thesis eq. 5.8 is fitted to four currents per frequency; the real data say it is a choice of curve, not a law of MR dampers.", tally.join(", ")));
-    ch.findings.push(format!("On a real MR damper (30 tests, 0-1 A) the thesis's exponential law C_eq = a·exp(b·I) (eq. 5.8) is the AIC-best law for {exp_best} of {n_groups} amplitude/frequency conditions ({}).", tally.join(", ")));
+    ch.findings.push(format!(
+        "On a real MR damper (30 tests, 0-1 A) the thesis's exponential law C_eq = a·exp(b·I) (eq. 5.8) is the AIC-best law for {exp_best} of {n_groups} amplitude/frequency conditions ({}).",
+        tally.join(", ")
+    ));
     ch.sections.push(sec);
     raw_daq(ch)?;
     Ok(Some(RealData { recs, analyses }))
@@ -132,12 +150,24 @@ fn raw_daq(ch: &mut Ch5<'_>) -> Result<()> {
         Inline::Code("5mm3Hz*A.txt".into()),
         Inline::Text(" (moving average, mean removed, finite-difference velocity).".into()),
     ]);
-    let mut t = Table::new("Raw record (mrlab preprocessing) against the authors' preprocessed files, per current: means over the kept cycles", &["current", "cycles raw / authors", "amplitude raw [mm]", "authors [mm]", "Δ amplitude", "peak force raw [N]", "authors [N]", "Δ peak", "energy raw [J]", "authors [J]", "Δ energy"]);
+    let mut t = Table::new(
+        "Raw record (mrlab preprocessing) against the authors' preprocessed files, per current: means over the kept cycles",
+        &["current", "cycles raw / authors", "amplitude raw [mm]", "authors [mm]", "Δ amplitude", "peak force raw [N]", "authors [N]", "Δ peak", "energy raw [J]", "authors [J]", "Δ energy"],
+    );
     let mut d_amp = Vec::new();
     let mut max_peak = 0.0f64;
     for l in &raw_recs {
         let Some(i) = l.conditions.current_a else { continue };
-        let stem = format!("5mm3Hz{}A.txt", if i == 0.0 { "0".to_owned() } else if i == 1.0 { "1".to_owned() } else { format!("{i}").replace('.', "x") });
+        let stem = format!(
+            "5mm3Hz{}A.txt",
+            if i == 0.0 {
+                "0".to_owned()
+            } else if i == 1.0 {
+                "1".to_owned()
+            } else {
+                format!("{i}").replace('.', "x")
+            }
+        );
         let Some(pf) = prep_files.iter().find(|p| p.file_name().is_some_and(|n| n.to_string_lossy() == stem)) else { continue };
         let prep = load_records(std::slice::from_ref(pf), None)?;
         let Some(pr) = prep.first() else { continue };
@@ -169,7 +199,10 @@ fn raw_daq(ch: &mut Ch5<'_>) -> Result<()> {
     sec.table(t);
     let amp = median(d_amp.iter().copied());
     // the moving-average window that attenuates a 3 Hz sinusoid at 1 kHz by this much
-    let gain = |w: f64| { let a = std::f64::consts::PI * 3.0 / 1000.0; (a * w).sin() / (w * a.sin()) };
+    let gain = |w: f64| {
+        let a = std::f64::consts::PI * 3.0 / 1000.0;
+        (a * w).sin() / (w * a.sin())
+    };
     let target = 1.0 / (1.0 + amp);
     let (mut lo, mut hi) = (1.0f64, 300.0f64);
     for _ in 0..100 {

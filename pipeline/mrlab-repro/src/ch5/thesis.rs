@@ -24,7 +24,7 @@ struct Test {
     an: TestAnalysis,
 }
 
-fn find<'a>(tests: &'a [Test], f: f64, i: f64) -> Option<&'a Test> {
+fn find(tests: &[Test], f: f64, i: f64) -> Option<&Test> {
     tests.iter().find(|t| (t.f_hz - f).abs() < 1e-9 && (t.i_a - i).abs() < 1e-9)
 }
 
@@ -78,9 +78,15 @@ pub(super) fn section(ch: &mut Ch5<'_>) -> Result<()> {
     rec_sec.rich(vec![
         Inline::Text("The rig records are not published; section 5.4 prints four independent numbers about them: the peak force at 2 Hz for 0.1 A (92.6 N) and 0.4 A (161.2 N), the 2 Hz / 1 Hz peak-force ratio at 0.4 A (1.5) and the 0.4 A / 0.1 A energy ratio at 2 Hz (1.5). mrlab models the damper as".into()),
     ]);
-    rec_sec.equation(format!("F = c(I) v + α(I) z,   ż = A v − β v |z|ⁿ − γ |v| z |z|ⁿ⁻¹,   α(I) = α₀ + α₁ I,   c(I) = c₀ + c₁ I   (A = {} 1/m, r = (γ−β)/(γ+β) = {}, n = {})", SHAPE.0, SHAPE.1, SHAPE.2), "(Bouc-Wen)");
+    rec_sec.equation(
+        format!("F = c(I) v + α(I) z,   ż = A v − β v |z|ⁿ − γ |v| z |z|ⁿ⁻¹,   α(I) = α₀ + α₁ I,   c(I) = c₀ + c₁ I   (A = {} 1/m, r = (γ−β)/(γ+β) = {}, n = {})", SHAPE.0, SHAPE.1, SHAPE.2),
+        "(Bouc-Wen)",
+    );
     rec_sec.para("and calibrates α₀, α₁, c₀, c₁ by least squares on the four numbers, once constrained to a physical damper (yield force and viscous coefficient non-negative and not falling as the current rises) and once unconstrained. The records shipped in datasets/reconstructed/rig (mrlab synth rig, seed 5) come from the constrained calibration, driven like the cam rig from rest at the bottom of its stroke, sampled at 1 kHz, with 0.8 N load-cell and 0.01 mm LVDT noise.");
-    let mut ct = Table::new("Calibrations and how far each misses the printed numbers", &["calibration", "α(I) [N]", "c(I) [N·s/m]", "α at 0.1 → 0.4 A [N]", "peak 2 Hz 0.1 A", "peak 2 Hz 0.4 A", "ratio 2 Hz / 1 Hz", "energy ratio"]);
+    let mut ct = Table::new(
+        "Calibrations and how far each misses the printed numbers",
+        &["calibration", "α(I) [N]", "c(I) [N·s/m]", "α at 0.1 → 0.4 A [N]", "peak 2 Hz 0.1 A", "peak 2 Hz 0.4 A", "ratio 2 Hz / 1 Hz", "energy ratio"],
+    );
     cal_row(&mut ct, "physical (α, c non-decreasing in I)", &cons);
     cal_row(&mut ct, "unconstrained", &free);
     rec_sec.table(ct);
@@ -111,7 +117,13 @@ pub(super) fn section(ch: &mut Ch5<'_>) -> Result<()> {
         "The chapter-5 numbers (92.6 N / 161.2 N peaks, ratios 1.5 and 1.5) imply a yield force that falls from about {a1:.0} N to {a4:.0} N as the current rises from 0.1 to 0.4 A; no physical damper of the Bouc-Wen family matches all four (closest: {:.1} % off).",
         cons.misses().iter().fold(0.0f64, |m, v| m.max(v.abs())) * 100.0
     ));
-    ch.param("ch5 reconstruction", format!("Bouc-Wen A = {} 1/m, r = {}, n = {}; physical calibration alpha = {:.4} + {:.4} I N, c = {:.3} + {:.3} I N s/m; noise 0.8 N, 0.01 mm, 1 kHz, seed 5", SHAPE.0, SHAPE.1, SHAPE.2, cons.alpha.0, cons.alpha.1, cons.c.0, cons.c.1));
+    ch.param(
+        "ch5 reconstruction",
+        format!(
+            "Bouc-Wen A = {} 1/m, r = {}, n = {}; physical calibration alpha = {:.4} + {:.4} I N, c = {:.3} + {:.3} I N s/m; noise 0.8 N, 0.01 mm, 1 kHz, seed 5",
+            SHAPE.0, SHAPE.1, SHAPE.2, cons.alpha.0, cons.alpha.1, cons.c.0, cons.c.1
+        ),
+    );
     ch.sections.push(rec_sec);
 
     // --- the shipped records through ingest and the rig analysis
@@ -131,7 +143,10 @@ pub(super) fn section(ch: &mut Ch5<'_>) -> Result<()> {
         tests.push(Test { f_hz: f, i_a: i, rec: l.record, an });
     }
     tests.sort_by(|a, b| a.f_hz.total_cmp(&b.f_hz).then(a.i_a.total_cmp(&b.i_a)));
-    ch.param("ch5 rig analysis", format!("Savitzky-Golay smoothing at {} x the excitation frequency, first cycle dropped, mean force removed, displacement detrended", mrlab_damper::analysis::DEFAULT_SMOOTHING));
+    ch.param(
+        "ch5 rig analysis",
+        format!("Savitzky-Golay smoothing at {} x the excitation frequency, first cycle dropped, mean force removed, displacement detrended", mrlab_damper::analysis::DEFAULT_SMOOTHING),
+    );
 
     // --- Figures 5.3-5.5: force vs displacement, one steady cycle per current
     let mut figs = Section::new("figures-5-3-5-5", "Force against displacement at 1, 1.5 and 2 Hz (Figures 5.3-5.5, reconstructed)");
@@ -157,7 +172,10 @@ pub(super) fn section(ch: &mut Ch5<'_>) -> Result<()> {
     ec.equation("C_eq(I) = a exp(b I)", "(5.8)");
     let mut pe = XyPlot::new("Figure 5.6(a) (reconstructed): energy dissipated per cycle", "current I [A]", "energy per cycle [J]");
     let mut pc = XyPlot::new("Figure 5.6(b) (reconstructed): equivalent damping with eq. 5.8 fits", "current I [A]", "C_eq [N·s/m]");
-    let mut lt = Table::new("Eq. 5.8 and the alternatives fitted to C_eq(I) per frequency (95 % intervals; ranked by AIC: four currents are too few for AICc)", &["frequency", "law", "parameters", "RMSE [N·s/m]", "AIC", "rank"]);
+    let mut lt = Table::new(
+        "Eq. 5.8 and the alternatives fitted to C_eq(I) per frequency (95 % intervals; ranked by AIC: four currents are too few for AICc)",
+        &["frequency", "law", "parameters", "RMSE [N·s/m]", "AIC", "rank"],
+    );
     let grid: Vec<f64> = (0..=60).map(|k| 0.1 + 0.3 * k as f64 / 60.0).collect();
     for (ci, &f) in RIG_FREQUENCIES_HZ.iter().enumerate() {
         let pts: Vec<&Test> = RIG_CURRENTS_A.iter().filter_map(|&i| find(&tests, f, i)).collect();
@@ -177,7 +195,11 @@ pub(super) fn section(ch: &mut Ch5<'_>) -> Result<()> {
         }
     }
     ec.figure("fig-5-6a", pe.png()?, "Energy dissipated per cycle against current at 1, 1.5 and 2 Hz (reconstructed records; mean over steady cycles).");
-    ec.figure("fig-5-6b", pc.png()?, "Equivalent damping against current: reconstructed records (points) and the exponential law of eq. 5.8 fitted per frequency (dashed) with its 95 % confidence band (shaded).");
+    ec.figure(
+        "fig-5-6b",
+        pc.png()?,
+        "Equivalent damping against current: reconstructed records (points) and the exponential law of eq. 5.8 fitted per frequency (dashed) with its 95 % confidence band (shaded).",
+    );
     ec.table(lt);
     ec.para("The records come from a damper whose coefficients are linear in the current, so the straight line is the better law here by construction: on reconstructed data the ranking says nothing about the thesis's damper. Eq. 5.8 is tested on a real damper in the next section, where the laws compete on measurements.");
     ch.sections.push(ec);
@@ -191,7 +213,13 @@ pub(super) fn section(ch: &mut Ch5<'_>) -> Result<()> {
     let why = "re-derived from the reconstructed records (ingest, rig analysis); the records come from the closest physical damper, which cannot match all four printed numbers (see 'reconstructed rig records'): a consistency check of the printed numbers, not a confirmation";
     let tol = |text: &str| printed_precision_rel(text).unwrap_or(0.0).max(0.01);
     let tol_reason = "tolerance: 1 % (the reconstruction's noise and smoothing move a re-derived peak by up to about 0.5 %; the printed precision is tighter)";
-    for (id, v, text) in [("c5.peak_2hz_01A", p2_1, "92.6"), ("c5.peak_2hz_04A", p2_4, "161.2"), ("c5.ratio_current", p2_4 / p2_1, "1.75"), ("c5.ratio_freq", p2_4 / p1_4, "1.5"), ("c5.energy_ratio", e2_4 / e2_1, "1.5")] {
+    for (id, v, text) in [
+        ("c5.peak_2hz_01A", p2_1, "92.6"),
+        ("c5.peak_2hz_04A", p2_4, "161.2"),
+        ("c5.ratio_current", p2_4 / p2_1, "1.75"),
+        ("c5.ratio_freq", p2_4 / p1_4, "1.5"),
+        ("c5.energy_ratio", e2_4 / e2_1, "1.5"),
+    ] {
         let dev = (v / text.parse::<f64>().unwrap_or(f64::NAN) - 1.0) * 100.0;
         ch.claim_row_as(Agreement::Consistent, id, v, tol(text), format!("{why}; {dev:+.1} % from the printed {text}; {tol_reason}"), "reconstruction");
     }
@@ -219,14 +247,17 @@ pub(super) fn section(ch: &mut Ch5<'_>) -> Result<()> {
 /// [`law_params`], or a note when a saturating law ran to the end of its range (`I_s` at its
 /// upper bound: it has become the straight line).
 pub(super) fn law_params_or_degenerate(l: &LawFit) -> String {
-    if l.fit.at_bound.get(2).copied().unwrap_or(false) {
-        "reduces to the straight line (I_s ran to its upper bound: no saturation in range)".to_owned()
-    } else {
-        law_params(l)
-    }
+    if l.fit.at_bound.get(2).copied().unwrap_or(false) { "reduces to the straight line (I_s ran to its upper bound: no saturation in range)".to_owned() } else { law_params(l) }
 }
 
 /// `a = 12.3 [11.9, 12.7], b = ...`
 pub(super) fn law_params(l: &LawFit) -> String {
-    l.law.param_names().iter().zip(&l.fit.params).zip(&l.fit.intervals).map(|((n, v), iv)| format!("{n} = {} [{}, {}]", fmt_sig(*v, 4), fmt_sig(iv.0, 3), fmt_sig(iv.1, 3))).collect::<Vec<_>>().join(", ")
+    l.law
+        .param_names()
+        .iter()
+        .zip(&l.fit.params)
+        .zip(&l.fit.intervals)
+        .map(|((n, v), iv)| format!("{n} = {} [{}, {}]", fmt_sig(*v, 4), fmt_sig(iv.0, 3), fmt_sig(iv.1, 3)))
+        .collect::<Vec<_>>()
+        .join(", ")
 }

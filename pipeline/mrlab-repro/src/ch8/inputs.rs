@@ -192,7 +192,8 @@ pub(crate) fn read(ch: &mut Chapter<'_>) -> Result<(Inputs, Params)> {
     let id = "thesis.table_8_5_quarter_car";
     let t = CsvTable::read(&ch.dataset(id)?)?;
     let v = symbol_values(&t, id)?;
-    let car = QuarterCar { m_s_kg: get(&v, id, "M1")?, m_u_kg: get(&v, id, "M2")?, k_s_n_m: get(&v, id, "K1")?, k_t_n_m: get(&v, id, "K2")?, c_s_n_s_m: get(&v, id, "C1")?, c_t_n_s_m: get(&v, id, "C2")? };
+    let car =
+        QuarterCar { m_s_kg: get(&v, id, "M1")?, m_u_kg: get(&v, id, "M2")?, k_s_n_m: get(&v, id, "K1")?, k_t_n_m: get(&v, id, "K2")?, c_s_n_s_m: get(&v, id, "C1")?, c_t_n_s_m: get(&v, id, "C2")? };
 
     let id = "thesis.table_8_6_three_wheeler";
     let t = CsvTable::read(&ch.dataset(id)?)?;

@@ -6,13 +6,13 @@ use mrlab_report::{Block, Cell, Inline, Section, Table};
 use mrlab_vehicle::comfort::Weighting;
 use mrlab_vehicle::control::ControllerKind;
 use mrlab_vehicle::damper::{BinghamDamper, DamperModel, LiteralForce, ViscousDamper, sinusoid_response};
+use mrlab_vehicle::linear;
 use mrlab_vehicle::montecarlo::{self, Estimate, RoadModel, RunRecord, Shard, SweepResult, SweepSpec, Vehicle};
 use mrlab_vehicle::quarter::{self, Integrator, RoadInput, RunSettings, TyreContact};
 use mrlab_vehicle::road::{self, RoadClass};
 use mrlab_vehicle::signal::{loglog_fit, welch};
 use mrlab_vehicle::three_wheeler::{self, WHEELS};
 use mrlab_vehicle::trace::{NullTrace, TraceObserver, path_segment};
-use mrlab_vehicle::linear;
 use rand::SeedableRng as _;
 use rand_distr::{Distribution as _, StandardNormal};
 
@@ -38,11 +38,23 @@ fn settings(inp: &Inputs, controller: ControllerKind, damper: &DamperModel, warm
 pub(crate) fn readings(inp: &Inputs, p: &Params) -> Vec<(String, String, DamperModel)> {
     let bp = &p.damper.bingham;
     let b = inp.bingham;
-    let mut v = vec![(format!("bingham ({} Hz stroke)", bp.stroke_frequency_hz), "default: F(I) is the peak force of the 10 mm chapter-7 stroke; viscous part from the Table 7.6 split".to_owned(), DamperModel::Bingham(b))];
+    let mut v = vec![(
+        format!("bingham ({} Hz stroke)", bp.stroke_frequency_hz),
+        "default: F(I) is the peak force of the 10 mm chapter-7 stroke; viscous part from the Table 7.6 split".to_owned(),
+        DamperModel::Bingham(b),
+    )];
     for &f in &bp.alternative_frequencies_hz {
-        v.push((format!("bingham ({f} Hz stroke)"), format!("the same split, F(I) read as the peak force at {f} Hz (v_ref = {:.3} m/s)", bp.v_ref(f)), DamperModel::Bingham(BinghamDamper::from_split(inp.shear, &inp.split, bp.v_ref(f), bp.v_smooth_m_s, b.i_max_a, b.tau_s))));
+        v.push((
+            format!("bingham ({f} Hz stroke)"),
+            format!("the same split, F(I) read as the peak force at {f} Hz (v_ref = {:.3} m/s)", bp.v_ref(f)),
+            DamperModel::Bingham(BinghamDamper::from_split(inp.shear, &inp.split, bp.v_ref(f), bp.v_smooth_m_s, b.i_max_a, b.tau_s)),
+        ));
     }
-    v.push(("bingham, mixed column".into(), "Table 8.1's mixed-mode coefficients as the damper (the columns look swapped, see above)".into(), DamperModel::Bingham(BinghamDamper::from_split(inp.mixed, &inp.split_mixed, b.v_ref_m_s, bp.v_smooth_m_s, b.i_max_a, b.tau_s))));
+    v.push((
+        "bingham, mixed column".into(),
+        "Table 8.1's mixed-mode coefficients as the damper (the columns look swapped, see above)".into(),
+        DamperModel::Bingham(BinghamDamper::from_split(inp.mixed, &inp.split_mixed, b.v_ref_m_s, bp.v_smooth_m_s, b.i_max_a, b.tau_s)),
+    ));
     v.push((
         "viscous, same peak forces".into(),
         format!("c(I) = F(I)/v_ref, {:.0}-{:.0} N·s/m: no yield force", b.peak_force(0.0) / b.v_ref_m_s, b.peak_force(b.i_max_a) / b.v_ref_m_s),
@@ -82,10 +94,15 @@ pub(crate) fn damper(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> Result<(
     let t71 = crate::tables::CsvTable::read(&ch.dataset(id)?)?;
     let pc = t71.col("parameter")?;
     let sh = t71.num("shear_mode_mm")?;
-    let geo = |name: &str| t71.rows.iter().zip(&sh).find(|(r, _)| r[pc].trim() == name).map(|(_, v)| v * 1e-3).ok_or_else(|| crate::ReproError::Dataset { id: id.into(), message: format!("row '{name}' missing") });
+    let geo = |name: &str| {
+        t71.rows.iter().zip(&sh).find(|(r, _)| r[pc].trim() == name).map(|(_, v)| v * 1e-3).ok_or_else(|| crate::ReproError::Dataset { id: id.into(), message: format!("row '{name}' missing") })
+    };
     let (d_p, gap, len) = (geo("piston diameter")?, geo("annular gap")?, geo("piston length")?);
     let a_p = std::f64::consts::PI / 4.0 * d_p * d_p;
-    let mut t = Table::new("Split of F(I) by the Table 7.6 yield stress: F(I_k) ≈ a + b τ_y(I_k)", &["Table 8.1 column", "a: viscous part at v_ref [N]", "b [N/Pa]", "RMS residual [N]", "L_eff = b h / (c A_p), c = 2.07-3.07 [mm]", "c_po [N·s/m]", "F_y(0) [N]", "F_y(0.5 A) [N]"]);
+    let mut t = Table::new(
+        "Split of F(I) by the Table 7.6 yield stress: F(I_k) ≈ a + b τ_y(I_k)",
+        &["Table 8.1 column", "a: viscous part at v_ref [N]", "b [N/Pa]", "RMS residual [N]", "L_eff = b h / (c A_p), c = 2.07-3.07 [mm]", "c_po [N·s/m]", "F_y(0) [N]", "F_y(0.5 A) [N]"],
+    );
     for (name, c, sp) in [("shear", inp.shear, &inp.split), ("mixed", inp.mixed, &inp.split_mixed)] {
         let d = BinghamDamper::from_split(c, sp, b.v_ref_m_s, b.v_smooth_m_s, b.i_max_a, b.tau_s);
         t.row(vec![
@@ -111,7 +128,10 @@ pub(crate) fn damper(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> Result<(
     ));
     // Table 8.1 columns against the chapter-7 shear damper forces
     let f = |c: [f64; 4], i: f64| ((c[0] * i + c[1]) * i + c[2]) * i + c[3];
-    let mut t = Table::new("Table 8.1 against the CFD forces of the shear-mode damper printed in section 7.3.4 (maxima at 3 Hz)", &["current", "section 7.3.4 [N]", "Table 8.1 shear column F(I) [N]", "Table 8.1 mixed column F(I) [N]"]);
+    let mut t = Table::new(
+        "Table 8.1 against the CFD forces of the shear-mode damper printed in section 7.3.4 (maxima at 3 Hz)",
+        &["current", "section 7.3.4 [N]", "Table 8.1 shear column F(I) [N]", "Table 8.1 mixed column F(I) [N]"],
+    );
     for (i, printed) in [(0.1, 110.2), (0.4, 190.25)] {
         t.row(vec![Cell::text(format!("{i} A")), Cell::num(printed), Cell::sig(f(inp.shear, i), 4), Cell::sig(f(inp.mixed, i), 4)]);
         ch.cell_as(mrlab_core::results::Agreement::Consistent, &format!("t8.1.shear_vs_7.3.4.{}A", i), "Table 8.1 / section 7.3.4", "shear-mode damper force F(I)", "N", &format!("{i} A"), &format!("{printed}"), f(inp.shear, i), 0.10, "Table 8.1's shear-mode polynomial evaluated at the current, against the maximum CFD force of the shear-mode damper printed in section 7.3.4 (at 3 Hz); eq. 8.1 says the polynomial was fitted to those CFD forces. ±10 %: the fit frequency is not printed", "damper");
@@ -135,7 +155,10 @@ pub(crate) fn damper(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> Result<(
     }
     pl.add(format!("passive C1 = {} N·s/m", inp.car.c_s_n_s_m), vs.iter().map(|&v| (v, inp.car.c_s_n_s_m * v)).collect(), Style::Dashed, 3);
     sec.figure("fig-damper-fv", pl.png()?, format!("Force-velocity characteristics at three currents: the Bingham reading (solid) meets F(I) at ±v_ref = ±{:.3} m/s; the tanh-viscous reading (dashed) adds c_v v to F(I) and exceeds it everywhere above a few cm/s. The passive damper of Table 8.5 for comparison.", b.v_ref_m_s));
-    let mut t = Table::new("Damper force of each reading [N] at 0.01 m/s and at v_ref (algebraic readings: at that steady velocity; the fitted model: on the 10 mm, 2 Hz stroke, the up-stroke sample at that velocity, so its hysteresis shows)", &["reading", "0 A, 0.01 m/s", "0 A, v_ref", "0.5 A, 0.01 m/s", "0.5 A, v_ref", "I_max", "I_max, v_ref"]);
+    let mut t = Table::new(
+        "Damper force of each reading [N] at 0.01 m/s and at v_ref (algebraic readings: at that steady velocity; the fitted model: on the 10 mm, 2 Hz stroke, the up-stroke sample at that velocity, so its hysteresis shows)",
+        &["reading", "0 A, 0.01 m/s", "0 A, v_ref", "0.5 A, 0.01 m/s", "0.5 A, v_ref", "I_max", "I_max, v_ref"],
+    );
     for (name, _, d) in readings(inp, p) {
         let at = |v: f64, i: f64| -> f64 {
             if d.n_states() == 0 {
@@ -144,7 +167,15 @@ pub(crate) fn damper(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> Result<(
             let r = sinusoid_response(&d, bp.stroke_amplitude_m, bp.stroke_frequency_hz, i, 3, 2000);
             r.iter().filter(|q| q.1 > 0.0).min_by(|a, c| (a.1 - v).abs().total_cmp(&(c.1 - v).abs())).map_or(f64::NAN, |q| q.2)
         };
-        t.row(vec![Cell::text(name), Cell::sig(at(0.01, 0.0), 3), Cell::sig(at(b.v_ref_m_s, 0.0), 4), Cell::sig(at(0.01, 0.5), 3), Cell::sig(at(b.v_ref_m_s, 0.5), 4), Cell::text(format!("{} A", d.i_max())), Cell::sig(at(b.v_ref_m_s, d.i_max()), 4)]);
+        t.row(vec![
+            Cell::text(name),
+            Cell::sig(at(0.01, 0.0), 3),
+            Cell::sig(at(b.v_ref_m_s, 0.0), 4),
+            Cell::sig(at(0.01, 0.5), 3),
+            Cell::sig(at(b.v_ref_m_s, 0.5), 4),
+            Cell::text(format!("{} A", d.i_max())),
+            Cell::sig(at(b.v_ref_m_s, d.i_max()), 4),
+        ]);
     }
     sec.table(t);
     if let Some((d, label)) = &inp.fitted {
@@ -153,7 +184,15 @@ pub(crate) fn damper(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> Result<(
             let r = sinusoid_response(d, bp.stroke_amplitude_m, bp.stroke_frequency_hz, i, 3, 2000);
             pl.add(format!("I = {i} A"), r.iter().map(|q| (q.1, q.2)).collect(), Style::Line, c);
         }
-        sec.figure("fig-damper-fitted", pl.png()?, format!("The real damper of chapter 5 (global model, static force removed) on the {} mm, {} Hz stroke: a hysteretic force-velocity loop at each current.", bp.stroke_amplitude_m * 1e3, bp.stroke_frequency_hz));
+        sec.figure(
+            "fig-damper-fitted",
+            pl.png()?,
+            format!(
+                "The real damper of chapter 5 (global model, static force removed) on the {} mm, {} Hz stroke: a hysteretic force-velocity loop at each current.",
+                bp.stroke_amplitude_m * 1e3,
+                bp.stroke_frequency_hz
+            ),
+        );
     } else {
         sec.note("The damper fitted on the real Quiroz et al. records in chapter 5 is not available (its records are not in this checkout, or chapter 5 has not run), so the fitted reading is left out of this chapter.");
     }
@@ -177,7 +216,10 @@ pub(crate) fn roads(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> Result<()
     sec.equation("ż_r(t) + 2π n00 u z_r(t) = 2π n0 √(G_d(n0) u) w(t),   n00 = 0.011 cycles/m", "(8.4)");
     sec.equation("z_{k+1} = φ z_k + σ ε_k,   φ = exp(−2π n00 u Δt),   σ² = (π n0² G_d(n0) / (2 n00)) (1 − φ²)", "(exact)");
     sec.para("Its spatial PSD is G_d(n0) n0²/(n00² + n²), i.e. the ISO line for n ≫ n00. The three-wheeler needs three tracks, so mrlab also builds roads in space by harmonic superposition (amplitude √(2 G_d(n_k) Δn), random phase, inverse FFT) with the coherence exp(−ρ n Δy) between tracks and the wheelbase delay (l3 + l4)/u for the rear wheels. The table checks every class of Table 8.2 by Welch estimation of generated roads (4 km, 5 cm spacing; fit of log G_d against log n over 0.05-2 cycles/m).");
-    let mut t = Table::new("Table 8.2 classes: printed G_d(n0) vs the level and slope estimated from generated roads", &["class", "printed G_d(n0) (1e-6 m³)", "harmonic road: G_d(n0)", "slope", "eq. 8.4 road at 20 m/s: G_d(n0)", "slope"]);
+    let mut t = Table::new(
+        "Table 8.2 classes: printed G_d(n0) vs the level and slope estimated from generated roads",
+        &["class", "printed G_d(n0) (1e-6 m³)", "harmonic road: G_d(n0)", "slope", "eq. 8.4 road at 20 m/s: G_d(n0)", "slope"],
+    );
     for (k, (class, gq)) in inp.classes.iter().enumerate() {
         let h = road::harmonic(*class, 4096.0, 0.05, road::N00, 8.0, 500 + k as u64);
         let (n, g) = welch(&h.z_m, 20.0, 2048);
@@ -191,7 +233,19 @@ pub(crate) fn roads(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> Result<()
         let (sf, gf) = loglog_fit(&ns, &gs, 0.1, 2.0, 0.1).unwrap_or((f64::NAN, f64::NAN));
         t.row(vec![Cell::text(class.letter().to_string()), Cell::sig(gq * 1e6, 4), Cell::sig(gh * 1e6, 4), Cell::sig(sh, 3), Cell::sig(gf * 1e6, 4), Cell::sig(sf, 3)]);
         let c = class.letter();
-        ch.cell_as(mrlab_core::results::Agreement::Verified, &format!("t8.2.gd.{c}.harmonic"), "Table 8.2", "G_d(n0) of a generated harmonic road", "1e-6 m³", &format!("class {c}"), &format!("{}", gq * 1e6), gh * 1e6, 0.10, "mrlab's road generator returns the PSD level it was given (a self-check): Welch estimate of a 4 km generated road, fitted over 0.05-2 cycles/m; ±10 % covers the estimator's scatter", "roads");
+        ch.cell_as(
+            mrlab_core::results::Agreement::Verified,
+            &format!("t8.2.gd.{c}.harmonic"),
+            "Table 8.2",
+            "G_d(n0) of a generated harmonic road",
+            "1e-6 m³",
+            &format!("class {c}"),
+            &format!("{}", gq * 1e6),
+            gh * 1e6,
+            0.10,
+            "mrlab's road generator returns the PSD level it was given (a self-check): Welch estimate of a 4 km generated road, fitted over 0.05-2 cycles/m; ±10 % covers the estimator's scatter",
+            "roads",
+        );
         ch.cell_as(mrlab_core::results::Agreement::Verified, &format!("t8.2.gd.{c}.eq84"), "Table 8.2", "G_d(n0) of the eq. 8.4 road", "1e-6 m³", &format!("class {c}, 20 m/s"), &format!("{}", gq * 1e6), gf * 1e6, 0.10, "mrlab's eq. 8.4 road returns the PSD level it was given (a self-check): Welch estimate of 200 s of the exact discretisation, converted to spatial frequency; ±10 % covers the estimator's scatter", "roads");
     }
     sec.table(t);
@@ -214,7 +268,11 @@ pub(crate) fn roads(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> Result<()
         pp.add(format!("ISO 8608 class {}", class.letter()), iso, Style::Dashed, c);
     }
     sec.figure("fig-8-2a", pt.png()?, "Figure 8.2(a) regenerated: the first 10 s of the eq. 8.4 road for classes B and D at 25 m/s.");
-    sec.figure("fig-8-2b", pp.png()?, "Figure 8.2(b) regenerated: PSD of 200 s of each road (Welch, converted to spatial frequency) against the ISO 8608 line; below n00 = 0.011 cycles/m the filter flattens the spectrum.");
+    sec.figure(
+        "fig-8-2b",
+        pp.png()?,
+        "Figure 8.2(b) regenerated: PSD of 200 s of each road (Welch, converted to spatial frequency) against the ISO 8608 line; below n00 = 0.011 cycles/m the filter flattens the spectrum.",
+    );
     ch.sections.push(sec);
     Ok(())
 }
@@ -277,7 +335,11 @@ pub(crate) fn models(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<()> {
         sim_pts.push((f, peak));
     }
     p.add("simulated (RK4, steady state)", sim_pts, Style::Points, 2);
-    sec.figure("fig-transmissibility", p.png()?, format!("Exact transmissibility of the linear passive quarter car and the steady-state amplitude of the simulation (largest deviation {:.2} %).", worst * 100.0));
+    sec.figure(
+        "fig-transmissibility",
+        p.png()?,
+        format!("Exact transmissibility of the linear passive quarter car and the steady-state amplitude of the simulation (largest deviation {:.2} %).", worst * 100.0),
+    );
     // stationary check: white-noise road velocity, exact (Lyapunov) vs simulated
     let q = 1e-4;
     let ex = linear::white_noise_rms(&car, q)?;
@@ -296,7 +358,11 @@ pub(crate) fn models(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<()> {
     let sim = quarter::simulate(&car, &RoadInput { dt_s: dt, z_m: vec![z] }, &settings(inp, ControllerKind::Passive, &inp.damper, 5.0), "", &mut NullTrace)?;
     sec.para(format!("Stationary check: for a white-noise road velocity of two-sided intensity q = {q} m²/s, the Lyapunov equation A P + P Aᵀ + q B Bᵀ = 0 gives the exact stationary RMS responses; the simulator ({t_total} s, RK4, Δt = 1 ms) must agree within its statistical scatter (about 2 % for this record length)."));
     let mut t = Table::new("Passive quarter car under white-noise road velocity: exact vs simulated", &["quantity", "Lyapunov (exact)", "simulated", "deviation"]);
-    for (name, e, s_) in [("RMS suspension travel [mm]", ex.travel_m * 1e3, sim.metrics.rms_travel_m * 1e3), ("RMS tyre deflection x2 − z_r [mm]", ex.road_holding_m * 1e3, sim.metrics.rms_road_holding_m * 1e3), ("RMS sprung acceleration [m/s²]", ex.body_acc_m_s2, sim.metrics.rms_acc_m_s2)] {
+    for (name, e, s_) in [
+        ("RMS suspension travel [mm]", ex.travel_m * 1e3, sim.metrics.rms_travel_m * 1e3),
+        ("RMS tyre deflection x2 − z_r [mm]", ex.road_holding_m * 1e3, sim.metrics.rms_road_holding_m * 1e3),
+        ("RMS sprung acceleration [m/s²]", ex.body_acc_m_s2, sim.metrics.rms_acc_m_s2),
+    ] {
         t.row(vec![Cell::text(name), Cell::sig(e, 4), Cell::sig(s_, 4), Cell::text(format!("{:+.2} %", 100.0 * (s_ / e - 1.0)))]);
     }
     sec.table(t);
@@ -321,7 +387,17 @@ pub(crate) fn controllers(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<()> {
     let ys: Vec<f64> = (0..=40).map(|k| -1.0 + k as f64 * 0.05).collect();
     let z: Vec<Vec<f64>> = ys.iter().map(|&y| xs.iter().map(|&x| m.eval(x, y)).collect()).collect();
     let neg = z.iter().flatten().filter(|v| **v < -1e-9).count() as f64 / (xs.len() * ys.len()) as f64;
-    let hm = Heatmap { title: "Fuzzy controller output (Table 8.3)".into(), x_label: "relative velocity [m/s]".into(), y_label: "sprung velocity [m/s]".into(), z_label: "current [A]".into(), xs, ys, z, overlay: Vec::new(), levels: 9 };
+    let hm = Heatmap {
+        title: "Fuzzy controller output (Table 8.3)".into(),
+        x_label: "relative velocity [m/s]".into(),
+        y_label: "sprung velocity [m/s]".into(),
+        z_label: "current [A]".into(),
+        xs,
+        ys,
+        z,
+        overlay: Vec::new(),
+        levels: 9,
+    };
     sec.figure("fig-fuzzy-surface", hm.png()?, "Control surface of the Table 8.3 rule base.");
     sec.note(format!(
         "The rule base asks for a negative current on {:.0} % of the input plane. An MR coil cannot produce a negative damping force, so `fuzzy` (the thesis's controller) saturates the command to [0, I_max]. `fuzzy-clipped` reads the output as a desired force instead and applies |u| only when the damper can produce that force (u · v_rel > 0).",
@@ -376,7 +452,8 @@ fn change(reduction_pct: f64) -> String {
 /// Paired reductions (%) of `f` for `semi` vs passive over all speeds and realisations of a class.
 fn pooled_reduction(r: &SweepResult, class: RoadClass, semi: ControllerKind, f: &dyn Fn(&RunRecord) -> f64) -> Estimate {
     let base: Vec<&RunRecord> = r.records.iter().filter(|x| x.job.class == class && x.controller == ControllerKind::Passive).collect();
-    let v: Vec<f64> = r.records.iter().filter(|x| x.job.class == class && x.controller == semi).filter_map(|x| base.iter().find(|b| b.job.index == x.job.index).map(|b| 100.0 * (1.0 - f(x) / f(b)))).collect();
+    let v: Vec<f64> =
+        r.records.iter().filter(|x| x.job.class == class && x.controller == semi).filter_map(|x| base.iter().find(|b| b.job.index == x.job.index).map(|b| 100.0 * (1.0 - f(x) / f(b)))).collect();
     Estimate::from(&v)
 }
 
@@ -408,10 +485,22 @@ pub(crate) fn quarter_sweep(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, prog
             ph.add(k.name(), rows.iter().map(|s| (s.speed_m_s, s.road_holding.mean * 1e3)).collect(), Style::LinePoints, c);
             if c < 2 {
                 pa.bands.push(Band { name: String::new(), points: rows.iter().map(|s| (s.speed_m_s, s.rms_acc.mean - s.rms_acc.ci95, s.rms_acc.mean + s.rms_acc.ci95)).collect(), color: c });
-                ph.bands.push(Band { name: String::new(), points: rows.iter().map(|s| (s.speed_m_s, (s.road_holding.mean - s.road_holding.ci95) * 1e3, (s.road_holding.mean + s.road_holding.ci95) * 1e3)).collect(), color: c });
+                ph.bands.push(Band {
+                    name: String::new(),
+                    points: rows.iter().map(|s| (s.speed_m_s, (s.road_holding.mean - s.road_holding.ci95) * 1e3, (s.road_holding.mean + s.road_holding.ci95) * 1e3)).collect(),
+                    color: c,
+                });
             }
         }
-        sec.figure(&format!("fig-{fig}a"), pa.png()?, format!("Figure {}(a) regenerated: RMS sprung acceleration against speed on the class {} road (means over the realisations; bands: 95 % intervals of passive and fuzzy).", fig.replace('-', "."), class.letter()));
+        sec.figure(
+            &format!("fig-{fig}a"),
+            pa.png()?,
+            format!(
+                "Figure {}(a) regenerated: RMS sprung acceleration against speed on the class {} road (means over the realisations; bands: 95 % intervals of passive and fuzzy).",
+                fig.replace('-', "."),
+                class.letter()
+            ),
+        );
         sec.figure(&format!("fig-{fig}b"), ph.png()?, format!("Figure {}(b) regenerated: RMS road holding against speed on the class {} road.", fig.replace('-', "."), class.letter()));
     }
     // claims
@@ -439,15 +528,28 @@ pub(crate) fn quarter_sweep(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, prog
         }
     }
     // summary table over controllers
-    let mut t = Table::new("All controllers against passive, pooled over speeds (paired % reductions, 95 % CI; P = performance indices of eqs. 8.5-8.6, < 1 is better)", &["class", "controller", "RMS acc. reduction", "road-holding reduction", "Wk a_w [m/s²]", "VDV [m/s^1.75]", "RMS travel [mm]", "RMS tyre load / static", "airborne [%]", "P_comfort", "P_road holding"]);
+    let mut t = Table::new(
+        "All controllers against passive, pooled over speeds (paired % reductions, 95 % CI; P = performance indices of eqs. 8.5-8.6, < 1 is better)",
+        &[
+            "class",
+            "controller",
+            "RMS acc. reduction",
+            "road-holding reduction",
+            "Wk a_w [m/s²]",
+            "VDV [m/s^1.75]",
+            "RMS travel [mm]",
+            "RMS tyre load / static",
+            "airborne [%]",
+            "P_comfort",
+            "P_road holding",
+        ],
+    );
     for &class in &spec.classes {
         let base: Vec<&RunRecord> = r.records.iter().filter(|x| x.job.class == class && x.controller == ControllerKind::Passive).collect();
         for &k in &spec.controllers {
             let recs: Vec<&RunRecord> = r.records.iter().filter(|x| x.job.class == class && x.controller == k).collect();
             let mean = |f: &dyn Fn(&RunRecord) -> f64| Estimate::from(&recs.iter().map(|x| f(x)).collect::<Vec<_>>());
-            let ratio = |f: &dyn Fn(&RunRecord) -> f64| {
-                Estimate::from(&recs.iter().filter_map(|x| base.iter().find(|b| b.job.index == x.job.index).map(|b| f(x) / f(b))).collect::<Vec<_>>())
-            };
+            let ratio = |f: &dyn Fn(&RunRecord) -> f64| Estimate::from(&recs.iter().filter_map(|x| base.iter().find(|b| b.job.index == x.job.index).map(|b| f(x) / f(b))).collect::<Vec<_>>());
             let a = pooled_reduction(&r, class, k, &|x| x.ride.rms_acc_m_s2);
             let h = pooled_reduction(&r, class, k, &|x| x.ride.rms_road_holding_m);
             t.row(vec![
@@ -469,7 +571,8 @@ pub(crate) fn quarter_sweep(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, prog
         }
     }
     sec.table(t);
-    let worst_air = r.records.iter().map(|x| (x.ride.airborne_fraction, x.job.class, x.job.speed_m_s, x.controller)).fold((0.0, RoadClass::B, 0.0, ControllerKind::Passive), |m, x| if x.0 > m.0 { x } else { m });
+    let worst_air =
+        r.records.iter().map(|x| (x.ride.airborne_fraction, x.job.class, x.job.speed_m_s, x.controller)).fold((0.0, RoadClass::B, 0.0, ControllerKind::Passive), |m, x| if x.0 > m.0 { x } else { m });
     sec.para(format!(
         "The tyre is unilateral: when K2 δ + C2 δ̇ exceeds the static load the wheel leaves the road and carries no load (a linear tyre would pull it down). The largest airborne fraction in the sweep is {:.2} % of the time (class {}, {} m/s, {}); cells above 1 % are marked, and there the dynamic tyre load saturates at the static load, so road-holding figures are lower bounds of how bad it is.",
         100.0 * worst_air.0,
@@ -499,7 +602,13 @@ pub(crate) fn resonance(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, r: &Swee
             continue;
         };
         let e = s.resonance_reduction_pct;
-        ch.claim_row(id, e.mean, 0.10, format!("body-mode peak of √PSD of the sprung acceleration, fuzzy vs passive at {u} m/s, paired over {} roads: {} % (95 % CI); ±10 % relative tolerance", e.n, est(&e, 1)), "resonance");
+        ch.claim_row(
+            id,
+            e.mean,
+            0.10,
+            format!("body-mode peak of √PSD of the sprung acceleration, fuzzy vs passive at {u} m/s, paired over {} roads: {} % (95 % CI); ±10 % relative tolerance", e.n, est(&e, 1)),
+            "resonance",
+        );
         if e.ci95.is_finite() {
             ch.with_interval(e.mean - e.ci95, e.mean + e.ci95);
         }
@@ -528,13 +637,25 @@ pub(crate) fn resonance(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, r: &Swee
             let acc = &run.trace.body_acc_m_s2;
             pt.add(format!("class {} {}", class.letter(), k.name()), (w0..w0 + (5.0 / dt) as usize).step_by(5).map(|i| ((i - w0) as f64 * dt, acc[i])).collect(), Style::Line, c);
             let (f, g) = welch(&acc[w0..], 1.0 / dt, 8192);
-            pf_plot.add(format!("class {} {}", class.letter(), k.name()), f.iter().zip(&g).filter(|(f, _)| **f > 0.1 && **f <= 20.0).map(|(f, g)| (*f, g.sqrt())).collect(), if k == SEMI { Style::Line } else { Style::Dashed }, c);
+            pf_plot.add(
+                format!("class {} {}", class.letter(), k.name()),
+                f.iter().zip(&g).filter(|(f, _)| **f > 0.1 && **f <= 20.0).map(|(f, g)| (*f, g.sqrt())).collect(),
+                if k == SEMI { Style::Line } else { Style::Dashed },
+                c,
+            );
             c += 1;
         }
     }
     pf_plot.log_y = true;
     sec.figure("fig-8-9", pt.png()?, format!("Figure 8.9 regenerated: 5 s of sprung acceleration at {u} m/s (first road realisation), passive and fuzzy."));
-    sec.figure("fig-8-10", pf_plot.png()?, format!("Figure 8.10 regenerated: amplitude spectrum of the sprung acceleration at {u} m/s (first realisation); the body mode lies below 2 Hz, the wheel hop near {:.0} Hz.", inp.car.wheel_frequency_hz()));
+    sec.figure(
+        "fig-8-10",
+        pf_plot.png()?,
+        format!(
+            "Figure 8.10 regenerated: amplitude spectrum of the sprung acceleration at {u} m/s (first realisation); the body mode lies below 2 Hz, the wheel hop near {:.0} Hz.",
+            inp.car.wheel_frequency_hz()
+        ),
+    );
     ch.sections.push(sec);
     Ok(())
 }
@@ -564,36 +685,71 @@ pub(crate) fn three_wheeler(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, prog
         tp.realisations
     ));
     let ctl_mean = |k: ControllerKind, speed: f64, f: &dyn Fn(&RunRecord) -> f64| -> f64 {
-        let v: Vec<f64> = r.records.iter().filter(|x| x.controller == k && x.job.speed_m_s == speed).map(|x| f(x)).collect();
+        let v: Vec<f64> = r.records.iter().filter(|x| x.controller == k && x.job.speed_m_s == speed).map(f).collect();
         Estimate::from(&v).mean
     };
     let mut ph = XyPlot::new("Figure 8.12(a): three-wheeler road holding", "speed [m/s]", "RMS road holding U_t − Z [mm]");
     let mut pa = XyPlot::new("Figure 8.12(b): three-wheeler body acceleration", "speed [m/s]", "RMS acceleration [m/s², rad/s²]");
     for (j, w) in WHEELS.iter().enumerate() {
         for (c, k) in [(0usize, ControllerKind::Passive), (1, SEMI)] {
-            ph.add(format!("{w} {}", k.name()), spec.speeds_m_s.iter().map(|&s| (s, 1e3 * ctl_mean(k, s, &|x| x.three_wheeler.as_ref().map_or(f64::NAN, |t| t.wheels[j].rms_road_holding_m)))).collect(), if c == 0 { Style::Dashed } else { Style::LinePoints }, j);
+            ph.add(
+                format!("{w} {}", k.name()),
+                spec.speeds_m_s.iter().map(|&s| (s, 1e3 * ctl_mean(k, s, &|x| x.three_wheeler.as_ref().map_or(f64::NAN, |t| t.wheels[j].rms_road_holding_m)))).collect(),
+                if c == 0 { Style::Dashed } else { Style::LinePoints },
+                j,
+            );
         }
     }
     for (m, name) in ["bounce", "pitch", "roll"].iter().enumerate() {
         for (c, k) in [(0usize, ControllerKind::Passive), (1, SEMI)] {
-            pa.add(format!("{name} {}", k.name()), spec.speeds_m_s.iter().map(|&s| (s, ctl_mean(k, s, &|x| x.three_wheeler.as_ref().map_or(f64::NAN, |t| t.modes[m].rms_acc)))).collect(), if c == 0 { Style::Dashed } else { Style::LinePoints }, m);
+            pa.add(
+                format!("{name} {}", k.name()),
+                spec.speeds_m_s.iter().map(|&s| (s, ctl_mean(k, s, &|x| x.three_wheeler.as_ref().map_or(f64::NAN, |t| t.modes[m].rms_acc)))).collect(),
+                if c == 0 { Style::Dashed } else { Style::LinePoints },
+                m,
+            );
         }
     }
     sec.figure("fig-8-12a", ph.png()?, "Figure 8.12(a) regenerated: RMS road holding of each wheel against speed (dashed passive, solid fuzzy).");
     sec.figure("fig-8-12b", pa.png()?, "Figure 8.12(b) regenerated: RMS bounce (m/s²), pitch and roll (rad/s²) accelerations against speed.");
     // PSD peaks at the chosen speed
     let u = tp.speed_m_s;
-    let peaks = |k: ControllerKind, f: &dyn Fn(&three_wheeler::ThreeWheelerMetrics) -> f64| -> Estimate { Estimate::from(&r.records.iter().filter(|x| x.controller == k && x.job.speed_m_s == u).filter_map(|x| x.three_wheeler.as_ref().map(f)).collect::<Vec<_>>()) };
+    let peaks = |k: ControllerKind, f: &dyn Fn(&three_wheeler::ThreeWheelerMetrics) -> f64| -> Estimate {
+        Estimate::from(&r.records.iter().filter(|x| x.controller == k && x.job.speed_m_s == u).filter_map(|x| x.three_wheeler.as_ref().map(f)).collect::<Vec<_>>())
+    };
     let acc_pk = peaks(SEMI, &|t| t.modes[0].acc_peak_hz);
     let disp_pk = peaks(SEMI, &|t| t.modes[0].disp_peak_hz);
     let acc_pk_p = peaks(ControllerKind::Passive, &|t| t.modes[0].acc_peak_hz);
     let disp_pk_p = peaks(ControllerKind::Passive, &|t| t.modes[0].disp_peak_hz);
     let (acc_lo, acc_hi) = (acc_pk.mean - acc_pk.ci95, acc_pk.mean + acc_pk.ci95);
-    ch.claim_row("c8.tw_bounce_acc_peak", acc_pk.mean, 0.10, format!("maximum of the bounce-acceleration PSD in 0.5-5 Hz, fuzzy MR dampers, class {} at {u} m/s: {} Hz over {} roads (passive: {} Hz); PSD resolution 0.12 Hz, so ±10 % relative", class.letter(), est(&acc_pk, 2), acc_pk.n, est(&acc_pk_p, 2)), "three-wheeler");
+    ch.claim_row(
+        "c8.tw_bounce_acc_peak",
+        acc_pk.mean,
+        0.10,
+        format!(
+            "maximum of the bounce-acceleration PSD in 0.5-5 Hz, fuzzy MR dampers, class {} at {u} m/s: {} Hz over {} roads (passive: {} Hz); PSD resolution 0.12 Hz, so ±10 % relative",
+            class.letter(),
+            est(&acc_pk, 2),
+            acc_pk.n,
+            est(&acc_pk_p, 2)
+        ),
+        "three-wheeler",
+    );
     if acc_pk.ci95.is_finite() {
         ch.with_interval(acc_lo, acc_hi);
     }
-    ch.claim_row("c8.tw_bounce_disp_peak", disp_pk.mean, 0.10, format!("largest local maximum of the bounce-displacement PSD in 0.5-5 Hz (below 0.5 Hz the road's n⁻² spectrum dominates), fuzzy, class {} at {u} m/s: {} Hz (passive: {} Hz); ±10 % relative", class.letter(), est(&disp_pk, 2), est(&disp_pk_p, 2)), "three-wheeler");
+    ch.claim_row(
+        "c8.tw_bounce_disp_peak",
+        disp_pk.mean,
+        0.10,
+        format!(
+            "largest local maximum of the bounce-displacement PSD in 0.5-5 Hz (below 0.5 Hz the road's n⁻² spectrum dominates), fuzzy, class {} at {u} m/s: {} Hz (passive: {} Hz); ±10 % relative",
+            class.letter(),
+            est(&disp_pk, 2),
+            est(&disp_pk_p, 2)
+        ),
+        "three-wheeler",
+    );
     if disp_pk.ci95.is_finite() {
         ch.with_interval(disp_pk.mean - disp_pk.ci95, disp_pk.mean + disp_pk.ci95);
     }
@@ -612,7 +768,11 @@ pub(crate) fn three_wheeler(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, prog
                 pl.add(*label, band.iter().map(|(f, g)| (*f, g / mx)).collect(), Style::Line, c);
             }
         }
-        sec.figure(&format!("fig-8-13-{name}"), pl.png()?, format!("Figure 8.13 regenerated ({name}): displacement and acceleration PSDs of the body, each normalised to its maximum in 0.2-6 Hz (first realisation)."));
+        sec.figure(
+            &format!("fig-8-13-{name}"),
+            pl.png()?,
+            format!("Figure 8.13 regenerated ({name}): displacement and acceleration PSDs of the body, each normalised to its maximum in 0.2-6 Hz (first realisation)."),
+        );
     }
     let modes = inp.tw.modes();
     let mut mt = Table::new("Undamped modes of the Table 8.6 three-wheeler (K φ = ω² M φ)", &["mode", "dominant degree of freedom", "frequency [Hz]"]);
@@ -627,7 +787,19 @@ pub(crate) fn three_wheeler(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, prog
         ));
         ch.findings.push(format!("Three-wheeler: the Table 8.6 parameters give an undamped bounce mode at {fb:.2} Hz, which is where the simulated bounce-acceleration PSD peaks; the published 1.7 Hz does not follow from the printed parameters."));
     }
-    let mut t = Table::new(format!("Three-wheeler at {u} m/s, class {} (means over roads)", class.letter()), &["controller", "bounce RMS acc [m/s²]", "pitch RMS acc [rad/s²]", "roll RMS acc [rad/s²]", "front road holding [mm]", "rear-left road holding [mm]", "rear-right road holding [mm]", "bounce acc. peak [Hz]"]);
+    let mut t = Table::new(
+        format!("Three-wheeler at {u} m/s, class {} (means over roads)", class.letter()),
+        &[
+            "controller",
+            "bounce RMS acc [m/s²]",
+            "pitch RMS acc [rad/s²]",
+            "roll RMS acc [rad/s²]",
+            "front road holding [mm]",
+            "rear-left road holding [mm]",
+            "rear-right road holding [mm]",
+            "bounce acc. peak [Hz]",
+        ],
+    );
     for k in &spec.controllers {
         let g = |f: &dyn Fn(&three_wheeler::ThreeWheelerMetrics) -> f64| peaks(*k, f);
         t.row(vec![
@@ -683,7 +855,10 @@ pub(crate) fn belgian_block(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> R
         bp.lead_in_m,
         bp.run_out_m
     ));
-    let mut t = Table::new(format!("Quarter car over the Belgian block at {u} m/s (centre line)"), &["controller", "VDV Wk [m/s^1.75]", "peak |acc| [m/s²]", "max |travel| [mm]", "min tyre load / static", "airborne [%]", "RMS acc [m/s²]"]);
+    let mut t = Table::new(
+        format!("Quarter car over the Belgian block at {u} m/s (centre line)"),
+        &["controller", "VDV Wk [m/s^1.75]", "peak |acc| [m/s²]", "max |travel| [mm]", "min tyre load / static", "airborne [%]", "RMS acc [m/s²]"],
+    );
     let static_load = inp.car.static_load_n();
     let mut pl = XyPlot::new(format!("Sprung acceleration over the Belgian block at {u} m/s"), "time [s]", "sprung acceleration [m/s²]");
     for (c, k) in ControllerKind::ALL.into_iter().enumerate() {
@@ -695,7 +870,15 @@ pub(crate) fn belgian_block(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> R
         let travel = tr.travel_m.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         // tyre load = static − (K2 (x2 − z_r) + C2 (ẋ2 − ż_r)): an extended tyre carries less
         let min_load = tr.tyre_force_n.iter().fold(f64::INFINITY, |m, f| m.min(static_load - f)) / static_load;
-        t.row(vec![Cell::text(k.name()), Cell::sig(cm.vdv, 3), Cell::sig(peak, 3), Cell::sig(travel * 1e3, 3), Cell::sig(min_load, 3), Cell::sig(100.0 * run.metrics.airborne_fraction, 3), Cell::sig(mrlab_vehicle::signal::rms(&tr.body_acc_m_s2), 3)]);
+        t.row(vec![
+            Cell::text(k.name()),
+            Cell::sig(cm.vdv, 3),
+            Cell::sig(peak, 3),
+            Cell::sig(travel * 1e3, 3),
+            Cell::sig(min_load, 3),
+            Cell::sig(100.0 * run.metrics.airborne_fraction, 3),
+            Cell::sig(mrlab_vehicle::signal::rms(&tr.body_acc_m_s2), 3),
+        ]);
         if matches!(k, ControllerKind::Passive | ControllerKind::Fuzzy | ControllerKind::SkyhookOnOff) {
             pl.add(k.name(), tr.body_acc_m_s2.iter().enumerate().step_by(4).map(|(i, a)| (i as f64 * dt, *a)).collect(), Style::Line, c % 10);
         }
@@ -744,7 +927,10 @@ pub(crate) fn sensitivity(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> Res
     // how strong would the damper have to be?
     let d = &inp.damper;
     sec.para(format!("The in-loop damper ({}) can only vary its force at v_ref between {:.0} and {:.0} N. The second table multiplies every force of the damper by a factor to show how large the controllable force must be before a controller beats the passive suspension on these roads.", d.name(), d.force(0.0, inp.bingham.v_ref_m_s, 0.0, &[]), d.force(0.0, inp.bingham.v_ref_m_s, d.i_max(), &[])));
-    let mut t = Table::new(format!("Force-scale study at {} m/s ({} roads per class): paired RMS-acceleration reduction vs passive (%)", sp.speed_m_s, sp.realisations), &["force scale", "class", "fuzzy", "fuzzy-clipped", "skyhook-on-off", "passive-hard"]);
+    let mut t = Table::new(
+        format!("Force-scale study at {} m/s ({} roads per class): paired RMS-acceleration reduction vs passive (%)", sp.speed_m_s, sp.realisations),
+        &["force scale", "class", "fuzzy", "fuzzy-clipped", "skyhook-on-off", "passive-hard"],
+    );
     let ks = [SEMI, ControllerKind::FuzzyClipped, ControllerKind::SkyhookOnOff, ControllerKind::PassiveHard];
     for &scale in &sp.force_scale {
         for &cl in &inp.sim_classes {
@@ -825,8 +1011,15 @@ pub(crate) fn damper_readings(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, pr
         ep.c_high_n_s_m,
         inp.control.c_sky
     ));
-    let mut t = Table::new(format!("The literal reading and the envelope at {} m/s (paired % reductions vs passive C1, 95 % CI; mean power of the force element; fraction of time a wheel is off the road)", cp.speed_m_s), &["reading", "controller", "class", "RMS acc. reduction", "road-holding reduction", "mean power [W]", "airborne [%]"]);
-    let cases: Vec<(&str, &DamperModel, Vec<ControllerKind>)> = vec![("literal eqs. 8.10-8.12", &literal, vec![SEMI]), ("ideal variable viscous", &ideal, vec![ControllerKind::SkyhookOnOff, ControllerKind::Skyhook, SEMI]), ("active skyhook (ideal actuator)", &inp.damper, vec![ControllerKind::ActiveSkyhook])];
+    let mut t = Table::new(
+        format!("The literal reading and the envelope at {} m/s (paired % reductions vs passive C1, 95 % CI; mean power of the force element; fraction of time a wheel is off the road)", cp.speed_m_s),
+        &["reading", "controller", "class", "RMS acc. reduction", "road-holding reduction", "mean power [W]", "airborne [%]"],
+    );
+    let cases: Vec<(&str, &DamperModel, Vec<ControllerKind>)> = vec![
+        ("literal eqs. 8.10-8.12", &literal, vec![SEMI]),
+        ("ideal variable viscous", &ideal, vec![ControllerKind::SkyhookOnOff, ControllerKind::Skyhook, SEMI]),
+        ("active skyhook (ideal actuator)", &inp.damper, vec![ControllerKind::ActiveSkyhook]),
+    ];
     let mut env_b_d: Vec<(String, f64, f64)> = Vec::new();
     for (name, d, ks) in cases {
         let mut per: Vec<(ControllerKind, Vec<f64>)> = ks.iter().map(|k| (*k, Vec::new())).collect();
@@ -844,7 +1037,15 @@ pub(crate) fn damper_readings(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, pr
                 let recs: Vec<&RunRecord> = r.records.iter().filter(|x| x.controller == *k).collect();
                 let pw = Estimate::from(&recs.iter().map(|x| x.ride.damper_power_w).collect::<Vec<_>>());
                 let air = Estimate::from(&recs.iter().map(|x| 100.0 * x.ride.airborne_fraction).collect::<Vec<_>>());
-                t.row(vec![Cell::text(name), Cell::text(k.name()), Cell::text(cl.letter().to_string()), Cell::text(est(&a, 1)), Cell::text(est(&h, 1)), Cell::text(est(&pw, 1)), Cell::text(est(&air, 2))]);
+                t.row(vec![
+                    Cell::text(name),
+                    Cell::text(k.name()),
+                    Cell::text(cl.letter().to_string()),
+                    Cell::text(est(&a, 1)),
+                    Cell::text(est(&h, 1)),
+                    Cell::text(est(&pw, 1)),
+                    Cell::text(est(&air, 2)),
+                ]);
                 v.push(a.mean);
             }
         }
@@ -865,7 +1066,12 @@ pub(crate) fn damper_readings(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, pr
     let mut t2 = Table::new(format!("Envelope strength study at {} m/s: paired % reductions vs passive C1 (95 % CI)", cp.speed_m_s), &hdr2r);
     let mut settings_list: Vec<(String, DamperModel, ControllerKind, ControlParamsOverride)> = Vec::new();
     for &ch_ in &ep.c_high_sweep_n_s_m {
-        settings_list.push((format!("variable viscous {:.0}-{:.0} N·s/m, skyhook-on-off", ep.c_low_n_s_m, ch_), DamperModel::Viscous(ViscousDamper { c_min_n_s_m: ep.c_low_n_s_m, c_max_n_s_m: ch_, i_max_a: b.i_max_a, tau_s: b.tau_s }), ControllerKind::SkyhookOnOff, None));
+        settings_list.push((
+            format!("variable viscous {:.0}-{:.0} N·s/m, skyhook-on-off", ep.c_low_n_s_m, ch_),
+            DamperModel::Viscous(ViscousDamper { c_min_n_s_m: ep.c_low_n_s_m, c_max_n_s_m: ch_, i_max_a: b.i_max_a, tau_s: b.tau_s }),
+            ControllerKind::SkyhookOnOff,
+            None,
+        ));
     }
     for &cs in &ep.c_sky_sweep_n_s_m {
         settings_list.push((format!("active skyhook, c_sky = {cs:.0} N·s/m"), inp.damper.clone(), ControllerKind::ActiveSkyhook, Some(cs)));
@@ -902,7 +1108,10 @@ pub(crate) fn damper_readings(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, pr
         let msg = if matches.is_empty() {
             format!("No envelope setting in the study gives both published comfort reductions ({published} % on B and {published_d} % on D) within ±10 %.")
         } else {
-            format!("Envelope settings that give both published comfort reductions ({published} % on B, {published_d} % on D) within ±10 %: {}. These are linear (or switched linear) force laws; none is the Table 8.1 MR damper.", matches.join("; "))
+            format!(
+                "Envelope settings that give both published comfort reductions ({published} % on B, {published_d} % on D) within ±10 %: {}. These are linear (or switched linear) force laws; none is the Table 8.1 MR damper.",
+                matches.join("; ")
+            )
         };
         sec.rich(vec![Inline::Strong("Which assumption gives the published reductions. ".into()), Inline::Text(msg.clone())]);
         ch.findings.push(msg);
@@ -924,7 +1133,11 @@ pub(crate) fn damper_readings(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, pr
         let msg = format!(
             "Across the damper readings the fuzzy controller's class-B reduction at {} m/s ranges from {lo:.1} % to {hi:.1} % (published: {published} %). {}",
             cp.speed_m_s,
-            if hits.is_empty() { "No damper reading with the thesis's controller, and none of the default envelope settings above, reproduces the published value within its 95 % interval or ±10 %; the strength study says what would.".to_owned() } else { format!("Within the 95 % interval (or ±10 %) of the published value: {}.", hits.join(", ")) }
+            if hits.is_empty() {
+                "No damper reading with the thesis's controller, and none of the default envelope settings above, reproduces the published value within its 95 % interval or ±10 %; the strength study says what would.".to_owned()
+            } else {
+                format!("Within the 95 % interval (or ±10 %) of the published value: {}.", hits.join(", "))
+            }
         );
         sec.rich(vec![Inline::Strong("Which reading gives the published number. ".into()), Inline::Text(msg.clone())]);
         ch.findings.push(msg);

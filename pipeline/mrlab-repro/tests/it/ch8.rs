@@ -35,6 +35,26 @@ fn built_in_constants_equal_the_shipped_tables() {
     let t = table("table_8_6_three_wheeler.csv");
     let v = t.num("value").unwrap();
     let w = mrlab_vehicle::three_wheeler::ThreeWheeler::table_8_6();
-    let expect = [w.m_s_kg, w.m_u_kg[0], w.m_u_kg[1], w.m_u_kg[2], w.i_roll_kg_m2, w.i_pitch_kg_m2, w.k_s_n_m[0], w.k_s_n_m[1], w.k_s_n_m[2], w.k_t_n_m[0], w.k_t_n_m[1], w.k_t_n_m[2], w.c_t_n_s_m[0], w.c_t_n_s_m[1], w.c_t_n_s_m[2], w.l_lat_m[0], w.l_lat_m[1], w.l_long_m[0], w.l_long_m[1]];
+    let expect = [
+        w.m_s_kg,
+        w.m_u_kg[0],
+        w.m_u_kg[1],
+        w.m_u_kg[2],
+        w.i_roll_kg_m2,
+        w.i_pitch_kg_m2,
+        w.k_s_n_m[0],
+        w.k_s_n_m[1],
+        w.k_s_n_m[2],
+        w.k_t_n_m[0],
+        w.k_t_n_m[1],
+        w.k_t_n_m[2],
+        w.c_t_n_s_m[0],
+        w.c_t_n_s_m[1],
+        w.c_t_n_s_m[2],
+        w.l_lat_m[0],
+        w.l_lat_m[1],
+        w.l_long_m[0],
+        w.l_long_m[1],
+    ];
     assert_eq!(v, expect.to_vec());
 }

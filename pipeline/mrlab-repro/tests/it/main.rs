@@ -1,5 +1,6 @@
 //! Chapter reproductions: determinism and the reproduced numbers against the published tables
 //! and analytic values.
+#![allow(clippy::unwrap_used)] // tests may unwrap: a panic is the failure report
 
 mod ch4;
 mod ch8;

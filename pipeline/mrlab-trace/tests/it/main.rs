@@ -1,4 +1,5 @@
 //! Recordings written by mrlab-trace, read back with rerun's own decoder.
+#![allow(clippy::unwrap_used)] // tests may unwrap: a panic is the failure report
 
 use mrlab_trace::{RrdWriter, read_summary};
 use mrlab_vehicle::trace::{Series, TraceSet};

@@ -1,10 +1,11 @@
 //! Integration tests of mrlab-vehicle against analytical solutions, the ISO standards'
 //! tables and conservation laws.
+#![allow(clippy::unwrap_used)] // tests may unwrap: a panic is the failure report
 
 mod comfort;
-mod road;
 mod common;
 mod control;
-mod quarter;
 mod montecarlo;
+mod quarter;
+mod road;
 mod three_wheeler;

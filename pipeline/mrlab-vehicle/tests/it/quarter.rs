@@ -59,11 +59,9 @@ fn white_noise_velocity_response_matches_the_lyapunov_solution() {
     let exact = linear::white_noise_rms(&CAR, q).expect("stable");
     // the slowest correlation time is ~0.4 s, so 3000 s holds ~3500 independent samples:
     // the RMS estimates scatter by ~1.2 % (1σ); ±5 % is about 4σ
-    for (name, got, want) in [
-        ("travel", r.metrics.rms_travel_m, exact.travel_m),
-        ("road holding", r.metrics.rms_road_holding_m, exact.road_holding_m),
-        ("body acceleration", r.metrics.rms_acc_m_s2, exact.body_acc_m_s2),
-    ] {
+    for (name, got, want) in
+        [("travel", r.metrics.rms_travel_m, exact.travel_m), ("road holding", r.metrics.rms_road_holding_m, exact.road_holding_m), ("body acceleration", r.metrics.rms_acc_m_s2, exact.body_acc_m_s2)]
+    {
         assert!((got / want - 1.0).abs() < 0.05, "{name}: simulated {got} vs Lyapunov {want}");
     }
 }
@@ -104,7 +102,15 @@ fn energy_balance_closes() {
     let r = quarter::simulate(&CAR, &road, &settings(ControllerKind::Passive, Integrator::Rk4, 0.0), "", &mut NullTrace).expect("runs");
     let t = &r.trace;
     let n = t.body_m.len();
-    let v = |x: &[f64], k: usize| if k == 0 { (x[1] - x[0]) / dt } else if k + 1 == n { (x[k] - x[k - 1]) / dt } else { (x[k + 1] - x[k - 1]) / (2.0 * dt) };
+    let v = |x: &[f64], k: usize| {
+        if k == 0 {
+            (x[1] - x[0]) / dt
+        } else if k + 1 == n {
+            (x[k] - x[k - 1]) / dt
+        } else {
+            (x[k + 1] - x[k - 1]) / (2.0 * dt)
+        }
+    };
     let energy = |k: usize| {
         let v1 = v(&t.body_m, k);
         let v2 = v(&t.wheel_m, k);
@@ -196,7 +202,9 @@ fn active_skyhook_matches_its_lyapunov_solution() {
     let exact = linear::white_noise_rms_sky(&CAR, s.control.c_sky, q).expect("stable");
     let passive = linear::white_noise_rms(&CAR, q).expect("stable");
     assert!(exact.body_acc_m_s2 < passive.body_acc_m_s2, "the sky damper improves comfort");
-    for (name, got, want) in [("travel", r.metrics.rms_travel_m, exact.travel_m), ("road holding", r.metrics.rms_road_holding_m, exact.road_holding_m), ("body acceleration", r.metrics.rms_acc_m_s2, exact.body_acc_m_s2)] {
+    for (name, got, want) in
+        [("travel", r.metrics.rms_travel_m, exact.travel_m), ("road holding", r.metrics.rms_road_holding_m, exact.road_holding_m), ("body acceleration", r.metrics.rms_acc_m_s2, exact.body_acc_m_s2)]
+    {
         assert!((got / want - 1.0).abs() < 0.05, "{name}: simulated {got} vs Lyapunov {want}");
     }
 }

@@ -77,10 +77,12 @@ fn correlated_tracks_keep_the_psd_and_have_the_coherence() {
         start += seg / 2;
     }
     for (lo, hi) in [(0.05, 0.15), (0.2, 0.3), (0.4, 0.6)] {
-        let ks: Vec<usize> = (1..seg / 2).filter(|&k| {
-            let n = k as f64 * fs / seg as f64;
-            n >= lo && n <= hi
-        }).collect();
+        let ks: Vec<usize> = (1..seg / 2)
+            .filter(|&k| {
+                let n = k as f64 * fs / seg as f64;
+                n >= lo && n <= hi
+            })
+            .collect();
         let num: (f64, f64) = ks.iter().fold((0.0, 0.0), |s, &k| (s.0 + sxy[k].0, s.1 + sxy[k].1));
         let den = ks.iter().map(|&k| sxx[k]).sum::<f64>() * ks.iter().map(|&k| syy[k]).sum::<f64>();
         let coh = (num.0 * num.0 + num.1 * num.1).sqrt() / den.sqrt();

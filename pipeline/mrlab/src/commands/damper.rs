@@ -4,13 +4,13 @@ use std::path::Path;
 
 use anyhow::Context as _;
 use mrlab_core::Progress as _;
+use mrlab_damper::RigRecord;
 use mrlab_damper::analysis::{AnalysisSettings, TestAnalysis};
 use mrlab_damper::identify::{Identified, IdentifySettings, cross_validate, identify_global};
 use mrlab_damper::law::fit_laws;
 use mrlab_damper::ml::{SvrSettings, train};
 use mrlab_damper::model::{CommandLaw, Layout, ModelKind};
 use mrlab_damper::saved::{Fitted, SavedModel};
-use mrlab_damper::RigRecord;
 use mrlab_ingest::select::Filter;
 use mrlab_repro::rig::{GroupKey, LoadedRecord, analyze_all, fit_per_test, groups, load_records};
 
@@ -45,7 +45,12 @@ fn fmt(v: f64, digits: usize) -> String {
 
 pub fn analyze(a: RigAnalyzeArgs, g: &mut Global) -> Result<(), Failure> {
     let recs = load(&a.inputs)?;
-    let settings = AnalysisSettings { smoothing_cutoff_factor: (a.smooth > 0.0).then_some(a.smooth), transient_cycles: a.transient_cycles, remove_force_offset: !a.keep_force_offset, ..AnalysisSettings::default() };
+    let settings = AnalysisSettings {
+        smoothing_cutoff_factor: (a.smooth > 0.0).then_some(a.smooth),
+        transient_cycles: a.transient_cycles,
+        remove_force_offset: !a.keep_force_offset,
+        ..AnalysisSettings::default()
+    };
     let refs: Vec<&RigRecord> = recs.iter().map(|r| &r.record).collect();
     let results = analyze_all(&refs, &settings);
     let mut analyses = Vec::new();
@@ -60,11 +65,14 @@ pub fn analyze(a: RigAnalyzeArgs, g: &mut Global) -> Result<(), Failure> {
     // Ceq(I) laws per amplitude and frequency, where a group has at least three commands
     let mut laws = Vec::new();
     for (label, idx) in groups(&pairs, GroupKey::Condition) {
-        let pts: Vec<(f64, f64, f64)> = idx.iter().filter_map(|&i| {
-            let an = &analyses[i].1;
-            let c = an.metric("ceq_n_s_m")?;
-            Some((an.command?, c.mean, c.sd))
-        }).collect();
+        let pts: Vec<(f64, f64, f64)> = idx
+            .iter()
+            .filter_map(|&i| {
+                let an = &analyses[i].1;
+                let c = an.metric("ceq_n_s_m")?;
+                Some((an.command?, c.mean, c.sd))
+            })
+            .collect();
         if pts.len() < 3 {
             continue;
         }
@@ -78,7 +86,8 @@ pub fn analyze(a: RigAnalyzeArgs, g: &mut Global) -> Result<(), Failure> {
         std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
         mrlab_repro::rig::write_tables(out, &tables).map_err(anyhow::Error::from)?;
         let json = serde_json::json!({"analyses": analyses.iter().map(|(_, an)| an).collect::<Vec<_>>(), "ceq_laws": laws});
-        mrlab_core::write_atomic(out.join("analysis.json"), format!("{}\n", serde_json::to_string_pretty(&json).map_err(anyhow::Error::from)?).as_bytes()).with_context(|| format!("writing {}", out.display()))?;
+        mrlab_core::write_atomic(out.join("analysis.json"), format!("{}\n", serde_json::to_string_pretty(&json).map_err(anyhow::Error::from)?).as_bytes())
+            .with_context(|| format!("writing {}", out.display()))?;
     }
     if g.json {
         print_json(&serde_json::json!({"analyses": analyses.iter().map(|(_, an)| an).collect::<Vec<_>>(), "by_test": tables.by_test_json(), "ceq_laws": laws}))?;
@@ -208,7 +217,15 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
             for (id, r) in per.iter().zip(&refs) {
                 let (_, mt) = &id.per_record[0];
                 if !g.json {
-                    println!("  {:<22} {:>8} {:>8} {:>+9.1}% {:>+9.1}%  {}", r.id, fmt(mt.nrmse, 3), fmt(mt.r2, 4), mt.energy_error_rel * 100.0, mt.peak_error_rel * 100.0, id.step_check.scheme.describe());
+                    println!(
+                        "  {:<22} {:>8} {:>8} {:>+9.1}% {:>+9.1}%  {}",
+                        r.id,
+                        fmt(mt.nrmse, 3),
+                        fmt(mt.r2, 4),
+                        mt.energy_error_rel * 100.0,
+                        mt.peak_error_rel * 100.0,
+                        id.step_check.scheme.describe()
+                    );
                     if refs.len() == 1 {
                         print_estimates(id);
                     }
@@ -305,7 +322,9 @@ pub fn predict(a: DamperPredictArgs, g: &mut Global) -> Result<(), Failure> {
         rows.push((r.id.clone(), m, warnings));
     }
     if g.json {
-        print_json(&serde_json::json!({"model": a.model, "model_name": model.model_name(), "mode": model.mode, "trained_on": model.training.iter().map(|t| &t.id).collect::<Vec<_>>(), "predictions": rows.iter().map(|(id, m, w)| serde_json::json!({"test": id, "metrics": m, "warnings": w})).collect::<Vec<_>>()}))?;
+        print_json(
+            &serde_json::json!({"model": a.model, "model_name": model.model_name(), "mode": model.mode, "trained_on": model.training.iter().map(|t| &t.id).collect::<Vec<_>>(), "predictions": rows.iter().map(|(id, m, w)| serde_json::json!({"test": id, "metrics": m, "warnings": w})).collect::<Vec<_>>()}),
+        )?;
         return Ok(());
     }
     println!("{} ({} model trained on {} tests)", a.model.display(), model.model_name(), model.training.len());

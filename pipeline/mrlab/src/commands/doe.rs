@@ -110,7 +110,13 @@ fn do_inspect(a: DoeInspectArgs, g: &mut Global) -> Result<(), Failure> {
     } else {
         println!("{} runs: {}", r.runs, r.design_type);
         for f in &r.factors {
-            println!("  {}: levels {:?}, coded {:?}{}", f.name, f.levels, f.coded.iter().map(|c| (c * 1e4).round() / 1e4).collect::<Vec<_>>(), if f.equally_spaced { "" } else { " (unequally spaced)" });
+            println!(
+                "  {}: levels {:?}, coded {:?}{}",
+                f.name,
+                f.levels,
+                f.coded.iter().map(|c| (c * 1e4).round() / 1e4).collect::<Vec<_>>(),
+                if f.equally_spaced { "" } else { " (unequally spaced)" }
+            );
         }
         if let Some(al) = r.alpha {
             println!("  alpha {al:.4}");
@@ -157,10 +163,10 @@ fn fit_or_anova(a: DoeFitArgs, g: &mut Global, with_anova: bool) -> Result<(), F
                 .collect::<Result<_, Failure>>()?,
         ),
     };
-    if let Coding::Ranges(r) = &coding {
-        if r.len() != a.factors.len() {
-            return Err(bad(format!("--coding gives {} ranges for {} factors", r.len(), a.factors.len())));
-        }
+    if let Coding::Ranges(r) = &coding
+        && r.len() != a.factors.len()
+    {
+        return Err(bad(format!("--coding gives {} ranges for {} factors", r.len(), a.factors.len())));
     }
     let spec = match a.model {
         ModelSpecArg::Linear => ModelSpec::Linear,
@@ -205,7 +211,13 @@ fn fit_or_anova(a: DoeFitArgs, g: &mut Global, with_anova: bool) -> Result<(), F
     if let Some(s) = stationary {
         println!("stationary point (model units) {:?}: {} , predicted {:.5}, eigenvalues {:?}", s.xs, s.nature, s.y_at_xs, s.eigenvalues);
     }
-    let flagged: Vec<String> = f.cases.iter().enumerate().filter(|(_, c)| c.cooks_d > 1.0 || c.ext_studentized.abs() > 3.5).map(|(i, c)| format!("run {} (R-student {:.2}, Cook's D {:.2})", i + 1, c.ext_studentized, c.cooks_d)).collect();
+    let flagged: Vec<String> = f
+        .cases
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.cooks_d > 1.0 || c.ext_studentized.abs() > 3.5)
+        .map(|(i, c)| format!("run {} (R-student {:.2}, Cook's D {:.2})", i + 1, c.ext_studentized, c.cooks_d))
+        .collect();
     if !flagged.is_empty() {
         println!("possible outliers: {}", flagged.join(", "));
     }

@@ -85,7 +85,9 @@ fn rheology(a: FitRheologyArgs, g: &mut Global) -> Result<(), Failure> {
         ResidualArg::Absolute => Residuals::Absolute,
     };
     let mut out = Vec::new();
-    let mut by_sample: BTreeMap<String, Vec<(Vec<f64>, Vec<f64>, String)>> = BTreeMap::new();
+    // (shear rates, stresses, label) of every curve of a sample
+    type Curve = (Vec<f64>, Vec<f64>, String);
+    let mut by_sample: BTreeMap<String, Vec<Curve>> = BTreeMap::new();
     mrlab_core::Progress::start(&mut g.progress, "fitting flow curves", Some(curves.len() as u64));
     for t in &curves {
         let (Some(rate), Some(tau)) = (t.column(Quantity::ShearRate), t.column(Quantity::ShearStress)) else { continue };
@@ -126,7 +128,13 @@ fn rheology(a: FitRheologyArgs, g: &mut Global) -> Result<(), Failure> {
                     Ok(gf) => {
                         if !g.json {
                             let ty: Vec<String> = gf.yield_stress.iter().zip(cs).map(|(p, c)| format!("{}: {:.3} Pa", c.2, p.value)).collect();
-                            println!("global {} fit of {sample}: shared {}; AICc {:.2}\n  yield stress: {}", m.name(), gf.shared.iter().map(|p| format!("{} = {:.5}", p.name, p.value)).collect::<Vec<_>>().join(", "), gf.gof.aicc, ty.join("; "));
+                            println!(
+                                "global {} fit of {sample}: shared {}; AICc {:.2}\n  yield stress: {}",
+                                m.name(),
+                                gf.shared.iter().map(|p| format!("{} = {:.5}", p.name, p.value)).collect::<Vec<_>>().join(", "),
+                                gf.gof.aicc,
+                                ty.join("; ")
+                            );
                         }
                         globals.push(serde_json::json!({"sample": sample, "fit": gf}));
                     }

@@ -60,10 +60,24 @@ pub fn lab(a: LabArgs, g: &mut Global) -> Result<(), Failure> {
         println!("{} files, {} tests ({} flow curves, {} current sweeps, {} rig tests) in {:.1} s", r.files.len(), r.tests.len(), r.flow_curves.len(), r.current_sweeps.len(), r.rig_tests.len(), secs);
         println!("work units: {} computed, {} reused from {}", r.reuse.computed, r.reuse.reused, a.out.join(mrlab_lab::CACHE_DIR).display());
         for gm in &r.damper_global {
-            println!("global {} model: median NRMSE {} over {} tests ({}), saved as {}", gm.model, gm.fit.nrmse.map_or("–".into(), |v| mrlab_report::fmt_sig(v, 3)), gm.training.len(), gm.how, a.out.join(&gm.model_file).display());
+            println!(
+                "global {} model: median NRMSE {} over {} tests ({}), saved as {}",
+                gm.model,
+                gm.fit.nrmse.map_or("–".into(), |v| mrlab_report::fmt_sig(v, 3)),
+                gm.training.len(),
+                gm.how,
+                a.out.join(&gm.model_file).display()
+            );
         }
         if let Some(c) = &r.comparison {
-            println!("against {}: {} tests added, {} removed, {} parameters changed beyond their uncertainty, {} rankings changed", c.baseline, c.added.len(), c.removed.len(), c.params.iter().filter(|p| p.verdict == "changed beyond its uncertainty").count(), c.rankings.len());
+            println!(
+                "against {}: {} tests added, {} removed, {} parameters changed beyond their uncertainty, {} rankings changed",
+                c.baseline,
+                c.added.len(),
+                c.removed.len(),
+                c.params.iter().filter(|p| p.verdict == "changed beyond its uncertainty").count(),
+                c.rankings.len()
+            );
         }
         for k in &r.skipped {
             eprintln!("skipped {}: {}", k.path, k.reason);
@@ -73,7 +87,15 @@ pub fn lab(a: LabArgs, g: &mut Global) -> Result<(), Failure> {
     if r.skipped.is_empty() {
         Ok(())
     } else {
-        Err(Failure { code: SKIPPED_EXIT, error: anyhow::anyhow!("{} of {} files could not be read and were skipped (listed in {}); --strict makes this an error", r.skipped.len(), r.skipped.len() + r.files.len(), out.report.display()) })
+        Err(Failure {
+            code: SKIPPED_EXIT,
+            error: anyhow::anyhow!(
+                "{} of {} files could not be read and were skipped (listed in {}); --strict makes this an error",
+                r.skipped.len(),
+                r.skipped.len() + r.files.len(),
+                out.report.display()
+            ),
+        })
     }
 }
 

@@ -6,14 +6,68 @@ use mrlab_optim::pso::{Boundary, PsoSettings, pso};
 use mrlab_optim::verify::verify_minimum;
 
 use super::Global;
-use crate::cli::{MopsoArgs, OptimizeCommand, PsoArgs};
+use crate::cli::{MopsoArgs, Nsga2Args, OptimizeCommand, PsoArgs};
 use crate::output::{BadInput, Failure, print_json};
 
 pub fn run(c: OptimizeCommand, g: &mut Global) -> Result<(), Failure> {
     match c {
         OptimizeCommand::Pso(a) => run_pso(a, g),
         OptimizeCommand::Mopso(a) => run_mopso(a, g),
+        OptimizeCommand::Nsga2(a) => run_nsga2(a, g),
     }
+}
+
+/// Hypervolume reference point of the ZDT problems (the usual (1.1, 1.1)).
+const ZDT_REF: [f64; 2] = [1.1, 1.1];
+
+fn run_nsga2(a: Nsga2Args, g: &mut Global) -> Result<(), Failure> {
+    use mrlab_optim::nsga2::{Nsga2Settings, hypervolume_2d, nsga2};
+    use mrlab_refdata::functions::{zdt_front, zdt1, zdt2, zdt3};
+    type Zdt = fn(&[f64]) -> [f64; 2];
+    let (which, f): (u8, Zdt) = match a.problem.as_str() {
+        "zdt1" => (1, zdt1),
+        "zdt2" => (2, zdt2),
+        "zdt3" => (3, zdt3),
+        p => return Err(Failure::bad_input(BadInput(format!("--problem '{p}': expected zdt1, zdt2 or zdt3")))),
+    };
+    if a.variables < 2 {
+        return Err(Failure::bad_input(BadInput("--variables: ZDT problems need at least 2".into())));
+    }
+    if a.evaluations < 2 * a.population {
+        return Err(Failure::bad_input(BadInput(format!("--evaluations {} is less than two populations of {}", a.evaluations, a.population))));
+    }
+    let b = Bounds::new(vec![0.0; a.variables], vec![1.0; a.variables]).map_err(Failure::bad_input)?;
+    let s = Nsga2Settings::with_evaluations(a.population, a.evaluations, a.seed);
+    let obj = move |x: &[f64]| f(x).to_vec();
+    let r = nsga2(&obj, None, &b, &s, &mut ()).map_err(Failure::bad_input)?;
+    let hv = |pts: &[mrlab_optim::mopso::ParetoPoint]| hypervolume_2d(&pts.iter().map(|p| p.f.clone()).collect::<Vec<_>>(), ZDT_REF);
+    let (hv_pop, hv_arch) = (hv(&r.front).map_err(Failure::bad_input)?, hv(&r.archive).map_err(Failure::bad_input)?);
+    let exact = hypervolume_2d(&zdt_front(which, 200_001).iter().map(|p| p.to_vec()).collect::<Vec<_>>(), ZDT_REF).map_err(Failure::bad_input)?;
+    if let Some(p) = &a.out {
+        let mut csv: String = (1..=a.variables).map(|k| format!("x{k},")).collect();
+        csv.push_str("f1,f2\n");
+        for q in &r.archive {
+            csv.push_str(&q.x.iter().chain(&q.f).map(|v| format!("{v}")).collect::<Vec<_>>().join(","));
+            csv.push('\n');
+        }
+        mrlab_core::write_atomic(p, csv.as_bytes()).with_context(|| format!("writing {}", p.display()))?;
+    }
+    if g.json {
+        print_json(&serde_json::json!({
+            "problem": a.problem, "variables": a.variables, "evaluations": r.evaluations, "population": a.population, "generations": s.generations, "seed": a.seed,
+            "reference_point": ZDT_REF, "hypervolume": hv_pop, "hypervolume_archive": hv_arch, "hypervolume_exact": exact,
+            "front": r.front.iter().map(|p| &p.f).collect::<Vec<_>>(), "archive": r.archive.iter().map(|p| &p.f).collect::<Vec<_>>(),
+        }))?;
+        return Ok(());
+    }
+    println!("NSGA-II on {} ({} variables): {} evaluations, population {}, {} generations, seed {}", a.problem.to_uppercase(), a.variables, r.evaluations, a.population, s.generations, a.seed);
+    println!("hypervolume (reference {ZDT_REF:?}): final population {hv_pop:.6} ({} points), all evaluated points {hv_arch:.6} ({} points); exact front {exact:.6}", r.front.len(), r.archive.len());
+    println!("  shortfall: population {:.3} %, archive {:.3} %", (exact - hv_pop) / exact * 100.0, (exact - hv_arch) / exact * 100.0);
+    println!("{:>10} {:>10}", "f1", "f2");
+    for p in &r.front {
+        println!("{:>10.5} {:>10.5}", p.f[0], p.f[1]);
+    }
+    Ok(())
 }
 
 type Objective = Box<dyn Fn(&[f64]) -> f64>;
@@ -26,17 +80,21 @@ fn objective(spec: &str) -> Result<(Objective, Vec<String>, Option<Bounds>), Fai
             "force" => "damping_force_N",
             _ => return Err(Failure::bad_input(BadInput(format!("unknown built-in objective '{spec}': expected thesis-shear or thesis-force")))),
         };
-        let t = mrlab_repro::tables::CsvTable::read(std::path::Path::new("datasets/thesis/table_4_6_regression.csv")).context("built-in objectives read datasets/thesis/ (run from the repository root)")?;
+        let t = mrlab_repro::tables::CsvTable::read(std::path::Path::new("datasets/thesis/table_4_6_regression.csv"))
+            .context("built-in objectives read datasets/thesis/ (run from the repository root)")?;
         let r = t.rows.iter().find(|r| r[0] == row).ok_or_else(|| Failure::bad_input(BadInput(format!("no row {row} in Table 4.6"))))?;
         let c: Vec<f64> = r[1..].iter().map(|s| s.parse::<f64>().unwrap_or(f64::NAN)).collect();
         let t44 = mrlab_repro::tables::CsvTable::read(std::path::Path::new("datasets/thesis/table_4_4_doe_ranges.csv")).context("reading Table 4.4")?;
         let b = Bounds::new(t44.num("lower").map_err(Failure::bad_input)?, t44.num("upper").map_err(Failure::bad_input)?).map_err(Failure::bad_input)?;
-        let f = move |x: &[f64]| c[0] + c[1] * x[0] + c[2] * x[1] + c[3] * x[2] + c[4] * x[0] * x[1] + c[5] * x[0] * x[2] + c[6] * x[1] * x[2] + c[7] * x[0] * x[0] + c[8] * x[1] * x[1] + c[9] * x[2] * x[2];
+        let f = move |x: &[f64]| {
+            c[0] + c[1] * x[0] + c[2] * x[1] + c[3] * x[2] + c[4] * x[0] * x[1] + c[5] * x[0] * x[2] + c[6] * x[1] * x[2] + c[7] * x[0] * x[0] + c[8] * x[1] * x[1] + c[9] * x[2] * x[2]
+        };
         return Ok((Box::new(f), vec!["h_mm".into(), "P_pct".into(), "C_A".into()], Some(b)));
     }
     let text = std::fs::read_to_string(spec).with_context(|| format!("reading model {spec}"))?;
     let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| Failure::bad_input(BadInput(format!("{spec}: not JSON: {e}"))))?;
-    let m: FittedModel = serde_json::from_value(v.get("model").cloned().unwrap_or(v)).map_err(|e| Failure::bad_input(BadInput(format!("{spec}: not a model written by mrlab doe fit --json / mrlab regress --json: {e}"))))?;
+    let m: FittedModel = serde_json::from_value(v.get("model").cloned().unwrap_or(v))
+        .map_err(|e| Failure::bad_input(BadInput(format!("{spec}: not a model written by mrlab doe fit --json / mrlab regress --json: {e}"))))?;
     let vars = m.variables.clone();
     Ok((Box::new(move |x: &[f64]| m.predict(x)), vars, None))
 }
@@ -68,14 +126,28 @@ fn run_pso(a: PsoArgs, g: &mut Global) -> Result<(), Failure> {
     mrlab_core::Progress::start(&mut g.progress, "PSO", Some(a.iterations as u64));
     let r = pso(&obj, &bounds, &s, &mut g.progress).map_err(Failure::bad_input)?;
     mrlab_core::Progress::finish(&mut g.progress);
-    let m = if vars.len() <= 3 { 101 } else if vars.len() <= 5 { 21 } else { 5 };
+    let m = if vars.len() <= 3 {
+        101
+    } else if vars.len() <= 5 {
+        21
+    } else {
+        5
+    };
     let v = verify_minimum(&obj, &bounds, m);
     let confirmed = (r.f - v.local_f).abs() <= 1e-6 * v.local_f.abs().max(1e-12);
     if g.json {
-        print_json(&serde_json::json!({"variables": vars, "x": r.x, "value": sign * r.f, "evaluations": r.evaluations, "verification": {"grid_points": m, "grid_x": v.grid_x, "grid_value": sign * v.grid_f, "local_x": v.local_x, "local_value": sign * v.local_f, "confirmed": confirmed}, "settings": s}))?;
+        print_json(
+            &serde_json::json!({"variables": vars, "x": r.x, "value": sign * r.f, "evaluations": r.evaluations, "verification": {"grid_points": m, "grid_x": v.grid_x, "grid_value": sign * v.grid_f, "local_x": v.local_x, "local_value": sign * v.local_f, "confirmed": confirmed}, "settings": s}),
+        )?;
     } else {
         println!("PSO optimum {}: {}", vars.iter().zip(&r.x).map(|(n, x)| format!("{n} = {x:.6}")).collect::<Vec<_>>().join(", "), format_args!("value {:.6}", sign * r.f));
-        println!("check: {m}-point grid {:.6}, Nelder-Mead {:.6} at {:?} -> {}", sign * v.grid_f, sign * v.local_f, v.local_x, if confirmed { "confirmed" } else { "PSO did NOT reach the verified optimum" });
+        println!(
+            "check: {m}-point grid {:.6}, Nelder-Mead {:.6} at {:?} -> {}",
+            sign * v.grid_f,
+            sign * v.local_f,
+            v.local_x,
+            if confirmed { "confirmed" } else { "PSO did NOT reach the verified optimum" }
+        );
     }
     Ok(())
 }
@@ -105,7 +177,9 @@ fn run_mopso(a: MopsoArgs, g: &mut Global) -> Result<(), Failure> {
         mrlab_core::write_atomic(p, csv.as_bytes()).with_context(|| format!("writing {}", p.display()))?;
     }
     if g.json {
-        print_json(&serde_json::json!({"variables": vars, "front": front.iter().map(|q| serde_json::json!({"x": q.x, "f": [sign * q.f[0], sign * q.f[1]]})).collect::<Vec<_>>(), "compromise": ci, "knee": ki}))?;
+        print_json(
+            &serde_json::json!({"variables": vars, "front": front.iter().map(|q| serde_json::json!({"x": q.x, "f": [sign * q.f[0], sign * q.f[1]]})).collect::<Vec<_>>(), "compromise": ci, "knee": ki}),
+        )?;
     } else {
         println!("{} Pareto points", front.len());
         for (name, i) in [("compromise", ci), ("knee", ki)] {

@@ -12,7 +12,8 @@ pub fn run(a: RegressArgs, g: &mut Global) -> Result<(), Failure> {
     let vars: Vec<String> = t.names.iter().filter(|n| **n != a.response).cloned().collect();
     let mut terms = parse_terms(&a.terms, &vars).map_err(Failure::bad_input)?;
     let used: Vec<usize> = (0..vars.len()).filter(|i| terms.iter().any(|t| matches!(t, Term::Monomial(f) if f.iter().any(|x| x.0 == *i)))).collect();
-    let cols: Vec<Vec<f64>> = vars.iter().enumerate().map(|(i, n)| if used.contains(&i) { t.column(&a.input, n) } else { Ok(vec![0.0; t.cells.len()]) }).collect::<Result<_, _>>().map_err(Failure::bad_input)?;
+    let cols: Vec<Vec<f64>> =
+        vars.iter().enumerate().map(|(i, n)| if used.contains(&i) { t.column(&a.input, n) } else { Ok(vec![0.0; t.cells.len()]) }).collect::<Result<_, _>>().map_err(Failure::bad_input)?;
     let rows: Vec<Vec<f64>> = (0..t.cells.len()).map(|r| cols.iter().map(|c| c[r]).collect()).collect();
     if !a.no_intercept {
         terms.insert(0, Term::Intercept);
@@ -25,7 +26,9 @@ pub fn run(a: RegressArgs, g: &mut Global) -> Result<(), Failure> {
     let f = fit(&x, &y, &terms, &ranges, &cn, 0.95).map_err(Failure::bad_input)?;
     if g.json {
         let model = FittedModel::from_fit(&a.response, &vars, &vec![(0.0, 1.0); vars.len()], &f, transform);
-        print_json(&serde_json::json!({"response": a.response, "transform": transform, "coefficients": f.coefficients, "r2": f.r2, "adj_r2": f.adj_r2, "pred_r2": f.pred_r2(), "std_dev": f.std_dev(), "df_resid": f.df_resid, "cases": f.cases, "model": model}))?;
+        print_json(
+            &serde_json::json!({"response": a.response, "transform": transform, "coefficients": f.coefficients, "r2": f.r2, "adj_r2": f.adj_r2, "pred_r2": f.pred_r2(), "std_dev": f.std_dev(), "df_resid": f.df_resid, "cases": f.cases, "model": model}),
+        )?;
         return Ok(());
     }
     if y_raw.len() != rows.len() {

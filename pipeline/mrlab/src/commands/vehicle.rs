@@ -30,7 +30,7 @@ pub fn road(c: RoadCommand, g: &mut Global) -> Result<(), Failure> {
 
 fn road_generate(a: RoadGenerateArgs, g: &mut Global) -> Result<(), Failure> {
     let class = RoadClass::parse(&a.class)?;
-    if !(a.length > 0.0 && a.length.is_finite()) || !(a.speed > 0.0) || !(a.dx > 0.0) || !(a.dt > 0.0) {
+    if !(a.length > 0.0 && a.length.is_finite() && a.speed > 0.0 && a.dx > 0.0 && a.dt > 0.0) {
         return Err(bad("--length, --speed, --dx and --dt must be positive"));
     }
     if a.length / a.dx.min(a.speed * a.dt) > 5e7 {
@@ -66,7 +66,16 @@ fn road_generate(a: RoadGenerateArgs, g: &mut Global) -> Result<(), Failure> {
         print_json(&res)?;
     } else {
         for s in &summary {
-            println!("class {} track {}: {} samples, RMS {:.2} mm, Welch Gd(n0) {:.1}e-6 m³ (class {:.0}e-6), slope {:.2}", class.letter(), s["track"].as_str().unwrap_or(""), s["samples"], s["rms_m"].as_f64().unwrap_or(f64::NAN) * 1e3, s["gd_n0_estimated_m3"].as_f64().unwrap_or(f64::NAN) * 1e6, class.gd_n0() * 1e6, s["psd_slope"].as_f64().unwrap_or(f64::NAN));
+            println!(
+                "class {} track {}: {} samples, RMS {:.2} mm, Welch Gd(n0) {:.1}e-6 m³ (class {:.0}e-6), slope {:.2}",
+                class.letter(),
+                s["track"].as_str().unwrap_or(""),
+                s["samples"],
+                s["rms_m"].as_f64().unwrap_or(f64::NAN) * 1e3,
+                s["gd_n0_estimated_m3"].as_f64().unwrap_or(f64::NAN) * 1e6,
+                class.gd_n0() * 1e6,
+                s["psd_slope"].as_f64().unwrap_or(f64::NAN)
+            );
         }
         if let Some(o) = &a.out {
             println!("wrote {}", o.display());
@@ -106,9 +115,7 @@ fn controllers(list: &[String]) -> Result<Vec<ControllerKind>, Failure> {
     if list.iter().any(|s| s == "all") {
         return Ok(ControllerKind::ALL.to_vec());
     }
-    list.iter()
-        .map(|s| ControllerKind::parse(s.trim()).ok_or_else(|| bad(format!("unknown controller '{s}': expected one of {} or all", ControllerKind::ALL.map(|k| k.name()).join(", ")))))
-        .collect()
+    list.iter().map(|s| ControllerKind::parse(s.trim()).ok_or_else(|| bad(format!("unknown controller '{s}': expected one of {} or all", ControllerKind::ALL.map(|k| k.name()).join(", "))))).collect()
 }
 
 struct Setup {
@@ -150,7 +157,9 @@ fn setup(a: &SimulateArgs) -> Result<Setup, Failure> {
                 let label = format!("{} ({})", id.model.name(), path.display());
                 DamperModel::Fitted(Box::new(FittedDamper::new(*id, saved.command_range, 1.0, a.tau, label).map_err(|e| bad(format!("{}: {e}", path.display())))?))
             }
-            mrlab_damper::saved::Fitted::Svr(_) => return Err(bad(format!("{}: a support-vector model has no states to simulate in a vehicle; save a parametric model (spencer, bouc-wen, ...)", path.display()))),
+            mrlab_damper::saved::Fitted::Svr(_) => {
+                return Err(bad(format!("{}: a support-vector model has no states to simulate in a vehicle; save a parametric model (spencer, bouc-wen, ...)", path.display())));
+            }
         }
     } else {
         let mut b = thesis::bingham(c, a.stroke_frequency);
@@ -193,7 +202,13 @@ fn measured_road(a: &SimulateArgs, three: bool, speed: f64) -> Result<Option<(St
     let (name, profiles): (String, Vec<Profile>) = if let Some(p) = &a.road_csv {
         let cols = road::read_profile_csv(p)?;
         let prof: Vec<Profile> = cols.into_iter().map(|(_, p)| road::detrended(&p)).collect();
-        let prof = if three && prof.len() >= 3 { prof[..3].to_vec() } else if three { vec![prof[0].clone(); 3] } else { vec![prof[0].clone()] };
+        let prof = if three && prof.len() >= 3 {
+            prof[..3].to_vec()
+        } else if three {
+            vec![prof[0].clone(); 3]
+        } else {
+            vec![prof[0].clone()]
+        };
         (path_segment(&p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()), prof)
     } else if let Some(p) = &a.road_crg {
         let crg = road::read_crg(p)?;
@@ -245,7 +260,14 @@ fn run_sim(a: SimulateArgs, three: bool, g: &mut Global) -> Result<(), Failure> 
         if a.rrd.is_some() {
             return Err(bad("--rrd records single runs; drop it for sweeps"));
         }
-        let shard = a.shard.as_deref().map(Shard::parse).transpose()?.unwrap_or(Shard::ALL);
+        let shard = match a.shard.as_deref() {
+            Some("slurm") => {
+                let var = |n: &str| std::env::var(n).ok();
+                Shard::from_slurm(var("SLURM_ARRAY_TASK_ID").as_deref(), var("SLURM_ARRAY_TASK_MIN").as_deref(), var("SLURM_ARRAY_TASK_COUNT").as_deref())?
+            }
+            Some(s) => Shard::parse(s)?,
+            None => Shard::ALL,
+        };
         let spec = sweep_spec(&a, &s, three);
         let n_jobs = spec.jobs().iter().filter(|j| j.index % shard.count == shard.index - 1).count();
         if n_jobs == 0 {
@@ -290,7 +312,12 @@ fn run_sim(a: SimulateArgs, three: bool, g: &mut Global) -> Result<(), Failure> 
         };
         let vehicle = if three { "three_wheeler" } else { "quarter_car" };
         let entity = format!("{vehicle}/{road_name}/{}", k.name());
-        let m = if three { serde_json::to_value(three_wheeler::simulate(&tw, &road, &rs, &entity, obs)?.metrics) } else { serde_json::to_value(quarter::simulate(&car, &road, &rs, &entity, obs)?.metrics) }.context("serialising metrics")?;
+        let m = if three {
+            serde_json::to_value(three_wheeler::simulate(&tw, &road, &rs, &entity, obs)?.metrics)
+        } else {
+            serde_json::to_value(quarter::simulate(&car, &road, &rs, &entity, obs)?.metrics)
+        }
+        .context("serialising metrics")?;
         results.push(serde_json::json!({"controller": k.name(), "entity": entity, "metrics": m}));
     }
     if let Some(w) = writer {
@@ -305,7 +332,15 @@ fn run_sim(a: SimulateArgs, three: bool, g: &mut Global) -> Result<(), Failure> 
         for r in &results {
             let m = if three { &r["metrics"]["ride"] } else { &r["metrics"] };
             let f = |k: &str| m[k].as_f64().unwrap_or(f64::NAN);
-            println!("{:<16} {:>12.4} {:>12.4} {:>14.3} {:>14.3} {:>10.2}", r["controller"].as_str().unwrap_or(""), f("rms_acc_m_s2"), f("aw_rms_m_s2"), f("rms_travel_m") * 1e3, f("rms_road_holding_m") * 1e3, f("acc_peak_hz"));
+            println!(
+                "{:<16} {:>12.4} {:>12.4} {:>14.3} {:>14.3} {:>10.2}",
+                r["controller"].as_str().unwrap_or(""),
+                f("rms_acc_m_s2"),
+                f("aw_rms_m_s2"),
+                f("rms_travel_m") * 1e3,
+                f("rms_road_holding_m") * 1e3,
+                f("acc_peak_hz")
+            );
         }
         if let Some(p) = &a.rrd {
             println!("traces: {} (open with `mrlab view {}`)", p.display(), p.display());
@@ -318,12 +353,22 @@ fn report_sweep(r: &SweepResult, file: Option<&std::path::Path>, g: &mut Global)
     let reference = if r.spec.controllers.contains(&ControllerKind::Passive) { ControllerKind::Passive } else { r.spec.controllers[0] };
     let sums = montecarlo::summarize(r, reference);
     if g.json {
-        print_json(&serde_json::json!({"complete": r.is_complete(), "shards": r.shards, "shard_count": r.shard_count, "records": r.records.len(), "reference": reference.name(), "file": file, "summary": sums}))?;
+        print_json(
+            &serde_json::json!({"complete": r.is_complete(), "shards": r.shards, "shard_count": r.shard_count, "records": r.records.len(), "reference": reference.name(), "file": file, "summary": sums}),
+        )?;
     } else {
         println!("{} records from shard(s) {:?} of {}{}", r.records.len(), r.shards, r.shard_count, if r.is_complete() { "" } else { " (incomplete: merge the other shards for the full sweep)" });
         println!("{:<6} {:>6} {:<16} {:>20} {:>22} {:>20}", "class", "speed", "controller", "RMS acc [m/s²]", "acc. red. vs ref [%]", "road-hold. red. [%]");
         for s in &sums {
-            println!("{:<6} {:>6} {:<16} {:>20} {:>22} {:>20}", s.class.letter(), s.speed_m_s, s.controller.name(), pm(s.rms_acc.mean, s.rms_acc.ci95, 4), pm(s.acc_reduction_pct.mean, s.acc_reduction_pct.ci95, 1), pm(s.holding_reduction_pct.mean, s.holding_reduction_pct.ci95, 1));
+            println!(
+                "{:<6} {:>6} {:<16} {:>20} {:>22} {:>20}",
+                s.class.letter(),
+                s.speed_m_s,
+                s.controller.name(),
+                pm(s.rms_acc.mean, s.rms_acc.ci95, 4),
+                pm(s.acc_reduction_pct.mean, s.acc_reduction_pct.ci95, 1),
+                pm(s.holding_reduction_pct.mean, s.holding_reduction_pct.ci95, 1)
+            );
         }
     }
     Ok(())
@@ -338,7 +383,8 @@ fn merge(a: MergeArgs, g: &mut Global) -> Result<(), Failure> {
     let mut parts = Vec::new();
     for p in &a.parts {
         let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display())).map_err(Failure::bad_input)?;
-        let r: SweepResult = serde_json::from_str(&text).map_err(|e| bad(format!("{}: not a sweep result written by `mrlab simulate ... --out` (line {}, column {}: {e})", p.display(), e.line(), e.column())))?;
+        let r: SweepResult =
+            serde_json::from_str(&text).map_err(|e| bad(format!("{}: not a sweep result written by `mrlab simulate ... --out` (line {}, column {}: {e})", p.display(), e.line(), e.column())))?;
         parts.push(r);
     }
     let m = montecarlo::merge(&parts)?;
