@@ -42,7 +42,60 @@ fn index_renders_in_headless_chromium_without_network() {
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     for page in ["index.html", "ch4.html", "ch5.html", "ch8.html"] {
         render_without_network(&browser, t.path(), page);
+        for width in [1400, 800] {
+            let clipped = layout_overflows(&browser, t.path(), page, width);
+            assert!(clipped.is_empty(), "{page} at {width} px: {} elements need horizontal scrolling or clip their text:\n{}", clipped.len(), clipped.join("\n"));
+        }
     }
+    // every figure is also a PNG file, named in its caption
+    let ch4 = std::fs::read_to_string(t.path().join("ch4.html")).unwrap();
+    let files: Vec<&str> = ch4.match_indices("[File: figures/ch4/").map(|(i, _)| &ch4[i + 7..ch4[i..].find(".png]").map_or(i + 7, |e| i + e + 4)]).collect();
+    assert!(files.len() >= 5, "{files:?}");
+    for f in files {
+        let png = std::fs::read(t.path().join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        assert!(png.starts_with(b"\x89PNG"), "{f}");
+    }
+}
+
+/// Lays the page out at `width` px in headless Chromium and lists the elements whose content is
+/// wider than their box: the page itself, a table wider than its container, or a cell whose
+/// text is clipped (scrollWidth > clientWidth). The probe runs on a copy of the page with a
+/// script added (the page's own CSP allows none).
+fn layout_overflows(browser: &std::path::Path, dir: &std::path::Path, page: &str, width: u32) -> Vec<String> {
+    const PROBE: &str = r#"<script>addEventListener('load',()=>{const bad=[];const de=document.documentElement;
+if(de.scrollWidth>de.clientWidth+1)bad.push('page '+de.scrollWidth+' > '+de.clientWidth);
+document.querySelectorAll('table').forEach((t,i)=>{const cap=t.caption?t.caption.textContent.slice(0,70):'table '+i;
+const w=t.parentElement.clientWidth;const r=t.getBoundingClientRect().width;if(t.scrollWidth>t.clientWidth+1||r>w+1)bad.push('table "'+cap+'": '+Math.round(r)+' px in '+w+' px');});
+document.querySelectorAll('td,th').forEach(c=>{if(c.scrollWidth>c.clientWidth+1)bad.push('cell "'+c.textContent.slice(0,50)+'": '+c.scrollWidth+' > '+c.clientWidth);});
+const p=document.createElement('pre');p.id='overflow-probe';p.textContent=JSON.stringify(bad);document.body.appendChild(p);});</script>"#;
+    let html = std::fs::read_to_string(dir.join(page)).unwrap();
+    let csp_start = html.find("<meta http-equiv=\"Content-Security-Policy\"").expect("CSP meta");
+    let csp_end = csp_start + html[csp_start..].find('>').unwrap() + 1;
+    let probed = format!("{}{}", &html[..csp_start], &html[csp_end..]).replace("</body>", &format!("{PROBE}</body>"));
+    let copy = dir.join(format!("probe-{width}-{page}"));
+    std::fs::write(&copy, probed).unwrap();
+    let out = Command::new(browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--hide-scrollbars",
+            &format!("--user-data-dir={}", dir.join(format!("profile-probe-{width}")).display()),
+            &format!("--window-size={width},1000"),
+            "--virtual-time-budget=5000",
+            "--dump-dom",
+            &format!("file://{}", copy.display()),
+        ])
+        .output()
+        .expect("run chromium --dump-dom");
+    let dom = String::from_utf8_lossy(&out.stdout);
+    let start = dom.find("<pre id=\"overflow-probe\">").unwrap_or_else(|| panic!("{page}: the layout probe did not run: {}", String::from_utf8_lossy(&out.stderr)));
+    let body = &dom[start + "<pre id=\"overflow-probe\">".len()..];
+    let json = &body[..body.find("</pre>").unwrap()];
+    let json = json.replace("&quot;", "\"").replace("&gt;", ">").replace("&lt;", "<").replace("&amp;", "&");
+    serde_json::from_str::<Vec<String>>(&json).unwrap_or_else(|e| panic!("{page}: probe output {json}: {e}"))
 }
 
 fn render_without_network(browser: &std::path::Path, dir: &std::path::Path, page: &str) {

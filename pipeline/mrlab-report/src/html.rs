@@ -86,28 +86,51 @@ pub struct Cell {
     pub text: String,
     /// Optional CSS class (`num`, `good`, `bad`, `warn`).
     pub class: Option<&'static str>,
+    /// Full value shown on hover when the text is an abbreviation (hashes).
+    pub title: Option<String>,
+    /// A relative link appended to the text: (link text, href).
+    pub link: Option<(String, String)>,
+    /// Long text folded into a `<details>` element after its first words.
+    pub fold: bool,
 }
 
 impl Cell {
     /// A text cell.
     pub fn text(s: impl Into<String>) -> Self {
-        Self { text: s.into(), class: None }
+        Self { text: s.into(), class: None, title: None, link: None, fold: false }
     }
     /// A right-aligned numeric cell with 5 significant digits.
     pub fn num(v: f64) -> Self {
-        Self { text: fmt_num(v), class: Some("num") }
+        Self { text: fmt_num(v), class: Some("num"), title: None, link: None, fold: false }
     }
     /// A right-aligned integer cell.
     pub fn int(v: usize) -> Self {
-        Self { text: v.to_string(), class: Some("num") }
+        Self { text: v.to_string(), class: Some("num"), title: None, link: None, fold: false }
     }
     /// A numeric cell with `sig` significant digits.
     pub fn sig(v: f64, sig: usize) -> Self {
-        Self { text: fmt_sig(v, sig), class: Some("num") }
+        Self { text: fmt_sig(v, sig), class: Some("num"), title: None, link: None, fold: false }
+    }
+    /// A SHA-256 (or any long identifier) abbreviated to its first 12 characters, the full value
+    /// in the cell's title (hover, copy from the page source) so tables stay narrow.
+    pub fn hash(full: &str) -> Self {
+        let short: String = full.chars().take(12).collect();
+        let text = if short.len() < full.len() { format!("{short}…") } else { short };
+        Self { text, class: Some("hash"), title: Some(full.to_owned()), link: None, fold: false }
+    }
+    /// Long explanatory text: beyond about 110 characters it folds into a `<details>` element
+    /// (the first words stay visible), so the column does not crowd out the numbers.
+    pub fn long(s: impl Into<String>) -> Self {
+        Self { fold: true, ..Self::text(s) }
+    }
+    /// Appends a relative link (`ch4.html#row`) after the text.
+    pub fn with_link(mut self, text: impl Into<String>, href: impl Into<String>) -> Self {
+        self.link = Some((text.into(), href.into()));
+        self
     }
     /// A cell with a CSS class.
     pub fn class(s: impl Into<String>, class: &'static str) -> Self {
-        Self { text: s.into(), class: Some(class) }
+        Self { text: s.into(), class: Some(class), title: None, link: None, fold: false }
     }
 }
 
@@ -261,12 +284,14 @@ const CSS: &str = r#"
 main{max-width:1100px;margin:0 auto;padding:24px 28px 64px}header h1{margin:0 0 4px;font-size:1.8rem}header p{margin:0;color:var(--muted)}
 nav.toc{background:var(--bg2);border:1px solid var(--line);border-radius:6px;padding:10px 16px;margin:18px 0}nav.toc ol{margin:4px 0;padding-left:22px}
 a{color:var(--accent)}h2{border-bottom:1px solid var(--line);padding-bottom:4px;margin-top:40px}
-table{border-collapse:collapse;margin:10px 0 18px;font-size:.9rem;width:auto;max-width:100%;display:block;overflow-x:auto}
+table{border-collapse:collapse;margin:10px 0 18px;font-size:.9rem;max-width:100%}
 caption{caption-side:top;text-align:left;font-weight:600;padding:4px 0;color:var(--muted)}
-th,td{border:1px solid var(--line);padding:4px 8px;vertical-align:top}th{background:var(--bg2);text-align:left}
-td.num{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}
+th,td{border:1px solid var(--line);padding:4px 8px;vertical-align:top;overflow-wrap:anywhere}th{background:var(--bg2);text-align:left;font-size:.85em}
+td.num{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap;overflow-wrap:normal}td.hash{font-family:ui-monospace,"DejaVu Sans Mono",monospace;font-size:.8rem;white-space:nowrap}
+@media (max-width:900px){main{padding:16px 12px 48px}table{font-size:.78rem}th,td{padding:3px 4px}td.num{white-space:normal}}
 td.good,span.good{color:var(--good);font-weight:600}td.bad,span.bad{color:var(--bad);font-weight:600}td.warn,span.warn{color:var(--warn);font-weight:600}td.muted{color:var(--muted)}
 td.consistent,span.consistent{color:#3b5b92;font-weight:600}td.verified,span.verified{color:#5a5f66;font-weight:600}td.inconclusive,span.inconclusive{color:#8a4f9e;font-weight:600}
+td.good,td.bad,td.warn,td.consistent,td.verified,td.inconclusive,td.muted{overflow-wrap:normal}details summary{cursor:pointer}
 .eq{font-family:"DejaVu Serif",Georgia,serif;font-size:1.05rem;background:var(--bg2);border-left:3px solid var(--accent);padding:8px 14px;margin:10px 0;display:flex;justify-content:space-between;gap:16px;overflow-x:auto}
 .eq .lab{color:var(--muted)}figure{margin:14px 0}figure img{max-width:100%;border:1px solid var(--line)}figcaption{color:var(--muted);font-size:.9rem}
 .note{background:#fff8e6;border:1px solid #f0d9a0;border-radius:6px;padding:8px 14px;margin:12px 0}
@@ -293,6 +318,30 @@ fn render_inline(out: &mut String, pieces: &[Inline]) {
     }
 }
 
+/// Where a long text folds: the last word boundary before 110 characters (none when the text is
+/// shorter than 140 characters: folding it would save nothing).
+fn fold_point(text: &str) -> Option<usize> {
+    if text.chars().count() < 140 {
+        return None;
+    }
+    let limit = text.char_indices().nth(110).map_or(text.len(), |(i, _)| i);
+    text[..limit].rfind(' ').filter(|&k| k > 40)
+}
+
+/// A number that rounds to zero is printed without a sign: `-0.0 %` and `+0.0 %` become `0.0 %`.
+fn unsigned_zero(text: &str) -> std::borrow::Cow<'_, str> {
+    let rest = text.strip_prefix('-').or_else(|| text.strip_prefix('−')).or_else(|| text.strip_prefix('+'));
+    if let Some(r) = rest {
+        let num_end = r.find(|c: char| !(c.is_ascii_digit() || c == '.')).unwrap_or(r.len());
+        let (num, tail) = r.split_at(num_end);
+        let zero = !num.is_empty() && num.starts_with('0') && num.chars().all(|c| c == '0' || c == '.');
+        if zero && (tail.is_empty() || tail.starts_with(' ')) {
+            return std::borrow::Cow::Owned(format!("{num}{tail}"));
+        }
+    }
+    std::borrow::Cow::Borrowed(text)
+}
+
 fn render_table(out: &mut String, t: &Table) {
     match &t.id {
         Some(id) => {
@@ -311,14 +360,28 @@ fn render_table(out: &mut String, t: &Table) {
     for r in &t.rows {
         out.push_str("<tr>");
         for c in r {
-            match c.class {
-                Some(cl) => {
-                    let _ = write!(out, "<td class=\"{cl}\">{}</td>", escape(&c.text));
+            out.push_str("<td");
+            if let Some(cl) = c.class {
+                let _ = write!(out, " class=\"{cl}\"");
+            }
+            if let Some(t) = &c.title {
+                let _ = write!(out, " title=\"{}\"", escape(t));
+            }
+            out.push('>');
+            let text = unsigned_zero(&c.text);
+            match fold_point(&text).filter(|_| c.fold) {
+                Some(k) => {
+                    let _ = write!(out, "<details><summary>{} …</summary>{}</details>", escape(&text[..k]), escape(text[k..].trim_start()));
                 }
-                None => {
-                    let _ = write!(out, "<td>{}</td>", escape(&c.text));
+                None => out.push_str(&escape(&text)),
+            }
+            if let Some((text, href)) = &c.link {
+                // relative links only (anchors and sibling pages): no network fetches
+                if !href.contains(':') && !href.starts_with("//") {
+                    let _ = write!(out, " <a href=\"{}\">{}</a>", escape(href), escape(text));
                 }
             }
+            out.push_str("</td>");
         }
         out.push_str("</tr>");
     }
@@ -326,6 +389,24 @@ fn render_table(out: &mut String, t: &Table) {
 }
 
 impl Page {
+    /// Every figure as a PNG file under `dir` (relative to the page, e.g. `figures/ch4`), named
+    /// by its anchor id; each caption then names its file. Returns (relative path, PNG bytes) in
+    /// page order for the caller to write.
+    pub fn export_figures(&mut self, dir: &str) -> Vec<(String, Vec<u8>)> {
+        let mut out = Vec::new();
+        for s in &mut self.sections {
+            for b in &mut s.blocks {
+                if let Block::Figure { png, caption, id } = b {
+                    let name: String = id.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.' { c } else { '_' }).collect();
+                    let rel = format!("{dir}/{name}.png");
+                    caption.push_str(&format!(" [File: {rel}]"));
+                    out.push((rel, png.clone()));
+                }
+            }
+        }
+        out
+    }
+
     /// Renders the page as a complete HTML document (deterministic).
     pub fn render(&self) -> String {
         let mut o = String::with_capacity(1 << 20);
@@ -393,9 +474,9 @@ impl Page {
         o.push_str("<footer id=\"provenance\"><h3>Provenance</h3>");
         let _ = write!(o, "<p>mrlab {} · git commit <code>{}</code></p>", escape(&self.run.mrlab_version), escape(&self.run.git_commit));
         if !self.datasets.is_empty() {
-            let mut t = Table::new("Datasets used", &["id", "file", "sha256"]);
+            let mut t = Table::new("Datasets used (full sha256 on hover, and in results/chN.json)", &["id", "file", "sha256"]);
             for d in &self.datasets {
-                t.row(vec![Cell::text(&d.id), Cell::text(&d.path), Cell::text(&d.sha256)]);
+                t.row(vec![Cell::text(&d.id), Cell::text(&d.path), Cell::hash(&d.sha256)]);
             }
             render_table(o, &t);
         }
@@ -423,7 +504,7 @@ pub fn claims_table(caption: &str, rows: &[ResultRow]) -> Table {
             r.reproduced.map_or_else(|| Cell::class("–", "muted"), |v| Cell::class(with_unit(&fmt_sig(v, 4), &r.unit), "num")),
             r.deviation_rel.map_or_else(|| Cell::class("–", "muted"), |d| Cell::class(format!("{:+.1} %", d * 100.0), "num")),
             Cell::class(vtext, vclass),
-            Cell::text(&r.reason),
+            Cell::long(&r.reason),
         ]);
     }
     t
@@ -438,6 +519,8 @@ pub fn verdict_legend() -> Block {
 pub(crate) fn with_unit(value: &str, unit: &str) -> String {
     match unit.trim() {
         "" | "-" | "1" => value.to_owned(),
+        // a unit with a scale factor (`10⁻⁶ m³`): `16 × 10⁻⁶ m³`
+        u if u.starts_with(|c: char| c.is_ascii_digit()) => format!("{value} × {u}"),
         u => format!("{value} {u}"),
     }
 }

@@ -86,7 +86,7 @@ pub fn index_page(claims: &[Claim], chapters: &BTreeMap<u32, ChapterResults>, da
             r.reproduced.map_or_else(|| Cell::class("–", "muted"), |v| Cell::class(with_unit(&fmt_sig(v, 4), &r.unit), "num")),
             r.deviation_rel.map_or_else(|| Cell::class("–", "muted"), |d| Cell::class(format!("{:+.1} %", d * 100.0), "num")),
             Cell::class(label, cl),
-            Cell::text(if r.link.is_empty() { r.reason.clone() } else { format!("{} [details: {}]", r.reason, r.link) }),
+            if r.link.is_empty() { Cell::long(&r.reason) } else { Cell::long(&r.reason).with_link("details", &r.link) },
         ]);
     }
     board.table(t);

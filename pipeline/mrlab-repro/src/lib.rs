@@ -81,7 +81,12 @@ pub fn write_chapter(ctx: &Context, chapter: u32, out: &ChapterOutput) -> Result
         mrlab_core::write_atomic(ctx.out_dir.join(rel), bytes)?;
     }
     mrlab_core::write_atomic(ctx.out_dir.join("results").join(format!("ch{chapter}.json")), out.results.to_json().as_bytes())?;
-    mrlab_core::write_atomic(ctx.out_dir.join(format!("ch{chapter}.html")), out.page.render().as_bytes())?;
+    // every figure also as a PNG file a user can take into a paper; captions name the file
+    let mut page = out.page.clone();
+    for (rel, png) in page.export_figures(&format!("figures/ch{chapter}")) {
+        mrlab_core::write_atomic(ctx.out_dir.join(rel), &png)?;
+    }
+    mrlab_core::write_atomic(ctx.out_dir.join(format!("ch{chapter}.html")), page.render().as_bytes())?;
     Ok(())
 }
 

@@ -448,11 +448,11 @@ fn anova_cells(ch: &mut Ch4<'_>, sec: &mut Section, prefix: &str, table: &str, r
             format!("{how}; tolerance 1 % for the printed precision of the inputs"),
             "anova",
         );
-        t.row(vec![Cell::text(src), Cell::num(*ss), Cell::sig(r.ss, 5), Cell::num(r.df), Cell::num(*f), Cell::sig(r.f, 6), Cell::sig(r.p, 3)]);
+        t.row(vec![Cell::text(src), Cell::num(*ss), Cell::sig(r.ss, 5), df_cell(r.df), Cell::num(*f), Cell::sig(r.f, 6), Cell::sig(r.p, 3)]);
     }
     for extra in ["Residual", "Cor Total"] {
         if let Some(r) = a.row(extra) {
-            t.row(vec![Cell::text(extra), Cell::text("–"), Cell::sig(r.ss, 5), Cell::num(r.df), Cell::text("–"), Cell::text("–"), Cell::text("–")]);
+            t.row(vec![Cell::text(extra), Cell::text("–"), Cell::sig(r.ss, 5), df_cell(r.df), Cell::text("–"), Cell::text("–"), Cell::text("–")]);
         }
     }
     sec.table(t);
@@ -552,4 +552,9 @@ fn surfaces(ch: &mut Ch4<'_>, d: &Design, t46: &CsvTable) -> Result<()> {
     }
     ch.sections.push(sec);
     Ok(())
+}
+
+/// Degrees of freedom are counts: printed as integers.
+fn df_cell(df: f64) -> Cell {
+    if df.is_finite() && df >= 0.0 && (df - df.round()).abs() < 1e-9 { Cell::int(df.round() as usize) } else { Cell::num(df) }
 }

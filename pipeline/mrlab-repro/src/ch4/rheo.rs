@@ -93,7 +93,7 @@ pub(super) fn reconstructed(ch: &mut Ch4<'_>) -> Result<()> {
                 &id,
                 "Table 4.5",
                 &format!("a{k}, {}", label(pr)),
-                "Pa/A^k",
+                &coef_unit(k),
                 &label(pr),
                 &format!("{}", pr.a[k]),
                 p.value,
@@ -334,4 +334,14 @@ pub(super) fn not_reproducible(ch: &mut Ch4<'_>) {
         vec![Inline::Text("Figure 4.3 (a flow curve at 1 A and the MRD flux density against current) has no published data either; the MRD calibration B(I) is needed to express the yield stress against flux density.".into())],
     ]));
     ch.sections.push(sec);
+}
+
+/// The unit of the coefficient a_k of τ(I) = Σ a_k I^k: Pa, Pa/A, Pa/A², ...
+fn coef_unit(k: usize) -> String {
+    const SUP: [&str; 10] = ["⁰", "¹", "²", "³", "⁴", "⁵", "⁶", "⁷", "⁸", "⁹"];
+    match k {
+        0 => "Pa".into(),
+        1 => "Pa/A".into(),
+        _ => format!("Pa/A{}", k.to_string().chars().map(|c| SUP[c.to_digit(10).unwrap_or(0) as usize]).collect::<String>()),
+    }
 }

@@ -218,7 +218,7 @@ pub(crate) fn roads(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> Result<()
     sec.para("Its spatial PSD is G_d(n0) n0²/(n00² + n²), i.e. the ISO line for n ≫ n00. The three-wheeler needs three tracks, so mrlab also builds roads in space by harmonic superposition (amplitude √(2 G_d(n_k) Δn), random phase, inverse FFT) with the coherence exp(−ρ n Δy) between tracks and the wheelbase delay (l3 + l4)/u for the rear wheels. The table checks every class of Table 8.2 by Welch estimation of generated roads (4 km, 5 cm spacing; fit of log G_d against log n over 0.05-2 cycles/m).");
     let mut t = Table::new(
         "Table 8.2 classes: printed G_d(n0) vs the level and slope estimated from generated roads",
-        &["class", "printed G_d(n0) (1e-6 m³)", "harmonic road: G_d(n0)", "slope", "eq. 8.4 road at 20 m/s: G_d(n0)", "slope"],
+        &["class", "printed G_d(n0) (10⁻⁶ m³)", "harmonic road: G_d(n0)", "slope", "eq. 8.4 road at 20 m/s: G_d(n0)", "slope"],
     );
     for (k, (class, gq)) in inp.classes.iter().enumerate() {
         let h = road::harmonic(*class, 4096.0, 0.05, road::N00, 8.0, 500 + k as u64);
@@ -238,7 +238,7 @@ pub(crate) fn roads(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> Result<()
             &format!("t8.2.gd.{c}.harmonic"),
             "Table 8.2",
             "G_d(n0) of a generated harmonic road",
-            "1e-6 m³",
+            "10⁻⁶ m³",
             &format!("class {c}"),
             &format!("{}", gq * 1e6),
             gh * 1e6,
@@ -246,7 +246,7 @@ pub(crate) fn roads(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> Result<()
             "mrlab's road generator returns the PSD level it was given (a self-check): Welch estimate of a 4 km generated road, fitted over 0.05-2 cycles/m; ±10 % covers the estimator's scatter",
             "roads",
         );
-        ch.cell_as(mrlab_core::results::Agreement::Verified, &format!("t8.2.gd.{c}.eq84"), "Table 8.2", "G_d(n0) of the eq. 8.4 road", "1e-6 m³", &format!("class {c}, 20 m/s"), &format!("{}", gq * 1e6), gf * 1e6, 0.10, "mrlab's eq. 8.4 road returns the PSD level it was given (a self-check): Welch estimate of 200 s of the exact discretisation, converted to spatial frequency; ±10 % covers the estimator's scatter", "roads");
+        ch.cell_as(mrlab_core::results::Agreement::Verified, &format!("t8.2.gd.{c}.eq84"), "Table 8.2", "G_d(n0) of the eq. 8.4 road", "10⁻⁶ m³", &format!("class {c}, 20 m/s"), &format!("{}", gq * 1e6), gf * 1e6, 0.10, "mrlab's eq. 8.4 road returns the PSD level it was given (a self-check): Welch estimate of 200 s of the exact discretisation, converted to spatial frequency; ±10 % covers the estimator's scatter", "roads");
     }
     sec.table(t);
     // Figure 8.2
