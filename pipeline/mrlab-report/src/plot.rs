@@ -24,6 +24,13 @@ fn ensure_font() {
     });
 }
 
+/// Font sizes in pixels. Every size is even: plotters' ab_glyph backend places each glyph at
+/// `trunc(size / 2 + glyph top)`, and with an odd size the half pixel truncates towards zero,
+/// down for tall glyphs and up for short ones, so a decimal point or a minus sign sat one pixel
+/// above the digits' baseline (`0·5`). A test renders "0.5" and checks the baselines.
+const TICK_PX: u32 = 14;
+const AXIS_PX: u32 = 16;
+
 /// Palette (colour-blind friendly, Okabe-Ito).
 pub const PALETTE: [RGBColor; 8] =
     [RGBColor(0, 114, 178), RGBColor(213, 94, 0), RGBColor(0, 158, 115), RGBColor(204, 121, 167), RGBColor(230, 159, 0), RGBColor(86, 180, 233), RGBColor(120, 120, 120), RGBColor(0, 0, 0)];
@@ -94,7 +101,21 @@ pub struct XyPlot {
 
 /// Axis tick text with at most 4 significant digits (log axes produce values such as
 /// 9.9999999e-5 for 1e-4).
+/// A tick label on a linear axis spanning `span`: a tick within rounding error of zero is `0`
+/// (the tick generator's `-1.11e-16`); a log axis passes a span of 0.
+fn tick_label_on(v: f64, span: f64) -> String {
+    if span > 0.0 && v.abs() <= span * 1e-9 {
+        return "0".into();
+    }
+    tick_label(v)
+}
+
 fn tick_label(v: f64) -> String {
+    // a typographic minus (U+2212), not a hyphen
+    tick_label_ascii(v).replace('-', "−")
+}
+
+fn tick_label_ascii(v: f64) -> String {
     if v == 0.0 || !v.is_finite() {
         return format!("{v}");
     }
@@ -186,10 +207,10 @@ impl XyPlot {
         {
             let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
             let r = match (self.log_x, self.log_y) {
-                (false, false) => self.draw(&root, x0..x1, y0..y1),
-                (true, false) => self.draw(&root, (x0..x1).log_scale(), y0..y1),
-                (false, true) => self.draw(&root, x0..x1, (y0..y1).log_scale()),
-                (true, true) => self.draw(&root, (x0..x1).log_scale(), (y0..y1).log_scale()),
+                (false, false) => self.draw(&root, x0..x1, y0..y1, (x1 - x0, y1 - y0)),
+                (true, false) => self.draw(&root, (x0..x1).log_scale(), y0..y1, (0.0, y1 - y0)),
+                (false, true) => self.draw(&root, x0..x1, (y0..y1).log_scale(), (x1 - x0, 0.0)),
+                (true, true) => self.draw(&root, (x0..x1).log_scale(), (y0..y1).log_scale(), (0.0, 0.0)),
             };
             r.map_err(|e| ReportError::Plot { figure: self.title.clone(), message: e })?;
             root.present().map_err(|e| ReportError::Plot { figure: self.title.clone(), message: e.to_string() })?;
@@ -197,7 +218,7 @@ impl XyPlot {
         encode_png(&buf, w, h, &self.title)
     }
 
-    fn draw<XR, YR>(&self, root: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>, xr: XR, yr: YR) -> std::result::Result<(), String>
+    fn draw<XR, YR>(&self, root: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>, xr: XR, yr: YR, spans: (f64, f64)) -> std::result::Result<(), String>
     where
         XR: AsRangedCoord<Value = f64>,
         YR: AsRangedCoord<Value = f64>,
@@ -210,11 +231,11 @@ impl XyPlot {
             .configure_mesh()
             .x_desc(self.x_label.as_str())
             .y_desc(self.y_label.as_str())
-            .label_style(("sans-serif", 13))
-            .axis_desc_style(("sans-serif", 15))
+            .label_style(("sans-serif", TICK_PX))
+            .axis_desc_style(("sans-serif", AXIS_PX))
             .light_line_style(RGBColor(235, 235, 235))
-            .x_label_formatter(&|v| tick_label(*v))
-            .y_label_formatter(&|v| tick_label(*v))
+            .x_label_formatter(&|v| tick_label_on(*v, spans.0))
+            .y_label_formatter(&|v| tick_label_on(*v, spans.1))
             .draw()
             .map_err(|x| e(&x))?;
         let mut any_legend = false;
@@ -254,7 +275,7 @@ impl XyPlot {
             chart
                 .configure_series_labels()
                 .position(SeriesLabelPosition::UpperLeft)
-                .label_font(("sans-serif", 13))
+                .label_font(("sans-serif", TICK_PX))
                 .background_style(WHITE.mix(0.85))
                 .border_style(RGBColor(200, 200, 200))
                 .draw()
@@ -320,7 +341,7 @@ impl Heatmap {
             let (main, bar) = root.split_horizontally(700);
             let e = |x: &dyn std::fmt::Display| fail(x.to_string());
             let mut chart = ChartBuilder::on(&main)
-                .caption(&self.title, ("sans-serif", 19))
+                .caption(&self.title, ("sans-serif", 18))
                 .margin(12)
                 .x_label_area_size(42)
                 .y_label_area_size(64)
@@ -331,8 +352,8 @@ impl Heatmap {
                 .disable_mesh()
                 .x_desc(self.x_label.as_str())
                 .y_desc(self.y_label.as_str())
-                .label_style(("sans-serif", 13))
-                .axis_desc_style(("sans-serif", 15))
+                .label_style(("sans-serif", TICK_PX))
+                .axis_desc_style(("sans-serif", AXIS_PX))
                 .draw()
                 .map_err(|x| e(&x))?;
             // cells centred on grid nodes
@@ -358,7 +379,7 @@ impl Heatmap {
             chart.draw_series(self.overlay.iter().map(|&p| Circle::new(p, 4, RED.filled()))).map_err(|x| e(&x))?;
             // colour bar
             let mut cb = ChartBuilder::on(&bar).margin_top(40).margin_bottom(54).margin_right(8).y_label_area_size(56).build_cartesian_2d(0.0..1.0, zmin..zmin + zspan).map_err(|x| e(&x))?;
-            cb.configure_mesh().disable_mesh().disable_x_axis().y_desc(self.z_label.as_str()).label_style(("sans-serif", 12)).axis_desc_style(("sans-serif", 13)).draw().map_err(|x| e(&x))?;
+            cb.configure_mesh().disable_mesh().disable_x_axis().y_desc(self.z_label.as_str()).label_style(("sans-serif", 12)).axis_desc_style(("sans-serif", TICK_PX)).draw().map_err(|x| e(&x))?;
             let steps = 64;
             cb.draw_series((0..steps).map(|s| {
                 let a = zmin + zspan * s as f64 / steps as f64;
@@ -441,6 +462,29 @@ mod tests {
         assert!(caption_dark > 50, "caption text was drawn ({caption_dark} dark pixels)");
     }
 
+    /// The lowest row with ink of `text` drawn at `px` pixels.
+    fn bottom_row(text: &str, px: u32) -> usize {
+        ensure_font();
+        let (w, h) = (120u32, 60u32);
+        let mut buf = vec![255u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            root.draw_text(text, &("sans-serif", px).into_font().color(&BLACK), (10, 20)).expect("text");
+            root.present().expect("present");
+        }
+        (0..h as usize).rev().find(|&y| (0..w as usize).any(|x| buf[(y * w as usize + x) * 3] < 128)).expect("ink")
+    }
+
+    #[test]
+    fn a_decimal_point_sits_on_the_baseline() {
+        // the bottom of '.' is the baseline; '1' (no overshoot in DejaVu Sans) ends there too
+        for px in [TICK_PX, AXIS_PX, 12, 18, 20] {
+            assert_eq!(bottom_row(".", px), bottom_row("1", px), "at {px} px");
+        }
+        // the odd size the figures used before shows the defect this guards against
+        assert_ne!(bottom_row(".", 13), bottom_row("1", 13), "13 px no longer misplaces the point: the guard may be dropped");
+    }
+
     #[test]
     fn marching_squares_finds_circle() {
         let xs: Vec<f64> = (0..41).map(|i| -1.0 + i as f64 * 0.05).collect();
@@ -458,17 +502,27 @@ mod tests {
 
 #[cfg(test)]
 mod tick_tests {
-    use super::tick_label;
+    use super::{tick_label, tick_label_on};
 
     #[test]
     fn ticks_are_rounded() {
-        assert_eq!(tick_label(9.9999999e-5), "1e-4");
-        assert_eq!(tick_label(1e-7), "1e-7");
-        assert_eq!(tick_label(2.5e-6), "2.5e-6");
+        assert_eq!(tick_label(9.9999999e-5), "1e−4");
+        assert_eq!(tick_label(1e-7), "1e−7");
+        assert_eq!(tick_label(2.5e-6), "2.5e−6");
         assert_eq!(tick_label(0.1), "0.1");
         assert_eq!(tick_label(0.0099999), "0.01");
         assert_eq!(tick_label(1500.0), "1500");
-        assert_eq!(tick_label(-0.25), "-0.25");
+        assert_eq!(tick_label(-0.25), "−0.25");
+        assert_eq!(tick_label(-2.5e-6), "−2.5e−6");
         assert_eq!(tick_label(35.0), "35");
+    }
+
+    #[test]
+    fn a_zero_tick_reads_zero() {
+        // the ch8 force-velocity axis: a tick generated at -1.11e-16 on a span of 0.6 m/s
+        assert_eq!(tick_label_on(-1.11e-16, 0.6), "0");
+        assert_eq!(tick_label_on(0.2, 0.6), "0.2");
+        // a log axis (span 0) keeps tiny values
+        assert_eq!(tick_label_on(1e-16, 0.0), "1e−16");
     }
 }

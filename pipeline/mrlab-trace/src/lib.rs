@@ -3,8 +3,9 @@
 //! [`RrdWriter`] is a [`TraceObserver`]: pass it to a simulator and every finished run is
 //! written to the recording as scalar time series (`send_columns`, one chunk per series, on a
 //! `time` duration timeline) under `<vehicle>/<road>/<controller>/<group>/<quantity>`, with the
-//! unit in each series' name. [`RrdWriter::finish`] adds a blueprint (one tab per run, one
-//! time-series plot per group) and moves the finished file into place atomically.
+//! unit in each series' name. [`RrdWriter::finish`] adds a blueprint (one tab per run, named
+//! after the run; one time-series plot per group and unit, see [`views_of`]), names the
+//! recording after its file, and moves the finished file into place atomically.
 //! [`read_summary`] decodes a recording with rerun's own decoder and lists entity paths and
 //! sample counts.
 //!
@@ -53,6 +54,34 @@ pub struct RecordingSummary {
     pub messages: usize,
 }
 
+/// One plot of a run's tab: the series of one group that share one unit.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ViewSpec {
+    /// Plot title, `group [unit]`.
+    pub name: String,
+    /// Entity path the view is rooted at (`<run>/<group>`).
+    pub origin: String,
+    /// Entity paths shown.
+    pub paths: Vec<String>,
+}
+
+/// The plots of one run: one per (group, unit), in logging order, so no plot mixes units (an
+/// acceleration in m/s² beside a displacement in m would flatten one of them; a current in A
+/// beside a force in N likewise).
+pub fn views_of(entity: &str, series: &[(String, String)]) -> Vec<ViewSpec> {
+    let mut views: Vec<ViewSpec> = Vec::new();
+    for (name, unit) in series {
+        let group = name.rsplit_once('/').map_or("", |(g, _)| g);
+        let title = if group.is_empty() { format!("{entity} [{unit}]") } else { format!("{group} [{unit}]") };
+        let path = format!("{entity}/{name}");
+        match views.iter_mut().find(|v| v.name == title) {
+            Some(v) => v.paths.push(path),
+            None => views.push(ViewSpec { name: title, origin: format!("{entity}/{group}").trim_end_matches('/').to_owned(), paths: vec![path] }),
+        }
+    }
+    views
+}
+
 #[cfg(feature = "rerun")]
 mod imp {
     use super::*;
@@ -63,8 +92,8 @@ mod imp {
         rec: Option<rerun::RecordingStream>,
         tmp: PathBuf,
         dest: PathBuf,
-        /// Run entity → plot groups, in logging order.
-        layout: Vec<(String, Vec<String>)>,
+        /// Run entity → its plots (one per group and unit), in logging order.
+        layout: Vec<(String, Vec<ViewSpec>)>,
         error: Option<TraceError>,
         decimate: usize,
     }
@@ -81,6 +110,7 @@ mod imp {
             let app = rerun::ApplicationId::try_new(application_id).map_err(|e| TraceError::Write { path: dest.display().to_string(), message: e.to_string() })?;
             let rec = rerun::RecordingStreamBuilder::new(app)
                 .recording_id(format!("{application_id}-{name}"))
+                .recording_name(name.trim_end_matches(".rrd"))
                 .save(&tmp)
                 .map_err(|e| TraceError::Write { path: dest.display().to_string(), message: e.to_string() })?;
             Ok(Self { rec: Some(rec), tmp, dest: dest.to_path_buf(), layout: Vec::new(), error: None, decimate: decimate.max(1) })
@@ -94,7 +124,6 @@ mod imp {
             let Some(rec) = &self.rec else { return Err(TraceError::Write { path: self.dest.display().to_string(), message: "recording already finished".into() }) };
             let t = trace.decimated(self.decimate);
             let werr = |e: &dyn std::fmt::Display| TraceError::Write { path: self.dest.display().to_string(), message: e.to_string() };
-            let mut groups: Vec<String> = Vec::new();
             for s in &t.series {
                 let path = format!("{}/{}", t.entity, s.name);
                 let times = rerun::TimeColumn::new_duration_secs("time", (0..s.values.len()).map(|k| t.t0_s + t.dt_s * k as f64));
@@ -102,12 +131,9 @@ mod imp {
                 rec.send_columns(path.as_str(), [times], cols).map_err(|e| werr(&e))?;
                 let label = format!("{} [{}]", s.name.rsplit('/').next().unwrap_or(&s.name), s.unit);
                 rec.log_static(path.as_str(), &rerun::SeriesLines::new().with_names([label])).map_err(|e| werr(&e))?;
-                let group = s.name.rsplit_once('/').map_or(String::new(), |(g, _)| g.to_owned());
-                if !groups.contains(&group) {
-                    groups.push(group);
-                }
             }
-            self.layout.push((t.entity.clone(), groups));
+            let series: Vec<(String, String)> = t.series.iter().map(|s| (s.name.clone(), s.unit.to_owned())).collect();
+            self.layout.push((t.entity.clone(), views_of(&t.entity, &series)));
             Ok(())
         }
 
@@ -125,12 +151,11 @@ mod imp {
             let tabs: Vec<ContainerLike> = self
                 .layout
                 .iter()
-                .map(|(entity, groups)| {
-                    let views: Vec<ContainerLike> = groups
-                        .iter()
-                        .map(|g| TimeSeriesView::new(if g.is_empty() { entity.clone() } else { g.clone() }).with_origin(format!("{entity}/{g}").trim_end_matches('/').to_owned()).into())
-                        .collect();
-                    Grid::new(views).into()
+                .map(|(entity, specs)| {
+                    let views: Vec<ContainerLike> =
+                        specs.iter().map(|v| TimeSeriesView::new(v.name.clone()).with_origin(v.origin.clone()).with_contents(v.paths.iter().map(|p| format!("+ /{p}"))).into()).collect();
+                    // the tab is named after its run: vehicle / road / controller
+                    Grid::new(views).with_name(entity.clone()).into()
                 })
                 .collect();
             Blueprint::new(Tabs::new(tabs)).send(&rec, BlueprintActivation::default()).map_err(|e| werr(&e))?;
@@ -236,4 +261,20 @@ impl TraceObserver for RrdWriter {}
 #[cfg(not(feature = "rerun"))]
 pub fn read_summary(_path: &Path) -> Result<RecordingSummary> {
     Err(TraceError::Unsupported)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::views_of;
+
+    #[test]
+    fn every_plot_holds_one_unit() {
+        let s = |n: &str, u: &str| (n.to_owned(), u.to_owned());
+        let series = [s("body/acc", "m/s²"), s("body/disp", "m"), s("damper/force", "N"), s("damper/current", "A"), s("body/vel", "m/s"), s("body/acc_weighted", "m/s²")];
+        let v = views_of("quarter_car/B_25ms/fuzzy", &series);
+        let names: Vec<&str> = v.iter().map(|x| x.name.as_str()).collect();
+        assert_eq!(names, ["body [m/s²]", "body [m]", "damper [N]", "damper [A]", "body [m/s]"]);
+        assert_eq!(v[0].paths, ["quarter_car/B_25ms/fuzzy/body/acc", "quarter_car/B_25ms/fuzzy/body/acc_weighted"]);
+        assert_eq!(v[0].origin, "quarter_car/B_25ms/fuzzy/body");
+    }
 }
