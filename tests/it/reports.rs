@@ -185,6 +185,9 @@ fn render_without_network(browser: &std::path::Path, dir: &std::path::Path, page
     let requests = hits.lock().unwrap().clone();
     let page_requests: Vec<&String> = requests
         .iter()
+        // a connection that sends no request line within 2 s fetched nothing (Chromium opens
+        // speculative connections to the proxy); every fetch starts with `METHOD target`
+        .filter(|l| !l.trim().is_empty())
         .filter(|l| {
             let target = l.split_whitespace().nth(1).unwrap_or("");
             let host = target.trim_start_matches("http://").trim_start_matches("https://").split(['/', ':']).next().unwrap_or("");

@@ -199,7 +199,7 @@ impl Quantity {
             Self::FluxDensity
         } else if has("field strength") || has("feldstärke") || has("champ magnétique") {
             Self::FieldStrength
-        } else if has("current") || has("strom") || has("courant") {
+        } else if has("current") || has("strom") || has("courant") || has("corriente") || has("corrente") {
             Self::Current
         } else if has("voltage") || has("spannung") {
             Self::Voltage

@@ -102,3 +102,21 @@ fn a_french_laos_export_reads_as_an_amplitude_sweep() {
     assert_eq!(f.warnings.len(), 1);
     assert!(f.warnings[0].contains("128 rows without a point number"), "{:?}", f.warnings);
 }
+
+#[test]
+fn spanish_and_italian_exports_read_as_current_sweeps() {
+    // reproduced from the locales' labels (no genuine export is public): `Intervalo y puntos de
+    // datos` / `Intervallo e punti dati`, `Velocidad de cizalla` / `Velocità di taglio`,
+    // `Esfuerzo cortante` / `Sforzo di taglio`, `Corriente` / `Corrente`, decimal commas
+    for f in ["rheocompass_es_utf16.txt", "rheocompass_it_utf8.txt"] {
+        let p = crate::root().join("tests/corpus/good").join(f);
+        let parsed = mrlab_ingest::parse_file(&p, None, None, None).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(parsed.format, Format::Rheocompass, "{f}");
+        let t = &parsed.tests[0];
+        assert_eq!((t.kind, t.n_rows()), (mrlab_ingest::TestKind::CurrentSweep, 6), "{f}");
+        assert_eq!(t.column(Quantity::Current).expect("current").values, vec![0.0, 0.2, 0.4, 0.6, 0.8, 1.0], "{f}");
+        assert_eq!(t.column(Quantity::ShearStress).expect("stress").values[1], 698.658, "{f}");
+        assert_eq!(t.column(Quantity::ShearRate).expect("rate").values[0], 1.0, "{f}");
+        assert_eq!(t.conditions.volume_fraction, Some(0.35), "{f}");
+    }
+}
