@@ -243,6 +243,28 @@ fn start(model: FlowModel, g: &[f64], t: &[f64]) -> Vec<f64> {
     }
 }
 
+/// The points of a measured curve a fit with these residuals can use: finite rate and stress,
+/// and a positive stress for relative residuals (readings below the torque resolution come out
+/// zero or negative).
+pub fn usable_points(rate: &[f64], stress: &[f64], residuals: Residuals) -> (Vec<f64>, Vec<f64>) {
+    rate.iter().zip(stress).filter(|(g, t)| g.is_finite() && t.is_finite() && (residuals == Residuals::Absolute || **t > 0.0)).map(|(g, t)| (*g, *t)).unzip()
+}
+
+/// Fits each model to one curve and ranks the fits by AICc (best first); models whose fit
+/// fails are returned with their error. `base` gives the residuals and the rate window.
+pub fn fit_ranked(rate: &[f64], stress: &[f64], models: &[FlowModel], base: &FlowFitSettings) -> (Vec<FlowFit>, Vec<(FlowModel, FitError)>) {
+    let mut fits = Vec::new();
+    let mut failed = Vec::new();
+    for &m in models {
+        match fit_flow_curve(rate, stress, &FlowFitSettings { model: m, ..*base }) {
+            Ok(f) => fits.push(f),
+            Err(e) => failed.push((m, e)),
+        }
+    }
+    fits.sort_by(|a, b| a.gof.aicc.total_cmp(&b.gof.aicc));
+    (fits, failed)
+}
+
 /// Fits a flow curve.
 ///
 /// # Errors

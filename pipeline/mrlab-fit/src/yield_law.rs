@@ -31,6 +31,10 @@ pub enum YieldLaw {
 }
 
 impl YieldLaw {
+    /// The laws a current sweep is ranked among: the thesis's polynomials (eq. 4.3, 4th and 3rd
+    /// order) and the saturating laws a real fluid follows.
+    pub const CURRENT_SWEEP: [Self; 4] = [Self::Polynomial(4), Self::Polynomial(3), Self::Tanh, Self::TanhLinear];
+
     /// Display name.
     pub fn name(self) -> String {
         match self {

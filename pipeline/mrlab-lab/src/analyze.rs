@@ -9,7 +9,7 @@ use mrlab_damper::identify::{Identified, cross_validate, identify, identify_glob
 use mrlab_damper::law::fit_laws;
 use mrlab_damper::model::Layout;
 use mrlab_damper::saved::{Fitted, SavedModel};
-use mrlab_fit::rheology::{FlowFitSettings, FlowModel, GlobalFlowFit, fit_flow_curve, fit_global};
+use mrlab_fit::rheology::{FlowFitSettings, FlowModel, GlobalFlowFit, Residuals, fit_global, fit_ranked, usable_points};
 use mrlab_fit::stats::akaike_weights;
 use mrlab_fit::yield_law::{YieldLaw, select_by_aicc};
 use mrlab_ingest::{Conditions, ParsedFile, Quantity, Test, TestKind};
@@ -238,7 +238,7 @@ pub(crate) fn analyze(s: &LabSettings, files: &[ParsedFile], cache: &mut Cache, 
 
 fn flow_points(t: &Test) -> Option<(Vec<f64>, Vec<f64>)> {
     let (rate, tau) = (t.column(Quantity::ShearRate)?, t.column(Quantity::ShearStress)?);
-    let (g, ta): (Vec<f64>, Vec<f64>) = rate.values.iter().zip(&tau.values).filter(|(g, t)| g.is_finite() && t.is_finite() && **g > 0.0 && **t > 0.0).map(|(g, t)| (*g, *t)).unzip();
+    let (g, ta) = usable_points(&rate.values, &tau.values, Residuals::Relative);
     (g.len() >= 3).then_some((g, ta))
 }
 
@@ -248,31 +248,24 @@ fn group_of(t: &Test, source: &str) -> String {
 
 fn flow_curve(t: &Test, source: &str, key: String) -> Option<FlowCurve> {
     let (g, ta) = flow_points(t)?;
-    let mut fits = Vec::new();
-    let mut failed = Vec::new();
-    let mut best: Option<(f64, mrlab_fit::rheology::FlowFit)> = None;
-    for m in FlowModel::ALL {
-        match fit_flow_curve(&g, &ta, &FlowFitSettings::new(m)) {
-            Ok(f) => {
-                if best.as_ref().is_none_or(|b| f.gof.aicc < b.0) {
-                    best = Some((f.gof.aicc, f.clone()));
-                }
-                fits.push(ModelResult {
-                    model: m.name().to_owned(),
-                    params: f.params.iter().map(|p| est(&p.name, &p.unit, p.value, p.std_error, p.ci95)).collect(),
-                    n: f.gof.n,
-                    rmse: opt(f.gof.rmse),
-                    r2: opt(f.gof.r2),
-                    aicc: opt(f.gof.aicc),
-                    weight: None,
-                    nrmse: None,
-                });
-            }
-            Err(e) => failed.push(format!("{} fit failed: {e}", m.name())),
-        }
-    }
+    let (ranked, errors) = fit_ranked(&g, &ta, &FlowModel::ALL, &FlowFitSettings::new(FlowModel::Bingham));
+    let failed: Vec<String> = errors.iter().map(|(m, e)| format!("{} fit failed: {e}", m.name())).collect();
+    let fits: Vec<ModelResult> = ranked
+        .iter()
+        .map(|f| ModelResult {
+            model: f.settings.model.name().to_owned(),
+            params: f.params.iter().map(|p| est(&p.name, &p.unit, p.value, p.std_error, p.ci95)).collect(),
+            n: f.gof.n,
+            rmse: opt(f.gof.rmse),
+            r2: opt(f.gof.r2),
+            aicc: opt(f.gof.aicc),
+            weight: None,
+            nrmse: None,
+        })
+        .collect();
+    let best = ranked.first();
     let (lo, hi) = g.iter().fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(*v), b.max(*v)));
-    let best_curve = best.map(|(_, f)| log_grid(lo, hi, 40).into_iter().map(|x| (x, f.predict(x))).collect()).unwrap_or_default();
+    let best_curve = best.map(|f| log_grid(lo, hi, 40).into_iter().map(|x| (x, f.predict(x))).collect()).unwrap_or_default();
     Some(FlowCurve {
         test: t.id.clone(),
         key,
@@ -294,7 +287,7 @@ fn current_sweep(t: &Test, source: &str, key: String) -> Option<CurrentSweep> {
     if x.len() < 5 {
         return None;
     }
-    let ranked = select_by_aicc(&x, &y, &[YieldLaw::Polynomial(4), YieldLaw::Polynomial(3), YieldLaw::Tanh, YieldLaw::TanhLinear]);
+    let ranked = select_by_aicc(&x, &y, &YieldLaw::CURRENT_SWEEP);
     let fits = ranked
         .iter()
         .map(|(f, w)| ModelResult {

@@ -66,7 +66,7 @@ pub(super) fn reconstructed(ch: &mut Ch4<'_>) -> Result<()> {
         let Some(pr) = printed.iter().find(|r| r.sample_pct == pct && r.gap_mm == gap_mm) else { continue };
         let i = t.column(Quantity::Current).map(|c| c.values.clone()).unwrap_or_default();
         let tau = t.column(Quantity::ShearStress).map(|c| c.values.clone()).unwrap_or_default();
-        let ranked = select_by_aicc(&i, &tau, &[YieldLaw::Polynomial(4), YieldLaw::Polynomial(3), YieldLaw::Tanh, YieldLaw::TanhLinear]);
+        let ranked = select_by_aicc(&i, &tau, &YieldLaw::CURRENT_SWEEP);
         let Some(poly) = ranked.iter().find(|r| r.0.law == YieldLaw::Polynomial(4)).map(|r| r.0.clone()) else { continue };
         let tanh = ranked.iter().find(|r| r.0.law == YieldLaw::TanhLinear).map(|r| r.0.clone()).unwrap_or_else(|| poly.clone());
         let best = &ranked[0];

@@ -2,7 +2,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use anyhow::Context as _;
-use mrlab_fit::rheology::{FlowFitSettings, FlowModel, Residuals, fit_flow_curve, fit_global};
+use mrlab_fit::rheology::{FlowFitSettings, FlowModel, Residuals, fit_global, fit_ranked, usable_points};
 use mrlab_fit::yield_law::{YieldLaw, select_by_aicc};
 use mrlab_ingest::select::{Filter, Subject};
 use mrlab_ingest::{DatasetIndex, Manifest, Quantity, Test, TestKind};
@@ -91,18 +91,11 @@ fn rheology(a: FitRheologyArgs, g: &mut Global) -> Result<(), Failure> {
     mrlab_core::Progress::start(&mut g.progress, "fitting flow curves", Some(curves.len() as u64));
     for t in &curves {
         let (Some(rate), Some(tau)) = (t.column(Quantity::ShearRate), t.column(Quantity::ShearStress)) else { continue };
-        let keep: Vec<usize> = (0..rate.values.len()).filter(|&i| residuals == Residuals::Absolute || tau.values[i] > 0.0).collect();
-        let gr: Vec<f64> = keep.iter().map(|&i| rate.values[i]).collect();
-        let ta: Vec<f64> = keep.iter().map(|&i| tau.values[i]).collect();
-        let mut fits = Vec::new();
-        for &m in &models {
-            let s = FlowFitSettings { model: m, residuals, rate_window: (a.rate_min, a.rate_max) };
-            match fit_flow_curve(&gr, &ta, &s) {
-                Ok(f) => fits.push(f),
-                Err(e) => mrlab_core::Progress::warn(&mut g.progress, mrlab_core::Warning { stage: "fit".into(), message: format!("{}: {} fit failed: {e}", label(t), m.name()) }),
-            }
+        let (gr, ta) = usable_points(&rate.values, &tau.values, residuals);
+        let (fits, failed) = fit_ranked(&gr, &ta, &models, &FlowFitSettings { model: FlowModel::Bingham, residuals, rate_window: (a.rate_min, a.rate_max) });
+        for (m, e) in failed {
+            mrlab_core::Progress::warn(&mut g.progress, mrlab_core::Warning { stage: "fit".into(), message: format!("{}: {} fit failed: {e}", label(t), m.name()) });
         }
-        fits.sort_by(|x, y| x.gof.aicc.total_cmp(&y.gof.aicc));
         by_sample.entry(t.conditions.sample.clone().unwrap_or_else(|| t.id.clone())).or_default().push((gr, ta, label(t)));
         out.push(serde_json::json!({"test": t.id, "label": label(t), "conditions": t.conditions, "fits": fits}));
         if !g.json {
@@ -158,7 +151,7 @@ fn yield_current(a: FitYieldArgs, g: &mut Global) -> Result<(), Failure> {
     let mut out = Vec::new();
     for t in sweeps {
         let (Some(i), Some(tau)) = (t.column(Quantity::Current), t.column(Quantity::ShearStress)) else { continue };
-        let ranked = select_by_aicc(&i.values, &tau.values, &[YieldLaw::Polynomial(4), YieldLaw::Polynomial(3), YieldLaw::Tanh, YieldLaw::TanhLinear]);
+        let ranked = select_by_aicc(&i.values, &tau.values, &YieldLaw::CURRENT_SWEEP);
         if !g.json {
             println!("{}", label(t));
             for (f, w) in &ranked {
