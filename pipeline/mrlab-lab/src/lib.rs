@@ -41,6 +41,11 @@ pub const MODELS_DIR: &str = "models";
 /// The cache of units of work.
 pub const CACHE_DIR: &str = "cache";
 
+/// Part of every cache key: bump it when a fit, a filter or a cached result type changes, so an
+/// output folder written by an older build recomputes instead of reusing stale units (the crate
+/// version alone does not change between development builds).
+const CACHE_SCHEMA: u32 = 2;
+
 /// Extensions that are documentation or settings, never data.
 const IGNORED_EXT: [&str; 9] = ["toml", "md", "pdf", "png", "jpg", "jpeg", "json", "html", "rrd"];
 
@@ -121,7 +126,7 @@ impl LabSettings {
     /// (mrlab version, identification settings, cross-validation grouping). Which models run is
     /// not part of it: each cache key names its model, so adding a model reuses the others.
     pub fn fingerprint(&self) -> String {
-        let text = format!("mrlab {} | cv by {:?} | {:?}", env!("CARGO_PKG_VERSION"), self.cv_key, self.identify);
+        let text = format!("mrlab {} | cache {CACHE_SCHEMA} | cv by {:?} | {:?}", env!("CARGO_PKG_VERSION"), self.cv_key, self.identify);
         mrlab_core::sha256_hex(text.as_bytes())[..16].to_owned()
     }
 }
