@@ -91,5 +91,9 @@ mc = rust.get("mc_1000x2_10s")
 if mc:
     print(f"Monte Carlo, 1000 realisations x (passive, fuzzy) x 10 s at 1 kHz: 1 thread {mc['median_s']:.2f} s, 2 threads {mc['median_2_threads_s']:.2f} s, scaling {mc['scaling_1_to_2']:.2f}x on {mc['cores']} cores")
     res["monte_carlo"] = mc
+fs = rust.get("flow_sweep_75x5")
+if fs:
+    print(f"chapter 7 gap-flow sweep, 75 cases (3 dampers x 0.1-0.5 A x 1-3 Hz) x 5 cycles x 400 samples: {fs['median_s']:.2f} s (the thesis's 3-D CFD: hours per case)")
+    res["flow_sweep"] = fs
 json.dump(res, open(sys.argv[3], "w"), indent=1)
 PY

@@ -5,6 +5,7 @@ mod analysis;
 mod cli;
 mod corpus;
 mod damper;
+mod flow;
 mod hardening;
 mod lab;
 mod real_data;

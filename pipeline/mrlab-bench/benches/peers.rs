@@ -230,4 +230,22 @@ fn vehicle(root: &std::path::Path) {
         "{}",
         serde_json::json!({"case": "mc_1000x2_10s", "median_s": t[0], "median_2_threads_s": t[1], "scaling_1_to_2": t[0] / t[1], "cores": std::thread::available_parallelism().map_or(1, |n| n.get())})
     );
+    // --- chapter 7: the full 0.1-0.5 A x 1-3 Hz sweep of the three damper types (75 cases,
+    // 5 cycles of 400 samples each, exact gap-flow solution at every sample)
+    let dampers: Vec<_> = mrlab_flow::damper::Mode::ALL.iter().map(|&m| mrlab_flow::config::preset(m).expect("preset")).collect();
+    let settings = mrlab_flow::damper::SimSettings { cycles: 5, steps_per_cycle: 400 };
+    let mut energy = 0.0;
+    let med = time(0, 3, || {
+        let mut e = 0.0;
+        for d in &dampers {
+            for i in [0.1, 0.2, 0.3, 0.4, 0.5] {
+                for f in [1.0, 1.5, 2.0, 2.5, 3.0] {
+                    let s = d.simulate(&mrlab_flow::damper::Excitation { amplitude_m: 0.01, frequency_hz: f, current_a: i }, &settings).expect("simulate");
+                    e += s.energy_per_cycle_j;
+                }
+            }
+        }
+        energy = black_box(e);
+    });
+    println!("{}", serde_json::json!({"case": "flow_sweep_75x5", "median_s": med, "cases": 75, "cycles": 5, "samples_per_cycle": 400, "total_energy_j": energy}));
 }

@@ -40,6 +40,9 @@ pub enum Origin {
     RealExternal,
     /// Analysis settings chosen by mrlab where the thesis is silent (documented in the file).
     Settings,
+    /// Computed by an independent open-source code from an input deck committed in `peers/`
+    /// (run outside CI by the script beside it).
+    Peer,
 }
 
 /// One column of a tabular dataset.

@@ -128,7 +128,11 @@ pub fn parse(text: &str, file: &str) -> Result<Damper> {
     let law = match law_name {
         "bingham" => Law::Bingham { yield_stress_pa: 0.0, plastic_viscosity_pa_s: f.viscosity_pa_s },
         "herschel-bulkley" => Law::HerschelBulkley { yield_stress_pa: 0.0, consistency_pa_sn: f.viscosity_pa_s, flow_index: f.flow_index.unwrap_or(1.0) },
-        "bi-viscous" => Law::BiViscous { yield_stress_pa: 0.0, plastic_viscosity_pa_s: f.viscosity_pa_s, pre_yield_viscosity_pa_s: f.viscosity_pa_s * f.pre_yield_viscosity_ratio.unwrap_or(DEFAULT_PRE_YIELD_RATIO) },
+        "bi-viscous" => Law::BiViscous {
+            yield_stress_pa: 0.0,
+            plastic_viscosity_pa_s: f.viscosity_pa_s,
+            pre_yield_viscosity_pa_s: f.viscosity_pa_s * f.pre_yield_viscosity_ratio.unwrap_or(DEFAULT_PRE_YIELD_RATIO),
+        },
         other => return Err(bad("fluid.law", format!("unknown law '{other}' (expected bingham, herschel-bulkley or bi-viscous)"))),
     };
     if f.flow_index.is_some() && law_name != "herschel-bulkley" {
@@ -137,7 +141,8 @@ pub fn parse(text: &str, file: &str) -> Result<Damper> {
     if f.pre_yield_viscosity_ratio.is_some() && law_name != "bi-viscous" {
         return Err(bad("fluid.pre_yield_viscosity_ratio", format!("only a bi-viscous fluid has a pre-yield viscosity (law is '{law_name}')")));
     }
-    let field = f.field.as_ref().ok_or_else(|| bad("fluid.field", "missing: the yield stress needs [fluid.field] with current_a and flux_density_t (and yield_polynomial_pa, default eq. 7.2)".into()))?;
+    let field =
+        f.field.as_ref().ok_or_else(|| bad("fluid.field", "missing: the yield stress needs [fluid.field] with current_a and flux_density_t (and yield_polynomial_pa, default eq. 7.2)".into()))?;
     let field = FieldYield { current_a: field.current_a.clone(), flux_density_t: field.flux_density_t.clone(), yield_poly_pa: field.yield_polynomial_pa.clone().unwrap_or_else(|| EQ_7_2_PA.to_vec()) };
     let acc = raw.accumulator.as_ref();
     let accumulator = Accumulator {

@@ -302,7 +302,13 @@ impl Damper {
                 if outer >= g.bore_radius_m {
                     return bad(
                         "geometry.gap_mm",
-                        format!("the channel is wider than the annulus: core {} mm + 2 × gap {} mm = {} mm, not inside the {} mm bore", g.gap_inner_radius_m * 2e3, g.gap_m * 1e3, outer * 2e3, g.bore_radius_m * 2e3),
+                        format!(
+                            "the channel is wider than the annulus: core {} mm + 2 × gap {} mm = {} mm, not inside the {} mm bore",
+                            g.gap_inner_radius_m * 2e3,
+                            g.gap_m * 1e3,
+                            outer * 2e3,
+                            g.bore_radius_m * 2e3
+                        ),
                     );
                 }
                 if g.rod_radius_m >= g.bore_radius_m {

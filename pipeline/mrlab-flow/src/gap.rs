@@ -265,7 +265,8 @@ pub fn solve(geometry: Geometry, law: Law, pressure_gradient_pa_m: f64, walls: W
     };
     let scale = stress_scale(&geometry, &law, g, walls) * hi.max(1.0);
     let xtol = 1e-15 * (c0.abs() + scale);
-    let c = solve_monotone(|c| delta_u(&geometry, &law, g, c) - target, c0, scale, xtol).ok_or_else(|| FlowError::Solve(format!("no stress constant for G = {g} Pa/m and wall velocities {walls:?}")))?;
+    let c =
+        solve_monotone(|c| delta_u(&geometry, &law, g, c) - target, c0, scale, xtol).ok_or_else(|| FlowError::Solve(format!("no stress constant for G = {g} Pa/m and wall velocities {walls:?}")))?;
     let segs = segments(&geometry, &law, g, c, walls.inner_m_s);
     Ok(Profile { geometry, law, pressure_gradient_pa_m: g, walls, c, segs })
 }

@@ -48,6 +48,19 @@ pub enum Style {
     LinePoints,
 }
 
+/// A corner of the plotting area (where the legend goes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Corner {
+    /// Upper left.
+    UpperLeft,
+    /// Upper right.
+    UpperRight,
+    /// Lower left.
+    LowerLeft,
+    /// Lower right.
+    LowerRight,
+}
+
 /// A data series.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
@@ -195,6 +208,68 @@ impl XyPlot {
         (self.x_range.unwrap_or_else(|| span(&xs, self.log_x)), self.y_range.unwrap_or_else(|| span(&ys, self.log_y)))
     }
 
+    /// The legend's size as a fraction of the plotting area (width, height), estimated from the
+    /// longest label at the legend font (DejaVu Sans averages about 0.55 em per character).
+    fn legend_fraction(&self) -> (f64, f64) {
+        let names: Vec<&str> = self.series.iter().map(|s| s.name.as_str()).chain(self.bands.iter().map(|b| b.name.as_str())).filter(|n| !n.is_empty()).collect();
+        if names.is_empty() {
+            return (0.0, 0.0);
+        }
+        let chars = names.iter().map(|n| n.chars().count()).max().unwrap_or(0) as f64;
+        let (w, h) = (f64::from(self.size.0), f64::from(self.size.1));
+        let (area_w, area_h) = (w - 72.0 - 24.0, h - 42.0 - 24.0 - 30.0);
+        let lw = (chars * f64::from(TICK_PX) * 0.58 + 50.0) / area_w;
+        let lh = (names.len() as f64 * (f64::from(TICK_PX) + 6.0) + 16.0) / area_h;
+        (lw.min(1.0), lh.min(0.9))
+    }
+
+    /// The corner where the legend hides the fewest data (points and line segments, counted
+    /// in the legend's box); when every corner holds data the y axis grows upwards by the
+    /// legend's height so that the upper left corner is empty. Returns the corner and the
+    /// (possibly raised) top of the y range.
+    pub fn legend_corner(&self, xr: (f64, f64), yr: (f64, f64)) -> (Corner, f64) {
+        let (lw, lh) = self.legend_fraction();
+        if lw == 0.0 {
+            return (Corner::UpperLeft, yr.1);
+        }
+        let fx = |x: f64| if self.log_x { (x.ln() - xr.0.ln()) / (xr.1.ln() - xr.0.ln()) } else { (x - xr.0) / (xr.1 - xr.0) };
+        let fy = |y: f64| if self.log_y { (y.ln() - yr.0.ln()) / (yr.1.ln() - yr.0.ln()) } else { (y - yr.0) / (yr.1 - yr.0) };
+        let mut pts: Vec<(f64, f64)> = Vec::new();
+        for s in &self.series {
+            let f: Vec<(f64, f64)> = s.points.iter().filter(|(x, y)| x.is_finite() && y.is_finite() && (!self.log_x || *x > 0.0) && (!self.log_y || *y > 0.0)).map(|&(x, y)| (fx(x), fy(y))).collect();
+            pts.extend(&f);
+            if s.style != Style::Points {
+                for w in f.windows(2) {
+                    for k in 1..8 {
+                        let t = f64::from(k) / 8.0;
+                        pts.push((w[0].0 + t * (w[1].0 - w[0].0), w[0].1 + t * (w[1].1 - w[0].1)));
+                    }
+                }
+            }
+        }
+        // a small margin around the box (plotters draws it 5 px in from the corner)
+        let (bw, bh) = (lw + 0.02, lh + 0.03);
+        let count = |c: Corner| {
+            let (xa, xb) = match c {
+                Corner::UpperLeft | Corner::LowerLeft => (0.0, bw),
+                _ => (1.0 - bw, 1.0),
+            };
+            let (ya, yb) = match c {
+                Corner::UpperLeft | Corner::UpperRight => (1.0 - bh, 1.0),
+                _ => (0.0, bh),
+            };
+            pts.iter().filter(|p| p.0 >= xa && p.0 <= xb && p.1 >= ya && p.1 <= yb).count()
+        };
+        let order = [Corner::UpperLeft, Corner::UpperRight, Corner::LowerRight, Corner::LowerLeft];
+        let best = order.iter().copied().min_by_key(|&c| count(c)).unwrap_or(Corner::UpperLeft);
+        if count(best) == 0 || self.y_range.is_some() {
+            return (best, yr.1);
+        }
+        // no empty corner: make room above the data
+        let top = if self.log_y { (yr.0.ln() + (yr.1.ln() - yr.0.ln()) / (1.0 - bh)).exp() } else { yr.0 + (yr.1 - yr.0) / (1.0 - bh) };
+        (Corner::UpperLeft, top)
+    }
+
     /// Renders to PNG bytes.
     ///
     /// # Errors
@@ -204,13 +279,20 @@ impl XyPlot {
         let (w, h) = self.size;
         let mut buf = vec![255u8; (w * h * 3) as usize];
         let ((x0, x1), (y0, y1)) = self.ranges();
+        let (corner, y1) = self.legend_corner((x0, x1), (y0, y1));
+        let pos = match corner {
+            Corner::UpperLeft => SeriesLabelPosition::UpperLeft,
+            Corner::UpperRight => SeriesLabelPosition::UpperRight,
+            Corner::LowerLeft => SeriesLabelPosition::LowerLeft,
+            Corner::LowerRight => SeriesLabelPosition::LowerRight,
+        };
         {
             let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
             let r = match (self.log_x, self.log_y) {
-                (false, false) => self.draw(&root, x0..x1, y0..y1, (x1 - x0, y1 - y0)),
-                (true, false) => self.draw(&root, (x0..x1).log_scale(), y0..y1, (0.0, y1 - y0)),
-                (false, true) => self.draw(&root, x0..x1, (y0..y1).log_scale(), (x1 - x0, 0.0)),
-                (true, true) => self.draw(&root, (x0..x1).log_scale(), (y0..y1).log_scale(), (0.0, 0.0)),
+                (false, false) => self.draw(&root, x0..x1, y0..y1, (x1 - x0, y1 - y0), pos),
+                (true, false) => self.draw(&root, (x0..x1).log_scale(), y0..y1, (0.0, y1 - y0), pos),
+                (false, true) => self.draw(&root, x0..x1, (y0..y1).log_scale(), (x1 - x0, 0.0), pos),
+                (true, true) => self.draw(&root, (x0..x1).log_scale(), (y0..y1).log_scale(), (0.0, 0.0), pos),
             };
             r.map_err(|e| ReportError::Plot { figure: self.title.clone(), message: e })?;
             root.present().map_err(|e| ReportError::Plot { figure: self.title.clone(), message: e.to_string() })?;
@@ -218,7 +300,7 @@ impl XyPlot {
         encode_png(&buf, w, h, &self.title)
     }
 
-    fn draw<XR, YR>(&self, root: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>, xr: XR, yr: YR, spans: (f64, f64)) -> std::result::Result<(), String>
+    fn draw<XR, YR>(&self, root: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>, xr: XR, yr: YR, spans: (f64, f64), legend_pos: SeriesLabelPosition) -> std::result::Result<(), String>
     where
         XR: AsRangedCoord<Value = f64>,
         YR: AsRangedCoord<Value = f64>,
@@ -267,14 +349,28 @@ impl XyPlot {
             };
             if !s.name.is_empty() {
                 any_legend = true;
-                let (dx, dy) = if s.style == Style::Points { (6, 3) } else { (18, 1) };
-                anno.label(s.name.as_str()).legend(move |(x, y)| Rectangle::new([(x, y - dy), (x + dx, y + dy)], c.filled()));
+                // the legend's sample is drawn as the series is: solid, dashed, circles, or both
+                let a = anno.label(s.name.as_str());
+                match s.style {
+                    Style::Line => {
+                        a.legend(move |(x, y)| Rectangle::new([(x, y - 1), (x + 18, y + 1)], c.filled()));
+                    }
+                    Style::Dashed => {
+                        a.legend(move |(x, y)| EmptyElement::at((x, y)) + Rectangle::new([(0, -1), (6, 1)], c.filled()) + Rectangle::new([(12, -1), (18, 1)], c.filled()));
+                    }
+                    Style::Points => {
+                        a.legend(move |(x, y)| Circle::new((x + 9, y), 3, c.filled()));
+                    }
+                    Style::LinePoints => {
+                        a.legend(move |(x, y)| EmptyElement::at((x, y)) + Rectangle::new([(0, -1), (18, 1)], c.filled()) + Circle::new((9, 0), 3, c.filled()));
+                    }
+                }
             }
         }
         if any_legend {
             chart
                 .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
+                .position(legend_pos)
                 .label_font(("sans-serif", TICK_PX))
                 .background_style(WHITE.mix(0.85))
                 .border_style(RGBColor(200, 200, 200))
@@ -483,6 +579,30 @@ mod tests {
         }
         // the odd size the figures used before shows the defect this guards against
         assert_ne!(bottom_row(".", 13), bottom_row("1", 13), "13 px no longer misplaces the point: the guard may be dropped");
+    }
+
+    #[test]
+    fn the_legend_goes_where_it_hides_nothing() {
+        // data rising from lower left to upper right: the empty corners are upper left and
+        // lower right; the legend takes the first
+        let mut p = XyPlot::new("t", "x", "y");
+        p.add("rising", (0..50).map(|i| (f64::from(i), f64::from(i))).collect(), Style::Line, 0);
+        let (xr, yr) = p.ranges();
+        assert_eq!(p.legend_corner(xr, yr).0, Corner::UpperLeft);
+        // a peak in the upper left (the eq. 4.6 comparison's small-gap peaks): another corner
+        let mut q = XyPlot::new("t", "x", "y");
+        q.add("peak", (0..50).map(|i| (f64::from(i), 100.0 * (-f64::from(i) / 5.0).exp())).collect(), Style::Line, 0);
+        let (xr, yr) = q.ranges();
+        let (c, top) = q.legend_corner(xr, yr);
+        assert_eq!(c, Corner::UpperRight, "the decaying curve leaves the upper right empty");
+        assert_eq!(top, yr.1);
+        // a box filled everywhere: the axis grows so that the legend sits above the data
+        let mut f = XyPlot::new("t", "x", "y");
+        f.add("noise", (0..400).map(|i| (f64::from(i % 20), f64::from((i * 7919) % 97))).collect(), Style::Points, 0);
+        let (xr, yr) = f.ranges();
+        let (c, top) = f.legend_corner(xr, yr);
+        assert_eq!(c, Corner::UpperLeft);
+        assert!(top > yr.1, "the y range grows to make room");
     }
 
     #[test]

@@ -42,6 +42,9 @@ pub enum ReproError {
     /// Damper analysis or identification failure.
     #[error(transparent)]
     Damper(#[from] mrlab_damper::DamperError),
+    /// Gap-flow or damper-flow failure (chapter 7).
+    #[error(transparent)]
+    Flow(#[from] mrlab_flow::FlowError),
 }
 
 impl ReproError {
@@ -54,6 +57,7 @@ impl ReproError {
                 e,
                 mrlab_damper::DamperError::Record { .. } | mrlab_damper::DamperError::NotSinusoidal { .. } | mrlab_damper::DamperError::Settings(_) | mrlab_damper::DamperError::ModelFile { .. }
             ),
+            Self::Flow(e) => matches!(e, mrlab_flow::FlowError::Config { .. } | mrlab_flow::FlowError::Io { .. }),
             _ => false,
         }
     }

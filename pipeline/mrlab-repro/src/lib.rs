@@ -9,6 +9,7 @@
 
 mod ch4;
 mod ch5;
+mod ch7;
 mod ch8;
 mod chapter;
 mod context;
@@ -36,7 +37,7 @@ pub struct ChapterOutput {
 }
 
 /// Chapters this version can build.
-pub const BUILT_CHAPTERS: [u32; 3] = [4, 5, 8];
+pub const BUILT_CHAPTERS: [u32; 4] = [4, 5, 7, 8];
 
 /// Where chapter 5 saves the global Spencer model of the real Quiroz et al. damper (relative
 /// to the reports directory); chapter 8 runs it in the vehicle (`datasets/params/ch8.toml`).
@@ -58,6 +59,7 @@ pub fn build_chapter_with_traces(ctx: &Context, chapter: u32, progress: &mut dyn
     match chapter {
         4 => ch4::build(ctx, progress),
         5 => ch5::build(ctx, progress),
+        7 => ch7::build(ctx, progress),
         8 => ch8::build(ctx, progress, traces),
         _ => Err(ReproError::UnknownChapter { chapter, built: BUILT_CHAPTERS.to_vec() }),
     }

@@ -91,6 +91,12 @@ pub enum Command {
         after_help = "Examples:\n  mrlab lab lab-data/2026-12-15 --out lab-out/2026-12-15\n  mrlab lab lab-data/2026-12-22 --out lab-out/2026-12-22 --baseline lab-out/2026-12-15\n  mrlab lab lab-data --out lab-out --strict --json\n\nExit codes: 0 every file was read; 3 the run completed but some files were skipped (listed in the report); 2 bad input (with --strict, the first unreadable file); 1 anything else."
     )]
     Lab(LabArgs),
+    /// MR fluid flow in the damper gap (chapter 7): quasi-steady shear, flow and mixed-mode dampers under x = X cos ωt.
+    #[command(
+        subcommand,
+        after_help = "Examples:\n  mrlab flow simulate --damper mixed --current 0.4 --frequency 2\n  mrlab flow simulate --damper flow --current 0.1 --frequency 3 --amplitude-mm 5 --json\n  mrlab flow simulate --damper my-damper.toml --current 0.3 --frequency 1.5 --out trace.csv"
+    )]
+    Flow(FlowCommand),
     /// Ingested tests: list them with their conditions, select by condition (and save the selection for other commands).
     #[command(
         subcommand,
@@ -805,6 +811,49 @@ pub struct MopsoArgs {
     #[arg(long, default_value_t = 2026)]
     pub seed: u64,
     /// Write the front as CSV.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum FlowCommand {
+    /// Simulate a damper: force against time and displacement, energy per cycle, C_eq, chamber pressures, warnings.
+    #[command(
+        after_help = "The damper is one of the thesis's three (Table 7.1: shear, flow, mixed) or a TOML file in the format of datasets/params/ch7/mixed.toml.\n\nExamples:\n  mrlab flow simulate --damper mixed --current 0.4 --frequency 3\n  mrlab flow simulate --damper shear --current 0.2 --frequency 1 --law bi-viscous --json"
+    )]
+    Simulate(FlowSimulateArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct FlowSimulateArgs {
+    /// shear, flow, mixed (the thesis's Table 7.1 dampers) or a damper TOML file.
+    #[arg(long)]
+    pub damper: String,
+    /// Coil current [A].
+    #[arg(long, allow_negative_numbers = true)]
+    pub current: f64,
+    /// Excitation frequency [Hz].
+    #[arg(long, allow_negative_numbers = true)]
+    pub frequency: f64,
+    /// Amplitude X of x = X cos ωt [mm].
+    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
+    pub amplitude_mm: f64,
+    /// Cycles to simulate.
+    #[arg(long, default_value_t = 5)]
+    pub cycles: usize,
+    /// Samples per cycle.
+    #[arg(long, default_value_t = 400)]
+    pub steps: usize,
+    /// Replace the fluid law: bingham, herschel-bulkley (with --flow-index), bi-viscous (with --pre-yield-ratio).
+    #[arg(long)]
+    pub law: Option<String>,
+    /// Herschel-Bulkley flow index n (with --law herschel-bulkley).
+    #[arg(long)]
+    pub flow_index: Option<f64>,
+    /// Bi-viscous pre-yield / plastic viscosity ratio (with --law bi-viscous).
+    #[arg(long)]
+    pub pre_yield_ratio: Option<f64>,
+    /// Write the time series (t, x, v, F, pressures, force parts) as CSV.
     #[arg(long)]
     pub out: Option<PathBuf>,
 }

@@ -36,6 +36,7 @@ fn is_bad_input(e: &anyhow::Error) -> bool {
                     mrlab_damper::DamperError::Record { .. } | mrlab_damper::DamperError::NotSinusoidal { .. } | mrlab_damper::DamperError::Settings(_) | mrlab_damper::DamperError::ModelFile { .. }
                 )
             })
+            || c.downcast_ref::<mrlab_flow::FlowError>().is_some_and(|e| matches!(e, mrlab_flow::FlowError::Config { .. } | mrlab_flow::FlowError::Io { .. }))
             || c.downcast_ref::<BadInput>().is_some()
     })
 }

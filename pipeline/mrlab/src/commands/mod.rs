@@ -3,6 +3,7 @@
 mod damper;
 mod doe;
 mod fit;
+mod flow;
 mod ingest;
 mod lab;
 mod optimize;
@@ -40,5 +41,6 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::View(a) => vehicle::view(a, &mut g),
         Command::Lab(a) => lab::lab(a, &mut g),
         Command::Datasets(c) => lab::datasets(c, &mut g),
+        Command::Flow(crate::cli::FlowCommand::Simulate(a)) => flow::simulate(a, &mut g),
     }
 }
