@@ -8,6 +8,7 @@ mod damper;
 mod flow;
 mod hardening;
 mod lab;
+mod magnetics;
 mod real_data;
 mod reports;
 mod vehicle;

@@ -97,6 +97,12 @@ pub enum Command {
         after_help = "Examples:\n  mrlab flow simulate --damper mixed --current 0.4 --frequency 2\n  mrlab flow simulate --damper flow --current 0.1 --frequency 3 --amplitude-mm 5 --json\n  mrlab flow simulate --damper my-damper.toml --current 0.3 --frequency 1.5 --out trace.csv"
     )]
     Flow(FlowCommand),
+    /// Magnetostatics of the damper piston (2-D axisymmetric FEM, non-linear B-H): flux density in the gap, flux, leakage, inductance, field map.
+    #[command(
+        subcommand,
+        after_help = "Examples:\n  mrlab magnetics solve --geometry thesis-ch7 --current 0.1,0.3,0.5\n  mrlab magnetics solve --geometry datasets/params/ch7/piston.toml --current 0.4 --map field.png --json"
+    )]
+    Magnetics(MagneticsCommand),
     /// Ingested tests: list them with their conditions, select by condition (and save the selection for other commands).
     #[command(
         subcommand,
@@ -856,4 +862,29 @@ pub struct FlowSimulateArgs {
     /// Write the time series (t, x, v, F, pressures, force parts) as CSV.
     #[arg(long)]
     pub out: Option<PathBuf>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum MagneticsCommand {
+    /// Solve the piston's field at one or more currents.
+    #[command(
+        after_help = "The geometry is `thesis-ch7` (Table 7.1: 300 turns, SAE 1018 piston, MRF-132DG, steel cylinder of μr 2000) or a TOML file in the format of datasets/params/ch7/piston.toml.\n\nExamples:\n  mrlab magnetics solve --geometry thesis-ch7 --current 0.1,0.2,0.3,0.4,0.5 --json\n  mrlab magnetics solve --geometry piston.toml --current 0.5 --h-mm 0.125 --map b.png"
+    )]
+    Solve(MagneticsSolveArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct MagneticsSolveArgs {
+    /// `thesis-ch7` or a piston geometry TOML file.
+    #[arg(long)]
+    pub geometry: String,
+    /// Coil current(s) [A], comma separated.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, required = true)]
+    pub current: Vec<f64>,
+    /// Largest element size in the device [mm] (default: a quarter of the gap, at most 0.5 mm).
+    #[arg(long)]
+    pub h_mm: Option<f64>,
+    /// Write a map of |B| at the last current (PNG).
+    #[arg(long)]
+    pub map: Option<PathBuf>,
 }

@@ -37,6 +37,7 @@ fn is_bad_input(e: &anyhow::Error) -> bool {
                 )
             })
             || c.downcast_ref::<mrlab_flow::FlowError>().is_some_and(|e| matches!(e, mrlab_flow::FlowError::Config { .. } | mrlab_flow::FlowError::Io { .. }))
+            || c.downcast_ref::<mrlab_magnetics::MagError>().is_some_and(|e| matches!(e, mrlab_magnetics::MagError::Config { .. } | mrlab_magnetics::MagError::Io { .. }))
             || c.downcast_ref::<BadInput>().is_some()
     })
 }

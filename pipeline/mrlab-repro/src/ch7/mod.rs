@@ -6,6 +6,7 @@
 //! developed gap flow solved exactly (`mrlab-flow`) carries the physics; what it neglects (end
 //! effects over h/L ≈ 3 %, compressibility) is estimated on the page.
 
+mod field;
 mod modes;
 mod solver;
 mod validation;
@@ -59,6 +60,11 @@ pub(crate) fn build(ctx: &Context, progress: &mut dyn Progress) -> Result<Chapte
     let ds = dampers(&mut ch)?;
     progress.start("chapter 7: dampers and the gap-flow solver", None);
     modes::damper_section(&mut ch, &ds)?;
+    progress.finish();
+    progress.start("chapter 7: magnetostatics of the piston", None);
+    field::section(&mut ch)?;
+    progress.finish();
+    progress.start("chapter 7: the gap-flow solver", None);
     solver::section(&mut ch, &ds)?;
     progress.finish();
     progress.start("chapter 7: rig validation", None);

@@ -6,6 +6,7 @@ mod fit;
 mod flow;
 mod ingest;
 mod lab;
+mod magnetics;
 mod optimize;
 mod regress;
 mod report;
@@ -42,5 +43,6 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Lab(a) => lab::lab(a, &mut g),
         Command::Datasets(c) => lab::datasets(c, &mut g),
         Command::Flow(crate::cli::FlowCommand::Simulate(a)) => flow::simulate(a, &mut g),
+        Command::Magnetics(crate::cli::MagneticsCommand::Solve(a)) => magnetics::solve(a, &mut g),
     }
 }

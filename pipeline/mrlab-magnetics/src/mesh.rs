@@ -1,0 +1,178 @@
+//! An interface-fitted, graded tensor-product triangulation of the (r, z) half-plane.
+//!
+//! Every edge of every rectangle becomes a grid line, so no element straddles two materials;
+//! inside the fine box the spacing is at most `h_fine`, outside it grows geometrically (ratio
+//! 1.3) up to `h_coarse`. Each grid cell is split into two triangles.
+
+use crate::{MagError, Result};
+
+/// An axis-aligned rectangle of one region, in m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rect {
+    /// Inner radius.
+    pub r0: f64,
+    /// Outer radius.
+    pub r1: f64,
+    /// Lower end.
+    pub z0: f64,
+    /// Upper end.
+    pub z1: f64,
+    /// Region index (materials and current densities are given per region).
+    pub region: usize,
+}
+
+impl Rect {
+    fn contains(&self, r: f64, z: f64) -> bool {
+        r > self.r0 && r < self.r1 && z > self.z0 && z < self.z1
+    }
+}
+
+/// Mesh settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshSettings {
+    /// Largest spacing inside the fine box [m].
+    pub h_fine_m: f64,
+    /// Largest spacing anywhere [m].
+    pub h_coarse_m: f64,
+    /// The fine box: r ≤ r_max, z_min ≤ z ≤ z_max [m].
+    pub fine_box: (f64, f64, f64),
+}
+
+/// The mesh.
+#[derive(Debug, Clone)]
+pub struct Mesh {
+    /// Grid lines in r (ascending, from 0).
+    pub r: Vec<f64>,
+    /// Grid lines in z (ascending).
+    pub z: Vec<f64>,
+    /// Triangles (node indices).
+    pub tris: Vec<[usize; 3]>,
+    /// Region of each triangle.
+    pub region: Vec<usize>,
+    /// Node numbering: true when r is the fast index (node = j·n_r + i).
+    r_fast: bool,
+}
+
+fn lines(breaks: &[f64], h_fine: f64, h_coarse: f64, fine: (f64, f64)) -> Vec<f64> {
+    let mut out = vec![breaks[0]];
+    for w in breaks.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let inside = a >= fine.0 - 1e-15 && b <= fine.1 + 1e-15;
+        if inside {
+            let n = ((b - a) / h_fine - 1e-9).ceil().max(1.0) as usize;
+            out.extend((1..=n).map(|k| a + (b - a) * k as f64 / n as f64));
+        } else {
+            // grade away from the fine box: start at h_fine at the end nearest the box
+            let grow_up = a >= fine.1 - 1e-15; // interval above the box: fine at a
+            let len = b - a;
+            let mut steps = Vec::new();
+            let mut h = h_fine;
+            let mut s = 0.0;
+            while s + h < len * (1.0 - 1e-9) {
+                steps.push(h);
+                s += h;
+                h = (h * 1.3).min(h_coarse);
+            }
+            let rest = len - s;
+            if let Some(last) = steps.last_mut()
+                && rest < 0.5 * *last
+            {
+                *last += rest;
+            } else {
+                steps.push(rest);
+            }
+            if !grow_up {
+                steps.reverse();
+            }
+            let mut x = a;
+            for st in steps {
+                x += st;
+                out.push(x);
+            }
+            if let Some(l) = out.last_mut() {
+                *l = b;
+            }
+        }
+    }
+    out
+}
+
+impl Mesh {
+    /// Builds the mesh of the domain 0 ≤ r ≤ r_max, z_min ≤ z ≤ z_max; the background is region
+    /// 0 and the rectangles are painted over it in order (a later rectangle wins).
+    ///
+    /// # Errors
+    /// A degenerate domain or spacing.
+    pub fn build(r_max: f64, z_min: f64, z_max: f64, rects: &[Rect], s: &MeshSettings) -> Result<Mesh> {
+        if !(r_max > 0.0 && z_max > z_min && s.h_fine_m > 0.0 && s.h_coarse_m >= s.h_fine_m) {
+            return Err(MagError::Solve(format!("degenerate mesh request: r ≤ {r_max} m, z {z_min}..{z_max} m, spacing {} / {} m", s.h_fine_m, s.h_coarse_m)));
+        }
+        let mut rb = vec![0.0, r_max];
+        let mut zb = vec![z_min, z_max];
+        for q in rects {
+            rb.extend([q.r0.clamp(0.0, r_max), q.r1.clamp(0.0, r_max)]);
+            zb.extend([q.z0.clamp(z_min, z_max), q.z1.clamp(z_min, z_max)]);
+        }
+        rb.extend([s.fine_box.0.clamp(0.0, r_max)]);
+        zb.extend([s.fine_box.1.clamp(z_min, z_max), s.fine_box.2.clamp(z_min, z_max)]);
+        let dedup = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
+        };
+        dedup(&mut rb);
+        dedup(&mut zb);
+        let r = lines(&rb, s.h_fine_m, s.h_coarse_m, (0.0, s.fine_box.0));
+        let z = lines(&zb, s.h_fine_m, s.h_coarse_m, (s.fine_box.1, s.fine_box.2));
+        let (nr, nz) = (r.len(), z.len());
+        let r_fast = nr <= nz;
+        let id = |i: usize, j: usize| if r_fast { j * nr + i } else { i * nz + j };
+        let mut tris = Vec::with_capacity(2 * (nr - 1) * (nz - 1));
+        let mut region = Vec::with_capacity(tris.capacity());
+        for j in 0..nz - 1 {
+            for i in 0..nr - 1 {
+                let (rc, zc) = (0.5 * (r[i] + r[i + 1]), 0.5 * (z[j] + z[j + 1]));
+                let reg = rects.iter().rev().find(|q| q.contains(rc, zc)).map_or(0, |q| q.region);
+                let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+                // alternate the diagonal (a union-jack-like pattern keeps the mesh symmetric
+                // about the midplane when the grid is)
+                if (i + j) % 2 == 0 {
+                    tris.push([a, b, c]);
+                    tris.push([a, c, d]);
+                } else {
+                    tris.push([a, b, d]);
+                    tris.push([b, c, d]);
+                }
+                region.push(reg);
+                region.push(reg);
+            }
+        }
+        Ok(Mesh { r, z, tris, region, r_fast })
+    }
+
+    /// Number of nodes.
+    pub fn nodes(&self) -> usize {
+        self.r.len() * self.z.len()
+    }
+
+    /// Node index of grid point (i along r, j along z).
+    pub fn node(&self, i: usize, j: usize) -> usize {
+        if self.r_fast { j * self.r.len() + i } else { i * self.z.len() + j }
+    }
+
+    /// (r, z) of a node.
+    pub fn coords(&self, n: usize) -> (f64, f64) {
+        let (i, j) = if self.r_fast { (n % self.r.len(), n / self.r.len()) } else { (n / self.z.len(), n % self.z.len()) };
+        (self.r[i], self.z[j])
+    }
+
+    /// The matrix half-bandwidth of this numbering.
+    pub fn bandwidth(&self) -> usize {
+        (if self.r_fast { self.r.len() } else { self.z.len() }) + 1
+    }
+
+    /// True for nodes on the domain boundary other than the axis: (outer radius, bottom, top).
+    pub fn boundary(&self, n: usize) -> (bool, bool, bool) {
+        let (r, z) = self.coords(n);
+        (r == self.r[self.r.len() - 1], z == self.z[0], z == self.z[self.z.len() - 1])
+    }
+}

@@ -1,0 +1,46 @@
+//! `mrlab magnetics solve`: the thesis piston, a user's geometry, and bad input (exit 2, no map
+//! written).
+
+use mrlab_e2e::{TempDir, mrlab, repo_root};
+
+#[test]
+fn solves_the_piston_and_writes_a_field_map() {
+    let t = TempDir::new("mag");
+    let map = t.path().join("b.png");
+    let geo = repo_root().join("datasets/params/ch7/piston.toml");
+    let o = mrlab(&["magnetics", "solve", "--geometry", geo.to_str().unwrap(), "--current", "0.2,0.4", "--h-mm", "0.4", "--map", map.to_str().unwrap(), "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let r = j["results"].as_array().unwrap();
+    let (b1, b2) = (r[0]["gap_b_poles_t"].as_f64().unwrap(), r[1]["gap_b_poles_t"].as_f64().unwrap());
+    assert!(b2 > b1 && b1 > 0.0, "{b1} {b2}");
+    // below the ideal circuit (infinitely permeable steel, no leakage) at the fluid's B(H)
+    // and the yield stress is eq. 7.2 at the gap field
+    let ty = r[1]["yield_stress_poles_pa"].as_f64().unwrap();
+    let eq = 100.0 + 10300.0 * b2 + 119100.0 * b2 * b2 - 132400.0 * b2.powi(3) + 39700.0 * b2.powi(4);
+    assert!((ty - eq).abs() < 1e-6 * eq);
+    assert!(std::fs::read(&map).unwrap().starts_with(b"\x89PNG"));
+}
+
+#[test]
+fn bad_geometry_exits_2_and_writes_nothing() {
+    let t = TempDir::new("mag-bad");
+    let map = t.path().join("b.png");
+    let base = std::fs::read_to_string(repo_root().join("datasets/params/ch7/piston.toml")).unwrap();
+    for (name, text, needle) in [
+        ("core", base.replace("core_diameter_mm = 16", "core_diameter_mm = 31"), "piston.core_diameter_mm"),
+        ("material", base.replace("piston = \"sae1018\"", "piston = \"unobtainium\""), "materials.piston"),
+        ("negative", base.replace("gap_mm = 1", "gap_mm = -1"), "piston.gap_mm"),
+        ("unknown", base.replace("turns = 300", "turns = 300\nwire = 30"), "wire"),
+    ] {
+        let f = t.path().join(format!("{name}.toml"));
+        std::fs::write(&f, text).unwrap();
+        let o = mrlab(&["magnetics", "solve", "--geometry", f.to_str().unwrap(), "--current", "0.2", "--map", map.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains(f.to_str().unwrap()) && err.contains(needle), "{name}: {err}");
+        assert!(!map.exists(), "{name}: nothing written");
+    }
+    let o = mrlab(&["magnetics", "solve", "--geometry", "thesis-ch7", "--current", "0.2", "--h-mm", "3"]);
+    assert_eq!(o.status.code(), Some(2), "an element larger than the gap is refused");
+}
