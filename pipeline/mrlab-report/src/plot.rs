@@ -48,6 +48,18 @@ pub enum Style {
     LinePoints,
 }
 
+/// The (low, high) fence of an axis beyond which points are clipped.
+type Fence = (f64, f64);
+
+/// A value rounded to 3 significant digits for an outlier's label.
+fn fmt_value(v: f64) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let m = 10f64.powi(2 - v.abs().log10().floor() as i32);
+    (v * m).round() / m
+}
+
 /// A corner of the plotting area (where the legend goes).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Corner {
@@ -110,6 +122,10 @@ pub struct XyPlot {
     pub x_range: Option<(f64, f64)>,
     /// Fixed y range (otherwise from the data).
     pub y_range: Option<(f64, f64)>,
+    /// Fit linear axes to the bulk of the data: points beyond 3 interquartile ranges from the
+    /// quartiles are left out of the range and drawn at the axis edge as triangles labelled
+    /// with their value (one outlier no longer squeezes the rest into a sliver).
+    pub clip_outliers: bool,
 }
 
 /// Axis tick text with at most 4 significant digits (log axes produce values such as
@@ -159,7 +175,42 @@ impl XyPlot {
             size: (800, 500),
             x_range: None,
             y_range: None,
+            clip_outliers: false,
         }
+    }
+
+    /// The fences of [`XyPlot::clip_outliers`] per linear axis: (x fence, y fence), each
+    /// `None` when the axis is logarithmic, clipping is off or the data are too few.
+    fn fences(&self) -> (Option<Fence>, Option<Fence>) {
+        if !self.clip_outliers {
+            return (None, None);
+        }
+        let fence = |mut v: Vec<f64>| -> Option<Fence> {
+            v.retain(|x| x.is_finite());
+            if v.len() < 8 {
+                return None;
+            }
+            v.sort_by(f64::total_cmp);
+            let q = |p: f64| v[((v.len() - 1) as f64 * p).round() as usize];
+            let (q1, q3) = (q(0.25), q(0.75));
+            let iqr = q3 - q1;
+            if iqr <= 0.0 {
+                return None;
+            }
+            let (lo, hi) = (q1 - 3.0 * iqr, q3 + 3.0 * iqr);
+            // only when something lies outside
+            (v[0] < lo || v[v.len() - 1] > hi).then_some((lo, hi))
+        };
+        let xs: Vec<f64> = self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)).collect();
+        let ys: Vec<f64> = self.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)).collect();
+        (if self.log_x { None } else { fence(xs) }, if self.log_y { None } else { fence(ys) })
+    }
+
+    /// Points outside the fences: (series colour, x, y).
+    fn clipped(&self) -> Vec<(usize, f64, f64)> {
+        let (fx, fy) = self.fences();
+        let out = |v: f64, f: Option<(f64, f64)>| f.is_some_and(|(lo, hi)| v < lo || v > hi);
+        self.series.iter().flat_map(|s| s.points.iter().filter(move |p| out(p.0, fx) || out(p.1, fy)).map(move |p| (s.color, p.0, p.1))).collect()
     }
 
     /// Adds a series.
@@ -173,9 +224,11 @@ impl XyPlot {
         let keep_y = |y: f64| y.is_finite() && (!self.log_y || y > 0.0);
         let mut xs = Vec::new();
         let mut ys = Vec::new();
+        let (fx, fy) = self.fences();
+        let inside = |v: f64, f: Option<(f64, f64)>| f.is_none_or(|(lo, hi)| v >= lo && v <= hi);
         for s in &self.series {
             for &(x, y) in &s.points {
-                if keep_x(x) && keep_y(y) {
+                if keep_x(x) && keep_y(y) && inside(x, fx) && inside(y, fy) {
                     xs.push(x);
                     ys.push(y);
                 }
@@ -365,6 +418,36 @@ impl XyPlot {
                         a.legend(move |(x, y)| EmptyElement::at((x, y)) + Rectangle::new([(0, -1), (18, 1)], c.filled()) + Circle::new((9, 0), 3, c.filled()));
                     }
                 }
+            }
+        }
+        // points beyond the fitted axes: a triangle at the edge, labelled with the value
+        let clipped = self.clipped();
+        if !clipped.is_empty() {
+            let (xr, yr) = (chart.x_range(), chart.y_range());
+            for (ci, x, y) in clipped {
+                let c = PALETTE[ci % PALETTE.len()];
+                let (cx, cy) = (x.clamp(xr.start, xr.end), y.clamp(yr.start, yr.end));
+                let label = format!(
+                    "{} ({}, {})",
+                    if y < yr.start {
+                        "↓"
+                    } else if y > yr.end {
+                        "↑"
+                    } else if x < xr.start {
+                        "←"
+                    } else {
+                        "→"
+                    },
+                    tick_label(fmt_value(x)),
+                    tick_label(fmt_value(y))
+                );
+                let dx = if cx > xr.start + 0.6 * (xr.end - xr.start) { -150 } else { 10 };
+                let dy = if cy < yr.start + 0.5 * (yr.end - yr.start) { -22 } else { 6 };
+                chart
+                    .draw_series(std::iter::once(
+                        EmptyElement::at((cx, cy)) + TriangleMarker::new((0, 0), 7, c.filled()) + Text::new(label, (dx, dy), ("sans-serif", TICK_PX).into_font().color(&BLACK)),
+                    ))
+                    .map_err(|x| e(&x))?;
             }
         }
         if any_legend {
@@ -603,6 +686,24 @@ mod tests {
         let (c, top) = f.legend_corner(xr, yr);
         assert_eq!(c, Corner::UpperLeft);
         assert!(top > yr.1, "the y range grows to make room");
+    }
+
+    #[test]
+    fn one_outlier_does_not_squeeze_the_rest() {
+        // 80 residuals within ±3 and one at −38 (the ch4 diagnostics): the axis fits the bulk,
+        // the outlier is listed as clipped
+        let mut p = XyPlot::new("t", "run", "residual");
+        let mut pts: Vec<(f64, f64)> = (0..80).map(|i| (f64::from(i), 3.0 * ((f64::from(i) * 0.7).sin()))).collect();
+        pts.push((80.0, -38.0));
+        p.add("r", pts, Style::Points, 0);
+        p.hlines.push((3.5, 1));
+        p.clip_outliers = true;
+        let (_, (y0, y1)) = p.ranges();
+        assert!(y0 > -5.0 && y1 < 5.0, "y range {y0}..{y1} fits the bulk and the ±3.5 limits");
+        assert_eq!(p.clipped(), vec![(0, 80.0, -38.0)]);
+        assert!(p.png().is_ok());
+        p.clip_outliers = false;
+        assert!(p.ranges().1.0 < -38.0, "without clipping the outlier sets the range");
     }
 
     #[test]

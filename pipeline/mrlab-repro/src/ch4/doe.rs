@@ -467,6 +467,9 @@ fn diagnostics(ch: &mut Ch4<'_>, sec: &mut Section, fits: &[(&str, &Fit)], runs:
     let mut npp = XyPlot::new("Figure 4.7: normal probability plot of externally studentized residuals", "externally studentized residual", "normal quantile");
     let mut run = XyPlot::new("Figure 4.8: externally studentized residuals by run", "run", "externally studentized residual");
     let mut rvp = XyPlot::new("Figure 4.9: externally studentized residuals vs predicted", "predicted (log10 units)", "externally studentized residual");
+    for p in [&mut npp, &mut run, &mut rvp] {
+        p.clip_outliers = true;
+    }
     let mut flagged = Vec::new();
     for (ci, (name, f)) in fits.iter().enumerate() {
         let n = f.n as f64;
@@ -489,9 +492,13 @@ fn diagnostics(ch: &mut Ch4<'_>, sec: &mut Section, fits: &[(&str, &Fit)], runs:
             }
         }
     }
-    sec.figure("fig-4-7", npp.png()?, "Normal probability plot of the externally studentized residuals (Figure 4.7).");
-    sec.figure("fig-4-8", run.png()?, "Run chart of externally studentized residuals with Bonferroni limits t(1 − 0.05/n, n − p − 1) (Figure 4.8).");
-    sec.figure("fig-4-9", rvp.png()?, "Externally studentized residuals against predicted values (Figure 4.9).");
+    sec.figure("fig-4-7", npp.png()?, "Normal probability plot of the externally studentized residuals (Figure 4.7). The axes fit the bulk of the residuals; a point beyond them is drawn at the edge as a triangle labelled with its coordinates.");
+    sec.figure("fig-4-8", run.png()?, "Run chart of externally studentized residuals with Bonferroni limits t(1 − 0.05/n, n − p − 1) (Figure 4.8). A point beyond the axis is drawn at its edge as a triangle labelled with its coordinates.");
+    sec.figure(
+        "fig-4-9",
+        rvp.png()?,
+        "Externally studentized residuals against predicted values (Figure 4.9). A point beyond the axis is drawn at its edge as a triangle labelled with its coordinates.",
+    );
     if flagged.is_empty() {
         sec.para("No run exceeds the Bonferroni limit or Cook's distance 1.");
     } else {

@@ -16,7 +16,7 @@ fn mag(e: mrlab_magnetics::MagError) -> ReproError {
     ReproError::Dataset { id: "params.ch7/piston.toml".into(), message: e.to_string() }
 }
 
-pub(super) fn section(ch: &mut Chapter<'_>) -> Result<()> {
+pub(super) fn section(ch: &mut Chapter<'_>, ds: &[mrlab_flow::damper::Damper]) -> Result<()> {
     let files = ch.dataset_files("params.ch7")?;
     let f = files.iter().find(|p| p.file_name().is_some_and(|n| n == "piston.toml")).ok_or_else(|| ch.ctx.missing("params.ch7", "no piston.toml"))?;
     let piston = mrlab_magnetics::piston::read(f).map_err(mag)?;
@@ -134,6 +134,25 @@ pub(super) fn section(ch: &mut Chapter<'_>) -> Result<()> {
         fmt_sig(printed.last().map_or(f64::NAN, |p| p.1.parse::<f64>().unwrap_or(f64::NAN)) / printed.first().map_or(f64::NAN, |p| p.1.parse::<f64>().unwrap_or(f64::NAN)), 3),
         fmt_sig(ratio, 3)
     ));
+    // what the solved field does to the force: the mixed damper with the FEM pole field over
+    // the two 2 mm poles (the rest of the gap off-state) against Table 7.6 over the whole gap
+    if let Some(mixed) = ds.iter().find(|d| d.mode == mrlab_flow::damper::Mode::Mixed) {
+        let mut coupled = mixed.clone();
+        coupled.fluid.field.current_a = currents.clone();
+        coupled.fluid.field.flux_density_t = results[0].iter().map(|f| f.gap_b_poles_t).collect();
+        coupled.geometry.active_length_m = 2.0 * (piston.piston_length_m - piston.coil_length_m) / 2.0;
+        let mut ft = Table::new(
+            "Peak force of the mixed-mode damper at 2 Hz, X = 10 mm [N]: Table 7.6's field over the whole 30 mm gap (the thesis's set-up, used on this page) against the solved field over the two 2 mm poles",
+            &["current [A]", "Table 7.6, 30 mm active", "solved field, 4 mm active", "ratio"],
+        );
+        for &i in currents.iter().filter(|i| **i <= 0.4 + 1e-9) {
+            let a = super::sim(mixed, 2.0, i, super::AMPLITUDE_M)?.peak_force_symmetric_n();
+            let b = super::sim(&coupled, 2.0, i, super::AMPLITUDE_M)?.peak_force_symmetric_n();
+            ft.row(vec![Cell::sig(i, 2), Cell::sig(a, 4), Cell::sig(b, 4), Cell::sig(b / a, 3)]);
+        }
+        sec.table(ft);
+        sec.para("With the field where the solver puts it, most of the gap carries the off-state fluid and the controllable part of the force shrinks: the yield force scales with the magnetised length, which the thesis's set-up takes as the whole gap. The printed chapter-7 forces and the rig's are closer to the whole-gap reading. The rig damper itself (Table 5.2) has 900 turns but a non-magnetic cylinder, for which the solved field is far lower still (the stainless column above, at a third of its ampere-turns): the thesis's field, its geometry and its measured forces do not describe one damper, and this page keeps the thesis's set-up so that each printed number is answered on its own terms.");
+    }
     ch.findings.push(format!(
         "mrlab's magnetostatic solver gives {} T over the poles at 0.4 A for the Table 7.1 piston (Table 7.6: 0.14 T), concentrated at the 2 mm flanges; with the stainless cylinder the text also describes, {} T.",
         fmt_sig(results[0].get(3).map_or(f64::NAN, |f| f.gap_b_poles_t), 3),

@@ -62,7 +62,7 @@ pub(crate) fn build(ctx: &Context, progress: &mut dyn Progress) -> Result<Chapte
     modes::damper_section(&mut ch, &ds)?;
     progress.finish();
     progress.start("chapter 7: magnetostatics of the piston", None);
-    field::section(&mut ch)?;
+    field::section(&mut ch, &ds)?;
     progress.finish();
     progress.start("chapter 7: the gap-flow solver", None);
     solver::section(&mut ch, &ds)?;
