@@ -84,6 +84,8 @@ pub fn write_chapter(ctx: &Context, chapter: u32, out: &ChapterOutput) -> Result
     }
     mrlab_core::write_atomic(ctx.out_dir.join("results").join(format!("ch{chapter}.json")), out.results.to_json().as_bytes())?;
     // every figure also as a PNG file a user can take into a paper; captions name the file
+    // (the chapter's folder is emptied first, so a renamed figure leaves no stale file)
+    let _ = std::fs::remove_dir_all(ctx.out_dir.join(format!("figures/ch{chapter}")));
     let mut page = out.page.clone();
     for (rel, png) in page.export_figures(&format!("figures/ch{chapter}")) {
         mrlab_core::write_atomic(ctx.out_dir.join(rel), &png)?;

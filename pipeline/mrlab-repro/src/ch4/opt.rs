@@ -33,8 +33,8 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
     let seed = 2026;
     ch.param("PSO seed", seed.to_string());
     let mut tab = Table::new("Optima of the Table 4.6 functions in the Table 4.4 box", &["objective", "method", "h [mm]", "P [%]", "C [A]", "value"]);
-    let mut hist_plot = XyPlot::new("PSO convergence (best value per iteration)", "iteration", "best objective");
-    hist_plot.log_x = true;
+    // one convergence panel per objective, each in its own unit
+    let mut hist_plots: Vec<(String, XyPlot, String)> = Vec::new();
     let published = |col: &str, row: usize| -> f64 { t410.cell(row, col).and_then(|s| s.trim().parse::<f64>().ok()).unwrap_or(f64::NAN) };
     let mut single = Vec::new();
     for (ri, (name, c, claim, unit)) in [("shear stress", &shear, "c4.pso_tau", "Pa"), ("damping force", &force, "c4.pso_force", "N")].into_iter().enumerate() {
@@ -42,8 +42,18 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
         let a = pso(&f, &bounds, &PsoSettings::appendix_b(seed), &mut ())?;
         let b = pso(&f, &bounds, &PsoSettings::table_4_3(seed + 1), &mut ())?;
         let v = verify_minimum(&f, &bounds, 101);
-        hist_plot.add(format!("{name}, Appendix B"), a.history.iter().enumerate().map(|(i, h)| ((i + 1) as f64, -h)).collect(), Style::Line, 2 * ri);
-        hist_plot.add(format!("{name}, Table 4.3"), b.history.iter().enumerate().map(|(i, h)| ((i + 1) as f64, -h)).collect(), Style::Dashed, 2 * ri + 1);
+        let mut hp = XyPlot::new(format!("PSO convergence: {name}"), "iteration", format!("best {name} [{unit}]"));
+        hp.log_x = true;
+        hp.add("Appendix B settings", a.history.iter().enumerate().map(|(i, h)| ((i + 1) as f64, -h)).collect(), Style::Line, 0);
+        hp.add("Table 4.3 settings", b.history.iter().enumerate().map(|(i, h)| ((i + 1) as f64, -h)).collect(), Style::Dashed, 1);
+        // the first iteration whose best value is within 10⁻⁶ of the final one
+        let reached = |h: &[f64], last: f64| h.iter().position(|v| (v - last).abs() <= 1e-6 * last.abs()).map_or(h.len(), |k| k + 1);
+        let (ka, kb) = (reached(&a.history, a.f), reached(&b.history, b.f));
+        hist_plots.push((
+            format!("fig-pso-history-{}", if ri == 0 { "shear" } else { "force" }),
+            hp,
+            format!("Best {name} per iteration of the two seeded PSO runs (log iteration axis): within 10⁻⁶ of its final value from iteration {ka} (Appendix B settings) and {kb} (Table 4.3 settings) of {}.", a.history.len()),
+        ));
         let px = [published("gap_mm", ri), published("particle_pct", ri), published("current_a", ri)];
         let pv = published(if ri == 0 { "shear_stress_pa" } else { "damping_force_n" }, ri);
         for (m, x, val) in [
@@ -81,7 +91,9 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
         single.push((a.x.clone(), -a.f, px, pv));
     }
     sec.table(tab);
-    sec.figure("fig-pso-history", hist_plot.png()?, "Best objective per iteration of the seeded PSO runs (log iteration axis).");
+    for (id, p, caption) in &hist_plots {
+        sec.figure(id, p.png()?, caption.clone());
+    }
     sec.push(Block::Note(vec![Inline::Text(format!(
         "The Table 4.6 quadratics increase towards the small-gap, high-current corner, so their maxima over the Table 4.4 box lie on its bounds: shear stress {} Pa at ({}, {}, {}), force {} N at ({}, {}, {}). The published optima are interior points with lower values ({} Pa and {} N). Table 4.6 evaluated at the published force optimum gives {} N rather than the printed {} N.",
         fmt_sig(single[0].1, 5), fmt_sig(single[0].0[0], 3), fmt_sig(single[0].0[1], 3), fmt_sig(single[0].0[2], 3),

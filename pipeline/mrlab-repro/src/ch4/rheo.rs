@@ -227,6 +227,7 @@ pub(super) fn real_flow_curves(ch: &mut Ch4<'_>, progress: &mut dyn mrlab_core::
         &["sample", "K shared [Pa·sⁿ]", "n shared", "AICc global", "AICc individual (sum of levels)", "preferred"],
     );
     let mut n_fits = 0;
+    let mut omitted: Vec<String> = Vec::new();
     let total_samples = by_sample.len().max(1);
     progress.start("fitting real flow curves", Some(total_samples as u64));
     for (si, (sample, curves)) in by_sample.iter().enumerate() {
@@ -252,7 +253,13 @@ pub(super) fn real_flow_curves(ch: &mut Ch4<'_>, progress: &mut dyn mrlab_core::
             *wins.entry(best.settings.model).or_default() += 1;
             let hb = res.iter().find(|f| f.settings.model == FlowModel::HerschelBulkley);
             if let Some(h) = hb {
-                yl.push((field_ka(*field), h.params[0].value, h.params[0].ci95));
+                // a yield stress at its lower bound (0) under a field is a failed fit, not a
+                // measurement: listed below the figure instead of plotted as τ_y = 0
+                if *field > 0.0 && !(h.params[0].value > 1e-9) {
+                    omitted.push(format!("{sample} at {} kA/m", field_ka(*field)));
+                } else {
+                    yl.push((field_ka(*field), h.params[0].value, h.params[0].ci95));
+                }
                 ind_aicc_sum += h.gof.aicc;
             } else {
                 ind_ok = false;
@@ -295,7 +302,15 @@ pub(super) fn real_flow_curves(ch: &mut Ch4<'_>, progress: &mut dyn mrlab_core::
     let summary: Vec<String> = wins.iter().map(|(m, n)| format!("{} {n}", m.name())).collect();
     sec.rich(vec![Inline::Text(format!("{n_fits} fits; AICc-best model over {total} curves: {}.", summary.join(", ")))]);
     ch.findings.push(format!("On the real magnetite flow curves the AICc-best flow model is: {} (of {total} curves); the thesis fits only Bingham-type models.", summary.join(", ")));
-    sec.figure("fig-real-yield-field", yield_plot.png()?, "Herschel-Bulkley yield stress against field for the first five samples of the real dataset, with 95 % confidence intervals from each fit.");
+    sec.figure("fig-real-yield-field", yield_plot.png()?, "Herschel-Bulkley yield stress against field for the first five samples of the real dataset, with 95 % confidence intervals from each fit; fits whose yield stress ran to its bound (0) under a field are left out and listed below.");
+    if omitted.is_empty() {
+        sec.para("Every Herschel-Bulkley fit under a field found a positive yield stress.");
+    } else {
+        sec.para(format!(
+            "Left out of the figure (the Herschel-Bulkley yield stress ran to its bound, 0, under a field: the curve does not resolve a yield stress, see the model comparison table): {}.",
+            omitted.join(", ")
+        ));
+    }
     // one flow-curve figure
     if let Some((sample, curves)) = by_sample.iter().next() {
         let mut p = XyPlot::new(format!("Flow curves of {sample} with Herschel-Bulkley fits"), "shear rate γ̇ [1/s]", "shear stress τ [Pa]");

@@ -450,6 +450,19 @@ fn change(reduction_pct: f64) -> String {
 }
 
 /// Paired reductions (%) of `f` for `semi` vs passive over all speeds and realisations of a class.
+/// Paired change against passive at one speed, % (negative: the controller lowers the metric),
+/// with its 95 % interval over the realisations.
+fn change_at_speed(r: &SweepResult, class: RoadClass, speed: f64, k: ControllerKind, f: &dyn Fn(&RunRecord) -> f64) -> Estimate {
+    let base: Vec<&RunRecord> = r.records.iter().filter(|x| x.job.class == class && x.job.speed_m_s == speed && x.controller == ControllerKind::Passive).collect();
+    let v: Vec<f64> = r
+        .records
+        .iter()
+        .filter(|x| x.job.class == class && x.job.speed_m_s == speed && x.controller == k)
+        .filter_map(|x| base.iter().find(|b| b.job.index == x.job.index).map(|b| 100.0 * (f(x) / f(b) - 1.0)))
+        .collect();
+    Estimate::from(&v)
+}
+
 fn pooled_reduction(r: &SweepResult, class: RoadClass, semi: ControllerKind, f: &dyn Fn(&RunRecord) -> f64) -> Estimate {
     let base: Vec<&RunRecord> = r.records.iter().filter(|x| x.job.class == class && x.controller == ControllerKind::Passive).collect();
     let v: Vec<f64> =
@@ -502,6 +515,35 @@ pub(crate) fn quarter_sweep(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, prog
             ),
         );
         sec.figure(&format!("fig-{fig}b"), ph.png()?, format!("Figure {}(b) regenerated: RMS road holding against speed on the class {} road.", fig.replace('-', "."), class.letter()));
+        // the absolute curves nearly coincide: the paired differences from passive show what
+        // each controller changes, with 95 % intervals over the realisations
+        let mut da = XyPlot::new(format!("Figure {}(a), as differences: class {} road", fig.replace('-', "."), class.letter()), "speed [m/s]", "RMS sprung acceleration vs passive [%]");
+        let mut dh = XyPlot::new(format!("Figure {}(b), as differences: class {} road", fig.replace('-', "."), class.letter()), "speed [m/s]", "RMS road holding vs passive [%]");
+        da.hlines.push((0.0, 7));
+        dh.hlines.push((0.0, 7));
+        for (c, k) in shown.iter().enumerate().skip(1) {
+            let acc: Vec<(f64, Estimate)> = spec.speeds_m_s.iter().map(|&u| (u, change_at_speed(&r, class, u, *k, &|x| x.ride.rms_acc_m_s2))).collect();
+            let hold: Vec<(f64, Estimate)> = spec.speeds_m_s.iter().map(|&u| (u, change_at_speed(&r, class, u, *k, &|x| x.ride.rms_road_holding_m))).collect();
+            for (plot, vals) in [(&mut da, &acc), (&mut dh, &hold)] {
+                plot.add(k.name(), vals.iter().map(|(u, e)| (*u, e.mean)).collect(), Style::LinePoints, c);
+                if vals.iter().all(|(_, e)| e.ci95.is_finite()) {
+                    plot.bands.push(Band { name: String::new(), points: vals.iter().map(|(u, e)| (*u, e.mean - e.ci95, e.mean + e.ci95)).collect(), color: c });
+                }
+            }
+        }
+        sec.figure(
+            &format!("fig-{fig}a-diff"),
+            da.png()?,
+            format!(
+                "RMS sprung acceleration of each controller relative to passive on the class {} road, paired per realisation (bands: 95 % intervals); below 0: better than passive.",
+                class.letter()
+            ),
+        );
+        sec.figure(
+            &format!("fig-{fig}b-diff"),
+            dh.png()?,
+            format!("RMS road holding of each controller relative to passive on the class {} road, paired per realisation (bands: 95 % intervals).", class.letter()),
+        );
     }
     // claims
     for (class, acc_id, hold_id) in [(RoadClass::B, "c8.acc_red_B", "c8.hold_red_B"), (RoadClass::D, "c8.acc_red_D", "c8.hold_red_D")] {
