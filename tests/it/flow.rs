@@ -72,4 +72,18 @@ fn bad_input_exits_2_and_writes_nothing() {
     }
     let o = mrlab(&["flow", "simulate", "--damper", "nonsense", "--current", "0.1", "--frequency", "1"]);
     assert_eq!(o.status.code(), Some(2));
+    // a run too long to be meant is refused up front
+    let o = mrlab(&["flow", "simulate", "--damper", "mixed", "--current", "0.1", "--frequency", "1", "--cycles", "1000", "--steps", "100000"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("at most 1 000 000"));
+}
+
+/// A shear-thinning Herschel-Bulkley fluid takes the quadrature path at every instant; a short
+/// run finishes and dissipates energy.
+#[test]
+fn herschel_bulkley_runs() {
+    let o = mrlab(&["flow", "simulate", "--damper", "mixed", "--current", "0.3", "--frequency", "2", "--law", "herschel-bulkley", "--flow-index", "0.5", "--cycles", "1", "--steps", "16", "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(j["energy_per_cycle_j"].as_f64().unwrap() > 0.0);
 }

@@ -43,4 +43,10 @@ fn bad_geometry_exits_2_and_writes_nothing() {
     }
     let o = mrlab(&["magnetics", "solve", "--geometry", "thesis-ch7", "--current", "0.2", "--h-mm", "3"]);
     assert_eq!(o.status.code(), Some(2), "an element larger than the gap is refused");
+    // a gap so thin that its default mesh would need tens of millions of nodes
+    let f = t.path().join("thin.toml");
+    std::fs::write(&f, base.replace("gap_mm = 1", "gap_mm = 0.01")).unwrap();
+    let o = mrlab(&["magnetics", "solve", "--geometry", f.to_str().unwrap(), "--current", "0.2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("coarser mesh"), "{}", String::from_utf8_lossy(&o.stderr));
 }

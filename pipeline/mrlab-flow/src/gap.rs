@@ -11,7 +11,7 @@
 //! Herschel-Bulkley branch is integrated by adaptive Gauss-Kronrod quadrature.
 
 use crate::fluid::{Law, Piece};
-use crate::quad::integrate;
+use crate::quad::integrate_edge;
 use crate::roots::solve_monotone;
 use crate::{FlowError, Result};
 
@@ -181,7 +181,7 @@ pub struct Profile {
     segs: Vec<Seg>,
 }
 
-fn segments(geom: &Geometry, law: &Law, g: f64, c: f64, u_in: f64) -> Vec<Seg> {
+fn segments(geom: &Geometry, law: &Law, g: f64, c: f64, u_in: f64, full: bool) -> Vec<Seg> {
     let (lo, hi) = geom.span();
     let mut cuts = vec![lo, hi];
     // where τ changes sign (each segment then has one sign), and the yield surfaces
@@ -213,12 +213,19 @@ fn segments(geom: &Geometry, law: &Law, g: f64, c: f64, u_in: f64) -> Vec<Seg> {
             }
             Piece::Power { .. } => {
                 let scale = piece.rate(geom.stress(x0, g, c)).abs().max(piece.rate(geom.stress(x1, g, c)).abs()).max(1e-300) * (x1 - x0);
-                let tol = 1e-13 * scale;
-                let i0 = integrate(&mut |x| piece.rate(geom.stress(x, g, c)), x0, x1, tol);
+                let tol = 1e-10 * scale;
+                // the yield surface is the end where the rate vanishes
+                let edge_a = piece.rate(geom.stress(x0, g, c)).abs() <= piece.rate(geom.stress(x1, g, c)).abs();
+                let i0 = integrate_edge(&mut |x| piece.rate(geom.stress(x, g, c)), x0, x1, tol, edge_a);
                 let (wmax, mmax) = geom.weights(x1.abs().max(x0.abs()));
-                let iw = integrate(&mut |x| geom.weights(x).0 * piece.rate(geom.stress(x, g, c)), x0, x1, tol * wmax.max(1e-300));
+                if !full {
+                    out.push(Seg { x0, x1, piece, u0: u, ints: [i0, 0.0, 0.0] });
+                    u += i0;
+                    continue;
+                }
+                let iw = integrate_edge(&mut |x| geom.weights(x).0 * piece.rate(geom.stress(x, g, c)), x0, x1, tol * wmax.max(1e-300), edge_a);
                 let tmax = geom.stress(x0, g, c).abs().max(geom.stress(x1, g, c).abs());
-                let id = integrate(&mut |x| geom.stress(x, g, c) * geom.weights(x).1 * piece.rate(geom.stress(x, g, c)), x0, x1, tol * (tmax * mmax).max(1e-300));
+                let id = integrate_edge(&mut |x| geom.stress(x, g, c) * geom.weights(x).1 * piece.rate(geom.stress(x, g, c)), x0, x1, tol * (tmax * mmax).max(1e-300), edge_a);
                 [i0, iw, id]
             }
         };
@@ -230,7 +237,7 @@ fn segments(geom: &Geometry, law: &Law, g: f64, c: f64, u_in: f64) -> Vec<Seg> {
 
 /// Δu across the gap for (G, C).
 fn delta_u(geom: &Geometry, law: &Law, g: f64, c: f64) -> f64 {
-    segments(geom, law, g, c, 0.0).iter().map(|s| s.ints[0]).sum()
+    segments(geom, law, g, c, 0.0, false).iter().map(|s| s.ints[0]).sum()
 }
 
 fn stress_scale(geom: &Geometry, law: &Law, g: f64, walls: Walls) -> f64 {
@@ -267,7 +274,7 @@ pub fn solve(geometry: Geometry, law: Law, pressure_gradient_pa_m: f64, walls: W
     let xtol = 1e-15 * (c0.abs() + scale);
     let c =
         solve_monotone(|c| delta_u(&geometry, &law, g, c) - target, c0, scale, xtol).ok_or_else(|| FlowError::Solve(format!("no stress constant for G = {g} Pa/m and wall velocities {walls:?}")))?;
-    let segs = segments(&geometry, &law, g, c, walls.inner_m_s);
+    let segs = segments(&geometry, &law, g, c, walls.inner_m_s, true);
     Ok(Profile { geometry, law, pressure_gradient_pa_m: g, walls, c, segs })
 }
 
@@ -322,7 +329,8 @@ impl Profile {
             }
             Piece::Power { .. } => {
                 let p = s.piece;
-                integrate(&mut |y| p.rate(self.geometry.stress(y, g, c)), s.x0, x, 1e-14 * (s.ints[0].abs() + 1e-300))
+                let edge_a = p.rate(self.geometry.stress(s.x0, g, c)).abs() <= p.rate(self.geometry.stress(s.x1, g, c)).abs();
+                integrate_edge(&mut |y| p.rate(self.geometry.stress(y, g, c)), s.x0, x, 1e-12 * (s.ints[0].abs() + 1e-300), edge_a)
             }
         };
         s.u0 + d

@@ -33,7 +33,8 @@ fn gk15(f: &mut impl FnMut(f64) -> f64, a: f64, b: f64) -> (f64, f64) {
 }
 
 /// ∫_a^b f, adaptive bisection until each panel's Kronrod-Gauss difference is below its share of
-/// `tol` (absolute), at most `depth` levels.
+/// `tol` (absolute), or below 10⁻¹² of the whole integral's first estimate, at most 12 levels
+/// deep (4096 panels): the cost stays bounded however the integrand behaves.
 pub(crate) fn integrate(f: &mut impl FnMut(f64) -> f64, a: f64, b: f64, tol: f64) -> f64 {
     fn rec(f: &mut impl FnMut(f64) -> f64, a: f64, b: f64, tol: f64, depth: u32) -> f64 {
         let (v, e) = gk15(f, a, b);
@@ -46,5 +47,26 @@ pub(crate) fn integrate(f: &mut impl FnMut(f64) -> f64, a: f64, b: f64, tol: f64
     if b <= a {
         return 0.0;
     }
-    rec(f, a, b, tol, 40)
+    let (first, _) = gk15(f, a, b);
+    let tol = tol.max(1e-12 * first.abs()).max(f64::MIN_POSITIVE);
+    rec(f, a, b, tol, 12)
+}
+
+/// ∫_a^b f where f may have a square-root-like edge at one end (a yield surface, where a
+/// Herschel-Bulkley rate (|τ| − τ_y)^(1/n) starts): the substitution x = e + (o − e) t⁴ from
+/// that end e to the other o smooths the edge (the integrand gains a factor t³), so the
+/// Gauss-Kronrod panels converge quickly. `edge_at_a` says which end it is.
+pub(crate) fn integrate_edge(f: &mut impl FnMut(f64) -> f64, a: f64, b: f64, tol: f64, edge_at_a: bool) -> f64 {
+    if b <= a {
+        return 0.0;
+    }
+    let (e, o) = if edge_at_a { (a, b) } else { (b, a) };
+    let len = o - e; // signed
+    let mut g = |t: f64| {
+        let t3 = t * t * t;
+        f(e + len * t3 * t) * 4.0 * t3 * len
+    };
+    let v = integrate(&mut g, 0.0, 1.0, tol);
+    // ∫_e^o = ∫_0^1 ...; ∫_a^b = v when e = a, and −(−v) when e = b (len < 0 flips it back)
+    if edge_at_a { v } else { -v }
 }

@@ -6,6 +6,9 @@
 
 use crate::{MagError, Result};
 
+/// The largest mesh [`Mesh::build`] accepts, in nodes.
+pub const MAX_NODES: usize = 1_500_000;
+
 /// An axis-aligned rectangle of one region, in m.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rect {
@@ -121,6 +124,22 @@ impl Mesh {
         };
         dedup(&mut rb);
         dedup(&mut zb);
+        // refuse meshes beyond what a workstation solves in reasonable time and memory (the
+        // banded factor holds n × (bandwidth + 1) values)
+        let est_r = s.fine_box.0 / s.h_fine_m + rb.len() as f64 + 60.0;
+        let est_z = (s.fine_box.2 - s.fine_box.1) / s.h_fine_m + zb.len() as f64 + 60.0;
+        if est_r * est_z > MAX_NODES as f64 {
+            return Err(MagError::Config {
+                file: "<mesh>".into(),
+                field: "h_mm".into(),
+                message: format!(
+                    "an element size of {:.4} mm gives about {:.1} million nodes (at most {:.1} million): use a coarser mesh",
+                    s.h_fine_m * 1e3,
+                    est_r * est_z / 1e6,
+                    MAX_NODES as f64 / 1e6
+                ),
+            });
+        }
         let r = lines(&rb, s.h_fine_m, s.h_coarse_m, (0.0, s.fine_box.0));
         let z = lines(&zb, s.h_fine_m, s.h_coarse_m, (s.fine_box.1, s.fine_box.2));
         let (nr, nz) = (r.len(), z.len());

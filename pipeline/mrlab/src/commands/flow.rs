@@ -61,6 +61,14 @@ pub fn simulate(a: FlowSimulateArgs, g: &mut Global) -> Result<(), Failure> {
     if a.steps < 8 || a.steps > 100_000 {
         return Err(bad(format!("--steps {}: expected 8 to 100000 samples per cycle", a.steps)));
     }
+    if a.cycles * a.steps > 1_000_000 {
+        return Err(bad(format!(
+            "--cycles {} × --steps {} = {} instants: at most 1 000 000 (each solves the gap flow; the model is quasi-steady, so every cycle is the same)",
+            a.cycles,
+            a.steps,
+            a.cycles * a.steps
+        )));
+    }
     let d = damper_of(&a)?;
     let exc = Excitation { amplitude_m: a.amplitude_mm * 1e-3, frequency_hz: a.frequency, current_a: a.current };
     let sim = d.simulate(&exc, &SimSettings { cycles: a.cycles, steps_per_cycle: a.steps }).map_err(anyhow::Error::from)?;
