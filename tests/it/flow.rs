@@ -87,3 +87,22 @@ fn herschel_bulkley_runs() {
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(j["energy_per_cycle_j"].as_f64().unwrap() > 0.0);
 }
+
+/// `--field-from` couples the damper to the magnetostatic solver: the gap field at the current
+/// is the solver's pole-mean field (the same number `mrlab magnetics solve` prints), and the
+/// active length becomes the two 2 mm poles.
+#[test]
+fn field_from_the_magnetostatic_solver() {
+    let o = mrlab(&["flow", "simulate", "--damper", "mixed", "--current", "0.4", "--frequency", "2", "--cycles", "1", "--steps", "40", "--field-from", "thesis-ch7", "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(j["field_source"].as_str().unwrap().contains("magnetostatic solver"));
+    assert!((j["active_length_m"].as_f64().unwrap() - 0.004).abs() < 1e-12);
+    let m = mrlab(&["magnetics", "solve", "--geometry", "thesis-ch7", "--current", "0.4", "--json"]);
+    assert_eq!(m.status.code(), Some(0));
+    let mj: serde_json::Value = serde_json::from_slice(&m.stdout).unwrap();
+    let b = mj["results"][0]["gap_b_poles_t"].as_f64().unwrap();
+    assert!((j["flux_density_t"].as_f64().unwrap() - b).abs() < 1e-12, "{} vs {b}", j["flux_density_t"]);
+    let o = mrlab(&["flow", "simulate", "--damper", "mixed", "--current", "0.4", "--frequency", "2", "--field-from", "/nonexistent.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -825,7 +825,7 @@ pub struct MopsoArgs {
 pub enum FlowCommand {
     /// Simulate a damper: force against time and displacement, energy per cycle, C_eq, chamber pressures, warnings.
     #[command(
-        after_help = "The damper is one of the thesis's three (Table 7.1: shear, flow, mixed) or a TOML file in the format of datasets/params/ch7/mixed.toml.\n\nExamples:\n  mrlab flow simulate --damper mixed --current 0.4 --frequency 3\n  mrlab flow simulate --damper shear --current 0.2 --frequency 1 --law bi-viscous --json"
+        after_help = "The damper is one of the thesis's three (Table 7.1: shear, flow, mixed) or a TOML file in the format of datasets/params/ch7/mixed.toml.\n\nExamples:\n  mrlab flow simulate --damper mixed --current 0.4 --frequency 3\n  mrlab flow simulate --damper shear --current 0.2 --frequency 1 --law bi-viscous --json\n  mrlab flow simulate --damper mixed --current 0.4 --frequency 2 --field-from datasets/params/ch7/piston.toml"
     )]
     Simulate(FlowSimulateArgs),
 }
@@ -862,6 +862,11 @@ pub struct FlowSimulateArgs {
     /// Write the time series (t, x, v, F, pressures, force parts) as CSV.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Take the gap's flux density from the magnetostatic solver instead of the damper file's
+    /// B(I) table: `thesis-ch7` or a piston geometry TOML (as for `mrlab magnetics solve`). The
+    /// field is the mean over the poles, and the active length becomes the two poles.
+    #[arg(long, value_name = "GEOMETRY")]
+    pub field_from: Option<String>,
 }
 
 #[derive(Debug, Subcommand)]

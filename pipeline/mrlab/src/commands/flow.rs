@@ -69,7 +69,38 @@ pub fn simulate(a: FlowSimulateArgs, g: &mut Global) -> Result<(), Failure> {
             a.cycles * a.steps
         )));
     }
-    let d = damper_of(&a)?;
+    let mut d = damper_of(&a)?;
+    let mut field_note = None;
+    if let Some(gname) = &a.field_from {
+        let piston = if gname == "thesis-ch7" {
+            mrlab_magnetics::piston::Piston::thesis_ch7()
+        } else {
+            let p = std::path::Path::new(gname);
+            if !p.exists() {
+                return Err(bad(format!("--field-from {gname}: neither thesis-ch7 nor an existing geometry TOML")));
+            }
+            mrlab_magnetics::piston::read(p).map_err(anyhow::Error::from)?
+        };
+        if (piston.gap_m - d.geometry.gap_m).abs() > 1e-9 {
+            eprintln!("warning: the geometry's gap ({} mm) differs from the damper's ({} mm)", piston.gap_m * 1e3, d.geometry.gap_m * 1e3);
+        }
+        let mut currents = d.fluid.field.current_a.clone();
+        if !currents.iter().any(|c| (c - a.current).abs() < 1e-12) {
+            currents.push(a.current);
+        }
+        currents.retain(|c| *c > 0.0);
+        currents.sort_by(f64::total_cmp);
+        let fields = piston.fields(&currents, &piston.default_mesh(), &mrlab_magnetics::solve::SolveSettings::default()).map_err(anyhow::Error::from)?;
+        d.fluid.field.current_a = currents;
+        d.fluid.field.flux_density_t = fields.iter().map(|f| f.gap_b_poles_t).collect();
+        d.geometry.active_length_m = (piston.piston_length_m - piston.coil_length_m).min(d.geometry.gap_length_m);
+        field_note = Some(format!(
+            "flux density from the magnetostatic solver ({gname}): {} T at {} A over the poles; active length = the two poles, {} mm",
+            mrlab_report::fmt_sig(d.fluid.field.flux_density_t(a.current), 4),
+            a.current,
+            mrlab_report::fmt_sig(d.geometry.active_length_m * 1e3, 3)
+        ));
+    }
     let exc = Excitation { amplitude_m: a.amplitude_mm * 1e-3, frequency_hz: a.frequency, current_a: a.current };
     let sim = d.simulate(&exc, &SimSettings { cycles: a.cycles, steps_per_cycle: a.steps }).map_err(anyhow::Error::from)?;
     if let Some(out) = &a.out {
@@ -118,12 +149,17 @@ pub fn simulate(a: FlowSimulateArgs, g: &mut Global) -> Result<(), Failure> {
             "womersley": sim.womersley,
             "warnings": sim.warnings,
             "trace_csv": a.out.as_ref().map(|p| p.display().to_string()),
+            "field_source": field_note.clone().unwrap_or_else(|| "the damper file's B(I) table".into()),
+            "active_length_m": d.geometry.active_length_m,
         });
         print_json(&summary)?;
     } else {
         let f = |v: f64| mrlab_report::fmt_sig(v, 4);
         println!("{} ({} mode), {} A, {} Hz, X = {} mm", d.name, d.mode.name(), sim.current_a, sim.frequency_hz, a.amplitude_mm);
         println!("  flux density {} T, yield stress {} Pa ({})", f(sim.flux_density_t), f(sim.yield_stress_pa), d.fluid.name);
+        if let Some(n) = &field_note {
+            println!("  {n}");
+        }
         println!("  peak force: rebound {} N, compression {} N", f(sim.peak_rebound_n), f(sim.peak_compression_n));
         println!("  energy per cycle {} J, C_eq {} N·s/m", f(sim.energy_per_cycle_j), f(sim.ceq_n_s_m));
         println!("  lowest chamber pressure {} kPa (absolute); gap Reynolds number ≤ {}, Womersley number {}", f(sim.min_pressure_pa / 1e3), f(sim.reynolds_max), f(sim.womersley));
