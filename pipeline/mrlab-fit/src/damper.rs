@@ -8,12 +8,17 @@
 //! * [`parallel_plate`]: the exact Bingham plug-flow solution between parallel plates:
 //!   `Q/w = G h³/(12 η) (1 − δ)² (1 + δ/2)` with plug fraction `δ = 2 τ_y /(G h)`.
 //! * [`annular`]: the exact Bingham solution in an annulus `R_1 < r < R_2` (Appendix A;
-//!   Fredrickson & Bird 1958): plug `r_1 < r < r_2` with `r_2 − r_1 = 2 τ_y / G`, velocity
-//!   continuity fixing `r_1`, flow rate by quadrature.
+//!   Fredrickson & Bird 1958): plug `r_1 < r < r_2` with `r_2 − r_1 = 2 τ_y / G`.
+//!
+//! The two exact solutions are `mrlab_flow::gap` with both walls at rest (the closed-form
+//! plug-flow solver the chapter-7 damper also uses).
 //!
 //! The force is `F = ΔP A_p sgn(u)`. All inputs SI.
 
 use serde::{Deserialize, Serialize};
+
+use mrlab_flow::fluid::Law;
+use mrlab_flow::gap::{Geometry, Walls, solve, solve_for_flow};
 
 use crate::{FitError, Result};
 
@@ -77,136 +82,45 @@ pub fn eq46(g: &FlowModeGeometry, tau_y: f64, eta: f64, u: f64) -> Eq46 {
 }
 
 /// Exact parallel-plate Bingham pressure drop [Pa] for flow `q` [m³/s] through a slot of width
-/// `w`, gap `h`, length `l`; also returns the plug fraction δ = plug thickness / h.
+/// `w`, gap `h`, length `l`; also returns the plug fraction δ = plug thickness / h. The plug-flow
+/// solution is `mrlab_flow::gap` (the one exact gap-flow solver of the workspace), with both
+/// walls at rest.
 ///
 /// # Errors
 /// [`FitError::Data`] for non-positive geometry or viscosity.
 pub fn parallel_plate(q: f64, w: f64, h: f64, l: f64, tau_y: f64, eta: f64) -> Result<(f64, f64)> {
-    if w <= 0.0 || h <= 0.0 || l <= 0.0 || eta <= 0.0 || tau_y < 0.0 {
+    if !(w > 0.0 && h > 0.0 && l > 0.0 && eta > 0.0 && tau_y >= 0.0) {
         return Err(FitError::Data("parallel plate: geometry and viscosity must be positive".into()));
     }
     let q = q.abs();
-    if tau_y == 0.0 {
-        return Ok((12.0 * eta * q * l / (w * h.powi(3)), 0.0));
-    }
     if q == 0.0 {
         // static: the pressure that just starts flow
-        return Ok((2.0 * tau_y * l / h, 1.0));
+        return Ok((2.0 * tau_y * l / h, if tau_y > 0.0 { 1.0 } else { 0.0 }));
     }
-    // q/w = τ_y h² (1−δ)²(1+δ/2) / (6 η δ), decreasing in δ on (0, 1): bisection
-    let target = q / w;
-    let f = |d: f64| tau_y * h * h * (1.0 - d).powi(2) * (1.0 + d / 2.0) / (6.0 * eta * d) - target;
-    let (mut lo, mut hi) = (1e-300f64, 1.0f64);
-    for _ in 0..200 {
-        let mid = if hi / lo > 1e3 { (lo * hi).sqrt() } else { 0.5 * (lo + hi) };
-        if f(mid) > 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-        if hi - lo <= 1e-15 * hi {
-            break;
-        }
-    }
-    let d = 0.5 * (lo + hi);
-    Ok((2.0 * tau_y * l / (d * h), d))
+    let p = gap_flow(Geometry::Plates { gap_m: h, width_m: w }, q, tau_y, eta)?;
+    let g = p.pressure_gradient_pa_m;
+    // the plug is |τ| ≤ τ_y around the centre plane, τ = G (h/2 − y): thickness 2 τ_y / G
+    Ok((g * l, (2.0 * tau_y / (g * h)).min(1.0)))
 }
 
-/// Velocity of Bingham flow in an annulus for pressure gradient `G = −dp/dx > 0`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct AnnularProfile {
-    g: f64,
-    r_in: f64,
-    r_out: f64,
-    tau_y: f64,
-    eta: f64,
-    /// plug boundaries (equal to each other when τ_y = 0)
-    r1: f64,
-    r2: f64,
-    c: f64,
+fn gap_flow(geometry: Geometry, q: f64, tau_y: f64, eta: f64) -> Result<mrlab_flow::gap::Profile> {
+    let law = if tau_y > 0.0 { Law::Bingham { yield_stress_pa: tau_y, plastic_viscosity_pa_s: eta } } else { Law::Newtonian { viscosity_pa_s: eta } };
+    solve_for_flow(geometry, law, q, Walls::default()).map_err(|e| FitError::Data(e.to_string()))
 }
 
-impl AnnularProfile {
-    fn u_inner(&self, r: f64) -> f64 {
-        (-self.g * (r * r - self.r_in * self.r_in) / 4.0 + self.c * (r / self.r_in).ln() - self.tau_y * (r - self.r_in)) / self.eta
-    }
-    fn u_outer(&self, r: f64) -> f64 {
-        (-self.g * (r * r - self.r_out * self.r_out) / 4.0 + self.c * (r / self.r_out).ln() + self.tau_y * (r - self.r_out)) / self.eta
-    }
-    fn velocity(&self, r: f64) -> f64 {
-        if r <= self.r1 {
-            self.u_inner(r)
-        } else if r >= self.r2 {
-            self.u_outer(r)
-        } else {
-            self.u_inner(self.r1)
-        }
-    }
-
-    /// Solves for the plug position; `None` when the plug fills the gap (no flow).
-    fn solve(g: f64, r_in: f64, r_out: f64, tau_y: f64, eta: f64) -> Option<Self> {
-        let width = 2.0 * tau_y / g;
-        if width >= r_out - r_in {
-            return None;
-        }
-        let make = |r1: f64| {
-            let r2 = r1 + width;
-            let c = r1 * (tau_y + g * r1 / 2.0);
-            Self { g, r_in, r_out, tau_y, eta, r1, r2, c }
-        };
-        // continuity u_inner(r1) = u_outer(r2), monotone in r1
-        let mismatch = |r1: f64| {
-            let p = make(r1);
-            p.u_inner(p.r1) - p.u_outer(p.r2)
-        };
-        let (mut lo, mut hi) = (r_in, r_out - width);
-        let flo = mismatch(lo);
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if (mismatch(mid) > 0.0) == (flo > 0.0) {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-            if hi - lo <= 1e-15 * r_out {
-                break;
-            }
-        }
-        Some(make(0.5 * (lo + hi)))
-    }
-
-    /// Q = 2π ∫ r u dr by Gauss-Legendre quadrature on each region.
-    fn flow_rate(&self) -> f64 {
-        const X: [f64; 5] = [-0.906_179_845_938_664, -0.538_469_310_105_683, 0.0, 0.538_469_310_105_683, 0.906_179_845_938_664];
-        const W: [f64; 5] = [0.236_926_885_056_189, 0.478_628_670_499_366, 0.568_888_888_888_889, 0.478_628_670_499_366, 0.236_926_885_056_189];
-        let integrate = |a: f64, b: f64, f: &dyn Fn(f64) -> f64| -> f64 {
-            let n = 64;
-            let hseg = (b - a) / n as f64;
-            let mut s = 0.0;
-            for k in 0..n {
-                let (x0, x1) = (a + k as f64 * hseg, a + (k + 1) as f64 * hseg);
-                let (mid, half) = (0.5 * (x0 + x1), 0.5 * (x1 - x0));
-                for q in 0..5 {
-                    s += W[q] * half * f(mid + half * X[q]);
-                }
-            }
-            s
-        };
-        let f = |r: f64| 2.0 * std::f64::consts::PI * r * self.velocity(r);
-        integrate(self.r_in, self.r1, &f) + integrate(self.r1, self.r2, &f) + integrate(self.r2, self.r_out, &f)
-    }
-}
-
-/// Flow rate [m³/s] of Bingham flow through an annulus for pressure gradient `g` [Pa/m].
+/// Flow rate [m³/s] of Bingham flow through an annulus for pressure gradient `g` [Pa/m] (0 when
+/// the gradient does not overcome the yield stress).
 pub fn annular_flow_rate(g: f64, r_in: f64, r_out: f64, tau_y: f64, eta: f64) -> f64 {
-    if g <= 0.0 {
+    if !(g > 0.0 && r_out > r_in && r_in > 0.0 && eta > 0.0 && tau_y >= 0.0) {
         return 0.0;
     }
-    AnnularProfile::solve(g, r_in, r_out, tau_y, eta).map_or(0.0, |p| p.flow_rate())
+    let law = if tau_y > 0.0 { Law::Bingham { yield_stress_pa: tau_y, plastic_viscosity_pa_s: eta } } else { Law::Newtonian { viscosity_pa_s: eta } };
+    solve(Geometry::Annulus { r_in_m: r_in, r_out_m: r_out }, law, g, Walls::default()).map_or(0.0, |p| p.flow_rate_m3_s().max(0.0))
 }
 
 /// Exact annular Bingham pressure drop [Pa] for flow `q` [m³/s] over length `l`, and the plug
-/// boundaries `(r1, r2)` [m].
+/// boundaries `(r1, r2)` [m] (`mrlab_flow::gap`, both walls at rest; with τ_y = 0 both are the
+/// radius of zero shear stress).
 ///
 /// # Errors
 /// [`FitError::Data`] for invalid geometry.
@@ -215,32 +129,16 @@ pub fn annular(q: f64, r_in: f64, r_out: f64, l: f64, tau_y: f64, eta: f64) -> R
         return Err(FitError::Data("annulus: need 0 < r_in < r_out, eta > 0, l > 0".into()));
     }
     let q = q.abs();
-    let g_min = 2.0 * tau_y / (r_out - r_in);
     if q == 0.0 {
-        return Ok((g_min * l, (r_in, r_out)));
+        return Ok((2.0 * tau_y / (r_out - r_in) * l, (r_in, r_out)));
     }
-    // bracket G: flow rate grows with G
-    let mut lo = g_min.max(1e-12);
-    let mut hi = lo.max(1.0) * 2.0;
-    while annular_flow_rate(hi, r_in, r_out, tau_y, eta) < q {
-        hi *= 2.0;
-        if hi > 1e20 {
-            return Err(FitError::Data("annulus: flow rate unreachable".into()));
-        }
-    }
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if annular_flow_rate(mid, r_in, r_out, tau_y, eta) < q {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-        if hi - lo <= 1e-13 * hi {
-            break;
-        }
-    }
-    let g = 0.5 * (lo + hi);
-    let plug = AnnularProfile::solve(g, r_in, r_out, tau_y, eta).map_or((r_in, r_out), |p| (p.r1, p.r2));
+    let p = gap_flow(Geometry::Annulus { r_in_m: r_in, r_out_m: r_out }, q, tau_y, eta)?;
+    let g = p.pressure_gradient_pa_m;
+    let plug = p.plugs().first().copied().unwrap_or_else(|| {
+        // no yield stress: the "plug" shrinks to the radius where τ = −G r/2 + C/r = 0
+        let r0 = (2.0 * p.c / g).max(0.0).sqrt();
+        (r0, r0)
+    });
     Ok((g * l, plug))
 }
 
