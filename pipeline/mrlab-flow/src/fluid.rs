@@ -284,6 +284,16 @@ pub struct FieldYield {
 /// Eq. 7.2 in Pa (ascending powers of B in T).
 pub const EQ_7_2_PA: [f64; 5] = [100.0, 10_300.0, 119_100.0, -132_400.0, 39_700.0];
 
+/// τ_y(B) of eq. 7.2 (= eq. 6.5) [Pa] at flux density `b_t` [T].
+pub fn eq_7_2_pa(b_t: f64) -> f64 {
+    poly(&EQ_7_2_PA, b_t)
+}
+
+/// Σ c_k x^k (Horner).
+fn poly(c: &[f64], x: f64) -> f64 {
+    c.iter().rev().fold(0.0, |acc, c| acc * x + c)
+}
+
 impl FieldYield {
     /// Checks the table (same lengths, at least two points, increasing currents, finite values).
     ///
@@ -332,7 +342,7 @@ impl FieldYield {
 
     /// τ_y(B) from the polynomial [Pa].
     pub fn yield_of_flux_pa(&self, b_t: f64) -> f64 {
-        self.yield_poly_pa.iter().rev().fold(0.0, |acc, c| acc * b_t + c)
+        poly(&self.yield_poly_pa, b_t)
     }
 
     /// τ_y(B(I)) [Pa].

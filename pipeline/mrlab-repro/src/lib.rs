@@ -10,6 +10,7 @@
 mod ch4;
 mod ch5;
 mod ch7;
+pub use ch7::field_map_figure;
 mod ch8;
 mod chapter;
 mod context;

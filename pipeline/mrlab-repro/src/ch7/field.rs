@@ -3,7 +3,7 @@
 //! about the cylinder.
 
 use mrlab_core::results::Agreement;
-use mrlab_magnetics::piston::MaterialSpec;
+use mrlab_magnetics::piston::{FieldGrid, MaterialSpec};
 use mrlab_magnetics::solve::SolveSettings;
 use mrlab_report::plot::{Heatmap, Style, XyPlot};
 use mrlab_report::{Cell, Section, Table, fmt_sig};
@@ -65,7 +65,7 @@ pub(super) fn section(ch: &mut Chapter<'_>, ds: &[mrlab_flow::damper::Damper]) -
         handles.into_iter().map(|h| h.join().unwrap_or_else(|_| Err(mrlab_magnetics::MagError::Solve("a solver thread panicked".into())))).collect::<std::result::Result<Vec<_>, _>>()
     })
     .map_err(mag)?;
-    let eq72 = |b: f64| mrlab_flow::fluid::EQ_7_2_PA.iter().rev().fold(0.0, |acc, c| acc * b + c);
+    let eq72 = mrlab_flow::fluid::eq_7_2_pa;
     for (k, (i, text)) in printed.iter().enumerate() {
         let d = &results[0][k];
         t.row(vec![
@@ -107,17 +107,7 @@ pub(super) fn section(ch: &mut Chapter<'_>, ds: &[mrlab_flow::damper::Damper]) -
         "Flux density along the gap centreline at 0.1-0.4 A (mrlab's solver, cylinder μ_r = 2000): the field crosses the gap at the two 2 mm flanges (poles) and is weak along the 26 mm coil.",
     );
     let (fm, rs, zs, z) = piston.field_map(0.4, &mesh, &s, 121).map_err(mag)?;
-    let hm = Heatmap {
-        title: "|B| at 0.4 A, cylinder μ_r = 2000".into(),
-        x_label: "r [mm]".into(),
-        y_label: "z [mm]".into(),
-        z_label: "|B| [T]".into(),
-        xs: rs.iter().map(|v| v * 1e3).collect(),
-        ys: zs.iter().map(|v| v * 1e3).collect(),
-        z,
-        overlay: Vec::new(),
-        levels: 10,
-    };
+    let hm = field_map_figure("|B| at 0.4 A, cylinder μ_r = 2000", &rs, &zs, z);
     sec.figure(
         "fig-7-5",
         hm.png()?,
@@ -160,4 +150,20 @@ pub(super) fn section(ch: &mut Chapter<'_>, ds: &[mrlab_flow::damper::Damper]) -
     ));
     ch.sections.push(sec);
     Ok(())
+}
+
+/// A |B| map of the piston (r, z in m; |B| in T) as a figure with mm axes: the one figure
+/// `mrlab magnetics solve --map` and chapter 7 both draw.
+pub fn field_map_figure(title: &str, r_m: &[f64], z_m: &[f64], b_t: FieldGrid) -> Heatmap {
+    Heatmap {
+        title: title.into(),
+        x_label: "r [mm]".into(),
+        y_label: "z [mm]".into(),
+        z_label: "|B| [T]".into(),
+        xs: r_m.iter().map(|v| v * 1e3).collect(),
+        ys: z_m.iter().map(|v| v * 1e3).collect(),
+        z: b_t,
+        overlay: Vec::new(),
+        levels: 10,
+    }
 }

@@ -11,11 +11,6 @@ fn bad(msg: impl Into<String>) -> Failure {
     Failure::bad_input(BadInput(msg.into()))
 }
 
-/// τ_y(B) of eq. 7.2 [Pa].
-fn eq_7_2(b: f64) -> f64 {
-    mrlab_flow::fluid::EQ_7_2_PA.iter().rev().fold(0.0, |acc, c| acc * b + c)
-}
-
 pub fn solve(a: MagneticsSolveArgs, g: &mut Global) -> Result<(), Failure> {
     let piston = if a.geometry == "thesis-ch7" {
         Piston::thesis_ch7()
@@ -44,17 +39,7 @@ pub fn solve(a: MagneticsSolveArgs, g: &mut Global) -> Result<(), Failure> {
     for (k, &i) in a.current.iter().enumerate() {
         let f = if k + 1 == n && a.map.is_some() {
             let (f, rs, zs, z) = piston.field_map(i, &mesh, &s, 121).map_err(anyhow::Error::from)?;
-            let hm = mrlab_report::plot::Heatmap {
-                title: format!("|B| at {i} A"),
-                x_label: "r [mm]".into(),
-                y_label: "z [mm]".into(),
-                z_label: "|B| [T]".into(),
-                xs: rs.iter().map(|v| v * 1e3).collect(),
-                ys: zs.iter().map(|v| v * 1e3).collect(),
-                z,
-                overlay: Vec::new(),
-                levels: 10,
-            };
+            let hm = mrlab_repro::field_map_figure(&format!("|B| at {i} A"), &rs, &zs, z);
             let png = hm.png().map_err(anyhow::Error::from)?;
             if let Some(p) = &a.map {
                 mrlab_core::write_atomic(p, &png).map_err(anyhow::Error::from)?;
@@ -73,7 +58,7 @@ pub fn solve(a: MagneticsSolveArgs, g: &mut Global) -> Result<(), Failure> {
                     "current_a": f.current_a,
                     "gap_b_poles_t": f.gap_b_poles_t,
                     "gap_b_piston_t": f.gap_b_piston_t,
-                    "yield_stress_poles_pa": eq_7_2(f.gap_b_poles_t),
+                    "yield_stress_poles_pa": mrlab_flow::fluid::eq_7_2_pa(f.gap_b_poles_t),
                     "gap_flux_wb": f.gap_flux_wb,
                     "core_flux_wb": f.core_flux_wb,
                     "leakage": f.leakage,
@@ -97,7 +82,7 @@ pub fn solve(a: MagneticsSolveArgs, g: &mut Global) -> Result<(), Failure> {
                 fm(f.current_a),
                 fm(f.gap_b_poles_t),
                 fm(f.gap_b_piston_t),
-                fm(eq_7_2(f.gap_b_poles_t)),
+                fm(mrlab_flow::fluid::eq_7_2_pa(f.gap_b_poles_t)),
                 fm(f.gap_flux_wb),
                 fm(f.leakage),
                 fm(f.inductance_h),
