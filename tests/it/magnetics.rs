@@ -14,8 +14,7 @@ fn solves_the_piston_and_writes_a_field_map() {
     let r = j["results"].as_array().unwrap();
     let (b1, b2) = (r[0]["gap_b_poles_t"].as_f64().unwrap(), r[1]["gap_b_poles_t"].as_f64().unwrap());
     assert!(b2 > b1 && b1 > 0.0, "{b1} {b2}");
-    // below the ideal circuit (infinitely permeable steel, no leakage) at the fluid's B(H)
-    // and the yield stress is eq. 7.2 at the gap field
+    // the yield stress printed beside it is eq. 7.2 (the thesis's published law) at that field
     let ty = r[1]["yield_stress_poles_pa"].as_f64().unwrap();
     let eq = 100.0 + 10300.0 * b2 + 119100.0 * b2 * b2 - 132400.0 * b2.powi(3) + 39700.0 * b2.powi(4);
     assert!((ty - eq).abs() < 1e-6 * eq);

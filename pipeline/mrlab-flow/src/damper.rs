@@ -334,6 +334,9 @@ impl Damper {
         if !(a.polytropic_index.is_finite() && (1.0..=1.7).contains(&a.polytropic_index)) {
             return bad("accumulator.polytropic_index", "expected 1 (isothermal) to 1.67".into());
         }
+        if !(self.ambient_pa.is_finite() && self.ambient_pa >= 0.0) {
+            return bad("ambient_mpa", "expected a non-negative absolute pressure".into());
+        }
         if !(self.effects.minor_loss_coefficient.is_finite() && self.effects.minor_loss_coefficient >= 0.0) {
             return bad("effects.minor_loss_coefficient", "expected a non-negative coefficient".into());
         }

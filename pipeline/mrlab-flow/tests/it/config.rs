@@ -51,6 +51,9 @@ fn bad_inputs_name_the_field() {
     // mismatched table
     let (f, _) = field_of(&base.replace("flux_density_t = [0.094, 0.11, 0.126, 0.14, 0.155]", "flux_density_t = [0.094, 0.11]"));
     assert_eq!(f, "fluid.field.flux_density_t");
+    // a negative ambient pressure
+    let (f, _) = field_of(&format!("ambient_mpa = -0.1\n{base}"));
+    assert_eq!(f, "ambient_mpa");
     // syntax error: line and column
     let (_, m) = field_of(&base.replace("gap_mm = 1\n", "gap_mm = = 1\n"));
     let line = base.lines().position(|l| l.starts_with("gap_mm")).unwrap() + 1;

@@ -49,7 +49,6 @@ fn thesis_piston_field_is_physical() {
         assert!(f.gap_b_poles_t < ideal_gap_b_t(p.turns, i, p.gap_m, &p.fluid().unwrap()), "{i} A: {} T above the ideal circuit", f.gap_b_poles_t);
         assert!(f.leakage > 0.0 && f.leakage < 1.0, "leakage {}", f.leakage);
         assert!(f.iterations >= 1 && f.iterations < 40);
-        eprintln!("{i} A: poles {} T, piston {} T, leakage {}, L {} H, {} iterations, {} elements", f.gap_b_poles_t, f.gap_b_piston_t, f.leakage, f.inductance_h, f.iterations, f.elements);
         last = f.gap_b_poles_t;
     }
 }

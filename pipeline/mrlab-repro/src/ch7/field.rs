@@ -141,10 +141,10 @@ pub(super) fn section(ch: &mut Chapter<'_>, ds: &[mrlab_flow::damper::Damper]) -
             ft.row(vec![Cell::sig(i, 2), Cell::sig(a, 4), Cell::sig(b, 4), Cell::sig(b / a, 3)]);
         }
         sec.table(ft);
-        sec.para("With the field where the solver puts it, most of the gap carries the off-state fluid and the controllable part of the force shrinks: the yield force scales with the magnetised length, which the thesis's set-up takes as the whole gap. The printed chapter-7 forces and the rig's are closer to the whole-gap reading. The rig damper itself (Table 5.2) has 900 turns but a non-magnetic cylinder, for which the solved field is far lower still (the stainless column above, at a third of its ampere-turns): the thesis's field, its geometry and its measured forces do not describe one damper, and this page keeps the thesis's set-up so that each printed number is answered on its own terms.");
+        sec.para("With the field where the solver puts it, most of the gap carries the off-state fluid and the controllable part of the force shrinks: the yield force scales with the magnetised length, which the thesis's set-up takes as the whole gap. The printed chapter-7 forces and the rig's are closer to the whole-gap reading. The rig damper itself (Table 5.2) has 900 turns but a non-magnetic cylinder, for which the solved field is far lower still (the stainless column above, at a third of its ampere-turns): with these B-H curves (FEMM's SAE 1018, Carlson's law for the fluid: mrlab's choices, the thesis shows its curves only as Figure 6.3) the thesis's field, its geometry and its measured forces do not describe one damper, and this page keeps the thesis's set-up so that each printed number is answered on its own terms.");
     }
     ch.findings.push(format!(
-        "mrlab's magnetostatic solver gives {} T over the poles at 0.4 A for the Table 7.1 piston (Table 7.6: 0.14 T), concentrated at the 2 mm flanges; with the stainless cylinder the text also describes, {} T.",
+        "mrlab's magnetostatic solver, with FEMM's SAE 1018 curve and Carlson's MR-fluid law (mrlab's material choices), gives {} T over the poles at 0.4 A for the Table 7.1 piston (Table 7.6: 0.14 T), concentrated at the 2 mm flanges; with the stainless cylinder the text also describes, {} T.",
         fmt_sig(results[0].get(3).map_or(f64::NAN, |f| f.gap_b_poles_t), 3),
         fmt_sig(results[1].get(3).map_or(f64::NAN, |f| f.gap_b_poles_t), 3)
     ));

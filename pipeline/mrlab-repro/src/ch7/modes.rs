@@ -74,6 +74,8 @@ pub(super) fn damper_section(ch: &mut Chapter<'_>, ds: &[Damper]) -> Result<()> 
             continue;
         };
         let e = field.yield_of_flux_pa(b);
+        // d ln τ_y / d ln B of eq. 7.2 at the printed B (central difference)
+        let log_slope = (field.yield_of_flux_pa(b * (1.0 + 1e-6)) - field.yield_of_flux_pa(b * (1.0 - 1e-6))) / (2e-6 * e);
         y.row(vec![Cell::sig(i, 2), Cell::sig(b, 3), Cell::sig(ty, 4), Cell::sig(e, 5), Cell::text(format!("{:+.2} %", (e / ty - 1.0) * 100.0))]);
         let text = r.get(2).cloned().unwrap_or_default();
         ch.cell_as(
@@ -85,8 +87,8 @@ pub(super) fn damper_section(ch: &mut Chapter<'_>, ds: &[Damper]) -> Result<()> 
             &format!("{i} A, B = {b} T"),
             &text,
             e,
-            printed_precision_rel(&text).unwrap_or(0.0).max(0.5 / ty) + 0.5 * 0.001 / b * 2.0,
-            "Table 7.6's yield stress against eq. 7.2 at Table 7.6's flux density: the thesis against itself (tolerance: the printed digits of τ_y plus half a unit of B's last digit through dτ_y/dB ≈ 2τ_y/B)",
+            printed_precision_rel(&text).unwrap_or(0.0) + log_slope * printed_precision_rel(r.get(1).map_or("", String::as_str)).unwrap_or(0.0),
+            "Table 7.6's yield stress against eq. 7.2 at Table 7.6's flux density: the thesis against itself (tolerance, relative: half a unit of τ_y's last printed digit, plus half a unit of B's times d ln τ_y / d ln B of eq. 7.2 at that B)",
             "dampers",
         );
     }
@@ -282,31 +284,44 @@ fn claims(ch: &mut Chapter<'_>, ds: &[Damper], grid: &Grid, length: (f64, f64)) 
     let a_m3_4 = alt(mixed, 3.0, 0.4)?.peak_force_symmetric_n();
     let a_m3_1 = alt(mixed, 3.0, 0.1)?.peak_force_symmetric_n();
     let why_rig = "the thesis's Model-Shear is the validated rig damper; its forces need the displaced fluid to pass the gap, so mrlab computes it as the mixed-mode (sealed piston) damper; peak = mean of rebound and compression peaks (gas offset removed); X = 10 mm";
-    ch.claim_row("c7.max_force_3hz", m3_4, TOL, format!("{why_rig}; at X = 5 mm: {} N; {TOL_REASON}", fmt_sig(a_m3_4, 4)), "frequency");
-    ch.claim_row("c7.max_force_01A", m3_1, TOL, format!("0.1 A at 3 Hz; {why_rig}; at X = 5 mm: {} N; {TOL_REASON}", fmt_sig(a_m3_1, 4)), "frequency");
+    // the stroke is ambiguous (Table 7.3: 'stroke length 10 mm'): each claim carries the range over
+    // the two readings X = 10 mm and X = 5 mm as its interval, so a claim that holds under one
+    // reading only is inconclusive, not reproduced
+    const STROKE: &str = "interval: the two readings of Table 7.3's 'stroke length 10 mm' (X = 10 mm or 5 mm)";
+    ch.claim_row("c7.max_force_3hz", m3_4, TOL, format!("{why_rig}; at X = 5 mm: {} N; {STROKE}; {TOL_REASON}", fmt_sig(a_m3_4, 4)), "frequency");
+    ch.with_interval(m3_4, a_m3_4);
+    ch.claim_row("c7.max_force_01A", m3_1, TOL, format!("0.1 A at 3 Hz; {why_rig}; at X = 5 mm: {} N; {STROKE}; {TOL_REASON}", fmt_sig(a_m3_1, 4)), "frequency");
+    ch.with_interval(m3_1, a_m3_1);
     ch.claim_row(
         "c7.length_ratio",
         length.0,
         TOL,
-        format!("mixed mode, 0.4 A, 2 Hz: whole gap active (reading a); with a 35 mm gap whose active part varies (reading b): {}; {TOL_REASON}", fmt_sig(length.1, 3)),
+        format!("mixed mode, 0.4 A, 2 Hz: whole gap active (reading a); with a 35 mm gap whose active part varies (reading b): {}; interval: the two readings; {TOL_REASON}", fmt_sig(length.1, 3)),
         "gap-length",
     );
+    ch.with_interval(length.0, length.1);
     let (ms, mf) = (e(Mode::Mixed, 2.0, 0.4) / e(Mode::Shear, 2.0, 0.4), e(Mode::Mixed, 2.0, 0.4) / e(Mode::Flow, 2.0, 0.4));
+    let (a_mixed, a_flow, a_shear) = (alt(mixed, 2.0, 0.4)?, alt(flow, 2.0, 0.4)?, alt(shear, 2.0, 0.4)?);
     let reading = "textbook modes on Table 7.1's dimensions (shear: ports bypass the gap; flow: channel through the piston; mixed: sealed piston), 2 Hz, X = 10 mm";
-    ch.claim_row("c7.energy_mixed_vs_shear", ms, TOL, format!("{reading}; a pure shear gap dissipates little, so the ratio is large; {TOL_REASON}"), "modes");
+    ch.claim_row("c7.energy_mixed_vs_shear", ms, TOL, format!("{reading}; a pure shear gap dissipates little, so the ratio is large; {STROKE}; {TOL_REASON}"), "modes");
+    ch.with_interval(ms, a_mixed.energy_per_cycle_j / a_shear.energy_per_cycle_j);
     ch.claim_row(
         "c7.energy_mixed_vs_flow",
         mf,
         TOL,
-        format!("{reading}; the flow channel's smaller circumference (20 mm core) needs more pressure than the 30 mm piston's gap; {TOL_REASON}"),
+        format!("{reading}; the flow channel's smaller circumference (20 mm core) needs more pressure than the 30 mm piston's gap; {STROKE}; {TOL_REASON}"),
         "modes",
     );
-    for (id, m) in [("c7.force_mixed", Mode::Mixed), ("c7.force_flow", Mode::Flow), ("c7.force_shear", Mode::Shear)] {
-        let d = by_mode(ds, m);
-        let a5 = alt(d, 2.0, 0.4)?.peak_force_symmetric_n();
-        ch.claim_row(id, g(m, 2.0, 0.4), TOL, format!("0.4 A assumed (the condition says 2 Hz only); {reading}; at X = 5 mm: {} N; {TOL_REASON}", fmt_sig(a5, 4)), "modes");
+    ch.with_interval(mf, a_mixed.energy_per_cycle_j / a_flow.energy_per_cycle_j);
+    for (id, m, a5) in [("c7.force_mixed", Mode::Mixed, &a_mixed), ("c7.force_flow", Mode::Flow, &a_flow), ("c7.force_shear", Mode::Shear, &a_shear)] {
+        let v = g(m, 2.0, 0.4);
+        let a5 = a5.peak_force_symmetric_n();
+        ch.claim_row(id, v, TOL, format!("0.4 A assumed (the condition says 2 Hz only); {reading}; at X = 5 mm: {} N; {STROKE}; {TOL_REASON}", fmt_sig(a5, 4)), "modes");
+        ch.with_interval(v, a5);
     }
-    ch.claim_row("c7.mixed_over_shear", g(Mode::Mixed, 2.0, 0.4) / g(Mode::Shear, 2.0, 0.4), TOL, format!("peak-force ratio, {reading}; {TOL_REASON}"), "modes");
+    let r10 = g(Mode::Mixed, 2.0, 0.4) / g(Mode::Shear, 2.0, 0.4);
+    ch.claim_row("c7.mixed_over_shear", r10, TOL, format!("peak-force ratio, {reading}; {STROKE}; {TOL_REASON}"), "modes");
+    ch.with_interval(r10, a_mixed.peak_force_symmetric_n() / a_shear.peak_force_symmetric_n());
 
     // sensitivity: which reading gives the printed number
     let mut sec = Section::new("readings", "The claims under each plausible reading");
@@ -374,14 +389,17 @@ fn claims(ch: &mut Chapter<'_>, ds: &[Damper], grid: &Grid, length: (f64, f64)) 
         t.row(row);
     }
     sec.table(t);
-    sec.para("The flow-mode force at 2 Hz is the one printed number a reading reproduces (at X = 10 mm; it is 15 % lower at 5 mm). No reading brings the mixed and shear numbers, or the ratios between the modes, near the printed ones: the thesis's Model-Shear forces (validated on the rig) are those of a damper whose fluid passes the gap, and its Model-Mixed force of 490 N would need about twice the pressure the same gap gives. The printed mode comparison cannot be recomputed from Table 7.1 without the port and channel layout the thesis does not give.");
+    let flow_dev = |v: f64| fmt_sig((v / 270.0 - 1.0) * 100.0, 2);
+    let (dev10, dev5) = (flow_dev(g(Mode::Flow, 2.0, 0.4)), flow_dev(a_flow.peak_force_symmetric_n()));
+    sec.para(format!("The flow-mode force at 2 Hz is the one printed number a reading comes close to: {dev10} % from it at X = 10 mm, {dev5} % at X = 5 mm, so its verdict is inconclusive (the thesis's stroke decides it, and the flow channel's layout is mrlab's reading of Table 7.1). No reading brings the mixed and shear numbers, or the ratios between the modes, near the printed ones: the thesis's Model-Shear forces (validated on the rig) are those of a damper whose fluid passes the gap, and its Model-Mixed force of 490 N would need about twice the pressure the same gap gives. The printed mode comparison cannot be recomputed from Table 7.1 without the port and channel layout the thesis does not give."));
     ch.sections.push(sec);
     ch.findings.push(format!(
-        "Mode comparison at 2 Hz, 0.4 A: mixed {} N, flow {} N, shear {} N (printed 490, 270, 160). The flow-mode force reproduces within {} %; a pure shear gap gives only about 10 N, so the thesis's validated 'shear-mode' damper must force its fluid through the gap.",
+        "Mode comparison at 2 Hz, 0.4 A, under mrlab's readings (X = 10 mm, the mode layouts of the 'dampers' section): mixed {} N, flow {} N, shear {} N (printed 490, 270, 160). The flow-mode force is {} % from the printed value at X = 10 mm and {} % at X = 5 mm (inconclusive); a pure shear gap of Table 7.1's dimensions gives only about 10 N under either reading, so the thesis's validated 'shear-mode' damper must force its fluid through the gap.",
         fmt_sig(g(Mode::Mixed, 2.0, 0.4), 4),
         fmt_sig(g(Mode::Flow, 2.0, 0.4), 4),
         fmt_sig(g(Mode::Shear, 2.0, 0.4), 3),
-        fmt_sig(((g(Mode::Flow, 2.0, 0.4) / 270.0) - 1.0).abs() * 100.0, 2)
+        dev10,
+        dev5
     ));
     Ok(())
 }
