@@ -19,12 +19,13 @@ CLAIMS := datasets/thesis/published_claims.csv
 
 # Chapters this version builds, and the inputs each one reads (shipped datasets, plus the real
 # external datasets when ../shared/data is present).
-CHAPTERS := ch4 ch5 ch7 ch8
+CHAPTERS := ch4 ch5 ch6 ch7 ch8
 CHAPTER_RESULTS := $(foreach c,$(CHAPTERS),$(REPORTS)/results/$(c).json)
 CH4_INPUTS := $(wildcard datasets/thesis/table_4_*.csv) $(wildcard datasets/reconstructed/*.txt) $(CLAIMS) \
 	$(wildcard ../shared/data/saberi-mr-flowcurves/flowcurves.csv)
 CH5_INPUTS := $(wildcard datasets/thesis/table_5_*.csv) $(wildcard datasets/reconstructed/rig/*.csv) datasets/rig/ME5mm3Hz.toml $(CLAIMS) \
 	$(wildcard ../shared/data/quiroz-mr-damper/preprocessed/*.txt) $(wildcard ../shared/data/quiroz-mr-damper/raw/ME5mm3Hz.txt)
+CH6_INPUTS := $(wildcard datasets/thesis/table_6_*.csv) $(wildcard datasets/params/ch6/*.toml) datasets/materials/sae1018_femm.csv $(CLAIMS)
 CH7_INPUTS := $(wildcard datasets/thesis/table_7_*.csv) $(wildcard datasets/params/ch7/*.toml) $(wildcard datasets/reconstructed/rig/*.csv) \
 	datasets/peers/ch7/freefem_result.csv $(CLAIMS)
 CH8_INPUTS := $(wildcard datasets/thesis/table_8_*.csv) datasets/params/ch8.toml $(CLAIMS) \
@@ -54,6 +55,7 @@ $(REPORTS)/results/%.json: $(BIN) $(CATALOG)
 
 $(REPORTS)/results/ch4.json: $(CH4_INPUTS)
 $(REPORTS)/results/ch5.json: $(CH5_INPUTS)
+$(REPORTS)/results/ch6.json: $(CH6_INPUTS)
 $(REPORTS)/results/ch7.json: $(CH7_INPUTS)
 # chapter 8 also writes $(REPORTS)/ch8.rrd (the rerun recording of its showcase runs), and runs
 # the damper model chapter 5 saves in $(REPORTS)/models/ (when the real records are present)

@@ -95,5 +95,13 @@ fs = rust.get("flow_sweep_75x5")
 if fs:
     print(f"chapter 7 gap-flow sweep, 75 cases (3 dampers x 0.1-0.5 A x 1-3 Hz) x 5 cycles x 400 samples: {fs['median_s']:.2f} s (the thesis's 3-D CFD: hours per case)")
     res["flow_sweep"] = fs
+ms = rust.get("magnetostatic_solve_20k")
+if ms:
+    print(f"chapter 6 magnetostatics: one non-linear solve on {ms['elements']} triangles {ms['median_s']:.2f} s")
+    res["magnetostatic_solve"] = ms
+doe = rust.get("doe_27_points_model3")
+if doe:
+    print(f"chapter 6 magnetostatics: Table 6.5's {doe['runs']} design points on model 3, one thread: {doe['median_s']:.1f} s (the thesis: an ANSYS DesignXplorer run)")
+    res["doe_27"] = doe
 json.dump(res, open(sys.argv[3], "w"), indent=1)
 PY

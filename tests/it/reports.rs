@@ -40,7 +40,7 @@ fn index_renders_in_headless_chromium_without_network() {
     let t = TempDir::new("chromium");
     let o = mrlab(&["report", "all", "--no-rrd", "--out", t.path().to_str().unwrap(), "--work", t.path().join("work").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-    for page in ["index.html", "ch4.html", "ch5.html", "ch7.html", "ch8.html"] {
+    for page in ["index.html", "ch4.html", "ch5.html", "ch6.html", "ch7.html", "ch8.html"] {
         render_without_network(&browser, t.path(), page);
         for width in [1400, 800] {
             let clipped = layout_overflows(&browser, t.path(), page, width);
@@ -200,6 +200,7 @@ fn render_without_network(browser: &std::path::Path, dir: &std::path::Path, page
         "index.html" => "c8.tw_bounce_disp_peak",
         "ch8.html" => "c8.acc_red_B",
         "ch5.html" => "c5.peak_2hz_01A",
+        "ch6.html" => "c6.force_model3",
         "ch7.html" => "c7.max_force_3hz",
         _ => "c4.optimal_fraction",
     };

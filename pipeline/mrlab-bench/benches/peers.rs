@@ -248,4 +248,33 @@ fn vehicle(root: &std::path::Path) {
         energy = black_box(e);
     });
     println!("{}", serde_json::json!({"case": "flow_sweep_75x5", "median_s": med, "cases": 75, "cycles": 5, "samples_per_cycle": 400, "total_energy_j": energy}));
+    // --- chapter 6: one non-linear magnetostatic solve on about 20 000 triangles (the chapter-7
+    // piston at 0.5 mm), and the full 27-point design of Table 6.5 on model 3 (the chapter's
+    // mesh rule: half the gap, at most 0.3 mm), one thread
+    let piston = mrlab_magnetics::piston::Piston::thesis_ch7();
+    let mut mesh = piston.default_mesh();
+    mesh.h_fine_m = 0.5e-3;
+    let ss = mrlab_magnetics::solve::SolveSettings::default();
+    let mut elements = 0;
+    let med = time(1, 5, || {
+        let f = piston.field(0.4, &mesh, &ss).expect("solve");
+        elements = black_box(f.elements);
+    });
+    println!("{}", serde_json::json!({"case": "magnetostatic_solve_20k", "median_s": med, "elements": elements}));
+    let m3 = mrlab_magnetics::piston::read(&root.join("datasets/params/ch6/model3.toml")).expect("model 3");
+    let t65 = std::fs::read_to_string(root.join("datasets/thesis/table_6_5_doe_magnetostatic.csv")).expect("Table 6.5");
+    let runs: Vec<Vec<f64>> = t65.lines().skip(1).filter(|l| !l.starts_with('#')).map(|l| l.split(',').skip(1).take(5).map(|v| v.parse::<f64>().expect("number")).collect()).collect();
+    let mut total_b = 0.0;
+    let med = time(0, 1, || {
+        let mut b = 0.0;
+        for r in &runs {
+            // current, turns, coil height, coil width, gap (Table 6.5's column order)
+            let p = m3.with_coil(r[1], r[2] * 1e-3, r[3] * 1e-3, r[4] * 1e-3, 2e-3);
+            let mut m = p.default_mesh();
+            m.h_fine_m = (p.gap_m * 0.5).min(0.3e-3);
+            b += p.field(r[0], &m, &ss).expect("solve").gap_b_poles_t;
+        }
+        total_b = black_box(b);
+    });
+    println!("{}", serde_json::json!({"case": "doe_27_points_model3", "median_s": med, "runs": runs.len(), "sum_gap_b_t": total_b}));
 }

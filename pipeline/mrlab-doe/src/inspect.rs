@@ -43,6 +43,71 @@ pub struct DesignReport {
     pub vif: Vec<(String, f64)>,
     /// Notes (unequal spacing, missing combinations...).
     pub notes: Vec<String>,
+    /// α per factor of a CCD (axial distance over the factorial half-range, each from the
+    /// printed levels: rounding of the levels makes them differ slightly).
+    #[serde(default)]
+    pub alpha_per_factor: Vec<f64>,
+    /// The two-level cube of the design (its factorial points), when it is a regular fraction.
+    #[serde(default)]
+    pub fraction: Option<Fraction>,
+}
+
+/// A regular two-level fraction found among the factorial (cube) points.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Fraction {
+    /// k in 2^(k−p).
+    pub k: usize,
+    /// p in 2^(k−p).
+    pub p: usize,
+    /// Distinct cube points.
+    pub cube_runs: usize,
+    /// Defining relation words with their sign (`+ABCDE`).
+    pub defining_relation: Vec<String>,
+    /// Generators for the added factors in terms of the base factors (`E = ABCD`).
+    pub generators: Vec<String>,
+    /// Resolution (the shortest word's length).
+    pub resolution: usize,
+}
+
+/// Finds the fraction among the rows whose coded settings are all ±1: every word (product of
+/// factor columns) that is constant over those points belongs to the defining relation.
+fn find_fraction(coded_rows: &[Vec<f64>], k: usize) -> Option<Fraction> {
+    if !(2..=16).contains(&k) {
+        return None;
+    }
+    let mut cube: Vec<Vec<i8>> = coded_rows.iter().filter(|r| r.iter().all(|v| (v.abs() - 1.0).abs() < 1e-9)).map(|r| r.iter().map(|v| if *v > 0.0 { 1 } else { -1 }).collect()).collect();
+    cube.sort();
+    cube.dedup();
+    let n = cube.len();
+    if n < 2 || !n.is_power_of_two() || n >= 1 << k {
+        return None;
+    }
+    let p = k - n.trailing_zeros() as usize;
+    let letter = |i: usize| char::from(b'A' + (i % 26) as u8);
+    let word = |mask: usize| (0..k).filter(|i| mask & (1 << i) != 0).map(letter).collect::<String>();
+    let mut words = Vec::new();
+    for mask in 1usize..(1 << k) {
+        let sign = |r: &Vec<i8>| (0..k).filter(|i| mask & (1 << i) != 0).map(|i| r[i]).product::<i8>();
+        let s0 = sign(&cube[0]);
+        if cube.iter().all(|r| sign(r) == s0) {
+            words.push((mask, s0));
+        }
+    }
+    // a regular fraction has exactly 2^p − 1 words
+    if words.len() != (1 << p) - 1 {
+        return None;
+    }
+    let base = k - p;
+    let mut generators = Vec::new();
+    for j in base..k {
+        let w = words.iter().filter(|(m, _)| m & (1 << j) != 0 && m >> base == 1 << (j - base)).min_by_key(|(m, _)| m.count_ones())?;
+        let rhs = word(w.0 & !(1 << j));
+        generators.push(format!("{} = {}{rhs}", letter(j), if w.1 < 0 { "−" } else { "" }));
+    }
+    let resolution = words.iter().map(|(m, _)| m.count_ones() as usize).min()?;
+    let mut rel: Vec<(usize, i8)> = words;
+    rel.sort_by_key(|(m, _)| (m.count_ones(), *m));
+    Some(Fraction { k, p, cube_runs: n, defining_relation: rel.iter().map(|(m, s)| format!("{}{}", if *s < 0 { "−" } else { "+" }, word(*m))).collect(), generators, resolution })
 }
 
 fn close(a: f64, b: f64) -> bool {
@@ -57,6 +122,7 @@ pub fn inspect(names: &[String], rows: &[Vec<f64>]) -> DesignReport {
     let mut notes = Vec::new();
     let mut coded_rows = vec![vec![0.0; k]; n];
     let mut alpha: Option<f64> = None;
+    let mut alpha_per_factor = Vec::new();
     for j in 0..k {
         let mut lv: Vec<f64> = rows.iter().map(|r| r[j]).collect();
         lv.sort_by(f64::total_cmp);
@@ -67,6 +133,7 @@ pub fn inspect(names: &[String], rows: &[Vec<f64>]) -> DesignReport {
         let (center, half) = if lv.len() == 5 && close(lv[2], mid) && close(lv[1] + lv[3], 2.0 * mid) {
             let a = (lv[4] - mid) / (lv[3] - mid);
             alpha = Some(a);
+            alpha_per_factor.push(a);
             (mid, lv[3] - mid)
         } else {
             (mid, 0.5 * (hi - lo))
@@ -141,5 +208,18 @@ pub fn inspect(names: &[String], rows: &[Vec<f64>]) -> DesignReport {
             vif = f.coefficients.iter().skip(1).map(|c| (c.name.clone(), c.vif)).collect();
         }
     }
-    DesignReport { runs: n, factors, design_type, alpha, center_points, replicated_settings, max_abs_correlation, main_effects_orthogonal, vif, notes }
+    let fraction = find_fraction(&coded_rows, k);
+    if alpha_per_factor.len() == k {
+        alpha = Some(alpha_per_factor.iter().sum::<f64>() / k as f64);
+    } else {
+        alpha_per_factor.clear();
+    }
+    let design_type = match (&fraction, alpha) {
+        (Some(f), Some(a)) if nlev.iter().all(|&l| l == 5) => {
+            format!("central composite design on a 2^({}-{}) fraction (resolution {}, {}), α = {a:.4} (coded, mean over the factors)", f.k, f.p, f.resolution, f.generators.join(", "))
+        }
+        (Some(f), None) if nlev.iter().all(|&l| l == 2) => format!("2^({}-{}) fractional factorial, resolution {} ({})", f.k, f.p, f.resolution, f.generators.join(", ")),
+        _ => design_type,
+    };
+    DesignReport { runs: n, factors, design_type, alpha, center_points, replicated_settings, max_abs_correlation, main_effects_orthogonal, vif, notes, alpha_per_factor, fraction }
 }

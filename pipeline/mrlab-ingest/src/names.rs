@@ -60,7 +60,9 @@ pub fn volume_fraction_from_text(s: &str) -> Option<f64> {
     let lower = s.to_lowercase();
     let pos = lower.find("vol")?;
     let before = lower[..pos].trim_end();
-    let start = before.rfind(|c: char| !(c.is_ascii_digit() || c == '.' || c == ',')).map_or(0, |i| i + 1);
+    // The first byte after the last character that is not part of the number (a character, not
+    // a byte: the name may hold any UTF-8 before the number).
+    let start = before.char_indices().rev().find(|&(_, c)| !(c.is_ascii_digit() || c == '.' || c == ',')).map_or(0, |(i, c)| i + c.len_utf8());
     let num = before[start..].replace(',', ".");
     num.parse::<f64>().ok().filter(|v| *v > 0.0 && *v < 100.0).map(|v| v / 100.0)
 }
@@ -109,6 +111,11 @@ mod tests {
         assert_eq!(volume_fraction_from_text("S1 CIP 25 vol% silicone oil"), Some(0.25));
         assert_eq!(volume_fraction_from_text("MRF 32,5Vol.-%"), Some(0.325));
         assert_eq!(volume_fraction_from_text("no fraction"), None);
+        // a multi-byte character right before the number (found by the fuzz test: a byte
+        // offset + 1 was not a character boundary)
+        assert_eq!(volume_fraction_from_text("s3 cip\u{5b20}35 vol"), Some(0.35));
+        assert_eq!(volume_fraction_from_text("Probe µ30 Vol.-%"), Some(0.30));
+        assert_eq!(volume_fraction_from_text("\u{2d20}vol"), None);
     }
 
     #[test]

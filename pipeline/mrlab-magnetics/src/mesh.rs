@@ -118,6 +118,11 @@ impl Mesh {
         }
         rb.extend([s.fine_box.0.clamp(0.0, r_max)]);
         zb.extend([s.fine_box.1.clamp(z_min, z_max), s.fine_box.2.clamp(z_min, z_max)]);
+        // the plane z = 0 is always a grid line, so that fluxes can be read on it exactly (the
+        // midplane of a piston)
+        if z_min < 0.0 && z_max > 0.0 {
+            zb.push(0.0);
+        }
         let dedup = |v: &mut Vec<f64>| {
             v.sort_by(f64::total_cmp);
             v.dedup_by(|a, b| (*a - *b).abs() < 1e-12);

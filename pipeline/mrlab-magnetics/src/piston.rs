@@ -68,6 +68,10 @@ pub struct Field {
     pub core_flux_wb: f64,
     /// 1 − gap flux / core flux.
     pub leakage: f64,
+    /// Fraction of the core flux that returns outside the cylinder: the flux through the
+    /// midplane disc out to the cylinder's outer radius over the core flux (2π ψ(R_o, 0) /
+    /// 2π ψ(r_core, 0)); what magnetises parts near the damper.
+    pub external_leakage: f64,
     /// Flux linkage / current [H].
     pub inductance_h: f64,
     /// Magnetic energy [J].
@@ -318,6 +322,7 @@ impl Piston {
         // flux across the gap over the upper pole: 2π (ψ(r, lc/2) − ψ(r, lp/2)) on the piston surface
         let gap_flux = (two_pi * (psi_at(rp, lc / 2.0) - psi_at(rp, lp / 2.0))).abs();
         let core_flux = (two_pi * psi_at(self.core_radius_m, 0.0)).abs();
+        let outside = (two_pi * psi_at(self.outer_radius_m(), 0.0)).abs();
         // flux linkage: (N / A_coil) ∫_coil 2π ψ dA, from the source work: W_src = ½ I λ
         let inductance = if current_a != 0.0 { 2.0 * sol.source_work_j / (current_a * current_a) } else { f64::NAN };
         let b_max = m.region.iter().enumerate().filter(|(_, r)| **r == CORE).map(|(e, _)| sol.b_abs(e)).fold(0.0, f64::max);
@@ -329,6 +334,7 @@ impl Piston {
             gap_flux_wb: gap_flux,
             core_flux_wb: core_flux,
             leakage: 1.0 - gap_flux / core_flux,
+            external_leakage: outside / core_flux,
             inductance_h: inductance,
             energy_j: sol.energy_j,
             iterations: sol.iterations,
@@ -487,6 +493,21 @@ pub fn ideal_gap_b_t(turns: f64, current_a: f64, gap_m: f64, fluid: &Material) -
 }
 
 impl Piston {
+    /// This piston with another coil and gap, as a design study varies them (thesis Table 6.5):
+    /// the coil window `coil_length_m` long and `coil_depth_m` deep (core radius = piston radius
+    /// − depth), flanges of `flange_m` on either side (piston length = window + 2 flanges), the
+    /// piston radius kept and the bore widened by the gap; the cylinder wall unchanged.
+    #[must_use]
+    pub fn with_coil(&self, turns: f64, coil_length_m: f64, coil_depth_m: f64, gap_m: f64, flange_m: f64) -> Piston {
+        let mut p = self.clone();
+        p.core_radius_m = p.piston_radius_m - coil_depth_m;
+        p.coil_length_m = coil_length_m;
+        p.piston_length_m = coil_length_m + 2.0 * flange_m;
+        p.gap_m = gap_m;
+        p.turns = turns;
+        p
+    }
+
     /// The fluid's material.
     ///
     /// # Errors

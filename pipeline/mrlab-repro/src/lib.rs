@@ -9,6 +9,7 @@
 
 mod ch4;
 mod ch5;
+mod ch6;
 mod ch7;
 pub use ch7::field_map_figure;
 mod ch8;
@@ -38,7 +39,7 @@ pub struct ChapterOutput {
 }
 
 /// Chapters this version can build.
-pub const BUILT_CHAPTERS: [u32; 4] = [4, 5, 7, 8];
+pub const BUILT_CHAPTERS: [u32; 5] = [4, 5, 6, 7, 8];
 
 /// Where chapter 5 saves the global Spencer model of the real Quiroz et al. damper (relative
 /// to the reports directory); chapter 8 runs it in the vehicle (`datasets/params/ch8.toml`).
@@ -60,6 +61,7 @@ pub fn build_chapter_with_traces(ctx: &Context, chapter: u32, progress: &mut dyn
     match chapter {
         4 => ch4::build(ctx, progress),
         5 => ch5::build(ctx, progress),
+        6 => ch6::build(ctx, progress),
         7 => ch7::build(ctx, progress),
         8 => ch8::build(ctx, progress, traces),
         _ => Err(ReproError::UnknownChapter { chapter, built: BUILT_CHAPTERS.to_vec() }),

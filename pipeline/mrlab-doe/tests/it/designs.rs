@@ -81,3 +81,43 @@ fn three_level_and_box_behnken() {
     let csv = ff.to_csv();
     assert!(csv.starts_with("run,block,point,X0_u,X1_u,X2_u,X0_coded,X1_coded,X2_coded\n"));
 }
+
+#[test]
+fn inspection_recovers_the_generators_of_a_fraction() {
+    // a half fraction E = ABCD under a CCD with α = 3.5 (the structure of thesis Table 6.5), and
+    // a quarter fraction D = AB, E = −AC on its own: the inspector must return the generators,
+    // the defining relation and the resolution the generator was given.
+    let names: Vec<String> = ["A", "B", "C", "D", "E"].iter().map(|s| (*s).to_string()).collect();
+    let d = ccd(&factors(5), mrlab_doe::design::Alpha::Value(3.5), 1, 0, &["E=ABCD"], false).unwrap();
+    assert_eq!(d.runs(), 16 + 10 + 1);
+    let r = inspect(&names, &d.actual());
+    let f = r.fraction.as_ref().expect("a regular fraction");
+    assert_eq!((f.k, f.p, f.cube_runs, f.resolution), (5, 1, 16, 5));
+    assert_eq!(f.generators, vec!["E = ABCD".to_string()]);
+    assert_eq!(f.defining_relation, vec!["+ABCDE".to_string()]);
+    assert!((r.alpha.unwrap() - 3.5).abs() < 1e-9, "{:?}", r.alpha);
+    assert!(r.design_type.contains("2^(5-1)") && r.design_type.contains("resolution 5"), "{}", r.design_type);
+    // a quarter fraction D = AB, E = AC: the third word is the product of the two generator
+    // words, (ABD)(ACE) = BCDE
+    let q = fractional_factorial(&factors(5), &["D=AB", "E=AC"]).unwrap();
+    let r = inspect(&names, &q.actual());
+    let f = r.fraction.as_ref().expect("a regular quarter fraction");
+    assert_eq!((f.p, f.cube_runs, f.resolution), (2, 8, 3));
+    assert_eq!(f.generators, vec!["D = AB".to_string(), "E = AC".to_string()]);
+    assert_eq!(f.defining_relation, vec!["+ABD".to_string(), "+ACE".to_string(), "+BCDE".to_string()]);
+    // with the sign of a generator flipped (D = −AB), the inspector reports the sign
+    let flipped: Vec<Vec<f64>> = q
+        .coded
+        .iter()
+        .map(|row| {
+            let mut r = row.clone();
+            r[3] = -r[3];
+            r
+        })
+        .collect();
+    let f = inspect(&names, &flipped).fraction.expect("a regular fraction");
+    assert_eq!(f.generators, vec!["D = −AB".to_string(), "E = AC".to_string()]);
+    // a full factorial is not a fraction
+    let full = full_factorial(&factors(3)).unwrap();
+    assert!(inspect(&names[..3], &full.actual()).fraction.is_none());
+}

@@ -33,8 +33,23 @@ fn analyse(rows: &[Vec<f64>], y: &[f64], blocks: Option<&[usize]>, spec: ModelSp
     }
 }
 
+const SEED: u64 = 0x6d72_6c61_625f_646f;
+
+/// Fixed seed and case count, so that CI runs the same cases every time (a failure is
+/// reproducible); `PROPTEST_RNG_SEED` and `PROPTEST_CASES` override both for exploration runs.
+fn config(cases: u32) -> ProptestConfig {
+    let mut c = ProptestConfig::default();
+    if std::env::var_os("PROPTEST_CASES").is_none() {
+        c.cases = cases;
+    }
+    if std::env::var_os("PROPTEST_RNG_SEED").is_none() {
+        c.rng_seed = proptest::test_runner::RngSeed::Fixed(SEED);
+    }
+    c
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+    #![proptest_config(config(300))]
 
     #[test]
     fn random_designs_never_panic(

@@ -35,8 +35,23 @@ fn all_formats(bytes: &[u8]) {
     }
 }
 
+const SEED: u64 = 0x6d72_6c61_625f_696e;
+
+/// Fixed seed and case count, so that CI runs the same cases every time (a failure is
+/// reproducible); `PROPTEST_RNG_SEED` and `PROPTEST_CASES` override both for exploration runs.
+fn config(cases: u32) -> ProptestConfig {
+    let mut c = ProptestConfig::default();
+    if std::env::var_os("PROPTEST_CASES").is_none() {
+        c.cases = cases;
+    }
+    if std::env::var_os("PROPTEST_RNG_SEED").is_none() {
+        c.rng_seed = proptest::test_runner::RngSeed::Fixed(SEED);
+    }
+    c
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+    #![proptest_config(config(256))]
 
     #[test]
     fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..2048)) {

@@ -3,6 +3,7 @@
 #![allow(clippy::unwrap_used)] // tests may unwrap: a panic is the failure report
 
 mod ch4;
+mod ch6;
 mod ch7;
 mod ch8;
 mod synth;

@@ -62,6 +62,7 @@ pub fn solve(a: MagneticsSolveArgs, g: &mut Global) -> Result<(), Failure> {
                     "gap_flux_wb": f.gap_flux_wb,
                     "core_flux_wb": f.core_flux_wb,
                     "leakage": f.leakage,
+                    "external_leakage": f.external_leakage,
                     "inductance_h": f.inductance_h,
                     "energy_j": f.energy_j,
                     "b_max_steel_t": f.b_max_steel_t,
@@ -75,16 +76,17 @@ pub fn solve(a: MagneticsSolveArgs, g: &mut Global) -> Result<(), Failure> {
     } else {
         let fm = |v: f64| mrlab_report::fmt_sig(v, 4);
         println!("{}: {} turns, gap {} mm, {} elements", a.geometry, piston.turns, piston.gap_m * 1e3, out.first().map_or(0, |f| f.elements));
-        println!("{:>8} {:>12} {:>12} {:>12} {:>12} {:>9} {:>12} {:>6}", "I [A]", "B poles [T]", "B piston [T]", "tau_y [Pa]", "flux [Wb]", "leakage", "L [H]", "Newton");
+        println!("{:>8} {:>12} {:>12} {:>12} {:>12} {:>9} {:>9} {:>12} {:>6}", "I [A]", "B poles [T]", "B piston [T]", "tau_y [Pa]", "flux [Wb]", "leakage", "outside", "L [H]", "Newton");
         for f in &out {
             println!(
-                "{:>8} {:>12} {:>12} {:>12} {:>12} {:>9} {:>12} {:>6}",
+                "{:>8} {:>12} {:>12} {:>12} {:>12} {:>9} {:>9} {:>12} {:>6}",
                 fm(f.current_a),
                 fm(f.gap_b_poles_t),
                 fm(f.gap_b_piston_t),
                 fm(mrlab_flow::fluid::eq_7_2_pa(f.gap_b_poles_t)),
                 fm(f.gap_flux_wb),
                 fm(f.leakage),
+                fm(f.external_leakage),
                 fm(f.inductance_h),
                 f.iterations
             );
