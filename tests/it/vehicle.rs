@@ -227,3 +227,49 @@ fn the_slurm_array_scripts_merge_to_the_single_machine_sweep() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("SLURM_ARRAY_TASK_ID is not set"), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+#[test]
+fn simulate_connect_streams_the_run_to_a_viewer_and_still_writes_the_file() {
+    use std::io::Read as _;
+    // a stand-in viewer: a TCP listener that records what the client sends. rerun's gRPC
+    // client speaks HTTP/2, whose first bytes on a connection are the fixed client preface
+    // "PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n" (RFC 9113 §3.4): receiving it proves the run was
+    // streamed to the URL, not only written to the file. The listener never answers, so the
+    // run must also finish within its bounded flush.
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    let got = std::thread::spawn(move || {
+        let (mut s, _) = listener.accept().unwrap();
+        s.set_read_timeout(Some(std::time::Duration::from_secs(20))).unwrap();
+        let mut buf = vec![0u8; 24];
+        let mut n = 0;
+        while n < buf.len() {
+            match s.read(&mut buf[n..]) {
+                Ok(0) | Err(_) => break,
+                Ok(k) => n += k,
+            }
+        }
+        buf.truncate(n);
+        buf
+    });
+    let t = TempDir::new("live");
+    let rrd = t.path().join("live.rrd");
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let start = std::time::Instant::now();
+    let v = json(&mrlab(&["simulate", "quarter-car", "--controller", "passive", "--class", "C", "--speed", "20", "--duration", "2", "--rrd", rrd.to_str().unwrap(), "--connect", &url, "--json"]));
+    assert!(start.elapsed() < std::time::Duration::from_secs(60), "bounded flush");
+    assert_eq!(v["runs"].as_array().unwrap().len(), 1);
+    let preface = got.join().unwrap();
+    assert_eq!(preface, b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n", "HTTP/2 client preface on the viewer's port");
+    let s = mrlab_trace::read_summary(&rrd).expect("the file is complete too");
+    assert_eq!(s.samples.get("quarter_car/C_20ms/passive/body/acceleration"), Some(&2001));
+    // a URL that is not a rerun proxy URL, or --connect without --rrd: exit 2, nothing written
+    let bad = t.path().join("bad.rrd");
+    let o = mrlab(&["simulate", "quarter-car", "--controller", "passive", "--duration", "1", "--rrd", bad.to_str().unwrap(), "--connect", "ftp://example"]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not a rerun viewer URL"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!bad.exists());
+    let o = mrlab(&["simulate", "quarter-car", "--controller", "passive", "--duration", "1", "--connect"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("give --rrd too"));
+}

@@ -43,6 +43,18 @@ pub enum TraceError {
 /// Result alias.
 pub type Result<T> = std::result::Result<T, TraceError>;
 
+/// Where a recording is streamed live, besides its `.rrd` file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Live {
+    /// A running viewer's gRPC proxy (`rerun+http://127.0.0.1:9876/proxy`, rerun's default).
+    Connect(String),
+    /// Start a viewer from the `rerun` executable on PATH and stream to it.
+    Spawn,
+}
+
+/// rerun's default viewer address.
+pub const DEFAULT_VIEWER_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
+
 /// Entity paths and sample counts found in a recording.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct RecordingSummary {
@@ -96,6 +108,9 @@ mod imp {
         layout: Vec<(String, Vec<ViewSpec>)>,
         error: Option<TraceError>,
         decimate: usize,
+        /// Streaming to a viewer too: flushes are bounded in time (a viewer that went away
+        /// must not hang the run; the file is complete either way).
+        live: bool,
     }
 
     impl RrdWriter {
@@ -105,15 +120,39 @@ mod imp {
         /// # Errors
         /// The temporary file cannot be created.
         pub fn create(dest: &Path, application_id: &str, decimate: usize) -> Result<Self> {
+            Self::create_live(dest, application_id, decimate, None)
+        }
+
+        /// As [`Self::create`], and also streams every run to a viewer as soon as it is
+        /// computed (`live`): the file and the viewer receive the same messages.
+        ///
+        /// # Errors
+        /// The temporary file cannot be created, the URL is not a rerun proxy URL, or the
+        /// viewer cannot be spawned.
+        pub fn create_live(dest: &Path, application_id: &str, decimate: usize, live: Option<&Live>) -> Result<Self> {
             let name = dest.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "trace.rrd".into());
             let tmp = dest.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-            let app = rerun::ApplicationId::try_new(application_id).map_err(|e| TraceError::Write { path: dest.display().to_string(), message: e.to_string() })?;
-            let rec = rerun::RecordingStreamBuilder::new(app)
-                .recording_id(format!("{application_id}-{name}"))
-                .recording_name(name.trim_end_matches(".rrd"))
-                .save(&tmp)
-                .map_err(|e| TraceError::Write { path: dest.display().to_string(), message: e.to_string() })?;
-            Ok(Self { rec: Some(rec), tmp, dest: dest.to_path_buf(), layout: Vec::new(), error: None, decimate: decimate.max(1) })
+            let werr = |m: String| TraceError::Write { path: dest.display().to_string(), message: m };
+            let app = rerun::ApplicationId::try_new(application_id).map_err(|e| werr(e.to_string()))?;
+            let builder = rerun::RecordingStreamBuilder::new(app).recording_id(format!("{application_id}-{name}")).recording_name(name.trim_end_matches(".rrd"));
+            let rec = match live {
+                None => builder.save(&tmp).map_err(|e| werr(e.to_string()))?,
+                Some(l) => {
+                    let url = match l {
+                        Live::Connect(u) => u.clone(),
+                        Live::Spawn => {
+                            let opts = rerun::SpawnOptions::default();
+                            rerun::spawn(&opts).map_err(|e| werr(format!("cannot start a rerun viewer (is `rerun` on PATH? `cargo install rerun-cli --version 0.36.3`): {e}")))?;
+                            format!("rerun+http://{}/proxy", opts.connect_addr())
+                        }
+                    };
+                    let uri: rerun::external::re_uri::ProxyUri =
+                        url.parse().map_err(|e| TraceError::Write { path: url.clone(), message: format!("not a rerun viewer URL (expected e.g. {DEFAULT_VIEWER_URL}): {e}") })?;
+                    let file = rerun::sink::FileSink::new(&tmp).map_err(|e| werr(e.to_string()))?;
+                    builder.set_sinks((file, rerun::sink::GrpcSink::new(uri))).map_err(|e| werr(e.to_string()))?
+                }
+            };
+            Ok(Self { rec: Some(rec), tmp, dest: dest.to_path_buf(), layout: Vec::new(), error: None, decimate: decimate.max(1), live: live.is_some() })
         }
 
         /// Writes one run.
@@ -159,7 +198,13 @@ mod imp {
                 })
                 .collect();
             Blueprint::new(Tabs::new(tabs)).send(&rec, BlueprintActivation::default()).map_err(|e| werr(&e))?;
-            rec.flush_blocking().map_err(|e| werr(&e))?;
+            if self.live {
+                // the file sink flushes first; a viewer that does not answer within the bound
+                // loses the tail of the stream, not the file
+                let _ = rec.flush_with_timeout(std::time::Duration::from_secs(5));
+            } else {
+                rec.flush_blocking().map_err(|e| werr(&e))?;
+            }
             drop(rec);
             std::fs::rename(&self.tmp, &dest).map_err(|e| werr(&e))?;
             Ok(dest)
@@ -233,6 +278,13 @@ impl RrdWriter {
     /// # Errors
     /// Always [`TraceError::Unsupported`].
     pub fn create(_dest: &Path, _application_id: &str, _decimate: usize) -> Result<Self> {
+        Err(TraceError::Unsupported)
+    }
+    /// Always fails: no rerun support in this build.
+    ///
+    /// # Errors
+    /// Always [`TraceError::Unsupported`].
+    pub fn create_live(_dest: &Path, _application_id: &str, _decimate: usize, _live: Option<&Live>) -> Result<Self> {
         Err(TraceError::Unsupported)
     }
     /// Unreachable without rerun.

@@ -423,6 +423,13 @@ pub struct SimulateArgs {
     /// Stream traces to this rerun recording (single runs).
     #[arg(long)]
     pub rrd: Option<PathBuf>,
+    /// Also stream every run live to a running rerun viewer as it is computed (default URL
+    /// rerun+http://127.0.0.1:9876/proxy, the viewer's default); needs --rrd.
+    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = mrlab_trace::DEFAULT_VIEWER_URL)]
+    pub connect: Option<String>,
+    /// Start a rerun viewer (the `rerun` executable on PATH) and stream to it live; needs --rrd.
+    #[arg(long, conflicts_with = "connect")]
+    pub spawn: bool,
     /// Write sweep results (JSON, mergeable) here.
     #[arg(long)]
     pub out: Option<PathBuf>,

@@ -257,8 +257,8 @@ fn run_sim(a: SimulateArgs, three: bool, g: &mut Global) -> Result<(), Failure> 
         if a.road_csv.is_some() || a.road_crg.is_some() {
             return Err(bad("Monte Carlo sweeps run on random roads; drop --road-csv/--road-crg or --realisations/--shard/--out"));
         }
-        if a.rrd.is_some() {
-            return Err(bad("--rrd records single runs; drop it for sweeps"));
+        if a.rrd.is_some() || a.connect.is_some() || a.spawn {
+            return Err(bad("--rrd, --connect and --spawn record single runs; drop them for sweeps"));
         }
         let shard = match a.shard.as_deref() {
             Some("slurm") => {
@@ -299,8 +299,16 @@ fn run_sim(a: SimulateArgs, three: bool, g: &mut Global) -> Result<(), Failure> 
         }
     };
     let warmup = if a.road_csv.is_some() || a.road_crg.is_some() { 0.0 } else { a.warmup };
+    let live = match (&a.connect, a.spawn) {
+        (Some(u), _) => Some(mrlab_trace::Live::Connect(u.clone())),
+        (None, true) => Some(mrlab_trace::Live::Spawn),
+        (None, false) => None,
+    };
+    if live.is_some() && a.rrd.is_none() {
+        return Err(bad("--connect and --spawn stream the recording that --rrd FILE writes: give --rrd too"));
+    }
     let mut writer = match &a.rrd {
-        Some(p) => Some(mrlab_trace::RrdWriter::create(p, "mrlab_simulate", 1).context("creating the recording")?),
+        Some(p) => Some(mrlab_trace::RrdWriter::create_live(p, "mrlab_simulate", 1, live.as_ref()).map_err(|e| bad(&e.to_string()))?),
         None => None,
     };
     let mut results = Vec::new();
