@@ -256,20 +256,20 @@ fn simulate_connect_streams_the_run_to_a_viewer_and_still_writes_the_file() {
     let rrd = t.path().join("live.rrd");
     let url = format!("rerun+http://127.0.0.1:{port}/proxy");
     let start = std::time::Instant::now();
-    let v = json(&mrlab(&["simulate", "quarter-car", "--controller", "passive", "--class", "C", "--speed", "20", "--duration", "2", "--rrd", rrd.to_str().unwrap(), "--connect", &url, "--json"]));
+    let v = json(&mrlab(&["simulate", "quarter-car", "--controller", "passive", "--class", "C", "--speed", "20", "--duration", "4", "--rrd", rrd.to_str().unwrap(), "--connect", &url, "--json"]));
     assert!(start.elapsed() < std::time::Duration::from_secs(60), "bounded flush");
     assert_eq!(v["runs"].as_array().unwrap().len(), 1);
     let preface = got.join().unwrap();
     assert_eq!(preface, b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n", "HTTP/2 client preface on the viewer's port");
     let s = mrlab_trace::read_summary(&rrd).expect("the file is complete too");
-    assert_eq!(s.samples.get("quarter_car/C_20ms/passive/body/acceleration"), Some(&2001));
+    assert_eq!(s.samples.get("quarter_car/C_20ms/passive/body/acceleration"), Some(&4001));
     // a URL that is not a rerun proxy URL, or --connect without --rrd: exit 2, nothing written
     let bad = t.path().join("bad.rrd");
-    let o = mrlab(&["simulate", "quarter-car", "--controller", "passive", "--duration", "1", "--rrd", bad.to_str().unwrap(), "--connect", "ftp://example"]);
+    let o = mrlab(&["simulate", "quarter-car", "--controller", "passive", "--duration", "4", "--rrd", bad.to_str().unwrap(), "--connect", "ftp://example"]);
     assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stderr).contains("not a rerun viewer URL"), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(!bad.exists());
-    let o = mrlab(&["simulate", "quarter-car", "--controller", "passive", "--duration", "1", "--connect"]);
+    let o = mrlab(&["simulate", "quarter-car", "--controller", "passive", "--duration", "4", "--connect"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("give --rrd too"));
 }

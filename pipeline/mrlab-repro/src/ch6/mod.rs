@@ -10,6 +10,7 @@
 mod doe;
 mod force;
 mod optim;
+mod peer;
 mod variants;
 
 use std::sync::Mutex;
@@ -194,6 +195,9 @@ pub(crate) fn build(ctx: &Context, progress: &mut dyn Progress) -> Result<Chapte
     let inp = inputs(&mut ch)?;
     progress.start("chapter 6: three cylinder variants", None);
     let base = variants::section(&mut ch, &inp)?;
+    progress.finish();
+    progress.start("chapter 6: the GetDP comparison", None);
+    peer::section(&mut ch)?;
     progress.finish();
     progress.start("chapter 6: design of experiments (54 solves)", None);
     let surfaces = doe::section(&mut ch, &inp)?;

@@ -62,6 +62,11 @@ fn chapter_6_builds_with_every_claim() {
         assert!(r.reproduced.is_some_and(f64::is_finite), "{id}");
         assert_ne!(r.verdict, Verdict::NotReproducible, "{id}");
     }
+    // the independent code (GetDP, recorded) agrees on the linear piston: gap field within
+    // 0.1 %, pole flux and energy within 0.2 %
+    for id in ["t6.peer.getdp.gap_b", "t6.peer.getdp.pole_flux", "t6.peer.getdp.energy"] {
+        assert_eq!(get(id).verdict, Verdict::Verified, "{id}: {}", get(id).reason);
+    }
     // the CCD's α is a self-check (the rebuilt design matches the printed runs)
     assert_eq!(get("t6.5.alpha").verdict, Verdict::Verified);
     // the refit of the thesis's own printed flux is a consistency check, never a reproduction

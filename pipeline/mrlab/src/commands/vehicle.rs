@@ -308,7 +308,7 @@ fn run_sim(a: SimulateArgs, three: bool, g: &mut Global) -> Result<(), Failure> 
         return Err(bad("--connect and --spawn stream the recording that --rrd FILE writes: give --rrd too"));
     }
     let mut writer = match &a.rrd {
-        Some(p) => Some(mrlab_trace::RrdWriter::create_live(p, "mrlab_simulate", 1, live.as_ref()).map_err(|e| bad(&e.to_string()))?),
+        Some(p) => Some(mrlab_trace::RrdWriter::create_live(p, "mrlab_simulate", 1, live.as_ref()).map_err(|e| bad(e.to_string()))?),
         None => None,
     };
     let mut results = Vec::new();
