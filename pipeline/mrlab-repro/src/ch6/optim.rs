@@ -221,9 +221,17 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs, surf: &Surfaces) -> Re
     // the surfaces' own error at the candidates
     let errs: Vec<f64> = cands.iter().zip(&solved).map(|(c, f)| (c.predicted_t / f.gap_b_poles_t - 1.0).abs() * 100.0).collect();
     let worst = errs.iter().copied().fold(0.0, f64::max);
+    let describe = |p: &Point| {
+        format!("gap {} mm, {} turns, {} A, coil {} × {} mm", fmt_sig(p.gap_m * 1e3, 3), p.turns.round(), fmt_sig(p.current_a, 3), fmt_sig(p.coil_height_m * 1e3, 4), fmt_sig(p.coil_width_m * 1e3, 3))
+    };
+    let mine: Vec<String> =
+        best_mrlab.iter().enumerate().filter_map(|(k, b)| b.map(|(bt, p)| format!("model {}: {} ({} T on the solver)", if k == 0 { 1 } else { 3 }, describe(&p), fmt_sig(bt, 3)))).collect();
+    let theirs: Vec<String> = thesis_best.iter().enumerate().filter_map(|(k, b)| b.map(|(p, _)| format!("model {}: {}", if k == 0 { 1 } else { 3 }, describe(&p)))).collect();
     sec.para(format!(
-        "The response surface misses the solver by up to {} % at these candidates (most at the bounds where it extrapolates): a candidate from a surface must be re-checked. mrlab's screening picks the largest gap flux at the largest turns and current and the narrowest gap, as the thesis's candidates do; what separates them is the coil window, which the thesis's surfaces barely resolve (coil width 'not effective', Table 6.4).",
-        fmt_sig(worst, 3)
+        "The response surfaces miss the solver by up to {} % at these candidates (most at the bounds, where they extrapolate): a candidate from a surface must be re-checked. mrlab's best screening candidates are {}; the thesis's best (Tables 6.14/6.15, screening) are {}.",
+        fmt_sig(worst, 3),
+        mine.join("; "),
+        theirs.join("; ")
     ));
     for (model, res, hv, pmax) in &fronts {
         let mut p = XyPlot::new(format!("NSGA-II on the model {} surface: flux density against coil power", model + 1), "coil power I²R [W]", "predicted mean |B| over the poles [T]");

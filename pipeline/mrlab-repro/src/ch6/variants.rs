@@ -187,8 +187,18 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Base> {
         }
     }
     sec.table(sens);
+    // how the model 2 / model 3 difference moves with current (both walls saturate)
+    let all23: Vec<(f64, f64)> = CURRENTS_A.iter().enumerate().map(|(k, i)| (*i, pct(fields[1][k].gap_b_poles_t, fields[2][k].gap_b_poles_t))).collect();
+    let peak = all23.iter().copied().fold((f64::NAN, f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
+    let last = all23.last().copied().unwrap_or((f64::NAN, f64::NAN));
     if let Some((_, txt)) = closest {
-        sec.para(format!("Of these readings, the one nearest the thesis's pair (61.94 % and 2.61 %) is {txt}. A composite wall whose steel layer is thinner than model 2's wall saturates first, so model 3 falls below model 2 by more as the current grows; an aluminium layer outside a steel wall of model 2's thickness would leave the gap field unchanged (aluminium is non-magnetic)."));
+        sec.para(format!(
+            "Of these readings, the one nearest the thesis's pair (61.94 % and 2.61 %) is {txt}. With the shipped 0.5 + 0.5 mm wall, model 2 leads model 3 most at {} A ({} %) and by {} % at {} A: the thinner steel layer saturates first, then model 2's wall saturates too. An aluminium layer outside a steel wall as thick as model 2's leaves the gap field as it is (the 2 mm wall with 1 mm of SA1018 against model 2's 1 mm wall in the table): aluminium is non-magnetic.",
+            fmt_sig(peak.0, 2),
+            fmt_sig(peak.1, 3),
+            fmt_sig(last.1, 3),
+            fmt_sig(last.0, 2)
+        ));
     }
     // field maps of models 1 and 3 at 0.4 A
     let maps = par_map(&[0usize, 2], |m| {
