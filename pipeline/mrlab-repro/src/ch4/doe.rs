@@ -562,6 +562,7 @@ fn surfaces(ch: &mut Ch4<'_>, d: &Design, t46: &CsvTable) -> Result<()> {
 }
 
 /// Degrees of freedom are counts: printed as integers.
-fn df_cell(df: f64) -> Cell {
+/// Degrees of freedom as an integer cell (a fractional df, e.g. from a weighted fit, as a number).
+pub(crate) fn df_cell(df: f64) -> Cell {
     if df.is_finite() && df >= 0.0 && (df - df.round()).abs() < 1e-9 { Cell::int(df.round() as usize) } else { Cell::num(df) }
 }

@@ -7,6 +7,7 @@
 
 mod damper;
 mod doe;
+pub(crate) use doe::df_cell;
 mod opt;
 mod rheo;
 

@@ -13,6 +13,7 @@ use mrlab_report::plot::{Style, XyPlot};
 use mrlab_report::{Cell, Section, Table, fmt_sig};
 
 use super::{FACTORS, Inputs, Point, par_map};
+use crate::ch4::df_cell;
 use crate::chapter::Chapter;
 use crate::tables::CsvTable;
 use crate::{ReproError, Result};
@@ -27,10 +28,6 @@ pub(crate) struct Surfaces {
 
 fn bad(message: String) -> ReproError {
     ReproError::Dataset { id: "thesis.table_6_5_doe_magnetostatic".into(), message }
-}
-
-fn df_cell(df: f64) -> Cell {
-    if df.is_finite() && df >= 0.0 && (df - df.round()).abs() < 1e-9 { Cell::int(df.round() as usize) } else { Cell::num(df) }
 }
 
 fn p_cell(p: f64) -> Cell {
@@ -62,7 +59,11 @@ fn printed_anova(t: &CsvTable, model: &str) -> Vec<(String, String, String, Stri
         .filter(|r| r.first().is_some_and(|m| m == model))
         .map(|r| {
             let src = r.get(1).cloned().unwrap_or_default();
-            let key = if src.len() > 1 && src.as_bytes()[1] == b'-' { src[..1].to_string() } else { src.clone() };
+            // `A-No. of turns` -> `A`; `Model`, `Block` as they are
+            let key = match src.split_once('-') {
+                Some((l, _)) if l.chars().count() == 1 => l.to_string(),
+                _ => src.clone(),
+            };
             (key, r.get(2).cloned().unwrap_or_default(), r.get(5).cloned().unwrap_or_default(), r.get(6).cloned().unwrap_or_default())
         })
         .collect()
@@ -73,9 +74,10 @@ fn anova_table(caption: &str, st: &Study) -> Table {
     if let Some(a) = &st.anova {
         for r in &a.rows {
             let name = r.source.clone();
-            let label = match name.as_str() {
-                s if s.len() == 1 => format!("{s}-{}", FACTORS[(s.as_bytes()[0] - b'A') as usize]),
-                _ => name,
+            let factor = name.bytes().next().filter(|_| name.len() == 1).and_then(|b| b.checked_sub(b'A')).and_then(|i| FACTORS.get(i as usize));
+            let label = match factor {
+                Some(f) => format!("{name}-{f}"),
+                None => name,
             };
             t.row(vec![Cell::text(label), Cell::sig(r.ss, 4), df_cell(r.df), Cell::sig(r.ms, 4), if r.f.is_nan() { Cell::text("") } else { Cell::sig(r.f, 4) }, p_cell(r.p)]);
         }
@@ -94,10 +96,15 @@ fn stat_of(st: &Study, name: &str) -> f64 {
     }
 }
 
+/// The factor letter of a Table 6.9 row name (`A-No. of turns` -> `A`).
+fn letter_of(row: &str) -> String {
+    row.chars().next().map(String::from).unwrap_or_default()
+}
+
 /// A stable id part for a Table 6.8/6.9 statistic: `r_squared`, `coef_A`.
 fn stat_key(name: &str) -> String {
     match name.strip_prefix("coef ") {
-        Some(l) => format!("coef_{}", &l[..1]),
+        Some(l) => format!("coef_{}", letter_of(l)),
         None => name.to_lowercase().replace([' ', '-'], "_"),
     }
 }
@@ -151,14 +158,10 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Surfaces> {
     let fr = rep.fraction.clone().ok_or_else(|| bad("the factorial points are not a regular fraction".into()))?;
     let alpha = rep.alpha.ok_or_else(|| bad("no axial points found".into()))?;
     // rebuild with the generator: factorial levels from the inspection (coded ±1)
-    let factors: Vec<Factor> = rep
-        .factors
-        .iter()
-        .map(|f| {
-            let n = f.levels.len();
-            Factor::new(&f.name, "", f.levels[n / 2 - 1], f.levels[n / 2 + 1])
-        })
-        .collect();
+    if rep.factors.iter().any(|f| f.levels.len() != 5) {
+        return Err(bad("a CCD has five levels per factor (−α, −1, 0, 1, α)".into()));
+    }
+    let factors: Vec<Factor> = rep.factors.iter().map(|f| Factor::new(&f.name, "", f.levels[1], f.levels[3])).collect();
     let gens: Vec<String> = fr.generators.iter().map(|g| g.replace(' ', "").replace('−', "-")).collect();
     let gref: Vec<&str> = gens.iter().map(String::as_str).collect();
     let rebuilt = ccd(&factors, Alpha::Value(alpha), 0, 1, &gref, true)?;
@@ -177,7 +180,7 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Surfaces> {
     }
     let all_matched = matched.iter().all(|m| *m);
     sec.para(format!(
-        "So Table 6.5 is a central composite design on a 2^({}-{}) fraction with generator {} (resolution {}: main effects and two-factor interactions are not aliased with each other), {} axial points at α ≈ {:.2} and {} centre point(s): DesignXplorer's 'auto-defined' CCD for five inputs. A CCD built by mrlab's generator with that generator and α = {:.3} reproduces every printed run ({}; largest difference {:.3} coded units, the printed levels being rounded to two decimals). With α ≈ 3.5 the axial points lie far outside the factorial cube (a rotatable CCD on 16 points has α = 2): the quadratic terms are estimated almost only from the axial points, and the gap's axial levels (0.5 and 2.0 mm) span more than Table 6.4's range (0.5-1.5 mm).",
+        "So Table 6.5 is a central composite design on a 2^({}-{}) fraction with generator {} (resolution {}: main effects and two-factor interactions are not aliased with each other), {} axial points at α ≈ {:.2} and {} centre point(s). A CCD built by mrlab's generator with that generator and α = {:.3} reproduces every printed run ({}; largest difference {:.3} coded units, the printed levels being rounded to two decimals). With α ≈ 3.5 the axial points lie far outside the factorial cube (a rotatable CCD on 16 points has α = 2): the quadratic terms are estimated almost only from the axial points, and the gap's axial levels (0.5 and 2.0 mm) span more than Table 6.4's range (0.5-1.5 mm).",
         fr.k,
         fr.p,
         fr.generators.join(", "),
@@ -240,7 +243,7 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Surfaces> {
         t68.rows.iter().map(|r| (r.first().cloned().unwrap_or_default(), r.get(1).cloned().unwrap_or_default(), r.get(2).cloned().unwrap_or_default())).collect();
     let mut cmp = Table::new("Tables 6.8 and 6.9 (model 1) against the refit of Table 6.5's printed flux", &["statistic", "printed", "refit of the printed data"]);
     for (name, p1, _) in &stat_rows {
-        let v = if let Some(l) = name.strip_prefix("coef ") { coef_of(&s1p, &l[..1]) } else { stat_of(&s1p, name) };
+        let v = if let Some(l) = name.strip_prefix("coef ") { coef_of(&s1p, &letter_of(l)) } else { stat_of(&s1p, name) };
         cmp.row(vec![Cell::text(name), Cell::text(p1), Cell::sig(v, 6)]);
         let id = format!("t6.8.m1.{}", stat_key(name));
         let tol = if name.starts_with("coef") { 0.05 } else { 0.01 };
@@ -360,7 +363,7 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Surfaces> {
     sec.table(sig);
     let mut ct = Table::new("Tables 6.8 and 6.9 against the same models fitted to mrlab's solver data", &["statistic", "thesis model 1", "mrlab model 1", "thesis model 3", "mrlab model 3"]);
     for (name, p1, p3) in &stat_rows {
-        let get = |s: &Study| if let Some(l) = name.strip_prefix("coef ") { coef_of(s, &l[..1]) } else { stat_of(s, name) };
+        let get = |s: &Study| if let Some(l) = name.strip_prefix("coef ") { coef_of(s, &letter_of(l)) } else { stat_of(s, name) };
         let (v1, v3) = (get(&s1), get(&s3));
         ct.row(vec![Cell::text(name), Cell::text(p1), Cell::sig(v1, 4), Cell::text(p3), Cell::sig(v3, 4)]);
         for (m, p, v) in [("m1", p1, v1), ("m3", p3, v3)] {
@@ -374,17 +377,20 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Surfaces> {
                 p,
                 v,
                 0.10,
-                "the thesis's model form fitted to mrlab's FEM at the 27 points (tolerance 10 %)",
+                "the thesis's model form fitted to mrlab's FEM at the 27 points, on mrlab's reading of the geometry (tolerance 10 %); a matching R² says the form fits mrlab's data as well as the thesis's, not that the surfaces agree (compare the coefficients)",
                 "doe",
             );
         }
     }
     sec.table(ct);
+    let printed_significant = |v: &[(String, String, String, String)]| ["A", "B", "C", "D", "E"].iter().filter(|l| printed_sig(v, l) == "yes").map(|l| (*l).to_string()).collect::<Vec<_>>().join(", ");
     let significant = |st: &Study| ["A", "B", "C", "D", "E"].iter().filter(|l| anova_f(st, l).1 < 0.05).map(|l| (*l).to_string()).collect::<Vec<_>>().join(", ");
     sec.para(format!(
-        "Of the ten main-effect significance calls, {agree} agree between the thesis and mrlab's solver data. mrlab's data make {} significant for model 1 and {} for model 3 (the thesis: A and E for model 1; A, D and E for model 3). A deterministic solver has no replication error: its 'residual' is the model's lack of fit, so these p-values rank the terms rather than test them.",
+        "Of the ten main-effect significance calls, {agree} agree between the thesis and mrlab's solver data. mrlab's data make {} significant for model 1 and {} for model 3 (the thesis: {} for model 1; {} for model 3). A deterministic solver has no replication error: its 'residual' is the model's lack of fit, so these p-values rank the terms rather than test them.",
         significant(&s1),
-        significant(&s3)
+        significant(&s3),
+        printed_significant(&pm1),
+        printed_significant(&pm3)
     ));
     // ------------------------------------------------------------ the surfaces for optimisation
     let q1 = run_study(&rows, &b1, None, &settings(ModelSpec::Quadratic))?;

@@ -181,7 +181,8 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Base> {
         let b: Vec<f64> = (0..3).map(|m| solved[r * 3 + m].gap_b_poles_t).collect();
         let (a, c) = (pct(b[1], b[0]), pct(b[1], b[2]));
         sens.row(vec![Cell::text(&rd.0), Cell::sig(b[0], 4), Cell::sig(b[1], 4), Cell::sig(b[2], 4), Cell::sig(a, 4), Cell::sig(c, 3), Cell::sig(solved[r * 3 + 2].external_leakage * 100.0, 3)]);
-        let d = ((a - 61.94) / 61.94).abs() + ((c - 2.61) / 61.94).abs();
+        // distance to the thesis's pair in percentage points
+        let d = (a - 61.94).abs() + (c - 2.61).abs();
         if closest.as_ref().is_none_or(|x| d < x.0) {
             closest = Some((d, format!("{} (model 2 over model 1 {} %, over model 3 {} %)", rd.0, fmt_sig(a, 3), fmt_sig(c, 3))));
         }
@@ -221,7 +222,7 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Base> {
         );
     }
     ch.findings.push(format!(
-        "At 0.4 A the SA1018 cylinder (model 2) carries {} % more gap flux density than the aluminium one (thesis: 61.94 %), and {} % more than mrlab's 0.5 + 0.5 mm composite wall (thesis: 2.61 %; the split is not given).",
+        "On mrlab's reading of the piston (Table 5.2's 1 mm wall; Figure 6.2's dimensions are lost) and with FEMM's and Carlson's B-H curves, the SA1018 cylinder (model 2) carries {} % more gap flux density than the aluminium one at 0.4 A (thesis: 61.94 %), and {} % more than mrlab's 0.5 + 0.5 mm composite wall (thesis: 2.61 %; the split is not given, see the sensitivity table).",
         fmt_sig(r21[at04], 3),
         fmt_sig(r23[at04], 3)
     ));
