@@ -47,13 +47,21 @@ fn index_renders_in_headless_chromium_without_network() {
             assert!(clipped.is_empty(), "{page} at {width} px: {} elements need horizontal scrolling or clip their text:\n{}", clipped.len(), clipped.join("\n"));
         }
     }
-    // every figure is also a PNG file, named in its caption
+    // every figure is also a print PNG (300 dpi) and an SVG, both named in its caption
     let ch4 = std::fs::read_to_string(t.path().join("ch4.html")).unwrap();
-    let files: Vec<&str> = ch4.match_indices("[File: figures/ch4/").map(|(i, _)| &ch4[i + 7..ch4[i..].find(".png]").map_or(i + 7, |e| i + e + 4)]).collect();
-    assert!(files.len() >= 5, "{files:?}");
-    for f in files {
-        let png = std::fs::read(t.path().join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
-        assert!(png.starts_with(b"\x89PNG"), "{f}");
+    let lists: Vec<&str> = ch4.match_indices("[Files: figures/ch4/").map(|(i, _)| &ch4[i + 8..i + ch4[i..].find(']').unwrap()]).collect();
+    assert!(lists.len() >= 5, "{lists:?}");
+    for list in lists {
+        let files: Vec<&str> = list.split(", ").map(|f| f.trim_end_matches(" (300 dpi)")).collect();
+        assert_eq!(files.len(), 2, "{list}");
+        let png = std::fs::read(t.path().join(files[0])).unwrap_or_else(|e| panic!("{}: {e}", files[0]));
+        assert!(png.starts_with(b"\x89PNG"), "{}", files[0]);
+        // IHDR width/height (big-endian at bytes 16..24): three times the 800 px screen figure
+        let w = u32::from_be_bytes(png[16..20].try_into().unwrap());
+        assert!(w >= 2400, "{}: {w} px wide", files[0]);
+        assert!(png.windows(4).any(|c| c == b"pHYs"), "{}: resolution recorded", files[0]);
+        let svg = std::fs::read_to_string(t.path().join(files[1])).unwrap_or_else(|e| panic!("{}: {e}", files[1]));
+        assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>") && svg.contains("<text"), "{}", files[1]);
     }
 }
 

@@ -141,6 +141,24 @@ fn chapter_8_report_has_every_claim_and_the_recording() {
     assert_eq!(s.samples.get("quarter_car/B_25ms/fuzzy/body/acceleration"), Some(&5001));
     assert_eq!(s.samples.get("three_wheeler/D_25ms/passive/rear_left/tyre/force"), Some(&5001));
     assert!(s.has_blueprint);
+    // what the viewer shows: the recording named, every tab named after its run, and no view
+    // mixing units (acceleration beside displacement, current beside force)
+    let l = mrlab_trace::read_layout(&t.path().join("ch8.rrd")).expect("blueprint decodes");
+    assert_eq!(l.recording_name.as_deref(), Some("ch8"));
+    assert!(l.tabs.len() >= 10, "{} tabs", l.tabs.len());
+    let runs: std::collections::BTreeSet<String> = s.samples.keys().map(|p| p.split('/').take(3).collect::<Vec<_>>().join("/")).collect();
+    for tab in &l.tabs {
+        let name = tab.name.as_deref().expect("every tab is named (not \"Grid container\")");
+        assert!(runs.contains(name), "tab {name} is one of the runs {runs:?}");
+        for v in &tab.views {
+            let title = v.name.as_deref().expect("view title");
+            let unit = mrlab_trace::unit_of_label(title).expect("unit in the view title");
+            for p in v.included() {
+                assert!(p.starts_with(name), "{p} in tab {name}");
+                assert_eq!(l.series_labels.get(p).and_then(|x| mrlab_trace::unit_of_label(x)), Some(unit), "{title}: {p}");
+            }
+        }
+    }
     let html = std::fs::read_to_string(t.path().join("ch8.html")).unwrap();
     for fig in ["fig-8-2a", "fig-8-7a", "fig-8-8b", "fig-8-9", "fig-8-10", "fig-8-12a", "fig-8-13-bounce"] {
         assert!(html.contains(&format!("id=\"{fig}\"")), "figure {fig}");

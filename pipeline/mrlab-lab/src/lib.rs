@@ -262,7 +262,7 @@ pub fn run(s: &LabSettings, progress: &mut dyn Progress) -> Result<LabOutcome> {
     let text = serde_json::to_string_pretty(&res).map_err(|e| LabError::Settings(format!("serialising the results: {e}")))?;
     mrlab_core::write_atomic(&results_file, format!("{text}\n").as_bytes())?;
     let mut page = report::page(&res, s)?;
-    for (rel, png) in page.export_figures("figures") {
+    for (rel, png) in page.export_figures("figures")? {
         mrlab_core::write_atomic(s.out_dir.join(rel), &png)?;
     }
     let report_path = s.out_dir.join("report.html");

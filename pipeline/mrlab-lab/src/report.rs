@@ -194,7 +194,7 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
             }
             fc.figure(
                 &format!("fig-flow-{gi}"),
-                p.png()?,
+                p.render()?,
                 format!("{g}: measured points (circles) and the best model by AICc (line) of each curve{}.", if idx.len() > 8 { format!(", first 8 of {}", idx.len()) } else { String::new() }),
             );
         }
@@ -230,7 +230,7 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
                 }
                 fc.figure(
                     "fig-yield-field",
-                    p.png()?,
+                    p.render()?,
                     "Yield stress of the global fit of each group against the field of its curves (the field unit is the source's: A/m, or a level code where the file gives no unit).",
                 );
             }
@@ -303,7 +303,7 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
                 }
             }
             rs.table(t);
-            rs.figure("fig-ceq", p.png()?, "Ceq of each test (circles) and the best law of its amplitude-frequency group (line).");
+            rs.figure("fig-ceq", p.render()?, "Ceq of each test (circles) and the best law of its amplitude-frequency group (line).");
         }
         // per-test models
         let models: Vec<&str> = r.rig_tests.first().map(|x| x.models.iter().map(|m| m.model.as_str()).collect()).unwrap_or_default();

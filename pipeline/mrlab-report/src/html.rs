@@ -193,8 +193,10 @@ pub enum Block {
     Table(Table),
     /// A PNG figure embedded as a data URI.
     Figure {
-        /// PNG bytes.
+        /// PNG bytes (screen size).
         png: Vec<u8>,
+        /// The plot behind it, for the print PNG and SVG files of [`Page::export_figures`].
+        source: Option<Box<crate::plot::Plot>>,
         /// Caption.
         caption: String,
         /// Anchor id.
@@ -249,9 +251,11 @@ impl Section {
         self.blocks.push(Block::Table(t));
         self
     }
-    /// Appends a figure.
-    pub fn figure(&mut self, id: &str, png: Vec<u8>, caption: impl Into<String>) -> &mut Self {
-        self.blocks.push(Block::Figure { png, caption: caption.into(), id: id.to_owned() });
+    /// Appends a figure: a rendered plot ([`XyPlot::render`](crate::plot::XyPlot::render)) or
+    /// PNG bytes.
+    pub fn figure(&mut self, id: &str, fig: impl Into<crate::plot::Figure>, caption: impl Into<String>) -> &mut Self {
+        let fig = fig.into();
+        self.blocks.push(Block::Figure { png: fig.png, source: fig.source, caption: caption.into(), id: id.to_owned() });
         self
     }
     /// Appends any block.
@@ -389,22 +393,58 @@ fn render_table(out: &mut String, t: &Table) {
 }
 
 impl Page {
-    /// Every figure as a PNG file under `dir` (relative to the page, e.g. `figures/ch4`), named
-    /// by its anchor id; each caption then names its file. Returns (relative path, PNG bytes) in
-    /// page order for the caller to write.
-    pub fn export_figures(&mut self, dir: &str) -> Vec<(String, Vec<u8>)> {
-        let mut out = Vec::new();
+    /// Every figure as files under `dir` (relative to the page, e.g. `figures/ch4`), named by
+    /// its anchor id: a PNG at print resolution (300 dpi) and an SVG for a figure drawn by
+    /// [`plot`](crate::plot), the screen PNG otherwise; each caption then names its files.
+    /// Returns (relative path, bytes) in page order for the caller to write.
+    ///
+    /// # Errors
+    /// [`ReportError::Plot`](crate::ReportError::Plot) when a print copy cannot be drawn.
+    pub fn export_figures(&mut self, dir: &str) -> crate::Result<Vec<(String, Vec<u8>)>> {
+        // the print copies are the expensive part: drawn on every core
+        let mut jobs: Vec<(&mut String, String, Option<&crate::plot::Plot>, &[u8])> = Vec::new();
         for s in &mut self.sections {
             for b in &mut s.blocks {
-                if let Block::Figure { png, caption, id } = b {
+                if let Block::Figure { png, source, caption, id } = b {
                     let name: String = id.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.' { c } else { '_' }).collect();
-                    let rel = format!("{dir}/{name}.png");
-                    caption.push_str(&format!(" [File: {rel}]"));
-                    out.push((rel, png.clone()));
+                    jobs.push((caption, format!("{dir}/{name}"), source.as_deref(), png.as_slice()));
                 }
             }
         }
-        out
+        let threads = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get).clamp(1, 8);
+        let chunk = jobs.len().div_ceil(threads).max(1);
+        type Files = Vec<(String, Vec<u8>)>;
+        let rendered: Vec<crate::Result<Files>> = std::thread::scope(|sc| {
+            let handles: Vec<_> = jobs
+                .chunks(chunk)
+                .map(|part| {
+                    sc.spawn(move || -> crate::Result<Vec<Files>> {
+                        part.iter()
+                            .map(|(_, stem, source, png)| match source {
+                                Some(p) => Ok(vec![(format!("{stem}.png"), p.print_png()?), (format!("{stem}.svg"), p.svg()?.into_bytes())]),
+                                None => Ok(vec![(format!("{stem}.png"), png.to_vec())]),
+                            })
+                            .collect()
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .flat_map(|h| match h.join() {
+                    Ok(Ok(v)) => v.into_iter().map(Ok).collect::<Vec<_>>(),
+                    Ok(Err(e)) => vec![Err(e)],
+                    Err(_) => vec![Err(crate::ReportError::Plot { figure: dir.to_owned(), message: "a figure thread panicked".into() })],
+                })
+                .collect()
+        });
+        let mut out = Vec::new();
+        for ((caption, _, _, _), files) in jobs.into_iter().zip(rendered) {
+            let files = files?;
+            let names: Vec<String> = files.iter().map(|(rel, _)| if rel.ends_with(".png") && files.len() > 1 { format!("{rel} ({} dpi)", crate::plot::PRINT_DPI) } else { rel.clone() }).collect();
+            caption.push_str(&format!(" [File{}: {}]", if names.len() > 1 { "s" } else { "" }, names.join(", ")));
+            out.extend(files);
+        }
+        Ok(out)
     }
 
     /// Renders the page as a complete HTML document (deterministic).
@@ -448,7 +488,7 @@ impl Page {
                         let _ = writeln!(o, "<div class=\"eq\"><span>{}</span><span class=\"lab\">{}</span></div>", escape(text), escape(label));
                     }
                     Block::Table(t) => render_table(&mut o, t),
-                    Block::Figure { png, caption, id } => {
+                    Block::Figure { png, caption, id, .. } => {
                         let b64 = base64::engine::general_purpose::STANDARD.encode(png);
                         let _ = writeln!(o, "<figure id=\"{}\"><img alt=\"{}\" src=\"data:image/png;base64,{b64}\"><figcaption>{}</figcaption></figure>", escape(id), escape(caption), escape(caption));
                     }

@@ -1,9 +1,11 @@
-//! PNG figures rendered with plotters and the embedded DejaVu Sans font.
+//! Figures rendered with plotters and the embedded DejaVu Sans font.
 //!
 //! [`XyPlot`] covers line, scatter, band (confidence interval) and dashed series on linear or
 //! logarithmic axes; [`Heatmap`] draws a filled-contour response surface with isolines. Both
-//! render to PNG bytes that a [`Page`](crate::Page) embeds. Rendering is deterministic: the
-//! same inputs give the same bytes.
+//! render to PNG bytes that a [`Page`](crate::Page) embeds (screen size), and [`Figure`] keeps
+//! the plot so that the page can also write it as a print-resolution PNG ([`PRINT_SCALE`] times
+//! the screen size, every length scaled, 300 dpi in the file) and as SVG. Rendering is
+//! deterministic: the same inputs give the same bytes.
 
 use std::sync::Once;
 
@@ -30,6 +32,76 @@ fn ensure_font() {
 /// above the digits' baseline (`0·5`). A test renders "0.5" and checks the baselines.
 const TICK_PX: u32 = 14;
 const AXIS_PX: u32 = 16;
+
+/// The print copy of a figure is this many times the screen size in each direction, with every
+/// length (fonts, strokes, markers, margins) scaled alike: an 800 x 500 figure becomes
+/// 2400 x 1500 pixels, 8 x 5 inches at 300 dpi. An integer keeps the font sizes even.
+pub const PRINT_SCALE: u32 = 3;
+
+/// The resolution the print PNG records.
+pub const PRINT_DPI: u32 = 300;
+
+/// Pixels per metre written into the print PNG (300 dpi).
+const PRINT_PX_PER_M: u32 = 11_811;
+
+/// The font families an SVG copy asks for: the embedded font's, then near equivalents (SVG text
+/// stays text, so a reader can edit it; the viewer supplies the glyphs).
+const SVG_FONTS: &str = "DejaVu Sans, Verdana, Arial, sans-serif";
+
+/// A rendered figure: the screen PNG a page embeds, and the plot it came from (for the print
+/// PNG and SVG files written beside the page).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    /// Screen-size PNG bytes.
+    pub png: Vec<u8>,
+    /// The plot, when the figure was drawn by this module (a PNG from elsewhere has none).
+    pub source: Option<Box<Plot>>,
+}
+
+/// A plot that can be drawn again at another scale or as SVG.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Plot {
+    /// An x-y chart.
+    Xy(XyPlot),
+    /// A filled-contour map.
+    Heatmap(Heatmap),
+}
+
+impl From<Vec<u8>> for Figure {
+    fn from(png: Vec<u8>) -> Self {
+        Self { png, source: None }
+    }
+}
+
+impl Plot {
+    /// The print-resolution PNG ([`PRINT_SCALE`], 300 dpi).
+    ///
+    /// # Errors
+    /// [`ReportError::Plot`] when the backend fails.
+    pub fn print_png(&self) -> Result<Vec<u8>> {
+        match self {
+            Self::Xy(p) => p.png_at(PRINT_SCALE),
+            Self::Heatmap(h) => h.png_at(PRINT_SCALE),
+        }
+    }
+
+    /// The SVG document (screen size in user units; text as text).
+    ///
+    /// # Errors
+    /// [`ReportError::Plot`] when the backend fails.
+    pub fn svg(&self) -> Result<String> {
+        match self {
+            Self::Xy(p) => p.svg(),
+            Self::Heatmap(h) => h.svg(),
+        }
+    }
+}
+
+/// plotters' SVG backend names the registered family (`sans-serif`); name the embedded font's
+/// family first so that a viewer with DejaVu Sans shows what the PNG shows.
+fn svg_fonts(svg: String) -> String {
+    svg.replace("font-family=\"sans-serif\"", &format!("font-family=\"{SVG_FONTS}\""))
+}
 
 /// Palette (colour-blind friendly, Okabe-Ito).
 pub const PALETTE: [RGBColor; 8] =
@@ -323,14 +395,53 @@ impl XyPlot {
         (Corner::UpperLeft, top)
     }
 
-    /// Renders to PNG bytes.
+    /// Renders to PNG bytes (screen size).
     ///
     /// # Errors
     /// [`ReportError::Plot`] when the backend fails.
     pub fn png(&self) -> Result<Vec<u8>> {
+        self.png_at(1)
+    }
+
+    /// Renders the screen PNG and keeps the plot for the print and SVG copies.
+    ///
+    /// # Errors
+    /// [`ReportError::Plot`] when the backend fails.
+    pub fn render(&self) -> Result<Figure> {
+        Ok(Figure { png: self.png()?, source: Some(Box::new(Plot::Xy(self.clone()))) })
+    }
+
+    /// Renders to PNG bytes at `k` times the size, every length scaled.
+    ///
+    /// # Errors
+    /// [`ReportError::Plot`] when the backend fails.
+    pub fn png_at(&self, k: u32) -> Result<Vec<u8>> {
         ensure_font();
-        let (w, h) = self.size;
+        let k = k.max(1);
+        let (w, h) = (self.size.0 * k, self.size.1 * k);
         let mut buf = vec![255u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            self.paint(&root, k)?;
+        }
+        encode_png(&buf, w, h, &self.title, k > 1)
+    }
+
+    /// Renders to an SVG document (screen size).
+    ///
+    /// # Errors
+    /// [`ReportError::Plot`] when the backend fails.
+    pub fn svg(&self) -> Result<String> {
+        ensure_font();
+        let mut out = String::new();
+        {
+            let root = SVGBackend::with_string(&mut out, self.size).into_drawing_area();
+            self.paint(&root, 1)?;
+        }
+        Ok(svg_fonts(out))
+    }
+
+    fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, plotters::coord::Shift>, k: u32) -> Result<()> {
         let ((x0, x1), (y0, y1)) = self.ranges();
         let (corner, y1) = self.legend_corner((x0, x1), (y0, y1));
         let pos = match corner {
@@ -339,36 +450,38 @@ impl XyPlot {
             Corner::LowerLeft => SeriesLabelPosition::LowerLeft,
             Corner::LowerRight => SeriesLabelPosition::LowerRight,
         };
-        {
-            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-            let r = match (self.log_x, self.log_y) {
-                (false, false) => self.draw(&root, x0..x1, y0..y1, (x1 - x0, y1 - y0), pos),
-                (true, false) => self.draw(&root, (x0..x1).log_scale(), y0..y1, (0.0, y1 - y0), pos),
-                (false, true) => self.draw(&root, x0..x1, (y0..y1).log_scale(), (x1 - x0, 0.0), pos),
-                (true, true) => self.draw(&root, (x0..x1).log_scale(), (y0..y1).log_scale(), (0.0, 0.0), pos),
-            };
-            r.map_err(|e| ReportError::Plot { figure: self.title.clone(), message: e })?;
-            root.present().map_err(|e| ReportError::Plot { figure: self.title.clone(), message: e.to_string() })?;
-        }
-        encode_png(&buf, w, h, &self.title)
+        let r = match (self.log_x, self.log_y) {
+            (false, false) => self.draw(root, x0..x1, y0..y1, (x1 - x0, y1 - y0), pos, k),
+            (true, false) => self.draw(root, (x0..x1).log_scale(), y0..y1, (0.0, y1 - y0), pos, k),
+            (false, true) => self.draw(root, x0..x1, (y0..y1).log_scale(), (x1 - x0, 0.0), pos, k),
+            (true, true) => self.draw(root, (x0..x1).log_scale(), (y0..y1).log_scale(), (0.0, 0.0), pos, k),
+        };
+        r.map_err(|e| ReportError::Plot { figure: self.title.clone(), message: e })?;
+        root.present().map_err(|e| ReportError::Plot { figure: self.title.clone(), message: e.to_string() })
     }
 
-    fn draw<XR, YR>(&self, root: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>, xr: XR, yr: YR, spans: (f64, f64), legend_pos: SeriesLabelPosition) -> std::result::Result<(), String>
+    #[allow(clippy::too_many_arguments)] // the two ranges and their spans, the legend, the scale
+    fn draw<DB, XR, YR>(&self, root: &DrawingArea<DB, plotters::coord::Shift>, xr: XR, yr: YR, spans: (f64, f64), legend_pos: SeriesLabelPosition, k: u32) -> std::result::Result<(), String>
     where
+        DB: DrawingBackend,
         XR: AsRangedCoord<Value = f64>,
         YR: AsRangedCoord<Value = f64>,
         XR::CoordDescType: Ranged<ValueType = f64> + ValueFormatter<f64>,
         YR::CoordDescType: Ranged<ValueType = f64> + ValueFormatter<f64>,
     {
         let e = |e: &dyn std::fmt::Display| e.to_string();
-        let mut chart = ChartBuilder::on(root).caption(&self.title, ("sans-serif", 20)).margin(12).x_label_area_size(42).y_label_area_size(72).build_cartesian_2d(xr, yr).map_err(|x| e(&x))?;
+        let ki = i32::try_from(k).unwrap_or(1);
+        let mut chart =
+            ChartBuilder::on(root).caption(&self.title, ("sans-serif", 20 * k)).margin(12 * k).x_label_area_size(42 * k).y_label_area_size(72 * k).build_cartesian_2d(xr, yr).map_err(|x| e(&x))?;
         chart
             .configure_mesh()
             .x_desc(self.x_label.as_str())
             .y_desc(self.y_label.as_str())
-            .label_style(("sans-serif", TICK_PX))
-            .axis_desc_style(("sans-serif", AXIS_PX))
-            .light_line_style(RGBColor(235, 235, 235))
+            .label_style(("sans-serif", TICK_PX * k))
+            .axis_desc_style(("sans-serif", AXIS_PX * k))
+            .light_line_style(RGBColor(235, 235, 235).stroke_width(k.div_ceil(2)))
+            .bold_line_style(BLACK.mix(0.2).stroke_width(k))
+            .axis_style(BLACK.stroke_width(k))
             .x_label_formatter(&|v| tick_label_on(*v, spans.0))
             .y_label_formatter(&|v| tick_label_on(*v, spans.1))
             .draw()
@@ -381,24 +494,24 @@ impl XyPlot {
             let s = chart.draw_series(std::iter::once(Polygon::new(poly, c.mix(0.18).filled()))).map_err(|x| e(&x))?;
             if !b.name.is_empty() {
                 any_legend = true;
-                s.label(b.name.as_str()).legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 18, y + 5)], c.mix(0.3).filled()));
+                s.label(b.name.as_str()).legend(move |(x, y)| Rectangle::new([(x, y - 5 * ki), (x + 18 * ki, y + 5 * ki)], c.mix(0.3).filled()));
             }
         }
         for &(y, ci) in &self.hlines {
             let c = PALETTE[ci % PALETTE.len()];
             let (xa, xb) = self.ranges().0;
-            chart.draw_series(DashedLineSeries::new(vec![(xa, y), (xb, y)], 6, 4, c.stroke_width(1))).map_err(|x| e(&x))?;
+            chart.draw_series(DashedLineSeries::new(vec![(xa, y), (xb, y)], 6 * k, 4 * k, c.stroke_width(k))).map_err(|x| e(&x))?;
         }
         for s in &self.series {
             let c = PALETTE[s.color % PALETTE.len()];
             let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite() && (!self.log_x || *x > 0.0) && (!self.log_y || *y > 0.0)).collect();
             if s.style == Style::LinePoints {
-                chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled()))).map_err(|x| e(&x))?;
+                chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3 * k, c.filled()))).map_err(|x| e(&x))?;
             }
             let anno = match s.style {
-                Style::Line | Style::LinePoints => chart.draw_series(LineSeries::new(pts.clone(), c.stroke_width(2))).map_err(|x| e(&x))?,
-                Style::Dashed => chart.draw_series(DashedLineSeries::new(pts.clone(), 8, 5, c.stroke_width(2))).map_err(|x| e(&x))?,
-                Style::Points => chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled()))).map_err(|x| e(&x))?,
+                Style::Line | Style::LinePoints => chart.draw_series(LineSeries::new(pts.clone(), c.stroke_width(2 * k))).map_err(|x| e(&x))?,
+                Style::Dashed => chart.draw_series(DashedLineSeries::new(pts.clone(), 8 * k, 5 * k, c.stroke_width(2 * k))).map_err(|x| e(&x))?,
+                Style::Points => chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3 * k, c.filled()))).map_err(|x| e(&x))?,
             };
             if !s.name.is_empty() {
                 any_legend = true;
@@ -406,16 +519,16 @@ impl XyPlot {
                 let a = anno.label(s.name.as_str());
                 match s.style {
                     Style::Line => {
-                        a.legend(move |(x, y)| Rectangle::new([(x, y - 1), (x + 18, y + 1)], c.filled()));
+                        a.legend(move |(x, y)| Rectangle::new([(x, y - ki), (x + 18 * ki, y + ki)], c.filled()));
                     }
                     Style::Dashed => {
-                        a.legend(move |(x, y)| EmptyElement::at((x, y)) + Rectangle::new([(0, -1), (6, 1)], c.filled()) + Rectangle::new([(12, -1), (18, 1)], c.filled()));
+                        a.legend(move |(x, y)| EmptyElement::at((x, y)) + Rectangle::new([(0, -ki), (6 * ki, ki)], c.filled()) + Rectangle::new([(12 * ki, -ki), (18 * ki, ki)], c.filled()));
                     }
                     Style::Points => {
-                        a.legend(move |(x, y)| Circle::new((x + 9, y), 3, c.filled()));
+                        a.legend(move |(x, y)| Circle::new((x + 9 * ki, y), 3 * k, c.filled()));
                     }
                     Style::LinePoints => {
-                        a.legend(move |(x, y)| EmptyElement::at((x, y)) + Rectangle::new([(0, -1), (18, 1)], c.filled()) + Circle::new((9, 0), 3, c.filled()));
+                        a.legend(move |(x, y)| EmptyElement::at((x, y)) + Rectangle::new([(0, -ki), (18 * ki, ki)], c.filled()) + Circle::new((9 * ki, 0), 3 * k, c.filled()));
                     }
                 }
             }
@@ -441,11 +554,11 @@ impl XyPlot {
                     tick_label(fmt_value(x)),
                     tick_label(fmt_value(y))
                 );
-                let dx = if cx > xr.start + 0.6 * (xr.end - xr.start) { -150 } else { 10 };
-                let dy = if cy < yr.start + 0.5 * (yr.end - yr.start) { -22 } else { 6 };
+                let dx = if cx > xr.start + 0.6 * (xr.end - xr.start) { -150 * ki } else { 10 * ki };
+                let dy = if cy < yr.start + 0.5 * (yr.end - yr.start) { -22 * ki } else { 6 * ki };
                 chart
                     .draw_series(std::iter::once(
-                        EmptyElement::at((cx, cy)) + TriangleMarker::new((0, 0), 7, c.filled()) + Text::new(label, (dx, dy), ("sans-serif", TICK_PX).into_font().color(&BLACK)),
+                        EmptyElement::at((cx, cy)) + TriangleMarker::new((0, 0), 7 * k, c.filled()) + Text::new(label, (dx, dy), ("sans-serif", TICK_PX * k).into_font().color(&BLACK)),
                     ))
                     .map_err(|x| e(&x))?;
             }
@@ -454,9 +567,11 @@ impl XyPlot {
             chart
                 .configure_series_labels()
                 .position(legend_pos)
-                .label_font(("sans-serif", TICK_PX))
+                .margin(10 * k)
+                .legend_area_size(30 * k)
+                .label_font(("sans-serif", TICK_PX * k))
                 .background_style(WHITE.mix(0.85))
-                .border_style(RGBColor(200, 200, 200))
+                .border_style(RGBColor(200, 200, 200).stroke_width(k))
                 .draw()
                 .map_err(|x| e(&x))?;
         }
@@ -499,76 +614,124 @@ fn viridis(t: f64) -> RGBColor {
 }
 
 impl Heatmap {
+    /// Screen size in pixels.
+    const SIZE: (u32, u32) = (800, 560);
+
     /// Renders to PNG bytes (800x560).
     ///
     /// # Errors
     /// [`ReportError::Plot`] when the backend fails or the grid is inconsistent.
     pub fn png(&self) -> Result<Vec<u8>> {
+        self.png_at(1)
+    }
+
+    /// Renders the screen PNG and keeps the map for the print and SVG copies.
+    ///
+    /// # Errors
+    /// [`ReportError::Plot`] when the backend fails or the grid is inconsistent.
+    pub fn render(&self) -> Result<Figure> {
+        Ok(Figure { png: self.png()?, source: Some(Box::new(Plot::Heatmap(self.clone()))) })
+    }
+
+    /// Renders to PNG bytes at `k` times the size, every length scaled.
+    ///
+    /// # Errors
+    /// [`ReportError::Plot`] when the backend fails or the grid is inconsistent.
+    pub fn png_at(&self, k: u32) -> Result<Vec<u8>> {
         ensure_font();
+        let k = k.max(1);
+        let (w, h) = (Self::SIZE.0 * k, Self::SIZE.1 * k);
+        let mut buf = vec![255u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            self.paint(&root, k)?;
+        }
+        encode_png(&buf, w, h, &self.title, k > 1)
+    }
+
+    /// Renders to an SVG document (screen size).
+    ///
+    /// # Errors
+    /// [`ReportError::Plot`] when the backend fails or the grid is inconsistent.
+    pub fn svg(&self) -> Result<String> {
+        ensure_font();
+        let mut out = String::new();
+        {
+            let root = SVGBackend::with_string(&mut out, Self::SIZE).into_drawing_area();
+            self.paint(&root, 1)?;
+        }
+        Ok(svg_fonts(out))
+    }
+
+    fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, plotters::coord::Shift>, k: u32) -> Result<()> {
         let fail = |m: String| ReportError::Plot { figure: self.title.clone(), message: m };
         let (nx, ny) = (self.xs.len(), self.ys.len());
         if nx < 2 || ny < 2 || self.z.len() != ny || self.z.iter().any(|r| r.len() != nx) {
             return Err(fail("grid dimensions do not match".into()));
         }
-        let (w, h) = (800u32, 560u32);
-        let mut buf = vec![255u8; (w * h * 3) as usize];
         let zmin = self.z.iter().flatten().copied().filter(|v| v.is_finite()).fold(f64::INFINITY, f64::min);
         let zmax = self.z.iter().flatten().copied().filter(|v| v.is_finite()).fold(f64::NEG_INFINITY, f64::max);
         let zspan = if zmax > zmin { zmax - zmin } else { 1.0 };
-        {
-            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-            let (main, bar) = root.split_horizontally(700);
-            let e = |x: &dyn std::fmt::Display| fail(x.to_string());
-            let mut chart = ChartBuilder::on(&main)
-                .caption(&self.title, ("sans-serif", 18))
-                .margin(12)
-                .x_label_area_size(42)
-                .y_label_area_size(64)
-                .build_cartesian_2d(self.xs[0]..self.xs[nx - 1], self.ys[0]..self.ys[ny - 1])
-                .map_err(|x| e(&x))?;
-            chart
-                .configure_mesh()
-                .disable_mesh()
-                .x_desc(self.x_label.as_str())
-                .y_desc(self.y_label.as_str())
-                .label_style(("sans-serif", TICK_PX))
-                .axis_desc_style(("sans-serif", AXIS_PX))
-                .draw()
-                .map_err(|x| e(&x))?;
-            // cells centred on grid nodes
-            let mut cells = Vec::with_capacity(nx * ny);
-            for j in 0..ny {
-                for i in 0..nx {
-                    let xa = if i == 0 { self.xs[0] } else { 0.5 * (self.xs[i - 1] + self.xs[i]) };
-                    let xb = if i + 1 == nx { self.xs[nx - 1] } else { 0.5 * (self.xs[i] + self.xs[i + 1]) };
-                    let ya = if j == 0 { self.ys[0] } else { 0.5 * (self.ys[j - 1] + self.ys[j]) };
-                    let yb = if j + 1 == ny { self.ys[ny - 1] } else { 0.5 * (self.ys[j] + self.ys[j + 1]) };
-                    let c = viridis((self.z[j][i] - zmin) / zspan);
-                    cells.push(Rectangle::new([(xa, ya), (xb, yb)], c.filled()));
-                }
-            }
-            chart.draw_series(cells).map_err(|x| e(&x))?;
-            // isolines by marching squares
-            let levels = self.levels.max(1);
-            for k in 1..=levels {
-                let lev = zmin + zspan * k as f64 / (levels + 1) as f64;
-                let segs = marching_squares(&self.xs, &self.ys, &self.z, lev);
-                chart.draw_series(segs.into_iter().map(|s| PathElement::new(vec![s.0, s.1], WHITE.mix(0.8).stroke_width(1)))).map_err(|x| e(&x))?;
-            }
-            chart.draw_series(self.overlay.iter().map(|&p| Circle::new(p, 4, RED.filled()))).map_err(|x| e(&x))?;
-            // colour bar
-            let mut cb = ChartBuilder::on(&bar).margin_top(40).margin_bottom(54).margin_right(8).y_label_area_size(56).build_cartesian_2d(0.0..1.0, zmin..zmin + zspan).map_err(|x| e(&x))?;
-            cb.configure_mesh().disable_mesh().disable_x_axis().y_desc(self.z_label.as_str()).label_style(("sans-serif", 12)).axis_desc_style(("sans-serif", TICK_PX)).draw().map_err(|x| e(&x))?;
-            let steps = 64;
-            cb.draw_series((0..steps).map(|s| {
-                let a = zmin + zspan * s as f64 / steps as f64;
-                let b = zmin + zspan * (s + 1) as f64 / steps as f64;
-                Rectangle::new([(0.0, a), (1.0, b)], viridis((s as f64 + 0.5) / steps as f64).filled())
-            }))
+        let (main, bar) = root.split_horizontally(700 * k);
+        let e = |x: &dyn std::fmt::Display| fail(x.to_string());
+        let mut chart = ChartBuilder::on(&main)
+            .caption(&self.title, ("sans-serif", 18 * k))
+            .margin(12 * k)
+            .x_label_area_size(42 * k)
+            .y_label_area_size(64 * k)
+            .build_cartesian_2d(self.xs[0]..self.xs[nx - 1], self.ys[0]..self.ys[ny - 1])
             .map_err(|x| e(&x))?;
-            root.present().map_err(|x| e(&x))?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(self.x_label.as_str())
+            .y_desc(self.y_label.as_str())
+            .label_style(("sans-serif", TICK_PX * k))
+            .axis_desc_style(("sans-serif", AXIS_PX * k))
+            .axis_style(BLACK.stroke_width(k))
+            .draw()
+            .map_err(|x| e(&x))?;
+        // cells centred on grid nodes
+        let mut cells = Vec::with_capacity(nx * ny);
+        for j in 0..ny {
+            for i in 0..nx {
+                let xa = if i == 0 { self.xs[0] } else { 0.5 * (self.xs[i - 1] + self.xs[i]) };
+                let xb = if i + 1 == nx { self.xs[nx - 1] } else { 0.5 * (self.xs[i] + self.xs[i + 1]) };
+                let ya = if j == 0 { self.ys[0] } else { 0.5 * (self.ys[j - 1] + self.ys[j]) };
+                let yb = if j + 1 == ny { self.ys[ny - 1] } else { 0.5 * (self.ys[j] + self.ys[j + 1]) };
+                let c = viridis((self.z[j][i] - zmin) / zspan);
+                cells.push(Rectangle::new([(xa, ya), (xb, yb)], c.filled()));
+            }
         }
-        encode_png(&buf, w, h, &self.title)
+        chart.draw_series(cells).map_err(|x| e(&x))?;
+        // isolines by marching squares
+        let levels = self.levels.max(1);
+        for lv in 1..=levels {
+            let lev = zmin + zspan * lv as f64 / (levels + 1) as f64;
+            let segs = marching_squares(&self.xs, &self.ys, &self.z, lev);
+            chart.draw_series(segs.into_iter().map(|s| PathElement::new(vec![s.0, s.1], WHITE.mix(0.8).stroke_width(k)))).map_err(|x| e(&x))?;
+        }
+        chart.draw_series(self.overlay.iter().map(|&p| Circle::new(p, 4 * k, RED.filled()))).map_err(|x| e(&x))?;
+        // colour bar
+        let mut cb =
+            ChartBuilder::on(&bar).margin_top(40 * k).margin_bottom(54 * k).margin_right(8 * k).y_label_area_size(56 * k).build_cartesian_2d(0.0..1.0, zmin..zmin + zspan).map_err(|x| e(&x))?;
+        cb.configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .y_desc(self.z_label.as_str())
+            .label_style(("sans-serif", 12 * k))
+            .axis_desc_style(("sans-serif", TICK_PX * k))
+            .axis_style(BLACK.stroke_width(k))
+            .draw()
+            .map_err(|x| e(&x))?;
+        let steps = 64;
+        cb.draw_series((0..steps).map(|s| {
+            let a = zmin + zspan * s as f64 / steps as f64;
+            let b = zmin + zspan * (s + 1) as f64 / steps as f64;
+            Rectangle::new([(0.0, a), (1.0, b)], viridis((s as f64 + 0.5) / steps as f64).filled())
+        }))
+        .map_err(|x| e(&x))?;
+        root.present().map_err(|x| e(&x))
     }
 }
 
@@ -605,10 +768,14 @@ fn marching_squares(xs: &[f64], ys: &[f64], z: &[Vec<f64>], lev: f64) -> Vec<Seg
     out
 }
 
-fn encode_png(rgb: &[u8], w: u32, h: u32, title: &str) -> Result<Vec<u8>> {
+/// PNG bytes; a print copy records 300 dpi (so a paper imports it at its intended size).
+fn encode_png(rgb: &[u8], w: u32, h: u32, title: &str, print: bool) -> Result<Vec<u8>> {
     let mut out = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut out, w, h);
+        if print {
+            enc.set_pixel_dims(Some(png::PixelDimensions { xppu: PRINT_PX_PER_M, yppu: PRINT_PX_PER_M, unit: png::Unit::Meter }));
+        }
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
         enc.set_compression(png::Compression::Balanced);
@@ -644,7 +811,7 @@ mod tests {
     /// The lowest row with ink of `text` drawn at `px` pixels.
     fn bottom_row(text: &str, px: u32) -> usize {
         ensure_font();
-        let (w, h) = (120u32, 60u32);
+        let (w, h) = (200u32, 160u32);
         let mut buf = vec![255u8; (w * h * 3) as usize];
         {
             let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
@@ -704,6 +871,73 @@ mod tests {
         assert!(p.png().is_ok());
         p.clip_outliers = false;
         assert!(p.ranges().1.0 < -38.0, "without clipping the outlier sets the range");
+    }
+
+    #[test]
+    fn print_copy_scales_every_length_and_records_300_dpi() {
+        let mut p = XyPlot::new("Damping force −0.5 to 0.5", "velocity [m/s]", "force [N]");
+        p.add("fit", (0..50).map(|i| (f64::from(i) * 0.02 - 0.5, (f64::from(i) * 0.3).sin())).collect(), Style::Dashed, 1);
+        p.add("data", (0..50).map(|i| (f64::from(i) * 0.02 - 0.5, (f64::from(i) * 0.3).cos())).collect(), Style::Points, 0);
+        let fig = p.render().expect("render");
+        assert_eq!(fig.png, p.png().expect("png"), "the page embeds the screen PNG");
+        let source = fig.source.expect("plot kept for the print copies");
+        let print = source.print_png().expect("print");
+        assert_eq!(print, source.print_png().expect("print"), "deterministic");
+        let dec = png::Decoder::new(std::io::Cursor::new(&print));
+        let r = dec.read_info().expect("png");
+        let info = r.info();
+        assert_eq!((info.width, info.height), (800 * PRINT_SCALE, 500 * PRINT_SCALE));
+        let dims = info.pixel_dims.expect("pHYs chunk");
+        assert_eq!(dims.unit, png::Unit::Meter);
+        // 300 dpi = 11 811 px/m (300 / 0.0254 = 11 811.02)
+        assert_eq!(dims.xppu, 11_811);
+        assert!((f64::from(dims.xppu) * 0.0254 - f64::from(PRINT_DPI)).abs() < 0.01);
+        // the ink scales with the lengths: a 3x copy carries about 9x the dark pixels of the
+        // screen copy (strokes, markers and glyphs all 3x in both directions), not 3x (lines
+        // drawn one pixel wide at the larger size)
+        let dark = |bytes: &[u8]| {
+            let mut r = png::Decoder::new(std::io::Cursor::new(bytes)).read_info().expect("png");
+            let mut img = vec![0; r.output_buffer_size().expect("size")];
+            r.next_frame(&mut img).expect("frame");
+            img.chunks(3).filter(|c| c.iter().map(|&v| u32::from(v)).sum::<u32>() < 3 * 160).count() as f64
+        };
+        let ratio = dark(&print) / dark(&fig.png);
+        assert!((6.5..11.0).contains(&ratio), "ink ratio {ratio}");
+        // fonts stay even at the print scale (the decimal point on the baseline)
+        for px in [TICK_PX, AXIS_PX, 12, 18, 20] {
+            assert_eq!(px * PRINT_SCALE % 2, 0);
+            assert_eq!(bottom_row(".", px * PRINT_SCALE), bottom_row("1", px * PRINT_SCALE), "at {} px", px * PRINT_SCALE);
+        }
+    }
+
+    #[test]
+    fn svg_copy_keeps_text_as_text_and_escapes_it() {
+        let mut p = XyPlot::new("τ_y < 5 kPa & rising", "field [kA/m]", "stress [Pa]");
+        p.add("a <b>", vec![(0.0, -1.0), (1.0, 2.0)], Style::Line, 0);
+        let svg = p.svg().expect("svg");
+        assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"), "{}", &svg[..80]);
+        assert!(svg.contains("τ_y &lt; 5 kPa &amp; rising"), "title escaped as text");
+        assert!(svg.contains("a &lt;b&gt;"), "legend escaped");
+        assert!(!svg.contains("<b>"));
+        assert!(svg.contains("field [kA/m]") && svg.contains("−1"), "axis text and typographic minus");
+        assert!(svg.contains(SVG_FONTS) && !svg.contains("font-family=\"sans-serif\""));
+        assert_eq!(svg, p.svg().expect("svg"), "deterministic");
+        let hm = Heatmap {
+            title: "z".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            z_label: "z".into(),
+            xs: vec![0.0, 1.0, 2.0],
+            ys: vec![0.0, 1.0],
+            z: vec![vec![0.0, 1.0, 2.0], vec![1.0, 2.0, 3.0]],
+            overlay: vec![],
+            levels: 2,
+        };
+        let svg = hm.svg().expect("svg");
+        assert!(svg.matches("<rect").count() >= 6 + 64, "six cells and the colour bar");
+        let png = hm.png_at(PRINT_SCALE).expect("png");
+        let r = png::Decoder::new(std::io::Cursor::new(&png)).read_info().expect("png");
+        assert_eq!((r.info().width, r.info().height), (800 * PRINT_SCALE, 560 * PRINT_SCALE));
     }
 
     #[test]

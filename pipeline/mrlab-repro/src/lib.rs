@@ -90,7 +90,7 @@ pub fn write_chapter(ctx: &Context, chapter: u32, out: &ChapterOutput) -> Result
     // (the chapter's folder is emptied first, so a renamed figure leaves no stale file)
     let _ = std::fs::remove_dir_all(ctx.out_dir.join(format!("figures/ch{chapter}")));
     let mut page = out.page.clone();
-    for (rel, png) in page.export_figures(&format!("figures/ch{chapter}")) {
+    for (rel, png) in page.export_figures(&format!("figures/ch{chapter}"))? {
         mrlab_core::write_atomic(ctx.out_dir.join(rel), &png)?;
     }
     mrlab_core::write_atomic(ctx.out_dir.join(format!("ch{chapter}.html")), page.render().as_bytes())?;

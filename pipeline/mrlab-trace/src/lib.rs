@@ -66,6 +66,55 @@ pub struct RecordingSummary {
     pub messages: usize,
 }
 
+/// The viewer layout a recording declares, decoded from its blueprint store, with the names the
+/// viewer shows.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct RecordingLayout {
+    /// The application id (the viewer's left panel groups recordings by it).
+    pub application_id: String,
+    /// The recording's name (`RecordingInfo:name`), `None` when it was never set.
+    pub recording_name: Option<String>,
+    /// The tabs of the root container, in order.
+    pub tabs: Vec<TabLayout>,
+    /// The series label each entity logs (`SeriesLines:names`), by entity path.
+    pub series_labels: BTreeMap<String, String>,
+}
+
+/// One tab of a recording's blueprint.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct TabLayout {
+    /// The tab's title (`ContainerBlueprint:display_name`); `None` shows as "Grid container".
+    pub name: Option<String>,
+    /// Its views, in order.
+    pub views: Vec<ViewLayout>,
+}
+
+/// One view of a tab.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct ViewLayout {
+    /// The view's title.
+    pub name: Option<String>,
+    /// The view class (`TimeSeries`).
+    pub class: String,
+    /// The entity path it is rooted at.
+    pub origin: String,
+    /// Its query expressions (`+ /path`).
+    pub contents: Vec<String>,
+}
+
+impl ViewLayout {
+    /// Entity paths the view includes (its `+ /path` expressions, without the sign and slash).
+    pub fn included(&self) -> Vec<&str> {
+        self.contents.iter().filter_map(|q| q.trim().strip_prefix('+')).map(|p| p.trim().trim_start_matches('/')).collect()
+    }
+}
+
+/// The unit in a series label such as `acceleration [m/s²]`.
+pub fn unit_of_label(label: &str) -> Option<&str> {
+    let open = label.rfind('[')?;
+    label[open + 1..].strip_suffix(']')
+}
+
 /// One plot of a run's tab: the series of one group that share one unit.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct ViewSpec {
@@ -134,7 +183,12 @@ mod imp {
             let tmp = dest.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
             let werr = |m: String| TraceError::Write { path: dest.display().to_string(), message: m };
             let app = rerun::ApplicationId::try_new(application_id).map_err(|e| werr(e.to_string()))?;
-            let builder = rerun::RecordingStreamBuilder::new(app).recording_id(format!("{application_id}-{name}")).recording_name(name.trim_end_matches(".rrd"));
+            let builder = rerun::RecordingStreamBuilder::new(app)
+                .recording_id(format!("{application_id}-{name}"))
+                .recording_name(name.trim_end_matches(".rrd"))
+                // setting the recording id turns the properties chunk off (rerun assumes another
+                // process sends it); without it the viewer lists the recording as <unknown>
+                .send_properties(true);
             let rec = match live {
                 None => builder.save(&tmp).map_err(|e| werr(e.to_string()))?,
                 Some(l) => {
@@ -261,10 +315,93 @@ mod imp {
         }
         Ok(out)
     }
+    /// The strings of each row of a component column (Utf8 components such as names, entity
+    /// paths and query expressions); other types give nothing.
+    fn strings(list: &rerun::external::arrow::array::ListArray) -> Vec<Vec<String>> {
+        use rerun::external::arrow::array::{Array, LargeStringArray, StringArray};
+        (0..list.len())
+            .map(|i| {
+                if list.is_null(i) {
+                    return Vec::new();
+                }
+                let v = list.value(i);
+                if let Some(a) = v.as_any().downcast_ref::<StringArray>() {
+                    (0..a.len()).filter(|&j| !a.is_null(j)).map(|j| a.value(j).to_owned()).collect()
+                } else if let Some(a) = v.as_any().downcast_ref::<LargeStringArray>() {
+                    (0..a.len()).filter(|&j| !a.is_null(j)).map(|j| a.value(j).to_owned()).collect()
+                } else {
+                    Vec::new()
+                }
+            })
+            .collect()
+    }
+
+    /// Decodes a recording's blueprint: the tabs of its root container with their views, the
+    /// recording's application id and name, and the label every series logs, so a test can
+    /// check what the viewer will show without starting it.
+    ///
+    /// # Errors
+    /// Unreadable or undecodable file, or a blueprint whose containers form no single root.
+    pub fn read_layout(path: &Path) -> Result<RecordingLayout> {
+        let rerr = |e: &dyn std::fmt::Display| TraceError::Read { path: path.display().to_string(), message: e.to_string() };
+        let f = std::fs::File::open(path).map_err(|e| rerr(&e))?;
+        let dec = re_log_encoding::Decoder::<rerun::log::LogMsg>::decode_eager(std::io::BufReader::new(f)).map_err(|e| rerr(&e))?;
+        let mut out = RecordingLayout::default();
+        // blueprint entity path → component → the strings of its latest row
+        let mut bp: BTreeMap<String, BTreeMap<String, Vec<String>>> = BTreeMap::new();
+        for msg in dec {
+            let msg = msg.map_err(|e| rerr(&e))?;
+            let rerun::log::LogMsg::ArrowMsg(store, arrow) = &msg else { continue };
+            let chunk = rerun::log::Chunk::from_arrow_msg(arrow).map_err(|e| rerr(&e))?;
+            let entity = chunk.entity_path().to_string().trim_start_matches('/').to_owned();
+            for col in chunk.components().0.values() {
+                let component = col.descriptor.component.as_str().to_owned();
+                let Some(last) = strings(&col.list_array).into_iter().rev().find(|v| !v.is_empty()) else { continue };
+                if store.kind() == rerun::StoreKind::Blueprint {
+                    bp.entry(entity.clone()).or_default().insert(component, last);
+                } else {
+                    if out.application_id.is_empty() {
+                        out.application_id = store.application_id().to_string();
+                    }
+                    match component.as_str() {
+                        "RecordingInfo:name" => out.recording_name = last.into_iter().next(),
+                        "SeriesLines:names" => {
+                            out.series_labels.insert(entity.clone(), last.join(", "));
+                        }
+                        _ => {}
+                    }
+                }
+            }
+        }
+        let get = |e: &str, c: &str| bp.get(e).and_then(|m| m.get(c));
+        let containers: Vec<&String> = bp.keys().filter(|k| k.starts_with("container/")).collect();
+        let referenced: std::collections::BTreeSet<String> = containers.iter().filter_map(|c| get(c, "ContainerBlueprint:contents")).flatten().map(|p| p.trim_start_matches('/').to_owned()).collect();
+        let roots: Vec<&&String> = containers.iter().filter(|c| !referenced.contains(c.as_str())).collect();
+        let [root] = roots.as_slice() else {
+            return Err(rerr(&format!("blueprint has {} root containers, expected one", roots.len())));
+        };
+        for tab in get(root, "ContainerBlueprint:contents").into_iter().flatten() {
+            let tab = tab.trim_start_matches('/');
+            let name = get(tab, "ContainerBlueprint:display_name").and_then(|v| v.first().cloned());
+            let mut views = Vec::new();
+            for v in get(tab, "ContainerBlueprint:contents").into_iter().flatten() {
+                let v = v.trim_start_matches('/');
+                let first = |c: &str| get(v, c).and_then(|x| x.first().cloned());
+                views.push(ViewLayout {
+                    name: first("ViewBlueprint:display_name"),
+                    class: first("ViewBlueprint:class_identifier").unwrap_or_default(),
+                    origin: first("ViewBlueprint:space_origin").unwrap_or_default().trim_start_matches('/').to_owned(),
+                    contents: get(&format!("{v}/ViewContents"), "ViewContents:query").cloned().unwrap_or_default(),
+                });
+            }
+            out.tabs.push(TabLayout { name, views });
+        }
+        Ok(out)
+    }
 }
 
 #[cfg(feature = "rerun")]
-pub use imp::{RrdWriter, read_summary};
+pub use imp::{RrdWriter, read_layout, read_summary};
 
 /// Without rerun support: a writer that refuses.
 #[cfg(not(feature = "rerun"))]
@@ -305,6 +442,15 @@ impl RrdWriter {
 
 #[cfg(not(feature = "rerun"))]
 impl TraceObserver for RrdWriter {}
+
+/// Without rerun support decoding is unavailable.
+///
+/// # Errors
+/// Always [`TraceError::Unsupported`].
+#[cfg(not(feature = "rerun"))]
+pub fn read_layout(_path: &Path) -> Result<RecordingLayout> {
+    Err(TraceError::Unsupported)
+}
 
 /// Without rerun support decoding is unavailable.
 ///

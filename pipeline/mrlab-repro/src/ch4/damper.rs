@@ -93,12 +93,12 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
     p.log_y = true;
     sec.figure(
         "fig-damper-models",
-        p.png()?,
+        p.render()?,
         "Damping force of the Table 4.2 damper against piston velocity for three gaps: eq. 4.6 (dashed), exact annular Bingham solution (solid) and exact parallel-plate solution (points).",
     );
     sec.figure(
         "fig-damper-error",
-        rel.png()?,
+        rel.render()?,
         "Deviation of eq. 4.6 from the exact annular solution. It is largest at low velocity, where the plug fills most of the gap and the constant 2.07 of the Phillips coefficient dominates.",
     );
     sec.table(tab);

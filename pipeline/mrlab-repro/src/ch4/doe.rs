@@ -238,7 +238,7 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
         p.add("ln SSE(λ)", bc.lambdas.iter().copied().zip(bc.ln_sse.iter().copied()).collect(), Style::Line, 0);
         let lim = bc.ln_sse.iter().copied().fold(f64::INFINITY, f64::min) + (1.0 + mrlab_fit::stats::t_quantile(0.95, f.df_resid).powi(2) / f.df_resid as f64).ln();
         p.hlines.push((lim, 1));
-        sec.figure(&format!("fig-boxcox-{id}"), p.png()?, format!("Box-Cox plot for the {resp} model: the dashed line is the 95 % limit; λ̂ = {:.2}.", bc.best));
+        sec.figure(&format!("fig-boxcox-{id}"), p.render()?, format!("Box-Cox plot for the {resp} model: the dashed line is the 95 % limit; λ̂ = {:.2}.", bc.best));
         ch.param(&format!("Box-Cox λ ({resp})"), format!("{:.2} ({:.2}…{:.2})", bc.best, bc.ci95.0, bc.ci95.1));
         fits46.push(f);
     }
@@ -492,11 +492,11 @@ fn diagnostics(ch: &mut Ch4<'_>, sec: &mut Section, fits: &[(&str, &Fit)], runs:
             }
         }
     }
-    sec.figure("fig-4-7", npp.png()?, "Normal probability plot of the externally studentized residuals (Figure 4.7). The axes fit the bulk of the residuals; a point beyond them is drawn at the edge as a triangle labelled with its coordinates.");
-    sec.figure("fig-4-8", run.png()?, "Run chart of externally studentized residuals with Bonferroni limits t(1 − 0.05/n, n − p − 1) (Figure 4.8). A point beyond the axis is drawn at its edge as a triangle labelled with its coordinates.");
+    sec.figure("fig-4-7", npp.render()?, "Normal probability plot of the externally studentized residuals (Figure 4.7). The axes fit the bulk of the residuals; a point beyond them is drawn at the edge as a triangle labelled with its coordinates.");
+    sec.figure("fig-4-8", run.render()?, "Run chart of externally studentized residuals with Bonferroni limits t(1 − 0.05/n, n − p − 1) (Figure 4.8). A point beyond the axis is drawn at its edge as a triangle labelled with its coordinates.");
     sec.figure(
         "fig-4-9",
-        rvp.png()?,
+        rvp.render()?,
         "Externally studentized residuals against predicted values (Figure 4.9). A point beyond the axis is drawn at its edge as a triangle labelled with its coordinates.",
     );
     if flagged.is_empty() {
@@ -555,7 +555,7 @@ fn surfaces(ch: &mut Ch4<'_>, d: &Design, t46: &CsvTable) -> Result<()> {
             .collect();
         let overlay = d.actual.iter().map(|r| (r[i], r[j])).collect();
         let hm = Heatmap { title: title.into(), x_label: labels[i].into(), y_label: labels[j].into(), z_label: zl.into(), xs, ys, z, overlay, levels: 9 };
-        sec.figure(id, hm.png()?, title.to_owned());
+        sec.figure(id, hm.render()?, title.to_owned());
     }
     ch.sections.push(sec);
     Ok(())

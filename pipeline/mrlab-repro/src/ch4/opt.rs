@@ -92,7 +92,7 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
     }
     sec.table(tab);
     for (id, p, caption) in &hist_plots {
-        sec.figure(id, p.png()?, caption.clone());
+        sec.figure(id, p.render()?, caption.clone());
     }
     sec.push(Block::Note(vec![Inline::Text(format!(
         "The Table 4.6 quadratics increase towards the small-gap, high-current corner, so their maxima over the Table 4.4 box lie on its bounds: shear stress {} Pa at ({}, {}, {}), force {} N at ({}, {}, {}). The published optima are interior points with lower values ({} Pa and {} N). Table 4.6 evaluated at the published force optimum gives {} N rather than the printed {} N.",
@@ -134,7 +134,7 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
     p.add("Table 4.6 at the Table 4.11 point", vec![(table46(&shear, &pub_x), table46(&force, &pub_x))], Style::Points, 4);
     sec.figure(
         "fig-pareto",
-        p.png()?,
+        p.render()?,
         format!(
             "Pareto front of the two Table 4.6 objectives over the Table 4.4 box: MOPSO archive ({} points) against the non-dominated set of a 61³ grid (IGD = {} in objective units).",
             front.len(),

@@ -136,7 +136,7 @@ pub(super) fn reconstructed(ch: &mut Ch4<'_>) -> Result<()> {
                 p.add(format!("{gmm} mm Table 4.5 as printed"), grid.iter().map(|&x| (x, pr.eval(x))).collect(), Style::Dashed, ci);
             }
         }
-        sec.figure(&format!("fig-4-4-{pct}"), p.png()?, format!("Shear stress vs current at 1 1/s for the {pct} vol% sample and three gaps: reconstructed sweeps (points, from the published polynomials + noise), refitted 4th-order polynomial with its 95 % confidence band, and the printed Table 4.5 polynomial (dashed)."));
+        sec.figure(&format!("fig-4-4-{pct}"), p.render()?, format!("Shear stress vs current at 1 1/s for the {pct} vol% sample and three gaps: reconstructed sweeps (points, from the published polynomials + noise), refitted 4th-order polynomial with its 95 % confidence band, and the printed Table 4.5 polynomial (dashed)."));
     }
     // claims: maximum shear stress at 0.25 mm, 2 A; gap ratio
     let tol_fit: f64 = 0.02;
@@ -302,7 +302,7 @@ pub(super) fn real_flow_curves(ch: &mut Ch4<'_>, progress: &mut dyn mrlab_core::
     let summary: Vec<String> = wins.iter().map(|(m, n)| format!("{} {n}", m.name())).collect();
     sec.rich(vec![Inline::Text(format!("{n_fits} fits; AICc-best model over {total} curves: {}.", summary.join(", ")))]);
     ch.findings.push(format!("On the real magnetite flow curves the AICc-best flow model is: {} (of {total} curves); the thesis fits only Bingham-type models.", summary.join(", ")));
-    sec.figure("fig-real-yield-field", yield_plot.png()?, "Herschel-Bulkley yield stress against field for the first five samples of the real dataset, with 95 % confidence intervals from each fit; fits whose yield stress ran to its bound (0) under a field are left out and listed below.");
+    sec.figure("fig-real-yield-field", yield_plot.render()?, "Herschel-Bulkley yield stress against field for the first five samples of the real dataset, with 95 % confidence intervals from each fit; fits whose yield stress ran to its bound (0) under a field are left out and listed below.");
     if omitted.is_empty() {
         sec.para("Every Herschel-Bulkley fit under a field found a positive yield stress.");
     } else {
@@ -325,7 +325,7 @@ pub(super) fn real_flow_curves(ch: &mut Ch4<'_>, progress: &mut dyn mrlab_core::
                 p.add("", g.iter().map(|&x| (x, f.predict(x))).collect(), Style::Line, ci);
             }
         }
-        sec.figure("fig-real-flow-curves", p.png()?, format!("Measured flow curves of sample {sample} at five field levels (points) and Herschel-Bulkley fits (lines)."));
+        sec.figure("fig-real-flow-curves", p.render()?, format!("Measured flow curves of sample {sample} at five field levels (points) and Herschel-Bulkley fits (lines)."));
     }
     sec.table(cmp);
     sec.table(global_table);

@@ -118,8 +118,8 @@ pub(super) fn sections(ch: &mut Ch5<'_>, data: &RealData, progress: &mut dyn mrl
             fmt_sig(spencer[k].per_record[0].1.nrmse, 3),
             fmt_sig(bw[k].per_record[0].1.nrmse, 3)
         );
-        zoo.figure(&format!("fig-loop-x-{stem}"), px.png()?, format!("Force against displacement. {caption}"));
-        zoo.figure(&format!("fig-loop-v-{stem}"), pv.png()?, format!("Force against velocity (the same window). {caption}"));
+        zoo.figure(&format!("fig-loop-x-{stem}"), px.render()?, format!("Force against displacement. {caption}"));
+        zoo.figure(&format!("fig-loop-v-{stem}"), pv.render()?, format!("Force against velocity (the same window). {caption}"));
     }
     // Spencer parameters of one test
     if let Some(k) = data.recs.iter().position(|r| r.id == SHOWN[0]) {

@@ -113,7 +113,7 @@ pub(super) fn section(ch: &mut Ch5<'_>) -> Result<Option<RealData>> {
         plot.add(String::new(), grid.iter().zip(&band).map(|(x, b)| (*x, b.0 / 1e3)).collect(), Style::Line, ci % 8);
     }
     sec.table(lt);
-    sec.figure("fig-real-ceq", plot.png()?, "Equivalent damping of the real damper against current for each amplitude and frequency (points: mean over steady cycles), eq. 5.8 fitted to each (dashed) and the AIC-best law with its 95 % band (solid, shaded).");
+    sec.figure("fig-real-ceq", plot.render()?, "Equivalent damping of the real damper against current for each amplitude and frequency (points: mean over steady cycles), eq. 5.8 fitted to each (dashed) and the AIC-best law with its 95 % band (solid, shaded).");
     let count = |l: Law| best_laws.iter().filter(|b| **b == l).count();
     let tally: Vec<String> = Law::ALL.iter().filter(|l| count(**l) > 0).map(|l| format!("{} for {}", l.formula(), count(*l))).collect();
     sec.para(format!("AIC-best law per condition: {}. Eq. 5.8 is the best law for {exp_best} of {n_groups} conditions: its curvature is fixed by the exponential (the increments of C_eq grow with current), while this damper's C_eq grows about linearly up to 1 A with the increments shrinking at the top, where the coil begins to saturate. In the thesis eq. 5.8 is fitted to four currents per frequency; the real data say it is a choice of curve, not a law of MR dampers.", tally.join(", ")));

@@ -161,7 +161,11 @@ pub(super) fn section(ch: &mut Ch5<'_>) -> Result<()> {
             let pts: Vec<(f64, f64)> = (i0..=i1).map(|j| ((t.rec.x_m[j] - xm) * 1e3, t.rec.f_n[j] - t.an.force_offset_n)).collect();
             plot.add(format!("{i} A"), pts, Style::Line, ci);
         }
-        figs.figure(&format!("fig-5-{}", 3 + k), plot.png()?, format!("Force against displacement at {f} Hz for 0.1-0.4 A, one steady cycle each, from the reconstructed records (not measurements)."));
+        figs.figure(
+            &format!("fig-5-{}", 3 + k),
+            plot.render()?,
+            format!("Force against displacement at {f} Hz for 0.1-0.4 A, one steady cycle each, from the reconstructed records (not measurements)."),
+        );
     }
     ch.sections.push(figs);
 
@@ -194,10 +198,10 @@ pub(super) fn section(ch: &mut Ch5<'_>) -> Result<()> {
             lt.row(vec![Cell::text(format!("{f} Hz")), Cell::text(l.law.formula()), Cell::text(law_params_or_degenerate(l)), Cell::sig(l.rmse, 3), Cell::sig(l.aic, 4), Cell::int(rank + 1)]);
         }
     }
-    ec.figure("fig-5-6a", pe.png()?, "Energy dissipated per cycle against current at 1, 1.5 and 2 Hz (reconstructed records; mean over steady cycles).");
+    ec.figure("fig-5-6a", pe.render()?, "Energy dissipated per cycle against current at 1, 1.5 and 2 Hz (reconstructed records; mean over steady cycles).");
     ec.figure(
         "fig-5-6b",
-        pc.png()?,
+        pc.render()?,
         "Equivalent damping against current: reconstructed records (points) and the exponential law of eq. 5.8 fitted per frequency (dashed) with its 95 % confidence band (shaded).",
     );
     ec.table(lt);

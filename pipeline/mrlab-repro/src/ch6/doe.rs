@@ -336,7 +336,7 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Surfaces> {
     scat.add("runs", yp.iter().zip(&b1).map(|(a, b)| (*a, *b)).collect(), Style::Points, 0);
     let hi = yp.iter().chain(&b1).copied().fold(0.0, f64::max) * 1.05;
     scat.add("equality", vec![(0.0, 0.0), (hi, hi)], Style::Dashed, 1);
-    sec.figure("fig-6-5-runs", scat.png()?, "Each of Table 6.5's 27 runs: mrlab's model-1 flux density (points) against the printed value; the dashed line is equality.");
+    sec.figure("fig-6-5-runs", scat.render()?, "Each of Table 6.5's 27 runs: mrlab's model-1 flux density (points) against the printed value; the dashed line is equality.");
     // ------------------------------------------------------------ mrlab's surfaces, thesis forms
     let s1 = run_study(&rows, &b1, Some(&blocks), &settings(ModelSpec::TwoFactorInteraction))?;
     let s3 = run_study(&rows, &b3, Some(&blocks), &settings(ModelSpec::Linear))?;

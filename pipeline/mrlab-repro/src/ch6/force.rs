@@ -84,7 +84,7 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs, base: &Base, best: &Be
         }
     }
     sec.table(t);
-    sec.figure("fig-6-7", fig.png()?, "Damping force against piston velocity at 0.1-0.4 A: model 1 (aluminium cylinder, dashed) and model 3 (composite cylinder, lines with points). The yield force dominates: velocity adds little, current a lot, as section 6.6.2 observes.");
+    sec.figure("fig-6-7", fig.render()?, "Damping force against piston velocity at 0.1-0.4 A: model 1 (aluminium cylinder, dashed) and model 3 (composite cylinder, lines with points). The yield force dominates: velocity adds little, current a lot, as section 6.6.2 observes.");
     let why = "mrlab's exact Bingham gap flow (mixed mode) with the FEM flux density; the thesis's force equations are lost, so the tolerance is 15 %";
     ch.claim_row("c6.force_model1", at[0], 0.15, format!("model 1 at 20 mm/s and 0.4 A: {why}"), "force");
     ch.claim_row("c6.force_model3", at[1], 0.15, format!("model 3 at 20 mm/s and 0.4 A: {why}"), "force");
@@ -132,7 +132,7 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs, base: &Base, best: &Be
         ofig.add(name.clone(), pts, if *m == 0 { Style::Dashed } else { Style::LinePoints }, k);
     }
     sec.table(ot);
-    sec.figure("fig-6-17", ofig.png()?, "Force against velocity of the optimised designs of models 1 (dashed) and 3, the thesis's (Tables 6.14/6.15, screening row) and mrlab's (best screening candidate on the solver), each at its own current.");
+    sec.figure("fig-6-17", ofig.render()?, "Force against velocity of the optimised designs of models 1 (dashed) and 3, the thesis's (Tables 6.14/6.15, screening row) and mrlab's (best screening candidate on the solver), each at its own current.");
     let ratio = |a: usize, b: usize| f20.get(b).zip(f20.get(a)).map_or(f64::NAN, |(x, y)| x / y);
     let thesis_pair = best.thesis.iter().all(Option::is_some);
     let (r_thesis, r_mrlab) = if thesis_pair { (ratio(0, 2), ratio(1, 3)) } else { (f64::NAN, ratio(0, 1)) };

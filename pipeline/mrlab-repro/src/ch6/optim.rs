@@ -239,7 +239,7 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs, surf: &Surfaces) -> Re
         p.add("final population front", res.front.iter().map(|q| (q.f[1], -q.f[0])).collect(), Style::Points, 1);
         sec.figure(
             &format!("fig-6-pareto-{}", model + 1),
-            p.png()?,
+            p.render()?,
             format!(
                 "Pareto front of model {} (NSGA-II, {} evaluations): {} non-dominated designs; hypervolume {} T·W against the reference (0 T, {} W).",
                 model + 1,

@@ -88,7 +88,7 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Base> {
         plot.add(MODEL_NAMES[m], f.iter().map(|x| (x.current_a, x.gap_b_poles_t)).collect(), Style::LinePoints, m);
     }
     sec.table(t);
-    sec.figure("fig-6-6", plot.png()?, "Mean flux density over the poles against current for the three cylinders (mrlab's solver; 0.1-1 A as section 6.3 states, the thesis plots 0.1-0.4 A).");
+    sec.figure("fig-6-6", plot.render()?, "Mean flux density over the poles against current for the three cylinders (mrlab's solver; 0.1-1 A as section 6.3 states, the thesis plots 0.1-0.4 A).");
     // the claims: the thesis's percentages are read over Figure 6.6's currents, 0.1-0.4 A
     let upto = CURRENTS_A.iter().filter(|i| **i <= 0.4 + 1e-9).count();
     let r21: Vec<f64> = (0..upto).map(|k| pct(fields[1][k].gap_b_poles_t, fields[0][k].gap_b_poles_t)).collect();
@@ -211,7 +211,7 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Base> {
         let hm = crate::ch7::field_map_figure(&format!("|B| at 0.4 A, {}", MODEL_NAMES[*m]), rs, zs, z.clone());
         sec.figure(
             &format!("fig-6-6-map-{}", m + 1),
-            hm.png()?,
+            hm.render()?,
             format!(
                 "Flux density magnitude at 0.4 A, {} (largest |B| in the piston steel {} T, flux across one pole {} Wb, {} % of the core flux returning outside the cylinder).",
                 MODEL_NAMES[*m],

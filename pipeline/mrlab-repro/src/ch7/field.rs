@@ -103,14 +103,14 @@ pub(super) fn section(ch: &mut Chapter<'_>, ds: &[mrlab_flow::damper::Damper]) -
     sec.table(t);
     sec.figure(
         "fig-7-6",
-        profile_plot.png()?,
+        profile_plot.render()?,
         "Flux density along the gap centreline at 0.1-0.4 A (mrlab's solver, cylinder μ_r = 2000): the field crosses the gap at the two 2 mm flanges (poles) and is weak along the 26 mm coil.",
     );
     let (fm, rs, zs, z) = piston.field_map(0.4, &mesh, &s, 121).map_err(mag)?;
     let hm = field_map_figure("|B| at 0.4 A, cylinder μ_r = 2000", &rs, &zs, z);
     sec.figure(
         "fig-7-5",
-        hm.png()?,
+        hm.render()?,
         format!(
             "Figure 7.5 (mrlab): flux density magnitude in the piston, gap and cylinder at 0.4 A (largest |B| in the piston steel {} T; flux across one pole {} Wb; leakage {} %).",
             fmt_sig(fm.b_max_steel_t, 3),

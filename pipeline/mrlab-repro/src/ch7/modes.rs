@@ -135,7 +135,7 @@ fn frequency_section(ch: &mut Chapter<'_>, grid: &Grid) -> Result<()> {
         let n = s.samples.len() / 2;
         pt.add(format!("{f} Hz"), s.samples[n..].iter().map(|p| (p.t_s - s.samples[n].t_s, p.force_n)).collect(), Style::Line, k);
     }
-    sec.figure("fig-7-11", pt.png()?, "Figure 7.11 (mrlab): force against time over one cycle at 1-3 Hz, 0.4 A, mixed mode (time from the top of the stroke).");
+    sec.figure("fig-7-11", pt.render()?, "Figure 7.11 (mrlab): force against time over one cycle at 1-3 Hz, 0.4 A, mixed mode (time from the top of the stroke).");
     let mut t = Table::new("Peak force [N] (mean of rebound and compression peaks), mixed mode, X = 10 mm", &["current [A]", "1 Hz", "1.5 Hz", "2 Hz", "2.5 Hz", "3 Hz", "3 Hz / 1 Hz"]);
     for &i in &CURRENTS_A {
         let mut row = vec![Cell::sig(i, 2)];
@@ -181,7 +181,7 @@ fn length_section(ch: &mut Chapter<'_>, mixed: &Damper) -> Result<(f64, f64)> {
     pl.add("(a) whole gap active", fa.clone(), Style::LinePoints, 0);
     pl.add("(b) 35 mm gap, active part varies", fb.clone(), Style::LinePoints, 1);
     sec.table(t);
-    sec.figure("fig-7-12", pl.png()?, "Figure 7.12 (mrlab): peak force against active gap length under the two readings.");
+    sec.figure("fig-7-12", pl.render()?, "Figure 7.12 (mrlab): peak force against active gap length under the two readings.");
     let ra = fa[4].1 / fa[0].1;
     let rb = fb[4].1 / fb[0].1;
     sec.para(format!(
@@ -212,10 +212,10 @@ fn modes_section(ch: &mut Chapter<'_>, ds: &[Damper], grid: &Grid) -> Result<()>
     }
     sec.figure(
         "fig-7-13a",
-        pf.png()?,
+        pf.render()?,
         "Figure 7.13 (mrlab): force against time for the three dampers at 0.4 A, 2 Hz. The compression half (negative force) is larger by twice the accumulator's gas force on the rod.",
     );
-    sec.figure("fig-7-13b", pp.png()?, "Figure 7.13 (mrlab): rebound-chamber pressure (solid) and the accumulator-held compression-chamber pressure (dashed), 0.4 A, 2 Hz.");
+    sec.figure("fig-7-13b", pp.render()?, "Figure 7.13 (mrlab): rebound-chamber pressure (solid) and the accumulator-held compression-chamber pressure (dashed), 0.4 A, 2 Hz.");
     // energy and Ceq against current
     let mut pe = XyPlot::new("Energy dissipated per cycle, 2 Hz, X = 10 mm", "current I [A]", "energy per cycle [J]");
     let mut pc = XyPlot::new("Equivalent damping against current, 1 and 3 Hz", "current I [A]", "C_eq [N·s/m]");
@@ -243,8 +243,8 @@ fn modes_section(ch: &mut Chapter<'_>, ds: &[Damper], grid: &Grid) -> Result<()>
             ]);
         }
     }
-    sec.figure("fig-7-14e", pe.png()?, "Figure 7.14(e) (mrlab): energy dissipated per cycle against current for the three dampers, 2 Hz.");
-    sec.figure("fig-7-14", pc.png()?, "Figure 7.14(a-d) (mrlab): equivalent damping C_eq = E/(π ω X²) against current at 1 Hz (solid with circles) and 3 Hz (dashed): it rises with current and falls with frequency, as the thesis observes.");
+    sec.figure("fig-7-14e", pe.render()?, "Figure 7.14(e) (mrlab): energy dissipated per cycle against current for the three dampers, 2 Hz.");
+    sec.figure("fig-7-14", pc.render()?, "Figure 7.14(a-d) (mrlab): equivalent damping C_eq = E/(π ω X²) against current at 1 Hz (solid with circles) and 3 Hz (dashed): it rises with current and falls with frequency, as the thesis observes.");
     sec.table(t);
     // asymmetry and its source
     let mixed = by_mode(ds, Mode::Mixed);

@@ -96,7 +96,7 @@ pub(super) fn section(ch: &mut Chapter<'_>, ds: &[Damper]) -> Result<()> {
     }
     sec.figure(
         "fig-velocity-profiles",
-        pv.png()?,
+        pv.render()?,
         "Axial velocity across the 1 mm gap in the lab frame: the mixed-mode damper at its peak velocity and at half of it (the piston wall moves with the piston, the cylinder wall is at rest; the flat part is the rigid plug), and the flow-mode channel (both walls move with the piston). Lines: exact solution; circles: the regularised finite-volume solver on 40 cells.",
     );
 

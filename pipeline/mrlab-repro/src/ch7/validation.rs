@@ -90,7 +90,7 @@ pub(super) fn section(ch: &mut Chapter<'_>, ds: &[Damper]) -> Result<()> {
     for (k, p) in plots.into_iter().enumerate() {
         sec.figure(
             if k == 0 { "fig-7-9" } else { "fig-7-10" },
-            p.png()?,
+            p.render()?,
             format!("{} Hz: reconstructed chapter-5 records (solid) and the mixed-mode model at the same kinematics (dashed), 0.1-0.4 A, mean force removed.", if k == 0 { "1.5" } else { "2" }),
         );
     }

@@ -154,7 +154,7 @@ pub(crate) fn damper(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> Result<(
         pl.add(format!("tanh-viscous, I = {i} A"), vs.iter().map(|&v| (v, tm.force(0.0, v, i, &[]))).collect(), Style::Dashed, c);
     }
     pl.add(format!("passive C1 = {} N·s/m", inp.car.c_s_n_s_m), vs.iter().map(|&v| (v, inp.car.c_s_n_s_m * v)).collect(), Style::Dashed, 3);
-    sec.figure("fig-damper-fv", pl.png()?, format!("Force-velocity characteristics at three currents: the Bingham reading (solid) meets F(I) at ±v_ref = ±{:.3} m/s; the tanh-viscous reading (dashed) adds c_v v to F(I) and exceeds it everywhere above a few cm/s. The passive damper of Table 8.5 for comparison.", b.v_ref_m_s));
+    sec.figure("fig-damper-fv", pl.render()?, format!("Force-velocity characteristics at three currents: the Bingham reading (solid) meets F(I) at ±v_ref = ±{:.3} m/s; the tanh-viscous reading (dashed) adds c_v v to F(I) and exceeds it everywhere above a few cm/s. The passive damper of Table 8.5 for comparison.", b.v_ref_m_s));
     let mut t = Table::new(
         "Damper force of each reading [N] at 0.01 m/s and at v_ref (algebraic readings: at that steady velocity; the fitted model: on the 10 mm, 2 Hz stroke, the up-stroke sample at that velocity, so its hysteresis shows)",
         &["reading", "0 A, 0.01 m/s", "0 A, v_ref", "0.5 A, 0.01 m/s", "0.5 A, v_ref", "I_max", "I_max, v_ref"],
@@ -186,7 +186,7 @@ pub(crate) fn damper(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> Result<(
         }
         sec.figure(
             "fig-damper-fitted",
-            pl.png()?,
+            pl.render()?,
             format!(
                 "The real damper of chapter 5 (global model, static force removed) on the {} mm, {} Hz stroke: a hysteretic force-velocity loop at each current.",
                 bp.stroke_amplitude_m * 1e3,
@@ -267,10 +267,10 @@ pub(crate) fn roads(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> Result<()
         let iso: Vec<(f64, f64)> = [0.005, 0.011, 0.05, 0.1, 0.5, 1.0, 4.0].iter().map(|&n| (n, class.psd(n))).collect();
         pp.add(format!("ISO 8608 class {}", class.letter()), iso, Style::Dashed, c);
     }
-    sec.figure("fig-8-2a", pt.png()?, "Figure 8.2(a) regenerated: the first 10 s of the eq. 8.4 road for classes B and D at 25 m/s.");
+    sec.figure("fig-8-2a", pt.render()?, "Figure 8.2(a) regenerated: the first 10 s of the eq. 8.4 road for classes B and D at 25 m/s.");
     sec.figure(
         "fig-8-2b",
-        pp.png()?,
+        pp.render()?,
         "Figure 8.2(b) regenerated: PSD of 200 s of each road (Welch, converted to spatial frequency) against the ISO 8608 line; below n00 = 0.011 cycles/m the filter flattens the spectrum.",
     );
     ch.sections.push(sec);
@@ -290,7 +290,7 @@ pub(crate) fn comfort(ch: &mut Chapter<'_>) -> Result<()> {
     for (c, w) in [Weighting::Wk, Weighting::Wd, Weighting::Wf].into_iter().enumerate() {
         p.add(format!("{w:?}"), fs.iter().map(|&f| (f, w.magnitude(f))).filter(|(_, m)| *m > 1e-3).collect(), Style::Line, c);
     }
-    sec.figure("fig-weightings", p.png()?, "Magnitudes of the Wk, Wd and Wf weightings; the tests check them against the nominal values of ISO 2631-1 Table 3 to the printed precision.");
+    sec.figure("fig-weightings", p.render()?, "Magnitudes of the Wk, Wd and Wf weightings; the tests check them against the nominal values of ISO 2631-1 Table 3 to the printed precision.");
     ch.sections.push(sec);
     Ok(())
 }
@@ -337,7 +337,7 @@ pub(crate) fn models(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<()> {
     p.add("simulated (RK4, steady state)", sim_pts, Style::Points, 2);
     sec.figure(
         "fig-transmissibility",
-        p.png()?,
+        p.render()?,
         format!("Exact transmissibility of the linear passive quarter car and the steady-state amplitude of the simulation (largest deviation {:.2} %).", worst * 100.0),
     );
     // stationary check: white-noise road velocity, exact (Lyapunov) vs simulated
@@ -398,7 +398,7 @@ pub(crate) fn controllers(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<()> {
         overlay: Vec::new(),
         levels: 9,
     };
-    sec.figure("fig-fuzzy-surface", hm.png()?, "Control surface of the Table 8.3 rule base.");
+    sec.figure("fig-fuzzy-surface", hm.render()?, "Control surface of the Table 8.3 rule base.");
     sec.note(format!(
         "The rule base asks for a negative current on {:.0} % of the input plane. An MR coil cannot produce a negative damping force, so `fuzzy` (the thesis's controller) saturates the command to [0, I_max]. `fuzzy-clipped` reads the output as a desired force instead and applies |u| only when the damper can produce that force (u · v_rel > 0).",
         neg * 100.0
@@ -507,14 +507,14 @@ pub(crate) fn quarter_sweep(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, prog
         }
         sec.figure(
             &format!("fig-{fig}a"),
-            pa.png()?,
+            pa.render()?,
             format!(
                 "Figure {}(a) regenerated: RMS sprung acceleration against speed on the class {} road (means over the realisations; bands: 95 % intervals of passive and fuzzy).",
                 fig.replace('-', "."),
                 class.letter()
             ),
         );
-        sec.figure(&format!("fig-{fig}b"), ph.png()?, format!("Figure {}(b) regenerated: RMS road holding against speed on the class {} road.", fig.replace('-', "."), class.letter()));
+        sec.figure(&format!("fig-{fig}b"), ph.render()?, format!("Figure {}(b) regenerated: RMS road holding against speed on the class {} road.", fig.replace('-', "."), class.letter()));
         // the absolute curves nearly coincide: the paired differences from passive show what
         // each controller changes, with 95 % intervals over the realisations
         let mut da = XyPlot::new(format!("Figure {}(a), as differences: class {} road", fig.replace('-', "."), class.letter()), "speed [m/s]", "RMS sprung acceleration vs passive [%]");
@@ -533,7 +533,7 @@ pub(crate) fn quarter_sweep(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, prog
         }
         sec.figure(
             &format!("fig-{fig}a-diff"),
-            da.png()?,
+            da.render()?,
             format!(
                 "RMS sprung acceleration of each controller relative to passive on the class {} road, paired per realisation (bands: 95 % intervals); below 0: better than passive.",
                 class.letter()
@@ -541,7 +541,7 @@ pub(crate) fn quarter_sweep(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, prog
         );
         sec.figure(
             &format!("fig-{fig}b-diff"),
-            dh.png()?,
+            dh.render()?,
             format!("RMS road holding of each controller relative to passive on the class {} road, paired per realisation (bands: 95 % intervals).", class.letter()),
         );
     }
@@ -689,10 +689,10 @@ pub(crate) fn resonance(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, r: &Swee
         }
     }
     pf_plot.log_y = true;
-    sec.figure("fig-8-9", pt.png()?, format!("Figure 8.9 regenerated: 5 s of sprung acceleration at {u} m/s (first road realisation), passive and fuzzy."));
+    sec.figure("fig-8-9", pt.render()?, format!("Figure 8.9 regenerated: 5 s of sprung acceleration at {u} m/s (first road realisation), passive and fuzzy."));
     sec.figure(
         "fig-8-10",
-        pf_plot.png()?,
+        pf_plot.render()?,
         format!(
             "Figure 8.10 regenerated: amplitude spectrum of the sprung acceleration at {u} m/s (first realisation); the body mode lies below 2 Hz, the wheel hop near {:.0} Hz.",
             inp.car.wheel_frequency_hz()
@@ -752,8 +752,8 @@ pub(crate) fn three_wheeler(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, prog
             );
         }
     }
-    sec.figure("fig-8-12a", ph.png()?, "Figure 8.12(a) regenerated: RMS road holding of each wheel against speed (dashed passive, solid fuzzy).");
-    sec.figure("fig-8-12b", pa.png()?, "Figure 8.12(b) regenerated: RMS bounce (m/s²), pitch and roll (rad/s²) accelerations against speed.");
+    sec.figure("fig-8-12a", ph.render()?, "Figure 8.12(a) regenerated: RMS road holding of each wheel against speed (dashed passive, solid fuzzy).");
+    sec.figure("fig-8-12b", pa.render()?, "Figure 8.12(b) regenerated: RMS bounce (m/s²), pitch and roll (rad/s²) accelerations against speed.");
     // PSD peaks at the chosen speed
     let u = tp.speed_m_s;
     let peaks = |k: ControllerKind, f: &dyn Fn(&three_wheeler::ThreeWheelerMetrics) -> f64| -> Estimate {
@@ -812,7 +812,7 @@ pub(crate) fn three_wheeler(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, prog
         }
         sec.figure(
             &format!("fig-8-13-{name}"),
-            pl.png()?,
+            pl.render()?,
             format!("Figure 8.13 regenerated ({name}): displacement and acceleration PSDs of the body, each normalised to its maximum in 0.2-6 Hz (first realisation)."),
         );
     }
@@ -926,7 +926,7 @@ pub(crate) fn belgian_block(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> R
         }
     }
     sec.table(t);
-    sec.figure("fig-belgian-acc", pl.png()?, "Sprung acceleration over the measured Belgian block (passive, fuzzy, on-off skyhook).");
+    sec.figure("fig-belgian-acc", pl.render()?, "Sprung acceleration over the measured Belgian block (passive, fuzzy, on-off skyhook).");
     ch.sections.push(sec);
     Ok(())
 }
