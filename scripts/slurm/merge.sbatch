@@ -9,5 +9,10 @@
 set -euo pipefail
 MRLAB="${MRLAB:-mrlab}"
 out="${1:?usage: merge.sbatch OUT_DIR}"
-"$MRLAB" --quiet simulate merge "$out"/part-*-of-*.json --out "$out/sweep.json" --json > "$out/summary.json"
+if [ "$(cat "$out/kind" 2>/dev/null || echo simulate)" = simulate ]; then
+    "$MRLAB" --quiet simulate merge "$out"/part-*-of-*.json --out "$out/sweep.json" --json > "$out/summary.json"
+else
+    # per-test damper fits or design points: one JSON and its CSV table
+    "$MRLAB" --quiet merge "$out"/part-*-of-*.json --out "$out/sweep.json" --csv "$out/sweep.csv" --json > "$out/summary.json"
+fi
 echo "merged $(ls "$out"/part-*-of-*.json | wc -l) shards into $out/sweep.json"

@@ -291,3 +291,82 @@ fn simulate_connect_streams_the_run_to_a_viewer_and_still_writes_the_file() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("give --rrd too"));
 }
+
+/// Runs scripts/slurm/local-array.sh (the array tasks as plain processes, ids from 0) for a
+/// sweep kind and returns the merged file and its CSV.
+fn local_array(t: &TempDir, name: &str, shards: usize, args: &[&str]) -> (serde_json::Value, String) {
+    let out = t.path().join(name);
+    let o = std::process::Command::new("bash")
+        .arg(mrlab_e2e::repo_root().join("scripts/slurm/local-array.sh"))
+        .arg(shards.to_string())
+        .arg(&out)
+        .args(args)
+        .env("MRLAB", mrlab_e2e::mrlab_bin())
+        .env("MIN", "0")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    for i in 1..=shards {
+        assert!(out.join(format!("part-{i}-of-{shards}.json")).is_file(), "shard {i}");
+    }
+    let m = serde_json::from_str(&std::fs::read_to_string(out.join("sweep.json")).unwrap()).unwrap();
+    (m, std::fs::read_to_string(out.join("sweep.csv")).unwrap())
+}
+
+#[test]
+fn per_test_damper_fits_and_design_points_shard_on_a_job_array_and_merge_bit_identical() {
+    let t = TempDir::new("shards");
+    let root = mrlab_e2e::repo_root();
+    // the per-test fits of two models on the shipped (reconstructed) chapter-5 rig records:
+    // 2 models x 12 tests = 24 units over 5 array tasks
+    let rig = root.join("datasets/reconstructed/rig");
+    let fit = ["--model", "bingham,tanh", "--input", rig.to_str().unwrap()];
+    let full = t.path().join("fits.json");
+    let mut a = vec!["fit", "damper"];
+    a.extend(fit);
+    a.extend(["--out", full.to_str().unwrap()]);
+    let o = mrlab(&a);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut args = vec!["fit-damper"];
+    args.extend(fit);
+    let (m, csv) = local_array(&t, "fits", 5, &args);
+    let f: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&full).unwrap()).unwrap();
+    assert_eq!(m["kind"], "fit-damper-per-test");
+    assert_eq!(m["records"].as_array().unwrap().len(), 24);
+    assert_eq!(f["records"], m["records"], "merged shards = one machine, record for record");
+    assert_eq!(m["shards"], serde_json::json!([1, 2, 3, 4, 5]));
+    assert!(csv.starts_with("unit,model,test,nrmse,"), "{}", &csv[..80]);
+    assert_eq!(csv.lines().count(), 25);
+    // a design-point sweep of the magnetostatic solver: 4 runs on the chapter-7 piston over 3 tasks
+    let design = t.path().join("design.csv");
+    std::fs::write(&design, "run,gap_mm,turns,current_a\nA,1.0,300,0.2\nB,0.8,300,0.4\nC,1.2,250,0.4\nD,1.0,350,0.1\n").unwrap();
+    let mag = ["--geometry", "thesis-ch7", "--design", design.to_str().unwrap(), "--mesh-max-mm", "0.4"];
+    let full = t.path().join("field.json");
+    let full_csv = t.path().join("field.csv");
+    let mut a = vec!["magnetics", "sweep"];
+    a.extend(mag);
+    a.extend(["--out", full.to_str().unwrap(), "--csv", full_csv.to_str().unwrap()]);
+    let o = mrlab(&a);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut args = vec!["magnetics-sweep"];
+    args.extend(mag);
+    let (m, csv) = local_array(&t, "field", 3, &args);
+    let f: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&full).unwrap()).unwrap();
+    assert_eq!(f["records"], m["records"]);
+    assert_eq!(csv, std::fs::read_to_string(&full_csv).unwrap(), "the CSV tables are byte-identical");
+    // the field grows with ampere-turns at a fixed gap (run D: 35 A-turns < A: 60 < B, C)
+    let b: Vec<f64> = m["records"].as_array().unwrap().iter().map(|r| r["row"]["gap_b_poles_t"].as_f64().unwrap()).collect();
+    assert!(b[3] < b[0] && b[0] < b[1], "{b:?}");
+    // parts of different sweeps never merge; a missing shard is an error
+    let other = t.path().join("other.json");
+    let o = mrlab(&["magnetics", "sweep", "--geometry", "thesis-ch7", "--design", design.to_str().unwrap(), "--shard", "2/3", "--out", other.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0));
+    let p1 = t.path().join("field/part-1-of-3.json");
+    let o = mrlab(&["merge", p1.to_str().unwrap(), other.to_str().unwrap(), "--out", t.path().join("x.json").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("different sweeps"), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = mrlab(&["merge", p1.to_str().unwrap(), "--out", t.path().join("x.json").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("missing"));
+    assert!(!t.path().join("x.json").exists(), "nothing written on error");
+}

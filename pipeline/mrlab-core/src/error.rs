@@ -31,6 +31,9 @@ pub enum CoreError {
         /// What is wrong.
         message: String,
     },
+    /// A shard specification or a set of shards to merge is inconsistent.
+    #[error("{0}")]
+    Shard(String),
     /// A JSON document could not be (de)serialised.
     #[error("{path}: {message}")]
     Json {

@@ -14,6 +14,7 @@
 //! * [`results`] holds the machine-readable "published vs reproduced" schema shared by the chapter
 //!   reproductions, the HTML reports and the scoreboard.
 //! * [`catalog`] reads and validates `datasets/catalog.toml`.
+//! * [`shard`] splits a sweep into shards for a job array and merges them back.
 //! * [`RunInfo`] captures mrlab version and git commit for provenance footers.
 
 mod atomic;
@@ -23,6 +24,7 @@ mod hash;
 mod observer;
 mod provenance;
 pub mod results;
+pub mod shard;
 pub mod units;
 
 pub use atomic::{AtomicFile, write_atomic};
@@ -30,3 +32,4 @@ pub use error::{CoreError, Result};
 pub use hash::{sha256_file, sha256_hex};
 pub use observer::{Cost, CostHistory, IterState, NullProgress, Observe, Progress, Warning, WarningLog};
 pub use provenance::RunInfo;
+pub use shard::Shard;

@@ -100,57 +100,8 @@ pub struct RunRecord {
     pub three_wheeler: Option<ThreeWheelerMetrics>,
 }
 
-/// A shard `i/n` (1-based): jobs whose index ≡ i − 1 (mod n).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Shard {
-    /// 1-based shard number.
-    pub index: usize,
-    /// Number of shards.
-    pub count: usize,
-}
-
-impl Shard {
-    /// The whole sweep.
-    pub const ALL: Self = Self { index: 1, count: 1 };
-
-    /// Parses `i/n` with 1 ≤ i ≤ n.
-    ///
-    /// # Errors
-    /// Anything else.
-    pub fn parse(s: &str) -> Result<Self> {
-        let bad = || VehicleError::Settings(format!("shard '{s}': expected i/n with 1 <= i <= n, e.g. 2/8"));
-        let (a, b) = s.split_once('/').ok_or_else(bad)?;
-        let index: usize = a.trim().parse().map_err(|_| bad())?;
-        let count: usize = b.trim().parse().map_err(|_| bad())?;
-        if index == 0 || count == 0 || index > count {
-            return Err(bad());
-        }
-        Ok(Self { index, count })
-    }
-
-    /// The shard of a Slurm job-array task: `SLURM_ARRAY_TASK_ID` counted from
-    /// `SLURM_ARRAY_TASK_MIN` (arrays may start at 0 or 1), out of `SLURM_ARRAY_TASK_COUNT`.
-    /// The caller reads the variables (the library reads no environment).
-    ///
-    /// # Errors
-    /// A variable missing or not a number, or an id outside the array.
-    pub fn from_slurm(task_id: Option<&str>, task_min: Option<&str>, task_count: Option<&str>) -> Result<Self> {
-        let num = |name: &str, v: Option<&str>| -> Result<usize> {
-            let v = v.ok_or_else(|| VehicleError::Settings(format!("--shard slurm: {name} is not set (run inside a Slurm job array: sbatch --array=1-N)")))?;
-            v.trim().parse().map_err(|_| VehicleError::Settings(format!("--shard slurm: {name}='{v}' is not a number")))
-        };
-        let id = num("SLURM_ARRAY_TASK_ID", task_id)?;
-        let count = num("SLURM_ARRAY_TASK_COUNT", task_count)?;
-        let min = match task_min {
-            Some(m) => num("SLURM_ARRAY_TASK_MIN", Some(m))?,
-            None => 1,
-        };
-        if count == 0 || id < min || id - min >= count {
-            return Err(VehicleError::Settings(format!("--shard slurm: task {id} is outside an array of {count} tasks starting at {min}")));
-        }
-        Ok(Self { index: id - min + 1, count })
-    }
-}
+/// A shard `i/n` (1-based): jobs whose index ≡ i − 1 (mod n); one vocabulary for every sweep.
+pub use mrlab_core::Shard;
 
 /// Results of a sweep or of a shard.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -260,7 +211,7 @@ impl SweepSpec {
 /// An invalid spec or a failing run.
 pub fn run(spec: &SweepSpec, shard: Shard, threads: usize, on_done: &mut dyn FnMut(usize, usize)) -> Result<SweepResult> {
     spec.check()?;
-    let jobs: Vec<Job> = spec.jobs().into_iter().filter(|j| j.index % shard.count == shard.index - 1).collect();
+    let jobs: Vec<Job> = spec.jobs().into_iter().filter(|j| shard.holds(j.index)).collect();
     let threads = if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads }.min(jobs.len().max(1));
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);

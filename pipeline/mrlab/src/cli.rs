@@ -103,12 +103,33 @@ pub enum Command {
         after_help = "Examples:\n  mrlab magnetics solve --geometry thesis-ch7 --current 0.1,0.3,0.5\n  mrlab magnetics solve --geometry datasets/params/ch7/piston.toml --current 0.4 --map field.png --json"
     )]
     Magnetics(MagneticsCommand),
+    /// Merge the shard files of one sweep (per-test damper fits, magnetostatic design points) into one file, and optionally a CSV table.
+    #[command(
+        after_help = "Examples:\n  mrlab fit damper --model spencer --input recs/ --shard 1/4 --out part-1.json   (one per job)\n  mrlab merge part-*.json --out fits.json --csv fits.csv\n  mrlab merge part-1.json part-3.json --out some.json --allow-partial\n\nThe parts must come from the same sweep (same kind, inputs, settings and shard count); a missing or repeated shard is an error (exit 2)."
+    )]
+    Merge(ShardMergeArgs),
     /// Ingested tests: list them with their conditions, select by condition (and save the selection for other commands).
     #[command(
         subcommand,
         after_help = "Examples:\n  mrlab datasets list build/ingest/rig\n  mrlab datasets select build/ingest/rig --where 'current_a >= 0.5 && frequency_hz == 2' --manifest sel.json\n  mrlab fit damper --input sel.json --model spencer"
     )]
     Datasets(DatasetsCommand),
+}
+
+#[derive(Debug, Args)]
+pub struct ShardMergeArgs {
+    /// Shard files written with --shard/--out.
+    #[arg(required = true)]
+    pub parts: Vec<PathBuf>,
+    /// The merged file (JSON).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Also write the records' scalar results as a CSV table (one row per unit of work).
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Merge an incomplete set of shards.
+    #[arg(long)]
+    pub allow_partial: bool,
 }
 
 #[derive(Debug, Args)]
@@ -267,6 +288,13 @@ pub struct FitDamperArgs {
     /// Save the fitted model (one model; one test, or --mode global) as JSON.
     #[arg(long)]
     pub save: Option<PathBuf>,
+    /// Fit only shard i/n of the (model, test) pairs (per-test mode; `slurm`: from
+    /// SLURM_ARRAY_TASK_ID/MIN/COUNT); needs --out. `mrlab merge` joins the parts.
+    #[arg(long, value_name = "i/n|slurm")]
+    pub shard: Option<String>,
+    /// Write the per-test fits as a shard file (JSON) for `mrlab merge`.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -883,6 +911,36 @@ pub enum MagneticsCommand {
         after_help = "The geometry is `thesis-ch7` (Table 7.1: 300 turns, SAE 1018 piston, MRF-132DG, steel cylinder of μr 2000) or a TOML file in the format of datasets/params/ch7/piston.toml.\n\nExamples:\n  mrlab magnetics solve --geometry thesis-ch7 --current 0.1,0.2,0.3,0.4,0.5 --json\n  mrlab magnetics solve --geometry piston.toml --current 0.5 --h-mm 0.125 --map b.png"
     )]
     Solve(MagneticsSolveArgs),
+    /// Solve every point of a design (a DOE run table) on a piston: one solve per row, shardable for a job array.
+    #[command(
+        after_help = "The design is a CSV whose columns name what each run changes, any of: turns, coil_length_mm, coil_depth_mm, gap_mm, flange_mm (the coil window, flanges and gap, as Piston::with_coil: piston radius kept, bore widened by the gap), and current_a (required). Other columns are carried into the output.\n\nExamples:\n  mrlab magnetics sweep --geometry datasets/params/ch6/model3.toml --design runs.csv --out field.json --csv field.csv\n  mrlab magnetics sweep --geometry piston.toml --design runs.csv --shard slurm --out part-$SLURM_ARRAY_TASK_ID.json\n  mrlab merge part-*.json --out field.json --csv field.csv"
+    )]
+    Sweep(MagneticsSweepArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct MagneticsSweepArgs {
+    /// `thesis-ch7` or a piston geometry TOML file.
+    #[arg(long)]
+    pub geometry: String,
+    /// The design: a CSV with a header (see above).
+    #[arg(long)]
+    pub design: PathBuf,
+    /// Largest element size in the device as a fraction of each run's gap (default 0.5, at most 0.3 mm).
+    #[arg(long, default_value_t = 0.5)]
+    pub mesh_gap_fraction: f64,
+    /// Largest element size in the device [mm].
+    #[arg(long, default_value_t = 0.3)]
+    pub mesh_max_mm: f64,
+    /// Solve only shard i/n of the runs (`slurm`: from SLURM_ARRAY_TASK_ID/MIN/COUNT).
+    #[arg(long, value_name = "i/n|slurm")]
+    pub shard: Option<String>,
+    /// The shard file (JSON) for `mrlab merge`; without --shard, the whole design.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Also write the results as CSV (a complete design only: shards are merged first).
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

@@ -27,7 +27,8 @@ fn is_bad_input(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
         c.downcast_ref::<mrlab_ingest::IngestError>().is_some_and(mrlab_ingest::IngestError::is_bad_input)
             || c.downcast_ref::<mrlab_repro::ReproError>().is_some_and(mrlab_repro::ReproError::is_bad_input)
-            || c.downcast_ref::<mrlab_core::CoreError>().is_some_and(|e| matches!(e, mrlab_core::CoreError::UnknownUnit { .. } | mrlab_core::CoreError::Catalog { .. }))
+            || c.downcast_ref::<mrlab_core::CoreError>()
+                .is_some_and(|e| matches!(e, mrlab_core::CoreError::UnknownUnit { .. } | mrlab_core::CoreError::Catalog { .. } | mrlab_core::CoreError::Shard(_) | mrlab_core::CoreError::Json { .. }))
             || c.downcast_ref::<mrlab_vehicle::VehicleError>().is_some()
             || c.downcast_ref::<mrlab_trace::TraceError>().is_some_and(|e| matches!(e, mrlab_trace::TraceError::Read { .. }))
             || c.downcast_ref::<mrlab_damper::DamperError>().is_some_and(|e| {

@@ -202,6 +202,9 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
     let unit = kinds[0].unit();
     let analyses = fit_analyses(&refs)?;
     let pairs: Vec<(&RigRecord, Option<&TestAnalysis>)> = refs.iter().zip(&analyses).map(|(r, an)| (*r, an.as_ref())).collect();
+    if a.shard.is_some() || a.out.is_some() {
+        return fit_sharded(&a, &models, svr, &pairs, &s, g);
+    }
     let mut report = Vec::new();
     let mut saved: Option<SavedModel> = None;
     let mode_name = if a.mode == FitModeArg::Global { "global" } else { "per-test" };
@@ -331,6 +334,80 @@ pub fn predict(a: DamperPredictArgs, g: &mut Global) -> Result<(), Failure> {
     println!("  {:<22} {:>8} {:>8} {:>10} {:>10}", "test", "NRMSE", "R²", "energy", "peak");
     for (id, m, _) in &rows {
         println!("  {:<22} {:>8} {:>8} {:>+9.1}% {:>+9.1}%", id, fmt(m.nrmse, 3), fmt(m.r2, 4), m.energy_error_rel * 100.0, m.peak_error_rel * 100.0);
+    }
+    Ok(())
+}
+
+/// The per-test fits as a sweep of (model, test) units, unit `k` = model `k / tests` on test
+/// `k % tests`: a shard fits the units it holds and writes them for `mrlab merge`. Each fit
+/// depends only on its test and the settings, so any split merges to the single-machine result.
+fn fit_sharded(a: &FitDamperArgs, models: &[ModelKind], svr: bool, pairs: &[(&RigRecord, Option<&TestAnalysis>)], s: &IdentifySettings, g: &mut Global) -> Result<(), Failure> {
+    use mrlab_core::shard::{Shard, ShardFile, ShardRecord};
+    if a.mode != FitModeArg::PerTest {
+        return Err(bad("--shard/--out split the per-test fits; a global model is one unit of work (drop --shard/--out or use --mode per-test)"));
+    }
+    if svr {
+        return Err(bad("svr trains one model over all tests: it is not a per-test unit of work; drop it from --model for --shard/--out"));
+    }
+    if a.save.is_some() {
+        return Err(bad("--save writes one model; with --shard/--out every fit is in the shard file"));
+    }
+    let Some(out) = &a.out else { return Err(bad("--shard needs --out FILE (the shard file for mrlab merge)")) };
+    let shard = match a.shard.as_deref() {
+        Some(spec) => Shard::resolve(spec, &|n| std::env::var(n).ok()).map_err(anyhow::Error::from)?,
+        None => Shard::ALL,
+    };
+    let n = pairs.len();
+    let units = shard.units(models.len() * n).map_err(anyhow::Error::from)?;
+    let spec = serde_json::json!({
+        "models": models.iter().map(|m| m.name()).collect::<Vec<_>>(),
+        "tests": pairs.iter().map(|(r, _)| serde_json::json!({"id": r.id, "source": r.source, "sha256": r.sha256})).collect::<Vec<_>>(),
+        "settings": s,
+    });
+    let columns = ["model", "test", "nrmse", "r2", "rmse_n", "energy_error_rel", "peak_error_rel", "scheme", "evaluations"].map(String::from).to_vec();
+    let mut file = ShardFile::new("fit-damper-per-test", spec, models.len() * n, shard, columns);
+    for (mi, &m) in models.iter().enumerate() {
+        let mine: Vec<usize> = units.iter().filter(|&&u| u / n == mi).map(|&u| u % n).collect();
+        if mine.is_empty() {
+            continue;
+        }
+        let subset: Vec<(&RigRecord, Option<&TestAnalysis>)> = mine.iter().map(|&t| pairs[t]).collect();
+        g.progress.start(&format!("{} per test (shard {}/{})", m.name(), shard.index, shard.count), Some(subset.len() as u64));
+        let fits = fit_per_test(m, &subset, s, &mut g.progress).map_err(anyhow::Error::from)?;
+        g.progress.finish();
+        for (&t, id) in mine.iter().zip(fits) {
+            let (_, mt) = &id.per_record[0];
+            let mut row: std::collections::BTreeMap<String, serde_json::Value> = [
+                ("model", serde_json::json!(m.name())),
+                ("test", serde_json::json!(pairs[t].0.id)),
+                ("nrmse", serde_json::json!(mt.nrmse)),
+                ("r2", serde_json::json!(mt.r2)),
+                ("rmse_n", serde_json::json!(mt.rmse_n)),
+                ("energy_error_rel", serde_json::json!(mt.energy_error_rel)),
+                ("peak_error_rel", serde_json::json!(mt.peak_error_rel)),
+                ("scheme", serde_json::json!(id.step_check.scheme.describe())),
+                ("evaluations", serde_json::json!(id.evaluations)),
+            ]
+            .into_iter()
+            .map(|(k, v)| (k.to_owned(), v))
+            .collect();
+            for e in &id.estimates {
+                row.insert(format!("{}.{} [{}]", m.name(), e.name, e.unit), serde_json::json!(e.value));
+            }
+            let detail = serde_json::to_value(&id).map_err(anyhow::Error::from)?;
+            file.records.push(ShardRecord { unit: mi * n + t, row, detail });
+        }
+    }
+    file.records.sort_by_key(|r| r.unit);
+    super::merge::write(&file, out, None)?;
+    if g.json {
+        print_json(&serde_json::json!({"out": out, "kind": file.kind, "shard": [shard.index, shard.count], "units": units, "records": file.records.len()}))?;
+    } else {
+        println!("shard {}/{}: {} of {} fits ({} models × {} tests) → {}", shard.index, shard.count, file.records.len(), file.units, models.len(), n, out.display());
+        for r in &file.records {
+            let f = |k: &str| r.row.get(k).and_then(serde_json::Value::as_f64).map_or_else(|| "-".to_owned(), |v| fmt(v, 3));
+            println!("  {:<10} {:<22} NRMSE {}", r.row["model"].as_str().unwrap_or(""), r.row["test"].as_str().unwrap_or(""), f("nrmse"));
+        }
     }
     Ok(())
 }

@@ -1,5 +1,6 @@
 //! `mrlab magnetics solve`.
 
+use mrlab_core::Progress as _;
 use mrlab_magnetics::piston::Piston;
 use mrlab_magnetics::solve::SolveSettings;
 
@@ -93,6 +94,157 @@ pub fn solve(a: MagneticsSolveArgs, g: &mut Global) -> Result<(), Failure> {
         }
         if let Some(p) = &a.map {
             println!("field map: {}", p.display());
+        }
+    }
+    Ok(())
+}
+
+/// The design columns `mrlab magnetics sweep` reads (name, what it sets).
+const DESIGN_COLUMNS: [&str; 6] = ["turns", "coil_length_mm", "coil_depth_mm", "gap_mm", "flange_mm", "current_a"];
+
+/// `mrlab magnetics sweep`: one solve per design row, the rows sharded by number.
+pub fn sweep(a: crate::cli::MagneticsSweepArgs, g: &mut Global) -> Result<(), Failure> {
+    use mrlab_core::shard::{Shard, ShardFile, ShardRecord};
+    let base = if a.geometry == "thesis-ch7" {
+        Piston::thesis_ch7()
+    } else {
+        let p = std::path::Path::new(&a.geometry);
+        if !p.exists() {
+            return Err(bad(format!("--geometry {}: neither thesis-ch7 nor an existing TOML file", a.geometry)));
+        }
+        mrlab_magnetics::piston::read(p).map_err(anyhow::Error::from)?
+    };
+    if !(a.mesh_gap_fraction > 0.0 && a.mesh_gap_fraction <= 1.0 && a.mesh_max_mm > 0.0 && a.mesh_max_mm.is_finite()) {
+        return Err(bad("--mesh-gap-fraction must lie in (0, 1] and --mesh-max-mm be positive"));
+    }
+    if a.shard.is_some() && a.csv.is_some() {
+        return Err(bad("--csv needs the whole design: merge the shards first (mrlab merge part-*.json --out all.json --csv all.csv)"));
+    }
+    let t = mrlab_ingest::read_raw_table(&a.design).map_err(anyhow::Error::from)?;
+    let d = a.design.display();
+    if !t.names.iter().any(|n| n == "current_a") {
+        return Err(bad(format!("{d}: no current_a column (columns: {})", t.names.join(", "))));
+    }
+    // every run: its geometry and current, checked before any solve
+    let mut runs: Vec<(Piston, f64, std::collections::BTreeMap<String, serde_json::Value>)> = Vec::new();
+    for (r, row) in t.cells.iter().enumerate() {
+        let line = t.lines.get(r).copied().unwrap_or(r + 2);
+        let mut vals = std::collections::BTreeMap::new();
+        let mut carried = std::collections::BTreeMap::new();
+        for (c, name) in t.names.iter().enumerate() {
+            if DESIGN_COLUMNS.contains(&name.as_str()) {
+                let v = row
+                    .get(c)
+                    .copied()
+                    .flatten()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| bad(format!("{d}:{line}:{}: {name}: expected a number, found '{}'", c + 1, t.text.get(r).and_then(|x| x.get(c)).map_or("", String::as_str))))?;
+                vals.insert(name.as_str(), v);
+                carried.insert(name.clone(), serde_json::json!(v));
+            } else {
+                let text = t.text.get(r).and_then(|x| x.get(c)).cloned().unwrap_or_default();
+                carried.insert(name.clone(), row.get(c).copied().flatten().map_or(serde_json::json!(text), |v| serde_json::json!(v)));
+            }
+        }
+        let get = |k: &str, default: f64| vals.get(k).copied().unwrap_or(default);
+        let flange_default = 0.5 * (base.piston_length_m - base.coil_length_m) * 1e3;
+        let p = base.with_coil(
+            get("turns", base.turns),
+            get("coil_length_mm", base.coil_length_m * 1e3) * 1e-3,
+            get("coil_depth_mm", (base.piston_radius_m - base.core_radius_m) * 1e3) * 1e-3,
+            get("gap_mm", base.gap_m * 1e3) * 1e-3,
+            get("flange_mm", flange_default) * 1e-3,
+        );
+        let i = get("current_a", 0.0);
+        if !(i.abs() <= 100.0) {
+            return Err(bad(format!("{d}:{line}: current_a {i}: expected a current up to 100 A")));
+        }
+        p.validate(&format!("{d}:{line}")).map_err(anyhow::Error::from)?;
+        runs.push((p, i, carried));
+    }
+    if runs.is_empty() {
+        return Err(bad(format!("{d}: the design has no runs")));
+    }
+    let shard = match a.shard.as_deref() {
+        Some(spec) => Shard::resolve(spec, &|n| std::env::var(n).ok()).map_err(anyhow::Error::from)?,
+        None => Shard::ALL,
+    };
+    let units = shard.units(runs.len()).map_err(anyhow::Error::from)?;
+    let design_sha = mrlab_core::sha256_file(&a.design).map_err(anyhow::Error::from)?;
+    let spec = serde_json::json!({"geometry": a.geometry, "piston": format!("{base:?}"), "design": d.to_string(), "design_sha256": design_sha, "mesh_gap_fraction": a.mesh_gap_fraction, "mesh_max_mm": a.mesh_max_mm});
+    let mut columns: Vec<String> = t.names.clone();
+    columns.extend(
+        [
+            "gap_b_poles_t",
+            "gap_b_piston_t",
+            "yield_stress_poles_pa",
+            "gap_flux_wb",
+            "core_flux_wb",
+            "leakage",
+            "external_leakage",
+            "inductance_h",
+            "energy_j",
+            "b_max_steel_t",
+            "newton_iterations",
+            "elements",
+        ]
+        .map(String::from),
+    );
+    let mut file = ShardFile::new("magnetics-design", spec, runs.len(), shard, columns);
+    let s = SolveSettings::default();
+    g.progress.start(&format!("solving (shard {}/{})", shard.index, shard.count), Some(units.len() as u64));
+    // one solve per core, placed by run number (results do not depend on the thread count)
+    let results = std::sync::Mutex::new(Vec::new());
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get).min(units.len());
+    std::thread::scope(|sc| {
+        for _ in 0..threads {
+            sc.spawn(|| {
+                loop {
+                    let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(&u) = units.get(k) else { break };
+                    let (p, i, _) = &runs[u];
+                    let mut mesh = p.default_mesh();
+                    mesh.h_fine_m = (p.gap_m * a.mesh_gap_fraction).min(a.mesh_max_mm * 1e-3);
+                    let r = p.field(*i, &mesh, &s);
+                    if let Ok(mut v) = results.lock() {
+                        v.push((u, r));
+                    }
+                }
+            });
+        }
+    });
+    let mut results = results.into_inner().map_err(|_| anyhow::anyhow!("a solver thread panicked"))?;
+    g.progress.finish();
+    results.sort_by_key(|(u, _)| *u);
+    for (u, r) in results {
+        let f = r.map_err(anyhow::Error::from)?;
+        let mut row = runs[u].2.clone();
+        for (k, v) in [
+            ("gap_b_poles_t", serde_json::json!(f.gap_b_poles_t)),
+            ("gap_b_piston_t", serde_json::json!(f.gap_b_piston_t)),
+            ("yield_stress_poles_pa", serde_json::json!(mrlab_flow::fluid::eq_7_2_pa(f.gap_b_poles_t))),
+            ("gap_flux_wb", serde_json::json!(f.gap_flux_wb)),
+            ("core_flux_wb", serde_json::json!(f.core_flux_wb)),
+            ("leakage", serde_json::json!(f.leakage)),
+            ("external_leakage", serde_json::json!(f.external_leakage)),
+            ("inductance_h", serde_json::json!(f.inductance_h)),
+            ("energy_j", serde_json::json!(f.energy_j)),
+            ("b_max_steel_t", serde_json::json!(f.b_max_steel_t)),
+            ("newton_iterations", serde_json::json!(f.iterations)),
+            ("elements", serde_json::json!(f.elements)),
+        ] {
+            row.insert(k.to_owned(), v);
+        }
+        file.records.push(ShardRecord { unit: u, row, detail: serde_json::json!({"gap_profile": f.gap_profile}) });
+    }
+    super::merge::write(&file, &a.out, a.csv.as_deref())?;
+    if g.json {
+        print_json(&serde_json::json!({"out": a.out, "csv": a.csv, "kind": file.kind, "shard": [shard.index, shard.count], "runs": runs.len(), "records": file.records.len()}))?;
+    } else {
+        println!("shard {}/{}: {} of {} design runs solved → {}", shard.index, shard.count, file.records.len(), runs.len(), a.out.display());
+        for r in &file.records {
+            println!("  run {:>3}: B poles {} T", r.unit + 1, r.row.get("gap_b_poles_t").and_then(serde_json::Value::as_f64).map_or_else(|| "-".into(), |v| mrlab_report::fmt_sig(v, 4)));
         }
     }
     Ok(())

@@ -7,6 +7,7 @@ mod flow;
 mod ingest;
 mod lab;
 mod magnetics;
+mod merge;
 mod optimize;
 mod regress;
 mod report;
@@ -44,5 +45,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Datasets(c) => lab::datasets(c, &mut g),
         Command::Flow(crate::cli::FlowCommand::Simulate(a)) => flow::simulate(a, &mut g),
         Command::Magnetics(crate::cli::MagneticsCommand::Solve(a)) => magnetics::solve(a, &mut g),
+        Command::Magnetics(crate::cli::MagneticsCommand::Sweep(a)) => magnetics::sweep(a, &mut g),
+        Command::Merge(a) => merge::run(a, &mut g),
     }
 }

@@ -261,15 +261,11 @@ fn run_sim(a: SimulateArgs, three: bool, g: &mut Global) -> Result<(), Failure> 
             return Err(bad("--rrd, --connect and --spawn record single runs; drop them for sweeps"));
         }
         let shard = match a.shard.as_deref() {
-            Some("slurm") => {
-                let var = |n: &str| std::env::var(n).ok();
-                Shard::from_slurm(var("SLURM_ARRAY_TASK_ID").as_deref(), var("SLURM_ARRAY_TASK_MIN").as_deref(), var("SLURM_ARRAY_TASK_COUNT").as_deref())?
-            }
-            Some(s) => Shard::parse(s)?,
+            Some(s) => Shard::resolve(s, &|n| std::env::var(n).ok()).map_err(anyhow::Error::from)?,
             None => Shard::ALL,
         };
         let spec = sweep_spec(&a, &s, three);
-        let n_jobs = spec.jobs().iter().filter(|j| j.index % shard.count == shard.index - 1).count();
+        let n_jobs = spec.jobs().iter().filter(|j| shard.holds(j.index)).count();
         if n_jobs == 0 {
             return Err(bad(format!("shard {}/{} holds no jobs: the sweep has {} (classes × speeds × realisations); use at most that many shards", shard.index, shard.count, spec.jobs().len())));
         }

@@ -1,0 +1,31 @@
+//! `mrlab merge`: the shard files of one sweep into one file (and a CSV table).
+
+use mrlab_core::shard::{ShardFile, merge};
+
+use super::Global;
+use crate::cli::ShardMergeArgs;
+use crate::output::{Failure, print_json};
+
+pub fn run(a: ShardMergeArgs, g: &mut Global) -> Result<(), Failure> {
+    let parts: Vec<ShardFile> = a.parts.iter().map(|p| ShardFile::read(p)).collect::<Result<_, _>>().map_err(anyhow::Error::from)?;
+    let m = merge(&parts, a.allow_partial).map_err(anyhow::Error::from)?;
+    write(&m, &a.out, a.csv.as_deref())?;
+    if g.json {
+        print_json(
+            &serde_json::json!({"kind": m.kind, "units": m.units, "records": m.records.len(), "shards": m.shards, "shard_count": m.shard_count, "complete": m.is_complete(), "out": a.out, "csv": a.csv}),
+        )?;
+    } else {
+        println!("{}: {} of {} units from shards {:?} of {}{} → {}", m.kind, m.records.len(), m.units, m.shards, m.shard_count, if m.is_complete() { "" } else { " (partial)" }, a.out.display());
+    }
+    Ok(())
+}
+
+/// Writes a shard file (and its CSV table), each atomically.
+pub fn write(f: &ShardFile, out: &std::path::Path, csv: Option<&std::path::Path>) -> Result<(), Failure> {
+    let text = serde_json::to_string_pretty(f).map_err(anyhow::Error::from)?;
+    mrlab_core::write_atomic(out, format!("{text}\n").as_bytes()).map_err(anyhow::Error::from)?;
+    if let Some(c) = csv {
+        mrlab_core::write_atomic(c, f.to_csv().as_bytes()).map_err(anyhow::Error::from)?;
+    }
+    Ok(())
+}
