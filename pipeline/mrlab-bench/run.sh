@@ -2,7 +2,7 @@
 # `make bench`: every benchmark side by side with its Python peer, in one run, on this machine.
 # Prints a table and writes target/bench/results.json (figures quoted in the README).
 #
-# Needs: python3 with pandas + pyarrow (ingest peer). The script installs missing peers with
+# Needs: python3 with polars, pyarrow and pandas (ingest peers). The script installs missing peers with
 # pip into a private virtualenv under target/bench/venv.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -14,7 +14,7 @@ VENV="$OUT/venv"
 if [ ! -x "$VENV/bin/python" ]; then
     python3 -m venv "$VENV"
 fi
-"$VENV/bin/python" -c "import pandas, pyarrow, statsmodels, scipy, pyswarms" 2>/dev/null || "$VENV/bin/pip" install -q pandas pyarrow statsmodels scipy pyswarms
+"$VENV/bin/python" -c "import pandas, polars, pyarrow, statsmodels, scipy, pyswarms" 2>/dev/null || "$VENV/bin/pip" install -q pandas polars pyarrow statsmodels scipy pyswarms
 PY="$VENV/bin/python"
 cargo build --release -p mrlab-bench >/dev/null
 
@@ -41,26 +41,46 @@ measure() {
 echo "ingest benchmark: $(basename "$DATA") ($BYTES bytes), best of $RUNS runs"
 read -r mr_s mr_kb < <(measure "$BIN" ingest "$DATA" --out "$OUT/ingest_mrlab" --quiet \
     --channel CHANNEL0=displacement:mm:10 --channel CHANNEL1=force:N:980.665)
+read -r pl_s pl_kb < <(measure "$PY" pipeline/mrlab-bench/peers/polars_ingest.py "$DATA" "$OUT/ingest_polars.parquet" 3)
+read -r pa_s pa_kb < <(measure "$PY" pipeline/mrlab-bench/peers/pyarrow_ingest.py "$DATA" "$OUT/ingest_pyarrow.parquet" 3)
 read -r pd_s pd_kb < <(measure "$PY" pipeline/mrlab-bench/peers/pandas_ingest.py "$DATA" "$OUT/ingest_pandas.parquet" 3)
-"$PY" - "$BYTES" "$mr_s" "$mr_kb" "$pd_s" "$pd_kb" "$OUT/results.json" <<'PY'
+# the outputs hold the same numbers: polars reads mrlab's file (byte-stream-split doubles) and
+# compares it with its own, column by column
+"$PY" - "$OUT/ingest_mrlab/$(basename "${DATA%.txt}").parquet" "$OUT/ingest_polars.parquet" <<'PY'
+import sys
+import polars as pl
+a, b = pl.read_parquet(sys.argv[1]), pl.read_parquet(sys.argv[2])
+assert a.height == b.height, (a.height, b.height)
+for c in ["time_s", "displacement_m", "force_N"]:
+    d = (a[c] - b[c]).abs().max()
+    scale = b[c].abs().max()
+    assert d <= 1e-12 * max(scale, 1.0), (c, d)
+print(f"outputs agree: {a.height} rows, time_s/displacement_m/force_N within 1e-12 relative (polars reads mrlab's Parquet)")
+PY
+"$PY" - "$BYTES" "$mr_s" "$mr_kb" "$pl_s" "$pl_kb" "$pa_s" "$pa_kb" "$pd_s" "$pd_kb" "$OUT/results.json" <<'PY'
 import json, sys
-b, mr_s, mr_kb, pd_s, pd_kb, out = int(sys.argv[1]), *map(float, sys.argv[2:6]), sys.argv[6]
+b = int(sys.argv[1])
+mr_s, mr_kb, pl_s, pl_kb, pa_s, pa_kb, pd_s, pd_kb = map(float, sys.argv[2:10])
+out = sys.argv[10]
 mb = b / 1e6
 rows = [
     ("mrlab ingest (DAQ -> Parquet, sha256, zstd 3)", mr_s, mr_kb),
+    ("polars read_csv + write_parquet (zstd 3)", pl_s, pl_kb),
+    ("pyarrow csv.read_csv + write_table (zstd 3)", pa_s, pa_kb),
     ("pandas read_csv + to_parquet (pyarrow, zstd 3)", pd_s, pd_kb),
 ]
-print(f"{'tool':<50} {'wall s':>8} {'MB/s':>8} {'peak MB':>9} {'peak/file':>9}")
+print(f"{'tool':<50} {'wall s':>8} {'MB/s':>8} {'peak MB':>9} {'peak/file':>9} {'mrlab x':>8}")
 for name, s, kb in rows:
-    print(f"{name:<50} {s:>8.2f} {mb / s:>8.0f} {kb / 1e3:>9.0f} {kb * 1e3 / b:>9.2f}")
-print(f"throughput ratio mrlab/pandas: {pd_s / mr_s:.2f}x; peak memory mrlab = {mr_kb * 1e3 / b:.2f} x file size")
+    print(f"{name:<50} {s:>8.2f} {mb / s:>8.0f} {kb / 1e3:>9.0f} {kb * 1e3 / b:>9.2f} {s / mr_s:>8.2f}")
+print(f"mrlab faster than polars {pl_s / mr_s:.2f}x (target 1.5x), pyarrow {pa_s / mr_s:.2f}x, pandas {pd_s / mr_s:.2f}x; peak memory mrlab = {mr_kb * 1e3 / b:.2f} x file size (target <= 1)")
 res = {}
 try:
     res = json.load(open(out))
 except Exception:
     pass
-res["ingest"] = {"file_bytes": b, "mrlab_wall_s": mr_s, "mrlab_peak_kb": mr_kb, "pandas_wall_s": pd_s, "pandas_peak_kb": pd_kb,
-                 "throughput_ratio": pd_s / mr_s, "mrlab_peak_over_file": mr_kb * 1e3 / b}
+res["ingest"] = {"file_bytes": b, "mrlab_wall_s": mr_s, "mrlab_peak_kb": mr_kb, "polars_wall_s": pl_s, "polars_peak_kb": pl_kb,
+                 "pyarrow_wall_s": pa_s, "pyarrow_peak_kb": pa_kb, "pandas_wall_s": pd_s, "pandas_peak_kb": pd_kb,
+                 "ratio_polars": pl_s / mr_s, "ratio_pyarrow": pa_s / mr_s, "ratio_pandas": pd_s / mr_s, "mrlab_peak_over_file": mr_kb * 1e3 / b}
 json.dump(res, open(out, "w"), indent=1)
 PY
 

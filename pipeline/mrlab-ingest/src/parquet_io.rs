@@ -6,13 +6,15 @@ use std::path::Path;
 use std::sync::Arc;
 
 use arrow_array::{Array, ArrayRef, Float64Array, StringArray};
+use arrow_buffer::ScalarBuffer;
 use arrow_schema::{DataType, Field, Schema};
 use parquet::arrow::ArrowWriter;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use parquet::arrow::arrow_writer::compute_leaves;
-use parquet::basic::{Compression, ZstdLevel};
+use parquet::basic::{Compression, Encoding, ZstdLevel};
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::{EnabledStatistics, WriterProperties};
+use parquet::schema::types::ColumnPath;
 use serde::{Deserialize, Serialize};
 
 use crate::model::{Column, Conditions, Quantity, Test, TestKind};
@@ -73,7 +75,6 @@ pub fn write_test(dest: &Path, test: &Test, prov: &Provenance, zstd_level: i32, 
         fields.push(Field::new(name, DataType::Utf8, false).with_metadata(md));
     }
     let schema = Arc::new(Schema::new(fields));
-    let prov_json = serde_json::to_string(prov).map_err(|e| perr(dest, e))?;
     let cond_json = serde_json::to_string(&prov.conditions).map_err(|e| perr(dest, e))?;
     let level = ZstdLevel::try_new(zstd_level).map_err(|e| IngestError::Settings(format!("zstd level {zstd_level}: {e}")))?;
     let props = WriterProperties::builder()
@@ -83,12 +84,14 @@ pub fn write_test(dest: &Path, test: &Test, prov: &Provenance, zstd_level: i32, 
         // writer falls back to plain encoding
         .set_dictionary_enabled(false)
         .set_max_row_group_row_count(Some(row_group_rows.max(1)))
-        .set_key_value_metadata(Some(vec![
-            KeyValue::new("mrlab.provenance".to_owned(), prov_json),
-            KeyValue::new("mrlab.conditions".to_owned(), cond_json),
-            KeyValue::new("mrlab.test_id".to_owned(), test.id.clone()),
-        ]))
+        .set_key_value_metadata(Some(vec![KeyValue::new("mrlab.conditions".to_owned(), cond_json), KeyValue::new("mrlab.test_id".to_owned(), test.id.clone())]))
         .build();
+    let props = test.columns.iter().fold(props.into_builder(), |b, c| {
+        // measured floats: byte-stream split puts the sign/exponent bytes of all values
+        // together, which zstd compresses better and faster than interleaved doubles
+        b.set_column_encoding(ColumnPath::from(c.name.as_str()), Encoding::BYTE_STREAM_SPLIT)
+    });
+    let props = props.build();
     let mut file = mrlab_core::AtomicFile::create(dest)?;
     {
         // ArrowWriter records the Arrow schema (with the unit metadata) in the file; its
@@ -97,49 +100,84 @@ pub fn write_test(dest: &Path, test: &Test, prov: &Provenance, zstd_level: i32, 
         let (mut fw, factory) = w.into_serialized_writer().map_err(|e| perr(dest, e))?;
         let n = test.n_rows();
         let step = row_group_rows.max(1);
-        let mut start = 0;
-        let mut rg_index = 0;
-        while start < n || (n == 0 && rg_index == 0) {
+        let groups = n.div_ceil(step).max(1);
+        // row groups are encoded on every core (each worker takes the next row group and
+        // encodes its columns), then appended in order: no wait for the slowest column of each
+        // group. A worker's value buffers are reused across its groups (a fresh allocation per
+        // group is a fresh mmap, and page-faulting it in cost as much as the encoding).
+        let workers = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get).min(groups);
+        let next = std::sync::atomic::AtomicUsize::new(0);
+        type Chunks = Vec<parquet::arrow::arrow_writer::ArrowColumnChunk>;
+        let encoded: std::sync::Mutex<Vec<Option<parquet::errors::Result<Chunks>>>> = std::sync::Mutex::new((0..groups).map(|_| None).collect());
+        let encode = |g: usize, spare: &mut Vec<Vec<f64>>| -> parquet::errors::Result<Chunks> {
+            let start = g * step;
             let len = step.min(n - start);
             let arrays: Vec<ArrayRef> = test
                 .columns
                 .iter()
-                .map(|c| {
+                .zip(spare.iter_mut())
+                .map(|(c, buf)| {
                     let v = &c.values[start..start + len];
                     let a: ArrayRef = if schema.field_with_name(&c.name).is_ok_and(|f| f.is_nullable()) {
                         Arc::new(v.iter().map(|x| (!x.is_nan()).then_some(*x)).collect::<Float64Array>())
                     } else {
-                        Arc::new(Float64Array::from(v.to_vec()))
+                        let mut b = std::mem::take(buf);
+                        b.clear();
+                        b.extend_from_slice(v);
+                        Arc::new(Float64Array::new(ScalarBuffer::from(b), None))
                     };
                     a
                 })
                 .chain(test.text_columns.iter().map(|(_, vals)| Arc::new(StringArray::from(vals[start..start + len].to_vec())) as ArrayRef))
                 .collect();
-            let writers = factory.create_column_writers(rg_index).map_err(|e| perr(dest, e))?;
-            let chunks = std::thread::scope(|s| {
-                let handles: Vec<_> = writers
-                    .into_iter()
-                    .zip(schema.fields().iter().zip(&arrays))
-                    .map(|(mut w, (field, arr))| {
-                        s.spawn(move || -> parquet::errors::Result<_> {
-                            for leaf in compute_leaves(field, arr)? {
-                                w.write(&leaf)?;
-                            }
-                            w.close()
-                        })
-                    })
-                    .collect();
-                handles.into_iter().map(|h| h.join().unwrap_or_else(|_| Err(parquet::errors::ParquetError::General("encoder thread panicked".into())))).collect::<parquet::errors::Result<Vec<_>>>()
-            })
-            .map_err(|e| perr(dest, e))?;
+            let writers = factory.create_column_writers(g)?;
+            let mut chunks = Vec::with_capacity(writers.len());
+            for (mut w, (field, arr)) in writers.into_iter().zip(schema.fields().iter().zip(&arrays)) {
+                for leaf in compute_leaves(field, arr)? {
+                    w.write(&leaf)?;
+                }
+                chunks.push(w.close()?);
+            }
+            // take the value buffers back (the writer has let go of them)
+            for (a, buf) in arrays.into_iter().zip(spare.iter_mut()) {
+                let f = a.as_any().downcast_ref::<Float64Array>().filter(|f| f.nulls().is_none()).cloned();
+                drop(a);
+                if let Some(f) = f
+                    && let Ok(v) = f.into_parts().1.into_inner().into_vec::<f64>()
+                {
+                    *buf = v;
+                }
+            }
+            Ok(chunks)
+        };
+        std::thread::scope(|s| {
+            for _ in 0..workers {
+                s.spawn(|| {
+                    let mut spare: Vec<Vec<f64>> = test.columns.iter().map(|_| Vec::new()).collect();
+                    loop {
+                        let g = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        if g >= groups {
+                            break;
+                        }
+                        let r = encode(g, &mut spare);
+                        if let Ok(mut v) = encoded.lock() {
+                            v[g] = Some(r);
+                        }
+                    }
+                });
+            }
+        });
+        let encoded = encoded.into_inner().map_err(|_| perr(dest, "an encoder thread panicked"))?;
+        for r in encoded {
+            let chunks = r.ok_or_else(|| perr(dest, "an encoder thread panicked"))?.map_err(|e| perr(dest, e))?;
             let mut rg = fw.next_row_group().map_err(|e| perr(dest, e))?;
             for c in chunks {
                 c.append_to_row_group(&mut rg).map_err(|e| perr(dest, e))?;
             }
             rg.close().map_err(|e| perr(dest, e))?;
-            start += len;
-            rg_index += 1;
         }
+        let prov_json = serde_json::to_string(prov).map_err(|e| perr(dest, e))?;
+        fw.append_key_value_metadata(KeyValue::new("mrlab.provenance".to_owned(), prov_json));
         fw.close().map_err(|e| perr(dest, e))?;
     }
     file.commit()?;

@@ -315,6 +315,10 @@ pub(crate) fn parse(path: &Path, text: &str, sidecar: &Sidecar) -> Result<Vec<Te
 /// Bytes read and parsed per step when streaming.
 const CHUNK_BYTES: usize = 32 << 20;
 
+/// Read buffers in flight: the one being filled and hashed, up to two queued, the one being
+/// parsed (4 × 32 MiB at most).
+const READ_BUFFERS: usize = 4;
+
 fn fill(reader: &mut dyn Read, buf: &mut [u8], filled: &mut usize, path: &Path) -> Result<bool> {
     while *filled < buf.len() {
         match reader.read(&mut buf[*filled..]) {
@@ -328,14 +332,16 @@ fn fill(reader: &mut dyn Read, buf: &mut [u8], filled: &mut usize, path: &Path) 
 }
 
 /// Parses a DAQ export from a reader in 32 MiB steps: memory stays at the size of the parsed
-/// columns, never the size of the file. Each step checks the encoding, splits its complete
-/// lines in two halves parsed on two threads, and (when `hasher` is given) feeds the bytes to
-/// the SHA-256 on a third thread, so hashing overlaps parsing.
-pub(crate) fn parse_reader(path: &Path, reader: &mut dyn Read, sidecar: &Sidecar, size_hint: Option<u64>, mut hasher: Option<&mut Sha256>) -> Result<Vec<Test>> {
+/// columns, never the size of the file. A reader thread fills the buffers, feeds every byte to
+/// the SHA-256 (when `hasher` is given) and hands each buffer's complete lines to the parser
+/// (this thread), which hands the buffer back ([`READ_BUFFERS`] in flight): reading and hashing
+/// run beside parsing, with no wait at every step and no second read of the file. With three
+/// or more cores each step's lines are parsed in two halves on two threads.
+pub(crate) fn parse_reader(path: &Path, reader: &mut (dyn Read + Send), sidecar: &Sidecar, size_hint: Option<u64>, hasher: Option<&mut Sha256>) -> Result<Vec<Test>> {
     let loc = Loc { file: path };
     let mut buf = vec![0u8; CHUNK_BYTES];
     let mut filled = 0;
-    let mut eof = fill(reader, &mut buf, &mut filled, path)?;
+    let eof = fill(reader, &mut buf, &mut filled, path)?;
     let head_len = {
         let valid = match std::str::from_utf8(&buf[..filled]) {
             Ok(s) => s,
@@ -344,77 +350,146 @@ pub(crate) fn parse_reader(path: &Path, reader: &mut dyn Read, sidecar: &Sidecar
         parse_header(&loc, valid)?
     };
     let (h, offset) = head_len;
-    if let Some(hs) = hasher.as_deref_mut() {
-        hs.update(&buf[..offset]);
-    }
     // size the columns once from the file size and the length of the first lines
     let first_lines = &buf[offset..filled.min(offset + (64 << 10))];
     let per_line = first_lines.len() / memchr::memchr_iter(b'\n', first_lines).count().max(1);
     let rows_hint = size_hint.map_or(0, |n| (n as usize).saturating_sub(offset) / per_line.max(1) + 16);
     let mut data = Body { samples: Vec::with_capacity(rows_hint), channels: (0..h.channels.len()).map(|_| Vec::with_capacity(rows_hint)).collect(), events: Vec::new(), first_timestamp: None };
-    let scratch_rows = CHUNK_BYTES / 2 / per_line.max(1) + 16;
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+    // two parser threads only where a core is free for the second (the reader/hash takes one)
+    let split = cores >= 3;
+    let scratch_rows = if split { CHUNK_BYTES / 2 / per_line.max(1) + 16 } else { 0 };
     let mut scratch =
         Body { samples: Vec::with_capacity(scratch_rows), channels: (0..h.channels.len()).map(|_| Vec::with_capacity(scratch_rows)).collect(), events: Vec::new(), first_timestamp: None };
     let mut line_no = h.header_lines + 1;
-    let mut start = offset;
-    loop {
-        let region_end = if eof {
-            filled
-        } else {
-            match memchr::memrchr(b'\n', &buf[start..filled]) {
-                Some(p) => start + p + 1,
-                None => return Err(loc.err(line_no, 1, format!("lines shorter than {MAX_LINE_BYTES} bytes"), format!("a line longer than {CHUNK_BYTES} bytes"))),
+    /// A filled buffer: its complete lines end at `region_end`, `filled` bytes read, last one.
+    type Filled = Result<(Vec<u8>, usize, usize, bool)>;
+    std::thread::scope(|sc| -> Result<()> {
+        let (to_parse, parse_rx) = std::sync::mpsc::sync_channel::<Filled>(READ_BUFFERS - 2);
+        let (back_tx, back) = std::sync::mpsc::channel::<Vec<u8>>();
+        let mut hasher = hasher;
+        let loc = &loc;
+        let reader_thread = sc.spawn(move || {
+            let mut buf = buf;
+            let (mut filled, mut eof) = (filled, eof);
+            // bytes at the start of `buf` already hashed (the partial line carried over)
+            let mut fresh = 0;
+            let mut buffers = 1;
+            loop {
+                if let Some(hs) = hasher.as_deref_mut() {
+                    hs.update(&buf[fresh..filled]);
+                }
+                let region_end = if eof {
+                    filled
+                } else {
+                    match memchr::memrchr(b'\n', &buf[..filled]) {
+                        Some(p) => p + 1,
+                        None => {
+                            // line 0: the parser puts in the number of the line it is at
+                            let _ = to_parse.send(Err(loc.err(0, 1, format!("lines shorter than {MAX_LINE_BYTES} bytes"), format!("a line longer than {CHUNK_BYTES} bytes"))));
+                            return;
+                        }
+                    }
+                };
+                if eof {
+                    let _ = to_parse.send(Ok((buf, region_end, filled, true)));
+                    return;
+                }
+                // the next buffer: one handed back by the parser, a new one while fewer than
+                // READ_BUFFERS exist, else wait for one
+                let mut nb = match back.try_recv() {
+                    Ok(b) => b,
+                    Err(_) if buffers < READ_BUFFERS => {
+                        buffers += 1;
+                        vec![0u8; CHUNK_BYTES]
+                    }
+                    Err(_) => match back.recv() {
+                        Ok(b) => b,
+                        Err(_) => return,
+                    },
+                };
+                let leftover = filled - region_end;
+                nb[..leftover].copy_from_slice(&buf[region_end..filled]);
+                let full = std::mem::replace(&mut buf, nb);
+                if to_parse.send(Ok((full, region_end, filled, false))).is_err() {
+                    return;
+                }
+                fresh = leftover;
+                filled = leftover;
+                match fill(reader, &mut buf, &mut filled, path) {
+                    Ok(e) => eof = e,
+                    Err(e) => {
+                        let _ = to_parse.send(Err(e));
+                        return;
+                    }
+                }
             }
-        };
-        // no separate encoding pass over gigabytes: numeric fields are validated by the number
-        // parser, the text fields mrlab keeps (first timestamp, events) are checked as UTF-8
-        let region = &buf[start..region_end];
-        let mid = if region.len() > (1 << 20) { memchr::memchr(b'\n', &region[region.len() / 2..]).map_or(region.len(), |p| region.len() / 2 + p + 1) } else { region.len() };
-        let (a, b) = region.split_at(mid);
-        // the first half is parsed straight into the columns, the second into a scratch body
-        // reused across steps; line numbers of the second half are fixed up afterwards
-        scratch.samples.clear();
-        for c in &mut scratch.channels {
-            c.clear();
-        }
-        scratch.events.clear();
-        let (ra, rb) = std::thread::scope(|s| {
-            let hs = hasher.as_deref_mut().map(|hs| s.spawn(move || hs.update(region)));
-            let sc = &mut scratch;
-            let (lr, names, ev) = (&loc, &h.channels, h.has_events);
-            let hb = s.spawn(move || parse_lines(lr, b, 0, names, ev, eof, sc));
-            let ra = parse_lines(&loc, a, line_no, &h.channels, h.has_events, eof && b.is_empty(), &mut data);
-            if let Some(hs) = hs {
-                let _ = hs.join();
-            }
-            (ra, hb.join())
         });
-        let lines_a = ra?;
-        let lines_b = match rb {
-            Ok(Ok(n)) => n,
-            Ok(Err(IngestError::Parse { file, line, column, expected, found })) => return Err(IngestError::Parse { file, line: line + line_no + lines_a, column, expected, found }),
-            Ok(Err(e)) => return Err(e),
-            Err(_) => return Err(IngestError::Settings("parser thread panicked".into())),
-        };
-        let offset_rows = data.samples.len();
-        data.samples.extend_from_slice(&scratch.samples);
-        for (c, v) in data.channels.iter_mut().zip(&scratch.channels) {
-            c.extend_from_slice(v);
+        let mut start = offset;
+        let result = (|| -> Result<()> {
+            for msg in parse_rx.iter() {
+                let (b, region_end, _filled, eof) = match msg {
+                    Err(IngestError::Parse { file, line: 0, column, expected, found }) => return Err(IngestError::Parse { file, line: line_no, column, expected, found }),
+                    other => other?,
+                };
+                // no separate encoding pass over gigabytes: numeric fields are validated by the
+                // number parser, the text fields mrlab keeps (first timestamp, events) are
+                // checked as UTF-8
+                let region = &b[start..region_end];
+                let mid = if split && region.len() > (1 << 20) { memchr::memchr(b'\n', &region[region.len() / 2..]).map_or(region.len(), |p| region.len() / 2 + p + 1) } else { region.len() };
+                let (first, second) = region.split_at(mid);
+                let lines_a;
+                let mut lines_b = 0;
+                if second.is_empty() {
+                    lines_a = parse_lines(loc, first, line_no, &h.channels, h.has_events, eof, &mut data)?;
+                } else {
+                    // the first half straight into the columns, the second into a scratch body
+                    // reused across steps; its line numbers are fixed up after
+                    scratch.samples.clear();
+                    for c in &mut scratch.channels {
+                        c.clear();
+                    }
+                    scratch.events.clear();
+                    let (ra, rb) = std::thread::scope(|s| {
+                        let sc2 = &mut scratch;
+                        let (lr, names, ev) = (&loc, &h.channels, h.has_events);
+                        let hb = s.spawn(move || parse_lines(lr, second, 0, names, ev, eof, sc2));
+                        let ra = parse_lines(loc, first, line_no, &h.channels, h.has_events, false, &mut data);
+                        (ra, hb.join())
+                    });
+                    lines_a = ra?;
+                    lines_b = match rb {
+                        Ok(Ok(n)) => n,
+                        Ok(Err(IngestError::Parse { file, line, column, expected, found })) => return Err(IngestError::Parse { file, line: line + line_no + lines_a, column, expected, found }),
+                        Ok(Err(e)) => return Err(e),
+                        Err(_) => return Err(IngestError::Settings("parser thread panicked".into())),
+                    };
+                    let offset_rows = data.samples.len();
+                    data.samples.extend_from_slice(&scratch.samples);
+                    for (c, v) in data.channels.iter_mut().zip(&scratch.channels) {
+                        c.extend_from_slice(v);
+                    }
+                    data.events.extend(scratch.events.drain(..).map(|(r, e)| (r + offset_rows, e)));
+                    if data.first_timestamp.is_none() {
+                        data.first_timestamp = scratch.first_timestamp.take();
+                    }
+                }
+                line_no += lines_a + lines_b;
+                start = 0;
+                if eof {
+                    return Ok(());
+                }
+                let _ = back_tx.send(b);
+            }
+            Err(IngestError::Settings(format!("{}: the reader thread stopped", path.display())))
+        })();
+        drop(parse_rx);
+        drop(back_tx);
+        if reader_thread.join().is_err() {
+            return Err(IngestError::Settings("the reader thread panicked".into()));
         }
-        data.events.extend(scratch.events.drain(..).map(|(r, e)| (r + offset_rows, e)));
-        if data.first_timestamp.is_none() {
-            data.first_timestamp = scratch.first_timestamp.take();
-        }
-        line_no += lines_a + lines_b;
-        if eof {
-            break;
-        }
-        buf.copy_within(region_end..filled, 0);
-        filled -= region_end;
-        start = 0;
-        eof = fill(reader, &mut buf, &mut filled, path)?;
-    }
-    drop(buf);
+        result
+    })?;
     let n = data.samples.len();
     if n == 0 {
         return Err(loc.err(h.header_lines + 1, 1, "at least one data row after the column header", "end of file (header only)"));

@@ -2,6 +2,7 @@
 #![allow(clippy::unwrap_used)] // tests may unwrap: a panic is the failure report
 
 mod anton_paar;
+mod daq_stream;
 mod fixtures;
 mod hardening;
 mod no_panic;
