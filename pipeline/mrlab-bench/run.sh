@@ -24,26 +24,26 @@ DATA="$OUT/daq_${SIZE_MIB}mib.txt"
 BYTES=$(stat -c %s "$DATA")
 RUNS="${MRLAB_BENCH_RUNS:-3}"
 
-# run CMD... -> "wall_s peak_kb" (best wall of $RUNS runs, its peak RSS), file in page cache
-measure() {
-    local best="" best_kb=""
-    cat "$DATA" > /dev/null
-    for _ in $(seq "$RUNS"); do
-        local line
-        /usr/bin/time -o "$OUT/time.txt" -f "%e %M" "$@" > /dev/null 2> "$OUT/stderr.txt"
-        line=$(tail -1 "$OUT/time.txt")
-        local w=${line% *} kb=${line#* }
-        if [ -z "$best" ] || awk "BEGIN{exit !($w < $best)}"; then best=$w; best_kb=$kb; fi
-    done
-    echo "$best $best_kb"
+# one timed run: CMD... -> "wall_s peak_kb"
+timed() {
+    /usr/bin/time -o "$OUT/time.txt" -f "%e %M" "$@" > /dev/null 2> "$OUT/stderr.txt"
+    tail -1 "$OUT/time.txt"
 }
+run_mrlab() { rm -rf "$OUT/ingest_mrlab"; timed "$BIN" ingest "$DATA" --out "$OUT/ingest_mrlab" --quiet --channel CHANNEL0=displacement:mm:10 --channel CHANNEL1=force:N:980.665; }
+run_polars() { timed "$PY" pipeline/mrlab-bench/peers/polars_ingest.py "$DATA" "$OUT/ingest_polars.parquet" 3; }
+run_pyarrow() { timed "$PY" pipeline/mrlab-bench/peers/pyarrow_ingest.py "$DATA" "$OUT/ingest_pyarrow.parquet" 3; }
+run_pandas() { timed "$PY" pipeline/mrlab-bench/peers/pandas_ingest.py "$DATA" "$OUT/ingest_pandas.parquet" 3; }
 
-echo "ingest benchmark: $(basename "$DATA") ($BYTES bytes), best of $RUNS runs"
-read -r mr_s mr_kb < <(measure "$BIN" ingest "$DATA" --out "$OUT/ingest_mrlab" --quiet \
-    --channel CHANNEL0=displacement:mm:10 --channel CHANNEL1=force:N:980.665)
-read -r pl_s pl_kb < <(measure "$PY" pipeline/mrlab-bench/peers/polars_ingest.py "$DATA" "$OUT/ingest_polars.parquet" 3)
-read -r pa_s pa_kb < <(measure "$PY" pipeline/mrlab-bench/peers/pyarrow_ingest.py "$DATA" "$OUT/ingest_pyarrow.parquet" 3)
-read -r pd_s pd_kb < <(measure "$PY" pipeline/mrlab-bench/peers/pandas_ingest.py "$DATA" "$OUT/ingest_pandas.parquet" 3)
+echo "ingest benchmark: $(basename "$DATA") ($BYTES bytes), $RUNS interleaved rounds (each round runs every tool once, so a slow spell of a shared machine hits all of them)"
+cat "$DATA" > /dev/null
+: > "$OUT/ingest_rounds.txt"
+for r in $(seq "$RUNS"); do
+    line="$r"
+    for t in mrlab polars pyarrow pandas; do
+        line="$line $t $(run_$t)"
+    done
+    echo "$line" >> "$OUT/ingest_rounds.txt"
+done
 # the outputs hold the same numbers: polars reads mrlab's file (byte-stream-split doubles) and
 # compares it with its own, column by column
 "$PY" - "$OUT/ingest_mrlab/$(basename "${DATA%.txt}").parquet" "$OUT/ingest_polars.parquet" <<'PY'
@@ -57,30 +57,31 @@ for c in ["time_s", "displacement_m", "force_N"]:
     assert d <= 1e-12 * max(scale, 1.0), (c, d)
 print(f"outputs agree: {a.height} rows, time_s/displacement_m/force_N within 1e-12 relative (polars reads mrlab's Parquet)")
 PY
-"$PY" - "$BYTES" "$mr_s" "$mr_kb" "$pl_s" "$pl_kb" "$pa_s" "$pa_kb" "$pd_s" "$pd_kb" "$OUT/results.json" <<'PY'
-import json, sys
-b = int(sys.argv[1])
-mr_s, mr_kb, pl_s, pl_kb, pa_s, pa_kb, pd_s, pd_kb = map(float, sys.argv[2:10])
-out = sys.argv[10]
+"$PY" - "$BYTES" "$OUT/ingest_rounds.txt" "$OUT/results.json" <<'PY'
+import json, statistics, sys
+b, rounds_file, out = int(sys.argv[1]), sys.argv[2], sys.argv[3]
+rounds = []
+for line in open(rounds_file):
+    f = line.split()
+    rounds.append({f[i]: (float(f[i + 1]), float(f[i + 2])) for i in range(1, len(f), 3)})
+names = {"mrlab": "mrlab ingest (DAQ -> Parquet, sha256, zstd 3)", "polars": "polars read_csv + write_parquet (zstd 3)",
+         "pyarrow": "pyarrow csv.read_csv + write_table (zstd 3)", "pandas": "pandas read_csv + to_parquet (pyarrow, zstd 3)"}
 mb = b / 1e6
-rows = [
-    ("mrlab ingest (DAQ -> Parquet, sha256, zstd 3)", mr_s, mr_kb),
-    ("polars read_csv + write_parquet (zstd 3)", pl_s, pl_kb),
-    ("pyarrow csv.read_csv + write_table (zstd 3)", pa_s, pa_kb),
-    ("pandas read_csv + to_parquet (pyarrow, zstd 3)", pd_s, pd_kb),
-]
-print(f"{'tool':<50} {'wall s':>8} {'MB/s':>8} {'peak MB':>9} {'peak/file':>9} {'mrlab x':>8}")
-for name, s, kb in rows:
-    print(f"{name:<50} {s:>8.2f} {mb / s:>8.0f} {kb / 1e3:>9.0f} {kb * 1e3 / b:>9.2f} {s / mr_s:>8.2f}")
-print(f"mrlab faster than polars {pl_s / mr_s:.2f}x (target 1.5x), pyarrow {pa_s / mr_s:.2f}x, pandas {pd_s / mr_s:.2f}x; peak memory mrlab = {mr_kb * 1e3 / b:.2f} x file size (target <= 1)")
+best = {t: min(r[t][0] for r in rounds) for t in names}
+peak = {t: max(r[t][1] for r in rounds) for t in names}
+ratio = {t: statistics.median(r[t][0] / r["mrlab"][0] for r in rounds) for t in names}
+print(f"{'tool':<50} {'best s':>8} {'MB/s':>8} {'peak MB':>9} {'peak/file':>9} {'median ratio':>13}")
+for t, name in names.items():
+    print(f"{name:<50} {best[t]:>8.2f} {mb / best[t]:>8.0f} {peak[t] / 1e3:>9.0f} {peak[t] * 1e3 / b:>9.2f} {ratio[t]:>13.2f}")
+print(f"mrlab faster than polars {ratio['polars']:.2f}x (median of per-round ratios; best-of ratio {best['polars'] / best['mrlab']:.2f}x; target 1.5x), "
+      f"pyarrow {ratio['pyarrow']:.2f}x, pandas {ratio['pandas']:.2f}x; peak memory mrlab = {peak['mrlab'] * 1e3 / b:.2f} x file size (target <= 1)")
 res = {}
 try:
     res = json.load(open(out))
 except Exception:
     pass
-res["ingest"] = {"file_bytes": b, "mrlab_wall_s": mr_s, "mrlab_peak_kb": mr_kb, "polars_wall_s": pl_s, "polars_peak_kb": pl_kb,
-                 "pyarrow_wall_s": pa_s, "pyarrow_peak_kb": pa_kb, "pandas_wall_s": pd_s, "pandas_peak_kb": pd_kb,
-                 "ratio_polars": pl_s / mr_s, "ratio_pyarrow": pa_s / mr_s, "ratio_pandas": pd_s / mr_s, "mrlab_peak_over_file": mr_kb * 1e3 / b}
+res["ingest"] = {"file_bytes": b, "rounds": rounds, "best_wall_s": best, "peak_kb": peak, "median_ratio": ratio,
+                 "mrlab_peak_over_file": peak["mrlab"] * 1e3 / b}
 json.dump(res, open(out, "w"), indent=1)
 PY
 

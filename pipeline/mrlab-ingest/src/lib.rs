@@ -90,6 +90,22 @@ pub fn detect_format(path: &Path, text: &str) -> Format {
     if formats::csv::header_has_units(header, d) || path.extension().is_some_and(|e| e == "txt") { Format::Csv } else { Format::Table }
 }
 
+/// The first 64 KiB of a file (format sniffing).
+fn read_head(file: &mut std::fs::File, path: &Path) -> Result<Vec<u8>> {
+    let mut head = vec![0u8; 64 << 10];
+    let mut n = 0;
+    while n < head.len() {
+        match std::io::Read::read(file, &mut head[n..]) {
+            Ok(0) => break,
+            Ok(k) => n += k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(IngestError::io("reading", path, e)),
+        }
+    }
+    head.truncate(n);
+    Ok(head)
+}
+
 /// Reads, decodes and parses one file.
 ///
 /// # Errors
@@ -109,17 +125,7 @@ pub fn parse_file(path: &Path, format: Option<Format>, sidecar: Option<&Sidecar>
     };
     // DAQ records can be gigabytes: they are streamed (bounded memory, hashing overlapped)
     let mut file = std::fs::File::open(path).map_err(|e| IngestError::io("reading", path, e))?;
-    let mut head = vec![0u8; 64 << 10];
-    let mut n = 0;
-    while n < head.len() {
-        match std::io::Read::read(&mut file, &mut head[n..]) {
-            Ok(0) => break,
-            Ok(k) => n += k,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-            Err(e) => return Err(IngestError::io("reading", path, e)),
-        }
-    }
-    head.truncate(n);
+    let head = read_head(&mut file, path)?;
     let head_text = std::str::from_utf8(&head).unwrap_or_else(|e| std::str::from_utf8(&head[..e.valid_up_to()]).unwrap_or(""));
     let is_daq = format.map_or_else(|| !head.starts_with(&[0xFF, 0xFE]) && !head.starts_with(&[0xFE, 0xFF]) && formats::daq::sniff(head_text), |f| f == Format::Daq);
     if is_daq {
@@ -246,6 +252,16 @@ pub fn ingest(settings: &IngestSettings, progress: &mut dyn Progress) -> Result<
     if settings.inputs.is_empty() {
         return Err(IngestError::Settings("no input files given".into()));
     }
+    // one large DAQ record: parsed and written at once (row groups encoded while later
+    // buffers are parsed)
+    if let [single] = settings.inputs.as_slice()
+        && let Some(entry) = ingest_daq_streaming(single, settings)?
+    {
+        let mut index = DatasetIndex::load(&settings.out_dir)?;
+        index.upsert([entry.clone()]);
+        index.save(&settings.out_dir)?;
+        return Ok(IngestOutcome { written: vec![entry], index_path: settings.out_dir.join(DatasetIndex::FILE), warnings: Vec::new() });
+    }
     progress.start("parsing", Some(settings.inputs.len() as u64));
     let mut parsed = Vec::with_capacity(settings.inputs.len());
     for p in &settings.inputs {
@@ -259,6 +275,91 @@ pub fn ingest(settings: &IngestSettings, progress: &mut dyn Progress) -> Result<
     index.save(&settings.out_dir)?;
     let warnings = parsed.iter().flat_map(|f| f.warnings.iter().cloned()).collect();
     Ok(IngestOutcome { written, index_path: settings.out_dir.join(DatasetIndex::FILE), warnings })
+}
+
+/// Ingests one DAQ record by streaming: the reader thread reads and hashes, this thread parses,
+/// and full row groups are encoded on every core while later buffers are still being parsed;
+/// the footer (with the source's SHA-256 in the provenance) is written last and the file
+/// renamed into place only when every check passed. `None` when the file is not a DAQ record,
+/// its sidecar splits it into levels, or a format other than DAQ is forced: the general path
+/// then reads it.
+fn ingest_daq_streaming(path: &Path, settings: &IngestSettings) -> Result<Option<IndexEntry>> {
+    if settings.format.is_some_and(|f| f != Format::Daq) {
+        return Ok(None);
+    }
+    let owned;
+    let sidecar = match settings.sidecar.as_ref() {
+        Some(s) => s,
+        None => {
+            owned = match Sidecar::beside(path) {
+                Some(p) => Sidecar::read(&p)?,
+                None => Sidecar::default(),
+            };
+            &owned
+        }
+    };
+    if sidecar.segments.is_some() {
+        return Ok(None);
+    }
+    let mut file = std::fs::File::open(path).map_err(|e| IngestError::io("reading", path, e))?;
+    let head = read_head(&mut file, path)?;
+    let head_text = std::str::from_utf8(&head).unwrap_or_else(|e| std::str::from_utf8(&head[..e.valid_up_to()]).unwrap_or(""));
+    let is_daq = settings.format == Some(Format::Daq) || (!head.starts_with(&[0xFF, 0xFE]) && !head.starts_with(&[0xFE, 0xFF]) && formats::daq::sniff(head_text));
+    if !is_daq {
+        return Ok(None);
+    }
+    std::io::Seek::rewind(&mut file).map_err(|e| IngestError::io("reading", path, e))?;
+    let size = file.metadata().ok().map(|m| m.len());
+    let mut reader = std::io::BufReader::with_capacity(1 << 16, file);
+    let stem_raw = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let id = model::sanitize_id(&stem_raw);
+    let mut conditions = conditions_from_name(&stem_raw);
+    formats::daq::apply_conditions(&mut conditions, sidecar)?;
+    let dest_name = format!("{id}.parquet");
+    let dest = settings.out_dir.join(&dest_name);
+    let mut out = mrlab_core::AtomicFile::create(&dest)?;
+    let mut hasher = <sha2::Sha256 as sha2::Digest>::new();
+    let (shared, jobs) = parquet_io::stream_queues();
+    let (done_tx, done_rx) = std::sync::mpsc::channel();
+    let workers = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+    let (test, sha) = std::thread::scope(|sc| -> Result<(Test, String)> {
+        for _ in 0..workers {
+            let d = done_tx.clone();
+            let sh = &shared;
+            sc.spawn(move || parquet_io::encoder_loop(sh, &d));
+        }
+        drop(done_tx);
+        let mut sink = parquet_io::StreamSink::new(&dest, out.writer(), &shared, jobs, done_rx, conditions, settings.zstd_level, settings.row_group_rows);
+        let mut tests = formats::daq::parse_reader_into(path, &mut reader, sidecar, size, Some(&mut hasher), Some(&mut sink))?;
+        let test = tests.pop().ok_or_else(|| IngestError::Settings(format!("{}: no test", path.display())))?;
+        let sha: String = sha2::Digest::finalize(hasher.clone()).iter().map(|b| format!("{b:02x}")).collect();
+        let prov = Provenance {
+            test_id: test.id.clone(),
+            kind: test.kind,
+            source_path: path.to_string_lossy().into_owned(),
+            source_sha256: sha,
+            parser: Format::Daq.parser_name().to_owned(),
+            parser_version: PARSER_VERSION.to_owned(),
+            scaling: test.scaling.clone(),
+            conditions: test.conditions.clone(),
+            metadata: test.metadata.clone(),
+            source_lines: test.source_lines,
+        };
+        sink.finish(&prov)?;
+        Ok((test, prov.source_sha256))
+    })?;
+    out.commit()?;
+    Ok(Some(IndexEntry {
+        id: test.id.clone(),
+        file: dest_name,
+        kind: test.kind,
+        source_path: path.to_string_lossy().into_owned(),
+        source_sha256: sha,
+        parser: Format::Daq.parser_name().to_owned(),
+        n_rows: test.source_lines.1 + 1 - test.source_lines.0,
+        columns: test.columns.iter().map(|c| IndexColumn { name: c.name.clone(), unit: c.unit.clone() }).collect(),
+        conditions: test.conditions.clone(),
+    }))
 }
 
 /// Writes the tests of parsed files as Parquet into `out_dir` (one file per test, provenance

@@ -49,13 +49,22 @@ fn perr(path: &Path, e: impl std::fmt::Display) -> IngestError {
     IngestError::Parquet { path: path.to_path_buf(), message: e.to_string() }
 }
 
-/// Writes one test to `dest` atomically.
-///
-/// # Errors
-/// Arrow/Parquet encoding or I/O failures; `dest` is then left untouched.
-pub fn write_test(dest: &Path, test: &Test, prov: &Provenance, zstd_level: i32, row_group_rows: usize) -> Result<()> {
+/// The Arrow schema (units and scaling in each field's metadata) and the writer settings of a
+/// test's file: zstd, page statistics, no dictionary, float columns in BYTE_STREAM_SPLIT, the
+/// conditions and test id in the file metadata (the provenance is added at close).
+#[allow(clippy::too_many_arguments)] // the columns, their null flags, text columns, conditions, id and two settings
+fn schema_and_props(
+    dest: &Path,
+    columns: &[Column],
+    nullable: &[bool],
+    text_columns: &[&str],
+    conditions: &Conditions,
+    id: &str,
+    zstd_level: i32,
+    row_group_rows: usize,
+) -> Result<(Arc<Schema>, WriterProperties)> {
     let mut fields = Vec::new();
-    for c in &test.columns {
+    for (c, &null) in columns.iter().zip(nullable) {
         let md: HashMap<String, String> = [
             ("unit", c.unit.clone()),
             ("quantity", c.quantity.stem().to_owned()),
@@ -67,15 +76,14 @@ pub fn write_test(dest: &Path, test: &Test, prov: &Provenance, zstd_level: i32, 
         .into_iter()
         .map(|(k, v)| (k.to_owned(), v))
         .collect();
-        let has_nan = c.values.iter().any(|v| v.is_nan());
-        fields.push(Field::new(&c.name, DataType::Float64, has_nan).with_metadata(md));
+        fields.push(Field::new(&c.name, DataType::Float64, null).with_metadata(md));
     }
-    for (name, _) in &test.text_columns {
+    for name in text_columns {
         let md: HashMap<String, String> = [("unit".to_owned(), "text".to_owned())].into_iter().collect();
-        fields.push(Field::new(name, DataType::Utf8, false).with_metadata(md));
+        fields.push(Field::new(*name, DataType::Utf8, false).with_metadata(md));
     }
     let schema = Arc::new(Schema::new(fields));
-    let cond_json = serde_json::to_string(&prov.conditions).map_err(|e| perr(dest, e))?;
+    let cond_json = serde_json::to_string(conditions).map_err(|e| perr(dest, e))?;
     let level = ZstdLevel::try_new(zstd_level).map_err(|e| IngestError::Settings(format!("zstd level {zstd_level}: {e}")))?;
     let props = WriterProperties::builder()
         .set_compression(Compression::ZSTD(level))
@@ -84,14 +92,215 @@ pub fn write_test(dest: &Path, test: &Test, prov: &Provenance, zstd_level: i32, 
         // writer falls back to plain encoding
         .set_dictionary_enabled(false)
         .set_max_row_group_row_count(Some(row_group_rows.max(1)))
-        .set_key_value_metadata(Some(vec![KeyValue::new("mrlab.conditions".to_owned(), cond_json), KeyValue::new("mrlab.test_id".to_owned(), test.id.clone())]))
-        .build();
-    let props = test.columns.iter().fold(props.into_builder(), |b, c| {
-        // measured floats: byte-stream split puts the sign/exponent bytes of all values
-        // together, which zstd compresses better and faster than interleaved doubles
-        b.set_column_encoding(ColumnPath::from(c.name.as_str()), Encoding::BYTE_STREAM_SPLIT)
-    });
-    let props = props.build();
+        .set_key_value_metadata(Some(vec![KeyValue::new("mrlab.conditions".to_owned(), cond_json), KeyValue::new("mrlab.test_id".to_owned(), id.to_owned())]));
+    // measured floats: byte-stream split puts the sign/exponent bytes of all values together,
+    // which zstd compresses better and faster than interleaved doubles
+    let props = columns.iter().fold(props, |b, c| b.set_column_encoding(ColumnPath::from(c.name.as_str()), Encoding::BYTE_STREAM_SPLIT));
+    Ok((schema, props.build()))
+}
+
+type Chunks = Vec<parquet::arrow::arrow_writer::ArrowColumnChunk>;
+
+/// An encoded row group: its number, its column chunks, and its value buffers back.
+type Encoded = (usize, parquet::errors::Result<Chunks>, Vec<Vec<f64>>);
+
+/// Encodes one row group of float columns (owned values, no nulls) and hands the value
+/// buffers back for reuse.
+fn encode_owned(factory: &parquet::arrow::arrow_writer::ArrowRowGroupWriterFactory, schema: &Schema, g: usize, cols: Vec<Vec<f64>>) -> (parquet::errors::Result<Chunks>, Vec<Vec<f64>>) {
+    let arrays: Vec<ArrayRef> = cols.into_iter().map(|v| Arc::new(Float64Array::new(ScalarBuffer::from(v), None)) as ArrayRef).collect();
+    let r = (|| {
+        let writers = factory.create_column_writers(g)?;
+        let mut chunks = Vec::with_capacity(writers.len());
+        for (mut w, (field, arr)) in writers.into_iter().zip(schema.fields().iter().zip(&arrays)) {
+            for leaf in compute_leaves(field, arr)? {
+                w.write(&leaf)?;
+            }
+            chunks.push(w.close()?);
+        }
+        Ok(chunks)
+    })();
+    let back = arrays
+        .into_iter()
+        .filter_map(|a| {
+            let f = a.as_any().downcast_ref::<Float64Array>().cloned();
+            drop(a);
+            f.and_then(|f| f.into_parts().1.into_inner().into_vec::<f64>().ok())
+        })
+        .collect();
+    (r, back)
+}
+
+/// What the streaming encoders share: the writer's row-group factory and schema (set when the
+/// first rows arrive) and the queue of row groups.
+pub(crate) struct EncoderShared {
+    factory: std::sync::OnceLock<parquet::arrow::arrow_writer::ArrowRowGroupWriterFactory>,
+    schema: std::sync::OnceLock<Arc<Schema>>,
+    jobs: std::sync::Mutex<std::sync::mpsc::Receiver<(usize, Vec<Vec<f64>>)>>,
+}
+
+/// One streaming encoder thread: row groups from the queue until it closes.
+pub(crate) fn encoder_loop(shared: &EncoderShared, done: &std::sync::mpsc::Sender<Encoded>) {
+    loop {
+        let job = match shared.jobs.lock() {
+            Ok(rx) => rx.recv(),
+            Err(_) => return,
+        };
+        let Ok((g, cols)) = job else { return };
+        let (Some(factory), Some(schema)) = (shared.factory.get(), shared.schema.get()) else { return };
+        let (r, back) = encode_owned(factory, schema, g, cols);
+        if done.send((g, r, back)).is_err() {
+            return;
+        }
+    }
+}
+
+/// A Parquet file written while its test is still being parsed: full row groups go to the
+/// encoder threads as soon as their rows are in; [`StreamSink::finish`] sends the last one,
+/// appends them in order and writes the footer with the provenance. The same bytes as
+/// [`write_test`] on the assembled test.
+pub(crate) struct StreamSink<'a> {
+    dest: &'a Path,
+    out: Option<&'a mut std::io::BufWriter<std::fs::File>>,
+    fw: Option<parquet::file::writer::SerializedFileWriter<&'a mut std::io::BufWriter<std::fs::File>>>,
+    shared: &'a EncoderShared,
+    jobs: Option<std::sync::mpsc::SyncSender<(usize, Vec<Vec<f64>>)>>,
+    done: std::sync::mpsc::Receiver<Encoded>,
+    encoded: std::collections::BTreeMap<usize, parquet::errors::Result<Chunks>>,
+    spare: Vec<Vec<Vec<f64>>>,
+    pending: Vec<Vec<f64>>,
+    groups: usize,
+    conditions: Conditions,
+    zstd_level: i32,
+    row_group_rows: usize,
+}
+
+/// The queue ends of a streaming write: the encoders' shared state and the sink's channels.
+pub(crate) type StreamQueues = (EncoderShared, std::sync::mpsc::SyncSender<(usize, Vec<Vec<f64>>)>);
+
+/// The encoders' shared state and the sending end of their queue (two row groups waiting at
+/// most).
+pub(crate) fn stream_queues() -> StreamQueues {
+    let (tx, rx) = std::sync::mpsc::sync_channel(2);
+    (EncoderShared { factory: std::sync::OnceLock::new(), schema: std::sync::OnceLock::new(), jobs: std::sync::Mutex::new(rx) }, tx)
+}
+
+impl<'a> StreamSink<'a> {
+    /// A sink writing to `out` (an [`mrlab_core::AtomicFile`]'s writer for `dest`).
+    #[allow(clippy::too_many_arguments)] // the output, the queues and the writer settings
+    pub(crate) fn new(
+        dest: &'a Path,
+        out: &'a mut std::io::BufWriter<std::fs::File>,
+        shared: &'a EncoderShared,
+        jobs: std::sync::mpsc::SyncSender<(usize, Vec<Vec<f64>>)>,
+        done: std::sync::mpsc::Receiver<Encoded>,
+        conditions: Conditions,
+        zstd_level: i32,
+        row_group_rows: usize,
+    ) -> Self {
+        Self {
+            dest,
+            out: Some(out),
+            fw: None,
+            shared,
+            jobs: Some(jobs),
+            done,
+            encoded: std::collections::BTreeMap::new(),
+            spare: Vec::new(),
+            pending: Vec::new(),
+            groups: 0,
+            conditions,
+            zstd_level,
+            row_group_rows: row_group_rows.max(1),
+        }
+    }
+
+    /// Takes finished row groups (and their buffers back); with `block`, until all are in.
+    fn collect(&mut self, block: bool) {
+        while !(block && self.encoded.len() >= self.groups) {
+            let msg = if block { self.done.recv().ok() } else { self.done.try_recv().ok() };
+            let Some((g, r, back)) = msg else { return };
+            self.encoded.insert(g, r);
+            if back.len() == self.pending.len() {
+                self.spare.push(back);
+            }
+        }
+    }
+
+    fn send_group(&mut self, rows: usize) -> Result<()> {
+        self.collect(false);
+        let mut group = self.spare.pop().unwrap_or_else(|| self.pending.iter().map(|_| Vec::new()).collect());
+        for (dst, src) in group.iter_mut().zip(&mut self.pending) {
+            dst.clear();
+            dst.extend_from_slice(&src[..rows]);
+            src.drain(..rows);
+        }
+        let jobs = self.jobs.as_ref().ok_or_else(|| perr(self.dest, "stream already finished"))?;
+        jobs.send((self.groups, group)).map_err(|_| perr(self.dest, "the encoder threads stopped"))?;
+        self.groups += 1;
+        Ok(())
+    }
+
+    /// Sends the last rows, waits for every row group, appends them in order and writes the
+    /// footer with `prov`.
+    ///
+    /// # Errors
+    /// An encoding or I/O failure.
+    pub(crate) fn finish(mut self, prov: &Provenance) -> Result<()> {
+        let rest = self.pending.first().map_or(0, Vec::len);
+        if rest > 0 || self.groups == 0 {
+            self.send_group(rest)?;
+        }
+        drop(self.jobs.take());
+        self.collect(true);
+        let mut fw = self.fw.take().ok_or_else(|| perr(self.dest, "no rows were written"))?;
+        for g in 0..self.groups {
+            let chunks = self.encoded.remove(&g).ok_or_else(|| perr(self.dest, "an encoder thread stopped"))?.map_err(|e| perr(self.dest, e))?;
+            let mut rg = fw.next_row_group().map_err(|e| perr(self.dest, e))?;
+            for c in chunks {
+                c.append_to_row_group(&mut rg).map_err(|e| perr(self.dest, e))?;
+            }
+            rg.close().map_err(|e| perr(self.dest, e))?;
+        }
+        let prov_json = serde_json::to_string(prov).map_err(|e| perr(self.dest, e))?;
+        fw.append_key_value_metadata(KeyValue::new("mrlab.provenance".to_owned(), prov_json));
+        fw.close().map_err(|e| perr(self.dest, e))?;
+        Ok(())
+    }
+}
+
+impl crate::formats::daq::RowSink for StreamSink<'_> {
+    fn start(&mut self, id: &str, columns: &[Column]) -> Result<()> {
+        let nullable = vec![false; columns.len()];
+        let (schema, props) = schema_and_props(self.dest, columns, &nullable, &[], &self.conditions, id, self.zstd_level, self.row_group_rows)?;
+        let out = self.out.take().ok_or_else(|| perr(self.dest, "stream started twice"))?;
+        let w = ArrowWriter::try_new(out, schema.clone(), Some(props)).map_err(|e| perr(self.dest, e))?;
+        let (fw, factory) = w.into_serialized_writer().map_err(|e| perr(self.dest, e))?;
+        self.fw = Some(fw);
+        let _ = self.shared.factory.set(factory);
+        let _ = self.shared.schema.set(schema);
+        self.pending = columns.iter().map(|_| Vec::new()).collect();
+        Ok(())
+    }
+
+    fn rows(&mut self, columns: Vec<Vec<f64>>) -> Result<()> {
+        for (p, c) in self.pending.iter_mut().zip(columns) {
+            p.extend_from_slice(&c);
+        }
+        while self.pending.first().map_or(0, Vec::len) >= self.row_group_rows {
+            self.send_group(self.row_group_rows)?;
+        }
+        Ok(())
+    }
+}
+
+/// Writes one test to `dest` atomically.
+///
+/// # Errors
+/// Arrow/Parquet encoding or I/O failures; `dest` is then left untouched.
+pub fn write_test(dest: &Path, test: &Test, prov: &Provenance, zstd_level: i32, row_group_rows: usize) -> Result<()> {
+    let nullable: Vec<bool> = test.columns.iter().map(|c| c.values.iter().any(|v| v.is_nan())).collect();
+    let text: Vec<&str> = test.text_columns.iter().map(|(n, _)| n.as_str()).collect();
+    let (schema, props) = schema_and_props(dest, &test.columns, &nullable, &text, &prov.conditions, &test.id, zstd_level, row_group_rows)?;
     let mut file = mrlab_core::AtomicFile::create(dest)?;
     {
         // ArrowWriter records the Arrow schema (with the unit metadata) in the file; its
@@ -107,7 +316,6 @@ pub fn write_test(dest: &Path, test: &Test, prov: &Provenance, zstd_level: i32, 
         // group is a fresh mmap, and page-faulting it in cost as much as the encoding).
         let workers = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get).min(groups);
         let next = std::sync::atomic::AtomicUsize::new(0);
-        type Chunks = Vec<parquet::arrow::arrow_writer::ArrowColumnChunk>;
         let encoded: std::sync::Mutex<Vec<Option<parquet::errors::Result<Chunks>>>> = std::sync::Mutex::new((0..groups).map(|_| None).collect());
         let encode = |g: usize, spare: &mut Vec<Vec<f64>>| -> parquet::errors::Result<Chunks> {
             let start = g * step;

@@ -338,6 +338,24 @@ fn fill(reader: &mut dyn Read, buf: &mut [u8], filled: &mut usize, path: &Path) 
 /// run beside parsing, with no wait at every step and no second read of the file. With three
 /// or more cores each step's lines are parsed in two halves on two threads.
 pub(crate) fn parse_reader(path: &Path, reader: &mut (dyn Read + Send), sidecar: &Sidecar, size_hint: Option<u64>, hasher: Option<&mut Sha256>) -> Result<Vec<Test>> {
+    parse_reader_into(path, reader, sidecar, size_hint, hasher, None)
+}
+
+/// As [`parse_reader`]; with a `sink`, each buffer's rows go to the sink as soon as they are
+/// parsed (sample numbers checked on the way) and the returned test's columns are empty: the
+/// sink holds the values. A record split into levels (`[segments]`) needs every row first and
+/// takes no sink.
+pub(crate) fn parse_reader_into(
+    path: &Path,
+    reader: &mut (dyn Read + Send),
+    sidecar: &Sidecar,
+    size_hint: Option<u64>,
+    hasher: Option<&mut Sha256>,
+    mut sink: Option<&mut dyn RowSink>,
+) -> Result<Vec<Test>> {
+    if sink.is_some() && sidecar.segments.is_some() {
+        return Err(IngestError::Settings(format!("{}: a record split into levels cannot be streamed", path.display())));
+    }
     let loc = Loc { file: path };
     let mut buf = vec![0u8; CHUNK_BYTES];
     let mut filled = 0;
@@ -353,7 +371,8 @@ pub(crate) fn parse_reader(path: &Path, reader: &mut (dyn Read + Send), sidecar:
     // size the columns once from the file size and the length of the first lines
     let first_lines = &buf[offset..filled.min(offset + (64 << 10))];
     let per_line = first_lines.len() / memchr::memchr_iter(b'\n', first_lines).count().max(1);
-    let rows_hint = size_hint.map_or(0, |n| (n as usize).saturating_sub(offset) / per_line.max(1) + 16);
+    let rows_hint = if sink.is_some() { CHUNK_BYTES / per_line.max(1) + 16 } else { size_hint.map_or(0, |n| (n as usize).saturating_sub(offset) / per_line.max(1) + 16) };
+    let mut stream = Streamed::default();
     let mut data = Body { samples: Vec::with_capacity(rows_hint), channels: (0..h.channels.len()).map(|_| Vec::with_capacity(rows_hint)).collect(), events: Vec::new(), first_timestamp: None };
     let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
     // two parser threads only where a core is free for the second (the reader/hash takes one)
@@ -475,6 +494,9 @@ pub(crate) fn parse_reader(path: &Path, reader: &mut (dyn Read + Send), sidecar:
                     }
                 }
                 line_no += lines_a + lines_b;
+                if let Some(sk) = sink.as_deref_mut() {
+                    stream.take(loc, path, &h, sidecar, &mut data, sk)?;
+                }
                 start = 0;
                 if eof {
                     return Ok(());
@@ -490,12 +512,12 @@ pub(crate) fn parse_reader(path: &Path, reader: &mut (dyn Read + Send), sidecar:
         }
         result
     })?;
-    let n = data.samples.len();
+    let n = if sink.is_some() { stream.rows } else { data.samples.len() };
     if n == 0 {
         return Err(loc.err(h.header_lines + 1, 1, "at least one data row after the column header", "end of file (header only)"));
     }
-    // sample numbers must increase by exactly one
-    for i in 1..n {
+    // sample numbers must increase by exactly one (a streaming parse checked them per buffer)
+    for i in 1..data.samples.len() {
         if data.samples[i] != data.samples[i - 1] + 1 {
             let what = if data.samples[i] <= data.samples[i - 1] { "a duplicated or decreasing sample number (non-monotonic time)" } else { "a gap in the sample numbers" };
             return Err(loc.err(h.header_lines + 1 + i, 1, format!("sample number {} after {}", data.samples[i - 1] + 1, data.samples[i - 1]), format!("{} ({what})", data.samples[i])));
@@ -508,46 +530,24 @@ pub(crate) fn parse_reader(path: &Path, reader: &mut (dyn Read + Send), sidecar:
     }
     let dt = h.dt_s.ok_or_else(|| loc.err(0, 0, "a 'Sampling Interval' header line", "none"))?;
     // columns
-    let t0 = data.samples[0] as f64;
-    let time: Vec<f64> = data.samples.iter().map(|&s| (s as f64 - t0) * dt).collect();
-    let first_sample = data.samples[0];
-    let event_samples: Vec<u64> = data.events.iter().map(|(r, _)| data.samples[*r]).collect();
-    drop(std::mem::take(&mut data.samples));
-    let mut scaling = vec![format!("time_s = (Sample Number - {first_sample}) x Sampling Interval {dt} s")];
-    let mut columns =
-        vec![Column { name: "time_s".into(), quantity: Quantity::Time, unit: "s".into(), source_name: "Sample Number".into(), source_unit: String::new(), scale: dt, offset: -t0 * dt, values: time }];
-    let mut taken = vec!["time_s".to_owned()];
-    // a scaling for a channel the file does not have is a typo, not a no-op
-    if let Some(missing) = sidecar.channels.keys().find(|k| !h.channels.contains(k)) {
-        return Err(IngestError::Settings(format!("{}: channel scaling for '{missing}', which is not in the file; its channels are {}", path.display(), h.channels.join(", "))));
-    }
-    for (name, raw) in h.channels.iter().zip(data.channels) {
-        let col = match sidecar.channels.get(name) {
-            Some(sc) => {
-                let conv = mrlab_core::units::parse_unit(&sc.unit).map_err(|e| IngestError::Settings(format!("channel {name}: {e}")))?;
-                let q = sc.quantity();
-                if q != Quantity::Other && q.si_unit() != conv.si_unit {
-                    return Err(IngestError::Settings(format!("channel {name}: unit '{}' is not a unit of {}", sc.unit, sc.quantity)));
-                }
-                let f = sc.scale * conv.factor;
-                let o = sc.offset * conv.factor + conv.offset;
-                scaling.push(format!("{name}: {} [{}] = raw x {} + {}; to SI x{}", sc.quantity, sc.unit, sc.scale, sc.offset, conv.factor));
-                let src = if q == Quantity::Other { sc.quantity.clone() } else { name.clone() };
-                let cname = canonical_name(q, &src, conv.si_unit, &taken);
-                let mut values = raw;
+    let first_sample = stream.first_sample.unwrap_or_else(|| data.samples[0]);
+    let (mut columns, transforms, scaling) = plan_columns(path, &h, sidecar, first_sample, dt)?;
+    let event_samples: Vec<u64> = if sink.is_some() { stream.events.iter().map(|(s, _)| *s).collect() } else { data.events.iter().map(|(r, _)| data.samples[*r]).collect() };
+    if sink.is_none() {
+        let t0 = first_sample as f64;
+        columns[0].values = data.samples.iter().map(|&s| (s as f64 - t0) * dt).collect();
+        drop(std::mem::take(&mut data.samples));
+        for ((col, raw), tr) in columns[1..].iter_mut().zip(std::mem::take(&mut data.channels)).zip(&transforms) {
+            let mut values = raw;
+            if let Some((f, o)) = *tr {
                 for v in &mut values {
                     *v = *v * f + o;
                 }
-                Column { name: cname, quantity: q, unit: conv.si_unit.into(), source_name: name.clone(), source_unit: "V".into(), scale: f, offset: o, values }
             }
-            None => {
-                let cname = canonical_name(Quantity::Other, &format!("{}_V", name.to_lowercase()), "1", &taken);
-                Column { name: cname, quantity: Quantity::Other, unit: "V".into(), source_name: name.clone(), source_unit: "V".into(), scale: 1.0, offset: 0.0, values: raw }
-            }
-        };
-        taken.push(col.name.clone());
-        columns.push(col);
+            col.values = values;
+        }
     }
+    let events: Vec<String> = if sink.is_some() { stream.events.into_iter().map(|(_, e)| e).collect() } else { data.events.into_iter().map(|(_, e)| e).collect() };
     let stem_raw = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let mut base = conditions_from_name(&stem_raw);
     apply_conditions(&mut base, sidecar)?;
@@ -555,7 +555,7 @@ pub(crate) fn parse_reader(path: &Path, reader: &mut (dyn Read + Send), sidecar:
     if let Some(ts) = &data.first_timestamp {
         meta.push(("First Date/Time".into(), ts.clone()));
     }
-    for ((_, ev), sample) in data.events.iter().zip(&event_samples) {
+    for (ev, sample) in events.iter().zip(&event_samples) {
         meta.push((format!("Event at sample {sample}"), ev.clone()));
     }
     let stem = crate::model::sanitize_id(&stem_raw);
@@ -615,6 +615,134 @@ pub(crate) fn parse_reader(path: &Path, reader: &mut (dyn Read + Send), sidecar:
         });
     }
     Ok(out)
+}
+
+/// How a channel's raw values become its column: `Some((f, o))` for `raw × f + o`, `None`
+/// when kept as recorded (volts).
+type Transform = Option<(f64, f64)>;
+
+/// The columns of a DAQ record before any value is known: `time_s` from the sample numbers,
+/// then each channel with its sidecar scaling (or in volts), their names, units and the
+/// scaling lines of the provenance. Used when the record is assembled after parsing and when a
+/// streaming writer needs the schema before the first row.
+fn plan_columns(path: &Path, h: &Header, sidecar: &Sidecar, first_sample: u64, dt: f64) -> Result<(Vec<Column>, Vec<Transform>, Vec<String>)> {
+    let t0 = first_sample as f64;
+    let mut scaling = vec![format!("time_s = (Sample Number - {first_sample}) x Sampling Interval {dt} s")];
+    let mut columns = vec![Column {
+        name: "time_s".into(),
+        quantity: Quantity::Time,
+        unit: "s".into(),
+        source_name: "Sample Number".into(),
+        source_unit: String::new(),
+        scale: dt,
+        offset: -t0 * dt,
+        values: Vec::new(),
+    }];
+    let mut transforms = Vec::new();
+    let mut taken = vec!["time_s".to_owned()];
+    // a scaling for a channel the file does not have is a typo, not a no-op
+    if let Some(missing) = sidecar.channels.keys().find(|k| !h.channels.contains(k)) {
+        return Err(IngestError::Settings(format!("{}: channel scaling for '{missing}', which is not in the file; its channels are {}", path.display(), h.channels.join(", "))));
+    }
+    for name in &h.channels {
+        let (col, tr) = match sidecar.channels.get(name) {
+            Some(sc) => {
+                let conv = mrlab_core::units::parse_unit(&sc.unit).map_err(|e| IngestError::Settings(format!("channel {name}: {e}")))?;
+                let q = sc.quantity();
+                if q != Quantity::Other && q.si_unit() != conv.si_unit {
+                    return Err(IngestError::Settings(format!("channel {name}: unit '{}' is not a unit of {}", sc.unit, sc.quantity)));
+                }
+                let f = sc.scale * conv.factor;
+                let o = sc.offset * conv.factor + conv.offset;
+                scaling.push(format!("{name}: {} [{}] = raw x {} + {}; to SI x{}", sc.quantity, sc.unit, sc.scale, sc.offset, conv.factor));
+                let src = if q == Quantity::Other { sc.quantity.clone() } else { name.clone() };
+                let cname = canonical_name(q, &src, conv.si_unit, &taken);
+                (Column { name: cname, quantity: q, unit: conv.si_unit.into(), source_name: name.clone(), source_unit: "V".into(), scale: f, offset: o, values: Vec::new() }, Some((f, o)))
+            }
+            None => {
+                let cname = canonical_name(Quantity::Other, &format!("{}_V", name.to_lowercase()), "1", &taken);
+                (Column { name: cname, quantity: Quantity::Other, unit: "V".into(), source_name: name.clone(), source_unit: "V".into(), scale: 1.0, offset: 0.0, values: Vec::new() }, None)
+            }
+        };
+        taken.push(col.name.clone());
+        columns.push(col);
+        transforms.push(tr);
+    }
+    Ok((columns, transforms, scaling))
+}
+
+/// Takes the rows of a DAQ record while it is parsed (streaming ingest of one large record).
+pub(crate) trait RowSink {
+    /// Once, before the first rows: the record's id and its columns (values empty).
+    ///
+    /// # Errors
+    /// Whatever the sink cannot do (create its output).
+    fn start(&mut self, id: &str, columns: &[Column]) -> Result<()>;
+    /// After each buffer: that buffer's rows as columns (time and scaled channels, in the
+    /// order of `start`'s columns).
+    ///
+    /// # Errors
+    /// Whatever the sink cannot do.
+    fn rows(&mut self, columns: Vec<Vec<f64>>) -> Result<()>;
+}
+
+/// What a streaming parse keeps once a buffer's rows have gone to the sink.
+#[derive(Default)]
+struct Streamed {
+    first_sample: Option<u64>,
+    last_sample: Option<u64>,
+    rows: usize,
+    /// (sample number, text) of each event.
+    events: Vec<(u64, String)>,
+    transforms: Vec<Transform>,
+    dt_s: f64,
+}
+
+impl Streamed {
+    /// Checks a buffer's sample numbers, hands its rows to the sink and empties the body.
+    fn take(&mut self, loc: &Loc<'_>, path: &Path, h: &Header, sidecar: &Sidecar, data: &mut Body, sink: &mut dyn RowSink) -> Result<()> {
+        if data.samples.is_empty() {
+            return Ok(());
+        }
+        if self.first_sample.is_none() {
+            let dt = h.dt_s.ok_or_else(|| loc.err(0, 0, "a 'Sampling Interval' header line", "none"))?;
+            let (columns, transforms, _) = plan_columns(path, h, sidecar, data.samples[0], dt)?;
+            let stem_raw = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+            sink.start(&crate::model::sanitize_id(&stem_raw), &columns)?;
+            self.first_sample = Some(data.samples[0]);
+            self.transforms = transforms;
+            self.dt_s = dt;
+        }
+        // sample numbers must increase by exactly one, across buffers too
+        let mut prev = self.last_sample;
+        for (i, &s) in data.samples.iter().enumerate() {
+            if let Some(p) = prev
+                && s != p + 1
+            {
+                let what = if s <= p { "a duplicated or decreasing sample number (non-monotonic time)" } else { "a gap in the sample numbers" };
+                return Err(loc.err(h.header_lines + 1 + self.rows + i, 1, format!("sample number {} after {p}", p + 1), format!("{s} ({what})")));
+            }
+            prev = Some(s);
+        }
+        self.last_sample = prev;
+        self.events.extend(data.events.drain(..).map(|(r, e)| (data.samples[r], e)));
+        let t0 = self.first_sample.unwrap_or(0) as f64;
+        let dt = self.dt_s;
+        let mut cols = Vec::with_capacity(1 + data.channels.len());
+        cols.push(data.samples.iter().map(|&s| (s as f64 - t0) * dt).collect());
+        for (raw, tr) in data.channels.iter().zip(&self.transforms) {
+            cols.push(match *tr {
+                Some((f, o)) => raw.iter().map(|&v| v * f + o).collect(),
+                None => raw.clone(),
+            });
+        }
+        self.rows += data.samples.len();
+        data.samples.clear();
+        for c in &mut data.channels {
+            c.clear();
+        }
+        sink.rows(cols)
+    }
 }
 
 /// Applies `[conditions]` of a sidecar (`frequency_hz`, `amplitude_mm`, `amplitude_m`,

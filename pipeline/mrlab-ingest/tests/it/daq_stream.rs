@@ -40,6 +40,21 @@ fn a_record_over_several_buffers_parses_hashes_and_reports_its_defects_by_line()
     let s0: f64 = c0.iter().sum();
     let e0: f64 = (1..=n).map(|k| ((k % 2000) as f64 / 1000.0 - 1.0).round_to(4)).sum();
     assert!((s0 - e0).abs() < 1e-6, "{s0} vs {e0}");
+    // `ingest` of this one record streams it (row groups encoded while later buffers are
+    // parsed): the same Parquet bytes and index entry as parsing first and writing after
+    let mut s1 = mrlab_ingest::IngestSettings::new(vec![path.clone()], dir.join("streamed"));
+    s1.row_group_rows = 300_000;
+    let streamed = mrlab_ingest::ingest(&s1, &mut mrlab_core::NullProgress).unwrap();
+    let mut parsed = vec![f.clone()];
+    std::fs::create_dir_all(dir.join("assembled")).unwrap();
+    let assembled = mrlab_ingest::write_parsed(&mut parsed, &dir.join("assembled"), 3, 300_000, &mut mrlab_core::NullProgress).unwrap();
+    assert_eq!(streamed.written, assembled);
+    let a = std::fs::read(dir.join("streamed/big.parquet")).unwrap();
+    let b = std::fs::read(dir.join("assembled/big.parquet")).unwrap();
+    assert!(a == b, "streamed and assembled files differ ({} vs {} bytes)", a.len(), b.len());
+    let back = mrlab_ingest::read_test(&dir.join("streamed/big.parquet")).unwrap();
+    assert_eq!(back.test.columns[1].values, *c0);
+    assert_eq!(back.provenance.source_sha256, f.sha256);
     // a defect deep in the third buffer is reported at its line (7 header lines)
     let k_bad = 1_500_003;
     let bad = text.replacen(&format!("{k_bad:>10},   05/13/2022 05:04:23.000 PM, "), &format!("{k_bad:>10},   05/13/2022 05:04:23.000 PM, x"), 1);
@@ -47,6 +62,20 @@ fn a_record_over_several_buffers_parses_hashes_and_reports_its_defects_by_line()
     std::fs::write(&pb, &bad).unwrap();
     let e = parse_file(&pb, None, None, None).unwrap_err().to_string();
     assert!(e.contains(&format!(":{}:3", 7 + k_bad)), "{e}");
+    // the streaming ingest reports it the same way and leaves nothing behind
+    let out = dir.join("bad-out");
+    let e2 = mrlab_ingest::ingest(&mrlab_ingest::IngestSettings::new(vec![pb.clone()], out.clone()), &mut mrlab_core::NullProgress).unwrap_err().to_string();
+    assert_eq!(e2, e);
+    let left: Vec<_> = std::fs::read_dir(&out).map(|d| d.filter_map(std::result::Result::ok).map(|e| e.file_name()).collect()).unwrap_or_default();
+    assert!(left.is_empty(), "{left:?}");
+    // a gap in the sample numbers in the second buffer, found while streaming
+    let k_gap = 700_001;
+    let gap = text.replacen(&format!("\n{k_gap:>10},"), &format!("\n{:>10},", k_gap + 1), 1);
+    let pg = dir.join("gap.txt");
+    std::fs::write(&pg, &gap).unwrap();
+    let e = mrlab_ingest::ingest(&mrlab_ingest::IngestSettings::new(vec![pg.clone()], dir.join("gap-out")), &mut mrlab_core::NullProgress).unwrap_err().to_string();
+    assert!(e.contains(&format!(":{}:1", 7 + k_gap)) && e.contains("a gap in the sample numbers"), "{e}");
+    assert_eq!(e, parse_file(&pg, None, None, None).unwrap_err().to_string(), "the same error as parsing first");
     // a line longer than a buffer after the first buffer
     let mut long = text[..40 << 20].to_owned();
     long.truncate(long.rfind('\n').unwrap() + 1);
