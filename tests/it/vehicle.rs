@@ -369,4 +369,19 @@ fn per_test_damper_fits_and_design_points_shard_on_a_job_array_and_merge_bit_ide
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("missing"));
     assert!(!t.path().join("x.json").exists(), "nothing written on error");
+    // a missing part or design, a file that is no shard, a bad design cell: exit 2 with the file named
+    let missing = t.path().join("nope.json");
+    let o = mrlab(&["merge", missing.to_str().unwrap(), "--out", t.path().join("x.json").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("nope.json"));
+    let o = mrlab(&["merge", design.to_str().unwrap(), "--out", t.path().join("x.json").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "a CSV is no shard file");
+    let o = mrlab(&["magnetics", "sweep", "--geometry", "thesis-ch7", "--design", missing.to_str().unwrap(), "--out", t.path().join("x.json").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let bad = t.path().join("bad.csv");
+    std::fs::write(&bad, "gap_mm,current_a\n1.0,abc\n").unwrap();
+    let o = mrlab(&["magnetics", "sweep", "--geometry", "thesis-ch7", "--design", bad.to_str().unwrap(), "--out", t.path().join("x.json").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("bad.csv:2:2: current_a"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!t.path().join("x.json").exists());
 }

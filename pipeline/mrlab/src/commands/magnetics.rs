@@ -120,7 +120,8 @@ pub fn sweep(a: crate::cli::MagneticsSweepArgs, g: &mut Global) -> Result<(), Fa
     if a.shard.is_some() && a.csv.is_some() {
         return Err(bad("--csv needs the whole design: merge the shards first (mrlab merge part-*.json --out all.json --csv all.csv)"));
     }
-    let t = mrlab_ingest::read_raw_table(&a.design).map_err(anyhow::Error::from)?;
+    // a missing or unreadable design is bad input (exit 2)
+    let t = mrlab_ingest::read_raw_table(&a.design).map_err(Failure::bad_input)?;
     let d = a.design.display();
     if !t.names.iter().any(|n| n == "current_a") {
         return Err(bad(format!("{d}: no current_a column (columns: {})", t.names.join(", "))));

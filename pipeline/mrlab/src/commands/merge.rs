@@ -7,7 +7,8 @@ use crate::cli::ShardMergeArgs;
 use crate::output::{Failure, print_json};
 
 pub fn run(a: ShardMergeArgs, g: &mut Global) -> Result<(), Failure> {
-    let parts: Vec<ShardFile> = a.parts.iter().map(|p| ShardFile::read(p)).collect::<Result<_, _>>().map_err(anyhow::Error::from)?;
+    // an unreadable or missing part is bad input (exit 2), as for every other input file
+    let parts: Vec<ShardFile> = a.parts.iter().map(|p| ShardFile::read(p)).collect::<Result<_, _>>().map_err(Failure::bad_input)?;
     let m = merge(&parts, a.allow_partial).map_err(anyhow::Error::from)?;
     write(&m, &a.out, a.csv.as_deref())?;
     if g.json {
