@@ -90,6 +90,25 @@ pub fn detect_format(path: &Path, text: &str) -> Format {
     if formats::csv::header_has_units(header, d) || path.extension().is_some_and(|e| e == "txt") { Format::Csv } else { Format::Table }
 }
 
+/// The sidecar of an input: the one given, else `NAME.toml` / `NAME.ext.toml` beside it, else
+/// none.
+fn sidecar_for<'a>(path: &Path, given: Option<&'a Sidecar>) -> Result<std::borrow::Cow<'a, Sidecar>> {
+    Ok(match given {
+        Some(s) => std::borrow::Cow::Borrowed(s),
+        None => std::borrow::Cow::Owned(match Sidecar::beside(path) {
+            Some(p) => Sidecar::read(&p)?,
+            None => Sidecar::default(),
+        }),
+    })
+}
+
+/// Whether a file's first 64 KiB look like a DAQ export (UTF-16 text never is one).
+fn read_head_is_daq(file: &mut std::fs::File, path: &Path) -> Result<bool> {
+    let head = read_head(file, path)?;
+    let text = std::str::from_utf8(&head).unwrap_or_else(|e| std::str::from_utf8(&head[..e.valid_up_to()]).unwrap_or(""));
+    Ok(!head.starts_with(&[0xFF, 0xFE]) && !head.starts_with(&[0xFE, 0xFF]) && formats::daq::sniff(text))
+}
+
 /// The first 64 KiB of a file (format sniffing).
 fn read_head(file: &mut std::fs::File, path: &Path) -> Result<Vec<u8>> {
     let mut head = vec![0u8; 64 << 10];
@@ -112,22 +131,10 @@ fn read_head(file: &mut std::fs::File, path: &Path) -> Result<Vec<u8>> {
 /// [`IngestError::Parse`] for malformed input, [`IngestError::Io`] when unreadable,
 /// [`IngestError::Settings`] for inconsistent sidecar settings.
 pub fn parse_file(path: &Path, format: Option<Format>, sidecar: Option<&Sidecar>, group_by: Option<&[String]>) -> Result<ParsedFile> {
-    let owned_sidecar;
-    let sidecar = match sidecar {
-        Some(s) => s,
-        None => {
-            owned_sidecar = match Sidecar::beside(path) {
-                Some(p) => Sidecar::read(&p)?,
-                None => Sidecar::default(),
-            };
-            &owned_sidecar
-        }
-    };
+    let sidecar = &*sidecar_for(path, sidecar)?;
     // DAQ records can be gigabytes: they are streamed (bounded memory, hashing overlapped)
     let mut file = std::fs::File::open(path).map_err(|e| IngestError::io("reading", path, e))?;
-    let head = read_head(&mut file, path)?;
-    let head_text = std::str::from_utf8(&head).unwrap_or_else(|e| std::str::from_utf8(&head[..e.valid_up_to()]).unwrap_or(""));
-    let is_daq = format.map_or_else(|| !head.starts_with(&[0xFF, 0xFE]) && !head.starts_with(&[0xFE, 0xFF]) && formats::daq::sniff(head_text), |f| f == Format::Daq);
+    let is_daq = format.map_or_else(|| read_head_is_daq(&mut file, path), |f| Ok(f == Format::Daq))?;
     if is_daq {
         std::io::Seek::rewind(&mut file).map_err(|e| IngestError::io("reading", path, e))?;
         let mut hasher = <sha2::Sha256 as sha2::Digest>::new();
@@ -287,24 +294,12 @@ fn ingest_daq_streaming(path: &Path, settings: &IngestSettings) -> Result<Option
     if settings.format.is_some_and(|f| f != Format::Daq) {
         return Ok(None);
     }
-    let owned;
-    let sidecar = match settings.sidecar.as_ref() {
-        Some(s) => s,
-        None => {
-            owned = match Sidecar::beside(path) {
-                Some(p) => Sidecar::read(&p)?,
-                None => Sidecar::default(),
-            };
-            &owned
-        }
-    };
+    let sidecar = &*sidecar_for(path, settings.sidecar.as_ref())?;
     if sidecar.segments.is_some() {
         return Ok(None);
     }
     let mut file = std::fs::File::open(path).map_err(|e| IngestError::io("reading", path, e))?;
-    let head = read_head(&mut file, path)?;
-    let head_text = std::str::from_utf8(&head).unwrap_or_else(|e| std::str::from_utf8(&head[..e.valid_up_to()]).unwrap_or(""));
-    let is_daq = settings.format == Some(Format::Daq) || (!head.starts_with(&[0xFF, 0xFE]) && !head.starts_with(&[0xFE, 0xFF]) && formats::daq::sniff(head_text));
+    let is_daq = settings.format == Some(Format::Daq) || read_head_is_daq(&mut file, path)?;
     if !is_daq {
         return Ok(None);
     }

@@ -108,26 +108,29 @@ type Encoded = (usize, parquet::errors::Result<Chunks>, Vec<Vec<f64>>);
 /// buffers back for reuse.
 fn encode_owned(factory: &parquet::arrow::arrow_writer::ArrowRowGroupWriterFactory, schema: &Schema, g: usize, cols: Vec<Vec<f64>>) -> (parquet::errors::Result<Chunks>, Vec<Vec<f64>>) {
     let arrays: Vec<ArrayRef> = cols.into_iter().map(|v| Arc::new(Float64Array::new(ScalarBuffer::from(v), None)) as ArrayRef).collect();
-    let r = (|| {
-        let writers = factory.create_column_writers(g)?;
-        let mut chunks = Vec::with_capacity(writers.len());
-        for (mut w, (field, arr)) in writers.into_iter().zip(schema.fields().iter().zip(&arrays)) {
-            for leaf in compute_leaves(field, arr)? {
-                w.write(&leaf)?;
-            }
-            chunks.push(w.close()?);
+    let r = encode_row_group(factory, schema, g, &arrays);
+    (r, arrays.into_iter().filter_map(reclaim).collect())
+}
+
+/// Encodes the columns of row group `g`.
+fn encode_row_group(factory: &parquet::arrow::arrow_writer::ArrowRowGroupWriterFactory, schema: &Schema, g: usize, arrays: &[ArrayRef]) -> parquet::errors::Result<Chunks> {
+    let writers = factory.create_column_writers(g)?;
+    let mut chunks = Vec::with_capacity(writers.len());
+    for (mut w, (field, arr)) in writers.into_iter().zip(schema.fields().iter().zip(arrays)) {
+        for leaf in compute_leaves(field, arr)? {
+            w.write(&leaf)?;
         }
-        Ok(chunks)
-    })();
-    let back = arrays
-        .into_iter()
-        .filter_map(|a| {
-            let f = a.as_any().downcast_ref::<Float64Array>().cloned();
-            drop(a);
-            f.and_then(|f| f.into_parts().1.into_inner().into_vec::<f64>().ok())
-        })
-        .collect();
-    (r, back)
+        chunks.push(w.close()?);
+    }
+    Ok(chunks)
+}
+
+/// The value buffer of an encoded float column without nulls, for reuse (the writer has let go
+/// of it); `None` for any other array.
+fn reclaim(a: ArrayRef) -> Option<Vec<f64>> {
+    let f = a.as_any().downcast_ref::<Float64Array>().filter(|f| f.nulls().is_none()).cloned();
+    drop(a);
+    f.and_then(|f| f.into_parts().1.into_inner().into_vec::<f64>().ok())
 }
 
 /// What the streaming encoders share: the writer's row-group factory and schema (set when the
@@ -338,21 +341,10 @@ pub fn write_test(dest: &Path, test: &Test, prov: &Provenance, zstd_level: i32, 
                 })
                 .chain(test.text_columns.iter().map(|(_, vals)| Arc::new(StringArray::from(vals[start..start + len].to_vec())) as ArrayRef))
                 .collect();
-            let writers = factory.create_column_writers(g)?;
-            let mut chunks = Vec::with_capacity(writers.len());
-            for (mut w, (field, arr)) in writers.into_iter().zip(schema.fields().iter().zip(&arrays)) {
-                for leaf in compute_leaves(field, arr)? {
-                    w.write(&leaf)?;
-                }
-                chunks.push(w.close()?);
-            }
-            // take the value buffers back (the writer has let go of them)
+            let chunks = encode_row_group(&factory, &schema, g, &arrays)?;
+            // take the value buffers back
             for (a, buf) in arrays.into_iter().zip(spare.iter_mut()) {
-                let f = a.as_any().downcast_ref::<Float64Array>().filter(|f| f.nulls().is_none()).cloned();
-                drop(a);
-                if let Some(f) = f
-                    && let Ok(v) = f.into_parts().1.into_inner().into_vec::<f64>()
-                {
+                if let Some(v) = reclaim(a) {
                     *buf = v;
                 }
             }

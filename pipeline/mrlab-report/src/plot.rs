@@ -97,10 +97,31 @@ impl Plot {
     }
 }
 
-/// plotters' SVG backend names the registered family (`sans-serif`); name the embedded font's
-/// family first so that a viewer with DejaVu Sans shows what the PNG shows.
-fn svg_fonts(svg: String) -> String {
-    svg.replace("font-family=\"sans-serif\"", &format!("font-family=\"{SVG_FONTS}\""))
+/// Draws a figure of screen size `size` at `k` times that size into PNG bytes (a print copy,
+/// `k` > 1, records 300 dpi).
+fn raster(size: (u32, u32), k: u32, title: &str, paint: impl Fn(&DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>, u32) -> Result<()>) -> Result<Vec<u8>> {
+    ensure_font();
+    let k = k.max(1);
+    let (w, h) = (size.0 * k, size.1 * k);
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        paint(&root, k)?;
+    }
+    encode_png(&buf, w, h, title, k > 1)
+}
+
+/// Draws a figure into an SVG document. plotters' SVG backend names the registered family
+/// (`sans-serif`); the embedded font's family is named first so that a viewer with DejaVu Sans
+/// shows what the PNG shows.
+fn vector(size: (u32, u32), paint: impl Fn(&DrawingArea<SVGBackend<'_>, plotters::coord::Shift>) -> Result<()>) -> Result<String> {
+    ensure_font();
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, size).into_drawing_area();
+        paint(&root)?;
+    }
+    Ok(out.replace("font-family=\"sans-serif\"", &format!("font-family=\"{SVG_FONTS}\"")))
 }
 
 /// Palette (colour-blind friendly, Okabe-Ito).
@@ -416,15 +437,7 @@ impl XyPlot {
     /// # Errors
     /// [`ReportError::Plot`] when the backend fails.
     pub fn png_at(&self, k: u32) -> Result<Vec<u8>> {
-        ensure_font();
-        let k = k.max(1);
-        let (w, h) = (self.size.0 * k, self.size.1 * k);
-        let mut buf = vec![255u8; (w * h * 3) as usize];
-        {
-            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-            self.paint(&root, k)?;
-        }
-        encode_png(&buf, w, h, &self.title, k > 1)
+        raster(self.size, k, &self.title, |root, k| self.paint(root, k))
     }
 
     /// Renders to an SVG document (screen size).
@@ -432,13 +445,7 @@ impl XyPlot {
     /// # Errors
     /// [`ReportError::Plot`] when the backend fails.
     pub fn svg(&self) -> Result<String> {
-        ensure_font();
-        let mut out = String::new();
-        {
-            let root = SVGBackend::with_string(&mut out, self.size).into_drawing_area();
-            self.paint(&root, 1)?;
-        }
-        Ok(svg_fonts(out))
+        vector(self.size, |root| self.paint(root, 1))
     }
 
     fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, plotters::coord::Shift>, k: u32) -> Result<()> {
@@ -638,15 +645,7 @@ impl Heatmap {
     /// # Errors
     /// [`ReportError::Plot`] when the backend fails or the grid is inconsistent.
     pub fn png_at(&self, k: u32) -> Result<Vec<u8>> {
-        ensure_font();
-        let k = k.max(1);
-        let (w, h) = (Self::SIZE.0 * k, Self::SIZE.1 * k);
-        let mut buf = vec![255u8; (w * h * 3) as usize];
-        {
-            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-            self.paint(&root, k)?;
-        }
-        encode_png(&buf, w, h, &self.title, k > 1)
+        raster(Self::SIZE, k, &self.title, |root, k| self.paint(root, k))
     }
 
     /// Renders to an SVG document (screen size).
@@ -654,13 +653,7 @@ impl Heatmap {
     /// # Errors
     /// [`ReportError::Plot`] when the backend fails or the grid is inconsistent.
     pub fn svg(&self) -> Result<String> {
-        ensure_font();
-        let mut out = String::new();
-        {
-            let root = SVGBackend::with_string(&mut out, Self::SIZE).into_drawing_area();
-            self.paint(&root, 1)?;
-        }
-        Ok(svg_fonts(out))
+        vector(Self::SIZE, |root| self.paint(root, 1))
     }
 
     fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, plotters::coord::Shift>, k: u32) -> Result<()> {

@@ -342,7 +342,7 @@ pub fn predict(a: DamperPredictArgs, g: &mut Global) -> Result<(), Failure> {
 /// `k % tests`: a shard fits the units it holds and writes them for `mrlab merge`. Each fit
 /// depends only on its test and the settings, so any split merges to the single-machine result.
 fn fit_sharded(a: &FitDamperArgs, models: &[ModelKind], svr: bool, pairs: &[(&RigRecord, Option<&TestAnalysis>)], s: &IdentifySettings, g: &mut Global) -> Result<(), Failure> {
-    use mrlab_core::shard::{Shard, ShardFile, ShardRecord};
+    use mrlab_core::shard::{ShardFile, ShardRecord};
     if a.mode != FitModeArg::PerTest {
         return Err(bad("--shard/--out split the per-test fits; a global model is one unit of work (drop --shard/--out or use --mode per-test)"));
     }
@@ -353,10 +353,7 @@ fn fit_sharded(a: &FitDamperArgs, models: &[ModelKind], svr: bool, pairs: &[(&Ri
         return Err(bad("--save writes one model; with --shard/--out every fit is in the shard file"));
     }
     let Some(out) = &a.out else { return Err(bad("--shard needs --out FILE (the shard file for mrlab merge)")) };
-    let shard = match a.shard.as_deref() {
-        Some(spec) => Shard::resolve(spec, &|n| std::env::var(n).ok()).map_err(anyhow::Error::from)?,
-        None => Shard::ALL,
-    };
+    let shard = super::shard_arg(a.shard.as_deref())?;
     let n = pairs.len();
     let units = shard.units(models.len() * n).map_err(anyhow::Error::from)?;
     let spec = serde_json::json!({
@@ -406,7 +403,8 @@ fn fit_sharded(a: &FitDamperArgs, models: &[ModelKind], svr: bool, pairs: &[(&Ri
         println!("shard {}/{}: {} of {} fits ({} models × {} tests) → {}", shard.index, shard.count, file.records.len(), file.units, models.len(), n, out.display());
         for r in &file.records {
             let f = |k: &str| r.row.get(k).and_then(serde_json::Value::as_f64).map_or_else(|| "-".to_owned(), |v| fmt(v, 3));
-            println!("  {:<10} {:<22} NRMSE {}", r.row["model"].as_str().unwrap_or(""), r.row["test"].as_str().unwrap_or(""), f("nrmse"));
+            let text = |k: &str| r.row.get(k).and_then(serde_json::Value::as_str).unwrap_or("");
+            println!("  {:<10} {:<22} NRMSE {}", text("model"), text("test"), f("nrmse"));
         }
     }
     Ok(())

@@ -72,15 +72,7 @@ pub fn simulate(a: FlowSimulateArgs, g: &mut Global) -> Result<(), Failure> {
     let mut d = damper_of(&a)?;
     let mut field_note = None;
     if let Some(gname) = &a.field_from {
-        let piston = if gname == "thesis-ch7" {
-            mrlab_magnetics::piston::Piston::thesis_ch7()
-        } else {
-            let p = std::path::Path::new(gname);
-            if !p.exists() {
-                return Err(bad(format!("--field-from {gname}: neither thesis-ch7 nor an existing geometry TOML")));
-            }
-            mrlab_magnetics::piston::read(p).map_err(anyhow::Error::from)?
-        };
+        let piston = super::piston_arg("--field-from", gname)?;
         if (piston.gap_m - d.geometry.gap_m).abs() > 1e-9 {
             eprintln!("warning: the geometry's gap ({} mm) differs from the damper's ({} mm)", piston.gap_m * 1e3, d.geometry.gap_m * 1e3);
         }

@@ -13,15 +13,7 @@ fn bad(msg: impl Into<String>) -> Failure {
 }
 
 pub fn solve(a: MagneticsSolveArgs, g: &mut Global) -> Result<(), Failure> {
-    let piston = if a.geometry == "thesis-ch7" {
-        Piston::thesis_ch7()
-    } else {
-        let p = std::path::Path::new(&a.geometry);
-        if !p.exists() {
-            return Err(bad(format!("--geometry {}: neither thesis-ch7 nor an existing TOML file", a.geometry)));
-        }
-        mrlab_magnetics::piston::read(p).map_err(anyhow::Error::from)?
-    };
+    let piston = super::piston_arg("--geometry", &a.geometry)?;
     for &i in &a.current {
         if !(i.is_finite() && i.abs() <= 100.0) {
             return Err(bad(format!("--current {i}: expected a finite current up to 100 A")));
@@ -104,16 +96,8 @@ const DESIGN_COLUMNS: [&str; 6] = ["turns", "coil_length_mm", "coil_depth_mm", "
 
 /// `mrlab magnetics sweep`: one solve per design row, the rows sharded by number.
 pub fn sweep(a: crate::cli::MagneticsSweepArgs, g: &mut Global) -> Result<(), Failure> {
-    use mrlab_core::shard::{Shard, ShardFile, ShardRecord};
-    let base = if a.geometry == "thesis-ch7" {
-        Piston::thesis_ch7()
-    } else {
-        let p = std::path::Path::new(&a.geometry);
-        if !p.exists() {
-            return Err(bad(format!("--geometry {}: neither thesis-ch7 nor an existing TOML file", a.geometry)));
-        }
-        mrlab_magnetics::piston::read(p).map_err(anyhow::Error::from)?
-    };
+    use mrlab_core::shard::{ShardFile, ShardRecord};
+    let base = super::piston_arg("--geometry", &a.geometry)?;
     if !(a.mesh_gap_fraction > 0.0 && a.mesh_gap_fraction <= 1.0 && a.mesh_max_mm > 0.0 && a.mesh_max_mm.is_finite()) {
         return Err(bad("--mesh-gap-fraction must lie in (0, 1] and --mesh-max-mm be positive"));
     }
@@ -166,10 +150,7 @@ pub fn sweep(a: crate::cli::MagneticsSweepArgs, g: &mut Global) -> Result<(), Fa
     if runs.is_empty() {
         return Err(bad(format!("{d}: the design has no runs")));
     }
-    let shard = match a.shard.as_deref() {
-        Some(spec) => Shard::resolve(spec, &|n| std::env::var(n).ok()).map_err(anyhow::Error::from)?,
-        None => Shard::ALL,
-    };
+    let shard = super::shard_arg(a.shard.as_deref())?;
     let units = shard.units(runs.len()).map_err(anyhow::Error::from)?;
     let design_sha = mrlab_core::sha256_file(&a.design).map_err(anyhow::Error::from)?;
     let spec = serde_json::json!({"geometry": a.geometry, "piston": format!("{base:?}"), "design": d.to_string(), "design_sha256": design_sha, "mesh_gap_fraction": a.mesh_gap_fraction, "mesh_max_mm": a.mesh_max_mm});

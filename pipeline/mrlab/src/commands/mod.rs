@@ -49,3 +49,25 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Merge(a) => merge::run(a, &mut g),
     }
 }
+
+/// A piston geometry named on the command line: `thesis-ch7` or a TOML file (`flag` names the
+/// option in the error).
+pub(crate) fn piston_arg(flag: &str, name: &str) -> Result<mrlab_magnetics::piston::Piston, Failure> {
+    if name == "thesis-ch7" {
+        return Ok(mrlab_magnetics::piston::Piston::thesis_ch7());
+    }
+    let p = std::path::Path::new(name);
+    if !p.exists() {
+        return Err(Failure::bad_input(crate::output::BadInput(format!("{flag} {name}: neither thesis-ch7 nor an existing geometry TOML file"))));
+    }
+    Ok(mrlab_magnetics::piston::read(p).map_err(anyhow::Error::from)?)
+}
+
+/// The shard a `--shard` option names (`i/n`, or `slurm` from the job-array variables), the
+/// whole sweep without one.
+pub(crate) fn shard_arg(spec: Option<&str>) -> Result<mrlab_core::Shard, Failure> {
+    match spec {
+        Some(s) => Ok(mrlab_core::Shard::resolve(s, &|n| std::env::var(n).ok()).map_err(anyhow::Error::from)?),
+        None => Ok(mrlab_core::Shard::ALL),
+    }
+}

@@ -5,7 +5,7 @@ use mrlab_core::Progress as _;
 use mrlab_vehicle::comfort::{self, Weighting};
 use mrlab_vehicle::control::{ControlParams, ControllerKind};
 use mrlab_vehicle::damper::{DamperModel, FittedDamper, PolyDamper, ViscousDamper};
-use mrlab_vehicle::montecarlo::{self, RoadModel, Shard, SweepResult, SweepSpec, Vehicle};
+use mrlab_vehicle::montecarlo::{self, RoadModel, SweepResult, SweepSpec, Vehicle};
 use mrlab_vehicle::quarter::{self, Integrator, QuarterCar, RoadInput, RunSettings, TyreContact};
 use mrlab_vehicle::road::{self, Profile, RoadClass};
 use mrlab_vehicle::three_wheeler::{self, ThreeWheeler};
@@ -260,10 +260,7 @@ fn run_sim(a: SimulateArgs, three: bool, g: &mut Global) -> Result<(), Failure> 
         if a.rrd.is_some() || a.connect.is_some() || a.spawn {
             return Err(bad("--rrd, --connect and --spawn record single runs; drop them for sweeps"));
         }
-        let shard = match a.shard.as_deref() {
-            Some(s) => Shard::resolve(s, &|n| std::env::var(n).ok()).map_err(anyhow::Error::from)?,
-            None => Shard::ALL,
-        };
+        let shard = super::shard_arg(a.shard.as_deref())?;
         let spec = sweep_spec(&a, &s, three);
         let n_jobs = spec.jobs().iter().filter(|j| shard.holds(j.index)).count();
         if n_jobs == 0 {
