@@ -26,7 +26,7 @@ CH4_INPUTS := $(wildcard datasets/thesis/table_4_*.csv) $(wildcard datasets/reco
 CH5_INPUTS := $(wildcard datasets/thesis/table_5_*.csv) $(wildcard datasets/reconstructed/rig/*.csv) datasets/rig/ME5mm3Hz.toml $(CLAIMS) \
 	$(wildcard ../shared/data/quiroz-mr-damper/preprocessed/*.txt) $(wildcard ../shared/data/quiroz-mr-damper/raw/ME5mm3Hz.txt)
 CH6_INPUTS := $(wildcard datasets/thesis/table_6_*.csv) $(wildcard datasets/params/ch6/*.toml) datasets/materials/sae1018_femm.csv \
-	datasets/peers/ch6/getdp_result.csv $(CLAIMS)
+	datasets/peers/ch6/getdp_result.csv datasets/peers/ch6/getdp_nonlinear.csv $(wildcard datasets/peers/ch6/bh/*.csv) $(CLAIMS)
 CH7_INPUTS := $(wildcard datasets/thesis/table_7_*.csv) $(wildcard datasets/params/ch7/*.toml) $(wildcard datasets/reconstructed/rig/*.csv) \
 	datasets/peers/ch7/freefem_result.csv $(CLAIMS)
 CH8_INPUTS := $(wildcard datasets/thesis/table_8_*.csv) datasets/params/ch8.toml $(CLAIMS) \

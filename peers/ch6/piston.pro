@@ -2,6 +2,9 @@
 // a circle of radius r is 2 pi psi), linear materials: the weak form over the meridian plane
 //   Int nu/r grad(psi).grad(v) dr dz = Int J v dr dz,   psi = 0 on the axis and far away.
 // Relative permeabilities: core (SAE 1018, linearised) 1000, MR fluid 5, cylinder 2000.
+// elem_order = 1: first-order nodal elements; 2: the hierarchical second-order edge functions
+// added (BF_Node_2E) on the same straight-sided mesh.
+DefineConstant[ elem_order = 1 ];
 Group {
   Core = Region[1]; Coil = Region[2]; Fluid = Region[3]; Wall = Region[4]; Air = Region[5];
   Dir = Region[10];
@@ -17,11 +20,21 @@ Function {
 Constraint { { Name Psi0; Case { { Region Dir; Value 0; } } } }
 FunctionSpace {
   { Name H1; Type Form0;
-    BasisFunction { { Name sn; NameOfCoef psin; Function BF_Node; Support Domain; Entity NodesOf[All]; } }
-    Constraint { { NameOfCoef psin; EntityType NodesOf; NameOfConstraint Psi0; } } }
+    BasisFunction {
+      { Name sn; NameOfCoef psin; Function BF_Node; Support Domain; Entity NodesOf[All]; }
+      If (elem_order == 2)
+        { Name sn2; NameOfCoef psin2; Function BF_Node_2E; Support Domain; Entity EdgesOf[All]; }
+      EndIf
+    }
+    Constraint {
+      { NameOfCoef psin; EntityType NodesOf; NameOfConstraint Psi0; }
+      If (elem_order == 2)
+        { NameOfCoef psin2; EntityType EdgesOf; NameOfConstraint Psi0; }
+      EndIf
+    } }
 }
 Jacobian { { Name Vol; Case { { Region All; Jacobian Vol; } } } }
-Integration { { Name I1; Case { { Type Gauss; Case { { GeoElement Triangle; NumberOfPoints 6; } } } } } }
+Integration { { Name I1; Case { { Type Gauss; Case { { GeoElement Triangle; NumberOfPoints 12; } } } } } }
 Formulation {
   { Name F; Type FemEquation;
     Quantity { { Name psi; Type Local; NameOfSpace H1; } }

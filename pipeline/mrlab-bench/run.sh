@@ -126,3 +126,18 @@ if doe:
     res["doe_27"] = doe
 json.dump(res, open(sys.argv[3], "w"), indent=1)
 PY
+
+echo
+echo "chapter 6 magnetostatics against GetDP (same non-linear case, same element size and order, this run)"
+if command -v getdp > /dev/null && command -v gmsh > /dev/null; then
+    "$PY" pipeline/mrlab-bench/peers/getdp_bench.py "$PWD" "$BIN" 0.4 | tee "$OUT/getdp.txt"
+    "$PY" - "$OUT/getdp.txt" "$OUT/results.json" <<'PY'
+import json, sys
+rows = [json.loads(l) for l in open(sys.argv[1]) if l.startswith("{")]
+res = json.load(open(sys.argv[2]))
+res["magnetostatics_vs_getdp"] = {"runs": [r for r in rows if r["case"] == "magnetostatics_vs_getdp"], "summary": [r for r in rows if r["case"] == "magnetostatics_equal_accuracy"]}
+json.dump(res, open(sys.argv[2], "w"), indent=1)
+PY
+else
+    echo "GetDP or Gmsh not installed (Debian: apt-get install getdp gmsh): comparison skipped"
+fi

@@ -48,4 +48,56 @@ fn bad_geometry_exits_2_and_writes_nothing() {
     let o = mrlab(&["magnetics", "solve", "--geometry", f.to_str().unwrap(), "--current", "0.2"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("coarser mesh"), "{}", String::from_utf8_lossy(&o.stderr));
+    // a cylinder layer of a micrometre: slivers beside the 5 mm air cells fail the quality bound
+    let f = t.path().join("sliver.toml");
+    std::fs::write(&f, base.replace("layers = [{ thickness_mm = 1, material = 2000 }]", "layers = [{ thickness_mm = 1, material = 2000 }, { thickness_mm = 0.001, material = \"aluminium\" }]"))
+        .unwrap();
+    assert!(std::fs::read_to_string(&f).unwrap().contains("0.001"), "the test geometry has the thin layer");
+    let o = mrlab(&["magnetics", "solve", "--geometry", f.to_str().unwrap(), "--current", "0.2", "--map", map.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains(f.to_str().unwrap()) && err.contains("mesh quality") && err.contains("aspect ratio"), "{err}");
+    assert!(!map.exists());
+}
+
+/// `mrlab magnetics bh-table` writes the dense table both codes of the GetDP comparison read:
+/// the shipped tables are exactly what the command writes from the built-in curves (so the
+/// comparison's inputs can be regenerated), a geometry naming the table by `bh_csv` solves at
+/// second order, and bad input exits 2 without writing.
+#[test]
+fn bh_tables_and_second_order_solves() {
+    let t = TempDir::new("mag-bh");
+    let root = repo_root();
+    for (mat, b_max, n, shipped) in [("sae1018", "3.0", "3000", "sae1018_dense.csv"), ("mrf132dg", "2.0", "2000", "mrf132dg_dense.csv")] {
+        let out = t.path().join(shipped);
+        let o = mrlab(&["magnetics", "bh-table", "--material", mat, "--b-max", b_max, "--points", n, "--out", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        let want = std::fs::read(root.join("datasets/peers/ch6/bh").join(shipped)).unwrap();
+        assert!(std::fs::read(&out).unwrap() == want, "{shipped} differs from what bh-table writes");
+    }
+    // a geometry naming the tables, solved with 6-node triangles
+    let geo = root.join("datasets/params/ch6/getdp_nonlinear.toml");
+    let o = mrlab(&["magnetics", "solve", "--geometry", geo.to_str().unwrap(), "--current", "0.4", "--h-mm", "0.4", "--order", "2", "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let b = j["results"][0]["gap_b_poles_t"].as_f64().unwrap();
+    // GetDP's second-order field on this case (datasets/peers/ch6/getdp_nonlinear.csv, 0.1 mm)
+    // is 0.2634 T; a 0.4 mm mesh is within 1 % of it
+    assert!((b / 0.2634 - 1.0).abs() < 0.01, "{b}");
+    // bad input: an unknown material, a table that decreases, an order that does not exist
+    let bad = t.path().join("bad.csv");
+    std::fs::write(&bad, "B_T,H_A_per_m\n0.5,100\n0.4,200\n").unwrap();
+    let out = t.path().join("x.csv");
+    for (args, needle) in [
+        (vec!["magnetics", "bh-table", "--material", "unobtainium", "--out", out.to_str().unwrap()], "sae1018, mrf132dg or a B-H table"),
+        (vec!["magnetics", "bh-table", "--material", bad.to_str().unwrap(), "--out", out.to_str().unwrap()], "bad.csv:3:1"),
+        (vec!["magnetics", "bh-table", "--material", "sae1018", "--b-max=-1", "--out", out.to_str().unwrap()], "--b-max"),
+        (vec!["magnetics", "solve", "--geometry", "thesis-ch7", "--current", "0.4", "--order", "3"], "order"),
+    ] {
+        let o = mrlab(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!out.exists(), "{args:?}: nothing written");
+    }
 }

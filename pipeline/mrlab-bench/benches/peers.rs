@@ -249,8 +249,8 @@ fn vehicle(root: &std::path::Path) {
     });
     println!("{}", serde_json::json!({"case": "flow_sweep_75x5", "median_s": med, "cases": 75, "cycles": 5, "samples_per_cycle": 400, "total_energy_j": energy}));
     // --- chapter 6: one non-linear magnetostatic solve on about 20 000 triangles (the chapter-7
-    // piston at 0.5 mm), and the full 27-point design of Table 6.5 on model 3 (the chapter's
-    // mesh rule: half the gap, at most 0.3 mm), one thread
+    // piston at 0.5 mm), and the full 27-point design of Table 6.5 on model 3 with the chapter's
+    // geometry and mesh rule as datasets/params/ch6/study.toml states them, one thread
     let piston = mrlab_magnetics::piston::Piston::thesis_ch7();
     let mut mesh = piston.default_mesh();
     mesh.h_fine_m = 0.5e-3;
@@ -262,6 +262,9 @@ fn vehicle(root: &std::path::Path) {
     });
     println!("{}", serde_json::json!({"case": "magnetostatic_solve_20k", "median_s": med, "elements": elements}));
     let m3 = mrlab_magnetics::piston::read(&root.join("datasets/params/ch6/model3.toml")).expect("model 3");
+    let study: toml::Value = toml::from_str(&std::fs::read_to_string(root.join("datasets/params/ch6/study.toml")).expect("study.toml")).expect("study.toml parses");
+    let geo = |k: &str| study.get("geometry").and_then(|g| g.get(k)).and_then(toml::Value::as_float).unwrap_or_else(|| panic!("study.toml: geometry.{k}"));
+    let (flange_m, gap_fraction, mesh_max_m) = (geo("flange_mm") * 1e-3, geo("mesh_gap_fraction"), geo("mesh_max_mm") * 1e-3);
     let t65 = std::fs::read_to_string(root.join("datasets/thesis/table_6_5_doe_magnetostatic.csv")).expect("Table 6.5");
     let runs: Vec<Vec<f64>> = t65.lines().skip(1).filter(|l| !l.starts_with('#')).map(|l| l.split(',').skip(1).take(5).map(|v| v.parse::<f64>().expect("number")).collect()).collect();
     let mut total_b = 0.0;
@@ -269,9 +272,9 @@ fn vehicle(root: &std::path::Path) {
         let mut b = 0.0;
         for r in &runs {
             // current, turns, coil height, coil width, gap (Table 6.5's column order)
-            let p = m3.with_coil(r[1], r[2] * 1e-3, r[3] * 1e-3, r[4] * 1e-3, 2e-3);
+            let p = m3.with_coil(r[1], r[2] * 1e-3, r[3] * 1e-3, r[4] * 1e-3, flange_m);
             let mut m = p.default_mesh();
-            m.h_fine_m = (p.gap_m * 0.5).min(0.3e-3);
+            m.h_fine_m = (p.gap_m * gap_fraction).min(mesh_max_m);
             b += p.field(r[0], &m, &ss).expect("solve").gap_b_poles_t;
         }
         total_b = black_box(b);

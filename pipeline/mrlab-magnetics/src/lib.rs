@@ -6,14 +6,17 @@
 //! * [`material`]: linear materials (relative permeability) and B-H curves interpolated
 //!   monotonically (Fritsch-Carlson cubic Hermite of H(B): no overshoot), extended at μ₀ beyond
 //!   the last point (saturation); the SAE 1018 curve of FEMM's library and Carlson's law for
-//!   carbonyl-iron MR fluids.
+//!   carbonyl-iron MR fluids; a user's B-H table from CSV (checked: B and H increasing, B ≥ μ₀H),
+//!   and dense tables sampled from any curve (for another FEM code).
 //! * [`mesh`]: a graded tensor-product triangulation of the (r, z) half-plane that fits every
-//!   material interface of a geometry made of rectangles (a damper piston is one).
+//!   material interface of a geometry made of rectangles (a damper piston is one), with 3-node
+//!   or 6-node triangles.
 //! * [`solve`]: the flux function ψ = r A_φ (B_r = −∂ψ/∂z / r, B_z = ∂ψ/∂r / r, the flux through a
-//!   circle is 2π ψ) on first-order triangles; the weak form ∫ ν/r ∇ψ·∇v = ∫ J v is assembled
-//!   into a banded symmetric matrix and solved by banded Cholesky; non-linear materials by
-//!   Newton's method with the consistent tangent and a line search on the magnetic energy
-//!   (convex), with a Picard fallback.
+//!   circle is 2π ψ) on first- or second-order triangles; the weak form ∫ ν/r ∇ψ·∇v = ∫ J v is
+//!   assembled into a sparse symmetric matrix and solved by faer's sparse Cholesky (AMD
+//!   ordering, symbolic factor reused by every Newton step); non-linear materials by Newton's
+//!   method with the consistent tangent and a line search on the magnetic energy (convex), with
+//!   a Picard fallback.
 //! * [`piston`]: the parametric damper geometry (core, coil window, flanges, gap, one- or
 //!   two-layer cylinder, fluid chambers, air), its TOML, and the outputs: B along the gap
 //!   centreline and its mean over the poles, gap flux, leakage, inductance and τ_y from eq. 7.2.
@@ -50,6 +53,18 @@ pub enum MagError {
         /// The OS error.
         source: std::io::Error,
     },
+}
+
+impl MagError {
+    /// The error located in `file` when it names no file of its own (a mesh or geometry rule
+    /// broken by a geometry read from that file).
+    #[must_use]
+    pub fn in_file(self, file: &str) -> Self {
+        match self {
+            MagError::Config { file: f, field, message } if f.starts_with('<') => MagError::Config { file: file.into(), field, message },
+            other => other,
+        }
+    }
 }
 
 /// Result alias.

@@ -11,6 +11,8 @@ pub struct BhCurve {
     h: Vec<f64>,
     /// dH/dB at the points
     m: Vec<f64>,
+    /// w = ∫₀^B H db at the points (exact for the interpolant)
+    w: Vec<f64>,
 }
 
 impl BhCurve {
@@ -33,6 +35,9 @@ impl BhCurve {
             if !(b[k].is_finite() && h[k].is_finite() && b[k] > b[k - 1] && h[k] > h[k - 1]) {
                 return Err(bad(format!("point {k}: B and H must both increase (B = {}, H = {})", b[k], h[k])));
             }
+            if let Some(m) = sub_vacuum(b[k], h[k]) {
+                return Err(bad(format!("point {k}: B = {} T at H = {} A/m is μ_r = {m:.4} < 1 (a ferromagnet or an MR fluid has B ≥ μ₀H)", b[k], h[k])));
+            }
         }
         // Fritsch-Carlson: secants, harmonic-mean slopes at interior points, limited
         let n = b.len();
@@ -48,7 +53,13 @@ impl BhCurve {
                 (w1 + w2) / (w1 / d[k - 1] + w2 / d[k])
             };
         }
-        Ok(Self { b, h, m })
+        let mut c = Self { b, h, m, w: Vec::new() };
+        let mut w = vec![0.0; n];
+        for k in 0..n - 1 {
+            w[k + 1] = w[k] + c.segment_energy(k, 1.0);
+        }
+        c.w = w;
+        Ok(c)
     }
 
     /// Carlson's empirical law for carbonyl-iron MR fluids,
@@ -73,6 +84,102 @@ impl BhCurve {
         Self::new(&bs, &hs, "Carlson MR fluid")
     }
 
+    /// Parses a B-H table: two comma-separated columns, B [T] then H [A/m], one point per line;
+    /// lines starting with `#` are comments and a first line that is not numeric is the header.
+    /// The origin is added when absent.
+    ///
+    /// # Errors
+    /// [`MagError::Config`] naming `name:line:column` and what was expected: a cell that is not
+    /// a number, a line without two columns, B or H not increasing, B < μ₀H (μ_r < 1).
+    pub fn parse_csv(text: &str, name: &str) -> Result<Self> {
+        let bad = |at: String, m: String| MagError::Config { file: at, field: "B-H table".into(), message: m };
+        let (mut b, mut h) = (Vec::new(), Vec::new());
+        let mut header_seen = false;
+        let mut prev: Option<(f64, f64, usize)> = None;
+        for (k, raw) in text.lines().enumerate() {
+            let line = k + 1;
+            let l = raw.trim_end_matches('\r');
+            if l.trim().is_empty() || l.trim_start().starts_with('#') {
+                continue;
+            }
+            let cells: Vec<&str> = l.split(',').collect();
+            let numeric = cells.first().is_some_and(|c| c.trim().parse::<f64>().is_ok());
+            if !numeric && !header_seen && b.is_empty() {
+                header_seen = true;
+                if cells.len() != 2 {
+                    return Err(bad(format!("{name}:{line}:1"), format!("expected a header of two columns (B [T], H [A/m]), found {} columns", cells.len())));
+                }
+                continue;
+            }
+            if cells.len() != 2 {
+                return Err(bad(format!("{name}:{line}:1"), format!("expected two columns, B [T] and H [A/m], found {}", cells.len())));
+            }
+            let mut v = [0.0; 2];
+            let mut col = 1;
+            for (c, cell) in cells.iter().enumerate() {
+                v[c] = cell
+                    .trim()
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|x| x.is_finite())
+                    .ok_or_else(|| bad(format!("{name}:{line}:{col}"), format!("expected a finite number ({}), found '{}'", if c == 0 { "B in T" } else { "H in A/m" }, cell.trim())))?;
+                col += cell.chars().count() + 1;
+            }
+            let (bv, hv) = (v[0], v[1]);
+            if bv < 0.0 || hv < 0.0 {
+                return Err(bad(format!("{name}:{line}:1"), format!("expected B ≥ 0 and H ≥ 0 (the first quadrant of the curve), found B = {bv}, H = {hv}")));
+            }
+            if let Some((pb, ph, pl)) = prev
+                && !(bv > pb && hv > ph)
+            {
+                return Err(bad(format!("{name}:{line}:1"), format!("B and H must both increase: B = {bv} T, H = {hv} A/m after B = {pb} T, H = {ph} A/m on line {pl} (a B-H curve is monotonic)")));
+            }
+            if let Some(m) = sub_vacuum(bv, hv) {
+                return Err(bad(format!("{name}:{line}:1"), format!("B = {bv} T at H = {hv} A/m is μ_r = {m:.4} < 1: not a magnetic material (a ferromagnet or an MR fluid has B ≥ μ₀H)")));
+            }
+            prev = Some((bv, hv, line));
+            b.push(bv);
+            h.push(hv);
+        }
+        if b.iter().filter(|&&x| x > 0.0).count() < 2 {
+            return Err(bad(name.into(), "expected at least two points with B > 0".into()));
+        }
+        Self::new(&b, &h, name)
+    }
+
+    /// Reads a B-H table file ([`BhCurve::parse_csv`]).
+    ///
+    /// # Errors
+    /// I/O, or as [`BhCurve::parse_csv`].
+    pub fn read_csv(path: &std::path::Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|source| MagError::Io { path: path.display().to_string(), source })?;
+        Self::parse_csv(&text, &path.display().to_string())
+    }
+
+    /// The curve sampled at `n` + 1 flux densities evenly spaced from 0 to `b_max_t`: (B [T],
+    /// H [A/m]), the dense table another code interpolates to solve with the same material.
+    pub fn sample(&self, b_max_t: f64, n: usize) -> (Vec<f64>, Vec<f64>) {
+        let n = n.max(1);
+        (0..=n)
+            .map(|k| {
+                let b = b_max_t * k as f64 / n as f64;
+                (b, self.h_and_slope(b).0)
+            })
+            .unzip()
+    }
+
+    /// A 64-bit FNV-1a digest of the points (what identifies a user's table in a sweep's spec).
+    pub fn digest(&self) -> u64 {
+        let mut x: u64 = 0xcbf2_9ce4_8422_2325;
+        for v in self.b.iter().chain(&self.h) {
+            for byte in v.to_bits().to_le_bytes() {
+                x ^= u64::from(byte);
+                x = x.wrapping_mul(0x0100_0000_01b3);
+            }
+        }
+        x
+    }
+
     /// The points (without the added origin if it was absent).
     pub fn points(&self) -> (&[f64], &[f64]) {
         (&self.b, &self.h)
@@ -95,25 +202,24 @@ impl BhCurve {
         (h, dh.max(1e-12))
     }
 
-    /// w(B) = ∫₀^B H db, exact for the Hermite interpolant (and the saturated line beyond).
+    /// ∫ H db over the first fraction `t` of segment k of the Hermite interpolant.
+    fn segment_energy(&self, k: usize, t: f64) -> f64 {
+        let dx = self.b[k + 1] - self.b[k];
+        let (p00, p10, p01, p11) = (t.powi(4) / 2.0 - t.powi(3) + t, t.powi(4) / 4.0 - 2.0 * t.powi(3) / 3.0 + t * t / 2.0, -t.powi(4) / 2.0 + t.powi(3), t.powi(4) / 4.0 - t.powi(3) / 3.0);
+        dx * (p00 * self.h[k] + p10 * dx * self.m[k] + p01 * self.h[k + 1] + p11 * dx * self.m[k + 1])
+    }
+
+    /// w(B) = ∫₀^B H db, exact for the Hermite interpolant (and the saturated line beyond):
+    /// the sums at the points are kept, so one evaluation is a binary search and one segment.
     pub fn energy_density(&self, b_t: f64) -> f64 {
         let b = b_t.abs();
         let n = self.b.len();
-        let seg = |k: usize, t: f64| {
-            let dx = self.b[k + 1] - self.b[k];
-            let (p00, p10, p01, p11) = (t.powi(4) / 2.0 - t.powi(3) + t, t.powi(4) / 4.0 - 2.0 * t.powi(3) / 3.0 + t * t / 2.0, -t.powi(4) / 2.0 + t.powi(3), t.powi(4) / 4.0 - t.powi(3) / 3.0);
-            dx * (p00 * self.h[k] + p10 * dx * self.m[k] + p01 * self.h[k + 1] + p11 * dx * self.m[k + 1])
-        };
-        let mut w = 0.0;
-        for k in 0..n - 1 {
-            if b >= self.b[k + 1] {
-                w += seg(k, 1.0);
-            } else {
-                return w + seg(k, (b - self.b[k]) / (self.b[k + 1] - self.b[k]));
-            }
+        if b >= self.b[n - 1] {
+            let db = b - self.b[n - 1];
+            return self.w[n - 1] + self.h[n - 1] * db + db * db / (2.0 * MU0);
         }
-        let db = b - self.b[n - 1];
-        w + self.h[n - 1] * db + db * db / (2.0 * MU0)
+        let k = self.b.partition_point(|&x| x <= b).clamp(1, n - 1) - 1;
+        self.w[k] + self.segment_energy(k, (b - self.b[k]) / (self.b[k + 1] - self.b[k]))
     }
 
     /// B(H) by inverting H(B) (bisection on the monotone curve).
@@ -129,6 +235,11 @@ impl BhCurve {
         }
         0.5 * (lo + hi) * h_a_m.signum()
     }
+}
+
+/// μ_r = B/(μ₀H) when it is below 1 (beyond a relative 1e-9 for rounding), else None.
+fn sub_vacuum(b: f64, h: f64) -> Option<f64> {
+    (h > 0.0 && b < MU0 * h * (1.0 - 1e-9)).then(|| b / (MU0 * h))
 }
 
 /// A material of the model.

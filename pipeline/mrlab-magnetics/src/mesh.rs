@@ -2,12 +2,21 @@
 //!
 //! Every edge of every rectangle becomes a grid line, so no element straddles two materials;
 //! inside the fine box the spacing is at most `h_fine`, outside it grows geometrically (ratio
-//! 1.3) up to `h_coarse`. Each grid cell is split into two triangles.
+//! 1.3) up to `h_coarse`. Each grid cell is split into two triangles. Second-order elements add
+//! a node at the middle of every edge: on this grid the edge midpoints are exactly the points of
+//! the grid with every cell halved (a cell's diagonal has its midpoint at the cell centre), so
+//! the nodes of either order are the points of a tensor grid, numbered the same way.
 
 use crate::{MagError, Result};
 
 /// The largest mesh [`Mesh::build`] accepts, in nodes.
 pub const MAX_NODES: usize = 1_500_000;
+
+/// The largest cell aspect ratio [`Mesh::build`] accepts (a cell's triangles then have a
+/// smallest angle of atan(1/1000) ≈ 0.06°). The graded meshes of a damper reach about 100
+/// (fine radial lines beside 5 mm axial cells in the chambers); a sliver beyond this bound comes
+/// from two interfaces almost on top of each other, e.g. a cylinder layer of a micrometre.
+pub const MAX_ASPECT: f64 = 1000.0;
 
 /// An axis-aligned rectangle of one region, in m.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -39,6 +48,8 @@ pub struct MeshSettings {
     pub h_coarse_m: f64,
     /// The fine box: r ≤ r_max, z_min ≤ z ≤ z_max [m].
     pub fine_box: (f64, f64, f64),
+    /// Element order: 1 (linear, 3-node triangles) or 2 (quadratic, 6-node triangles).
+    pub order: usize,
 }
 
 /// The mesh.
@@ -48,12 +59,30 @@ pub struct Mesh {
     pub r: Vec<f64>,
     /// Grid lines in z (ascending).
     pub z: Vec<f64>,
-    /// Triangles (node indices).
+    /// Triangles (node indices of the three vertices, counter-clockwise or not).
     pub tris: Vec<[usize; 3]>,
+    /// Second order: node indices of the midpoints of edges (0,1), (1,2), (2,0) of each
+    /// triangle; empty for first order.
+    pub mids: Vec<[usize; 3]>,
     /// Region of each triangle.
     pub region: Vec<usize>,
+    /// Element order (1 or 2).
+    pub order: usize,
+    /// Node grid lines (the vertex lines for first order; with every interval halved for second).
+    node_r: Vec<f64>,
+    node_z: Vec<f64>,
     /// Node numbering: true when r is the fast index (node = j·n_r + i).
     r_fast: bool,
+}
+
+fn halved(x: &[f64]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(2 * x.len());
+    for w in x.windows(2) {
+        out.push(w[0]);
+        out.push(0.5 * (w[0] + w[1]));
+    }
+    out.extend(x.last());
+    out
 }
 
 fn lines(breaks: &[f64], h_fine: f64, h_coarse: f64, fine: (f64, f64)) -> Vec<f64> {
@@ -107,6 +136,9 @@ impl Mesh {
     /// # Errors
     /// A degenerate domain or spacing.
     pub fn build(r_max: f64, z_min: f64, z_max: f64, rects: &[Rect], s: &MeshSettings) -> Result<Mesh> {
+        if !(s.order == 1 || s.order == 2) {
+            return Err(MagError::Config { file: "<mesh>".into(), field: "order".into(), message: format!("expected element order 1 or 2, found {}", s.order) });
+        }
         if !(r_max > 0.0 && z_max > z_min && s.h_fine_m > 0.0 && s.h_coarse_m >= s.h_fine_m) {
             return Err(MagError::Solve(format!("degenerate mesh request: r ≤ {r_max} m, z {z_min}..{z_max} m, spacing {} / {} m", s.h_fine_m, s.h_coarse_m)));
         }
@@ -130,9 +162,10 @@ impl Mesh {
         dedup(&mut rb);
         dedup(&mut zb);
         // refuse meshes beyond what a workstation solves in reasonable time and memory (the
-        // banded factor holds n × (bandwidth + 1) values)
-        let est_r = s.fine_box.0 / s.h_fine_m + rb.len() as f64 + 60.0;
-        let est_z = (s.fine_box.2 - s.fine_box.1) / s.h_fine_m + zb.len() as f64 + 60.0;
+        // sparse factor of a 2-D problem grows like n log n)
+        let k = s.order as f64;
+        let est_r = k * (s.fine_box.0 / s.h_fine_m + rb.len() as f64 + 60.0);
+        let est_z = k * ((s.fine_box.2 - s.fine_box.1) / s.h_fine_m + zb.len() as f64 + 60.0);
         if est_r * est_z > MAX_NODES as f64 {
             return Err(MagError::Config {
                 file: "<mesh>".into(),
@@ -148,9 +181,40 @@ impl Mesh {
         let r = lines(&rb, s.h_fine_m, s.h_coarse_m, (0.0, s.fine_box.0));
         let z = lines(&zb, s.h_fine_m, s.h_coarse_m, (s.fine_box.1, s.fine_box.2));
         let (nr, nz) = (r.len(), z.len());
-        let r_fast = nr <= nz;
-        let id = |i: usize, j: usize| if r_fast { j * nr + i } else { i * nz + j };
+        // quality: on a tensor grid every radial spacing meets every axial one
+        let spacing = |x: &[f64]| {
+            x.windows(2).map(|w| (w[1] - w[0], w[0])).fold((f64::INFINITY, 0.0, f64::NEG_INFINITY, 0.0), |a, (d, at)| {
+                let lo = if d < a.0 { (d, at) } else { (a.0, a.1) };
+                let hi = if d > a.2 { (d, at) } else { (a.2, a.3) };
+                (lo.0, lo.1, hi.0, hi.1)
+            })
+        };
+        let (dr_min, r_at, dr_max, _) = spacing(&r);
+        let (dz_min, z_at, dz_max, _) = spacing(&z);
+        let aspect = (dr_max / dz_min).max(dz_max / dr_min);
+        if !(aspect <= MAX_ASPECT) {
+            let (thin, at, long) = if dz_max / dr_min >= dr_max / dz_min { (dr_min, format!("r = {:.4} mm", r_at * 1e3), dz_max) } else { (dz_min, format!("z = {:.4} mm", z_at * 1e3), dr_max) };
+            return Err(MagError::Config {
+                file: "<mesh>".into(),
+                field: "mesh quality".into(),
+                message: format!(
+                    "cells {:.4} mm thin (at {at}) beside cells {:.3} mm long give an aspect ratio of {aspect:.0} (at most {MAX_ASPECT:.0}): two material interfaces {:.4} mm apart; thicken that layer or merge it",
+                    thin * 1e3,
+                    long * 1e3,
+                    thin * 1e3
+                ),
+            });
+        }
+        let (node_r, node_z) = if s.order == 2 { (halved(&r), halved(&z)) } else { (r.clone(), z.clone()) };
+        let (nnr, nnz) = (node_r.len(), node_z.len());
+        let r_fast = nnr <= nnz;
+        let k = s.order;
+        // node of grid point (i, j) of the node grid
+        let nid = |i: usize, j: usize| if r_fast { j * nnr + i } else { i * nnz + j };
+        // vertex (i, j) of the element grid
+        let id = |i: usize, j: usize| nid(k * i, k * j);
         let mut tris = Vec::with_capacity(2 * (nr - 1) * (nz - 1));
+        let mut mids = Vec::with_capacity(if k == 2 { tris.capacity() } else { 0 });
         let mut region = Vec::with_capacity(tris.capacity());
         for j in 0..nz - 1 {
             for i in 0..nr - 1 {
@@ -166,32 +230,51 @@ impl Mesh {
                     tris.push([a, b, d]);
                     tris.push([b, c, d]);
                 }
+                if k == 2 {
+                    // midpoints on the halved grid: bottom, right, top, left edges, centre
+                    let (i2, j2) = (2 * i, 2 * j);
+                    let (bot, right, top, left, ctr) = (nid(i2 + 1, j2), nid(i2 + 2, j2 + 1), nid(i2 + 1, j2 + 2), nid(i2, j2 + 1), nid(i2 + 1, j2 + 1));
+                    if (i + j) % 2 == 0 {
+                        mids.push([bot, right, ctr]); // a-b, b-c, c-a
+                        mids.push([ctr, top, left]); // a-c, c-d, d-a
+                    } else {
+                        mids.push([bot, ctr, left]); // a-b, b-d, d-a
+                        mids.push([right, top, ctr]); // b-c, c-d, d-b
+                    }
+                }
                 region.push(reg);
                 region.push(reg);
             }
         }
-        Ok(Mesh { r, z, tris, region, r_fast })
+        Ok(Mesh { r, z, tris, mids, region, order: k, node_r, node_z, r_fast })
     }
 
-    /// Number of nodes.
+    /// Number of nodes (vertices, and edge midpoints for second order).
     pub fn nodes(&self) -> usize {
-        self.r.len() * self.z.len()
+        self.node_r.len() * self.node_z.len()
     }
 
-    /// Node index of grid point (i along r, j along z).
+    /// Node index of the vertex at grid point (i along r, j along z).
     pub fn node(&self, i: usize, j: usize) -> usize {
-        if self.r_fast { j * self.r.len() + i } else { i * self.z.len() + j }
+        let (i, j) = (self.order * i, self.order * j);
+        if self.r_fast { j * self.node_r.len() + i } else { i * self.node_z.len() + j }
     }
 
     /// (r, z) of a node.
     pub fn coords(&self, n: usize) -> (f64, f64) {
-        let (i, j) = if self.r_fast { (n % self.r.len(), n / self.r.len()) } else { (n / self.z.len(), n % self.z.len()) };
-        (self.r[i], self.z[j])
+        let (nr, nz) = (self.node_r.len(), self.node_z.len());
+        let (i, j) = if self.r_fast { (n % nr, n / nr) } else { (n / nz, n % nz) };
+        (self.node_r[i], self.node_z[j])
     }
 
-    /// The matrix half-bandwidth of this numbering.
-    pub fn bandwidth(&self) -> usize {
-        (if self.r_fast { self.r.len() } else { self.z.len() }) + 1
+    /// The nodes of element `e`: 3 vertices, then (second order) the midpoints of edges (0,1),
+    /// (1,2), (2,0).
+    pub fn element_nodes(&self, e: usize) -> Vec<usize> {
+        let mut v = self.tris[e].to_vec();
+        if self.order == 2 {
+            v.extend(self.mids[e]);
+        }
+        v
     }
 
     /// True for nodes on the domain boundary other than the axis: (outer radius, bottom, top).

@@ -13,14 +13,33 @@ use crate::mesh::{Mesh, MeshSettings, Rect};
 use crate::solve::{Ends, Problem, Solution, SolveSettings};
 use crate::{MU0, MagError, Result};
 
-/// A material by name: `sae1018`, `mrf132dg`, `air`/`aluminium`/`copper`/`stainless`, or
-/// a relative permeability.
+/// A material by name: `sae1018`, `mrf132dg`, `air`/`aluminium`/`copper`/`stainless`, a
+/// relative permeability, or a user's B-H table.
 #[derive(Debug, Clone, PartialEq)]
 pub enum MaterialSpec {
     /// By name.
     Named(String),
     /// Constant μ_r.
     RelativePermeability(f64),
+    /// A B-H table read from CSV (`{ bh_csv = "file.csv" }`, the path relative to the geometry
+    /// file).
+    Table(std::sync::Arc<TableMaterial>),
+}
+
+/// A B-H curve read from a user's table.
+#[derive(Clone, PartialEq)]
+pub struct TableMaterial {
+    /// The file as named in the geometry.
+    pub source: String,
+    /// The curve.
+    pub curve: BhCurve,
+}
+
+impl std::fmt::Debug for TableMaterial {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        // the points' digest, not the points: a sweep's spec names the table compactly
+        write!(f, "TableMaterial({:?}, {} points, fnv1a {:016x})", self.source, self.curve.points().0.len(), self.curve.digest())
+    }
 }
 
 /// The piston geometry in SI.
@@ -99,10 +118,11 @@ fn material(spec: &MaterialSpec, field: &str) -> Result<Material> {
                 Err(MagError::Config { file: "<geometry>".into(), field: field.into(), message: format!("expected a relative permeability ≥ 1, found {m}") })
             }
         }
+        MaterialSpec::Table(t) => Ok(Material::Nonlinear(t.curve.clone())),
         MaterialSpec::Named(n) => match n.as_str() {
             "air" | "aluminium" | "aluminum" | "copper" | "stainless" => Ok(Material::VACUUM),
             "sae1018" => Ok(Material::Nonlinear(sae1018()?)),
-            "mrf132dg" => Ok(Material::Nonlinear(BhCurve::carlson(0.32, 2.0e6, 60)?)),
+            "mrf132dg" => Ok(Material::Nonlinear(mrf132dg()?)),
             other => Err(MagError::Config {
                 file: "<geometry>".into(),
                 field: field.into(),
@@ -128,6 +148,15 @@ pub fn sae1018() -> Result<BhCurve> {
         }
     }
     BhCurve::new(&b, &h, "datasets/materials/sae1018_femm.csv")
+}
+
+/// MRF-132DG: Carlson's law at 32 % iron by volume ([`BhCurve::carlson`]), tabulated at 60
+/// fields up to 2 MA/m.
+///
+/// # Errors
+/// Never for the built-in law.
+pub fn mrf132dg() -> Result<BhCurve> {
+    BhCurve::carlson(0.32, 2.0e6, 60)
 }
 
 impl Piston {
@@ -190,7 +219,9 @@ impl Piston {
         let rb = rp + g;
         let ro = self.outer_radius_m();
         let zc = lp / 2.0 + self.chamber_length_m;
-        let mut rects = vec![Rect { r0: 0.0, r1: rb, z0: -zc, z1: zc, region: FLUID }];
+        // the gap's centreline r = rp + g/2 is a mesh line (a fluid rectangle over the inner
+        // half of the gap adds it), so the gap field is read along element edges
+        let mut rects = vec![Rect { r0: 0.0, r1: rb, z0: -zc, z1: zc, region: FLUID }, Rect { r0: rp, r1: rp + g / 2.0, z0: -zc, z1: zc, region: FLUID }];
         let mut r = rb;
         for (k, (t, _)) in self.cylinder.iter().enumerate() {
             rects.push(Rect { r0: r, r1: r + t, z0: -zc, z1: zc, region: WALL0 + k });
@@ -219,9 +250,9 @@ impl Piston {
 
     /// Default mesh: at most gap/5 in the device (at least 5 elements across the gap, at most
     /// 0.4 mm), growing to 5 mm in the air. On the thesis piston the mean gap field at 0.4 A
-    /// changes by 0.1 % from this mesh to one twice as fine.
+    /// changes by 0.02 % from this mesh to one twice as fine.
     pub fn default_mesh(&self) -> MeshSettings {
-        MeshSettings { h_fine_m: (self.gap_m / 5.0).min(0.4e-3), h_coarse_m: 5e-3, fine_box: (0.0, 0.0, 0.0) }
+        MeshSettings { h_fine_m: (self.gap_m / 5.0).min(0.4e-3), h_coarse_m: 5e-3, fine_box: (0.0, 0.0, 0.0), order: 1 }
     }
 
     /// Solves at a current and reads the field.
@@ -282,25 +313,38 @@ impl Piston {
         let m = &p.mesh;
         let (rp, lp, lc) = (self.piston_radius_m, self.piston_length_m, self.coil_length_m);
         let r_mid = rp + self.gap_m / 2.0;
-        // |B| on the gap centreline per z row: the mean of the cells on either side of r_mid when
-        // r_mid is a grid line (the default meshes put one there), else of the cell holding it
+        // |B| on the gap centreline per z row. When r_mid is a grid line (Piston::problem puts
+        // one there) the finite-element field is integrated along it: on each side the triangle
+        // whose edge lies on the line, |B| at three Gauss points of the edge (exact for first
+        // order, where B is constant per element), the two sides averaged (B_z jumps across the
+        // line where the permeability would; B_r, the gap's field, is continuous). Otherwise the
+        // mean of the cell holding r_mid.
         let k = m.r.partition_point(|&x| x < r_mid - 1e-12);
-        let on_line = k < m.r.len() && (m.r[k] - r_mid).abs() < 1e-12;
-        let cols: Vec<usize> = if on_line { vec![k - 1, k] } else { vec![k.saturating_sub(1)] };
+        let on_line = k > 0 && k < m.r.len() && (m.r[k] - r_mid).abs() < 1e-12;
+        let nr1 = m.r.len() - 1;
+        let gauss = [(0.5 - 0.5 * (0.6f64).sqrt(), 5.0 / 18.0), (0.5, 8.0 / 18.0), (0.5 + 0.5 * (0.6f64).sqrt(), 5.0 / 18.0)];
+        let babs = |e: usize, l: [f64; 3]| {
+            let (br, bz) = p.field_at(&sol.psi, e, l);
+            (br * br + bz * bz).sqrt()
+        };
         let mut profile = Vec::new();
         for j in 0..m.z.len() - 1 {
             let zc = 0.5 * (m.z[j] + m.z[j + 1]);
             if zc.abs() > lp / 2.0 {
                 continue;
             }
-            let b = cols
-                .iter()
-                .map(|&i| {
-                    let cell = j * (m.r.len() - 1) + i;
-                    0.5 * (sol.b_abs(2 * cell) + sol.b_abs(2 * cell + 1))
-                })
-                .sum::<f64>()
-                / cols.len() as f64;
+            let b = if on_line {
+                // left cell (line = its right edge) and right cell (line = its left edge); the
+                // diagonal alternates with (i + j) as in Mesh::build
+                let (il, ir) = (k - 1, k);
+                let (cl, cr) = (j * nr1 + il, j * nr1 + ir);
+                let left = |s: f64| if (il + j) % 2 == 0 { babs(2 * cl, [0.0, 1.0 - s, s]) } else { babs(2 * cl + 1, [1.0 - s, s, 0.0]) };
+                let right = |s: f64| if (ir + j) % 2 == 0 { babs(2 * cr + 1, [1.0 - s, 0.0, s]) } else { babs(2 * cr, [1.0 - s, 0.0, s]) };
+                gauss.iter().map(|&(s, w)| w * 0.5 * (left(s) + right(s))).sum::<f64>()
+            } else {
+                let cell = j * nr1 + k.saturating_sub(1);
+                0.5 * (sol.b_abs(2 * cell) + sol.b_abs(2 * cell + 1))
+            };
             profile.push((zc, b, m.z[j + 1] - m.z[j]));
         }
         let mean = |pred: &dyn Fn(f64) -> bool| {
@@ -403,11 +447,28 @@ struct RawMaterials {
 }
 
 fn spec(v: &toml::Value, file: &str, field: &str) -> Result<MaterialSpec> {
+    let expected = "expected a material name, a relative permeability or { bh_csv = \"table.csv\" }";
     match v {
         toml::Value::String(s) => Ok(MaterialSpec::Named(s.clone())),
         toml::Value::Float(f) => Ok(MaterialSpec::RelativePermeability(*f)),
         toml::Value::Integer(i) => Ok(MaterialSpec::RelativePermeability(*i as f64)),
-        _ => Err(MagError::Config { file: file.into(), field: field.into(), message: "expected a material name or a relative permeability".into() }),
+        toml::Value::Table(t) => {
+            let bad = |m: String| MagError::Config { file: file.into(), field: format!("{field}.bh_csv"), message: m };
+            if let Some(k) = t.keys().find(|k| k.as_str() != "bh_csv") {
+                return Err(MagError::Config { file: file.into(), field: format!("{field}.{k}"), message: format!("unknown key: {expected}") });
+            }
+            let name = t.get("bh_csv").and_then(toml::Value::as_str).ok_or_else(|| bad("expected a file name (a CSV of B [T], H [A/m])".into()))?;
+            // relative to the geometry file's folder
+            let path = std::path::Path::new(file).parent().map_or_else(|| std::path::PathBuf::from(name), |d| d.join(name));
+            let curve = BhCurve::read_csv(&path).map_err(|e| match e {
+                MagError::Io { path, source } => bad(format!("cannot read {path}: {source}")),
+                // the table's own location (file:line:column), the geometry's field
+                MagError::Config { file: at, message, .. } => MagError::Config { file: at, field: format!("{field}.bh_csv"), message },
+                other => other,
+            })?;
+            Ok(MaterialSpec::Table(std::sync::Arc::new(TableMaterial { source: name.to_owned(), curve })))
+        }
+        _ => Err(MagError::Config { file: file.into(), field: field.into(), message: expected.into() }),
     }
 }
 
@@ -434,7 +495,7 @@ pub fn read(path: &std::path::Path) -> Result<Piston> {
 /// chamber_length_mm = 30
 /// layers = [{ thickness_mm = 1, material = 2000 }]     # or "sae1018", "aluminium", ...
 /// [materials]
-/// piston = "sae1018"
+/// piston = "sae1018"                    # or { bh_csv = "steel.csv" }: B [T], H [A/m]
 /// fluid = "mrf132dg"
 /// ```
 ///

@@ -3,10 +3,13 @@
 //! B_r = −(1/r) ∂ψ/∂z, B_z = (1/r) ∂ψ/∂r; the flux through the circle of radius r at height z is
 //! 2π ψ(r, z). The energy functional Π(ψ) = ∫ w(|B|) r dA − ∫ J ψ dA (w(B) = ∫₀^B H db; the
 //! common factor 2π dropped) is convex for monotone B-H curves; its stationarity is the weak
-//! form ∫ ν/r ∇ψ·∇v dA = ∫ J v dA. First-order triangles, the 1/r weight at the element
-//! centroid; ψ = 0 on the axis and on the outer boundary (or a natural condition at the two
-//! ends, for the test problems). Newton's method with the consistent tangent and backtracking
-//! on Π; Picard (frozen reluctivity) when Newton stalls.
+//! form ∫ ν/r ∇ψ·∇v dA = ∫ J v dA. First-order triangles with the 1/r weight at the element
+//! centroid, or second-order (6-node) triangles with a degree-4 quadrature (ν taken at every
+//! quadrature point); ψ = 0 on the axis and on the outer boundary (or a natural condition at the
+//! two ends, for the test problems). Newton's method with the consistent tangent and
+//! backtracking on Π; Picard (frozen reluctivity) when Newton stalls. The linear systems are
+//! solved by faer's sparse Cholesky factorisation (fill-reducing AMD ordering, supernodal),
+//! its symbolic part computed once per mesh.
 
 use crate::material::Material;
 use crate::mesh::Mesh;
@@ -67,10 +70,48 @@ pub struct Solution {
 struct Geo {
     area: f64,
     rc: f64,
+    /// gradients of the barycentric coordinates
     grad: [(f64, f64); 3],
+    /// radius of each quadrature point
+    rq: Vec<f64>,
 }
 
-fn geometry(mesh: &Mesh) -> Vec<Geo> {
+/// The quadrature of one element order: barycentric points and weights (summing to 1).
+struct Rule {
+    points: Vec<[f64; 3]>,
+    weights: Vec<f64>,
+}
+
+fn rule(order: usize) -> Rule {
+    if order == 1 {
+        // the centroid (∇φ is constant; the 1/r weight taken at the centroid)
+        return Rule { points: vec![[1.0 / 3.0; 3]], weights: vec![1.0] };
+    }
+    // Dunavant's 6-point rule, exact for polynomials of degree 4 (∇φ·∇φ of quadratic
+    // elements is of degree 2, and the 1/r weight is smooth inside an element)
+    let (a1, b1, w1) = (0.445_948_490_915_965, 0.108_103_018_168_070, 0.223_381_589_678_011);
+    let (a2, b2, w2) = (0.091_576_213_509_771, 0.816_847_572_980_459, 0.109_951_743_655_322);
+    Rule { points: vec![[a1, a1, b1], [a1, b1, a1], [b1, a1, a1], [a2, a2, b2], [a2, b2, a2], [b2, a2, a2]], weights: vec![w1, w1, w1, w2, w2, w2] }
+}
+
+/// Gradients of the element's shape functions at barycentric point `l`, given the gradients
+/// `g` of the barycentric coordinates: first order φ_i = L_i; second order φ_i = L_i (2 L_i −
+/// 1) at the vertices and φ = 4 L_i L_j at the midpoints of edges (0,1), (1,2), (2,0).
+fn shape_grads(order: usize, l: &[f64; 3], g: &[(f64, f64); 3], out: &mut [(f64, f64)]) {
+    if order == 1 {
+        out[..3].copy_from_slice(g);
+        return;
+    }
+    for i in 0..3 {
+        let c = 4.0 * l[i] - 1.0;
+        out[i] = (c * g[i].0, c * g[i].1);
+    }
+    for (k, (i, j)) in [(0, 1), (1, 2), (2, 0)].into_iter().enumerate() {
+        out[3 + k] = (4.0 * (l[i] * g[j].0 + l[j] * g[i].0), 4.0 * (l[i] * g[j].1 + l[j] * g[i].1));
+    }
+}
+
+fn geometry(mesh: &Mesh, rule: &Rule) -> Vec<Geo> {
     mesh.tris
         .iter()
         .map(|t| {
@@ -81,66 +122,37 @@ fn geometry(mesh: &Mesh) -> Vec<Geo> {
                 let (j, l) = ((k + 1) % 3, (k + 2) % 3);
                 grad[k] = ((p[j].1 - p[l].1) / area2, (p[l].0 - p[j].0) / area2);
             }
-            Geo { area: 0.5 * area2.abs(), rc: (p[0].0 + p[1].0 + p[2].0) / 3.0, grad }
+            let rq = rule.points.iter().map(|l| l[0] * p[0].0 + l[1] * p[1].0 + l[2] * p[2].0).collect();
+            Geo { area: 0.5 * area2.abs(), rc: (p[0].0 + p[1].0 + p[2].0) / 3.0, grad, rq }
         })
         .collect()
 }
 
-/// Banded symmetric positive definite matrix (lower band).
-struct Band {
-    n: usize,
-    bw: usize,
-    a: Vec<f64>,
+/// The stiffness matrix's sparsity, fixed for a mesh: the (row ≥ column) entries of every
+/// element in element order, the symbolic Cholesky factor (fill-reducing ordering) computed once
+/// and reused by every Newton step.
+struct Pattern {
+    symbolic: faer::sparse::SymbolicSparseColMat<usize>,
+    argsort: faer::sparse::Argsort<usize>,
+    llt: faer::sparse::linalg::solvers::SymbolicLlt<usize>,
 }
 
-impl Band {
-    fn new(n: usize, bw: usize) -> Self {
-        Self { n, bw, a: vec![0.0; n * (bw + 1)] }
+impl Pattern {
+    fn new(n: usize, pairs: &[faer::sparse::Pair<usize, usize>]) -> Result<Self> {
+        let (symbolic, argsort) = faer::sparse::SymbolicSparseColMat::try_new_from_indices(n, n, pairs).map_err(|e| MagError::Solve(format!("sparse pattern: {e:?}")))?;
+        let llt = faer::sparse::linalg::solvers::SymbolicLlt::try_new(symbolic.as_ref(), faer::Side::Lower).map_err(|e| MagError::Solve(format!("symbolic Cholesky: {e:?}")))?;
+        Ok(Self { symbolic, argsort, llt })
     }
-    fn add(&mut self, i: usize, j: usize, v: f64) {
-        let (i, j) = if i >= j { (i, j) } else { (j, i) };
-        debug_assert!(i - j <= self.bw);
-        self.a[i * (self.bw + 1) + (i - j)] += v;
-    }
-    /// In-place Cholesky, then solves for `b`.
-    fn solve(mut self, b: &mut [f64]) -> Result<()> {
-        let (n, w) = (self.n, self.bw);
-        let at = |i: usize, k: usize| i * (w + 1) + k; // element (i, i − k)
-        for j in 0..n {
-            let lo = j.saturating_sub(w);
-            let mut s = self.a[at(j, 0)];
-            for k in lo..j {
-                let l = self.a[at(j, j - k)];
-                s -= l * l;
-            }
-            if !(s > 0.0) {
-                return Err(MagError::Solve(format!("matrix not positive definite at row {j}")));
-            }
-            let d = s.sqrt();
-            self.a[at(j, 0)] = d;
-            for i in j + 1..(j + w + 1).min(n) {
-                let lo2 = i.saturating_sub(w).max(lo);
-                let mut s = self.a[at(i, i - j)];
-                for k in lo2..j {
-                    s -= self.a[at(i, i - k)] * self.a[at(j, j - k)];
-                }
-                self.a[at(i, i - j)] = s / d;
-            }
-        }
-        for i in 0..n {
-            let mut s = b[i];
-            for k in i.saturating_sub(w)..i {
-                s -= self.a[at(i, i - k)] * b[k];
-            }
-            b[i] = s / self.a[at(i, 0)];
-        }
-        for i in (0..n).rev() {
-            let mut s = b[i];
-            for k in i + 1..(i + w + 1).min(n) {
-                s -= self.a[at(k, k - i)] * b[k];
-            }
-            b[i] = s / self.a[at(i, 0)];
-        }
+
+    /// Factors the matrix with these values (in the order of the pairs) and solves for `b`.
+    fn solve(&self, values: &[f64], b: &mut [f64]) -> Result<()> {
+        use faer::linalg::solvers::SolveCore;
+        let a = faer::sparse::SparseColMat::new_from_argsort(self.symbolic.clone(), &self.argsort, values).map_err(|e| MagError::Solve(format!("sparse matrix: {e:?}")))?;
+        let llt =
+            faer::sparse::linalg::solvers::Llt::try_new_with_symbolic(self.llt.clone(), a.as_ref(), faer::Side::Lower).map_err(|e| MagError::Solve(format!("matrix not positive definite ({e:?})")))?;
+        let n = b.len();
+        let mut rhs = faer::MatMut::from_column_major_slice_mut(b, n, 1);
+        llt.solve_in_place_with_conj(faer::Conj::No, rhs.as_mut());
         Ok(())
     }
 }
@@ -189,10 +201,13 @@ impl Problem {
     pub fn solve_from(&self, s: &SolveSettings, initial: Option<&[f64]>) -> Result<Solution> {
         self.check()?;
         let mesh = &self.mesh;
-        let geo = geometry(mesh);
+        let order = mesh.order;
+        let nl = if order == 2 { 6 } else { 3 };
+        let q = rule(order);
+        let geo = geometry(mesh, &q);
         let fixed = self.fixed();
         let nn = mesh.nodes();
-        // free-node numbering keeps the node order (bandwidth unchanged)
+        let ne = mesh.tris.len();
         let mut map = vec![usize::MAX; nn];
         let mut nf = 0;
         for n in 0..nn {
@@ -201,14 +216,37 @@ impl Problem {
                 nf += 1;
             }
         }
-        let bw = mesh.bandwidth();
+        let nodes: Vec<[usize; 6]> = (0..ne)
+            .map(|e| {
+                let mut v = [usize::MAX; 6];
+                v[..3].copy_from_slice(&mesh.tris[e]);
+                if order == 2 {
+                    v[3..].copy_from_slice(&mesh.mids[e]);
+                }
+                v
+            })
+            .collect();
+        // shape-function gradients at every quadrature point of every element
+        let nq = q.weights.len();
+        let mut sg = vec![(0.0, 0.0); ne * nq * nl];
+        for e in 0..ne {
+            for (k, l) in q.points.iter().enumerate() {
+                let o = (e * nq + k) * nl;
+                shape_grads(order, l, &geo[e].grad, &mut sg[o..o + nl]);
+            }
+        }
+        let sgrad = |e: usize, k: usize| &sg[(e * nq + k) * nl..(e * nq + k + 1) * nl];
+        // source ∫ J φ_a dA: first order area/3 per vertex; second order 0 at the vertices and
+        // area/3 at the midpoints
+        let load = |a: usize| if order == 2 { if a < 3 { 0.0 } else { 1.0 / 3.0 } } else { 1.0 / 3.0 };
         let mut f = vec![0.0; nf];
-        for (e, t) in mesh.tris.iter().enumerate() {
+        for e in 0..ne {
             let j = self.current_density_a_m2[mesh.region[e]];
             if j != 0.0 {
-                for &n in t {
+                for a in 0..nl {
+                    let n = nodes[e][a];
                     if map[n] != usize::MAX {
-                        f[map[n]] += j * geo[e].area / 3.0;
+                        f[map[n]] += j * geo[e].area * load(a);
                     }
                 }
             }
@@ -226,62 +264,94 @@ impl Problem {
                 }
             }
         }
-        let grad_of = |psi: &[f64], e: usize| {
-            let t = &mesh.tris[e];
-            let g = &geo[e].grad;
-            (0..3).fold((0.0, 0.0), |acc, k| (acc.0 + psi[t[k]] * g[k].0, acc.1 + psi[t[k]] * g[k].1))
+        // the matrix pattern: element by element, the pairs (a, b) of free nodes with row ≥ column
+        let mut pairs = Vec::with_capacity(ne * nl * (nl + 1) / 2);
+        for nd in &nodes {
+            for a in 0..nl {
+                for b in 0..nl {
+                    let (ia, ib) = (map[nd[a]], map[nd[b]]);
+                    if ia != usize::MAX && ib != usize::MAX && ia >= ib && (ia > ib || a == b) {
+                        pairs.push(faer::sparse::Pair::new(ia, ib));
+                    }
+                }
+            }
+        }
+        let pattern = Pattern::new(nf, &pairs)?;
+        drop(pairs);
+        let grad_psi = |psi: &[f64], e: usize, k: usize| {
+            let g = sgrad(e, k);
+            (0..nl).fold((0.0, 0.0), |acc, a| {
+                let p = psi[nodes[e][a]];
+                (acc.0 + p * g[a].0, acc.1 + p * g[a].1)
+            })
+        };
+        let source = |psi: &[f64], e: usize| {
+            let j = self.current_density_a_m2[mesh.region[e]];
+            if j == 0.0 { 0.0 } else { j * geo[e].area * (0..nl).map(|a| load(a) * psi[nodes[e][a]]).sum::<f64>() }
         };
         let functional = |psi: &[f64]| {
             let mut p = 0.0;
-            for (e, t) in mesh.tris.iter().enumerate() {
-                let (gr, gz) = grad_of(psi, e);
-                let b = (gr * gr + gz * gz).sqrt() / geo[e].rc;
-                p += geo[e].area * geo[e].rc * energy_density(&self.materials[mesh.region[e]], b);
-                let j = self.current_density_a_m2[mesh.region[e]];
-                if j != 0.0 {
-                    p -= j * geo[e].area / 3.0 * t.iter().map(|&n| psi[n]).sum::<f64>();
+            for e in 0..ne {
+                let m = &self.materials[mesh.region[e]];
+                for k in 0..nq {
+                    let (gr, gz) = grad_psi(psi, e, k);
+                    let rq = geo[e].rq[k];
+                    p += q.weights[k] * geo[e].area * rq * energy_density(m, (gr * gr + gz * gz).sqrt() / rq);
                 }
+                p -= source(psi, e);
             }
             p
         };
-        // assemble residual and (tangent or secant) matrix at psi
-        let assemble = |psi: &[f64], tangent: bool| -> (Band, Vec<f64>) {
-            let mut k = Band::new(nf, bw);
+        // residual and (tangent or secant) matrix values at psi, in the order of the pattern
+        let assemble = |psi: &[f64], tangent: bool| -> (Vec<f64>, Vec<f64>) {
+            let mut vals = Vec::with_capacity(ne * nl * (nl + 1) / 2);
             let mut r: Vec<f64> = f.iter().map(|v| -v).collect();
-            for (e, t) in mesh.tris.iter().enumerate() {
+            let mut ke = [[0.0f64; 6]; 6];
+            for e in 0..ne {
                 let ge = &geo[e];
-                let (gr, gz) = grad_of(psi, e);
-                let gn = (gr * gr + gz * gz).sqrt();
-                let b = gn / ge.rc;
-                let (nu, dnu) = self.materials[mesh.region[e]].nu(b);
-                let c = ge.area / ge.rc;
-                for a in 0..3 {
-                    let ia = map[t[a]];
-                    if ia == usize::MAX {
-                        continue;
+                let mat = &self.materials[mesh.region[e]];
+                ke.fill([0.0; 6]);
+                for k in 0..nq {
+                    let g = sgrad(e, k);
+                    let (gr, gz) = grad_psi(psi, e, k);
+                    let rq = if order == 1 { ge.rc } else { ge.rq[k] };
+                    let gn = (gr * gr + gz * gz).sqrt();
+                    let (nu, dnu) = mat.nu(gn / rq);
+                    let c = q.weights[k] * ge.area / rq;
+                    let t = if tangent && gn > 0.0 && dnu != 0.0 { c * dnu / (gn * rq) } else { 0.0 };
+                    for a in 0..nl {
+                        let ga = g[a];
+                        let pa = ga.0 * gr + ga.1 * gz;
+                        let ia = map[nodes[e][a]];
+                        if ia != usize::MAX {
+                            r[ia] += c * nu * pa;
+                        }
+                        for b in 0..=a {
+                            let gb = g[b];
+                            let mut v = c * nu * (ga.0 * gb.0 + ga.1 * gb.1);
+                            if t != 0.0 {
+                                v += t * pa * (gb.0 * gr + gb.1 * gz);
+                            }
+                            ke[a][b] += v;
+                        }
                     }
-                    let ga = ge.grad[a];
-                    r[ia] += c * nu * (ga.0 * gr + ga.1 * gz);
-                    for bb in 0..3 {
-                        let ib = map[t[bb]];
-                        if ib == usize::MAX || ib > ia {
-                            continue;
+                }
+                let nd = &nodes[e];
+                for a in 0..nl {
+                    for b in 0..nl {
+                        let (ia, ib) = (map[nd[a]], map[nd[b]]);
+                        if ia != usize::MAX && ib != usize::MAX && ia >= ib && (ia > ib || a == b) {
+                            vals.push(if a >= b { ke[a][b] } else { ke[b][a] });
                         }
-                        let gb = ge.grad[bb];
-                        let mut v = c * nu * (ga.0 * gb.0 + ga.1 * gb.1);
-                        if tangent && gn > 0.0 && dnu != 0.0 {
-                            v += c * dnu / (gn * ge.rc) * (ga.0 * gr + ga.1 * gz) * (gb.0 * gr + gb.1 * gz);
-                        }
-                        k.add(ia, ib, v);
                     }
                 }
             }
-            (k, r)
+            (vals, r)
         };
         let mut iterations = 0;
         let mut use_tangent = true;
         loop {
-            let (k, r) = assemble(&psi, use_tangent);
+            let (vals, r) = assemble(&psi, use_tangent);
             let rn = r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             if iterations > 0 && rn <= s.tolerance * fnorm {
                 break;
@@ -293,7 +363,7 @@ impl Problem {
                 return Err(MagError::Solve(format!("Newton did not converge in {} iterations (residual {:.3e} of the source)", s.max_iterations, rn / fnorm)));
             }
             let mut d: Vec<f64> = r.iter().map(|v| -v).collect();
-            k.solve(&mut d)?;
+            pattern.solve(&vals, &mut d)?;
             iterations += 1;
             if !nonlinear {
                 for n in 0..nn {
@@ -335,19 +405,52 @@ impl Problem {
                 break;
             }
         }
-        let mut b = Vec::with_capacity(mesh.tris.len());
+        // B per element at the centroid; energy by the element quadrature
+        let centre = [1.0 / 3.0; 3];
+        let mut b = Vec::with_capacity(ne);
         let mut energy = 0.0;
         let mut work = 0.0;
-        for (e, t) in mesh.tris.iter().enumerate() {
-            let (gr, gz) = grad_of(&psi, e);
+        let two_pi = 2.0 * std::f64::consts::PI;
+        let mut gc = [(0.0, 0.0); 6];
+        for e in 0..ne {
+            shape_grads(order, &centre, &geo[e].grad, &mut gc[..nl]);
+            let (gr, gz) = (0..nl).fold((0.0, 0.0), |acc, a| (acc.0 + psi[nodes[e][a]] * gc[a].0, acc.1 + psi[nodes[e][a]] * gc[a].1));
             let rc = geo[e].rc;
-            let (br, bz) = (-gz / rc, gr / rc);
-            b.push((br, bz));
-            energy += 2.0 * std::f64::consts::PI * geo[e].area * rc * energy_density(&self.materials[mesh.region[e]], (br * br + bz * bz).sqrt());
-            let j = self.current_density_a_m2[mesh.region[e]];
-            work += 0.5 * 2.0 * std::f64::consts::PI * j * geo[e].area / 3.0 * t.iter().map(|&n| psi[n]).sum::<f64>();
+            b.push((-gz / rc, gr / rc));
+            let m = &self.materials[mesh.region[e]];
+            for k in 0..nq {
+                let (gr, gz) = grad_psi(&psi, e, k);
+                let rq = if order == 1 { geo[e].rc } else { geo[e].rq[k] };
+                energy += two_pi * q.weights[k] * geo[e].area * rq * energy_density(m, (gr * gr + gz * gz).sqrt() / rq);
+            }
+            work += 0.5 * two_pi * source(&psi, e);
         }
         Ok(Solution { psi, b, iterations, energy_j: energy, source_work_j: work })
+    }
+}
+
+impl Problem {
+    /// (B_r, B_z) [T] of a solution `psi` inside triangle `e` at barycentric coordinates `l`
+    /// (weights of the triangle's vertices in [`Mesh::tris`] order): the gradient of the
+    /// element's shape functions there, divided by the radius. For first order this is the
+    /// element's constant field; for second order it varies linearly.
+    pub fn field_at(&self, psi: &[f64], e: usize, l: [f64; 3]) -> (f64, f64) {
+        let m = &self.mesh;
+        let t = &m.tris[e];
+        let p: Vec<(f64, f64)> = t.iter().map(|&n| m.coords(n)).collect();
+        let area2 = (p[1].0 - p[0].0) * (p[2].1 - p[0].1) - (p[2].0 - p[0].0) * (p[1].1 - p[0].1);
+        let mut g = [(0.0, 0.0); 3];
+        for k in 0..3 {
+            let (j, i) = ((k + 1) % 3, (k + 2) % 3);
+            g[k] = ((p[j].1 - p[i].1) / area2, (p[i].0 - p[j].0) / area2);
+        }
+        let nl = if m.order == 2 { 6 } else { 3 };
+        let mut sg = [(0.0, 0.0); 6];
+        shape_grads(m.order, &l, &g, &mut sg[..nl]);
+        let nodes = m.element_nodes(e);
+        let (gr, gz) = (0..nl).fold((0.0, 0.0), |acc, a| (acc.0 + psi[nodes[a]] * sg[a].0, acc.1 + psi[nodes[a]] * sg[a].1));
+        let r = l[0] * p[0].0 + l[1] * p[1].0 + l[2] * p[2].0;
+        (-gz / r, gr / r)
     }
 }
 

@@ -908,7 +908,7 @@ pub struct FlowSimulateArgs {
 pub enum MagneticsCommand {
     /// Solve the piston's field at one or more currents.
     #[command(
-        after_help = "The geometry is `thesis-ch7` (Table 7.1: 300 turns, SAE 1018 piston, MRF-132DG, steel cylinder of μr 2000) or a TOML file in the format of datasets/params/ch7/piston.toml.\n\nExamples:\n  mrlab magnetics solve --geometry thesis-ch7 --current 0.1,0.2,0.3,0.4,0.5 --json\n  mrlab magnetics solve --geometry piston.toml --current 0.5 --h-mm 0.125 --map b.png"
+        after_help = "The geometry is `thesis-ch7` (Table 7.1: 300 turns, SAE 1018 piston, MRF-132DG, steel cylinder of μr 2000) or a TOML file in the format of datasets/params/ch7/piston.toml.\n\nExamples:\n  mrlab magnetics solve --geometry thesis-ch7 --current 0.1,0.2,0.3,0.4,0.5 --json\n  mrlab magnetics solve --geometry piston.toml --current 0.5 --h-mm 0.125 --map b.png\n  mrlab magnetics solve --geometry thesis-ch7 --current 0.4 --h-mm 0.2 --order 2"
     )]
     Solve(MagneticsSolveArgs),
     /// Solve every point of a design (a DOE run table) on a piston: one solve per row, shardable for a job array.
@@ -916,6 +916,27 @@ pub enum MagneticsCommand {
         after_help = "The design is a CSV whose columns name what each run changes, any of: turns, coil_length_mm, coil_depth_mm, gap_mm, flange_mm (the coil window, flanges and gap, as Piston::with_coil: piston radius kept, bore widened by the gap), and current_a (required). Other columns are carried into the output.\n\nExamples:\n  mrlab magnetics sweep --geometry datasets/params/ch6/model3.toml --design runs.csv --out field.json --csv field.csv\n  mrlab magnetics sweep --geometry piston.toml --design runs.csv --shard slurm --out part-$SLURM_ARRAY_TASK_ID.json\n  mrlab merge part-*.json --out field.json --csv field.csv"
     )]
     Sweep(MagneticsSweepArgs),
+    /// Write a material's B-H curve as a dense table (CSV: B [T], H [A/m]) sampled from mrlab's monotone interpolant, for another FEM code or a geometry's `{ bh_csv = ... }`.
+    #[command(
+        after_help = "The material is sae1018 (FEMM's 1018 steel), mrf132dg (Carlson's law at 32 % iron) or a B-H table CSV (checked: B and H increasing, B ≥ μ0 H).\n\nExamples:\n  mrlab magnetics bh-table --material sae1018 --b-max 3.0 --points 3000 --out sae1018_dense.csv\n  mrlab magnetics bh-table --material my_steel.csv --b-max 2.5 --out check.csv"
+    )]
+    BhTable(MagneticsBhTableArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct MagneticsBhTableArgs {
+    /// sae1018, mrf132dg, or a B-H table CSV.
+    #[arg(long)]
+    pub material: String,
+    /// Largest flux density of the table [T].
+    #[arg(long, default_value_t = 2.5)]
+    pub b_max: f64,
+    /// Number of intervals (the table has points + 1 rows, from B = 0).
+    #[arg(long, default_value_t = 2500)]
+    pub points: usize,
+    /// The CSV to write.
+    #[arg(long)]
+    pub out: PathBuf,
 }
 
 #[derive(Debug, Args)]
@@ -932,6 +953,9 @@ pub struct MagneticsSweepArgs {
     /// Largest element size in the device [mm].
     #[arg(long, default_value_t = 0.3)]
     pub mesh_max_mm: f64,
+    /// Element order: 1 (3-node triangles) or 2 (6-node triangles).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=2))]
+    pub order: u8,
     /// Solve only shard i/n of the runs (`slurm`: from SLURM_ARRAY_TASK_ID/MIN/COUNT).
     #[arg(long, value_name = "i/n|slurm")]
     pub shard: Option<String>,
@@ -951,9 +975,12 @@ pub struct MagneticsSolveArgs {
     /// Coil current(s) [A], comma separated.
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true, required = true)]
     pub current: Vec<f64>,
-    /// Largest element size in the device [mm] (default: a quarter of the gap, at most 0.5 mm).
+    /// Largest element size in the device [mm] (default: a fifth of the gap, at most 0.4 mm).
     #[arg(long)]
     pub h_mm: Option<f64>,
+    /// Element order: 1 (3-node triangles) or 2 (6-node triangles, third-order accurate ψ).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=2))]
+    pub order: u8,
     /// Write a map of |B| at the last current (PNG).
     #[arg(long)]
     pub map: Option<PathBuf>,

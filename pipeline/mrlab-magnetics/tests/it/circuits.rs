@@ -21,7 +21,7 @@ fn pot_core_gap_against_reluctance_model() {
         Rect { r0: a, r1: ri, z0: -h / 2.0, z1: h / 2.0, region: 2 },
         Rect { r0: 0.0, r1: a, z0: -g / 2.0, z1: g / 2.0, region: 0 },
     ];
-    let mesh = Mesh::build(0.12, -0.12, 0.12, &rects, &MeshSettings { h_fine_m: 2.5e-4, h_coarse_m: 0.01, fine_box: (ro, -h / 2.0 - t, h / 2.0 + t) }).unwrap();
+    let mesh = Mesh::build(0.12, -0.12, 0.12, &rects, &MeshSettings { h_fine_m: 2.5e-4, h_coarse_m: 0.01, fine_box: (ro, -h / 2.0 - t, h / 2.0 + t), order: 1 }).unwrap();
     let j = ni / ((ri - a) * h);
     let p = Problem { mesh, materials: vec![Material::VACUUM, Material::Linear { relative_permeability: 1e5 }, Material::VACUUM], current_density_a_m2: vec![0.0, 0.0, j], ends: Ends::Dirichlet };
     let s = p.solve(&SolveSettings::default()).unwrap();
@@ -51,4 +51,112 @@ fn thesis_piston_field_is_physical() {
         assert!(f.iterations >= 1 && f.iterations < 40);
         last = f.gap_b_poles_t;
     }
+}
+
+/// A geometry naming a B-H table by file: the FEMM table as `{ bh_csv = ... }` gives the
+/// built-in `sae1018` field exactly (the same points, the same interpolant); a missing table
+/// or an unknown key names the field.
+#[test]
+fn geometry_reads_user_bh_tables() {
+    let dir = std::env::temp_dir().join(format!("mrlab-bh-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let femm = concat!(env!("CARGO_MANIFEST_DIR"), "/../../datasets/materials/sae1018_femm.csv");
+    std::fs::copy(femm, dir.join("steel.csv")).unwrap();
+    let geo = |piston: &str| {
+        format!(
+            "[piston]\npiston_diameter_mm = 30\ncore_diameter_mm = 16\npiston_length_mm = 30\ncoil_length_mm = 26\ngap_mm = 1\nturns = 300\n[cylinder]\nlayers = [{{ thickness_mm = 1, material = 2000 }}]\n[materials]\npiston = {piston}\nfluid = \"mrf132dg\"\n"
+        )
+    };
+    let f = dir.join("g.toml");
+    std::fs::write(&f, geo("{ bh_csv = \"steel.csv\" }")).unwrap();
+    let p = mrlab_magnetics::piston::read(&f).unwrap();
+    let mut mesh = p.default_mesh();
+    mesh.h_fine_m = 0.4e-3;
+    let s = SolveSettings::default();
+    let a = p.field(0.4, &mesh, &s).unwrap();
+    std::fs::write(&f, geo("\"sae1018\"")).unwrap();
+    let b = mrlab_magnetics::piston::read(&f).unwrap().field(0.4, &mesh, &s).unwrap();
+    assert_eq!(a.gap_b_poles_t.to_bits(), b.gap_b_poles_t.to_bits());
+    std::fs::write(&f, geo("{ bh_csv = \"none.csv\" }")).unwrap();
+    let e = mrlab_magnetics::piston::read(&f).unwrap_err().to_string();
+    assert!(e.contains("materials.piston.bh_csv") && e.contains("none.csv"), "{e}");
+    std::fs::write(&f, geo("{ bh = \"steel.csv\" }")).unwrap();
+    let e = mrlab_magnetics::piston::read(&f).unwrap_err().to_string();
+    assert!(e.contains("materials.piston.bh") && e.contains("unknown key"), "{e}");
+    std::fs::write(dir.join("steel.csv"), "B,H\n0.5,100\n0.4,200\n").unwrap();
+    std::fs::write(&f, geo("{ bh_csv = \"steel.csv\" }")).unwrap();
+    let e = mrlab_magnetics::piston::read(&f).unwrap_err().to_string();
+    assert!(e.contains("steel.csv:3:1") && e.contains("materials.piston.bh_csv"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Second-order elements on the thesis piston: energy equals the source work for a linear
+/// case (Galerkin orthogonality, to round-off), and the gap field converges faster than with
+/// first order: the change from 0.4 to 0.2 mm is at most half of first order's.
+#[test]
+fn second_order_piston_is_consistent_and_converges_faster() {
+    let mut p = Piston::thesis_ch7();
+    let s = SolveSettings::default();
+    let at = |p: &Piston, h: f64, order: usize| {
+        let mut m = p.default_mesh();
+        m.h_fine_m = h;
+        m.order = order;
+        p.field(0.4, &m, &s).unwrap()
+    };
+    let (a1, b1) = (at(&p, 0.4e-3, 1).gap_b_poles_t, at(&p, 0.2e-3, 1).gap_b_poles_t);
+    let (a2, b2) = (at(&p, 0.4e-3, 2).gap_b_poles_t, at(&p, 0.2e-3, 2).gap_b_poles_t);
+    let (d1, d2) = (((a1 - b1) / b1).abs(), ((a2 - b2) / b2).abs());
+    eprintln!("P1 change {d1:.2e}, P2 change {d2:.2e}; P1 {b1}, P2 {b2}");
+    assert!(d2 < 0.5 * d1, "P1 change {d1}, P2 change {d2}");
+    assert!(((b2 - b1) / b1).abs() < 5e-3, "{b1} vs {b2}");
+    use mrlab_magnetics::piston::MaterialSpec;
+    p.piston_material = MaterialSpec::RelativePermeability(1000.0);
+    p.fluid_material = MaterialSpec::RelativePermeability(5.0);
+    let mut m = p.default_mesh();
+    m.order = 2;
+    let pr = p.problem(0.4, &m).unwrap();
+    let sol = pr.solve(&s).unwrap();
+    assert!(((sol.energy_j - sol.source_work_j) / sol.energy_j).abs() < 1e-9, "{} vs {}", sol.energy_j, sol.source_work_j);
+}
+
+/// The share of the core flux returning outside the cylinder, checked by flux conservation
+/// instead of by ψ: the return flux through the midplane beyond the cylinder, integrated from
+/// the element fields B_z (as a probe would measure them) over the annulus out to the domain
+/// boundary, equals what `external_leakage` reads from ψ at the cylinder's outer radius
+/// (ψ = 0 at the boundary: the net flux through the whole midplane is zero). The element fields
+/// sit half a cell above the midplane (where ∂B_z/∂z = 0 by symmetry) and the cells grow to 5 mm
+/// only beyond r ≈ 50 mm: (Δr/r)²/12 ≈ 0.1 %, so the bound is 0.2 %; a steel
+/// wall keeps the flux in (less than the aluminium wall), and a wall of μ_r 1 equals aluminium.
+#[test]
+fn external_leakage_by_flux_conservation() {
+    use mrlab_magnetics::piston::MaterialSpec;
+    let s = SolveSettings::default();
+    let mut shares = Vec::new();
+    for wall in [MaterialSpec::RelativePermeability(2000.0), MaterialSpec::Named("aluminium".into()), MaterialSpec::RelativePermeability(1.0)] {
+        let mut p = Piston::thesis_ch7();
+        p.cylinder = vec![(0.001, wall)];
+        let mut m = p.default_mesh();
+        m.h_fine_m = 0.25e-3;
+        let f = p.field(0.4, &m, &s).unwrap();
+        let pr = p.problem(0.4, &m).unwrap();
+        let sol = pr.solve(&s).unwrap();
+        let mesh = &pr.mesh;
+        let j0 = mesh.z.iter().position(|&z| z == 0.0).unwrap();
+        let ro = p.outer_radius_m();
+        let mut returned = 0.0;
+        for i in 0..mesh.r.len() - 1 {
+            if mesh.r[i] < ro - 1e-12 {
+                continue;
+            }
+            let c = j0 * (mesh.r.len() - 1) + i;
+            let bz = 0.5 * (sol.b[2 * c].1 + sol.b[2 * c + 1].1);
+            returned += bz * std::f64::consts::PI * (mesh.r[i + 1].powi(2) - mesh.r[i].powi(2));
+        }
+        let share = returned.abs() / f.core_flux_wb;
+        eprintln!("external leakage {} by ψ, {share} by the return flux", f.external_leakage);
+        assert!((share / f.external_leakage - 1.0).abs() < 2e-3, "{share} vs {}", f.external_leakage);
+        shares.push(f.external_leakage);
+    }
+    assert!(shares[0] < shares[1], "{shares:?}");
+    assert_eq!(shares[1].to_bits(), shares[2].to_bits());
 }

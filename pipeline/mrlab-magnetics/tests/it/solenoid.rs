@@ -28,10 +28,10 @@ fn exact_psi(r: f64, r1: f64, r2: f64, big_r: f64, mu0j: f64) -> f64 {
     }
 }
 
-fn long_solenoid(h: f64) -> (f64, f64) {
+fn long_solenoid(h: f64, order: usize) -> (f64, f64) {
     let (r1, r2, big_r, j) = (0.01, 0.012, 0.04, 1.0e6);
     let rects = [Rect { r0: r1, r1: r2, z0: -1.0, z1: 1.0, region: 1 }];
-    let mesh = Mesh::build(big_r, -0.004, 0.004, &rects, &MeshSettings { h_fine_m: h, h_coarse_m: h, fine_box: (big_r, -0.004, 0.004) }).unwrap();
+    let mesh = Mesh::build(big_r, -0.004, 0.004, &rects, &MeshSettings { h_fine_m: h, h_coarse_m: h, fine_box: (big_r, -0.004, 0.004), order }).unwrap();
     let p = Problem { mesh, materials: vec![Material::VACUUM, Material::VACUUM], current_density_a_m2: vec![0.0, j], ends: Ends::Neumann };
     let s = p.solve(&SolveSettings::default()).unwrap();
     let m = &p.mesh;
@@ -54,7 +54,7 @@ fn long_solenoid(h: f64) -> (f64, f64) {
 fn long_solenoid_converges_at_second_order() {
     let mut errs = Vec::new();
     for h in [1e-3, 5e-4, 2.5e-4] {
-        let (e, eb) = long_solenoid(h);
+        let (e, eb) = long_solenoid(h, 1);
         // inside the bore the field is uniform and P1 represents ψ = B r²/2 up to O(h²)
         assert!(eb < 1e-2, "B inside off by {eb}");
         errs.push(e);
@@ -66,6 +66,27 @@ fn long_solenoid_converges_at_second_order() {
     assert!(errs[2] < 1e-3, "{errs:?}");
 }
 
+#[test]
+fn long_solenoid_second_order_elements_converge_at_third_order() {
+    // quadratic elements hold ψ = B r²/2 of the bore and the return field exactly; the cubic
+    // term of the winding leaves an O(h³) error (a Galerkin method with exact stiffness would
+    // give h³ in the maximum norm; the 1/r weight is integrated by a degree-4 rule)
+    let mut errs = Vec::new();
+    for h in [1e-3, 5e-4, 2.5e-4] {
+        let (e, eb) = long_solenoid(h, 2);
+        assert!(eb < 1e-4, "B inside off by {eb}");
+        errs.push(e);
+    }
+    let orders: Vec<f64> = errs.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+    eprintln!("P2 orders {orders:?}, errors {errs:?}");
+    for o in &orders {
+        assert!((2.7..3.3).contains(o), "observed orders {orders:?}, errors {errs:?}");
+    }
+    // and below first order on a mesh four times as fine
+    let (e1, _) = long_solenoid(2.5e-4, 1);
+    assert!(errs[0] < e1, "P2 at 1 mm {} vs P1 at 0.25 mm {e1}", errs[0]);
+}
+
 /// The centre field of a thick finite solenoid (inner radius a1, outer a2, length L, current
 /// density J): B = μ₀ J (L/2) ln[(a2 + √(a2² + L²/4)) / (a1 + √(a1² + L²/4))]. The FEM domain is
 /// truncated at ψ = 0 about 12 coil sizes away (a dipole's far field falls as 1/d³: < 0.1 %).
@@ -73,7 +94,7 @@ fn long_solenoid_converges_at_second_order() {
 fn finite_solenoid_centre_field() {
     let (a1, a2, l, j) = (0.01, 0.015, 0.04, 2.0e6);
     let rects = [Rect { r0: a1, r1: a2, z0: -l / 2.0, z1: l / 2.0, region: 1 }];
-    let mesh = Mesh::build(0.3, -0.3, 0.3, &rects, &MeshSettings { h_fine_m: 5e-4, h_coarse_m: 0.02, fine_box: (0.02, -0.025, 0.025) }).unwrap();
+    let mesh = Mesh::build(0.3, -0.3, 0.3, &rects, &MeshSettings { h_fine_m: 5e-4, h_coarse_m: 0.02, fine_box: (0.02, -0.025, 0.025), order: 1 }).unwrap();
     let p = Problem { mesh, materials: vec![Material::VACUUM, Material::VACUUM], current_density_a_m2: vec![0.0, j], ends: Ends::Dirichlet };
     let s = p.solve(&SolveSettings::default()).unwrap();
     let m = &p.mesh;

@@ -62,9 +62,19 @@ fn chapter_6_builds_with_every_claim() {
         assert!(r.reproduced.is_some_and(f64::is_finite), "{id}");
         assert_ne!(r.verdict, Verdict::NotReproducible, "{id}");
     }
-    // the independent code (GetDP, recorded) agrees on the linear piston: gap field within
-    // 0.1 %, pole flux and energy within 0.2 %
-    for id in ["t6.peer.getdp.gap_b", "t6.peer.getdp.pole_flux", "t6.peer.getdp.energy"] {
+    // the independent code (GetDP, recorded) agrees with second-order elements: the linear
+    // piston's gap field within 0.1 %, its pole flux and energy within 0.2 %; the non-linear
+    // piston's gap field within 0.2 % at 0.4 and 2 A; and the first-order gap fields at 2 A
+    // within the two codes' own first-order errors
+    assert!(rows.iter().filter(|r| r.id.starts_with("t6.peer.getdp")).count() >= 18, "both cases, both orders, three quantities");
+    for id in [
+        "t6.peer.getdp.p2.400ma.gap_b",
+        "t6.peer.getdp.p2.400ma.pole_flux",
+        "t6.peer.getdp.p2.400ma.energy",
+        "t6.peer.getdp_nl.p2.400ma.gap_b",
+        "t6.peer.getdp_nl.p2.2000ma.gap_b",
+        "t6.peer.getdp_nl.p1.2000ma.gap_b",
+    ] {
         assert_eq!(get(id).verdict, Verdict::Verified, "{id}: {}", get(id).reason);
     }
     // the CCD's α is a self-check (the rebuilt design matches the printed runs)

@@ -26,12 +26,13 @@ pub fn solve(a: MagneticsSolveArgs, g: &mut Global) -> Result<(), Failure> {
         }
         mesh.h_fine_m = h * 1e-3;
     }
+    mesh.order = usize::from(a.order);
     let s = SolveSettings::default();
     let mut out = Vec::new();
     let n = a.current.len();
     for (k, &i) in a.current.iter().enumerate() {
         let f = if k + 1 == n && a.map.is_some() {
-            let (f, rs, zs, z) = piston.field_map(i, &mesh, &s, 121).map_err(anyhow::Error::from)?;
+            let (f, rs, zs, z) = piston.field_map(i, &mesh, &s, 121).map_err(|e| anyhow::Error::from(e.in_file(&a.geometry)))?;
             let hm = mrlab_repro::field_map_figure(&format!("|B| at {i} A"), &rs, &zs, z);
             let png = hm.png().map_err(anyhow::Error::from)?;
             if let Some(p) = &a.map {
@@ -39,7 +40,7 @@ pub fn solve(a: MagneticsSolveArgs, g: &mut Global) -> Result<(), Failure> {
             }
             f
         } else {
-            piston.field(i, &mesh, &s).map_err(anyhow::Error::from)?
+            piston.field(i, &mesh, &s).map_err(|e| anyhow::Error::from(e.in_file(&a.geometry)))?
         };
         out.push(f);
     }
@@ -153,7 +154,7 @@ pub fn sweep(a: crate::cli::MagneticsSweepArgs, g: &mut Global) -> Result<(), Fa
     let shard = super::shard_arg(a.shard.as_deref())?;
     let units = shard.units(runs.len()).map_err(anyhow::Error::from)?;
     let design_sha = mrlab_core::sha256_file(&a.design).map_err(anyhow::Error::from)?;
-    let spec = serde_json::json!({"geometry": a.geometry, "piston": format!("{base:?}"), "design": d.to_string(), "design_sha256": design_sha, "mesh_gap_fraction": a.mesh_gap_fraction, "mesh_max_mm": a.mesh_max_mm});
+    let spec = serde_json::json!({"geometry": a.geometry, "piston": format!("{base:?}"), "design": d.to_string(), "design_sha256": design_sha, "mesh_gap_fraction": a.mesh_gap_fraction, "mesh_max_mm": a.mesh_max_mm, "order": a.order});
     let mut columns: Vec<String> = t.names.clone();
     columns.extend(
         [
@@ -188,6 +189,7 @@ pub fn sweep(a: crate::cli::MagneticsSweepArgs, g: &mut Global) -> Result<(), Fa
                     let (p, i, _) = &runs[u];
                     let mut mesh = p.default_mesh();
                     mesh.h_fine_m = (p.gap_m * a.mesh_gap_fraction).min(a.mesh_max_mm * 1e-3);
+                    mesh.order = usize::from(a.order);
                     let r = p.field(*i, &mesh, &s);
                     if let Ok(mut v) = results.lock() {
                         v.push((u, r));
@@ -200,7 +202,7 @@ pub fn sweep(a: crate::cli::MagneticsSweepArgs, g: &mut Global) -> Result<(), Fa
     g.progress.finish();
     results.sort_by_key(|(u, _)| *u);
     for (u, r) in results {
-        let f = r.map_err(anyhow::Error::from)?;
+        let f = r.map_err(|e| anyhow::Error::from(e.in_file(&format!("{} (design run {})", a.geometry, u + 1))))?;
         let mut row = runs[u].2.clone();
         for (k, v) in [
             ("gap_b_poles_t", serde_json::json!(f.gap_b_poles_t)),
@@ -228,6 +230,41 @@ pub fn sweep(a: crate::cli::MagneticsSweepArgs, g: &mut Global) -> Result<(), Fa
         for r in &file.records {
             println!("  run {:>3}: B poles {} T", r.unit + 1, r.row.get("gap_b_poles_t").and_then(serde_json::Value::as_f64).map_or_else(|| "-".into(), |v| mrlab_report::fmt_sig(v, 4)));
         }
+    }
+    Ok(())
+}
+
+/// `mrlab magnetics bh-table`: a material's curve as a dense table.
+pub fn bh_table(a: crate::cli::MagneticsBhTableArgs, g: &mut Global) -> Result<(), Failure> {
+    use mrlab_magnetics::material::BhCurve;
+    if !(a.b_max.is_finite() && a.b_max > 0.0 && a.b_max <= 10.0) {
+        return Err(bad(format!("--b-max {}: expected a flux density in (0, 10] T", a.b_max)));
+    }
+    if !(2..=1_000_000).contains(&a.points) {
+        return Err(bad(format!("--points {}: expected 2 to 1000000 intervals", a.points)));
+    }
+    let (curve, source) = match a.material.as_str() {
+        "sae1018" => (mrlab_magnetics::piston::sae1018().map_err(anyhow::Error::from)?, "FEMM 4.2 library, 1018 Steel (datasets/materials/sae1018_femm.csv)".to_owned()),
+        "mrf132dg" => (mrlab_magnetics::piston::mrf132dg().map_err(anyhow::Error::from)?, "Carlson's law, phi = 0.32 (mrlab's MRF-132DG)".to_owned()),
+        path => {
+            let p = std::path::Path::new(path);
+            if !p.is_file() {
+                return Err(bad(format!("--material {path}: expected sae1018, mrf132dg or a B-H table CSV (no such file)")));
+            }
+            (BhCurve::read_csv(p).map_err(|e| Failure::bad_input(BadInput(e.to_string())))?, format!("B-H table {path}"))
+        }
+    };
+    let (b, h) = curve.sample(a.b_max, a.points);
+    let mut text =
+        format!("# {source}: H(B) by mrlab's monotone cubic Hermite interpolant (Fritsch-Carlson), saturated at mu0 beyond the last point; {} intervals to {} T\nB_T,H_A_per_m\n", a.points, a.b_max);
+    for (x, y) in b.iter().zip(&h) {
+        text.push_str(&format!("{x:.9e},{y:.12e}\n"));
+    }
+    mrlab_core::write_atomic(&a.out, text.as_bytes()).map_err(anyhow::Error::from)?;
+    if g.json {
+        print_json(&serde_json::json!({"material": a.material, "out": a.out, "rows": b.len(), "b_max_t": a.b_max, "h_at_b_max_a_m": h.last()}))?;
+    } else {
+        println!("{}: {} rows to {} T (H = {} A/m) → {}", a.material, b.len(), a.b_max, mrlab_report::fmt_sig(h.last().copied().unwrap_or(0.0), 4), a.out.display());
     }
     Ok(())
 }

@@ -46,6 +46,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Flow(crate::cli::FlowCommand::Simulate(a)) => flow::simulate(a, &mut g),
         Command::Magnetics(crate::cli::MagneticsCommand::Solve(a)) => magnetics::solve(a, &mut g),
         Command::Magnetics(crate::cli::MagneticsCommand::Sweep(a)) => magnetics::sweep(a, &mut g),
+        Command::Magnetics(crate::cli::MagneticsCommand::BhTable(a)) => magnetics::bh_table(a, &mut g),
         Command::Merge(a) => merge::run(a, &mut g),
     }
 }
