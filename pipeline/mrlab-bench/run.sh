@@ -118,11 +118,11 @@ if fs:
     res["flow_sweep"] = fs
 ms = rust.get("magnetostatic_solve_20k")
 if ms:
-    print(f"chapter 6 magnetostatics: one non-linear solve on {ms['elements']} triangles {ms['median_s']:.2f} s")
+    print(f"chapter 6 magnetostatics: one non-linear solve on {ms['elements']} triangles {ms['median_s']:.3f} s ({ms.get('newton_iterations')} Newton iterations)")
     res["magnetostatic_solve"] = ms
 doe = rust.get("doe_27_points_model3")
 if doe:
-    print(f"chapter 6 magnetostatics: Table 6.5's {doe['runs']} design points on model 3, one thread: {doe['median_s']:.1f} s (the thesis: an ANSYS DesignXplorer run)")
+    print(f"chapter 6 magnetostatics: Table 6.5's {doe['runs']} design points on model 3, one thread: {doe['median_s']:.1f} s, {doe.get('newton_iterations')} Newton iterations in all (the thesis: an ANSYS DesignXplorer run)")
     res["doe_27"] = doe
 json.dump(res, open(sys.argv[3], "w"), indent=1)
 PY

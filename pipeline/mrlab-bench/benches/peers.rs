@@ -255,29 +255,33 @@ fn vehicle(root: &std::path::Path) {
     let mut mesh = piston.default_mesh();
     mesh.h_fine_m = 0.5e-3;
     let ss = mrlab_magnetics::solve::SolveSettings::default();
-    let mut elements = 0;
+    let (mut elements, mut newton) = (0, 0);
     let med = time(1, 5, || {
         let f = piston.field(0.4, &mesh, &ss).expect("solve");
         elements = black_box(f.elements);
+        newton = f.iterations;
     });
-    println!("{}", serde_json::json!({"case": "magnetostatic_solve_20k", "median_s": med, "elements": elements}));
+    println!("{}", serde_json::json!({"case": "magnetostatic_solve_20k", "median_s": med, "elements": elements, "newton_iterations": newton}));
     let m3 = mrlab_magnetics::piston::read(&root.join("datasets/params/ch6/model3.toml")).expect("model 3");
     let study: toml::Value = toml::from_str(&std::fs::read_to_string(root.join("datasets/params/ch6/study.toml")).expect("study.toml")).expect("study.toml parses");
     let geo = |k: &str| study.get("geometry").and_then(|g| g.get(k)).and_then(toml::Value::as_float).unwrap_or_else(|| panic!("study.toml: geometry.{k}"));
     let (flange_m, gap_fraction, mesh_max_m) = (geo("flange_mm") * 1e-3, geo("mesh_gap_fraction"), geo("mesh_max_mm") * 1e-3);
     let t65 = std::fs::read_to_string(root.join("datasets/thesis/table_6_5_doe_magnetostatic.csv")).expect("Table 6.5");
     let runs: Vec<Vec<f64>> = t65.lines().skip(1).filter(|l| !l.starts_with('#')).map(|l| l.split(',').skip(1).take(5).map(|v| v.parse::<f64>().expect("number")).collect()).collect();
-    let mut total_b = 0.0;
+    let (mut total_b, mut total_newton) = (0.0, 0);
     let med = time(0, 1, || {
-        let mut b = 0.0;
+        let (mut b, mut it) = (0.0, 0);
         for r in &runs {
             // current, turns, coil height, coil width, gap (Table 6.5's column order)
             let p = m3.with_coil(r[1], r[2] * 1e-3, r[3] * 1e-3, r[4] * 1e-3, flange_m);
             let mut m = p.default_mesh();
             m.h_fine_m = (p.gap_m * gap_fraction).min(mesh_max_m);
-            b += p.field(r[0], &m, &ss).expect("solve").gap_b_poles_t;
+            let f = p.field(r[0], &m, &ss).expect("solve");
+            b += f.gap_b_poles_t;
+            it += f.iterations;
         }
         total_b = black_box(b);
+        total_newton = it;
     });
-    println!("{}", serde_json::json!({"case": "doe_27_points_model3", "median_s": med, "runs": runs.len(), "sum_gap_b_t": total_b}));
+    println!("{}", serde_json::json!({"case": "doe_27_points_model3", "median_s": med, "runs": runs.len(), "sum_gap_b_t": total_b, "newton_iterations": total_newton}));
 }
