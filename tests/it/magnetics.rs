@@ -81,9 +81,12 @@ fn bh_tables_and_second_order_solves() {
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let b = j["results"][0]["gap_b_poles_t"].as_f64().unwrap();
-    // GetDP's second-order field on this case (datasets/peers/ch6/getdp_nonlinear.csv, 0.1 mm)
-    // is 0.2634 T; a 0.4 mm mesh is within 1 % of it
-    assert!((b / 0.2634 - 1.0).abs() < 0.01, "{b}");
+    // against GetDP's second-order field on this case at 0.4 A (the independent code's recorded
+    // result at 0.1 mm): a 0.4 mm mesh is within 0.5 % of it (mrlab's own change from 0.4 to
+    // 0.1 mm is 0.14 %; the two codes agree to 0.014 % at 0.1 mm)
+    let peer = std::fs::read_to_string(root.join("datasets/peers/ch6/getdp_nonlinear.csv")).unwrap();
+    let getdp: f64 = peer.lines().find(|l| l.starts_with("nonlinear,2,0.4,")).and_then(|l| l.split(',').nth(4)).and_then(|v| v.parse().ok()).expect("GetDP's second-order 0.4 A row");
+    assert!((b / getdp - 1.0).abs() < 0.005, "{b} vs GetDP {getdp}");
     // bad input: an unknown material, a table that decreases, an order that does not exist
     let bad = t.path().join("bad.csv");
     std::fs::write(&bad, "B_T,H_A_per_m\n0.5,100\n0.4,200\n").unwrap();

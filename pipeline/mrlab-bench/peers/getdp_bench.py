@@ -1,6 +1,6 @@
 """`make bench`, chapter 6: mrlab's magnetostatic solver against GetDP on the same non-linear
-case (datasets/params/ch6/getdp_nonlinear.toml; peers/ch6/piston.geo + piston_nl.pro with the
-same dense B-H tables), the same element size in the device and the same element order, in the
+case (datasets/params/ch6/getdp_nonlinear.toml; peers/ch6/piston.geo + piston.pro with the
+same dense B-H tables, through peers/ch6/getdp.py), the same element size in the device and the same element order, in the
 same run on this machine. Each code is timed end to end per solve (GetDP: getdp on a mesh that
 gmsh wrote beforehand, Newton from zero, post-processing included; mrlab: `mrlab magnetics
 solve`, meshing included). Accuracy is the gap field's discretisation error: each run against
@@ -9,13 +9,15 @@ minutes), so neither code is judged by the other's answer; the table also shows 
 against mrlab's reference. "At equal accuracy": for each bound, the
 fastest run of each code (its reference run excluded) whose error is within it. Prints JSON
 lines and a table. Usage: getdp_bench.py ROOT MRLAB_BIN [current]"""
-import json, math, os, re, shutil, subprocess, sys, tempfile, time
+import json, os, shutil, subprocess, sys, time
 
 root, binary = sys.argv[1], sys.argv[2]
+sys.path.insert(0, os.path.join(root, "peers/ch6"))
+import getdp as peer  # noqa: E402
 current = float(sys.argv[3]) if len(sys.argv) > 3 else 0.4
 geometry = os.path.join(root, "datasets/params/ch6/getdp_nonlinear.toml")
 # (order, element size in the device [mm]); the last is GetDP's reference. MRLAB_GETDP_CASES
-# ("1:0.4,2:0.4") and MRLAB_GETDP_REFERENCE_MM (mrlab's, default 0.05) change them
+# ("1:0.4,2:0.4") and MRLAB_GETDP_REFERENCE_MM (mrlab's, default 0.1) change them
 cases = [(int(o), float(h)) for o, h in (c.split(":") for c in os.environ.get("MRLAB_GETDP_CASES", "1:0.2,1:0.1,2:0.4,2:0.2,2:0.1").split(","))]
 ref_h = float(os.environ.get("MRLAB_GETDP_REFERENCE_MM", "0.1"))
 
@@ -29,41 +31,20 @@ def mrlab(order, h):
     return {"wall_s": dt, "gap_b_t": r["gap_b_poles_t"], "elements": r["elements"], "newton": r["newton_iterations"]}
 
 
-def getdp(work, order, h):
-    msh = os.path.join(work, f"h{h}.msh")
-    if not os.path.exists(msh):
-        subprocess.run(["gmsh", "piston.geo", "-2", "-format", "msh22", "-o", msh, "-setnumber", "h_dev", str(h * 1e-3)], cwd=work, check=True, capture_output=True)
-    t0 = time.perf_counter()
-    log = subprocess.run(["getdp", "piston_nl.pro", "-msh", msh, "-setnumber", "elem_order", str(order), "-setnumber", "coil_current", str(current), "-solve", "R", "-pos", "Po"],
-                         cwd=work, check=True, capture_output=True, text=True).stdout
-    dt = time.perf_counter() - t0
-    rows = [l.split() for l in open(os.path.join(work, "line.txt")) if l.strip()]
-    pole = [float(r[3]) for r in rows if abs(float(r[1])) >= 13e-3 - 1e-12]
-    m = re.search(r"IterativeLoop converged \((\d+) iterations", log)
-    with open(msh) as f:
-        body = f.read().split("$Elements")[1].split("$EndElements")[0].split("\n")[2:]
-    tris = sum(1 for l in body if len(l.split()) > 3 and l.split()[1] == "2")
-    return {"wall_s": dt, "gap_b_t": sum(pole) / len(pole), "elements": tris, "newton": int(m.group(1)) if m else None}
-
-
 have_getdp = shutil.which("getdp") and shutil.which("gmsh")
-work = tempfile.mkdtemp()
+work = peer.Work() if have_getdp else None
 try:
-    for f in ["piston.geo", "piston_nl.pro"]:
-        shutil.copy(os.path.join(root, "peers/ch6", f), work)
-    with open(os.path.join(work, "bh.pro"), "w") as f:
-        subprocess.run([sys.executable, os.path.join(root, "peers/ch6/bh_pro.py"), os.path.join(root, "datasets/peers/ch6/bh/sae1018_dense.csv"),
-                        os.path.join(root, "datasets/peers/ch6/bh/mrf132dg_dense.csv")], stdout=f, check=True)
     results = []
     for order, h in cases:
         row = {"order": order, "h_mm": h, "mrlab": mrlab(order, h)}
         if have_getdp:
-            row["getdp"] = getdp(work, order, h)
+            row["getdp"] = work.solve(True, order, current, h)
         results.append(row)
     # mrlab's reference: its second-order solve at ref_h (one of the cases, or solved once more)
     ref = next((r["mrlab"] for r in results if (r["order"], r["h_mm"]) == (2, ref_h)), None) or mrlab(2, ref_h)
 finally:
-    shutil.rmtree(work, ignore_errors=True)
+    if work:
+        work.close()
 finest = {"mrlab": ref}
 if have_getdp:
     finest["getdp"] = next(r["getdp"] for r in results if (r["order"], r["h_mm"]) == cases[-1])

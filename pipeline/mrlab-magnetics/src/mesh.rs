@@ -181,16 +181,17 @@ impl Mesh {
         let r = lines(&rb, s.h_fine_m, s.h_coarse_m, (0.0, s.fine_box.0));
         let z = lines(&zb, s.h_fine_m, s.h_coarse_m, (s.fine_box.1, s.fine_box.2));
         let (nr, nz) = (r.len(), z.len());
-        // quality: on a tensor grid every radial spacing meets every axial one
+        // quality: on a tensor grid every radial spacing meets every axial one, so the worst
+        // cell pairs the thinnest spacing of one direction with the longest of the other.
+        // (thinnest, where it starts, longest) of a set of lines
         let spacing = |x: &[f64]| {
-            x.windows(2).map(|w| (w[1] - w[0], w[0])).fold((f64::INFINITY, 0.0, f64::NEG_INFINITY, 0.0), |a, (d, at)| {
-                let lo = if d < a.0 { (d, at) } else { (a.0, a.1) };
-                let hi = if d > a.2 { (d, at) } else { (a.2, a.3) };
-                (lo.0, lo.1, hi.0, hi.1)
-            })
+            let d = |k: usize| x[k + 1] - x[k];
+            let thin = (0..x.len() - 1).min_by(|&a, &b| d(a).total_cmp(&d(b))).unwrap_or(0);
+            let long = (0..x.len() - 1).map(d).fold(0.0, f64::max);
+            (d(thin), x[thin], long)
         };
-        let (dr_min, r_at, dr_max, _) = spacing(&r);
-        let (dz_min, z_at, dz_max, _) = spacing(&z);
+        let (dr_min, r_at, dr_max) = spacing(&r);
+        let (dz_min, z_at, dz_max) = spacing(&z);
         let aspect = (dr_max / dz_min).max(dz_max / dr_min);
         if !(aspect <= MAX_ASPECT) {
             let (thin, at, long) = if dz_max / dr_min >= dr_max / dz_min { (dr_min, format!("r = {:.4} mm", r_at * 1e3), dz_max) } else { (dz_min, format!("z = {:.4} mm", z_at * 1e3), dr_max) };

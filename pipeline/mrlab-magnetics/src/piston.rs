@@ -313,14 +313,12 @@ impl Piston {
         let m = &p.mesh;
         let (rp, lp, lc) = (self.piston_radius_m, self.piston_length_m, self.coil_length_m);
         let r_mid = rp + self.gap_m / 2.0;
-        // |B| on the gap centreline per z row. When r_mid is a grid line (Piston::problem puts
-        // one there) the finite-element field is integrated along it: on each side the triangle
+        // |B| on the gap centreline per z row: r_mid is a grid line (Piston::problem puts one
+        // there), along which the finite-element field is integrated: on each side the triangle
         // whose edge lies on the line, |B| at three Gauss points of the edge (exact for first
         // order, where B is constant per element), the two sides averaged (B_z jumps across the
-        // line where the permeability would; B_r, the gap's field, is continuous). Otherwise the
-        // mean of the cell holding r_mid.
-        let k = m.r.partition_point(|&x| x < r_mid - 1e-12);
-        let on_line = k > 0 && k < m.r.len() && (m.r[k] - r_mid).abs() < 1e-12;
+        // line where the permeability would; B_r, the gap's field, is continuous)
+        let k = (1..m.r.len() - 1).min_by(|&a, &b| (m.r[a] - r_mid).abs().total_cmp(&(m.r[b] - r_mid).abs())).unwrap_or(1);
         let nr1 = m.r.len() - 1;
         let gauss = [(0.5 - 0.5 * (0.6f64).sqrt(), 5.0 / 18.0), (0.5, 8.0 / 18.0), (0.5 + 0.5 * (0.6f64).sqrt(), 5.0 / 18.0)];
         let babs = |e: usize, l: [f64; 3]| {
@@ -333,18 +331,13 @@ impl Piston {
             if zc.abs() > lp / 2.0 {
                 continue;
             }
-            let b = if on_line {
-                // left cell (line = its right edge) and right cell (line = its left edge); the
-                // diagonal alternates with (i + j) as in Mesh::build
-                let (il, ir) = (k - 1, k);
-                let (cl, cr) = (j * nr1 + il, j * nr1 + ir);
-                let left = |s: f64| if (il + j) % 2 == 0 { babs(2 * cl, [0.0, 1.0 - s, s]) } else { babs(2 * cl + 1, [1.0 - s, s, 0.0]) };
-                let right = |s: f64| if (ir + j) % 2 == 0 { babs(2 * cr + 1, [1.0 - s, 0.0, s]) } else { babs(2 * cr, [1.0 - s, 0.0, s]) };
-                gauss.iter().map(|&(s, w)| w * 0.5 * (left(s) + right(s))).sum::<f64>()
-            } else {
-                let cell = j * nr1 + k.saturating_sub(1);
-                0.5 * (sol.b_abs(2 * cell) + sol.b_abs(2 * cell + 1))
-            };
+            // left cell (the line is its right edge) and right cell (its left edge); the diagonal
+            // alternates with (i + j) as in Mesh::build
+            let (il, ir) = (k - 1, k);
+            let (cl, cr) = (j * nr1 + il, j * nr1 + ir);
+            let left = |s: f64| if (il + j) % 2 == 0 { babs(2 * cl, [0.0, 1.0 - s, s]) } else { babs(2 * cl + 1, [1.0 - s, s, 0.0]) };
+            let right = |s: f64| if (ir + j) % 2 == 0 { babs(2 * cr + 1, [1.0 - s, 0.0, s]) } else { babs(2 * cr, [1.0 - s, 0.0, s]) };
+            let b = gauss.iter().map(|&(s, w)| w * 0.5 * (left(s) + right(s))).sum::<f64>();
             profile.push((zc, b, m.z[j + 1] - m.z[j]));
         }
         let mean = |pred: &dyn Fn(f64) -> bool| {

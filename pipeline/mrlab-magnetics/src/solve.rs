@@ -71,7 +71,7 @@ struct Geo {
     area: f64,
     rc: f64,
     /// gradients of the barycentric coordinates
-    grad: [(f64, f64); 3],
+    grad: Triple,
     /// radius of each quadrature point
     rq: Vec<f64>,
 }
@@ -111,19 +111,31 @@ fn shape_grads(order: usize, l: &[f64; 3], g: &[(f64, f64); 3], out: &mut [(f64,
     }
 }
 
+/// Three (r, z) pairs: a triangle's vertices, or the gradients of its barycentric coordinates.
+type Triple = [(f64, f64); 3];
+
+/// Vertex coordinates, doubled signed area and the gradients of the barycentric coordinates of
+/// triangle `e`.
+fn triangle(mesh: &Mesh, e: usize) -> (Triple, f64, Triple) {
+    let t = &mesh.tris[e];
+    let p = [mesh.coords(t[0]), mesh.coords(t[1]), mesh.coords(t[2])];
+    let area2 = (p[1].0 - p[0].0) * (p[2].1 - p[0].1) - (p[2].0 - p[0].0) * (p[1].1 - p[0].1);
+    let mut grad = [(0.0, 0.0); 3];
+    for k in 0..3 {
+        let (j, l) = ((k + 1) % 3, (k + 2) % 3);
+        grad[k] = ((p[j].1 - p[l].1) / area2, (p[l].0 - p[j].0) / area2);
+    }
+    (p, area2, grad)
+}
+
 fn geometry(mesh: &Mesh, rule: &Rule) -> Vec<Geo> {
-    mesh.tris
-        .iter()
-        .map(|t| {
-            let p: Vec<(f64, f64)> = t.iter().map(|&n| mesh.coords(n)).collect();
-            let area2 = (p[1].0 - p[0].0) * (p[2].1 - p[0].1) - (p[2].0 - p[0].0) * (p[1].1 - p[0].1);
-            let mut grad = [(0.0, 0.0); 3];
-            for k in 0..3 {
-                let (j, l) = ((k + 1) % 3, (k + 2) % 3);
-                grad[k] = ((p[j].1 - p[l].1) / area2, (p[l].0 - p[j].0) / area2);
-            }
-            let rq = rule.points.iter().map(|l| l[0] * p[0].0 + l[1] * p[1].0 + l[2] * p[2].0).collect();
-            Geo { area: 0.5 * area2.abs(), rc: (p[0].0 + p[1].0 + p[2].0) / 3.0, grad, rq }
+    (0..mesh.tris.len())
+        .map(|e| {
+            let (p, area2, grad) = triangle(mesh, e);
+            let rc = (p[0].0 + p[1].0 + p[2].0) / 3.0;
+            // the one-point rule's point is the centroid itself
+            let rq = if rule.points.len() == 1 { vec![rc] } else { rule.points.iter().map(|l| l[0] * p[0].0 + l[1] * p[1].0 + l[2] * p[2].0).collect() };
+            Geo { area: 0.5 * area2.abs(), rc, grad, rq }
         })
         .collect()
 }
@@ -264,18 +276,25 @@ impl Problem {
                 }
             }
         }
-        // the matrix pattern: element by element, the pairs (a, b) of free nodes with row ≥ column
-        let mut pairs = Vec::with_capacity(ne * nl * (nl + 1) / 2);
-        for nd in &nodes {
-            for a in 0..nl {
-                for b in 0..nl {
-                    let (ia, ib) = (map[nd[a]], map[nd[b]]);
-                    if ia != usize::MAX && ib != usize::MAX && ia >= ib && (ia > ib || a == b) {
-                        pairs.push(faer::sparse::Pair::new(ia, ib));
+        // the matrix pattern: element by element, the local pairs (a, b) of free nodes whose
+        // global row ≥ column, listed once; the values are assembled in the same order
+        let kept: Vec<Vec<(u8, u8)>> = nodes
+            .iter()
+            .map(|nd| {
+                let mut v = Vec::with_capacity(nl * (nl + 1) / 2);
+                for a in 0..nl {
+                    for b in 0..nl {
+                        let (ia, ib) = (map[nd[a]], map[nd[b]]);
+                        if ia != usize::MAX && ib != usize::MAX && ia >= ib && (ia > ib || a == b) {
+                            v.push((a as u8, b as u8));
+                        }
                     }
                 }
-            }
-        }
+                v
+            })
+            .collect();
+        let pairs: Vec<faer::sparse::Pair<usize, usize>> =
+            kept.iter().zip(&nodes).flat_map(|(k, nd)| k.iter().map(|&(a, b)| faer::sparse::Pair::new(map[nd[a as usize]], map[nd[b as usize]]))).collect();
         let pattern = Pattern::new(nf, &pairs)?;
         drop(pairs);
         let grad_psi = |psi: &[f64], e: usize, k: usize| {
@@ -314,7 +333,7 @@ impl Problem {
                 for k in 0..nq {
                     let g = sgrad(e, k);
                     let (gr, gz) = grad_psi(psi, e, k);
-                    let rq = if order == 1 { ge.rc } else { ge.rq[k] };
+                    let rq = ge.rq[k];
                     let gn = (gr * gr + gz * gz).sqrt();
                     let (nu, dnu) = mat.nu(gn / rq);
                     let c = q.weights[k] * ge.area / rq;
@@ -336,15 +355,8 @@ impl Problem {
                         }
                     }
                 }
-                let nd = &nodes[e];
-                for a in 0..nl {
-                    for b in 0..nl {
-                        let (ia, ib) = (map[nd[a]], map[nd[b]]);
-                        if ia != usize::MAX && ib != usize::MAX && ia >= ib && (ia > ib || a == b) {
-                            vals.push(if a >= b { ke[a][b] } else { ke[b][a] });
-                        }
-                    }
-                }
+                // ke holds the lower triangle (b ≤ a)
+                vals.extend(kept[e].iter().map(|&(a, b)| if a >= b { ke[a as usize][b as usize] } else { ke[b as usize][a as usize] }));
             }
             (vals, r)
         };
@@ -420,7 +432,7 @@ impl Problem {
             let m = &self.materials[mesh.region[e]];
             for k in 0..nq {
                 let (gr, gz) = grad_psi(&psi, e, k);
-                let rq = if order == 1 { geo[e].rc } else { geo[e].rq[k] };
+                let rq = geo[e].rq[k];
                 energy += two_pi * q.weights[k] * geo[e].area * rq * energy_density(m, (gr * gr + gz * gz).sqrt() / rq);
             }
             work += 0.5 * two_pi * source(&psi, e);
@@ -436,14 +448,7 @@ impl Problem {
     /// element's constant field; for second order it varies linearly.
     pub fn field_at(&self, psi: &[f64], e: usize, l: [f64; 3]) -> (f64, f64) {
         let m = &self.mesh;
-        let t = &m.tris[e];
-        let p: Vec<(f64, f64)> = t.iter().map(|&n| m.coords(n)).collect();
-        let area2 = (p[1].0 - p[0].0) * (p[2].1 - p[0].1) - (p[2].0 - p[0].0) * (p[1].1 - p[0].1);
-        let mut g = [(0.0, 0.0); 3];
-        for k in 0..3 {
-            let (j, i) = ((k + 1) % 3, (k + 2) % 3);
-            g[k] = ((p[j].1 - p[i].1) / area2, (p[i].0 - p[j].0) / area2);
-        }
+        let (p, _, g) = triangle(m, e);
         let nl = if m.order == 2 { 6 } else { 3 };
         let mut sg = [(0.0, 0.0); 6];
         shape_grads(m.order, &l, &g, &mut sg[..nl]);

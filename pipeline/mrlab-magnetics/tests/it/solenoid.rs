@@ -50,19 +50,28 @@ fn long_solenoid(h: f64, order: usize) -> (f64, f64) {
     ((err / scale), ((bz - b_in) / b_in).abs())
 }
 
-#[test]
-fn long_solenoid_converges_at_second_order() {
+/// The long solenoid at 1, 0.5 and 0.25 mm with elements of `order`: the flux-function errors,
+/// the observed orders between successive meshes, each asserted inside `orders`, and the field
+/// inside the bore asserted within `b_tol`.
+fn convergence(order: usize, orders: std::ops::Range<f64>, b_tol: f64) -> Vec<f64> {
     let mut errs = Vec::new();
     for h in [1e-3, 5e-4, 2.5e-4] {
-        let (e, eb) = long_solenoid(h, 1);
-        // inside the bore the field is uniform and P1 represents ψ = B r²/2 up to O(h²)
-        assert!(eb < 1e-2, "B inside off by {eb}");
+        let (e, eb) = long_solenoid(h, order);
+        assert!(eb < b_tol, "order {order}, h {h}: B inside off by {eb}");
         errs.push(e);
     }
-    let orders: Vec<f64> = errs.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
-    for o in &orders {
-        assert!((1.7..2.3).contains(o), "observed orders {orders:?}, errors {errs:?}");
+    let observed: Vec<f64> = errs.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+    eprintln!("order {order}: observed orders {observed:?}, errors {errs:?}");
+    for o in &observed {
+        assert!(orders.contains(o), "order {order}: observed orders {observed:?}, errors {errs:?}");
     }
+    errs
+}
+
+#[test]
+fn long_solenoid_converges_at_second_order() {
+    // inside the bore the field is uniform and P1 represents ψ = B r²/2 up to O(h²)
+    let errs = convergence(1, 1.7..2.3, 1e-2);
     assert!(errs[2] < 1e-3, "{errs:?}");
 }
 
@@ -71,17 +80,7 @@ fn long_solenoid_second_order_elements_converge_at_third_order() {
     // quadratic elements hold ψ = B r²/2 of the bore and the return field exactly; the cubic
     // term of the winding leaves an O(h³) error (a Galerkin method with exact stiffness would
     // give h³ in the maximum norm; the 1/r weight is integrated by a degree-4 rule)
-    let mut errs = Vec::new();
-    for h in [1e-3, 5e-4, 2.5e-4] {
-        let (e, eb) = long_solenoid(h, 2);
-        assert!(eb < 1e-4, "B inside off by {eb}");
-        errs.push(e);
-    }
-    let orders: Vec<f64> = errs.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
-    eprintln!("P2 orders {orders:?}, errors {errs:?}");
-    for o in &orders {
-        assert!((2.7..3.3).contains(o), "observed orders {orders:?}, errors {errs:?}");
-    }
+    let errs = convergence(2, 2.7..3.3, 1e-4);
     // and below first order on a mesh four times as fine
     let (e1, _) = long_solenoid(2.5e-4, 1);
     assert!(errs[0] < e1, "P2 at 1 mm {} vs P1 at 0.25 mm {e1}", errs[0]);

@@ -1,7 +1,7 @@
 //! The independent code: GetDP (with Gmsh's unstructured mesh) on the chapter-7 piston, with
-//! linear materials (`peers/ch6/run.sh`) and with the non-linear B-H curves of both the piston
-//! and the fluid (`peers/ch6/run_nl.sh`), first- and second-order elements, against mrlab's
-//! solver on the same cases.
+//! linear materials and with the non-linear B-H curves of both the piston and the fluid, first-
+//! and second-order elements (recorded by `peers/ch6/run.sh`), against mrlab's solver on the
+//! same cases.
 
 use mrlab_core::results::Agreement;
 use mrlab_magnetics::piston::{Field, Piston};
@@ -27,7 +27,7 @@ struct Case<'a> {
 /// mrlab's fields at every (order, current) row of GetDP's table, on the same element size.
 fn solve_rows(piston: &Piston, t: &CsvTable) -> Result<Vec<(usize, f64, Field)>> {
     let orders = t.num("order")?;
-    let currents = if t.header.iter().any(|h| h == "current_a") { t.num("current_a")? } else { vec![0.4; t.rows.len()] };
+    let currents = t.num("current_a")?;
     let h_mm = t.num("h_device_mm")?;
     let mut out = Vec::new();
     for order in [1usize, 2] {
@@ -123,7 +123,7 @@ pub(super) fn section(ch: &mut Chapter<'_>) -> Result<()> {
     let t = CsvTable::read(&ch.dataset("peers.ch6.getdp")?)?;
     let mut sec = Section::new("peer", "An independent code: GetDP on the piston with linear materials");
     sec.para(format!(
-        "The same case in GetDP ({}, with Gmsh {}): peers/ch6/piston.geo states the chapter-7 piston independently (OpenCASCADE rectangles fragmented so every interface is a mesh edge, an unstructured Frontal-Delaunay mesh of {} triangles, 0.1 mm in the device), peers/ch6/piston.pro the axisymmetric weak form in the flux function with linear materials (core μ_r 1000, fluid 5, cylinder 2000; 300 turns at 0.4 A), with first-order nodal elements or with the hierarchical second-order edge functions added (BF_Node_2E); peers/ch6/run.sh runs both and records the result (not in CI). mrlab solves datasets/params/ch6/getdp_linear.toml on its tensor mesh at 0.1 mm with 3-node or 6-node triangles, and reads the gap field by integrating its finite-element field along the gap centreline (as GetDP samples its own on 6000 points of the line). The issue's bounds (gap field 0.1 %, flux and energy 0.2 %) hold the second-order solutions; two first-order solutions differ by their discretisation errors, so their tolerance is the larger of the bound and the sum of each code's own first-order error (its first-order result against its second-order one on the same mesh).",
+        "The same case in GetDP ({}, with Gmsh {}): peers/ch6/piston.geo states the chapter-7 piston independently (OpenCASCADE rectangles fragmented so every interface is a mesh edge, an unstructured Frontal-Delaunay mesh of {} triangles, 0.1 mm in the device), peers/ch6/piston.pro the axisymmetric weak form in the flux function, here with linear materials (core μ_r 1000, fluid 5, cylinder 2000; 300 turns at 0.4 A), with first-order nodal elements or with the hierarchical second-order edge functions added (BF_Node_2E); peers/ch6/run.sh (through peers/ch6/getdp.py) runs both and records the result (not in CI). mrlab solves datasets/params/ch6/getdp_linear.toml on its tensor mesh at 0.1 mm with 3-node or 6-node triangles, and reads the gap field by integrating its finite-element field along the gap centreline (as GetDP samples its own on 6000 points of the line). The issue's bounds (gap field 0.1 %, flux and energy 0.2 %) hold the second-order solutions; two first-order solutions differ by their discretisation errors, so their tolerance is the larger of the bound and the sum of each code's own first-order error (its first-order result against its second-order one on the same mesh).",
         t.cell(0, "getdp_version").unwrap_or("?"),
         t.cell(0, "gmsh_version").unwrap_or("?"),
         t.cell(0, "triangles").unwrap_or("?"),
@@ -149,7 +149,7 @@ pub(super) fn section(ch: &mut Chapter<'_>) -> Result<()> {
     )?;
     let mut sec = Section::new("peer-nonlinear", "GetDP on the non-linear piston");
     sec.para(format!(
-        "The non-linear case: the piston in SAE 1018 and the gap in MRF-132DG, the cylinder linear (μ_r 2000), 0.4 A (the steel below its knee) and 2 A (the core saturated: up to {} T in the steel, in mrlab's solve). Both codes read the same dense B-H tables (datasets/peers/ch6/bh/, written by `mrlab magnetics bh-table` from mrlab's curves: 3000 intervals to 3 T for the steel, 2000 to 2 T for the fluid); mrlab interpolates them with its monotone cubic, GetDP (peers/ch6/piston_nl.pro, run by peers/ch6/run_nl.sh) linearly in B² for ν = H/B and for the energy density, and solves by Newton's method with the exact Jacobian (JacNL: 2 dν/dB² ∇ψ⊗∇ψ/r³) from ψ = 0. Both at {} mm in the device; the issue's bound is 0.2 % on the gap field, and the flux and energy are held to it too; first-order tolerances as above.",
+        "The non-linear case: the piston in SAE 1018 and the gap in MRF-132DG, the cylinder linear (μ_r 2000), 0.4 A (the steel below its knee) and 2 A (the core saturated: up to {} T in the steel, in mrlab's solve). Both codes read the same dense B-H tables (datasets/peers/ch6/bh/, written by `mrlab magnetics bh-table` from mrlab's curves: 3000 intervals to 3 T for the steel, 2000 to 2 T for the fluid); mrlab interpolates them with its monotone cubic, GetDP (the same peers/ch6/piston.pro with nonlinear = 1) linearly in B² for ν = H/B and for the energy density, and solves by Newton's method with the exact Jacobian (JacNL: 2 dν/dB² ∇ψ⊗∇ψ/r³) from ψ = 0. Both at {} mm in the device; the issue's bound is 0.2 % on the gap field, and the flux and energy are held to it too; first-order tolerances as above.",
         fmt_sig(b_steel, 3),
         tn.cell(0, "h_device_mm").unwrap_or("?")
     ));
