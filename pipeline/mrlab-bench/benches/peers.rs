@@ -64,7 +64,7 @@ fn main() {
     }
     // --- PSO 100 particles x 1000 iterations on the Table 4.6 shear stress (maximised)
     let c = [44468.49, 2561.72, -3026.73, 108.92, -116.71, -1634.89, 81.46, 934.58, 51.41, 217.35];
-    let f = |x: &[f64]| -(c[0] + c[1] * x[0] + c[2] * x[1] + c[3] * x[2] + c[4] * x[0] * x[1] + c[5] * x[0] * x[2] + c[6] * x[1] * x[2] + c[7] * x[0] * x[0] + c[8] * x[1] * x[1] + c[9] * x[2] * x[2]);
+    let f = |x: &[f64]| -mrlab_doe::model::quadratic_3(&c, x);
     let b = Bounds::new(vec![0.25, 25.0, 0.5], vec![1.0, 35.0, 2.0]).expect("bounds");
     let mut best = 0.0;
     let med = time(2, 15, || {
@@ -198,7 +198,7 @@ fn vehicle(root: &std::path::Path) {
     let road_in = RoadInput { dt_s: dt, z_m: vec![z] };
     let mut rms = 0.0;
     let med = time(1, 7, || {
-        let r = quarter::simulate(&car, &road_in, &s, "", &mut mrlab_vehicle::trace::NullTrace).expect("sim");
+        let r = quarter::simulate(&car, &road_in, &s, "", &mut mrlab_core::trace::NullTrace).expect("sim");
         rms = black_box(r.metrics.rms_acc_m_s2);
     });
     println!("{}", serde_json::json!({"case": "quarter_fuzzy_100s_1khz", "median_s": med, "rms_acc": rms}));

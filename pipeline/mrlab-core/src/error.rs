@@ -42,12 +42,33 @@ pub enum CoreError {
         /// The serde message.
         message: String,
     },
+    /// A CSV table as printed is unreadable or ragged, or lacks a column or row asked for.
+    #[error("dataset {path}: {message}")]
+    Table {
+        /// The file (or the name of the text) read.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A worker of [`crate::par::par_map`] panicked on an item.
+    #[error("internal error: a parallel worker failed on item {item}: {message}")]
+    Worker {
+        /// The item (0-based).
+        item: usize,
+        /// The panic's message.
+        message: String,
+    },
 }
 
 /// Result alias for the core crate.
 pub type Result<T> = std::result::Result<T, CoreError>;
 
 impl CoreError {
+    /// True for errors caused by input the user gave (exit code 2).
+    pub fn is_bad_input(&self) -> bool {
+        matches!(self, Self::UnknownUnit { .. } | Self::Catalog { .. } | Self::Shard(_) | Self::Json { .. } | Self::Table { .. })
+    }
+
     pub(crate) fn io(op: &'static str, path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Self::Io { op, path: path.into(), source }
     }

@@ -15,6 +15,10 @@
 //!   reproductions, the HTML reports and the scoreboard.
 //! * [`catalog`] reads and validates `datasets/catalog.toml`.
 //! * [`shard`] splits a sweep into shards for a job array and merges them back.
+//! * [`par::par_map`] runs independent items on every core, in order, panics as errors.
+//! * [`table::CsvTable`] reads a CSV table as printed (the thesis tables).
+//! * [`trace::TraceSet`] / [`trace::TraceObserver`]: simulation traces as plain columns and the
+//!   observer simulators stream them to (the rerun writer in `mrlab-trace` is one).
 //! * [`RunInfo`] captures mrlab version and git commit for provenance footers.
 
 mod atomic;
@@ -22,9 +26,12 @@ pub mod catalog;
 mod error;
 mod hash;
 mod observer;
+pub mod par;
 mod provenance;
 pub mod results;
 pub mod shard;
+pub mod table;
+pub mod trace;
 pub mod units;
 
 pub use atomic::{AtomicFile, write_atomic};

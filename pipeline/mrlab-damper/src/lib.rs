@@ -23,6 +23,10 @@
 //!   frequency, amplitude or current.
 //! * [`inverse`] gives the command that yields a requested force; [`saved`] stores a fitted model
 //!   with its training data ids (sha256), settings and metrics.
+//! * [`rig`] loads rig records from what ingest reads (files, ingest folders, manifests), groups
+//!   them for cross-validation and builds the condition tables of the rig analysis.
+//! * [`study`] is the damper study every front end runs: per-test fits, one global model per
+//!   kind, cross-validation, the data-driven regressor, with a cache hook for incremental runs.
 //! * [`synth`] generates reconstructed rig records from a calibrated hysteretic model.
 //!
 //! All quantities are SI (m, m/s, N, s, A or V) inside; units appear in names.
@@ -36,9 +40,11 @@ pub mod metrics;
 pub mod ml;
 pub mod model;
 mod record;
+pub mod rig;
 pub mod saved;
 mod serde_nan;
 pub mod signal;
+pub mod study;
 pub mod synth;
 
 pub use record::{Command, CommandKind, MAX_STEP_JITTER, MIN_SAMPLES, RawRig, RigRecord, VelocitySource};
@@ -91,9 +97,37 @@ pub enum DamperError {
     /// The data-driven regressor failed.
     #[error("regressor: {0}")]
     Learn(String),
+    /// An input (file, folder, manifest) holds no usable rig record.
+    #[error("dataset {id}: {message}")]
+    Dataset {
+        /// The input as given.
+        id: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// Reading an instrument file or an ingested test failed, or a condition table could not be
+    /// built.
+    #[error(transparent)]
+    Ingest(#[from] mrlab_ingest::IngestError),
+    /// A study's cache could not be written.
+    #[error("cache: {0}")]
+    Cache(String),
+    /// A shared utility failed (a parallel worker, an atomic write).
+    #[error(transparent)]
+    Core(#[from] mrlab_core::CoreError),
 }
 
 impl DamperError {
+    /// True for errors caused by input the user gave (exit code 2).
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            Self::Record { .. } | Self::NotSinusoidal { .. } | Self::Settings(_) | Self::ModelFile { .. } | Self::Dataset { .. } => true,
+            Self::Ingest(e) => e.is_bad_input(),
+            Self::Core(e) => e.is_bad_input(),
+            _ => false,
+        }
+    }
+
     pub(crate) fn record(source_name: &str, column: &str, message: impl Into<String>) -> Self {
         Self::Record { source_name: source_name.to_owned(), column: column.to_owned(), message: message.into() }
     }

@@ -341,3 +341,44 @@ pub fn box_behnken(factors: &[Factor], centers: usize) -> Result<RunTable> {
     let n = coded.len();
     Ok(RunTable { name: format!("Box-Behnken, {n} runs"), factors: factors.to_vec(), coded, block: vec![1; n], point, resolution: None, defining_relation: Vec::new(), alpha: None })
 }
+
+/// A Latin hypercube of `n` points in the box `[lo, hi]` (McKay, Beckman & Conover 1979): per
+/// factor, each of the `n` equal strata of the range holds exactly one point, placed uniformly
+/// within it; strata are permuted independently per factor (Fisher-Yates) with `rng`.
+pub fn latin_hypercube<R: rand::Rng + ?Sized>(lo: &[f64], hi: &[f64], n: usize, rng: &mut R) -> Vec<Vec<f64>> {
+    let k = lo.len().min(hi.len());
+    let mut cols: Vec<Vec<f64>> = Vec::with_capacity(k);
+    for j in 0..k {
+        let mut strata: Vec<usize> = (0..n).collect();
+        for i in (1..n).rev() {
+            let s = rng.random_range(0..=i);
+            strata.swap(i, s);
+        }
+        cols.push(strata.iter().map(|&s| lo[j] + (hi[j] - lo[j]) * (s as f64 + rng.random::<f64>()) / n as f64).collect());
+    }
+    (0..n).map(|i| (0..k).map(|j| cols[j][i]).collect()).collect()
+}
+
+#[cfg(test)]
+mod lhs_tests {
+    use rand::SeedableRng as _;
+
+    #[test]
+    fn latin_hypercube_puts_one_point_in_every_stratum_of_every_factor() {
+        // the defining property of a Latin hypercube: per factor, each of the n equal strata
+        // of the range holds exactly one of the n points
+        let (lo, hi) = (vec![500.0, 22.0, 0.1], vec![1000.0, 27.0, 1.0]);
+        let n = 97;
+        let pts = super::latin_hypercube(&lo, &hi, n, &mut rand_chacha::ChaCha8Rng::seed_from_u64(1));
+        assert_eq!(pts.len(), n);
+        for j in 0..3 {
+            let mut seen = vec![0usize; n];
+            for p in &pts {
+                let u = (p[j] - lo[j]) / (hi[j] - lo[j]);
+                assert!((0.0..1.0).contains(&u));
+                seen[(u * n as f64) as usize] += 1;
+            }
+            assert!(seen.iter().all(|c| *c == 1), "factor {j}");
+        }
+    }
+}

@@ -164,6 +164,14 @@ impl ModelSpec {
     }
 }
 
+/// A full second-order polynomial of three variables with coefficients in the order of
+/// [`ModelSpec::Quadratic`]`.terms(3)` (intercept, x0, x1, x2, x0x1, x0x2, x1x2, x0², x1², x2²:
+/// the order of thesis Table 4.6), evaluated at `x`.
+pub fn quadratic_3(c: &[f64], x: &[f64]) -> f64 {
+    let (a, b, d) = (x[0], x[1], x[2]);
+    c[0] + c[1] * a + c[2] * b + c[3] * d + c[4] * a * b + c[5] * a * d + c[6] * b * d + c[7] * a * a + c[8] * b * b + c[9] * d * d
+}
+
 /// Model matrix for `terms` on rows of variable values, with the column range of each term.
 ///
 /// # Errors

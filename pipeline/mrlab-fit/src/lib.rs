@@ -1,6 +1,7 @@
 //! # mrlab-fit
 //!
-//! Brief overview: model fitting for MR fluids and dampers.
+//! Brief overview: model fitting for MR fluids and dampers (the flow-mode damper forces of
+//! eq. 4.6 are physics, in `mrlab_flow::valve`).
 //!
 //! * [`levenberg_marquardt`] minimises a [`Problem`]'s sum of squares within bounds and returns a
 //!   [`FitReport`] with standard errors, confidence intervals and covariance from the Jacobian.
@@ -10,12 +11,9 @@
 //!   and a shear-rate window, and compares them by RMSE, R², AICc and BIC.
 //! * [`yield_law`] fits yield stress against coil current or field: 4th-order polynomial (as in
 //!   the thesis) and saturating physical laws, chosen by AICc.
-//! * [`damper`] computes flow-mode damper forces: the thesis's eq. 4.6 (Phillips/Wereley
-//!   coefficient) and the exact parallel-plate and annular Bingham plug-flow solutions.
 //!
 //! All quantities are SI (Pa, 1/s, Pa·s, m, m/s, N).
 
-pub mod damper;
 mod lm;
 pub mod rheology;
 pub mod stats;

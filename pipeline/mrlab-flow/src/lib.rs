@@ -19,6 +19,8 @@
 //!   displaced volume from piston and rod areas, pressure drop over the active and inactive gap
 //!   lengths, fluid inertia and entry/exit losses, the gas-charged accumulator (the source of
 //!   the stroke asymmetry of section 7.3.6), force, energy per cycle and C_eq (eq. 7.8).
+//! * [`valve`]: flow-mode (valve) damper forces of chapter 4: the thesis's eq. 4.6
+//!   (Phillips/Wereley coefficient) against the exact parallel-plate and annular plug flows.
 //! * [`config`]: the damper TOML (lengths in mm at the edge, SI inside), validated field by
 //!   field.
 //!
@@ -31,6 +33,7 @@ pub mod fv;
 pub mod gap;
 mod quad;
 mod roots;
+pub mod valve;
 
 /// Errors of the flow stage. Configuration errors name the file and the field.
 #[derive(Debug, thiserror::Error)]

@@ -13,6 +13,8 @@
 //! * [`RestDetector`] splits multi-level rig records at the rests between levels.
 //! * [`select::Filter`] selects tests by condition (`--where 'current_a >= 0.5'`).
 //! * [`frame::Frame`] groups, aggregates and joins result tables by condition (polars, eager).
+//! * [`synth`] writes RheoCompass-style exports reconstructed from published τ_y(I) fits
+//!   (thesis Table 4.5), so the whole pipeline runs on instrument-format files.
 //!
 //! Formats: Anton Paar RheoCompass exports (both layouts; UTF-16/UTF-8; English, German, French,
 //! Spanish and Italian labels; decimal commas) and RHEOPLUS/32 exports,
@@ -33,6 +35,7 @@ mod parquet_io;
 mod segment;
 pub mod select;
 mod settings;
+pub mod synth;
 mod text;
 
 use std::path::{Path, PathBuf};

@@ -5,16 +5,16 @@ use std::collections::BTreeMap;
 use mrlab_core::Progress;
 use mrlab_damper::RigRecord;
 use mrlab_damper::analysis::{AnalysisSettings, TestAnalysis};
-use mrlab_damper::identify::{Identified, cross_validate, identify, identify_global, refine_global};
+use mrlab_damper::identify::Identified;
 use mrlab_damper::law::fit_laws;
-use mrlab_damper::model::Layout;
+use mrlab_damper::model::ModelKind;
+use mrlab_damper::rig::{GroupKey, groups, record_from_test};
 use mrlab_damper::saved::{Fitted, SavedModel};
+use mrlab_damper::study::{GlobalFit, StudyCache, StudySettings, run_study};
 use mrlab_fit::rheology::{FlowFitSettings, FlowModel, GlobalFlowFit, Residuals, fit_global, fit_ranked, usable_points};
 use mrlab_fit::stats::akaike_weights;
 use mrlab_fit::yield_law::{YieldLaw, select_by_aicc};
 use mrlab_ingest::{Conditions, ParsedFile, Quantity, Test, TestKind};
-use mrlab_repro::rig::{GroupKey, groups, parallel_map, record_from_test};
-use serde::{Deserialize, Serialize};
 
 use crate::cache::Cache;
 use crate::results::{CeqLaws, CurrentSweep, DamperGlobal, Estimate, FlowCurve, FlowGlobal, FoundTest, InputFile, LabResults, ModelResult, Reuse, RigTest, opt};
@@ -114,17 +114,9 @@ fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     (0..n).map(|k| lo * (hi / lo).powf(k as f64 / (n - 1) as f64)).collect()
 }
 
-#[derive(Serialize, Deserialize)]
-struct GlobalCached {
-    identified: Identified,
-    folds: Vec<(String, f64)>,
-    how: String,
-}
-
 /// A rig test ready for fitting.
 struct Rig<'a> {
     test: &'a Test,
-    sha: String,
     source: String,
     record: RigRecord,
     analysis: Option<TestAnalysis>,
@@ -188,7 +180,7 @@ pub(crate) fn analyze(s: &LabSettings, files: &[ParsedFile], cache: &mut Cache, 
                         let key = keys.key("rig test", t);
                         match analysis {
                             Ok(a) => {
-                                rigs.push(Rig { test: t, sha: f.sha256.clone(), source: source.clone(), record, analysis: a, key });
+                                rigs.push(Rig { test: t, source: source.clone(), record, analysis: a, key });
                                 "rig analysis, Ceq(I), damper models per test and global".to_owned()
                             }
                             Err(e) => {
@@ -351,48 +343,62 @@ fn flow_globals(curves: &[FlowCurve], files: &[ParsedFile], cache: &mut Cache, w
 
 type DamperOut = (Vec<RigTest>, Vec<CeqLaws>, Vec<DamperGlobal>);
 
+/// The lab's cache behind the damper study: per-test fits by source sha256 and test id, global
+/// models by their training set, the last global model of each kind as the next one's start.
+struct LabStudyCache<'a>(&'a mut Cache);
+
+fn cache_error(e: crate::LabError) -> mrlab_damper::study::CacheError {
+    Box::new(e)
+}
+
+fn members(training: &[&RigRecord]) -> String {
+    training.iter().map(|r| format!("{}:{}", r.sha256, r.id)).collect::<Vec<_>>().join(",")
+}
+
+impl StudyCache for LabStudyCache<'_> {
+    fn per_test(&mut self, model: ModelKind, rec: &RigRecord) -> Option<Identified> {
+        self.0.get("per-test damper fits", &format!("damper|{}|{}|{}", model.name(), rec.sha256, rec.id))
+    }
+    fn put_per_test(&mut self, model: ModelKind, rec: &RigRecord, fit: &Identified) -> std::result::Result<(), mrlab_damper::study::CacheError> {
+        self.0.put(&format!("damper|{}|{}|{}", model.name(), rec.sha256, rec.id), fit).map_err(cache_error)
+    }
+    fn global(&mut self, model: ModelKind, unit: &str, cv: bool, training: &[&RigRecord]) -> Option<GlobalFit> {
+        self.0.get("global damper models", &format!("damper-global|{}|{unit}|cv {cv}|{}", model.name(), members(training)))
+    }
+    fn put_global(&mut self, model: ModelKind, unit: &str, cv: bool, training: &[&RigRecord], fit: &GlobalFit) -> std::result::Result<(), mrlab_damper::study::CacheError> {
+        self.0.put(&format!("damper-global|{}|{unit}|cv {cv}|{}", model.name(), members(training)), fit).map_err(cache_error)
+    }
+    fn warm_start(&mut self, model: ModelKind, unit: &str) -> Option<Identified> {
+        self.0.latest(&format!("global-{}-{unit}", model.name()))
+    }
+    fn set_warm_start(&mut self, model: ModelKind, unit: &str, fit: &Identified) -> std::result::Result<(), mrlab_damper::study::CacheError> {
+        self.0.set_latest(&format!("global-{}-{unit}", model.name()), fit).map_err(cache_error)
+    }
+}
+
 fn damper(s: &LabSettings, rigs: &[Rig<'_>], cache: &mut Cache, warnings: &mut Vec<String>, progress: &mut dyn Progress) -> Result<DamperOut> {
     if rigs.is_empty() {
         return Ok((Vec::new(), Vec::new(), Vec::new()));
     }
     let pairs: Vec<(&RigRecord, Option<&TestAnalysis>)> = rigs.iter().map(|r| (&r.record, r.analysis.as_ref())).collect();
-    // per test, every model: cached by source sha256 and test id
-    let mut per: BTreeMap<&'static str, Vec<Identified>> = BTreeMap::new();
-    for &m in &s.damper_per_test {
-        let cks: Vec<String> = rigs.iter().map(|r| format!("damper|{}|{}|{}", m.name(), r.sha, r.test.id)).collect();
-        let mut got: Vec<Option<Identified>> = cks.iter().map(|k| cache.get::<Identified>("per-test damper fits", k)).collect();
-        let todo: Vec<usize> = (0..rigs.len()).filter(|&i| got[i].is_none()).collect();
-        if !todo.is_empty() {
-            progress.start(&format!("lab: {} per test", m.name()), Some(todo.len() as u64));
-            let layout = Layout::per_test(m);
-            let fitted = parallel_map(todo.len(), |k| identify(m, layout.clone(), &[pairs[todo[k]]], &s.identify, None, &mut ()), progress);
-            progress.finish();
-            for (k, r) in todo.iter().zip(fitted) {
-                match r {
-                    Ok(id) => {
-                        cache.put(&cks[*k], &id)?;
-                        got[*k] = Some(id);
-                    }
-                    Err(e) => warnings.push(format!("{}: {} fit failed: {e}", rigs[*k].test.id, m.name())),
-                }
-            }
-        }
-        if got.iter().all(Option::is_some) {
-            per.insert(m.name(), got.into_iter().flatten().collect());
-        } else {
-            warnings.push(format!("{}: not every rig test could be fitted, so no global {} model", m.name(), m.name()));
-            // keep the per-test results that exist for the table
-            let partial: Vec<Identified> = got.into_iter().flatten().collect();
-            if partial.len() == rigs.len() {
-                per.insert(m.name(), partial);
-            }
-        }
-    }
+    let settings = StudySettings {
+        identify: s.identify.clone(),
+        per_test: s.damper_per_test.clone(),
+        global: s.damper_global.clone(),
+        cross_validated: s.cross_validated.clone(),
+        cv: vec![s.cv_key],
+        svr: None,
+        min_global_records: 2,
+        strict: false,
+        progress_prefix: "lab: ".into(),
+    };
+    let study = run_study(&pairs, &settings, &mut LabStudyCache(cache), progress)?;
+    warnings.extend(study.warnings.iter().cloned());
     // the per-test table
     let mut rig_tests = Vec::new();
     for (k, r) in rigs.iter().enumerate() {
         let a = r.analysis.as_ref();
-        let models = s.damper_per_test.iter().filter_map(|m| per.get(m.name()).map(|v| damper_result(&v[k]))).collect();
+        let models = study.per_test.iter().filter_map(|p| p.fits[k].as_ref().map(damper_result)).collect();
         rig_tests.push(RigTest {
             test: r.test.id.clone(),
             key: r.key.clone(),
@@ -451,75 +457,28 @@ fn damper(s: &LabSettings, rigs: &[Rig<'_>], cache: &mut Cache, warnings: &mut V
         ceq_laws.push(CeqLaws { group: label, points: pts, fits: with_weights(results), best_curve });
     }
     // global models over the tests of the most common command kind
-    let mut by_kind: BTreeMap<&'static str, Vec<usize>> = BTreeMap::new();
-    for (i, r) in rigs.iter().enumerate() {
-        by_kind.entry(r.record.command.kind().unit()).or_default().push(i);
-    }
-    let Some((unit, train)) = by_kind.into_iter().max_by_key(|(_, v)| v.len()) else { return Ok((rig_tests, ceq_laws, Vec::new())) };
+    let refs: Vec<&RigRecord> = study.training.iter().map(|&i| pairs[i].0).collect();
     let mut damper_global = Vec::new();
-    if train.len() < 2 {
-        warnings.push("fewer than two rig tests with the same kind of command: no global damper model".into());
+    if study.global.is_empty() {
         return Ok((rig_tests, ceq_laws, damper_global));
     }
-    if train.len() < rigs.len() {
-        warnings.push(format!("the global damper models use the {} tests commanded in {unit}; the others are fitted per test only", train.len()));
-    }
-    let tp: Vec<(&RigRecord, Option<&TestAnalysis>)> = train.iter().map(|&i| pairs[i]).collect();
-    let refs: Vec<&RigRecord> = tp.iter().map(|p| p.0).collect();
-    let members: Vec<String> = train.iter().map(|&i| format!("{}:{}", rigs[i].sha, rigs[i].test.id)).collect();
     let models_dir = s.out_dir.join(MODELS_DIR);
     std::fs::create_dir_all(&models_dir).map_err(|e| crate::LabError::Io { op: "creating", path: models_dir.clone(), source: e })?;
-    for &m in &s.damper_global {
-        let Some(per_m) = per.get(m.name()) else { continue };
-        let per_refs: Vec<&Identified> = train.iter().map(|&i| &per_m[i]).collect();
-        let cv = s.cross_validated.contains(&m);
-        let ck = format!("damper-global|{}|{unit}|cv {cv}|{}", m.name(), members.join(","));
-        let cached = match cache.get::<GlobalCached>("global damper models", &ck) {
-            Some(mut c) => {
-                c.how = "reused".into();
-                c
-            }
-            None => {
-                progress.start(&format!("lab: {} global", m.name()), None);
-                let layout = Layout::global(m, s.identify.law, s.identify.dependent.as_deref(), s.identify.rig_mass, unit);
-                let previous: Option<Identified> = cache.latest(&format!("global-{}-{unit}", m.name()));
-                let (identified, how) = match previous.filter(|p| p.theta.len() == layout.len() && p.layout == layout) {
-                    Some(p) => (refine_global(m, layout, &tp, &p.theta, &s.identify, &mut ())?, "refined".to_owned()),
-                    None => (identify_global(m, layout, &tp, &per_refs, &s.identify, &mut ())?, "search".to_owned()),
-                };
-                let folds = if cv {
-                    // folds are independent fits (each with its own search): run them in parallel
-                    let gr = groups(&tp, s.cv_key);
-                    let res = parallel_map(gr.len(), |k| cross_validate(m, &tp, &per_refs, &gr[k..=k], &s.identify, unit, &mut ()), &mut mrlab_core::NullProgress);
-                    let mut folds = Vec::new();
-                    for r in res {
-                        folds.extend(r?.into_iter().map(|f| (f.label, f.median_nrmse)));
-                    }
-                    folds
-                } else {
-                    Vec::new()
-                };
-                progress.finish();
-                let c = GlobalCached { identified, folds, how };
-                cache.put(&ck, &c)?;
-                c
-            }
-        };
-        cache.set_latest(&format!("global-{}-{unit}", m.name()), &cached.identified)?;
+    for (m, g) in &study.global {
         let file = format!("{}/{}_global.json", MODELS_DIR, m.name());
-        let saved = SavedModel::new("global", &refs, cached.identified.per_record.clone(), Fitted::Parametric(Box::new(cached.identified.clone())), &s.identify);
+        let saved = SavedModel::new("global", &refs, g.identified.per_record.clone(), Fitted::Parametric(Box::new(g.identified.clone())), &s.identify);
         saved.save(&s.out_dir.join(&file))?;
         // each training test predicted by the model as saved, over the same window as
         // `mrlab damper predict` (the fit itself works on fewer cycles)
-        let per_test_nrmse: Vec<(String, f64)> = tp.iter().map(|(r, a)| (r.id.clone(), saved.predict(r, *a).2.nrmse)).collect();
+        let per_test_nrmse: Vec<(String, f64)> = study.training.iter().map(|&i| (pairs[i].0.id.clone(), saved.predict(pairs[i].0, pairs[i].1).2.nrmse)).collect();
         damper_global.push(DamperGlobal {
             model: m.name().to_owned(),
-            training: train.iter().map(|&i| rigs[i].test.id.clone()).collect(),
-            fit: ModelResult { nrmse: opt(mrlab_damper::metrics::median(per_test_nrmse.iter().map(|p| p.1))), ..damper_result(&cached.identified) },
+            training: study.training.iter().map(|&i| rigs[i].test.id.clone()).collect(),
+            fit: ModelResult { nrmse: opt(mrlab_damper::metrics::median(per_test_nrmse.iter().map(|p| p.1))), ..damper_result(&g.identified) },
             per_test_nrmse,
-            cross_validation: cached.folds,
+            cross_validation: g.folds_by(s.cv_key).iter().map(|f| (f.label.clone(), f.median_nrmse)).collect(),
             model_file: file,
-            how: cached.how,
+            how: g.how.name().to_owned(),
         });
     }
     Ok((rig_tests, ceq_laws, damper_global))

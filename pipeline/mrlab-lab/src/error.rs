@@ -31,9 +31,6 @@ pub enum LabError {
     /// Report rendering.
     #[error(transparent)]
     Report(#[from] mrlab_report::ReportError),
-    /// Rig helpers.
-    #[error(transparent)]
-    Repro(#[from] mrlab_repro::ReproError),
 }
 
 impl LabError {

@@ -26,8 +26,8 @@ use std::path::{Path, PathBuf};
 use mrlab_core::Progress;
 use mrlab_damper::identify::IdentifySettings;
 use mrlab_damper::model::ModelKind;
+use mrlab_damper::rig::GroupKey;
 use mrlab_ingest::{DatasetIndex, ParsedFile};
-use mrlab_repro::rig::GroupKey;
 
 pub use analyze::conditions_text;
 pub use doe::LAB_TOML;

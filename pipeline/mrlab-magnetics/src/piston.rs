@@ -42,6 +42,30 @@ impl std::fmt::Debug for TableMaterial {
     }
 }
 
+/// The wire a coil is wound with: its resistance per length and outer diameter (insulation
+/// included), for the coil's resistance and whether its turns fit the window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Winding {
+    /// Resistance per metre of wire [Ω/m].
+    pub ohm_per_m: f64,
+    /// Outer diameter of the insulated wire [m].
+    pub wire_outer_diameter_m: f64,
+}
+
+impl Winding {
+    /// Resistance [Ω] of `turns` turns whose mean turn has radius `mean_radius_m`.
+    pub fn resistance_ohm(&self, turns: f64, mean_radius_m: f64) -> f64 {
+        turns * 2.0 * std::f64::consts::PI * mean_radius_m * self.ohm_per_m
+    }
+
+    /// Window fill: the turns' square-packed area (one wire diameter squared each) over the
+    /// window area `height_m × width_m`; at most 1 fits.
+    pub fn window_fill(&self, turns: f64, height_m: f64, width_m: f64) -> f64 {
+        let d = self.wire_outer_diameter_m;
+        turns * d * d / (height_m * width_m)
+    }
+}
+
 /// The piston geometry in SI.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Piston {

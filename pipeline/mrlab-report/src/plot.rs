@@ -609,6 +609,24 @@ pub struct Heatmap {
     pub levels: usize,
 }
 
+impl Heatmap {
+    /// A |B| map of an axisymmetric device (r, z in m; |B| in T, `b_t[j][i]` at `(r[i], z[j])`)
+    /// with mm axes: the one figure `mrlab magnetics solve --map` and chapter 7 both draw.
+    pub fn field_map(title: &str, r_m: &[f64], z_m: &[f64], b_t: Vec<Vec<f64>>) -> Self {
+        Self {
+            title: title.into(),
+            x_label: "r [mm]".into(),
+            y_label: "z [mm]".into(),
+            z_label: "|B| [T]".into(),
+            xs: r_m.iter().map(|v| v * 1e3).collect(),
+            ys: z_m.iter().map(|v| v * 1e3).collect(),
+            z: b_t,
+            overlay: Vec::new(),
+            levels: 10,
+        }
+    }
+}
+
 fn viridis(t: f64) -> RGBColor {
     // 5-stop approximation of viridis
     const S: [(f64, f64, f64); 5] = [(68.0, 1.0, 84.0), (59.0, 82.0, 139.0), (33.0, 145.0, 140.0), (94.0, 201.0, 98.0), (253.0, 231.0, 37.0)];

@@ -165,3 +165,13 @@ impl<'a> Chapter<'a> {
         ChapterOutput { page, results, extra_files: Vec::new() }
     }
 }
+
+/// `f` over `items` on every core ([`mrlab_core::par::par_map`]: one item at a time, design
+/// points differ in cost); results in item order, so the output does not depend on the thread
+/// count; the first error in item order is returned.
+///
+/// # Errors
+/// The first item whose `f` failed, or a worker that panicked.
+pub(crate) fn par_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> Result<R> + Sync) -> Result<Vec<R>> {
+    mrlab_core::par::par_map(items.len(), |i| f(&items[i]), &mut mrlab_core::NullProgress)?.into_iter().collect()
+}

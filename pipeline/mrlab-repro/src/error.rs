@@ -42,6 +42,9 @@ pub enum ReproError {
     /// Damper analysis or identification failure.
     #[error(transparent)]
     Damper(#[from] mrlab_damper::DamperError),
+    /// Magnetostatic solver or piston-geometry failure (chapters 6-7).
+    #[error(transparent)]
+    Magnetics(#[from] mrlab_magnetics::MagError),
     /// Gap-flow or damper-flow failure (chapter 7).
     #[error(transparent)]
     Flow(#[from] mrlab_flow::FlowError),
@@ -53,11 +56,10 @@ impl ReproError {
         match self {
             Self::UnknownChapter { .. } | Self::Dataset { .. } => true,
             Self::Ingest(e) => e.is_bad_input(),
-            Self::Damper(e) => matches!(
-                e,
-                mrlab_damper::DamperError::Record { .. } | mrlab_damper::DamperError::NotSinusoidal { .. } | mrlab_damper::DamperError::Settings(_) | mrlab_damper::DamperError::ModelFile { .. }
-            ),
+            Self::Core(e) => e.is_bad_input(),
+            Self::Damper(e) => e.is_bad_input(),
             Self::Flow(e) => matches!(e, mrlab_flow::FlowError::Config { .. } | mrlab_flow::FlowError::Io { .. }),
+            Self::Magnetics(e) => matches!(e, mrlab_magnetics::MagError::Config { .. } | mrlab_magnetics::MagError::Io { .. }),
             _ => false,
         }
     }

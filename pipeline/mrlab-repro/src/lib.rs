@@ -11,14 +11,10 @@ mod ch4;
 mod ch5;
 mod ch6;
 mod ch7;
-pub use ch7::field_map_figure;
 mod ch8;
 mod chapter;
 mod context;
 mod error;
-pub mod rig;
-pub mod synth;
-pub mod tables;
 
 use std::collections::BTreeMap;
 
@@ -50,14 +46,14 @@ pub const QUIROZ_MODEL: &str = "models/quiroz_spencer_global.json";
 /// # Errors
 /// [`ReproError::UnknownChapter`] for a chapter that is not built yet, or any stage error.
 pub fn build_chapter(ctx: &Context, chapter: u32, progress: &mut dyn mrlab_core::Progress) -> Result<ChapterOutput> {
-    build_chapter_with_traces(ctx, chapter, progress, &mut mrlab_vehicle::trace::NullTrace)
+    build_chapter_with_traces(ctx, chapter, progress, &mut mrlab_core::trace::NullTrace)
 }
 
 /// Builds one chapter, streaming simulation traces (chapter 8) to `traces`.
 ///
 /// # Errors
 /// As [`build_chapter`].
-pub fn build_chapter_with_traces(ctx: &Context, chapter: u32, progress: &mut dyn mrlab_core::Progress, traces: &mut dyn mrlab_vehicle::trace::TraceObserver) -> Result<ChapterOutput> {
+pub fn build_chapter_with_traces(ctx: &Context, chapter: u32, progress: &mut dyn mrlab_core::Progress, traces: &mut dyn mrlab_core::trace::TraceObserver) -> Result<ChapterOutput> {
     match chapter {
         4 => ch4::build(ctx, progress),
         5 => ch5::build(ctx, progress),

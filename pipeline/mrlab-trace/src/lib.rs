@@ -14,7 +14,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use mrlab_vehicle::trace::{TraceObserver, TraceSet};
+use mrlab_core::trace::{TraceObserver, TraceSet};
 
 /// Errors of the trace stage.
 #[derive(Debug, thiserror::Error)]

@@ -7,8 +7,8 @@
 //! ([`linear`]) and Monte Carlo sweeps over road seeds ([`montecarlo`]).
 //!
 //! Simulators never print or log: they return typed results and stream traces to a
-//! [`trace::TraceObserver`] (the rerun writer in `mrlab-trace` is one; tests use
-//! [`trace::NullTrace`]).
+//! [`mrlab_core::trace::TraceObserver`] (the rerun writer in `mrlab-trace` is one; tests use
+//! [`mrlab_core::trace::NullTrace`]).
 
 #![allow(clippy::type_complexity, clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
@@ -25,7 +25,6 @@ pub mod road;
 pub mod signal;
 pub mod thesis;
 pub mod three_wheeler;
-pub mod trace;
 
 /// Errors of the vehicle stage.
 #[derive(Debug, thiserror::Error)]

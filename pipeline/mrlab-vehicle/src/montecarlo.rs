@@ -13,8 +13,8 @@ use crate::damper::DamperModel;
 use crate::quarter::{Integrator, QuarterCar, RideMetrics, RoadInput, RunSettings};
 use crate::road::{self, RoadClass};
 use crate::three_wheeler::{ThreeWheeler, ThreeWheelerMetrics};
-use crate::trace::NullTrace;
 use crate::{Result, VehicleError};
+use mrlab_core::trace::NullTrace;
 
 /// Which vehicle.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -347,6 +347,29 @@ pub struct Summary {
     pub holding_reduction_pct: Estimate,
     /// Paired reduction of the acceleration resonance amplitude vs the reference [%].
     pub resonance_reduction_pct: Estimate,
+}
+
+/// Paired change of `f` for `controller` against `reference`, in per cent (negative: the
+/// controller lowers the metric), on the roads of `class` at one speed (`Some`) or every speed
+/// (`None`): `100 (f(run) / f(reference run) − 1)` per realisation, averaged with a Student-t
+/// 95 % interval. Pairing by realisation cancels the road-to-road spread.
+pub fn paired_change_pct(r: &SweepResult, class: RoadClass, speed: Option<f64>, controller: ControllerKind, reference: ControllerKind, f: &dyn Fn(&RunRecord) -> f64) -> Estimate {
+    let at = |x: &&RunRecord| x.job.class == class && speed.is_none_or(|s| x.job.speed_m_s == s);
+    let base: Vec<&RunRecord> = r.records.iter().filter(at).filter(|x| x.controller == reference).collect();
+    let v: Vec<f64> =
+        r.records.iter().filter(at).filter(|x| x.controller == controller).filter_map(|x| base.iter().find(|b| b.job.index == x.job.index).map(|b| 100.0 * (f(x) / f(b) - 1.0))).collect();
+    Estimate::from(&v)
+}
+
+/// Paired reduction of `f` for `controller` against `reference`, in per cent (positive: the
+/// controller lowers the metric), pooled over every speed and realisation of `class`:
+/// `100 (1 − f(run) / f(reference run))` per realisation, averaged with a Student-t 95 %
+/// interval.
+pub fn paired_reduction_pct(r: &SweepResult, class: RoadClass, controller: ControllerKind, reference: ControllerKind, f: &dyn Fn(&RunRecord) -> f64) -> Estimate {
+    let base: Vec<&RunRecord> = r.records.iter().filter(|x| x.job.class == class && x.controller == reference).collect();
+    let v: Vec<f64> =
+        r.records.iter().filter(|x| x.job.class == class && x.controller == controller).filter_map(|x| base.iter().find(|b| b.job.index == x.job.index).map(|b| 100.0 * (1.0 - f(x) / f(b)))).collect();
+    Estimate::from(&v)
 }
 
 /// Summaries per (class, speed, controller) with paired reductions against `reference`

@@ -19,8 +19,8 @@ use serde::{Deserialize, Serialize};
 use crate::control::{ControlParams, Controller, ControllerKind, Measurement};
 use crate::damper::DamperModel;
 use crate::integrate::{dopri45, rk4_step, rk4_work};
-use crate::trace::{Series, TraceObserver, TraceSet};
 use crate::{Result, VehicleError};
+use mrlab_core::trace::{Series, TraceObserver, TraceSet};
 
 /// Quarter-car parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

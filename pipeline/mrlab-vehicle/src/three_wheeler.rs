@@ -24,7 +24,7 @@ use crate::Result;
 use crate::control::{Controller, ControllerKind, Measurement};
 use crate::integrate::{dopri45, rk4_step, rk4_work};
 use crate::quarter::{Integrator, RideMetrics, RoadInput, RunSettings, ride_metrics};
-use crate::trace::{Series, TraceObserver, TraceSet};
+use mrlab_core::trace::{Series, TraceObserver, TraceSet};
 
 /// Wheel names in model order.
 pub const WHEELS: [&str; 3] = ["front", "rear_left", "rear_right"];

@@ -27,16 +27,10 @@ fn is_bad_input(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
         c.downcast_ref::<mrlab_ingest::IngestError>().is_some_and(mrlab_ingest::IngestError::is_bad_input)
             || c.downcast_ref::<mrlab_repro::ReproError>().is_some_and(mrlab_repro::ReproError::is_bad_input)
-            || c.downcast_ref::<mrlab_core::CoreError>()
-                .is_some_and(|e| matches!(e, mrlab_core::CoreError::UnknownUnit { .. } | mrlab_core::CoreError::Catalog { .. } | mrlab_core::CoreError::Shard(_) | mrlab_core::CoreError::Json { .. }))
+            || c.downcast_ref::<mrlab_core::CoreError>().is_some_and(mrlab_core::CoreError::is_bad_input)
             || c.downcast_ref::<mrlab_vehicle::VehicleError>().is_some()
             || c.downcast_ref::<mrlab_trace::TraceError>().is_some_and(|e| matches!(e, mrlab_trace::TraceError::Read { .. }))
-            || c.downcast_ref::<mrlab_damper::DamperError>().is_some_and(|e| {
-                matches!(
-                    e,
-                    mrlab_damper::DamperError::Record { .. } | mrlab_damper::DamperError::NotSinusoidal { .. } | mrlab_damper::DamperError::Settings(_) | mrlab_damper::DamperError::ModelFile { .. }
-                )
-            })
+            || c.downcast_ref::<mrlab_damper::DamperError>().is_some_and(mrlab_damper::DamperError::is_bad_input)
             || c.downcast_ref::<mrlab_flow::FlowError>().is_some_and(|e| matches!(e, mrlab_flow::FlowError::Config { .. } | mrlab_flow::FlowError::Io { .. }))
             || c.downcast_ref::<mrlab_magnetics::MagError>().is_some_and(|e| matches!(e, mrlab_magnetics::MagError::Config { .. } | mrlab_magnetics::MagError::Io { .. }))
             || c.downcast_ref::<BadInput>().is_some()

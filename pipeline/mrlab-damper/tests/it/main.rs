@@ -10,4 +10,5 @@ mod identify;
 mod integrate;
 mod real;
 mod saved;
+mod study;
 mod synthetic;

@@ -7,3 +7,4 @@ mod config;
 mod damper;
 mod exact;
 mod fv;
+mod valve;

@@ -160,3 +160,21 @@ fn external_leakage_by_flux_conservation() {
     assert!(shares[0] < shares[1], "{shares:?}");
     assert_eq!(shares[1].to_bits(), shares[2].to_bits());
 }
+
+/// A winding's resistance is the wire's ρ L / A over the length of its turns, and square
+/// packing fills a window of n × m wire diameters with exactly n·m turns.
+#[test]
+fn winding_resistance_and_window_fill_follow_the_wire() {
+    use mrlab_magnetics::piston::Winding;
+    // 30 AWG copper: bare diameter 0.2546 mm, ρ = 1.724e-8 Ω·m at 20 °C (IEC 60028)
+    let bare_m: f64 = 0.2546e-3;
+    let ohm_per_m = 1.724e-8 / (std::f64::consts::PI * bare_m * bare_m / 4.0);
+    assert!((ohm_per_m - 0.3386).abs() < 0.001, "30 AWG: {ohm_per_m} Ω/m (study.toml: 0.3386)");
+    let w = Winding { ohm_per_m, wire_outer_diameter_m: 0.287e-3 };
+    // 500 turns on a 10 mm mean radius: 31.4 m of wire
+    let length_m = 500.0 * 2.0 * std::f64::consts::PI * 0.010;
+    assert!((w.resistance_ohm(500.0, 0.010) - 1.724e-8 * length_m / (std::f64::consts::PI * bare_m * bare_m / 4.0)).abs() < 1e-12);
+    let d = w.wire_outer_diameter_m;
+    assert!((w.window_fill(40.0 * 25.0, 40.0 * d, 25.0 * d) - 1.0).abs() < 1e-12);
+    assert!(w.window_fill(40.0 * 25.0 + 1.0, 40.0 * d, 25.0 * d) > 1.0, "one turn more does not fit");
+}

@@ -1,14 +1,14 @@
 //! Section 4.4 and Appendix A: flow-mode damping force.
 
-use mrlab_fit::damper::{FlowModeGeometry, eq46, force_annular, force_parallel_plate};
 use mrlab_fit::{LmSettings, Problem, levenberg_marquardt};
+use mrlab_flow::valve::{FlowModeGeometry, eq46, force_annular, force_parallel_plate};
 use mrlab_report::plot::{Style, XyPlot};
 use mrlab_report::{Block, Cell, Inline, Section, Table, fmt_sig};
 
 use super::Ch4;
 use crate::Result;
-use crate::synth::{reconstruction_rows, table_4_5};
-use crate::tables::CsvTable;
+use mrlab_core::table::CsvTable;
+use mrlab_ingest::synth::{reconstruction_rows, table_4_5};
 
 fn geometry(t: &CsvTable, gap_m: f64) -> Result<FlowModeGeometry> {
     let v = |sym: &str| -> Result<f64> {

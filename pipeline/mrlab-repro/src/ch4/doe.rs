@@ -12,8 +12,8 @@ use nalgebra::DMatrix;
 
 use super::Ch4;
 use crate::Result;
-use crate::synth::table_4_5;
-use crate::tables::CsvTable;
+use mrlab_core::table::CsvTable;
+use mrlab_ingest::synth::table_4_5;
 
 /// Table 4.6 term order (actual units): intercept, h, P, C, hP, hC, PC, h², P², C².
 pub(super) fn quad_terms() -> Vec<Term> {
@@ -21,10 +21,7 @@ pub(super) fn quad_terms() -> Vec<Term> {
 }
 
 /// Evaluates a Table 4.6 function (coefficients in that order) at (h [mm], P [%], C [A]).
-pub(super) fn table46(c: &[f64], x: &[f64]) -> f64 {
-    let (h, p, i) = (x[0], x[1], x[2]);
-    c[0] + c[1] * h + c[2] * p + c[3] * i + c[4] * h * p + c[5] * h * i + c[6] * p * i + c[7] * h * h + c[8] * p * p + c[9] * i * i
-}
+pub(super) use mrlab_doe::model::quadratic_3 as table46;
 
 pub(super) struct Design {
     pub runs: Vec<f64>,

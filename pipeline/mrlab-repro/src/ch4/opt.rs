@@ -10,7 +10,7 @@ use mrlab_report::{Block, Cell, Inline, Section, Table, fmt_sig};
 use super::Ch4;
 use super::doe::table46;
 use crate::Result;
-use crate::tables::CsvTable;
+use mrlab_core::table::CsvTable;
 
 pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
     let t46 = CsvTable::read(&ch.dataset("thesis.table_4_6_regression")?)?;

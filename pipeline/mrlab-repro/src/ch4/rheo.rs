@@ -11,7 +11,7 @@ use mrlab_report::{Block, Cell, Inline, Section, Table, fmt_sig};
 
 use super::Ch4;
 use crate::Result;
-use crate::synth::{PolyRow, reconstruction_rows, table_4_5};
+use mrlab_ingest::synth::{PolyRow, reconstruction_rows, table_4_5};
 
 /// Field-strength codes of the Saberi data and the field they stand for (SOURCE: 0, 34, 68,
 /// 102, 137 kA/m).
@@ -28,7 +28,7 @@ pub(super) fn reconstructed(ch: &mut Ch4<'_>) -> Result<()> {
     // the reconstructed exports shipped under datasets/reconstructed/
     let mut inputs = Vec::new();
     for r in &rows {
-        let id = format!("reconstructed.{}", crate::synth::file_name(r).trim_end_matches(".txt"));
+        let id = format!("reconstructed.{}", mrlab_ingest::synth::file_name(r).trim_end_matches(".txt"));
         inputs.push(ch.dataset(&id)?);
     }
     let out = ch.ctx.work_dir.join("ingest/reconstructed");

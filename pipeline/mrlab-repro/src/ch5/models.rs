@@ -4,18 +4,19 @@
 
 use mrlab_damper::RigRecord;
 use mrlab_damper::analysis::TestAnalysis;
-use mrlab_damper::identify::{Fold, Identified, IdentifySettings, cross_validate, identify_global, predict, window};
+use mrlab_damper::identify::{Fold, Identified, IdentifySettings, predict};
 use mrlab_damper::inverse::{Clamp, InverseModel};
 use mrlab_damper::metrics::median;
-use mrlab_damper::ml::{SvrSettings, train};
-use mrlab_damper::model::{Layout, ModelKind};
+use mrlab_damper::ml::SvrSettings;
+use mrlab_damper::model::ModelKind;
+use mrlab_damper::rig::{GroupKey, groups};
+use mrlab_damper::study::{NoCache, StudySettings, run_study};
 use mrlab_report::plot::{Style, XyPlot};
 use mrlab_report::{Cell, Inline, Section, Table, fmt_sig};
 
 use super::Ch5;
 use super::real::RealData;
 use crate::Result;
-use crate::rig::{GroupKey, fit_per_test, groups, parallel_map};
 
 /// Models fitted globally and cross-validated (the fast-to-fit and the most flexible).
 const GLOBAL_MODELS: [ModelKind; 4] = [ModelKind::Spencer, ModelKind::BoucWen, ModelKind::Tanh, ModelKind::Polynomial];
@@ -27,13 +28,21 @@ pub(super) fn sections(ch: &mut Ch5<'_>, data: &RealData, progress: &mut dyn mrl
     let pairs: Vec<(&RigRecord, Option<&TestAnalysis>)> = data.recs.iter().zip(&data.analyses).map(|(r, a)| (r, Some(a))).collect();
     let s = IdentifySettings::default();
     ch.param("ch5 identification", format!("seeded PSO ({} iterations, 10 + 3 x free parameters particles, seed {}) on {} cycles at {} samples/cycle, then Levenberg-Marquardt on {} cycles at {} samples/cycle; global models: {} law, rig mass term", s.iterations, s.seed, s.search_cycles, s.search_samples_per_cycle, s.max_cycles, s.fit_samples_per_cycle, "quadratic"));
-    // --- per test, every model
-    let mut per: Vec<(ModelKind, Vec<Identified>)> = Vec::new();
-    for m in ModelKind::ALL {
-        progress.start(&format!("chapter 5: {} per test", m.name()), Some(pairs.len() as u64));
-        per.push((m, fit_per_test(m, &pairs, &s, progress)?));
-        progress.finish();
-    }
+    // the whole study: every model per test, four global models cross-validated by held-out
+    // condition and current, the regressor on the same splits
+    let settings = StudySettings {
+        identify: s.clone(),
+        per_test: ModelKind::ALL.to_vec(),
+        global: GLOBAL_MODELS.to_vec(),
+        cross_validated: GLOBAL_MODELS.to_vec(),
+        cv: vec![GroupKey::Condition, GroupKey::Command],
+        svr: Some(SvrSettings::default()),
+        min_global_records: 2,
+        strict: true,
+        progress_prefix: "chapter 5: ".into(),
+    };
+    let study = run_study(&pairs, &settings, &mut NoCache, progress)?;
+    let per: Vec<(ModelKind, Vec<Identified>)> = study.per_test.iter().map(|p| (p.model, p.fits.iter().flatten().cloned().collect())).collect();
     let mut zoo = Section::new("model-zoo", "Damper models fitted per test on the real records");
     zoo.rich(vec![
         Inline::Text("Every model is a forward model F(x, v, u, t) integrated over the record (RK4, or the L-stable SDIRK2 where the model is stiff against the sample interval, with sub-steps chosen from the model's rates and checked by halving the step). Parameters in which the force is linear are solved by (sign-constrained) linear least squares inside the search; the shape parameters are searched by a seeded PSO and refined by Levenberg-Marquardt; intervals come from the Jacobian at the optimum, widened for the residuals' autocorrelation. Fit windows are four steady cycles after a one-cycle warm-up; metrics are computed at the full sample rate: ".into()),
@@ -147,50 +156,17 @@ pub(super) fn sections(ch: &mut Ch5<'_>, data: &RealData, progress: &mut dyn mrl
     ch.sections.push(zoo);
 
     // --- global models and cross-validation
-    let unit = "A";
     let mut glob = Section::new("global-models", "One model for all tests, and how well it predicts tests it has not seen");
     glob.para("A global model shares its shape parameters across all tests; its force parameters follow the coil current by a quadratic law p(u) = a + b u + c u² (Spencer et al. 1997 used a linear one; over 0-1 A this coil saturates), and a rig inertia term m_e·a separates the moving mass from stiffness across frequencies. It starts from the per-test fits (regression of their parameters on the current, and each test's shape) and is refined on two steady cycles of every test. Cross-validation refits it without a group of tests and predicts the group.");
     let folds_cond = groups(&pairs, GroupKey::Condition);
     let folds_cur = groups(&pairs, GroupKey::Command);
-    let mut globals: Vec<(ModelKind, Identified, Vec<Fold>, Vec<Fold>)> = Vec::new();
-    for m in GLOBAL_MODELS {
-        let per_m: Vec<&Identified> = per.iter().find(|p| p.0 == m).map(|p| p.1.iter().collect()).unwrap_or_default();
-        progress.start(&format!("chapter 5: {} global + cross-validation", m.name()), None);
-        let layout = Layout::global(m, s.law, None, s.rig_mass, unit);
-        let g = identify_global(m, layout, &pairs, &per_m, &s, &mut ())?;
-        // folds in parallel: each fold is an independent fit
-        let all: Vec<(String, Vec<usize>, bool)> = folds_cond.iter().map(|(l, i)| (l.clone(), i.clone(), true)).chain(folds_cur.iter().map(|(l, i)| (l.clone(), i.clone(), false))).collect();
-        let results = parallel_map(all.len(), |k| cross_validate(m, &pairs, &per_m, std::slice::from_ref(&(all[k].0.clone(), all[k].1.clone())), &s, unit, &mut ()), progress);
-        progress.finish();
-        let mut fc = Vec::new();
-        let mut fu = Vec::new();
-        for (r, (_, _, cond)) in results.into_iter().zip(&all) {
-            for f in r? {
-                if *cond { fc.push(f) } else { fu.push(f) }
-            }
-        }
-        globals.push((m, g, fc, fu));
-    }
-    // the data-driven regressor on the same splits
-    let windows: Vec<(&RigRecord, mrlab_damper::identify::Window)> = pairs.iter().map(|(r, a)| (*r, window(r, *a, s.max_cycles, s.warmup_cycles))).collect();
-    let svr_settings = SvrSettings::default();
-    let train_windows: Vec<(&RigRecord, mrlab_damper::identify::Window)> = pairs.iter().map(|(r, a)| (*r, window(r, *a, svr_settings.cycles, s.warmup_cycles))).collect();
-    let svr_all = train(&train_windows, &svr_settings)?;
-    let svr_in: Vec<f64> = windows.iter().map(|(r, w)| svr_all.evaluate(r, w).1.nrmse).collect();
-    let svr_fold = |groups: &[(String, Vec<usize>)]| -> Result<Vec<(String, f64)>> {
-        let res = parallel_map(
-            groups.len(),
-            |k| {
-                let idx = &groups[k].1;
-                let tr: Vec<_> = train_windows.iter().enumerate().filter(|(i, _)| !idx.contains(i)).map(|(_, w)| w.clone()).collect();
-                train(&tr, &svr_settings).map(|m| median(idx.iter().map(|&i| m.evaluate(windows[i].0, &windows[i].1).1.nrmse)))
-            },
-            &mut mrlab_core::NullProgress,
-        );
-        groups.iter().zip(res).map(|(g, r)| Ok((g.0.clone(), r?))).collect()
-    };
-    let svr_cond = svr_fold(&folds_cond)?;
-    let svr_cur = svr_fold(&folds_cur)?;
+    let globals: Vec<(ModelKind, Identified, Vec<Fold>, Vec<Fold>)> =
+        study.global.iter().map(|(m, g)| (*m, g.identified.clone(), g.folds_by(GroupKey::Condition).to_vec(), g.folds_by(GroupKey::Command).to_vec())).collect();
+    let svr_fit = study.svr.as_ref().ok_or_else(|| ch.ctx.missing("real.quiroz.preprocessed", "no records commanded in A for the regressor"))?;
+    let svr_in: Vec<f64> = svr_fit.metrics.iter().map(|m| m.1.nrmse).collect();
+    let svr_pairs = |key: GroupKey| -> Vec<(String, f64)> { svr_fit.folds_by(key).iter().map(|f| (f.label.clone(), f.median_nrmse)).collect() };
+    let svr_cond = svr_pairs(GroupKey::Condition);
+    let svr_cur = svr_pairs(GroupKey::Command);
     // tables
     let mut header = vec!["held out".to_owned()];
     header.extend(globals.iter().map(|g| g.0.name().to_owned()));

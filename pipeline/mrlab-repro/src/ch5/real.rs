@@ -13,7 +13,7 @@ use mrlab_report::{Cell, Inline, Section, Table, fmt_sig};
 use super::Ch5;
 use super::thesis::{law_params, law_params_or_degenerate};
 use crate::Result;
-use crate::rig::{GroupKey, analyze_all, cycle_tables, groups, load_records};
+use mrlab_damper::rig::{GroupKey, analyze_all, cycle_tables, groups, load_records};
 
 /// The real records and their analyses (for the model sections).
 pub(super) struct RealData {
@@ -32,7 +32,7 @@ pub(super) fn section(ch: &mut Ch5<'_>) -> Result<Option<RealData>> {
     let loaded = load_records(&files, None)?;
     let recs: Vec<RigRecord> = loaded.into_iter().map(|l| l.record).collect();
     let refs: Vec<&RigRecord> = recs.iter().collect();
-    let analyses: Vec<TestAnalysis> = analyze_all(&refs, &AnalysisSettings::default()).into_iter().collect::<std::result::Result<_, _>>()?;
+    let analyses: Vec<TestAnalysis> = analyze_all(&refs, &AnalysisSettings::default())?.into_iter().collect::<std::result::Result<_, _>>()?;
     sec.rich(vec![
         Inline::Text("30 tests of a commercial-size MR damper measured on an MTS press at UTFSM (Chile, 2022; MIT licence): amplitudes 2, 5, 10 and 25 mm at 0.1-5 Hz, each at 0, 0.25, 0.5, 0.75 and 1 A, preprocessed by the authors (scaled, moving-average filtered, mean removed, velocity by finite differences). Read with ".into()),
         Inline::Code("mrlab rig analyze".into()),

@@ -12,9 +12,9 @@ use mrlab_report::{Cell, Inline, Section, Table, fmt_sig};
 
 use super::Ch5;
 use crate::Result;
-use crate::rig::load_records;
-use crate::synth::{RIG_CURRENTS_A, RIG_FREQUENCIES_HZ};
-use crate::tables::CsvTable;
+use mrlab_core::table::CsvTable;
+use mrlab_damper::rig::load_records;
+use mrlab_damper::synth::{RIG_CURRENTS_A, RIG_FREQUENCIES_HZ};
 
 /// One reconstructed test with its analysis.
 struct Test {

@@ -15,8 +15,8 @@ use mrlab_report::{Cell, Section, Table, fmt_sig};
 use super::{FACTORS, Inputs, Point, par_map};
 use crate::ch4::df_cell;
 use crate::chapter::Chapter;
-use crate::tables::CsvTable;
 use crate::{ReproError, Result};
+use mrlab_core::table::CsvTable;
 
 /// The response surfaces the optimisation searches (mrlab's solver data, full second order).
 pub(crate) struct Surfaces {

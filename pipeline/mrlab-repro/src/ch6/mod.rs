@@ -13,12 +13,9 @@ mod optim;
 mod peer;
 mod variants;
 
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use mrlab_core::Progress;
 use mrlab_magnetics::mesh::MeshSettings;
-use mrlab_magnetics::piston::{Field, Piston};
+use mrlab_magnetics::piston::{Field, Piston, Winding};
 use mrlab_magnetics::solve::SolveSettings;
 use serde::Deserialize;
 
@@ -117,54 +114,27 @@ impl Inputs {
     /// Solves `model` at a design point.
     pub fn solve(&self, model: usize, p: &Point) -> Result<Field> {
         let pis = self.piston_at(model, p);
-        pis.validate("<design point>").map_err(mag)?;
-        pis.field(p.current_a, &self.mesh(&pis), &SolveSettings::default()).map_err(mag)
+        pis.validate("<design point>").map_err(ReproError::from)?;
+        pis.field(p.current_a, &self.mesh(&pis), &SolveSettings::default()).map_err(ReproError::from)
     }
 
-    /// Coil resistance [Ω] of a design point (30 AWG, mean turn at the window's mid-radius).
+    /// The coil's wire (study.toml `[coil]`).
+    pub fn winding(&self) -> Winding {
+        Winding { ohm_per_m: self.study.coil.ohm_per_m, wire_outer_diameter_m: self.study.coil.wire_outer_diameter_mm * 1e-3 }
+    }
+
+    /// Coil resistance [Ω] of a design point (mean turn at the window's mid-radius).
     pub fn coil_resistance_ohm(&self, p: &Point) -> f64 {
-        let r_mean = self.models[0].piston_radius_m - p.coil_width_m / 2.0;
-        p.turns * 2.0 * std::f64::consts::PI * r_mean * self.study.coil.ohm_per_m
+        self.winding().resistance_ohm(p.turns, self.models[0].piston_radius_m - p.coil_width_m / 2.0)
     }
 
-    /// Window fill: the turns' square-packed area over the window area (≤ 1 fits).
+    /// Window fill of a design point (≤ 1 fits).
     pub fn window_fill(&self, p: &Point) -> f64 {
-        let d = self.study.coil.wire_outer_diameter_mm * 1e-3;
-        p.turns * d * d / (p.coil_height_m * p.coil_width_m)
+        self.winding().window_fill(p.turns, p.coil_height_m, p.coil_width_m)
     }
 }
 
-pub(crate) fn mag(e: mrlab_magnetics::MagError) -> ReproError {
-    ReproError::Dataset { id: "params.ch6".into(), message: e.to_string() }
-}
-
-/// `f` over `items` on all cores (work taken one item at a time: design points differ in cost);
-/// results in item order, so the output does not depend on the thread count.
-pub(crate) fn par_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> Result<R> + Sync) -> Result<Vec<R>> {
-    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get).min(items.len()).max(1);
-    let next = AtomicUsize::new(0);
-    let out: Mutex<Vec<(usize, Result<R>)>> = Mutex::new(Vec::with_capacity(items.len()));
-    std::thread::scope(|s| {
-        for _ in 0..threads {
-            s.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(item) = items.get(i) else { break };
-                    let r = f(item);
-                    if let Ok(mut o) = out.lock() {
-                        o.push((i, r));
-                    }
-                }
-            });
-        }
-    });
-    let mut v = out.into_inner().map_err(|_| ReproError::Dataset { id: "params.ch6".into(), message: "a solver thread panicked".into() })?;
-    if v.len() != items.len() {
-        return Err(ReproError::Dataset { id: "params.ch6".into(), message: format!("{} of {} solves returned (a solver thread panicked)", v.len(), items.len()) });
-    }
-    v.sort_by_key(|(i, _)| *i);
-    v.into_iter().map(|(_, r)| r).collect()
-}
+pub(crate) use crate::chapter::par_map;
 
 fn inputs(ch: &mut Chapter<'_>) -> Result<Inputs> {
     let files = ch.dataset_files("params.ch6")?;
@@ -172,7 +142,7 @@ fn inputs(ch: &mut Chapter<'_>) -> Result<Inputs> {
     let mut models = Vec::new();
     for m in ["model1.toml", "model2.toml", "model3.toml"] {
         let f = find(m).ok_or_else(|| ch.ctx.missing("params.ch6", format!("no {m}")))?;
-        models.push(mrlab_magnetics::piston::read(&f).map_err(mag)?);
+        models.push(mrlab_magnetics::piston::read(&f).map_err(ReproError::from)?);
     }
     let sf = find("study.toml").ok_or_else(|| ch.ctx.missing("params.ch6", "no study.toml"))?;
     let text = std::fs::read_to_string(&sf).map_err(|e| ReproError::Dataset { id: "params.ch6".into(), message: format!("{}: {e}", sf.display()) })?;
@@ -215,18 +185,4 @@ pub(crate) fn build(ctx: &Context, progress: &mut dyn Progress) -> Result<Chapte
         "Chapter 6 computes the flux density in the gap of the chapter-5 damper for three cylinders (aluminium, SA1018, SA1018 + aluminium; Table 6.1), runs a 27-point central composite design over turns, coil height, coil width, gap and current (Table 6.5), fits response surfaces with ANOVA (Tables 6.6-6.9), searches them by screening and a multi-objective genetic algorithm (Tables 6.10-6.15), and computes the damping force against velocity. mrlab solves every point with its own finite-element solver, refits the thesis's printed run table as a consistency check, re-checks every optimised candidate (the thesis's and its own) on the solver, and computes the force with chapter 7's exact gap-flow solution.",
         "Every compared number of chapter 6 beyond the headline claims.",
     ))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn par_map_returns_results_in_item_order_and_propagates_errors() {
-        let items: Vec<u64> = (0..200).collect();
-        let out = par_map(&items, |i| Ok(i * i)).unwrap();
-        assert_eq!(out, items.iter().map(|i| i * i).collect::<Vec<_>>());
-        let err = par_map(&items, |i| if *i == 150 { Err(mag(mrlab_magnetics::MagError::Solve("boom".into()))) } else { Ok(*i) });
-        assert!(err.is_err());
-    }
 }

@@ -6,14 +6,14 @@ use mrlab_optim::Bounds;
 use mrlab_optim::nsga2::{Nsga2Settings, hypervolume_2d, nsga2};
 use mrlab_report::plot::{Style, XyPlot};
 use mrlab_report::{Cell, Section, Table, fmt_sig};
-use rand::{Rng as _, SeedableRng as _};
+use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
 
 use super::doe::Surfaces;
 use super::{FACTORS, Inputs, Point, par_map};
 use crate::chapter::Chapter;
-use crate::tables::CsvTable;
 use crate::{ReproError, Result};
+use mrlab_core::table::CsvTable;
 
 /// The best design of each model (models 1 and 3) by the solver, and the thesis's best
 /// (Tables 6.14/6.15, screening row).
@@ -38,21 +38,6 @@ fn ranges(t: &CsvTable) -> Result<Bounds> {
     };
     let v = [find("turns")?, find("coil height")?, find("coil width")?, find("gap")?, find("current")?];
     Ok(Bounds { lo: v.iter().map(|x| x.0).collect(), hi: v.iter().map(|x| x.1).collect() })
-}
-
-/// A Latin hypercube of `n` points in the box (one point per stratum of every factor).
-fn latin_hypercube(b: &Bounds, n: usize, rng: &mut ChaCha8Rng) -> Vec<Vec<f64>> {
-    let k = b.lo.len();
-    let mut cols: Vec<Vec<f64>> = Vec::with_capacity(k);
-    for j in 0..k {
-        let mut strata: Vec<usize> = (0..n).collect();
-        for i in (1..n).rev() {
-            let s = rng.random_range(0..=i);
-            strata.swap(i, s);
-        }
-        cols.push(strata.iter().map(|&s| b.lo[j] + (b.hi[j] - b.lo[j]) * (s as f64 + rng.random::<f64>()) / n as f64).collect());
-    }
-    (0..n).map(|i| (0..k).map(|j| cols[j][i]).collect()).collect()
 }
 
 struct Candidate {
@@ -82,7 +67,7 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs, surf: &Surfaces) -> Re
         o.seed
     ));
     let mut rng = ChaCha8Rng::seed_from_u64(o.seed);
-    let samples = latin_hypercube(&bounds, o.screening_samples.max(10), &mut rng);
+    let samples = mrlab_doe::design::latin_hypercube(&bounds.lo, &bounds.hi, o.screening_samples.max(10), &mut rng);
     let mut cands: Vec<Candidate> = Vec::new();
     let mut fronts = Vec::new();
     for (mi, model) in [0usize, 2].iter().enumerate() {
@@ -266,28 +251,4 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs, surf: &Surfaces) -> Re
     let best = Best { mrlab: [pick(0)?, pick(1)?], thesis: thesis_best };
     ch.sections.push(sec);
     Ok(best)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn latin_hypercube_puts_one_point_in_every_stratum_of_every_factor() {
-        // the defining property of a Latin hypercube: per factor, each of the n equal strata
-        // of the range holds exactly one of the n points
-        let b = Bounds { lo: vec![500.0, 22.0, 0.1], hi: vec![1000.0, 27.0, 1.0] };
-        let n = 97;
-        let pts = latin_hypercube(&b, n, &mut ChaCha8Rng::seed_from_u64(1));
-        assert_eq!(pts.len(), n);
-        for j in 0..3 {
-            let mut seen = vec![0usize; n];
-            for p in &pts {
-                let u = (p[j] - b.lo[j]) / (b.hi[j] - b.lo[j]);
-                assert!((0.0..1.0).contains(&u));
-                seen[(u * n as f64) as usize] += 1;
-            }
-            assert!(seen.iter().all(|c| *c == 1), "factor {j}");
-        }
-    }
 }

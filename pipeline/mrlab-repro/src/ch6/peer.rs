@@ -8,10 +8,9 @@ use mrlab_magnetics::piston::{Field, Piston};
 use mrlab_magnetics::solve::SolveSettings;
 use mrlab_report::{Cell, Section, Table, fmt_sig};
 
-use super::mag;
-use crate::Result;
 use crate::chapter::Chapter;
-use crate::tables::CsvTable;
+use crate::{ReproError, Result};
+use mrlab_core::table::CsvTable;
 
 /// One case compared: the geometry file, GetDP's recorded table, ids and bounds.
 struct Case<'a> {
@@ -37,7 +36,7 @@ fn solve_rows(piston: &Piston, t: &CsvTable) -> Result<Vec<(usize, f64, Field)>>
         mesh.h_fine_m = h_mm[first] * 1e-3;
         mesh.order = order;
         let cur: Vec<f64> = rows.iter().map(|&r| currents[r]).collect();
-        let fields = piston.fields(&cur, &mesh, &SolveSettings::default()).map_err(mag)?;
+        let fields = piston.fields(&cur, &mesh, &SolveSettings::default()).map_err(ReproError::from)?;
         out.extend(rows.iter().zip(fields).map(|(&r, f)| (r, currents[r], f)));
     }
     Ok(out)
@@ -59,7 +58,7 @@ fn value(f: &Field, q: &str) -> f64 {
 fn compare(ch: &mut Chapter<'_>, c: &Case<'_>) -> Result<(Table, f64, f64)> {
     let files = ch.dataset_files("params.ch6")?;
     let f = files.iter().find(|p| p.file_name().is_some_and(|n| n == c.geometry)).ok_or_else(|| ch.ctx.missing("params.ch6", format!("no {}", c.geometry)))?;
-    let piston = mrlab_magnetics::piston::read(f).map_err(mag)?;
+    let piston = mrlab_magnetics::piston::read(f).map_err(ReproError::from)?;
     let t = CsvTable::read(&ch.dataset(c.dataset)?)?;
     let solved = solve_rows(&piston, &t)?;
     let orders = t.num("order")?;

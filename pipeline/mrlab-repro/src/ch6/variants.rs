@@ -5,9 +5,9 @@ use mrlab_magnetics::solve::SolveSettings;
 use mrlab_report::plot::{Style, XyPlot};
 use mrlab_report::{Cell, Section, Table, fmt_sig};
 
-use super::{CURRENTS_A, Inputs, mag, par_map};
-use crate::Result;
+use super::{CURRENTS_A, Inputs, par_map};
 use crate::chapter::Chapter;
+use crate::{ReproError, Result};
 
 /// The three models solved at [`CURRENTS_A`] on the base geometry.
 pub(crate) struct Base {
@@ -50,7 +50,7 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Base> {
     let studied = par_map(&hs, |h| {
         let mut m = mesh;
         m.h_fine_m = *h;
-        m3.field(0.4, &m, &s).map_err(mag)
+        m3.field(0.4, &m, &s).map_err(ReproError::from)
     })?;
     let mut mt = Table::new("Mesh study: model 3 at 0.4 A", &["largest element in the device [mm]", "triangles", "B over the poles [T]", "Newton iterations"]);
     for (h, f) in hs.iter().zip(&studied) {
@@ -64,7 +64,7 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Base> {
     ));
     sec.table(mt);
     let idx = [0usize, 1, 2];
-    let fields: Vec<Vec<Field>> = par_map(&idx, |m| inp.models[*m].fields(&CURRENTS_A, &inp.mesh(&inp.models[*m]), &s).map_err(mag))?;
+    let fields: Vec<Vec<Field>> = par_map(&idx, |m| inp.models[*m].fields(&CURRENTS_A, &inp.mesh(&inp.models[*m]), &s).map_err(ReproError::from))?;
     let mut t = Table::new(
         "Mean flux density over the poles [T] and the flux returning outside the cylinder (share of the core flux) for the three models",
         &["current [A]", "model 1 [T]", "model 2 [T]", "model 3 [T]", "model 2 over model 1 [%]", "model 2 over model 3 [%]", "outside, model 1 [%]", "outside, model 2 [%]", "outside, model 3 [%]"],
@@ -160,7 +160,7 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Base> {
             1 => readings[r].2.clone(),
             _ => readings[r].3.clone(),
         };
-        p.field(0.4, &inp.mesh(&p), &s).map_err(mag)
+        p.field(0.4, &inp.mesh(&p), &s).map_err(ReproError::from)
     })?;
     let mut solved: Vec<Field> = Vec::new();
     for r in 0..readings.len() {
@@ -204,11 +204,11 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Base> {
     // field maps of models 1 and 3 at 0.4 A
     let maps = par_map(&[0usize, 2], |m| {
         let p = &inp.models[*m];
-        p.field_map(0.4, &inp.mesh(p), &s, 121).map_err(mag)
+        p.field_map(0.4, &inp.mesh(p), &s, 121).map_err(ReproError::from)
     })?;
     for (k, m) in [0usize, 2].iter().enumerate() {
         let (fm, rs, zs, z) = &maps[k];
-        let hm = crate::ch7::field_map_figure(&format!("|B| at 0.4 A, {}", MODEL_NAMES[*m]), rs, zs, z.clone());
+        let hm = mrlab_report::plot::Heatmap::field_map(&format!("|B| at 0.4 A, {}", MODEL_NAMES[*m]), rs, zs, z.clone());
         sec.figure(
             &format!("fig-6-6-map-{}", m + 1),
             hm.render()?,

@@ -3,23 +3,19 @@
 //! about the cylinder.
 
 use mrlab_core::results::Agreement;
-use mrlab_magnetics::piston::{FieldGrid, MaterialSpec};
+use mrlab_magnetics::piston::MaterialSpec;
 use mrlab_magnetics::solve::SolveSettings;
 use mrlab_report::plot::{Heatmap, Style, XyPlot};
 use mrlab_report::{Cell, Section, Table, fmt_sig};
 
 use crate::chapter::Chapter;
-use crate::tables::CsvTable;
 use crate::{ReproError, Result};
-
-fn mag(e: mrlab_magnetics::MagError) -> ReproError {
-    ReproError::Dataset { id: "params.ch7/piston.toml".into(), message: e.to_string() }
-}
+use mrlab_core::table::CsvTable;
 
 pub(super) fn section(ch: &mut Chapter<'_>, ds: &[mrlab_flow::damper::Damper]) -> Result<()> {
     let files = ch.dataset_files("params.ch7")?;
     let f = files.iter().find(|p| p.file_name().is_some_and(|n| n == "piston.toml")).ok_or_else(|| ch.ctx.missing("params.ch7", "no piston.toml"))?;
-    let piston = mrlab_magnetics::piston::read(f).map_err(mag)?;
+    let piston = mrlab_magnetics::piston::read(f).map_err(ReproError::from)?;
     let t76 = CsvTable::read(&ch.dataset("thesis.table_7_6_flux_yield")?)?;
     let mut printed: Vec<(f64, String)> = t76.rows.iter().filter_map(|r| Some((r.first()?.parse::<f64>().ok()?, r.get(1)?.clone()))).collect();
     printed.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -33,7 +29,7 @@ pub(super) fn section(ch: &mut Chapter<'_>, ds: &[mrlab_flow::damper::Damper]) -
     for h in [0.4e-3, 0.28e-3, 0.2e-3, 0.14e-3] {
         let mut m = mesh;
         m.h_fine_m = h;
-        let fld = piston.field(0.4, &m, &s).map_err(mag)?;
+        let fld = piston.field(0.4, &m, &s).map_err(ReproError::from)?;
         mt.row(vec![Cell::sig(h * 1e3, 3), Cell::int(fld.elements), Cell::sig(fld.gap_b_poles_t, 5), Cell::int(fld.iterations)]);
         studied.push(fld.gap_b_poles_t);
     }
@@ -51,20 +47,12 @@ pub(super) fn section(ch: &mut Chapter<'_>, ds: &[mrlab_flow::damper::Damper]) -
     );
     let mut profile_plot = XyPlot::new("Figure 7.6 (mrlab): |B| along the gap centreline, cylinder μ_r = 2000", "position along the piston [mm]", "|B| [T]");
     let currents: Vec<f64> = printed.iter().map(|p| p.0).collect();
-    // the three readings in parallel (one thread each; results in reading order)
-    let results: Vec<Vec<mrlab_magnetics::piston::Field>> = std::thread::scope(|sc| {
-        let handles: Vec<_> = readings
-            .iter()
-            .map(|(_, m)| {
-                let mut p = piston.clone();
-                p.cylinder = vec![(piston.cylinder[0].0, m.clone())];
-                let cur = &currents;
-                sc.spawn(move || p.fields(cur, &mesh, &s))
-            })
-            .collect();
-        handles.into_iter().map(|h| h.join().unwrap_or_else(|_| Err(mrlab_magnetics::MagError::Solve("a solver thread panicked".into())))).collect::<std::result::Result<Vec<_>, _>>()
-    })
-    .map_err(mag)?;
+    // the three readings in parallel (results in reading order)
+    let results: Vec<Vec<mrlab_magnetics::piston::Field>> = crate::chapter::par_map(&readings, |(_, m)| {
+        let mut p = piston.clone();
+        p.cylinder = vec![(piston.cylinder[0].0, m.clone())];
+        Ok(p.fields(&currents, &mesh, &s)?)
+    })?;
     let eq72 = mrlab_flow::fluid::eq_7_2_pa;
     for (k, (i, text)) in printed.iter().enumerate() {
         let d = &results[0][k];
@@ -106,8 +94,8 @@ pub(super) fn section(ch: &mut Chapter<'_>, ds: &[mrlab_flow::damper::Damper]) -
         profile_plot.render()?,
         "Flux density along the gap centreline at 0.1-0.4 A (mrlab's solver, cylinder μ_r = 2000): the field crosses the gap at the two 2 mm flanges (poles) and is weak along the 26 mm coil.",
     );
-    let (fm, rs, zs, z) = piston.field_map(0.4, &mesh, &s, 121).map_err(mag)?;
-    let hm = field_map_figure("|B| at 0.4 A, cylinder μ_r = 2000", &rs, &zs, z);
+    let (fm, rs, zs, z) = piston.field_map(0.4, &mesh, &s, 121).map_err(ReproError::from)?;
+    let hm = Heatmap::field_map("|B| at 0.4 A, cylinder μ_r = 2000", &rs, &zs, z);
     sec.figure(
         "fig-7-5",
         hm.render()?,
@@ -150,20 +138,4 @@ pub(super) fn section(ch: &mut Chapter<'_>, ds: &[mrlab_flow::damper::Damper]) -
     ));
     ch.sections.push(sec);
     Ok(())
-}
-
-/// A |B| map of the piston (r, z in m; |B| in T) as a figure with mm axes: the one figure
-/// `mrlab magnetics solve --map` and chapter 7 both draw.
-pub fn field_map_figure(title: &str, r_m: &[f64], z_m: &[f64], b_t: FieldGrid) -> Heatmap {
-    Heatmap {
-        title: title.into(),
-        x_label: "r [mm]".into(),
-        y_label: "z [mm]".into(),
-        z_label: "|B| [T]".into(),
-        xs: r_m.iter().map(|v| v * 1e3).collect(),
-        ys: z_m.iter().map(|v| v * 1e3).collect(),
-        z: b_t,
-        overlay: Vec::new(),
-        levels: 10,
-    }
 }

@@ -7,7 +7,6 @@
 //! effects over h/L ≈ 3 %, compressibility) is estimated on the page.
 
 mod field;
-pub use field::field_map_figure;
 mod modes;
 mod solver;
 mod validation;

@@ -9,7 +9,7 @@ use mrlab_report::{Block, Cell, Inline, Section, Table, fmt_sig};
 use super::{AMPLITUDE_ALT_M, AMPLITUDE_M, CURRENTS_A, FREQUENCIES_HZ, sim};
 use crate::Result;
 use crate::chapter::Chapter;
-use crate::tables::CsvTable;
+use mrlab_core::table::CsvTable;
 
 /// Tolerance of a model-against-CFD comparison: 5 % (the fully developed solution neglects end
 /// effects of about h/L ≈ 3 % of the force; the CFD's own mesh study moves its velocity 6.5 %

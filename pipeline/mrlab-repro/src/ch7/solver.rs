@@ -12,7 +12,7 @@ use mrlab_report::{Block, Cell, Inline, Section, Table, fmt_sig};
 use super::{AMPLITUDE_M, flow_err};
 use crate::Result;
 use crate::chapter::Chapter;
-use crate::tables::CsvTable;
+use mrlab_core::table::CsvTable;
 
 /// The FreeFEM cases (`peers/ch7/gap.edp -case flow|mixed`): (id, description, geometry,
 /// walls, G, law).

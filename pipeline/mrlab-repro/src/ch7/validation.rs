@@ -14,7 +14,7 @@ use mrlab_report::{Cell, Section, Table, fmt_sig};
 use super::flow_err;
 use crate::Result;
 use crate::chapter::Chapter;
-use crate::rig::load_records;
+use mrlab_damper::rig::load_records;
 
 pub(super) fn section(ch: &mut Chapter<'_>, ds: &[Damper]) -> Result<()> {
     let mixed = ds.iter().find(|d| d.mode == Mode::Mixed).ok_or_else(|| ch.ctx.missing("params.ch7", "no mixed damper"))?;

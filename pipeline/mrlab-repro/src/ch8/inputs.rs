@@ -10,8 +10,8 @@ use mrlab_vehicle::road::RoadClass;
 use mrlab_vehicle::three_wheeler::ThreeWheeler;
 
 use crate::chapter::Chapter;
-use crate::tables::CsvTable;
 use crate::{ReproError, Result};
+use mrlab_core::table::CsvTable;
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]

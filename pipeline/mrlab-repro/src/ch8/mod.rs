@@ -10,7 +10,7 @@ mod inputs;
 mod sections;
 
 use mrlab_core::Progress;
-use mrlab_vehicle::trace::TraceObserver;
+use mrlab_core::trace::TraceObserver;
 
 use crate::chapter::Chapter;
 use crate::{ChapterOutput, Context, Result};

@@ -1,6 +1,7 @@
 //! The sections of chapter 8.
 
 use mrlab_core::Progress;
+use mrlab_core::trace::{NullTrace, TraceObserver, path_segment};
 use mrlab_report::plot::{Band, Heatmap, Style, XyPlot};
 use mrlab_report::{Block, Cell, Inline, Section, Table};
 use mrlab_vehicle::comfort::Weighting;
@@ -12,7 +13,6 @@ use mrlab_vehicle::quarter::{self, Integrator, RoadInput, RunSettings, TyreConta
 use mrlab_vehicle::road::{self, RoadClass};
 use mrlab_vehicle::signal::{loglog_fit, welch};
 use mrlab_vehicle::three_wheeler::{self, WHEELS};
-use mrlab_vehicle::trace::{NullTrace, TraceObserver, path_segment};
 use rand::SeedableRng as _;
 use rand_distr::{Distribution as _, StandardNormal};
 
@@ -91,7 +91,7 @@ pub(crate) fn damper(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params) -> Result<(
     ));
     // the split, with the eq. 4.6 reading of the slope
     let id = "thesis.table_7_1_damper_geometry";
-    let t71 = crate::tables::CsvTable::read(&ch.dataset(id)?)?;
+    let t71 = mrlab_core::table::CsvTable::read(&ch.dataset(id)?)?;
     let pc = t71.col("parameter")?;
     let sh = t71.num("shear_mode_mm")?;
     let geo = |name: &str| {
@@ -449,25 +449,14 @@ fn change(reduction_pct: f64) -> String {
     if reduction_pct >= 0.0 { format!("reduces it by {reduction_pct:.1} %") } else { format!("increases it by {:.1} %", -reduction_pct) }
 }
 
-/// Paired reductions (%) of `f` for `semi` vs passive over all speeds and realisations of a class.
-/// Paired change against passive at one speed, % (negative: the controller lowers the metric),
-/// with its 95 % interval over the realisations.
+/// Paired change against passive at one speed, % (negative: the controller lowers the metric).
 fn change_at_speed(r: &SweepResult, class: RoadClass, speed: f64, k: ControllerKind, f: &dyn Fn(&RunRecord) -> f64) -> Estimate {
-    let base: Vec<&RunRecord> = r.records.iter().filter(|x| x.job.class == class && x.job.speed_m_s == speed && x.controller == ControllerKind::Passive).collect();
-    let v: Vec<f64> = r
-        .records
-        .iter()
-        .filter(|x| x.job.class == class && x.job.speed_m_s == speed && x.controller == k)
-        .filter_map(|x| base.iter().find(|b| b.job.index == x.job.index).map(|b| 100.0 * (f(x) / f(b) - 1.0)))
-        .collect();
-    Estimate::from(&v)
+    mrlab_vehicle::montecarlo::paired_change_pct(r, class, Some(speed), k, ControllerKind::Passive, f)
 }
 
+/// Paired reduction against passive over every speed of a class, % (positive: lower).
 fn pooled_reduction(r: &SweepResult, class: RoadClass, semi: ControllerKind, f: &dyn Fn(&RunRecord) -> f64) -> Estimate {
-    let base: Vec<&RunRecord> = r.records.iter().filter(|x| x.job.class == class && x.controller == ControllerKind::Passive).collect();
-    let v: Vec<f64> =
-        r.records.iter().filter(|x| x.job.class == class && x.controller == semi).filter_map(|x| base.iter().find(|b| b.job.index == x.job.index).map(|b| 100.0 * (1.0 - f(x) / f(b)))).collect();
-    Estimate::from(&v)
+    mrlab_vehicle::montecarlo::paired_reduction_pct(r, class, semi, ControllerKind::Passive, f)
 }
 
 pub(crate) fn quarter_sweep(ch: &mut Chapter<'_>, inp: &Inputs, p: &Params, progress: &mut dyn Progress) -> Result<SweepResult> {
@@ -1197,7 +1186,7 @@ impl TraceObserver for Decimate<'_> {
     fn wants_traces(&self) -> bool {
         self.0.wants_traces()
     }
-    fn on_trace(&mut self, trace: &mrlab_vehicle::trace::TraceSet) {
+    fn on_trace(&mut self, trace: &mrlab_core::trace::TraceSet) {
         self.0.on_trace(&trace.decimated(self.1));
     }
 }

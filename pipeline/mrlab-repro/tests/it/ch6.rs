@@ -2,9 +2,9 @@
 //! is the CCD its levels say it is, and the built chapter carries every claim.
 
 use mrlab_core::results::Verdict;
+use mrlab_core::table::CsvTable;
 use mrlab_doe::inspect::inspect;
 use mrlab_magnetics::piston::MaterialSpec;
-use mrlab_repro::tables::CsvTable;
 use mrlab_repro::{Context, build_chapter};
 
 use crate::{root, tmp};

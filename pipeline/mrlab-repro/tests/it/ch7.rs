@@ -3,8 +3,8 @@
 //! claim.
 
 use mrlab_core::results::Verdict;
+use mrlab_core::table::CsvTable;
 use mrlab_flow::damper::Mode;
-use mrlab_repro::tables::CsvTable;
 use mrlab_repro::{Context, build_chapter};
 
 use crate::{root, tmp};

@@ -1,7 +1,7 @@
 //! Chapter 8 inputs: the library's built-in thesis constants (the CLI defaults) equal the
 //! shipped tables as printed.
 
-use mrlab_repro::tables::CsvTable;
+use mrlab_core::table::CsvTable;
 use mrlab_vehicle::fuzzy::term_index;
 use mrlab_vehicle::quarter::QuarterCar;
 use mrlab_vehicle::thesis;

@@ -6,7 +6,6 @@ mod ch4;
 mod ch6;
 mod ch7;
 mod ch8;
-mod synth;
 
 use std::path::{Path, PathBuf};
 

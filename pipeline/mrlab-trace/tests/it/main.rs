@@ -1,8 +1,8 @@
 //! Recordings written by mrlab-trace, read back with rerun's own decoder.
 #![allow(clippy::unwrap_used)] // tests may unwrap: a panic is the failure report
 
+use mrlab_core::trace::{Series, TraceSet};
 use mrlab_trace::{RrdWriter, read_layout, read_summary, unit_of_label};
-use mrlab_vehicle::trace::{Series, TraceSet};
 
 fn run(entity: &str, n: usize) -> TraceSet {
     TraceSet {

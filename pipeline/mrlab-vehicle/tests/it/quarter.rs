@@ -1,10 +1,10 @@
 //! The quarter car against exact linear results: frequency response, stationary response to
 //! white-noise road velocity (Lyapunov), integrator agreement and the energy balance.
 
+use mrlab_core::trace::NullTrace;
 use mrlab_vehicle::control::ControllerKind;
 use mrlab_vehicle::linear;
 use mrlab_vehicle::quarter::{self, Integrator, QuarterCar, RoadInput, TyreContact};
-use mrlab_vehicle::trace::NullTrace;
 use rand::SeedableRng as _;
 use rand_distr::{Distribution as _, StandardNormal};
 

@@ -1,10 +1,10 @@
 //! The six-DOF three-wheeler against an independently assembled linear model (mass,
 //! damping and stiffness matrices from the corner kinematics of eq. 8.13), and its symmetry.
 
+use mrlab_core::trace::NullTrace;
 use mrlab_vehicle::control::ControllerKind;
 use mrlab_vehicle::quarter::{Integrator, RoadInput};
 use mrlab_vehicle::three_wheeler::{self, ThreeWheeler};
-use mrlab_vehicle::trace::NullTrace;
 use nalgebra::{DMatrix, DVector};
 
 use crate::common::settings;

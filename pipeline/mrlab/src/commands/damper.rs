@@ -6,13 +6,14 @@ use anyhow::Context as _;
 use mrlab_core::Progress as _;
 use mrlab_damper::RigRecord;
 use mrlab_damper::analysis::{AnalysisSettings, TestAnalysis};
-use mrlab_damper::identify::{Identified, IdentifySettings, cross_validate, identify_global};
+use mrlab_damper::identify::{Identified, IdentifySettings};
 use mrlab_damper::law::fit_laws;
-use mrlab_damper::ml::{SvrSettings, train};
-use mrlab_damper::model::{CommandLaw, Layout, ModelKind};
+use mrlab_damper::ml::SvrSettings;
+use mrlab_damper::model::{CommandLaw, ModelKind};
+use mrlab_damper::rig::{GroupKey, LoadedRecord, analyze_all, analyze_all_for_fit, cycle_tables, fit_per_test, groups, load_records, write_tables};
 use mrlab_damper::saved::{Fitted, SavedModel};
+use mrlab_damper::study::{NoCache, StudySettings, run_study};
 use mrlab_ingest::select::Filter;
-use mrlab_repro::rig::{GroupKey, LoadedRecord, analyze_all, fit_per_test, groups, load_records};
 
 use super::Global;
 use crate::cli::{DamperPredictArgs, FitDamperArgs, FitModeArg, RigAnalyzeArgs, RigInputs};
@@ -52,7 +53,7 @@ pub fn analyze(a: RigAnalyzeArgs, g: &mut Global) -> Result<(), Failure> {
         ..AnalysisSettings::default()
     };
     let refs: Vec<&RigRecord> = recs.iter().map(|r| &r.record).collect();
-    let results = analyze_all(&refs, &settings);
+    let results = analyze_all(&refs, &settings).map_err(anyhow::Error::from)?;
     let mut analyses = Vec::new();
     for (r, res) in refs.iter().zip(results) {
         match res {
@@ -61,7 +62,7 @@ pub fn analyze(a: RigAnalyzeArgs, g: &mut Global) -> Result<(), Failure> {
         }
     }
     let pairs: Vec<(&RigRecord, Option<&TestAnalysis>)> = analyses.iter().map(|(r, an)| (*r, Some(an))).collect();
-    let tables = mrlab_repro::rig::cycle_tables(&pairs).map_err(anyhow::Error::from)?;
+    let tables = cycle_tables(&pairs).map_err(anyhow::Error::from)?;
     // Ceq(I) laws per amplitude and frequency, where a group has at least three commands
     let mut laws = Vec::new();
     for (label, idx) in groups(&pairs, GroupKey::Condition) {
@@ -84,7 +85,7 @@ pub fn analyze(a: RigAnalyzeArgs, g: &mut Global) -> Result<(), Failure> {
     }
     if let Some(out) = &a.out {
         std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-        mrlab_repro::rig::write_tables(out, &tables).map_err(anyhow::Error::from)?;
+        write_tables(out, &tables).map_err(anyhow::Error::from)?;
         let json = serde_json::json!({"analyses": analyses.iter().map(|(_, an)| an).collect::<Vec<_>>(), "ceq_laws": laws});
         mrlab_core::write_atomic(out.join("analysis.json"), format!("{}\n", serde_json::to_string_pretty(&json).map_err(anyhow::Error::from)?).as_bytes())
             .with_context(|| format!("writing {}", out.display()))?;
@@ -132,7 +133,7 @@ pub fn analyze(a: RigAnalyzeArgs, g: &mut Global) -> Result<(), Failure> {
 /// records without a sinusoidal excitation are fitted whole.
 fn fit_analyses(refs: &[&RigRecord]) -> Result<Vec<Option<TestAnalysis>>, Failure> {
     let s = AnalysisSettings::default();
-    let out = mrlab_repro::rig::parallel_map(refs.len(), |i| mrlab_damper::analysis::analyze_for_fit(refs[i], &s), &mut mrlab_core::NullProgress);
+    let out = analyze_all_for_fit(refs, &s).map_err(anyhow::Error::from)?;
     out.into_iter().zip(refs).map(|(r, rec)| r.map_err(|e| Failure::bad_input(anyhow::Error::from(e).context(format!("analysing {}", rec.id))))).collect()
 }
 
@@ -205,19 +206,29 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
     if a.shard.is_some() || a.out.is_some() {
         return fit_sharded(&a, &models, svr, &pairs, &s, g);
     }
+    let global = a.mode == FitModeArg::Global;
+    let study_settings = StudySettings {
+        identify: s.clone(),
+        per_test: models.clone(),
+        global: if global { models.clone() } else { Vec::new() },
+        cross_validated: if global && cv_key.is_some() { models.clone() } else { Vec::new() },
+        cv: cv_key.into_iter().collect(),
+        svr: svr.then(SvrSettings::default),
+        ..StudySettings::default()
+    };
+    let study = run_study(&pairs, &study_settings, &mut NoCache, &mut g.progress).map_err(anyhow::Error::from)?;
     let mut report = Vec::new();
     let mut saved: Option<SavedModel> = None;
-    let mode_name = if a.mode == FitModeArg::Global { "global" } else { "per-test" };
-    for &m in &models {
-        g.progress.start(&format!("{} per test", m.name()), Some(pairs.len() as u64));
-        let per = fit_per_test(m, &pairs, &s, &mut g.progress).map_err(anyhow::Error::from)?;
-        g.progress.finish();
-        if a.mode == FitModeArg::PerTest {
+    let mode_name = if global { "global" } else { "per-test" };
+    for per in &study.per_test {
+        let m = per.model;
+        let fits: Vec<&Identified> = per.fits.iter().flatten().collect();
+        if !global {
             if !g.json {
                 println!("{} ({}), per test:", m.title(), m.name());
                 println!("  {:<22} {:>8} {:>8} {:>10} {:>10}  scheme", "test", "NRMSE", "R²", "energy", "peak");
             }
-            for (id, r) in per.iter().zip(&refs) {
+            for (id, r) in fits.iter().zip(&refs) {
                 let (_, mt) = &id.per_record[0];
                 if !g.json {
                     println!(
@@ -234,69 +245,41 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
                     }
                 }
             }
-            report.push(serde_json::json!({"model": m.name(), "mode": "per-test", "fits": per}));
-            if a.save.is_some() {
-                saved = Some(SavedModel::new(mode_name, &refs, per[0].per_record.clone(), Fitted::Parametric(Box::new(per[0].clone())), &s));
+            report.push(serde_json::json!({"model": m.name(), "mode": "per-test", "fits": fits}));
+            if a.save.is_some()
+                && let Some(first) = fits.first()
+            {
+                saved = Some(SavedModel::new(mode_name, &refs, first.per_record.clone(), Fitted::Parametric(Box::new((*first).clone())), &s));
             }
             continue;
         }
-        g.progress.start(&format!("{} global", m.name()), None);
-        let per_refs: Vec<&Identified> = per.iter().collect();
-        let layout = Layout::global(m, s.law, s.dependent.as_deref(), s.rig_mass, unit);
-        let global = identify_global(m, layout, &pairs, &per_refs, &s, &mut g.progress).map_err(anyhow::Error::from)?;
-        g.progress.finish();
-        let folds = match cv_key {
-            Some(k) => {
-                g.progress.start(&format!("{} cross-validation", m.name()), None);
-                let f = cross_validate(m, &pairs, &per_refs, &groups(&pairs, k), &s, unit, &mut g.progress).map_err(anyhow::Error::from)?;
-                g.progress.finish();
-                f
-            }
-            None => Vec::new(),
-        };
+        let Some(gf) = study.global_of(m) else { continue };
+        let (global_fit, folds) = (&gf.identified, cv_key.map_or(&[][..], |k| gf.folds_by(k)));
         if !g.json {
             println!("{} ({}), one model over {} tests, {} law in the {}:", m.title(), m.name(), refs.len(), a.law, if unit == "A" { "current" } else { "voltage" });
-            println!("  median NRMSE {} over the training tests", fmt(global.median_nrmse(), 3));
-            print_estimates(&global);
-            for f in &folds {
+            println!("  median NRMSE {} over the training tests", fmt(global_fit.median_nrmse(), 3));
+            print_estimates(global_fit);
+            for f in folds {
                 println!("  held out {:<24} median NRMSE {}", f.label, fmt(f.median_nrmse, 3));
             }
         }
-        report.push(serde_json::json!({"model": m.name(), "mode": "global", "fit": global, "cross_validation": folds}));
+        report.push(serde_json::json!({"model": m.name(), "mode": "global", "fit": global_fit, "cross_validation": folds}));
         if a.save.is_some() {
-            saved = Some(SavedModel::new(mode_name, &refs, global.per_record.clone(), Fitted::Parametric(Box::new(global)), &s));
+            saved = Some(SavedModel::new(mode_name, &refs, global_fit.per_record.clone(), Fitted::Parametric(Box::new(global_fit.clone())), &s));
         }
     }
-    if svr {
-        let windows: Vec<(&RigRecord, mrlab_damper::identify::Window)> = pairs.iter().map(|(r, an)| (*r, mrlab_damper::identify::window(r, *an, s.max_cycles, s.warmup_cycles))).collect();
-        let svr_settings = SvrSettings::default();
-        let train_windows: Vec<(&RigRecord, mrlab_damper::identify::Window)> = pairs.iter().map(|(r, an)| (*r, mrlab_damper::identify::window(r, *an, svr_settings.cycles, s.warmup_cycles))).collect();
-        g.progress.start("svr", None);
-        let model = train(&train_windows, &svr_settings).map_err(anyhow::Error::from)?;
-        g.progress.finish();
-        let metrics: Vec<(String, mrlab_damper::metrics::Metrics)> = windows.iter().map(|(r, w)| (r.id.clone(), model.evaluate(r, w).1)).collect();
-        let mut folds = Vec::new();
-        if let Some(k) = cv_key {
-            for (label, idx) in groups(&pairs, k) {
-                let train_w: Vec<_> = train_windows.iter().enumerate().filter(|(i, _)| !idx.contains(i)).map(|(_, w)| w.clone()).collect();
-                if train_w.is_empty() {
-                    continue;
-                }
-                let fold = train(&train_w, &svr_settings).map_err(anyhow::Error::from)?;
-                let m: Vec<f64> = idx.iter().map(|&i| fold.evaluate(windows[i].0, &windows[i].1).1.nrmse).collect();
-                folds.push((label, mrlab_damper::metrics::median(m)));
-            }
-        }
+    if let Some(fit) = &study.svr {
+        let folds: Vec<(String, f64)> = cv_key.map_or(&[][..], |k| fit.folds_by(k)).iter().map(|f| (f.label.clone(), f.median_nrmse)).collect();
         if !g.json {
-            println!("support-vector regression (linfa, Gaussian kernel) on (x, v, a, command), trained on {} points of {} tests:", model.n_train, refs.len());
-            println!("  median NRMSE {} on the training tests", fmt(mrlab_damper::metrics::median(metrics.iter().map(|m| m.1.nrmse)), 3));
+            println!("support-vector regression (linfa, Gaussian kernel) on (x, v, a, command), trained on {} points of {} tests:", fit.model.n_train, refs.len());
+            println!("  median NRMSE {} on the training tests", fmt(mrlab_damper::metrics::median(fit.metrics.iter().map(|m| m.1.nrmse)), 3));
             for (label, m) in &folds {
                 println!("  held out {label:<24} median NRMSE {}", fmt(*m, 3));
             }
         }
-        report.push(serde_json::json!({"model": "svr", "mode": mode_name, "metrics": metrics, "cross_validation": folds}));
+        report.push(serde_json::json!({"model": "svr", "mode": mode_name, "metrics": fit.metrics, "cross_validation": folds}));
         if a.save.is_some() {
-            saved = Some(SavedModel::new(mode_name, &refs, metrics, Fitted::Svr(Box::new(model)), &s));
+            saved = Some(SavedModel::new(mode_name, &refs, fit.metrics.clone(), Fitted::Svr(Box::new(fit.model.clone())), &s));
         }
     }
     if let (Some(path), Some(m)) = (&a.save, &saved) {

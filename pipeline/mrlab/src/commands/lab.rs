@@ -2,10 +2,10 @@
 
 use anyhow::Context as _;
 use mrlab_damper::model::ModelKind;
+use mrlab_damper::rig::GroupKey;
 use mrlab_ingest::select::Filter;
 use mrlab_ingest::{DatasetIndex, Manifest};
 use mrlab_lab::LabSettings;
-use mrlab_repro::rig::GroupKey;
 
 use super::Global;
 use crate::cli::{DatasetsArgs, DatasetsCommand, LabArgs};

@@ -33,7 +33,7 @@ pub fn solve(a: MagneticsSolveArgs, g: &mut Global) -> Result<(), Failure> {
     for (k, &i) in a.current.iter().enumerate() {
         let f = if k + 1 == n && a.map.is_some() {
             let (f, rs, zs, z) = piston.field_map(i, &mesh, &s, 121).map_err(|e| anyhow::Error::from(e.in_file(&a.geometry)))?;
-            let hm = mrlab_repro::field_map_figure(&format!("|B| at {i} A"), &rs, &zs, z);
+            let hm = mrlab_report::plot::Heatmap::field_map(&format!("|B| at {i} A"), &rs, &zs, z);
             let png = hm.png().map_err(anyhow::Error::from)?;
             if let Some(p) = &a.map {
                 mrlab_core::write_atomic(p, &png).map_err(anyhow::Error::from)?;

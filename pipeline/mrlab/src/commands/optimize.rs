@@ -1,4 +1,5 @@
 use anyhow::Context as _;
+use mrlab_core::table::CsvTable;
 use mrlab_doe::regress::FittedModel;
 use mrlab_optim::Bounds;
 use mrlab_optim::mopso::{MopsoSettings, compromise, knee, mopso};
@@ -72,6 +73,11 @@ fn run_nsga2(a: Nsga2Args, g: &mut Global) -> Result<(), Failure> {
 
 type Objective = Box<dyn Fn(&[f64]) -> f64>;
 
+/// Thesis Table 4.6 (the regression functions of chapter 4) as shipped in `datasets/thesis/`.
+const TABLE_4_6: &str = include_str!("../../../../datasets/thesis/table_4_6_regression.csv");
+/// Thesis Table 4.4 (the factor ranges of chapter 4's design).
+const TABLE_4_4: &str = include_str!("../../../../datasets/thesis/table_4_4_doe_ranges.csv");
+
 /// A built-in thesis function or a model JSON; returns the function, its variables and default bounds.
 fn objective(spec: &str) -> Result<(Objective, Vec<String>, Option<Bounds>), Failure> {
     if let Some(name) = spec.strip_prefix("thesis-") {
@@ -80,15 +86,12 @@ fn objective(spec: &str) -> Result<(Objective, Vec<String>, Option<Bounds>), Fai
             "force" => "damping_force_N",
             _ => return Err(Failure::bad_input(BadInput(format!("unknown built-in objective '{spec}': expected thesis-shear or thesis-force")))),
         };
-        let t = mrlab_repro::tables::CsvTable::read(std::path::Path::new("datasets/thesis/table_4_6_regression.csv"))
-            .context("built-in objectives read datasets/thesis/ (run from the repository root)")?;
-        let r = t.rows.iter().find(|r| r[0] == row).ok_or_else(|| Failure::bad_input(BadInput(format!("no row {row} in Table 4.6"))))?;
-        let c: Vec<f64> = r[1..].iter().map(|s| s.parse::<f64>().unwrap_or(f64::NAN)).collect();
-        let t44 = mrlab_repro::tables::CsvTable::read(std::path::Path::new("datasets/thesis/table_4_4_doe_ranges.csv")).context("reading Table 4.4")?;
+        // the thesis's tables, compiled in: the built-in objectives work from any folder
+        let t = CsvTable::parse(TABLE_4_6, "datasets/thesis/table_4_6_regression.csv").map_err(Failure::bad_input)?;
+        let c = t.row_numbers(row).map_err(Failure::bad_input)?;
+        let t44 = CsvTable::parse(TABLE_4_4, "datasets/thesis/table_4_4_doe_ranges.csv").map_err(Failure::bad_input)?;
         let b = Bounds::new(t44.num("lower").map_err(Failure::bad_input)?, t44.num("upper").map_err(Failure::bad_input)?).map_err(Failure::bad_input)?;
-        let f = move |x: &[f64]| {
-            c[0] + c[1] * x[0] + c[2] * x[1] + c[3] * x[2] + c[4] * x[0] * x[1] + c[5] * x[0] * x[2] + c[6] * x[1] * x[2] + c[7] * x[0] * x[0] + c[8] * x[1] * x[1] + c[9] * x[2] * x[2]
-        };
+        let f = move |x: &[f64]| mrlab_doe::model::quadratic_3(&c, x);
         return Ok((Box::new(f), vec!["h_mm".into(), "P_pct".into(), "C_A".into()], Some(b)));
     }
     let text = std::fs::read_to_string(spec).with_context(|| format!("reading model {spec}"))?;

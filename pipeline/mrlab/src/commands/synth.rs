@@ -11,9 +11,9 @@ pub fn run(a: SynthArgs, g: &mut Global) -> Result<(), Failure> {
     if a.what != "rheometer" {
         return Err(Failure::bad_input(BadInput(format!("unknown synth target '{}': expected rheometer or rig", a.what))));
     }
-    let printed = mrlab_repro::synth::table_4_5(&a.table).map_err(|m| Failure::bad_input(BadInput(m)))?;
-    let rows = mrlab_repro::synth::reconstruction_rows(&printed);
-    let written = write_all(&a.out, &mrlab_repro::synth::all_exports(&rows, a.seed))?;
+    let printed = mrlab_ingest::synth::table_4_5(&a.table).map_err(|m| Failure::bad_input(BadInput(m)))?;
+    let rows = mrlab_ingest::synth::reconstruction_rows(&printed);
+    let written = write_all(&a.out, &mrlab_ingest::synth::all_exports(&rows, a.seed))?;
     if g.json {
         print_json(&serde_json::json!({"files": written, "seed": a.seed}))?;
     } else {
@@ -32,7 +32,7 @@ fn rig(a: &SynthArgs, g: &mut Global) -> Result<(), Failure> {
     // the default --seed belongs to the rheometer exports; the rig records use their own
     let seed = if a.seed == 4501 { mrlab_damper::synth::RigNoise::default().seed } else { a.seed };
     let noise = mrlab_damper::synth::RigNoise { seed, ..Default::default() };
-    let written = write_all(&a.out, &mrlab_repro::synth::rig_exports(&cal, &noise))?;
+    let written = write_all(&a.out, &mrlab_damper::synth::rig_exports(&cal, &noise))?;
     if g.json {
         print_json(&serde_json::json!({"files": written, "seed": seed, "calibration": cal, "misses": cal.misses()}))?;
     } else {

@@ -2,6 +2,7 @@
 
 use anyhow::Context as _;
 use mrlab_core::Progress as _;
+use mrlab_core::trace::{NullTrace, TraceObserver, path_segment};
 use mrlab_vehicle::comfort::{self, Weighting};
 use mrlab_vehicle::control::{ControlParams, ControllerKind};
 use mrlab_vehicle::damper::{DamperModel, FittedDamper, PolyDamper, ViscousDamper};
@@ -9,7 +10,6 @@ use mrlab_vehicle::montecarlo::{self, RoadModel, SweepResult, SweepSpec, Vehicle
 use mrlab_vehicle::quarter::{self, Integrator, QuarterCar, RoadInput, RunSettings, TyreContact};
 use mrlab_vehicle::road::{self, Profile, RoadClass};
 use mrlab_vehicle::three_wheeler::{self, ThreeWheeler};
-use mrlab_vehicle::trace::{NullTrace, TraceObserver, path_segment};
 use mrlab_vehicle::{signal, thesis};
 
 use super::Global;

@@ -1,7 +1,8 @@
 //! Simulation traces as plain columns, and the observer simulators stream them to.
 //!
 //! A [`TraceSet`] is one simulation run: a base entity path (`quarter_car/B_25ms/fuzzy`), a
-//! fixed sample interval and named series with units. The rerun writer in `mrlab-trace`
+//! fixed sample interval and named series with units. Simulators (`mrlab-vehicle`) emit them;
+//! the rerun writer in `mrlab-trace`
 //! consumes them; nothing here depends on rerun.
 
 /// One sampled quantity.

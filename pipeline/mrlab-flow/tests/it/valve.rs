@@ -1,6 +1,6 @@
 //! Flow-mode damper models against analytic limits.
 
-use mrlab_fit::damper::{FlowModeGeometry, annular, annular_flow_rate, eq46, parallel_plate};
+use mrlab_flow::valve::{FlowModeGeometry, annular, annular_flow_rate, eq46, parallel_plate};
 
 /// Newtonian annulus (Bird, Stewart & Lightfoot eq. 2.4-17):
 /// Q = π G /(8 η) [R2⁴ − R1⁴ − (R2² − R1²)² / ln(R2/R1)].

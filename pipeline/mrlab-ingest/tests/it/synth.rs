@@ -1,7 +1,7 @@
 //! The committed reconstructed exports are exactly what `mrlab synth rheometer` generates, and
 //! they parse back to the generating polynomials within the stated noise.
 
-use mrlab_repro::synth::{all_exports, noise_sd, reconstruction_rows, table_4_5};
+use mrlab_ingest::synth::{all_exports, noise_sd, reconstruction_rows, table_4_5};
 
 use crate::root;
 

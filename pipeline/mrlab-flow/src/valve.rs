@@ -10,17 +10,16 @@
 //! * [`annular`]: the exact Bingham solution in an annulus `R_1 < r < R_2` (Appendix A;
 //!   Fredrickson & Bird 1958): plug `r_1 < r < r_2` with `r_2 − r_1 = 2 τ_y / G`.
 //!
-//! The two exact solutions are `mrlab_flow::gap` with both walls at rest (the closed-form
+//! The two exact solutions are [`crate::gap`] with both walls at rest (the closed-form
 //! plug-flow solver the chapter-7 damper also uses).
 //!
 //! The force is `F = ΔP A_p sgn(u)`. All inputs SI.
 
 use serde::{Deserialize, Serialize};
 
-use mrlab_flow::fluid::Law;
-use mrlab_flow::gap::{Geometry, Walls, solve, solve_for_flow};
-
-use crate::{FitError, Result};
+use crate::fluid::Law;
+use crate::gap::{Geometry, Walls, solve, solve_for_flow};
+use crate::{FlowError, Result};
 
 /// Geometry of the flow-mode damper of Table 4.2.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -87,10 +86,10 @@ pub fn eq46(g: &FlowModeGeometry, tau_y: f64, eta: f64, u: f64) -> Eq46 {
 /// walls at rest.
 ///
 /// # Errors
-/// [`FitError::Data`] for non-positive geometry or viscosity.
+/// [`FlowError::Solve`] for non-positive geometry or viscosity.
 pub fn parallel_plate(q: f64, w: f64, h: f64, l: f64, tau_y: f64, eta: f64) -> Result<(f64, f64)> {
     if !(w > 0.0 && h > 0.0 && l > 0.0 && eta > 0.0 && tau_y >= 0.0) {
-        return Err(FitError::Data("parallel plate: geometry and viscosity must be positive".into()));
+        return Err(FlowError::Solve("parallel plate: geometry and viscosity must be positive".into()));
     }
     let q = q.abs();
     if q == 0.0 {
@@ -103,9 +102,9 @@ pub fn parallel_plate(q: f64, w: f64, h: f64, l: f64, tau_y: f64, eta: f64) -> R
     Ok((g * l, (2.0 * tau_y / (g * h)).min(1.0)))
 }
 
-fn gap_flow(geometry: Geometry, q: f64, tau_y: f64, eta: f64) -> Result<mrlab_flow::gap::Profile> {
+fn gap_flow(geometry: Geometry, q: f64, tau_y: f64, eta: f64) -> Result<crate::gap::Profile> {
     let law = if tau_y > 0.0 { Law::Bingham { yield_stress_pa: tau_y, plastic_viscosity_pa_s: eta } } else { Law::Newtonian { viscosity_pa_s: eta } };
-    solve_for_flow(geometry, law, q, Walls::default()).map_err(|e| FitError::Data(e.to_string()))
+    solve_for_flow(geometry, law, q, Walls::default())
 }
 
 /// Flow rate [m³/s] of Bingham flow through an annulus for pressure gradient `g` [Pa/m] (0 when
@@ -123,10 +122,10 @@ pub fn annular_flow_rate(g: f64, r_in: f64, r_out: f64, tau_y: f64, eta: f64) ->
 /// radius of zero shear stress).
 ///
 /// # Errors
-/// [`FitError::Data`] for invalid geometry.
+/// [`FlowError::Solve`] for invalid geometry.
 pub fn annular(q: f64, r_in: f64, r_out: f64, l: f64, tau_y: f64, eta: f64) -> Result<(f64, (f64, f64))> {
     if !(r_out > r_in && r_in > 0.0 && eta > 0.0 && l > 0.0 && tau_y >= 0.0) {
-        return Err(FitError::Data("annulus: need 0 < r_in < r_out, eta > 0, l > 0".into()));
+        return Err(FlowError::Solve("annulus: need 0 < r_in < r_out, eta > 0, l > 0".into()));
     }
     let q = q.abs();
     if q == 0.0 {

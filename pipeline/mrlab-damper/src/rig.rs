@@ -1,13 +1,18 @@
-//! Damper-rig records from what ingest reads: ingested Parquet files, ingest output directories
-//! (selected by condition through their `index.json`), or instrument files parsed on the fly.
+//! Damper-rig records from what ingest reads (ingested Parquet files, ingest output directories
+//! selected by condition through their `index.json`, selection manifests, or instrument files
+//! parsed on the fly), their grouping for cross-validation, and the rig analysis as condition
+//! tables. The CLI (`rig analyze`, `fit damper`, `damper predict`), the lab and the chapters
+//! load records here and nowhere else.
 
 use std::path::{Path, PathBuf};
 
-use mrlab_damper::{Command, CommandKind, RawRig, RigRecord};
 use mrlab_ingest::select::{Filter, Subject};
 use mrlab_ingest::{DatasetIndex, Quantity, Test, TestKind};
 
-use crate::{ReproError, Result};
+use crate::analysis::{AnalysisSettings, TestAnalysis};
+use crate::identify::{Identified, IdentifySettings};
+use crate::model::ModelKind;
+use crate::{Command, CommandKind, DamperError, RawRig, Result, RigRecord};
 
 /// A rig record with the conditions ingest found for it.
 #[derive(Debug, Clone)]
@@ -25,7 +30,7 @@ pub struct LoadedRecord {
 /// like a command whose unit ingest could not read is an error, never a silent guess.
 ///
 /// # Errors
-/// [`ReproError::Damper`] naming the source and column (no force, no displacement, no command,
+/// [`DamperError::Record`] naming the source and column (no force, no displacement, no command,
 /// a command in unknown units, non-uniform time, too short).
 pub fn record_from_test(test: &Test, source: &str, sha256: &str) -> Result<RigRecord> {
     let col = |q: Quantity| test.column(q).map(|c| c.values.clone());
@@ -38,7 +43,7 @@ pub fn record_from_test(test: &Test, source: &str, sha256: &str) -> Result<RigRe
             } else {
                 format!("a command in '{}'; expected a current (A, mA) or a voltage (V, mV)", c.source_unit)
             };
-            return Err(ReproError::Damper(mrlab_damper::DamperError::Record { source_name: source.to_owned(), column: head, message: what }));
+            return Err(DamperError::Record { source_name: source.to_owned(), column: head, message: what });
         }
     }
     let series = |q: Quantity, kind: CommandKind| -> Option<Command> {
@@ -62,7 +67,7 @@ pub fn record_from_test(test: &Test, source: &str, sha256: &str) -> Result<RigRe
         nominal_frequency_hz: test.conditions.frequency_hz,
         nominal_amplitude_m: test.conditions.amplitude_m,
     };
-    Ok(RigRecord::new(raw)?)
+    RigRecord::new(raw)
 }
 
 fn subject<'a>(t: &'a Test) -> Subject<'a> {
@@ -83,19 +88,19 @@ pub fn load_records(inputs: &[PathBuf], filter: Option<&Filter>) -> Result<Vec<L
         if input.is_dir() && !input.join(DatasetIndex::FILE).exists() {
             // a plain folder of instrument files: each file in name order (sidecars skipped)
             let mut files: Vec<PathBuf> = std::fs::read_dir(input)
-                .map_err(|e| ReproError::Dataset { id: input.display().to_string(), message: format!("cannot list: {e}") })?
+                .map_err(|e| DamperError::Dataset { id: input.display().to_string(), message: format!("cannot list: {e}") })?
                 .filter_map(|e| e.ok().map(|e| e.path()))
                 .filter(|p| p.is_file() && !p.extension().is_some_and(|e| e == "toml" || e == "json") && !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.')))
                 .collect();
             files.sort();
             if files.is_empty() {
-                return Err(ReproError::Dataset { id: input.display().to_string(), message: "an empty folder: expected instrument files or an `mrlab ingest --out` directory".into() });
+                return Err(DamperError::Dataset { id: input.display().to_string(), message: "an empty folder: expected instrument files or an `mrlab ingest --out` directory".into() });
             }
             out.extend(load_records(&files, filter)?);
         } else if input.is_dir() {
             let index = DatasetIndex::load(input)?;
             if index.tests.is_empty() {
-                return Err(ReproError::Dataset { id: input.display().to_string(), message: "index.json lists no tests".into() });
+                return Err(DamperError::Dataset { id: input.display().to_string(), message: "index.json lists no tests".into() });
             }
             let mut entries: Vec<_> = index.tests.iter().filter(|e| e.kind == TestKind::DamperRig).collect();
             entries.sort_by(|a, b| a.id.cmp(&b.id));
@@ -116,7 +121,7 @@ pub fn load_records(inputs: &[PathBuf], filter: Option<&Filter>) -> Result<Vec<L
         } else if input.extension().is_some_and(|e| e.eq_ignore_ascii_case("parquet")) {
             let stored = mrlab_ingest::read_test(input)?;
             if stored.test.kind != TestKind::DamperRig {
-                return Err(ReproError::Dataset { id: input.display().to_string(), message: format!("expected a damper-rig test, found a {:?} test", stored.test.kind) });
+                return Err(DamperError::Dataset { id: input.display().to_string(), message: format!("expected a damper-rig test, found a {:?} test", stored.test.kind) });
             }
             if filter.is_some_and(|f| !f.matches(&subject(&stored.test))) {
                 continue;
@@ -124,7 +129,7 @@ pub fn load_records(inputs: &[PathBuf], filter: Option<&Filter>) -> Result<Vec<L
             let record = record_from_test(&stored.test, &stored.provenance.source_path, &stored.provenance.source_sha256)?;
             out.push(LoadedRecord { record, conditions: stored.test.conditions.clone() });
         } else {
-            let sidecar = sidecar_for(input).map(|p| mrlab_ingest::Sidecar::read(&p)).transpose()?;
+            let sidecar = mrlab_ingest::Sidecar::beside(input).map(|p| mrlab_ingest::Sidecar::read(&p)).transpose()?;
             let parsed = mrlab_ingest::parse_file(input, None, sidecar.as_ref(), None)?;
             let rig: Vec<&Test> = parsed.tests.iter().filter(|t| t.kind == TestKind::DamperRig).collect();
             if rig.is_empty() {
@@ -133,7 +138,7 @@ pub fn load_records(inputs: &[PathBuf], filter: Option<&Filter>) -> Result<Vec<L
                 if let Some(t) = parsed.tests.iter().find(|t| t.column(Quantity::Displacement).is_some() || t.column(Quantity::Force).is_some()) {
                     record_from_test(t, &input.display().to_string(), &parsed.sha256)?;
                 }
-                return Err(ReproError::Dataset {
+                return Err(DamperError::Dataset {
                     id: input.display().to_string(),
                     message: "no damper-rig test in this file (expected columns such as time (s), displacement (mm), force (N))".into(),
                 });
@@ -150,73 +155,38 @@ pub fn load_records(inputs: &[PathBuf], filter: Option<&Filter>) -> Result<Vec<L
     Ok(out)
 }
 
-/// The sidecar of an instrument file: `NAME.toml` next to `NAME.ext`, or `NAME.ext.toml`.
-pub fn sidecar_for(path: &Path) -> Option<PathBuf> {
-    let mut long = path.as_os_str().to_owned();
-    long.push(".toml");
-    let long = PathBuf::from(long);
-    if long.exists() {
-        return Some(long);
-    }
-    let short = path.with_extension("toml");
-    (short != path && short.exists()).then_some(short)
+/// Analyses every record as a sinusoid test, in parallel, in input order (one result per
+/// record).
+///
+/// # Errors
+/// The outer error is a worker that failed ([`DamperError::Core`]); each record's own result
+/// says whether it could be analysed.
+pub fn analyze_all(recs: &[&RigRecord], s: &AnalysisSettings) -> Result<Vec<Result<TestAnalysis>>> {
+    Ok(mrlab_core::par::par_map(recs.len(), |i| crate::analysis::analyze(recs[i], s), &mut mrlab_core::NullProgress)?)
 }
 
-/// Analyses every record that is a sinusoid test (others get `None`: random-excitation records
-/// are fitted without cycles), in parallel, in input order.
-pub fn analyze_all(recs: &[&RigRecord], s: &mrlab_damper::analysis::AnalysisSettings) -> Vec<std::result::Result<mrlab_damper::analysis::TestAnalysis, mrlab_damper::DamperError>> {
-    parallel_map(recs.len(), |i| mrlab_damper::analysis::analyze(recs[i], s), &mut mrlab_core::NullProgress)
-}
-
-/// Runs `f(0..n)` on all cores, returns the results in index order; `progress` advances by one
-/// per finished item (from the calling thread).
-pub fn parallel_map<T: Send, F: Fn(usize) -> T + Sync>(n: usize, f: F, progress: &mut dyn mrlab_core::Progress) -> Vec<T> {
-    let workers = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get).min(n.max(1));
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let (tx, rx) = std::sync::mpsc::channel::<(usize, T)>();
-    let mut slots: Vec<Option<T>> = (0..n).map(|_| None).collect();
-    std::thread::scope(|sc| {
-        for _ in 0..workers {
-            let tx = tx.clone();
-            let (next, f) = (&next, &f);
-            sc.spawn(move || {
-                loop {
-                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    if i >= n {
-                        break;
-                    }
-                    if tx.send((i, f(i))).is_err() {
-                        break;
-                    }
-                }
-            });
-        }
-        drop(tx);
-        for (i, v) in rx {
-            slots[i] = Some(v);
-            progress.advance(1);
-        }
-    });
-    slots.into_iter().flatten().collect()
+/// Cycle analyses for fitting, in parallel, in input order: sinusoid tests are analysed (and
+/// must have at least two cycles), records without a sinusoidal excitation get `None` (they are
+/// fitted whole).
+///
+/// # Errors
+/// As [`analyze_all`].
+pub fn analyze_all_for_fit(recs: &[&RigRecord], s: &AnalysisSettings) -> Result<Vec<Result<Option<TestAnalysis>>>> {
+    Ok(mrlab_core::par::par_map(recs.len(), |i| crate::analysis::analyze_for_fit(recs[i], s), &mut mrlab_core::NullProgress)?)
 }
 
 /// Per-test identification of `model` on every record (in parallel, each seeded the same).
 ///
 /// # Errors
 /// The first fit that fails.
-pub fn fit_per_test(
-    model: mrlab_damper::model::ModelKind,
-    pairs: &[(&RigRecord, Option<&mrlab_damper::analysis::TestAnalysis>)],
-    s: &mrlab_damper::identify::IdentifySettings,
-    progress: &mut dyn mrlab_core::Progress,
-) -> Result<Vec<mrlab_damper::identify::Identified>> {
-    let layout = mrlab_damper::model::Layout::per_test(model);
-    let results = parallel_map(pairs.len(), |i| mrlab_damper::identify::identify(model, layout.clone(), &[pairs[i]], s, None, &mut ()), progress);
-    results.into_iter().map(|r| r.map_err(ReproError::from)).collect()
+pub fn fit_per_test(model: ModelKind, pairs: &[(&RigRecord, Option<&TestAnalysis>)], s: &IdentifySettings, progress: &mut dyn mrlab_core::Progress) -> Result<Vec<Identified>> {
+    let layout = crate::model::Layout::per_test(model);
+    mrlab_core::par::par_map(pairs.len(), |i| crate::identify::identify(model, layout.clone(), &[pairs[i]], s, None, &mut ()), progress)?.into_iter().collect()
 }
 
 /// How records are grouped for cross-validation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum GroupKey {
     /// Same amplitude and frequency.
     Condition,
@@ -251,14 +221,14 @@ fn round3(v: f64) -> f64 {
 }
 
 /// Nominal (or detected) frequency [Hz] and amplitude [m] of a record, to three digits.
-pub fn nominal(rec: &RigRecord, a: Option<&mrlab_damper::analysis::TestAnalysis>) -> (Option<f64>, Option<f64>) {
+pub fn nominal(rec: &RigRecord, a: Option<&TestAnalysis>) -> (Option<f64>, Option<f64>) {
     let f = rec.nominal_frequency_hz.or_else(|| a.map(|a| a.excitation.frequency_hz)).map(round3);
     let x = rec.nominal_amplitude_m.or_else(|| a.map(|a| a.excitation.amplitude)).map(round3);
     (f, x)
 }
 
 /// Groups of record indices sharing a key, labelled, in order of first appearance.
-pub fn groups(pairs: &[(&RigRecord, Option<&mrlab_damper::analysis::TestAnalysis>)], key: GroupKey) -> Vec<(String, Vec<usize>)> {
+pub fn groups(pairs: &[(&RigRecord, Option<&TestAnalysis>)], key: GroupKey) -> Vec<(String, Vec<usize>)> {
     let mut out: Vec<(String, Vec<usize>)> = Vec::new();
     for (i, (r, a)) in pairs.iter().enumerate() {
         let (f, x) = nominal(r, *a);
@@ -308,8 +278,8 @@ impl CycleTables {
 ///
 /// # Errors
 /// Table operation failures.
-pub fn cycle_tables(pairs: &[(&RigRecord, Option<&mrlab_damper::analysis::TestAnalysis>)]) -> Result<CycleTables> {
-    use mrlab_damper::analysis::CYCLE_COLUMNS;
+pub fn cycle_tables(pairs: &[(&RigRecord, Option<&TestAnalysis>)]) -> Result<CycleTables> {
+    use crate::analysis::CYCLE_COLUMNS;
     let mut test = Vec::new();
     let mut cond = Vec::new();
     let mut unit = Vec::new();
