@@ -8,20 +8,9 @@ use mrlab_damper::model::{CommandLaw, Layout, ModelKind};
 
 use super::synthetic::{model_force, record, sine};
 
-/// Adds Gaussian-like deterministic noise of standard deviation `sd` (a fixed LCG, so the test
-/// is reproducible without an RNG dependency).
+/// Deterministic noise of standard deviation `sd` (the seed every identification test uses).
 fn noisy(f: &[f64], sd: f64) -> Vec<f64> {
-    let mut s: u64 = 12345;
-    f.iter()
-        .map(|v| {
-            let mut acc = 0.0;
-            for _ in 0..12 {
-                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                acc += (s >> 11) as f64 / (1u64 << 53) as f64;
-            }
-            v + sd * (acc - 6.0)
-        })
-        .collect()
+    super::synthetic::noisy(f, sd, 12345)
 }
 
 #[test]

@@ -12,24 +12,10 @@ use mrlab_damper::model::ModelKind;
 use mrlab_damper::rig::{GroupKey, groups};
 use mrlab_damper::study::{CacheError, GlobalFit, How, NoCache, StudyCache, StudySettings, run_study};
 
-use super::synthetic::{model_force, record, sine};
+use super::synthetic::{model_force, noisy, record, sine};
 
-/// Force noise [N]: the same deterministic LCG sum as the identification tests.
+/// Force noise [N] (the deterministic LCG sum of the identification tests).
 const NOISE_N: f64 = 0.5;
-
-fn noisy(f: &[f64], seed: u64) -> Vec<f64> {
-    let mut s = seed;
-    f.iter()
-        .map(|v| {
-            let mut acc = 0.0;
-            for _ in 0..12 {
-                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                acc += (s >> 11) as f64 / (1u64 << 53) as f64;
-            }
-            v + NOISE_N * (acc - 6.0)
-        })
-        .collect()
-}
 
 /// Bingham damper whose yield force and viscous coefficient grow linearly with the current
 /// (`f_c = 100 + 300 I` N, `c0 = 800 + 1500 I` N·s/m, no offset), at 1 and 2 Hz, ±10 mm, and
@@ -43,7 +29,7 @@ fn records() -> (Vec<RigRecord>, Vec<f64>) {
             let theta = [100.0 + 300.0 * i_a, 800.0 + 1500.0 * i_a, 0.0];
             let f = model_force(ModelKind::Bingham, &theta, &x, &v, &a, 2e-3, Scheme::Rk4 { substeps: 1 });
             peaks.push(f.iter().fold(0.0f64, |m, v| m.max(v.abs())));
-            let mut rec = record(&format!("b{f_hz}Hz{i_a}A"), t, x, Some(v), noisy(&f, 77 + 10 * k as u64 + j as u64), i_a);
+            let mut rec = record(&format!("b{f_hz}Hz{i_a}A"), t, x, Some(v), noisy(&f, NOISE_N, 77 + 10 * k as u64 + j as u64), i_a);
             rec.nominal_frequency_hz = Some(f_hz);
             rec.nominal_amplitude_m = Some(0.01);
             out.push(rec);

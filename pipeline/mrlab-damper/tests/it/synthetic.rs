@@ -38,3 +38,19 @@ pub fn model_force(model: ModelKind, theta: &[f64], x: &[f64], v: &[f64], a: &[f
     let dynamics = model.dynamics();
     forces(dynamics.as_ref(), &pm, &SimInput { dt, x, v, a, u: &[0.5] }, scheme).0
 }
+
+/// Adds Gaussian-like deterministic noise of standard deviation `sd` to `f`: a sum of 12 uniform
+/// draws of a fixed LCG started at `seed` (reproducible without an RNG dependency).
+pub fn noisy(f: &[f64], sd: f64, seed: u64) -> Vec<f64> {
+    let mut s = seed;
+    f.iter()
+        .map(|v| {
+            let mut acc = 0.0;
+            for _ in 0..12 {
+                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                acc += (s >> 11) as f64 / (1u64 << 53) as f64;
+            }
+            v + sd * (acc - 6.0)
+        })
+        .collect()
+}
