@@ -119,3 +119,90 @@ fn where_expressions_with_errors_are_usage_errors() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no damper-rig test matches"));
 }
+
+/// Issue 22's raw-record test: a global Spencer model trained without the 5 mm / 3 Hz tests
+/// predicts the raw DAQ record of those tests (its own channel scaling, a displacement mean of
+/// about −30 mm, a force offset of 33-50 N).
+///
+/// - mrlab's preprocessing (offsets removed, the rig analysis's smoothing) brings the raw levels
+///   onto the training records' footing: far better than the record as read (worst level
+///   0.24 against 0.33 here).
+/// - What remains between the raw record and the authors' files of the same tests is the
+///   authors' own low-pass: a moving average whose width their 1.6 % amplitude attenuation at
+///   3 Hz and 1 kHz implies (34 samples, chapter 5's raw-DAQ section). The raw levels with that
+///   moving average predict as the authors' files do, level by level, within the issue's 0.005
+///   in NRMSE (both without a velocity column, so both velocities are derived alike; the
+///   authors' column is a one-sided difference, half a sample late).
+#[test]
+fn a_raw_daq_record_predicts_like_the_authors_preprocessed_files() {
+    let Some(pre) = shared_file("quiroz-mr-damper/preprocessed", "raw_record_prediction") else { return };
+    let Some(raw) = shared_file("quiroz-mr-damper/raw/ME5mm3Hz.txt", "raw_record_prediction") else { return };
+    let t = TempDir::new("raw-vs-pre");
+    let model = t.path().join("spencer.json");
+    let (pre_s, model_s) = (pre.to_str().unwrap(), model.to_str().unwrap());
+    let train = "!(amplitude_mm == 5 && frequency_hz == 3)";
+    ok(&mrlab(&["fit", "damper", "--model", "spencer", "--mode", "global", "--input", pre_s, "--where", train, "--save", model_s, "--json"]));
+    let saved: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&model).unwrap()).unwrap();
+    assert_eq!(saved["preprocessing"], "rig", "the model records its training records' preprocessing");
+    assert_eq!(saved["training"].as_array().unwrap().len(), 25);
+    let levels = t.path().join("raw");
+    let sidecar = repo_root().join("datasets/rig/ME5mm3Hz.toml");
+    ok(&mrlab(&["ingest", raw.to_str().unwrap(), "--sidecar", sidecar.to_str().unwrap(), "--out", levels.to_str().unwrap(), "--json"]));
+    let by_current = |v: &serde_json::Value| -> Vec<(f64, f64, String)> {
+        let mut rows: Vec<(f64, f64, String)> = v["predictions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| (p["command"][0].as_f64().unwrap(), p["metrics"]["nrmse"].as_f64().unwrap(), p["preprocessing"].as_str().unwrap().to_owned()))
+            .collect();
+        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+        rows
+    };
+    let predict = |m: &str, input: &str| by_current(&ok(&mrlab(&["damper", "predict", "--model", m, "--input", input, "--json"])));
+    let r = predict(model_s, levels.to_str().unwrap());
+    assert_eq!(r.len(), 5);
+    for (i, _, prep) in &r {
+        assert!(prep.contains("displacement offset -") && prep.contains("mean force") && prep.contains("smoothed"), "{i} A: {prep}");
+    }
+    // the same records as read, by a model trained as read
+    let asread = t.path().join("asread.json");
+    ok(&mrlab(&["fit", "damper", "--model", "spencer", "--mode", "global", "--input", pre_s, "--where", train, "--preprocess", "none", "--save", asread.to_str().unwrap(), "--json"]));
+    let n = predict(asread.to_str().unwrap(), levels.to_str().unwrap());
+    let worst = |v: &[(f64, f64, String)]| v.iter().map(|x| x.1).fold(0.0f64, f64::max);
+    assert!(worst(&n) > worst(&r) + 0.05, "as read: worst {} against {} preprocessed", worst(&n), worst(&r));
+    // the authors' moving average on the raw levels, and the authors' files without their
+    // velocity column, as CSV (time, displacement, force, current)
+    let w = 34usize;
+    let csv = |path: &std::path::Path, t: &[f64], x_mm: &[f64], f_n: &[f64], i_a: f64| {
+        let mut s = String::from("time (s),displacement (mm),force (N),current (A)\n");
+        for k in 0..t.len() {
+            s.push_str(&format!("{},{},{},{i_a}\n", t[k], x_mm[k], f_n[k]));
+        }
+        std::fs::write(path, s).unwrap();
+    };
+    let (ma_dir, pre_dir) = (t.path().join("ma"), t.path().join("pre"));
+    std::fs::create_dir_all(&ma_dir).unwrap();
+    std::fs::create_dir_all(&pre_dir).unwrap();
+    for e in std::fs::read_dir(&levels).unwrap().flatten().filter(|e| e.path().extension().is_some_and(|x| x == "parquet")) {
+        let st = mrlab_ingest::read_test(&e.path()).unwrap();
+        let col = |q| st.test.column(q).unwrap().values.clone();
+        let (tt, x, f) = (col(mrlab_ingest::Quantity::Time), col(mrlab_ingest::Quantity::Displacement), col(mrlab_ingest::Quantity::Force));
+        let ma = |v: &[f64]| -> Vec<f64> { (0..v.len() - w).map(|k| v[k..k + w].iter().sum::<f64>() / w as f64).collect() };
+        let xm: Vec<f64> = ma(&x).iter().map(|v| v * 1e3).collect();
+        csv(&ma_dir.join(format!("{}.csv", st.test.id)), &tt[w / 2..w / 2 + xm.len()], &xm, &ma(&f), st.test.conditions.current_a.unwrap());
+    }
+    for e in std::fs::read_dir(&pre).unwrap().flatten().filter(|e| e.file_name().to_string_lossy().starts_with("5mm3Hz")) {
+        let rows: Vec<Vec<f64>> = std::fs::read_to_string(e.path()).unwrap().lines().map(|l| l.split_whitespace().map(|c| c.parse().unwrap()).collect()).collect();
+        let stem = e.path().file_stem().unwrap().to_string_lossy().into_owned();
+        let i_a: f64 = stem.trim_start_matches("5mm3Hz").trim_end_matches('A').replace('x', ".").parse().unwrap();
+        let col = |k: usize| rows.iter().map(|r| r[k]).collect::<Vec<f64>>();
+        csv(&pre_dir.join(format!("{stem}.csv")), &col(0), &col(1), &col(3), i_a);
+    }
+    let m = predict(model_s, ma_dir.to_str().unwrap());
+    let p = predict(model_s, pre_dir.to_str().unwrap());
+    assert_eq!((m.len(), p.len()), (5, 5));
+    for ((im, nm, _), (ip, np, _)) in m.iter().zip(&p) {
+        assert_eq!(im, ip);
+        assert!((nm - np).abs() <= 0.005, "{im} A: raw record with the authors' moving average {nm}, their file {np} (tolerance 0.005)");
+    }
+}

@@ -156,3 +156,46 @@ fn every_genuine_flow_curve_export_ingests_and_fits() {
     assert!(by_t.len() >= 5, "{by_t:?}");
     assert!(by_t.windows(2).all(|w| w[1].1 < w[0].1), "viscosity falls with temperature: {by_t:?}");
 }
+
+/// Issue 23, section 3: paths and recursion. A `--where` nested 10 000 deep is bad input, not a
+/// stack overflow; a lab folder with symbolic-link loops is walked once and the links are
+/// listed; an output folder inside the input folder is refused; `merge` never overwrites one of
+/// its own parts.
+#[test]
+fn deep_selections_link_loops_and_outputs_over_inputs_are_refused() {
+    let t = TempDir::new("paths");
+    let rig = repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x1A.csv");
+    let deep = format!("{}current_a > 0{}", "(".repeat(10_000), ")".repeat(10_000));
+    fails(&mrlab(&["rig", "analyze", "--input", rig.to_str().unwrap(), "--where", &deep]), 2, "expected at most 4096 tokens");
+    let nots = format!("{}current_a > 0", "!".repeat(100_000));
+    fails(&mrlab(&["rig", "analyze", "--input", rig.to_str().unwrap(), "--where", &nots]), 2, "expected at most 4096 tokens");
+    let nested = format!("{}current_a > 0{}", "!(".repeat(40), ")".repeat(40));
+    fails(&mrlab(&["rig", "analyze", "--input", rig.to_str().unwrap(), "--where", &nested]), 2, "expected at most 64 nested");
+    // a folder with two link loops (the campaign's `ln -s . a/self; ln -s .. a/up`)
+    let input = t.path().join("in");
+    std::fs::create_dir_all(input.join("a")).unwrap();
+    std::fs::copy(repo_root().join("datasets/reconstructed/cs_25pct_0p25mm.txt"), input.join("a/cs.txt")).unwrap();
+    std::os::unix::fs::symlink(".", input.join("a/self")).unwrap();
+    std::os::unix::fs::symlink("..", input.join("a/up")).unwrap();
+    let out = t.path().join("out");
+    let o = mrlab(&["lab", input.to_str().unwrap(), "--out", out.to_str().unwrap(), "--json"]);
+    assert!(matches!(o.status.code(), Some(0 | 3)), "stderr: {}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    assert_eq!(r["files"].as_array().unwrap().len(), 1, "the one export, read once: {}", r["files"]);
+    let ignored: Vec<&str> = r["ignored"].as_array().unwrap().iter().filter_map(|v| v.as_str()).collect();
+    assert!(ignored.contains(&"a/self") && ignored.contains(&"a/up"), "loop links listed: {ignored:?}");
+    // the output inside the input: refused before anything is written
+    let inner = input.join("out");
+    fails(&mrlab(&["lab", input.to_str().unwrap(), "--out", inner.to_str().unwrap()]), 2, "lies inside the input folder");
+    assert!(!inner.exists());
+    // merge into one of its parts
+    let rig2 = repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x2A.csv");
+    let parts: Vec<String> = (1..=2).map(|i| t.path().join(format!("p{i}.json")).to_string_lossy().into_owned()).collect();
+    for (i, p) in parts.iter().enumerate() {
+        let shard = format!("{}/2", i + 1);
+        ok(&mrlab(&["fit", "damper", "--model", "bingham", "--input", rig.to_str().unwrap(), rig2.to_str().unwrap(), "--shard", &shard, "--out", p, "--json"]));
+    }
+    let before = std::fs::read(&parts[0]).unwrap();
+    fails(&mrlab(&["merge", &parts[0], &parts[1], "--out", &parts[0]]), 2, "is one of the parts being merged");
+    assert_eq!(std::fs::read(&parts[0]).unwrap(), before, "the part is unchanged");
+}

@@ -151,9 +151,57 @@ impl ShardFile {
     ///
     /// # Errors
     /// Unreadable file or not a shard file.
+    /// Reads a shard file and checks it ([`ShardFile::validate`]).
     pub fn read(path: &std::path::Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| CoreError::io("reading", path, e))?;
-        serde_json::from_str(&text).map_err(|e| CoreError::Json { path: path.to_path_buf(), message: format!("not a mrlab shard file (line {}, column {}): {e}", e.line(), e.column()) })
+        let f: Self =
+            serde_json::from_str(&text).map_err(|e| CoreError::Json { path: path.to_path_buf(), message: format!("not a mrlab shard file (line {}, column {}): {e}", e.line(), e.column()) })?;
+        f.validate().map_err(|message| CoreError::Json { path: path.to_path_buf(), message })?;
+        Ok(f)
+    }
+
+    /// Checks a shard file read back: the shards it holds exist in its split, its specification
+    /// still hashes to `spec_sha256` (an edited spec would merge with the wrong sweep), and it
+    /// holds exactly the units of its shards, each once.
+    ///
+    /// # Errors
+    /// What is wrong, naming the field.
+    pub fn validate(&self) -> std::result::Result<(), String> {
+        if self.shard_count == 0 {
+            return Err("field 'shard_count': expected at least 1, found 0".into());
+        }
+        if self.shards.is_empty() {
+            return Err("field 'shards': expected the shards this file holds, found none".into());
+        }
+        let mut seen = std::collections::BTreeSet::new();
+        for &s in &self.shards {
+            if s == 0 || s > self.shard_count {
+                return Err(format!("field 'shards': shard {s}/{} does not exist (shards are 1..={})", self.shard_count, self.shard_count));
+            }
+            if !seen.insert(s) {
+                return Err(format!("field 'shards': shard {s}/{} is listed twice", self.shard_count));
+            }
+        }
+        let sha = crate::sha256_hex(self.spec.to_string().as_bytes());
+        if sha != self.spec_sha256 {
+            return Err(format!("field 'spec_sha256': the specification hashes to {sha}, not {}: the spec was edited after the shard was written", self.spec_sha256));
+        }
+        let mut units = std::collections::BTreeSet::new();
+        for r in &self.records {
+            let shard = Shard { index: r.unit % self.shard_count + 1, count: self.shard_count };
+            if r.unit >= self.units || !self.shards.contains(&shard.index) {
+                return Err(format!("field 'records': unit {} is not a unit of shards {:?} of a {}-unit sweep", r.unit, self.shards, self.units));
+            }
+            if !units.insert(r.unit) {
+                return Err(format!("field 'records': unit {} appears twice", r.unit));
+            }
+        }
+        // the units the shards hold, counted without listing them
+        let held: usize = self.shards.iter().map(|&s| if s > self.units { 0 } else { (self.units - s) / self.shard_count + 1 }).sum();
+        if held != self.records.len() {
+            return Err(format!("field 'records': shards {:?} of {} hold {held} units, found {} records", self.shards, self.shard_count, self.records.len()));
+        }
+        Ok(())
     }
 
     /// The rows as CSV (`unit`, then [`ShardFile::columns`], then any other key), numbers in Rust's
@@ -249,6 +297,27 @@ mod tests {
             assert_eq!(m.to_csv(), whole.to_csv());
         }
         assert!(whole.to_csv().starts_with("unit,x,name\n0,0.0,\"u,0\"\n1,0.1,"), "{}", whole.to_csv());
+    }
+
+    #[test]
+    fn edited_shard_files_are_refused_naming_the_field() {
+        let good = part(Shard { index: 2, count: 3 }, 10);
+        assert_eq!(good.validate(), Ok(()));
+        type Edit = fn(&mut ShardFile);
+        let cases: [(&str, Edit, &str); 6] = [
+            ("shard 3/2", |f| (f.shards, f.shard_count) = (vec![3], 2), "shard 3/2 does not exist"),
+            ("edited spec", |f| f.spec = serde_json::json!({"n": 11}), "field 'spec_sha256'"),
+            ("a record dropped", |f| _ = f.records.pop(), "hold 3 units, found 2 records"),
+            ("a unit of another shard", |f| f.records[0].unit = 0, "unit 0 is not a unit of shards [2]"),
+            ("a unit twice", |f| f.records[1].unit = f.records[0].unit, "appears twice"),
+            ("1e18 units", |f| f.units = 1_000_000_000_000_000_000, "found 3 records"),
+        ];
+        for (name, edit, expect) in cases {
+            let mut f = good.clone();
+            edit(&mut f);
+            let e = f.validate().expect_err(name);
+            assert!(e.contains(expect), "{name}: {e}");
+        }
     }
 
     #[test]

@@ -11,7 +11,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::metrics::work_j;
-use crate::signal::{Detrend, SineFit, detrend, fit_sine, interp, savgol, sg_half_width, up_crossings};
+use crate::signal::{Detrend, SineFit, detrend, fit_sine, interp, remove_line_with_sine, savgol, sg_half_width, up_crossings};
 use crate::{DamperError, Result, RigRecord};
 
 /// Settings of [`analyze`].
@@ -34,6 +34,9 @@ pub struct AnalysisSettings {
     pub min_sine_r2: f64,
 }
 
+/// Lowest R² of the sine fit to the displacement for a record to count as a sinusoid test.
+pub const MIN_SINE_R2: f64 = 0.9;
+
 /// Default smoothing cut-off, in multiples of the excitation frequency: keeps the harmonics of a
 /// loop's yield corners (about the 20th for these dampers) and removes most of the load-cell
 /// noise, which would otherwise bias every peak force upwards (the largest of hundreds of noisy
@@ -49,7 +52,7 @@ impl Default for AnalysisSettings {
             transient_cycles: 1,
             amplitude_tolerance: 0.03,
             period_tolerance: 0.05,
-            min_sine_r2: 0.9,
+            min_sine_r2: MIN_SINE_R2,
         }
     }
 }
@@ -294,27 +297,6 @@ pub fn analyze(rec: &RigRecord, s: &AnalysisSettings) -> Result<TestAnalysis> {
         summary,
         preprocessing: pre,
     })
-}
-
-/// Removes `a + b i` fitted by least squares together with `c sin + d cos` at `f_hz`; returns
-/// `(a, b)` (offset at the first sample, drift per sample).
-fn remove_line_with_sine(x: &mut [f64], dt: f64, f_hz: f64) -> (f64, f64) {
-    use nalgebra::{DMatrix, DVector};
-    let n = x.len();
-    let w = 2.0 * std::f64::consts::PI * f_hz * dt;
-    let a = DMatrix::from_fn(n, 4, |i, k| match k {
-        0 => 1.0,
-        1 => i as f64,
-        2 => (w * i as f64).sin(),
-        _ => (w * i as f64).cos(),
-    });
-    let b = DVector::from_column_slice(x);
-    let Ok(sol) = a.svd(true, true).solve(&b, 1e-12) else { return detrend(x, Detrend::Linear) };
-    let (c0, c1) = (sol[0], sol[1]);
-    for (i, v) in x.iter_mut().enumerate() {
-        *v -= c0 + c1 * i as f64;
-    }
-    (c0, c1)
 }
 
 /// The analysis a model fit needs: `Some` for a sinusoid test, `None` for a record without a

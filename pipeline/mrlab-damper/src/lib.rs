@@ -21,6 +21,7 @@
 //!   Levenberg-Marquardt of `mrlab-fit`), per test or one command-dependent model over many
 //!   tests, with parameter intervals, identifiability warnings and cross-validation by held-out
 //!   frequency, amplitude or current.
+//! * [`validate`] checks fitted models read back from files mrlab wrote (saved models, caches).
 //! * [`inverse`] gives the command that yields a requested force; [`saved`] stores a fitted model
 //!   with its training data ids (sha256), settings and metrics.
 //! * [`rig`] loads rig records from what ingest reads (files, ingest folders, manifests), groups
@@ -46,8 +47,9 @@ mod serde_nan;
 pub mod signal;
 pub mod study;
 pub mod synth;
+pub mod validate;
 
-pub use record::{Command, CommandKind, MAX_STEP_JITTER, MIN_SAMPLES, RawRig, RigRecord, VelocitySource};
+pub use record::{Command, CommandKind, MAX_STEP_JITTER, MIN_SAMPLES, Preprocess, Preprocessed, RawRig, RigRecord, VelocitySource};
 
 /// Errors of the damper stage. Input errors name the record (file), the column and what was
 /// expected.
@@ -109,6 +111,20 @@ pub enum DamperError {
     /// built.
     #[error(transparent)]
     Ingest(#[from] mrlab_ingest::IngestError),
+    /// A model's prediction of a record is not finite (a model outside its validity).
+    #[error("{source_name}: the {model} model's force diverges at sample {sample} (t = {time_s} s): {force_n} N")]
+    Diverged {
+        /// The record.
+        source_name: String,
+        /// The model.
+        model: String,
+        /// The sample (1-based).
+        sample: usize,
+        /// Its time [s].
+        time_s: f64,
+        /// The force computed there.
+        force_n: f64,
+    },
     /// A study's cache could not be written.
     #[error("cache: {0}")]
     Cache(String),
@@ -121,7 +137,7 @@ impl DamperError {
     /// True for errors caused by input the user gave (exit code 2).
     pub fn is_bad_input(&self) -> bool {
         match self {
-            Self::Record { .. } | Self::NotSinusoidal { .. } | Self::Settings(_) | Self::ModelFile { .. } | Self::Dataset { .. } => true,
+            Self::Record { .. } | Self::NotSinusoidal { .. } | Self::Settings(_) | Self::ModelFile { .. } | Self::Dataset { .. } | Self::Diverged { .. } => true,
             Self::Ingest(e) => e.is_bad_input(),
             Self::Core(e) => e.is_bad_input(),
             _ => false,

@@ -116,6 +116,38 @@ impl SvrModel {
         p.iter().map(|v| v * self.force_scale_n).collect()
     }
 
+    /// Checks a regressor read back from a file: four standardised features with positive
+    /// finite spreads, a positive force scale, and a finite prediction at the training mean.
+    ///
+    /// # Errors
+    /// The first field that fails; `prefix` is the regressor's path in the file.
+    pub fn check(&self, prefix: &str) -> std::result::Result<(), crate::validate::Invalid> {
+        let bad = |field: &str, message: String| Err(crate::validate::Invalid { field: format!("{prefix}{field}"), message });
+        if self.mean.len() != FEATURES.len() || self.sd.len() != FEATURES.len() {
+            return bad("mean", format!("expected {} feature means and spreads ({}), found {} and {}", FEATURES.len(), FEATURES.join(", "), self.mean.len(), self.sd.len()));
+        }
+        if let Some(k) = (0..FEATURES.len()).find(|&k| !(self.mean[k].is_finite() && self.sd[k].is_finite() && self.sd[k] > 0.0)) {
+            return bad("sd", format!("{}: expected a finite mean and a positive finite spread, found {} and {}", FEATURES[k], self.mean[k], self.sd[k]));
+        }
+        if !(self.force_scale_n.is_finite() && self.force_scale_n > 0.0) {
+            return bad("force_scale_n", format!("expected a positive finite force, found {}", self.force_scale_n));
+        }
+        // the support vectors (or the linear hyperplane) must have one entry per feature, or the
+        // prediction's inner products do not line up
+        let svm = serde_json::to_value(&self.svm).unwrap_or_default();
+        let plane = &svm["sep_hyperplane"];
+        let dim = plane.get("WeightedCombination").or_else(|| plane.get("Linear")).and_then(|m| m.get("dim")).and_then(serde_json::Value::as_array);
+        if dim.and_then(|d| d.last()).and_then(serde_json::Value::as_u64) != Some(FEATURES.len() as u64) {
+            return bad("svm.sep_hyperplane", format!("expected support vectors of {} features, found dimensions {}", FEATURES.len(), dim.map_or("none".to_owned(), |d| format!("{d:?}"))));
+        }
+        let origin = Array2::zeros((1, FEATURES.len()));
+        let p: Array1<f64> = self.svm.predict(&origin);
+        if !p.iter().all(|v| v.is_finite()) {
+            return bad("svm", "the support vectors predict a non-finite force at the training mean".into());
+        }
+        Ok(())
+    }
+
     /// Prediction and metrics over a record's window.
     pub fn evaluate(&self, rec: &RigRecord, w: &Window) -> (Vec<f64>, Metrics) {
         let f = self.predict_range(rec, w.fit.clone());

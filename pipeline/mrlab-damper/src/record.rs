@@ -125,6 +125,93 @@ pub struct RigRecord {
     pub nominal_frequency_hz: Option<f64>,
     /// Nominal displacement amplitude [m], if known.
     pub nominal_amplitude_m: Option<f64>,
+    /// What [`RigRecord::preprocessed`] removed (`None`: the record as read).
+    #[serde(default)]
+    pub preprocessing: Option<Preprocessed>,
+}
+
+/// How a record is prepared before it is analysed, fitted or predicted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Preprocess {
+    /// What `mrlab rig analyze` does: the offsets removed as [`Preprocess::Offsets`], then, for a
+    /// sinusoid test, force and displacement smoothed by a zero-phase Savitzky-Golay filter at
+    /// [`crate::analysis::DEFAULT_SMOOTHING`] times the excitation frequency, and a derived
+    /// velocity and the acceleration taken from the smoothed displacement (random excitation:
+    /// offsets only). A raw DAQ record and an authors' filtered file then reach a model alike.
+    #[default]
+    Rig,
+    /// Displacement: offset and drift (a straight line, fitted together with the excitation's
+    /// sinusoid for a sinusoid test); force: its mean over whole cycles (the whole record for
+    /// random excitation); a derived velocity loses the drift with the displacement.
+    Offsets,
+    /// The record as read.
+    None,
+}
+
+impl Preprocess {
+    /// `rig`, `offsets`, `none`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Rig => "rig",
+            Self::Offsets => "offsets",
+            Self::None => "none",
+        }
+    }
+
+    /// Parses `rig` / `offsets` / `none`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "rig" => Some(Self::Rig),
+            "offsets" => Some(Self::Offsets),
+            "none" => Some(Self::None),
+            _ => None,
+        }
+    }
+
+    /// One line for outputs.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Self::Rig => "displacement offset and drift and the mean force removed, force and displacement smoothed (zero-phase, 30x the excitation frequency) as rig analyze does",
+            Self::Offsets => "displacement offset and drift and the mean force removed",
+            Self::None => "records as read (no offset removal)",
+        }
+    }
+}
+
+/// What preprocessing removed from one record.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Preprocessed {
+    /// How.
+    pub how: Preprocess,
+    /// Displacement offset at the first sample [m].
+    pub displacement_offset_m: f64,
+    /// Displacement drift [m/s].
+    pub displacement_drift_m_s: f64,
+    /// Mean force removed [N].
+    pub force_offset_n: f64,
+    /// Whether the offsets were taken against a sinusoid (whole cycles) or the whole record.
+    pub sinusoid: bool,
+    /// Cut-off of the zero-phase smoothing [Hz] (`None`: not smoothed).
+    #[serde(default)]
+    pub smoothing_hz: Option<f64>,
+}
+
+impl Preprocessed {
+    /// One line for outputs (`x offset −30.12 mm, drift 0.004 mm/s; mean force 41.3 N removed`).
+    pub fn describe(&self) -> String {
+        match self.how {
+            Preprocess::None => Preprocess::None.describe().to_owned(),
+            Preprocess::Rig | Preprocess::Offsets => format!(
+                "displacement offset {:.3} mm and drift {:.4} mm/s, mean force {:.2} N removed ({}){}",
+                self.displacement_offset_m * 1e3,
+                self.displacement_drift_m_s * 1e3,
+                self.force_offset_n,
+                if self.sinusoid { "over whole cycles of the sinusoid" } else { "over the whole record" },
+                self.smoothing_hz.map_or_else(String::new, |fc| format!("; force and displacement smoothed (zero-phase Savitzky-Golay, -3 dB near {fc:.3} Hz)"))
+            ),
+        }
+    }
 }
 
 /// The columns of a rig test as read from a file (SI units), before validation.
@@ -236,7 +323,64 @@ impl RigRecord {
             velocity,
             nominal_frequency_hz: raw.nominal_frequency_hz,
             nominal_amplitude_m: raw.nominal_amplitude_m,
+            preprocessing: None,
         })
+    }
+
+    /// The record with its offsets removed as `how` says (see [`Preprocess`]); what was removed
+    /// is kept in [`RigRecord::preprocessing`]. Preprocessing a record twice removes nothing
+    /// more the second time (and keeps the first record of what was removed).
+    #[must_use]
+    pub fn preprocessed(mut self, how: Preprocess) -> Self {
+        if how == Preprocess::None {
+            self.preprocessing.get_or_insert(Preprocessed { how, displacement_offset_m: 0.0, displacement_drift_m_s: 0.0, force_offset_n: 0.0, sinusoid: false, smoothing_hz: None });
+            return self;
+        }
+        if self.preprocessing.is_some_and(|p| p.how != Preprocess::None) {
+            return self;
+        }
+        let (n, dt) = (self.len(), self.dt_s);
+        // the excitation from the middle 60 % of the record, as the rig analysis reads it
+        let mid = &self.x_m[n / 5..(4 * n / 5).max(n / 5 + 1)];
+        let sine = crate::signal::fit_sine(if mid.len() >= 16 { mid } else { &self.x_m }, dt, &self.source, "displacement").ok().filter(|s| s.r2 >= crate::analysis::MIN_SINE_R2);
+        let (x_off, x_drift) = match &sine {
+            Some(s) => crate::signal::remove_line_with_sine(&mut self.x_m, dt, s.frequency_hz),
+            None => crate::signal::detrend(&mut self.x_m, crate::signal::Detrend::Linear),
+        };
+        if matches!(self.velocity, VelocitySource::Derived { .. }) {
+            let d = x_drift / dt;
+            self.v_m_s.iter_mut().for_each(|v| *v -= d);
+        }
+        // the force's mean over whole cycles (between the first and last up-crossing of the
+        // displacement), else over the record
+        let window = sine
+            .as_ref()
+            .map(|s| crate::signal::up_crossings(&self.x_m, 0.0, 0.3 * s.amplitude))
+            .filter(|u| u.len() >= 2)
+            .map_or(0..n, |u| (u[0].ceil() as usize).min(n - 1)..(u[u.len() - 1].floor() as usize + 1).min(n));
+        let part = &self.f_n[window];
+        let f_off = if part.is_empty() { 0.0 } else { part.iter().sum::<f64>() / part.len() as f64 };
+        self.f_n.iter_mut().for_each(|v| *v -= f_off);
+        // the rig analysis's smoothing, for sinusoid tests (a random excitation has no
+        // excitation frequency to scale the cut-off with)
+        let mut smoothing_hz = None;
+        if let (Preprocess::Rig, Some(s)) = (how, &sine) {
+            let fs = 1.0 / dt;
+            let fc = (crate::analysis::DEFAULT_SMOOTHING * s.frequency_hz).min(0.4 * fs);
+            let half = sg_half_width(fs, fc, 3);
+            if 2 * half + 1 < n {
+                self.x_m = savgol(&self.x_m, dt, half, 3, 0);
+                self.f_n = savgol(&self.f_n, dt, half, 3, 0);
+                if matches!(self.velocity, VelocitySource::Derived { .. }) {
+                    self.v_m_s = savgol(&self.x_m, dt, half, 3, 1);
+                    self.velocity = VelocitySource::Derived { filter: format!("Savitzky-Golay order 3, {} samples (-3 dB near {fc:.3} Hz) of the smoothed displacement", 2 * half + 1) };
+                }
+                self.a_m_s2 = savgol(&self.x_m, dt, half, 3, 2);
+                smoothing_hz = Some(fc);
+            }
+        }
+        self.preprocessing = Some(Preprocessed { how, displacement_offset_m: x_off, displacement_drift_m_s: x_drift / dt, force_offset_n: f_off, sinusoid: sine.is_some(), smoothing_hz });
+        self
     }
 
     /// Number of samples.

@@ -10,12 +10,14 @@ use crate::analysis::TestAnalysis;
 use crate::identify::{Identified, IdentifySettings, Window, predict, window};
 use crate::metrics::Metrics;
 use crate::ml::SvrModel;
-use crate::{CommandKind, DamperError, Result, RigRecord};
+use crate::validate::Invalid;
+use crate::{CommandKind, DamperError, Preprocess, Result, RigRecord};
 
 /// `format` field of a saved model.
 pub const FORMAT: &str = "mrlab-damper-model";
-/// Current format version.
-pub const FORMAT_VERSION: u32 = 1;
+/// Current format version (2: the training records' preprocessing is recorded; a version-1
+/// file was trained on records as read).
+pub const FORMAT_VERSION: u32 = 2;
 
 /// One training record.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -72,8 +74,16 @@ pub struct SavedModel {
     pub settings: IdentifySettings,
     /// Training records.
     pub training: Vec<TrainingRef>,
+    /// How the training records were preprocessed (a record to predict gets the same).
+    #[serde(default = "as_read")]
+    pub preprocessing: Preprocess,
     /// Metrics on each training record.
     pub metrics: Vec<(String, Metrics)>,
+}
+
+/// Version-1 files predate preprocessing: their records were used as read.
+fn as_read() -> Preprocess {
+    Preprocess::None
 }
 
 impl SavedModel {
@@ -91,6 +101,7 @@ impl SavedModel {
             fitted,
             settings: settings.clone(),
             training: refs.iter().map(|r| TrainingRef::of(r)).collect(),
+            preprocessing: refs.first().and_then(|r| r.preprocessing).map_or(Preprocess::None, |p| p.how),
         }
     }
 
@@ -129,12 +140,63 @@ impl SavedModel {
         if version == 0 || version > u64::from(FORMAT_VERSION) {
             return Err(DamperError::ModelFile { path: p, message: format!("format_version {version} is not supported (this mrlab reads 1..={FORMAT_VERSION})") });
         }
-        serde_json::from_str(&text).map_err(|e| DamperError::ModelFile { path: p, message: format!("line {}, column {}: {e}", e.line(), e.column()) })
+        let model: Self = serde_json::from_str(&text).map_err(|e| DamperError::ModelFile { path: p.clone(), message: format!("line {}, column {}: {e}", e.line(), e.column()) })?;
+        model.validate().map_err(|e| DamperError::ModelFile { path: p, message: e.to_string() })?;
+        Ok(model)
     }
 
-    /// Predicts a record over its fit window; warns (second value) when the record's command is
-    /// outside the training range or of another kind.
-    pub fn predict(&self, rec: &RigRecord, analysis: Option<&TestAnalysis>) -> (Vec<f64>, Window, Metrics, Vec<String>) {
+    /// Checks a model read back from a file (see [`crate::validate`]): mode, command range,
+    /// training records, settings, and the fitted model itself.
+    ///
+    /// # Errors
+    /// The first field that fails.
+    pub fn validate(&self) -> std::result::Result<(), Invalid> {
+        let bad = |field: &str, message: String| Err(Invalid { field: field.to_owned(), message });
+        if self.mode != "per-test" && self.mode != "global" {
+            return bad("mode", format!("expected \"per-test\" or \"global\", found \"{}\"", self.mode));
+        }
+        let (lo, hi) = self.command_range;
+        if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+            return bad("command_range", format!("expected two finite numbers, low ≤ high, found [{lo}, {hi}]"));
+        }
+        if self.training.is_empty() {
+            return bad("training", "expected the records the model was trained on, found none".into());
+        }
+        let s = &self.settings;
+        if !(1..=10_000).contains(&s.max_cycles) || s.warmup_cycles > 10_000 {
+            return bad("settings", format!("expected 1..=10000 cycles and at most 10000 warm-up cycles, found max_cycles {} and warmup_cycles {}", s.max_cycles, s.warmup_cycles));
+        }
+        match &self.fitted {
+            Fitted::Parametric(id) => {
+                crate::validate::check_identified(id, self.command_range, "fitted.")?;
+                if id.layout.is_command_dependent() && id.layout.command_unit != self.command_kind.unit() {
+                    return bad("fitted.layout.command_unit", format!("expected \"{}\" (command_kind), found \"{}\"", self.command_kind.unit(), id.layout.command_unit));
+                }
+                Ok(())
+            }
+            Fitted::Svr(m) => m.check("fitted."),
+        }
+    }
+
+    /// Predicts a record over its fit window; warns (fourth value) when the record's command is
+    /// outside the training range or of another kind, or when it was not preprocessed as the
+    /// training records were (load records with [`SavedModel::preprocessing`]).
+    ///
+    /// # Errors
+    /// [`DamperError::Diverged`] when the predicted force is not finite, naming the first such
+    /// sample and its time.
+    pub fn predict(&self, rec: &RigRecord, analysis: Option<&TestAnalysis>) -> Result<(Vec<f64>, Window, Metrics, Vec<String>)> {
+        let out = self.predict_unchecked(rec, analysis);
+        let (f, w) = (&out.0, &out.1);
+        let offset = w.fit.start - w.sim.start;
+        if let Some(k) = f.get(offset..offset + w.fit.len()).and_then(|s| s.iter().position(|v| !v.is_finite())) {
+            let i = w.fit.start + k;
+            return Err(DamperError::Diverged { source_name: rec.source.clone(), model: self.model_name().to_owned(), sample: i + 1, time_s: rec.t0_s + i as f64 * rec.dt_s, force_n: f[offset + k] });
+        }
+        Ok(out)
+    }
+
+    fn predict_unchecked(&self, rec: &RigRecord, analysis: Option<&TestAnalysis>) -> (Vec<f64>, Window, Metrics, Vec<String>) {
         let mut warnings = Vec::new();
         let (lo, hi) = rec.command.range();
         let tol = 1e-9 * (self.command_range.1 - self.command_range.0).abs().max(1.0);
@@ -152,6 +214,10 @@ impl SavedModel {
         }
         if rec.command.kind() != self.command_kind {
             warnings.push(format!("{}: the record's command is a {} but the model was trained on {}", rec.id, rec.command.kind().unit(), self.command_kind.unit()));
+        }
+        let how = rec.preprocessing.map_or(Preprocess::None, |p| p.how);
+        if how != self.preprocessing {
+            warnings.push(format!("{}: preprocessed as '{}' but the model's training records were '{}' ({})", rec.id, how.name(), self.preprocessing.name(), self.preprocessing.describe()));
         }
         match &self.fitted {
             Fitted::Parametric(id) => {

@@ -113,6 +113,27 @@ pub enum Detrend {
     Linear,
 }
 
+/// Removes `a + b i` fitted by least squares together with `c sin + d cos` at `f_hz` (a line
+/// fitted to a sinusoid alone tilts it: a whole number of cycles is not orthogonal to t);
+/// returns `(a, b)` (offset at the first sample, drift per sample).
+pub fn remove_line_with_sine(x: &mut [f64], dt: f64, f_hz: f64) -> (f64, f64) {
+    let n = x.len();
+    let w = 2.0 * std::f64::consts::PI * f_hz * dt;
+    let a = DMatrix::from_fn(n, 4, |i, k| match k {
+        0 => 1.0,
+        1 => i as f64,
+        2 => (w * i as f64).sin(),
+        _ => (w * i as f64).cos(),
+    });
+    let b = DVector::from_column_slice(x);
+    let Ok(sol) = a.svd(true, true).solve(&b, 1e-12) else { return detrend(x, Detrend::Linear) };
+    let (c0, c1) = (sol[0], sol[1]);
+    for (i, v) in x.iter_mut().enumerate() {
+        *v -= c0 + c1 * i as f64;
+    }
+    (c0, c1)
+}
+
 /// Removes the offset (and drift) of `y` in place; returns `(offset at t = 0, drift per sample)`.
 pub fn detrend(y: &mut [f64], how: Detrend) -> (f64, f64) {
     let n = y.len();

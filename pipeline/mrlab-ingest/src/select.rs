@@ -77,7 +77,10 @@ impl Filter {
     /// found (an unknown field lists the known ones).
     pub fn parse(text: &str) -> Result<Self> {
         let toks = lex(text)?;
-        let mut p = Parser { toks: &toks, pos: 0, text };
+        if toks.len() > MAX_TOKENS {
+            return Err(IngestError::Settings(format!("--where: expected at most {MAX_TOKENS} tokens (fields, values, operators), found {}; split the selection", toks.len())));
+        }
+        let mut p = Parser { toks: &toks, pos: 0, text, depth: 0 };
         let root = p.expr()?;
         if p.pos < toks.len() {
             return Err(p.err("'&&', '||' or the end of the expression"));
@@ -257,7 +260,14 @@ struct Parser<'t> {
     toks: &'t [(usize, Tok)],
     pos: usize,
     text: &'t str,
+    depth: usize,
 }
+
+/// Deepest nesting of `!` and parentheses an expression may have (the parser and the evaluator
+/// recurse once per level).
+pub const MAX_DEPTH: usize = 64;
+/// Most tokens an expression may have (`a || b || ...` chains are evaluated recursively).
+pub const MAX_TOKENS: usize = 4096;
 
 impl Parser<'_> {
     fn at(&self) -> usize {
@@ -301,6 +311,18 @@ impl Parser<'_> {
         Ok(l)
     }
     fn not(&mut self) -> Result<Node> {
+        if !matches!(self.toks.get(self.pos), Some((_, Tok::Not | Tok::Open))) {
+            return self.compare();
+        }
+        self.depth += 1;
+        if self.depth > MAX_DEPTH {
+            return Err(IngestError::Settings(format!("--where: at character {}: expected at most {MAX_DEPTH} nested '!' or '(', found more", self.at() + 1)));
+        }
+        let r = self.not_inner();
+        self.depth -= 1;
+        r
+    }
+    fn not_inner(&mut self) -> Result<Node> {
         match self.toks.get(self.pos) {
             Some((_, Tok::Not)) => {
                 self.pos += 1;
@@ -348,6 +370,24 @@ mod tests {
 
     fn cond(i: f64, f: f64, a_mm: f64) -> Conditions {
         Conditions { current_a: Some(i), frequency_hz: Some(f), amplitude_m: Some(a_mm * 1e-3), ..Conditions::default() }
+    }
+
+    #[test]
+    fn deep_or_long_expressions_are_refused_not_overflowed() {
+        // 10 000 nested parentheses and 100 000 '!' overflowed the parser's stack (issue 23)
+        let deep = format!("{}current_a > 0{}", "(".repeat(10_000), ")".repeat(10_000));
+        assert!(Filter::parse(&deep).unwrap_err().to_string().contains("expected at most 4096 tokens"));
+        let nots = format!("{}current_a > 0", "!".repeat(100_000));
+        assert!(Filter::parse(&nots).unwrap_err().to_string().contains("expected at most 4096 tokens"));
+        // within the token budget, nesting is bounded on its own
+        let nested = format!("{}current_a > 0{}", "(".repeat(100), ")".repeat(100));
+        assert!(Filter::parse(&nested).unwrap_err().to_string().contains("at character 65: expected at most 64 nested"));
+        let long = vec!["current_a > 0"; 2000].join(" || ");
+        assert!(Filter::parse(&long).unwrap_err().to_string().contains("at most 4096 tokens"));
+        // the limits leave room for every real selection
+        let ok = format!("{}current_a > 0{}", "!(".repeat(32), ")".repeat(32));
+        assert!(Filter::parse(&ok).is_ok());
+        assert!(Filter::parse(&vec!["current_a > 0"; 1000].join(" || ")).is_ok());
     }
 
     #[test]

@@ -174,7 +174,7 @@ pub(crate) fn analyze(s: &LabSettings, files: &[ParsedFile], cache: &mut Cache, 
                         None => "not analysed: fewer than 5 points".to_owned(),
                     }
                 }
-                TestKind::DamperRig => match record_from_test(t, &source, &f.sha256) {
+                TestKind::DamperRig => match record_from_test(t, &source, &f.sha256).map(|r| r.preprocessed(s.preprocess)) {
                     Ok(record) => {
                         let analysis = mrlab_damper::analysis::analyze_for_fit(&record, &AnalysisSettings::default());
                         let key = keys.key("rig test", t);
@@ -351,25 +351,34 @@ fn cache_error(e: crate::LabError) -> mrlab_damper::study::CacheError {
     Box::new(e)
 }
 
+/// A cached fit is used only when it passes the checks of a saved model (a cache file edited or
+/// truncated by hand is a miss, recomputed).
+fn valid(id: &Identified, recs: &[&RigRecord]) -> bool {
+    let range = recs.iter().map(|r| r.command.range()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (c, d)| (a.min(c), b.max(d)));
+    mrlab_damper::validate::check_identified(id, range, "").is_ok()
+}
+
 fn members(training: &[&RigRecord]) -> String {
     training.iter().map(|r| format!("{}:{}", r.sha256, r.id)).collect::<Vec<_>>().join(",")
 }
 
 impl StudyCache for LabStudyCache<'_> {
     fn per_test(&mut self, model: ModelKind, rec: &RigRecord) -> Option<Identified> {
-        self.0.get("per-test damper fits", &format!("damper|{}|{}|{}", model.name(), rec.sha256, rec.id))
+        self.0.get_checked("per-test damper fits", &format!("damper|{}|{}|{}", model.name(), rec.sha256, rec.id), |id| valid(id, &[rec]))
     }
     fn put_per_test(&mut self, model: ModelKind, rec: &RigRecord, fit: &Identified) -> std::result::Result<(), mrlab_damper::study::CacheError> {
         self.0.put(&format!("damper|{}|{}|{}", model.name(), rec.sha256, rec.id), fit).map_err(cache_error)
     }
     fn global(&mut self, model: ModelKind, unit: &str, cv: bool, training: &[&RigRecord]) -> Option<GlobalFit> {
-        self.0.get("global damper models", &format!("damper-global|{}|{unit}|cv {cv}|{}", model.name(), members(training)))
+        self.0.get_checked("global damper models", &format!("damper-global|{}|{unit}|cv {cv}|{}", model.name(), members(training)), |g: &GlobalFit| valid(&g.identified, training))
     }
     fn put_global(&mut self, model: ModelKind, unit: &str, cv: bool, training: &[&RigRecord], fit: &GlobalFit) -> std::result::Result<(), mrlab_damper::study::CacheError> {
         self.0.put(&format!("damper-global|{}|{unit}|cv {cv}|{}", model.name(), members(training)), fit).map_err(cache_error)
     }
     fn warm_start(&mut self, model: ModelKind, unit: &str) -> Option<Identified> {
-        self.0.latest(&format!("global-{}-{unit}", model.name()))
+        // a warm start is refined on this run's records, so its own range is not known: check
+        // its structure and magnitudes over the command range it will meet here (unknown: 0)
+        self.0.latest::<Identified>(&format!("global-{}-{unit}", model.name())).filter(|id| mrlab_damper::validate::check_identified(id, (0.0, 0.0), "").is_ok())
     }
     fn set_warm_start(&mut self, model: ModelKind, unit: &str, fit: &Identified) -> std::result::Result<(), mrlab_damper::study::CacheError> {
         self.0.set_latest(&format!("global-{}-{unit}", model.name()), fit).map_err(cache_error)
@@ -414,6 +423,7 @@ fn damper(s: &LabSettings, rigs: &[Rig<'_>], cache: &mut Cache, warnings: &mut V
             metrics: a.map(|a| a.summary.iter().map(|(n, sp)| (n.clone(), sp.mean, sp.sd)).collect()).unwrap_or_default(),
             models,
             note: a.is_none().then(|| "not a steady sinusoid (random or stepped excitation): no cycle metrics; models are fitted over the whole record".to_owned()),
+            preprocessing: r.record.preprocessing.map_or_else(|| mrlab_damper::Preprocess::None.describe().to_owned(), |p| p.describe()),
         });
     }
     // Ceq(I) per amplitude and frequency
@@ -470,7 +480,7 @@ fn damper(s: &LabSettings, rigs: &[Rig<'_>], cache: &mut Cache, warnings: &mut V
         saved.save(&s.out_dir.join(&file))?;
         // each training test predicted by the model as saved, over the same window as
         // `mrlab damper predict` (the fit itself works on fewer cycles)
-        let per_test_nrmse: Vec<(String, f64)> = study.training.iter().map(|&i| (pairs[i].0.id.clone(), saved.predict(pairs[i].0, pairs[i].1).2.nrmse)).collect();
+        let per_test_nrmse: Vec<(String, f64)> = study.training.iter().map(|&i| Ok((pairs[i].0.id.clone(), saved.predict(pairs[i].0, pairs[i].1)?.2.nrmse))).collect::<Result<_>>()?;
         damper_global.push(DamperGlobal {
             model: m.name().to_owned(),
             training: study.training.iter().map(|&i| rigs[i].test.id.clone()).collect(),

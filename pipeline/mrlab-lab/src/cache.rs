@@ -30,8 +30,14 @@ impl Cache {
 
     /// The cached value of `key`, counted as reused work of `stage`.
     pub(crate) fn get<T: DeserializeOwned>(&mut self, stage: &str, key: &str) -> Option<T> {
+        self.get_checked(stage, key, |_| true)
+    }
+
+    /// The cached value of `key` when it passes `ok` (an entry that fails is a miss, recomputed
+    /// and overwritten), counted as reused work of `stage`.
+    pub(crate) fn get_checked<T: DeserializeOwned>(&mut self, stage: &str, key: &str, ok: impl Fn(&T) -> bool) -> Option<T> {
         let f = self.file(key);
-        let v = std::fs::read(self.dir.join(&f)).ok().and_then(|b| serde_json::from_slice::<T>(&b).ok())?;
+        let v = std::fs::read(self.dir.join(&f)).ok().and_then(|b| serde_json::from_slice::<T>(&b).ok()).filter(|v| ok(v))?;
         self.used.insert(f);
         *self.reused.entry(stage.to_owned()).or_default() += 1;
         Some(v)

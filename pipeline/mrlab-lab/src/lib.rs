@@ -71,6 +71,9 @@ pub struct LabSettings {
     pub cv_key: GroupKey,
     /// Identification settings.
     pub identify: IdentifySettings,
+    /// Preprocessing of every rig record before it is analysed and fitted (raw and zero-mean
+    /// records end up on the same footing; the report says what each record got).
+    pub preprocess: mrlab_damper::Preprocess,
 }
 
 impl LabSettings {
@@ -88,6 +91,7 @@ impl LabSettings {
             cross_validated: vec![ModelKind::Tanh, ModelKind::Polynomial],
             cv_key: GroupKey::Condition,
             identify: IdentifySettings::default(),
+            preprocess: mrlab_damper::Preprocess::default(),
         }
     }
 
@@ -114,19 +118,28 @@ impl LabSettings {
                 return Err(LabError::Settings(format!("cross-validating {} needs it among the global models", m.name())));
             }
         }
-        let inp = std::path::absolute(&self.input_dir).unwrap_or_else(|_| self.input_dir.clone());
-        let out = std::path::absolute(&self.out_dir).unwrap_or_else(|_| self.out_dir.clone());
+        // canonical paths (symlinks and `..` resolved); an output folder that does not exist yet
+        // is resolved through its nearest existing parent
+        let inp = std::fs::canonicalize(&self.input_dir).unwrap_or_else(|_| std::path::absolute(&self.input_dir).unwrap_or_else(|_| self.input_dir.clone()));
+        let out = canonical_future(&self.out_dir);
         if inp == out || inp.starts_with(&out) {
             return Err(LabError::Settings(format!("--out {} contains the input folder: pick an output folder outside it", self.out_dir.display())));
+        }
+        if out.starts_with(&inp) {
+            return Err(LabError::Settings(format!(
+                "--out {} lies inside the input folder {}: a later run would read its own outputs as instrument files; pick an output folder outside it",
+                self.out_dir.display(),
+                self.input_dir.display()
+            )));
         }
         Ok(())
     }
 
     /// A stable fingerprint of everything that changes a fitted result of a given unit of work
-    /// (mrlab version, identification settings, cross-validation grouping). Which models run is
+    /// (mrlab version, identification settings, cross-validation grouping, preprocessing). Which models run is
     /// not part of it: each cache key names its model, so adding a model reuses the others.
     pub fn fingerprint(&self) -> String {
-        let text = format!("mrlab {} | cache {CACHE_SCHEMA} | cv by {:?} | {:?}", env!("CARGO_PKG_VERSION"), self.cv_key, self.identify);
+        let text = format!("mrlab {} | cache {CACHE_SCHEMA} | cv by {:?} | {:?} | preprocess {:?}", env!("CARGO_PKG_VERSION"), self.cv_key, self.identify, self.preprocess);
         mrlab_core::sha256_hex(text.as_bytes())[..16].to_owned()
     }
 }
@@ -142,12 +155,35 @@ pub struct LabOutcome {
     pub results_file: PathBuf,
 }
 
+/// The canonical form of a path that may not exist yet: its nearest existing ancestor
+/// canonicalised, the rest appended.
+fn canonical_future(p: &Path) -> PathBuf {
+    let abs = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    let mut base = abs.as_path();
+    let mut rest = Vec::new();
+    loop {
+        if let Ok(c) = std::fs::canonicalize(base) {
+            return rest.iter().rev().fold(c, |acc: PathBuf, part| acc.join(part));
+        }
+        match (base.parent(), base.file_name()) {
+            (Some(parent), Some(name)) => {
+                rest.push(name.to_os_string());
+                base = parent;
+            }
+            _ => return abs,
+        }
+    }
+}
+
 /// Files under `dir`, recursively, in a stable order, without hidden files and without the
-/// output folder (when it lies inside). Returns (data candidates, ignored files).
+/// output folder (when it lies inside). A folder reached again through a symbolic link (a loop,
+/// or the same folder twice) is not walked again: the link is listed among the ignored files.
+/// Returns (data candidates, ignored files).
 fn discover(dir: &Path, out_dir: &Path) -> Result<(Vec<PathBuf>, Vec<PathBuf>)> {
-    let out_abs = std::path::absolute(out_dir).unwrap_or_else(|_| out_dir.to_path_buf());
+    let out_abs = canonical_future(out_dir);
     let mut data = Vec::new();
     let mut ignored = Vec::new();
+    let mut seen: std::collections::BTreeSet<PathBuf> = std::fs::canonicalize(dir).into_iter().collect();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
         let mut entries: Vec<PathBuf> = std::fs::read_dir(&d).map_err(|e| LabError::Io { op: "listing", path: d.clone(), source: e })?.filter_map(|e| e.ok().map(|e| e.path())).collect();
@@ -158,7 +194,16 @@ fn discover(dir: &Path, out_dir: &Path) -> Result<(Vec<PathBuf>, Vec<PathBuf>)> 
                 continue;
             }
             if p.is_dir() {
-                if std::path::absolute(&p).is_ok_and(|a| a == out_abs) {
+                let Ok(canon) = std::fs::canonicalize(&p) else {
+                    ignored.push(p);
+                    continue;
+                };
+                if canon == out_abs {
+                    continue;
+                }
+                if !seen.insert(canon) {
+                    // a symbolic link back to a folder already walked (a loop: `ln -s . a/self`)
+                    ignored.push(p);
                     continue;
                 }
                 stack.push(p);

@@ -278,6 +278,11 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
             ]);
         }
         rs.table(t);
+        let mut pt = Table::new("Preprocessing of each record before analysis and fits (mrlab_damper::Preprocess)", &["test", "source", "removed"]);
+        for x in &r.rig_tests {
+            pt.row(vec![Cell::text(&x.test), Cell::text(&x.source), Cell::text(&x.preprocessing)]);
+        }
+        rs.table(pt);
         for x in r.rig_tests.iter().filter(|x| x.note.is_some()) {
             rs.para(format!("{}: {}", x.test, x.note.as_deref().unwrap_or("")));
         }

@@ -135,6 +135,9 @@ pub struct RigTest {
     pub models: Vec<ModelResult>,
     /// Why the test has no cycle metrics (a random-excitation record), if so.
     pub note: Option<String>,
+    /// What preprocessing removed from the record before it was analysed and fitted.
+    #[serde(default)]
+    pub preprocessing: String,
 }
 
 /// A law of Ceq against the command for one amplitude and frequency.

@@ -295,6 +295,17 @@ pub struct FitDamperArgs {
     /// Write the per-test fits as a shard file (JSON) for `mrlab merge`.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Preprocessing of every record before fitting: `rig` removes the displacement offset and
+    /// drift and the mean force and smooths force and displacement as `rig analyze` does (raw
+    /// DAQ records then fit like filtered zero-mean files), `offsets` only removes the offsets,
+    /// `none` fits the records as read. A saved model records it; `damper predict` applies the
+    /// same.
+    #[arg(long, value_name = "rig|offsets|none", default_value = "rig", value_parser = parse_preprocess)]
+    pub preprocess: mrlab_damper::Preprocess,
+}
+
+fn parse_preprocess(s: &str) -> Result<mrlab_damper::Preprocess, String> {
+    mrlab_damper::Preprocess::parse(s).ok_or_else(|| format!("expected rig, offsets or none, found '{s}'"))
 }
 
 #[derive(Debug, Subcommand)]

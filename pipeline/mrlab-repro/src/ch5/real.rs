@@ -2,10 +2,10 @@
 //! record checked against the authors' preprocessing.
 
 use mrlab_core::NullProgress;
-use mrlab_damper::RigRecord;
 use mrlab_damper::analysis::{AnalysisSettings, TestAnalysis};
 use mrlab_damper::law::{Law, fit_laws};
 use mrlab_damper::metrics::median;
+use mrlab_damper::{Preprocess, RigRecord};
 use mrlab_ingest::IngestSettings;
 use mrlab_report::plot::{Band, Style, XyPlot};
 use mrlab_report::{Cell, Inline, Section, Table, fmt_sig};
@@ -30,13 +30,20 @@ pub(super) fn section(ch: &mut Ch5<'_>) -> Result<Option<RealData>> {
     }
     let files = ch.dataset_files("real.quiroz.preprocessed")?;
     let loaded = load_records(&files, None)?;
-    let recs: Vec<RigRecord> = loaded.into_iter().map(|l| l.record).collect();
+    // the one preprocessing every fitted record gets (on these zero-mean, filtered files: the
+    // mean force over whole cycles, the displacement's drift, a light smoothing)
+    let recs: Vec<RigRecord> = loaded.into_iter().map(|l| l.record.preprocessed(Preprocess::Rig)).collect();
     let refs: Vec<&RigRecord> = recs.iter().collect();
     let analyses: Vec<TestAnalysis> = analyze_all(&refs, &AnalysisSettings::default())?.into_iter().collect::<std::result::Result<_, _>>()?;
     sec.rich(vec![
         Inline::Text("30 tests of a commercial-size MR damper measured on an MTS press at UTFSM (Chile, 2022; MIT licence): amplitudes 2, 5, 10 and 25 mm at 0.1-5 Hz, each at 0, 0.25, 0.5, 0.75 and 1 A, preprocessed by the authors (scaled, moving-average filtered, mean removed, velocity by finite differences). Read with ".into()),
         Inline::Code("mrlab rig analyze".into()),
-        Inline::Text("'s chain: conditions from the file names, first cycle dropped, cycles whose amplitude or period is off the median dropped, zero-phase smoothing at 30x the excitation frequency.".into()),
+        Inline::Text("'s chain: conditions from the file names, offsets removed as for every record mrlab fits (displacement offset and drift, mean force over whole cycles: at most ".into()),
+        Inline::Text(format!(
+            "{} mm and {} N on these zero-mean files), first cycle dropped, cycles whose amplitude or period is off the median dropped, zero-phase smoothing at 30x the excitation frequency.",
+            fmt_sig(recs.iter().filter_map(|r| r.preprocessing).map(|p| p.displacement_offset_m.abs() * 1e3).fold(0.0f64, f64::max), 2),
+            fmt_sig(recs.iter().filter_map(|r| r.preprocessing).map(|p| p.force_offset_n.abs()).fold(0.0f64, f64::max), 2)
+        )),
     ]);
     let pairs: Vec<(&RigRecord, Option<&TestAnalysis>)> = recs.iter().zip(&analyses).map(|(r, a)| (r, Some(a))).collect();
     let tables = cycle_tables(&pairs)?;

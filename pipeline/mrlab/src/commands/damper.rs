@@ -191,8 +191,8 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
     if a.save.is_some() && models.len() + usize::from(svr) != 1 {
         return Err(bad("--save takes one model: give a single --model"));
     }
-    let recs = load(&a.inputs)?;
-    let refs: Vec<&RigRecord> = recs.iter().map(|r| &r.record).collect();
+    let recs: Vec<RigRecord> = load(&a.inputs)?.into_iter().map(|l| l.record.preprocessed(a.preprocess)).collect();
+    let refs: Vec<&RigRecord> = recs.iter().collect();
     if a.save.is_some() && a.mode == FitModeArg::PerTest && refs.len() != 1 {
         return Err(bad(format!("--save with --mode per-test needs exactly one test, found {}; select one with --where or save a --mode global model", refs.len())));
     }
@@ -296,27 +296,35 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
 
 pub fn predict(a: DamperPredictArgs, g: &mut Global) -> Result<(), Failure> {
     let model = SavedModel::load(Path::new(&a.model)).map_err(Failure::bad_input)?;
-    let recs = load(&a.inputs)?;
-    let refs: Vec<&RigRecord> = recs.iter().map(|r| &r.record).collect();
+    // every record preprocessed as the model's training records were
+    let recs: Vec<RigRecord> = load(&a.inputs)?.into_iter().map(|l| l.record.preprocessed(model.preprocessing)).collect();
+    let refs: Vec<&RigRecord> = recs.iter().collect();
     let analyses = fit_analyses(&refs)?;
+    let commands: std::collections::BTreeMap<&str, (f64, f64)> = refs.iter().map(|r| (r.id.as_str(), r.command.range())).collect();
     let mut rows = Vec::new();
     for (r, an) in refs.iter().zip(&analyses) {
-        let (_, _, m, warnings) = model.predict(r, an.as_ref());
+        let (_, w, m, warnings) = model.predict(r, an.as_ref()).map_err(anyhow::Error::from)?;
         for w in &warnings {
             g.progress.warn(mrlab_core::Warning { stage: "damper".into(), message: w.clone() });
         }
-        rows.push((r.id.clone(), m, warnings));
+        let scored =
+            format!("samples {}-{} of {} scored ({})", w.fit.start + 1, w.fit.end, r.len(), if an.is_some() { "steady cycles after the warm-up" } else { "the whole record after the warm-up" });
+        rows.push((r.id.clone(), m, warnings, r.preprocessing.map_or_else(|| model.preprocessing.describe().to_owned(), |p| p.describe()), scored));
     }
     if g.json {
         print_json(
-            &serde_json::json!({"model": a.model, "model_name": model.model_name(), "mode": model.mode, "trained_on": model.training.iter().map(|t| &t.id).collect::<Vec<_>>(), "predictions": rows.iter().map(|(id, m, w)| serde_json::json!({"test": id, "metrics": m, "warnings": w})).collect::<Vec<_>>()}),
+            &serde_json::json!({"model": a.model, "model_name": model.model_name(), "mode": model.mode, "trained_on": model.training.iter().map(|t| &t.id).collect::<Vec<_>>(), "preprocessing": model.preprocessing, "predictions": rows.iter().map(|(id, m, w, p, sc)| serde_json::json!({"test": id, "metrics": m, "warnings": w, "preprocessing": p, "scored": sc, "command": commands.get(id.as_str())})).collect::<Vec<_>>()}),
         )?;
         return Ok(());
     }
     println!("{} ({} model trained on {} tests)", a.model.display(), model.model_name(), model.training.len());
+    println!("  preprocessing as the training records: {}", model.preprocessing.describe());
     println!("  {:<22} {:>8} {:>8} {:>10} {:>10}", "test", "NRMSE", "R²", "energy", "peak");
-    for (id, m, _) in &rows {
+    for (id, m, ..) in &rows {
         println!("  {:<22} {:>8} {:>8} {:>+9.1}% {:>+9.1}%", id, fmt(m.nrmse, 3), fmt(m.r2, 4), m.energy_error_rel * 100.0, m.peak_error_rel * 100.0);
+    }
+    for (id, _, _, p, sc) in &rows {
+        println!("  {id}: {sc}; {p}");
     }
     Ok(())
 }

@@ -7,6 +7,16 @@ use crate::cli::ShardMergeArgs;
 use crate::output::{Failure, print_json};
 
 pub fn run(a: ShardMergeArgs, g: &mut Global) -> Result<(), Failure> {
+    // the merged file (or its table) must not replace one of the parts it is made of
+    let same = |x: &std::path::Path, y: &std::path::Path| match (std::fs::canonicalize(x), std::fs::canonicalize(y)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    for out in std::iter::once(a.out.as_path()).chain(a.csv.as_deref()) {
+        if let Some(p) = a.parts.iter().find(|p| same(p, out)) {
+            return Err(Failure::bad_input(crate::output::BadInput(format!("{}: is one of the parts being merged; write the merged sweep to another file", p.display()))));
+        }
+    }
     // an unreadable or missing part is bad input (exit 2), as for every other input file
     let parts: Vec<ShardFile> = a.parts.iter().map(|p| ShardFile::read(p)).collect::<Result<_, _>>().map_err(Failure::bad_input)?;
     let m = merge(&parts, a.allow_partial).map_err(anyhow::Error::from)?;
