@@ -199,3 +199,27 @@ fn deep_selections_link_loops_and_outputs_over_inputs_are_refused() {
     fails(&mrlab(&["merge", &parts[0], &parts[1], "--out", &parts[0]]), 2, "is one of the parts being merged");
     assert_eq!(std::fs::read(&parts[0]).unwrap(), before, "the part is unchanged");
 }
+
+/// Issue 23, section 2: work too large for the machine is refused up front with its estimate
+/// (each of these allocated tens of gigabytes or aborted), in well under a second.
+#[test]
+fn work_beyond_the_machine_is_refused_with_its_estimate() {
+    let t = TempDir::new("limits");
+    let factors: Vec<String> = (0..30).map(|i| format!("x{i}:1:0:1")).collect();
+    let out = t.path().join("d.csv");
+    let start = std::time::Instant::now();
+    fails(&mrlab(&["doe", "design", "--type", "full", "--factors", &factors.join(","), "--out", out.to_str().unwrap()]), 2, "30 factors full factorial: 1.074e9 runs, limit 1e6");
+    fails(&mrlab(&["doe", "design", "--type", "three-level", "--factors", &factors.join(","), "--out", out.to_str().unwrap()]), 2, "2.059e14 runs");
+    assert!(!out.exists(), "nothing written");
+    let sim = ["simulate", "quarter-car", "--controller", "passive", "--class", "B", "--speed", "20"];
+    let with = |extra: &[&str]| {
+        let mut a = sim.to_vec();
+        a.extend_from_slice(extra);
+        mrlab(&a)
+    };
+    fails(&with(&["--duration", "1e9"]), 2, "steps per run, limit 5e7");
+    fails(&with(&["--duration", "5", "--dt", "1e-12"]), 2, "steps per run, limit 5e7");
+    fails(&with(&["--realisations", "1000000000000", "--shard", "1/1000000", "--duration", "5"]), 2, "1.000e12 runs");
+    fails(&mrlab(&["simulate", "three-wheeler", "--controller", "passive", "--class", "B", "--speed", "1e12", "--duration", "5"]), 2, "expected speeds in (0, 200] m/s");
+    assert!(start.elapsed().as_secs_f64() < 20.0, "refused up front, not after the work: {:?}", start.elapsed());
+}

@@ -112,11 +112,27 @@ fn letter(i: usize) -> char {
     letters[i % letters.len()]
 }
 
+/// Most runs a design may have: a design is a plan of experiments, and a million runs is far
+/// beyond any lab's; the estimate is checked before anything is allocated.
+pub const MAX_RUNS: f64 = 1e6;
+
+/// Refuses a design of `runs` runs (computed in floating point, so 2^100 does not overflow)
+/// above [`MAX_RUNS`], naming it and its size.
+fn check_runs(what: &str, runs: f64, hint: &str) -> Result<()> {
+    if runs > MAX_RUNS {
+        return Err(DoeError::Design(format!("{what}: {runs:.3e} runs, limit {MAX_RUNS:e}; {hint}")));
+    }
+    Ok(())
+}
+
 fn check_factors(factors: &[Factor], min: usize) -> Result<()> {
     if factors.len() < min {
         return Err(DoeError::Design(format!("need at least {min} factors, got {}", factors.len())));
     }
     for f in factors {
+        if !(f.low.is_finite() && f.high.is_finite()) {
+            return Err(DoeError::Design(format!("factor {}: expected finite low and high levels, found {} and {}", f.name, f.low, f.high)));
+        }
         if !(f.high > f.low) {
             return Err(DoeError::Design(format!("factor {}: high ({}) must exceed low ({})", f.name, f.high, f.low)));
         }
@@ -128,6 +144,7 @@ fn check_factors(factors: &[Factor], min: usize) -> Result<()> {
 pub fn full_factorial(factors: &[Factor]) -> Result<RunTable> {
     check_factors(factors, 1)?;
     let k = factors.len();
+    check_runs(&format!("{k} factors full factorial"), 2f64.powi(k as i32), "use a fraction (generators)")?;
     let coded: Vec<Vec<f64>> = (0..1usize << k).map(|i| (0..k).map(|j| if i >> j & 1 == 1 { 1.0 } else { -1.0 }).collect()).collect();
     let n = coded.len();
     Ok(RunTable {
@@ -161,6 +178,7 @@ pub fn fractional_factorial(factors: &[Factor], generators: &[&str]) -> Result<R
         return Err(DoeError::Design(format!("{p} generators for {k} factors")));
     }
     let base = k - p;
+    check_runs(&format!("2^({k}-{p}) fractional factorial"), 2f64.powi(base as i32), "use more generators")?;
     let mut gens: Vec<(usize, Vec<usize>)> = Vec::new();
     for g in generators {
         let (lhs, rhs) = g.split_once('=').ok_or_else(|| DoeError::Design(format!("generator '{g}': expected e.g. D=ABC")))?;
@@ -208,6 +226,7 @@ pub fn fractional_factorial(factors: &[Factor], generators: &[&str]) -> Result<R
 pub fn three_level_factorial(factors: &[Factor]) -> Result<RunTable> {
     check_factors(factors, 1)?;
     let k = factors.len();
+    check_runs(&format!("{k} factors three-level factorial"), 3f64.powi(k as i32), "use a central composite or Box-Behnken design")?;
     let n = 3usize.pow(k as u32);
     let coded: Vec<Vec<f64>> = (0..n).map(|i| (0..k).map(|j| ((i / 3usize.pow(j as u32)) % 3) as f64 - 1.0).collect()).collect();
     let point = coded
@@ -253,6 +272,7 @@ pub fn ccd(factors: &[Factor], alpha: Alpha, center_cube: usize, center_axial: u
     let k = factors.len();
     let f = cube.runs() as f64;
     let n0 = (center_cube + center_axial) as f64;
+    check_runs(&format!("{k} factors central composite"), f + 2.0 * k as f64 + n0, "use fewer center points or a fractional cube")?;
     let a = match alpha {
         Alpha::Rotatable => f.powf(0.25),
         Alpha::Spherical => (k as f64).sqrt(),
@@ -318,6 +338,7 @@ pub fn ccd(factors: &[Factor], alpha: Alpha, center_cube: usize, center_axial: u
 /// Fewer than 3 or more than 5 factors.
 pub fn box_behnken(factors: &[Factor], centers: usize) -> Result<RunTable> {
     check_factors(factors, 3)?;
+    check_runs("Box-Behnken", centers as f64, "use fewer center points")?;
     let k = factors.len();
     if k > 5 {
         return Err(DoeError::Design(format!("Box-Behnken designs are built here for 3 to 5 factors, got {k}")));
@@ -357,6 +378,30 @@ pub fn latin_hypercube<R: rand::Rng + ?Sized>(lo: &[f64], hi: &[f64], n: usize, 
         cols.push(strata.iter().map(|&s| lo[j] + (hi[j] - lo[j]) * (s as f64 + rng.random::<f64>()) / n as f64).collect());
     }
     (0..n).map(|i| (0..k).map(|j| cols[j][i]).collect()).collect()
+}
+
+#[cfg(test)]
+mod size_tests {
+    use super::*;
+
+    fn factors(k: usize) -> Vec<Factor> {
+        (0..k).map(|i| Factor { name: format!("x{i}"), unit: String::new(), low: 0.0, high: 1.0 }).collect()
+    }
+
+    #[test]
+    fn designs_beyond_a_million_runs_are_refused_with_their_size_before_allocating() {
+        // 30 factors: 2^30 = 1.07e9 runs (26 GB of coded levels); 3^30 = 2e14
+        let e = full_factorial(&factors(30)).unwrap_err().to_string();
+        assert!(e.contains("30 factors full factorial: 1.074e9 runs, limit 1e6; use a fraction"), "{e}");
+        assert!(three_level_factorial(&factors(30)).unwrap_err().to_string().contains("2.059e14 runs"));
+        assert!(full_factorial(&factors(200)).unwrap_err().to_string().contains("runs, limit"));
+        assert!(ccd(&factors(3), Alpha::Rotatable, 2_000_000, 0, &[], false).unwrap_err().to_string().contains("central composite"));
+        // the largest allowed full factorial is built
+        assert_eq!(full_factorial(&factors(19)).unwrap().runs(), 1 << 19);
+        // an infinite bound gave rows of NaN/inf
+        let inf = [Factor { name: "a".into(), unit: String::new(), low: 0.0, high: f64::INFINITY }];
+        assert!(full_factorial(&inf).unwrap_err().to_string().contains("expected finite low and high"));
+    }
 }
 
 #[cfg(test)]

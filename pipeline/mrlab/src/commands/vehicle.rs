@@ -111,6 +111,14 @@ pub fn comfort(a: ComfortArgs, g: &mut Global) -> Result<(), Failure> {
 
 // -------------------------------------------------------------------------------------- simulate
 
+/// Most integration steps one run may take (`--duration / --dt`): 5e7 steps hold about 1.6 GB
+/// of road and states.
+const MAX_SAMPLES_PER_RUN: f64 = 5e7;
+/// Fastest vehicle speed accepted [m/s] (720 km/h: beyond any road vehicle).
+const MAX_SPEED_M_S: f64 = 200.0;
+/// Most runs (road realisations × speeds × classes) one sweep may list.
+const MAX_RUNS: f64 = 1e7;
+
 fn controllers(list: &[String]) -> Result<Vec<ControllerKind>, Failure> {
     if list.iter().any(|s| s == "all") {
         return Ok(ControllerKind::ALL.to_vec());
@@ -133,11 +141,21 @@ fn setup(a: &SimulateArgs) -> Result<Setup, Failure> {
         "mixed" => thesis::MIXED_8_1,
         m => return Err(bad(format!("--damper-mode '{m}': expected shear or mixed"))),
     };
-    if !(a.dt > 0.0) || !(a.duration > a.warmup + 16.0 * a.dt) || a.warmup < 0.0 {
-        return Err(bad("need --dt > 0 and --duration longer than --warmup"));
+    if !(a.dt > 0.0) || !(a.duration > a.warmup + 16.0 * a.dt) || a.warmup < 0.0 || !a.duration.is_finite() {
+        return Err(bad("need --dt > 0 and a finite --duration longer than --warmup"));
     }
-    if a.speed.iter().any(|v| !(*v > 0.0)) {
-        return Err(bad("--speed must be positive"));
+    // the work is estimated before anything is allocated: each run holds its road and its
+    // states at every step
+    let samples = a.duration / a.dt;
+    if samples > MAX_SAMPLES_PER_RUN {
+        return Err(bad(format!("--duration {} s at --dt {} s: {samples:.3e} steps per run, limit {MAX_SAMPLES_PER_RUN:e}; shorten --duration or raise --dt", a.duration, a.dt)));
+    }
+    if a.speed.iter().any(|v| !(*v > 0.0 && *v <= MAX_SPEED_M_S)) {
+        return Err(bad(format!("--speed: expected speeds in (0, {MAX_SPEED_M_S}] m/s, found {:?}", a.speed)));
+    }
+    let runs = a.realisations as f64 * a.speed.len() as f64 * a.class.len().max(1) as f64;
+    if runs > MAX_RUNS {
+        return Err(bad(format!("{runs:.3e} runs (classes × speeds × realisations), limit {MAX_RUNS:e}: run the sweep in parts with --seed (each part's first road seed) and fewer --realisations")));
     }
     let integrator = match a.integrator.as_str() {
         "rk4" => Integrator::Rk4,
