@@ -223,3 +223,24 @@ fn work_beyond_the_machine_is_refused_with_its_estimate() {
     fails(&mrlab(&["simulate", "three-wheeler", "--controller", "passive", "--class", "B", "--speed", "1e12", "--duration", "5"]), 2, "expected speeds in (0, 200] m/s");
     assert!(start.elapsed().as_secs_f64() < 20.0, "refused up front, not after the work: {:?}", start.elapsed());
 }
+
+/// Issue 23, section 4: NaN, infinite and impossible option values are refused at parsing,
+/// naming the option (they flowed into outputs with exit 0).
+#[test]
+fn non_finite_and_impossible_option_values_are_refused_naming_the_option() {
+    let t = TempDir::new("values");
+    let rig = repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x1A.csv");
+    let rig = rig.to_str().unwrap();
+    let out = t.path().join("o");
+    let out = out.to_str().unwrap();
+    fails(&mrlab(&["fit", "damper", "--model", "bingham", "--input", rig, "--fix", "c0=NaN"]), 2, "--fix 'c0=NaN': expected a finite value");
+    fails(&mrlab(&["fit", "damper", "--model", "bingham", "--input", rig, "--fix", "c0=inf"]), 2, "expected a finite value, found inf");
+    fails(&mrlab(&["road", "generate", "--class", "C", "--length", "100", "--rho", "NaN", "--out", out]), 2, "expected a finite number, found NaN");
+    fails(&mrlab(&["rig", "analyze", "--input", rig, "--smooth", "NaN"]), 2, "'--smooth");
+    fails(&mrlab(&["ingest", rig, "--out", out, "--condition", "current_a=nan"]), 2, "--condition 'current_a=nan': expected a finite number");
+    fails(&mrlab(&["ingest", rig, "--out", out, "--levels", "current=nan,0.5"]), 2, "levels 'current=nan,0.5'");
+    fails(&mrlab(&["ingest", rig, "--out", out, "--channel", "CHANNEL1=force:N:0"]), 2, "a scale of 0");
+    let design = repo_root().join("tests/corpus/good/ccd_three_blocks.csv");
+    fails(&mrlab(&["doe", "fit", "--input", design.to_str().unwrap(), "--factors", "x1,x2", "--response", "y", "--transform", "power:NaN"]), 2, "expected a finite number after ':'");
+    assert!(!std::path::Path::new(out).exists(), "nothing written");
+}

@@ -94,6 +94,9 @@ impl ChannelScaling {
         if !(self.scale.is_finite() && self.offset.is_finite()) {
             return Err(IngestError::Settings(format!("channel scaling '{what}': scale and offset must be finite")));
         }
+        if self.scale == 0.0 {
+            return Err(IngestError::Settings(format!("channel scaling '{what}': a scale of 0 makes every value of the channel {}; expected a non-zero scale", self.offset)));
+        }
         Ok(())
     }
 
@@ -143,7 +146,7 @@ impl Segmentation {
             "amplitude" => "mm",
             _ => return Err(bad()),
         };
-        let labels = list.split(',').map(|s| s.trim().parse::<f64>()).collect::<std::result::Result<Vec<_>, _>>().map_err(|_| bad())?;
+        let labels = list.split(',').map(|s| s.trim().parse::<f64>().ok().filter(|v| v.is_finite())).collect::<Option<Vec<_>>>().ok_or_else(bad)?;
         if labels.is_empty() {
             return Err(bad());
         }

@@ -221,7 +221,7 @@ pub struct RigAnalyzeArgs {
     pub out: Option<PathBuf>,
     /// Zero-phase Savitzky-Golay smoothing of force and displacement, cut-off at this multiple
     /// of the excitation frequency (0: none).
-    #[arg(long, value_name = "FACTOR", default_value_t = mrlab_damper::analysis::DEFAULT_SMOOTHING)]
+    #[arg(value_parser = finite_f64, long, value_name = "FACTOR", default_value_t = mrlab_damper::analysis::DEFAULT_SMOOTHING)]
     pub smooth: f64,
     /// Complete cycles dropped at the start of each record.
     #[arg(long, default_value_t = 1)]
@@ -304,6 +304,18 @@ pub struct FitDamperArgs {
     pub preprocess: mrlab_damper::Preprocess,
 }
 
+/// Every floating-point option: a finite number (NaN and infinities flowed into results).
+fn finite_f64(s: &str) -> Result<f64, String> {
+    let v: f64 = s.trim().parse().map_err(|_| format!("expected a number, found '{s}'"))?;
+    if v.is_finite() { Ok(v) } else { Err(format!("expected a finite number, found {v}")) }
+}
+
+/// A floating-point option whose open end is infinity (an upper limit): anything but NaN.
+fn non_nan_f64(s: &str) -> Result<f64, String> {
+    let v: f64 = s.trim().parse().map_err(|_| format!("expected a number, found '{s}'"))?;
+    if v.is_nan() { Err("expected a number or inf, found NaN".into()) } else { Ok(v) }
+}
+
 fn parse_preprocess(s: &str) -> Result<mrlab_damper::Preprocess, String> {
     mrlab_damper::Preprocess::parse(s).ok_or_else(|| format!("expected rig, offsets or none, found '{s}'"))
 }
@@ -330,10 +342,10 @@ pub struct RoadGenerateArgs {
     #[arg(long)]
     pub class: String,
     /// Vehicle speed [m/s] (eq84: sets the time step's distance; harmonic: reported only).
-    #[arg(long, default_value_t = 20.0)]
+    #[arg(value_parser = finite_f64, long, default_value_t = 20.0)]
     pub speed: f64,
     /// Profile length [m].
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(value_parser = finite_f64, long, allow_negative_numbers = true)]
     pub length: f64,
     /// Seed.
     #[arg(long, default_value_t = 1)]
@@ -342,16 +354,16 @@ pub struct RoadGenerateArgs {
     #[arg(long, value_enum, default_value_t = RoadModelArg::Harmonic)]
     pub model: RoadModelArg,
     /// Sample spacing [m] (harmonic).
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(value_parser = finite_f64, long, default_value_t = 0.05)]
     pub dx: f64,
     /// Time step [s] (eq84).
-    #[arg(long, default_value_t = 0.001)]
+    #[arg(value_parser = finite_f64, long, default_value_t = 0.001)]
     pub dt: f64,
     /// Lateral track positions [m], comma separated (harmonic).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, default_value = "0")]
+    #[arg(value_parser = finite_f64, long, value_delimiter = ',', allow_hyphen_values = true, default_value = "0")]
     pub tracks: Vec<f64>,
     /// Coherence parameter ρ of exp(−ρ n Δy) between tracks.
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(value_parser = finite_f64, long, default_value_t = 2.0)]
     pub rho: f64,
     /// Write the profile as CSV (distance, one height column per track).
     #[arg(long)]
@@ -398,16 +410,16 @@ pub struct SimulateArgs {
     #[arg(long, value_delimiter = ',', default_value = "D")]
     pub class: Vec<String>,
     /// Speed [m/s] (comma separated for sweeps).
-    #[arg(long, value_delimiter = ',', default_value = "20")]
+    #[arg(value_parser = finite_f64, long, value_delimiter = ',', default_value = "20")]
     pub speed: Vec<f64>,
     /// Simulated time per run [s].
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(value_parser = finite_f64, long, default_value_t = 30.0)]
     pub duration: f64,
     /// Warm-up left out of the metrics [s].
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(value_parser = finite_f64, long, default_value_t = 2.0)]
     pub warmup: f64,
     /// Time step and control interval [s].
-    #[arg(long, default_value_t = 0.001)]
+    #[arg(value_parser = finite_f64, long, default_value_t = 0.001)]
     pub dt: f64,
     /// First road seed.
     #[arg(long, default_value_t = 1)]
@@ -441,16 +453,16 @@ pub struct SimulateArgs {
     #[arg(long, default_value = "shear")]
     pub damper_mode: String,
     /// Stroke frequency at which eq. 8.2 gives the peak force (bingham, viscous) [Hz].
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(value_parser = finite_f64, long, default_value_t = 2.0)]
     pub stroke_frequency: f64,
     /// Off-state viscous damping of the tanh-viscous damper [N·s/m].
-    #[arg(long, default_value_t = 1000.0)]
+    #[arg(value_parser = finite_f64, long, default_value_t = 1000.0)]
     pub viscous: f64,
     /// Maximum coil current [A].
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(value_parser = finite_f64, long, default_value_t = 0.5)]
     pub i_max: f64,
     /// Coil time constant [s].
-    #[arg(long, default_value_t = 0.010)]
+    #[arg(value_parser = finite_f64, long, default_value_t = 0.010)]
     pub tau: f64,
     /// Integrator: rk4 or dopri45.
     #[arg(long, default_value = "rk4")]
@@ -617,10 +629,10 @@ pub struct FitRheologyArgs {
     #[arg(long, value_enum, default_value = "relative")]
     pub residuals: ResidualArg,
     /// Lowest shear rate used [1/s].
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(value_parser = finite_f64, long, default_value_t = 0.0)]
     pub rate_min: f64,
     /// Highest shear rate used [1/s].
-    #[arg(long, default_value_t = f64::INFINITY)]
+    #[arg(value_parser = non_nan_f64, long, default_value_t = f64::INFINITY)]
     pub rate_max: f64,
     /// Also fit all curves of each sample together (shared viscous parameters, one yield stress per level).
     #[arg(long)]
@@ -747,7 +759,7 @@ pub struct DoeFitArgs {
     #[arg(long, value_enum, default_value = "partial")]
     pub ss_type: SsArg,
     /// Backward elimination: drop terms with partial p above this (hierarchy kept).
-    #[arg(long)]
+    #[arg(value_parser = finite_f64, long)]
     pub eliminate: Option<f64>,
 }
 
@@ -826,19 +838,19 @@ pub struct PsoArgs {
     #[arg(long, default_value_t = 1000)]
     pub iterations: usize,
     /// Inertia w.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(value_parser = finite_f64, long, default_value_t = 1.0)]
     pub w: f64,
     /// Inertia damping per iteration.
-    #[arg(long, default_value_t = 0.99)]
+    #[arg(value_parser = finite_f64, long, default_value_t = 0.99)]
     pub w_damp: f64,
     /// Cognitive coefficient c1.
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(value_parser = finite_f64, long, default_value_t = 2.0)]
     pub c1: f64,
     /// Social coefficient c2.
-    #[arg(long, default_value_t = 3.0)]
+    #[arg(value_parser = finite_f64, long, default_value_t = 3.0)]
     pub c2: f64,
     /// Velocity clamp as a fraction of each range (none by default, as Appendix B).
-    #[arg(long)]
+    #[arg(value_parser = finite_f64, long)]
     pub velocity_clamp: Option<f64>,
     /// RNG seed.
     #[arg(long, default_value_t = 2026)]
@@ -882,13 +894,13 @@ pub struct FlowSimulateArgs {
     #[arg(long)]
     pub damper: String,
     /// Coil current [A].
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(value_parser = finite_f64, long, allow_negative_numbers = true)]
     pub current: f64,
     /// Excitation frequency [Hz].
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(value_parser = finite_f64, long, allow_negative_numbers = true)]
     pub frequency: f64,
     /// Amplitude X of x = X cos ωt [mm].
-    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
+    #[arg(value_parser = finite_f64, long, default_value_t = 10.0, allow_negative_numbers = true)]
     pub amplitude_mm: f64,
     /// Cycles to simulate.
     #[arg(long, default_value_t = 5)]
@@ -900,10 +912,10 @@ pub struct FlowSimulateArgs {
     #[arg(long)]
     pub law: Option<String>,
     /// Herschel-Bulkley flow index n (with --law herschel-bulkley).
-    #[arg(long)]
+    #[arg(value_parser = finite_f64, long)]
     pub flow_index: Option<f64>,
     /// Bi-viscous pre-yield / plastic viscosity ratio (with --law bi-viscous).
-    #[arg(long)]
+    #[arg(value_parser = finite_f64, long)]
     pub pre_yield_ratio: Option<f64>,
     /// Write the time series (t, x, v, F, pressures, force parts) as CSV.
     #[arg(long)]
@@ -940,7 +952,7 @@ pub struct MagneticsBhTableArgs {
     #[arg(long)]
     pub material: String,
     /// Largest flux density of the table [T].
-    #[arg(long, default_value_t = 2.5)]
+    #[arg(value_parser = finite_f64, long, default_value_t = 2.5)]
     pub b_max: f64,
     /// Number of intervals (the table has points + 1 rows, from B = 0).
     #[arg(long, default_value_t = 2500)]
@@ -959,10 +971,10 @@ pub struct MagneticsSweepArgs {
     #[arg(long)]
     pub design: PathBuf,
     /// Largest element size in the device as a fraction of each run's gap (default 0.5, at most 0.3 mm).
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(value_parser = finite_f64, long, default_value_t = 0.5)]
     pub mesh_gap_fraction: f64,
     /// Largest element size in the device [mm].
-    #[arg(long, default_value_t = 0.3)]
+    #[arg(value_parser = finite_f64, long, default_value_t = 0.3)]
     pub mesh_max_mm: f64,
     /// Element order: 1 (3-node triangles) or 2 (6-node triangles).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=2))]
@@ -984,10 +996,10 @@ pub struct MagneticsSolveArgs {
     #[arg(long)]
     pub geometry: String,
     /// Coil current(s) [A], comma separated.
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, required = true)]
+    #[arg(value_parser = finite_f64, long, value_delimiter = ',', allow_negative_numbers = true, required = true)]
     pub current: Vec<f64>,
     /// Largest element size in the device [mm] (default: a fifth of the gap, at most 0.4 mm).
-    #[arg(long)]
+    #[arg(value_parser = finite_f64, long)]
     pub h_mm: Option<f64>,
     /// Element order: 1 (3-node triangles) or 2 (6-node triangles, third-order accurate ψ).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=2))]

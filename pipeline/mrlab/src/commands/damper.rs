@@ -163,6 +163,9 @@ fn settings(a: &FitDamperArgs) -> Result<IdentifySettings, Failure> {
     for f in &a.fix {
         let (n, v) = f.split_once('=').ok_or_else(|| bad(format!("--fix '{f}': expected NAME=VALUE, e.g. n=2")))?;
         let v: f64 = v.trim().parse().map_err(|_| bad(format!("--fix '{f}': '{v}' is not a number")))?;
+        if !v.is_finite() {
+            return Err(bad(format!("--fix '{f}': expected a finite value, found {v}")));
+        }
         fixed.push((n.trim().to_owned(), v));
     }
     if a.cycles == 0 {

@@ -43,7 +43,7 @@ fn parse_factors(specs: &[String]) -> Result<Vec<Factor>, Failure> {
 /// Parses `none`, `log10`, `ln`, `sqrt`, `inverse`, `power:L`, `boxcox:L`.
 pub fn parse_transform(s: &str) -> Result<Transform, Failure> {
     let (k, v) = s.split_once(':').map_or((s, None), |(a, b)| (a, Some(b)));
-    let num = || v.and_then(|x| x.parse::<f64>().ok()).ok_or_else(|| bad(format!("transform '{s}': expected a number after ':'")));
+    let num = || v.and_then(|x| x.parse::<f64>().ok()).filter(|x| x.is_finite()).ok_or_else(|| bad(format!("transform '{s}': expected a finite number after ':'")));
     Ok(match k {
         "none" => Transform::None,
         "log10" | "log" => Transform::Log10,

@@ -34,7 +34,11 @@ fn resolve(a: IngestArgs) -> Result<IngestSettings, Failure> {
         }
         for c in &a.conditions {
             let (k, v) = c.split_once('=').ok_or_else(|| Failure::bad_input(BadInput(format!("--condition '{c}': expected NAME=VALUE"))))?;
-            let value = v.parse::<f64>().map_or_else(|_| toml::Value::String(v.to_owned()), toml::Value::Float);
+            let value = match v.parse::<f64>() {
+                Ok(x) if !x.is_finite() => return Err(Failure::bad_input(BadInput(format!("--condition '{c}': expected a finite number, found {x}")))),
+                Ok(x) => toml::Value::Float(x),
+                Err(_) => toml::Value::String(v.to_owned()),
+            };
             sc.conditions.insert(k.to_owned(), value);
         }
     }

@@ -110,8 +110,9 @@ fn parse_bounds(specs: &[String], default: Option<Bounds>, n: usize) -> Result<B
     let mut hi = Vec::new();
     for s in specs {
         let (a, b) = s.split_once(':').ok_or_else(|| Failure::bad_input(BadInput(format!("bound '{s}': expected LO:HI"))))?;
-        lo.push(a.parse::<f64>().map_err(|_| Failure::bad_input(BadInput(format!("bound '{s}'"))))?);
-        hi.push(b.parse::<f64>().map_err(|_| Failure::bad_input(BadInput(format!("bound '{s}'"))))?);
+        let finite = |x: &str| x.trim().parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| Failure::bad_input(BadInput(format!("bound '{s}': expected finite LO:HI"))));
+        lo.push(finite(a)?);
+        hi.push(finite(b)?);
     }
     if lo.len() != n {
         return Err(Failure::bad_input(BadInput(format!("{} bounds for {n} variables", lo.len()))));
