@@ -41,10 +41,10 @@ fn usage_errors_exit_2_and_io_errors_exit_1() {
     assert_eq!(o.status.code(), Some(2));
     let o = mrlab(&["report", "ch99", "--out", "/tmp/mrlab-nowhere"]);
     assert_eq!(o.status.code(), Some(2), "unknown chapter is bad input");
-    // an input that does not exist is an environment failure, not a format error
+    // an input that does not exist is bad input, as in every other command (issue 23: one rule)
     let t = TempDir::new("io");
     let o = mrlab(&["ingest", "/nonexistent/file.csv", "--out", t.path().to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/file.csv"));
 }
 

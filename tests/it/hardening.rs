@@ -244,3 +244,24 @@ fn non_finite_and_impossible_option_values_are_refused_naming_the_option() {
     fails(&mrlab(&["doe", "fit", "--input", design.to_str().unwrap(), "--factors", "x1,x2", "--response", "y", "--transform", "power:NaN"]), 2, "expected a finite number after ':'");
     assert!(!std::path::Path::new(out).exists(), "nothing written");
 }
+
+/// Issue 23, section 3: one exit-code rule: a path the user gave that cannot be read as asked is
+/// bad input (2) in ingest too (it returned 1 for these).
+#[test]
+fn ingest_paths_that_cannot_be_read_are_bad_input() {
+    let t = TempDir::new("ingest-paths");
+    let out = t.path().join("out");
+    let out = out.to_str().unwrap();
+    let o = mrlab(&["ingest", t.path().join("missing.csv").to_str().unwrap(), "--out", out]);
+    assert_eq!(o.status.code(), Some(2), "missing file: {}", String::from_utf8_lossy(&o.stderr));
+    let o = mrlab(&["ingest", t.path().to_str().unwrap(), "--out", out]);
+    assert_eq!(o.status.code(), Some(2), "a folder given as a file: {}", String::from_utf8_lossy(&o.stderr));
+    let lp = t.path().join("loop.csv");
+    std::os::unix::fs::symlink(&lp, &lp).unwrap();
+    let o = mrlab(&["ingest", lp.to_str().unwrap(), "--out", out]);
+    assert_eq!(o.status.code(), Some(2), "a symlink loop: {}", String::from_utf8_lossy(&o.stderr));
+    let file = t.path().join("file.txt");
+    std::fs::write(&file, "x").unwrap();
+    let rig = repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x1A.csv");
+    fails(&mrlab(&["ingest", rig.to_str().unwrap(), "--out", file.to_str().unwrap()]), 2, "is a file; expected a folder");
+}

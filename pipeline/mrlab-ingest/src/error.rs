@@ -52,7 +52,9 @@ impl IngestError {
     /// True for errors caused by the input data or settings (exit code 2), false for
     /// environment failures (exit code 1).
     pub fn is_bad_input(&self) -> bool {
-        matches!(self, Self::Parse { .. } | Self::Settings(_))
+        // an input the user gave that cannot be read as asked (missing, a folder, a link loop,
+        // no permission) is bad input, as a malformed one is
+        matches!(self, Self::Parse { .. } | Self::Settings(_) | Self::Io { op: "reading", .. })
     }
 
     pub(crate) fn io(op: &'static str, path: impl Into<PathBuf>, source: std::io::Error) -> Self {

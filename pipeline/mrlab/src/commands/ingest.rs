@@ -7,6 +7,9 @@ use crate::output::{BadInput, Failure, print_json};
 
 /// Resolves CLI flags and the optional sidecar into ingest settings.
 fn resolve(a: IngestArgs) -> Result<IngestSettings, Failure> {
+    if a.out.exists() && !a.out.is_dir() {
+        return Err(Failure::bad_input(BadInput(format!("--out {}: is a file; expected a folder for the Parquet files and index.json", a.out.display()))));
+    }
     let mut s = IngestSettings::new(a.files, a.out);
     s.zstd_level = a.zstd_level;
     s.group_by = a.group_by;
