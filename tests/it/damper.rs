@@ -198,11 +198,17 @@ fn a_raw_daq_record_predicts_like_the_authors_preprocessed_files() {
         let col = |k: usize| rows.iter().map(|r| r[k]).collect::<Vec<f64>>();
         csv(&pre_dir.join(format!("{stem}.csv")), &col(0), &col(1), &col(3), i_a);
     }
-    let m = predict(model_s, ma_dir.to_str().unwrap());
-    let p = predict(model_s, pre_dir.to_str().unwrap());
-    assert_eq!((m.len(), p.len()), (5, 5));
-    for ((im, nm, _), (ip, np, _)) in m.iter().zip(&p) {
-        assert_eq!(im, ip);
-        assert!((nm - np).abs() <= 0.005, "{im} A: raw record with the authors' moving average {nm}, their file {np} (tolerance 0.005)");
+    // the same holds for a second model family (the tanh model: as shipped, the raw record and
+    // the authors' files differ by up to 0.045 at 0 A, the same filter again)
+    let tanh = t.path().join("tanh.json");
+    ok(&mrlab(&["fit", "damper", "--model", "tanh", "--mode", "global", "--input", pre_s, "--where", train, "--save", tanh.to_str().unwrap(), "--json"]));
+    for m_path in [model_s, tanh.to_str().unwrap()] {
+        let m = predict(m_path, ma_dir.to_str().unwrap());
+        let p = predict(m_path, pre_dir.to_str().unwrap());
+        assert_eq!((m.len(), p.len()), (5, 5));
+        for ((im, nm, _), (ip, np, _)) in m.iter().zip(&p) {
+            assert_eq!(im, ip);
+            assert!((nm - np).abs() <= 0.005, "{m_path}, {im} A: raw record with the authors' moving average {nm}, their file {np} (tolerance 0.005)");
+        }
     }
 }

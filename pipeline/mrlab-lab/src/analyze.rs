@@ -10,7 +10,7 @@ use mrlab_damper::law::fit_laws;
 use mrlab_damper::model::ModelKind;
 use mrlab_damper::rig::{GroupKey, groups, record_from_test};
 use mrlab_damper::saved::{Fitted, SavedModel};
-use mrlab_damper::study::{GlobalFit, StudyCache, StudySettings, run_study};
+use mrlab_damper::study::{GlobalFit, StudyCache, run_study};
 use mrlab_fit::rheology::{FlowFitSettings, FlowModel, GlobalFlowFit, Residuals, fit_global, fit_ranked, usable_points};
 use mrlab_fit::stats::akaike_weights;
 use mrlab_fit::yield_law::{YieldLaw, select_by_aicc};
@@ -390,17 +390,7 @@ fn damper(s: &LabSettings, rigs: &[Rig<'_>], cache: &mut Cache, warnings: &mut V
         return Ok((Vec::new(), Vec::new(), Vec::new()));
     }
     let pairs: Vec<(&RigRecord, Option<&TestAnalysis>)> = rigs.iter().map(|r| (&r.record, r.analysis.as_ref())).collect();
-    let settings = StudySettings {
-        identify: s.identify.clone(),
-        per_test: s.damper_per_test.clone(),
-        global: s.damper_global.clone(),
-        cross_validated: s.cross_validated.clone(),
-        cv: vec![s.cv_key],
-        svr: None,
-        min_global_records: 2,
-        strict: false,
-        progress_prefix: "lab: ".into(),
-    };
+    let settings = s.study();
     let study = run_study(&pairs, &settings, &mut LabStudyCache(cache), progress)?;
     warnings.extend(study.warnings.iter().cloned());
     // the per-test table

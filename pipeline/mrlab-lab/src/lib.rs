@@ -108,16 +108,8 @@ impl LabSettings {
         {
             return Err(LabError::Settings(format!("--baseline {}: no results.json (expected the output folder of an earlier `mrlab lab` run)", b.display())));
         }
-        for m in &self.damper_global {
-            if !self.damper_per_test.contains(m) {
-                return Err(LabError::Settings(format!("the global {} model starts from per-test {} fits: add it to the per-test models", m.name(), m.name())));
-            }
-        }
-        for m in &self.cross_validated {
-            if !self.damper_global.contains(m) {
-                return Err(LabError::Settings(format!("cross-validating {} needs it among the global models", m.name())));
-            }
-        }
+        // the damper stages fit together as the study requires (one check, the study's)
+        self.study().check().map_err(|e| LabError::Settings(e.to_string()))?;
         // canonical paths (symlinks and `..` resolved); an output folder that does not exist yet
         // is resolved through its nearest existing parent
         let inp = std::fs::canonicalize(&self.input_dir).unwrap_or_else(|_| std::path::absolute(&self.input_dir).unwrap_or_else(|_| self.input_dir.clone()));
@@ -133,6 +125,21 @@ impl LabSettings {
             )));
         }
         Ok(())
+    }
+
+    /// The damper study this lab run asks for.
+    pub fn study(&self) -> mrlab_damper::study::StudySettings {
+        mrlab_damper::study::StudySettings {
+            identify: self.identify.clone(),
+            per_test: self.damper_per_test.clone(),
+            global: self.damper_global.clone(),
+            cross_validated: self.cross_validated.clone(),
+            cv: vec![self.cv_key],
+            svr: None,
+            min_global_records: 2,
+            strict: false,
+            progress_prefix: "lab: ".into(),
+        }
     }
 
     /// A stable fingerprint of everything that changes a fitted result of a given unit of work

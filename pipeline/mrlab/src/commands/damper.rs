@@ -354,6 +354,8 @@ fn fit_sharded(a: &FitDamperArgs, models: &[ModelKind], svr: bool, pairs: &[(&Ri
         "models": models.iter().map(|m| m.name()).collect::<Vec<_>>(),
         "tests": pairs.iter().map(|(r, _)| serde_json::json!({"id": r.id, "source": r.source, "sha256": r.sha256})).collect::<Vec<_>>(),
         "settings": s,
+        // records preprocessed otherwise are other data: their shards must not merge
+        "preprocess": a.preprocess,
     });
     let columns = ["model", "test", "nrmse", "r2", "rmse_n", "energy_error_rel", "peak_error_rel", "scheme", "evaluations"].map(String::from).to_vec();
     let mut file = ShardFile::new("fit-damper-per-test", spec, models.len() * n, shard, columns);
