@@ -157,3 +157,44 @@ w("bad_rig/gap_10mm1Hz0x5A.csv", "time (s),displacement (mm),force (N)\n" + rig_
 w("bad_rig/short_10mm1Hz0x5A.csv", "time (s),displacement (mm),force (N)\n" + rig_rows(750))
 w("bad_rig/no_command_10mm1Hz.csv", "time (s),displacement (mm),force (N)\n" + rig_rows(2000))
 w("bad_rig/current_in_volts_10mm1Hz.csv", "time (s),displacement (mm),force (N),current (V)\n" + rig_rows(2000, extra="0.5"))
+
+
+# ---- a French RheoCompass flow curve of the shape genuine exports have: result "Flow Curve",
+# one interval ramping the shear rate down 300 -> 0.006 1/s and one ramping it back up, the
+# oscillation columns (frequency, moduli) present but empty, an accumulated strain in %,
+# decimal commas, Dy_auto flags, and points the instrument marked '(invalide)' with no values
+def fr_flow_curve():
+    hdr = ("Données d'intervalle:\tPoint No.\tTemps\tVitesse de cisaillement\tContrainte de cisaillement\tViscosité"
+           "\tDéformation de cisaillement\tFréquence\tModule de Stockage\tModule de Perte\tCouple\tStatus\n")
+    units = "\t\t[s]\t[1/s]\t[Pa]\t[Pa·s]\t[%]\t[Hz]\t[Pa]\t[Pa]\t[µN·m]\t[]\n"
+    n = 15
+    rates = [300 * (0.006 / 300) ** (k / (n - 1)) for k in range(n)]
+    def fr(v, p=6):
+        return f"{v:.{p}g}".replace(".", ",")
+    out = ["Projet:\tCaractérisation MRF | PC-LABO, 21/12/2026 | 1\n", "\n",
+           "Test:\tCourbe d'écoulement MRF-132DG 0,5 A\n", "\n", "Résultat:\tFlow Curve\n", "\n"]
+    strain = 0.0
+    t = 0.0
+    invalid_at = {1: [6], 2: [3, 11]}
+    for interval, seq in ((1, rates), (2, rates[::-1])):
+        out.append(f"Intervalle et points de données:\t{interval}\t{n + len(invalid_at[interval])}\n")
+        out.append(hdr)
+        out.append(units)
+        k = 0
+        for j in range(n + len(invalid_at[interval])):
+            if j in invalid_at[interval]:
+                out.append("\t(invalide)" + "\t" * 11 + "\n")
+                continue
+            rate = seq[k]
+            k += 1
+            t += 5.0
+            strain += rate * 5.0 * 100.0
+            tau = 1250.0 + 0.9 * rate  # a Bingham MR fluid: tau_y 1250 Pa, eta_p 0.9 Pa s
+            cells = [str(j + 1), fr(t, 5), fr(rate, 5), fr(tau, 6), fr(tau / rate, 6), fr(strain, 5), "", "", "",
+                     fr(tau * math.pi * 0.01 ** 3 / 2 * 1e6, 6), "Dy_auto"]
+            out.append("\t" + "\t".join(cells) + "\n")
+        out.append("\n")
+    w("good/rheocompass_fr_flowcurve_utf16.txt", "".join(out), enc="utf-16-le", bom=True, newline="\r\n")
+
+
+fr_flow_curve()

@@ -265,3 +265,143 @@ fn ingest_paths_that_cannot_be_read_are_bad_input() {
     let rig = repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x1A.csv");
     fails(&mrlab(&["ingest", rig.to_str().unwrap(), "--out", file.to_str().unwrap()]), 2, "is a file; expected a folder");
 }
+
+#[test]
+fn garbage_streams_fail_at_their_first_bad_byte() {
+    let t = TempDir::new("garbage-streams");
+    let out = t.path().join("out");
+    let out = out.to_str().unwrap();
+    // an endless stream of NULs: refused at line 1 column 1 after its first chunk, not after
+    // reading gigabytes (the run would otherwise take the machine's memory)
+    if std::path::Path::new("/dev/zero").exists() {
+        fails(&mrlab(&["ingest", "/dev/zero", "--out", out]), 2, "/dev/zero:1:1: expected text (UTF-8 or UTF-16 with BOM), found a NUL byte");
+    }
+    // a sparse file (all NUL, no disk used): over the limit it is refused by its size, under it
+    // at its first byte
+    let big = t.path().join("sparse_big.csv");
+    std::fs::File::create(&big).unwrap().set_len(2 << 30).unwrap();
+    fails(&mrlab(&["ingest", big.to_str().unwrap(), "--out", out]), 2, "expected a text export of at most 1024 MiB");
+    let small = t.path().join("sparse_small.csv");
+    let f = std::fs::File::create(&small).unwrap();
+    f.set_len(512 << 20).unwrap();
+    drop(f);
+    fails(&mrlab(&["ingest", small.to_str().unwrap(), "--out", out]), 2, "sparse_small.csv:1:1: expected text");
+    // a NUL after valid text is located on its line
+    let late = t.path().join("late_nul.csv");
+    std::fs::write(&late, b"Shear Rate (1/s),Shear Stress (Pa)\n1.0,2.0\n3.0,\x004.0\n").unwrap();
+    fails(&mrlab(&["ingest", late.to_str().unwrap(), "--out", out]), 2, "late_nul.csv:3:5: expected text");
+    assert!(mrlab_e2e::files_under(std::path::Path::new(out)).is_empty());
+}
+
+#[test]
+fn a_failed_write_leaves_no_temporary_and_stale_ones_are_cleaned() {
+    let t = TempDir::new("temporaries");
+    let factors = ["doe", "design", "--type", "full", "--factors", "A:-:1:2,B:-:1:2", "--out"];
+    // an output written as a folder: refused before a temporary exists
+    let dir_out = format!("{}/nodir/", t.path().display());
+    let mut a = factors.to_vec();
+    a.push(&dir_out);
+    fails(&mrlab(&a), 2, "expected a file path, found a directory");
+    let geometry = repo_root().join("datasets/params/ch6/model1.toml");
+    let map_out = format!("{}/maps/", t.path().display());
+    if geometry.exists() {
+        fails(&mrlab(&["magnetics", "solve", "--geometry", geometry.to_str().unwrap(), "--current", "0.5", "--map", &map_out]), 2, "expected a file path");
+    }
+    assert!(mrlab_e2e::files_under(t.path()).is_empty(), "{:?}", mrlab_e2e::files_under(t.path()));
+    // a temporary left by a killed run (its pid no longer exists) is removed by the next run
+    // into the same folder; a file of another name is left alone
+    let stale = t.path().join(".design.csv.4294967295.tmp");
+    let mine = t.path().join("notes.tmp");
+    std::fs::write(&stale, "partial").unwrap();
+    std::fs::write(&mine, "user's").unwrap();
+    let dest = t.path().join("design.csv");
+    let mut a = factors.to_vec();
+    let d = dest.to_str().unwrap().to_owned();
+    a.push(&d);
+    let o = mrlab(&a);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(dest.exists() && !stale.exists() && mine.exists());
+}
+
+#[test]
+fn a_french_flow_curve_with_empty_oscillation_columns_and_invalid_points_is_a_flow_curve() {
+    // generate.py: two intervals (300 -> 0.006 1/s and back), frequency and moduli columns
+    // empty, accumulated strain in %, three points marked '(invalide)' with no values; the
+    // stress is tau_y + eta_p * rate with tau_y = 1250 Pa, eta_p = 0.9 Pa s, printed to 6
+    // significant digits
+    let input = repo_root().join("tests/corpus/good/rheocompass_fr_flowcurve_utf16.txt");
+    let t = TempDir::new("fr-flowcurve");
+    let o = mrlab(&["ingest", input.to_str().unwrap(), "--out", t.path().to_str().unwrap(), "--json"]);
+    let v = ok(&o);
+    let tests = v["tests"].as_array().expect("tests");
+    assert_eq!(tests.len(), 2, "{v}");
+    for (x, rows) in tests.iter().zip([15, 15]) {
+        assert_eq!(x["kind"], "flow_curve", "{x}");
+        assert_eq!(x["n_rows"].as_u64(), Some(rows), "invalid points dropped: {x}");
+        assert!(x["columns"].as_array().unwrap().iter().all(|c| c["name"] != "point_no" || c["unit"] != "text"), "{x}");
+    }
+    let warnings: Vec<&str> = v["warnings"].as_array().unwrap().iter().filter_map(|w| w.as_str()).collect();
+    assert!(warnings.iter().any(|w| w.contains("1 point marked '(invalide)' by the instrument dropped")), "{warnings:?}");
+    assert!(warnings.iter().any(|w| w.contains("2 points marked '(invalide)'")), "{warnings:?}");
+    let fit = ok(&mrlab(&["fit", "rheology", "--model", "bingham", "--residuals", "absolute", "--input", input.to_str().unwrap(), "--json"]));
+    for c in fit["curves"].as_array().expect("curves") {
+        let p = c["fits"][0]["params"].as_array().expect("params");
+        // the printed values' rounding (6 digits of ~1300 Pa: 5e-3 Pa) bounds the error
+        assert!((p[0]["value"].as_f64().unwrap() - 1250.0).abs() < 0.05, "{p:?}");
+        assert!((p[1]["value"].as_f64().unwrap() - 0.9).abs() < 1e-3, "{p:?}");
+    }
+}
+
+#[test]
+fn fits_that_produce_nothing_and_inputs_of_another_kind_are_failures() {
+    let input = repo_root().join("tests/corpus/good/flowcurve_semicolon_decimal_comma.csv");
+    let i = input.to_str().unwrap();
+    fails(&mrlab(&["fit", "rheology", "--input", i, "--rate-min", "100", "--rate-max", "1"]), 2, "expected 0 <= rate-min < rate-max");
+    fails(&mrlab(&["fit", "rheology", "--input", i, "--rate-min", "1e6"]), 2, "none of the 2 flow curves could be fitted");
+    let rig = repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x1A.csv");
+    fails(&mrlab(&["fit", "rheology", "--input", rig.to_str().unwrap()]), 2, "found 1 DamperRig");
+}
+
+#[test]
+fn contradictory_or_impossible_ingest_settings_are_refused_naming_them() {
+    let t = TempDir::new("ingest-settings");
+    let out = t.path().join("out");
+    let o = out.to_str().unwrap();
+    let rig = repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x1A.csv");
+    let r = rig.to_str().unwrap();
+    fails(&mrlab(&["ingest", r, "--out", o, "--condition", "frequency_hz=-5"]), 2, "--condition 'frequency_hz=-5': expected a positive number [Hz], found -5");
+    fails(&mrlab(&["ingest", r, "--out", o, "--condition", "current_a=0.1", "--condition", "current_a=0.2"]), 2, "--condition current_a is given more than once");
+    fails(&mrlab(&["ingest", r, "--out", o, "--levels", "frequency=-1,0,1,2,3"]), 2, "label 1 = -1 Hz: expected a positive number");
+    fails(&mrlab(&["ingest", r, "--out", o, "--channel", "CHANNEL1=force:N:1", "--channel", "CHANNEL1=force:kN:1"]), 2, "--channel CHANNEL1 is given twice");
+    fails(&mrlab(&["ingest", r, r, "--out", o]), 2, "given twice (inputs 1 and 2)");
+    assert!(mrlab_e2e::files_under(&out).is_empty());
+    // a sidecar names itself in its errors
+    let sc = t.path().join("bad.toml");
+    std::fs::write(&sc, "[conditions]\nfrequency_hz = \"three\"\n").unwrap();
+    fails(&mrlab(&["ingest", r, "--out", o, "--sidecar", sc.to_str().unwrap()]), 2, "bad.toml: [conditions] frequency_hz: expected a positive number [Hz], found 'three'");
+    // a condition given for a CSV record applies to it; an unknown one is kept, with a warning
+    let v = ok(&mrlab(&["ingest", r, "--out", o, "--condition", "current_a=0.4", "--condition", "colour=blue", "--json"]));
+    assert_eq!(v["tests"][0]["conditions"]["current_a"].as_f64(), Some(0.4), "{v}");
+    assert_eq!(v["tests"][0]["conditions"]["other"]["colour"], "blue", "{v}");
+    let w = v["warnings"].to_string();
+    assert!(w.contains("condition 'colour' is not one mrlab interprets"), "{w}");
+    // a copy under another name is ingested, with a warning
+    let copy = t.path().join("copy.csv");
+    std::fs::copy(&rig, &copy).unwrap();
+    let v = ok(&mrlab(&["ingest", r, copy.to_str().unwrap(), "--out", o, "--json"]));
+    assert!(v["warnings"].to_string().contains("the same bytes as"), "{v}");
+    // duplicate column names, a Sample Count that is not a count
+    let dup = t.path().join("dup.csv");
+    std::fs::write(&dup, "Shear Rate (1/s),Shear Stress (Pa),Shear Stress (Pa)\n1,2,3\n2,3,4\n").unwrap();
+    fails(&mrlab(&["ingest", dup.to_str().unwrap(), "--out", o]), 2, "dup.csv:1:3: expected a column name not used before (column 2 is already 'Shear Stress (Pa)'");
+    let daq = std::fs::read_to_string(repo_root().join("tests/corpus/bad/daq_truncated.txt")).unwrap();
+    for bad in ["abc", "-5", "99999999999999999999999", "0"] {
+        let f = t.path().join("count.txt");
+        std::fs::write(&f, daq.replace("Sample Count:  10", &format!("Sample Count:  {bad}"))).unwrap();
+        fails(&mrlab(&["ingest", f.to_str().unwrap(), "--out", o]), 2, "count.txt:5:14: expected a 'Sample Count' of samples");
+    }
+    // Herschel-Bulkley without its index
+    fails(&mrlab(&["flow", "simulate", "--damper", "mixed", "--current", "0.3", "--frequency", "2", "--law", "herschel-bulkley", "--cycles", "1", "--steps", "16"]), 2, "needs --flow-index");
+    fails(&mrlab(&["rig", "analyze", "--input", r, "--smooth=-1"]), 2, "expected a number of at least 0");
+    fails(&mrlab(&["road", "generate", "--class", "B", "--length", "100", "--rho=-1"]), 2, "expected a number of at least 0");
+}

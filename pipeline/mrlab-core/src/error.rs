@@ -50,6 +50,14 @@ pub enum CoreError {
         /// What is wrong.
         message: String,
     },
+    /// An output path the user gave cannot be written as a file (a directory, a trailing `/`).
+    #[error("output {path}: {message}")]
+    OutputPath {
+        /// The path as given.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// A worker of [`crate::par::par_map`] panicked on an item.
     #[error("internal error: a parallel worker failed on item {item}: {message}")]
     Worker {
@@ -66,7 +74,7 @@ pub type Result<T> = std::result::Result<T, CoreError>;
 impl CoreError {
     /// True for errors caused by input the user gave (exit code 2).
     pub fn is_bad_input(&self) -> bool {
-        matches!(self, Self::UnknownUnit { .. } | Self::Catalog { .. } | Self::Shard(_) | Self::Json { .. } | Self::Table { .. })
+        matches!(self, Self::UnknownUnit { .. } | Self::Catalog { .. } | Self::Shard(_) | Self::Json { .. } | Self::Table { .. } | Self::OutputPath { .. })
     }
 
     pub(crate) fn io(op: &'static str, path: impl Into<PathBuf>, source: std::io::Error) -> Self {

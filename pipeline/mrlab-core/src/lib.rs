@@ -34,7 +34,7 @@ pub mod table;
 pub mod trace;
 pub mod units;
 
-pub use atomic::{AtomicFile, write_atomic};
+pub use atomic::{AtomicFile, temp_path, write_atomic};
 pub use error::{CoreError, Result};
 pub use hash::{sha256_file, sha256_hex};
 pub use observer::{Cost, CostHistory, IterState, NullProgress, Observe, Progress, Warning, WarningLog};

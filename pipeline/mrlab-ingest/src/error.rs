@@ -54,7 +54,11 @@ impl IngestError {
     pub fn is_bad_input(&self) -> bool {
         // an input the user gave that cannot be read as asked (missing, a folder, a link loop,
         // no permission) is bad input, as a malformed one is
-        matches!(self, Self::Parse { .. } | Self::Settings(_) | Self::Io { op: "reading", .. })
+        match self {
+            Self::Parse { .. } | Self::Settings(_) | Self::Io { op: "reading", .. } => true,
+            Self::Core(e) => e.is_bad_input(),
+            _ => false,
+        }
     }
 
     pub(crate) fn io(op: &'static str, path: impl Into<PathBuf>, source: std::io::Error) -> Self {

@@ -49,7 +49,7 @@ pub use model::{Column, Conditions, Quantity, Test, TestKind};
 pub use names::conditions_from_name;
 pub use parquet_io::{Provenance, StoredTest, read_test, write_test};
 pub use segment::{RestDetector, Segment};
-pub use settings::{ChannelScaling, Format, IngestSettings, Segmentation, Sidecar};
+pub use settings::{CONDITIONS, ChannelScaling, Format, IngestSettings, Segmentation, Sidecar, check_condition};
 pub use text::{Encoding, NumberFormat};
 
 use mrlab_core::Progress;
@@ -112,6 +112,57 @@ fn read_head_is_daq(file: &mut std::fs::File, path: &Path) -> Result<bool> {
     Ok(!head.starts_with(&[0xFF, 0xFE]) && !head.starts_with(&[0xFE, 0xFF]) && formats::daq::sniff(text))
 }
 
+/// The largest text export read whole (DAQ records are streamed and have no such limit).
+pub const MAX_TEXT_BYTES: u64 = 1 << 30;
+
+/// Reads a text export whole, checking it as it arrives: a NUL byte or an invalid UTF-8
+/// sequence (in a file without a UTF-16 byte-order mark) stops the read at the chunk that holds
+/// it, so `/dev/zero`, a sparse file or a binary file fails at its first bad byte (the decoder
+/// then reports it with its line and column); more than [`MAX_TEXT_BYTES`] is refused with the
+/// size, before reading when the size is known.
+fn read_text_bytes(mut file: std::fs::File, path: &Path) -> Result<Vec<u8>> {
+    let too_big = |n: u64| IngestError::Parse {
+        file: path.to_path_buf(),
+        line: 0,
+        column: 0,
+        expected: format!("a text export of at most {} MiB (DAQ records, recognised by their header, are streamed without this limit)", MAX_TEXT_BYTES >> 20),
+        found: format!("{n} bytes"),
+    };
+    let size = file.metadata().ok().filter(std::fs::Metadata::is_file).map(|m| m.len());
+    if let Some(n) = size.filter(|&n| n > MAX_TEXT_BYTES) {
+        return Err(too_big(n));
+    }
+    let mut buf: Vec<u8> = Vec::with_capacity(size.map_or(1 << 20, |n| n as usize + 1));
+    let mut chunk = vec![0u8; 1 << 20];
+    let mut checked = 0usize; // bytes known to be NUL-free, valid UTF-8
+    let mut utf16 = None;
+    loop {
+        let k = match std::io::Read::read(&mut file, &mut chunk) {
+            Ok(0) => break,
+            Ok(k) => k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(IngestError::io("reading", path, e)),
+        };
+        if (buf.len() + k) as u64 > MAX_TEXT_BYTES {
+            return Err(too_big(buf.len() as u64 + k as u64));
+        }
+        buf.extend_from_slice(&chunk[..k]);
+        if buf.len() < 2 || *utf16.get_or_insert_with(|| buf.starts_with(&[0xFF, 0xFE]) || buf.starts_with(&[0xFE, 0xFF])) {
+            continue;
+        }
+        let fresh = &buf[checked..];
+        let nul = memchr::memchr(0, fresh).is_some();
+        match std::str::from_utf8(fresh) {
+            Ok(_) if !nul => checked = buf.len(),
+            // a multi-byte character split by the chunk boundary: the rest comes next
+            Err(e) if e.error_len().is_none() && !nul => checked += e.valid_up_to(),
+            // a bad byte: what has been read is enough for the decoder to locate it
+            _ => return Ok(buf),
+        }
+    }
+    Ok(buf)
+}
+
 /// The first 64 KiB of a file (format sniffing).
 fn read_head(file: &mut std::fs::File, path: &Path) -> Result<Vec<u8>> {
     let mut head = vec![0u8; 64 << 10];
@@ -146,10 +197,11 @@ pub fn parse_file(path: &Path, format: Option<Format>, sidecar: Option<&Sidecar>
         let tests = formats::daq::parse_reader(path, &mut reader, sidecar, size, Some(&mut hasher))?;
         let digest = sha2::Digest::finalize(hasher);
         let sha256 = digest.iter().map(|b| format!("{b:02x}")).collect();
-        return Ok(ParsedFile { path: path.to_path_buf(), sha256, format: Format::Daq, encoding: Encoding::Utf8, tests, warnings: Vec::new() });
+        let warnings = sidecar.condition_warnings().into_iter().map(|w| format!("{}: {w}", path.display())).collect();
+        return Ok(ParsedFile { path: path.to_path_buf(), sha256, format: Format::Daq, encoding: Encoding::Utf8, tests, warnings });
     }
-    drop(file);
-    let bytes = std::fs::read(path).map_err(|e| IngestError::io("reading", path, e))?;
+    std::io::Seek::rewind(&mut file).map_err(|e| IngestError::io("reading", path, e))?;
+    let bytes = read_text_bytes(file, path)?;
     // the hash runs on another core while the text is decoded and parsed
     let (sha256, parsed) = std::thread::scope(|s| {
         let h = s.spawn(|| mrlab_core::sha256_hex(&bytes));
@@ -190,6 +242,32 @@ fn parse_text_warn(path: &Path, text: &str, format: Format, sidecar: &Sidecar, g
         Format::Daq => formats::daq::parse(path, text, sidecar)?,
         Format::RigColumns => formats::rig::parse(path, text, sidecar)?,
     };
+    // the conditions a sidecar or `--condition` gives hold for every test of the file; the
+    // DAQ and headerless rig parsers apply them themselves (over the file name's)
+    if !matches!(format, Format::Daq | Format::RigColumns) && !sidecar.conditions.is_empty() {
+        for t in &mut tests {
+            let before = t.conditions.clone();
+            formats::daq::apply_conditions(&mut t.conditions, sidecar)?;
+            for (name, was, now) in [
+                ("current_a", before.current_a, t.conditions.current_a),
+                ("frequency_hz", before.frequency_hz, t.conditions.frequency_hz),
+                ("amplitude_m", before.amplitude_m, t.conditions.amplitude_m),
+                ("gap_m", before.gap_m, t.conditions.gap_m),
+            ] {
+                if let (Some(a), Some(b)) = (was, now)
+                    && a != b
+                {
+                    warnings.push(format!("{}: test {}: the given condition {name} = {b} replaces the file's {a}", path.display(), t.id));
+                }
+            }
+            if let (Some(a), Some(b)) = (&before.sample, &t.conditions.sample)
+                && a != b
+            {
+                warnings.push(format!("{}: test {}: the given sample '{b}' replaces the file's '{a}'", path.display(), t.id));
+            }
+        }
+    }
+    warnings.extend(sidecar.condition_warnings().into_iter().map(|w| format!("{}: {w}", path.display())));
     // a damper-rig table (CSV with a header) takes the conditions it lacks from its file name
     // (`10mm1x5Hz0x2A.csv`), as the headerless rig format does
     if matches!(format, Format::Csv | Format::Table) {
@@ -224,7 +302,8 @@ pub fn parse_bytes(path: &Path, bytes: &[u8], format: Option<Format>) -> Result<
 /// # Errors
 /// Unreadable file, bad encoding, ragged rows.
 pub fn read_raw_table(path: &Path) -> Result<RawTable> {
-    let bytes = std::fs::read(path).map_err(|e| IngestError::io("reading", path, e))?;
+    let file = std::fs::File::open(path).map_err(|e| IngestError::io("reading", path, e))?;
+    let bytes = read_text_bytes(file, path)?;
     if bytes.starts_with(b"PAR1") {
         // an ingested test: its SI columns by canonical name
         let st = read_test(path)?;
@@ -262,6 +341,15 @@ pub fn ingest(settings: &IngestSettings, progress: &mut dyn Progress) -> Result<
     if settings.inputs.is_empty() {
         return Err(IngestError::Settings("no input files given".into()));
     }
+    // the same file named twice would become two tests of one measurement
+    let mut seen: Vec<(PathBuf, usize)> = Vec::new();
+    for (i, p) in settings.inputs.iter().enumerate() {
+        let key = std::fs::canonicalize(p).unwrap_or_else(|_| p.clone());
+        if let Some((_, j)) = seen.iter().find(|(k, _)| *k == key) {
+            return Err(IngestError::Settings(format!("{}: given twice (inputs {} and {}); each file is one measurement, name it once", p.display(), j + 1, i + 1)));
+        }
+        seen.push((key, i));
+    }
     // one large DAQ record: parsed and written at once (row groups encoded while later
     // buffers are parsed)
     if let [single] = settings.inputs.as_slice()
@@ -270,7 +358,9 @@ pub fn ingest(settings: &IngestSettings, progress: &mut dyn Progress) -> Result<
         let mut index = DatasetIndex::load(&settings.out_dir)?;
         index.upsert([entry.clone()]);
         index.save(&settings.out_dir)?;
-        return Ok(IngestOutcome { written: vec![entry], index_path: settings.out_dir.join(DatasetIndex::FILE), warnings: Vec::new() });
+        let sidecar = sidecar_for(single, settings.sidecar.as_ref())?;
+        let warnings = sidecar.condition_warnings().into_iter().map(|w| format!("{}: {w}", single.display())).collect();
+        return Ok(IngestOutcome { written: vec![entry], index_path: settings.out_dir.join(DatasetIndex::FILE), warnings });
     }
     progress.start("parsing", Some(settings.inputs.len() as u64));
     let mut parsed = Vec::with_capacity(settings.inputs.len());
@@ -283,7 +373,13 @@ pub fn ingest(settings: &IngestSettings, progress: &mut dyn Progress) -> Result<
     let mut index = DatasetIndex::load(&settings.out_dir)?;
     index.upsert(written.iter().cloned());
     index.save(&settings.out_dir)?;
-    let warnings = parsed.iter().flat_map(|f| f.warnings.iter().cloned()).collect();
+    let mut warnings: Vec<String> = parsed.iter().flat_map(|f| f.warnings.iter().cloned()).collect();
+    // two names, one content (a copy): kept, since the user named both, but said
+    for (i, f) in parsed.iter().enumerate() {
+        if let Some(first) = parsed[..i].iter().find(|g| g.sha256 == f.sha256) {
+            warnings.push(format!("{}: the same bytes as {} (a copy?): both were ingested as separate tests", f.path.display(), first.path.display()));
+        }
+    }
     Ok(IngestOutcome { written, index_path: settings.out_dir.join(DatasetIndex::FILE), warnings })
 }
 

@@ -150,7 +150,35 @@ impl Segmentation {
         if labels.is_empty() {
             return Err(bad());
         }
-        Ok(Self { by: by.to_owned(), unit: unit.to_owned(), labels, window_s: None, min_rest_s: None })
+        let s = Self { by: by.to_owned(), unit: unit.to_owned(), labels, window_s: None, min_rest_s: None };
+        s.check().map_err(|m| IngestError::Settings(format!("levels '{spec}': {m}")))?;
+        Ok(s)
+    }
+
+    /// Checks the labels and windows: finite labels, positive frequencies and amplitudes, positive
+    /// detector windows.
+    ///
+    /// # Errors
+    /// What is wrong, naming the label.
+    pub fn check(&self) -> std::result::Result<(), String> {
+        if !["current", "frequency", "amplitude"].contains(&self.by.as_str()) {
+            return Err(format!("by = '{}': expected current, frequency or amplitude", self.by));
+        }
+        if self.labels.is_empty() {
+            return Err("expected at least one level label".into());
+        }
+        for (i, &l) in self.labels.iter().enumerate() {
+            if !l.is_finite() || (self.by != "current" && l <= 0.0) {
+                let what = if self.by == "current" { "a finite current" } else { "a positive number" };
+                return Err(format!("label {} = {l} {}: expected {what} (a {} level cannot be {l})", i + 1, self.unit, self.by));
+            }
+        }
+        for (name, w) in [("window_s", self.window_s), ("min_rest_s", self.min_rest_s)] {
+            if w.is_some_and(|w| !(w.is_finite() && w > 0.0)) {
+                return Err(format!("{name} = {}: expected a positive number of seconds", w.unwrap_or_default()));
+            }
+        }
+        Ok(())
     }
 
     pub(crate) fn detector(&self) -> RestDetector {
@@ -175,6 +203,53 @@ pub struct Sidecar {
     /// Column units of a headerless rig file, in order (default `s mm mm/s N`).
     #[serde(default)]
     pub columns: Option<Vec<String>>,
+    /// The file it was read from (named in messages); none when built from flags.
+    #[serde(skip)]
+    pub source: Option<std::path::PathBuf>,
+}
+
+/// A condition value as a label: a text as written, a number in its shortest form.
+pub(crate) fn value_text(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        toml::Value::Integer(i) => i.to_string(),
+        toml::Value::Float(x) => x.to_string(),
+        toml::Value::Boolean(b) => b.to_string(),
+        other => format!("{other:?}"),
+    }
+}
+
+/// The conditions mrlab interprets (any other name is kept as a text label for `--where`).
+pub const CONDITIONS: [&str; 6] = ["frequency_hz", "amplitude_mm", "amplitude_m", "current_a", "gap_mm", "sample"];
+
+/// Checks one condition value: a frequency, amplitude or gap must be a positive number, a
+/// current a finite number, a sample a text; any other name must be a text or a number.
+///
+/// # Errors
+/// What was expected and found (the caller names the file or the option).
+pub fn check_condition(key: &str, v: &toml::Value) -> std::result::Result<(), String> {
+    let num = v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
+    let found = v.as_str().map_or_else(|| value_text(v), |s| format!("'{s}'"));
+    let positive = |unit: &str| match num {
+        Some(x) if x.is_finite() && x > 0.0 => Ok(()),
+        _ => Err(format!("expected a positive number [{unit}], found {found}")),
+    };
+    match key {
+        "frequency_hz" => positive("Hz"),
+        "amplitude_mm" => positive("mm"),
+        "amplitude_m" => positive("m"),
+        "gap_mm" => positive("mm"),
+        "current_a" => match num {
+            Some(x) if x.is_finite() => Ok(()),
+            _ => Err(format!("expected a finite number [A], found {found}")),
+        },
+        "sample" => v.as_str().map(|_| ()).ok_or_else(|| format!("expected a text (the sample's name), found {found}")),
+        _ => match v {
+            toml::Value::String(_) | toml::Value::Integer(_) => Ok(()),
+            toml::Value::Float(x) if x.is_finite() => Ok(()),
+            _ => Err(format!("expected a text or a finite number, found {found}")),
+        },
+    }
 }
 
 impl Sidecar {
@@ -184,11 +259,32 @@ impl Sidecar {
     /// I/O failure or invalid TOML (the message names the file and position).
     pub fn read(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| IngestError::io("reading", path, e))?;
-        let s: Self = toml::from_str(&text).map_err(|e| IngestError::Settings(format!("{}: {e}", path.display())))?;
+        let mut s: Self = toml::from_str(&text).map_err(|e| IngestError::Settings(format!("{}: {e}", path.display())))?;
         for (name, c) in &s.channels {
             c.check(&format!("{} [channels.{name}]", path.display()))?;
         }
+        for (k, v) in &s.conditions {
+            check_condition(k, v).map_err(|m| IngestError::Settings(format!("{}: [conditions] {k}: {m}", path.display())))?;
+        }
+        if let Some(seg) = &s.segments {
+            seg.check().map_err(|m| IngestError::Settings(format!("{}: [segments] {m}", path.display())))?;
+        }
+        s.source = Some(path.to_path_buf());
         Ok(s)
+    }
+
+    /// `FILE: ` when read from a file, else nothing (a prefix for messages).
+    pub(crate) fn source_prefix(&self) -> String {
+        self.source.as_ref().map_or_else(String::new, |p| format!("{}: ", p.display()))
+    }
+
+    /// Warnings for conditions mrlab does not interpret (kept as text labels), naming each.
+    pub fn condition_warnings(&self) -> Vec<String> {
+        self.conditions
+            .keys()
+            .filter(|k| !CONDITIONS.contains(&k.as_str()))
+            .map(|k| format!("{}condition '{k}' is not one mrlab interprets ({}); kept as a label for --where", self.source_prefix(), CONDITIONS.join(", ")))
+            .collect()
     }
 
     /// The sidecar of an input file: `FILE.toml` (e.g. `ME5mm3Hz.txt.toml`) or, failing that,

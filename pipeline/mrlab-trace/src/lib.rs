@@ -180,8 +180,8 @@ mod imp {
         /// viewer cannot be spawned.
         pub fn create_live(dest: &Path, application_id: &str, decimate: usize, live: Option<&Live>) -> Result<Self> {
             let name = dest.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "trace.rrd".into());
-            let tmp = dest.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
             let werr = |m: String| TraceError::Write { path: dest.display().to_string(), message: m };
+            let tmp = mrlab_core::temp_path(dest).map_err(|e| werr(e.to_string()))?;
             let app = rerun::ApplicationId::try_new(application_id).map_err(|e| werr(e.to_string()))?;
             let builder = rerun::RecordingStreamBuilder::new(app)
                 .recording_id(format!("{application_id}-{name}"))
@@ -260,7 +260,10 @@ mod imp {
                 rec.flush_blocking().map_err(|e| werr(&e))?;
             }
             drop(rec);
-            std::fs::rename(&self.tmp, &dest).map_err(|e| werr(&e))?;
+            if let Err(e) = std::fs::rename(&self.tmp, &dest) {
+                let _ = std::fs::remove_file(&self.tmp);
+                return Err(werr(&e));
+            }
             Ok(dest)
         }
     }

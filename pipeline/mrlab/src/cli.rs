@@ -221,7 +221,7 @@ pub struct RigAnalyzeArgs {
     pub out: Option<PathBuf>,
     /// Zero-phase Savitzky-Golay smoothing of force and displacement, cut-off at this multiple
     /// of the excitation frequency (0: none).
-    #[arg(value_parser = finite_f64, long, value_name = "FACTOR", default_value_t = mrlab_damper::analysis::DEFAULT_SMOOTHING)]
+    #[arg(value_parser = non_negative_f64, long, value_name = "FACTOR", default_value_t = mrlab_damper::analysis::DEFAULT_SMOOTHING)]
     pub smooth: f64,
     /// Complete cycles dropped at the start of each record.
     #[arg(long, default_value_t = 1)]
@@ -310,6 +310,12 @@ fn finite_f64(s: &str) -> Result<f64, String> {
     if v.is_finite() { Ok(v) } else { Err(format!("expected a finite number, found {v}")) }
 }
 
+/// A finite floating-point option that cannot be negative (a cut-off factor, a coherence decay).
+fn non_negative_f64(s: &str) -> Result<f64, String> {
+    let v = finite_f64(s)?;
+    if v >= 0.0 { Ok(v) } else { Err(format!("expected a number of at least 0, found {v}")) }
+}
+
 /// A floating-point option whose open end is infinity (an upper limit): anything but NaN.
 fn non_nan_f64(s: &str) -> Result<f64, String> {
     let v: f64 = s.trim().parse().map_err(|_| format!("expected a number, found '{s}'"))?;
@@ -362,8 +368,8 @@ pub struct RoadGenerateArgs {
     /// Lateral track positions [m], comma separated (harmonic).
     #[arg(value_parser = finite_f64, long, value_delimiter = ',', allow_hyphen_values = true, default_value = "0")]
     pub tracks: Vec<f64>,
-    /// Coherence parameter ρ of exp(−ρ n Δy) between tracks.
-    #[arg(value_parser = finite_f64, long, default_value_t = 2.0)]
+    /// Coherence parameter ρ ≥ 0 of exp(−ρ n Δy) between tracks (0: identical tracks).
+    #[arg(value_parser = non_negative_f64, long, default_value_t = 2.0)]
     pub rho: f64,
     /// Write the profile as CSV (distance, one height column per track).
     #[arg(long)]

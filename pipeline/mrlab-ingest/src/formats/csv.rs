@@ -7,7 +7,7 @@
 
 use std::path::Path;
 
-use crate::error::{Loc, Result};
+use crate::error::{Loc, Result, quote};
 use crate::fields::{ColDef, Delimiter, check_increasing, check_line_len, number};
 use crate::infer::infer;
 use crate::model::{Column, Conditions, Quantity, Test, TestKind, sanitize, split_header_unit};
@@ -58,6 +58,7 @@ pub(crate) fn parse(path: &Path, text: &str, mode: Mode, group_by: Option<&[Stri
         let c = names.iter().position(|n| n.trim().is_empty()).map_or(1, |p| p + 1);
         return Err(loc.err(hn, c, "a column name", "an empty header field"));
     }
+    check_unique_names(&loc, hn, names.iter().copied())?;
     let width = names.len();
     let data = &lines[1..];
     if data.is_empty() {
@@ -336,6 +337,20 @@ impl RawTable {
     }
 }
 
+/// Two header fields with one name make every reference to it ambiguous (which one is `v`?):
+/// refused at the second, naming the first.
+fn check_unique_names<'a>(loc: &Loc<'_>, line: usize, names: impl Iterator<Item = &'a str>) -> Result<()> {
+    let mut seen: Vec<&str> = Vec::new();
+    for (c, n) in names.enumerate() {
+        let n = n.trim();
+        if let Some(first) = seen.iter().position(|s| *s == n) {
+            return Err(loc.err(line, c + 1, format!("a column name not used before (column {} is already '{}'; rename one)", first + 1, seen[first]), quote(n)));
+        }
+        seen.push(n);
+    }
+    Ok(())
+}
+
 /// Reads a delimited table (`,` `;` or tab, `#` comments) without unit conversion.
 pub(crate) fn read_raw(path: &Path, text: &str) -> Result<RawTable> {
     let loc = Loc { file: path };
@@ -345,6 +360,7 @@ pub(crate) fn read_raw(path: &Path, text: &str) -> Result<RawTable> {
     };
     let delim = Delimiter::guess(header).unwrap_or(Delimiter::Comma);
     let names: Vec<String> = delim.split(header).iter().map(|s| s.trim().to_owned()).collect();
+    check_unique_names(&loc, hn, names.iter().map(String::as_str))?;
     let fmt = if delim == Delimiter::Comma { NumberFormat::PLAIN } else { NumberFormat::DOT };
     let mut t = RawTable { names, cells: Vec::new(), text: Vec::new(), lines: Vec::new() };
     for &(n, l) in &lines[1..] {

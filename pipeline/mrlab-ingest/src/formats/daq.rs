@@ -46,6 +46,7 @@ fn parse_header(loc: &Loc<'_>, text: &str) -> Result<(Header, usize)> {
     let mut meta = Vec::new();
     let mut offset = 0;
     let mut declared_size = None;
+    let mut sample_count: Option<(usize, usize, String)> = None;
     for (i, raw) in text.split_inclusive('\n').enumerate() {
         let n = i + 1;
         if raw.len() > MAX_LINE_BYTES {
@@ -73,13 +74,24 @@ fn parse_header(loc: &Loc<'_>, text: &str) -> Result<(Header, usize)> {
                 Some(v) => Some(v.parse::<f64>().ok().filter(|d| *d > 0.0 && d.is_finite()).ok_or_else(|| loc.err(0, 0, "a positive 'Sampling Interval' in seconds", quote(&v)))?),
                 None => None,
             };
-            let sample_count = get("Sample Count").and_then(|v| v.parse().ok());
+            let sample_count = match sample_count {
+                Some((line, col, v)) => Some(
+                    v.parse::<usize>()
+                        .ok()
+                        .filter(|&c| c >= 1 && c <= 1 << 40)
+                        .ok_or_else(|| loc.err(line, col, "a 'Sample Count' of samples, a whole number from 1 to 2^40", quote(&v)))?,
+                ),
+                None => None,
+            };
             return Ok((Header { header_lines: n, dt_s, sample_count, channels, has_events, meta }, offset));
         }
         let Some((k, v)) = line.split_once(':') else {
             return Err(loc.err(n, 1, "a 'Key: value' header line or the 'Sample Number, Date/Time, ...' column header", quote(line)));
         };
         let (k, v) = (k.trim().to_owned(), v.trim().to_owned());
+        if k == "Sample Count" {
+            sample_count = Some((n, k.len() + 2, v.clone()));
+        }
         if k == "Header Size" {
             declared_size = Some(v.parse::<usize>().map_err(|_| loc.err(n, k.len() + 2, "an integer header size", quote(&v)))?);
         }
@@ -749,15 +761,15 @@ impl Streamed {
 /// `current_a`, `gap_mm`, `sample`; anything else is kept as an "other" condition).
 pub(crate) fn apply_conditions(c: &mut Conditions, sidecar: &Sidecar) -> Result<()> {
     for (k, v) in &sidecar.conditions {
-        let num = v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
-        let text = v.as_str().map_or_else(|| format!("{v:?}"), str::to_owned);
-        let need = || num.ok_or_else(|| IngestError::Settings(format!("condition '{k}': expected a number, found {text}")));
+        crate::settings::check_condition(k, v).map_err(|m| IngestError::Settings(format!("{}condition '{k}': {m}", sidecar.source_prefix())))?;
+        let num = v.as_float().or_else(|| v.as_integer().map(|i| i as f64)).unwrap_or(f64::NAN);
+        let text = crate::settings::value_text(v);
         match k.as_str() {
-            "frequency_hz" => c.frequency_hz = Some(need()?),
-            "amplitude_mm" => c.amplitude_m = Some(need()? * 1e-3),
-            "amplitude_m" => c.amplitude_m = Some(need()?),
-            "current_a" => c.current_a = Some(need()?),
-            "gap_mm" => c.gap_m = Some(need()? * 1e-3),
+            "frequency_hz" => c.frequency_hz = Some(num),
+            "amplitude_mm" => c.amplitude_m = Some(num * 1e-3),
+            "amplitude_m" => c.amplitude_m = Some(num),
+            "current_a" => c.current_a = Some(num),
+            "gap_mm" => c.gap_m = Some(num * 1e-3),
             "sample" => c.sample = Some(text.clone()),
             _ => {
                 c.other.insert(k.clone(), text.clone());

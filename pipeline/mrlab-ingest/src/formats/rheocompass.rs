@@ -275,7 +275,10 @@ pub(crate) fn parse(path: &Path, text: &str, dialect: Dialect) -> Result<(Vec<Te
     for (b, id) in blocks.into_iter().zip(ids) {
         let (t, w) = block_to_test(&loc, b, fmt, &global_meta, id)?;
         warnings.extend(w);
-        tests.push(t);
+        tests.extend(t);
+    }
+    if tests.is_empty() {
+        return Err(loc.err(0, 0, "at least one interval with a valid point", "every point marked invalid by the instrument"));
     }
     Ok((tests, warnings))
 }
@@ -334,7 +337,7 @@ fn block_ids(stem: &str, blocks: &[Block<'_>]) -> Vec<String> {
     out
 }
 
-fn block_to_test(loc: &Loc<'_>, b: Block<'_>, fmt: NumberFormat, global: &[(String, String)], id: String) -> Result<(Test, Vec<String>)> {
+fn block_to_test(loc: &Loc<'_>, b: Block<'_>, fmt: NumberFormat, global: &[(String, String)], id: String) -> Result<(Option<Test>, Vec<String>)> {
     let mut warnings = Vec::new();
     let (hn, hl) = b.header;
     let (un, ul) = b.units;
@@ -376,6 +379,35 @@ fn block_to_test(loc: &Loc<'_>, b: Block<'_>, fmt: NumberFormat, global: &[(Stri
     {
         let last = data.last().map_or(un, |r| r.0);
         return Err(loc.err(last, 0, format!("{declared} data points (declared at line {})", b.marker_line), format!("{} rows (truncated or padded interval?)", data.len())));
+    }
+    // points the instrument marked invalid (`(invalid)`, `(invalide)`, `(ungültig)`, ... in the
+    // point-number column, every value empty): they hold no measurement
+    if let Some(pc) = point_col {
+        let marker_of = |l: &str| -> Option<String> {
+            let c = cells(l).get(pc).copied().unwrap_or("").trim();
+            (c.len() > 2 && c.starts_with('(') && c.ends_with(')') && !c[1..c.len() - 1].chars().any(|ch| ch.is_ascii_digit())).then(|| c.to_owned())
+        };
+        let marked: Vec<(usize, String)> = data.iter().filter_map(|&(n, l)| marker_of(l).map(|m| (n, m))).collect();
+        if !marked.is_empty() {
+            let with_values = data.iter().filter(|&&(_, l)| marker_of(l).is_some() && cells(l).iter().enumerate().any(|(k, c)| k != pc && !c.trim().is_empty())).count();
+            let mut kinds: Vec<&str> = marked.iter().map(|m| m.1.as_str()).collect();
+            kinds.dedup();
+            warnings.push(format!(
+                "{}: interval {} (line {}): {} marked {} by the instrument dropped (first at line {}){}",
+                loc.file.display(),
+                b.index,
+                b.marker_line,
+                if marked.len() == 1 { "1 point".to_owned() } else { format!("{} points", marked.len()) },
+                kinds.iter().map(|k| format!("'{k}'")).collect::<Vec<_>>().join(", "),
+                marked[0].0,
+                if with_values > 0 { format!("; {with_values} of them held values") } else { String::new() }
+            ));
+            data.retain(|&(_, l)| marker_of(l).is_none());
+        }
+        if data.is_empty() {
+            warnings.push(format!("{}: interval {} (line {}): every point is marked invalid; no test written", loc.file.display(), b.index, b.marker_line));
+            return Ok((None, warnings));
+        }
     }
     // columns without a physical unit (`[]`, e.g. Status) may hold text such as `Dy_auto`
     let cell = |l: &str, k: usize| -> String {
@@ -471,5 +503,5 @@ fn block_to_test(loc: &Loc<'_>, b: Block<'_>, fmt: NumberFormat, global: &[(Stri
     if let Some(r) = &b.result {
         crate::infer::kind_from_result_name(&mut test, r);
     }
-    Ok((test, warnings))
+    Ok((Some(test), warnings))
 }

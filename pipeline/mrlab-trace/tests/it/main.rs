@@ -40,7 +40,7 @@ fn recording_round_trips_entity_paths_and_sample_counts() {
         w.write(&run("x/y/z", 10)).expect("write");
     }
     assert!(!dest2.exists());
-    let leftovers: Vec<_> = std::fs::read_dir(&dir).expect("ls").filter_map(|e| e.ok()).map(|e| e.file_name()).filter(|n| n.to_string_lossy().contains(".tmp-")).collect();
+    let leftovers: Vec<_> = std::fs::read_dir(&dir).expect("ls").filter_map(|e| e.ok()).map(|e| e.file_name()).filter(|n| n.to_string_lossy().ends_with(".tmp")).collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
     // garbage is refused with the file named
     let bad = dir.join("bad.rrd");

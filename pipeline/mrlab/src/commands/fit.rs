@@ -41,6 +41,23 @@ pub fn load_tests(input: &Path, filter: Option<&str>) -> anyhow::Result<Vec<Test
     Ok(mrlab_ingest::parse_file(input, None, None, None)?.tests.into_iter().filter(keep).collect())
 }
 
+/// What a set of tests holds instead, and how to make ingest read a file otherwise.
+fn kinds_found(tests: &[Test]) -> String {
+    if tests.is_empty() {
+        return "the input holds no tests (check --where)".into();
+    }
+    let mut kinds: BTreeMap<String, usize> = BTreeMap::new();
+    for t in tests {
+        *kinds.entry(format!("{:?}", t.kind)).or_default() += 1;
+    }
+    let list: Vec<String> = kinds.iter().map(|(k, n)| format!("{n} {k}")).collect();
+    format!(
+        "found {} (kind as classified at ingest from the columns a test holds; a test needs shear rate and shear stress \
+         columns to be a flow curve: check the column names and units)",
+        list.join(", ")
+    )
+}
+
 fn label(t: &Test) -> String {
     let c = &t.conditions;
     let mut parts = vec![t.id.clone()];
@@ -68,10 +85,16 @@ pub fn run(c: FitCommand, g: &mut Global) -> Result<(), Failure> {
 }
 
 fn rheology(a: FitRheologyArgs, g: &mut Global) -> Result<(), Failure> {
+    if !(a.rate_min >= 0.0 && a.rate_min < a.rate_max) {
+        return Err(Failure::bad_input(BadInput(format!(
+            "--rate-min {} --rate-max {}: expected 0 <= rate-min < rate-max (the window would hold no point)",
+            a.rate_min, a.rate_max
+        ))));
+    }
     let tests = load_tests(&a.input, a.filter.as_deref()).with_context(|| format!("reading {}", a.input.display()))?;
     let curves: Vec<&Test> = tests.iter().filter(|t| t.kind == TestKind::FlowCurve).collect();
     if curves.is_empty() {
-        return Err(Failure::bad_input(BadInput(format!("{}: no flow curves (shear stress vs shear rate) found", a.input.display()))));
+        return Err(Failure::bad_input(BadInput(format!("{}: no flow curves (shear stress vs shear rate) found; {}", a.input.display(), kinds_found(&tests)))));
     }
     let models: Vec<FlowModel> = match a.model {
         ModelArg::All => FlowModel::ALL.to_vec(),
@@ -108,6 +131,16 @@ fn rheology(a: FitRheologyArgs, g: &mut Global) -> Result<(), Failure> {
         mrlab_core::Progress::advance(&mut g.progress, 1);
     }
     mrlab_core::Progress::finish(&mut g.progress);
+    // a run that fitted nothing is a failure, not a list of warnings with exit 0
+    if out.iter().all(|c| c["fits"].as_array().is_none_or(Vec::is_empty)) {
+        return Err(Failure::bad_input(BadInput(format!(
+            "{}: none of the {} flow curves could be fitted in the shear-rate window [{}, {}] 1/s (see the warnings above)",
+            a.input.display(),
+            curves.len(),
+            a.rate_min,
+            a.rate_max
+        ))));
+    }
     let mut globals = Vec::new();
     if a.global {
         for (sample, cs) in &by_sample {

@@ -28,7 +28,15 @@ fn damper_of(a: &FlowSimulateArgs) -> Result<Damper, Failure> {
     if let Some(l) = &a.law {
         d.fluid.law = match l.as_str() {
             "bingham" => Law::Bingham { yield_stress_pa: 0.0, plastic_viscosity_pa_s: visc },
-            "herschel-bulkley" => Law::HerschelBulkley { yield_stress_pa: 0.0, consistency_pa_sn: visc, flow_index: a.flow_index.unwrap_or(1.0) },
+            "herschel-bulkley" => {
+                // the damper file's own index, when it already is a Herschel-Bulkley fluid
+                let file_n = match d.fluid.law {
+                    Law::HerschelBulkley { flow_index, .. } => Some(flow_index),
+                    _ => None,
+                };
+                let n = a.flow_index.or(file_n).ok_or_else(|| bad("--law herschel-bulkley needs --flow-index N (with n = 1 it is --law bingham)"))?;
+                Law::HerschelBulkley { yield_stress_pa: 0.0, consistency_pa_sn: visc, flow_index: n }
+            }
             "bi-viscous" => {
                 Law::BiViscous { yield_stress_pa: 0.0, plastic_viscosity_pa_s: visc, pre_yield_viscosity_pa_s: visc * a.pre_yield_ratio.unwrap_or(mrlab_flow::config::DEFAULT_PRE_YIELD_RATIO) }
             }

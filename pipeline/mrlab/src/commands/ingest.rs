@@ -28,8 +28,13 @@ fn resolve(a: IngestArgs) -> Result<IngestSettings, Failure> {
         None => None,
     };
     if let Some(sc) = sidecar.as_mut() {
+        let mut named: Vec<&str> = Vec::new();
         for spec in &a.channels {
             let (name, rest) = spec.split_once('=').ok_or_else(|| Failure::bad_input(BadInput(format!("--channel '{spec}': expected NAME=QUANTITY:UNIT:SCALE"))))?;
+            if named.contains(&name) {
+                return Err(Failure::bad_input(BadInput(format!("--channel {name} is given twice ('{spec}'): one scaling per channel"))));
+            }
+            named.push(name);
             sc.channels.insert(name.to_owned(), ChannelScaling::parse_spec(rest).map_err(Failure::bad_input)?);
         }
         if let Some(l) = &a.levels {
@@ -38,10 +43,13 @@ fn resolve(a: IngestArgs) -> Result<IngestSettings, Failure> {
         for c in &a.conditions {
             let (k, v) = c.split_once('=').ok_or_else(|| Failure::bad_input(BadInput(format!("--condition '{c}': expected NAME=VALUE"))))?;
             let value = match v.parse::<f64>() {
-                Ok(x) if !x.is_finite() => return Err(Failure::bad_input(BadInput(format!("--condition '{c}': expected a finite number, found {x}")))),
-                Ok(x) => toml::Value::Float(x),
-                Err(_) => toml::Value::String(v.to_owned()),
+                Ok(x) if k != "sample" => toml::Value::Float(x),
+                _ => toml::Value::String(v.to_owned()),
             };
+            mrlab_ingest::check_condition(k, &value).map_err(|m| Failure::bad_input(BadInput(format!("--condition '{c}': {m}"))))?;
+            if a.conditions.iter().filter(|o| o.split_once('=').is_some_and(|(ok, _)| ok == k)).count() > 1 {
+                return Err(Failure::bad_input(BadInput(format!("--condition {k} is given more than once: one value per condition"))));
+            }
             sc.conditions.insert(k.to_owned(), value);
         }
     }
