@@ -405,3 +405,61 @@ fn contradictory_or_impossible_ingest_settings_are_refused_naming_them() {
     fails(&mrlab(&["rig", "analyze", "--input", r, "--smooth=-1"]), 2, "expected a number of at least 0");
     fails(&mrlab(&["road", "generate", "--class", "B", "--length", "100", "--rho=-1"]), 2, "expected a number of at least 0");
 }
+
+#[test]
+fn a_ccd_in_actual_units_codes_as_rsm_and_letter_named_factors_keep_their_names() {
+    // the coded three-block CCD of the statsmodels reference, written in actual units
+    // (B = 12.4 + 1.2 x1, A = 150 + 25 x2): the default coding must find the cube and the
+    // axial points at ±1.414 and give the coded estimates; the factors are called B and A,
+    // so the terms carry those names rather than letters that would swap them
+    let t = TempDir::new("ccd-actual");
+    let src = std::fs::read_to_string(repo_root().join("tests/corpus/good/ccd_three_blocks.csv")).unwrap();
+    let mut csv = String::from("run,block,B,A,y\n");
+    for l in src.lines().skip(1) {
+        let f: Vec<&str> = l.split(',').collect();
+        let (x1, x2): (f64, f64) = (f[2].parse().unwrap(), f[3].parse().unwrap());
+        csv.push_str(&format!("{},{},{},{},{}\n", f[0], f[1], 12.4 + 1.2 * x1, 150.0 + 25.0 * x2, f[4]));
+    }
+    let input = t.path().join("ccd_actual.csv");
+    std::fs::write(&input, csv).unwrap();
+    let o = mrlab(&["doe", "anova", "--input", input.to_str().unwrap(), "--factors", "B,A", "--response", "y", "--block", "block", "--json"]);
+    let v = ok(&o);
+    let names = [("Intercept", "Intercept"), ("Block[2]", "Block[2]"), ("Block[3]", "Block[3]"), ("A", "B"), ("B", "A"), ("AB", "BA"), ("A²", "B²"), ("B²", "A²")];
+    let coefs = v["coefficients"].as_array().expect("coefficients");
+    for ((reference, ours), (_, est, se)) in names.iter().zip(mrlab_e2e::CCD_THREE_BLOCKS_STATSMODELS) {
+        let c = coefs.iter().find(|c| c["name"] == *ours).unwrap_or_else(|| panic!("no term {ours} (statsmodels {reference}): {coefs:?}"));
+        // the axial runs are printed as 12.4 ± 1.2·1.414: coding them back gives 1.414 to
+        // 1e-12, so estimates agree with the coded fit to 1e-8 relative
+        assert!((c["estimate"].as_f64().unwrap() - est).abs() <= 1e-8 * est.abs().max(1.0), "{ours}: {}", c["estimate"]);
+        assert!((c["std_error"].as_f64().unwrap() - se).abs() <= 1e-8 * se, "{ours}: {}", c["std_error"]);
+    }
+    let notes = v["coding_notes"].to_string();
+    assert!(notes.contains("(B − 12.4) / 1.2 (central composite design"), "{notes}");
+}
+
+#[test]
+fn messages_say_where_and_what_in_the_users_units() {
+    let t = TempDir::new("messages");
+    // JSON is not an instrument file
+    let json = t.path().join("model.json");
+    std::fs::write(&json, "{\"format\": 2, \"model\": \"spencer\"}\n").unwrap();
+    fails(&mrlab(&["fit", "rheology", "--input", json.to_str().unwrap()]), 2, "model.json:1:1: expected a rheometer export or a delimited table");
+    // lines ended by CR alone (Excel's "CSV (Macintosh)") are lines
+    let cr = t.path().join("mac.csv");
+    std::fs::write(&cr, "Shear Rate (1/s),Shear Stress (Pa)\r1,12\r2,14\r3,16\r4,18\r5,20\r").unwrap();
+    let v = ok(&mrlab(&["fit", "rheology", "--model", "bingham", "--residuals", "absolute", "--input", cr.to_str().unwrap(), "--json"]));
+    // tau = 10 + 2 rate exactly
+    let p = &v["curves"][0]["fits"][0]["params"];
+    assert!((p[0]["value"].as_f64().unwrap() - 10.0).abs() < 1e-9 && (p[1]["value"].as_f64().unwrap() - 2.0).abs() < 1e-9, "{p}");
+    // a geometry error quotes the value as written, in the file's unit
+    let src = std::fs::read_to_string(repo_root().join("datasets/params/ch7/piston.toml")).unwrap();
+    let neg: String = src.lines().map(|l| if l.starts_with("piston_diameter_mm") { "piston_diameter_mm = -30".to_owned() } else { l.to_owned() }).collect::<Vec<_>>().join("\n");
+    let g = t.path().join("neg.toml");
+    std::fs::write(&g, neg).unwrap();
+    fails(&mrlab(&["magnetics", "solve", "--geometry", g.to_str().unwrap(), "--current", "0.5"]), 2, "field 'piston.piston_diameter_mm': expected a positive value, found -30 mm");
+    // a sidecar's level unit is checked when the sidecar is read, naming it
+    let sc = t.path().join("levels.toml");
+    std::fs::write(&sc, "[segments]\nby = \"current\"\nunit = \"furlong\"\nlabels = [0.0, 0.5]\n").unwrap();
+    let rig = repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x1A.csv");
+    fails(&mrlab(&["ingest", rig.to_str().unwrap(), "--out", t.path().join("o").to_str().unwrap(), "--sidecar", sc.to_str().unwrap()]), 2, "levels.toml: [segments] unit 'furlong'");
+}

@@ -269,6 +269,14 @@ pub fn merge(parts: &[ShardFile], allow_partial: bool) -> Result<ShardFile> {
     }
     if !allow_partial && !out.is_complete() {
         let missing: Vec<String> = (1..=out.shard_count).filter(|s| !out.shards.contains(s)).map(|s| format!("{s}/{}", out.shard_count)).collect();
+        if missing.is_empty() {
+            return Err(settings(format!(
+                "incomplete sweep: every one of the {} shards is present but they hold {} of its {} units (a shard file lost records?)",
+                out.shard_count,
+                out.records.len(),
+                out.units
+            )));
+        }
         return Err(settings(format!("incomplete sweep: shards {} missing ({} of {} units present); pass --allow-partial to merge what is there", missing.join(", "), out.records.len(), out.units)));
     }
     Ok(out)

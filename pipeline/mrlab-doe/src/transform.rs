@@ -102,6 +102,18 @@ pub struct BoxCox {
     pub ci95: (f64, f64),
     /// Suggested standard transform (the simplest λ in {−1, −0.5, 0, 0.5, 1, 2} inside the interval, nearest the optimum).
     pub suggested: f64,
+    /// Set when the optimum lies on the edge of the searched range: the true optimum may lie
+    /// outside it, so the interval is open and no transform is suggested (`suggested` is then
+    /// the edge value, kept for the profile plot only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub warning: Option<String>,
+}
+
+impl BoxCox {
+    /// The transform to suggest: none when the optimum is on the searched range's edge.
+    pub fn suggestion(&self) -> Option<f64> {
+        self.warning.is_none().then_some(self.suggested)
+    }
 }
 
 /// Box-Cox analysis: for each λ the normalised transform is fitted with `sse_of` (which fits
@@ -129,5 +141,9 @@ pub fn box_cox(y: &[f64], df_resid: usize, mut sse_of: impl FnMut(&[f64]) -> Res
     let best = lambdas[imin];
     let suggested =
         [1.0, 0.0, 0.5, -0.5, -1.0, 2.0].iter().copied().filter(|s| *s >= ci95.0 - 1e-9 && *s <= ci95.1 + 1e-9).min_by(|a, b| (a - best).abs().total_cmp(&(b - best).abs())).unwrap_or(best);
-    Ok(BoxCox { lambdas, ln_sse: sse.iter().map(|s| s.ln()).collect(), best, ci95, suggested })
+    let (lo, hi) = (lambdas[0], lambdas[lambdas.len() - 1]);
+    let warning = (imin == 0 || imin + 1 == lambdas.len()).then(|| {
+        format!("Box-Cox: the optimum λ = {best:.2} is on the edge of the searched range {lo}…{hi}; the response may need a transform outside it (or none helps): no transform suggested")
+    });
+    Ok(BoxCox { lambdas, ln_sse: sse.iter().map(|s| s.ln()).collect(), best, ci95, suggested, warning })
 }

@@ -230,6 +230,16 @@ pub fn parse_text(path: &Path, text: &str, format: Format, sidecar: &Sidecar, gr
 
 fn parse_text_warn(path: &Path, text: &str, format: Format, sidecar: &Sidecar, group_by: Option<&[String]>) -> Result<(Vec<Test>, Vec<String>)> {
     let mut warnings = Vec::new();
+    let head = text.trim_start_matches('\u{feff}').trim_start();
+    if matches!(format, Format::Csv | Format::Table) && (head.starts_with('{') || head.starts_with('[')) && serde_json::from_str::<serde::de::IgnoredAny>(text).is_ok() {
+        return Err(IngestError::Parse {
+            file: path.to_path_buf(),
+            line: 1,
+            column: 1,
+            expected: "a rheometer export or a delimited table (CSV, tab or semicolon separated)".into(),
+            found: "a JSON document (mrlab's own JSON files, such as saved models and results, are not instrument files)".into(),
+        });
+    }
     let mut tests = match format {
         Format::Rheocompass | Format::Rheoplus => {
             let dialect = if format == Format::Rheoplus { formats::rheocompass::Dialect::Rheoplus } else { formats::rheocompass::Dialect::RheoCompass };

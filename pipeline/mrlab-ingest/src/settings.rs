@@ -173,6 +173,7 @@ impl Segmentation {
                 return Err(format!("label {} = {l} {}: expected {what} (a {} level cannot be {l})", i + 1, self.unit, self.by));
             }
         }
+        mrlab_core::units::parse_unit(&self.unit).map_err(|e| format!("unit '{}': {e}", self.unit))?;
         for (name, w) in [("window_s", self.window_s), ("min_rest_s", self.min_rest_s)] {
             if w.is_some_and(|w| !(w.is_finite() && w > 0.0)) {
                 return Err(format!("{name} = {}: expected a positive number of seconds", w.unwrap_or_default()));

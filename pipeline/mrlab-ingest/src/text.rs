@@ -22,6 +22,15 @@ pub enum Encoding {
 /// is rejected with the position of the first invalid byte: silently guessing an 8-bit code page
 /// would corrupt unit strings such as `µN·m`.
 pub(crate) fn decode<'a>(bytes: &'a [u8], loc: &Loc<'_>) -> Result<(Cow<'a, str>, Encoding)> {
+    let (text, enc) = decode_inner(bytes, loc)?;
+    // lines ended by CR alone (Excel's "CSV (Macintosh)", classic Mac OS): one line per CR
+    if !text.contains('\n') && text.contains('\r') {
+        return Ok((Cow::Owned(text.replace('\r', "\n")), enc));
+    }
+    Ok((text, enc))
+}
+
+fn decode_inner<'a>(bytes: &'a [u8], loc: &Loc<'_>) -> Result<(Cow<'a, str>, Encoding)> {
     if let Some(rest) = bytes.strip_prefix(&[0xFF, 0xFE]) {
         return decode_utf16(rest, true, loc).map(|s| (Cow::Owned(s), Encoding::Utf16Le));
     }

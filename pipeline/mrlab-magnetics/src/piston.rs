@@ -190,17 +190,18 @@ impl Piston {
     /// [`MagError::Config`] naming the field.
     pub fn validate(&self, file: &str) -> Result<()> {
         let bad = |f: &str, m: String| Err(MagError::Config { file: file.into(), field: f.into(), message: m });
-        for (f, v) in [
-            ("piston.piston_diameter_mm", self.piston_radius_m),
-            ("piston.core_diameter_mm", self.core_radius_m),
-            ("piston.piston_length_mm", self.piston_length_m),
-            ("piston.coil_length_mm", self.coil_length_mm_m()),
-            ("piston.gap_mm", self.gap_m),
-            ("piston.turns", self.turns),
-            ("cylinder.chamber_length_mm", self.chamber_length_m),
+        // (field, value, factor to the file's unit, unit): messages quote what the user wrote
+        for (f, v, to_user, unit) in [
+            ("piston.piston_diameter_mm", self.piston_radius_m, 2e3, " mm"),
+            ("piston.core_diameter_mm", self.core_radius_m, 2e3, " mm"),
+            ("piston.piston_length_mm", self.piston_length_m, 1e3, " mm"),
+            ("piston.coil_length_mm", self.coil_length_mm_m(), 1e3, " mm"),
+            ("piston.gap_mm", self.gap_m, 1e3, " mm"),
+            ("piston.turns", self.turns, 1.0, ""),
+            ("cylinder.chamber_length_mm", self.chamber_length_m, 1e3, " mm"),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return bad(f, format!("expected a positive value, found {v}"));
+                return bad(f, format!("expected a positive value, found {}{unit}", v * to_user));
             }
         }
         if self.core_radius_m >= self.piston_radius_m {
@@ -214,7 +215,7 @@ impl Piston {
         }
         for (k, (t, _)) in self.cylinder.iter().enumerate() {
             if !(t.is_finite() && *t > 0.0) {
-                return bad(&format!("cylinder.layers[{k}].thickness_mm"), format!("expected a positive thickness, found {t}"));
+                return bad(&format!("cylinder.layers[{k}].thickness_mm"), format!("expected a positive thickness, found {} mm", t * 1e3));
             }
         }
         Ok(())

@@ -69,3 +69,36 @@ fn second_order_with_blocks_matches_rsm() {
     near(c.eigenvalues[1], -0.9233027, 5e-8, "eigenvalue 1");
     assert_eq!(c.nature, "maximum");
 }
+
+#[test]
+fn a_ccd_in_actual_units_is_coded_as_rsm_codes_it() {
+    // the same design given as Time [min] and Temp [°C]: the default coding must find the
+    // cube (80/90, 170/180) and the axial points (±7.07 = ±1.414 × 5) and reproduce rsm's
+    // coded estimates, which a range coding (axial points to ±1) would not
+    let Some(p) = crate::shared("rsm-chemreact/ChemReact_CCD_2blocks.csv") else { return };
+    let text = std::fs::read_to_string(p).unwrap();
+    let (mut rows, mut blocks, mut y) = (Vec::new(), Vec::new(), Vec::new());
+    for l in text.lines().skip(1) {
+        let f: Vec<&str> = l.split(',').collect();
+        rows.push(vec![f[0].parse::<f64>().unwrap(), f[1].parse::<f64>().unwrap()]);
+        blocks.push(if f[2] == "B1" { 1 } else { 2 });
+        y.push(f[3].parse::<f64>().unwrap());
+    }
+    let s = mrlab_doe::study::StudySettings {
+        factors: vec!["Time".into(), "Temp".into()],
+        response: "Yield".into(),
+        model: ModelSpec::Quadratic,
+        coding: mrlab_doe::study::Coding::Data,
+        transform: mrlab_doe::transform::Transform::None,
+        anova: None,
+        eliminate: None,
+    };
+    let st = mrlab_doe::study::run_study(&rows, &y, Some(&blocks), &s).unwrap();
+    assert_eq!(st.coding, vec![(85.0, 5.0), (175.0, 5.0)]);
+    assert!(st.coding_notes[0].contains("(Time − 85) / 5 (central composite design: cube at ±1, axial points at ±1.414)"), "{:?}", st.coding_notes);
+    let want = [84.09543, -4.45753, 0.93254, 0.57771, 0.12500, -1.30856, -0.93344];
+    for (c, w) in st.fit.coefficients.iter().zip(want) {
+        near(c.estimate, w, 5e-6, &format!("coefficient {}", c.name));
+    }
+    assert_eq!(st.letters, vec!["A", "B"], "names that are not letters keep Design-Expert's letters");
+}

@@ -217,20 +217,11 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
         let (x, ranges) = model_matrix(&terms, &d.actual, None, &vars_actual)?;
         let cn: Vec<String> = terms.iter().map(|t| t.name(&vars_actual)).collect();
         let bc = box_cox(y, f.df_resid, |z| Ok(fit(&x, z, &terms, &ranges, &cn, 0.95)?.sse))?;
-        sec.rich(vec![Inline::Text(format!(
-            "Box-Cox for {resp}: λ̂ = {:.2}, 95 % interval {:.2} … {:.2}; suggested transform λ = {} ({}).",
-            bc.best,
-            bc.ci95.0,
-            bc.ci95.1,
-            bc.suggested,
-            if bc.suggested == 0.0 {
-                "log"
-            } else if bc.suggested == 1.0 {
-                "none"
-            } else {
-                "power"
-            }
-        ))]);
+        let advice = match bc.suggestion() {
+            Some(l) => format!("suggested transform λ = {l} ({})", if l == 0.0 { "log" } else if l == 1.0 { "none" } else { "power" }),
+            None => bc.warning.clone().unwrap_or_default(),
+        };
+        sec.rich(vec![Inline::Text(format!("Box-Cox for {resp}: λ̂ = {:.2}, 95 % interval {:.2} … {:.2}; {advice}.", bc.best, bc.ci95.0, bc.ci95.1))]);
         let mut p = XyPlot::new(format!("Box-Cox plot, {resp}"), "λ", "ln(SSE)");
         p.add("ln SSE(λ)", bc.lambdas.iter().copied().zip(bc.ln_sse.iter().copied()).collect(), Style::Line, 0);
         let lim = bc.ln_sse.iter().copied().fold(f64::INFINITY, f64::min) + (1.0 + mrlab_fit::stats::t_quantile(0.95, f.df_resid).powi(2) / f.df_resid as f64).ln();

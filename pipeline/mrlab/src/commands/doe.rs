@@ -183,7 +183,8 @@ fn fit_or_anova(a: DoeFitArgs, g: &mut Global, with_anova: bool) -> Result<(), F
     let removed: Vec<serde_json::Value> = st.eliminated.iter().map(|(t, p)| serde_json::json!({"term": t, "p": p})).collect();
     if g.json {
         print_json(&serde_json::json!({
-            "response": a.response, "factors": a.factors, "coding": coding, "transform": transform,
+            "response": a.response, "factors": a.factors, "coding": coding, "coding_notes": st.coding_notes, "letters": letters,
+            "transform": transform,
             "coefficients": f.coefficients, "r2": f.r2, "adj_r2": f.adj_r2, "pred_r2": f.pred_r2(), "std_dev": f.std_dev(),
             "cases": f.cases, "anova": table, "box_cox": bc, "canonical": stationary, "eliminated": removed, "model": model,
         }))?;
@@ -206,7 +207,10 @@ fn fit_or_anova(a: DoeFitArgs, g: &mut Global, with_anova: bool) -> Result<(), F
         }
     }
     if let Some(b) = bc {
-        println!("Box-Cox: lambda {:.2} (95 % {:.2} .. {:.2}), suggested {}", b.best, b.ci95.0, b.ci95.1, b.suggested);
+        match b.suggestion() {
+            Some(sug) => println!("Box-Cox: lambda {:.2} (95 % {:.2} .. {:.2}), suggested {}", b.best, b.ci95.0, b.ci95.1, sug),
+            None => eprintln!("warning: {}", b.warning.as_deref().unwrap_or("Box-Cox: no transform suggested")),
+        }
     }
     if let Some(s) = stationary {
         println!("stationary point (model units) {:?}: {} , predicted {:.5}, eigenvalues {:?}", s.xs, s.nature, s.y_at_xs, s.eigenvalues);
