@@ -6,6 +6,7 @@ mod cli;
 mod corpus;
 mod damper;
 mod flow;
+mod fuzz;
 mod hardening;
 mod lab;
 mod magnetics;

@@ -272,8 +272,8 @@ impl Damper {
             ("geometry.gap_length_mm", g.gap_length_m),
             ("geometry.active_length_mm", g.active_length_m),
         ] {
-            if !(v.is_finite() && v > 0.0) {
-                return bad(f, format!("expected a positive length, found {} mm", v * 1e3 * if f.contains("diameter") { 2.0 } else { 1.0 }));
+            if !(v.is_finite() && v > 0.0 && v <= 10.0) {
+                return bad(f, format!("expected a positive length of at most 10 m, found {} mm", v * 1e3 * if f.contains("diameter") { 2.0 } else { 1.0 }));
             }
         }
         if !(g.rod_radius_m.is_finite() && g.rod_radius_m >= 0.0) {
@@ -319,8 +319,8 @@ impl Damper {
         if g.active_length_m > g.gap_length_m * (1.0 + 1e-12) {
             return bad("geometry.active_length_mm", format!("the active length ({} mm) exceeds the gap length ({} mm)", g.active_length_m * 1e3, g.gap_length_m * 1e3));
         }
-        if !(self.fluid.density_kg_m3.is_finite() && self.fluid.density_kg_m3 > 0.0) {
-            return bad("fluid.density_kg_m3", "expected a positive density".into());
+        if !(self.fluid.density_kg_m3.is_finite() && self.fluid.density_kg_m3 > 0.0 && self.fluid.density_kg_m3 <= 1e5) {
+            return bad("fluid.density_kg_m3", format!("expected a positive density of at most 1e5 kg/m³, found {}", self.fluid.density_kg_m3));
         }
         self.fluid.law.validate(file, "fluid")?;
         self.fluid.field.validate(file)?;

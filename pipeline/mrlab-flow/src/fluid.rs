@@ -73,28 +73,30 @@ impl Law {
     /// [`FlowError::Config`] naming the parameter.
     pub fn validate(&self, file: &str, field: &str) -> Result<()> {
         let bad = |what: &str, msg: &str| Err(FlowError::Config { file: file.into(), field: format!("{field}.{what}"), message: msg.into() });
-        let pos = |v: f64| v.is_finite() && v > 0.0;
-        let nonneg = |v: f64| v.is_finite() && v >= 0.0;
+        // physical ranges, not only signs: a viscosity of 1e308 Pa s is no fluid and overflows
+        // the gap solvers (bitumen is about 1e8 Pa s at room temperature, glass far above)
+        let pos = |v: f64| v.is_finite() && v > 0.0 && v <= MAX_VISCOSITY_PA_S;
+        let nonneg = |v: f64| v.is_finite() && (0.0..=MAX_YIELD_STRESS_PA).contains(&v);
         match *self {
             Law::Newtonian { viscosity_pa_s } => {
                 if !pos(viscosity_pa_s) {
-                    return bad("viscosity_pa_s", "expected a positive viscosity");
+                    return bad("viscosity_pa_s", "expected a positive viscosity of at most 1e6 Pa s");
                 }
             }
             Law::Bingham { yield_stress_pa, plastic_viscosity_pa_s } => {
                 if !nonneg(yield_stress_pa) {
-                    return bad("yield_stress_pa", "expected a non-negative yield stress");
+                    return bad("yield_stress_pa", "expected a non-negative yield stress of at most 1e7 Pa");
                 }
                 if !pos(plastic_viscosity_pa_s) {
-                    return bad("viscosity_pa_s", "expected a positive plastic viscosity");
+                    return bad("viscosity_pa_s", "expected a positive plastic viscosity of at most 1e6 Pa s");
                 }
             }
             Law::HerschelBulkley { yield_stress_pa, consistency_pa_sn, flow_index } => {
                 if !nonneg(yield_stress_pa) {
-                    return bad("yield_stress_pa", "expected a non-negative yield stress");
+                    return bad("yield_stress_pa", "expected a non-negative yield stress of at most 1e7 Pa");
                 }
                 if !pos(consistency_pa_sn) {
-                    return bad("consistency_pa_sn", "expected a positive consistency");
+                    return bad("consistency_pa_sn", "expected a positive consistency of at most 1e6 Pa sⁿ");
                 }
                 if !(flow_index.is_finite() && (0.1..=3.0).contains(&flow_index)) {
                     return bad("flow_index", "expected a flow index between 0.1 and 3");
@@ -102,13 +104,13 @@ impl Law {
             }
             Law::BiViscous { yield_stress_pa, plastic_viscosity_pa_s, pre_yield_viscosity_pa_s } => {
                 if !nonneg(yield_stress_pa) {
-                    return bad("yield_stress_pa", "expected a non-negative yield stress");
+                    return bad("yield_stress_pa", "expected a non-negative yield stress of at most 1e7 Pa");
                 }
                 if !pos(plastic_viscosity_pa_s) {
-                    return bad("viscosity_pa_s", "expected a positive plastic viscosity");
+                    return bad("viscosity_pa_s", "expected a positive plastic viscosity of at most 1e6 Pa s");
                 }
-                if !(pre_yield_viscosity_pa_s.is_finite() && pre_yield_viscosity_pa_s > plastic_viscosity_pa_s) {
-                    return bad("pre_yield_viscosity_ratio", "expected a pre-yield viscosity above the plastic viscosity");
+                if !(pre_yield_viscosity_pa_s.is_finite() && pre_yield_viscosity_pa_s > plastic_viscosity_pa_s && pre_yield_viscosity_pa_s <= 1e6 * MAX_VISCOSITY_PA_S) {
+                    return bad("pre_yield_viscosity_ratio", "expected a pre-yield viscosity above the plastic viscosity and at most 1e12 Pa s");
                 }
             }
         }
@@ -294,6 +296,13 @@ fn poly(c: &[f64], x: f64) -> f64 {
     c.iter().rev().fold(0.0, |acc, c| acc * x + c)
 }
 
+/// The largest viscosity (plastic viscosity, consistency) a fluid law may have [Pa s].
+pub const MAX_VISCOSITY_PA_S: f64 = 1e6;
+
+/// The largest yield stress a field law may give over its table (10 MPa: a hundred times what
+/// the strongest MR fluids reach).
+pub const MAX_YIELD_STRESS_PA: f64 = 1e7;
+
 impl FieldYield {
     /// Checks the table (same lengths, at least two points, increasing currents, finite values).
     ///
@@ -315,6 +324,21 @@ impl FieldYield {
         }
         if self.yield_poly_pa.is_empty() || self.yield_poly_pa.iter().any(|c| !c.is_finite()) {
             return bad("yield_polynomial_pa", "expected finite polynomial coefficients".into());
+        }
+        // the law over the table's flux densities must be a yield stress some fluid has
+        let b_max = self.flux_density_t.iter().copied().fold(0.0, f64::max);
+        for k in 0..=64 {
+            let b = b_max * f64::from(k) / 64.0;
+            let tau = self.yield_of_flux_pa(b);
+            if !(tau.is_finite() && tau.abs() <= MAX_YIELD_STRESS_PA) {
+                return bad(
+                    "yield_polynomial_pa",
+                    format!(
+                        "τ_y reaches {tau:.3e} Pa at B = {b:.3} T: expected at most {MAX_YIELD_STRESS_PA:.0e} Pa (MR fluids reach about 1e5 Pa); \
+                         check the coefficients' units (Pa, ascending powers of B in T)"
+                    ),
+                );
+            }
         }
         Ok(())
     }

@@ -85,6 +85,20 @@ fn halved(x: &[f64]) -> Vec<f64> {
     out
 }
 
+/// An upper bound on the number of grid lines [`lines`] makes, without making them: the fine
+/// intervals at `h_fine`, the graded ones with their ramp from `h_fine` to `h_coarse` (×1.3 per
+/// step) and the rest at `h_coarse`.
+fn line_count(breaks: &[f64], h_fine: f64, h_coarse: f64, fine: (f64, f64)) -> f64 {
+    let ramp = ((h_coarse / h_fine).ln() / 1.3f64.ln()).ceil().max(0.0) + 1.0;
+    let mut n = 1.0;
+    for w in breaks.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let inside = a >= fine.0 - 1e-15 && b <= fine.1 + 1e-15;
+        n += if inside { ((b - a) / h_fine).ceil().max(1.0) } else { ramp + ((b - a) / h_coarse).ceil() + 1.0 };
+    }
+    n
+}
+
 fn lines(breaks: &[f64], h_fine: f64, h_coarse: f64, fine: (f64, f64)) -> Vec<f64> {
     let mut out = vec![breaks[0]];
     for w in breaks.windows(2) {
@@ -166,16 +180,25 @@ impl Mesh {
         let k = s.order as f64;
         let est_r = k * (s.fine_box.0 / s.h_fine_m + rb.len() as f64 + 60.0);
         let est_z = k * ((s.fine_box.2 - s.fine_box.1) / s.h_fine_m + zb.len() as f64 + 60.0);
-        if est_r * est_z > MAX_NODES as f64 {
+        // the graded region outside the fine box too: a chamber of 1e308 mm is not "60 lines"
+        let all_r = k * line_count(&rb, s.h_fine_m, s.h_coarse_m, (0.0, s.fine_box.0));
+        let all_z = k * line_count(&zb, s.h_fine_m, s.h_coarse_m, (s.fine_box.1, s.fine_box.2));
+        if est_r * est_z > MAX_NODES as f64 || !(all_r * all_z <= MAX_NODES as f64) {
             return Err(MagError::Config {
                 file: "<mesh>".into(),
                 field: "h_mm".into(),
-                message: format!(
-                    "an element size of {:.4} mm gives about {:.1} million nodes (at most {:.1} million): use a coarser mesh",
-                    s.h_fine_m * 1e3,
-                    est_r * est_z / 1e6,
-                    MAX_NODES as f64 / 1e6
-                ),
+                message: {
+                    let n = (est_r * est_z).max(all_r * all_z);
+                    let count = if n.is_finite() { format!("about {:.1} million nodes", n / 1e6) } else { "more nodes than can be counted".to_owned() };
+                    format!(
+                        "a refined region of {} mm × {} mm at an element size of {:.4} mm gives {count} (at most {:.1} million): \
+                         use a coarser mesh, or check the geometry's dimensions (millimetres)",
+                        crate::mesh::short_mm(s.fine_box.0),
+                        crate::mesh::short_mm(s.fine_box.2 - s.fine_box.1),
+                        s.h_fine_m * 1e3,
+                        MAX_NODES as f64 / 1e6
+                    )
+                },
             });
         }
         let r = lines(&rb, s.h_fine_m, s.h_coarse_m, (0.0, s.fine_box.0));
@@ -283,4 +306,11 @@ impl Mesh {
         let (r, z) = self.coords(n);
         (r == self.r[self.r.len() - 1], z == self.z[0], z == self.z[self.z.len() - 1])
     }
+}
+
+/// A length in metres printed in millimetres to 4 significant digits (`1.000e+309` for a
+/// runaway dimension).
+fn short_mm(m: f64) -> String {
+    let mm = m * 1e3;
+    if mm.is_finite() && mm.abs() < 1e6 { format!("{:.4}", mm).trim_end_matches('0').trim_end_matches('.').to_owned() } else { format!("{mm:.3e}") }
 }
