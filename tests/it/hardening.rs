@@ -220,6 +220,9 @@ fn work_beyond_the_machine_is_refused_with_its_estimate() {
     fails(&with(&["--duration", "1e9"]), 2, "steps per run, limit 5e7");
     fails(&with(&["--duration", "5", "--dt", "1e-12"]), 2, "steps per run, limit 5e7");
     fails(&with(&["--realisations", "1000000000000", "--shard", "1/1000000", "--duration", "5"]), 2, "1.000e12 runs");
+    // the limit is the user's to raise (a cluster node with the memory), and says what it costs
+    fails(&with(&["--realisations", "20000000", "--duration", "5"]), 2, "raise --max-runs on a machine with about 1.3 GB");
+    fails(&with(&["--realisations", "3", "--duration", "5", "--max-runs", "2"]), 2, "3.000e0 runs (classes × speeds × realisations), limit 2e0");
     fails(&mrlab(&["simulate", "three-wheeler", "--controller", "passive", "--class", "B", "--speed", "1e12", "--duration", "5"]), 2, "expected speeds in (0, 200] m/s");
     assert!(start.elapsed().as_secs_f64() < 20.0, "refused up front, not after the work: {:?}", start.elapsed());
 }
@@ -462,4 +465,21 @@ fn messages_say_where_and_what_in_the_users_units() {
     std::fs::write(&sc, "[segments]\nby = \"current\"\nunit = \"furlong\"\nlabels = [0.0, 0.5]\n").unwrap();
     let rig = repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x1A.csv");
     fails(&mrlab(&["ingest", rig.to_str().unwrap(), "--out", t.path().join("o").to_str().unwrap(), "--sidecar", sc.to_str().unwrap()]), 2, "levels.toml: [segments] unit 'furlong'");
+}
+
+#[test]
+fn a_daq_record_without_scaling_says_how_to_scale_it() {
+    let t = TempDir::new("unscaled");
+    let daq = std::fs::read_to_string(repo_root().join("tests/corpus/bad/daq_truncated.txt")).unwrap().replace("Sample Count:  10", "Sample Count:  6");
+    let rec = t.path().join("rig.txt");
+    std::fs::write(&rec, daq).unwrap();
+    let out = t.path().join("out");
+    let v = ok(&mrlab(&["ingest", rec.to_str().unwrap(), "--out", out.to_str().unwrap(), "--json"]));
+    let w = v["warnings"].to_string();
+    assert!(w.contains("channels CHANNEL0, CHANNEL1 are unscaled") && w.contains("no force or displacement column") && w.contains("--channel CHANNEL0="), "{w}");
+    // scaled: no warning
+    let v = ok(&mrlab(&[
+        "ingest", rec.to_str().unwrap(), "--out", out.to_str().unwrap(), "--channel", "CHANNEL0=displacement:mm:10", "--channel", "CHANNEL1=force:N:980.665", "--json",
+    ]));
+    assert!(!v["warnings"].to_string().contains("unscaled"), "{v}");
 }

@@ -112,6 +112,29 @@ fn read_head_is_daq(file: &mut std::fs::File, path: &Path) -> Result<bool> {
     Ok(!head.starts_with(&[0xFF, 0xFE]) && !head.starts_with(&[0xFE, 0xFF]) && formats::daq::sniff(text))
 }
 
+/// A DAQ record whose channels no sidecar or `--channel` scaled stays in volts: no force, no
+/// displacement, and the failure would come later ("no force column"). Names the channels and
+/// the two ways to scale them.
+fn unscaled_channels_warning(path: &Path, test: &Test) -> Option<String> {
+    let raw: Vec<&str> = test.columns.iter().filter(|c| c.quantity == model::Quantity::Other && c.unit == "V" && c.scale == 1.0).map(|c| c.source_name.as_str()).collect();
+    let first = raw.first()?;
+    // channels left raw beside a scaled force and displacement are the user's choice
+    let lacks: Vec<&str> = [(model::Quantity::Force, "force"), (model::Quantity::Displacement, "displacement")].into_iter().filter(|(q, _)| test.column(*q).is_none()).map(|(_, n)| n).collect();
+    if lacks.is_empty() {
+        return None;
+    }
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    Some(format!(
+        "{}: {} {} unscaled (kept in volts as recorded, so the record has no {} column): give each channel its \
+         quantity, unit and scale in a sidecar ({stem}.toml beside the file, [channels.{first}] quantity = \"force\", unit = \"N\", \
+         scale = ...) or with --channel {first}=QUANTITY:UNIT:SCALE",
+        path.display(),
+        if raw.len() == 1 { "channel" } else { "channels" },
+        if raw.len() == 1 { format!("{first} is") } else { format!("{} are", raw.join(", ")) },
+        lacks.join(" or "),
+    ))
+}
+
 /// The largest text export read whole (DAQ records are streamed and have no such limit).
 pub const MAX_TEXT_BYTES: u64 = 1 << 30;
 
@@ -197,7 +220,8 @@ pub fn parse_file(path: &Path, format: Option<Format>, sidecar: Option<&Sidecar>
         let tests = formats::daq::parse_reader(path, &mut reader, sidecar, size, Some(&mut hasher))?;
         let digest = sha2::Digest::finalize(hasher);
         let sha256 = digest.iter().map(|b| format!("{b:02x}")).collect();
-        let warnings = sidecar.condition_warnings().into_iter().map(|w| format!("{}: {w}", path.display())).collect();
+        let mut warnings: Vec<String> = sidecar.condition_warnings().into_iter().map(|w| format!("{}: {w}", path.display())).collect();
+        warnings.extend(tests.iter().filter_map(|t| unscaled_channels_warning(path, t)).take(1));
         return Ok(ParsedFile { path: path.to_path_buf(), sha256, format: Format::Daq, encoding: Encoding::Utf8, tests, warnings });
     }
     std::io::Seek::rewind(&mut file).map_err(|e| IngestError::io("reading", path, e))?;
@@ -363,13 +387,14 @@ pub fn ingest(settings: &IngestSettings, progress: &mut dyn Progress) -> Result<
     // one large DAQ record: parsed and written at once (row groups encoded while later
     // buffers are parsed)
     if let [single] = settings.inputs.as_slice()
-        && let Some(entry) = ingest_daq_streaming(single, settings)?
+        && let Some((entry, unscaled)) = ingest_daq_streaming(single, settings)?
     {
         let mut index = DatasetIndex::load(&settings.out_dir)?;
         index.upsert([entry.clone()]);
         index.save(&settings.out_dir)?;
         let sidecar = sidecar_for(single, settings.sidecar.as_ref())?;
-        let warnings = sidecar.condition_warnings().into_iter().map(|w| format!("{}: {w}", single.display())).collect();
+        let mut warnings: Vec<String> = sidecar.condition_warnings().into_iter().map(|w| format!("{}: {w}", single.display())).collect();
+        warnings.extend(unscaled);
         return Ok(IngestOutcome { written: vec![entry], index_path: settings.out_dir.join(DatasetIndex::FILE), warnings });
     }
     progress.start("parsing", Some(settings.inputs.len() as u64));
@@ -399,7 +424,7 @@ pub fn ingest(settings: &IngestSettings, progress: &mut dyn Progress) -> Result<
 /// renamed into place only when every check passed. `None` when the file is not a DAQ record,
 /// its sidecar splits it into levels, or a format other than DAQ is forced: the general path
 /// then reads it.
-fn ingest_daq_streaming(path: &Path, settings: &IngestSettings) -> Result<Option<IndexEntry>> {
+fn ingest_daq_streaming(path: &Path, settings: &IngestSettings) -> Result<Option<(IndexEntry, Option<String>)>> {
     if settings.format.is_some_and(|f| f != Format::Daq) {
         return Ok(None);
     }
@@ -453,7 +478,9 @@ fn ingest_daq_streaming(path: &Path, settings: &IngestSettings) -> Result<Option
         Ok((test, prov.source_sha256))
     })?;
     out.commit()?;
-    Ok(Some(IndexEntry {
+    let unscaled = unscaled_channels_warning(path, &test);
+    Ok(Some((
+        IndexEntry {
         id: test.id.clone(),
         file: dest_name,
         kind: test.kind,
@@ -463,7 +490,9 @@ fn ingest_daq_streaming(path: &Path, settings: &IngestSettings) -> Result<Option
         n_rows: test.source_lines.1 + 1 - test.source_lines.0,
         columns: test.columns.iter().map(|c| IndexColumn { name: c.name.clone(), unit: c.unit.clone() }).collect(),
         conditions: test.conditions.clone(),
-    }))
+        },
+        unscaled,
+    )))
 }
 
 /// Writes the tests of parsed files as Parquet into `out_dir` (one file per test, provenance

@@ -433,6 +433,11 @@ pub struct SimulateArgs {
     /// Road realisations per (class, speed): more than 1 runs a Monte Carlo sweep.
     #[arg(long, default_value_t = 1)]
     pub realisations: usize,
+    /// Most runs (classes × speeds × realisations) a sweep may list; each process holds the
+    /// sweep's job list (about 64 bytes a run), so raise it only on a machine with the memory
+    /// (1e9 runs: about 64 GB).
+    #[arg(long, default_value_t = crate::commands::vehicle::DEFAULT_MAX_RUNS, value_parser = finite_f64)]
+    pub max_runs: f64,
     /// Run only shard i of n of the sweep (1-based), e.g. 2/8; `slurm` takes i and n from the
     /// Slurm job array (SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_MIN, SLURM_ARRAY_TASK_COUNT).
     #[arg(long)]

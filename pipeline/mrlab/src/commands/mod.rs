@@ -12,7 +12,7 @@ mod optimize;
 mod regress;
 mod report;
 mod synth;
-mod vehicle;
+pub(crate) mod vehicle;
 
 use crate::cli::{Cli, Command};
 use crate::output::Failure;

@@ -116,8 +116,9 @@ pub fn comfort(a: ComfortArgs, g: &mut Global) -> Result<(), Failure> {
 const MAX_SAMPLES_PER_RUN: f64 = 5e7;
 /// Fastest vehicle speed accepted [m/s] (720 km/h: beyond any road vehicle).
 const MAX_SPEED_M_S: f64 = 200.0;
-/// Most runs (road realisations × speeds × classes) one sweep may list.
-const MAX_RUNS: f64 = 1e7;
+/// Most runs (road realisations × speeds × classes) one sweep may list unless `--max-runs`
+/// raises it (the CLI's default).
+pub(crate) const DEFAULT_MAX_RUNS: f64 = 1e7;
 
 fn controllers(list: &[String]) -> Result<Vec<ControllerKind>, Failure> {
     if list.iter().any(|s| s == "all") {
@@ -154,8 +155,16 @@ fn setup(a: &SimulateArgs) -> Result<Setup, Failure> {
         return Err(bad(format!("--speed: expected speeds in (0, {MAX_SPEED_M_S}] m/s, found {:?}", a.speed)));
     }
     let runs = a.realisations as f64 * a.speed.len() as f64 * a.class.len().max(1) as f64;
-    if runs > MAX_RUNS {
-        return Err(bad(format!("{runs:.3e} runs (classes × speeds × realisations), limit {MAX_RUNS:e}: run the sweep in parts with --seed (each part's first road seed) and fewer --realisations")));
+    if !(a.max_runs >= 1.0) {
+        return Err(bad(format!("--max-runs {}: expected at least 1", a.max_runs)));
+    }
+    if runs > a.max_runs {
+        return Err(bad(format!(
+            "{runs:.3e} runs (classes × speeds × realisations), limit {:e} (--max-runs, default {DEFAULT_MAX_RUNS:e}): run the sweep in parts with --seed \
+             (each part's first road seed) and fewer --realisations, or raise --max-runs on a machine with about {:.1} GB for the job list",
+            a.max_runs,
+            runs * 64.0 / 1e9
+        )));
     }
     let integrator = match a.integrator.as_str() {
         "rk4" => Integrator::Rk4,
