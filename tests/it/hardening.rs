@@ -483,3 +483,41 @@ fn a_daq_record_without_scaling_says_how_to_scale_it() {
     ]));
     assert!(!v["warnings"].to_string().contains("unscaled"), "{v}");
 }
+
+#[test]
+fn a_time_column_printed_with_too_few_digits_is_a_uniform_clock() {
+    // 3004.8 Hz printed to 0.1 ms: steps of 0.3 and 0.4 ms, which the damper's record check
+    // refuses as non-uniform sampling; ingest recognises the rounded clock and rebuilds it
+    let t = TempDir::new("rounded-clock");
+    let fs = 3004.8;
+    let mut csv = String::from("time (s),displacement (mm),force (N)\n");
+    for i in 0..9015 {
+        let time = f64::from(i) / fs;
+        let w = 2.0 * std::f64::consts::PI * 2.0;
+        let (x, v) = (10.0 * (w * time).sin(), 10.0 * w * (w * time).cos());
+        // a viscous damper of 2 N s/mm plus a friction of 50 N
+        csv.push_str(&format!("{:.4},{x:.5},{:.4}\n", time, 2.0 * v + 50.0 * v.signum()));
+    }
+    let rec = t.path().join("rounded_10mm2Hz0x5A.csv");
+    std::fs::write(&rec, csv).unwrap();
+    let out = t.path().join("out");
+    let v = ok(&mrlab(&["ingest", rec.to_str().unwrap(), "--out", out.to_str().unwrap(), "--json"]));
+    let w = v["warnings"].to_string();
+    assert!(w.contains("uniform clock of 3004.8") && w.contains("printed to 1.0e-4 s"), "{w}");
+    // the record now analyses: 2 Hz found from the rebuilt clock, 3 s of 6 cycles
+    let a = ok(&mrlab(&["rig", "analyze", "--input", rec.to_str().unwrap(), "--json"]));
+    let cycles = a["analyses"][0]["cycles"].as_array().expect("cycles");
+    // energy per cycle of F = c v + F0 sgn v under x = X sin ωt: π c ω X² + 4 F0 X
+    // (c = 2000 N s/m, ω = 4π, X = 0.01 m, F0 = 50 N: 9.8957 J); the printed force's 4
+    // decimals and the cycle quadrature bound the error well inside 0.5 %
+    let want = std::f64::consts::PI * 2000.0 * 4.0 * std::f64::consts::PI * 1e-4 + 4.0 * 50.0 * 0.01;
+    assert!(cycles.len() >= 3, "{a:.300}");
+    for c in cycles {
+        assert!((c["frequency_hz"].as_f64().unwrap() - 2.0).abs() < 1e-4, "{c}");
+        assert!((c["energy_j"].as_f64().unwrap() / want - 1.0).abs() < 5e-3, "{c} vs {want}");
+    }
+    // a rate that the printed times contradict is refused with the row
+    fails(&mrlab(&["ingest", rec.to_str().unwrap(), "--out", out.to_str().unwrap(), "--rate", "3000"]), 2, "expected a time within half a step of the 3000 Hz clock");
+    let v = ok(&mrlab(&["ingest", rec.to_str().unwrap(), "--out", out.to_str().unwrap(), "--rate", "3004.8", "--json"]));
+    assert!(v["warnings"].to_string().contains("the rate given"), "{v}");
+}

@@ -21,6 +21,7 @@
 //! generic CSV with units in the header, DAQ exports with channel scaling, headerless
 //! preprocessed rig columns, and plain tables.
 
+mod clock;
 mod error;
 mod fastnum;
 mod fields;
@@ -49,7 +50,7 @@ pub use model::{Column, Conditions, Quantity, Test, TestKind};
 pub use names::conditions_from_name;
 pub use parquet_io::{Provenance, StoredTest, read_test, write_test};
 pub use segment::{RestDetector, Segment};
-pub use settings::{CONDITIONS, ChannelScaling, Format, IngestSettings, Segmentation, Sidecar, check_condition};
+pub use settings::{CONDITIONS, ChannelScaling, Format, IngestSettings, Segmentation, Sidecar, check_condition, check_rate};
 pub use text::{Encoding, NumberFormat};
 
 use mrlab_core::Progress;
@@ -302,6 +303,14 @@ fn parse_text_warn(path: &Path, text: &str, format: Format, sidecar: &Sidecar, g
         }
     }
     warnings.extend(sidecar.condition_warnings().into_iter().map(|w| format!("{}: {w}", path.display())));
+    // a rig record's clock: rounded times rebuilt, a given rate applied (DAQ records take
+    // theirs from the header's Sampling Interval)
+    for t in tests.iter_mut().filter(|t| t.kind == TestKind::DamperRig) {
+        warnings.extend(clock::regularise(path, t, sidecar.rate_hz)?);
+    }
+    if sidecar.rate_hz.is_some() && !tests.iter().any(|t| t.kind == TestKind::DamperRig) {
+        warnings.push(format!("{}: a rate was given but the file holds no rig record with a time column; ignored", path.display()));
+    }
     // a damper-rig table (CSV with a header) takes the conditions it lacks from its file name
     // (`10mm1x5Hz0x2A.csv`), as the headerless rig format does
     if matches!(format, Format::Csv | Format::Table) {

@@ -204,6 +204,10 @@ pub struct Sidecar {
     /// Column units of a headerless rig file, in order (default `s mm mm/s N`).
     #[serde(default)]
     pub columns: Option<Vec<String>>,
+    /// Sampling rate of a rig record with a time column [Hz]: the time is rebuilt as
+    /// t = t0 + i / rate (for a time column printed with too few digits).
+    #[serde(default)]
+    pub rate_hz: Option<f64>,
     /// The file it was read from (named in messages); none when built from flags.
     #[serde(skip)]
     pub source: Option<std::path::PathBuf>,
@@ -218,6 +222,14 @@ pub(crate) fn value_text(v: &toml::Value) -> String {
         toml::Value::Boolean(b) => b.to_string(),
         other => format!("{other:?}"),
     }
+}
+
+/// Checks a sampling rate: positive, finite, at most 1 GHz.
+///
+/// # Errors
+/// What was expected and found.
+pub fn check_rate(hz: f64) -> std::result::Result<(), String> {
+    if hz.is_finite() && hz > 0.0 && hz <= 1e9 { Ok(()) } else { Err(format!("expected a sampling rate in (0, 1e9] Hz, found {hz}")) }
 }
 
 /// The conditions mrlab interprets (any other name is kept as a text label for `--where`).
@@ -266,6 +278,9 @@ impl Sidecar {
         }
         for (k, v) in &s.conditions {
             check_condition(k, v).map_err(|m| IngestError::Settings(format!("{}: [conditions] {k}: {m}", path.display())))?;
+        }
+        if let Some(r) = s.rate_hz {
+            check_rate(r).map_err(|m| IngestError::Settings(format!("{}: rate_hz: {m}", path.display())))?;
         }
         if let Some(seg) = &s.segments {
             seg.check().map_err(|m| IngestError::Settings(format!("{}: [segments] {m}", path.display())))?;

@@ -549,6 +549,11 @@ pub struct IngestArgs {
     /// Condition valid for the whole file, NAME=VALUE (frequency_hz, amplitude_mm, current_a, gap_mm, sample).
     #[arg(long = "condition", value_name = "NAME=VALUE")]
     pub conditions: Vec<String>,
+    /// Sampling rate of a rig record with a time column [Hz]: rebuilds t = t0 + i / rate (a
+    /// time column printed with fewer digits than its step; a rounded uniform clock is rebuilt
+    /// without it, with a warning).
+    #[arg(long, value_name = "HZ", value_parser = finite_f64)]
+    pub rate: Option<f64>,
     /// Split generic CSV files by these columns (comma separated) instead of automatic detection.
     #[arg(long, value_delimiter = ',')]
     pub group_by: Option<Vec<String>>,
