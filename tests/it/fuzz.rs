@@ -30,8 +30,7 @@ impl Rng {
 }
 
 /// Values that break readers: signs, zeros, extremes, non-numbers, wrong types.
-const EXTREMES: [&str; 16] =
-    ["-1", "0", "-0", "1e308", "-1e308", "1e-300", "nan", "inf", "-inf", "99999999999999999999", "\"x\"", "[]", "{}", "1e6", "0.5", "true"];
+const EXTREMES: [&str; 16] = ["-1", "0", "-0", "1e308", "-1e308", "1e-300", "nan", "inf", "-inf", "99999999999999999999", "\"x\"", "[]", "{}", "1e6", "0.5", "true"];
 
 /// Byte ranges of the numbers in a text (a run of digits with its sign, point and exponent).
 fn numbers(text: &str) -> Vec<(usize, usize)> {
@@ -212,10 +211,7 @@ fn mutated_shard_parts_never_crash_merge() {
     let t = TempDir::new("fuzz-shard");
     let (p1, p2) = (t.path().join("p1.json"), t.path().join("p2.json"));
     for (s, p) in [("1/2", &p1), ("2/2", &p2)] {
-        let o = mrlab(&[
-            "simulate", "quarter-car", "--controller", "passive", "--class", "C", "--speed", "10", "--realisations", "2", "--duration", "4", "--shard", s, "--out",
-            p.to_str().unwrap(),
-        ]);
+        let o = mrlab(&["simulate", "quarter-car", "--controller", "passive", "--class", "C", "--speed", "10", "--realisations", "2", "--duration", "4", "--shard", s, "--out", p.to_str().unwrap()]);
         assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     }
     let base = std::fs::read_to_string(&p1).unwrap();

@@ -478,9 +478,7 @@ fn a_daq_record_without_scaling_says_how_to_scale_it() {
     let w = v["warnings"].to_string();
     assert!(w.contains("channels CHANNEL0, CHANNEL1 are unscaled") && w.contains("no force or displacement column") && w.contains("--channel CHANNEL0="), "{w}");
     // scaled: no warning
-    let v = ok(&mrlab(&[
-        "ingest", rec.to_str().unwrap(), "--out", out.to_str().unwrap(), "--channel", "CHANNEL0=displacement:mm:10", "--channel", "CHANNEL1=force:N:980.665", "--json",
-    ]));
+    let v = ok(&mrlab(&["ingest", rec.to_str().unwrap(), "--out", out.to_str().unwrap(), "--channel", "CHANNEL0=displacement:mm:10", "--channel", "CHANNEL1=force:N:980.665", "--json"]));
     assert!(!v["warnings"].to_string().contains("unscaled"), "{v}");
 }
 

@@ -460,7 +460,8 @@ fn uniform_step(src: &str, t: &[f64], n: usize) -> Result<(f64, f64)> {
             return Err(DamperError::record(
                 src,
                 "time",
-                format!("non-uniform sampling at row {}: step {d} s where the record's step is {median} s (more than {} % off); resample the record to a uniform rate, or, if its time column was printed with too few \
+                format!(
+                    "non-uniform sampling at row {}: step {d} s where the record's step is {median} s (more than {} % off); resample the record to a uniform rate, or, if its time column was printed with too few \
                      digits, ingest it with --rate HZ (or rate_hz in its sidecar)",
                     i + 2,
                     MAX_STEP_JITTER * 100.0

@@ -142,8 +142,7 @@ pub fn box_cox(y: &[f64], df_resid: usize, mut sse_of: impl FnMut(&[f64]) -> Res
     let suggested =
         [1.0, 0.0, 0.5, -0.5, -1.0, 2.0].iter().copied().filter(|s| *s >= ci95.0 - 1e-9 && *s <= ci95.1 + 1e-9).min_by(|a, b| (a - best).abs().total_cmp(&(b - best).abs())).unwrap_or(best);
     let (lo, hi) = (lambdas[0], lambdas[lambdas.len() - 1]);
-    let warning = (imin == 0 || imin + 1 == lambdas.len()).then(|| {
-        format!("Box-Cox: the optimum λ = {best:.2} is on the edge of the searched range {lo}…{hi}; the response may need a transform outside it (or none helps): no transform suggested")
-    });
+    let warning = (imin == 0 || imin + 1 == lambdas.len())
+        .then(|| format!("Box-Cox: the optimum λ = {best:.2} is on the edge of the searched range {lo}…{hi}; the response may need a transform outside it (or none helps): no transform suggested"));
     Ok(BoxCox { lambdas, ln_sse: sse.iter().map(|s| s.ln()).collect(), best, ci95, suggested, warning })
 }

@@ -127,9 +127,12 @@ pub fn parse(text: &str, file: &str) -> Result<Damper> {
     let law_name = f.law.as_deref().ok_or_else(|| bad("fluid.law", "missing: an MR fluid needs a yield law (bingham, herschel-bulkley or bi-viscous)".into()))?;
     let law = match law_name {
         "bingham" => Law::Bingham { yield_stress_pa: 0.0, plastic_viscosity_pa_s: f.viscosity_pa_s },
-        "herschel-bulkley" => Law::HerschelBulkley { yield_stress_pa: 0.0, consistency_pa_sn: f.viscosity_pa_s, flow_index: f.flow_index.ok_or_else(|| {
-                bad("fluid.flow_index", "missing: a herschel-bulkley fluid needs its flow index n (with n = 1 it is a Bingham fluid: write law = \"bingham\")".into())
-            })?,
+        "herschel-bulkley" => Law::HerschelBulkley {
+            yield_stress_pa: 0.0,
+            consistency_pa_sn: f.viscosity_pa_s,
+            flow_index: f
+                .flow_index
+                .ok_or_else(|| bad("fluid.flow_index", "missing: a herschel-bulkley fluid needs its flow index n (with n = 1 it is a Bingham fluid: write law = \"bingham\")".into()))?,
         },
         "bi-viscous" => Law::BiViscous {
             yield_stress_pa: 0.0,

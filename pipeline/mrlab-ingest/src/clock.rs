@@ -79,11 +79,7 @@ pub(crate) fn regularise(path: &Path, test: &mut Test, rate_hz: Option<f64>) -> 
         }
         let rebuilt: Vec<f64> = (0..t.len()).map(|k| t0 + dt * k as f64).collect();
         col.values = rebuilt;
-        return Ok(Some(format!(
-            "{}: test {}: time rebuilt as t = t0 + i / {fs} Hz (the rate given); the printed times were within {w:.2e} s of it",
-            path.display(),
-            test.id
-        )));
+        return Ok(Some(format!("{}: test {}: time rebuilt as t = t0 + i / {fs} Hz (the rate given); the printed times were within {w:.2e} s of it", path.display(), test.id)));
     }
     let mut sorted = steps.clone();
     sorted.sort_by(f64::total_cmp);

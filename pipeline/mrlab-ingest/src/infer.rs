@@ -93,9 +93,8 @@ pub(crate) fn kind_from_result_name(test: &mut Test, result: &str) {
     }
     // a rotational result named as a flow or viscosity curve, whose columns hold stress and
     // rate but did not decide it (a rate that barely varies)
-    let flow_named = ["flow curve", "viscosity curve", "courbe d'écoulement", "courbe de viscosité", "fließkurve", "viskositätskurve", "curva de flujo", "curva di flusso"]
-        .iter()
-        .any(|n| r.contains(n));
+    let flow_named =
+        ["flow curve", "viscosity curve", "courbe d'écoulement", "courbe de viscosité", "fließkurve", "viskositätskurve", "curva de flujo", "curva di flusso"].iter().any(|n| r.contains(n));
     let holds = |q| test.column(q).is_some_and(|c| c.values.iter().any(|v| v.is_finite()));
     if flow_named && test.kind == TestKind::Table && holds(Quantity::ShearStress) && holds(Quantity::ShearRate) {
         test.kind = TestKind::FlowCurve;

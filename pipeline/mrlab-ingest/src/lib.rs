@@ -490,15 +490,15 @@ fn ingest_daq_streaming(path: &Path, settings: &IngestSettings) -> Result<Option
     let unscaled = unscaled_channels_warning(path, &test);
     Ok(Some((
         IndexEntry {
-        id: test.id.clone(),
-        file: dest_name,
-        kind: test.kind,
-        source_path: path.to_string_lossy().into_owned(),
-        source_sha256: sha,
-        parser: Format::Daq.parser_name().to_owned(),
-        n_rows: test.source_lines.1 + 1 - test.source_lines.0,
-        columns: test.columns.iter().map(|c| IndexColumn { name: c.name.clone(), unit: c.unit.clone() }).collect(),
-        conditions: test.conditions.clone(),
+            id: test.id.clone(),
+            file: dest_name,
+            kind: test.kind,
+            source_path: path.to_string_lossy().into_owned(),
+            source_sha256: sha,
+            parser: Format::Daq.parser_name().to_owned(),
+            n_rows: test.source_lines.1 + 1 - test.source_lines.0,
+            columns: test.columns.iter().map(|c| IndexColumn { name: c.name.clone(), unit: c.unit.clone() }).collect(),
+            conditions: test.conditions.clone(),
         },
         unscaled,
     )))

@@ -75,12 +75,9 @@ fn parse_header(loc: &Loc<'_>, text: &str) -> Result<(Header, usize)> {
                 None => None,
             };
             let sample_count = match sample_count {
-                Some((line, col, v)) => Some(
-                    v.parse::<usize>()
-                        .ok()
-                        .filter(|&c| c >= 1 && c <= 1 << 40)
-                        .ok_or_else(|| loc.err(line, col, "a 'Sample Count' of samples, a whole number from 1 to 2^40", quote(&v)))?,
-                ),
+                Some((line, col, v)) => {
+                    Some(v.parse::<usize>().ok().filter(|c| (1..=1 << 40).contains(c)).ok_or_else(|| loc.err(line, col, "a 'Sample Count' of samples, a whole number from 1 to 2^40", quote(&v)))?)
+                }
                 None => None,
             };
             return Ok((Header { header_lines: n, dt_s, sample_count, channels, has_events, meta }, offset));

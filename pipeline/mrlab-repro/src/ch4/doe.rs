@@ -218,7 +218,16 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
         let cn: Vec<String> = terms.iter().map(|t| t.name(&vars_actual)).collect();
         let bc = box_cox(y, f.df_resid, |z| Ok(fit(&x, z, &terms, &ranges, &cn, 0.95)?.sse))?;
         let advice = match bc.suggestion() {
-            Some(l) => format!("suggested transform λ = {l} ({})", if l == 0.0 { "log" } else if l == 1.0 { "none" } else { "power" }),
+            Some(l) => format!(
+                "suggested transform λ = {l} ({})",
+                if l == 0.0 {
+                    "log"
+                } else if l == 1.0 {
+                    "none"
+                } else {
+                    "power"
+                }
+            ),
             None => bc.warning.clone().unwrap_or_default(),
         };
         sec.rich(vec![Inline::Text(format!("Box-Cox for {resp}: λ̂ = {:.2}, 95 % interval {:.2} … {:.2}; {advice}.", bc.best, bc.ci95.0, bc.ci95.1))]);

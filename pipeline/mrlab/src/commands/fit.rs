@@ -86,10 +86,7 @@ pub fn run(c: FitCommand, g: &mut Global) -> Result<(), Failure> {
 
 fn rheology(a: FitRheologyArgs, g: &mut Global) -> Result<(), Failure> {
     if !(a.rate_min >= 0.0 && a.rate_min < a.rate_max) {
-        return Err(Failure::bad_input(BadInput(format!(
-            "--rate-min {} --rate-max {}: expected 0 <= rate-min < rate-max (the window would hold no point)",
-            a.rate_min, a.rate_max
-        ))));
+        return Err(Failure::bad_input(BadInput(format!("--rate-min {} --rate-max {}: expected 0 <= rate-min < rate-max (the window would hold no point)", a.rate_min, a.rate_max))));
     }
     let tests = load_tests(&a.input, a.filter.as_deref()).with_context(|| format!("reading {}", a.input.display()))?;
     let curves: Vec<&Test> = tests.iter().filter(|t| t.kind == TestKind::FlowCurve).collect();
