@@ -465,6 +465,13 @@ fn messages_say_where_and_what_in_the_users_units() {
     std::fs::write(&sc, "[segments]\nby = \"current\"\nunit = \"furlong\"\nlabels = [0.0, 0.5]\n").unwrap();
     let rig = repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x1A.csv");
     fails(&mrlab(&["ingest", rig.to_str().unwrap(), "--out", t.path().join("o").to_str().unwrap(), "--sidecar", sc.to_str().unwrap()]), 2, "levels.toml: [segments] unit 'furlong'");
+    let sc = t.path().join("channels.toml");
+    std::fs::write(&sc, "[channels.CHANNEL1]\nquantity = \"force\"\nunit = \"mm\"\nscale = 1\n").unwrap();
+    fails(
+        &mrlab(&["ingest", rig.to_str().unwrap(), "--out", t.path().join("o").to_str().unwrap(), "--sidecar", sc.to_str().unwrap()]),
+        2,
+        "channels.toml [channels.CHANNEL1]': unit 'mm' is not a unit of force",
+    );
 }
 
 #[test]

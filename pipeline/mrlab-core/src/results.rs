@@ -407,7 +407,20 @@ impl ChapterResults {
     /// I/O failure or malformed JSON.
     pub fn read(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| CoreError::io("reading", path, e))?;
-        serde_json::from_str(&text).map_err(|e| CoreError::Json { path: path.to_path_buf(), message: e.to_string() })
+        let r: Self = serde_json::from_str(&text).map_err(|e| CoreError::Json { path: path.to_path_buf(), message: e.to_string() })?;
+        // a file mrlab wrote is checked like any input: `chN.json` holds chapter N, once per id
+        let named = path.file_stem().and_then(|s| s.to_str()).and_then(|s| s.strip_prefix("ch")).and_then(|n| n.parse::<u32>().ok());
+        if let Some(n) = named
+            && n != r.chapter
+        {
+            return Err(CoreError::Json { path: path.to_path_buf(), message: format!("field 'chapter': expected {n} (the file's name), found {}", r.chapter) });
+        }
+        let mut ids: Vec<&str> = r.rows.iter().map(|row| row.id.as_str()).collect();
+        ids.sort_unstable();
+        if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
+            return Err(CoreError::Json { path: path.to_path_buf(), message: format!("rows: id '{}' appears twice", w[0]) });
+        }
+        Ok(r)
     }
 
     /// Serialises to pretty JSON with a trailing newline (deterministic: no timestamps).
@@ -495,6 +508,19 @@ pub fn split_csv_line(line: &str) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_results_file_names_its_chapter() {
+        let dir = std::env::temp_dir().join(format!("mrlab-results-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let body = |n: u32| format!("{{\"chapter\": {n}, \"title\": \"t\", \"rows\": [], \"datasets\": [], \"parameters\": [], \"run\": {{\"mrlab_version\": \"0\", \"git_commit\": \"x\"}}}}");
+        std::fs::write(dir.join("ch5.json"), body(5)).unwrap();
+        assert_eq!(ChapterResults::read(&dir.join("ch5.json")).unwrap().chapter, 5);
+        std::fs::write(dir.join("ch5.json"), body(4)).unwrap();
+        let e = ChapterResults::read(&dir.join("ch5.json")).expect_err("edited chapter").to_string();
+        assert!(e.contains("field 'chapter': expected 5 (the file's name), found 4"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn published_forms_parse() {

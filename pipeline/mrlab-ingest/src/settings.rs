@@ -90,7 +90,11 @@ impl ChannelScaling {
         if !Self::QUANTITIES.contains(&self.quantity.as_str()) {
             return Err(IngestError::Settings(format!("channel scaling '{what}': unknown quantity '{}'; expected one of {}", self.quantity, Self::QUANTITIES.join(", "))));
         }
-        mrlab_core::units::parse_unit(&self.unit).map_err(|e| IngestError::Settings(format!("channel scaling '{what}': {e}")))?;
+        let conv = mrlab_core::units::parse_unit(&self.unit).map_err(|e| IngestError::Settings(format!("channel scaling '{what}': {e}")))?;
+        let q = self.quantity();
+        if q != Quantity::Other && q.si_unit() != conv.si_unit {
+            return Err(IngestError::Settings(format!("channel scaling '{what}': unit '{}' is not a unit of {} (its SI unit is {})", self.unit, self.quantity, q.si_unit())));
+        }
         if !(self.scale.is_finite() && self.offset.is_finite()) {
             return Err(IngestError::Settings(format!("channel scaling '{what}': scale and offset must be finite")));
         }
