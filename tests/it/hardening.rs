@@ -363,6 +363,15 @@ fn fits_that_produce_nothing_and_inputs_of_another_kind_are_failures() {
     fails(&mrlab(&["fit", "rheology", "--input", i, "--rate-min", "1e6"]), 2, "none of the 2 flow curves could be fitted");
     let rig = repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x1A.csv");
     fails(&mrlab(&["fit", "rheology", "--input", rig.to_str().unwrap()]), 2, "found 1 DamperRig");
+    // a test of another kind that holds stress and rate: named, with the way to fit it anyway
+    let laos = repo_root().join("tests/corpus/good/rheocompass_fr_laos_utf16.txt");
+    fails(
+        &mrlab(&["fit", "rheology", "--input", laos.to_str().unwrap()]),
+        2,
+        "1 of them holds shear rate and shear stress (rheocompass_fr_laos_utf16 (AmplitudeSweep)): if they are flow curves, fit them with --kind any",
+    );
+    let v = ok(&mrlab(&["fit", "rheology", "--input", laos.to_str().unwrap(), "--kind", "any", "--model", "bingham", "--json"]));
+    assert_eq!(v["curves"].as_array().map(Vec::len), Some(1), "{v}");
 }
 
 #[test]

@@ -656,6 +656,16 @@ pub struct FitRheologyArgs {
     /// Select tests by condition, e.g. 'sample == "MRF-35" && field >= 100000' (see `mrlab datasets list`).
     #[arg(long = "where", value_name = "EXPR")]
     pub filter: Option<String>,
+    /// Which tests are fitted: those classified as flow curves at ingest, or `any` test that
+    /// holds shear rate and shear stress (a flow curve ingest classified otherwise).
+    #[arg(long, value_enum, default_value = "flow-curve")]
+    pub kind: FlowKindArg,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FlowKindArg {
+    FlowCurve,
+    Any,
 }
 
 #[derive(Debug, Args)]

@@ -89,9 +89,25 @@ fn rheology(a: FitRheologyArgs, g: &mut Global) -> Result<(), Failure> {
         return Err(Failure::bad_input(BadInput(format!("--rate-min {} --rate-max {}: expected 0 <= rate-min < rate-max (the window would hold no point)", a.rate_min, a.rate_max))));
     }
     let tests = load_tests(&a.input, a.filter.as_deref()).with_context(|| format!("reading {}", a.input.display()))?;
-    let curves: Vec<&Test> = tests.iter().filter(|t| t.kind == TestKind::FlowCurve).collect();
+    let holds = |t: &Test, q: Quantity| t.column(q).is_some_and(|c| c.values.iter().any(|v| v.is_finite()));
+    let has_both = |t: &Test| holds(t, Quantity::ShearRate) && holds(t, Quantity::ShearStress);
+    let curves: Vec<&Test> = match a.kind {
+        crate::cli::FlowKindArg::FlowCurve => tests.iter().filter(|t| t.kind == TestKind::FlowCurve).collect(),
+        crate::cli::FlowKindArg::Any => tests.iter().filter(|t| has_both(t)).collect(),
+    };
     if curves.is_empty() {
-        return Err(Failure::bad_input(BadInput(format!("{}: no flow curves (shear stress vs shear rate) found; {}", a.input.display(), kinds_found(&tests)))));
+        let others: Vec<&Test> = tests.iter().filter(|t| has_both(t)).collect();
+        let hint = if others.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "; {} shear rate and shear stress ({}{}): if they are flow curves, fit them with --kind any",
+                if others.len() == 1 { "1 of them holds".to_owned() } else { format!("{} of them hold", others.len()) },
+                others.iter().take(3).map(|t| format!("{} ({:?})", t.id, t.kind)).collect::<Vec<_>>().join(", "),
+                if others.len() > 3 { ", ..." } else { "" }
+            )
+        };
+        return Err(Failure::bad_input(BadInput(format!("{}: no flow curves (shear stress vs shear rate) found; {}{hint}", a.input.display(), kinds_found(&tests)))));
     }
     let models: Vec<FlowModel> = match a.model {
         ModelArg::All => FlowModel::ALL.to_vec(),
