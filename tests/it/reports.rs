@@ -46,6 +46,11 @@ fn index_renders_in_headless_chromium_without_network() {
             let clipped = layout_overflows(&browser, t.path(), page, width);
             assert!(clipped.is_empty(), "{page} at {width} px: {} elements need horizontal scrolling or clip their text:\n{}", clipped.len(), clipped.join("\n"));
         }
+        // at a desktop width no word or file name is broken inside a header or a cell (lines
+        // may break at spaces, hyphens, dashes and the ellipsis of an interval, not inside
+        // `chapter` or `ch4.html`)
+        let broken = probe(&browser, t.path(), page, 1400, BROKEN_WORDS);
+        assert!(broken.is_empty(), "{page} at 1400 px: {} words broken inside a table cell:\n{}", broken.len(), broken.join("\n"));
     }
     // every figure is also a print PNG (300 dpi) and an SVG, both named in its caption
     let ch4 = std::fs::read_to_string(t.path().join("ch4.html")).unwrap();
@@ -70,17 +75,28 @@ fn index_renders_in_headless_chromium_without_network() {
 /// text is clipped (scrollWidth > clientWidth). The probe runs on a copy of the page with a
 /// script added (the page's own CSP allows none).
 fn layout_overflows(browser: &std::path::Path, dir: &std::path::Path, page: &str, width: u32) -> Vec<String> {
-    const PROBE: &str = r#"<script>addEventListener('load',()=>{const bad=[];const de=document.documentElement;
-if(de.scrollWidth>de.clientWidth+1)bad.push('page '+de.scrollWidth+' > '+de.clientWidth);
-document.querySelectorAll('table').forEach((t,i)=>{const cap=t.caption?t.caption.textContent.slice(0,70):'table '+i;
-const w=t.parentElement.clientWidth;const r=t.getBoundingClientRect().width;if(t.scrollWidth>t.clientWidth+1||r>w+1)bad.push('table "'+cap+'": '+Math.round(r)+' px in '+w+' px');});
-document.querySelectorAll('td,th').forEach(c=>{if(c.scrollWidth>c.clientWidth+1)bad.push('cell "'+c.textContent.slice(0,50)+'": '+c.scrollWidth+' > '+c.clientWidth);});
+    probe(browser, dir, page, width, OVERFLOWS)
+}
+
+/// Every word of a table cell laid out on more than one line: each run of characters between
+/// spaces, hyphens, dashes and ellipses is a DOM range, and a range whose boxes sit at two
+/// heights was broken inside.
+const BROKEN_WORDS: &str = r#"<script>addEventListener('load',()=>{const bad=[];
+document.querySelectorAll('td,th').forEach(c=>{const w=document.createTreeWalker(c,NodeFilter.SHOW_TEXT);let n;
+while((n=w.nextNode())){const re=/[^\s\-\u2010\u2011\u2013\u2014\u2026]+/g;let m;while((m=re.exec(n.data))){const r=document.createRange();
+r.setStart(n,m.index);r.setEnd(n,m.index+m[0].length);const tops=new Set([...r.getClientRects()].filter(x=>x.width>0).map(x=>Math.round(x.top)));
+if(tops.size>1)bad.push(c.tagName.toLowerCase()+' "'+m[0].slice(0,40)+'" in "'+c.textContent.slice(0,50)+'"');}}});
 const p=document.createElement('pre');p.id='overflow-probe';p.textContent=JSON.stringify(bad);document.body.appendChild(p);});</script>"#;
+
+/// Lays the page out at `width` px with `script` added and returns the list it writes into
+/// `<pre id="overflow-probe">`.
+fn probe(browser: &std::path::Path, dir: &std::path::Path, page: &str, width: u32, script: &str) -> Vec<String> {
+    let kind = if script == BROKEN_WORDS { "words" } else { "overflow" };
     let html = std::fs::read_to_string(dir.join(page)).unwrap();
     let csp_start = html.find("<meta http-equiv=\"Content-Security-Policy\"").expect("CSP meta");
     let csp_end = csp_start + html[csp_start..].find('>').unwrap() + 1;
-    let probed = format!("{}{}", &html[..csp_start], &html[csp_end..]).replace("</body>", &format!("{PROBE}</body>"));
-    let copy = dir.join(format!("probe-{width}-{page}"));
+    let probed = format!("{}{}", &html[..csp_start], &html[csp_end..]).replace("</body>", &format!("{script}</body>"));
+    let copy = dir.join(format!("probe-{kind}-{width}-{page}"));
     std::fs::write(&copy, probed).unwrap();
     let out = Command::new(browser)
         .args([
@@ -90,7 +106,7 @@ const p=document.createElement('pre');p.id='overflow-probe';p.textContent=JSON.s
             "--no-first-run",
             "--disable-background-networking",
             "--hide-scrollbars",
-            &format!("--user-data-dir={}", dir.join(format!("profile-probe-{width}")).display()),
+            &format!("--user-data-dir={}", dir.join(format!("profile-probe-{kind}-{width}")).display()),
             &format!("--window-size={width},1000"),
             "--virtual-time-budget=5000",
             "--dump-dom",
@@ -105,6 +121,14 @@ const p=document.createElement('pre');p.id='overflow-probe';p.textContent=JSON.s
     let json = json.replace("&quot;", "\"").replace("&gt;", ">").replace("&lt;", "<").replace("&amp;", "&");
     serde_json::from_str::<Vec<String>>(&json).unwrap_or_else(|e| panic!("{page}: probe output {json}: {e}"))
 }
+
+/// The page, a table wider than its container, or a cell whose text is clipped.
+const OVERFLOWS: &str = r#"<script>addEventListener('load',()=>{const bad=[];const de=document.documentElement;
+if(de.scrollWidth>de.clientWidth+1)bad.push('page '+de.scrollWidth+' > '+de.clientWidth);
+document.querySelectorAll('table').forEach((t,i)=>{const cap=t.caption?t.caption.textContent.slice(0,70):'table '+i;
+const w=t.parentElement.clientWidth;const r=t.getBoundingClientRect().width;if(t.scrollWidth>t.clientWidth+1||r>w+1)bad.push('table "'+cap+'": '+Math.round(r)+' px in '+w+' px');});
+document.querySelectorAll('td,th').forEach(c=>{if(c.scrollWidth>c.clientWidth+1)bad.push('cell "'+c.textContent.slice(0,50)+'": '+c.scrollWidth+' > '+c.clientWidth);});
+const p=document.createElement('pre');p.id='overflow-probe';p.textContent=JSON.stringify(bad);document.body.appendChild(p);});</script>"#;
 
 fn render_without_network(browser: &std::path::Path, dir: &std::path::Path, page: &str) {
     // every request the page makes would go through this proxy: count connections

@@ -290,8 +290,10 @@ nav.toc{background:var(--bg2);border:1px solid var(--line);border-radius:6px;pad
 a{color:var(--accent)}h2{border-bottom:1px solid var(--line);padding-bottom:4px;margin-top:40px}
 table{border-collapse:collapse;margin:10px 0 18px;font-size:.9rem;max-width:100%}
 caption{caption-side:top;text-align:left;font-weight:600;padding:4px 0;color:var(--muted)}
-th,td{border:1px solid var(--line);padding:4px 8px;vertical-align:top;overflow-wrap:anywhere}th{background:var(--bg2);text-align:left;font-size:.85em}
+th,td{border:1px solid var(--line);padding:4px 8px;vertical-align:top;overflow-wrap:normal}th{background:var(--bg2);text-align:left;font-size:.85em}
 td.num{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap;overflow-wrap:normal}td.hash{font-family:ui-monospace,"DejaVu Sans Mono",monospace;font-size:.8rem;white-space:nowrap}
+@media (max-width:1000px){th,td{overflow-wrap:anywhere}}
+@media (min-width:1200px){main{max-width:1400px}main p,main ul,main ol,main figure,main .eq,main nav.toc{max-width:1044px}}
 @media (max-width:900px){main{padding:16px 12px 48px}table{font-size:.78rem}th,td{padding:3px 4px}td.num{white-space:normal}}
 td.good,span.good{color:var(--good);font-weight:600}td.bad,span.bad{color:var(--bad);font-weight:600}td.warn,span.warn{color:var(--warn);font-weight:600}td.muted{color:var(--muted)}
 td.consistent,span.consistent{color:#3b5b92;font-weight:600}td.verified,span.verified{color:#5a5f66;font-weight:600}td.inconclusive,span.inconclusive{color:#8a4f9e;font-weight:600}
