@@ -64,7 +64,7 @@ fn simulate_streams_a_recording_rerun_can_decode() {
     let v = json(&mrlab(&["simulate", "quarter-car", "--controller", "passive,fuzzy", "--class", "D", "--speed", "20", "--duration", "5", "--rrd", rrd.to_str().unwrap(), "--json"]));
     assert_eq!(v["runs"].as_array().unwrap().len(), 2);
     let s = mrlab_trace::read_summary(&rrd).expect("rerun decodes the recording");
-    assert!(s.has_blueprint);
+    assert!(s.has_blueprint && s.blueprint_first, "the blueprint comes first in the file");
     for c in ["passive", "fuzzy"] {
         for q in ["road/height", "body/acceleration", "wheel/displacement", "suspension/travel", "tyre/force", "damper/force", "damper/current", "damper/current_command"] {
             let path = format!("quarter_car/D_20ms/{c}/{q}");
@@ -140,7 +140,7 @@ fn chapter_8_report_has_every_claim_and_the_recording() {
     // 20 s at 1 kHz kept every 4th sample: 5001 per series
     assert_eq!(s.samples.get("quarter_car/B_25ms/fuzzy/body/acceleration"), Some(&5001));
     assert_eq!(s.samples.get("three_wheeler/D_25ms/passive/rear_left/tyre/force"), Some(&5001));
-    assert!(s.has_blueprint);
+    assert!(s.has_blueprint && s.blueprint_first, "ch8.rrd opens on its tabs: the blueprint precedes the 1281 data chunks");
     // what the viewer shows: the recording named, every tab named after its run, and no view
     // mixing units (acceleration beside displacement, current beside force)
     let l = mrlab_trace::read_layout(&t.path().join("ch8.rrd")).expect("blueprint decodes");

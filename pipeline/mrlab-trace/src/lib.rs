@@ -62,6 +62,10 @@ pub struct RecordingSummary {
     pub samples: BTreeMap<String, usize>,
     /// Whether a blueprint store was found.
     pub has_blueprint: bool,
+    /// Whether the whole blueprint comes before the first data chunk (a viewer then shows the
+    /// recording's layout from its first message, not its default grid until the blueprint
+    /// arrives).
+    pub blueprint_first: bool,
     /// Messages decoded.
     pub messages: usize,
 }
@@ -160,6 +164,10 @@ mod imp {
         /// Streaming to a viewer too: flushes are bounded in time (a viewer that went away
         /// must not hang the run; the file is complete either way).
         live: bool,
+        /// Application and recording ids (the blueprint is written by a second stream of the
+        /// same recording).
+        application_id: rerun::ApplicationId,
+        recording_id: String,
     }
 
     impl RrdWriter {
@@ -183,8 +191,9 @@ mod imp {
             let werr = |m: String| TraceError::Write { path: dest.display().to_string(), message: m };
             let tmp = mrlab_core::temp_path(dest).map_err(|e| werr(e.to_string()))?;
             let app = rerun::ApplicationId::try_new(application_id).map_err(|e| werr(e.to_string()))?;
-            let builder = rerun::RecordingStreamBuilder::new(app)
-                .recording_id(format!("{application_id}-{name}"))
+            let recording_id = format!("{application_id}-{name}");
+            let builder = rerun::RecordingStreamBuilder::new(app.clone())
+                .recording_id(recording_id.clone())
                 .recording_name(name.trim_end_matches(".rrd"))
                 // setting the recording id turns the properties chunk off (rerun assumes another
                 // process sends it); without it the viewer lists the recording as <unknown>
@@ -206,7 +215,7 @@ mod imp {
                     builder.set_sinks((file, rerun::sink::GrpcSink::new(uri))).map_err(|e| werr(e.to_string()))?
                 }
             };
-            Ok(Self { rec: Some(rec), tmp, dest: dest.to_path_buf(), layout: Vec::new(), error: None, decimate: decimate.max(1), live: live.is_some() })
+            Ok(Self { rec: Some(rec), tmp, dest: dest.to_path_buf(), layout: Vec::new(), error: None, decimate: decimate.max(1), live: live.is_some(), application_id: app, recording_id })
         }
 
         /// Writes one run.
@@ -241,31 +250,91 @@ mod imp {
             let dest = self.dest.clone();
             let werr = |e: &dyn std::fmt::Display| TraceError::Write { path: dest.display().to_string(), message: e.to_string() };
             let Some(rec) = self.rec.take() else { return Err(werr(&"recording already finished")) };
-            let tabs: Vec<ContainerLike> = self
-                .layout
-                .iter()
-                .map(|(entity, specs)| {
-                    let views: Vec<ContainerLike> =
-                        specs.iter().map(|v| TimeSeriesView::new(v.name.clone()).with_origin(v.origin.clone()).with_contents(v.paths.iter().map(|p| format!("+ /{p}"))).into()).collect();
-                    // the tab is named after its run: vehicle / road / controller
-                    Grid::new(views).with_name(entity.clone()).into()
-                })
-                .collect();
-            Blueprint::new(Tabs::new(tabs)).send(&rec, BlueprintActivation::default()).map_err(|e| werr(&e))?;
+            let blueprint = || {
+                let tabs: Vec<ContainerLike> = self
+                    .layout
+                    .iter()
+                    .map(|(entity, specs)| {
+                        let views: Vec<ContainerLike> =
+                            specs.iter().map(|v| TimeSeriesView::new(v.name.clone()).with_origin(v.origin.clone()).with_contents(v.paths.iter().map(|p| format!("+ /{p}"))).into()).collect();
+                        // the tab is named after its run: vehicle / road / controller
+                        Grid::new(views).with_name(entity.clone()).into()
+                    })
+                    .collect();
+                Blueprint::new(Tabs::new(tabs))
+            };
             if self.live {
+                // the viewer receives the blueprint now; the file gets it at its start below
+                if let Err(e) = blueprint().send(&rec, BlueprintActivation::default()) {
+                    drop(rec);
+                    let _ = std::fs::remove_file(&self.tmp);
+                    return Err(werr(&e));
+                }
                 // the file sink flushes first; a viewer that does not answer within the bound
                 // loses the tail of the stream, not the file
                 let _ = rec.flush_with_timeout(std::time::Duration::from_secs(5));
-            } else {
-                rec.flush_blocking().map_err(|e| werr(&e))?;
-            }
-            drop(rec);
-            if let Err(e) = std::fs::rename(&self.tmp, &dest) {
+            } else if let Err(e) = rec.flush_blocking() {
+                drop(rec);
                 let _ = std::fs::remove_file(&self.tmp);
                 return Err(werr(&e));
             }
-            Ok(dest)
+            drop(rec);
+            // the blueprint goes first in the file: a viewer opening it shows mrlab's tabs from
+            // the first chunk instead of its default grid until the blueprint arrives (a second
+            // stream of the same recording writes it, then both are re-encoded as one stream)
+            let bp_tmp = self.side_file("bp");
+            let merged = self.side_file("merged");
+            let result = (|| {
+                let bp = rerun::RecordingStreamBuilder::new(self.application_id.clone()).recording_id(self.recording_id.clone()).save(&bp_tmp).map_err(|e| werr(&e))?;
+                blueprint().send(&bp, BlueprintActivation::default()).map_err(|e| werr(&e))?;
+                bp.flush_blocking().map_err(|e| werr(&e))?;
+                drop(bp);
+                merge_blueprint_first(&bp_tmp, &self.tmp, &merged).map_err(|e| werr(&e))?;
+                std::fs::rename(&merged, &dest).map_err(|e| werr(&e))
+            })();
+            for f in [&bp_tmp, &merged, &self.tmp] {
+                let _ = std::fs::remove_file(f);
+            }
+            result.map(|()| dest)
         }
+
+        /// A temporary beside the recording's own (`.NAME.PID.tmp.bp`).
+        fn side_file(&self, ext: &str) -> PathBuf {
+            let mut p = self.tmp.clone().into_os_string();
+            p.push(format!(".{ext}"));
+            PathBuf::from(p)
+        }
+    }
+
+    /// Writes `out` as one rrd stream: the blueprint store's messages of `blueprint` first, then
+    /// every message of `data`; the footer (the stream's index) covers both.
+    fn merge_blueprint_first(blueprint: &Path, data: &Path, out: &Path) -> std::result::Result<(), String> {
+        use std::io::Write as _;
+        let open = |p: &Path| -> std::result::Result<_, String> {
+            let f = std::fs::File::open(p).map_err(|e| format!("{}: {e}", p.display()))?;
+            re_log_encoding::Decoder::<rerun::log::LogMsg>::decode_eager(std::io::BufReader::new(f)).map_err(|e| format!("{}: {e}", p.display()))
+        };
+        let file = std::fs::File::create(out).map_err(|e| format!("{}: {e}", out.display()))?;
+        let mut enc = re_log_encoding::Encoder::new_eager(rerun::external::re_build_info::CrateVersion::LOCAL, re_log_encoding::EncodingOptions::PROTOBUF_COMPRESSED, std::io::BufWriter::new(file))
+            .map_err(|e| e.to_string())?;
+        for msg in open(blueprint)? {
+            let msg = msg.map_err(|e| e.to_string())?;
+            // the second stream announces the recording too: only its blueprint is taken
+            if msg.store_id().kind() == rerun::StoreKind::Blueprint {
+                enc.append(&msg).map_err(|e| e.to_string())?;
+            }
+        }
+        for msg in open(data)? {
+            let msg = msg.map_err(|e| e.to_string())?;
+            // a live run sent the blueprint to its viewer at the end: the file has it first
+            if msg.store_id().kind() != rerun::StoreKind::Blueprint {
+                enc.append(&msg).map_err(|e| e.to_string())?;
+            }
+        }
+        enc.finish().map_err(|e| e.to_string())?;
+        let mut w = enc.into_inner().map_err(|e| e.to_string())?;
+        w.flush().map_err(|e| e.to_string())?;
+        w.into_inner().map_err(|e| e.to_string())?.sync_all().map_err(|e| e.to_string())
     }
 
     impl Drop for RrdWriter {
@@ -302,20 +371,25 @@ mod imp {
         let f = std::fs::File::open(path).map_err(|e| rerr(&e))?;
         let dec = re_log_encoding::Decoder::<rerun::log::LogMsg>::decode_eager(std::io::BufReader::new(f)).map_err(|e| rerr(&e))?;
         let mut out = RecordingSummary::default();
+        let mut data_seen = false;
+        let mut blueprint_after_data = false;
         for msg in dec {
             let msg = msg.map_err(|e| rerr(&e))?;
             out.messages += 1;
             if let rerun::log::LogMsg::ArrowMsg(store, arrow) = &msg {
                 if store.kind() == rerun::StoreKind::Blueprint {
                     out.has_blueprint = true;
+                    blueprint_after_data |= data_seen;
                     continue;
                 }
+                data_seen = true;
                 let chunk = rerun::log::Chunk::from_arrow_msg(arrow).map_err(|e| rerr(&e))?;
                 if chunk.timelines().keys().any(|k| k.as_str() == "time") {
                     *out.samples.entry(chunk.entity_path().to_string().trim_start_matches('/').to_owned()).or_default() += chunk.num_rows();
                 }
             }
         }
+        out.blueprint_first = out.has_blueprint && !blueprint_after_data;
         Ok(out)
     }
     /// The strings of each row of a component column (Utf8 components such as names, entity

@@ -33,6 +33,7 @@ fn recording_round_trips_entity_paths_and_sample_counts() {
     assert_eq!(s.samples.get("quarter_car/B_25ms/passive/body/acceleration"), Some(&251));
     assert_eq!(s.samples.len(), 4);
     assert!(s.has_blueprint);
+    assert!(s.blueprint_first, "the blueprint precedes the data, so a viewer opens on the tabs");
     // an unfinished writer leaves nothing behind
     let dest2 = dir.join("u.rrd");
     {
