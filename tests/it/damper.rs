@@ -53,6 +53,31 @@ fn a_saved_model_predicts_what_it_was_fitted_to() {
     let pred = ok(&mrlab(&["damper", "predict", "--model", model.to_str().unwrap(), "--input", file.to_str().unwrap(), "--json"]));
     let again = pred["predictions"][0]["metrics"]["nrmse"].as_f64().expect("nrmse");
     assert!((again - nrmse).abs() <= 1e-12 * nrmse, "{again} vs {nrmse}");
+    // --out writes the force per sample: recomputing NRMSE = RMSE / max |F| over the rows it
+    // marks scored gives the printed value (the CSV holds shortest round-trip decimals)
+    let csv = t.path().join("pred.csv");
+    ok(&mrlab(&["damper", "predict", "--model", model.to_str().unwrap(), "--input", file.to_str().unwrap(), "--out", csv.to_str().unwrap(), "--json"]));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("test,sample,time_s,displacement_m,velocity_m_s,command,force_measured_n,force_predicted_n,scored"));
+    let (mut sse, mut n, mut peak, mut rows) = (0.0, 0usize, 0.0f64, 0usize);
+    for l in lines {
+        let c: Vec<&str> = l.split(',').collect();
+        rows += 1;
+        if c[8] == "1" {
+            let (fm, fp): (f64, f64) = (c[6].parse().unwrap(), c[7].parse().unwrap());
+            sse += (fm - fp).powi(2);
+            n += 1;
+            peak = peak.max(fm.abs());
+        }
+    }
+    assert!(n > 100 && rows > n, "{n} scored of {rows} written (the warm-up precedes the scored cycles)");
+    let recomputed = (sse / n as f64).sqrt() / peak;
+    assert!((recomputed - again).abs() <= 1e-9 * again, "{recomputed} vs {again}");
+    let bad_out = t.path().join("pred.parquet");
+    let o = mrlab(&["damper", "predict", "--model", model.to_str().unwrap(), "--input", file.to_str().unwrap(), "--out", bad_out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!bad_out.exists());
     // another current: predicted, and flagged as outside the training range
     let other = file.with_file_name("5mm3Hz1A.txt");
     let pred = ok(&mrlab(&["damper", "predict", "--model", model.to_str().unwrap(), "--input", other.to_str().unwrap(), "--json"]));

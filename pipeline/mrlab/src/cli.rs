@@ -245,6 +245,10 @@ pub struct DamperPredictArgs {
     pub model: PathBuf,
     #[command(flatten)]
     pub inputs: RigInputs,
+    /// Write the predicted force beside the measured one (CSV: test, sample, time, displacement,
+    /// velocity, command, measured and predicted force, whether the sample is scored).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum, PartialEq, Eq)]

@@ -304,15 +304,36 @@ pub fn predict(a: DamperPredictArgs, g: &mut Global) -> Result<(), Failure> {
     let refs: Vec<&RigRecord> = recs.iter().collect();
     let analyses = fit_analyses(&refs)?;
     let commands: std::collections::BTreeMap<&str, (f64, f64)> = refs.iter().map(|r| (r.id.as_str(), r.command.range())).collect();
+    if let Some(out) = &a.out
+        && !out.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+    {
+        return Err(bad(format!("--out {}: expected a .csv file (the predicted force beside the measured one)", out.display())));
+    }
     let mut rows = Vec::new();
+    let mut table = String::from("test,sample,time_s,displacement_m,velocity_m_s,command,force_measured_n,force_predicted_n,scored\n");
     for (r, an) in refs.iter().zip(&analyses) {
-        let (_, w, m, warnings) = model.predict(r, an.as_ref()).map_err(anyhow::Error::from)?;
+        let (f, w, m, warnings) = model.predict(r, an.as_ref()).map_err(anyhow::Error::from)?;
+        if a.out.is_some() {
+            use std::fmt::Write as _;
+            // the simulated window: its first samples warm the model up, the scored ones follow
+            for (k, fp) in f.iter().enumerate().take(w.sim.len()) {
+                let i = w.sim.start + k;
+                if i >= r.len() {
+                    break;
+                }
+                let scored = u8::from(w.fit.contains(&i));
+                let _ = writeln!(table, "{},{},{},{},{},{},{},{},{scored}", r.id, i + 1, r.t0_s + i as f64 * r.dt_s, r.x_m[i], r.v_m_s[i], r.command.at(i), r.f_n[i], fp);
+            }
+        }
         for w in &warnings {
             g.progress.warn(mrlab_core::Warning { stage: "damper".into(), message: w.clone() });
         }
         let scored =
             format!("samples {}-{} of {} scored ({})", w.fit.start + 1, w.fit.end, r.len(), if an.is_some() { "steady cycles after the warm-up" } else { "the whole record after the warm-up" });
         rows.push((r.id.clone(), m, warnings, r.preprocessing.map_or_else(|| model.preprocessing.describe().to_owned(), |p| p.describe()), scored));
+    }
+    if let Some(out) = &a.out {
+        mrlab_core::write_atomic(out, table.as_bytes()).map_err(anyhow::Error::from)?;
     }
     if g.json {
         print_json(
@@ -328,6 +349,9 @@ pub fn predict(a: DamperPredictArgs, g: &mut Global) -> Result<(), Failure> {
     }
     for (id, _, _, p, sc) in &rows {
         println!("  {id}: {sc}; {p}");
+    }
+    if let Some(out) = &a.out {
+        println!("  predicted and measured force per sample → {}", out.display());
     }
     Ok(())
 }
