@@ -150,6 +150,13 @@ fn a_lab_folder_is_refitted_reused_and_compared() {
     assert_eq!(how, ["refined", "refined"]);
     let page = std::fs::read_to_string(out.join("report.html")).expect("report");
     assert!(page.contains("Compared with the baseline") && page.contains("reused from the cache"));
+    // every per-test fit shows all its parameters with their intervals, not only NRMSE
+    let per_test: Vec<&str> = r2["rig_tests"][0]["models"].as_array().expect("models").iter().filter_map(|m| m["model"].as_str()).collect();
+    for m in &per_test {
+        assert!(page.contains(&format!("{m} per test: every parameter (95 % intervals")), "{m}");
+    }
+    let p0 = &r2["rig_tests"][0]["models"][0]["params"][0];
+    assert!(p0["name"].is_string() && p0["value"].as_f64().is_some_and(f64::is_finite), "{p0}");
 }
 
 fn copy_dir(from: &Path, to: &Path) {

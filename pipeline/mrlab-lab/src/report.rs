@@ -20,7 +20,7 @@ fn est_text(e: &Estimate) -> String {
     let u = if e.unit.is_empty() || e.unit == "1" { String::new() } else { format!(" {}", e.unit) };
     match (e.lo, e.hi) {
         (Some(a), Some(b)) => format!("{} = {}{u} [{}, {}]", e.name, fmt_sig(e.value, 4), fmt_sig(a, 3), fmt_sig(b, 3)),
-        _ => format!("{} = {}{u}", e.name, fmt_sig(e.value, 4)),
+        _ => format!("{} = {}{u} (no interval)", e.name, fmt_sig(e.value, 4)),
     }
 }
 
@@ -171,6 +171,14 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
             ]);
         }
         fc.table(t);
+        let mut every =
+            Table::new("Every parameter of each curve's best model (95 % intervals from the Jacobian; \"no interval\" where the estimate sits on a bound)", &["test", "model", "parameters"]);
+        for c in &r.flow_curves {
+            if let Some(b) = c.fits.first() {
+                every.row(vec![Cell::text(&c.test), Cell::text(&b.model), Cell::text(b.params.iter().map(est_text).collect::<Vec<_>>().join("; "))]);
+            }
+        }
+        fc.table(every);
         let mut wins: BTreeMap<&str, usize> = BTreeMap::new();
         for c in &r.flow_curves {
             if let Some(b) = c.fits.first() {
@@ -328,6 +336,15 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
             t.row(med);
             rs.para("Every damper model is a forward model F(x, v, u, t) integrated over the record; parameters in which the force is linear are solved by least squares inside a seeded PSO search over the shape parameters, then refined by Levenberg-Marquardt (the same identification as chapter 5).");
             rs.table(t);
+            for (k, m) in models.iter().enumerate() {
+                let mut pt = Table::new(format!("{m} per test: every parameter (95 % intervals; \"no interval\" where the estimate sits on a bound)"), &["test", "NRMSE", "parameters"]);
+                for x in &r.rig_tests {
+                    if let Some(f) = x.models.get(k) {
+                        pt.row(vec![Cell::text(&x.test), opt_cell(f.nrmse, 3), Cell::text(f.params.iter().map(est_text).collect::<Vec<_>>().join("; "))]);
+                    }
+                }
+                rs.table(pt);
+            }
         }
         sections.push(rs);
     }
