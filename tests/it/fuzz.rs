@@ -122,6 +122,9 @@ fn limited(args: &[&str], limit_s: u32) -> (Output, Duration) {
         .arg(format!("ulimit -v 3145728; exec timeout {limit_s} \"$0\" \"$@\""))
         .arg(mrlab_bin())
         .args(args)
+        // glibc reserves a 64 MiB arena per thread up to 8 × cores: on a many-core CI host
+        // that address space alone would exceed the limit, so the arenas are capped
+        .env("MALLOC_ARENA_MAX", "2")
         .current_dir(repo_root())
         .output()
         .unwrap_or_else(|e| panic!("running mrlab: {e}"));
