@@ -276,9 +276,7 @@ fn garbage_streams_fail_at_their_first_bad_byte() {
     let out = out.to_str().unwrap();
     // an endless stream of NULs: refused at line 1 column 1 after its first chunk, not after
     // reading gigabytes (the run would otherwise take the machine's memory)
-    if std::path::Path::new("/dev/zero").exists() {
-        fails(&mrlab(&["ingest", "/dev/zero", "--out", out]), 2, "/dev/zero:1:1: expected text (UTF-8 or UTF-16 with BOM), found a NUL byte");
-    }
+    fails(&mrlab(&["ingest", "/dev/zero", "--out", out]), 2, "/dev/zero:1:1: expected text (UTF-8 or UTF-16 with BOM), found a NUL byte");
     // a sparse file (all NUL, no disk used): over the limit it is refused by its size, under it
     // at its first byte
     let big = t.path().join("sparse_big.csv");
@@ -307,9 +305,7 @@ fn a_failed_write_leaves_no_temporary_and_stale_ones_are_cleaned() {
     fails(&mrlab(&a), 2, "expected a file path, found a directory");
     let geometry = repo_root().join("datasets/params/ch6/model1.toml");
     let map_out = format!("{}/maps/", t.path().display());
-    if geometry.exists() {
-        fails(&mrlab(&["magnetics", "solve", "--geometry", geometry.to_str().unwrap(), "--current", "0.5", "--map", &map_out]), 2, "expected a file path");
-    }
+    fails(&mrlab(&["magnetics", "solve", "--geometry", geometry.to_str().unwrap(), "--current", "0.5", "--map", &map_out]), 2, "expected a file path");
     assert!(mrlab_e2e::files_under(t.path()).is_empty(), "{:?}", mrlab_e2e::files_under(t.path()));
     // a temporary left by a killed run (its pid no longer exists) is removed by the next run
     // into the same folder; a file of another name is left alone

@@ -33,9 +33,8 @@ pub(crate) fn constant_value(values: &[f64], abs_tol: f64) -> Option<f64> {
 /// Fills `kind` (when still [`TestKind::Table`]) and the numeric conditions that constant
 /// columns reveal. Conditions already set (from metadata or file names) are kept.
 pub(crate) fn infer(test: &mut Test) {
-    // a column counts when it holds a value: RheoCompass writes the oscillation columns
-    // (frequency, moduli) of a rotational result empty, and an empty column says nothing
-    let has = |q| test.column(q).is_some_and(|c| c.values.iter().any(|v| v.is_finite()));
+    // a column counts when it holds a value (`Test::holds`)
+    let has = |q| test.holds(q);
     // at least two values that differ (a column of NaN, `******` in RHEOPLUS, does not vary)
     let varies = |q, tol| test.column(q).is_some_and(|c| c.values.iter().filter(|v| v.is_finite()).count() >= 2 && constant_value(&c.values, tol).is_none());
     if test.kind == TestKind::Table {
@@ -95,8 +94,7 @@ pub(crate) fn kind_from_result_name(test: &mut Test, result: &str) {
     // rate but did not decide it (a rate that barely varies)
     let flow_named =
         ["flow curve", "viscosity curve", "courbe d'écoulement", "courbe de viscosité", "fließkurve", "viskositätskurve", "curva de flujo", "curva di flusso"].iter().any(|n| r.contains(n));
-    let holds = |q| test.column(q).is_some_and(|c| c.values.iter().any(|v| v.is_finite()));
-    if flow_named && test.kind == TestKind::Table && holds(Quantity::ShearStress) && holds(Quantity::ShearRate) {
+    if flow_named && test.kind == TestKind::Table && test.holds(Quantity::ShearStress) && test.holds(Quantity::ShearRate) {
         test.kind = TestKind::FlowCurve;
     }
 }

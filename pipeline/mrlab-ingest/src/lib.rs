@@ -282,7 +282,7 @@ fn parse_text_warn(path: &Path, text: &str, format: Format, sidecar: &Sidecar, g
     if !matches!(format, Format::Daq | Format::RigColumns) && !sidecar.conditions.is_empty() {
         for t in &mut tests {
             let before = t.conditions.clone();
-            formats::daq::apply_conditions(&mut t.conditions, sidecar)?;
+            settings::apply_conditions(&mut t.conditions, sidecar)?;
             for (name, was, now) in [
                 ("current_a", before.current_a, t.conditions.current_a),
                 ("frequency_hz", before.frequency_hz, t.conditions.frequency_hz),
@@ -452,7 +452,7 @@ fn ingest_daq_streaming(path: &Path, settings: &IngestSettings) -> Result<Option
     let stem_raw = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let id = model::sanitize_id(&stem_raw);
     let mut conditions = conditions_from_name(&stem_raw);
-    formats::daq::apply_conditions(&mut conditions, sidecar)?;
+    settings::apply_conditions(&mut conditions, sidecar)?;
     let dest_name = format!("{id}.parquet");
     let dest = settings.out_dir.join(&dest_name);
     let mut out = mrlab_core::AtomicFile::create(&dest)?;

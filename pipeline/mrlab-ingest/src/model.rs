@@ -317,6 +317,13 @@ impl Test {
     pub fn column(&self, q: Quantity) -> Option<&Column> {
         self.columns.iter().find(|c| c.quantity == q)
     }
+
+    /// Whether the test holds a value of `q`: a column of it with at least one finite value
+    /// (RheoCompass writes the oscillation columns of a rotational result empty, and an empty
+    /// column says nothing).
+    pub fn holds(&self, q: Quantity) -> bool {
+        self.column(q).is_some_and(|c| c.values.iter().any(|v| v.is_finite()))
+    }
 }
 
 /// Builds a unique canonical column name from a quantity, falling back to the sanitised header.

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::model::Quantity;
+use crate::model::{Conditions, Quantity};
 use crate::segment::RestDetector;
 use crate::{IngestError, Result};
 
@@ -345,4 +345,26 @@ impl IngestSettings {
     pub fn new(inputs: Vec<PathBuf>, out_dir: PathBuf) -> Self {
         Self { inputs, out_dir, zstd_level: 3, row_group_rows: 1 << 20, ..Self::default() }
     }
+}
+
+/// Applies `[conditions]` of a sidecar (`frequency_hz`, `amplitude_mm`, `amplitude_m`,
+/// `current_a`, `gap_mm`, `sample`; anything else is kept as an "other" condition).
+pub(crate) fn apply_conditions(c: &mut Conditions, sidecar: &Sidecar) -> Result<()> {
+    for (k, v) in &sidecar.conditions {
+        check_condition(k, v).map_err(|m| IngestError::Settings(format!("{}condition '{k}': {m}", sidecar.source_prefix())))?;
+        let num = v.as_float().or_else(|| v.as_integer().map(|i| i as f64)).unwrap_or(f64::NAN);
+        let text = value_text(v);
+        match k.as_str() {
+            "frequency_hz" => c.frequency_hz = Some(num),
+            "amplitude_mm" => c.amplitude_m = Some(num * 1e-3),
+            "amplitude_m" => c.amplitude_m = Some(num),
+            "current_a" => c.current_a = Some(num),
+            "gap_mm" => c.gap_m = Some(num * 1e-3),
+            "sample" => c.sample = Some(text.clone()),
+            _ => {
+                c.other.insert(k.clone(), text.clone());
+            }
+        }
+    }
+    Ok(())
 }

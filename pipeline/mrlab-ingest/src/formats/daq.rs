@@ -23,7 +23,7 @@ use sha2::{Digest as _, Sha256};
 
 use crate::error::{Loc, Result, quote};
 use crate::fields::MAX_LINE_BYTES;
-use crate::model::{Column, Conditions, Quantity, Test, TestKind, canonical_name, sanitize};
+use crate::model::{Column, Quantity, Test, TestKind, canonical_name, sanitize};
 use crate::settings::Sidecar;
 use crate::{IngestError, conditions_from_name};
 
@@ -559,7 +559,7 @@ pub(crate) fn parse_reader_into(
     let events: Vec<String> = if sink.is_some() { stream.events.into_iter().map(|(_, e)| e).collect() } else { data.events.into_iter().map(|(_, e)| e).collect() };
     let stem_raw = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let mut base = conditions_from_name(&stem_raw);
-    apply_conditions(&mut base, sidecar)?;
+    crate::settings::apply_conditions(&mut base, sidecar)?;
     let mut meta = h.meta;
     if let Some(ts) = &data.first_timestamp {
         meta.push(("First Date/Time".into(), ts.clone()));
@@ -752,26 +752,4 @@ impl Streamed {
         }
         sink.rows(cols)
     }
-}
-
-/// Applies `[conditions]` of a sidecar (`frequency_hz`, `amplitude_mm`, `amplitude_m`,
-/// `current_a`, `gap_mm`, `sample`; anything else is kept as an "other" condition).
-pub(crate) fn apply_conditions(c: &mut Conditions, sidecar: &Sidecar) -> Result<()> {
-    for (k, v) in &sidecar.conditions {
-        crate::settings::check_condition(k, v).map_err(|m| IngestError::Settings(format!("{}condition '{k}': {m}", sidecar.source_prefix())))?;
-        let num = v.as_float().or_else(|| v.as_integer().map(|i| i as f64)).unwrap_or(f64::NAN);
-        let text = crate::settings::value_text(v);
-        match k.as_str() {
-            "frequency_hz" => c.frequency_hz = Some(num),
-            "amplitude_mm" => c.amplitude_m = Some(num * 1e-3),
-            "amplitude_m" => c.amplitude_m = Some(num),
-            "current_a" => c.current_a = Some(num),
-            "gap_mm" => c.gap_m = Some(num * 1e-3),
-            "sample" => c.sample = Some(text.clone()),
-            _ => {
-                c.other.insert(k.clone(), text.clone());
-            }
-        }
-    }
-    Ok(())
 }

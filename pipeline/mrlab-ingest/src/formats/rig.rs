@@ -6,9 +6,9 @@ use std::path::Path;
 
 use crate::error::{Loc, Result, quote};
 use crate::fields::{ColDef, check_increasing, check_line_len, number};
-use crate::formats::daq::apply_conditions;
 use crate::model::{Test, TestKind};
 use crate::settings::Sidecar;
+use crate::settings::apply_conditions;
 use crate::text::{NumberFormat, numbered_lines};
 use crate::{IngestError, conditions_from_name};
 

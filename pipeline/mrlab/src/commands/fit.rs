@@ -89,8 +89,7 @@ fn rheology(a: FitRheologyArgs, g: &mut Global) -> Result<(), Failure> {
         return Err(Failure::bad_input(BadInput(format!("--rate-min {} --rate-max {}: expected 0 <= rate-min < rate-max (the window would hold no point)", a.rate_min, a.rate_max))));
     }
     let tests = load_tests(&a.input, a.filter.as_deref()).with_context(|| format!("reading {}", a.input.display()))?;
-    let holds = |t: &Test, q: Quantity| t.column(q).is_some_and(|c| c.values.iter().any(|v| v.is_finite()));
-    let has_both = |t: &Test| holds(t, Quantity::ShearRate) && holds(t, Quantity::ShearStress);
+    let has_both = |t: &Test| t.holds(Quantity::ShearRate) && t.holds(Quantity::ShearStress);
     let curves: Vec<&Test> = match a.kind {
         crate::cli::FlowKindArg::FlowCurve => tests.iter().filter(|t| t.kind == TestKind::FlowCurve).collect(),
         crate::cli::FlowKindArg::Any => tests.iter().filter(|t| has_both(t)).collect(),
