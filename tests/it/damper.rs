@@ -154,10 +154,12 @@ fn where_expressions_with_errors_are_usage_errors() {
 ///   0.24 against 0.33 here).
 /// - What remains between the raw record and the authors' files of the same tests is the
 ///   authors' own low-pass: a moving average whose width their 1.6 % amplitude attenuation at
-///   3 Hz and 1 kHz implies (34 samples, chapter 5's raw-DAQ section). The raw levels with that
-///   moving average predict as the authors' files do, level by level, within the 0.005
-///   in NRMSE (both without a velocity column, so both velocities are derived alike; the
-///   authors' column is a one-sided difference, half a sample late).
+///   3 Hz and 1 kHz implies (34 samples, chapter 5's raw-DAQ section). Declared at the fit
+///   (`--source-filter moving-average:34ms`), the model records it and `damper predict` applies
+///   it to the raw record: the raw levels then predict as the authors' files do, level by level,
+///   within the 0.005 in NRMSE (both without a velocity column, so both velocities are
+///   derived alike; the authors' column is a one-sided difference, half a sample late, and
+///   moves the NRMSE by up to 0.008), and as an independent moving average written here does.
 #[test]
 fn a_raw_daq_record_predicts_like_the_authors_preprocessed_files() {
     let Some(pre) = shared_file("quiroz-mr-damper/preprocessed", "raw_record_prediction") else { return };
@@ -166,9 +168,11 @@ fn a_raw_daq_record_predicts_like_the_authors_preprocessed_files() {
     let model = t.path().join("spencer.json");
     let (pre_s, model_s) = (pre.to_str().unwrap(), model.to_str().unwrap());
     let train = "!(amplitude_mm == 5 && frequency_hz == 3)";
-    ok(&mrlab(&["fit", "damper", "--model", "spencer", "--mode", "global", "--input", pre_s, "--where", train, "--save", model_s, "--json"]));
+    let ma34 = "moving-average:34ms";
+    ok(&mrlab(&["fit", "damper", "--model", "spencer", "--mode", "global", "--input", pre_s, "--where", train, "--source-filter", ma34, "--save", model_s, "--json"]));
     let saved: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&model).unwrap()).unwrap();
     assert_eq!(saved["preprocessing"], "rig", "the model records its training records' preprocessing");
+    assert_eq!(saved["low_pass"], serde_json::json!({"kind": "moving_average", "window_s": 0.034}), "and the filter they carried");
     assert_eq!(saved["training"].as_array().unwrap().len(), 25);
     let levels = t.path().join("raw");
     let sidecar = repo_root().join("datasets/rig/ME5mm3Hz.toml");
@@ -183,15 +187,39 @@ fn a_raw_daq_record_predicts_like_the_authors_preprocessed_files() {
         rows.sort_by(|a, b| a.0.total_cmp(&b.0));
         rows
     };
-    let predict = |m: &str, input: &str| by_current(&ok(&mrlab(&["damper", "predict", "--model", m, "--input", input, "--json"])));
+    let predict_with = |m: &str, input: &str, extra: &[&str]| {
+        let mut args = vec!["damper", "predict", "--model", m, "--input", input, "--json"];
+        args.extend_from_slice(extra);
+        by_current(&ok(&mrlab(&args)))
+    };
+    let predict = |m: &str, input: &str| predict_with(m, input, &[]);
     let r = predict(model_s, levels.to_str().unwrap());
     assert_eq!(r.len(), 5);
     for (i, _, prep) in &r {
         assert!(prep.contains("displacement offset -") && prep.contains("mean force") && prep.contains("smoothed"), "{i} A: {prep}");
+        assert!(prep.contains("low-passed by mrlab (moving-average:34ms: 34 samples"), "{i} A: {prep}");
     }
     // the same records as read, by a model trained as read
     let asread = t.path().join("asread.json");
-    ok(&mrlab(&["fit", "damper", "--model", "spencer", "--mode", "global", "--input", pre_s, "--where", train, "--preprocess", "none", "--save", asread.to_str().unwrap(), "--json"]));
+    ok(&mrlab(&[
+        "fit",
+        "damper",
+        "--model",
+        "spencer",
+        "--mode",
+        "global",
+        "--input",
+        pre_s,
+        "--where",
+        train,
+        "--preprocess",
+        "none",
+        "--source-filter",
+        ma34,
+        "--save",
+        asread.to_str().unwrap(),
+        "--json",
+    ]));
     let n = predict(asread.to_str().unwrap(), levels.to_str().unwrap());
     let worst = |v: &[(f64, f64, String)]| v.iter().map(|x| x.1).fold(0.0f64, f64::max);
     assert!(worst(&n) > worst(&r) + 0.05, "as read: worst {} against {} preprocessed", worst(&n), worst(&r));
@@ -223,17 +251,30 @@ fn a_raw_daq_record_predicts_like_the_authors_preprocessed_files() {
         let col = |k: usize| rows.iter().map(|r| r[k]).collect::<Vec<f64>>();
         csv(&pre_dir.join(format!("{stem}.csv")), &col(0), &col(1), &col(3), i_a);
     }
-    // the same holds for a second model family (the tanh model: as shipped, the raw record and
-    // the authors' files differ by up to 0.045 at 0 A, the same filter again)
+    // the same holds for a second model family (the tanh model: without the filter the raw
+    // record and the authors' files differ by up to 0.045 at 0 A)
     let tanh = t.path().join("tanh.json");
-    ok(&mrlab(&["fit", "damper", "--model", "tanh", "--mode", "global", "--input", pre_s, "--where", train, "--save", tanh.to_str().unwrap(), "--json"]));
+    ok(&mrlab(&["fit", "damper", "--model", "tanh", "--mode", "global", "--input", pre_s, "--where", train, "--source-filter", ma34, "--save", tanh.to_str().unwrap(), "--json"]));
     for m_path in [model_s, tanh.to_str().unwrap()] {
-        let m = predict(m_path, ma_dir.to_str().unwrap());
-        let p = predict(m_path, pre_dir.to_str().unwrap());
-        assert_eq!((m.len(), p.len()), (5, 5));
-        for ((im, nm, _), (ip, np, _)) in m.iter().zip(&p) {
-            assert_eq!(im, ip);
-            assert!((nm - np).abs() <= 0.005, "{m_path}, {im} A: raw record with the authors' moving average {nm}, their file {np} (tolerance 0.005)");
+        let raw_levels = predict(m_path, levels.to_str().unwrap());
+        let p = predict_with(m_path, pre_dir.to_str().unwrap(), &["--source-filter", ma34]);
+        let m = predict_with(m_path, ma_dir.to_str().unwrap(), &["--source-filter", ma34]);
+        assert_eq!((raw_levels.len(), p.len(), m.len()), (5, 5, 5));
+        for (((ir, nr, _), (ip, np, _)), (im, nm, _)) in raw_levels.iter().zip(&p).zip(&m) {
+            assert_eq!((ir, ir), (ip, im));
+            assert!((nr - np).abs() <= 0.005, "{m_path}, {ir} A: the raw record with the model's filter {nr}, the authors' file {np} (tolerance 0.005)");
+            // the same filter written independently here (it trims one sample more): the
+            // windows scored differ by a sample, so the NRMSE by a few 1e-4
+            assert!((nr - nm).abs() <= 0.002, "{m_path}, {ir} A: mrlab's moving average {nr}, this test's {nm}");
         }
+        // and the filter is what closes the gap: the raw levels declared as filtered (so not
+        // filtered) differ from the authors' files by 0.04 at some level (0.0445 measured)
+        let unfiltered = predict_with(m_path, levels.to_str().unwrap(), &["--source-filter", ma34]);
+        let gap = unfiltered.iter().zip(&p).map(|(u, q)| (u.1 - q.1).abs()).fold(0.0f64, f64::max);
+        assert!(gap > 0.02, "{m_path}: without the filter the raw levels differ from the authors' files by only {gap}");
     }
+    // a record that carries another filter cannot be brought onto the model's footing
+    let o = mrlab(&["damper", "predict", "--model", model_s, "--input", pre_dir.to_str().unwrap(), "--source-filter", "moving-average:20ms"]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("carried moving-average:34ms"), "{}", String::from_utf8_lossy(&o.stderr));
 }

@@ -49,7 +49,7 @@ pub mod study;
 pub mod synth;
 pub mod validate;
 
-pub use record::{Command, CommandKind, MAX_STEP_JITTER, MIN_SAMPLES, Preprocess, Preprocessed, RawRig, RigRecord, VelocitySource};
+pub use record::{Command, CommandKind, LowPass, LowPassBy, LowPassed, MAX_LOW_PASS_WINDOW_S, MAX_STEP_JITTER, MIN_SAMPLES, Preprocess, Preprocessed, RawRig, RigRecord, VelocitySource};
 
 /// Errors of the damper stage. Input errors name the record (file), the column and what was
 /// expected.

@@ -128,6 +128,120 @@ pub struct RigRecord {
     /// What [`RigRecord::preprocessed`] removed (`None`: the record as read).
     #[serde(default)]
     pub preprocessing: Option<Preprocessed>,
+    /// The low-pass filter the record carries: one its source applied (declared), or one
+    /// [`RigRecord::low_passed`] applied (`None`: none known).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub low_pass: Option<LowPassed>,
+}
+
+/// A low-pass filter of the measured channels (force, displacement, a measured velocity).
+///
+/// The data of a rig's own pipeline are often filtered before anyone fits them (the Quiroz files:
+/// a moving average). A model trained on such records describes the filtered force: a record
+/// to predict must carry the same filter, or the model meets a force it never saw (sharper
+/// yield transitions, a larger displacement amplitude).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum LowPass {
+    /// A moving average over `window_s` seconds (the nearest whole number of samples at the
+    /// record's rate), centred: the record loses `w − 1` samples and its time moves by half of them.
+    MovingAverage {
+        /// Window [s].
+        window_s: f64,
+    },
+}
+
+/// Longest moving-average window [s] (a rig cycle lasts seconds; a longer window averages the
+/// excitation away).
+pub const MAX_LOW_PASS_WINDOW_S: f64 = 10.0;
+
+impl LowPass {
+    /// Parses `moving-average:34ms` (or `ma:0.034s`): the window needs its unit (s or ms), a
+    /// number of samples would mean another window at every sample rate.
+    ///
+    /// # Errors
+    /// What was expected, in words.
+    pub fn parse(s: &str) -> std::result::Result<Self, String> {
+        let expected = "expected moving-average:WINDOW with its unit, e.g. moving-average:34ms or moving-average:0.034s";
+        let (kind, arg) = s.trim().split_once(':').ok_or_else(|| format!("{expected}, found '{s}'"))?;
+        if !matches!(kind.trim().to_ascii_lowercase().as_str(), "moving-average" | "ma") {
+            return Err(format!("unknown filter '{}': {expected}", kind.trim()));
+        }
+        let arg = arg.trim().to_ascii_lowercase();
+        let (num, scale) = if let Some(v) = arg.strip_suffix("ms") {
+            (v, 1e-3)
+        } else if let Some(v) = arg.strip_suffix('s') {
+            (v, 1.0)
+        } else {
+            return Err(format!("'{arg}' has no unit: {expected}"));
+        };
+        let v: f64 = num.trim().parse().map_err(|_| format!("'{}' is not a number: {expected}", num.trim()))?;
+        let f = Self::MovingAverage { window_s: v * scale };
+        f.check().map_err(|m| format!("{s}: {m}"))?;
+        Ok(f)
+    }
+
+    /// Checks the window (a file mrlab wrote is checked as any input).
+    ///
+    /// # Errors
+    /// What was expected.
+    pub fn check(&self) -> std::result::Result<(), String> {
+        match *self {
+            Self::MovingAverage { window_s } if window_s.is_finite() && window_s > 0.0 && window_s <= MAX_LOW_PASS_WINDOW_S => Ok(()),
+            Self::MovingAverage { window_s } => Err(format!("expected a moving-average window above 0 and at most {MAX_LOW_PASS_WINDOW_S} s, found {window_s} s")),
+        }
+    }
+
+    /// `moving-average:34ms`, as [`LowPass::parse`] reads it.
+    pub fn name(&self) -> String {
+        match *self {
+            Self::MovingAverage { window_s } => format!("moving-average:{}ms", short(window_s * 1e3)),
+        }
+    }
+
+    /// Samples of the window at interval `dt_s` (at least 1).
+    pub fn samples(&self, dt_s: f64) -> usize {
+        match *self {
+            Self::MovingAverage { window_s } => ((window_s / dt_s).round() as usize).max(1),
+        }
+    }
+}
+
+/// A number in its shortest form with at most 6 significant digits (34, 0.5, 33.3333).
+fn short(v: f64) -> String {
+    let s = format!("{:.*}", (5 - v.abs().log10().floor().clamp(-6.0, 5.0) as i32).max(0) as usize, v);
+    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_owned() } else { s }
+}
+
+/// Who applied a record's low-pass filter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LowPassBy {
+    /// The record's source (declared with the record).
+    Source,
+    /// mrlab ([`RigRecord::low_passed`]).
+    Mrlab,
+}
+
+/// The low-pass filter a record carries.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LowPassed {
+    /// The filter.
+    pub filter: LowPass,
+    /// Who applied it.
+    pub by: LowPassBy,
+    /// Its window in samples at the record's rate (0: not known, a declared filter).
+    pub samples: usize,
+}
+
+impl LowPassed {
+    /// One line for outputs.
+    pub fn describe(&self) -> String {
+        match self.by {
+            LowPassBy::Source => format!("low-passed by its source ({}, declared)", self.filter.name()),
+            LowPassBy::Mrlab => format!("low-passed by mrlab ({}: {} samples, centred)", self.filter.name(), self.samples),
+        }
+    }
 }
 
 /// How a record is prepared before it is analysed, fitted or predicted.
@@ -292,10 +406,7 @@ impl RigRecord {
             }
             Command::Constant { .. } => {}
         }
-        let fs = 1.0 / dt;
-        let f_dom = dominant_frequency(&x, dt).unwrap_or(fs / 50.0);
-        let cutoff = (20.0 * f_dom).min(0.4 * fs).max(f_dom);
-        let half = sg_half_width(fs, cutoff, 3);
+        let (derived_v, filter, a) = derive(&x, dt);
         let (v, velocity) = match raw.v_m_s {
             Some(v) => {
                 if v.len() != n {
@@ -306,9 +417,8 @@ impl RigRecord {
                 }
                 (v, VelocitySource::Measured)
             }
-            None => (savgol(&x, dt, half, 3, 1), VelocitySource::Derived { filter: format!("Savitzky-Golay order 3, {} samples (-3 dB near {:.3} Hz)", 2 * half + 1, cutoff) }),
+            None => (derived_v, VelocitySource::Derived { filter }),
         };
-        let a = savgol(&x, dt, half, 3, 2);
         Ok(Self {
             id: raw.id,
             source: raw.source,
@@ -324,7 +434,66 @@ impl RigRecord {
             nominal_frequency_hz: raw.nominal_frequency_hz,
             nominal_amplitude_m: raw.nominal_amplitude_m,
             preprocessing: None,
+            low_pass: None,
         })
+    }
+
+    /// The record declared to carry `filter` from its source (nothing is changed but the label).
+    #[must_use]
+    pub fn declared_low_pass(mut self, filter: LowPass) -> Self {
+        self.low_pass = Some(LowPassed { filter, by: LowPassBy::Source, samples: 0 });
+        self
+    }
+
+    /// The record low-passed by `filter` (force, displacement and a measured velocity; a
+    /// derived velocity and the acceleration derived again from the filtered displacement; a
+    /// command series sampled at each window's centre). Apply it before [`RigRecord::preprocessed`],
+    /// as a rig's pipeline filters before it removes offsets.
+    ///
+    /// # Errors
+    /// [`DamperError::Record`] when the record already carries a filter (filtering twice is
+    /// another filter), or when fewer than [`MIN_SAMPLES`] samples would remain.
+    pub fn low_passed(mut self, filter: LowPass) -> Result<Self> {
+        if let Some(had) = &self.low_pass {
+            return Err(DamperError::record(&self.source, "force", format!("the record is already {}; low-passing it again with {} would be another filter", had.describe(), filter.name())));
+        }
+        let w = filter.samples(self.dt_s);
+        let n = self.len();
+        if n < w + MIN_SAMPLES {
+            return Err(DamperError::record(&self.source, "force", format!("{} is {w} samples at {:.6} s: the record's {n} samples would leave fewer than {MIN_SAMPLES}", filter.name(), self.dt_s)));
+        }
+        let avg = |v: &[f64]| -> Vec<f64> {
+            // a running sum, summed afresh every 4096 windows so that its rounding cannot
+            // accumulate over a long record
+            let mut out = Vec::with_capacity(v.len() + 1 - w);
+            let mut acc: f64 = v[..w].iter().sum();
+            out.push(acc / w as f64);
+            for k in w..v.len() {
+                acc = if (k - w + 1).is_multiple_of(4096) { v[k + 1 - w..=k].iter().sum() } else { acc + v[k] - v[k - w] };
+                out.push(acc / w as f64);
+            }
+            out
+        };
+        if w > 1 {
+            self.x_m = avg(&self.x_m);
+            self.f_n = avg(&self.f_n);
+            let m = self.x_m.len();
+            if let Command::Series { values, .. } = &mut self.command {
+                *values = values[w / 2..w / 2 + m].to_vec();
+            }
+            let (v, filt, a) = derive(&self.x_m, self.dt_s);
+            self.v_m_s = match self.velocity {
+                VelocitySource::Measured => avg(&self.v_m_s),
+                VelocitySource::Derived { .. } => {
+                    self.velocity = VelocitySource::Derived { filter: filt };
+                    v
+                }
+            };
+            self.a_m_s2 = a;
+            self.t0_s += (w - 1) as f64 * 0.5 * self.dt_s;
+        }
+        self.low_pass = Some(LowPassed { filter, by: LowPassBy::Mrlab, samples: w });
+        Ok(self)
     }
 
     /// The record with its offsets removed as `how` says (see [`Preprocess`]); what was removed
@@ -437,6 +606,16 @@ impl RigRecord {
             ..self.clone()
         }
     }
+}
+
+/// Velocity (with its filter in words) and acceleration from a displacement: Savitzky-Golay
+/// derivatives, cut-off 20x the dominant frequency, at most 0.4 of the sample rate.
+fn derive(x: &[f64], dt: f64) -> (Vec<f64>, String, Vec<f64>) {
+    let fs = 1.0 / dt;
+    let f_dom = dominant_frequency(x, dt).unwrap_or(fs / 50.0);
+    let cutoff = (20.0 * f_dom).min(0.4 * fs).max(f_dom);
+    let half = sg_half_width(fs, cutoff, 3);
+    (savgol(x, dt, half, 3, 1), format!("Savitzky-Golay order 3, {} samples (-3 dB near {:.3} Hz)", 2 * half + 1, cutoff), savgol(x, dt, half, 3, 2))
 }
 
 /// Start time and sample interval of a uniformly sampled time column.

@@ -11,7 +11,7 @@ use crate::identify::{Identified, IdentifySettings, Window, predict, window};
 use crate::metrics::Metrics;
 use crate::ml::SvrModel;
 use crate::validate::Invalid;
-use crate::{CommandKind, DamperError, Preprocess, Result, RigRecord};
+use crate::{CommandKind, DamperError, LowPass, Preprocess, Result, RigRecord};
 
 /// `format` field of a saved model.
 pub const FORMAT: &str = "mrlab-damper-model";
@@ -77,6 +77,10 @@ pub struct SavedModel {
     /// How the training records were preprocessed (a record to predict gets the same).
     #[serde(default = "as_read")]
     pub preprocessing: Preprocess,
+    /// The low-pass filter the training records carried (their source's, declared at the fit, or
+    /// mrlab's): a record to predict gets it unless it carries it ([`SavedModel::prepare`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub low_pass: Option<LowPass>,
     /// Metrics on each training record.
     pub metrics: Vec<(String, Metrics)>,
 }
@@ -102,7 +106,29 @@ impl SavedModel {
             settings: settings.clone(),
             training: refs.iter().map(|r| TrainingRef::of(r)).collect(),
             preprocessing: refs.first().and_then(|r| r.preprocessing).map_or(Preprocess::None, |p| p.how),
+            low_pass: refs.first().and_then(|r| r.low_pass).map(|l| l.filter),
         }
+    }
+
+    /// A record made ready for this model as its training records were: the model's low-pass
+    /// filter applied unless the record carries it already, then the model's preprocessing.
+    ///
+    /// # Errors
+    /// [`DamperError::Record`] when the record carries another filter than the training records
+    /// (no filter can be undone), or is too short for the model's filter.
+    pub fn prepare(&self, rec: RigRecord) -> Result<RigRecord> {
+        let rec = match (self.low_pass, rec.low_pass) {
+            (Some(f), None) => rec.low_passed(f)?,
+            (Some(f), Some(had)) if had.filter != f => {
+                return Err(DamperError::record(
+                    &rec.source,
+                    "force",
+                    format!("the record is {}, the model's training records carried {}: the record cannot be brought onto the model's footing", had.describe(), f.name()),
+                ));
+            }
+            _ => rec,
+        };
+        Ok(rec.preprocessed(self.preprocessing))
     }
 
     /// Name of the model (`spencer`, `svr`).
@@ -158,6 +184,11 @@ impl SavedModel {
         let (lo, hi) = self.command_range;
         if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
             return bad("command_range", format!("expected two finite numbers, low ≤ high, found [{lo}, {hi}]"));
+        }
+        if let Some(f) = &self.low_pass
+            && let Err(m) = f.check()
+        {
+            return bad("low_pass", m);
         }
         if self.training.is_empty() {
             return bad("training", "expected the records the model was trained on, found none".into());
@@ -218,6 +249,15 @@ impl SavedModel {
         let how = rec.preprocessing.map_or(Preprocess::None, |p| p.how);
         if how != self.preprocessing {
             warnings.push(format!("{}: preprocessed as '{}' but the model's training records were '{}' ({})", rec.id, how.name(), self.preprocessing.name(), self.preprocessing.describe()));
+        }
+        let carried = rec.low_pass.map(|l| l.filter);
+        if carried != self.low_pass {
+            warnings.push(format!(
+                "{}: the record {} but the model's training records carried {} (prepare records with SavedModel::prepare)",
+                rec.id,
+                rec.low_pass.map_or_else(|| "carries no filter".to_owned(), |l| format!("is {}", l.describe())),
+                self.low_pass.map_or_else(|| "none".to_owned(), |f| f.name())
+            ));
         }
         match &self.fitted {
             Fitted::Parametric(id) => {

@@ -249,6 +249,10 @@ pub struct DamperPredictArgs {
     /// velocity, command, measured and predicted force, whether the sample is scored).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// The low-pass filter the records already carry from their source (as at `fit damper`).
+    /// Without it, a model whose training records carried a filter applies it to every record.
+    #[arg(long, value_name = "FILTER", value_parser = parse_low_pass)]
+    pub source_filter: Option<mrlab_damper::LowPass>,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum, PartialEq, Eq)]
@@ -306,6 +310,16 @@ pub struct FitDamperArgs {
     /// same.
     #[arg(long, value_name = "rig|offsets|none", default_value = "rig", value_parser = parse_preprocess)]
     pub preprocess: mrlab_damper::Preprocess,
+    /// The low-pass filter the records already carry from their source, e.g. the Quiroz files'
+    /// moving average: `--source-filter moving-average:34ms`. Nothing is filtered; a saved model
+    /// records it and `damper predict` applies it to records that do not carry it (a raw DAQ
+    /// record), so that they reach the model as its training records did.
+    #[arg(long, value_name = "FILTER", value_parser = parse_low_pass, conflicts_with = "low_pass")]
+    pub source_filter: Option<mrlab_damper::LowPass>,
+    /// Low-pass every record before its offsets are removed (`moving-average:WINDOW`, the window
+    /// in s or ms); a saved model records it and `damper predict` applies the same.
+    #[arg(long, value_name = "FILTER", value_parser = parse_low_pass)]
+    pub low_pass: Option<mrlab_damper::LowPass>,
 }
 
 /// Every floating-point option: a finite number (NaN and infinities flowed into results).
@@ -324,6 +338,10 @@ fn non_negative_f64(s: &str) -> Result<f64, String> {
 fn non_nan_f64(s: &str) -> Result<f64, String> {
     let v: f64 = s.trim().parse().map_err(|_| format!("expected a number, found '{s}'"))?;
     if v.is_nan() { Err("expected a number or inf, found NaN".into()) } else { Ok(v) }
+}
+
+fn parse_low_pass(s: &str) -> Result<mrlab_damper::LowPass, String> {
+    mrlab_damper::LowPass::parse(s)
 }
 
 fn parse_preprocess(s: &str) -> Result<mrlab_damper::Preprocess, String> {

@@ -37,6 +37,7 @@ fn saved_model_round_trips_and_predicts_the_same() {
         settings: s,
         training: vec![TrainingRef::of(&rec)],
         preprocessing: mrlab_damper::Preprocess::None,
+        low_pass: None,
     };
     let dir = tmp("rt");
     let p = dir.join("model.json");
@@ -136,8 +137,11 @@ fn edited_model_files_are_refused_naming_the_field() {
         assert!(text.contains("edited.json") && text.contains(expect), "{name}: {text}");
     }
     // the top level: mode, command range, training records, settings
-    let top: [(&str, Edit, &str); 4] = [
+    let top: [(&str, Edit, &str); 7] = [
         ("mode", |v| v["mode"] = "weekly".into(), "field 'mode'"),
+        ("negative filter window", |v| v["low_pass"] = serde_json::json!({"kind": "moving_average", "window_s": -0.034}), "field 'low_pass'"),
+        ("filter window 1e9 s", |v| v["low_pass"] = serde_json::json!({"kind": "moving_average", "window_s": 1e9}), "at most 10 s"),
+        ("unknown filter", |v| v["low_pass"] = serde_json::json!({"kind": "butterworth", "window_s": 0.01}), "unknown variant `butterworth`"),
         ("range", |v| v["command_range"] = serde_json::json!([1.0, 0.0]), "field 'command_range'"),
         ("training", |v| v["training"] = serde_json::json!([]), "field 'training'"),
         ("cycles", |v| v["settings"]["max_cycles"] = 0.into(), "field 'settings'"),

@@ -194,7 +194,17 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
     if a.save.is_some() && models.len() + usize::from(svr) != 1 {
         return Err(bad("--save takes one model: give a single --model"));
     }
-    let recs: Vec<RigRecord> = load(&a.inputs)?.into_iter().map(|l| l.record.preprocessed(a.preprocess)).collect();
+    let recs: Vec<RigRecord> = load(&a.inputs)?
+        .into_iter()
+        .map(|l| {
+            let r = match (a.source_filter, a.low_pass) {
+                (Some(f), _) => l.record.declared_low_pass(f),
+                (None, Some(f)) => l.record.low_passed(f).map_err(Failure::bad_input)?,
+                (None, None) => l.record,
+            };
+            Ok(r.preprocessed(a.preprocess))
+        })
+        .collect::<Result<_, Failure>>()?;
     let refs: Vec<&RigRecord> = recs.iter().collect();
     if a.save.is_some() && a.mode == FitModeArg::PerTest && refs.len() != 1 {
         return Err(bad(format!("--save with --mode per-test needs exactly one test, found {}; select one with --where or save a --mode global model", refs.len())));
@@ -300,7 +310,10 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
 pub fn predict(a: DamperPredictArgs, g: &mut Global) -> Result<(), Failure> {
     let model = SavedModel::load(Path::new(&a.model)).map_err(Failure::bad_input)?;
     // every record preprocessed as the model's training records were
-    let recs: Vec<RigRecord> = load(&a.inputs)?.into_iter().map(|l| l.record.preprocessed(model.preprocessing)).collect();
+    let recs: Vec<RigRecord> = load(&a.inputs)?
+        .into_iter()
+        .map(|l| model.prepare(if let Some(f) = a.source_filter { l.record.declared_low_pass(f) } else { l.record }).map_err(Failure::bad_input))
+        .collect::<Result<_, Failure>>()?;
     let refs: Vec<&RigRecord> = recs.iter().collect();
     let analyses = fit_analyses(&refs)?;
     let commands: std::collections::BTreeMap<&str, (f64, f64)> = refs.iter().map(|r| (r.id.as_str(), r.command.range())).collect();
@@ -330,7 +343,11 @@ pub fn predict(a: DamperPredictArgs, g: &mut Global) -> Result<(), Failure> {
         }
         let scored =
             format!("samples {}-{} of {} scored ({})", w.fit.start + 1, w.fit.end, r.len(), if an.is_some() { "steady cycles after the warm-up" } else { "the whole record after the warm-up" });
-        rows.push((r.id.clone(), m, warnings, r.preprocessing.map_or_else(|| model.preprocessing.describe().to_owned(), |p| p.describe()), scored));
+        let mut prep = r.preprocessing.map_or_else(|| model.preprocessing.describe().to_owned(), |p| p.describe());
+        if let Some(l) = &r.low_pass {
+            prep = format!("{}; {prep}", l.describe());
+        }
+        rows.push((r.id.clone(), m, warnings, prep, scored));
     }
     if let Some(out) = &a.out {
         mrlab_core::write_atomic(out, table.as_bytes()).map_err(anyhow::Error::from)?;
@@ -343,6 +360,9 @@ pub fn predict(a: DamperPredictArgs, g: &mut Global) -> Result<(), Failure> {
     }
     println!("{} ({} model trained on {} tests)", a.model.display(), model.model_name(), model.training.len());
     println!("  preprocessing as the training records: {}", model.preprocessing.describe());
+    if let Some(f) = &model.low_pass {
+        println!("  the training records carried {}: applied to every record that does not (--source-filter declares one that does)", f.name());
+    }
     println!("  {:<22} {:>8} {:>8} {:>10} {:>10}", "test", "NRMSE", "R²", "energy", "peak");
     for (id, m, ..) in &rows {
         println!("  {:<22} {:>8} {:>8} {:>+9.1}% {:>+9.1}%", id, fmt(m.nrmse, 3), fmt(m.r2, 4), m.energy_error_rel * 100.0, m.peak_error_rel * 100.0);
@@ -381,6 +401,11 @@ fn fit_sharded(a: &FitDamperArgs, models: &[ModelKind], svr: bool, pairs: &[(&Ri
         // records preprocessed otherwise are other data: their shards must not merge
         "preprocess": a.preprocess,
     });
+    let mut spec = spec;
+    if let Some(f) = a.source_filter.or(a.low_pass) {
+        // a filter is other data too (kept out of the spec when there is none: older shards merge)
+        spec["low_pass"] = serde_json::json!({"filter": f, "by": if a.source_filter.is_some() { "source" } else { "mrlab" }});
+    }
     let columns = ["model", "test", "nrmse", "r2", "rmse_n", "energy_error_rel", "peak_error_rel", "scheme", "evaluations"].map(String::from).to_vec();
     let mut file = ShardFile::new("fit-damper-per-test", spec, models.len() * n, shard, columns);
     for (mi, &m) in models.iter().enumerate() {
