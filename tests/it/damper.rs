@@ -278,3 +278,45 @@ fn a_raw_daq_record_predicts_like_the_authors_preprocessed_files() {
     assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stderr).contains("carried moving-average:34ms"), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+/// A filter the source applied, declared once at ingest (a sidecar's `source_filter`, or
+/// `--source-filter`), travels with the records into the model; records that carry different
+/// filters cannot train one model, and a malformed filter is refused where it is written.
+#[test]
+fn a_source_filter_travels_from_ingest_to_the_model() {
+    let t = TempDir::new("source-filter");
+    let rig = repo_root().join("datasets/reconstructed/rig");
+    let (a, b) = (rig.join("thesis_10mm1Hz0x1A.csv"), rig.join("thesis_10mm1Hz0x4A.csv"));
+    let (fa, fb) = (t.path().join("a"), t.path().join("b"));
+    ok(&mrlab(&["ingest", a.to_str().unwrap(), "--source-filter", "moving-average:20ms", "--out", fa.to_str().unwrap(), "--json"]));
+    ok(&mrlab(&["ingest", b.to_str().unwrap(), "--out", fb.to_str().unwrap(), "--json"]));
+    // mixed: refused before any fit, naming both records and what each carries
+    let o = mrlab(&["fit", "damper", "--model", "bingham", "--mode", "global", "--input", fa.to_str().unwrap(), fb.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("different low-pass filters") && err.contains("moving-average:20ms, declared") && err.contains("carries no filter"), "{err}");
+    // the same filter for both (a sidecar this time): one model, which records it
+    let sidecar = t.path().join("filtered.toml");
+    std::fs::write(&sidecar, "source_filter = \"ma:0.02s\"\n").unwrap();
+    let fb2 = t.path().join("b2");
+    ok(&mrlab(&["ingest", b.to_str().unwrap(), "--sidecar", sidecar.to_str().unwrap(), "--out", fb2.to_str().unwrap(), "--json"]));
+    let model = t.path().join("m.json");
+    ok(&mrlab(&["fit", "damper", "--model", "bingham", "--mode", "global", "--input", fa.to_str().unwrap(), fb2.to_str().unwrap(), "--save", model.to_str().unwrap(), "--json"]));
+    let saved: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&model).unwrap()).unwrap();
+    assert_eq!(saved["low_pass"], serde_json::json!({"kind": "moving_average", "window_s": 0.02}));
+    // predicting the unfiltered csv applies the model's filter, and says so
+    let p = ok(&mrlab(&["damper", "predict", "--model", model.to_str().unwrap(), "--input", a.to_str().unwrap(), "--json"]));
+    let prep = p["predictions"][0]["preprocessing"].as_str().unwrap();
+    assert!(prep.starts_with("low-passed by mrlab (moving-average:20ms: "), "{prep}");
+    // a malformed filter, in a sidecar and as a flag
+    std::fs::write(&sidecar, "source_filter = \"moving-average:20\"\n").unwrap();
+    let o = mrlab(&["ingest", b.to_str().unwrap(), "--sidecar", sidecar.to_str().unwrap(), "--out", t.path().join("c").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("filtered.toml: source_filter") && err.contains("has no unit"), "{err}");
+    assert!(!t.path().join("c").exists(), "nothing written");
+    for bad in ["ma:-1ms", "savitzky:3ms"] {
+        let o = mrlab(&["fit", "damper", "--model", "bingham", "--input", a.to_str().unwrap(), "--low-pass", bad]);
+        assert_eq!(o.status.code(), Some(2), "{bad}");
+    }
+}

@@ -24,6 +24,7 @@
 mod atomic;
 pub mod catalog;
 mod error;
+pub mod filter;
 mod hash;
 mod observer;
 pub mod par;

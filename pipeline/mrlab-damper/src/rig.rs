@@ -67,7 +67,15 @@ pub fn record_from_test(test: &Test, source: &str, sha256: &str) -> Result<RigRe
         nominal_frequency_hz: test.conditions.frequency_hz,
         nominal_amplitude_m: test.conditions.amplitude_m,
     };
-    RigRecord::new(raw)
+    let record = RigRecord::new(raw)?;
+    // the filter its source applied, as ingest kept it (a sidecar's source_filter)
+    match test.metadata.iter().find(|(k, _)| k == mrlab_ingest::SOURCE_FILTER_KEY) {
+        Some((_, f)) => {
+            let f = crate::LowPass::parse(f).map_err(|m| DamperError::Record { source_name: source.to_owned(), column: mrlab_ingest::SOURCE_FILTER_KEY.to_owned(), message: m })?;
+            record.declared_low_pass(f)
+        }
+        None => Ok(record),
+    }
 }
 
 fn subject<'a>(t: &'a Test) -> Subject<'a> {

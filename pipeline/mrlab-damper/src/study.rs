@@ -275,6 +275,26 @@ pub fn run_study(pairs: &[(&RigRecord, Option<&TestAnalysis>)], s: &StudySetting
     let id_s = &s.identify;
     let pre = &s.progress_prefix;
     let mut warnings = Vec::new();
+    // the training records: the most common command kind (the last of equally common ones)
+    let mut by_kind: std::collections::BTreeMap<&'static str, Vec<usize>> = std::collections::BTreeMap::new();
+    for (i, (r, _)) in pairs.iter().enumerate() {
+        by_kind.entry(r.command.kind().unit()).or_default().push(i);
+    }
+    let (command_unit, training) = by_kind.into_iter().max_by_key(|(_, v)| v.len()).unwrap_or(("A", Vec::new()));
+    // one model describes one kind of data: records that carry different filters (a raw DAQ
+    // record beside its authors' moving-averaged files) cannot train it together
+    if (!s.global.is_empty() || s.svr.is_some())
+        && let Some((a, b)) = training.iter().map(|&i| pairs[i].0).collect::<Vec<_>>().windows(2).find(|w| w[0].low_pass.map(|l| l.filter) != w[1].low_pass.map(|l| l.filter)).map(|w| (w[0], w[1]))
+    {
+        let says = |r: &RigRecord| r.low_pass.map_or_else(|| "carries no filter".to_owned(), |l| format!("is {}", l.describe()));
+        return Err(DamperError::Settings(format!(
+            "the training records carry different low-pass filters: {} {}, {} {}; declare the same source filter for all (sidecar source_filter, --source-filter) or train them apart",
+            a.id,
+            says(a),
+            b.id,
+            says(b)
+        )));
+    }
     // 1. per test
     let mut per_test = Vec::new();
     for &m in &s.per_test {
@@ -298,12 +318,6 @@ pub fn run_study(pairs: &[(&RigRecord, Option<&TestAnalysis>)], s: &StudySetting
         }
         per_test.push(PerTest { model: m, fits });
     }
-    // the training records: the most common command kind (the last of equally common ones)
-    let mut by_kind: std::collections::BTreeMap<&'static str, Vec<usize>> = std::collections::BTreeMap::new();
-    for (i, (r, _)) in pairs.iter().enumerate() {
-        by_kind.entry(r.command.kind().unit()).or_default().push(i);
-    }
-    let (command_unit, training) = by_kind.into_iter().max_by_key(|(_, v)| v.len()).unwrap_or(("A", Vec::new()));
     let mut study = Study { per_test, training, command_unit, global: Vec::new(), svr: None, warnings };
     let wants_training = !s.global.is_empty() || s.svr.is_some();
     if !wants_training || pairs.is_empty() {

@@ -50,7 +50,7 @@ pub use model::{Column, Conditions, Quantity, Test, TestKind};
 pub use names::conditions_from_name;
 pub use parquet_io::{Provenance, StoredTest, read_test, write_test};
 pub use segment::{RestDetector, Segment};
-pub use settings::{CONDITIONS, ChannelScaling, Format, IngestSettings, Segmentation, Sidecar, check_condition, check_rate};
+pub use settings::{CONDITIONS, ChannelScaling, Format, IngestSettings, SOURCE_FILTER_KEY, Segmentation, Sidecar, check_condition, check_rate};
 pub use text::{Encoding, NumberFormat};
 
 use mrlab_core::Progress;
@@ -307,6 +307,18 @@ fn parse_text_warn(path: &Path, text: &str, format: Format, sidecar: &Sidecar, g
     // theirs from the header's Sampling Interval)
     for t in tests.iter_mut().filter(|t| t.kind == TestKind::DamperRig) {
         warnings.extend(clock::regularise(path, t, sidecar.rate_hz)?);
+    }
+    // the filter the source applied, kept with each rig record (in its canonical form)
+    if let Some(f) = &sidecar.source_filter {
+        let f = mrlab_core::filter::LowPass::parse(f).map_err(|m| IngestError::Settings(format!("{}source_filter: {m}", sidecar.source_prefix())))?;
+        let rigs: Vec<&mut Test> = tests.iter_mut().filter(|t| t.kind == TestKind::DamperRig).collect();
+        if rigs.is_empty() {
+            warnings.push(format!("{}: a source filter was given but the file holds no rig record; ignored", path.display()));
+        }
+        for t in rigs {
+            t.metadata.retain(|(k, _)| k != settings::SOURCE_FILTER_KEY);
+            t.metadata.push((settings::SOURCE_FILTER_KEY.to_owned(), f.name()));
+        }
     }
     if sidecar.rate_hz.is_some() && !tests.iter().any(|t| t.kind == TestKind::DamperRig) {
         warnings.push(format!("{}: a rate was given but the file holds no rig record with a time column; ignored", path.display()));

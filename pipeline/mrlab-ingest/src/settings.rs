@@ -212,6 +212,11 @@ pub struct Sidecar {
     /// t = t0 + i / rate (for a time column printed with too few digits).
     #[serde(default)]
     pub rate_hz: Option<f64>,
+    /// The low-pass filter the file's rig records already carry from their source
+    /// (`moving-average:34ms`): stored with each record ([`SOURCE_FILTER_KEY`]) so that a model
+    /// trained on them applies it to records that do not carry it.
+    #[serde(default)]
+    pub source_filter: Option<String>,
     /// The file it was read from (named in messages); none when built from flags.
     #[serde(skip)]
     pub source: Option<std::path::PathBuf>,
@@ -269,6 +274,10 @@ pub fn check_condition(key: &str, v: &toml::Value) -> std::result::Result<(), St
     }
 }
 
+/// The metadata key under which a rig record keeps the filter its source applied (a sidecar's
+/// `source_filter`, `mrlab ingest --source-filter`), in [`mrlab_core::filter::LowPass::name`]'s form.
+pub const SOURCE_FILTER_KEY: &str = "mrlab.source_filter";
+
 impl Sidecar {
     /// Reads a sidecar file.
     ///
@@ -285,6 +294,9 @@ impl Sidecar {
         }
         if let Some(r) = s.rate_hz {
             check_rate(r).map_err(|m| IngestError::Settings(format!("{}: rate_hz: {m}", path.display())))?;
+        }
+        if let Some(f) = &s.source_filter {
+            mrlab_core::filter::LowPass::parse(f).map_err(|m| IngestError::Settings(format!("{}: source_filter: {m}", path.display())))?;
         }
         if let Some(seg) = &s.segments {
             seg.check().map_err(|m| IngestError::Settings(format!("{}: [segments] {m}", path.display())))?;

@@ -413,7 +413,10 @@ fn damper(s: &LabSettings, rigs: &[Rig<'_>], cache: &mut Cache, warnings: &mut V
             metrics: a.map(|a| a.summary.iter().map(|(n, sp)| (n.clone(), sp.mean, sp.sd)).collect()).unwrap_or_default(),
             models,
             note: a.is_none().then(|| "not a steady sinusoid (random or stepped excitation): no cycle metrics; models are fitted over the whole record".to_owned()),
-            preprocessing: r.record.preprocessing.map_or_else(|| mrlab_damper::Preprocess::None.describe().to_owned(), |p| p.describe()),
+            preprocessing: {
+                let p = r.record.preprocessing.map_or_else(|| mrlab_damper::Preprocess::None.describe().to_owned(), |p| p.describe());
+                r.record.low_pass.map_or(p.clone(), |l| format!("{}; {p}", l.describe()))
+            },
         });
     }
     // Ceq(I) per amplitude and frequency

@@ -576,6 +576,11 @@ pub struct IngestArgs {
     /// without it, with a warning).
     #[arg(long, value_name = "HZ", value_parser = finite_f64)]
     pub rate: Option<f64>,
+    /// The low-pass filter the rig records already carry from their source
+    /// (`moving-average:34ms`; a sidecar's `source_filter`): kept with each record, so that a
+    /// damper model trained on them applies it to records that do not carry it.
+    #[arg(long, value_name = "FILTER")]
+    pub source_filter: Option<String>,
     /// Split generic CSV files by these columns (comma separated) instead of automatic detection.
     #[arg(long, value_delimiter = ',')]
     pub group_by: Option<Vec<String>>,

@@ -90,7 +90,7 @@ fn a_model_brings_a_raw_record_onto_its_training_records_footing() {
     // the "authors' file": the filtered record, with its filter declared (as a file would be)
     let mut as_file = source_filtered.clone();
     as_file.low_pass = None;
-    let as_file = as_file.declared_low_pass(filt);
+    let as_file = as_file.declared_low_pass(filt).expect("no filter yet");
     let s = IdentifySettings::default();
     let id = identify(ModelKind::BoucWen, Layout::per_test(ModelKind::BoucWen), &[(&as_file, None)], &s, None, &mut ()).expect("fit");
     let m = SavedModel::new("per-test", &[&as_file], id.per_record.clone(), Fitted::Parametric(Box::new(id)), &s);
@@ -101,11 +101,11 @@ fn a_model_brings_a_raw_record_onto_its_training_records_footing() {
     assert!(w_raw.is_empty() && w_file.is_empty(), "{w_raw:?} {w_file:?}");
     assert!((m_raw.nrmse - m_file.nrmse).abs() < 1e-12, "raw {} file {}", m_raw.nrmse, m_file.nrmse);
     // the raw record claimed to be filtered: not filtered, a warning-free but worse prediction
-    let lied = m.prepare(raw.clone().declared_low_pass(filt)).expect("prepare");
+    let lied = m.prepare(raw.clone().declared_low_pass(filt).expect("none")).expect("prepare");
     let (_, _, m_lied, _) = m.predict(&lied, None).expect("finite");
     assert!(m_lied.nrmse > m_file.nrmse + 0.01, "unfiltered {} filtered {}", m_lied.nrmse, m_file.nrmse);
     // a record that carries another filter cannot be prepared; one prepared otherwise warns
-    let e = m.prepare(raw.clone().declared_low_pass(LowPass::MovingAverage { window_s: 0.02 })).expect_err("other filter").to_string();
+    let e = m.prepare(raw.clone().declared_low_pass(LowPass::MovingAverage { window_s: 0.02 }).expect("none")).expect_err("other filter").to_string();
     assert!(e.contains("carried moving-average:60ms"), "{e}");
     let (_, _, _, w) = m.predict(&raw.preprocessed(Preprocess::Rig), None).expect("finite");
     assert!(w.iter().any(|w| w.contains("carried moving-average:60ms")), "{w:?}");

@@ -198,7 +198,7 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
         .into_iter()
         .map(|l| {
             let r = match (a.source_filter, a.low_pass) {
-                (Some(f), _) => l.record.declared_low_pass(f),
+                (Some(f), _) => l.record.declared_low_pass(f).map_err(Failure::bad_input)?,
                 (None, Some(f)) => l.record.low_passed(f).map_err(Failure::bad_input)?,
                 (None, None) => l.record,
             };
@@ -312,7 +312,13 @@ pub fn predict(a: DamperPredictArgs, g: &mut Global) -> Result<(), Failure> {
     // every record preprocessed as the model's training records were
     let recs: Vec<RigRecord> = load(&a.inputs)?
         .into_iter()
-        .map(|l| model.prepare(if let Some(f) = a.source_filter { l.record.declared_low_pass(f) } else { l.record }).map_err(Failure::bad_input))
+        .map(|l| {
+            let r = match a.source_filter {
+                Some(f) => l.record.declared_low_pass(f).map_err(Failure::bad_input)?,
+                None => l.record,
+            };
+            model.prepare(r).map_err(Failure::bad_input)
+        })
         .collect::<Result<_, Failure>>()?;
     let refs: Vec<&RigRecord> = recs.iter().collect();
     let analyses = fit_analyses(&refs)?;

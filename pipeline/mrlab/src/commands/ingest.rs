@@ -21,7 +21,7 @@ fn resolve(a: IngestArgs) -> Result<IngestSettings, Failure> {
         FormatArg::Daq => Format::Daq,
         FormatArg::RigColumns => Format::RigColumns,
     });
-    let flags_given = !a.channels.is_empty() || a.levels.is_some() || !a.conditions.is_empty() || a.rate.is_some();
+    let flags_given = !a.channels.is_empty() || a.levels.is_some() || !a.conditions.is_empty() || a.rate.is_some() || a.source_filter.is_some();
     let mut sidecar = match &a.sidecar {
         Some(p) => Some(Sidecar::read(p).map_err(Failure::bad_input)?),
         None if flags_given => Some(Sidecar::default()),
@@ -56,6 +56,10 @@ fn resolve(a: IngestArgs) -> Result<IngestSettings, Failure> {
     if let (Some(sc), Some(r)) = (sidecar.as_mut(), a.rate) {
         mrlab_ingest::check_rate(r).map_err(|m| Failure::bad_input(BadInput(format!("--rate {r}: {m}"))))?;
         sc.rate_hz = Some(r);
+    }
+    if let (Some(sc), Some(f)) = (sidecar.as_mut(), &a.source_filter) {
+        mrlab_core::filter::LowPass::parse(f).map_err(|m| Failure::bad_input(BadInput(format!("--source-filter {f}: {m}"))))?;
+        sc.source_filter = Some(f.clone());
     }
     s.sidecar = sidecar;
     Ok(s)
