@@ -19,6 +19,19 @@ use mrlab_damper::rig::{GroupKey, analyze_all, cycle_tables, groups, load_record
 pub(super) struct RealData {
     pub recs: Vec<RigRecord>,
     pub analyses: Vec<TestAnalysis>,
+    /// The raw DAQ record's levels, when the checkout has it.
+    pub raw: Option<RawLevels>,
+}
+
+/// The raw DAQ record's five levels (as read) beside the authors' files of the same tests, and
+/// the moving-average window the amplitude attenuation implies.
+pub(super) struct RawLevels {
+    /// (current [A], raw level as read, the authors' file as read).
+    pub levels: Vec<(f64, RigRecord, RigRecord)>,
+    /// The window in whole samples of the raw record's rate [s].
+    pub window_s: f64,
+    /// The window as estimated [samples].
+    pub window_samples: f64,
 }
 
 pub(super) fn section(ch: &mut Ch5<'_>) -> Result<Option<RealData>> {
@@ -129,17 +142,28 @@ pub(super) fn section(ch: &mut Ch5<'_>) -> Result<Option<RealData>> {
         tally.join(", ")
     ));
     ch.sections.push(sec);
-    raw_daq(ch)?;
-    Ok(Some(RealData { recs, analyses }))
+    let raw = raw_daq(ch)?;
+    // the authors state a moving average but not its width: the files are declared as carrying
+    // the window their attenuation implies (a label, the data are unchanged), so that the saved
+    // global model applies it to a raw record (section raw-prediction)
+    let recs = match &raw {
+        Some(r) => {
+            let f = mrlab_damper::LowPass::MovingAverage { window_s: r.window_s };
+            ch.param("ch5 source filter of the Quiroz files", format!("{} (declared; width estimated from the raw record's amplitude attenuation)", f.name()));
+            recs.into_iter().map(|x| x.declared_low_pass(f)).collect::<std::result::Result<Vec<_>, _>>()?
+        }
+        None => recs,
+    };
+    Ok(Some(RealData { recs, analyses, raw }))
 }
 
 /// The raw DAQ export split into its five levels, against the authors' preprocessed files.
-fn raw_daq(ch: &mut Ch5<'_>) -> Result<()> {
+fn raw_daq(ch: &mut Ch5<'_>) -> Result<Option<RawLevels>> {
     let mut sec = Section::new("raw-daq", "Raw DAQ record against the authors' preprocessing");
     if !ch.ctx.has_external("real.quiroz.raw_me5mm3hz") {
         sec.para("The raw DAQ record is not present in this checkout.");
         ch.sections.push(sec);
-        return Ok(());
+        return Ok(None);
     }
     let raw = ch.dataset("real.quiroz.raw_me5mm3hz")?;
     let sidecar_path = ch.ctx.datasets_dir.join("rig/ME5mm3Hz.toml");
@@ -163,6 +187,7 @@ fn raw_daq(ch: &mut Ch5<'_>) -> Result<()> {
     );
     let mut d_amp = Vec::new();
     let mut max_peak = 0.0f64;
+    let mut levels = Vec::new();
     for l in &raw_recs {
         let Some(i) = l.conditions.current_a else { continue };
         let stem = format!(
@@ -178,6 +203,7 @@ fn raw_daq(ch: &mut Ch5<'_>) -> Result<()> {
         let Some(pf) = prep_files.iter().find(|p| p.file_name().is_some_and(|n| n.to_string_lossy() == stem)) else { continue };
         let prep = load_records(std::slice::from_ref(pf), None)?;
         let Some(pr) = prep.first() else { continue };
+        levels.push((i, l.record.clone(), pr.record.clone()));
         let ar = mrlab_damper::analysis::analyze(&l.record, &settings)?;
         let ap = mrlab_damper::analysis::analyze(&pr.record, &settings)?;
         let m = |a: &TestAnalysis, n: &str| a.metric(n).map_or(f64::NAN, |s| s.mean);
@@ -220,5 +246,6 @@ fn raw_daq(ch: &mut Ch5<'_>) -> Result<()> {
     sec.para(format!("Peak forces agree to within {:.2} %. The energy per cycle of the raw record is systematically higher, by about as much as its displacement amplitude ({:+.2} % median): the authors' moving average attenuates the displacement sinusoid (a moving average of w samples scales a sinusoid by sin(π f w / f_s) / (w sin(π f / f_s)); this attenuation at 3 Hz and 1 kHz is a window of about {window:.0} samples), while a zero-phase Savitzky-Golay filter of the same smoothing leaves the fundamental unchanged. The rig analysis of mrlab reads amplitudes, energies and C_eq from the raw channels without that bias.", max_peak * 100.0, amp * 100.0));
     ch.findings.push(format!("The raw DAQ record, split at its rests and preprocessed by mrlab (drift removal, zero-phase smoothing, Savitzky-Golay velocity), matches the authors' preprocessed files in peak force to within {:.2} % at all five currents; their moving average shrinks the displacement amplitude by {:.1} % and the energy per cycle with it.", max_peak * 100.0, -amp * 100.0));
     ch.sections.push(sec);
-    Ok(())
+    // whole samples at the record's 1 kHz (the rate the attenuation above is computed at)
+    Ok(Some(RawLevels { levels, window_s: window.round() / 1000.0, window_samples: window }))
 }
