@@ -320,3 +320,75 @@ fn a_source_filter_travels_from_ingest_to_the_model() {
         assert_eq!(o.status.code(), Some(2), "{bad}");
     }
 }
+
+/// A command that varies during a test (issue 22 §3): per-test fits refuse it instead of fitting
+/// constant parameters and ignoring it; the command filter and the budgets are options whose
+/// values are checked.
+#[test]
+fn a_command_that_varies_is_never_ignored() {
+    let t = TempDir::new("varying");
+    let src = std::fs::read_to_string(repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x1A.csv")).unwrap();
+    // the same record with a voltage column switching every 1000 samples
+    let mut out = String::new();
+    let mut k = 0usize;
+    for line in src.lines() {
+        if line.starts_with('#') {
+            continue;
+        }
+        // the current column replaced by the voltage
+        let head = line.rsplit_once(',').map_or(line, |(h, _)| h);
+        if out.is_empty() {
+            out.push_str(&format!("{head},voltage (V)\n"));
+            continue;
+        }
+        out.push_str(&format!("{head},{}\n", if (k / 1000).is_multiple_of(2) { "0" } else { "2.25" }));
+        k += 1;
+    }
+    let csv = t.path().join("switching.csv");
+    std::fs::write(&csv, out).unwrap();
+    let c = csv.to_str().unwrap();
+    let o = mrlab(&["fit", "damper", "--model", "bingham", "--input", c]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stdout));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("the command varies during the test (0..2.25 V)") && err.contains("--mode global"), "{err}");
+    let o = mrlab(&["fit", "damper", "--model", "bingham", "--input", c, "--shard", "1/2", "--out", t.path().join("s.json").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("the command varies"));
+    for (flag, value, why) in [
+        ("--eta", "0", "above 0"),
+        ("--eta", "fast", "expected none, fit or a rate"),
+        ("--eta", "1e9", "at most"),
+        ("--search-iterations", "0", "expected 1 to 100000"),
+        ("--particles", "1", "expected 0"),
+        ("--lm-max-iter", "0", "expected 1 to 100000"),
+    ] {
+        let o = mrlab(&["fit", "damper", "--model", "bingham", "--mode", "global", "--input", c, flag, value]);
+        assert_eq!(o.status.code(), Some(2), "{flag} {value}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains(why), "{flag} {value}: {}", String::from_utf8_lossy(&o.stderr));
+    }
+    // η fitted on records whose command never varies: refused (it is not identifiable)
+    let steady = repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x4A.csv");
+    let o = mrlab(&[
+        "fit",
+        "damper",
+        "--model",
+        "bingham",
+        "--mode",
+        "global",
+        "--input",
+        steady.to_str().unwrap(),
+        repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x1A.csv").to_str().unwrap(),
+        "--eta",
+        "fit",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("only be fitted on records whose command varies"), "{}", String::from_utf8_lossy(&o.stderr));
+    // the global, command-dependent fit takes the switching record as one record (ingest no
+    // longer splits a continuous record at its command's levels); the force of this record does
+    // not depend on the voltage written beside it, and the fit says so: f_c·u within two
+    // standard errors of 0
+    let fit = ok(&mrlab(&["fit", "damper", "--model", "bingham", "--mode", "global", "--law", "linear", "--no-rig-mass", "--input", c, "--json"]));
+    assert_eq!(fit[0]["fit"]["per_record"].as_array().map(Vec::len), Some(1), "{fit}");
+    let est = fit[0]["fit"]["estimates"].as_array().unwrap().iter().find(|e| e["name"] == "f_c·u").cloned().unwrap();
+    assert!(est["value"].as_f64().unwrap().abs() <= 2.0 * est["std_error"].as_f64().unwrap(), "{est}");
+}

@@ -45,6 +45,26 @@ pub enum Eta {
     Fit,
 }
 
+/// Largest command-filter rate [1/s] (a filter faster than any rig's sampling is no filter).
+pub const MAX_ETA_1_S: f64 = 1e6;
+
+impl Eta {
+    /// Parses `none`, `fit` or a rate in 1/s (`190`).
+    ///
+    /// # Errors
+    /// What was expected.
+    pub fn parse(s: &str) -> std::result::Result<Self, String> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "none" => Ok(Self::None),
+            "fit" => Ok(Self::Fit),
+            t => {
+                let v: f64 = t.parse().map_err(|_| format!("expected none, fit or a rate in 1/s, found '{s}'"))?;
+                if v.is_finite() && v > 0.0 && v <= MAX_ETA_1_S { Ok(Self::Fixed { eta_1_s: v }) } else { Err(format!("expected a rate above 0 and at most {MAX_ETA_1_S} 1/s, found {v}")) }
+            }
+        }
+    }
+}
+
 /// Settings of the identification.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct IdentifySettings {
@@ -285,13 +305,9 @@ impl<'a> IdProblem<'a> {
             let (lo, hi) = spec.range(&scales);
             let mid = if spec.log && lo > 0.0 { (lo * hi).sqrt() } else { 0.5 * (lo + hi) };
             let v0 = match (fixed, start) {
-                (Some((_, v)), _) => {
-                    if slot.power == 0 {
-                        *v
-                    } else {
-                        0.0
-                    }
-                }
+                // a slot fixed by its own name (`alpha·u`) or, for the constant term, by the
+                // parameter's (`alpha`)
+                (Some((_, v)), _) => *v,
                 (None, Some(st)) => st.get(j).copied().unwrap_or(mid),
                 (None, None) => {
                     if slot.power == 0 {

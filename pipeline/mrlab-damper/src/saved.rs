@@ -230,7 +230,11 @@ impl SavedModel {
     fn predict_unchecked(&self, rec: &RigRecord, analysis: Option<&TestAnalysis>) -> (Vec<f64>, Window, Metrics, Vec<String>) {
         let mut warnings = Vec::new();
         let (lo, hi) = rec.command.range();
-        let tol = 1e-9 * (self.command_range.1 - self.command_range.0).abs().max(1.0);
+        // 1 % of the training span (of the training command itself for a per-test model): a
+        // command read from a file with other rounding is not an extrapolation
+        let (a, b) = self.command_range;
+        let span = (b - a).abs();
+        let tol = 0.01 * if span > 0.0 { span } else { a.abs().max(b.abs()) } + 1e-12;
         if lo < self.command_range.0 - tol || hi > self.command_range.1 + tol {
             warnings.push(format!(
                 "{}: command {}..{} {} is outside the training range {}..{} {}: the model extrapolates",

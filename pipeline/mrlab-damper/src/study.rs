@@ -23,7 +23,7 @@ use crate::metrics::{Metrics, median};
 use crate::ml::{SvrModel, SvrSettings, train};
 use crate::model::{Layout, ModelKind};
 use crate::rig::{GroupKey, groups};
-use crate::{DamperError, Result, RigRecord};
+use crate::{Command, DamperError, Result, RigRecord};
 
 /// What a study runs.
 #[derive(Debug, Clone, PartialEq)]
@@ -295,11 +295,25 @@ pub fn run_study(pairs: &[(&RigRecord, Option<&TestAnalysis>)], s: &StudySetting
             says(b)
         )));
     }
+    // a record whose command varies in time has no per-test model (constant parameters would
+    // ignore the command): the command-dependent global models fit it
+    let varying: Vec<usize> = (0..pairs.len()).filter(|&i| matches!(pairs[i].0.command, Command::Series { .. })).collect();
+    if let Some(&i) = varying.first()
+        && !s.per_test.is_empty()
+    {
+        let r = pairs[i].0;
+        let (lo, hi) = r.command.range();
+        let what = format!("{}: the command varies during the test ({lo}..{hi} {}); a per-test model has constant parameters and would ignore it", r.id, r.command.kind().unit());
+        if s.global.is_empty() && s.strict {
+            return Err(DamperError::Settings(format!("{what}: fit a command-dependent model (--mode global, with --eta for the command filter)")));
+        }
+        warnings.push(format!("{what}: {} such record(s) are fitted by the global models only", varying.len()));
+    }
     // 1. per test
     let mut per_test = Vec::new();
     for &m in &s.per_test {
         let mut fits: Vec<Option<Identified>> = pairs.iter().map(|(r, _)| cache.per_test(m, r)).collect();
-        let todo: Vec<usize> = (0..pairs.len()).filter(|&i| fits[i].is_none()).collect();
+        let todo: Vec<usize> = (0..pairs.len()).filter(|&i| fits[i].is_none() && !varying.contains(&i)).collect();
         if !todo.is_empty() {
             progress.start(&format!("{pre}{} per test", m.name()), Some(todo.len() as u64));
             let layout = Layout::per_test(m);
@@ -336,7 +350,21 @@ pub fn run_study(pairs: &[(&RigRecord, Option<&TestAnalysis>)], s: &StudySetting
     let tp: Vec<(&RigRecord, Option<&TestAnalysis>)> = study.training.iter().map(|&i| pairs[i]).collect();
     let refs: Vec<&RigRecord> = tp.iter().map(|p| p.0).collect();
     // 2-3. global models and their folds
+    let any_varying = study.training.iter().any(|i| varying.contains(i));
     for &m in &s.global {
+        if any_varying {
+            // no per-test fits to start from: the global search over the command-dependent
+            // layout itself (and no cross-validation, which refits from per-test fits)
+            progress.start(&format!("{pre}{} global (command varying in time)", m.name()), None);
+            let layout = Layout::global(m, id_s.law, id_s.dependent.as_deref(), id_s.rig_mass, command_unit);
+            let identified = identify(m, layout, &tp, id_s, None, &mut ())?;
+            progress.finish();
+            if s.cross_validated.contains(&m) {
+                study.warnings.push(format!("{}: no cross-validation (it refits from per-test fits, which records with a varying command do not have)", m.name()));
+            }
+            study.global.push((m, GlobalFit { identified, folds: Vec::new(), how: How::Search }));
+            continue;
+        }
         let Some(per_all) = study.per_test_of(m).and_then(PerTest::complete) else {
             study.warnings.push(format!("{}: not every rig test could be fitted, so no global {} model", m.name(), m.name()));
             continue;

@@ -9,10 +9,14 @@
 //!   on a user's clone and failing in CI (`MRLAB_REQUIRE_SHARED=1`).
 //! * [`functions`] holds analytic test problems: the ZDT bi-objective suite with known Pareto
 //!   fronts and classic single-objective functions with known minima.
+//! * [`spencer1997`] is the MR damper of Spencer, Dyke, Sain and Carlson (1997) with its
+//!   published parameters, simulated from the paper's equations under a random excitation and a
+//!   switching voltage: a damper identification problem with known answers.
 
 pub mod functions;
 pub mod nist;
 pub mod shared;
+pub mod spencer1997;
 
 /// Errors reading reference data.
 #[derive(Debug, thiserror::Error)]

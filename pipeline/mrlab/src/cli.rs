@@ -293,6 +293,19 @@ pub struct FitDamperArgs {
     /// Seed of the global search.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Spencer's command filter du/dt = −η (u − command): `none` (the command as recorded), a
+    /// value in 1/s, or `fit` (needs a record whose command varies in time).
+    #[arg(long, value_name = "none|fit|1/s", default_value = "none", value_parser = parse_eta)]
+    pub eta: mrlab_damper::identify::Eta,
+    /// Iterations of the global search (PSO).
+    #[arg(long, value_name = "N", default_value_t = mrlab_damper::identify::IdentifySettings::default().iterations)]
+    pub search_iterations: usize,
+    /// Particles of the global search (0: 10 + 3 per free parameter).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub particles: usize,
+    /// Iteration limit of the local least-squares fit (Levenberg-Marquardt).
+    #[arg(long, value_name = "N", default_value_t = mrlab_damper::identify::IdentifySettings::default().lm_max_iter)]
+    pub lm_max_iter: usize,
     /// Save the fitted model (one model; one test, or --mode global) as JSON.
     #[arg(long)]
     pub save: Option<PathBuf>,
@@ -338,6 +351,10 @@ fn non_negative_f64(s: &str) -> Result<f64, String> {
 fn non_nan_f64(s: &str) -> Result<f64, String> {
     let v: f64 = s.trim().parse().map_err(|_| format!("expected a number, found '{s}'"))?;
     if v.is_nan() { Err("expected a number or inf, found NaN".into()) } else { Ok(v) }
+}
+
+fn parse_eta(s: &str) -> Result<mrlab_damper::identify::Eta, String> {
+    mrlab_damper::identify::Eta::parse(s)
 }
 
 fn parse_low_pass(s: &str) -> Result<mrlab_damper::LowPass, String> {
@@ -656,7 +673,7 @@ pub enum FitCommand {
     #[command(
         after_help = "Examples:\n  mrlab fit damper --model spencer --input ../shared/data/quiroz-mr-damper/preprocessed/10mm1Hz0x5A.txt --save spencer.json\n  mrlab fit damper --model all --input ../shared/data/quiroz-mr-damper/preprocessed --where 'frequency_hz == 1'\n  mrlab fit damper --model bouc-wen --mode global --cv condition --input ../shared/data/quiroz-mr-damper/preprocessed --save bw.json"
     )]
-    Damper(FitDamperArgs),
+    Damper(Box<FitDamperArgs>),
 }
 
 #[derive(Debug, Args)]

@@ -11,5 +11,6 @@ mod integrate;
 mod lowpass;
 mod real;
 mod saved;
+mod spencer1997;
 mod study;
 mod synthetic;

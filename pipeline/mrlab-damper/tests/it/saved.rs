@@ -172,3 +172,22 @@ fn a_diverging_prediction_names_the_sample_and_time() {
     assert!(e.contains("synthetic div") && e.contains("diverges at sample") && e.contains("(t = "), "{e}");
     assert!(m.validate().expect_err("the file check refuses it too").to_string().contains("fitted.theta"));
 }
+
+/// The extrapolation warning's tolerance is 1 % of the training command's span (0.2-0.8 A here:
+/// 0.006 A): a command read with other rounding is not an extrapolation, one beyond it is.
+#[test]
+fn extrapolation_is_judged_against_the_training_span() {
+    let dir = tmp("span");
+    let (v, recs) = spencer_file(&dir);
+    let p = dir.join("m.json");
+    std::fs::write(&p, serde_json::to_string(&v).expect("json")).expect("write");
+    let m = SavedModel::load(&p).expect("load");
+    let at = |i_a: f64| {
+        let mut r = recs[1].clone();
+        r.command = mrlab_damper::Command::Constant { value: i_a, kind: CommandKind::Current };
+        m.predict(&r, None).expect("finite").3
+    };
+    assert!(at(0.8).is_empty() && at(0.805).is_empty(), "{:?}", at(0.805));
+    assert!(at(0.81).iter().any(|w| w.contains("outside the training range")), "{:?}", at(0.81));
+    assert!(at(0.19).iter().any(|w| w.contains("outside the training range")), "{:?}", at(0.19));
+}

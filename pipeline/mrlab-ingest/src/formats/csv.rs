@@ -240,7 +240,27 @@ fn fmt_num(v: f64) -> String {
 /// measured quantities, plus every text column.
 fn auto_condition_columns(numeric: &[bool], num: &[Vec<f64>], text: &[Vec<String>], defs: &[Option<ColDef>]) -> Vec<usize> {
     let mut out = Vec::new();
+    // one continuous record (its time increases over every row): a current or voltage column
+    // that returns to a level it left is the command signal of that record (a voltage switching
+    // between 0 and 2.25 V), not a condition that splits it into tests
+    let continuous = (0..numeric.len()).any(|c| numeric[c] && defs[c].as_ref().is_some_and(|d| d.quantity == Quantity::Time) && num[c].len() > 1 && num[c].windows(2).all(|w| w[1] > w[0]));
+    let revisits = |v: &[f64]| {
+        let mut seen: Vec<f64> = Vec::new();
+        for (k, x) in v.iter().enumerate() {
+            if k > 0 && v[k - 1] == *x {
+                continue;
+            }
+            if seen.contains(x) {
+                return true;
+            }
+            seen.push(*x);
+        }
+        false
+    };
     for c in 0..numeric.len() {
+        if continuous && numeric[c] && defs[c].as_ref().is_some_and(|d| matches!(d.quantity, Quantity::Current | Quantity::Voltage)) && revisits(&num[c]) {
+            continue;
+        }
         let n = if numeric[c] { num[c].len() } else { text[c].len() };
         if n < 2 {
             continue;

@@ -61,3 +61,28 @@ fn semicolon_decimal_comma_csv_splits_by_current() {
     // 3200 tanh(1.1) + 25 + 0.9*100 = 2676.60 (written 2676,60)
     assert!((tau[3] - 2676.60).abs() < 1e-9);
 }
+
+/// One continuous rig record (its time increases over every row) whose voltage returns to a
+/// level it left is a record with a time-varying command: it stays one test with its voltage
+/// column. Levels recorded one after another without returning (0.1, 0.2, 0.3 A, time running
+/// on) are three tests, as before.
+#[test]
+fn a_switching_command_is_a_signal_and_stepped_levels_are_tests() {
+    let rows = |level: &dyn Fn(usize) -> &'static str, unit: &str| {
+        let mut s = format!("time (s),displacement (mm),force (N),{unit}\n");
+        for k in 0..600 {
+            let t = k as f64 * 1e-3;
+            s.push_str(&format!("{t},{},{},{}\n", (5.0 * t).sin(), 100.0 * (5.0 * t).cos(), level(k)));
+        }
+        s
+    };
+    let switching = rows(&|k| if (k / 100).is_multiple_of(2) { "0" } else { "2.25" }, "voltage (V)");
+    let tests = mrlab_ingest::parse_bytes(std::path::Path::new("switching.csv"), switching.as_bytes(), Some(Format::Csv)).expect("parse");
+    assert_eq!(tests.len(), 1);
+    let v = tests[0].column(Quantity::Voltage).expect("the voltage stays a column");
+    assert_eq!(v.values.iter().filter(|x| **x == 2.25).count(), 300);
+    let stepped = rows(&|k| ["0.1", "0.2", "0.3"][k / 200], "current (A)");
+    let tests = mrlab_ingest::parse_bytes(std::path::Path::new("stepped.csv"), stepped.as_bytes(), Some(Format::Csv)).expect("parse");
+    assert_eq!(tests.len(), 3);
+    assert_eq!(tests.iter().map(|t| t.conditions.current_a).collect::<Vec<_>>(), vec![Some(0.1), Some(0.2), Some(0.3)]);
+}

@@ -171,7 +171,28 @@ fn settings(a: &FitDamperArgs) -> Result<IdentifySettings, Failure> {
     if a.cycles == 0 {
         return Err(bad("--cycles must be at least 1"));
     }
-    Ok(IdentifySettings { law, fixed, rig_mass: !a.no_rig_mass, max_cycles: a.cycles, seed: a.seed, ..IdentifySettings::default() })
+    // budgets: a zero search is no search, and a run beyond these limits is a mistyped number
+    if !(1..=100_000).contains(&a.search_iterations) {
+        return Err(bad(format!("--search-iterations {}: expected 1 to 100000", a.search_iterations)));
+    }
+    if a.particles > 10_000 || a.particles == 1 {
+        return Err(bad(format!("--particles {}: expected 0 (10 + 3 per free parameter) or 2 to 10000", a.particles)));
+    }
+    if !(1..=100_000).contains(&a.lm_max_iter) {
+        return Err(bad(format!("--lm-max-iter {}: expected 1 to 100000", a.lm_max_iter)));
+    }
+    Ok(IdentifySettings {
+        law,
+        fixed,
+        rig_mass: !a.no_rig_mass,
+        max_cycles: a.cycles,
+        seed: a.seed,
+        eta: a.eta,
+        iterations: a.search_iterations,
+        particles: a.particles,
+        lm_max_iter: a.lm_max_iter,
+        ..IdentifySettings::default()
+    })
 }
 
 fn print_estimates(id: &Identified) {
@@ -397,6 +418,10 @@ fn fit_sharded(a: &FitDamperArgs, models: &[ModelKind], svr: bool, pairs: &[(&Ri
         return Err(bad("--save writes one model; with --shard/--out every fit is in the shard file"));
     }
     let Some(out) = &a.out else { return Err(bad("--shard needs --out FILE (the shard file for mrlab merge)")) };
+    if let Some((r, _)) = pairs.iter().find(|(r, _)| matches!(r.command, mrlab_damper::Command::Series { .. })) {
+        let (lo, hi) = r.command.range();
+        return Err(bad(format!("{}: the command varies during the test ({lo}..{hi} {}); per-test fits would ignore it: fit it with --mode global", r.id, r.command.kind().unit())));
+    }
     let shard = super::shard_arg(a.shard.as_deref())?;
     let n = pairs.len();
     let units = shard.units(models.len() * n).map_err(anyhow::Error::from)?;

@@ -80,7 +80,7 @@ pub fn run(c: FitCommand, g: &mut Global) -> Result<(), Failure> {
     match c {
         FitCommand::Rheology(a) => rheology(a, g),
         FitCommand::YieldCurrent(a) => yield_current(a, g),
-        FitCommand::Damper(a) => super::damper::fit(a, g),
+        FitCommand::Damper(a) => super::damper::fit(*a, g),
     }
 }
 

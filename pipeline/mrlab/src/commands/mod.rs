@@ -30,7 +30,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Ingest(a) => ingest::run(a, &mut g),
         Command::Report(a) => report::run(a, &mut g),
         Command::Synth(a) => synth::run(a, &mut g),
-        Command::Fit(crate::cli::FitCommand::Damper(a)) => damper::fit(a, &mut g),
+        Command::Fit(crate::cli::FitCommand::Damper(a)) => damper::fit(*a, &mut g),
         Command::Fit(c) => fit::run(c, &mut g),
         Command::Rig(crate::cli::RigCommand::Analyze(a)) => damper::analyze(a, &mut g),
         Command::Damper(crate::cli::DamperCommand::Predict(a)) => damper::predict(a, &mut g),

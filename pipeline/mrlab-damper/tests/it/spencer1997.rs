@@ -1,0 +1,124 @@
+//! Issue 22's reference problem: the damper of Spencer, Dyke, Sain and Carlson (1997) with its
+//! published parameters (mrlab-refdata simulates the paper's own equations), driven by a
+//! band-limited random displacement (0.5-50 Hz, ±1.5 cm) and a voltage switching between 0 and
+//! 2.25 V, sampled at 3 kHz.
+
+use mrlab_damper::identify::{Eta, IdentifySettings, identify};
+use mrlab_damper::model::{CommandLaw, Layout, ModelKind};
+use mrlab_damper::{Command, CommandKind, RawRig, RigRecord};
+use mrlab_refdata::spencer1997::{Excitation, Spencer1997};
+
+const FS_HZ: f64 = 3000.0;
+
+/// A rig record of the paper's damper under `e`, with Gaussian-like noise of `noise_n` rms on
+/// the force (a sum of 12 uniforms from a seeded generator).
+fn rig(e: &Excitation, noise_n: f64, seed: u64) -> RigRecord {
+    let d = Spencer1997::published();
+    let mut f = d.force(e, 20);
+    let mut state = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+    let mut uniform = || {
+        state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for v in &mut f {
+        *v += noise_n * ((0..12).map(|_| uniform()).sum::<f64>() - 6.0);
+    }
+    let t: Vec<f64> = (0..e.len()).map(|i| i as f64 * e.dt_s).collect();
+    RigRecord::new(RawRig {
+        id: format!("spencer1997-{seed}"),
+        source: format!("Spencer et al. 1997, seed {seed}"),
+        t_s: None,
+        dt_s: Some(e.dt_s),
+        x_m: Some(t.iter().map(|&t| e.displacement_m(t)).collect()),
+        v_m_s: Some(t.iter().map(|&t| e.velocity_m_s(t)).collect()),
+        f_n: Some(f),
+        command: Some(Command::Series { values: e.command_v.clone(), kind: CommandKind::Voltage }),
+        ..RawRig::default()
+    })
+    .expect("a valid record")
+}
+
+/// The paper's parameters in mrlab's slot names (the normalised Bouc-Wen form, SI units).
+fn published_slots() -> Vec<(String, f64)> {
+    let d = Spencer1997::published();
+    let z = d.normalised();
+    [
+        ("alpha", z.alpha_a_n),
+        ("alpha·u", z.alpha_b_n_v),
+        ("c0", d.c0a_n_s_m),
+        ("c0·u", d.c0b_n_s_m_v),
+        ("c1", d.c1a_n_s_m),
+        ("c1·u", d.c1b_n_s_m_v),
+        ("k0", d.k0_n_m),
+        ("k1", d.k1_n_m),
+        ("A", z.a_1_m),
+        ("r", z.r),
+        ("n", d.n),
+        ("f0", z.f0_n),
+    ]
+    .into_iter()
+    .map(|(n, v)| (n.to_owned(), v))
+    .collect()
+}
+
+fn layout() -> Layout {
+    Layout::global(ModelKind::Spencer, CommandLaw::Linear, None, false, "V")
+}
+
+/// mrlab's Spencer model, its command filter (exact zero-order hold) and its normalised
+/// parameterisation reproduce the paper's equations: every parameter fixed at the published
+/// values, the model's force equals the reference simulation (RK4, 20 sub-steps) to 0.2 % of the
+/// peak force (NRMSE; the two integrate the displacement between samples differently).
+#[test]
+fn mrlab_spencer_with_the_published_parameters_is_the_papers_damper() {
+    let e = Excitation::random(FS_HZ, 2.0, 50.0, 0.015, 2.25, 7);
+    let rec = rig(&e, 0.0, 7);
+    let peak_v = rec.v_m_s.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(peak_v > 0.1 && peak_v < 2.0, "peak velocity {peak_v} m/s");
+    let s = IdentifySettings { fixed: published_slots(), eta: Eta::Fixed { eta_1_s: 190.0 }, rig_mass: false, ..IdentifySettings::default() };
+    let id = identify(ModelKind::Spencer, layout(), &[(&rec, None)], &s, None, &mut ()).expect("evaluate");
+    let m = &id.per_record[0].1;
+    assert!(m.nrmse < 2e-3, "NRMSE {} of mrlab's model against the paper's equations", m.nrmse);
+    // the reference itself is converged in its step: 10 against 20 sub-steps differ by 2e-5 of
+    // the peak force, so the 20-step solution (fourth order: 1/15 of that difference) is within
+    // 2e-6 of the exact one
+    let d = Spencer1997::published();
+    let (a, b) = (d.force(&e, 10), d.force(&e, 20));
+    let peak = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let diff = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0f64, f64::max);
+    assert!(diff < 1e-4 * peak, "reference step change {diff} N of {peak} N");
+    // and the command matters: the same force read as if the voltage were 0 V throughout
+    let mut off = rec.clone();
+    off.command = Command::Constant { value: 0.0, kind: CommandKind::Voltage };
+    let id0 = identify(ModelKind::Spencer, layout(), &[(&off, None)], &IdentifySettings { eta: Eta::None, ..s.clone() }, None, &mut ()).expect("evaluate");
+    assert!(id0.per_record[0].1.nrmse > 0.1, "at 0 V: NRMSE {}", id0.per_record[0].1.nrmse);
+    let z = d.normalised();
+    assert!((z.z_scale_m - 6.439e-3).abs() < 1e-6 && (z.a_1_m - 46_745.0).abs() < 5.0 && z.r == 0.0, "{z:?}");
+}
+
+/// Identification recovers the paper's damper from one noisy record (4 s, force noise 10 N rms,
+/// about 1 % of the peak force; n fixed at 2 as the paper fixes it): every one of the other 11
+/// parameters and η within three of its
+/// standard errors of the published value (95 % intervals widened for the residuals'
+/// autocorrelation; three standard errors so that 12 estimates pass together with 97 %
+/// probability), and a second record with another excitation and switching is predicted at the
+/// noise floor (RMSE within 10 % of the noise's 10 N).
+#[test]
+fn identification_recovers_the_papers_damper_from_a_random_test() {
+    let noise = 10.0;
+    let train = rig(&Excitation::random(FS_HZ, 4.0, 50.0, 0.015, 2.25, 11), noise, 11);
+    let other = rig(&Excitation::random(FS_HZ, 4.0, 50.0, 0.015, 2.25, 12), noise, 12);
+    let s = IdentifySettings { eta: Eta::Fit, rig_mass: false, law: CommandLaw::Linear, fixed: vec![("n".into(), 2.0)], ..IdentifySettings::default() };
+    let t0 = std::time::Instant::now();
+    let id = identify(ModelKind::Spencer, layout(), &[(&train, None)], &s, None, &mut ()).expect("identify");
+    eprintln!("identification: {:.1} s, {} evaluations", t0.elapsed().as_secs_f64(), id.evaluations);
+    let mut truth: Vec<(String, f64)> = published_slots().into_iter().filter(|(n, _)| n != "n").collect();
+    truth.push(("eta".into(), 190.0));
+    for (name, value) in &truth {
+        let e = id.estimates.iter().find(|e| &e.name == name).unwrap_or_else(|| panic!("no estimate {name}"));
+        eprintln!("{name}: {} ± {} (published {value})", e.value, e.std_error);
+        assert!((e.value - value).abs() <= 3.0 * e.std_error, "{name}: {} ± {} against the published {value}", e.value, e.std_error);
+    }
+    let (_, _, m) = mrlab_damper::identify::predict(&id, &other, None, &s);
+    assert!(m.rmse_n <= 1.1 * noise, "second record: RMSE {} N against noise {noise} N", m.rmse_n);
+}
