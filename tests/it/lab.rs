@@ -70,6 +70,18 @@ fn a_lab_folder_is_refitted_reused_and_compared() {
     assert_eq!(r1["ignored"], serde_json::json!(["README.md"]));
     assert!(r1["reuse"]["reused"] == 0 && r1["reuse"]["computed"].as_u64().is_some_and(|n| n > 0));
     assert!(out.join("report.html").is_file() && out.join("tables/index.json").is_file());
+    // what the fits warned about reaches results.json and the report, grouped by test, and the
+    // summary counts it (issue 22 §5: the lab report carried none of it)
+    let fw = r1["fit_warnings"].as_array().expect("fit warnings");
+    assert!(fw.iter().any(|w| w["fit"] == "damper spencer per test" && w["test"].as_str().is_some_and(|t| t.starts_with("10mm1Hz"))), "{fw:?}");
+    let html = std::fs::read_to_string(out.join("report.html")).expect("report");
+    let n_read = r1["warnings"].as_array().map_or(0, Vec::len);
+    assert!(html.contains(&format!("{} warnings: {n_read} from reading and analysing the files, {} from the fits", n_read + fw.len(), fw.len())), "summary count");
+    assert!(html.contains("What the fits warned about, by test"));
+    for w in fw {
+        let text = w["warning"].as_str().expect("text").replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;").replace('\'', "&#39;");
+        assert!(html.contains(&text), "not in the report: {text}");
+    }
 
     // energy per cycle against the loop area of the record itself
     let rig = r1["rig_tests"].as_array().expect("rig tests");

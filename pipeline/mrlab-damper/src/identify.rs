@@ -790,7 +790,7 @@ pub fn identify(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&T
             ls.gtol = s.tolerance * 0.1;
             let rep = levenberg_marquardt(&vp, &free_vals, &ls, obs)?;
             if rep.termination == mrlab_fit::Termination::MaxIterations && doublings == 0 {
-                warnings.push(format!("the local fit stopped at its iteration limit ({}) before converging", s.lm_max_iter));
+                warnings.push(format!("the local fit stopped at its iteration limit ({}; fit damper --lm-max-iter raises it) before converging", s.lm_max_iter));
             }
             free_vals = rep.params.clone();
             let (th, e) = prob.theta_from_free(&rep.params);
@@ -918,6 +918,20 @@ pub fn identify(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&T
             warnings.push(format!("{} is poorly determined: 95 % interval ±{:.0} % of its value", e.name, 100.0 * tq * e.std_error / e.value.abs()));
         } else if !e.fixed && !e.std_error.is_finite() {
             warnings.push(format!("{} is not determined by these records (singular Jacobian)", e.name));
+        } else if !e.fixed && e.value != 0.0 && e.std_error <= 1e-9 * e.value.abs() {
+            warnings.push(format!(
+                "{} = {} has an interval of zero width (standard error {:.1e}): the Jacobian does not see it move, which is a flat or degenerate spot of the fit, not a precise estimate",
+                e.name,
+                fmt_g(e.value),
+                e.std_error
+            ));
+        }
+        if !e.fixed && e.value < 0.0 {
+            match e.name.as_str() {
+                "m_e" => warnings.push(format!("m_e = {} kg: a negative rig mass is unphysical (inertia and stiffness trade off in these records)", fmt_g(e.value))),
+                "k1" | "k0" | "k_x" => warnings.push(format!("{} = {} N/m: a negative stiffness (on a sinusoid it stands in for the moving mass, m ω² x)", e.name, fmt_g(e.value))),
+                _ => {}
+            }
         }
     }
     if rho > 0.5 {

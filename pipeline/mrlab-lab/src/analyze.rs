@@ -17,7 +17,7 @@ use mrlab_fit::yield_law::{YieldLaw, select_by_aicc};
 use mrlab_ingest::{Conditions, ParsedFile, Quantity, Test, TestKind};
 
 use crate::cache::Cache;
-use crate::results::{CeqLaws, CurrentSweep, DamperGlobal, Estimate, FlowCurve, FlowGlobal, FoundTest, InputFile, LabResults, ModelResult, Reuse, RigTest, opt};
+use crate::results::{CeqLaws, CurrentSweep, DamperGlobal, Estimate, FitWarning, FlowCurve, FlowGlobal, FoundTest, InputFile, LabResults, ModelResult, Reuse, RigTest, opt};
 use crate::{LabSettings, MODELS_DIR, Result};
 
 fn kind_name(k: TestKind) -> String {
@@ -203,7 +203,27 @@ pub(crate) fn analyze(s: &LabSettings, files: &[ParsedFile], cache: &mut Cache, 
     }
     progress.finish();
     let flow_global = flow_globals(&flow_curves, files, cache, &mut warnings)?;
-    let (rig_tests, ceq_laws, damper_global) = damper(s, &rigs, cache, &mut warnings, progress)?;
+    let mut fit_warnings = Vec::new();
+    let (rig_tests, ceq_laws, damper_global) = damper(s, &rigs, cache, &mut warnings, &mut fit_warnings, progress)?;
+    // flow curves: the best model's estimates without an interval, or with one of zero width
+    for c in &flow_curves {
+        if let Some(best) = c.fits.first() {
+            for p in &best.params {
+                let w = match (p.lo, p.hi) {
+                    (Some(lo), Some(hi)) if hi - lo <= 1e-12 * p.value.abs().max(1e-300) => Some(format!("{} = {} {} has an interval of zero width", p.name, p.value, p.unit)),
+                    (None, _) | (_, None) => Some(format!("{} = {} {} has no interval (the fit does not determine it; a yield stress at 0 is on its bound)", p.name, p.value, p.unit)),
+                    _ => None,
+                };
+                if let Some(w) = w {
+                    fit_warnings.push(FitWarning { test: c.test.clone(), fit: format!("flow curve {} (best by AICc)", best.model), warning: w });
+                }
+            }
+        }
+        for f in &c.failed {
+            fit_warnings.push(FitWarning { test: c.test.clone(), fit: "flow curve".into(), warning: f.clone() });
+        }
+    }
+    fit_warnings.sort();
     Ok(LabResults {
         format_version: crate::results::FORMAT_VERSION,
         mrlab_version: env!("CARGO_PKG_VERSION").into(),
@@ -223,10 +243,15 @@ pub(crate) fn analyze(s: &LabSettings, files: &[ParsedFile], cache: &mut Cache, 
         damper_global,
         doe: Vec::new(),
         warnings,
+        fit_warnings,
         reuse: Reuse::default(),
         comparison: None,
     })
 }
+
+/// A held-out group predicted worse than this (median NRMSE) is a warning: at 0.5 the model's
+/// error is half the peak force.
+const HELD_OUT_NRMSE_WARN: f64 = 0.5;
 
 fn flow_points(t: &Test) -> Option<(Vec<f64>, Vec<f64>)> {
     let (rate, tau) = (t.column(Quantity::ShearRate)?, t.column(Quantity::ShearStress)?);
@@ -385,7 +410,7 @@ impl StudyCache for LabStudyCache<'_> {
     }
 }
 
-fn damper(s: &LabSettings, rigs: &[Rig<'_>], cache: &mut Cache, warnings: &mut Vec<String>, progress: &mut dyn Progress) -> Result<DamperOut> {
+fn damper(s: &LabSettings, rigs: &[Rig<'_>], cache: &mut Cache, warnings: &mut Vec<String>, fit_warnings: &mut Vec<FitWarning>, progress: &mut dyn Progress) -> Result<DamperOut> {
     if rigs.is_empty() {
         return Ok((Vec::new(), Vec::new(), Vec::new()));
     }
@@ -398,6 +423,11 @@ fn damper(s: &LabSettings, rigs: &[Rig<'_>], cache: &mut Cache, warnings: &mut V
     for (k, r) in rigs.iter().enumerate() {
         let a = r.analysis.as_ref();
         let models = study.per_test.iter().filter_map(|p| p.fits[k].as_ref().map(damper_result)).collect();
+        for p in &study.per_test {
+            for w in p.fits[k].iter().flat_map(|id| id.warnings.iter()) {
+                fit_warnings.push(FitWarning { test: r.test.id.clone(), fit: format!("damper {} per test", p.model.name()), warning: w.clone() });
+            }
+        }
         rig_tests.push(RigTest {
             test: r.test.id.clone(),
             key: r.key.clone(),
@@ -474,6 +504,19 @@ fn damper(s: &LabSettings, rigs: &[Rig<'_>], cache: &mut Cache, warnings: &mut V
         // each training test predicted by the model as saved, over the same window as
         // `mrlab damper predict` (the fit itself works on fewer cycles)
         let per_test_nrmse: Vec<(String, f64)> = study.training.iter().map(|&i| Ok((pairs[i].0.id.clone(), saved.predict(pairs[i].0, pairs[i].1)?.2.nrmse))).collect::<Result<_>>()?;
+        let scope = format!("global: {} tests", study.training.len());
+        for w in &g.identified.warnings {
+            fit_warnings.push(FitWarning { test: scope.clone(), fit: format!("damper {} global", m.name()), warning: w.clone() });
+        }
+        for f in g.folds_by(s.cv_key) {
+            if f.median_nrmse > HELD_OUT_NRMSE_WARN {
+                fit_warnings.push(FitWarning {
+                    test: scope.clone(),
+                    fit: format!("damper {} global, cross-validation", m.name()),
+                    warning: format!("held out {}: median NRMSE {:.3} (above {HELD_OUT_NRMSE_WARN}): the model does not carry to this group", f.label, f.median_nrmse),
+                });
+            }
+        }
         damper_global.push(DamperGlobal {
             model: m.name().to_owned(),
             training: study.training.iter().map(|&i| rigs[i].test.id.clone()).collect(),

@@ -86,8 +86,15 @@ fn summary(r: &LabResults) -> Section {
             c.rankings.len()
         ))]);
     }
-    if !r.warnings.is_empty() {
-        items.push(vec![Inline::Text(format!("{} warnings (listed at the end).", r.warnings.len()))]);
+    if !r.warnings.is_empty() || !r.fit_warnings.is_empty() {
+        let tests: std::collections::BTreeSet<&str> = r.fit_warnings.iter().map(|w| w.test.as_str()).collect();
+        items.push(vec![Inline::Text(format!(
+            "{} warnings: {} from reading and analysing the files, {} from the fits (on {} tests or models); all listed at the end, the fits' grouped by test.",
+            r.warnings.len() + r.fit_warnings.len(),
+            r.warnings.len(),
+            r.fit_warnings.len(),
+            tests.len()
+        ))]);
     }
     s.push(Block::List(items));
     s
@@ -449,9 +456,21 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
     }
 
     sections.push(found);
-    if !r.warnings.is_empty() {
+    if !r.warnings.is_empty() || !r.fit_warnings.is_empty() {
         let mut w = Section::new("warnings", "Warnings");
-        w.push(Block::List(r.warnings.iter().map(|x| vec![Inline::Text(x.clone())]).collect()));
+        if !r.warnings.is_empty() {
+            w.push(Block::List(r.warnings.iter().map(|x| vec![Inline::Text(x.clone())]).collect()));
+        }
+        if !r.fit_warnings.is_empty() {
+            let mut t = Table::new("What the fits warned about, by test (estimates at a bound, intervals of zero width or none, unphysical signs, held-out groups)", &["test", "fit", "warning"]);
+            let mut last = "";
+            for x in &r.fit_warnings {
+                // the test named once per group of rows
+                t.row(vec![if x.test == last { Cell::class("", "muted") } else { Cell::text(&x.test) }, Cell::text(&x.fit), Cell::text(&x.warning)]);
+                last = &x.test;
+            }
+            w.table(t);
+        }
         sections.push(w);
     }
     let datasets = r.files.iter().map(|f| DatasetRef { id: f.path.clone(), path: f.path.clone(), sha256: f.sha256.clone() }).collect();

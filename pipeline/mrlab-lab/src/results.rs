@@ -51,6 +51,17 @@ pub struct ModelResult {
     pub nrmse: Option<f64>,
 }
 
+/// One warning of a fit.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, PartialOrd, Ord)]
+pub struct FitWarning {
+    /// The test (or `global: N tests` for a model over several).
+    pub test: String,
+    /// The fit (`damper spencer per test`, `flow curve herschel-bulkley`).
+    pub fit: String,
+    /// The warning.
+    pub warning: String,
+}
+
 /// A flow curve (shear stress against shear rate) and its models, best first by AICc.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FlowCurve {
@@ -326,6 +337,10 @@ pub struct LabResults {
     pub doe: Vec<DoeStudy>,
     /// Warnings.
     pub warnings: Vec<String>,
+    /// What the fits warned about (estimates at bounds, intervals of zero width or none,
+    /// unphysical signs, held-out groups the model does not carry to), by test.
+    #[serde(default)]
+    pub fit_warnings: Vec<FitWarning>,
     /// Work computed and reused.
     pub reuse: Reuse,
     /// Comparison with the baseline.
