@@ -45,6 +45,22 @@ pub enum Eta {
     Fit,
 }
 
+/// Range of a fitted command-filter rate η [1/s] (searched on a log scale) and its start.
+pub const ETA_FIT_RANGE_1_S: (f64, f64) = (0.1, 1000.0);
+/// Start of a fitted η [1/s].
+pub const ETA_FIT_START_1_S: f64 = 50.0;
+
+/// PSO particles when the settings leave them at 0: 10 + 3 per free parameter.
+pub fn default_particles(free: usize) -> usize {
+    10 + 3 * free
+}
+
+/// The global search's PSO constants (inertia 0.72, acceleration 1.49 each: Clerc's constriction
+/// values; velocities clamped to 0.2 of the unit cube; reflecting walls).
+fn pso_settings(particles: usize, iterations: usize, seed: u64) -> PsoSettings {
+    PsoSettings { particles, iterations, w: 0.72, w_damp: 1.0, c1: 1.49, c2: 1.49, velocity_clamp: Some(0.2), boundary: Boundary::Reflect, seed }
+}
+
 /// Largest command-filter rate [1/s] (a filter faster than any rig's sampling is no filter).
 pub const MAX_ETA_1_S: f64 = 1e6;
 
@@ -82,7 +98,7 @@ pub struct IdentifySettings {
     /// Samples per cycle the local fit works on (0: full rate). Metrics are always computed at
     /// the full rate.
     pub fit_samples_per_cycle: usize,
-    /// PSO particles (0: `10 + 4 × free parameters`).
+    /// PSO particles (0: [`default_particles`], `10 + 3 × free parameters`).
     pub particles: usize,
     /// PSO iterations.
     pub iterations: usize,
@@ -331,7 +347,7 @@ impl<'a> IdProblem<'a> {
             Eta::None => None,
             Eta::Fixed { eta_1_s } => Some(eta_1_s),
             Eta::Fit if !varying => return Err(DamperError::Settings("the command filter η can only be fitted on records whose command varies in time; use a fixed η or none".into())),
-            Eta::Fit => Some(50.0),
+            Eta::Fit => Some(ETA_FIT_START_1_S),
         };
         let weights: Vec<f64> = recs.iter().map(|r| 1.0 / r.rec.f_n[r.window.fit.clone()].iter().fold(1e-12f64, |m, v| m.max(v.abs()))).collect();
         let n_res = recs.iter().map(|r| r.window.fit.len()).sum();
@@ -750,13 +766,13 @@ pub fn identify(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&T
         logs.push(l);
     }
     if prob.eta == Eta::Fit {
-        lo.push(0.1);
-        hi.push(1000.0);
+        lo.push(ETA_FIT_RANGE_1_S.0);
+        hi.push(ETA_FIT_RANGE_1_S.1);
         logs.push(true);
     }
     let mut x0: Vec<f64> = free.iter().map(|&j| prob.template[j]).collect();
     if prob.eta == Eta::Fit {
-        x0.push(prob.eta_value.unwrap_or(50.0));
+        x0.push(prob.eta_value.unwrap_or(ETA_FIT_START_1_S));
     }
     if nf > 0 && start.is_none() {
         // global search on a short window, in the unit cube (log where the range spans decades)
@@ -765,8 +781,8 @@ pub fn identify(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&T
         let to_nat = |u: &[f64]| -> Vec<f64> { (0..nf).map(|k| if logs[k] { (lo[k].ln() + u[k] * (hi[k].ln() - lo[k].ln())).exp() } else { lo[k] + u[k] * (hi[k] - lo[k]) }).collect() };
         let vp = VarPro { prob: &sp };
         let cost = |u: &[f64]| mrlab_fit::SumOfSquares(&vp).cost(&to_nat(u));
-        let particles = if s.particles > 0 { s.particles } else { 10 + 3 * nf };
-        let ps = PsoSettings { particles, iterations: s.iterations, w: 0.72, w_damp: 1.0, c1: 1.49, c2: 1.49, velocity_clamp: Some(0.2), boundary: Boundary::Reflect, seed: s.seed };
+        let particles = if s.particles > 0 { s.particles } else { default_particles(nf) };
+        let ps = pso_settings(particles, s.iterations, s.seed);
         let bounds = Bounds::new(vec![0.0; nf], vec![1.0; nf])?;
         let best = pso(&cost, &bounds, &ps, obs)?;
         evaluations += sp.calls.get();
@@ -840,9 +856,9 @@ pub fn identify(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&T
         }
     }
     if prob.eta == Eta::Fit {
-        p0.push(eta.unwrap_or(50.0));
-        flo.push(0.1);
-        fhi.push(1000.0);
+        p0.push(eta.unwrap_or(ETA_FIT_START_1_S));
+        flo.push(ETA_FIT_RANGE_1_S.0);
+        fhi.push(ETA_FIT_RANGE_1_S.1);
     }
     // the variable-projection optimum is a stationary point of the joint problem: no
     // iterations, only the Jacobian there (and the fitter's Gauss-Newton polish)

@@ -435,6 +435,7 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
             beyond.len(),
             c.rankings.len()
         ));
+        cs.para("The combined standard error treats the two estimates as independent. They are not where the two runs share records: global models trained on n₁ and n₂ records of which k are shared give estimates correlated by about k/√(n₁n₂), and the standard error of their difference is then smaller than the combined one, so this test is conservative (a change it flags is beyond the uncertainty; a smaller real change can go unflagged). A per-test fit of an unchanged file is the same fit in both runs (Δ = 0).");
         if !c.added.is_empty() || !c.removed.is_empty() {
             cs.push(Block::List(c.added.iter().map(|a| vec![Inline::Text(format!("added: {a}"))]).chain(c.removed.iter().map(|a| vec![Inline::Text(format!("removed: {a}"))])).collect()));
         }
