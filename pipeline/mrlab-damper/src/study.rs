@@ -451,3 +451,115 @@ fn svr(tp: &[(&RigRecord, Option<&TestAnalysis>)], svr_s: &SvrSettings, s: &Stud
     }
     Ok(SvrFit { model, metrics, folds })
 }
+
+/// One row of the per-test fit table: one parameter of one model on one test.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FitRow {
+    /// Model (`spencer`).
+    pub model: String,
+    /// Test id.
+    pub test: String,
+    /// Parameter (`alpha`).
+    pub parameter: String,
+    /// Its SI unit.
+    pub unit: String,
+    /// Estimate.
+    pub value: Option<f64>,
+    /// Standard error (widened for residual autocorrelation); none when fixed or undetermined.
+    pub std_error: Option<f64>,
+    /// 95 % interval, low end.
+    pub lo: Option<f64>,
+    /// 95 % interval, high end.
+    pub hi: Option<f64>,
+    /// Held fixed.
+    pub fixed: bool,
+    /// Ended on a bound of its search range.
+    pub at_bound: bool,
+    /// NRMSE of the fit on the test.
+    pub nrmse: Option<f64>,
+    /// The fit's warnings, joined by ` | `.
+    pub warnings: String,
+}
+
+/// The per-test fits of a study as a long table (one row per model, test and parameter, in
+/// model, then record, then parameter order): the table a report shows, as data.
+pub fn fit_rows(study: &Study, recs: &[&RigRecord]) -> Vec<FitRow> {
+    let fin = |v: f64| v.is_finite().then_some(v);
+    let mut rows = Vec::new();
+    for p in &study.per_test {
+        for (fit, rec) in p.fits.iter().zip(recs) {
+            let Some(id) = fit else { continue };
+            let nrmse = id.per_record.first().and_then(|m| fin(m.1.nrmse));
+            let warnings = id.warnings.join(" | ");
+            for e in &id.estimates {
+                rows.push(FitRow {
+                    model: p.model.name().to_owned(),
+                    test: rec.id.clone(),
+                    parameter: e.name.clone(),
+                    unit: e.unit.clone(),
+                    value: fin(e.value),
+                    std_error: if e.fixed { None } else { fin(e.std_error) },
+                    lo: if e.fixed { None } else { fin(e.interval.0) },
+                    hi: if e.fixed { None } else { fin(e.interval.1) },
+                    fixed: e.fixed,
+                    at_bound: e.at_bound,
+                    nrmse,
+                    warnings: warnings.clone(),
+                });
+            }
+        }
+    }
+    rows
+}
+
+/// Writes `rows` as `BASE.json` (pretty, one object per row) and `BASE.parquet` (zstd; missing
+/// numbers are NaN), each atomically.
+///
+/// # Errors
+/// Table conversion or I/O failures.
+pub fn write_fit_rows(base: &std::path::Path, rows: &[FitRow]) -> Result<()> {
+    let mut json = serde_json::to_string_pretty(rows).map_err(|e| DamperError::Settings(format!("fit table: {e}")))?;
+    json.push('\n');
+    let with = |ext: &str| base.with_extension(ext);
+    mrlab_core::write_atomic(with("json"), json.as_bytes())?;
+    let text = |f: fn(&FitRow) -> String| rows.iter().map(f).collect::<Vec<String>>();
+    let num = |f: fn(&FitRow) -> Option<f64>| rows.iter().map(|r| f(r).unwrap_or(f64::NAN)).collect::<Vec<f64>>();
+    let frame = mrlab_ingest::frame::Frame::new(
+        vec![
+            ("model".into(), text(|r| r.model.clone())),
+            ("test".into(), text(|r| r.test.clone())),
+            ("parameter".into(), text(|r| r.parameter.clone())),
+            ("unit".into(), text(|r| r.unit.clone())),
+            ("fixed".into(), text(|r| r.fixed.to_string())),
+            ("at_bound".into(), text(|r| r.at_bound.to_string())),
+            ("warnings".into(), text(|r| r.warnings.clone())),
+        ],
+        vec![
+            // each parameter carries its own unit (the unit column); the numbers are SI
+            ("value".into(), "1".into(), num(|r| r.value)),
+            ("std_error".into(), "1".into(), num(|r| r.std_error)),
+            ("lo".into(), "1".into(), num(|r| r.lo)),
+            ("hi".into(), "1".into(), num(|r| r.hi)),
+            ("nrmse".into(), "1".into(), num(|r| r.nrmse)),
+        ],
+    )?;
+    let name = base.file_stem().map_or_else(|| "fits".to_owned(), |s| s.to_string_lossy().into_owned());
+    let test = frame.to_test(&name)?;
+    let prov = mrlab_ingest::Provenance {
+        test_id: name,
+        kind: mrlab_ingest::TestKind::Table,
+        source_path: "mrlab damper study".into(),
+        source_sha256: String::new(),
+        parser: "mrlab-damper study".into(),
+        parser_version: mrlab_ingest::PARSER_VERSION.into(),
+        scaling: Vec::new(),
+        conditions: Default::default(),
+        metadata: vec![(
+            "description".into(),
+            "one row per model, test and parameter of the per-test damper fits: estimate, standard error and 95 % interval (SI, in the row's unit), NRMSE, warnings".into(),
+        )],
+        source_lines: (1, rows.len()),
+    };
+    mrlab_ingest::write_test(&with("parquet"), &test, &prov, 3, 1 << 16)?;
+    Ok(())
+}

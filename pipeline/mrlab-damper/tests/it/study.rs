@@ -144,3 +144,39 @@ fn inconsistent_stages_are_refused() {
     let e = run_study(&pairs, &no_key, &mut NoCache, &mut mrlab_core::NullProgress).unwrap_err().to_string();
     assert!(e.contains("needs a grouping key"), "{e}");
 }
+
+/// The per-test fits as data (issue 22 §5): one row per model, test and parameter, holding the
+/// same numbers as the fits; the Parquet copy reads back equal to the JSON one, and the Bingham
+/// yield forces are the generating ones (100 + 300 I N).
+#[test]
+fn the_per_test_fit_table_holds_the_fits_as_data() {
+    let (recs, _) = records();
+    let pairs: Vec<_> = recs.iter().map(|r| (r, Some(analyze(r, &AnalysisSettings::default()).expect("analysis")))).collect();
+    let pairs: Vec<_> = pairs.iter().map(|(r, a)| (*r, a.as_ref())).collect();
+    let s = StudySettings { global: Vec::new(), cross_validated: Vec::new(), cv: Vec::new(), ..settings() };
+    let study = run_study(&pairs, &s, &mut NoCache, &mut mrlab_core::NullProgress).expect("study");
+    let refs: Vec<&RigRecord> = recs.iter().collect();
+    let rows = mrlab_damper::study::fit_rows(&study, &refs);
+    assert_eq!(rows.len(), 6 * 3, "six tests, three Bingham parameters");
+    for (r, rec) in rows.iter().filter(|r| r.parameter == "f_c").zip(&recs) {
+        assert_eq!(r.test, rec.id);
+        let i_a = rec.command.constant().expect("constant");
+        // within 0.5 % of the generating value: the sign switch sampled at 2 ms biases f_c by
+        // about 0.1 N, more than its noise-only interval (±0.05 N)
+        let (v, truth) = (r.value.expect("value"), 100.0 + 300.0 * i_a);
+        assert!((v - truth).abs() <= 5e-3 * truth && r.lo.zip(r.hi).is_some_and(|(lo, hi)| lo < v && v < hi), "{}: f_c {v} against {truth}", r.test);
+        assert!(r.nrmse.is_some_and(|n| n < 0.05) && r.unit == "N" && !r.fixed);
+    }
+    let dir = std::env::temp_dir().join(format!("mrlab-damper-it-fit-rows-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    mrlab_damper::study::write_fit_rows(&dir.join("fits"), &rows).expect("write");
+    let back: Vec<mrlab_damper::study::FitRow> = serde_json::from_str(&std::fs::read_to_string(dir.join("fits.json")).expect("json")).expect("parse");
+    assert_eq!(back, rows);
+    let stored = mrlab_ingest::read_test(&dir.join("fits.parquet")).expect("parquet");
+    let value = &stored.test.columns.iter().find(|c| c.name.starts_with("value")).expect("value column").values;
+    assert_eq!(value.len(), rows.len());
+    for (v, r) in value.iter().zip(&rows) {
+        assert_eq!(Some(*v), r.value, "{} {}", r.test, r.parameter);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -69,6 +69,20 @@ pub(super) fn sections(ch: &mut Ch5<'_>, data: &RealData, progress: &mut dyn mrl
         ]);
     }
     zoo.table(summary);
+    // the per-test fits as data: every parameter of every model on every test
+    let recs: Vec<&RigRecord> = data.recs.iter().collect();
+    let rows = mrlab_damper::study::fit_rows(&study, &recs);
+    mrlab_damper::study::write_fit_rows(&ch.ctx.out_dir.join("results").join("ch5_damper_fits"), &rows)?;
+    zoo.rich(vec![
+        Inline::Text(format!(
+            "Every per-test fit as data ({} rows: model, test, parameter with its unit, estimate, standard error and 95 % interval, whether fixed or at a bound, NRMSE, the fit's warnings): ",
+            rows.len()
+        )),
+        Inline::Code("results/ch5_damper_fits.json".into()),
+        Inline::Text(" and ".into()),
+        Inline::Code("results/ch5_damper_fits.parquet".into()),
+        Inline::Text(".".into()),
+    ]);
     // computed remarks on the table
     let bw_fits = per.iter().find(|p| p.0 == ModelKind::BoucWen).map(|p| &p.1);
     let dahl_fits = per.iter().find(|p| p.0 == ModelKind::Dahl).map(|p| &p.1);
