@@ -169,6 +169,21 @@ fn a_lab_folder_is_refitted_reused_and_compared() {
     }
     let p0 = &r2["rig_tests"][0]["models"][0]["params"][0];
     assert!(p0["name"].is_string() && p0["value"].as_f64().is_some_and(f64::is_finite), "{p0}");
+
+    // the README's weekly pattern: a new folder with last week's as the baseline reuses the
+    // baseline's cache (issue 22 §5: it recomputed everything), leaves the baseline untouched,
+    // and gives the same results as the run into a copy of it
+    let fresh = t.path().join("week2-fresh");
+    let before: Vec<_> = std::fs::read_dir(baseline.join("cache")).expect("cache").flatten().map(|e| e.file_name()).collect();
+    let mut a = vec!["lab", input_s, "--out", fresh.to_str().expect("path"), "--baseline", baseline.to_str().expect("path"), "--json"];
+    a.extend(fast);
+    json(&mrlab(&a), 3);
+    let r3 = results(&fresh);
+    assert_eq!(r3["reuse"], r2["reuse"], "a fresh folder seeded by the baseline reuses what a copy of it does");
+    assert_eq!(r3["rig_tests"], r2["rig_tests"]);
+    assert_eq!(r3["damper_global"].as_array().map(Vec::len), r2["damper_global"].as_array().map(Vec::len));
+    let after: Vec<_> = std::fs::read_dir(baseline.join("cache")).expect("cache").flatten().map(|e| e.file_name()).collect();
+    assert_eq!(before.len(), after.len(), "the baseline's cache is read, never written");
 }
 
 fn copy_dir(from: &Path, to: &Path) {

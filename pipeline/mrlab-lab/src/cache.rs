@@ -12,6 +12,8 @@ use crate::{LabError, Result};
 /// The cache folder of one output folder.
 pub(crate) struct Cache {
     dir: PathBuf,
+    /// A baseline's cache folder, read when an entry is not in `dir` (and then copied into it).
+    seed: Option<PathBuf>,
     fingerprint: String,
     used: BTreeSet<String>,
     computed: usize,
@@ -21,7 +23,32 @@ pub(crate) struct Cache {
 impl Cache {
     pub(crate) fn open(dir: &Path, fingerprint: &str) -> Result<Self> {
         std::fs::create_dir_all(dir).map_err(|e| LabError::Io { op: "creating", path: dir.to_path_buf(), source: e })?;
-        Ok(Self { dir: dir.to_path_buf(), fingerprint: fingerprint.to_owned(), used: BTreeSet::new(), computed: 0, reused: BTreeMap::new() })
+        Ok(Self { dir: dir.to_path_buf(), seed: None, fingerprint: fingerprint.to_owned(), used: BTreeSet::new(), computed: 0, reused: BTreeMap::new() })
+    }
+
+    /// Entries missing here are looked up in `seed` (a baseline's cache folder; never written),
+    /// checked as any entry is, and copied here, so that a run into a new folder reuses last
+    /// week's work and the new folder still holds everything it used.
+    pub(crate) fn seeded_from(mut self, seed: &Path) -> Self {
+        let same = std::fs::canonicalize(seed).ok().zip(std::fs::canonicalize(&self.dir).ok()).is_some_and(|(a, b)| a == b);
+        if seed.is_dir() && !same {
+            self.seed = Some(seed.to_path_buf());
+        }
+        self
+    }
+
+    /// The bytes of entry `f`: this folder's, else the seed's (copied here when it parses).
+    fn read<T: DeserializeOwned>(&self, f: &str, ok: impl Fn(&T) -> bool) -> Option<T> {
+        let parse = |b: &[u8]| serde_json::from_slice::<T>(b).ok().filter(|v| ok(v));
+        if let Some(v) = std::fs::read(self.dir.join(f)).ok().and_then(|b| parse(&b)) {
+            return Some(v);
+        }
+        let seed = self.seed.as_ref()?;
+        let bytes = std::fs::read(seed.join(f)).ok()?;
+        let v = parse(&bytes)?;
+        // a copy that cannot be written is only a lost reuse next time
+        let _ = mrlab_core::write_atomic(self.dir.join(f), &bytes);
+        Some(v)
     }
 
     fn file(&self, key: &str) -> String {
@@ -37,7 +64,7 @@ impl Cache {
     /// and overwritten), counted as reused work of `stage`.
     pub(crate) fn get_checked<T: DeserializeOwned>(&mut self, stage: &str, key: &str, ok: impl Fn(&T) -> bool) -> Option<T> {
         let f = self.file(key);
-        let v = std::fs::read(self.dir.join(&f)).ok().and_then(|b| serde_json::from_slice::<T>(&b).ok()).filter(|v| ok(v))?;
+        let v = self.read(&f, ok)?;
         self.used.insert(f);
         *self.reused.entry(stage.to_owned()).or_default() += 1;
         Some(v)
@@ -57,7 +84,7 @@ impl Cache {
     /// the next one), not counted as reuse.
     pub(crate) fn latest<T: DeserializeOwned>(&mut self, name: &str) -> Option<T> {
         let f = format!("latest-{name}.json");
-        let v = std::fs::read(self.dir.join(&f)).ok().and_then(|b| serde_json::from_slice::<T>(&b).ok());
+        let v = self.read(&f, |_: &T| true);
         self.used.insert(f);
         v
     }

@@ -288,6 +288,10 @@ pub fn run(s: &LabSettings, progress: &mut dyn Progress) -> Result<LabOutcome> {
     }
     let fingerprint = s.fingerprint();
     let mut cache = cache::Cache::open(&s.out_dir.join(CACHE_DIR), &fingerprint)?;
+    // a baseline seeds the cache: a run into a new folder reuses its unchanged units
+    if let Some(b) = &s.baseline {
+        cache = cache.seeded_from(&b.join(CACHE_DIR));
+    }
     let mut res = analyze::analyze(s, &parsed, &mut cache, progress)?;
     res.settings_fingerprint = fingerprint;
     // DOE run tables named in lab.toml
