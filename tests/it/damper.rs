@@ -361,6 +361,7 @@ fn a_command_that_varies_is_never_ignored() {
         ("--search-iterations", "0", "expected 1 to 100000"),
         ("--particles", "1", "expected 0"),
         ("--lm-max-iter", "0", "expected 1 to 100000"),
+        ("--search-iterations", "100000", "model evaluations per fit"),
     ] {
         let o = mrlab(&["fit", "damper", "--model", "bingham", "--mode", "global", "--input", c, flag, value]);
         assert_eq!(o.status.code(), Some(2), "{flag} {value}");

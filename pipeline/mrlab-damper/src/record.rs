@@ -361,6 +361,19 @@ impl RigRecord {
         })
     }
 
+    /// The record with its velocity derived from its displacement (as for a record without a
+    /// velocity column), replacing a measured one: compares records whose velocities were made
+    /// differently (a one-sided difference against a derived one) on one footing.
+    #[must_use]
+    pub fn with_derived_velocity(mut self) -> Self {
+        if self.velocity == VelocitySource::Measured {
+            let (v, filter, _) = derive(&self.x_m, self.dt_s);
+            self.v_m_s = v;
+            self.velocity = VelocitySource::Derived { filter };
+        }
+        self
+    }
+
     /// The record declared to carry `filter` from its source (nothing is changed but the label).
     ///
     /// # Errors

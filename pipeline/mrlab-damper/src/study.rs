@@ -452,6 +452,9 @@ fn svr(tp: &[(&RigRecord, Option<&TestAnalysis>)], svr_s: &SvrSettings, s: &Stud
     Ok(SvrFit { model, metrics, folds })
 }
 
+/// The unit recorded for the fit table's number columns: each row's own, in its `unit` column.
+pub const PER_ROW_UNIT: &str = "per row (column unit)";
+
 /// One row of the per-test fit table: one parameter of one model on one test.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FitRow {
@@ -535,11 +538,12 @@ pub fn write_fit_rows(base: &std::path::Path, rows: &[FitRow]) -> Result<()> {
             ("warnings".into(), text(|r| r.warnings.clone())),
         ],
         vec![
-            // each parameter carries its own unit (the unit column); the numbers are SI
-            ("value".into(), "1".into(), num(|r| r.value)),
-            ("std_error".into(), "1".into(), num(|r| r.std_error)),
-            ("lo".into(), "1".into(), num(|r| r.lo)),
-            ("hi".into(), "1".into(), num(|r| r.hi)),
+            // each row carries its own SI unit (the `unit` column): the field metadata says so
+            // instead of claiming one unit for parameters of many
+            ("value".into(), PER_ROW_UNIT.into(), num(|r| r.value)),
+            ("std_error".into(), PER_ROW_UNIT.into(), num(|r| r.std_error)),
+            ("lo".into(), PER_ROW_UNIT.into(), num(|r| r.lo)),
+            ("hi".into(), PER_ROW_UNIT.into(), num(|r| r.hi)),
             ("nrmse".into(), "1".into(), num(|r| r.nrmse)),
         ],
     )?;

@@ -110,3 +110,21 @@ fn a_model_brings_a_raw_record_onto_its_training_records_footing() {
     let (_, _, _, w) = m.predict(&raw.preprocessed(Preprocess::Rig), None).expect("finite");
     assert!(w.iter().any(|w| w.contains("carried moving-average:60ms")), "{w:?}");
 }
+
+/// A measured velocity replaced by one derived from the displacement: the analytic derivative
+/// of the sinusoid (1e-4 of its amplitude away from the filter's ends); a derived one stays.
+#[test]
+fn a_measured_velocity_can_be_derived_instead() {
+    let (t, x, _, _) = sine(0.005, 3.0, 1000.0, 4.0);
+    let wrong: Vec<f64> = t.iter().map(|_| 1.0).collect();
+    let zeros = vec![0.0; t.len()];
+    let rec = record("v", t, x, Some(wrong), zeros, 0.5);
+    assert_eq!(rec.velocity, VelocitySource::Measured);
+    let d = rec.with_derived_velocity();
+    assert!(matches!(d.velocity, VelocitySource::Derived { .. }));
+    let w = 2.0 * std::f64::consts::PI * 3.0;
+    for k in 100..d.len() - 100 {
+        assert!((d.v_m_s[k] - 0.005 * w * (w * d.t(k)).cos()).abs() < 1e-4 * 0.005 * w, "v at {k}");
+    }
+    assert_eq!(d.clone().with_derived_velocity(), d);
+}

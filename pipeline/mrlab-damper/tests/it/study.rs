@@ -173,7 +173,9 @@ fn the_per_test_fit_table_holds_the_fits_as_data() {
     let back: Vec<mrlab_damper::study::FitRow> = serde_json::from_str(&std::fs::read_to_string(dir.join("fits.json")).expect("json")).expect("parse");
     assert_eq!(back, rows);
     let stored = mrlab_ingest::read_test(&dir.join("fits.parquet")).expect("parquet");
-    let value = &stored.test.columns.iter().find(|c| c.name.starts_with("value")).expect("value column").values;
+    let col = stored.test.columns.iter().find(|c| c.name.starts_with("value")).expect("value column");
+    assert_eq!(col.unit, mrlab_damper::study::PER_ROW_UNIT, "the parameters' units differ by row");
+    let value = &col.values;
     assert_eq!(value.len(), rows.len());
     for (v, r) in value.iter().zip(&rows) {
         assert_eq!(Some(*v), r.value, "{} {}", r.test, r.parameter);

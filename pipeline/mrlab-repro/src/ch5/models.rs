@@ -280,28 +280,12 @@ const WINDOWS_MS: [f64; 5] = [10.0, 20.0, 30.0, 40.0, 50.0];
 /// against the authors' files of the same tests.
 fn raw_prediction(ch: &mut Ch5<'_>, raw: &super::real::RawLevels, globals: &[(ModelKind, Identified, Vec<Fold>, Vec<Fold>)], s: &IdentifySettings) -> Result<()> {
     use mrlab_damper::analysis::{AnalysisSettings, analyze_for_fit};
-    use mrlab_damper::{LowPass, Preprocess, RawRig};
+    use mrlab_damper::{LowPass, Preprocess};
     let mut sec = Section::new("raw-prediction", "The raw DAQ record predicted by the global models");
     let ma = LowPass::MovingAverage { window_s: raw.window_s };
     let nrmse = |id: &Identified, rec: &RigRecord| -> Result<f64> {
         let an = analyze_for_fit(rec, &AnalysisSettings::default())?;
         Ok(predict(id, rec, an.as_ref(), s).2.nrmse)
-    };
-    // the authors' file with its velocity derived from its displacement, as for the raw record
-    let derived = |r: &RigRecord| -> Result<RigRecord> {
-        Ok(RigRecord::new(RawRig {
-            id: r.id.clone(),
-            source: r.source.clone(),
-            sha256: r.sha256.clone(),
-            t_s: None,
-            dt_s: Some(r.dt_s),
-            x_m: Some(r.x_m.clone()),
-            v_m_s: None,
-            f_n: Some(r.f_n.clone()),
-            command: Some(r.command.clone()),
-            nominal_frequency_hz: r.nominal_frequency_hz,
-            nominal_amplitude_m: r.nominal_amplitude_m,
-        })?)
     };
     let shown: Vec<&(ModelKind, Identified, Vec<Fold>, Vec<Fold>)> = globals.iter().filter(|g| matches!(g.0, ModelKind::Spencer | ModelKind::Tanh)).collect();
     sec.para(format!(
@@ -318,14 +302,17 @@ fn raw_prediction(ch: &mut Ch5<'_>, raw: &super::real::RawLevels, globals: &[(Mo
     let hdr: Vec<&str> = header.iter().map(String::as_str).collect();
     let mut t = Table::new("NRMSE of the global models on the five levels of the 5 mm / 3 Hz tests", &hdr);
     let mut worst: Vec<(f64, f64)> = vec![(0.0, 0.0); shown.len()];
+    // each model's NRMSE on each file with derived velocity (the sensitivity table's reference)
+    let mut file_nrmse: Vec<Vec<f64>> = vec![Vec::new(); shown.len()];
     for (i_a, raw_rec, file) in &raw.levels {
         let mut row = vec![Cell::text(format!("{i_a} A"))];
         let file_pre = file.clone().declared_low_pass(ma)?.preprocessed(Preprocess::Rig);
-        let file_der = derived(file)?.declared_low_pass(ma)?.preprocessed(Preprocess::Rig);
+        let file_der = file.clone().with_derived_velocity().declared_low_pass(ma)?.preprocessed(Preprocess::Rig);
         let raw_plain = raw_rec.clone().preprocessed(Preprocess::Rig);
         let raw_ma = raw_rec.clone().low_passed(ma)?.preprocessed(Preprocess::Rig);
         for (k, g) in shown.iter().enumerate() {
             let (a, b, c, d) = (nrmse(&g.1, &file_pre)?, nrmse(&g.1, &file_der)?, nrmse(&g.1, &raw_plain)?, nrmse(&g.1, &raw_ma)?);
+            file_nrmse[k].push(b);
             worst[k].0 = worst[k].0.max((c - b).abs());
             worst[k].1 = worst[k].1.max((d - b).abs());
             row.extend([Cell::sig(a, 3), Cell::sig(b, 3), Cell::sig(c, 3), Cell::sig(d, 3), Cell::class(format!("{:+.4}", d - b), if (d - b).abs() <= 0.005 { "good" } else { "warn" })]);
@@ -350,12 +337,11 @@ fn raw_prediction(ch: &mut Ch5<'_>, raw: &super::real::RawLevels, globals: &[(Mo
         let f = LowPass::MovingAverage { window_s: w };
         let mut row = vec![Cell::text(if (w - raw.window_s).abs() < 1e-12 { format!("{} (estimated)", f.name()) } else { f.name() })];
         let mut worst_here = 0.0f64;
-        for g in &shown {
+        let raw_ma: Vec<RigRecord> = raw.levels.iter().map(|(_, r, _)| Ok(r.clone().low_passed(f)?.preprocessed(Preprocess::Rig))).collect::<Result<_>>()?;
+        for (k, g) in shown.iter().enumerate() {
             let mut d = 0.0f64;
-            for (_, raw_rec, file) in &raw.levels {
-                let file_der = derived(file)?.preprocessed(Preprocess::Rig);
-                let raw_ma = raw_rec.clone().low_passed(f)?.preprocessed(Preprocess::Rig);
-                d = d.max((nrmse(&g.1, &raw_ma)? - nrmse(&g.1, &file_der)?).abs());
+            for (rm, fd) in raw_ma.iter().zip(&file_nrmse[k]) {
+                d = d.max((nrmse(&g.1, rm)? - fd).abs());
             }
             row.push(Cell::class(fmt_sig(d, 3), if d <= 0.005 { "good" } else { "warn" }));
             worst_here = worst_here.max(d);
@@ -372,7 +358,11 @@ fn raw_prediction(ch: &mut Ch5<'_>, raw: &super::real::RawLevels, globals: &[(Mo
         LowPass::MovingAverage { window_s: best.0 }.name(),
         fmt_sig(best.1, 2),
         if at_estimate { "is" } else { "is not" },
-        if at_estimate { ": two independent readings of the authors' filter agree" } else { "; the declared width is the estimate, and this table is its sensitivity" }
+        if at_estimate {
+            ": two different observables of the same records (the amplitude ratio, the force prediction) point to one width. This is consistency within the authors' data, not a check against the authors' own statement of their filter, which is not published"
+        } else {
+            "; the declared width is the estimate, and this table is its sensitivity"
+        }
     ));
     let names: Vec<String> = shown.iter().zip(&worst).map(|(g, w)| format!("{} {} (without it {})", g.0.name(), fmt_sig(w.1, 2), fmt_sig(w.0, 2))).collect();
     sec.para(format!(

@@ -157,6 +157,10 @@ fn parse_models(names: &[String]) -> Result<(Vec<ModelKind>, bool), Failure> {
     Ok((models, svr))
 }
 
+/// Most evaluations one global search may take (the default is about 1 700; a million is hours
+/// on a 40 000-sample record at the 19 ms an evaluation of 12 000 samples takes).
+const MAX_SEARCH_EVALUATIONS: usize = 1_000_000;
+
 fn settings(a: &FitDamperArgs) -> Result<IdentifySettings, Failure> {
     let law = CommandLaw::parse(&a.law).ok_or_else(|| bad(format!("--law '{}': expected linear or quadratic", a.law)))?;
     let mut fixed = Vec::new();
@@ -177,6 +181,17 @@ fn settings(a: &FitDamperArgs) -> Result<IdentifySettings, Failure> {
     }
     if a.particles > 10_000 || a.particles == 1 {
         return Err(bad(format!("--particles {}: expected 0 (10 + 3 per free parameter) or 2 to 10000", a.particles)));
+    }
+    // the search's cost up front: particles × iterations evaluations of the model
+    // with the default particle count, at least the count for one free parameter
+    let particles = if a.particles == 0 { mrlab_damper::identify::default_particles(1) } else { a.particles };
+    if particles.saturating_mul(a.search_iterations) > MAX_SEARCH_EVALUATIONS {
+        return Err(bad(format!(
+            "--particles {} × --search-iterations {} is about {} model evaluations per fit (at least {particles} particles each iteration), more than the {MAX_SEARCH_EVALUATIONS} a run is allowed: hours to days on a rig record",
+            a.particles,
+            a.search_iterations,
+            particles.saturating_mul(a.search_iterations)
+        )));
     }
     if !(1..=100_000).contains(&a.lm_max_iter) {
         return Err(bad(format!("--lm-max-iter {}: expected 1 to 100000", a.lm_max_iter)));
