@@ -238,6 +238,19 @@ fn non_finite_and_impossible_option_values_are_refused_naming_the_option() {
     let out = out.to_str().unwrap();
     fails(&mrlab(&["fit", "damper", "--model", "bingham", "--input", rig, "--fix", "c0=NaN"]), 2, "--fix 'c0=NaN': expected a finite value");
     fails(&mrlab(&["fit", "damper", "--model", "bingham", "--input", rig, "--fix", "c0=inf"]), 2, "expected a finite value, found inf");
+    // command laws and ranges: unknown names and laws are refused naming the option
+    let rig2 = repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x4A.csv");
+    let rig2 = rig2.to_str().unwrap();
+    let global = |extra: &[&str]| {
+        let mut a = vec!["fit", "damper", "--model", "bingham", "--mode", "global", "--input", rig, rig2];
+        a.extend_from_slice(extra);
+        mrlab(&a)
+    };
+    fails(&global(&["--param-law", "c0=cubic"]), 2, "--param-law 'c0=cubic': 'cubic' is not a law");
+    fails(&global(&["--param-law", "zeta=linear"]), 2, "no parameter 'zeta' for a command law");
+    fails(&global(&["--param-law", "c0"]), 2, "expected NAME=LAW");
+    fails(&mrlab(&["fit", "damper", "--model", "bingham", "--input", rig, "--param-law", "c0=linear"]), 2, "--param-law needs --mode global");
+    fails(&global(&["--ranges", "loose"]), 2, "--ranges 'loose': expected physical or wide");
     fails(&mrlab(&["road", "generate", "--class", "C", "--length", "100", "--rho", "NaN", "--out", out]), 2, "expected a finite number, found NaN");
     fails(&mrlab(&["rig", "analyze", "--input", rig, "--smooth", "NaN"]), 2, "'--smooth");
     fails(&mrlab(&["ingest", rig, "--out", out, "--condition", "current_a=nan"]), 2, "--condition 'current_a=nan': expected a finite number");

@@ -26,7 +26,7 @@ use mrlab_optim::pso::{Boundary, PsoSettings, pso};
 use crate::analysis::TestAnalysis;
 use crate::integrate::{ParamMap, Scheme, SimInput, StepCheck, forces, simulate, step_convergence};
 use crate::metrics::{Metrics, compare, median};
-use crate::model::{CommandLaw, DataScales, Dynamics, Layout, ModelKind, ParamSpec};
+use crate::model::{CommandLaw, DataScales, Dynamics, Layout, ModelKind, ParamLaw, ParamSpec};
 use crate::signal::lag1_autocorrelation;
 use crate::{Command, DamperError, Result, RigRecord};
 
@@ -114,11 +114,71 @@ pub struct IdentifySettings {
     pub law: CommandLaw,
     /// Command-dependent parameters by name (`None`: the model's defaults).
     pub dependent: Option<Vec<String>>,
+    /// Per-parameter laws by name, over `law` and `dependent` (`alpha` quadratic, `A`
+    /// exponential, `k0` constant), as [`select_laws`](crate::select::select_laws) chooses them.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub laws: Vec<(String, ParamLaw)>,
     /// Append a rig inertia term `m_e a` (global models: separates inertia from stiffness across
     /// frequencies; per test the two are collinear for a sinusoid).
     pub rig_mass: bool,
     /// Command filter.
     pub eta: Eta,
+    /// Parameter ranges: physical (stiffnesses and the rig mass non-negative, the Bouc-Wen
+    /// exponent `n` at most [`N_MAX_PHYSICAL`]) or the wide search ranges of the models' tables.
+    #[serde(default = "ParamRanges::wide")]
+    pub ranges: ParamRanges,
+}
+
+/// The largest Bouc-Wen exponent `n` of [`ParamRanges::Physical`]: between a smooth (`n = 1`)
+/// and a sharp yield; Spencer et al. (1997) and the data's authors fix `n = 2`.
+pub const N_MAX_PHYSICAL: f64 = 3.0;
+
+/// Which parameter ranges an identification searches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ParamRanges {
+    /// Stiffnesses (`k0`, `k1`, `k`, `k_x`) and the rig mass `m_e` at least 0, the Bouc-Wen
+    /// exponent `n` at most [`N_MAX_PHYSICAL`]: a fit that needs a negative stiffness to match
+    /// one record does not carry to the next.
+    Physical,
+    /// The models' own search ranges (negative stiffness allowed: on a sinusoid it stands in for
+    /// the moving mass), `n` up to 4.
+    Wide,
+}
+
+impl ParamRanges {
+    /// [`Self::Wide`]: what settings written before the choice existed used.
+    fn wide() -> Self {
+        Self::Wide
+    }
+
+    /// Name (`physical`, `wide`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Physical => "physical",
+            Self::Wide => "wide",
+        }
+    }
+
+    /// Parses a [`Self::name`].
+    pub fn parse(s: &str) -> Option<Self> {
+        [Self::Physical, Self::Wide].into_iter().find(|r| r.name() == s.trim().to_ascii_lowercase())
+    }
+
+    /// The model's parameter table under these ranges.
+    pub fn apply(self, mut specs: Vec<ParamSpec>) -> Vec<ParamSpec> {
+        if self == Self::Physical {
+            for p in &mut specs {
+                if p.scale == crate::model::Scale::Stiffness {
+                    p.lo = p.lo.max(0.0);
+                }
+                if p.name == "n" {
+                    p.hi = p.hi.min(N_MAX_PHYSICAL);
+                }
+            }
+        }
+        specs
+    }
 }
 
 impl Default for IdentifySettings {
@@ -138,9 +198,52 @@ impl Default for IdentifySettings {
             fixed: Vec::new(),
             law: CommandLaw::Quadratic,
             dependent: None,
+            laws: Vec::new(),
             rig_mass: true,
             eta: Eta::None,
+            ranges: ParamRanges::Physical,
         }
+    }
+}
+
+impl IdentifySettings {
+    /// The law of each parameter of `model` in a global model: `laws` by name, else `law` for
+    /// the dependent parameters (`dependent`, or the model's defaults), else constant.
+    pub fn param_laws(&self, model: ModelKind) -> Vec<ParamLaw> {
+        model
+            .dynamics()
+            .params()
+            .iter()
+            .map(|p| {
+                if let Some((_, l)) = self.laws.iter().find(|(n, _)| n == p.name) {
+                    *l
+                } else if self.dependent.as_ref().map_or(p.dependent, |d| d.iter().any(|n| n == p.name)) {
+                    ParamLaw::of(self.law)
+                } else {
+                    ParamLaw::Constant
+                }
+            })
+            .collect()
+    }
+
+    /// The global layout of `model` these settings describe (commands in `command_unit`).
+    pub fn global_layout(&self, model: ModelKind, command_unit: &str) -> Layout {
+        Layout::with_laws(model, &self.param_laws(model), self.rig_mass, command_unit)
+    }
+
+    /// Checks that every parameter named in `laws` exists in `model`.
+    ///
+    /// # Errors
+    /// [`DamperError::Settings`] naming the unknown parameter and the model's parameters.
+    pub fn check_laws(&self, model: ModelKind) -> Result<()> {
+        let specs = model.dynamics().params();
+        for (n, _) in &self.laws {
+            if !specs.iter().any(|p| p.name == n) {
+                let names: Vec<&str> = specs.iter().map(|p| p.name).collect();
+                return Err(DamperError::Settings(format!("no parameter '{n}' for a command law: {} has {}", model.name(), names.join(", "))));
+            }
+        }
+        Ok(())
     }
 }
 
@@ -286,6 +389,8 @@ pub struct IdProblem<'a> {
     calls: std::cell::Cell<usize>,
     /// Sign constraints on the linear slots (rows over the linear slots, in order).
     constraints: Vec<Vec<f64>>,
+    /// Physical ranges ([`ParamRanges::Physical`]).
+    physical: bool,
 }
 
 impl<'a> IdProblem<'a> {
@@ -297,7 +402,7 @@ impl<'a> IdProblem<'a> {
     /// no time-varying command.
     pub fn new(model: ModelKind, layout: Layout, recs: Vec<FitRecord<'a>>, s: &IdentifySettings, start: Option<&[f64]>) -> Result<Self> {
         let dynamics = model.dynamics();
-        let specs = dynamics.params();
+        let specs = s.ranges.apply(dynamics.params());
         let scales = data_scales(&recs);
         let ranges: Vec<(f64, f64)> = specs.iter().map(|p| if p.linear { (f64::NEG_INFINITY, f64::INFINITY) } else { p.range(&scales) }).collect();
         let (u_lo, u_hi) = recs.iter().map(|r| r.rec.command.range()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (c, d)| (a.min(c), b.max(d)));
@@ -313,7 +418,7 @@ impl<'a> IdProblem<'a> {
             let fixed = s.fixed.iter().find(|(n, _)| n == &slot.name || (slot.power == 0 && n == spec.name));
             let role = if fixed.is_some() {
                 SlotRole::Fixed
-            } else if spec.linear {
+            } else if spec.linear && !slot.rate {
                 SlotRole::Linear
             } else {
                 SlotRole::Free
@@ -364,6 +469,12 @@ impl<'a> IdProblem<'a> {
             }
         }
         let mut constraints = Vec::new();
+        if s.ranges == ParamRanges::Physical
+            && let Some(m) = lin.iter().position(|&j| layout.slots[j].param == usize::MAX)
+        {
+            // a rig mass is a mass: m_e ≥ 0
+            constraints.push((0..lin.len()).map(|c| if c == m { 1.0 } else { 0.0 }).collect());
+        }
         for (k, spec) in specs.iter().enumerate() {
             if !(spec.linear && spec.lo >= 0.0) {
                 continue;
@@ -398,7 +509,31 @@ impl<'a> IdProblem<'a> {
             command_span: (u_lo, u_hi),
             calls: std::cell::Cell::new(0),
             constraints,
+            physical: s.ranges == ParamRanges::Physical,
         })
+    }
+
+    /// Whether linear slot `j` is held non-negative (a yield force, a viscous coefficient, a
+    /// stiffness or the rig mass under physical ranges), as a single-term parameter.
+    fn sign_constrained(&self, j: usize) -> bool {
+        let sl = &self.layout.slots[j];
+        if sl.param == usize::MAX {
+            return self.physical;
+        }
+        let spec = &self.specs[sl.param];
+        spec.linear && spec.lo >= 0.0 && sl.power == 0 && !self.layout.slots.iter().any(|t| t.param == sl.param && t.is_polynomial_term())
+    }
+
+    /// The magnitude of slot `j`'s values on these data (its range's largest end; for the rig
+    /// mass, the mass whose inertia is the data's force at the data's acceleration).
+    fn slot_scale(&self, j: usize) -> f64 {
+        let sl = &self.layout.slots[j];
+        if sl.param == usize::MAX {
+            let acc = self.scales.velocity_m_s * self.scales.velocity_m_s / self.scales.displacement_m.max(1e-300);
+            return self.scales.force_n / acc.max(1e-300);
+        }
+        let (lo, hi) = self.specs[sl.param].range(&self.scales);
+        lo.abs().max(hi.abs())
     }
 
     /// Indices of the searched slots (plus `η` last when fitted).
@@ -417,6 +552,9 @@ impl<'a> IdProblem<'a> {
         let (lo, hi) = spec.range(&self.scales);
         if slot.power == 0 {
             (lo, hi, spec.log && lo > 0.0)
+        } else if slot.rate {
+            let span = (self.command_span.1 - self.command_span.0).abs().max(1e-9);
+            (-MAX_RATE_SPAN / span, MAX_RATE_SPAN / span, false)
         } else {
             let span = (self.command_span.1 - self.command_span.0).abs().max(1e-9);
             let w = 4.0 * (hi - lo).abs() / span.powi(slot.power as i32);
@@ -454,8 +592,15 @@ impl<'a> IdProblem<'a> {
             }
             pos
         };
+        // the rate λ of each parameter with an exponential law (0: none)
+        let mut rate_of = vec![0.0; self.specs.len()];
+        for (sl, th) in self.layout.slots.iter().zip(&theta) {
+            if sl.rate && sl.param < rate_of.len() {
+                rate_of[sl.param] = *th;
+            }
+        }
         if solve_linear && nl > 0 {
-            // rows: [phi_k u^q ..., a], target F - rest
+            // rows: [phi_k u^q exp(λ_k u) ..., a], target F - rest
             let mut rows: Vec<f64> = Vec::with_capacity(self.n_res * nl);
             let mut target: Vec<f64> = Vec::with_capacity(self.n_res);
             let mut wrow: Vec<f64> = Vec::with_capacity(self.n_res);
@@ -475,7 +620,13 @@ impl<'a> IdProblem<'a> {
                     let ui = if u.len() == 1 { u[0] } else { u[i] };
                     for &j in &lin {
                         let slot = &self.layout.slots[j];
-                        let col = if slot.param == usize::MAX { inp.a[i] } else { phi[lin_param_pos[slot.param]] * ui.powi(slot.power as i32) };
+                        let col = if slot.param == usize::MAX {
+                            inp.a[i]
+                        } else {
+                            let lam = rate_of[slot.param];
+                            let c = phi[lin_param_pos[slot.param]] * ui.powi(slot.power as i32);
+                            if lam == 0.0 { c } else { c * (lam * ui).exp() }
+                        };
                         rows.push(col);
                     }
                     target.push(rec.f_n[sim.start + i] - rest);
@@ -894,10 +1045,15 @@ pub fn identify(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&T
             (theta[j], f64::NAN, false)
         } else {
             let se = rep.std_errors.get(k).copied().unwrap_or(f64::NAN) * inflate;
-            let ab = prob.roles[j] == SlotRole::Free && {
-                let (a, b, _) = prob.slot_range(j);
-                let span = (b - a).abs();
-                (theta[j] - a).abs() <= 1e-6 * span || (b - theta[j]).abs() <= 1e-6 * span
+            let ab = match prob.roles[j] {
+                SlotRole::Free => {
+                    let (a, b, _) = prob.slot_range(j);
+                    let span = (b - a).abs();
+                    (theta[j] - a).abs() <= 1e-6 * span || (b - theta[j]).abs() <= 1e-6 * span
+                }
+                // a sign-constrained linear parameter held at zero by its constraint
+                SlotRole::Linear => prob.sign_constrained(j) && theta[j].abs() <= 1e-9 * prob.slot_scale(j),
+                SlotRole::Fixed => false,
             };
             k += 1;
             (theta[j], se, ab)
@@ -1052,6 +1208,18 @@ pub fn global_start(layout: &Layout, per_test: &[(f64, &Identified)]) -> Vec<f64
         if pts.is_empty() {
             continue;
         }
+        if layout.slots.iter().any(|s| s.param == slot.param && s.rate) {
+            // a exp(λ u): log-linear regression of positive per-test values, else constant
+            let (a, lam) = if pts.iter().all(|p| p.1 > 0.0) && pts.len() >= 2 {
+                let ln: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1.ln())).collect();
+                let (slope, icpt) = line_fit(&ln);
+                (icpt.exp(), slope)
+            } else {
+                (median(pts.iter().map(|p| p.1)), 0.0)
+            };
+            out[j] = if slot.rate { lam } else { a };
+            continue;
+        }
         let degree = layout.slots.iter().filter(|s| s.param == slot.param).map(|s| s.power).max().unwrap_or(0) as usize;
         if degree == 0 {
             out[j] = median(pts.iter().map(|p| p.1));
@@ -1179,6 +1347,21 @@ pub fn identify_global_from(
     best.map(|b| b.1).ok_or_else(|| DamperError::Settings("no global start".into()))
 }
 
+/// Least-squares line through `(x, y)` points: `(slope, intercept)` (slope 0 when every `x` is
+/// equal).
+fn line_fit(pts: &[(f64, f64)]) -> (f64, f64) {
+    let n = pts.len() as f64;
+    let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / n, pts.iter().map(|p| p.1).sum::<f64>() / n);
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let slope = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+    (slope, my - slope * mx)
+}
+
+/// The largest change `|λ| × command span` of an exponential law's rate: a factor of
+/// `e^6.9 ≈ 1000` over the training commands.
+pub const MAX_RATE_SPAN: f64 = 6.907_755_278_982_137;
+
 /// Steady cycles per record used by global fits (many records: two cycles each suffice).
 pub const GLOBAL_CYCLES: usize = 2;
 /// Samples per cycle of global fits (metrics are computed at the full rate).
@@ -1245,7 +1428,7 @@ pub fn cross_validate(
         if train.is_empty() {
             continue;
         }
-        let layout = Layout::global(model, s.law, s.dependent.as_deref(), s.rig_mass, command_unit);
+        let layout = s.global_layout(model, command_unit);
         let tr: Vec<(&RigRecord, Option<&TestAnalysis>)> = train.iter().map(|&i| recs[i]).collect();
         let tp: Vec<&Identified> = train.iter().map(|&i| per_test[i]).collect();
         let fitted = identify_global_from(model, layout, &tr, &tp, s, 1, obs)?;

@@ -21,6 +21,8 @@
 //!   Levenberg-Marquardt of `mrlab-fit`), per test or one command-dependent model over many
 //!   tests, with parameter intervals, identifiability warnings and cross-validation by held-out
 //!   frequency, amplitude or current.
+//! * [`select`] chooses each parameter's command law (constant, linear, quadratic,
+//!   exponential) by cross-validation over whole records.
 //! * [`validate`] checks fitted models read back from files mrlab wrote (saved models, caches).
 //! * [`inverse`] gives the command that yields a requested force; [`saved`] stores a fitted model
 //!   with its training data ids (sha256), settings and metrics.
@@ -43,6 +45,7 @@ pub mod model;
 mod record;
 pub mod rig;
 pub mod saved;
+pub mod select;
 mod serde_nan;
 pub mod signal;
 pub mod study;

@@ -204,16 +204,19 @@ pub enum GroupKey {
     Amplitude,
     /// Same command (current or voltage).
     Command,
+    /// Each record alone (leave one record out).
+    Record,
 }
 
 impl GroupKey {
-    /// Parses `condition`, `frequency`, `amplitude`, `current` (or `command`).
+    /// Parses `condition`, `frequency`, `amplitude`, `current` (or `command`), `record`.
     pub fn parse(s: &str) -> Option<Self> {
         match s {
             "condition" => Some(Self::Condition),
             "frequency" => Some(Self::Frequency),
             "amplitude" => Some(Self::Amplitude),
             "current" | "command" | "voltage" => Some(Self::Command),
+            "record" => Some(Self::Record),
             _ => None,
         }
     }
@@ -251,6 +254,7 @@ pub fn groups(pairs: &[(&RigRecord, Option<&TestAnalysis>)], key: GroupKey) -> V
                 let unit = r.command.kind().unit();
                 if lo == hi { format!("{} {unit}", round3(lo)) } else { format!("{}-{} {unit}", round3(lo), round3(hi)) }
             }
+            GroupKey::Record => r.id.clone(),
         };
         match out.iter_mut().find(|g| g.0 == label) {
             Some(g) => g.1.push(i),

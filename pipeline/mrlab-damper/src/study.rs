@@ -356,7 +356,7 @@ pub fn run_study(pairs: &[(&RigRecord, Option<&TestAnalysis>)], s: &StudySetting
             // no per-test fits to start from: the global search over the command-dependent
             // layout itself (and no cross-validation, which refits from per-test fits)
             progress.start(&format!("{pre}{} global (command varying in time)", m.name()), None);
-            let layout = Layout::global(m, id_s.law, id_s.dependent.as_deref(), id_s.rig_mass, command_unit);
+            let layout = id_s.global_layout(m, command_unit);
             let identified = identify(m, layout, &tp, id_s, None, &mut ())?;
             progress.finish();
             if s.cross_validated.contains(&m) {
@@ -378,7 +378,7 @@ pub fn run_study(pairs: &[(&RigRecord, Option<&TestAnalysis>)], s: &StudySetting
             }
             None => {
                 progress.start(&format!("{pre}{} global{}", m.name(), if cv { " + cross-validation" } else { "" }), None);
-                let layout = Layout::global(m, id_s.law, id_s.dependent.as_deref(), id_s.rig_mass, command_unit);
+                let layout = id_s.global_layout(m, command_unit);
                 let previous = cache.warm_start(m, command_unit).filter(|p| p.theta.len() == layout.len() && p.layout == layout);
                 let (identified, how) = match previous {
                     Some(p) => (refine_global(m, layout, &tp, &p.theta, id_s, &mut ())?, How::Refined),

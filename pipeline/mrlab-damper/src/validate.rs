@@ -11,7 +11,7 @@
 
 use crate::identify::Identified;
 use crate::integrate::Scheme;
-use crate::model::{CommandLaw, DataScales, Layout, ModelKind, POLY_ORDER, ParamSpec};
+use crate::model::{DataScales, Layout, ModelKind, POLY_ORDER, ParamSpec};
 
 /// How far beyond the data's scale a parameter may lie: a million times.
 pub const SCALE_LIMIT: f64 = 1e6;
@@ -51,15 +51,13 @@ fn magnitude(model: ModelKind, k: usize, spec: &ParamSpec, s: &DataScales) -> f6
     f64::INFINITY
 }
 
-/// The layouts mrlab writes for `model` whose dependent parameters are those of `layout`.
+/// The layouts mrlab writes: per test, or one law per parameter (with or without the rig mass).
 fn known_layout(layout: &Layout) -> bool {
     let model = layout.model;
     if *layout == Layout::per_test(model) {
         return true;
     }
-    let specs = model.dynamics().params();
-    let dependent: Vec<String> = specs.iter().enumerate().filter(|(k, _)| layout.slots.iter().any(|s| s.param == *k && s.power > 0)).map(|(_, p)| p.name.to_owned()).collect();
-    [CommandLaw::Linear, CommandLaw::Quadratic].iter().any(|&law| *layout == Layout::global(model, law, Some(&dependent), layout.rig_mass, &layout.command_unit))
+    layout.n_params == model.dynamics().params().len() && layout.laws().is_some_and(|laws| *layout == Layout::with_laws(model, &laws, layout.rig_mass, &layout.command_unit))
 }
 
 fn check_scheme(prefix: &str, scheme: Scheme) -> Result<(), Invalid> {

@@ -277,11 +277,20 @@ pub struct FitDamperArgs {
     /// Command law of the dependent parameters in a global model: linear or quadratic.
     #[arg(long, default_value = "quadratic")]
     pub law: String,
+    /// Command law of one parameter in a global model, over --law: constant, linear, quadratic
+    /// or exponential (a·exp(λ·u)), e.g. --param-law A=exponential --param-law k0=constant.
+    #[arg(long = "param-law", value_name = "NAME=LAW")]
+    pub param_law: Vec<String>,
     /// Hold a parameter fixed, e.g. --fix n=2 --fix A=300 (SI units).
     #[arg(long = "fix", value_name = "NAME=VALUE")]
     pub fix: Vec<String>,
+    /// Parameter ranges: physical (stiffnesses and the rig mass ≥ 0, the Bouc-Wen exponent
+    /// n ≤ 3) or wide (the models' search ranges: a negative stiffness may stand in for the
+    /// moving mass, n up to 4).
+    #[arg(long, value_name = "physical|wide", default_value = "physical")]
+    pub ranges: String,
     /// Cross-validate the global model holding out whole groups: condition (amplitude and
-    /// frequency), frequency, amplitude or current.
+    /// frequency), frequency, amplitude, current or record (one at a time).
     #[arg(long, value_name = "KEY")]
     pub cv: Option<String>,
     /// No rig inertia term m_e·a in global models.

@@ -8,8 +8,9 @@
 //! projection, Golub & Pereyra 1973), so the global search only sees the few shape parameters.
 //!
 //! A [`Layout`] maps a fit vector to the model's parameters at a command `u`: shared parameters
-//! are one number; command-dependent ones follow a [`CommandLaw`] `p(u) = a + b u (+ c u²)`, as in
-//! Spencer et al. (1997), where `α`, `c0` and `c1` are linear in the filtered command.
+//! are one number; command-dependent ones follow a [`ParamLaw`] (`a + b u`, as in Spencer et al.
+//! (1997), where `α`, `c0` and `c1` are linear in the filtered command; `a + b u + c u²`; or
+//! `a exp(λ u)`), one law per parameter.
 
 mod zoo;
 
@@ -233,17 +234,93 @@ impl CommandLaw {
     }
 }
 
+/// How one parameter of a global model follows the (filtered) command `u`: the laws a user
+/// would try, chosen per parameter by cross-validation over whole records
+/// ([`crate::identify::select_laws`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ParamLaw {
+    /// `p(u) = a` (shared by every command).
+    Constant,
+    /// `p(u) = a + b u`.
+    Linear,
+    /// `p(u) = a + b u + c u²`.
+    Quadratic,
+    /// `p(u) = a exp(λ u)` (a positive parameter that grows or decays geometrically, as the
+    /// Bouc-Wen β = γ of Quiroz's global model does).
+    Exponential,
+}
+
+impl ParamLaw {
+    /// Every law, simplest first.
+    pub const ALL: [Self; 4] = [Self::Constant, Self::Linear, Self::Quadratic, Self::Exponential];
+
+    /// Name (`constant`, `linear`, `quadratic`, `exponential`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Constant => "constant",
+            Self::Linear => "linear",
+            Self::Quadratic => "quadratic",
+            Self::Exponential => "exponential",
+        }
+    }
+
+    /// Formula in `u`.
+    pub fn formula(self) -> &'static str {
+        match self {
+            Self::Constant => "a",
+            Self::Linear => "a + b·u",
+            Self::Quadratic => "a + b·u + c·u²",
+            Self::Exponential => "a·exp(λ·u)",
+        }
+    }
+
+    /// Parses a [`Self::name`].
+    pub fn parse(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|l| l.name() == s.trim().to_ascii_lowercase())
+    }
+
+    /// Coefficients per parameter (constant 1, linear and exponential 2, quadratic 3).
+    pub fn n_coefficients(self) -> usize {
+        match self {
+            Self::Constant => 1,
+            Self::Linear | Self::Exponential => 2,
+            Self::Quadratic => 3,
+        }
+    }
+
+    /// The law of a [`CommandLaw`].
+    pub fn of(law: CommandLaw) -> Self {
+        match law {
+            CommandLaw::Linear => Self::Linear,
+            CommandLaw::Quadratic => Self::Quadratic,
+        }
+    }
+}
+
 /// One entry of a fit vector.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Slot {
     /// Index of the model parameter.
     pub param: usize,
-    /// Power of `u` it multiplies (0 for shared parameters and intercepts).
+    /// Power of `u` it multiplies (0 for shared parameters and intercepts; 1 for the rate `λ`
+    /// of an exponential law).
     pub power: u32,
-    /// Display name (`alpha`, `alpha·u`, `alpha·u²`).
+    /// Display name (`alpha`, `alpha·u`, `alpha·u²`, `alpha·λ`).
     pub name: String,
     /// Unit (the parameter's unit, divided by the command unit per power).
     pub unit: String,
+    /// The rate `λ` of an exponential law `a exp(λ u)` (the parameter's other slots are
+    /// multiplied by `exp(λ u)`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub rate: bool,
+}
+
+impl Slot {
+    /// A polynomial coefficient of a command-dependent parameter (power ≥ 1, not a rate).
+    pub fn is_polynomial_term(&self) -> bool {
+        self.power > 0 && !self.rate
+    }
 }
 
 /// Maps a fit vector to model parameters at a command.
@@ -265,31 +342,59 @@ impl Layout {
     /// A layout with one number per parameter (per-test fits, constant command).
     pub fn per_test(model: ModelKind) -> Self {
         let specs = model.dynamics().params();
-        let slots = specs.iter().enumerate().map(|(k, p)| Slot { param: k, power: 0, name: p.name.to_owned(), unit: p.unit.to_owned() }).collect();
+        let slots = specs.iter().enumerate().map(|(k, p)| Slot { param: k, power: 0, name: p.name.to_owned(), unit: p.unit.to_owned(), rate: false }).collect();
         Self { model, slots, n_params: specs.len(), rig_mass: false, command_unit: "A".into() }
     }
 
     /// A global layout: the model's default command-dependent parameters (or `dependent` by
     /// name, when given) follow `law`; the others are shared. `rig_mass` appends an inertia term.
     pub fn global(model: ModelKind, law: CommandLaw, dependent: Option<&[String]>, rig_mass: bool, command_unit: &str) -> Self {
+        let laws: Vec<ParamLaw> =
+            model.dynamics().params().iter().map(|p| if dependent.map_or(p.dependent, |d| d.iter().any(|n| n == p.name)) { ParamLaw::of(law) } else { ParamLaw::Constant }).collect();
+        Self::with_laws(model, &laws, rig_mass, command_unit)
+    }
+
+    /// A global layout with one law per model parameter (`laws` in the model's parameter order;
+    /// missing entries are constant). `rig_mass` appends an inertia term.
+    pub fn with_laws(model: ModelKind, laws: &[ParamLaw], rig_mass: bool, command_unit: &str) -> Self {
         let specs = model.dynamics().params();
         let mut slots = Vec::new();
         for (k, p) in specs.iter().enumerate() {
-            let dep = dependent.map_or(p.dependent, |d| d.iter().any(|n| n == p.name));
-            let powers = if dep { law.terms() } else { 1 };
-            for q in 0..powers as u32 {
-                let (name, unit) = match q {
-                    0 => (p.name.to_owned(), p.unit.to_owned()),
-                    1 => (format!("{}·u", p.name), format!("{}/{command_unit}", p.unit)),
-                    _ => (format!("{}·u²", p.name), format!("{}/{command_unit}²", p.unit)),
-                };
-                slots.push(Slot { param: k, power: q, name, unit });
+            let slot = |power: u32, name: String, unit: String, rate: bool| Slot { param: k, power, name, unit, rate };
+            slots.push(slot(0, p.name.to_owned(), p.unit.to_owned(), false));
+            match laws.get(k).copied().unwrap_or(ParamLaw::Constant) {
+                ParamLaw::Constant => {}
+                ParamLaw::Linear | ParamLaw::Quadratic => {
+                    slots.push(slot(1, format!("{}·u", p.name), format!("{}/{command_unit}", p.unit), false));
+                    if laws[k] == ParamLaw::Quadratic {
+                        slots.push(slot(2, format!("{}·u²", p.name), format!("{}/{command_unit}²", p.unit), false));
+                    }
+                }
+                ParamLaw::Exponential => slots.push(slot(1, format!("{}·λ", p.name), format!("1/{command_unit}"), true)),
             }
         }
         if rig_mass {
-            slots.push(Slot { param: usize::MAX, power: 0, name: "m_e".into(), unit: "kg".into() });
+            slots.push(Slot { param: usize::MAX, power: 0, name: "m_e".into(), unit: "kg".into(), rate: false });
         }
         Self { model, slots, n_params: specs.len(), rig_mass, command_unit: command_unit.into() }
+    }
+
+    /// The law of each model parameter, read from the slots (`None` for a slot pattern that no
+    /// [`ParamLaw`] makes, as an edited model file may hold).
+    pub fn laws(&self) -> Option<Vec<ParamLaw>> {
+        (0..self.n_params)
+            .map(|k| {
+                let mine: Vec<&Slot> = self.slots.iter().filter(|s| s.param == k).collect();
+                let max_power = mine.iter().filter(|s| !s.rate).map(|s| s.power).max()?;
+                match (mine.iter().any(|s| s.rate), max_power) {
+                    (true, 0) => Some(ParamLaw::Exponential),
+                    (false, 0) => Some(ParamLaw::Constant),
+                    (false, 1) => Some(ParamLaw::Linear),
+                    (false, 2) => Some(ParamLaw::Quadratic),
+                    _ => None,
+                }
+            })
+            .collect()
     }
 
     /// Length of the fit vector.
@@ -302,6 +407,11 @@ impl Layout {
         self.slots.is_empty()
     }
 
+    /// The factor `exp(λ u)` of parameter `param` (1 without an exponential law).
+    pub fn rate_factor(&self, theta: &[f64], param: usize, u: f64) -> f64 {
+        self.slots.iter().zip(theta).filter(|(s, _)| s.rate && s.param == param).map(|(_, th)| (th * u).exp()).product()
+    }
+
     /// True when any parameter depends on the command.
     pub fn is_command_dependent(&self) -> bool {
         self.slots.iter().any(|s| s.power > 0)
@@ -311,9 +421,21 @@ impl Layout {
     /// physical ranges) when given.
     pub fn params_at(&self, theta: &[f64], u: f64, ranges: Option<&[(f64, f64)]>, out: &mut [f64]) {
         out.iter_mut().for_each(|v| *v = 0.0);
+        let mut has_rate = false;
         for (s, th) in self.slots.iter().zip(theta) {
             if s.param < self.n_params {
-                out[s.param] += th * u.powi(s.power as i32);
+                if s.rate {
+                    has_rate = true;
+                } else {
+                    out[s.param] += th * u.powi(s.power as i32);
+                }
+            }
+        }
+        if has_rate {
+            for (s, th) in self.slots.iter().zip(theta) {
+                if s.rate && s.param < self.n_params {
+                    out[s.param] *= (th * u).exp();
+                }
             }
         }
         if let Some(r) = ranges {

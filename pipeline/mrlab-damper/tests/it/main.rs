@@ -8,6 +8,7 @@ mod analysis;
 mod data;
 mod identify;
 mod integrate;
+mod laws;
 mod lowpass;
 mod real;
 mod saved;

@@ -6,6 +6,7 @@
 //! the whole chain (rig analysis, eq. 5.8, the model zoo, global models, cross-validation, the
 //! inverse model) runs on the 30 real tests of Quiroz et al. (2022).
 
+mod laws;
 mod models;
 mod real;
 mod thesis;

@@ -69,6 +69,7 @@ pub(super) fn sections(ch: &mut Ch5<'_>, data: &RealData, progress: &mut dyn mrl
         ]);
     }
     zoo.table(summary);
+    ranges_both_ways(&mut zoo, &pairs, &per, &s, progress)?;
     // the per-test fits as data: every parameter of every model on every test
     let recs: Vec<&RigRecord> = data.recs.iter().collect();
     let rows = mrlab_damper::study::fit_rows(&study, &recs);
@@ -266,9 +267,67 @@ pub(super) fn sections(ch: &mut Ch5<'_>, data: &RealData, progress: &mut dyn mrl
         ]);
     }
     ch.sections.push(glob);
+    if let Some(sp) = study.per_test_of(ModelKind::Spencer).and_then(mrlab_damper::study::PerTest::complete) {
+        super::laws::section(ch, data, &sp, &s, progress)?;
+    }
     if let Some(raw) = &data.raw {
         raw_prediction(ch, raw, &globals, &s)?;
     }
+    Ok(())
+}
+
+/// Models whose physical ranges differ from their search ranges (a stiffness that may be
+/// negative, the Bouc-Wen exponent n).
+const RANGE_MODELS: [ModelKind; 4] = [ModelKind::BoucWen, ModelKind::Spencer, ModelKind::Dahl, ModelKind::Tanh];
+
+/// The per-test fits of the models whose ranges matter, refitted with the wide search ranges,
+/// beside the physical ones the chapter uses.
+fn ranges_both_ways(
+    zoo: &mut Section,
+    pairs: &[(&RigRecord, Option<&TestAnalysis>)],
+    per: &[(ModelKind, Vec<Identified>)],
+    s: &IdentifySettings,
+    progress: &mut dyn mrlab_core::Progress,
+) -> Result<()> {
+    use mrlab_damper::identify::{N_MAX_PHYSICAL, ParamRanges, identify};
+    use mrlab_damper::model::Layout;
+    let wide = IdentifySettings { ranges: ParamRanges::Wide, ..s.clone() };
+    let mut t = Table::new(
+        "Per-test fits with physical ranges (the chapter's) and with the models' wide search ranges",
+        &["model", "ranges", "median NRMSE", "worst NRMSE", "tests with a negative stiffness", "tests with n at a bound", "tests with any estimate at a bound"],
+    );
+    let stiff = |e: &mrlab_damper::identify::Estimate| matches!(e.name.as_str(), "k0" | "k1" | "k" | "k_x") && e.value < 0.0;
+    let n_bound = |e: &mrlab_damper::identify::Estimate| e.name == "n" && e.at_bound;
+    let mut remark = Vec::new();
+    for &m in &RANGE_MODELS {
+        let Some((_, phys)) = per.iter().find(|p| p.0 == m) else { continue };
+        progress.start(&format!("chapter 5: {} per test, wide ranges", m.name()), Some(pairs.len() as u64));
+        let layout = Layout::per_test(m);
+        let fitted = mrlab_core::par::par_map(pairs.len(), |k| identify(m, layout.clone(), &[pairs[k]], &wide, None, &mut ()), progress)?;
+        progress.finish();
+        let wide_fits: Vec<Identified> = fitted.into_iter().collect::<std::result::Result<_, _>>()?;
+        for (name, fits) in [("physical", phys), ("wide", &wide_fits)] {
+            let nr: Vec<f64> = fits.iter().map(|f| f.per_record[0].1.nrmse).collect();
+            let count = |pred: &dyn Fn(&mrlab_damper::identify::Estimate) -> bool| fits.iter().filter(|f| f.estimates.iter().any(pred)).count();
+            t.row(vec![
+                Cell::text(m.title()),
+                Cell::text(name),
+                Cell::sig(median(nr.iter().copied()), 3),
+                Cell::sig(nr.iter().copied().fold(0.0f64, f64::max), 3),
+                Cell::int(count(&stiff)),
+                Cell::int(count(&n_bound)),
+                Cell::int(count(&|e| e.at_bound)),
+            ]);
+        }
+        let mp = median(phys.iter().map(|f| f.per_record[0].1.nrmse));
+        let mw = median(wide_fits.iter().map(|f| f.per_record[0].1.nrmse));
+        remark.push(format!("{} {} → {}", m.title(), fmt_sig(mw, 3), fmt_sig(mp, 3)));
+    }
+    zoo.table(t);
+    zoo.para(format!(
+        "Physical ranges are the default of every fit: stiffnesses and the rig mass non-negative, the Bouc-Wen exponent n at most {N_MAX_PHYSICAL} (Spencer et al. and the data's authors fix n = 2). With the wide search ranges a per-test fit may buy NRMSE with a negative stiffness (on a sinusoid, −k x stands in for the moving mass m ω² x, which a per-test fit cannot separate) or n at its bound of 4, values that do not carry to another record. Median per-test NRMSE, wide → physical: {}. Every estimate at a bound of its range (a sign-constrained parameter held at zero included) is a warning of its fit.",
+        remark.join("; ")
+    ));
     Ok(())
 }
 

@@ -6,10 +6,10 @@ use anyhow::Context as _;
 use mrlab_core::Progress as _;
 use mrlab_damper::RigRecord;
 use mrlab_damper::analysis::{AnalysisSettings, TestAnalysis};
-use mrlab_damper::identify::{Identified, IdentifySettings};
+use mrlab_damper::identify::{Identified, IdentifySettings, ParamRanges};
 use mrlab_damper::law::fit_laws;
 use mrlab_damper::ml::SvrSettings;
-use mrlab_damper::model::{CommandLaw, ModelKind};
+use mrlab_damper::model::{CommandLaw, ModelKind, ParamLaw};
 use mrlab_damper::rig::{GroupKey, LoadedRecord, analyze_all, analyze_all_for_fit, cycle_tables, fit_per_test, groups, load_records, write_tables};
 use mrlab_damper::saved::{Fitted, SavedModel};
 use mrlab_damper::study::{NoCache, StudySettings, run_study};
@@ -172,6 +172,13 @@ fn settings(a: &FitDamperArgs) -> Result<IdentifySettings, Failure> {
         }
         fixed.push((n.trim().to_owned(), v));
     }
+    let mut laws = Vec::new();
+    for l in &a.param_law {
+        let (n, v) = l.split_once('=').ok_or_else(|| bad(format!("--param-law '{l}': expected NAME=LAW, e.g. A=exponential")))?;
+        let law = ParamLaw::parse(v).ok_or_else(|| bad(format!("--param-law '{l}': '{v}' is not a law: expected constant, linear, quadratic or exponential")))?;
+        laws.push((n.trim().to_owned(), law));
+    }
+    let ranges = ParamRanges::parse(&a.ranges).ok_or_else(|| bad(format!("--ranges '{}': expected physical or wide", a.ranges)))?;
     if a.cycles == 0 {
         return Err(bad("--cycles must be at least 1"));
     }
@@ -198,6 +205,8 @@ fn settings(a: &FitDamperArgs) -> Result<IdentifySettings, Failure> {
     }
     Ok(IdentifySettings {
         law,
+        laws,
+        ranges,
         fixed,
         rig_mass: !a.no_rig_mass,
         max_cycles: a.cycles,
@@ -223,7 +232,15 @@ fn print_estimates(id: &Identified) {
 pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
     let (models, svr) = parse_models(&a.model)?;
     let s = settings(&a)?;
-    let cv_key = a.cv.as_deref().map(|k| GroupKey::parse(k).ok_or_else(|| bad(format!("--cv '{k}': expected condition, frequency, amplitude or current")))).transpose()?;
+    let cv_key = a.cv.as_deref().map(|k| GroupKey::parse(k).ok_or_else(|| bad(format!("--cv '{k}': expected condition, frequency, amplitude, current or record")))).transpose()?;
+    if !s.laws.is_empty() {
+        if a.mode != FitModeArg::Global {
+            return Err(bad("--param-law needs --mode global (a per-test model has no command law)"));
+        }
+        for &m in &models {
+            s.check_laws(m).map_err(|e| bad(format!("--param-law: {e}")))?;
+        }
+    }
     if cv_key.is_some() && a.mode != FitModeArg::Global {
         return Err(bad("--cv needs --mode global"));
     }
@@ -305,7 +322,10 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
         let Some(gf) = study.global_of(m) else { continue };
         let (global_fit, folds) = (&gf.identified, cv_key.map_or(&[][..], |k| gf.folds_by(k)));
         if !g.json {
-            println!("{} ({}), one model over {} tests, {} law in the {}:", m.title(), m.name(), refs.len(), a.law, if unit == "A" { "current" } else { "voltage" });
+            let specs = m.dynamics().params();
+            let laws: Vec<String> = specs.iter().zip(s.param_laws(m)).filter(|(_, l)| *l != ParamLaw::Constant).map(|(p, l)| format!("{} {}", p.name, l.name())).collect();
+            let laws = if laws.is_empty() { "no parameter".to_owned() } else { laws.join(", ") };
+            println!("{} ({}), one model over {} tests, laws in the {} ({laws}; the others shared):", m.title(), m.name(), refs.len(), if unit == "A" { "current" } else { "voltage" });
             println!("  median NRMSE {} over the training tests", fmt(global_fit.median_nrmse(), 3));
             print_estimates(global_fit);
             for f in folds {
