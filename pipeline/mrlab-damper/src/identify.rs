@@ -715,14 +715,16 @@ fn weighted_lstsq(rows: &[f64], target: &[f64], w: &[f64], nc: usize, constraint
 }
 
 /// `min ½ xᵀHx − gᵀx` subject to `cᵢ·x ≥ 0` (homogeneous, so `x = 0` is feasible), by the
-/// primal active-set method (Nocedal & Wright, Algorithm 16.3). `H` is positive semi-definite;
-/// a ridge of `1e-12 max σ(H)` makes the equality-constrained steps unique.
+/// primal active-set method (Nocedal & Wright, Algorithm 16.3). `H` is positive semi-definite
+/// and may be singular (a quadratic law on two commands): each equality-constrained step is the
+/// minimum-norm solution of its KKT system (SVD, relative cut-off 1e-13, as the unconstrained
+/// solve), so a direction the data do not see takes no step instead of one amplified from
+/// round-off. The constraint rows are rescaled to the size of `H` (a homogeneous constraint
+/// means the same at any positive scale), which keeps the KKT system balanced.
 fn active_set_qp(h: &DMatrix<f64>, g: &DVector<f64>, cs: &[DVector<f64>], smax: f64) -> Option<DVector<f64>> {
     let n = g.len();
-    let mut hr = h.clone();
-    for k in 0..n {
-        hr[(k, k)] += 1e-12 * smax.max(1e-300);
-    }
+    let hr = h.clone();
+    let cs: Vec<DVector<f64>> = cs.iter().map(|c| if c.norm() > 0.0 { c * (smax.max(1e-300) / c.norm()) } else { c.clone() }).collect();
     let mut x = DVector::<f64>::zeros(n);
     let mut work: Vec<usize> = Vec::new();
     for _ in 0..(10 * (n + cs.len()) + 20) {
@@ -739,7 +741,9 @@ fn active_set_qp(h: &DMatrix<f64>, g: &DVector<f64>, cs: &[DVector<f64>], smax: 
         let mut rhs = DVector::<f64>::zeros(n + k);
         let grad = &g.clone() - &hr * &x;
         rhs.rows_mut(0, n).copy_from(&grad);
-        let sol = kkt.clone().svd(true, true).solve(&rhs, 1e-14 * smax.max(1e-300)).ok()?;
+        let svd = kkt.svd(true, true);
+        let kmax = svd.singular_values.max();
+        let sol = svd.solve(&rhs, 1e-13 * kmax.max(1e-300)).ok()?;
         let p = sol.rows(0, n).into_owned();
         if p.norm() <= 1e-12 * (x.norm() + 1e-300) + 1e-300 {
             // multipliers: λ = -sol[n..]
@@ -999,9 +1003,10 @@ pub fn identify(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&T
             flo.push(a);
             fhi.push(b);
         } else {
-            // sign-constrained linear parameters keep their sign in a per-test polish
+            // sign-constrained linear parameters keep their sign in a per-test polish, and the
+            // rig mass under physical ranges in any
             let sl = &layout.slots[j];
-            let signed = sl.param != usize::MAX && prob.specs[sl.param].lo >= 0.0 && !dependent;
+            let signed = if sl.param == usize::MAX { prob.physical } else { prob.specs[sl.param].lo >= 0.0 && !dependent };
             flo.push(if signed { 0.0 } else { f64::NEG_INFINITY });
             fhi.push(f64::INFINITY);
         }

@@ -139,11 +139,13 @@ impl SavedModel {
         }
     }
 
-    /// Writes the model as pretty JSON, atomically.
+    /// Writes the model as pretty JSON, atomically, after the checks [`Self::load`] makes: a
+    /// model that would not read back (a non-finite or absurd fitted value) is not written.
     ///
     /// # Errors
-    /// I/O failures.
+    /// [`DamperError::ModelFile`]: the model fails [`Self::validate`], or I/O failures.
     pub fn save(&self, path: &Path) -> Result<()> {
+        self.validate().map_err(|e| DamperError::ModelFile { path: path.display().to_string(), message: format!("not written: the fitted model would not read back ({e})") })?;
         let mut s = serde_json::to_string_pretty(self).map_err(|e| DamperError::ModelFile { path: path.display().to_string(), message: e.to_string() })?;
         s.push('\n');
         mrlab_core::write_atomic(path, s.as_bytes()).map_err(|e| DamperError::ModelFile { path: path.display().to_string(), message: e.to_string() })

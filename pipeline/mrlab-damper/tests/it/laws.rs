@@ -5,6 +5,7 @@ use mrlab_damper::analysis::{AnalysisSettings, TestAnalysis, analyze};
 use mrlab_damper::identify::{Identified, IdentifySettings, identify};
 use mrlab_damper::model::{Layout, ModelKind, ParamLaw};
 use mrlab_damper::rig::GroupKey;
+use mrlab_damper::saved::{Fitted, SavedModel};
 use mrlab_damper::select::{SelectSettings, select_laws};
 
 use super::synthetic::{noisy, record, sine};
@@ -80,6 +81,16 @@ fn cross_validation_chooses_the_laws_the_records_follow() {
         let e = get(n);
         assert!((e.value - truth).abs() <= tol * truth, "{n} = {} against {truth}", e.value);
     }
+    // a model file with an exponential law reads back (the layout check knows the law) and
+    // predicts as the model in memory
+    let refs: Vec<_> = recs.iter().collect();
+    let m = SavedModel::new("global", &refs, id.per_record.clone(), Fitted::Parametric(Box::new(id)), &ss);
+    let p = std::env::temp_dir().join(format!("mrlab-laws-{}.json", std::process::id()));
+    m.save(&p).unwrap();
+    let back = SavedModel::load(&p).unwrap();
+    let _ = std::fs::remove_file(&p);
+    let (a, b) = (m.predict(&recs[3], None).unwrap().2.nrmse, back.predict(&recs[3], None).unwrap().2.nrmse);
+    assert!((a - b).abs() <= 1e-12 && a < 0.006, "in memory {a}, read back {b}");
 }
 
 #[test]

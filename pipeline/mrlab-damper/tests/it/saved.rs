@@ -171,6 +171,11 @@ fn a_diverging_prediction_names_the_sample_and_time() {
     let e = m.predict(&rec, None).expect_err("diverges").to_string();
     assert!(e.contains("synthetic div") && e.contains("diverges at sample") && e.contains("(t = "), "{e}");
     assert!(m.validate().expect_err("the file check refuses it too").to_string().contains("fitted.theta"));
+    // and such a model is never written: save refuses it, leaving no file
+    let p = tmp("diverging").join("m.json");
+    let e = m.save(&p).expect_err("not written").to_string();
+    assert!(e.contains("not written") && e.contains("fitted.theta"), "{e}");
+    assert!(!p.exists());
 }
 
 /// The extrapolation warning's tolerance is 1 % of the training command's span (0.2-0.8 A here:

@@ -147,15 +147,20 @@ pub(super) fn section(ch: &mut Ch5<'_>, data: &RealData, per_spencer: &[&Identif
     a.row(vec![Cell::text("mrlab, quadratic default"), Cell::text(format!("{n_held} records, each held out")), Cell::sig(md, 3), Cell::sig(wd, 3)]);
     a.row(vec![Cell::text(format!("mrlab, chosen laws ({})", laws_text(&chosen.laws))), Cell::text(format!("{n_held} records, each held out")), Cell::sig(mc, 3), Cell::sig(wc, 3)]);
     sec.table(a);
-    let met = |m: f64, w: f64| if m <= TARGET.0 && w <= TARGET.1 { "meets" } else { "does not meet" };
+    let met = |m: f64, w: f64, one: bool| match (m <= TARGET.0 && w <= TARGET.1, one) {
+        (true, true) => "meets",
+        (false, true) => "does not meet",
+        (true, false) => "meet",
+        (false, false) => "do not meet",
+    };
     sec.para(format!(
         "Targets on records the model was not trained on: median ≤ {} and worst ≤ {}. The quadratic default {} them ({} / {}), the chosen laws {} them ({} / {}). The authors' in-sample numbers are an easier test than a held-out one; their raw-record numbers are the comparable pair. The laws were chosen on held-out conditions of the same 30 tests, so the leave-one-record-out scores of the chosen laws are not free of that choice (a nested cross-validation would be); the raw record's rows are the most independent check.",
         TARGET.0,
         TARGET.1,
-        met(md, wd),
+        met(md, wd, true),
         fmt_sig(md, 3),
         fmt_sig(wd, 3),
-        met(mc, wc),
+        met(mc, wc, false),
         fmt_sig(mc, 3),
         fmt_sig(wc, 3)
     ));
