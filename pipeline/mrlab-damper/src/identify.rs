@@ -710,7 +710,17 @@ fn weighted_lstsq(rows: &[f64], target: &[f64], w: &[f64], nc: usize, constraint
     // constraints in scaled coordinates
     let cs: Vec<DVector<f64>> = constraints.iter().map(|c| DVector::from_iterator(nc, (0..nc).map(|k| c[k] / scale[k]))).collect();
     let feasible = |x: &DVector<f64>| cs.iter().all(|c| c.dot(x) >= -1e-12 * c.norm() * x.norm().max(1e-300));
-    let sol = if cs.is_empty() || feasible(&free) { free } else { active_set_qp(&ata, &atb, &cs, smax)? };
+    let mut sol = if cs.is_empty() || feasible(&free) { free } else { active_set_qp(&ata, &atb, &cs, smax)? };
+    // a bound on one unknown (a stiffness, the rig mass) holds exactly: a round-off of −1e-11 at
+    // an active bound is a zero, not a negative stiffness
+    for c in &cs {
+        let mut nz = c.iter().enumerate().filter(|(_, v)| **v != 0.0);
+        if let (Some((k, &v)), None) = (nz.next(), nz.next())
+            && v * sol[k] < 0.0
+        {
+            sol[k] = 0.0;
+        }
+    }
     Some((0..nc).map(|c| sol[c] / scale[c]).collect())
 }
 
