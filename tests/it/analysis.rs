@@ -20,7 +20,8 @@ fn regress_reproduces_table_4_6() {
         "--response",
         "shear_stress_pa",
         "--terms",
-        "gap_mm + particle_pct + current_a + gap_mm:particle_pct + gap_mm:current_a + particle_pct:current_a + gap_mm^2 + particle_pct^2 + current_a^2",
+        "gap_mm + particle_pct + current_a + gap_mm:particle_pct + gap_mm:current_a + particle_pct:current_a + \
+            gap_mm^2 + particle_pct^2 + current_a^2",
     ]);
     let published = [44468.49, 2561.72, -3026.73, 108.92, -116.71, -1634.89, 81.46, 934.58, 51.41, 217.35];
     let c = v["coefficients"].as_array().unwrap();
@@ -34,7 +35,17 @@ fn regress_reproduces_table_4_6() {
 /// Flow-curve fit of a fixture generated as τ = 3200 tanh(1.1) + 25 + 0.9 γ̇ (exact Bingham).
 #[test]
 fn fit_rheology_recovers_a_bingham_fixture() {
-    let v = json(&["fit", "rheology", "--json", "--model", "bingham", "--residuals", "absolute", "--input", "tests/corpus/good/flowcurve_semicolon_decimal_comma.csv"]);
+    let v = json(&[
+        "fit",
+        "rheology",
+        "--json",
+        "--model",
+        "bingham",
+        "--residuals",
+        "absolute",
+        "--input",
+        "tests/corpus/good/flowcurve_semicolon_decimal_comma.csv",
+    ]);
     let curves = v["curves"].as_array().unwrap();
     assert_eq!(curves.len(), 2);
     let f = &curves[1]["fits"][0];
@@ -61,7 +72,21 @@ fn yield_current_ranks_laws_by_aicc() {
 fn doe_design_and_inspect_round_trip() {
     let t = TempDir::new("doe");
     let csv = t.path().join("ccd.csv");
-    let v = json(&["doe", "design", "--json", "--type", "ccd", "--alpha", "rotatable", "--factors", "gap:mm:0.25:1,P:pct:25:35,C:A:0.5:2", "--center", "4,2", "--out", csv.to_str().unwrap()]);
+    let v = json(&[
+        "doe",
+        "design",
+        "--json",
+        "--type",
+        "ccd",
+        "--alpha",
+        "rotatable",
+        "--factors",
+        "gap:mm:0.25:1,P:pct:25:35,C:A:0.5:2",
+        "--center",
+        "4,2",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
     let alpha = v["alpha"].as_f64().unwrap();
     assert!((alpha - 8f64.powf(0.25)).abs() < 1e-12);
     assert_eq!(v["coded"].as_array().unwrap().len(), 20);
@@ -82,10 +107,28 @@ fn optimize_pso_is_verified() {
 
 #[test]
 fn analysis_commands_reject_bad_input_with_exit_2() {
-    let o = mrlab(&["doe", "fit", "--input", "datasets/thesis/table_4_7_doe_fluid.csv", "--factors", "gap_mm,nope", "--response", "shear_stress_pa"]);
+    let o = mrlab(&[
+        "doe",
+        "fit",
+        "--input",
+        "datasets/thesis/table_4_7_doe_fluid.csv",
+        "--factors",
+        "gap_mm,nope",
+        "--response",
+        "shear_stress_pa",
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no column 'nope'"));
-    let o = mrlab(&["doe", "fit", "--input", "datasets/thesis/table_4_8_anova_shear.csv", "--factors", "sum_of_squares", "--response", "p"]);
+    let o = mrlab(&[
+        "doe",
+        "fit",
+        "--input",
+        "datasets/thesis/table_4_8_anova_shear.csv",
+        "--factors",
+        "sum_of_squares",
+        "--response",
+        "p",
+    ]);
     assert_eq!(o.status.code(), Some(2), "non-numeric cell is bad input");
     assert!(String::from_utf8_lossy(&o.stderr).contains("expected a number in column 'p'"));
     let o = mrlab(&["optimize", "pso", "--objective", "thesis-nothing"]);
@@ -94,7 +137,17 @@ fn analysis_commands_reject_bad_input_with_exit_2() {
 
 #[test]
 fn nsga2_from_the_cli_prints_the_zdt_front_and_its_hypervolume() {
-    let o = mrlab_e2e::mrlab(&["optimize", "nsga2", "--problem", "zdt3", "--evaluations", "25000", "--seed", "4", "--json"]);
+    let o = mrlab_e2e::mrlab(&[
+        "optimize",
+        "nsga2",
+        "--problem",
+        "zdt3",
+        "--evaluations",
+        "25000",
+        "--seed",
+        "4",
+        "--json",
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let (hv, exact) = (v["hypervolume_archive"].as_f64().unwrap(), v["hypervolume_exact"].as_f64().unwrap());

@@ -7,8 +7,14 @@ fn help_shows_examples_for_every_subcommand() {
     let top = mrlab(&["--help"]);
     assert_eq!(top.status.code(), Some(0));
     let text = String::from_utf8_lossy(&top.stdout);
-    let subcommands: Vec<&str> =
-        text.lines().skip_while(|l| !l.starts_with("Commands:")).skip(1).take_while(|l| l.starts_with("  ")).filter_map(|l| l.split_whitespace().next()).filter(|c| *c != "help").collect();
+    let subcommands: Vec<&str> = text
+        .lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|c| *c != "help")
+        .collect();
     assert!(subcommands.contains(&"ingest") && subcommands.contains(&"report"), "{text}");
     let mut queue: Vec<Vec<String>> = subcommands.iter().map(|c| vec![(*c).to_owned()]).collect();
     let mut checked = 0;
@@ -51,7 +57,8 @@ fn usage_errors_exit_2_and_io_errors_exit_1() {
 #[test]
 fn ingest_json_lists_tests_with_conditions() {
     let t = TempDir::new("json");
-    let o = mrlab(&["ingest", "tests/corpus/good/rheocompass_en_utf16.txt", "--out", t.path().to_str().unwrap(), "--json"]);
+    let o =
+        mrlab(&["ingest", "tests/corpus/good/rheocompass_en_utf16.txt", "--out", t.path().to_str().unwrap(), "--json"]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("stdout is JSON");
     let tests = v["tests"].as_array().unwrap();

@@ -32,7 +32,12 @@ fn every_bad_file_fails_with_located_message_and_no_output() {
     let exp: Expected = toml::from_str(&text).expect("valid expected.toml");
     assert!(exp.case.len() >= 25, "the corpus holds at least 25 cases, found {}", exp.case.len());
     // every corpus file has an expectation and vice versa
-    let mut files: Vec<String> = std::fs::read_dir(&dir).unwrap().flatten().map(|e| e.file_name().to_string_lossy().into_owned()).filter(|n| n != "expected.toml").collect();
+    let mut files: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n != "expected.toml")
+        .collect();
     files.sort();
     let mut listed: Vec<String> = exp.case.iter().map(|c| c.file.clone()).collect();
     listed.sort();
@@ -50,7 +55,12 @@ fn every_bad_file_fails_with_located_message_and_no_output() {
             && stderr.contains(&format!("found {}", c.found))
             && files_under(out.path()).is_empty();
         if !ok {
-            failures.push(format!("{}: exit {:?}, stderr: {stderr}, outputs: {:?} (wanted location '{want_loc}')", c.file, o.status.code(), files_under(out.path())));
+            failures.push(format!(
+                "{}: exit {:?}, stderr: {stderr}, outputs: {:?} (wanted location '{want_loc}')",
+                c.file,
+                o.status.code(),
+                files_under(out.path())
+            ));
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));

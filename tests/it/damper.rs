@@ -5,7 +5,8 @@ use mrlab_e2e::{TempDir, files_under, mrlab, repo_root, shared_file};
 
 fn ok(o: &std::process::Output) -> serde_json::Value {
     assert_eq!(o.status.code(), Some(0), "stderr: {}", String::from_utf8_lossy(&o.stderr));
-    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("JSON on stdout: {e}: {}", String::from_utf8_lossy(&o.stdout)))
+    serde_json::from_slice(&o.stdout)
+        .unwrap_or_else(|e| panic!("JSON on stdout: {e}: {}", String::from_utf8_lossy(&o.stdout)))
 }
 
 #[test]
@@ -13,7 +14,17 @@ fn rig_analyze_selects_by_condition_and_writes_condition_tables() {
     let Some(dir) = shared_file("quiroz-mr-damper/preprocessed", "rig_analyze") else { return };
     let t = TempDir::new("rig-analyze");
     let out = t.path().join("out");
-    let v = ok(&mrlab(&["rig", "analyze", "--input", dir.to_str().unwrap(), "--where", "amplitude_mm == 10 && current_a >= 0.5", "--out", out.to_str().unwrap(), "--json"]));
+    let v = ok(&mrlab(&[
+        "rig",
+        "analyze",
+        "--input",
+        dir.to_str().unwrap(),
+        "--where",
+        "amplitude_mm == 10 && current_a >= 0.5",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]));
     let analyses = v["analyses"].as_array().expect("analyses");
     assert_eq!(analyses.len(), 3, "10 mm tests at 0.5, 0.75 and 1 A");
     for f in ["cycles.parquet", "tests.parquet", "analysis.json"] {
@@ -30,7 +41,8 @@ fn rig_analyze_selects_by_condition_and_writes_condition_tables() {
     // no 0 A test selected: no off-state partner, no dynamic range
     assert!(tests.columns.iter().find(|c| c.name == "dynamic_range").expect("D").values.iter().all(|v| v.is_nan()));
     // with the 0 A test in the selection, D(0 A) = 1 exactly
-    let v = ok(&mrlab(&["rig", "analyze", "--input", dir.to_str().unwrap(), "--where", "amplitude_mm == 10", "--json"]));
+    let v =
+        ok(&mrlab(&["rig", "analyze", "--input", dir.to_str().unwrap(), "--where", "amplitude_mm == 10", "--json"]));
     let rows = v["by_test"].as_array().expect("by_test");
     let off = rows.iter().find(|r| r["test"] == "10mm1Hz0A").expect("0 A row");
     assert_eq!(off["dynamic_range"].as_f64(), Some(1.0));
@@ -43,23 +55,59 @@ fn a_saved_model_predicts_what_it_was_fitted_to() {
     let Some(file) = shared_file("quiroz-mr-damper/preprocessed/5mm3Hz0x5A.txt", "saved_model") else { return };
     let t = TempDir::new("fit-save");
     let model = t.path().join("bw.json");
-    let fit = ok(&mrlab(&["fit", "damper", "--model", "bouc-wen", "--input", file.to_str().unwrap(), "--save", model.to_str().unwrap(), "--json"]));
+    let fit = ok(&mrlab(&[
+        "fit",
+        "damper",
+        "--model",
+        "bouc-wen",
+        "--input",
+        file.to_str().unwrap(),
+        "--save",
+        model.to_str().unwrap(),
+        "--json",
+    ]));
     let nrmse = fit[0]["fits"][0]["per_record"][0][1]["nrmse"].as_f64().expect("nrmse");
     assert!(nrmse < 0.1, "Bouc-Wen on 5 mm / 3 Hz: {nrmse}");
-    let saved: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&model).expect("model file")).expect("json");
+    let saved: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&model).expect("model file")).expect("json");
     assert_eq!(saved["format"], "mrlab-damper-model");
     assert_eq!(saved["training"][0]["id"], "5mm3Hz0x5A");
-    assert_eq!(saved["training"][0]["sha256"].as_str().map(str::len), Some(64), "training data id is the file's sha256");
-    let pred = ok(&mrlab(&["damper", "predict", "--model", model.to_str().unwrap(), "--input", file.to_str().unwrap(), "--json"]));
+    assert_eq!(
+        saved["training"][0]["sha256"].as_str().map(str::len),
+        Some(64),
+        "training data id is the file's sha256"
+    );
+    let pred = ok(&mrlab(&[
+        "damper",
+        "predict",
+        "--model",
+        model.to_str().unwrap(),
+        "--input",
+        file.to_str().unwrap(),
+        "--json",
+    ]));
     let again = pred["predictions"][0]["metrics"]["nrmse"].as_f64().expect("nrmse");
     assert!((again - nrmse).abs() <= 1e-12 * nrmse, "{again} vs {nrmse}");
     // --out writes the force per sample: recomputing NRMSE = RMSE / max |F| over the rows it
     // marks scored gives the printed value (the CSV holds shortest round-trip decimals)
     let csv = t.path().join("pred.csv");
-    ok(&mrlab(&["damper", "predict", "--model", model.to_str().unwrap(), "--input", file.to_str().unwrap(), "--out", csv.to_str().unwrap(), "--json"]));
+    ok(&mrlab(&[
+        "damper",
+        "predict",
+        "--model",
+        model.to_str().unwrap(),
+        "--input",
+        file.to_str().unwrap(),
+        "--out",
+        csv.to_str().unwrap(),
+        "--json",
+    ]));
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("test,sample,time_s,displacement_m,velocity_m_s,command,force_measured_n,force_predicted_n,scored"));
+    assert_eq!(
+        lines.next(),
+        Some("test,sample,time_s,displacement_m,velocity_m_s,command,force_measured_n,force_predicted_n,scored")
+    );
     let (mut sse, mut n, mut peak, mut rows) = (0.0, 0usize, 0.0f64, 0usize);
     for l in lines {
         let c: Vec<&str> = l.split(',').collect();
@@ -75,12 +123,29 @@ fn a_saved_model_predicts_what_it_was_fitted_to() {
     let recomputed = (sse / n as f64).sqrt() / peak;
     assert!((recomputed - again).abs() <= 1e-9 * again, "{recomputed} vs {again}");
     let bad_out = t.path().join("pred.parquet");
-    let o = mrlab(&["damper", "predict", "--model", model.to_str().unwrap(), "--input", file.to_str().unwrap(), "--out", bad_out.to_str().unwrap()]);
+    let o = mrlab(&[
+        "damper",
+        "predict",
+        "--model",
+        model.to_str().unwrap(),
+        "--input",
+        file.to_str().unwrap(),
+        "--out",
+        bad_out.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(!bad_out.exists());
     // another current: predicted, and flagged as outside the training range
     let other = file.with_file_name("5mm3Hz1A.txt");
-    let pred = ok(&mrlab(&["damper", "predict", "--model", model.to_str().unwrap(), "--input", other.to_str().unwrap(), "--json"]));
+    let pred = ok(&mrlab(&[
+        "damper",
+        "predict",
+        "--model",
+        model.to_str().unwrap(),
+        "--input",
+        other.to_str().unwrap(),
+        "--json",
+    ]));
     assert!(pred["predictions"][0]["warnings"][0].as_str().unwrap_or("").contains("outside the training range"));
 }
 
@@ -99,7 +164,8 @@ struct Case {
 #[test]
 fn bad_rig_records_fail_with_file_column_and_nothing_written() {
     let dir = repo_root().join("tests/corpus/bad_rig");
-    let cases: Cases = toml::from_str(&std::fs::read_to_string(dir.join("expected.toml")).expect("expected.toml")).expect("toml");
+    let cases: Cases =
+        toml::from_str(&std::fs::read_to_string(dir.join("expected.toml")).expect("expected.toml")).expect("toml");
     assert_eq!(cases.case.len(), 5);
     let mut failures = Vec::new();
     for c in &cases.case {
@@ -107,12 +173,26 @@ fn bad_rig_records_fail_with_file_column_and_nothing_written() {
         let t = TempDir::new(&format!("badrig-{}", c.file.replace('.', "_")));
         let out = t.path().join("analysis");
         let model = t.path().join("m.json");
-        for args in [vec!["rig", "analyze", "--input", &rel, "--out", out.to_str().unwrap()], vec!["fit", "damper", "--model", "bingham", "--input", &rel, "--save", model.to_str().unwrap()]] {
+        for args in [
+            vec!["rig", "analyze", "--input", &rel, "--out", out.to_str().unwrap()],
+            vec!["fit", "damper", "--model", "bingham", "--input", &rel, "--save", model.to_str().unwrap()],
+        ] {
             let o = mrlab(&args);
             let err = String::from_utf8_lossy(&o.stderr);
             let want = format!("column '{}'", c.column);
-            if o.status.code() != Some(2) || !err.contains(&c.file) || !err.contains(&want) || !err.contains(&c.message) || !files_under(t.path()).is_empty() {
-                failures.push(format!("{} ({}): exit {:?}, stderr: {err}, outputs {:?}", c.file, args[0], o.status.code(), files_under(t.path())));
+            if o.status.code() != Some(2)
+                || !err.contains(&c.file)
+                || !err.contains(&want)
+                || !err.contains(&c.message)
+                || !files_under(t.path()).is_empty()
+            {
+                failures.push(format!(
+                    "{} ({}): exit {:?}, stderr: {err}, outputs {:?}",
+                    c.file,
+                    args[0],
+                    o.status.code(),
+                    files_under(t.path())
+                ));
             }
         }
     }
@@ -130,7 +210,12 @@ fn synth_rig_regenerates_the_shipped_records_byte_for_byte() {
         let p = std::path::PathBuf::from(f.as_str().expect("path"));
         let name = p.file_name().expect("name");
         let shipped = repo_root().join("datasets/reconstructed/rig").join(name);
-        assert_eq!(std::fs::read(&p).expect("new"), std::fs::read(&shipped).unwrap_or_default(), "{} differs from the shipped file", name.to_string_lossy());
+        assert_eq!(
+            std::fs::read(&p).expect("new"),
+            std::fs::read(&shipped).unwrap_or_default(),
+            "{} differs from the shipped file",
+            name.to_string_lossy()
+        );
     }
 }
 
@@ -169,20 +254,54 @@ fn a_raw_daq_record_predicts_like_the_authors_preprocessed_files() {
     let (pre_s, model_s) = (pre.to_str().unwrap(), model.to_str().unwrap());
     let train = "!(amplitude_mm == 5 && frequency_hz == 3)";
     let ma34 = "moving-average:34ms";
-    ok(&mrlab(&["fit", "damper", "--model", "spencer", "--mode", "global", "--input", pre_s, "--where", train, "--source-filter", ma34, "--save", model_s, "--json"]));
+    ok(&mrlab(&[
+        "fit",
+        "damper",
+        "--model",
+        "spencer",
+        "--mode",
+        "global",
+        "--input",
+        pre_s,
+        "--where",
+        train,
+        "--source-filter",
+        ma34,
+        "--save",
+        model_s,
+        "--json",
+    ]));
     let saved: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&model).unwrap()).unwrap();
     assert_eq!(saved["preprocessing"], "rig", "the model records its training records' preprocessing");
-    assert_eq!(saved["low_pass"], serde_json::json!({"kind": "moving_average", "window_s": 0.034}), "and the filter they carried");
+    assert_eq!(
+        saved["low_pass"],
+        serde_json::json!({"kind": "moving_average", "window_s": 0.034}),
+        "and the filter they carried"
+    );
     assert_eq!(saved["training"].as_array().unwrap().len(), 25);
     let levels = t.path().join("raw");
     let sidecar = repo_root().join("datasets/rig/ME5mm3Hz.toml");
-    ok(&mrlab(&["ingest", raw.to_str().unwrap(), "--sidecar", sidecar.to_str().unwrap(), "--out", levels.to_str().unwrap(), "--json"]));
+    ok(&mrlab(&[
+        "ingest",
+        raw.to_str().unwrap(),
+        "--sidecar",
+        sidecar.to_str().unwrap(),
+        "--out",
+        levels.to_str().unwrap(),
+        "--json",
+    ]));
     let by_current = |v: &serde_json::Value| -> Vec<(f64, f64, String)> {
         let mut rows: Vec<(f64, f64, String)> = v["predictions"]
             .as_array()
             .unwrap()
             .iter()
-            .map(|p| (p["command"][0].as_f64().unwrap(), p["metrics"]["nrmse"].as_f64().unwrap(), p["preprocessing"].as_str().unwrap().to_owned()))
+            .map(|p| {
+                (
+                    p["command"][0].as_f64().unwrap(),
+                    p["metrics"]["nrmse"].as_f64().unwrap(),
+                    p["preprocessing"].as_str().unwrap().to_owned(),
+                )
+            })
             .collect();
         rows.sort_by(|a, b| a.0.total_cmp(&b.0));
         rows
@@ -196,7 +315,10 @@ fn a_raw_daq_record_predicts_like_the_authors_preprocessed_files() {
     let r = predict(model_s, levels.to_str().unwrap());
     assert_eq!(r.len(), 5);
     for (i, _, prep) in &r {
-        assert!(prep.contains("displacement offset -") && prep.contains("mean force") && prep.contains("smoothed"), "{i} A: {prep}");
+        assert!(
+            prep.contains("displacement offset -") && prep.contains("mean force") && prep.contains("smoothed"),
+            "{i} A: {prep}"
+        );
         assert!(prep.contains("low-passed by mrlab (moving-average:34ms: 34 samples"), "{i} A: {prep}");
     }
     // the same records as read, by a model trained as read
@@ -236,16 +358,35 @@ fn a_raw_daq_record_predicts_like_the_authors_preprocessed_files() {
     let (ma_dir, pre_dir) = (t.path().join("ma"), t.path().join("pre"));
     std::fs::create_dir_all(&ma_dir).unwrap();
     std::fs::create_dir_all(&pre_dir).unwrap();
-    for e in std::fs::read_dir(&levels).unwrap().flatten().filter(|e| e.path().extension().is_some_and(|x| x == "parquet")) {
+    for e in
+        std::fs::read_dir(&levels).unwrap().flatten().filter(|e| e.path().extension().is_some_and(|x| x == "parquet"))
+    {
         let st = mrlab_ingest::read_test(&e.path()).unwrap();
         let col = |q| st.test.column(q).unwrap().values.clone();
-        let (tt, x, f) = (col(mrlab_ingest::Quantity::Time), col(mrlab_ingest::Quantity::Displacement), col(mrlab_ingest::Quantity::Force));
-        let ma = |v: &[f64]| -> Vec<f64> { (0..v.len() - w).map(|k| v[k..k + w].iter().sum::<f64>() / w as f64).collect() };
+        let (tt, x, f) = (
+            col(mrlab_ingest::Quantity::Time),
+            col(mrlab_ingest::Quantity::Displacement),
+            col(mrlab_ingest::Quantity::Force),
+        );
+        let ma =
+            |v: &[f64]| -> Vec<f64> { (0..v.len() - w).map(|k| v[k..k + w].iter().sum::<f64>() / w as f64).collect() };
         let xm: Vec<f64> = ma(&x).iter().map(|v| v * 1e3).collect();
-        csv(&ma_dir.join(format!("{}.csv", st.test.id)), &tt[w / 2..w / 2 + xm.len()], &xm, &ma(&f), st.test.conditions.current_a.unwrap());
+        csv(
+            &ma_dir.join(format!("{}.csv", st.test.id)),
+            &tt[w / 2..w / 2 + xm.len()],
+            &xm,
+            &ma(&f),
+            st.test.conditions.current_a.unwrap(),
+        );
     }
-    for e in std::fs::read_dir(&pre).unwrap().flatten().filter(|e| e.file_name().to_string_lossy().starts_with("5mm3Hz")) {
-        let rows: Vec<Vec<f64>> = std::fs::read_to_string(e.path()).unwrap().lines().map(|l| l.split_whitespace().map(|c| c.parse().unwrap()).collect()).collect();
+    for e in
+        std::fs::read_dir(&pre).unwrap().flatten().filter(|e| e.file_name().to_string_lossy().starts_with("5mm3Hz"))
+    {
+        let rows: Vec<Vec<f64>> = std::fs::read_to_string(e.path())
+            .unwrap()
+            .lines()
+            .map(|l| l.split_whitespace().map(|c| c.parse().unwrap()).collect())
+            .collect();
         let stem = e.path().file_stem().unwrap().to_string_lossy().into_owned();
         let i_a: f64 = stem.trim_start_matches("5mm3Hz").trim_end_matches('A').replace('x', ".").parse().unwrap();
         let col = |k: usize| rows.iter().map(|r| r[k]).collect::<Vec<f64>>();
@@ -254,7 +395,23 @@ fn a_raw_daq_record_predicts_like_the_authors_preprocessed_files() {
     // the same holds for a second model family (the tanh model: without the filter the raw
     // record and the authors' files differ by up to 0.045 at 0 A)
     let tanh = t.path().join("tanh.json");
-    ok(&mrlab(&["fit", "damper", "--model", "tanh", "--mode", "global", "--input", pre_s, "--where", train, "--source-filter", ma34, "--save", tanh.to_str().unwrap(), "--json"]));
+    ok(&mrlab(&[
+        "fit",
+        "damper",
+        "--model",
+        "tanh",
+        "--mode",
+        "global",
+        "--input",
+        pre_s,
+        "--where",
+        train,
+        "--source-filter",
+        ma34,
+        "--save",
+        tanh.to_str().unwrap(),
+        "--json",
+    ]));
     for m_path in [model_s, tanh.to_str().unwrap()] {
         let raw_levels = predict(m_path, levels.to_str().unwrap());
         let p = predict_with(m_path, pre_dir.to_str().unwrap(), &["--source-filter", ma34]);
@@ -262,7 +419,11 @@ fn a_raw_daq_record_predicts_like_the_authors_preprocessed_files() {
         assert_eq!((raw_levels.len(), p.len(), m.len()), (5, 5, 5));
         for (((ir, nr, _), (ip, np, _)), (im, nm, _)) in raw_levels.iter().zip(&p).zip(&m) {
             assert_eq!((ir, ir), (ip, im));
-            assert!((nr - np).abs() <= 0.005, "{m_path}, {ir} A: the raw record with the model's filter {nr}, the authors' file {np} (tolerance 0.005)");
+            assert!(
+                (nr - np).abs() <= 0.005,
+                "{m_path}, {ir} A: the raw record with the model's filter {nr}, the authors' file {np} (tolerance \
+                    0.005)"
+            );
             // the same filter written independently here (it trims one sample more): the
             // windows scored differ by a sample, so the NRMSE by a few 1e-4
             assert!((nr - nm).abs() <= 0.002, "{m_path}, {ir} A: mrlab's moving average {nr}, this test's {nm}");
@@ -274,9 +435,22 @@ fn a_raw_daq_record_predicts_like_the_authors_preprocessed_files() {
         assert!(gap > 0.02, "{m_path}: without the filter the raw levels differ from the authors' files by only {gap}");
     }
     // a record that carries another filter cannot be brought onto the model's footing
-    let o = mrlab(&["damper", "predict", "--model", model_s, "--input", pre_dir.to_str().unwrap(), "--source-filter", "moving-average:20ms"]);
+    let o = mrlab(&[
+        "damper",
+        "predict",
+        "--model",
+        model_s,
+        "--input",
+        pre_dir.to_str().unwrap(),
+        "--source-filter",
+        "moving-average:20ms",
+    ]);
     assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("carried moving-average:34ms"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("carried moving-average:34ms"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
 }
 
 /// A filter the source applied, declared once at ingest (a sidecar's `source_filter`, or
@@ -288,29 +462,88 @@ fn a_source_filter_travels_from_ingest_to_the_model() {
     let rig = repo_root().join("datasets/reconstructed/rig");
     let (a, b) = (rig.join("thesis_10mm1Hz0x1A.csv"), rig.join("thesis_10mm1Hz0x4A.csv"));
     let (fa, fb) = (t.path().join("a"), t.path().join("b"));
-    ok(&mrlab(&["ingest", a.to_str().unwrap(), "--source-filter", "moving-average:20ms", "--out", fa.to_str().unwrap(), "--json"]));
+    ok(&mrlab(&[
+        "ingest",
+        a.to_str().unwrap(),
+        "--source-filter",
+        "moving-average:20ms",
+        "--out",
+        fa.to_str().unwrap(),
+        "--json",
+    ]));
     ok(&mrlab(&["ingest", b.to_str().unwrap(), "--out", fb.to_str().unwrap(), "--json"]));
     // mixed: refused before any fit, naming both records and what each carries
-    let o = mrlab(&["fit", "damper", "--model", "bingham", "--mode", "global", "--input", fa.to_str().unwrap(), fb.to_str().unwrap()]);
+    let o = mrlab(&[
+        "fit",
+        "damper",
+        "--model",
+        "bingham",
+        "--mode",
+        "global",
+        "--input",
+        fa.to_str().unwrap(),
+        fb.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("different low-pass filters") && err.contains("moving-average:20ms, declared") && err.contains("carries no filter"), "{err}");
+    assert!(
+        err.contains("different low-pass filters")
+            && err.contains("moving-average:20ms, declared")
+            && err.contains("carries no filter"),
+        "{err}"
+    );
     // the same filter for both (a sidecar this time): one model, which records it
     let sidecar = t.path().join("filtered.toml");
     std::fs::write(&sidecar, "source_filter = \"ma:0.02s\"\n").unwrap();
     let fb2 = t.path().join("b2");
-    ok(&mrlab(&["ingest", b.to_str().unwrap(), "--sidecar", sidecar.to_str().unwrap(), "--out", fb2.to_str().unwrap(), "--json"]));
+    ok(&mrlab(&[
+        "ingest",
+        b.to_str().unwrap(),
+        "--sidecar",
+        sidecar.to_str().unwrap(),
+        "--out",
+        fb2.to_str().unwrap(),
+        "--json",
+    ]));
     let model = t.path().join("m.json");
-    ok(&mrlab(&["fit", "damper", "--model", "bingham", "--mode", "global", "--input", fa.to_str().unwrap(), fb2.to_str().unwrap(), "--save", model.to_str().unwrap(), "--json"]));
+    ok(&mrlab(&[
+        "fit",
+        "damper",
+        "--model",
+        "bingham",
+        "--mode",
+        "global",
+        "--input",
+        fa.to_str().unwrap(),
+        fb2.to_str().unwrap(),
+        "--save",
+        model.to_str().unwrap(),
+        "--json",
+    ]));
     let saved: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&model).unwrap()).unwrap();
     assert_eq!(saved["low_pass"], serde_json::json!({"kind": "moving_average", "window_s": 0.02}));
     // predicting the unfiltered csv applies the model's filter, and says so
-    let p = ok(&mrlab(&["damper", "predict", "--model", model.to_str().unwrap(), "--input", a.to_str().unwrap(), "--json"]));
+    let p = ok(&mrlab(&[
+        "damper",
+        "predict",
+        "--model",
+        model.to_str().unwrap(),
+        "--input",
+        a.to_str().unwrap(),
+        "--json",
+    ]));
     let prep = p["predictions"][0]["preprocessing"].as_str().unwrap();
     assert!(prep.starts_with("low-passed by mrlab (moving-average:20ms: "), "{prep}");
     // a malformed filter, in a sidecar and as a flag
     std::fs::write(&sidecar, "source_filter = \"moving-average:20\"\n").unwrap();
-    let o = mrlab(&["ingest", b.to_str().unwrap(), "--sidecar", sidecar.to_str().unwrap(), "--out", t.path().join("c").to_str().unwrap()]);
+    let o = mrlab(&[
+        "ingest",
+        b.to_str().unwrap(),
+        "--sidecar",
+        sidecar.to_str().unwrap(),
+        "--out",
+        t.path().join("c").to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("filtered.toml: source_filter") && err.contains("has no unit"), "{err}");
@@ -351,7 +584,18 @@ fn a_command_that_varies_is_never_ignored() {
     assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stdout));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("the command varies during the test (0..2.25 V)") && err.contains("--mode global"), "{err}");
-    let o = mrlab(&["fit", "damper", "--model", "bingham", "--input", c, "--shard", "1/2", "--out", t.path().join("s.json").to_str().unwrap()]);
+    let o = mrlab(&[
+        "fit",
+        "damper",
+        "--model",
+        "bingham",
+        "--input",
+        c,
+        "--shard",
+        "1/2",
+        "--out",
+        t.path().join("s.json").to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("the command varies"));
     for (flag, value, why) in [
@@ -365,7 +609,11 @@ fn a_command_that_varies_is_never_ignored() {
     ] {
         let o = mrlab(&["fit", "damper", "--model", "bingham", "--mode", "global", "--input", c, flag, value]);
         assert_eq!(o.status.code(), Some(2), "{flag} {value}");
-        assert!(String::from_utf8_lossy(&o.stderr).contains(why), "{flag} {value}: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains(why),
+            "{flag} {value}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
     }
     // η fitted on records whose command never varies: refused (it is not identifiable)
     let steady = repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x4A.csv");
@@ -383,12 +631,29 @@ fn a_command_that_varies_is_never_ignored() {
         "fit",
     ]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("only be fitted on records whose command varies"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("only be fitted on records whose command varies"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     // the global, command-dependent fit takes the switching record as one record (ingest no
     // longer splits a continuous record at its command's levels); the force of this record does
     // not depend on the voltage written beside it, and the fit says so: f_c·u within two
     // standard errors of 0
-    let fit = ok(&mrlab(&["fit", "damper", "--model", "bingham", "--mode", "global", "--law", "linear", "--no-rig-mass", "--input", c, "--json"]));
+    let fit = ok(&mrlab(&[
+        "fit",
+        "damper",
+        "--model",
+        "bingham",
+        "--mode",
+        "global",
+        "--law",
+        "linear",
+        "--no-rig-mass",
+        "--input",
+        c,
+        "--json",
+    ]));
     assert_eq!(fit[0]["fit"]["per_record"].as_array().map(Vec::len), Some(1), "{fit}");
     let est = fit[0]["fit"]["estimates"].as_array().unwrap().iter().find(|e| e["name"] == "f_c·u").cloned().unwrap();
     assert!(est["value"].as_f64().unwrap().abs() <= 2.0 * est["std_error"].as_f64().unwrap(), "{est}");

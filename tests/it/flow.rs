@@ -7,7 +7,23 @@ use mrlab_e2e::{TempDir, mrlab, repo_root};
 fn simulate_writes_a_trace_and_consistent_numbers() {
     let t = TempDir::new("flow");
     let out = t.path().join("trace.csv");
-    let o = mrlab(&["flow", "simulate", "--damper", "mixed", "--current", "0.3", "--frequency", "2", "--cycles", "2", "--steps", "200", "--out", out.to_str().unwrap(), "--json"]);
+    let o = mrlab(&[
+        "flow",
+        "simulate",
+        "--damper",
+        "mixed",
+        "--current",
+        "0.3",
+        "--frequency",
+        "2",
+        "--cycles",
+        "2",
+        "--steps",
+        "200",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let csv = std::fs::read_to_string(&out).unwrap();
@@ -36,7 +52,8 @@ fn a_user_damper_file_and_out_of_range_warnings() {
         .replace("active_length_mm = 30", "active_length_mm = 25");
     let f = t.path().join("mine.toml");
     std::fs::write(&f, text).unwrap();
-    let o = mrlab(&["flow", "simulate", "--damper", f.to_str().unwrap(), "--current", "0.8", "--frequency", "2", "--json"]);
+    let o =
+        mrlab(&["flow", "simulate", "--damper", f.to_str().unwrap(), "--current", "0.8", "--frequency", "2", "--json"]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let w = j["warnings"].as_array().unwrap();
@@ -58,10 +75,24 @@ fn bad_input_exits_2_and_writes_nothing() {
     for (name, text, needle) in cases {
         let f = t.path().join(format!("{name}.toml"));
         std::fs::write(&f, text).unwrap();
-        let o = mrlab(&["flow", "simulate", "--damper", f.to_str().unwrap(), "--current", "0.2", "--frequency", "1", "--out", out.to_str().unwrap()]);
+        let o = mrlab(&[
+            "flow",
+            "simulate",
+            "--damper",
+            f.to_str().unwrap(),
+            "--current",
+            "0.2",
+            "--frequency",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{name}: {err}");
-        assert!(err.contains(f.to_str().unwrap()) && err.contains(needle), "{name}: the error names the file and {needle}: {err}");
+        assert!(
+            err.contains(f.to_str().unwrap()) && err.contains(needle),
+            "{name}: the error names the file and {needle}: {err}"
+        );
         assert!(!out.exists(), "{name}: nothing written");
     }
     for args in [["--current", "-0.1", "--frequency", "1"], ["--current", "0.1", "--frequency", "0"]] {
@@ -73,7 +104,20 @@ fn bad_input_exits_2_and_writes_nothing() {
     let o = mrlab(&["flow", "simulate", "--damper", "nonsense", "--current", "0.1", "--frequency", "1"]);
     assert_eq!(o.status.code(), Some(2));
     // a run too long to be meant is refused up front
-    let o = mrlab(&["flow", "simulate", "--damper", "mixed", "--current", "0.1", "--frequency", "1", "--cycles", "1000", "--steps", "100000"]);
+    let o = mrlab(&[
+        "flow",
+        "simulate",
+        "--damper",
+        "mixed",
+        "--current",
+        "0.1",
+        "--frequency",
+        "1",
+        "--cycles",
+        "1000",
+        "--steps",
+        "100000",
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("at most 1 000 000"));
 }
@@ -82,7 +126,25 @@ fn bad_input_exits_2_and_writes_nothing() {
 /// run finishes and dissipates energy.
 #[test]
 fn herschel_bulkley_runs() {
-    let o = mrlab(&["flow", "simulate", "--damper", "mixed", "--current", "0.3", "--frequency", "2", "--law", "herschel-bulkley", "--flow-index", "0.5", "--cycles", "1", "--steps", "16", "--json"]);
+    let o = mrlab(&[
+        "flow",
+        "simulate",
+        "--damper",
+        "mixed",
+        "--current",
+        "0.3",
+        "--frequency",
+        "2",
+        "--law",
+        "herschel-bulkley",
+        "--flow-index",
+        "0.5",
+        "--cycles",
+        "1",
+        "--steps",
+        "16",
+        "--json",
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(j["energy_per_cycle_j"].as_f64().unwrap() > 0.0);
@@ -93,7 +155,23 @@ fn herschel_bulkley_runs() {
 /// active length becomes the two 2 mm poles.
 #[test]
 fn field_from_the_magnetostatic_solver() {
-    let o = mrlab(&["flow", "simulate", "--damper", "mixed", "--current", "0.4", "--frequency", "2", "--cycles", "1", "--steps", "40", "--field-from", "thesis-ch7", "--json"]);
+    let o = mrlab(&[
+        "flow",
+        "simulate",
+        "--damper",
+        "mixed",
+        "--current",
+        "0.4",
+        "--frequency",
+        "2",
+        "--cycles",
+        "1",
+        "--steps",
+        "40",
+        "--field-from",
+        "thesis-ch7",
+        "--json",
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(j["field_source"].as_str().unwrap().contains("magnetostatic solver"));
@@ -103,6 +181,17 @@ fn field_from_the_magnetostatic_solver() {
     let mj: serde_json::Value = serde_json::from_slice(&m.stdout).unwrap();
     let b = mj["results"][0]["gap_b_poles_t"].as_f64().unwrap();
     assert!((j["flux_density_t"].as_f64().unwrap() - b).abs() < 1e-12, "{} vs {b}", j["flux_density_t"]);
-    let o = mrlab(&["flow", "simulate", "--damper", "mixed", "--current", "0.4", "--frequency", "2", "--field-from", "/nonexistent.toml"]);
+    let o = mrlab(&[
+        "flow",
+        "simulate",
+        "--damper",
+        "mixed",
+        "--current",
+        "0.4",
+        "--frequency",
+        "2",
+        "--field-from",
+        "/nonexistent.toml",
+    ]);
     assert_eq!(o.status.code(), Some(2));
 }

@@ -30,7 +30,24 @@ impl Rng {
 }
 
 /// Values that break readers: signs, zeros, extremes, non-numbers, wrong types.
-const EXTREMES: [&str; 16] = ["-1", "0", "-0", "1e308", "-1e308", "1e-300", "nan", "inf", "-inf", "99999999999999999999", "\"x\"", "[]", "{}", "1e6", "0.5", "true"];
+const EXTREMES: [&str; 16] = [
+    "-1",
+    "0",
+    "-0",
+    "1e308",
+    "-1e308",
+    "1e-300",
+    "nan",
+    "inf",
+    "-inf",
+    "99999999999999999999",
+    "\"x\"",
+    "[]",
+    "{}",
+    "1e6",
+    "0.5",
+    "true",
+];
 
 /// Byte ranges of the numbers in a text (a run of digits with its sign, point and exponent).
 fn numbers(text: &str) -> Vec<(usize, usize)> {
@@ -177,7 +194,12 @@ fn daq_record() -> String {
         let x = 0.5 * (2.0 * std::f64::consts::PI * 2.0 * t).sin();
         let f = 0.3 * (2.0 * std::f64::consts::PI * 2.0 * t).cos();
         let ms = 1 + k;
-        s.push_str(&format!("{:>10},   05/13/2022 05:04:{:02}.{:03} PM, {x:.5}, {f:.5}\n", k + 1, 23 + ms / 1000, ms % 1000));
+        s.push_str(&format!(
+            "{:>10},   05/13/2022 05:04:{:02}.{:03} PM, {x:.5}, {f:.5}\n",
+            k + 1,
+            23 + ms / 1000,
+            ms % 1000
+        ));
     }
     s
 }
@@ -191,7 +213,15 @@ fn mutated_sidecars_never_crash_ingest() {
                 scale = 980.665\noffset = 0.0\n\n[conditions]\nfrequency_hz = 2.0\namplitude_mm = 5.0\ncurrent_a = 0.5\n";
     let sc = t.path().join("rec.toml");
     let out = t.path().join("out");
-    let f = campaign("sidecar", 1, base, &sc, &out, &["ingest", rec.to_str().unwrap(), "--sidecar", sc.to_str().unwrap(), "--out", out.to_str().unwrap()], 60);
+    let f = campaign(
+        "sidecar",
+        1,
+        base,
+        &sc,
+        &out,
+        &["ingest", rec.to_str().unwrap(), "--sidecar", sc.to_str().unwrap(), "--out", out.to_str().unwrap()],
+        60,
+    );
     assert!(f.is_empty(), "{}", f.join("\n"));
 }
 
@@ -200,12 +230,29 @@ fn mutated_damper_models_never_crash_predict() {
     let t = TempDir::new("fuzz-model");
     let rec = repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x3A.csv");
     let model = t.path().join("model.json");
-    let o = mrlab(&["fit", "damper", "--model", "bingham", "--input", rec.to_str().unwrap(), "--save", model.to_str().unwrap()]);
+    let o = mrlab(&[
+        "fit",
+        "damper",
+        "--model",
+        "bingham",
+        "--input",
+        rec.to_str().unwrap(),
+        "--save",
+        model.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     let base = std::fs::read_to_string(&model).unwrap();
     let m = t.path().join("mutated.json");
     let out = t.path().join("none");
-    let f = campaign("saved model", 2, &base, &m, &out, &["damper", "predict", "--model", m.to_str().unwrap(), "--input", rec.to_str().unwrap()], 120);
+    let f = campaign(
+        "saved model",
+        2,
+        &base,
+        &m,
+        &out,
+        &["damper", "predict", "--model", m.to_str().unwrap(), "--input", rec.to_str().unwrap()],
+        120,
+    );
     assert!(f.is_empty(), "{}", f.join("\n"));
 }
 
@@ -214,14 +261,39 @@ fn mutated_shard_parts_never_crash_merge() {
     let t = TempDir::new("fuzz-shard");
     let (p1, p2) = (t.path().join("p1.json"), t.path().join("p2.json"));
     for (s, p) in [("1/2", &p1), ("2/2", &p2)] {
-        let o = mrlab(&["simulate", "quarter-car", "--controller", "passive", "--class", "C", "--speed", "10", "--realisations", "2", "--duration", "4", "--shard", s, "--out", p.to_str().unwrap()]);
+        let o = mrlab(&[
+            "simulate",
+            "quarter-car",
+            "--controller",
+            "passive",
+            "--class",
+            "C",
+            "--speed",
+            "10",
+            "--realisations",
+            "2",
+            "--duration",
+            "4",
+            "--shard",
+            s,
+            "--out",
+            p.to_str().unwrap(),
+        ]);
         assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     }
     let base = std::fs::read_to_string(&p1).unwrap();
     let m = t.path().join("m1.json");
     let out = t.path().join("merged");
     let merged = out.join("sweep.json");
-    let f = campaign("shard part", 3, &base, &m, &out, &["simulate", "merge", m.to_str().unwrap(), p2.to_str().unwrap(), "--out", merged.to_str().unwrap()], 60);
+    let f = campaign(
+        "shard part",
+        3,
+        &base,
+        &m,
+        &out,
+        &["simulate", "merge", m.to_str().unwrap(), p2.to_str().unwrap(), "--out", merged.to_str().unwrap()],
+        60,
+    );
     assert!(f.is_empty(), "{}", f.join("\n"));
 }
 
@@ -232,7 +304,26 @@ fn mutated_piston_geometries_never_crash_the_solver() {
     let g = t.path().join("piston.toml");
     let out = t.path().join("maps");
     let map = out.join("b.png");
-    let f = campaign("piston geometry", 4, &base, &g, &out, &["magnetics", "solve", "--geometry", g.to_str().unwrap(), "--current", "0.5", "--h-mm", "1", "--map", map.to_str().unwrap()], 120);
+    let f = campaign(
+        "piston geometry",
+        4,
+        &base,
+        &g,
+        &out,
+        &[
+            "magnetics",
+            "solve",
+            "--geometry",
+            g.to_str().unwrap(),
+            "--current",
+            "0.5",
+            "--h-mm",
+            "1",
+            "--map",
+            map.to_str().unwrap(),
+        ],
+        120,
+    );
     assert!(f.is_empty(), "{}", f.join("\n"));
 }
 
@@ -251,7 +342,22 @@ fn mutated_damper_files_never_crash_the_gap_flow() {
             &base,
             &d,
             &out,
-            &["flow", "simulate", "--damper", d.to_str().unwrap(), "--current", "0.3", "--frequency", "2", "--cycles", "1", "--steps", "16", "--out", trace.to_str().unwrap()],
+            &[
+                "flow",
+                "simulate",
+                "--damper",
+                d.to_str().unwrap(),
+                "--current",
+                "0.3",
+                "--frequency",
+                "2",
+                "--cycles",
+                "1",
+                "--steps",
+                "16",
+                "--out",
+                trace.to_str().unwrap(),
+            ],
             60,
         ));
     }
@@ -265,7 +371,26 @@ fn mutated_bh_tables_never_crash_the_material_reader() {
     let bh = t.path().join("steel.csv");
     let out = t.path().join("table");
     let table = out.join("dense.csv");
-    let f = campaign("B-H table", 8, &base, &bh, &out, &["magnetics", "bh-table", "--material", bh.to_str().unwrap(), "--b-max", "2.5", "--points", "200", "--out", table.to_str().unwrap()], 60);
+    let f = campaign(
+        "B-H table",
+        8,
+        &base,
+        &bh,
+        &out,
+        &[
+            "magnetics",
+            "bh-table",
+            "--material",
+            bh.to_str().unwrap(),
+            "--b-max",
+            "2.5",
+            "--points",
+            "200",
+            "--out",
+            table.to_str().unwrap(),
+        ],
+        60,
+    );
     assert!(f.is_empty(), "{}", f.join("\n"));
 }
 

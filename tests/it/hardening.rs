@@ -6,7 +6,8 @@ use mrlab_e2e::{TempDir, mrlab, repo_root};
 
 fn ok(o: &std::process::Output) -> serde_json::Value {
     assert_eq!(o.status.code(), Some(0), "stderr: {}", String::from_utf8_lossy(&o.stderr));
-    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("stdout is not JSON ({e}): {}", String::from_utf8_lossy(&o.stdout)))
+    serde_json::from_slice(&o.stdout)
+        .unwrap_or_else(|e| panic!("stdout is not JSON ({e}): {}", String::from_utf8_lossy(&o.stdout)))
 }
 
 fn fails(o: &std::process::Output, code: i32, needle: &str) -> String {
@@ -24,13 +25,29 @@ fn a_ccd_in_three_blocks_matches_statsmodels() {
     let input = repo_root().join("tests/corpus/good/ccd_three_blocks.csv");
     let input = input.to_str().expect("path");
     // the design is already coded (axial points at ±1.414): the default coding keeps it
-    let v = ok(&mrlab(&["doe", "anova", "--input", input, "--factors", "x1,x2", "--response", "y", "--block", "block", "--json"]));
+    let v = ok(&mrlab(&[
+        "doe",
+        "anova",
+        "--input",
+        input,
+        "--factors",
+        "x1,x2",
+        "--response",
+        "y",
+        "--block",
+        "block",
+        "--json",
+    ]));
     let coefs = v["coefficients"].as_array().expect("coefficients");
     assert_eq!(coefs.len(), want.len());
     for (name, est, se) in want {
         let c = coefs.iter().find(|c| c["name"] == name).unwrap_or_else(|| panic!("no coefficient {name}: {coefs:?}"));
         // both solve the same least-squares problem: agreement to 1e-8 relative
-        assert!((c["estimate"].as_f64().expect("estimate") - est).abs() <= 1e-8 * est.abs().max(1.0), "{name}: {}", c["estimate"]);
+        assert!(
+            (c["estimate"].as_f64().expect("estimate") - est).abs() <= 1e-8 * est.abs().max(1.0),
+            "{name}: {}",
+            c["estimate"]
+        );
         assert!((c["std_error"].as_f64().expect("se") - se).abs() <= 1e-8 * se, "{name}: {}", c["std_error"]);
     }
     assert_eq!(v["coding"][0], serde_json::json!([0.0, 1.0]), "coded levels kept");
@@ -50,8 +67,25 @@ fn a_ccd_in_three_blocks_matches_statsmodels() {
 #[test]
 fn sweeps_that_would_do_nothing_and_partial_merges_are_refused() {
     let t = TempDir::new("mc-hardening");
-    fails(&mrlab(&["simulate", "quarter-car", "--controller", "passive", "--realisations", "0", "--duration", "5"]), 2, "--realisations must be at least 1");
-    let common = ["simulate", "quarter-car", "--controller", "passive,skyhook-on-off", "--class", "B", "--speed", "20", "--realisations", "2", "--duration", "5"];
+    fails(
+        &mrlab(&["simulate", "quarter-car", "--controller", "passive", "--realisations", "0", "--duration", "5"]),
+        2,
+        "--realisations must be at least 1",
+    );
+    let common = [
+        "simulate",
+        "quarter-car",
+        "--controller",
+        "passive,skyhook-on-off",
+        "--class",
+        "B",
+        "--speed",
+        "20",
+        "--realisations",
+        "2",
+        "--duration",
+        "5",
+    ];
     let mut a: Vec<&str> = common.to_vec();
     a.extend(["--shard", "3/4"]);
     fails(&mrlab(&a), 2, "holds no jobs");
@@ -63,7 +97,10 @@ fn sweeps_that_would_do_nothing_and_partial_merges_are_refused() {
     let v = ok(&mrlab(&["simulate", "merge", p1.to_str().expect("path"), "--allow-partial", "--json"]));
     assert_eq!(v["complete"], false);
     let row = &v["summary"][0];
-    assert!(row.get("rms_acc_m_s2").is_some() && row.get("rms_road_holding_m").is_some(), "metric names keep their units: {row}");
+    assert!(
+        row.get("rms_acc_m_s2").is_some() && row.get("rms_road_holding_m").is_some(),
+        "metric names keep their units: {row}"
+    );
     fails(&mrlab(&["road", "generate", "--class", "C", "--length", "-5"]), 2, "length");
 }
 
@@ -106,9 +143,23 @@ fn regress_reads_ingested_parquet_with_friction_terms() {
     let out = t.path().join("ing");
     ok(&mrlab(&["ingest", csv.to_str().expect("path"), "--out", out.to_str().expect("path"), "--json"]));
     let pq = out.join("rig.parquet");
-    let v = ok(&mrlab(&["regress", "--input", pq.to_str().expect("path"), "--response", "force_N", "--terms", "sign(velocity_m_s) + velocity_m_s + displacement_m", "--no-intercept", "--json"]));
+    let v = ok(&mrlab(&[
+        "regress",
+        "--input",
+        pq.to_str().expect("path"),
+        "--response",
+        "force_N",
+        "--terms",
+        "sign(velocity_m_s) + velocity_m_s + displacement_m",
+        "--no-intercept",
+        "--json",
+    ]));
     let c = v["coefficients"].as_array().expect("coefficients");
-    let est = |n: &str| c.iter().find(|x| x["name"] == n).unwrap_or_else(|| panic!("{n}: {c:?}"))["estimate"].as_f64().expect("estimate");
+    let est = |n: &str| {
+        c.iter().find(|x| x["name"] == n).unwrap_or_else(|| panic!("{n}: {c:?}"))["estimate"]
+            .as_f64()
+            .expect("estimate")
+    };
     // exact data: agreement to rounding of the CSV's shortest round-trip decimals
     assert!((est("sign(velocity_m_s)") - 40.0).abs() < 1e-6);
     assert!((est("velocity_m_s") - 900.0).abs() < 1e-6);
@@ -117,7 +168,12 @@ fn regress_reads_ingested_parquet_with_friction_terms() {
 
 #[test]
 fn every_genuine_flow_curve_export_ingests_and_fits() {
-    let Some(file) = mrlab_e2e::shared_file("rheocompass-exports/desdelgado__Steady_State_Viscosity_Curve-35C.csv", "flow_curve_exports_fit") else { return };
+    let Some(file) = mrlab_e2e::shared_file(
+        "rheocompass-exports/desdelgado__Steady_State_Viscosity_Curve-35C.csv",
+        "flow_curve_exports_fit",
+    ) else {
+        return;
+    };
     let t = TempDir::new("rc-fit");
     let out = t.path().join("ing");
     let dir = file.parent().expect("dir");
@@ -150,8 +206,13 @@ fn every_genuine_flow_curve_export_ingests_and_fits() {
     // physics as the reference: the plastic viscosity of an oil-based fluid falls as the
     // temperature rises (Andrade). Compared over the curves whose 25 points all fit (the others
     // lose low-rate points below the torque resolution, negative readings).
-    let mut by_t: Vec<(f64, f64)> =
-        curves.iter().filter(|c| c["fits"][0]["gof"]["n"] == 25).filter_map(|c| Some((c["conditions"]["temperature_k"].as_f64()?, c["fits"][0]["params"][1]["value"].as_f64()?))).collect();
+    let mut by_t: Vec<(f64, f64)> = curves
+        .iter()
+        .filter(|c| c["fits"][0]["gof"]["n"] == 25)
+        .filter_map(|c| {
+            Some((c["conditions"]["temperature_k"].as_f64()?, c["fits"][0]["params"][1]["value"].as_f64()?))
+        })
+        .collect();
     by_t.sort_by(|a, b| a.0.total_cmp(&b.0));
     assert!(by_t.len() >= 5, "{by_t:?}");
     assert!(by_t.windows(2).all(|w| w[1].1 < w[0].1), "viscosity falls with temperature: {by_t:?}");
@@ -166,11 +227,23 @@ fn deep_selections_link_loops_and_outputs_over_inputs_are_refused() {
     let t = TempDir::new("paths");
     let rig = repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x1A.csv");
     let deep = format!("{}current_a > 0{}", "(".repeat(10_000), ")".repeat(10_000));
-    fails(&mrlab(&["rig", "analyze", "--input", rig.to_str().unwrap(), "--where", &deep]), 2, "expected at most 4096 tokens");
+    fails(
+        &mrlab(&["rig", "analyze", "--input", rig.to_str().unwrap(), "--where", &deep]),
+        2,
+        "expected at most 4096 tokens",
+    );
     let nots = format!("{}current_a > 0", "!".repeat(100_000));
-    fails(&mrlab(&["rig", "analyze", "--input", rig.to_str().unwrap(), "--where", &nots]), 2, "expected at most 4096 tokens");
+    fails(
+        &mrlab(&["rig", "analyze", "--input", rig.to_str().unwrap(), "--where", &nots]),
+        2,
+        "expected at most 4096 tokens",
+    );
     let nested = format!("{}current_a > 0{}", "!(".repeat(40), ")".repeat(40));
-    fails(&mrlab(&["rig", "analyze", "--input", rig.to_str().unwrap(), "--where", &nested]), 2, "expected at most 64 nested");
+    fails(
+        &mrlab(&["rig", "analyze", "--input", rig.to_str().unwrap(), "--where", &nested]),
+        2,
+        "expected at most 64 nested",
+    );
     // a folder with two link loops (the campaign's `ln -s . a/self; ln -s .. a/up`)
     let input = t.path().join("in");
     std::fs::create_dir_all(input.join("a")).unwrap();
@@ -180,20 +253,39 @@ fn deep_selections_link_loops_and_outputs_over_inputs_are_refused() {
     let out = t.path().join("out");
     let o = mrlab(&["lab", input.to_str().unwrap(), "--out", out.to_str().unwrap(), "--json"]);
     assert!(matches!(o.status.code(), Some(0 | 3)), "stderr: {}", String::from_utf8_lossy(&o.stderr));
-    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
     assert_eq!(r["files"].as_array().unwrap().len(), 1, "the one export, read once: {}", r["files"]);
     let ignored: Vec<&str> = r["ignored"].as_array().unwrap().iter().filter_map(|v| v.as_str()).collect();
     assert!(ignored.contains(&"a/self") && ignored.contains(&"a/up"), "loop links listed: {ignored:?}");
     // the output inside the input: refused before anything is written
     let inner = input.join("out");
-    fails(&mrlab(&["lab", input.to_str().unwrap(), "--out", inner.to_str().unwrap()]), 2, "lies inside the input folder");
+    fails(
+        &mrlab(&["lab", input.to_str().unwrap(), "--out", inner.to_str().unwrap()]),
+        2,
+        "lies inside the input folder",
+    );
     assert!(!inner.exists());
     // merge into one of its parts
     let rig2 = repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x2A.csv");
-    let parts: Vec<String> = (1..=2).map(|i| t.path().join(format!("p{i}.json")).to_string_lossy().into_owned()).collect();
+    let parts: Vec<String> =
+        (1..=2).map(|i| t.path().join(format!("p{i}.json")).to_string_lossy().into_owned()).collect();
     for (i, p) in parts.iter().enumerate() {
         let shard = format!("{}/2", i + 1);
-        ok(&mrlab(&["fit", "damper", "--model", "bingham", "--input", rig.to_str().unwrap(), rig2.to_str().unwrap(), "--shard", &shard, "--out", p, "--json"]));
+        ok(&mrlab(&[
+            "fit",
+            "damper",
+            "--model",
+            "bingham",
+            "--input",
+            rig.to_str().unwrap(),
+            rig2.to_str().unwrap(),
+            "--shard",
+            &shard,
+            "--out",
+            p,
+            "--json",
+        ]));
     }
     let before = std::fs::read(&parts[0]).unwrap();
     fails(&mrlab(&["merge", &parts[0], &parts[1], "--out", &parts[0]]), 2, "is one of the parts being merged");
@@ -208,8 +300,25 @@ fn work_beyond_the_machine_is_refused_with_its_estimate() {
     let factors: Vec<String> = (0..30).map(|i| format!("x{i}:1:0:1")).collect();
     let out = t.path().join("d.csv");
     let start = std::time::Instant::now();
-    fails(&mrlab(&["doe", "design", "--type", "full", "--factors", &factors.join(","), "--out", out.to_str().unwrap()]), 2, "30 factors full factorial: 1.074e9 runs, limit 1e6");
-    fails(&mrlab(&["doe", "design", "--type", "three-level", "--factors", &factors.join(","), "--out", out.to_str().unwrap()]), 2, "2.059e14 runs");
+    fails(
+        &mrlab(&["doe", "design", "--type", "full", "--factors", &factors.join(","), "--out", out.to_str().unwrap()]),
+        2,
+        "30 factors full factorial: 1.074e9 runs, limit 1e6",
+    );
+    fails(
+        &mrlab(&[
+            "doe",
+            "design",
+            "--type",
+            "three-level",
+            "--factors",
+            &factors.join(","),
+            "--out",
+            out.to_str().unwrap(),
+        ]),
+        2,
+        "2.059e14 runs",
+    );
     assert!(!out.exists(), "nothing written");
     let sim = ["simulate", "quarter-car", "--controller", "passive", "--class", "B", "--speed", "20"];
     let with = |extra: &[&str]| {
@@ -221,9 +330,32 @@ fn work_beyond_the_machine_is_refused_with_its_estimate() {
     fails(&with(&["--duration", "5", "--dt", "1e-12"]), 2, "steps per run, limit 5e7");
     fails(&with(&["--realisations", "1000000000000", "--shard", "1/1000000", "--duration", "5"]), 2, "1.000e12 runs");
     // the limit is the user's to raise (a cluster node with the memory), and says what it costs
-    fails(&with(&["--realisations", "20000000", "--duration", "5"]), 2, "raise --max-runs on a machine with about 1.3 GB");
-    fails(&with(&["--realisations", "3", "--duration", "5", "--max-runs", "2"]), 2, "3.000e0 runs (classes × speeds × realisations), limit 2e0");
-    fails(&mrlab(&["simulate", "three-wheeler", "--controller", "passive", "--class", "B", "--speed", "1e12", "--duration", "5"]), 2, "expected speeds in (0, 200] m/s");
+    fails(
+        &with(&["--realisations", "20000000", "--duration", "5"]),
+        2,
+        "raise --max-runs on a machine with about 1.3 GB",
+    );
+    fails(
+        &with(&["--realisations", "3", "--duration", "5", "--max-runs", "2"]),
+        2,
+        "3.000e0 runs (classes × speeds × realisations), limit 2e0",
+    );
+    fails(
+        &mrlab(&[
+            "simulate",
+            "three-wheeler",
+            "--controller",
+            "passive",
+            "--class",
+            "B",
+            "--speed",
+            "1e12",
+            "--duration",
+            "5",
+        ]),
+        2,
+        "expected speeds in (0, 200] m/s",
+    );
     assert!(start.elapsed().as_secs_f64() < 20.0, "refused up front, not after the work: {:?}", start.elapsed());
 }
 
@@ -236,8 +368,16 @@ fn non_finite_and_impossible_option_values_are_refused_naming_the_option() {
     let rig = rig.to_str().unwrap();
     let out = t.path().join("o");
     let out = out.to_str().unwrap();
-    fails(&mrlab(&["fit", "damper", "--model", "bingham", "--input", rig, "--fix", "c0=NaN"]), 2, "--fix 'c0=NaN': expected a finite value");
-    fails(&mrlab(&["fit", "damper", "--model", "bingham", "--input", rig, "--fix", "c0=inf"]), 2, "expected a finite value, found inf");
+    fails(
+        &mrlab(&["fit", "damper", "--model", "bingham", "--input", rig, "--fix", "c0=NaN"]),
+        2,
+        "--fix 'c0=NaN': expected a finite value",
+    );
+    fails(
+        &mrlab(&["fit", "damper", "--model", "bingham", "--input", rig, "--fix", "c0=inf"]),
+        2,
+        "expected a finite value, found inf",
+    );
     // command laws and ranges: unknown names and laws are refused naming the option
     let rig2 = repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x4A.csv");
     let rig2 = rig2.to_str().unwrap();
@@ -249,15 +389,42 @@ fn non_finite_and_impossible_option_values_are_refused_naming_the_option() {
     fails(&global(&["--param-law", "c0=cubic"]), 2, "--param-law 'c0=cubic': 'cubic' is not a law");
     fails(&global(&["--param-law", "zeta=linear"]), 2, "no parameter 'zeta' for a command law");
     fails(&global(&["--param-law", "c0"]), 2, "expected NAME=LAW");
-    fails(&mrlab(&["fit", "damper", "--model", "bingham", "--input", rig, "--param-law", "c0=linear"]), 2, "--param-law needs --mode global");
+    fails(
+        &mrlab(&["fit", "damper", "--model", "bingham", "--input", rig, "--param-law", "c0=linear"]),
+        2,
+        "--param-law needs --mode global",
+    );
     fails(&global(&["--ranges", "loose"]), 2, "--ranges 'loose': expected physical or wide");
-    fails(&mrlab(&["road", "generate", "--class", "C", "--length", "100", "--rho", "NaN", "--out", out]), 2, "expected a finite number, found NaN");
+    fails(
+        &mrlab(&["road", "generate", "--class", "C", "--length", "100", "--rho", "NaN", "--out", out]),
+        2,
+        "expected a finite number, found NaN",
+    );
     fails(&mrlab(&["rig", "analyze", "--input", rig, "--smooth", "NaN"]), 2, "'--smooth");
-    fails(&mrlab(&["ingest", rig, "--out", out, "--condition", "current_a=nan"]), 2, "--condition 'current_a=nan': expected a finite number");
+    fails(
+        &mrlab(&["ingest", rig, "--out", out, "--condition", "current_a=nan"]),
+        2,
+        "--condition 'current_a=nan': expected a finite number",
+    );
     fails(&mrlab(&["ingest", rig, "--out", out, "--levels", "current=nan,0.5"]), 2, "levels 'current=nan,0.5'");
     fails(&mrlab(&["ingest", rig, "--out", out, "--channel", "CHANNEL1=force:N:0"]), 2, "a scale of 0");
     let design = repo_root().join("tests/corpus/good/ccd_three_blocks.csv");
-    fails(&mrlab(&["doe", "fit", "--input", design.to_str().unwrap(), "--factors", "x1,x2", "--response", "y", "--transform", "power:NaN"]), 2, "expected a finite number after ':'");
+    fails(
+        &mrlab(&[
+            "doe",
+            "fit",
+            "--input",
+            design.to_str().unwrap(),
+            "--factors",
+            "x1,x2",
+            "--response",
+            "y",
+            "--transform",
+            "power:NaN",
+        ]),
+        2,
+        "expected a finite number after ':'",
+    );
     assert!(!std::path::Path::new(out).exists(), "nothing written");
 }
 
@@ -279,7 +446,11 @@ fn ingest_paths_that_cannot_be_read_are_bad_input() {
     let file = t.path().join("file.txt");
     std::fs::write(&file, "x").unwrap();
     let rig = repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x1A.csv");
-    fails(&mrlab(&["ingest", rig.to_str().unwrap(), "--out", file.to_str().unwrap()]), 2, "is a file; expected a folder");
+    fails(
+        &mrlab(&["ingest", rig.to_str().unwrap(), "--out", file.to_str().unwrap()]),
+        2,
+        "is a file; expected a folder",
+    );
 }
 
 #[test]
@@ -289,7 +460,11 @@ fn garbage_streams_fail_at_their_first_bad_byte() {
     let out = out.to_str().unwrap();
     // an endless stream of NULs: refused at line 1 column 1 after its first chunk, not after
     // reading gigabytes (the run would otherwise take the machine's memory)
-    fails(&mrlab(&["ingest", "/dev/zero", "--out", out]), 2, "/dev/zero:1:1: expected text (UTF-8 or UTF-16 with BOM), found a NUL byte");
+    fails(
+        &mrlab(&["ingest", "/dev/zero", "--out", out]),
+        2,
+        "/dev/zero:1:1: expected text (UTF-8 or UTF-16 with BOM), found a NUL byte",
+    );
     // a sparse file (all NUL, no disk used): over the limit it is refused by its size, under it
     // at its first byte
     let big = t.path().join("sparse_big.csv");
@@ -318,7 +493,20 @@ fn a_failed_write_leaves_no_temporary_and_stale_ones_are_cleaned() {
     fails(&mrlab(&a), 2, "expected a file path, found a directory");
     let geometry = repo_root().join("datasets/params/ch6/model1.toml");
     let map_out = format!("{}/maps/", t.path().display());
-    fails(&mrlab(&["magnetics", "solve", "--geometry", geometry.to_str().unwrap(), "--current", "0.5", "--map", &map_out]), 2, "expected a file path");
+    fails(
+        &mrlab(&[
+            "magnetics",
+            "solve",
+            "--geometry",
+            geometry.to_str().unwrap(),
+            "--current",
+            "0.5",
+            "--map",
+            &map_out,
+        ]),
+        2,
+        "expected a file path",
+    );
     assert!(mrlab_e2e::files_under(t.path()).is_empty(), "{:?}", mrlab_e2e::files_under(t.path()));
     // a temporary left by a killed run (its pid no longer exists) is removed by the next run
     // into the same folder; a file of another name is left alone
@@ -353,9 +541,22 @@ fn a_french_flow_curve_with_empty_oscillation_columns_and_invalid_points_is_a_fl
         assert!(x["columns"].as_array().unwrap().iter().all(|c| c["name"] != "point_no" || c["unit"] != "text"), "{x}");
     }
     let warnings: Vec<&str> = v["warnings"].as_array().unwrap().iter().filter_map(|w| w.as_str()).collect();
-    assert!(warnings.iter().any(|w| w.contains("1 point marked '(invalide)' by the instrument dropped")), "{warnings:?}");
+    assert!(
+        warnings.iter().any(|w| w.contains("1 point marked '(invalide)' by the instrument dropped")),
+        "{warnings:?}"
+    );
     assert!(warnings.iter().any(|w| w.contains("2 points marked '(invalide)'")), "{warnings:?}");
-    let fit = ok(&mrlab(&["fit", "rheology", "--model", "bingham", "--residuals", "absolute", "--input", input.to_str().unwrap(), "--json"]));
+    let fit = ok(&mrlab(&[
+        "fit",
+        "rheology",
+        "--model",
+        "bingham",
+        "--residuals",
+        "absolute",
+        "--input",
+        input.to_str().unwrap(),
+        "--json",
+    ]));
     for c in fit["curves"].as_array().expect("curves") {
         let p = c["fits"][0]["params"].as_array().expect("params");
         // the printed values' rounding (6 digits of ~1300 Pa: 5e-3 Pa) bounds the error
@@ -368,8 +569,16 @@ fn a_french_flow_curve_with_empty_oscillation_columns_and_invalid_points_is_a_fl
 fn fits_that_produce_nothing_and_inputs_of_another_kind_are_failures() {
     let input = repo_root().join("tests/corpus/good/flowcurve_semicolon_decimal_comma.csv");
     let i = input.to_str().unwrap();
-    fails(&mrlab(&["fit", "rheology", "--input", i, "--rate-min", "100", "--rate-max", "1"]), 2, "expected 0 <= rate-min < rate-max");
-    fails(&mrlab(&["fit", "rheology", "--input", i, "--rate-min", "1e6"]), 2, "none of the 2 flow curves could be fitted");
+    fails(
+        &mrlab(&["fit", "rheology", "--input", i, "--rate-min", "100", "--rate-max", "1"]),
+        2,
+        "expected 0 <= rate-min < rate-max",
+    );
+    fails(
+        &mrlab(&["fit", "rheology", "--input", i, "--rate-min", "1e6"]),
+        2,
+        "none of the 2 flow curves could be fitted",
+    );
     let rig = repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x1A.csv");
     fails(&mrlab(&["fit", "rheology", "--input", rig.to_str().unwrap()]), 2, "found 1 DamperRig");
     // a test of another kind that holds stress and rate: named, with the way to fit it anyway
@@ -377,9 +586,20 @@ fn fits_that_produce_nothing_and_inputs_of_another_kind_are_failures() {
     fails(
         &mrlab(&["fit", "rheology", "--input", laos.to_str().unwrap()]),
         2,
-        "1 of them holds shear rate and shear stress (rheocompass_fr_laos_utf16 (AmplitudeSweep)): if they are flow curves, fit them with --kind any",
+        "1 of them holds shear rate and shear stress (rheocompass_fr_laos_utf16 (AmplitudeSweep)): if they are flow \
+            curves, fit them with --kind any",
     );
-    let v = ok(&mrlab(&["fit", "rheology", "--input", laos.to_str().unwrap(), "--kind", "any", "--model", "bingham", "--json"]));
+    let v = ok(&mrlab(&[
+        "fit",
+        "rheology",
+        "--input",
+        laos.to_str().unwrap(),
+        "--kind",
+        "any",
+        "--model",
+        "bingham",
+        "--json",
+    ]));
     assert_eq!(v["curves"].as_array().map(Vec::len), Some(1), "{v}");
 }
 
@@ -390,18 +610,39 @@ fn contradictory_or_impossible_ingest_settings_are_refused_naming_them() {
     let o = out.to_str().unwrap();
     let rig = repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x1A.csv");
     let r = rig.to_str().unwrap();
-    fails(&mrlab(&["ingest", r, "--out", o, "--condition", "frequency_hz=-5"]), 2, "--condition 'frequency_hz=-5': expected a positive number [Hz], found -5");
-    fails(&mrlab(&["ingest", r, "--out", o, "--condition", "current_a=0.1", "--condition", "current_a=0.2"]), 2, "--condition current_a is given more than once");
-    fails(&mrlab(&["ingest", r, "--out", o, "--levels", "frequency=-1,0,1,2,3"]), 2, "label 1 = -1 Hz: expected a positive number");
-    fails(&mrlab(&["ingest", r, "--out", o, "--channel", "CHANNEL1=force:N:1", "--channel", "CHANNEL1=force:kN:1"]), 2, "--channel CHANNEL1 is given twice");
+    fails(
+        &mrlab(&["ingest", r, "--out", o, "--condition", "frequency_hz=-5"]),
+        2,
+        "--condition 'frequency_hz=-5': expected a positive number [Hz], found -5",
+    );
+    fails(
+        &mrlab(&["ingest", r, "--out", o, "--condition", "current_a=0.1", "--condition", "current_a=0.2"]),
+        2,
+        "--condition current_a is given more than once",
+    );
+    fails(
+        &mrlab(&["ingest", r, "--out", o, "--levels", "frequency=-1,0,1,2,3"]),
+        2,
+        "label 1 = -1 Hz: expected a positive number",
+    );
+    fails(
+        &mrlab(&["ingest", r, "--out", o, "--channel", "CHANNEL1=force:N:1", "--channel", "CHANNEL1=force:kN:1"]),
+        2,
+        "--channel CHANNEL1 is given twice",
+    );
     fails(&mrlab(&["ingest", r, r, "--out", o]), 2, "given twice (inputs 1 and 2)");
     assert!(mrlab_e2e::files_under(&out).is_empty());
     // a sidecar names itself in its errors
     let sc = t.path().join("bad.toml");
     std::fs::write(&sc, "[conditions]\nfrequency_hz = \"three\"\n").unwrap();
-    fails(&mrlab(&["ingest", r, "--out", o, "--sidecar", sc.to_str().unwrap()]), 2, "bad.toml: [conditions] frequency_hz: expected a positive number [Hz], found 'three'");
+    fails(
+        &mrlab(&["ingest", r, "--out", o, "--sidecar", sc.to_str().unwrap()]),
+        2,
+        "bad.toml: [conditions] frequency_hz: expected a positive number [Hz], found 'three'",
+    );
     // a condition given for a CSV record applies to it; an unknown one is kept, with a warning
-    let v = ok(&mrlab(&["ingest", r, "--out", o, "--condition", "current_a=0.4", "--condition", "colour=blue", "--json"]));
+    let v =
+        ok(&mrlab(&["ingest", r, "--out", o, "--condition", "current_a=0.4", "--condition", "colour=blue", "--json"]));
     assert_eq!(v["tests"][0]["conditions"]["current_a"].as_f64(), Some(0.4), "{v}");
     assert_eq!(v["tests"][0]["conditions"]["other"]["colour"], "blue", "{v}");
     let w = v["warnings"].to_string();
@@ -414,17 +655,48 @@ fn contradictory_or_impossible_ingest_settings_are_refused_naming_them() {
     // duplicate column names, a Sample Count that is not a count
     let dup = t.path().join("dup.csv");
     std::fs::write(&dup, "Shear Rate (1/s),Shear Stress (Pa),Shear Stress (Pa)\n1,2,3\n2,3,4\n").unwrap();
-    fails(&mrlab(&["ingest", dup.to_str().unwrap(), "--out", o]), 2, "dup.csv:1:3: expected a column name not used before (column 2 is already 'Shear Stress (Pa)'");
+    fails(
+        &mrlab(&["ingest", dup.to_str().unwrap(), "--out", o]),
+        2,
+        "dup.csv:1:3: expected a column name not used before (column 2 is already 'Shear Stress (Pa)'",
+    );
     let daq = std::fs::read_to_string(repo_root().join("tests/corpus/bad/daq_truncated.txt")).unwrap();
     for bad in ["abc", "-5", "99999999999999999999999", "0"] {
         let f = t.path().join("count.txt");
         std::fs::write(&f, daq.replace("Sample Count:  10", &format!("Sample Count:  {bad}"))).unwrap();
-        fails(&mrlab(&["ingest", f.to_str().unwrap(), "--out", o]), 2, "count.txt:5:14: expected a 'Sample Count' of samples");
+        fails(
+            &mrlab(&["ingest", f.to_str().unwrap(), "--out", o]),
+            2,
+            "count.txt:5:14: expected a 'Sample Count' of samples",
+        );
     }
     // Herschel-Bulkley without its index
-    fails(&mrlab(&["flow", "simulate", "--damper", "mixed", "--current", "0.3", "--frequency", "2", "--law", "herschel-bulkley", "--cycles", "1", "--steps", "16"]), 2, "needs --flow-index");
+    fails(
+        &mrlab(&[
+            "flow",
+            "simulate",
+            "--damper",
+            "mixed",
+            "--current",
+            "0.3",
+            "--frequency",
+            "2",
+            "--law",
+            "herschel-bulkley",
+            "--cycles",
+            "1",
+            "--steps",
+            "16",
+        ]),
+        2,
+        "needs --flow-index",
+    );
     fails(&mrlab(&["rig", "analyze", "--input", r, "--smooth=-1"]), 2, "expected a number of at least 0");
-    fails(&mrlab(&["road", "generate", "--class", "B", "--length", "100", "--rho=-1"]), 2, "expected a number of at least 0");
+    fails(
+        &mrlab(&["road", "generate", "--class", "B", "--length", "100", "--rho=-1"]),
+        2,
+        "expected a number of at least 0",
+    );
 }
 
 #[test]
@@ -443,15 +715,43 @@ fn a_ccd_in_actual_units_codes_as_rsm_and_letter_named_factors_keep_their_names(
     }
     let input = t.path().join("ccd_actual.csv");
     std::fs::write(&input, csv).unwrap();
-    let o = mrlab(&["doe", "anova", "--input", input.to_str().unwrap(), "--factors", "B,A", "--response", "y", "--block", "block", "--json"]);
+    let o = mrlab(&[
+        "doe",
+        "anova",
+        "--input",
+        input.to_str().unwrap(),
+        "--factors",
+        "B,A",
+        "--response",
+        "y",
+        "--block",
+        "block",
+        "--json",
+    ]);
     let v = ok(&o);
-    let names = [("Intercept", "Intercept"), ("Block[2]", "Block[2]"), ("Block[3]", "Block[3]"), ("A", "B"), ("B", "A"), ("AB", "BA"), ("A²", "B²"), ("B²", "A²")];
+    let names = [
+        ("Intercept", "Intercept"),
+        ("Block[2]", "Block[2]"),
+        ("Block[3]", "Block[3]"),
+        ("A", "B"),
+        ("B", "A"),
+        ("AB", "BA"),
+        ("A²", "B²"),
+        ("B²", "A²"),
+    ];
     let coefs = v["coefficients"].as_array().expect("coefficients");
     for ((reference, ours), (_, est, se)) in names.iter().zip(mrlab_e2e::CCD_THREE_BLOCKS_STATSMODELS) {
-        let c = coefs.iter().find(|c| c["name"] == *ours).unwrap_or_else(|| panic!("no term {ours} (statsmodels {reference}): {coefs:?}"));
+        let c = coefs
+            .iter()
+            .find(|c| c["name"] == *ours)
+            .unwrap_or_else(|| panic!("no term {ours} (statsmodels {reference}): {coefs:?}"));
         // the axial runs are printed as 12.4 ± 1.2·1.414: coding them back gives 1.414 to
         // 1e-12, so estimates agree with the coded fit to 1e-8 relative
-        assert!((c["estimate"].as_f64().unwrap() - est).abs() <= 1e-8 * est.abs().max(1.0), "{ours}: {}", c["estimate"]);
+        assert!(
+            (c["estimate"].as_f64().unwrap() - est).abs() <= 1e-8 * est.abs().max(1.0),
+            "{ours}: {}",
+            c["estimate"]
+        );
         assert!((c["std_error"].as_f64().unwrap() - se).abs() <= 1e-8 * se, "{ours}: {}", c["std_error"]);
     }
     let notes = v["coding_notes"].to_string();
@@ -464,29 +764,72 @@ fn messages_say_where_and_what_in_the_users_units() {
     // JSON is not an instrument file
     let json = t.path().join("model.json");
     std::fs::write(&json, "{\"format\": 2, \"model\": \"spencer\"}\n").unwrap();
-    fails(&mrlab(&["fit", "rheology", "--input", json.to_str().unwrap()]), 2, "model.json:1:1: expected a rheometer export or a delimited table");
+    fails(
+        &mrlab(&["fit", "rheology", "--input", json.to_str().unwrap()]),
+        2,
+        "model.json:1:1: expected a rheometer export or a delimited table",
+    );
     // lines ended by CR alone (Excel's "CSV (Macintosh)") are lines
     let cr = t.path().join("mac.csv");
     std::fs::write(&cr, "Shear Rate (1/s),Shear Stress (Pa)\r1,12\r2,14\r3,16\r4,18\r5,20\r").unwrap();
-    let v = ok(&mrlab(&["fit", "rheology", "--model", "bingham", "--residuals", "absolute", "--input", cr.to_str().unwrap(), "--json"]));
+    let v = ok(&mrlab(&[
+        "fit",
+        "rheology",
+        "--model",
+        "bingham",
+        "--residuals",
+        "absolute",
+        "--input",
+        cr.to_str().unwrap(),
+        "--json",
+    ]));
     // tau = 10 + 2 rate exactly
     let p = &v["curves"][0]["fits"][0]["params"];
-    assert!((p[0]["value"].as_f64().unwrap() - 10.0).abs() < 1e-9 && (p[1]["value"].as_f64().unwrap() - 2.0).abs() < 1e-9, "{p}");
+    assert!(
+        (p[0]["value"].as_f64().unwrap() - 10.0).abs() < 1e-9 && (p[1]["value"].as_f64().unwrap() - 2.0).abs() < 1e-9,
+        "{p}"
+    );
     // a geometry error quotes the value as written, in the file's unit
     let src = std::fs::read_to_string(repo_root().join("datasets/params/ch7/piston.toml")).unwrap();
-    let neg: String = src.lines().map(|l| if l.starts_with("piston_diameter_mm") { "piston_diameter_mm = -30".to_owned() } else { l.to_owned() }).collect::<Vec<_>>().join("\n");
+    let neg: String = src
+        .lines()
+        .map(|l| if l.starts_with("piston_diameter_mm") { "piston_diameter_mm = -30".to_owned() } else { l.to_owned() })
+        .collect::<Vec<_>>()
+        .join("\n");
     let g = t.path().join("neg.toml");
     std::fs::write(&g, neg).unwrap();
-    fails(&mrlab(&["magnetics", "solve", "--geometry", g.to_str().unwrap(), "--current", "0.5"]), 2, "field 'piston.piston_diameter_mm': expected a positive value, found -30 mm");
+    fails(
+        &mrlab(&["magnetics", "solve", "--geometry", g.to_str().unwrap(), "--current", "0.5"]),
+        2,
+        "field 'piston.piston_diameter_mm': expected a positive value, found -30 mm",
+    );
     // a sidecar's level unit is checked when the sidecar is read, naming it
     let sc = t.path().join("levels.toml");
     std::fs::write(&sc, "[segments]\nby = \"current\"\nunit = \"furlong\"\nlabels = [0.0, 0.5]\n").unwrap();
     let rig = repo_root().join("datasets/reconstructed/rig/thesis_10mm1Hz0x1A.csv");
-    fails(&mrlab(&["ingest", rig.to_str().unwrap(), "--out", t.path().join("o").to_str().unwrap(), "--sidecar", sc.to_str().unwrap()]), 2, "levels.toml: [segments] unit 'furlong'");
+    fails(
+        &mrlab(&[
+            "ingest",
+            rig.to_str().unwrap(),
+            "--out",
+            t.path().join("o").to_str().unwrap(),
+            "--sidecar",
+            sc.to_str().unwrap(),
+        ]),
+        2,
+        "levels.toml: [segments] unit 'furlong'",
+    );
     let sc = t.path().join("channels.toml");
     std::fs::write(&sc, "[channels.CHANNEL1]\nquantity = \"force\"\nunit = \"mm\"\nscale = 1\n").unwrap();
     fails(
-        &mrlab(&["ingest", rig.to_str().unwrap(), "--out", t.path().join("o").to_str().unwrap(), "--sidecar", sc.to_str().unwrap()]),
+        &mrlab(&[
+            "ingest",
+            rig.to_str().unwrap(),
+            "--out",
+            t.path().join("o").to_str().unwrap(),
+            "--sidecar",
+            sc.to_str().unwrap(),
+        ]),
         2,
         "channels.toml [channels.CHANNEL1]': unit 'mm' is not a unit of force",
     );
@@ -495,15 +838,32 @@ fn messages_say_where_and_what_in_the_users_units() {
 #[test]
 fn a_daq_record_without_scaling_says_how_to_scale_it() {
     let t = TempDir::new("unscaled");
-    let daq = std::fs::read_to_string(repo_root().join("tests/corpus/bad/daq_truncated.txt")).unwrap().replace("Sample Count:  10", "Sample Count:  6");
+    let daq = std::fs::read_to_string(repo_root().join("tests/corpus/bad/daq_truncated.txt"))
+        .unwrap()
+        .replace("Sample Count:  10", "Sample Count:  6");
     let rec = t.path().join("rig.txt");
     std::fs::write(&rec, daq).unwrap();
     let out = t.path().join("out");
     let v = ok(&mrlab(&["ingest", rec.to_str().unwrap(), "--out", out.to_str().unwrap(), "--json"]));
     let w = v["warnings"].to_string();
-    assert!(w.contains("channels CHANNEL0, CHANNEL1 are unscaled") && w.contains("no force or displacement column") && w.contains("--channel CHANNEL0="), "{w}");
+    assert!(
+        w.contains("channels CHANNEL0, CHANNEL1 are unscaled")
+            && w.contains("no force or displacement column")
+            && w.contains("--channel CHANNEL0="),
+        "{w}"
+    );
     // scaled: no warning
-    let v = ok(&mrlab(&["ingest", rec.to_str().unwrap(), "--out", out.to_str().unwrap(), "--channel", "CHANNEL0=displacement:mm:10", "--channel", "CHANNEL1=force:N:980.665", "--json"]));
+    let v = ok(&mrlab(&[
+        "ingest",
+        rec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--channel",
+        "CHANNEL0=displacement:mm:10",
+        "--channel",
+        "CHANNEL1=force:N:980.665",
+        "--json",
+    ]));
     assert!(!v["warnings"].to_string().contains("unscaled"), "{v}");
 }
 
@@ -540,7 +900,12 @@ fn a_time_column_printed_with_too_few_digits_is_a_uniform_clock() {
         assert!((c["energy_j"].as_f64().unwrap() / want - 1.0).abs() < 5e-3, "{c} vs {want}");
     }
     // a rate that the printed times contradict is refused with the row
-    fails(&mrlab(&["ingest", rec.to_str().unwrap(), "--out", out.to_str().unwrap(), "--rate", "3000"]), 2, "expected a time within half a step of the 3000 Hz clock");
-    let v = ok(&mrlab(&["ingest", rec.to_str().unwrap(), "--out", out.to_str().unwrap(), "--rate", "3004.8", "--json"]));
+    fails(
+        &mrlab(&["ingest", rec.to_str().unwrap(), "--out", out.to_str().unwrap(), "--rate", "3000"]),
+        2,
+        "expected a time within half a step of the 3000 Hz clock",
+    );
+    let v =
+        ok(&mrlab(&["ingest", rec.to_str().unwrap(), "--out", out.to_str().unwrap(), "--rate", "3004.8", "--json"]));
     assert!(v["warnings"].to_string().contains("the rate given"), "{v}");
 }

@@ -11,7 +11,8 @@ use mrlab_e2e::{TempDir, mrlab};
 
 fn json(o: &std::process::Output, code: i32) -> serde_json::Value {
     assert_eq!(o.status.code(), Some(code), "stderr: {}", String::from_utf8_lossy(&o.stderr));
-    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("stdout is not JSON ({e}): {}", String::from_utf8_lossy(&o.stdout)))
+    serde_json::from_slice(&o.stdout)
+        .unwrap_or_else(|e| panic!("stdout is not JSON ({e}): {}", String::from_utf8_lossy(&o.stdout)))
 }
 
 fn results(out: &Path) -> serde_json::Value {
@@ -73,13 +74,32 @@ fn a_lab_folder_is_refitted_reused_and_compared() {
     // what the fits warned about reaches results.json and the report, grouped by test, and the
     // summary counts it (issue 22 §5: the lab report carried none of it)
     let fw = r1["fit_warnings"].as_array().expect("fit warnings");
-    assert!(fw.iter().any(|w| w["fit"] == "damper spencer per test" && w["test"].as_str().is_some_and(|t| t.starts_with("10mm1Hz"))), "{fw:?}");
+    assert!(
+        fw.iter()
+            .any(|w| w["fit"] == "damper spencer per test"
+                && w["test"].as_str().is_some_and(|t| t.starts_with("10mm1Hz"))),
+        "{fw:?}"
+    );
     let html = std::fs::read_to_string(out.join("report.html")).expect("report");
     let n_read = r1["warnings"].as_array().map_or(0, Vec::len);
-    assert!(html.contains(&format!("{} warnings: {n_read} from reading and analysing the files, {} from the fits", n_read + fw.len(), fw.len())), "summary count");
+    assert!(
+        html.contains(&format!(
+            "{} warnings: {n_read} from reading and analysing the files, {} from the fits",
+            n_read + fw.len(),
+            fw.len()
+        )),
+        "summary count"
+    );
     assert!(html.contains("What the fits warned about, by test"));
     for w in fw {
-        let text = w["warning"].as_str().expect("text").replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;").replace('\'', "&#39;");
+        let text = w["warning"]
+            .as_str()
+            .expect("text")
+            .replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;")
+            .replace('"', "&quot;")
+            .replace('\'', "&#39;");
         assert!(html.contains(&text), "not in the report: {text}");
     }
 
@@ -87,7 +107,9 @@ fn a_lab_folder_is_refitted_reused_and_compared() {
     let rig = r1["rig_tests"].as_array().expect("rig tests");
     assert_eq!(rig.len(), 5);
     let t05 = rig.iter().find(|x| x["test"] == "10mm1Hz0x5A").expect("10mm1Hz0x5A");
-    let metric = |n: &str| t05["metrics"].as_array().and_then(|m| m.iter().find(|x| x[0] == n)).and_then(|x| x[1].as_f64()).expect(n);
+    let metric = |n: &str| {
+        t05["metrics"].as_array().and_then(|m| m.iter().find(|x| x[0] == n)).and_then(|x| x[1].as_f64()).expect(n)
+    };
     let f_hz = t05["frequency_hz"].as_f64().expect("f");
     let rows = columns(&pre.join("10mm1Hz0x5A.txt"));
     let (t0, cycles) = (1.0, 8.0);
@@ -105,7 +127,12 @@ fn a_lab_folder_is_refitted_reused_and_compared() {
     let curves = r1["flow_curves"].as_array().expect("flow curves");
     let mut checked = 0;
     for c in curves.iter().take(12) {
-        let pts: Vec<(f64, f64)> = c["data"].as_array().expect("data").iter().map(|p| (p[0].as_f64().expect("x"), p[1].as_f64().expect("y"))).collect();
+        let pts: Vec<(f64, f64)> = c["data"]
+            .as_array()
+            .expect("data")
+            .iter()
+            .map(|p| (p[0].as_f64().expect("x"), p[1].as_f64().expect("y")))
+            .collect();
         let (mut s0, mut s1, mut s2, mut sy, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
         for (x, y) in &pts {
             let w = 1.0 / (y * y);
@@ -120,8 +147,15 @@ fn a_lab_folder_is_refitted_reused_and_compared() {
         if a <= 0.0 {
             continue; // the fit sits at its τ_y ≥ 0 bound: not the unconstrained solution
         }
-        let bingham = c["fits"].as_array().expect("fits").iter().find(|f| f["model"] == "Bingham").expect("Bingham fit");
-        let p = |n: &str| bingham["params"].as_array().and_then(|ps| ps.iter().find(|x| x["name"] == n)).and_then(|x| x["value"].as_f64()).expect(n);
+        let bingham =
+            c["fits"].as_array().expect("fits").iter().find(|f| f["model"] == "Bingham").expect("Bingham fit");
+        let p = |n: &str| {
+            bingham["params"]
+                .as_array()
+                .and_then(|ps| ps.iter().find(|x| x["name"] == n))
+                .and_then(|x| x["value"].as_f64())
+                .expect(n)
+        };
         assert!((p("tau_y") - a).abs() <= 1e-6 * a.abs().max(1.0), "{}: τ_y {} vs {a}", c["test"], p("tau_y"));
         assert!((p("eta_p") - b).abs() <= 1e-6 * b.abs(), "{}: η_p {} vs {b}", c["test"], p("eta_p"));
         checked += 1;
@@ -129,11 +163,30 @@ fn a_lab_folder_is_refitted_reused_and_compared() {
     assert!(checked >= 5, "only {checked} curves had an unconstrained Bingham optimum");
 
     // the saved global model predicts its training tests as the lab run reported
-    let sp = r1["damper_global"].as_array().and_then(|g| g.iter().find(|x| x["model"] == "spencer")).expect("global spencer").clone();
+    let sp = r1["damper_global"]
+        .as_array()
+        .and_then(|g| g.iter().find(|x| x["model"] == "spencer"))
+        .expect("global spencer")
+        .clone();
     let model_file = out.join(sp["model_file"].as_str().expect("file"));
-    let p = json(&mrlab(&["damper", "predict", "--model", model_file.to_str().expect("path"), "--input", input.join("rig/10mm1Hz0x5A.txt").to_str().expect("path"), "--json"]), 0);
+    let p = json(
+        &mrlab(&[
+            "damper",
+            "predict",
+            "--model",
+            model_file.to_str().expect("path"),
+            "--input",
+            input.join("rig/10mm1Hz0x5A.txt").to_str().expect("path"),
+            "--json",
+        ]),
+        0,
+    );
     let predicted = p["predictions"][0]["metrics"]["nrmse"].as_f64().expect("nrmse");
-    let reported = sp["per_test_nrmse"].as_array().and_then(|v| v.iter().find(|x| x[0] == "10mm1Hz0x5A")).and_then(|x| x[1].as_f64()).expect("reported");
+    let reported = sp["per_test_nrmse"]
+        .as_array()
+        .and_then(|v| v.iter().find(|x| x[0] == "10mm1Hz0x5A"))
+        .and_then(|x| x[1].as_f64())
+        .expect("reported");
     assert!((predicted - reported).abs() < 1e-9, "predict {predicted} vs lab {reported}");
     assert_eq!(sp["how"], "search");
 
@@ -158,12 +211,14 @@ fn a_lab_folder_is_refitted_reused_and_compared() {
             assert_eq!(p["old"], p["new"], "a reused fit changed: {p}");
         }
     }
-    let how: Vec<&str> = v["damper_global"].as_array().expect("globals").iter().map(|g| g["how"].as_str().unwrap_or("")).collect();
+    let how: Vec<&str> =
+        v["damper_global"].as_array().expect("globals").iter().map(|g| g["how"].as_str().unwrap_or("")).collect();
     assert_eq!(how, ["refined", "refined"]);
     let page = std::fs::read_to_string(out.join("report.html")).expect("report");
     assert!(page.contains("Compared with the baseline") && page.contains("reused from the cache"));
     // every per-test fit shows all its parameters with their intervals, not only NRMSE
-    let per_test: Vec<&str> = r2["rig_tests"][0]["models"].as_array().expect("models").iter().filter_map(|m| m["model"].as_str()).collect();
+    let per_test: Vec<&str> =
+        r2["rig_tests"][0]["models"].as_array().expect("models").iter().filter_map(|m| m["model"].as_str()).collect();
     for m in &per_test {
         assert!(page.contains(&format!("{m} per test: every parameter (95 % intervals")), "{m}");
     }
@@ -174,15 +229,25 @@ fn a_lab_folder_is_refitted_reused_and_compared() {
     // baseline's cache (issue 22 §5: it recomputed everything), leaves the baseline untouched,
     // and gives the same results as the run into a copy of it
     let fresh = t.path().join("week2-fresh");
-    let before: Vec<_> = std::fs::read_dir(baseline.join("cache")).expect("cache").flatten().map(|e| e.file_name()).collect();
-    let mut a = vec!["lab", input_s, "--out", fresh.to_str().expect("path"), "--baseline", baseline.to_str().expect("path"), "--json"];
+    let before: Vec<_> =
+        std::fs::read_dir(baseline.join("cache")).expect("cache").flatten().map(|e| e.file_name()).collect();
+    let mut a = vec![
+        "lab",
+        input_s,
+        "--out",
+        fresh.to_str().expect("path"),
+        "--baseline",
+        baseline.to_str().expect("path"),
+        "--json",
+    ];
     a.extend(fast);
     json(&mrlab(&a), 3);
     let r3 = results(&fresh);
     assert_eq!(r3["reuse"], r2["reuse"], "a fresh folder seeded by the baseline reuses what a copy of it does");
     assert_eq!(r3["rig_tests"], r2["rig_tests"]);
     assert_eq!(r3["damper_global"].as_array().map(Vec::len), r2["damper_global"].as_array().map(Vec::len));
-    let after: Vec<_> = std::fs::read_dir(baseline.join("cache")).expect("cache").flatten().map(|e| e.file_name()).collect();
+    let after: Vec<_> =
+        std::fs::read_dir(baseline.join("cache")).expect("cache").flatten().map(|e| e.file_name()).collect();
     assert_eq!(before.len(), after.len(), "the baseline's cache is read, never written");
 }
 
@@ -207,7 +272,10 @@ fn a_selection_is_made_once_and_feeds_the_fitters() {
         .expect("dir")
         .flatten()
         .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|e| e == "csv") && p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("thesis_10mm1Hz")))
+        .filter(|p| {
+            p.extension().is_some_and(|e| e == "csv")
+                && p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("thesis_10mm1Hz"))
+        })
         .map(|p| p.to_string_lossy().into_owned())
         .collect();
     files.sort();
@@ -228,18 +296,32 @@ fn a_selection_is_made_once_and_feeds_the_fitters() {
     assert_eq!(all["tests"].as_array().map(Vec::len), Some(4));
     // currents 0.1 ... 0.4 A from the file names: two at or above 0.3 A
     let manifest = t.path().join("sel.json");
-    let v = json(&mrlab(&["datasets", "select", ing_s, "--where", "current_a >= 0.3 && frequency_hz == 1", "--manifest", manifest.to_str().expect("path"), "--json"]), 0);
+    let v = json(
+        &mrlab(&[
+            "datasets",
+            "select",
+            ing_s,
+            "--where",
+            "current_a >= 0.3 && frequency_hz == 1",
+            "--manifest",
+            manifest.to_str().expect("path"),
+            "--json",
+        ]),
+        0,
+    );
     let ids: Vec<&str> = v["tests"].as_array().expect("tests").iter().map(|t| t["id"].as_str().unwrap_or("")).collect();
     assert_eq!(ids, ["thesis_10mm1Hz0x3A", "thesis_10mm1Hz0x4A"]);
     let an = json(&mrlab(&["rig", "analyze", "--input", manifest.to_str().expect("path"), "--json"]), 0);
-    let currents: Vec<f64> = an["analyses"].as_array().expect("analyses").iter().map(|a| a["command"].as_f64().expect("command")).collect();
+    let currents: Vec<f64> =
+        an["analyses"].as_array().expect("analyses").iter().map(|a| a["command"].as_f64().expect("command")).collect();
     assert_eq!(currents, [0.3, 0.4]);
     // a bad expression names its position; a selection that matches nothing writes nothing
     let o = mrlab(&["datasets", "select", ing_s, "--where", "current_a >> 1"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("at character"), "{}", String::from_utf8_lossy(&o.stderr));
     let empty = t.path().join("none.json");
-    let o = mrlab(&["datasets", "select", ing_s, "--where", "current_a > 5", "--manifest", empty.to_str().expect("path")]);
+    let o =
+        mrlab(&["datasets", "select", ing_s, "--where", "current_a > 5", "--manifest", empty.to_str().expect("path")]);
     assert_eq!(o.status.code(), Some(2));
     assert!(!empty.exists());
     // re-ingesting a changed source makes the manifest stale: an error, not a silent mix
@@ -265,7 +347,8 @@ fn a_selection_is_made_once_and_feeds_the_fitters() {
     a.extend(cs.iter().map(String::as_str));
     a.extend(["--out", rheo.to_str().expect("path"), "--json"]);
     json(&mrlab(&a), 0);
-    let o = mrlab(&["fit", "yield-current", "--input", rheo.to_str().expect("path"), "--where", "gap_mm == 0.5", "--json"]);
+    let o =
+        mrlab(&["fit", "yield-current", "--input", rheo.to_str().expect("path"), "--where", "gap_mm == 0.5", "--json"]);
     let v = json(&o, 0);
     assert_eq!(v.as_array().map(Vec::len), Some(3), "three volume fractions at 0.5 mm: {v}");
 }
@@ -275,16 +358,25 @@ fn a_run_table_named_in_lab_toml_is_fitted_as_statsmodels_does() {
     let t = TempDir::new("lab-doe");
     let input = t.path().join("data");
     std::fs::create_dir_all(input.join("doe")).expect("mkdir");
-    std::fs::copy(mrlab_e2e::repo_root().join("tests/corpus/good/ccd_three_blocks.csv"), input.join("doe/ccd.csv")).expect("copy");
+    std::fs::copy(mrlab_e2e::repo_root().join("tests/corpus/good/ccd_three_blocks.csv"), input.join("doe/ccd.csv"))
+        .expect("copy");
     let out = t.path().join("out");
     // an unknown key names the file, line and column; nothing is written
-    std::fs::write(input.join("lab.toml"), "[[doe]]\nfile = \"doe/ccd.csv\"\nfactors = [\"x1\", \"x2\"]\nresponse = \"y\"\nblocks = \"block\"\n").expect("write");
+    std::fs::write(
+        input.join("lab.toml"),
+        "[[doe]]\nfile = \"doe/ccd.csv\"\nfactors = [\"x1\", \"x2\"]\nresponse = \"y\"\nblocks = \"block\"\n",
+    )
+    .expect("write");
     let o = mrlab(&["lab", input.to_str().expect("path"), "--out", out.to_str().expect("path")]);
     assert_eq!(o.status.code(), Some(2));
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("lab.toml:5:1") && e.contains("blocks"), "{e}");
     assert!(!out.exists());
-    std::fs::write(input.join("lab.toml"), "[[doe]]\nfile = \"doe/ccd.csv\"\nfactors = [\"x1\", \"x2\"]\nresponse = \"y\"\nblock = \"block\"\n").expect("write");
+    std::fs::write(
+        input.join("lab.toml"),
+        "[[doe]]\nfile = \"doe/ccd.csv\"\nfactors = [\"x1\", \"x2\"]\nresponse = \"y\"\nblock = \"block\"\n",
+    )
+    .expect("write");
     json(&mrlab(&["lab", input.to_str().expect("path"), "--out", out.to_str().expect("path"), "--json"]), 0);
     let r = results(&out);
     let d = &r["doe"][0];
@@ -300,5 +392,9 @@ fn a_run_table_named_in_lab_toml_is_fitted_as_statsmodels_does() {
     }
     assert_eq!(d["df_resid"], 6);
     let found = r["tests"].as_array().expect("tests");
-    assert!(found.iter().any(|t| t["source"] == "doe/ccd.csv" && t["analysis"].as_str().is_some_and(|a| a.starts_with("response-surface study"))), "{found:?}");
+    assert!(
+        found.iter().any(|t| t["source"] == "doe/ccd.csv"
+            && t["analysis"].as_str().is_some_and(|a| a.starts_with("response-surface study"))),
+        "{found:?}"
+    );
 }

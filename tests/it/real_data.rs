@@ -9,7 +9,11 @@ fn every_shared_rheometer_and_rig_file_ingests() {
     }
     let data = shared_data().unwrap();
     let t = TempDir::new("shared");
-    let mut pre: Vec<String> = std::fs::read_dir(data.join("quiroz-mr-damper/preprocessed")).unwrap().flatten().map(|e| e.path().to_string_lossy().into_owned()).collect();
+    let mut pre: Vec<String> = std::fs::read_dir(data.join("quiroz-mr-damper/preprocessed"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.path().to_string_lossy().into_owned())
+        .collect();
     pre.sort();
     let out = t.path().join("pre");
     let mut args = vec!["ingest", "--json", "--out", out.to_str().unwrap()];
@@ -51,7 +55,16 @@ fn every_shared_rheometer_and_rig_file_ingests() {
     assert_eq!(tests[4]["conditions"]["current_a"], 1.0);
     assert_eq!(tests[4]["conditions"]["amplitude_m"], 0.005, "amplitude from the file name ME5mm3Hz");
     // wrong number of labels: exit 2 naming what the detector found
-    let o = mrlab(&["ingest", raw.to_str().unwrap(), "--out", t.path().join("bad").to_str().unwrap(), "--channel", "CHANNEL0=displacement:mm:10", "--levels", "current=0,1"]);
+    let o = mrlab(&[
+        "ingest",
+        raw.to_str().unwrap(),
+        "--out",
+        t.path().join("bad").to_str().unwrap(),
+        "--channel",
+        "CHANNEL0=displacement:mm:10",
+        "--levels",
+        "current=0,1",
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("found 5 active segments"));
 }

@@ -11,14 +11,26 @@ use std::sync::{Arc, Mutex};
 use mrlab_e2e::{TempDir, mrlab, repo_root};
 
 fn chromium() -> Option<PathBuf> {
-    let candidates = [std::env::var("CHROMIUM").unwrap_or_default(), "/usr/bin/chromium".into(), "/usr/bin/chromium-browser".into(), "/usr/bin/google-chrome".into()];
+    let candidates = [
+        std::env::var("CHROMIUM").unwrap_or_default(),
+        "/usr/bin/chromium".into(),
+        "/usr/bin/chromium-browser".into(),
+        "/usr/bin/google-chrome".into(),
+    ];
     candidates.into_iter().filter(|c| !c.is_empty()).map(PathBuf::from).find(|p| p.exists())
 }
 
 #[test]
 fn index_scoreboard_lists_every_claim() {
     let t = TempDir::new("index");
-    let o = mrlab(&["report", "index", "--out", t.path().to_str().unwrap(), "--work", t.path().join("work").to_str().unwrap()]);
+    let o = mrlab(&[
+        "report",
+        "index",
+        "--out",
+        t.path().to_str().unwrap(),
+        "--work",
+        t.path().join("work").to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     let html = std::fs::read_to_string(t.path().join("index.html")).unwrap();
     let claims = std::fs::read_to_string(repo_root().join("datasets/thesis/published_claims.csv")).unwrap();
@@ -33,28 +45,53 @@ fn index_scoreboard_lists_every_claim() {
 #[test]
 fn index_renders_in_headless_chromium_without_network() {
     let Some(browser) = chromium() else {
-        assert!(std::env::var("MRLAB_REQUIRE_BROWSER").is_err(), "MRLAB_REQUIRE_BROWSER is set but no Chromium was found");
-        eprintln!("SKIP index_renders_in_headless_chromium_without_network: no chromium (install Debian's chromium; .ci/run does)");
+        assert!(
+            std::env::var("MRLAB_REQUIRE_BROWSER").is_err(),
+            "MRLAB_REQUIRE_BROWSER is set but no Chromium was found"
+        );
+        eprintln!(
+            "SKIP index_renders_in_headless_chromium_without_network: no chromium (install Debian's chromium; .ci/run \
+                does)"
+        );
         return;
     };
     let t = TempDir::new("chromium");
-    let o = mrlab(&["report", "all", "--no-rrd", "--out", t.path().to_str().unwrap(), "--work", t.path().join("work").to_str().unwrap()]);
+    let o = mrlab(&[
+        "report",
+        "all",
+        "--no-rrd",
+        "--out",
+        t.path().to_str().unwrap(),
+        "--work",
+        t.path().join("work").to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     for page in ["index.html", "ch4.html", "ch5.html", "ch6.html", "ch7.html", "ch8.html"] {
         render_without_network(&browser, t.path(), page);
         for width in [1400, 800] {
             let clipped = layout_overflows(&browser, t.path(), page, width);
-            assert!(clipped.is_empty(), "{page} at {width} px: {} elements need horizontal scrolling or clip their text:\n{}", clipped.len(), clipped.join("\n"));
+            assert!(
+                clipped.is_empty(),
+                "{page} at {width} px: {} elements need horizontal scrolling or clip their text:\n{}",
+                clipped.len(),
+                clipped.join("\n")
+            );
         }
         // at a desktop width no word or file name is broken inside a header or a cell (lines
         // may break at spaces, hyphens, dashes and the ellipsis of an interval, not inside
         // `chapter` or `ch4.html`)
         let broken = probe(&browser, t.path(), page, 1400, BROKEN_WORDS);
-        assert!(broken.is_empty(), "{page} at 1400 px: {} words broken inside a table cell:\n{}", broken.len(), broken.join("\n"));
+        assert!(
+            broken.is_empty(),
+            "{page} at 1400 px: {} words broken inside a table cell:\n{}",
+            broken.len(),
+            broken.join("\n")
+        );
     }
     // every figure is also a print PNG (300 dpi) and an SVG, both named in its caption
     let ch4 = std::fs::read_to_string(t.path().join("ch4.html")).unwrap();
-    let lists: Vec<&str> = ch4.match_indices("[Files: figures/ch4/").map(|(i, _)| &ch4[i + 8..i + ch4[i..].find(']').unwrap()]).collect();
+    let lists: Vec<&str> =
+        ch4.match_indices("[Files: figures/ch4/").map(|(i, _)| &ch4[i + 8..i + ch4[i..].find(']').unwrap()]).collect();
     assert!(lists.len() >= 5, "{lists:?}");
     for list in lists {
         let files: Vec<&str> = list.split(", ").map(|f| f.trim_end_matches(" (300 dpi)")).collect();
@@ -115,7 +152,9 @@ fn probe(browser: &std::path::Path, dir: &std::path::Path, page: &str, width: u3
         .output()
         .expect("run chromium --dump-dom");
     let dom = String::from_utf8_lossy(&out.stdout);
-    let start = dom.find("<pre id=\"overflow-probe\">").unwrap_or_else(|| panic!("{page}: the layout probe did not run: {}", String::from_utf8_lossy(&out.stderr)));
+    let start = dom
+        .find("<pre id=\"overflow-probe\">")
+        .unwrap_or_else(|| panic!("{page}: the layout probe did not run: {}", String::from_utf8_lossy(&out.stderr)));
     let body = &dom[start + "<pre id=\"overflow-probe\">".len()..];
     let json = &body[..body.find("</pre>").unwrap()];
     let json = json.replace("&quot;", "\"").replace("&gt;", ">").replace("&lt;", "<").replace("&amp;", "&");
@@ -222,7 +261,12 @@ fn render_without_network(browser: &std::path::Path, dir: &std::path::Path, page
         .filter(|l| !l.trim().is_empty())
         .filter(|l| {
             let target = l.split_whitespace().nth(1).unwrap_or("");
-            let host = target.trim_start_matches("http://").trim_start_matches("https://").split(['/', ':']).next().unwrap_or("");
+            let host = target
+                .trim_start_matches("http://")
+                .trim_start_matches("https://")
+                .split(['/', ':'])
+                .next()
+                .unwrap_or("");
             !BROWSER_SERVICES.contains(&host)
         })
         .collect();
@@ -236,7 +280,10 @@ fn render_without_network(browser: &std::path::Path, dir: &std::path::Path, page
         "ch7.html" => "c7.max_force_3hz",
         _ => "c4.optimal_fraction",
     };
-    assert!(dom.contains(marker) && dom.contains("</footer>"), "{page}: rendered DOM holds the claims table and the provenance footer");
+    assert!(
+        dom.contains(marker) && dom.contains("</footer>"),
+        "{page}: rendered DOM holds the claims table and the provenance footer"
+    );
     let png = std::fs::read(&shot).expect("screenshot written");
     assert!(png.len() > 10_000 && png.starts_with(b"\x89PNG"), "{page}: screenshot is a real image");
 }

@@ -5,14 +5,28 @@ use mrlab_e2e::{TempDir, mrlab};
 
 fn json(o: &std::process::Output) -> serde_json::Value {
     assert_eq!(o.status.code(), Some(0), "stderr: {}", String::from_utf8_lossy(&o.stderr));
-    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("stdout is not JSON ({e}): {}", String::from_utf8_lossy(&o.stdout)))
+    serde_json::from_slice(&o.stdout)
+        .unwrap_or_else(|e| panic!("stdout is not JSON ({e}): {}", String::from_utf8_lossy(&o.stdout)))
 }
 
 #[test]
 fn road_generate_writes_a_profile_with_the_class_level() {
     let t = TempDir::new("road");
     let csv = t.path().join("road.csv");
-    let v = json(&mrlab(&["road", "generate", "--class", "C", "--length", "2000", "--seed", "4", "--tracks=0,1.5", "--out", csv.to_str().unwrap(), "--json"]));
+    let v = json(&mrlab(&[
+        "road",
+        "generate",
+        "--class",
+        "C",
+        "--length",
+        "2000",
+        "--seed",
+        "4",
+        "--tracks=0,1.5",
+        "--out",
+        csv.to_str().unwrap(),
+        "--json",
+    ]));
     let tracks = v["tracks"].as_array().unwrap();
     assert_eq!(tracks.len(), 2);
     for tr in tracks {
@@ -61,26 +75,67 @@ fn comfort_of_a_sine_matches_the_weighting_and_bad_files_name_the_line() {
 fn simulate_streams_a_recording_rerun_can_decode() {
     let t = TempDir::new("sim");
     let rrd = t.path().join("qc.rrd");
-    let v = json(&mrlab(&["simulate", "quarter-car", "--controller", "passive,fuzzy", "--class", "D", "--speed", "20", "--duration", "5", "--rrd", rrd.to_str().unwrap(), "--json"]));
+    let v = json(&mrlab(&[
+        "simulate",
+        "quarter-car",
+        "--controller",
+        "passive,fuzzy",
+        "--class",
+        "D",
+        "--speed",
+        "20",
+        "--duration",
+        "5",
+        "--rrd",
+        rrd.to_str().unwrap(),
+        "--json",
+    ]));
     assert_eq!(v["runs"].as_array().unwrap().len(), 2);
     let s = mrlab_trace::read_summary(&rrd).expect("rerun decodes the recording");
     assert!(s.has_blueprint && s.blueprint_first, "the blueprint comes first in the file");
     for c in ["passive", "fuzzy"] {
-        for q in ["road/height", "body/acceleration", "wheel/displacement", "suspension/travel", "tyre/force", "damper/force", "damper/current", "damper/current_command"] {
+        for q in [
+            "road/height",
+            "body/acceleration",
+            "wheel/displacement",
+            "suspension/travel",
+            "tyre/force",
+            "damper/force",
+            "damper/current",
+            "damper/current_command",
+        ] {
             let path = format!("quarter_car/D_20ms/{c}/{q}");
             assert_eq!(s.samples.get(&path), Some(&5001), "{path}: {:?}", s.samples.keys().collect::<Vec<_>>());
         }
     }
     // the three-wheeler records every wheel
     let rrd3 = t.path().join("tw.rrd");
-    json(&mrlab(&["simulate", "three-wheeler", "--controller", "fuzzy", "--class", "B", "--speed", "15", "--duration", "4", "--rrd", rrd3.to_str().unwrap(), "--json"]));
+    json(&mrlab(&[
+        "simulate",
+        "three-wheeler",
+        "--controller",
+        "fuzzy",
+        "--class",
+        "B",
+        "--speed",
+        "15",
+        "--duration",
+        "4",
+        "--rrd",
+        rrd3.to_str().unwrap(),
+        "--json",
+    ]));
     let s3 = mrlab_trace::read_summary(&rrd3).expect("decodes");
     for w in ["front", "rear_left", "rear_right"] {
         assert_eq!(s3.samples.get(&format!("three_wheeler/B_15ms/fuzzy/{w}/tyre/force")), Some(&4001));
     }
     assert_eq!(s3.samples.get("three_wheeler/B_15ms/fuzzy/body/pitch"), Some(&4001));
     // view without a viewer on PATH says how to install one (exit 1) and never hangs
-    let o = std::process::Command::new(mrlab_e2e::mrlab_bin()).args(["view", rrd.to_str().unwrap()]).env("PATH", "/nonexistent").output().unwrap();
+    let o = std::process::Command::new(mrlab_e2e::mrlab_bin())
+        .args(["view", rrd.to_str().unwrap()])
+        .env("PATH", "/nonexistent")
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("pip install rerun-sdk==0.36.3"));
     let o = mrlab(&["view", t.path().join("missing.rrd").to_str().unwrap()]);
@@ -90,7 +145,21 @@ fn simulate_streams_a_recording_rerun_can_decode() {
 #[test]
 fn sharded_sweep_merges_to_the_full_sweep() {
     let t = TempDir::new("shards");
-    let common = ["simulate", "quarter-car", "--controller", "passive,skyhook-on-off", "--class", "B", "--speed", "15,25", "--realisations", "3", "--duration", "5", "--json"];
+    let common = [
+        "simulate",
+        "quarter-car",
+        "--controller",
+        "passive,skyhook-on-off",
+        "--class",
+        "B",
+        "--speed",
+        "15,25",
+        "--realisations",
+        "3",
+        "--duration",
+        "5",
+        "--json",
+    ];
     let full = t.path().join("full.json");
     let mut a: Vec<&str> = common.to_vec();
     a.extend(["--out", full.to_str().unwrap()]);
@@ -121,11 +190,30 @@ fn sharded_sweep_merges_to_the_full_sweep() {
 #[test]
 fn chapter_8_report_has_every_claim_and_the_recording() {
     let t = TempDir::new("ch8");
-    let o = mrlab(&["report", "ch8", "--out", t.path().to_str().unwrap(), "--work", t.path().join("w").to_str().unwrap(), "--json"]);
+    let o = mrlab(&[
+        "report",
+        "ch8",
+        "--out",
+        t.path().to_str().unwrap(),
+        "--work",
+        t.path().join("w").to_str().unwrap(),
+        "--json",
+    ]);
     json(&o);
-    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(t.path().join("results/ch8.json")).unwrap()).unwrap();
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(t.path().join("results/ch8.json")).unwrap()).unwrap();
     let rows = r["rows"].as_array().unwrap();
-    for id in ["c8.acc_red_B", "c8.hold_red_B", "c8.acc_red_D", "c8.hold_red_D", "c8.resonance_red_B", "c8.resonance_red_D", "c8.resonance_freq", "c8.tw_bounce_acc_peak", "c8.tw_bounce_disp_peak"] {
+    for id in [
+        "c8.acc_red_B",
+        "c8.hold_red_B",
+        "c8.acc_red_D",
+        "c8.hold_red_D",
+        "c8.resonance_red_B",
+        "c8.resonance_red_D",
+        "c8.resonance_freq",
+        "c8.tw_bounce_acc_peak",
+        "c8.tw_bounce_disp_peak",
+    ] {
         let row = rows.iter().find(|x| x["id"] == id).unwrap_or_else(|| panic!("row {id}"));
         assert!(row["reproduced"].as_f64().is_some_and(f64::is_finite), "{id} has a number");
         assert!(!row["reason"].as_str().unwrap().is_empty());
@@ -140,13 +228,17 @@ fn chapter_8_report_has_every_claim_and_the_recording() {
     // 20 s at 1 kHz kept every 4th sample: 5001 per series
     assert_eq!(s.samples.get("quarter_car/B_25ms/fuzzy/body/acceleration"), Some(&5001));
     assert_eq!(s.samples.get("three_wheeler/D_25ms/passive/rear_left/tyre/force"), Some(&5001));
-    assert!(s.has_blueprint && s.blueprint_first, "ch8.rrd opens on its tabs: the blueprint precedes the 1281 data chunks");
+    assert!(
+        s.has_blueprint && s.blueprint_first,
+        "ch8.rrd opens on its tabs: the blueprint precedes the 1281 data chunks"
+    );
     // what the viewer shows: the recording named, every tab named after its run, and no view
     // mixing units (acceleration beside displacement, current beside force)
     let l = mrlab_trace::read_layout(&t.path().join("ch8.rrd")).expect("blueprint decodes");
     assert_eq!(l.recording_name.as_deref(), Some("ch8"));
     assert!(l.tabs.len() >= 10, "{} tabs", l.tabs.len());
-    let runs: std::collections::BTreeSet<String> = s.samples.keys().map(|p| p.split('/').take(3).collect::<Vec<_>>().join("/")).collect();
+    let runs: std::collections::BTreeSet<String> =
+        s.samples.keys().map(|p| p.split('/').take(3).collect::<Vec<_>>().join("/")).collect();
     for tab in &l.tabs {
         let name = tab.name.as_deref().expect("every tab is named (not \"Grid container\")");
         assert!(runs.contains(name), "tab {name} is one of the runs {runs:?}");
@@ -155,7 +247,11 @@ fn chapter_8_report_has_every_claim_and_the_recording() {
             let unit = mrlab_trace::unit_of_label(title).expect("unit in the view title");
             for p in v.included() {
                 assert!(p.starts_with(name), "{p} in tab {name}");
-                assert_eq!(l.series_labels.get(p).and_then(|x| mrlab_trace::unit_of_label(x)), Some(unit), "{title}: {p}");
+                assert_eq!(
+                    l.series_labels.get(p).and_then(|x| mrlab_trace::unit_of_label(x)),
+                    Some(unit),
+                    "{title}: {p}"
+                );
             }
         }
     }
@@ -171,10 +267,24 @@ fn a_fitted_damper_model_drives_the_quarter_car() {
     // model's training range, the damper dissipates, and a stronger setting damps the body
     // motion more than the off state (c_x and F_d grow with the current, the law being fitted
     // per test here: a single current, so passive-soft and passive-hard are the same damper)
-    let Some(file) = mrlab_e2e::shared_file("quiroz-mr-damper/preprocessed/10mm1Hz0x5A.txt", "fitted_damper_in_the_loop") else { return };
+    let Some(file) =
+        mrlab_e2e::shared_file("quiroz-mr-damper/preprocessed/10mm1Hz0x5A.txt", "fitted_damper_in_the_loop")
+    else {
+        return;
+    };
     let t = TempDir::new("fitted-loop");
     let model = t.path().join("dahl.json");
-    json(&mrlab(&["fit", "damper", "--model", "dahl", "--input", file.to_str().unwrap(), "--save", model.to_str().unwrap(), "--json"]));
+    json(&mrlab(&[
+        "fit",
+        "damper",
+        "--model",
+        "dahl",
+        "--input",
+        file.to_str().unwrap(),
+        "--save",
+        model.to_str().unwrap(),
+        "--json",
+    ]));
     let v = json(&mrlab(&[
         "simulate",
         "quarter-car",
@@ -216,7 +326,8 @@ fn the_slurm_array_scripts_merge_to_the_single_machine_sweep() {
     // `sbatch --array=0-2` gives them), then the merge script; the result must equal the
     // unsharded run record for record, bit for bit
     let t = TempDir::new("slurm");
-    let common = ["--controller", "passive,fuzzy", "--class", "C", "--speed", "10,20", "--realisations", "2", "--duration", "4"];
+    let common =
+        ["--controller", "passive,fuzzy", "--class", "C", "--speed", "10,20", "--realisations", "2", "--duration", "4"];
     let full = t.path().join("full.json");
     let mut a: Vec<&str> = vec!["simulate", "quarter-car"];
     a.extend(common);
@@ -241,9 +352,17 @@ fn the_slurm_array_scripts_merge_to_the_single_machine_sweep() {
     assert_eq!(f["records"], m["records"]);
     assert_eq!(m["shards"], serde_json::json!([1, 2, 3]));
     // outside an array `--shard slurm` says what is missing
-    let o = std::process::Command::new(mrlab_e2e::mrlab_bin()).args(["simulate", "quarter-car", "--realisations", "2", "--shard", "slurm"]).env_remove("SLURM_ARRAY_TASK_ID").output().unwrap();
+    let o = std::process::Command::new(mrlab_e2e::mrlab_bin())
+        .args(["simulate", "quarter-car", "--realisations", "2", "--shard", "slurm"])
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("SLURM_ARRAY_TASK_ID is not set"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("SLURM_ARRAY_TASK_ID is not set"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
 }
 
 #[test]
@@ -274,7 +393,23 @@ fn simulate_connect_streams_the_run_to_a_viewer_and_still_writes_the_file() {
     let rrd = t.path().join("live.rrd");
     let url = format!("rerun+http://127.0.0.1:{port}/proxy");
     let start = std::time::Instant::now();
-    let v = json(&mrlab(&["simulate", "quarter-car", "--controller", "passive", "--class", "C", "--speed", "20", "--duration", "4", "--rrd", rrd.to_str().unwrap(), "--connect", &url, "--json"]));
+    let v = json(&mrlab(&[
+        "simulate",
+        "quarter-car",
+        "--controller",
+        "passive",
+        "--class",
+        "C",
+        "--speed",
+        "20",
+        "--duration",
+        "4",
+        "--rrd",
+        rrd.to_str().unwrap(),
+        "--connect",
+        &url,
+        "--json",
+    ]));
     assert!(start.elapsed() < std::time::Duration::from_secs(60), "bounded flush");
     assert_eq!(v["runs"].as_array().unwrap().len(), 1);
     let preface = got.join().unwrap();
@@ -283,9 +418,24 @@ fn simulate_connect_streams_the_run_to_a_viewer_and_still_writes_the_file() {
     assert_eq!(s.samples.get("quarter_car/C_20ms/passive/body/acceleration"), Some(&4001));
     // a URL that is not a rerun proxy URL, or --connect without --rrd: exit 2, nothing written
     let bad = t.path().join("bad.rrd");
-    let o = mrlab(&["simulate", "quarter-car", "--controller", "passive", "--duration", "4", "--rrd", bad.to_str().unwrap(), "--connect", "ftp://example"]);
+    let o = mrlab(&[
+        "simulate",
+        "quarter-car",
+        "--controller",
+        "passive",
+        "--duration",
+        "4",
+        "--rrd",
+        bad.to_str().unwrap(),
+        "--connect",
+        "ftp://example",
+    ]);
     assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("not a rerun viewer URL"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("not a rerun viewer URL"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     assert!(!bad.exists());
     let o = mrlab(&["simulate", "quarter-car", "--controller", "passive", "--duration", "4", "--connect"]);
     assert_eq!(o.status.code(), Some(2));
@@ -339,7 +489,8 @@ fn per_test_damper_fits_and_design_points_shard_on_a_job_array_and_merge_bit_ide
     assert_eq!(csv.lines().count(), 25);
     // a design-point sweep of the magnetostatic solver: 4 runs on the chapter-7 piston over 3 tasks
     let design = t.path().join("design.csv");
-    std::fs::write(&design, "run,gap_mm,turns,current_a\nA,1.0,300,0.2\nB,0.8,300,0.4\nC,1.2,250,0.4\nD,1.0,350,0.1\n").unwrap();
+    std::fs::write(&design, "run,gap_mm,turns,current_a\nA,1.0,300,0.2\nB,0.8,300,0.4\nC,1.2,250,0.4\nD,1.0,350,0.1\n")
+        .unwrap();
     let mag = ["--geometry", "thesis-ch7", "--design", design.to_str().unwrap(), "--mesh-max-mm", "0.4"];
     let full = t.path().join("field.json");
     let full_csv = t.path().join("field.csv");
@@ -355,14 +506,32 @@ fn per_test_damper_fits_and_design_points_shard_on_a_job_array_and_merge_bit_ide
     assert_eq!(f["records"], m["records"]);
     assert_eq!(csv, std::fs::read_to_string(&full_csv).unwrap(), "the CSV tables are byte-identical");
     // the field grows with ampere-turns at a fixed gap (run D: 35 A-turns < A: 60 < B, C)
-    let b: Vec<f64> = m["records"].as_array().unwrap().iter().map(|r| r["row"]["gap_b_poles_t"].as_f64().unwrap()).collect();
+    let b: Vec<f64> =
+        m["records"].as_array().unwrap().iter().map(|r| r["row"]["gap_b_poles_t"].as_f64().unwrap()).collect();
     assert!(b[3] < b[0] && b[0] < b[1], "{b:?}");
     // parts of different sweeps never merge; a missing shard is an error
     let other = t.path().join("other.json");
-    let o = mrlab(&["magnetics", "sweep", "--geometry", "thesis-ch7", "--design", design.to_str().unwrap(), "--shard", "2/3", "--out", other.to_str().unwrap()]);
+    let o = mrlab(&[
+        "magnetics",
+        "sweep",
+        "--geometry",
+        "thesis-ch7",
+        "--design",
+        design.to_str().unwrap(),
+        "--shard",
+        "2/3",
+        "--out",
+        other.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(0));
     let p1 = t.path().join("field/part-1-of-3.json");
-    let o = mrlab(&["merge", p1.to_str().unwrap(), other.to_str().unwrap(), "--out", t.path().join("x.json").to_str().unwrap()]);
+    let o = mrlab(&[
+        "merge",
+        p1.to_str().unwrap(),
+        other.to_str().unwrap(),
+        "--out",
+        t.path().join("x.json").to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("different sweeps"), "{}", String::from_utf8_lossy(&o.stderr));
     let o = mrlab(&["merge", p1.to_str().unwrap(), "--out", t.path().join("x.json").to_str().unwrap()]);
@@ -376,12 +545,34 @@ fn per_test_damper_fits_and_design_points_shard_on_a_job_array_and_merge_bit_ide
     assert!(String::from_utf8_lossy(&o.stderr).contains("nope.json"));
     let o = mrlab(&["merge", design.to_str().unwrap(), "--out", t.path().join("x.json").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "a CSV is no shard file");
-    let o = mrlab(&["magnetics", "sweep", "--geometry", "thesis-ch7", "--design", missing.to_str().unwrap(), "--out", t.path().join("x.json").to_str().unwrap()]);
+    let o = mrlab(&[
+        "magnetics",
+        "sweep",
+        "--geometry",
+        "thesis-ch7",
+        "--design",
+        missing.to_str().unwrap(),
+        "--out",
+        t.path().join("x.json").to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
     let bad = t.path().join("bad.csv");
     std::fs::write(&bad, "gap_mm,current_a\n1.0,abc\n").unwrap();
-    let o = mrlab(&["magnetics", "sweep", "--geometry", "thesis-ch7", "--design", bad.to_str().unwrap(), "--out", t.path().join("x.json").to_str().unwrap()]);
+    let o = mrlab(&[
+        "magnetics",
+        "sweep",
+        "--geometry",
+        "thesis-ch7",
+        "--design",
+        bad.to_str().unwrap(),
+        "--out",
+        t.path().join("x.json").to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("bad.csv:2:2: current_a"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("bad.csv:2:2: current_a"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     assert!(!t.path().join("x.json").exists());
 }

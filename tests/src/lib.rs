@@ -16,7 +16,11 @@ pub fn shared_data() -> Option<PathBuf> {
     if p.is_dir() {
         return Some(p);
     }
-    assert!(!std::env::var("MRLAB_REQUIRE_SHARED").is_ok_and(|v| !v.is_empty() && v != "0"), "{} is missing and MRLAB_REQUIRE_SHARED is set (CI must not skip)", p.display());
+    assert!(
+        !std::env::var("MRLAB_REQUIRE_SHARED").is_ok_and(|v| !v.is_empty() && v != "0"),
+        "{} is missing and MRLAB_REQUIRE_SHARED is set (CI must not skip)",
+        p.display()
+    );
     None
 }
 
@@ -26,7 +30,11 @@ pub fn shared_file(rel: &str, test: &str) -> Option<PathBuf> {
     if p.exists() {
         return Some(p);
     }
-    assert!(!std::env::var("MRLAB_REQUIRE_SHARED").is_ok_and(|v| !v.is_empty() && v != "0"), "{test}: {} is missing and MRLAB_REQUIRE_SHARED is set (CI must not skip)", p.display());
+    assert!(
+        !std::env::var("MRLAB_REQUIRE_SHARED").is_ok_and(|v| !v.is_empty() && v != "0"),
+        "{test}: {} is missing and MRLAB_REQUIRE_SHARED is set (CI must not skip)",
+        p.display()
+    );
     eprintln!("SKIP {test}: ../shared/data/{rel} is not present (a user's clone has no external datasets)");
     None
 }
@@ -39,13 +47,21 @@ pub fn mrlab_bin() -> PathBuf {
     let exe = std::env::current_exe().unwrap_or_default();
     let dir = exe.parent().and_then(Path::parent).map(Path::to_path_buf).unwrap_or_default();
     let bin = dir.join(format!("mrlab{}", std::env::consts::EXE_SUFFIX));
-    assert!(bin.exists(), "mrlab binary not found at {} (build it first: cargo build --release -p mrlab, or set MRLAB_BIN)", bin.display());
+    assert!(
+        bin.exists(),
+        "mrlab binary not found at {} (build it first: cargo build --release -p mrlab, or set MRLAB_BIN)",
+        bin.display()
+    );
     bin
 }
 
 /// Runs `mrlab` with arguments from the repository root.
 pub fn mrlab(args: &[&str]) -> Output {
-    Command::new(mrlab_bin()).args(args).current_dir(repo_root()).output().unwrap_or_else(|e| panic!("running mrlab: {e}"))
+    Command::new(mrlab_bin())
+        .args(args)
+        .current_dir(repo_root())
+        .output()
+        .unwrap_or_else(|e| panic!("running mrlab: {e}"))
 }
 
 /// A fresh temporary directory, removed on drop.

@@ -36,7 +36,8 @@ fn main() {
     // --- quadratic fit + ANOVA of the 27-run Table 4.7 design
     let t = mrlab_ingest::read_raw_table(&root.join("datasets/thesis/table_4_7_doe_fluid.csv")).expect("Table 4.7");
     let p = root.join("datasets/thesis/table_4_7_doe_fluid.csv");
-    let cols: Vec<Vec<f64>> = ["gap_mm", "particle_pct", "current_a"].iter().map(|c| t.column(&p, c).expect("column")).collect();
+    let cols: Vec<Vec<f64>> =
+        ["gap_mm", "particle_pct", "current_a"].iter().map(|c| t.column(&p, c).expect("column")).collect();
     let y = t.column(&p, "shear_stress_pa").expect("response");
     let rows: Vec<Vec<f64>> = (0..y.len()).map(|i| cols.iter().map(|c| c[i]).collect()).collect();
     let names: Vec<String> = vec!["h".into(), "P".into(), "C".into()];
@@ -52,7 +53,11 @@ fn main() {
     println!("{}", serde_json::json!({"case": "doe_quadratic_anova_27", "median_s": med, "model_f": last_f}));
     // --- Bingham and Herschel-Bulkley fits of a 50-point flow curve (same formula as the peer)
     let g: Vec<f64> = (0..50).map(|i| 10f64.powf(-2.0 + 4.0 * i as f64 / 49.0)).collect();
-    let tau: Vec<f64> = g.iter().enumerate().map(|(i, x)| (1200.0 + 4.0 * x.powf(0.8)) * (1.0 + 0.01 * ((i * 7919 % 13) as f64 - 6.0) / 6.0)).collect();
+    let tau: Vec<f64> = g
+        .iter()
+        .enumerate()
+        .map(|(i, x)| (1200.0 + 4.0 * x.powf(0.8)) * (1.0 + 0.01 * ((i * 7919 % 13) as f64 - 6.0) / 6.0))
+        .collect();
     for (case, model) in [("flow_bingham_50", FlowModel::Bingham), ("flow_hb_50", FlowModel::HerschelBulkley)] {
         let s = FlowFitSettings { model, residuals: Residuals::Absolute, rate_window: (0.0, f64::INFINITY) };
         let mut p0 = 0.0;
@@ -125,7 +130,13 @@ fn damper(root: &std::path::Path) {
     let br = vec![(f64::NEG_INFINITY, f64::INFINITY); bl.n_params];
     let bpm = ParamMap { layout: &bl, theta: &truth, ranges: &br };
     let bw = ModelKind::BoucWen.dynamics();
-    let clean = forces(bw.as_ref(), &bpm, &SimInput { dt: 1.0 / fs, x: &x, v: &v, a: &a0, u: &[0.5] }, Scheme::Rk4 { substeps: 8 }).0;
+    let clean = forces(
+        bw.as_ref(),
+        &bpm,
+        &SimInput { dt: 1.0 / fs, x: &x, v: &v, a: &a0, u: &[0.5] },
+        Scheme::Rk4 { substeps: 8 },
+    )
+    .0;
     // deterministic noise (same LCG in the peer is not needed: the peer reads the CSV)
     let mut s: u64 = 7;
     let f: Vec<f64> = clean
@@ -158,7 +169,15 @@ fn damper(root: &std::path::Path) {
     let an = analyze(&rec, &AnalysisSettings::default()).expect("analysis");
     let mut nrmse = 0.0;
     let med = time(1, 5, || {
-        let id = identify(ModelKind::BoucWen, Layout::per_test(ModelKind::BoucWen), &[(&rec, Some(&an))], &IdentifySettings::default(), None, &mut ()).expect("fit");
+        let id = identify(
+            ModelKind::BoucWen,
+            Layout::per_test(ModelKind::BoucWen),
+            &[(&rec, Some(&an))],
+            &IdentifySettings::default(),
+            None,
+            &mut (),
+        )
+        .expect("fit");
         nrmse = black_box(id.median_nrmse());
     });
     println!("{}", serde_json::json!({"case": "bw_identify_per_test", "median_s": med, "nrmse": nrmse}));
@@ -232,7 +251,8 @@ fn vehicle(root: &std::path::Path) {
     );
     // --- chapter 7: the full 0.1-0.5 A x 1-3 Hz sweep of the three damper types (75 cases,
     // 5 cycles of 400 samples each, exact gap-flow solution at every sample)
-    let dampers: Vec<_> = mrlab_flow::damper::Mode::ALL.iter().map(|&m| mrlab_flow::config::preset(m).expect("preset")).collect();
+    let dampers: Vec<_> =
+        mrlab_flow::damper::Mode::ALL.iter().map(|&m| mrlab_flow::config::preset(m).expect("preset")).collect();
     let settings = mrlab_flow::damper::SimSettings { cycles: 5, steps_per_cycle: 400 };
     let mut energy = 0.0;
     let med = time(0, 3, || {
@@ -240,14 +260,22 @@ fn vehicle(root: &std::path::Path) {
         for d in &dampers {
             for i in [0.1, 0.2, 0.3, 0.4, 0.5] {
                 for f in [1.0, 1.5, 2.0, 2.5, 3.0] {
-                    let s = d.simulate(&mrlab_flow::damper::Excitation { amplitude_m: 0.01, frequency_hz: f, current_a: i }, &settings).expect("simulate");
+                    let s = d
+                        .simulate(
+                            &mrlab_flow::damper::Excitation { amplitude_m: 0.01, frequency_hz: f, current_a: i },
+                            &settings,
+                        )
+                        .expect("simulate");
                     e += s.energy_per_cycle_j;
                 }
             }
         }
         energy = black_box(e);
     });
-    println!("{}", serde_json::json!({"case": "flow_sweep_75x5", "median_s": med, "cases": 75, "cycles": 5, "samples_per_cycle": 400, "total_energy_j": energy}));
+    println!(
+        "{}",
+        serde_json::json!({"case": "flow_sweep_75x5", "median_s": med, "cases": 75, "cycles": 5, "samples_per_cycle": 400, "total_energy_j": energy})
+    );
     // --- chapter 6: one non-linear magnetostatic solve on about 20 000 triangles (the chapter-7
     // piston at 0.5 mm), and the full 27-point design of Table 6.5 on model 3 with the chapter's
     // geometry and mesh rule as datasets/params/ch6/study.toml states them, one thread
@@ -261,13 +289,30 @@ fn vehicle(root: &std::path::Path) {
         elements = black_box(f.elements);
         newton = f.iterations;
     });
-    println!("{}", serde_json::json!({"case": "magnetostatic_solve_20k", "median_s": med, "elements": elements, "newton_iterations": newton}));
+    println!(
+        "{}",
+        serde_json::json!({"case": "magnetostatic_solve_20k", "median_s": med, "elements": elements, "newton_iterations": newton})
+    );
     let m3 = mrlab_magnetics::piston::read(&root.join("datasets/params/ch6/model3.toml")).expect("model 3");
-    let study: toml::Value = toml::from_str(&std::fs::read_to_string(root.join("datasets/params/ch6/study.toml")).expect("study.toml")).expect("study.toml parses");
-    let geo = |k: &str| study.get("geometry").and_then(|g| g.get(k)).and_then(toml::Value::as_float).unwrap_or_else(|| panic!("study.toml: geometry.{k}"));
-    let (flange_m, gap_fraction, mesh_max_m) = (geo("flange_mm") * 1e-3, geo("mesh_gap_fraction"), geo("mesh_max_mm") * 1e-3);
+    let study: toml::Value =
+        toml::from_str(&std::fs::read_to_string(root.join("datasets/params/ch6/study.toml")).expect("study.toml"))
+            .expect("study.toml parses");
+    let geo = |k: &str| {
+        study
+            .get("geometry")
+            .and_then(|g| g.get(k))
+            .and_then(toml::Value::as_float)
+            .unwrap_or_else(|| panic!("study.toml: geometry.{k}"))
+    };
+    let (flange_m, gap_fraction, mesh_max_m) =
+        (geo("flange_mm") * 1e-3, geo("mesh_gap_fraction"), geo("mesh_max_mm") * 1e-3);
     let t65 = std::fs::read_to_string(root.join("datasets/thesis/table_6_5_doe_magnetostatic.csv")).expect("Table 6.5");
-    let runs: Vec<Vec<f64>> = t65.lines().skip(1).filter(|l| !l.starts_with('#')).map(|l| l.split(',').skip(1).take(5).map(|v| v.parse::<f64>().expect("number")).collect()).collect();
+    let runs: Vec<Vec<f64>> = t65
+        .lines()
+        .skip(1)
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| l.split(',').skip(1).take(5).map(|v| v.parse::<f64>().expect("number")).collect())
+        .collect();
     let (mut total_b, mut total_newton) = (0.0, 0);
     let med = time(0, 1, || {
         let (mut b, mut it) = (0.0, 0);
@@ -283,5 +328,8 @@ fn vehicle(root: &std::path::Path) {
         total_b = black_box(b);
         total_newton = it;
     });
-    println!("{}", serde_json::json!({"case": "doe_27_points_model3", "median_s": med, "runs": runs.len(), "sum_gap_b_t": total_b, "newton_iterations": total_newton}));
+    println!(
+        "{}",
+        serde_json::json!({"case": "doe_27_points_model3", "median_s": med, "runs": runs.len(), "sum_gap_b_t": total_b, "newton_iterations": total_newton})
+    );
 }

@@ -90,17 +90,26 @@ impl AtomicFile {
 pub fn temp_path(dest: &Path) -> Result<PathBuf> {
     let text = dest.as_os_str().to_string_lossy();
     if text.is_empty() || text.ends_with(std::path::MAIN_SEPARATOR) || text.ends_with('/') || dest.is_dir() {
-        return Err(CoreError::OutputPath { path: dest.to_path_buf(), message: "expected a file path, found a directory".into() });
+        return Err(CoreError::OutputPath {
+            path: dest.to_path_buf(),
+            message: "expected a file path, found a directory".into(),
+        });
     }
     let Some(name) = dest.file_name().map(|n| n.to_string_lossy().into_owned()) else {
-        return Err(CoreError::OutputPath { path: dest.to_path_buf(), message: "expected a file path with a file name".into() });
+        return Err(CoreError::OutputPath {
+            path: dest.to_path_buf(),
+            message: "expected a file path with a file name".into(),
+        });
     };
     let dir = match dest.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
     if dir.exists() && !dir.is_dir() {
-        return Err(CoreError::OutputPath { path: dest.to_path_buf(), message: format!("{} is a file, not a directory", dir.display()) });
+        return Err(CoreError::OutputPath {
+            path: dest.to_path_buf(),
+            message: format!("{} is a file, not a directory", dir.display()),
+        });
     }
     std::fs::create_dir_all(&dir).map_err(|e| CoreError::io("creating directory", &dir, e))?;
     remove_stale(&dir, &name);
@@ -116,13 +125,22 @@ fn remove_stale(dir: &Path, name: &str) {
     let proc_fs = Path::new("/proc/self").exists();
     for e in entries.flatten() {
         let file = e.file_name();
-        let Some(pid) = file.to_str().and_then(|f| f.strip_prefix(&prefix)).and_then(|r| r.strip_suffix(".tmp")).and_then(|p| p.parse::<u32>().ok()) else {
+        let Some(pid) = file
+            .to_str()
+            .and_then(|f| f.strip_prefix(&prefix))
+            .and_then(|r| r.strip_suffix(".tmp"))
+            .and_then(|p| p.parse::<u32>().ok())
+        else {
             continue;
         };
         let gone = if proc_fs {
             pid != me && !Path::new(&format!("/proc/{pid}")).exists()
         } else {
-            e.metadata().ok().and_then(|m| m.modified().ok()).and_then(|t| t.elapsed().ok()).is_some_and(|age| age.as_secs() > 86_400)
+            e.metadata()
+                .ok()
+                .and_then(|m| m.modified().ok())
+                .and_then(|t| t.elapsed().ok())
+                .is_some_and(|age| age.as_secs() > 86_400)
         };
         if gone && e.file_type().is_ok_and(|t| t.is_file()) {
             let _ = std::fs::remove_file(e.path());

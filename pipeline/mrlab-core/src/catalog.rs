@@ -107,7 +107,8 @@ impl Catalog {
     /// [`CoreError::Catalog`] naming the problem.
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| CoreError::io("reading", path, e))?;
-        let mut cat: Catalog = toml::from_str(&text).map_err(|e| CoreError::Catalog { path: path.to_path_buf(), message: e.to_string() })?;
+        let mut cat: Catalog = toml::from_str(&text)
+            .map_err(|e| CoreError::Catalog { path: path.to_path_buf(), message: e.to_string() })?;
         cat.root = path.parent().map(Path::to_path_buf).unwrap_or_default();
         cat.validate(path)?;
         Ok(cat)
@@ -129,7 +130,10 @@ impl Catalog {
                 return Err(err(format!("dataset '{}': file {} does not exist", d.id, file.display())));
             }
             if file.is_dir() != d.pattern.is_some() {
-                return Err(err(format!("dataset '{}': a directory needs a `pattern` and a file must not have one", d.id)));
+                return Err(err(format!(
+                    "dataset '{}': a directory needs a `pattern` and a file must not have one",
+                    d.id
+                )));
             }
             if file.extension().is_some_and(|e| e == "csv") && !d.columns.is_empty() {
                 let text = std::fs::read_to_string(&file).map_err(|e| CoreError::io("reading", &file, e))?;
@@ -137,7 +141,13 @@ impl Catalog {
                 let found = crate::results::split_csv_line(header);
                 let declared: Vec<&str> = d.columns.iter().map(|c| c.name.as_str()).collect();
                 if found != declared {
-                    return Err(err(format!("dataset '{}': header of {} is [{}] but the catalog declares [{}]", d.id, file.display(), found.join(", "), declared.join(", "))));
+                    return Err(err(format!(
+                        "dataset '{}': header of {} is [{}] but the catalog declares [{}]",
+                        d.id,
+                        file.display(),
+                        found.join(", "),
+                        declared.join(", ")
+                    )));
                 }
             }
         }
@@ -158,7 +168,13 @@ impl Catalog {
         };
         let (pre, suf) = pat.split_once('*').unwrap_or((pat.as_str(), ""));
         let mut out: Vec<PathBuf> = std::fs::read_dir(&p)
-            .map(|rd| rd.filter_map(|e| e.ok().map(|e| e.path())).filter(|f| f.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with(pre) && n.ends_with(suf))).collect())
+            .map(|rd| {
+                rd.filter_map(|e| e.ok().map(|e| e.path()))
+                    .filter(|f| {
+                        f.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with(pre) && n.ends_with(suf))
+                    })
+                    .collect()
+            })
             .unwrap_or_default();
         out.sort();
         out
@@ -174,7 +190,10 @@ impl Catalog {
     /// # Errors
     /// [`CoreError::Catalog`] when the id is unknown.
     pub fn path_of(&self, id: &str) -> Result<PathBuf> {
-        self.get(id).map(|d| self.resolve(d)).ok_or_else(|| CoreError::Catalog { path: self.root.join("catalog.toml"), message: format!("no dataset with id '{id}'") })
+        self.get(id).map(|d| self.resolve(d)).ok_or_else(|| CoreError::Catalog {
+            path: self.root.join("catalog.toml"),
+            message: format!("no dataset with id '{id}'"),
+        })
     }
 }
 
@@ -199,7 +218,10 @@ mod tests {
         for f in std::fs::read_dir(dir).unwrap() {
             let name = f.unwrap().file_name().to_string_lossy().into_owned();
             if name.ends_with(".csv") {
-                assert!(cat.datasets.iter().any(|d| d.file == format!("thesis/{name}")), "{name} missing from the catalog");
+                assert!(
+                    cat.datasets.iter().any(|d| d.file == format!("thesis/{name}")),
+                    "{name} missing from the catalog"
+                );
             }
         }
     }

@@ -74,7 +74,15 @@ pub type Result<T> = std::result::Result<T, CoreError>;
 impl CoreError {
     /// True for errors caused by input the user gave (exit code 2).
     pub fn is_bad_input(&self) -> bool {
-        matches!(self, Self::UnknownUnit { .. } | Self::Catalog { .. } | Self::Shard(_) | Self::Json { .. } | Self::Table { .. } | Self::OutputPath { .. })
+        matches!(
+            self,
+            Self::UnknownUnit { .. }
+                | Self::Catalog { .. }
+                | Self::Shard(_)
+                | Self::Json { .. }
+                | Self::Table { .. }
+                | Self::OutputPath { .. }
+        )
     }
 
     pub(crate) fn io(op: &'static str, path: impl Into<PathBuf>, source: std::io::Error) -> Self {

@@ -31,7 +31,8 @@ impl LowPass {
     /// # Errors
     /// What was expected, in words.
     pub fn parse(s: &str) -> std::result::Result<Self, String> {
-        let expected = "expected moving-average:WINDOW with its unit, e.g. moving-average:34ms or moving-average:0.034s";
+        let expected =
+            "expected moving-average:WINDOW with its unit, e.g. moving-average:34ms or moving-average:0.034s";
         let (kind, arg) = s.trim().split_once(':').ok_or_else(|| format!("{expected}, found '{s}'"))?;
         if !matches!(kind.trim().to_ascii_lowercase().as_str(), "moving-average" | "ma") {
             return Err(format!("unknown filter '{}': {expected}", kind.trim()));
@@ -56,8 +57,14 @@ impl LowPass {
     /// What was expected.
     pub fn check(&self) -> std::result::Result<(), String> {
         match *self {
-            Self::MovingAverage { window_s } if window_s.is_finite() && window_s > 0.0 && window_s <= MAX_LOW_PASS_WINDOW_S => Ok(()),
-            Self::MovingAverage { window_s } => Err(format!("expected a moving-average window above 0 and at most {MAX_LOW_PASS_WINDOW_S} s, found {window_s} s")),
+            Self::MovingAverage { window_s }
+                if window_s.is_finite() && window_s > 0.0 && window_s <= MAX_LOW_PASS_WINDOW_S =>
+            {
+                Ok(())
+            }
+            Self::MovingAverage { window_s } => Err(format!(
+                "expected a moving-average window above 0 and at most {MAX_LOW_PASS_WINDOW_S} s, found {window_s} s"
+            )),
         }
     }
 

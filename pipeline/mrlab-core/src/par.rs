@@ -48,8 +48,11 @@ pub fn par_map<T: Send, F: Fn(usize) -> T + Sync>(n: usize, f: F, progress: &mut
             match v {
                 Ok(v) => slots[i] = Some(v),
                 Err(payload) => {
-                    let message =
-                        payload.downcast_ref::<&str>().map(|s| (*s).to_owned()).or_else(|| payload.downcast_ref::<String>().cloned()).unwrap_or_else(|| "a panic without a message".to_owned());
+                    let message = payload
+                        .downcast_ref::<&str>()
+                        .map(|s| (*s).to_owned())
+                        .or_else(|| payload.downcast_ref::<String>().cloned())
+                        .unwrap_or_else(|| "a panic without a message".to_owned());
                     if failed.as_ref().is_none_or(|(j, _)| i < *j) {
                         failed = Some((i, message));
                     }

@@ -13,7 +13,11 @@ impl RunInfo {
     /// Reads the git commit of the repository containing `start` by walking up to `.git`
     /// (no git binary needed). Falls back to `MRLAB_GIT_COMMIT` when set.
     pub fn detect(start: &Path) -> Self {
-        let git_commit = std::env::var("MRLAB_GIT_COMMIT").ok().filter(|s| !s.is_empty()).or_else(|| git_head(start)).unwrap_or_else(|| "unknown".to_owned());
+        let git_commit = std::env::var("MRLAB_GIT_COMMIT")
+            .ok()
+            .filter(|s| !s.is_empty())
+            .or_else(|| git_head(start))
+            .unwrap_or_else(|| "unknown".to_owned());
         Self { mrlab_version: env!("CARGO_PKG_VERSION").to_owned(), git_commit }
     }
 }

@@ -130,7 +130,15 @@ pub enum Verdict {
 
 impl Verdict {
     /// Every verdict, in report order.
-    pub const ALL: [Self; 7] = [Self::Reproduced, Self::Consistent, Self::Verified, Self::Deviates, Self::Inconclusive, Self::NotReproducible, Self::NotYetReproduced];
+    pub const ALL: [Self; 7] = [
+        Self::Reproduced,
+        Self::Consistent,
+        Self::Verified,
+        Self::Deviates,
+        Self::Inconclusive,
+        Self::NotReproducible,
+        Self::NotYetReproduced,
+    ];
 
     /// Text shown in reports.
     pub fn label(self) -> &'static str {
@@ -149,10 +157,15 @@ impl Verdict {
     pub fn meaning(self) -> &'static str {
         match self {
             Self::Reproduced => "recomputed from the thesis's inputs or independent data, within the tolerance",
-            Self::Consistent => "within the tolerance, but the thesis checked against itself (table vs table, or a refit of data reconstructed from its own numbers): not a confirmation",
+            Self::Consistent => {
+                "within the tolerance, but the thesis checked against itself (table vs table, or a refit of data \
+                    reconstructed from its own numbers): not a confirmation"
+            }
             Self::Verified => "mrlab's own machinery checked against the values it was given",
             Self::Deviates => "computed, outside the tolerance; the reason says what differs",
-            Self::Inconclusive => "the 95 % interval of the reproduced value straddles the tolerance: the data cannot decide",
+            Self::Inconclusive => {
+                "the 95 % interval of the reproduced value straddles the tolerance: the data cannot decide"
+            }
             Self::NotReproducible => "cannot be computed from what was published; the reason says why",
             Self::NotYetReproduced => "the chapter is not built yet",
         }
@@ -182,7 +195,11 @@ impl Tally {
     }
     /// `"3 reproduced, 1 consistent, 2 deviate"`: the non-zero counts in report order.
     pub fn summary(&self) -> String {
-        let parts: Vec<String> = Verdict::ALL.iter().filter(|v| self.get(**v) > 0).map(|v| format!("{} {}", self.get(*v), v.label())).collect();
+        let parts: Vec<String> = Verdict::ALL
+            .iter()
+            .filter(|v| self.get(**v) > 0)
+            .map(|v| format!("{} {}", self.get(*v), v.label()))
+            .collect();
         if parts.is_empty() { "none".to_owned() } else { parts.join(", ") }
     }
 }
@@ -274,7 +291,20 @@ impl ResultRow {
         reason: impl Into<String>,
         link: &str,
     ) -> Self {
-        Self::judged_as(Agreement::Reproduced, id, chapter, section, quantity, unit, condition, published_text, reproduced, tolerance_rel, reason, link)
+        Self::judged_as(
+            Agreement::Reproduced,
+            id,
+            chapter,
+            section,
+            quantity,
+            unit,
+            condition,
+            published_text,
+            reproduced,
+            tolerance_rel,
+            reason,
+            link,
+        )
     }
 
     /// Judges a reproduced value against the published text with a relative tolerance; a match
@@ -333,7 +363,12 @@ impl ResultRow {
             let inside = |d: f64| d.abs() <= tol;
             // the interval crosses the band edge: one end in, one out, or it spans the band
             let straddles = inside(dlo) != inside(dhi) || (dlo < -tol && dhi > tol);
-            if straddles && matches!(self.verdict, Verdict::Reproduced | Verdict::Consistent | Verdict::Verified | Verdict::Deviates) {
+            if straddles
+                && matches!(
+                    self.verdict,
+                    Verdict::Reproduced | Verdict::Consistent | Verdict::Verified | Verdict::Deviates
+                )
+            {
                 self.verdict = Verdict::Inconclusive;
             }
         }
@@ -362,13 +397,39 @@ impl ResultRow {
 
     /// Builds a judged row for a claim of `published_claims.csv` (an independent reproduction
     /// when it matches; see [`Self::for_claim_as`]).
-    pub fn for_claim(claim: &Claim, reproduced: f64, tolerance_rel: f64, reason: impl Into<String>, link: &str) -> Self {
+    pub fn for_claim(
+        claim: &Claim,
+        reproduced: f64,
+        tolerance_rel: f64,
+        reason: impl Into<String>,
+        link: &str,
+    ) -> Self {
         Self::for_claim_as(Agreement::Reproduced, claim, reproduced, tolerance_rel, reason, link)
     }
 
     /// Builds a judged row for a claim with the given kind of agreement.
-    pub fn for_claim_as(agreement: Agreement, claim: &Claim, reproduced: f64, tolerance_rel: f64, reason: impl Into<String>, link: &str) -> Self {
-        Self::judged_as(agreement, &claim.id, claim.chapter, &claim.section, &claim.quantity, &claim.unit, &claim.condition, &claim.value, reproduced, tolerance_rel, reason, link)
+    pub fn for_claim_as(
+        agreement: Agreement,
+        claim: &Claim,
+        reproduced: f64,
+        tolerance_rel: f64,
+        reason: impl Into<String>,
+        link: &str,
+    ) -> Self {
+        Self::judged_as(
+            agreement,
+            &claim.id,
+            claim.chapter,
+            &claim.section,
+            &claim.quantity,
+            &claim.unit,
+            &claim.condition,
+            &claim.value,
+            reproduced,
+            tolerance_rel,
+            reason,
+            link,
+        )
     }
 }
 
@@ -407,18 +468,29 @@ impl ChapterResults {
     /// I/O failure or malformed JSON.
     pub fn read(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| CoreError::io("reading", path, e))?;
-        let r: Self = serde_json::from_str(&text).map_err(|e| CoreError::Json { path: path.to_path_buf(), message: e.to_string() })?;
+        let r: Self = serde_json::from_str(&text)
+            .map_err(|e| CoreError::Json { path: path.to_path_buf(), message: e.to_string() })?;
         // a file mrlab wrote is checked like any input: `chN.json` holds chapter N, once per id
-        let named = path.file_stem().and_then(|s| s.to_str()).and_then(|s| s.strip_prefix("ch")).and_then(|n| n.parse::<u32>().ok());
+        let named = path
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .and_then(|s| s.strip_prefix("ch"))
+            .and_then(|n| n.parse::<u32>().ok());
         if let Some(n) = named
             && n != r.chapter
         {
-            return Err(CoreError::Json { path: path.to_path_buf(), message: format!("field 'chapter': expected {n} (the file's name), found {}", r.chapter) });
+            return Err(CoreError::Json {
+                path: path.to_path_buf(),
+                message: format!("field 'chapter': expected {n} (the file's name), found {}", r.chapter),
+            });
         }
         let mut ids: Vec<&str> = r.rows.iter().map(|row| row.id.as_str()).collect();
         ids.sort_unstable();
         if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
-            return Err(CoreError::Json { path: path.to_path_buf(), message: format!("rows: id '{}' appears twice", w[0]) });
+            return Err(CoreError::Json {
+                path: path.to_path_buf(),
+                message: format!("rows: id '{}' appears twice", w[0]),
+            });
         }
         Ok(r)
     }
@@ -462,7 +534,10 @@ pub struct Claim {
 /// line).
 pub fn read_claims(path: &Path) -> Result<Vec<Claim>> {
     let text = std::fs::read_to_string(path).map_err(|e| CoreError::io("reading", path, e))?;
-    let bad = |line: usize, message: String| CoreError::Catalog { path: path.to_path_buf(), message: format!("line {line}: {message}") };
+    let bad = |line: usize, message: String| CoreError::Catalog {
+        path: path.to_path_buf(),
+        message: format!("line {line}: {message}"),
+    };
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
     let Some((_, header)) = lines.next() else {
         return Err(bad(1, "empty file, expected a header row".into()));
@@ -477,8 +552,19 @@ pub fn read_claims(path: &Path) -> Result<Vec<Claim>> {
         if f.len() != expected.len() {
             return Err(bad(i + 1, format!("expected {} fields, found {}", expected.len(), f.len())));
         }
-        let chapter = f[1].trim().parse().map_err(|_| bad(i + 1, format!("column 2: expected a chapter number, found '{}'", f[1])))?;
-        out.push(Claim { id: f[0].clone(), chapter, section: f[2].clone(), quantity: f[3].clone(), value: f[4].clone(), unit: f[5].clone(), condition: f[6].clone() });
+        let chapter = f[1]
+            .trim()
+            .parse()
+            .map_err(|_| bad(i + 1, format!("column 2: expected a chapter number, found '{}'", f[1])))?;
+        out.push(Claim {
+            id: f[0].clone(),
+            chapter,
+            section: f[2].clone(),
+            quantity: f[3].clone(),
+            value: f[4].clone(),
+            unit: f[5].clone(),
+            condition: f[6].clone(),
+        });
     }
     Ok(out)
 }
@@ -513,7 +599,12 @@ mod tests {
     fn a_results_file_names_its_chapter() {
         let dir = std::env::temp_dir().join(format!("mrlab-results-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let body = |n: u32| format!("{{\"chapter\": {n}, \"title\": \"t\", \"rows\": [], \"datasets\": [], \"parameters\": [], \"run\": {{\"mrlab_version\": \"0\", \"git_commit\": \"x\"}}}}");
+        let body = |n: u32| {
+            format!(
+                "{{\"chapter\": {n}, \"title\": \"t\", \"rows\": [], \"datasets\": [], \"parameters\": [], \"run\": \
+                    {{\"mrlab_version\": \"0\", \"git_commit\": \"x\"}}}}"
+            )
+        };
         std::fs::write(dir.join("ch5.json"), body(5)).unwrap();
         assert_eq!(ChapterResults::read(&dir.join("ch5.json")).unwrap().chapter, 5);
         std::fs::write(dir.join("ch5.json"), body(4)).unwrap();

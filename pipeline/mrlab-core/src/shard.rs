@@ -54,7 +54,9 @@ impl Shard {
     /// A variable missing or not a number, or an id outside the array.
     pub fn from_slurm(task_id: Option<&str>, task_min: Option<&str>, task_count: Option<&str>) -> Result<Self> {
         let num = |name: &str, v: Option<&str>| -> Result<usize> {
-            let v = v.ok_or_else(|| settings(format!("--shard slurm: {name} is not set (run inside a Slurm job array: sbatch --array=1-N)")))?;
+            let v = v.ok_or_else(|| {
+                settings(format!("--shard slurm: {name} is not set (run inside a Slurm job array: sbatch --array=1-N)"))
+            })?;
             v.trim().parse().map_err(|_| settings(format!("--shard slurm: {name}='{v}' is not a number")))
         };
         let id = num("SLURM_ARRAY_TASK_ID", task_id)?;
@@ -64,7 +66,9 @@ impl Shard {
             None => 1,
         };
         if count == 0 || id < min || id - min >= count {
-            return Err(settings(format!("--shard slurm: task {id} is outside an array of {count} tasks starting at {min}")));
+            return Err(settings(format!(
+                "--shard slurm: task {id} is outside an array of {count} tasks starting at {min}"
+            )));
         }
         Ok(Self { index: id - min + 1, count })
     }
@@ -76,7 +80,11 @@ impl Shard {
     /// As [`Shard::parse`] and [`Shard::from_slurm`].
     pub fn resolve(spec: &str, var: &dyn Fn(&str) -> Option<String>) -> Result<Self> {
         if spec.trim() == "slurm" {
-            Self::from_slurm(var("SLURM_ARRAY_TASK_ID").as_deref(), var("SLURM_ARRAY_TASK_MIN").as_deref(), var("SLURM_ARRAY_TASK_COUNT").as_deref())
+            Self::from_slurm(
+                var("SLURM_ARRAY_TASK_ID").as_deref(),
+                var("SLURM_ARRAY_TASK_MIN").as_deref(),
+                var("SLURM_ARRAY_TASK_COUNT").as_deref(),
+            )
         } else {
             Self::parse(spec)
         }
@@ -95,7 +103,10 @@ impl Shard {
     pub fn units(&self, n: usize) -> Result<Vec<usize>> {
         let v: Vec<usize> = (0..n).filter(|&u| self.holds(u)).collect();
         if v.is_empty() {
-            return Err(settings(format!("shard {}/{} holds no work: the sweep has {n} units; use at most {n} shards", self.index, self.count)));
+            return Err(settings(format!(
+                "shard {}/{} holds no work: the sweep has {n} units; use at most {n} shards",
+                self.index, self.count
+            )));
         }
         Ok(v)
     }
@@ -138,7 +149,16 @@ impl ShardFile {
     #[must_use]
     pub fn new(kind: &str, spec: serde_json::Value, units: usize, shard: Shard, columns: Vec<String>) -> Self {
         let spec_sha256 = crate::sha256_hex(spec.to_string().as_bytes());
-        Self { kind: kind.to_owned(), spec, spec_sha256, units, shards: vec![shard.index], shard_count: shard.count, columns, records: Vec::new() }
+        Self {
+            kind: kind.to_owned(),
+            spec,
+            spec_sha256,
+            units,
+            shards: vec![shard.index],
+            shard_count: shard.count,
+            columns,
+            records: Vec::new(),
+        }
     }
 
     /// Whether every shard (and so every unit) is present.
@@ -154,8 +174,10 @@ impl ShardFile {
     /// Reads a shard file and checks it ([`ShardFile::validate`]).
     pub fn read(path: &std::path::Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| CoreError::io("reading", path, e))?;
-        let f: Self =
-            serde_json::from_str(&text).map_err(|e| CoreError::Json { path: path.to_path_buf(), message: format!("not a mrlab shard file (line {}, column {}): {e}", e.line(), e.column()) })?;
+        let f: Self = serde_json::from_str(&text).map_err(|e| CoreError::Json {
+            path: path.to_path_buf(),
+            message: format!("not a mrlab shard file (line {}, column {}): {e}", e.line(), e.column()),
+        })?;
         f.validate().map_err(|message| CoreError::Json { path: path.to_path_buf(), message })?;
         Ok(f)
     }
@@ -176,7 +198,10 @@ impl ShardFile {
         let mut seen = std::collections::BTreeSet::new();
         for &s in &self.shards {
             if s == 0 || s > self.shard_count {
-                return Err(format!("field 'shards': shard {s}/{} does not exist (shards are 1..={})", self.shard_count, self.shard_count));
+                return Err(format!(
+                    "field 'shards': shard {s}/{} does not exist (shards are 1..={})",
+                    self.shard_count, self.shard_count
+                ));
             }
             if !seen.insert(s) {
                 return Err(format!("field 'shards': shard {s}/{} is listed twice", self.shard_count));
@@ -184,22 +209,35 @@ impl ShardFile {
         }
         let sha = crate::sha256_hex(self.spec.to_string().as_bytes());
         if sha != self.spec_sha256 {
-            return Err(format!("field 'spec_sha256': the specification hashes to {sha}, not {}: the spec was edited after the shard was written", self.spec_sha256));
+            return Err(format!(
+                "field 'spec_sha256': the specification hashes to {sha}, not {}: the spec was edited after the shard \
+                    was written",
+                self.spec_sha256
+            ));
         }
         let mut units = std::collections::BTreeSet::new();
         for r in &self.records {
             let shard = Shard { index: r.unit % self.shard_count + 1, count: self.shard_count };
             if r.unit >= self.units || !self.shards.contains(&shard.index) {
-                return Err(format!("field 'records': unit {} is not a unit of shards {:?} of a {}-unit sweep", r.unit, self.shards, self.units));
+                return Err(format!(
+                    "field 'records': unit {} is not a unit of shards {:?} of a {}-unit sweep",
+                    r.unit, self.shards, self.units
+                ));
             }
             if !units.insert(r.unit) {
                 return Err(format!("field 'records': unit {} appears twice", r.unit));
             }
         }
         // the units the shards hold, counted without listing them
-        let held: usize = self.shards.iter().map(|&s| if s > self.units { 0 } else { (self.units - s) / self.shard_count + 1 }).sum();
+        let held: usize =
+            self.shards.iter().map(|&s| if s > self.units { 0 } else { (self.units - s) / self.shard_count + 1 }).sum();
         if held != self.records.len() {
-            return Err(format!("field 'records': shards {:?} of {} hold {held} units, found {} records", self.shards, self.shard_count, self.records.len()));
+            return Err(format!(
+                "field 'records': shards {:?} of {} hold {held} units, found {} records",
+                self.shards,
+                self.shard_count,
+                self.records.len()
+            ));
         }
         Ok(())
     }
@@ -210,7 +248,8 @@ impl ShardFile {
     pub fn to_csv(&self) -> String {
         // the declared columns first, then any other key a record has (sorted)
         let mut cols = self.columns.clone();
-        let extra: std::collections::BTreeSet<&String> = self.records.iter().flat_map(|r| r.row.keys()).filter(|k| !self.columns.contains(k)).collect();
+        let extra: std::collections::BTreeSet<&String> =
+            self.records.iter().flat_map(|r| r.row.keys()).filter(|k| !self.columns.contains(k)).collect();
         cols.extend(extra.into_iter().cloned());
         let mut out = String::from("unit");
         for c in &cols {
@@ -252,7 +291,9 @@ pub fn merge(parts: &[ShardFile], allow_partial: bool) -> Result<ShardFile> {
             return Err(settings(format!("cannot merge a {} shard with a {} shard", p.kind, first.kind)));
         }
         if p.spec_sha256 != first.spec_sha256 || p.shard_count != first.shard_count || p.units != first.units {
-            return Err(settings("cannot merge shards of different sweeps (inputs, settings or shard count differ)".into()));
+            return Err(settings(
+                "cannot merge shards of different sweeps (inputs, settings or shard count differ)".into(),
+            ));
         }
         for &s in &p.shards {
             if out.shards.contains(&s) {
@@ -268,16 +309,25 @@ pub fn merge(parts: &[ShardFile], allow_partial: bool) -> Result<ShardFile> {
         return Err(settings("a unit of work appears in two shards".into()));
     }
     if !allow_partial && !out.is_complete() {
-        let missing: Vec<String> = (1..=out.shard_count).filter(|s| !out.shards.contains(s)).map(|s| format!("{s}/{}", out.shard_count)).collect();
+        let missing: Vec<String> = (1..=out.shard_count)
+            .filter(|s| !out.shards.contains(s))
+            .map(|s| format!("{s}/{}", out.shard_count))
+            .collect();
         if missing.is_empty() {
             return Err(settings(format!(
-                "incomplete sweep: every one of the {} shards is present but they hold {} of its {} units (a shard file lost records?)",
+                "incomplete sweep: every one of the {} shards is present but they hold {} of its {} units (a shard \
+                    file lost records?)",
                 out.shard_count,
                 out.records.len(),
                 out.units
             )));
         }
-        return Err(settings(format!("incomplete sweep: shards {} missing ({} of {} units present); pass --allow-partial to merge what is there", missing.join(", "), out.records.len(), out.units)));
+        return Err(settings(format!(
+            "incomplete sweep: shards {} missing ({} of {} units present); pass --allow-partial to merge what is there",
+            missing.join(", "),
+            out.records.len(),
+            out.units
+        )));
     }
     Ok(out)
 }
@@ -289,7 +339,12 @@ mod tests {
     fn part(shard: Shard, n: usize) -> ShardFile {
         let mut f = ShardFile::new("test", serde_json::json!({"n": n}), n, shard, vec!["x".into(), "name".into()]);
         for u in shard.units(n).expect("units") {
-            let row = [("x".to_owned(), serde_json::json!(u as f64 * 0.1)), ("name".to_owned(), serde_json::json!(format!("u,{u}")))].into_iter().collect();
+            let row = [
+                ("x".to_owned(), serde_json::json!(u as f64 * 0.1)),
+                ("name".to_owned(), serde_json::json!(format!("u,{u}"))),
+            ]
+            .into_iter()
+            .collect();
             f.records.push(ShardRecord { unit: u, row, detail: serde_json::Value::Null });
         }
         f

@@ -64,7 +64,14 @@ impl CsvTable {
     /// Unknown column or non-numeric cell.
     pub fn num(&self, name: &str) -> Result<Vec<f64>> {
         let c = self.col(name)?;
-        self.rows.iter().map(|r| r[c].trim().parse::<f64>().map_err(|_| bad(&self.path, format!("column '{name}': '{}' is not a number", r[c])))).collect()
+        self.rows
+            .iter()
+            .map(|r| {
+                r[c].trim()
+                    .parse::<f64>()
+                    .map_err(|_| bad(&self.path, format!("column '{name}': '{}' is not a number", r[c])))
+            })
+            .collect()
     }
 
     /// A text cell by row index and column.
@@ -78,8 +85,15 @@ impl CsvTable {
     /// # Errors
     /// No such row, or a cell that is not a number.
     pub fn row_numbers(&self, key: &str) -> Result<Vec<f64>> {
-        let r = self.rows.iter().find(|r| r.first().is_some_and(|c| c == key)).ok_or_else(|| bad(&self.path, format!("no row {key}")))?;
-        r[1..].iter().map(|s| s.trim().parse::<f64>().map_err(|_| bad(&self.path, format!("row {key}: '{s}' is not a number")))).collect()
+        let r = self
+            .rows
+            .iter()
+            .find(|r| r.first().is_some_and(|c| c == key))
+            .ok_or_else(|| bad(&self.path, format!("no row {key}")))?;
+        r[1..]
+            .iter()
+            .map(|s| s.trim().parse::<f64>().map_err(|_| bad(&self.path, format!("row {key}: '{s}' is not a number"))))
+            .collect()
     }
 }
 

@@ -47,7 +47,15 @@ impl TraceSet {
             entity: self.entity.clone(),
             t0_s: self.t0_s,
             dt_s: self.dt_s * step as f64,
-            series: self.series.iter().map(|s| Series { name: s.name.clone(), unit: s.unit, values: s.values.iter().step_by(step).copied().collect() }).collect(),
+            series: self
+                .series
+                .iter()
+                .map(|s| Series {
+                    name: s.name.clone(),
+                    unit: s.unit,
+                    values: s.values.iter().step_by(step).copied().collect(),
+                })
+                .collect(),
         }
     }
 
@@ -89,6 +97,7 @@ impl TraceObserver for CollectTraces {
 
 /// Turns an arbitrary label into an entity-path segment (`B 25 m/s` → `B_25_m_s`).
 pub fn path_segment(s: &str) -> String {
-    let out: String = s.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '.' { c } else { '_' }).collect();
+    let out: String =
+        s.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '.' { c } else { '_' }).collect();
     out.trim_matches('_').to_owned()
 }

@@ -11,7 +11,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::metrics::work_j;
-use crate::signal::{Detrend, SineFit, detrend, fit_sine, interp, remove_line_with_sine, savgol, sg_half_width, up_crossings};
+use crate::signal::{
+    Detrend, SineFit, detrend, fit_sine, interp, remove_line_with_sine, savgol, sg_half_width, up_crossings,
+};
 use crate::{DamperError, Result, RigRecord};
 
 /// Settings of [`analyze`].
@@ -216,7 +218,11 @@ pub fn analyze(rec: &RigRecord, s: &AnalysisSettings) -> Result<TestAnalysis> {
     match s.detrend_displacement {
         Detrend::None => {}
         Detrend::Mean => pre.push(format!("displacement mean {:.4} mm removed", x_off * 1e3)),
-        Detrend::Linear => pre.push(format!("displacement offset {:.4} mm and drift {:.4} mm/s removed (line fitted together with the sinusoid)", x_off * 1e3, x_drift / dt * 1e3)),
+        Detrend::Linear => pre.push(format!(
+            "displacement offset {:.4} mm and drift {:.4} mm/s removed (line fitted together with the sinusoid)",
+            x_off * 1e3,
+            x_drift / dt * 1e3
+        )),
     }
     if sine.r2 < s.min_sine_r2 {
         return Err(DamperError::NotSinusoidal { source_name: rec.source.clone(), r2: sine.r2, min_r2: s.min_sine_r2 });
@@ -227,19 +233,31 @@ pub fn analyze(rec: &RigRecord, s: &AnalysisSettings) -> Result<TestAnalysis> {
         let half = sg_half_width(fs, fc, 3);
         x = savgol(&x, dt, half, 3, 0);
         f = savgol(&f, dt, half, 3, 0);
-        pre.push(format!("force and displacement smoothed: zero-phase Savitzky-Golay, order 3, {} samples (-3 dB near {fc:.3} Hz)", 2 * half + 1));
+        pre.push(format!(
+            "force and displacement smoothed: zero-phase Savitzky-Golay, order 3, {} samples (-3 dB near {fc:.3} Hz)",
+            2 * half + 1
+        ));
     }
     let amp = sine.amplitude;
     let ups = up_crossings(&x, 0.0, 0.3 * amp);
     let found = ups.len().saturating_sub(1);
     if found < 2 {
-        return Err(DamperError::record(&rec.source, "displacement", format!("expected at least two complete cycles, found {found} ({:.2} s at {:.3} Hz)", rec.duration_s(), sine.frequency_hz)));
+        return Err(DamperError::record(
+            &rec.source,
+            "displacement",
+            format!(
+                "expected at least two complete cycles, found {found} ({:.2} s at {:.3} Hz)",
+                rec.duration_s(),
+                sine.frequency_hz
+            ),
+        ));
     }
     // raw per-cycle amplitude and period for the steadiness test
     let bounds: Vec<(f64, f64)> = ups.windows(2).map(|w| (w[0], w[1])).collect();
     let amp_of = |(a, b): (f64, f64)| {
         let (i0, i1) = (a.ceil() as usize, (b.floor() as usize).min(n - 1));
-        let (lo, hi) = x[i0..=i1.max(i0)].iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
+        let (lo, hi) =
+            x[i0..=i1.max(i0)].iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
         0.5 * (hi - lo)
     };
     let amps: Vec<f64> = bounds.iter().map(|b| amp_of(*b)).collect();
@@ -252,15 +270,35 @@ pub fn analyze(rec: &RigRecord, s: &AnalysisSettings) -> Result<TestAnalysis> {
         if k < s.transient_cycles {
             dropped.push((k, "start-up (first cycles of the record)".to_owned()));
         } else if ((amps[k] - amp_med) / amp_med).abs() > s.amplitude_tolerance {
-            dropped.push((k, format!("amplitude {:.3} mm is {:+.1} % off the median {:.3} mm", amps[k] * 1e3, (amps[k] / amp_med - 1.0) * 100.0, amp_med * 1e3)));
+            dropped.push((
+                k,
+                format!(
+                    "amplitude {:.3} mm is {:+.1} % off the median {:.3} mm",
+                    amps[k] * 1e3,
+                    (amps[k] / amp_med - 1.0) * 100.0,
+                    amp_med * 1e3
+                ),
+            ));
         } else if ((periods[k] - per_med) / per_med).abs() > s.period_tolerance {
-            dropped.push((k, format!("period {:.4} s is {:+.1} % off the median {:.4} s", periods[k], (periods[k] / per_med - 1.0) * 100.0, per_med)));
+            dropped.push((
+                k,
+                format!(
+                    "period {:.4} s is {:+.1} % off the median {:.4} s",
+                    periods[k],
+                    (periods[k] / per_med - 1.0) * 100.0,
+                    per_med
+                ),
+            ));
         } else {
             keep.push((k, *b));
         }
     }
     if keep.is_empty() {
-        return Err(DamperError::record(&rec.source, "displacement", format!("no steady cycle: all {found} cycles are start-up or off the median amplitude/period")));
+        return Err(DamperError::record(
+            &rec.source,
+            "displacement",
+            format!("no steady cycle: all {found} cycles are start-up or off the median amplitude/period"),
+        ));
     }
     // force offset: mean over the kept (whole) cycles
     let mut offset = 0.0;
@@ -281,7 +319,11 @@ pub fn analyze(rec: &RigRecord, s: &AnalysisSettings) -> Result<TestAnalysis> {
     for (k, (a, b)) in &keep {
         cycles.push(cycle_metrics(*k, *a, *b, rec, &x, v, &f));
     }
-    let summary = CYCLE_COLUMNS.iter().enumerate().map(|(j, (name, _))| ((*name).to_owned(), Spread::of(cycles.iter().map(|c| c.values()[j])))).collect();
+    let summary = CYCLE_COLUMNS
+        .iter()
+        .enumerate()
+        .map(|(j, (name, _))| ((*name).to_owned(), Spread::of(cycles.iter().map(|c| c.values()[j]))))
+        .collect();
     Ok(TestAnalysis {
         id: rec.id.clone(),
         command: rec.command.constant(),

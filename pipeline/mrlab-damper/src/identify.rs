@@ -58,7 +58,17 @@ pub fn default_particles(free: usize) -> usize {
 /// The global search's PSO constants (inertia 0.72, acceleration 1.49 each: Clerc's constriction
 /// values; velocities clamped to 0.2 of the unit cube; reflecting walls).
 fn pso_settings(particles: usize, iterations: usize, seed: u64) -> PsoSettings {
-    PsoSettings { particles, iterations, w: 0.72, w_damp: 1.0, c1: 1.49, c2: 1.49, velocity_clamp: Some(0.2), boundary: Boundary::Reflect, seed }
+    PsoSettings {
+        particles,
+        iterations,
+        w: 0.72,
+        w_damp: 1.0,
+        c1: 1.49,
+        c2: 1.49,
+        velocity_clamp: Some(0.2),
+        boundary: Boundary::Reflect,
+        seed,
+    }
 }
 
 /// Largest command-filter rate [1/s] (a filter faster than any rig's sampling is no filter).
@@ -75,7 +85,11 @@ impl Eta {
             "fit" => Ok(Self::Fit),
             t => {
                 let v: f64 = t.parse().map_err(|_| format!("expected none, fit or a rate in 1/s, found '{s}'"))?;
-                if v.is_finite() && v > 0.0 && v <= MAX_ETA_1_S { Ok(Self::Fixed { eta_1_s: v }) } else { Err(format!("expected a rate above 0 and at most {MAX_ETA_1_S} 1/s, found {v}")) }
+                if v.is_finite() && v > 0.0 && v <= MAX_ETA_1_S {
+                    Ok(Self::Fixed { eta_1_s: v })
+                } else {
+                    Err(format!("expected a rate above 0 and at most {MAX_ETA_1_S} 1/s, found {v}"))
+                }
             }
         }
     }
@@ -240,7 +254,11 @@ impl IdentifySettings {
         for (n, _) in &self.laws {
             if !specs.iter().any(|p| p.name == n) {
                 let names: Vec<&str> = specs.iter().map(|p| p.name).collect();
-                return Err(DamperError::Settings(format!("no parameter '{n}' for a command law: {} has {}", model.name(), names.join(", "))));
+                return Err(DamperError::Settings(format!(
+                    "no parameter '{n}' for a command law: {} has {}",
+                    model.name(),
+                    names.join(", ")
+                )));
             }
         }
         Ok(())
@@ -287,7 +305,12 @@ pub struct FitRecord<'a> {
 }
 
 /// Windows of `recs`, each record decimated to about `samples_per_cycle` (0: full rate).
-pub fn prepare<'a>(recs: &[(&'a RigRecord, Option<&TestAnalysis>)], max_cycles: usize, warmup_cycles: usize, samples_per_cycle: usize) -> Vec<FitRecord<'a>> {
+pub fn prepare<'a>(
+    recs: &[(&'a RigRecord, Option<&TestAnalysis>)],
+    max_cycles: usize,
+    warmup_cycles: usize,
+    samples_per_cycle: usize,
+) -> Vec<FitRecord<'a>> {
     recs.iter()
         .map(|(r, a)| {
             let w = window(r, *a, max_cycles, warmup_cycles);
@@ -302,7 +325,10 @@ pub fn prepare<'a>(recs: &[(&'a RigRecord, Option<&TestAnalysis>)], max_cycles: 
                 let d = r.decimate(k);
                 let n = d.len();
                 let sc = |i: usize| i.div_ceil(k).min(n);
-                FitRecord { rec: std::borrow::Cow::Owned(d), window: Window { sim: sc(w.sim.start)..sc(w.sim.end), fit: sc(w.fit.start)..sc(w.fit.end) } }
+                FitRecord {
+                    rec: std::borrow::Cow::Owned(d),
+                    window: Window { sim: sc(w.sim.start)..sc(w.sim.end), fit: sc(w.fit.start)..sc(w.fit.end) },
+                }
             }
         })
         .collect()
@@ -400,12 +426,24 @@ impl<'a> IdProblem<'a> {
     /// # Errors
     /// [`DamperError::Settings`] for an unknown fixed parameter name or a command filter with
     /// no time-varying command.
-    pub fn new(model: ModelKind, layout: Layout, recs: Vec<FitRecord<'a>>, s: &IdentifySettings, start: Option<&[f64]>) -> Result<Self> {
+    pub fn new(
+        model: ModelKind,
+        layout: Layout,
+        recs: Vec<FitRecord<'a>>,
+        s: &IdentifySettings,
+        start: Option<&[f64]>,
+    ) -> Result<Self> {
         let dynamics = model.dynamics();
         let specs = s.ranges.apply(dynamics.params());
         let scales = data_scales(&recs);
-        let ranges: Vec<(f64, f64)> = specs.iter().map(|p| if p.linear { (f64::NEG_INFINITY, f64::INFINITY) } else { p.range(&scales) }).collect();
-        let (u_lo, u_hi) = recs.iter().map(|r| r.rec.command.range()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (c, d)| (a.min(c), b.max(d)));
+        let ranges: Vec<(f64, f64)> = specs
+            .iter()
+            .map(|p| if p.linear { (f64::NEG_INFINITY, f64::INFINITY) } else { p.range(&scales) })
+            .collect();
+        let (u_lo, u_hi) = recs
+            .iter()
+            .map(|r| r.rec.command.range())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (c, d)| (a.min(c), b.max(d)));
         let mut roles = Vec::with_capacity(layout.len());
         let mut template = Vec::with_capacity(layout.len());
         for (j, slot) in layout.slots.iter().enumerate() {
@@ -444,17 +482,30 @@ impl<'a> IdProblem<'a> {
         for (name, _) in &s.fixed {
             if !layout.slots.iter().any(|sl| &sl.name == name) && !specs.iter().any(|p| p.name == name) {
                 let names: Vec<&str> = specs.iter().map(|p| p.name).collect();
-                return Err(DamperError::Settings(format!("cannot fix '{name}': {} has parameters {}", model.name(), names.join(", "))));
+                return Err(DamperError::Settings(format!(
+                    "cannot fix '{name}': {} has parameters {}",
+                    model.name(),
+                    names.join(", ")
+                )));
             }
         }
         let varying = recs.iter().any(|r| matches!(r.rec.command, Command::Series { .. }));
         let eta_value = match s.eta {
             Eta::None => None,
             Eta::Fixed { eta_1_s } => Some(eta_1_s),
-            Eta::Fit if !varying => return Err(DamperError::Settings("the command filter η can only be fitted on records whose command varies in time; use a fixed η or none".into())),
+            Eta::Fit if !varying => {
+                return Err(DamperError::Settings(
+                    "the command filter η can only be fitted on \
+                records whose command varies in time; use a fixed η or none"
+                        .into(),
+                ));
+            }
             Eta::Fit => Some(ETA_FIT_START_1_S),
         };
-        let weights: Vec<f64> = recs.iter().map(|r| 1.0 / r.rec.f_n[r.window.fit.clone()].iter().fold(1e-12f64, |m, v| m.max(v.abs()))).collect();
+        let weights: Vec<f64> = recs
+            .iter()
+            .map(|r| 1.0 / r.rec.f_n[r.window.fit.clone()].iter().fold(1e-12f64, |m, v| m.max(v.abs())))
+            .collect();
         let n_res = recs.iter().map(|r| r.window.fit.len()).sum();
         // sign constraints: a linear parameter whose range starts at zero (yield force, viscous
         // coefficients) must stay non-negative at every command of the training records
@@ -521,7 +572,10 @@ impl<'a> IdProblem<'a> {
             return self.physical;
         }
         let spec = &self.specs[sl.param];
-        spec.linear && spec.lo >= 0.0 && sl.power == 0 && !self.layout.slots.iter().any(|t| t.param == sl.param && t.is_polynomial_term())
+        spec.linear
+            && spec.lo >= 0.0
+            && sl.power == 0
+            && !self.layout.slots.iter().any(|t| t.param == sl.param && t.is_polynomial_term())
     }
 
     /// The magnitude of slot `j`'s values on these data (its range's largest end; for the rig
@@ -708,7 +762,8 @@ fn weighted_lstsq(rows: &[f64], target: &[f64], w: &[f64], nc: usize, constraint
     let smax = svd.singular_values.max();
     let free = svd.solve(&atb, smax * 1e-13).ok()?;
     // constraints in scaled coordinates
-    let cs: Vec<DVector<f64>> = constraints.iter().map(|c| DVector::from_iterator(nc, (0..nc).map(|k| c[k] / scale[k]))).collect();
+    let cs: Vec<DVector<f64>> =
+        constraints.iter().map(|c| DVector::from_iterator(nc, (0..nc).map(|k| c[k] / scale[k]))).collect();
     let feasible = |x: &DVector<f64>| cs.iter().all(|c| c.dot(x) >= -1e-12 * c.norm() * x.norm().max(1e-300));
     let mut sol = if cs.is_empty() || feasible(&free) { free } else { active_set_qp(&ata, &atb, &cs, smax)? };
     // a bound on one unknown (a stiffness, the rig mass) holds exactly: a round-off of −1e-11 at
@@ -734,7 +789,8 @@ fn weighted_lstsq(rows: &[f64], target: &[f64], w: &[f64], nc: usize, constraint
 fn active_set_qp(h: &DMatrix<f64>, g: &DVector<f64>, cs: &[DVector<f64>], smax: f64) -> Option<DVector<f64>> {
     let n = g.len();
     let hr = h.clone();
-    let cs: Vec<DVector<f64>> = cs.iter().map(|c| if c.norm() > 0.0 { c * (smax.max(1e-300) / c.norm()) } else { c.clone() }).collect();
+    let cs: Vec<DVector<f64>> =
+        cs.iter().map(|c| if c.norm() > 0.0 { c * (smax.max(1e-300) / c.norm()) } else { c.clone() }).collect();
     let mut x = DVector::<f64>::zeros(n);
     let mut work: Vec<usize> = Vec::new();
     for _ in 0..(10 * (n + cs.len()) + 20) {
@@ -910,7 +966,14 @@ impl Identified {
 ///
 /// # Errors
 /// Settings errors, or fitter failures.
-pub fn identify(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&TestAnalysis>)], s: &IdentifySettings, start: Option<&[f64]>, obs: &mut dyn Observe) -> Result<Identified> {
+pub fn identify(
+    model: ModelKind,
+    layout: Layout,
+    recs: &[(&RigRecord, Option<&TestAnalysis>)],
+    s: &IdentifySettings,
+    start: Option<&[f64]>,
+    obs: &mut dyn Observe,
+) -> Result<Identified> {
     if recs.is_empty() {
         return Err(DamperError::Settings("no records to fit".into()));
     }
@@ -943,7 +1006,17 @@ pub fn identify(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&T
         // global search on a short window, in the unit cube (log where the range spans decades)
         let short = prepare(recs, s.search_cycles, s.warmup_cycles, s.search_samples_per_cycle);
         let sp = IdProblem::new(model, layout.clone(), short, s, None)?;
-        let to_nat = |u: &[f64]| -> Vec<f64> { (0..nf).map(|k| if logs[k] { (lo[k].ln() + u[k] * (hi[k].ln() - lo[k].ln())).exp() } else { lo[k] + u[k] * (hi[k] - lo[k]) }).collect() };
+        let to_nat = |u: &[f64]| -> Vec<f64> {
+            (0..nf)
+                .map(|k| {
+                    if logs[k] {
+                        (lo[k].ln() + u[k] * (hi[k].ln() - lo[k].ln())).exp()
+                    } else {
+                        lo[k] + u[k] * (hi[k] - lo[k])
+                    }
+                })
+                .collect()
+        };
         let vp = VarPro { prob: &sp };
         let cost = |u: &[f64]| mrlab_fit::SumOfSquares(&vp).cost(&to_nat(u));
         let particles = if s.particles > 0 { s.particles } else { default_particles(nf) };
@@ -971,7 +1044,11 @@ pub fn identify(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&T
             ls.gtol = s.tolerance * 0.1;
             let rep = levenberg_marquardt(&vp, &free_vals, &ls, obs)?;
             if rep.termination == mrlab_fit::Termination::MaxIterations && doublings == 0 {
-                warnings.push(format!("the local fit stopped at its iteration limit ({}; fit damper --lm-max-iter raises it) before converging", s.lm_max_iter));
+                warnings.push(format!(
+                    "the local fit stopped at its iteration limit ({}; fit damper --lm-max-iter \
+                    raises it) before converging",
+                    s.lm_max_iter
+                ));
             }
             free_vals = rep.params.clone();
             let (th, e) = prob.theta_from_free(&rep.params);
@@ -987,7 +1064,8 @@ pub fn identify(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&T
         if !refinable || doublings >= MAX_STEP_DOUBLINGS {
             break;
         }
-        let (per, check) = full_rate_metrics(prob.model.as_ref(), &layout, &theta, &prob.ranges, eta, recs, s, prob.scheme);
+        let (per, check) =
+            full_rate_metrics(prob.model.as_ref(), &layout, &theta, &prob.ranges, eta, recs, s, prob.scheme);
         let med = median(per.iter().map(|(_, m)| m.nrmse));
         if !(check.change_nrmse > STEP_TOLERANCE * med) {
             break;
@@ -996,7 +1074,13 @@ pub fn identify(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&T
         let refined = IdentifySettings { scheme: Scheme::AutoRefined { doublings }, ..s.clone() };
         let start_theta = theta.clone();
         evaluations += prob.calls.get();
-        prob = IdProblem::new(model, layout.clone(), prepare(recs, s.max_cycles, s.warmup_cycles, s.fit_samples_per_cycle), &refined, Some(&start_theta))?;
+        prob = IdProblem::new(
+            model,
+            layout.clone(),
+            prepare(recs, s.max_cycles, s.warmup_cycles, s.fit_samples_per_cycle),
+            &refined,
+            Some(&start_theta),
+        )?;
     }
     let s_final = IdentifySettings { scheme: prob.scheme, ..s.clone() };
     let s = &s_final;
@@ -1016,7 +1100,8 @@ pub fn identify(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&T
             // sign-constrained linear parameters keep their sign in a per-test polish, and the
             // rig mass under physical ranges in any
             let sl = &layout.slots[j];
-            let signed = if sl.param == usize::MAX { prob.physical } else { prob.specs[sl.param].lo >= 0.0 && !dependent };
+            let signed =
+                if sl.param == usize::MAX { prob.physical } else { prob.specs[sl.param].lo >= 0.0 && !dependent };
             flo.push(if signed { 0.0 } else { f64::NEG_INFINITY });
             fhi.push(f64::INFINITY);
         }
@@ -1073,12 +1158,28 @@ pub fn identify(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&T
             k += 1;
             (theta[j], se, ab)
         };
-        estimates.push(Estimate { name: slot.name.clone(), unit: slot.unit.clone(), value, std_error: se, interval: (value - tq * se, value + tq * se), fixed, at_bound });
+        estimates.push(Estimate {
+            name: slot.name.clone(),
+            unit: slot.unit.clone(),
+            value,
+            std_error: se,
+            interval: (value - tq * se, value + tq * se),
+            fixed,
+            at_bound,
+        });
     }
     if prob.eta == Eta::Fit {
         let v = eta_final.unwrap_or(f64::NAN);
         let se = rep.std_errors.last().copied().unwrap_or(f64::NAN) * inflate;
-        estimates.push(Estimate { name: "eta".into(), unit: "1/s".into(), value: v, std_error: se, interval: (v - tq * se, v + tq * se), fixed: false, at_bound: false });
+        estimates.push(Estimate {
+            name: "eta".into(),
+            unit: "1/s".into(),
+            value: v,
+            std_error: se,
+            interval: (v - tq * se, v + tq * se),
+            fixed: false,
+            at_bound: false,
+        });
     }
     // identifiability: correlations and relative widths
     let names: Vec<String> = estimates.iter().filter(|e| !e.fixed).map(|e| e.name.clone()).collect();
@@ -1094,7 +1195,10 @@ pub fn identify(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&T
     for a in 0..m {
         for b in a + 1..m {
             if corr[a][b].abs() > 0.99 {
-                warnings.push(format!("{} and {} are correlated (ρ = {:.4}): not separately identifiable from these records", names[a], names[b], corr[a][b]));
+                warnings.push(format!(
+                    "{} and {} are correlated (ρ = {:.4}): not separately identifiable from these records",
+                    names[a], names[b], corr[a][b]
+                ));
             }
         }
     }
@@ -1102,12 +1206,17 @@ pub fn identify(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&T
         if e.at_bound {
             warnings.push(format!("{} ended on a bound of its search range ({})", e.name, fmt_g(e.value)));
         } else if !e.fixed && e.std_error.is_finite() && e.value != 0.0 && (tq * e.std_error / e.value.abs()) > 1.0 {
-            warnings.push(format!("{} is poorly determined: 95 % interval ±{:.0} % of its value", e.name, 100.0 * tq * e.std_error / e.value.abs()));
+            warnings.push(format!(
+                "{} is poorly determined: 95 % interval ±{:.0} % of its value",
+                e.name,
+                100.0 * tq * e.std_error / e.value.abs()
+            ));
         } else if !e.fixed && !e.std_error.is_finite() {
             warnings.push(format!("{} is not determined by these records (singular Jacobian)", e.name));
         } else if !e.fixed && e.value != 0.0 && e.std_error <= 1e-9 * e.value.abs() {
             warnings.push(format!(
-                "{} = {} has an interval of zero width (standard error {:.1e}): the Jacobian does not see it move, which is a flat or degenerate spot of the fit, not a precise estimate",
+                "{} = {} has an interval of zero width (standard error {:.1e}): the Jacobian does not see it move, \
+                    which is a flat or degenerate spot of the fit, not a precise estimate",
                 e.name,
                 fmt_g(e.value),
                 e.std_error
@@ -1115,20 +1224,35 @@ pub fn identify(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&T
         }
         if !e.fixed && e.value < 0.0 {
             match e.name.as_str() {
-                "m_e" => warnings.push(format!("m_e = {} kg: a negative rig mass is unphysical (inertia and stiffness trade off in these records)", fmt_g(e.value))),
-                "k1" | "k0" | "k_x" => warnings.push(format!("{} = {} N/m: a negative stiffness (on a sinusoid it stands in for the moving mass, m ω² x)", e.name, fmt_g(e.value))),
+                "m_e" => warnings.push(format!(
+                    "m_e = {} kg: a negative rig mass is unphysical (inertia and stiffness trade off in these records)",
+                    fmt_g(e.value)
+                )),
+                "k1" | "k0" | "k_x" => warnings.push(format!(
+                    "{} = {} N/m: a negative stiffness (on a sinusoid it stands in for the moving mass, m ω² x)",
+                    e.name,
+                    fmt_g(e.value)
+                )),
                 _ => {}
             }
         }
     }
     if rho > 0.5 {
-        warnings.push(format!("residuals are strongly autocorrelated (lag-1 ρ = {rho:.3}): intervals are widened by {inflate:.2}x for it, and the model misses systematic features of the loop"));
+        warnings.push(format!(
+            "residuals are strongly autocorrelated (lag-1 ρ = {rho:.3}): intervals are widened by \
+            {inflate:.2}x for it, and the model misses systematic features of the loop"
+        ));
     }
     // per-record metrics at the full rate, and the step check on the most demanding record
-    let (per_record, step_check) = full_rate_metrics(prob.model.as_ref(), &layout, &theta, &prob.ranges, eta_final, recs, s, s.scheme);
+    let (per_record, step_check) =
+        full_rate_metrics(prob.model.as_ref(), &layout, &theta, &prob.ranges, eta_final, recs, s, s.scheme);
     let med = median(per_record.iter().map(|(_, m)| m.nrmse));
     if step_check.change_nrmse > STEP_TOLERANCE * med {
-        warnings.push(format!("the output changes by {:.2e} (NRMSE) when the step is halved, against a fit NRMSE of {med:.3}: use more sub-steps", step_check.change_nrmse));
+        warnings.push(format!(
+            "the output changes by {:.2e} (NRMSE) when the step is halved, against a fit NRMSE of \
+            {med:.3}: use more sub-steps",
+            step_check.change_nrmse
+        ));
     }
     Ok(Identified {
         model,
@@ -1216,7 +1340,8 @@ pub fn global_start(layout: &Layout, per_test: &[(f64, &Identified)]) -> Vec<f64
         let pts: Vec<(f64, f64)> = per_test
             .iter()
             .filter_map(|(u, id)| {
-                let v = id.layout.slots.iter().position(|s| s.param == slot.param && s.power == 0).map(|k| id.theta[k])?;
+                let v =
+                    id.layout.slots.iter().position(|s| s.param == slot.param && s.power == 0).map(|k| id.theta[k])?;
                 v.is_finite().then_some((*u, v))
             })
             .collect();
@@ -1258,7 +1383,14 @@ pub fn global_start(layout: &Layout, per_test: &[(f64, &Identified)]) -> Vec<f64
 ///
 /// # Errors
 /// Settings errors, or fitter failures.
-pub fn identify_global(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&TestAnalysis>)], per_test: &[&Identified], s: &IdentifySettings, obs: &mut dyn Observe) -> Result<Identified> {
+pub fn identify_global(
+    model: ModelKind,
+    layout: Layout,
+    recs: &[(&RigRecord, Option<&TestAnalysis>)],
+    per_test: &[&Identified],
+    s: &IdentifySettings,
+    obs: &mut dyn Observe,
+) -> Result<Identified> {
     identify_global_from(model, layout, recs, per_test, s, 2, obs)
 }
 
@@ -1266,7 +1398,11 @@ pub fn identify_global(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Op
 fn global_settings(s: &IdentifySettings) -> IdentifySettings {
     IdentifySettings {
         max_cycles: s.max_cycles.min(GLOBAL_CYCLES),
-        fit_samples_per_cycle: if s.fit_samples_per_cycle == 0 { GLOBAL_SAMPLES_PER_CYCLE } else { s.fit_samples_per_cycle.min(GLOBAL_SAMPLES_PER_CYCLE) },
+        fit_samples_per_cycle: if s.fit_samples_per_cycle == 0 {
+            GLOBAL_SAMPLES_PER_CYCLE
+        } else {
+            s.fit_samples_per_cycle.min(GLOBAL_SAMPLES_PER_CYCLE)
+        },
         tolerance: s.tolerance.max(GLOBAL_TOLERANCE),
         ..s.clone()
     }
@@ -1278,9 +1414,21 @@ fn global_settings(s: &IdentifySettings) -> IdentifySettings {
 ///
 /// # Errors
 /// As [`identify_global`]; a start whose length differs from the layout's.
-pub fn refine_global(model: ModelKind, layout: Layout, recs: &[(&RigRecord, Option<&TestAnalysis>)], start: &[f64], s: &IdentifySettings, obs: &mut dyn Observe) -> Result<Identified> {
+pub fn refine_global(
+    model: ModelKind,
+    layout: Layout,
+    recs: &[(&RigRecord, Option<&TestAnalysis>)],
+    start: &[f64],
+    s: &IdentifySettings,
+    obs: &mut dyn Observe,
+) -> Result<Identified> {
     if start.len() != layout.len() || recs.is_empty() {
-        return Err(DamperError::Settings(format!("a start of {} values for a layout of {} parameters over {} records", start.len(), layout.len(), recs.len())));
+        return Err(DamperError::Settings(format!(
+            "a start of {} values for a layout of {} parameters over {} records",
+            start.len(),
+            layout.len(),
+            recs.len()
+        )));
     }
     identify(model, layout, recs, &global_settings(s), Some(start), obs)
 }
@@ -1354,7 +1502,8 @@ pub fn identify_global_from(
             st[j] = st[j].clamp(a.min(b), a.max(b));
         }
         let fitted = identify(model, layout.clone(), recs, &gs, Some(&st), obs)?;
-        let cost: f64 = fitted.per_record.iter().map(|(_, m)| if m.nrmse.is_finite() { m.nrmse * m.nrmse } else { 1e6 }).sum();
+        let cost: f64 =
+            fitted.per_record.iter().map(|(_, m)| if m.nrmse.is_finite() { m.nrmse * m.nrmse } else { 1e6 }).sum();
         if best.as_ref().is_none_or(|(c, _)| cost < *c) {
             best = Some((cost, fitted));
         }
@@ -1386,7 +1535,12 @@ pub const GLOBAL_TOLERANCE: f64 = 1e-7;
 
 /// Predicts a record with a fitted model over its window; returns (model force over the
 /// simulated samples, the window, metrics).
-pub fn predict(id: &Identified, rec: &RigRecord, analysis: Option<&TestAnalysis>, s: &IdentifySettings) -> (Vec<f64>, Window, Metrics) {
+pub fn predict(
+    id: &Identified,
+    rec: &RigRecord,
+    analysis: Option<&TestAnalysis>,
+    s: &IdentifySettings,
+) -> (Vec<f64>, Window, Metrics) {
     let w = window(rec, analysis, s.max_cycles, s.warmup_cycles);
     let model = id.model.dynamics();
     let sim = w.sim.clone();
@@ -1447,9 +1601,15 @@ pub fn cross_validate(
         let tr: Vec<(&RigRecord, Option<&TestAnalysis>)> = train.iter().map(|&i| recs[i]).collect();
         let tp: Vec<&Identified> = train.iter().map(|&i| per_test[i]).collect();
         let fitted = identify_global_from(model, layout, &tr, &tp, s, 1, obs)?;
-        let metrics: Vec<(String, Metrics)> = idx.iter().map(|&i| (recs[i].0.id.clone(), predict(&fitted, recs[i].0, recs[i].1, s).2)).collect();
+        let metrics: Vec<(String, Metrics)> =
+            idx.iter().map(|&i| (recs[i].0.id.clone(), predict(&fitted, recs[i].0, recs[i].1, s).2)).collect();
         let median_nrmse = median(metrics.iter().map(|(_, m)| m.nrmse));
-        out.push(Fold { label: label.clone(), held_out: idx.iter().map(|&i| recs[i].0.id.clone()).collect(), metrics, median_nrmse });
+        out.push(Fold {
+            label: label.clone(),
+            held_out: idx.iter().map(|&i| recs[i].0.id.clone()).collect(),
+            metrics,
+            median_nrmse,
+        });
     }
     Ok(out)
 }

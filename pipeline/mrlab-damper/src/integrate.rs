@@ -199,7 +199,13 @@ pub fn resolve(model: &dyn Dynamics, pm: &ParamMap<'_>, inp: &SimInput<'_>, sche
 
 /// Integrates the model over the record, calling `at_sample(i, params, states)` at every sample
 /// `i` (states at that sample, parameters at its command). Returns what was done.
-pub fn simulate<F: FnMut(usize, &[f64], &[f64])>(model: &dyn Dynamics, pm: &ParamMap<'_>, inp: &SimInput<'_>, scheme: Scheme, mut at_sample: F) -> SimStats {
+pub fn simulate<F: FnMut(usize, &[f64], &[f64])>(
+    model: &dyn Dynamics,
+    pm: &ParamMap<'_>,
+    inp: &SimInput<'_>,
+    scheme: Scheme,
+    mut at_sample: F,
+) -> SimStats {
     let n = inp.x.len();
     let ns = model.n_states();
     let scheme = resolve(model, pm, inp, scheme);
@@ -230,7 +236,15 @@ pub fn simulate<F: FnMut(usize, &[f64], &[f64])>(model: &dyn Dynamics, pm: &Para
         }
         let m = scheme.substeps().max(1);
         let h = inp.dt / m as f64;
-        let seg = Segment { x0: inp.x[i], x1: inp.x[i + 1], v0: inp.v[i], v1: inp.v[i + 1], u0: inp.u_at(i), u1: inp.u_at(i + 1), const_u };
+        let seg = Segment {
+            x0: inp.x[i],
+            x1: inp.x[i + 1],
+            v0: inp.v[i],
+            v1: inp.v[i + 1],
+            u0: inp.u_at(i),
+            u1: inp.u_at(i + 1),
+            const_u,
+        };
         for k in 0..m {
             let f0 = k as f64 / m as f64;
             let f1 = (k + 1) as f64 / m as f64;
@@ -252,7 +266,16 @@ pub fn simulate<F: FnMut(usize, &[f64], &[f64])>(model: &dyn Dynamics, pm: &Para
 /// end derivative is the next step's first stage). The last partial step, if any, uses
 /// one-sample RK4 steps.
 #[allow(clippy::too_many_arguments)]
-fn simulate_span<F: FnMut(usize, &[f64], &[f64])>(model: &dyn Dynamics, inp: &SimInput<'_>, p: &[f64], st: &mut [f64; MAX_STATES], ns: usize, m: usize, scheme: Scheme, mut at_sample: F) -> SimStats {
+fn simulate_span<F: FnMut(usize, &[f64], &[f64])>(
+    model: &dyn Dynamics,
+    inp: &SimInput<'_>,
+    p: &[f64],
+    st: &mut [f64; MAX_STATES],
+    ns: usize,
+    m: usize,
+    scheme: Scheme,
+    mut at_sample: F,
+) -> SimStats {
     let n = inp.x.len();
     let dt = inp.dt;
     let mut diverged = false;
@@ -273,7 +296,11 @@ fn simulate_span<F: FnMut(usize, &[f64], &[f64])>(model: &dyn Dynamics, inp: &Si
         }
         let span = if i + m < n { m } else { 1 };
         let h = span as f64 * dt;
-        let (xm, vm) = if span == 1 { (0.5 * (inp.x[i] + inp.x[i + 1]), 0.5 * (inp.v[i] + inp.v[i + 1])) } else { (inp.x[i + span / 2], inp.v[i + span / 2]) };
+        let (xm, vm) = if span == 1 {
+            (0.5 * (inp.x[i] + inp.x[i + 1]), 0.5 * (inp.v[i] + inp.v[i + 1]))
+        } else {
+            (inp.x[i + span / 2], inp.v[i + span / 2])
+        };
         let (x1, v1) = (inp.x[i + span], inp.v[i + span]);
         for j in 0..ns {
             tmp[j] = st[j] + 0.5 * h * d0[j];
@@ -301,7 +328,12 @@ fn simulate_span<F: FnMut(usize, &[f64], &[f64])>(model: &dyn Dynamics, inp: &Si
         model.rhs(p, &s1[..ns], x1, v1, &mut d1[..ns]);
         for q in 1..span {
             let th = q as f64 / span as f64;
-            let (h00, h10, h01, h11) = (2.0 * th.powi(3) - 3.0 * th * th + 1.0, th.powi(3) - 2.0 * th * th + th, -2.0 * th.powi(3) + 3.0 * th * th, th.powi(3) - th * th);
+            let (h00, h10, h01, h11) = (
+                2.0 * th.powi(3) - 3.0 * th * th + 1.0,
+                th.powi(3) - 2.0 * th * th + th,
+                -2.0 * th.powi(3) + 3.0 * th * th,
+                th.powi(3) - th * th,
+            );
             for j in 0..ns {
                 si[j] = h00 * st[j] + h10 * h * d0[j] + h01 * s1[j] + h11 * h * d1[j];
             }
@@ -343,7 +375,16 @@ impl Work {
 }
 
 #[allow(clippy::too_many_arguments)]
-fn eval(model: &dyn Dynamics, pm: &ParamMap<'_>, seg: &Segment, f: f64, st: &[f64], p_const: &[f64], ws: &mut Work, out: &mut [f64]) {
+fn eval(
+    model: &dyn Dynamics,
+    pm: &ParamMap<'_>,
+    seg: &Segment,
+    f: f64,
+    st: &[f64],
+    p_const: &[f64],
+    ws: &mut Work,
+    out: &mut [f64],
+) {
     let (x, v, u) = seg.at(f);
     if seg.const_u {
         model.rhs(p_const, st, x, v, out);
@@ -354,7 +395,17 @@ fn eval(model: &dyn Dynamics, pm: &ParamMap<'_>, seg: &Segment, f: f64, st: &[f6
 }
 
 #[allow(clippy::too_many_arguments)]
-fn rk4_step(model: &dyn Dynamics, pm: &ParamMap<'_>, seg: &Segment, f0: f64, f1: f64, h: f64, st: &mut [f64], p: &[f64], ws: &mut Work) {
+fn rk4_step(
+    model: &dyn Dynamics,
+    pm: &ParamMap<'_>,
+    seg: &Segment,
+    f0: f64,
+    f1: f64,
+    h: f64,
+    st: &mut [f64],
+    p: &[f64],
+    ws: &mut Work,
+) {
     let ns = st.len();
     let fm = 0.5 * (f0 + f1);
     let mut k1 = [0.0; MAX_STATES];
@@ -386,7 +437,17 @@ const GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
 /// Solves `K = f(f_at, base + c h K)` for the stage slope `K` by simplified Newton (Jacobian
 /// of `f` by forward differences once, at the explicit predictor).
 #[allow(clippy::too_many_arguments)]
-fn stage(model: &dyn Dynamics, pm: &ParamMap<'_>, seg: &Segment, f_at: f64, base: &[f64], ch: f64, p: &[f64], ws: &mut Work, k: &mut [f64]) {
+fn stage(
+    model: &dyn Dynamics,
+    pm: &ParamMap<'_>,
+    seg: &Segment,
+    f_at: f64,
+    base: &[f64],
+    ch: f64,
+    p: &[f64],
+    ws: &mut Work,
+    k: &mut [f64],
+) {
     let ns = base.len();
     let mut y = [0.0; MAX_STATES];
     let mut fy = [0.0; MAX_STATES];
@@ -436,7 +497,17 @@ fn stage(model: &dyn Dynamics, pm: &ParamMap<'_>, seg: &Segment, f_at: f64, base
 }
 
 #[allow(clippy::too_many_arguments)]
-fn sdirk2_step(model: &dyn Dynamics, pm: &ParamMap<'_>, seg: &Segment, f0: f64, f1: f64, h: f64, st: &mut [f64], p: &[f64], ws: &mut Work) {
+fn sdirk2_step(
+    model: &dyn Dynamics,
+    pm: &ParamMap<'_>,
+    seg: &Segment,
+    f0: f64,
+    f1: f64,
+    h: f64,
+    st: &mut [f64],
+    p: &[f64],
+    ws: &mut Work,
+) {
     let ns = st.len();
     let mut k1 = [0.0; MAX_STATES];
     let mut k2 = [0.0; MAX_STATES];

@@ -50,7 +50,12 @@ impl<'a> InverseModel<'a> {
     pub fn new(id: &'a Identified, command_range: (f64, f64)) -> Self {
         let model = id.model.dynamics();
         let n = id.layout.n_params;
-        Self { id, model, command_range: (command_range.0.min(command_range.1), command_range.0.max(command_range.1)), p: vec![0.0; n] }
+        Self {
+            id,
+            model,
+            command_range: (command_range.0.min(command_range.1), command_range.0.max(command_range.1)),
+            p: vec![0.0; n],
+        }
     }
 
     /// Number of internal states.
@@ -76,11 +81,19 @@ impl<'a> InverseModel<'a> {
         let (f_min, f_max) = if increasing { (f_lo, f_hi) } else { (f_hi, f_lo) };
         if target <= f_min {
             let u = if increasing { lo } else { hi };
-            return Inversion { command: u, force_n: f_min, clamp: if target < f_min { Clamp::Low } else { Clamp::None } };
+            return Inversion {
+                command: u,
+                force_n: f_min,
+                clamp: if target < f_min { Clamp::Low } else { Clamp::None },
+            };
         }
         if target >= f_max {
             let u = if increasing { hi } else { lo };
-            return Inversion { command: u, force_n: f_max, clamp: if target > f_max { Clamp::High } else { Clamp::None } };
+            return Inversion {
+                command: u,
+                force_n: f_max,
+                clamp: if target > f_max { Clamp::High } else { Clamp::None },
+            };
         }
         // bisection on g(u) = F(u) - target, which changes sign on [lo, hi]
         let (mut a_u, mut b_u) = (lo, hi);

@@ -122,9 +122,11 @@ pub fn fit_laws(current: &[f64], value: &[f64], sd: Option<&[f64]>) -> Result<Ve
         let (p0, lo, hi): (Vec<f64>, Vec<f64>, Vec<f64>) = match law {
             Law::Exponential => (vec![a_exp.exp(), b_exp], vec![0.0, -1e3], vec![f64::INFINITY, 1e3]),
             Law::Linear => (vec![icpt, slope], vec![f64::NEG_INFINITY; 2], vec![f64::INFINITY; 2]),
-            Law::SaturatingExponential | Law::Tanh => {
-                (vec![icpt + slope * i0, 1.5 * (ymax - (icpt + slope * i0)).max(1e-9), span], vec![f64::NEG_INFINITY, f64::NEG_INFINITY, span * 1e-3], vec![f64::INFINITY, f64::INFINITY, span * 1e3])
-            }
+            Law::SaturatingExponential | Law::Tanh => (
+                vec![icpt + slope * i0, 1.5 * (ymax - (icpt + slope * i0)).max(1e-9), span],
+                vec![f64::NEG_INFINITY, f64::NEG_INFINITY, span * 1e-3],
+                vec![f64::INFINITY, f64::INFINITY, span * 1e3],
+            ),
         };
         let prob = LawProblem { law, i: current, y: value, w: &w };
         let k = p0.len();
@@ -187,7 +189,11 @@ impl LawFit {
                 var += g[a] * self.fit.covariance[a][b] * g[b];
             }
         }
-        let t = if self.fit.dof > 0 { StudentsT::new(0.0, 1.0, self.fit.dof as f64).map(|d| d.inverse_cdf(0.975)).unwrap_or(f64::NAN) } else { f64::NAN };
+        let t = if self.fit.dof > 0 {
+            StudentsT::new(0.0, 1.0, self.fit.dof as f64).map(|d| d.inverse_cdf(0.975)).unwrap_or(f64::NAN)
+        } else {
+            f64::NAN
+        };
         let half = t * var.max(0.0).sqrt();
         (y, y - half, y + half)
     }

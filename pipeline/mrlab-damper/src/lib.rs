@@ -52,7 +52,10 @@ pub mod study;
 pub mod synth;
 pub mod validate;
 
-pub use record::{Command, CommandKind, LowPass, LowPassBy, LowPassed, MAX_LOW_PASS_WINDOW_S, MAX_STEP_JITTER, MIN_SAMPLES, Preprocess, Preprocessed, RawRig, RigRecord, VelocitySource};
+pub use record::{
+    Command, CommandKind, LowPass, LowPassBy, LowPassed, MAX_LOW_PASS_WINDOW_S, MAX_STEP_JITTER, MIN_SAMPLES,
+    Preprocess, Preprocessed, RawRig, RigRecord, VelocitySource,
+};
 
 /// Errors of the damper stage. Input errors name the record (file), the column and what was
 /// expected.
@@ -72,7 +75,9 @@ pub enum DamperError {
     /// The displacement is not a sinusoid: the record has no cycles to analyse (random
     /// excitation), which model fits accept.
     #[error(
-        "{source_name}: column 'displacement': expected a sinusoidal excitation (sine fit R² {r2:.3} < {min_r2} over the middle 60 % of the record); records with random excitation can be fitted with `mrlab fit damper`, which does not need cycles"
+        "{source_name}: column 'displacement': expected a sinusoidal excitation (sine fit R² {r2:.3} < {min_r2} over \
+            the middle 60 % of the record); records with random excitation can be fitted with `mrlab fit damper`, \
+            which does not need cycles"
     )]
     NotSinusoidal {
         /// The record.
@@ -140,7 +145,12 @@ impl DamperError {
     /// True for errors caused by input the user gave (exit code 2).
     pub fn is_bad_input(&self) -> bool {
         match self {
-            Self::Record { .. } | Self::NotSinusoidal { .. } | Self::Settings(_) | Self::ModelFile { .. } | Self::Dataset { .. } | Self::Diverged { .. } => true,
+            Self::Record { .. }
+            | Self::NotSinusoidal { .. }
+            | Self::Settings(_)
+            | Self::ModelFile { .. }
+            | Self::Dataset { .. }
+            | Self::Diverged { .. } => true,
             Self::Ingest(e) => e.is_bad_input(),
             Self::Core(e) => e.is_bad_input(),
             _ => false,

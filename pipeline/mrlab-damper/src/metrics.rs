@@ -28,7 +28,14 @@ pub struct Metrics {
 impl Metrics {
     /// Metrics that mark a failed prediction.
     pub fn failed(samples: usize) -> Self {
-        Self { nrmse: f64::NAN, r2: f64::NAN, rmse_n: f64::NAN, energy_error_rel: f64::NAN, peak_error_rel: f64::NAN, samples }
+        Self {
+            nrmse: f64::NAN,
+            r2: f64::NAN,
+            rmse_n: f64::NAN,
+            energy_error_rel: f64::NAN,
+            peak_error_rel: f64::NAN,
+            samples,
+        }
     }
 }
 

@@ -103,7 +103,11 @@ pub fn train(recs: &[(&RigRecord, Window)], s: &SvrSettings) -> Result<SvrModel>
     let x = Array2::from_shape_fn((n, 4), |(i, k)| (rows[i][k] - mean[k]) / sd[k]);
     let t = Array1::from_iter(y.iter().map(|v| v / fscale));
     let data = Dataset::new(x, t);
-    let svm = Svm::<f64, f64>::params().c_svr(s.c, Some(s.epsilon)).gaussian_kernel(s.kernel_width).fit(&data).map_err(|e| DamperError::Learn(e.to_string()))?;
+    let svm = Svm::<f64, f64>::params()
+        .c_svr(s.c, Some(s.epsilon))
+        .gaussian_kernel(s.kernel_width)
+        .fit(&data)
+        .map_err(|e| DamperError::Learn(e.to_string()))?;
     Ok(SvrModel { mean, sd, force_scale_n: fscale, svm, settings: *s, n_train: n })
 }
 
@@ -111,7 +115,8 @@ impl SvrModel {
     /// Predicted force at the samples `range` of `rec`.
     pub fn predict_range(&self, rec: &RigRecord, range: std::ops::Range<usize>) -> Vec<f64> {
         let n = range.len();
-        let x = Array2::from_shape_fn((n, 4), |(i, k)| (feature_row(rec, range.start + i)[k] - self.mean[k]) / self.sd[k]);
+        let x =
+            Array2::from_shape_fn((n, 4), |(i, k)| (feature_row(rec, range.start + i)[k] - self.mean[k]) / self.sd[k]);
         let p: Array1<f64> = self.svm.predict(&x);
         p.iter().map(|v| v * self.force_scale_n).collect()
     }
@@ -122,12 +127,30 @@ impl SvrModel {
     /// # Errors
     /// The first field that fails; `prefix` is the regressor's path in the file.
     pub fn check(&self, prefix: &str) -> std::result::Result<(), crate::validate::Invalid> {
-        let bad = |field: &str, message: String| Err(crate::validate::Invalid { field: format!("{prefix}{field}"), message });
+        let bad =
+            |field: &str, message: String| Err(crate::validate::Invalid { field: format!("{prefix}{field}"), message });
         if self.mean.len() != FEATURES.len() || self.sd.len() != FEATURES.len() {
-            return bad("mean", format!("expected {} feature means and spreads ({}), found {} and {}", FEATURES.len(), FEATURES.join(", "), self.mean.len(), self.sd.len()));
+            return bad(
+                "mean",
+                format!(
+                    "expected {} feature means and spreads ({}), found {} and {}",
+                    FEATURES.len(),
+                    FEATURES.join(", "),
+                    self.mean.len(),
+                    self.sd.len()
+                ),
+            );
         }
-        if let Some(k) = (0..FEATURES.len()).find(|&k| !(self.mean[k].is_finite() && self.sd[k].is_finite() && self.sd[k] > 0.0)) {
-            return bad("sd", format!("{}: expected a finite mean and a positive finite spread, found {} and {}", FEATURES[k], self.mean[k], self.sd[k]));
+        if let Some(k) =
+            (0..FEATURES.len()).find(|&k| !(self.mean[k].is_finite() && self.sd[k].is_finite() && self.sd[k] > 0.0))
+        {
+            return bad(
+                "sd",
+                format!(
+                    "{}: expected a finite mean and a positive finite spread, found {} and {}",
+                    FEATURES[k], self.mean[k], self.sd[k]
+                ),
+            );
         }
         if !(self.force_scale_n.is_finite() && self.force_scale_n > 0.0) {
             return bad("force_scale_n", format!("expected a positive finite force, found {}", self.force_scale_n));
@@ -136,9 +159,20 @@ impl SvrModel {
         // prediction's inner products do not line up
         let svm = serde_json::to_value(&self.svm).unwrap_or_default();
         let plane = &svm["sep_hyperplane"];
-        let dim = plane.get("WeightedCombination").or_else(|| plane.get("Linear")).and_then(|m| m.get("dim")).and_then(serde_json::Value::as_array);
+        let dim = plane
+            .get("WeightedCombination")
+            .or_else(|| plane.get("Linear"))
+            .and_then(|m| m.get("dim"))
+            .and_then(serde_json::Value::as_array);
         if dim.and_then(|d| d.last()).and_then(serde_json::Value::as_u64) != Some(FEATURES.len() as u64) {
-            return bad("svm.sep_hyperplane", format!("expected support vectors of {} features, found dimensions {}", FEATURES.len(), dim.map_or("none".to_owned(), |d| format!("{d:?}"))));
+            return bad(
+                "svm.sep_hyperplane",
+                format!(
+                    "expected support vectors of {} features, found dimensions {}",
+                    FEATURES.len(),
+                    dim.map_or("none".to_owned(), |d| format!("{d:?}"))
+                ),
+            );
         }
         let origin = Array2::zeros((1, FEATURES.len()));
         let p: Array1<f64> = self.svm.predict(&origin);

@@ -80,7 +80,9 @@ impl Command {
     pub fn range(&self) -> (f64, f64) {
         match self {
             Self::Constant { value, .. } => (*value, *value),
-            Self::Series { values, .. } => values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v))),
+            Self::Series { values, .. } => {
+                values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)))
+            }
         }
     }
 }
@@ -162,7 +164,9 @@ impl LowPassed {
     pub fn describe(&self) -> String {
         match self.by {
             LowPassBy::Source => format!("low-passed by its source ({}, declared)", self.filter.name()),
-            LowPassBy::Mrlab => format!("low-passed by mrlab ({}: {} samples, centred)", self.filter.name(), self.samples),
+            LowPassBy::Mrlab => {
+                format!("low-passed by mrlab ({}: {} samples, centred)", self.filter.name(), self.samples)
+            }
         }
     }
 }
@@ -209,7 +213,10 @@ impl Preprocess {
     /// One line for outputs.
     pub fn describe(self) -> &'static str {
         match self {
-            Self::Rig => "displacement offset and drift and the mean force removed, force and displacement smoothed (zero-phase, 30x the excitation frequency) as rig analyze does",
+            Self::Rig => {
+                "displacement offset and drift and the mean force removed, force and displacement smoothed \
+                    (zero-phase, 30x the excitation frequency) as rig analyze does"
+            }
             Self::Offsets => "displacement offset and drift and the mean force removed",
             Self::None => "records as read (no offset removal)",
         }
@@ -245,7 +252,9 @@ impl Preprocessed {
                 self.displacement_drift_m_s * 1e3,
                 self.force_offset_n,
                 if self.sinusoid { "over whole cycles of the sinusoid" } else { "over the whole record" },
-                self.smoothing_hz.map_or_else(String::new, |fc| format!("; force and displacement smoothed (zero-phase Savitzky-Golay, -3 dB near {fc:.3} Hz)"))
+                self.smoothing_hz.map_or_else(String::new, |fc| format!(
+                    "; force and displacement smoothed (zero-phase Savitzky-Golay, -3 dB near {fc:.3} Hz)"
+                ))
             ),
         }
     }
@@ -296,18 +305,38 @@ impl RigRecord {
     /// command, too few samples.
     pub fn new(raw: RawRig) -> Result<Self> {
         let src = raw.source.as_str();
-        let f = raw.f_n.ok_or_else(|| DamperError::record(src, "force", "the record has no force column (expected a column such as 'force (N)')"))?;
-        let x = raw.x_m.ok_or_else(|| DamperError::record(src, "displacement", "the record has no displacement column (expected a column such as 'displacement (mm)')"))?;
+        let f = raw.f_n.ok_or_else(|| {
+            DamperError::record(src, "force", "the record has no force column (expected a column such as 'force (N)')")
+        })?;
+        let x = raw.x_m.ok_or_else(|| {
+            DamperError::record(
+                src,
+                "displacement",
+                "the record has no displacement column (expected a column such as 'displacement (mm)')",
+            )
+        })?;
         let n = f.len();
         if n < MIN_SAMPLES {
-            return Err(DamperError::record(src, "force", format!("expected at least {MIN_SAMPLES} samples, found {n}")));
+            return Err(DamperError::record(
+                src,
+                "force",
+                format!("expected at least {MIN_SAMPLES} samples, found {n}"),
+            ));
         }
         if x.len() != n {
-            return Err(DamperError::record(src, "displacement", format!("expected {n} values (as many as force), found {}", x.len())));
+            return Err(DamperError::record(
+                src,
+                "displacement",
+                format!("expected {n} values (as many as force), found {}", x.len()),
+            ));
         }
         for (name, col) in [("force", &f), ("displacement", &x)] {
             if let Some(i) = col.iter().position(|v| !v.is_finite()) {
-                return Err(DamperError::record(src, name, format!("row {}: expected a finite number, found {}", i + 1, col[i])));
+                return Err(DamperError::record(
+                    src,
+                    name,
+                    format!("row {}: expected a finite number, found {}", i + 1, col[i]),
+                ));
             }
         }
         let (t0, dt) = match (&raw.t_s, raw.dt_s) {
@@ -315,16 +344,32 @@ impl RigRecord {
             (None, Some(dt)) if dt > 0.0 && dt.is_finite() => (0.0, dt),
             _ => return Err(DamperError::record(src, "time", "the record has no time column and no sample interval")),
         };
-        let command =
-            raw.command.ok_or_else(|| DamperError::record(src, "current", "no command: expected a current (A) or voltage (V) column, or the current in the file name (10mm1Hz0x5A) or a sidecar"))?;
+        let command = raw.command.ok_or_else(|| {
+            DamperError::record(
+                src,
+                "current",
+                "no command: expected a current (A) or \
+                voltage (V) column, or the current in the file name (10mm1Hz0x5A) or a sidecar",
+            )
+        })?;
         match &command {
-            Command::Constant { value, .. } if !value.is_finite() => return Err(DamperError::record(src, "current", format!("expected a finite command, found {value}"))),
+            Command::Constant { value, .. } if !value.is_finite() => {
+                return Err(DamperError::record(src, "current", format!("expected a finite command, found {value}")));
+            }
             Command::Series { values, kind } => {
                 if values.len() != n {
-                    return Err(DamperError::record(src, kind.column(), format!("expected {n} values, found {}", values.len())));
+                    return Err(DamperError::record(
+                        src,
+                        kind.column(),
+                        format!("expected {n} values, found {}", values.len()),
+                    ));
                 }
                 if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-                    return Err(DamperError::record(src, kind.column(), format!("row {}: expected a finite number", i + 1)));
+                    return Err(DamperError::record(
+                        src,
+                        kind.column(),
+                        format!("row {}: expected a finite number", i + 1),
+                    ));
                 }
             }
             Command::Constant { .. } => {}
@@ -333,10 +378,18 @@ impl RigRecord {
         let (v, velocity) = match raw.v_m_s {
             Some(v) => {
                 if v.len() != n {
-                    return Err(DamperError::record(src, "velocity", format!("expected {n} values, found {}", v.len())));
+                    return Err(DamperError::record(
+                        src,
+                        "velocity",
+                        format!("expected {n} values, found {}", v.len()),
+                    ));
                 }
                 if let Some(i) = v.iter().position(|a| !a.is_finite()) {
-                    return Err(DamperError::record(src, "velocity", format!("row {}: expected a finite number", i + 1)));
+                    return Err(DamperError::record(
+                        src,
+                        "velocity",
+                        format!("row {}: expected a finite number", i + 1),
+                    ));
                 }
                 (v, VelocitySource::Measured)
             }
@@ -381,7 +434,11 @@ impl RigRecord {
     /// `source_filter` against a flag).
     pub fn declared_low_pass(mut self, filter: LowPass) -> Result<Self> {
         match self.low_pass {
-            Some(had) if had.filter != filter => Err(DamperError::record(&self.source, "force", format!("declared as {}, but the record is already {}", filter.name(), had.describe()))),
+            Some(had) if had.filter != filter => Err(DamperError::record(
+                &self.source,
+                "force",
+                format!("declared as {}, but the record is already {}", filter.name(), had.describe()),
+            )),
             Some(_) => Ok(self),
             None => {
                 self.low_pass = Some(LowPassed { filter, by: LowPassBy::Source, samples: 0 });
@@ -400,12 +457,28 @@ impl RigRecord {
     /// another filter), or when fewer than [`MIN_SAMPLES`] samples would remain.
     pub fn low_passed(mut self, filter: LowPass) -> Result<Self> {
         if let Some(had) = &self.low_pass {
-            return Err(DamperError::record(&self.source, "force", format!("the record is already {}; low-passing it again with {} would be another filter", had.describe(), filter.name())));
+            return Err(DamperError::record(
+                &self.source,
+                "force",
+                format!(
+                    "the record is already {}; low-passing it again with {} would be another filter",
+                    had.describe(),
+                    filter.name()
+                ),
+            ));
         }
         let w = filter.samples(self.dt_s);
         let n = self.len();
         if n < w + MIN_SAMPLES {
-            return Err(DamperError::record(&self.source, "force", format!("{} is {w} samples at {:.6} s: the record's {n} samples would leave fewer than {MIN_SAMPLES}", filter.name(), self.dt_s)));
+            return Err(DamperError::record(
+                &self.source,
+                "force",
+                format!(
+                    "{} is {w} samples at {:.6} s: the record's {n} samples would leave fewer than {MIN_SAMPLES}",
+                    filter.name(),
+                    self.dt_s
+                ),
+            ));
         }
         let avg = |v: &[f64]| -> Vec<f64> {
             // a running sum, summed afresh every 4096 windows so that its rounding cannot
@@ -414,7 +487,11 @@ impl RigRecord {
             let mut acc: f64 = v[..w].iter().sum();
             out.push(acc / w as f64);
             for k in w..v.len() {
-                acc = if (k - w + 1).is_multiple_of(4096) { v[k + 1 - w..=k].iter().sum() } else { acc + v[k] - v[k - w] };
+                acc = if (k - w + 1).is_multiple_of(4096) {
+                    v[k + 1 - w..=k].iter().sum()
+                } else {
+                    acc + v[k] - v[k - w]
+                };
                 out.push(acc / w as f64);
             }
             out
@@ -447,7 +524,14 @@ impl RigRecord {
     #[must_use]
     pub fn preprocessed(mut self, how: Preprocess) -> Self {
         if how == Preprocess::None {
-            self.preprocessing.get_or_insert(Preprocessed { how, displacement_offset_m: 0.0, displacement_drift_m_s: 0.0, force_offset_n: 0.0, sinusoid: false, smoothing_hz: None });
+            self.preprocessing.get_or_insert(Preprocessed {
+                how,
+                displacement_offset_m: 0.0,
+                displacement_drift_m_s: 0.0,
+                force_offset_n: 0.0,
+                sinusoid: false,
+                smoothing_hz: None,
+            });
             return self;
         }
         if self.preprocessing.is_some_and(|p| p.how != Preprocess::None) {
@@ -456,7 +540,10 @@ impl RigRecord {
         let (n, dt) = (self.len(), self.dt_s);
         // the excitation from the middle 60 % of the record, as the rig analysis reads it
         let mid = &self.x_m[n / 5..(4 * n / 5).max(n / 5 + 1)];
-        let sine = crate::signal::fit_sine(if mid.len() >= 16 { mid } else { &self.x_m }, dt, &self.source, "displacement").ok().filter(|s| s.r2 >= crate::analysis::MIN_SINE_R2);
+        let sine =
+            crate::signal::fit_sine(if mid.len() >= 16 { mid } else { &self.x_m }, dt, &self.source, "displacement")
+                .ok()
+                .filter(|s| s.r2 >= crate::analysis::MIN_SINE_R2);
         let (x_off, x_drift) = match &sine {
             Some(s) => crate::signal::remove_line_with_sine(&mut self.x_m, dt, s.frequency_hz),
             None => crate::signal::detrend(&mut self.x_m, crate::signal::Detrend::Linear),
@@ -487,13 +574,25 @@ impl RigRecord {
                 self.f_n = savgol(&self.f_n, dt, half, 3, 0);
                 if matches!(self.velocity, VelocitySource::Derived { .. }) {
                     self.v_m_s = savgol(&self.x_m, dt, half, 3, 1);
-                    self.velocity = VelocitySource::Derived { filter: format!("Savitzky-Golay order 3, {} samples (-3 dB near {fc:.3} Hz) of the smoothed displacement", 2 * half + 1) };
+                    self.velocity = VelocitySource::Derived {
+                        filter: format!(
+                            "Savitzky-Golay order 3, {} samples (-3 dB near {fc:.3} Hz) of the smoothed displacement",
+                            2 * half + 1
+                        ),
+                    };
                 }
                 self.a_m_s2 = savgol(&self.x_m, dt, half, 3, 2);
                 smoothing_hz = Some(fc);
             }
         }
-        self.preprocessing = Some(Preprocessed { how, displacement_offset_m: x_off, displacement_drift_m_s: x_drift / dt, force_offset_n: f_off, sinusoid: sine.is_some(), smoothing_hz });
+        self.preprocessing = Some(Preprocessed {
+            how,
+            displacement_offset_m: x_off,
+            displacement_drift_m_s: x_drift / dt,
+            force_offset_n: f_off,
+            sinusoid: sine.is_some(),
+            smoothing_hz,
+        });
         self
     }
 
@@ -530,7 +629,15 @@ impl RigRecord {
             Command::Constant { .. } => self.command.clone(),
             Command::Series { values, kind } => Command::Series { values: pick(values), kind: *kind },
         };
-        Self { dt_s: self.dt_s * k as f64, x_m: pick(&self.x_m), v_m_s: pick(&self.v_m_s), a_m_s2: pick(&self.a_m_s2), f_n: pick(&self.f_n), command, ..self.clone() }
+        Self {
+            dt_s: self.dt_s * k as f64,
+            x_m: pick(&self.x_m),
+            v_m_s: pick(&self.v_m_s),
+            a_m_s2: pick(&self.a_m_s2),
+            f_n: pick(&self.f_n),
+            command,
+            ..self.clone()
+        }
     }
 
     /// The samples `range` as a new record (same id with a suffix).
@@ -560,20 +667,32 @@ fn derive(x: &[f64], dt: f64) -> (Vec<f64>, String, Vec<f64>) {
     let f_dom = dominant_frequency(x, dt).unwrap_or(fs / 50.0);
     let cutoff = (20.0 * f_dom).min(0.4 * fs).max(f_dom);
     let half = sg_half_width(fs, cutoff, 3);
-    (savgol(x, dt, half, 3, 1), format!("Savitzky-Golay order 3, {} samples (-3 dB near {:.3} Hz)", 2 * half + 1, cutoff), savgol(x, dt, half, 3, 2))
+    (
+        savgol(x, dt, half, 3, 1),
+        format!("Savitzky-Golay order 3, {} samples (-3 dB near {:.3} Hz)", 2 * half + 1, cutoff),
+        savgol(x, dt, half, 3, 2),
+    )
 }
 
 /// Start time and sample interval of a uniformly sampled time column.
 fn uniform_step(src: &str, t: &[f64], n: usize) -> Result<(f64, f64)> {
     if t.len() != n {
-        return Err(DamperError::record(src, "time", format!("expected {n} values (as many as force), found {}", t.len())));
+        return Err(DamperError::record(
+            src,
+            "time",
+            format!("expected {n} values (as many as force), found {}", t.len()),
+        ));
     }
     if let Some(i) = t.iter().position(|v| !v.is_finite()) {
         return Err(DamperError::record(src, "time", format!("row {}: expected a finite time", i + 1)));
     }
     let steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
     if let Some(i) = steps.iter().position(|d| !(*d > 0.0)) {
-        return Err(DamperError::record(src, "time", format!("row {}: time must increase, found {} after {}", i + 2, t[i + 1], t[i])));
+        return Err(DamperError::record(
+            src,
+            "time",
+            format!("row {}: time must increase, found {} after {}", i + 2, t[i + 1], t[i]),
+        ));
     }
     let mut sorted = steps.clone();
     sorted.sort_by(f64::total_cmp);

@@ -37,9 +37,16 @@ pub fn record_from_test(test: &Test, source: &str, sha256: &str) -> Result<RigRe
     for c in &test.columns {
         let n = c.source_name.to_lowercase();
         if c.quantity == Quantity::Other && (n.contains("current") || n.contains("voltage") || n.contains("command")) {
-            let head = if c.source_unit.is_empty() { c.source_name.clone() } else { format!("{} ({})", c.source_name, c.source_unit) };
+            let head = if c.source_unit.is_empty() {
+                c.source_name.clone()
+            } else {
+                format!("{} ({})", c.source_name, c.source_unit)
+            };
             let what = if n.contains("current") {
-                format!("a current in '{}'; expected A or mA (a voltage command belongs in a column named 'voltage (V)')", c.source_unit)
+                format!(
+                    "a current in '{}'; expected A or mA (a voltage command belongs in a column named 'voltage (V)')",
+                    c.source_unit
+                )
             } else {
                 format!("a command in '{}'; expected a current (A, mA) or a voltage (V, mV)", c.source_unit)
             };
@@ -49,7 +56,11 @@ pub fn record_from_test(test: &Test, source: &str, sha256: &str) -> Result<RigRe
     let series = |q: Quantity, kind: CommandKind| -> Option<Command> {
         let v = col(q)?;
         let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(*x), b.max(*x)));
-        Some(if hi - lo <= 1e-9 * hi.abs().max(1e-12) { Command::Constant { value: lo, kind } } else { Command::Series { values: v, kind } })
+        Some(if hi - lo <= 1e-9 * hi.abs().max(1e-12) {
+            Command::Constant { value: lo, kind }
+        } else {
+            Command::Series { values: v, kind }
+        })
     };
     let command = series(Quantity::Current, CommandKind::Current)
         .or_else(|| series(Quantity::Voltage, CommandKind::Voltage))
@@ -71,7 +82,11 @@ pub fn record_from_test(test: &Test, source: &str, sha256: &str) -> Result<RigRe
     // the filter its source applied, as ingest kept it (a sidecar's source_filter)
     match test.metadata.iter().find(|(k, _)| k == mrlab_ingest::SOURCE_FILTER_KEY) {
         Some((_, f)) => {
-            let f = crate::LowPass::parse(f).map_err(|m| DamperError::Record { source_name: source.to_owned(), column: mrlab_ingest::SOURCE_FILTER_KEY.to_owned(), message: m })?;
+            let f = crate::LowPass::parse(f).map_err(|m| DamperError::Record {
+                source_name: source.to_owned(),
+                column: mrlab_ingest::SOURCE_FILTER_KEY.to_owned(),
+                message: m,
+            })?;
             record.declared_low_pass(f)
         }
         None => Ok(record),
@@ -96,19 +111,32 @@ pub fn load_records(inputs: &[PathBuf], filter: Option<&Filter>) -> Result<Vec<L
         if input.is_dir() && !input.join(DatasetIndex::FILE).exists() {
             // a plain folder of instrument files: each file in name order (sidecars skipped)
             let mut files: Vec<PathBuf> = std::fs::read_dir(input)
-                .map_err(|e| DamperError::Dataset { id: input.display().to_string(), message: format!("cannot list: {e}") })?
+                .map_err(|e| DamperError::Dataset {
+                    id: input.display().to_string(),
+                    message: format!("cannot list: {e}"),
+                })?
                 .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| p.is_file() && !p.extension().is_some_and(|e| e == "toml" || e == "json") && !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.')))
+                .filter(|p| {
+                    p.is_file()
+                        && !p.extension().is_some_and(|e| e == "toml" || e == "json")
+                        && !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.'))
+                })
                 .collect();
             files.sort();
             if files.is_empty() {
-                return Err(DamperError::Dataset { id: input.display().to_string(), message: "an empty folder: expected instrument files or an `mrlab ingest --out` directory".into() });
+                return Err(DamperError::Dataset {
+                    id: input.display().to_string(),
+                    message: "an empty folder: expected instrument files or an `mrlab ingest --out` directory".into(),
+                });
             }
             out.extend(load_records(&files, filter)?);
         } else if input.is_dir() {
             let index = DatasetIndex::load(input)?;
             if index.tests.is_empty() {
-                return Err(DamperError::Dataset { id: input.display().to_string(), message: "index.json lists no tests".into() });
+                return Err(DamperError::Dataset {
+                    id: input.display().to_string(),
+                    message: "index.json lists no tests".into(),
+                });
             }
             let mut entries: Vec<_> = index.tests.iter().filter(|e| e.kind == TestKind::DamperRig).collect();
             entries.sort_by(|a, b| a.id.cmp(&b.id));
@@ -119,7 +147,8 @@ pub fn load_records(inputs: &[PathBuf], filter: Option<&Filter>) -> Result<Vec<L
                     continue;
                 }
                 let stored = mrlab_ingest::read_test(&input.join(&e.file))?;
-                let record = record_from_test(&stored.test, &stored.provenance.source_path, &stored.provenance.source_sha256)?;
+                let record =
+                    record_from_test(&stored.test, &stored.provenance.source_path, &stored.provenance.source_sha256)?;
                 out.push(LoadedRecord { record, conditions: stored.test.conditions.clone() });
             }
         } else if mrlab_ingest::Manifest::sniff(input) {
@@ -129,12 +158,16 @@ pub fn load_records(inputs: &[PathBuf], filter: Option<&Filter>) -> Result<Vec<L
         } else if input.extension().is_some_and(|e| e.eq_ignore_ascii_case("parquet")) {
             let stored = mrlab_ingest::read_test(input)?;
             if stored.test.kind != TestKind::DamperRig {
-                return Err(DamperError::Dataset { id: input.display().to_string(), message: format!("expected a damper-rig test, found a {:?} test", stored.test.kind) });
+                return Err(DamperError::Dataset {
+                    id: input.display().to_string(),
+                    message: format!("expected a damper-rig test, found a {:?} test", stored.test.kind),
+                });
             }
             if filter.is_some_and(|f| !f.matches(&subject(&stored.test))) {
                 continue;
             }
-            let record = record_from_test(&stored.test, &stored.provenance.source_path, &stored.provenance.source_sha256)?;
+            let record =
+                record_from_test(&stored.test, &stored.provenance.source_path, &stored.provenance.source_sha256)?;
             out.push(LoadedRecord { record, conditions: stored.test.conditions.clone() });
         } else {
             let sidecar = mrlab_ingest::Sidecar::beside(input).map(|p| mrlab_ingest::Sidecar::read(&p)).transpose()?;
@@ -143,12 +176,18 @@ pub fn load_records(inputs: &[PathBuf], filter: Option<&Filter>) -> Result<Vec<L
             if rig.is_empty() {
                 // a table that looks like a rig record but lacks a column gets the record's own
                 // error (which column, what was expected)
-                if let Some(t) = parsed.tests.iter().find(|t| t.column(Quantity::Displacement).is_some() || t.column(Quantity::Force).is_some()) {
+                if let Some(t) = parsed
+                    .tests
+                    .iter()
+                    .find(|t| t.column(Quantity::Displacement).is_some() || t.column(Quantity::Force).is_some())
+                {
                     record_from_test(t, &input.display().to_string(), &parsed.sha256)?;
                 }
                 return Err(DamperError::Dataset {
                     id: input.display().to_string(),
-                    message: "no damper-rig test in this file (expected columns such as time (s), displacement (mm), force (N))".into(),
+                    message: "no damper-rig test in this file (expected columns such as time (s), displacement (mm), \
+                        force (N))"
+                        .into(),
                 });
             }
             for t in rig {
@@ -180,16 +219,31 @@ pub fn analyze_all(recs: &[&RigRecord], s: &AnalysisSettings) -> Result<Vec<Resu
 /// # Errors
 /// As [`analyze_all`].
 pub fn analyze_all_for_fit(recs: &[&RigRecord], s: &AnalysisSettings) -> Result<Vec<Result<Option<TestAnalysis>>>> {
-    Ok(mrlab_core::par::par_map(recs.len(), |i| crate::analysis::analyze_for_fit(recs[i], s), &mut mrlab_core::NullProgress)?)
+    Ok(mrlab_core::par::par_map(
+        recs.len(),
+        |i| crate::analysis::analyze_for_fit(recs[i], s),
+        &mut mrlab_core::NullProgress,
+    )?)
 }
 
 /// Per-test identification of `model` on every record (in parallel, each seeded the same).
 ///
 /// # Errors
 /// The first fit that fails.
-pub fn fit_per_test(model: ModelKind, pairs: &[(&RigRecord, Option<&TestAnalysis>)], s: &IdentifySettings, progress: &mut dyn mrlab_core::Progress) -> Result<Vec<Identified>> {
+pub fn fit_per_test(
+    model: ModelKind,
+    pairs: &[(&RigRecord, Option<&TestAnalysis>)],
+    s: &IdentifySettings,
+    progress: &mut dyn mrlab_core::Progress,
+) -> Result<Vec<Identified>> {
     let layout = crate::model::Layout::per_test(model);
-    mrlab_core::par::par_map(pairs.len(), |i| crate::identify::identify(model, layout.clone(), &[pairs[i]], s, None, &mut ()), progress)?.into_iter().collect()
+    mrlab_core::par::par_map(
+        pairs.len(),
+        |i| crate::identify::identify(model, layout.clone(), &[pairs[i]], s, None, &mut ()),
+        progress,
+    )?
+    .into_iter()
+    .collect()
 }
 
 /// How records are grouped for cross-validation.
@@ -252,7 +306,11 @@ pub fn groups(pairs: &[(&RigRecord, Option<&TestAnalysis>)], key: GroupKey) -> V
             GroupKey::Command => {
                 let (lo, hi) = r.command.range();
                 let unit = r.command.kind().unit();
-                if lo == hi { format!("{} {unit}", round3(lo)) } else { format!("{}-{} {unit}", round3(lo), round3(hi)) }
+                if lo == hi {
+                    format!("{} {unit}", round3(lo))
+                } else {
+                    format!("{}-{} {unit}", round3(lo), round3(hi))
+                }
             }
             GroupKey::Record => r.id.clone(),
         };
@@ -322,10 +380,19 @@ pub fn cycle_tables(pairs: &[(&RigRecord, Option<&TestAnalysis>)]) -> Result<Cyc
     for (k, (name, u)) in CYCLE_COLUMNS.iter().enumerate() {
         named.push(((*name).to_owned(), (*u).to_owned(), std::mem::take(&mut num[4 + k])));
     }
-    let cycles = mrlab_ingest::frame::Frame::new(vec![("test".into(), test), ("condition".into(), cond), ("command_unit".into(), unit)], named)?;
+    let cycles = mrlab_ingest::frame::Frame::new(
+        vec![("test".into(), test), ("condition".into(), cond), ("command_unit".into(), unit)],
+        named,
+    )?;
     let metrics: Vec<&str> = CYCLE_COLUMNS.iter().map(|c| c.0).collect();
-    let by_test = cycles.group_mean_sd(&["test", "condition", "command_unit", "command", "nominal_frequency_hz", "nominal_amplitude_m"], &metrics)?;
-    let off = by_test.filter_eq("command", 0.0)?.select(&["condition", "peak_force_n_mean"])?.rename("peak_force_n_mean", "off_state_peak_force_n")?;
+    let by_test = cycles.group_mean_sd(
+        &["test", "condition", "command_unit", "command", "nominal_frequency_hz", "nominal_amplitude_m"],
+        &metrics,
+    )?;
+    let off = by_test
+        .filter_eq("command", 0.0)?
+        .select(&["condition", "peak_force_n_mean"])?
+        .rename("peak_force_n_mean", "off_state_peak_force_n")?;
     let joined = by_test.join_left(&off, &["condition"])?;
     let ids = joined.text("test")?;
     let peak = joined.num("peak_force_n_mean")?;
@@ -333,7 +400,8 @@ pub fn cycle_tables(pairs: &[(&RigRecord, Option<&TestAnalysis>)]) -> Result<Cyc
     let fc: Vec<f64> = peak.iter().zip(&peak_off).map(|(p, o)| p - o).collect();
     let d: Vec<f64> = peak.iter().zip(&peak_off).map(|(p, o)| p / o).collect();
     let tests = joined.with_num("controllable_force_n", "N", fc.clone())?.with_num("dynamic_range", "1", d.clone())?;
-    let dynamic_range = ids.into_iter().zip(fc).zip(d).filter(|((_, f), _)| f.is_finite()).map(|((i, f), d)| (i, f, d)).collect();
+    let dynamic_range =
+        ids.into_iter().zip(fc).zip(d).filter(|((_, f), _)| f.is_finite()).map(|((i, f), d)| (i, f, d)).collect();
     Ok(CycleTables { cycles, tests, dynamic_range })
 }
 
@@ -356,7 +424,13 @@ pub fn write_tables(dir: &Path, t: &CycleTables) -> Result<()> {
             conditions: Default::default(),
             metadata: vec![(
                 "description".into(),
-                if name == "cycles" { "one row per steady cycle".into() } else { "one row per test: mean and sd over its cycles, off-state peak force, controllable force, dynamic range".into() },
+                if name == "cycles" {
+                    "one row per steady cycle".into()
+                } else {
+                    "one row per test: mean and sd over its cycles, off-state peak force, controllable force, dynamic \
+                        range"
+                        .into()
+                },
             )],
             source_lines: (1, frame.height()),
         };

@@ -39,7 +39,14 @@ pub struct TrainingRef {
 impl TrainingRef {
     /// The reference of a record.
     pub fn of(rec: &RigRecord) -> Self {
-        Self { id: rec.id.clone(), source: rec.source.clone(), sha256: rec.sha256.clone(), command: rec.command.range(), frequency_hz: rec.nominal_frequency_hz, amplitude_m: rec.nominal_amplitude_m }
+        Self {
+            id: rec.id.clone(),
+            source: rec.source.clone(),
+            sha256: rec.sha256.clone(),
+            command: rec.command.range(),
+            frequency_hz: rec.nominal_frequency_hz,
+            amplitude_m: rec.nominal_amplitude_m,
+        }
     }
 }
 
@@ -92,8 +99,17 @@ fn as_read() -> Preprocess {
 
 impl SavedModel {
     /// A model file for a fit on `refs` (non-empty) in `mode` (`per-test` or `global`).
-    pub fn new(mode: &str, refs: &[&RigRecord], metrics: Vec<(String, Metrics)>, fitted: Fitted, settings: &IdentifySettings) -> Self {
-        let command_range = refs.iter().map(|r| r.command.range()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (c, d)| (a.min(c), b.max(d)));
+    pub fn new(
+        mode: &str,
+        refs: &[&RigRecord],
+        metrics: Vec<(String, Metrics)>,
+        fitted: Fitted,
+        settings: &IdentifySettings,
+    ) -> Self {
+        let command_range = refs
+            .iter()
+            .map(|r| r.command.range())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (c, d)| (a.min(c), b.max(d)));
         Self {
             format: FORMAT.into(),
             format_version: FORMAT_VERSION,
@@ -123,7 +139,12 @@ impl SavedModel {
                 return Err(DamperError::record(
                     &rec.source,
                     "force",
-                    format!("the record is {}, the model's training records carried {}: the record cannot be brought onto the model's footing", had.describe(), f.name()),
+                    format!(
+                        "the record is {}, the model's training records carried {}: the record cannot be brought onto \
+                            the model's footing",
+                        had.describe(),
+                        f.name()
+                    ),
                 ));
             }
             _ => rec,
@@ -145,10 +166,15 @@ impl SavedModel {
     /// # Errors
     /// [`DamperError::ModelFile`]: the model fails [`Self::validate`], or I/O failures.
     pub fn save(&self, path: &Path) -> Result<()> {
-        self.validate().map_err(|e| DamperError::ModelFile { path: path.display().to_string(), message: format!("not written: the fitted model would not read back ({e})") })?;
-        let mut s = serde_json::to_string_pretty(self).map_err(|e| DamperError::ModelFile { path: path.display().to_string(), message: e.to_string() })?;
+        self.validate().map_err(|e| DamperError::ModelFile {
+            path: path.display().to_string(),
+            message: format!("not written: the fitted model would not read back ({e})"),
+        })?;
+        let mut s = serde_json::to_string_pretty(self)
+            .map_err(|e| DamperError::ModelFile { path: path.display().to_string(), message: e.to_string() })?;
         s.push('\n');
-        mrlab_core::write_atomic(path, s.as_bytes()).map_err(|e| DamperError::ModelFile { path: path.display().to_string(), message: e.to_string() })
+        mrlab_core::write_atomic(path, s.as_bytes())
+            .map_err(|e| DamperError::ModelFile { path: path.display().to_string(), message: e.to_string() })
     }
 
     /// Reads a model file.
@@ -158,17 +184,35 @@ impl SavedModel {
     /// another format or a newer version.
     pub fn load(path: &Path) -> Result<Self> {
         let p = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| DamperError::ModelFile { path: p.clone(), message: format!("cannot read: {e}") })?;
-        let head: serde_json::Value = serde_json::from_str(&text).map_err(|e| DamperError::ModelFile { path: p.clone(), message: format!("line {}, column {}: {e}", e.line(), e.column()) })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| DamperError::ModelFile { path: p.clone(), message: format!("cannot read: {e}") })?;
+        let head: serde_json::Value = serde_json::from_str(&text).map_err(|e| DamperError::ModelFile {
+            path: p.clone(),
+            message: format!("line {}, column {}: {e}", e.line(), e.column()),
+        })?;
         match head.get("format").and_then(|v| v.as_str()) {
             Some(FORMAT) => {}
-            other => return Err(DamperError::ModelFile { path: p, message: format!("expected \"format\": \"{FORMAT}\", found {}", other.map_or("nothing".to_owned(), |s| format!("\"{s}\""))) }),
+            other => {
+                return Err(DamperError::ModelFile {
+                    path: p,
+                    message: format!(
+                        "expected \"format\": \"{FORMAT}\", found {}",
+                        other.map_or("nothing".to_owned(), |s| format!("\"{s}\""))
+                    ),
+                });
+            }
         }
         let version = head.get("format_version").and_then(serde_json::Value::as_u64).unwrap_or(0);
         if version == 0 || version > u64::from(FORMAT_VERSION) {
-            return Err(DamperError::ModelFile { path: p, message: format!("format_version {version} is not supported (this mrlab reads 1..={FORMAT_VERSION})") });
+            return Err(DamperError::ModelFile {
+                path: p,
+                message: format!("format_version {version} is not supported (this mrlab reads 1..={FORMAT_VERSION})"),
+            });
         }
-        let model: Self = serde_json::from_str(&text).map_err(|e| DamperError::ModelFile { path: p.clone(), message: format!("line {}, column {}: {e}", e.line(), e.column()) })?;
+        let model: Self = serde_json::from_str(&text).map_err(|e| DamperError::ModelFile {
+            path: p.clone(),
+            message: format!("line {}, column {}: {e}", e.line(), e.column()),
+        })?;
         model.validate().map_err(|e| DamperError::ModelFile { path: p, message: e.to_string() })?;
         Ok(model)
     }
@@ -197,13 +241,27 @@ impl SavedModel {
         }
         let s = &self.settings;
         if !(1..=10_000).contains(&s.max_cycles) || s.warmup_cycles > 10_000 {
-            return bad("settings", format!("expected 1..=10000 cycles and at most 10000 warm-up cycles, found max_cycles {} and warmup_cycles {}", s.max_cycles, s.warmup_cycles));
+            return bad(
+                "settings",
+                format!(
+                    "expected 1..=10000 cycles and at most 10000 warm-up cycles, found max_cycles {} and warmup_cycles \
+                        {}",
+                    s.max_cycles, s.warmup_cycles
+                ),
+            );
         }
         match &self.fitted {
             Fitted::Parametric(id) => {
                 crate::validate::check_identified(id, self.command_range, "fitted.")?;
                 if id.layout.is_command_dependent() && id.layout.command_unit != self.command_kind.unit() {
-                    return bad("fitted.layout.command_unit", format!("expected \"{}\" (command_kind), found \"{}\"", self.command_kind.unit(), id.layout.command_unit));
+                    return bad(
+                        "fitted.layout.command_unit",
+                        format!(
+                            "expected \"{}\" (command_kind), found \"{}\"",
+                            self.command_kind.unit(),
+                            id.layout.command_unit
+                        ),
+                    );
                 }
                 Ok(())
             }
@@ -218,18 +276,32 @@ impl SavedModel {
     /// # Errors
     /// [`DamperError::Diverged`] when the predicted force is not finite, naming the first such
     /// sample and its time.
-    pub fn predict(&self, rec: &RigRecord, analysis: Option<&TestAnalysis>) -> Result<(Vec<f64>, Window, Metrics, Vec<String>)> {
+    pub fn predict(
+        &self,
+        rec: &RigRecord,
+        analysis: Option<&TestAnalysis>,
+    ) -> Result<(Vec<f64>, Window, Metrics, Vec<String>)> {
         let out = self.predict_unchecked(rec, analysis);
         let (f, w) = (&out.0, &out.1);
         let offset = w.fit.start - w.sim.start;
         if let Some(k) = f.get(offset..offset + w.fit.len()).and_then(|s| s.iter().position(|v| !v.is_finite())) {
             let i = w.fit.start + k;
-            return Err(DamperError::Diverged { source_name: rec.source.clone(), model: self.model_name().to_owned(), sample: i + 1, time_s: rec.t0_s + i as f64 * rec.dt_s, force_n: f[offset + k] });
+            return Err(DamperError::Diverged {
+                source_name: rec.source.clone(),
+                model: self.model_name().to_owned(),
+                sample: i + 1,
+                time_s: rec.t0_s + i as f64 * rec.dt_s,
+                force_n: f[offset + k],
+            });
         }
         Ok(out)
     }
 
-    fn predict_unchecked(&self, rec: &RigRecord, analysis: Option<&TestAnalysis>) -> (Vec<f64>, Window, Metrics, Vec<String>) {
+    fn predict_unchecked(
+        &self,
+        rec: &RigRecord,
+        analysis: Option<&TestAnalysis>,
+    ) -> (Vec<f64>, Window, Metrics, Vec<String>) {
         let mut warnings = Vec::new();
         let (lo, hi) = rec.command.range();
         // 1 % of the training span (of the training command itself for a per-test model): a
@@ -250,16 +322,28 @@ impl SavedModel {
             ));
         }
         if rec.command.kind() != self.command_kind {
-            warnings.push(format!("{}: the record's command is a {} but the model was trained on {}", rec.id, rec.command.kind().unit(), self.command_kind.unit()));
+            warnings.push(format!(
+                "{}: the record's command is a {} but the model was trained on {}",
+                rec.id,
+                rec.command.kind().unit(),
+                self.command_kind.unit()
+            ));
         }
         let how = rec.preprocessing.map_or(Preprocess::None, |p| p.how);
         if how != self.preprocessing {
-            warnings.push(format!("{}: preprocessed as '{}' but the model's training records were '{}' ({})", rec.id, how.name(), self.preprocessing.name(), self.preprocessing.describe()));
+            warnings.push(format!(
+                "{}: preprocessed as '{}' but the model's training records were '{}' ({})",
+                rec.id,
+                how.name(),
+                self.preprocessing.name(),
+                self.preprocessing.describe()
+            ));
         }
         let carried = rec.low_pass.map(|l| l.filter);
         if carried != self.low_pass {
             warnings.push(format!(
-                "{}: the record {} but the model's training records carried {} (prepare records with SavedModel::prepare)",
+                "{}: the record {} but the model's training records carried {} (prepare records with \
+                    SavedModel::prepare)",
                 rec.id,
                 rec.low_pass.map_or_else(|| "carries no filter".to_owned(), |l| format!("is {}", l.describe())),
                 self.low_pass.map_or_else(|| "none".to_owned(), |f| f.name())

@@ -48,14 +48,21 @@ impl SelectSettings {
         for c in &self.candidates {
             if !specs.iter().any(|p| p.name == c) {
                 let names: Vec<&str> = specs.iter().map(|p| p.name).collect();
-                return Err(DamperError::Settings(format!("no parameter '{c}' to choose a command law for: {} has {}", model.name(), names.join(", "))));
+                return Err(DamperError::Settings(format!(
+                    "no parameter '{c}' to choose a command law for: {} has {}",
+                    model.name(),
+                    names.join(", ")
+                )));
             }
         }
         if self.laws.is_empty() {
             return Err(DamperError::Settings("no command laws to choose from".into()));
         }
         if !(0.0..=0.5).contains(&self.min_gain) {
-            return Err(DamperError::Settings(format!("the least gain of a law change must lie in [0, 0.5], found {}", self.min_gain)));
+            return Err(DamperError::Settings(format!(
+                "the least gain of a law change must lie in [0, 0.5], found {}",
+                self.min_gain
+            )));
         }
         Ok(())
     }
@@ -121,7 +128,8 @@ pub fn held_out_folds(
     progress: &mut dyn mrlab_core::Progress,
 ) -> Result<Vec<Fold>> {
     let gs = groups(recs, key);
-    folds_of(model, recs, per_test, &gs, std::slice::from_ref(s), command_unit, progress).map(|mut v| v.pop().unwrap_or_default())
+    folds_of(model, recs, per_test, &gs, std::slice::from_ref(s), command_unit, progress)
+        .map(|mut v| v.pop().unwrap_or_default())
 }
 
 /// The folds of every settings in `each` (one fit per settings and group, all in parallel).
@@ -153,7 +161,12 @@ fn folds_of(
 /// Scores of a set of folds: (mean, median, worst record and its NRMSE). A non-finite held-out
 /// NRMSE (a diverged prediction) scores as infinitely bad.
 pub fn fold_scores(folds: &[Fold]) -> (f64, f64, (String, f64)) {
-    let all: Vec<(&str, f64)> = folds.iter().flat_map(|f| f.metrics.iter().map(|(id, m)| (id.as_str(), if m.nrmse.is_finite() { m.nrmse } else { f64::INFINITY }))).collect();
+    let all: Vec<(&str, f64)> = folds
+        .iter()
+        .flat_map(|f| {
+            f.metrics.iter().map(|(id, m)| (id.as_str(), if m.nrmse.is_finite() { m.nrmse } else { f64::INFINITY }))
+        })
+        .collect();
     if all.is_empty() {
         return (f64::INFINITY, f64::INFINITY, (String::new(), f64::INFINITY));
     }
@@ -182,11 +195,18 @@ pub fn select_laws(
     s.check_laws(model)?;
     let gs = groups(recs, sel.key);
     if gs.len() < 2 {
-        return Err(DamperError::Settings(format!("choosing command laws by cross-validation needs at least two groups of records, found {}", gs.len())));
+        return Err(DamperError::Settings(format!(
+            "choosing command laws by cross-validation needs at least two groups of records, found {}",
+            gs.len()
+        )));
     }
     let specs = model.dynamics().params();
     let start = s.param_laws(model);
-    let mut current: Vec<(String, ParamLaw)> = sel.candidates.iter().map(|c| (c.clone(), specs.iter().position(|p| p.name == c).map_or(ParamLaw::Constant, |k| start[k]))).collect();
+    let mut current: Vec<(String, ParamLaw)> = sel
+        .candidates
+        .iter()
+        .map(|c| (c.clone(), specs.iter().position(|p| p.name == c).map_or(ParamLaw::Constant, |k| start[k])))
+        .collect();
     let trial = |laws: &[(String, ParamLaw)], change: Option<(String, ParamLaw)>, folds: &[Fold]| {
         let (mean_nrmse, median_nrmse, worst) = fold_scores(folds);
         LawTrial { laws: laws.to_vec(), change, mean_nrmse, median_nrmse, worst, kept: false }
@@ -217,9 +237,15 @@ pub fn select_laws(
         // with fewer may lose up to it (parsimony); of those, the best is kept
         let n_now = current[k].1.n_coefficients();
         let acceptable = |t: &LawTrial, l: ParamLaw| {
-            if l.n_coefficients() < n_now { t.mean_nrmse <= best * (1.0 + sel.min_gain) } else { t.mean_nrmse < best * (1.0 - sel.min_gain) }
+            if l.n_coefficients() < n_now {
+                t.mean_nrmse <= best * (1.0 + sel.min_gain)
+            } else {
+                t.mean_nrmse < best * (1.0 - sel.min_gain)
+            }
         };
-        let pick = (first_new..trials.len()).filter(|&p| acceptable(&trials[p], alternatives[p - first_new])).min_by(|&a, &b| trials[a].mean_nrmse.total_cmp(&trials[b].mean_nrmse).then(a.cmp(&b)));
+        let pick = (first_new..trials.len())
+            .filter(|&p| acceptable(&trials[p], alternatives[p - first_new]))
+            .min_by(|&a, &b| trials[a].mean_nrmse.total_cmp(&trials[b].mean_nrmse).then(a.cmp(&b)));
         if let Some(p) = pick {
             trials[p].kept = true;
             best = trials[p].mean_nrmse;

@@ -249,7 +249,9 @@ impl mrlab_fit::Problem for SineProblem<'_> {
 /// # Errors
 /// [`DamperError::Record`] when the signal has no dominant frequency (constant or too short).
 pub fn fit_sine(x: &[f64], dt: f64, source_name: &str, column: &str) -> Result<SineFit> {
-    let f0 = dominant_frequency(x, dt).ok_or_else(|| DamperError::record(source_name, column, "expected an oscillating signal, found a constant or too short one"))?;
+    let f0 = dominant_frequency(x, dt).ok_or_else(|| {
+        DamperError::record(source_name, column, "expected an oscillating signal, found a constant or too short one")
+    })?;
     let n = x.len();
     let mean = x.iter().sum::<f64>() / n as f64;
     // linear least squares at f0 for the start values
@@ -263,7 +265,12 @@ pub fn fit_sine(x: &[f64], dt: f64, source_name: &str, column: &str) -> Result<S
         }
     });
     let b = DVector::from_iterator(n, x.iter().copied());
-    let p0 = a.clone().svd(true, true).solve(&b, 1e-12).map(|s| vec![s[0], s[1], s[2], f0]).unwrap_or_else(|_| vec![0.0, 0.0, mean, f0]);
+    let p0 = a
+        .clone()
+        .svd(true, true)
+        .solve(&b, 1e-12)
+        .map(|s| vec![s[0], s[1], s[2], f0])
+        .unwrap_or_else(|_| vec![0.0, 0.0, mean, f0]);
     let prob = SineProblem { x, dt };
     let mut settings = mrlab_fit::LmSettings::new(4);
     settings.max_iter = 200;
@@ -281,7 +288,13 @@ pub fn fit_sine(x: &[f64], dt: f64, source_name: &str, column: &str) -> Result<S
     mrlab_fit::Problem::residuals(&prob, &p, &mut r);
     let ssr: f64 = r.iter().map(|v| v * v).sum();
     let sst: f64 = x.iter().map(|v| (v - mean).powi(2)).sum();
-    Ok(SineFit { frequency_hz: p[3], amplitude: amp, phase_rad: phase, offset: p[2], r2: if sst > 0.0 { 1.0 - ssr / sst } else { 0.0 } })
+    Ok(SineFit {
+        frequency_hz: p[3],
+        amplitude: amp,
+        phase_rad: phase,
+        offset: p[2],
+        r2: if sst > 0.0 { 1.0 - ssr / sst } else { 0.0 },
+    })
 }
 
 /// Fractional sample positions where `x` crosses `level` upwards, with hysteresis: after a
@@ -360,7 +373,8 @@ mod tests {
     #[test]
     fn sine_fit_recovers_frequency_amplitude_offset() {
         let dt = 1e-3;
-        let x: Vec<f64> = (0..3000).map(|i| 0.3 + 2.5 * (2.0 * std::f64::consts::PI * 1.7 * i as f64 * dt + 0.4).sin()).collect();
+        let x: Vec<f64> =
+            (0..3000).map(|i| 0.3 + 2.5 * (2.0 * std::f64::consts::PI * 1.7 * i as f64 * dt + 0.4).sin()).collect();
         let f = fit_sine(&x, dt, "t", "x").expect("fit");
         assert!((f.frequency_hz - 1.7).abs() < 1e-9);
         assert!((f.amplitude - 2.5).abs() < 1e-9);

@@ -18,7 +18,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::TestAnalysis;
-use crate::identify::{Fold, Identified, IdentifySettings, cross_validate, identify, identify_global, refine_global, window};
+use crate::identify::{
+    Fold, Identified, IdentifySettings, cross_validate, identify, identify_global, refine_global, window,
+};
 use crate::metrics::{Metrics, median};
 use crate::ml::{SvrModel, SvrSettings, train};
 use crate::model::{Layout, ModelKind};
@@ -73,16 +75,24 @@ impl StudySettings {
     pub fn check(&self) -> Result<()> {
         for m in &self.global {
             if !self.per_test.contains(m) {
-                return Err(DamperError::Settings(format!("a global {} model starts from its per-test fits: add it to the per-test models", m.name())));
+                return Err(DamperError::Settings(format!(
+                    "a global {} model starts from its per-test fits: add it to the per-test models",
+                    m.name()
+                )));
             }
         }
         for m in &self.cross_validated {
             if !self.global.contains(m) {
-                return Err(DamperError::Settings(format!("cross-validating {} needs it among the global models", m.name())));
+                return Err(DamperError::Settings(format!(
+                    "cross-validating {} needs it among the global models",
+                    m.name()
+                )));
             }
         }
         if !self.cross_validated.is_empty() && self.cv.is_empty() {
-            return Err(DamperError::Settings("cross-validation needs a grouping key (condition, frequency, amplitude or current)".into()));
+            return Err(DamperError::Settings(
+                "cross-validation needs a grouping key (condition, frequency, amplitude or current)".into(),
+            ));
         }
         Ok(())
     }
@@ -226,18 +236,36 @@ pub trait StudyCache {
     ///
     /// # Errors
     /// The cache could not be written.
-    fn put_per_test(&mut self, _model: ModelKind, _rec: &RigRecord, _fit: &Identified) -> std::result::Result<(), CacheError> {
+    fn put_per_test(
+        &mut self,
+        _model: ModelKind,
+        _rec: &RigRecord,
+        _fit: &Identified,
+    ) -> std::result::Result<(), CacheError> {
         Ok(())
     }
     /// A global fit of `model` over exactly `training`, in `unit`, with or without its folds.
-    fn global(&mut self, _model: ModelKind, _unit: &str, _cross_validated: bool, _training: &[&RigRecord]) -> Option<GlobalFit> {
+    fn global(
+        &mut self,
+        _model: ModelKind,
+        _unit: &str,
+        _cross_validated: bool,
+        _training: &[&RigRecord],
+    ) -> Option<GlobalFit> {
         None
     }
     /// Stores a global fit.
     ///
     /// # Errors
     /// The cache could not be written.
-    fn put_global(&mut self, _model: ModelKind, _unit: &str, _cross_validated: bool, _training: &[&RigRecord], _fit: &GlobalFit) -> std::result::Result<(), CacheError> {
+    fn put_global(
+        &mut self,
+        _model: ModelKind,
+        _unit: &str,
+        _cross_validated: bool,
+        _training: &[&RigRecord],
+        _fit: &GlobalFit,
+    ) -> std::result::Result<(), CacheError> {
         Ok(())
     }
     /// The last global model of `model` in `unit` (whatever it was trained on): the start of a
@@ -249,7 +277,12 @@ pub trait StudyCache {
     ///
     /// # Errors
     /// The cache could not be written.
-    fn set_warm_start(&mut self, _model: ModelKind, _unit: &str, _fit: &Identified) -> std::result::Result<(), CacheError> {
+    fn set_warm_start(
+        &mut self,
+        _model: ModelKind,
+        _unit: &str,
+        _fit: &Identified,
+    ) -> std::result::Result<(), CacheError> {
         Ok(())
     }
 }
@@ -270,7 +303,12 @@ fn cache_err(e: CacheError) -> DamperError {
 /// # Errors
 /// Inconsistent settings; with [`StudySettings::strict`], the first fit that fails (in record
 /// order); a cache that cannot be written; a worker that panicked.
-pub fn run_study(pairs: &[(&RigRecord, Option<&TestAnalysis>)], s: &StudySettings, cache: &mut dyn StudyCache, progress: &mut dyn mrlab_core::Progress) -> Result<Study> {
+pub fn run_study(
+    pairs: &[(&RigRecord, Option<&TestAnalysis>)],
+    s: &StudySettings,
+    cache: &mut dyn StudyCache,
+    progress: &mut dyn mrlab_core::Progress,
+) -> Result<Study> {
     s.check()?;
     let id_s = &s.identify;
     let pre = &s.progress_prefix;
@@ -284,11 +322,20 @@ pub fn run_study(pairs: &[(&RigRecord, Option<&TestAnalysis>)], s: &StudySetting
     // one model describes one kind of data: records that carry different filters (a raw DAQ
     // record beside its authors' moving-averaged files) cannot train it together
     if (!s.global.is_empty() || s.svr.is_some())
-        && let Some((a, b)) = training.iter().map(|&i| pairs[i].0).collect::<Vec<_>>().windows(2).find(|w| w[0].low_pass.map(|l| l.filter) != w[1].low_pass.map(|l| l.filter)).map(|w| (w[0], w[1]))
+        && let Some((a, b)) = training
+            .iter()
+            .map(|&i| pairs[i].0)
+            .collect::<Vec<_>>()
+            .windows(2)
+            .find(|w| w[0].low_pass.map(|l| l.filter) != w[1].low_pass.map(|l| l.filter))
+            .map(|w| (w[0], w[1]))
     {
-        let says = |r: &RigRecord| r.low_pass.map_or_else(|| "carries no filter".to_owned(), |l| format!("is {}", l.describe()));
+        let says = |r: &RigRecord| {
+            r.low_pass.map_or_else(|| "carries no filter".to_owned(), |l| format!("is {}", l.describe()))
+        };
         return Err(DamperError::Settings(format!(
-            "the training records carry different low-pass filters: {} {}, {} {}; declare the same source filter for all (sidecar source_filter, --source-filter) or train them apart",
+            "the training records carry different low-pass filters: {} {}, {} {}; declare the same source filter for \
+                all (sidecar source_filter, --source-filter) or train them apart",
             a.id,
             says(a),
             b.id,
@@ -297,15 +344,23 @@ pub fn run_study(pairs: &[(&RigRecord, Option<&TestAnalysis>)], s: &StudySetting
     }
     // a record whose command varies in time has no per-test model (constant parameters would
     // ignore the command): the command-dependent global models fit it
-    let varying: Vec<usize> = (0..pairs.len()).filter(|&i| matches!(pairs[i].0.command, Command::Series { .. })).collect();
+    let varying: Vec<usize> =
+        (0..pairs.len()).filter(|&i| matches!(pairs[i].0.command, Command::Series { .. })).collect();
     if let Some(&i) = varying.first()
         && !s.per_test.is_empty()
     {
         let r = pairs[i].0;
         let (lo, hi) = r.command.range();
-        let what = format!("{}: the command varies during the test ({lo}..{hi} {}); a per-test model has constant parameters and would ignore it", r.id, r.command.kind().unit());
+        let what = format!(
+            "{}: the command varies during the test ({lo}..{hi} {}); a per-test model has constant parameters and \
+                would ignore it",
+            r.id,
+            r.command.kind().unit()
+        );
         if s.global.is_empty() && s.strict {
-            return Err(DamperError::Settings(format!("{what}: fit a command-dependent model (--mode global, with --eta for the command filter)")));
+            return Err(DamperError::Settings(format!(
+                "{what}: fit a command-dependent model (--mode global, with --eta for the command filter)"
+            )));
         }
         warnings.push(format!("{what}: {} such record(s) are fitted by the global models only", varying.len()));
     }
@@ -317,7 +372,11 @@ pub fn run_study(pairs: &[(&RigRecord, Option<&TestAnalysis>)], s: &StudySetting
         if !todo.is_empty() {
             progress.start(&format!("{pre}{} per test", m.name()), Some(todo.len() as u64));
             let layout = Layout::per_test(m);
-            let fitted = mrlab_core::par::par_map(todo.len(), |k| identify(m, layout.clone(), &[pairs[todo[k]]], id_s, None, &mut ()), progress)?;
+            let fitted = mrlab_core::par::par_map(
+                todo.len(),
+                |k| identify(m, layout.clone(), &[pairs[todo[k]]], id_s, None, &mut ()),
+                progress,
+            )?;
             progress.finish();
             for (&i, r) in todo.iter().zip(fitted) {
                 match r {
@@ -345,7 +404,11 @@ pub fn run_study(pairs: &[(&RigRecord, Option<&TestAnalysis>)], s: &StudySetting
         return Ok(study);
     }
     if study.training.len() < pairs.len() {
-        study.warnings.push(format!("the global damper models use the {} tests commanded in {command_unit}; the others are fitted per test only", study.training.len()));
+        study.warnings.push(format!(
+            "the global damper models use the {} tests commanded in {command_unit}; the others \
+            are fitted per test only",
+            study.training.len()
+        ));
     }
     let tp: Vec<(&RigRecord, Option<&TestAnalysis>)> = study.training.iter().map(|&i| pairs[i]).collect();
     let refs: Vec<&RigRecord> = tp.iter().map(|p| p.0).collect();
@@ -360,13 +423,21 @@ pub fn run_study(pairs: &[(&RigRecord, Option<&TestAnalysis>)], s: &StudySetting
             let identified = identify(m, layout, &tp, id_s, None, &mut ())?;
             progress.finish();
             if s.cross_validated.contains(&m) {
-                study.warnings.push(format!("{}: no cross-validation (it refits from per-test fits, which records with a varying command do not have)", m.name()));
+                study.warnings.push(format!(
+                    "{}: no cross-validation (it refits from per-test fits, which records with \
+                    a varying command do not have)",
+                    m.name()
+                ));
             }
             study.global.push((m, GlobalFit { identified, folds: Vec::new(), how: How::Search }));
             continue;
         }
         let Some(per_all) = study.per_test_of(m).and_then(PerTest::complete) else {
-            study.warnings.push(format!("{}: not every rig test could be fitted, so no global {} model", m.name(), m.name()));
+            study.warnings.push(format!(
+                "{}: not every rig test could be fitted, so no global {} model",
+                m.name(),
+                m.name()
+            ));
             continue;
         };
         let per_m: Vec<&Identified> = study.training.iter().map(|&i| per_all[i]).collect();
@@ -377,9 +448,11 @@ pub fn run_study(pairs: &[(&RigRecord, Option<&TestAnalysis>)], s: &StudySetting
                 g
             }
             None => {
-                progress.start(&format!("{pre}{} global{}", m.name(), if cv { " + cross-validation" } else { "" }), None);
+                progress
+                    .start(&format!("{pre}{} global{}", m.name(), if cv { " + cross-validation" } else { "" }), None);
                 let layout = id_s.global_layout(m, command_unit);
-                let previous = cache.warm_start(m, command_unit).filter(|p| p.theta.len() == layout.len() && p.layout == layout);
+                let previous =
+                    cache.warm_start(m, command_unit).filter(|p| p.theta.len() == layout.len() && p.layout == layout);
                 let (identified, how) = match previous {
                     Some(p) => (refine_global(m, layout, &tp, &p.theta, id_s, &mut ())?, How::Refined),
                     None => (identify_global(m, layout, &tp, &per_m, id_s, &mut ())?, How::Search),
@@ -413,8 +486,13 @@ fn global_folds(
     unit: &str,
     progress: &mut dyn mrlab_core::Progress,
 ) -> Result<Vec<KeyedFolds<Fold>>> {
-    let all: Vec<(usize, (String, Vec<usize>))> = s.cv.iter().enumerate().flat_map(|(k, &key)| groups(tp, key).into_iter().map(move |g| (k, g))).collect();
-    let results = mrlab_core::par::par_map(all.len(), |j| cross_validate(m, tp, per_m, std::slice::from_ref(&all[j].1), &s.identify, unit, &mut ()), progress)?;
+    let all: Vec<(usize, (String, Vec<usize>))> =
+        s.cv.iter().enumerate().flat_map(|(k, &key)| groups(tp, key).into_iter().map(move |g| (k, g))).collect();
+    let results = mrlab_core::par::par_map(
+        all.len(),
+        |j| cross_validate(m, tp, per_m, std::slice::from_ref(&all[j].1), &s.identify, unit, &mut ()),
+        progress,
+    )?;
     let mut out: Vec<KeyedFolds<Fold>> = s.cv.iter().map(|&key| KeyedFolds { key, folds: Vec::new() }).collect();
     for ((k, _), r) in all.iter().zip(results) {
         out[*k].folds.extend(r?);
@@ -426,20 +504,25 @@ fn global_folds(
 /// and leave-group-out folds for every key (a group that leaves nothing to train on is skipped).
 fn svr(tp: &[(&RigRecord, Option<&TestAnalysis>)], svr_s: &SvrSettings, s: &StudySettings) -> Result<SvrFit> {
     let id_s = &s.identify;
-    let windows: Vec<(&RigRecord, crate::identify::Window)> = tp.iter().map(|(r, a)| (*r, window(r, *a, id_s.max_cycles, id_s.warmup_cycles))).collect();
-    let train_windows: Vec<(&RigRecord, crate::identify::Window)> = tp.iter().map(|(r, a)| (*r, window(r, *a, svr_s.cycles, id_s.warmup_cycles))).collect();
+    let windows: Vec<(&RigRecord, crate::identify::Window)> =
+        tp.iter().map(|(r, a)| (*r, window(r, *a, id_s.max_cycles, id_s.warmup_cycles))).collect();
+    let train_windows: Vec<(&RigRecord, crate::identify::Window)> =
+        tp.iter().map(|(r, a)| (*r, window(r, *a, svr_s.cycles, id_s.warmup_cycles))).collect();
     let model = train(&train_windows, svr_s)?;
     let metrics: Vec<(String, Metrics)> = windows.iter().map(|(r, w)| (r.id.clone(), model.evaluate(r, w).1)).collect();
-    let all: Vec<(usize, (String, Vec<usize>))> = s.cv.iter().enumerate().flat_map(|(k, &key)| groups(tp, key).into_iter().map(move |g| (k, g))).collect();
+    let all: Vec<(usize, (String, Vec<usize>))> =
+        s.cv.iter().enumerate().flat_map(|(k, &key)| groups(tp, key).into_iter().map(move |g| (k, g))).collect();
     let results = mrlab_core::par::par_map(
         all.len(),
         |j| {
             let idx = &all[j].1.1;
-            let tr: Vec<_> = train_windows.iter().enumerate().filter(|(i, _)| !idx.contains(i)).map(|(_, w)| w.clone()).collect();
+            let tr: Vec<_> =
+                train_windows.iter().enumerate().filter(|(i, _)| !idx.contains(i)).map(|(_, w)| w.clone()).collect();
             if tr.is_empty() {
                 return Ok(None);
             }
-            train(&tr, svr_s).map(|m| Some(median(idx.iter().map(|&i| m.evaluate(windows[i].0, &windows[i].1).1.nrmse))))
+            train(&tr, svr_s)
+                .map(|m| Some(median(idx.iter().map(|&i| m.evaluate(windows[i].0, &windows[i].1).1.nrmse))))
         },
         &mut mrlab_core::NullProgress,
     )?;
@@ -560,7 +643,9 @@ pub fn write_fit_rows(base: &std::path::Path, rows: &[FitRow]) -> Result<()> {
         conditions: Default::default(),
         metadata: vec![(
             "description".into(),
-            "one row per model, test and parameter of the per-test damper fits: estimate, standard error and 95 % interval (SI, in the row's unit), NRMSE, warnings".into(),
+            "one row per model, test and parameter of the per-test damper fits: estimate, standard error and 95 % \
+                interval (SI, in the row's unit), NRMSE, warnings"
+                .into(),
         )],
         source_lines: (1, rows.len()),
     };

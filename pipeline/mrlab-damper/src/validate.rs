@@ -57,7 +57,10 @@ fn known_layout(layout: &Layout) -> bool {
     if *layout == Layout::per_test(model) {
         return true;
     }
-    layout.n_params == model.dynamics().params().len() && layout.laws().is_some_and(|laws| *layout == Layout::with_laws(model, &laws, layout.rig_mass, &layout.command_unit))
+    layout.n_params == model.dynamics().params().len()
+        && layout
+            .laws()
+            .is_some_and(|laws| *layout == Layout::with_laws(model, &laws, layout.rig_mass, &layout.command_unit))
 }
 
 fn check_scheme(prefix: &str, scheme: Scheme) -> Result<(), Invalid> {
@@ -70,7 +73,15 @@ fn check_scheme(prefix: &str, scheme: Scheme) -> Result<(), Invalid> {
     if ok {
         Ok(())
     } else {
-        Err(invalid(prefix, "scheme", format!("expected auto (at most 12 doublings) or 1..={MAX_SUBSTEPS} sub-steps (an even span of 2..={MAX_SUBSTEPS} samples), found {}", scheme.describe())))
+        Err(invalid(
+            prefix,
+            "scheme",
+            format!(
+                "expected auto (at most 12 doublings) or 1..={MAX_SUBSTEPS} sub-steps (an even span of \
+                    2..={MAX_SUBSTEPS} samples), found {}",
+                scheme.describe()
+            ),
+        ))
     }
 }
 
@@ -83,45 +94,87 @@ pub fn check_identified(id: &Identified, command_range: (f64, f64), prefix: &str
     let model = id.model;
     let layout = &id.layout;
     if layout.model != model {
-        return Err(invalid(prefix, "layout.model", format!("expected {} (the model's kind), found {}", model.name(), layout.model.name())));
+        return Err(invalid(
+            prefix,
+            "layout.model",
+            format!("expected {} (the model's kind), found {}", model.name(), layout.model.name()),
+        ));
     }
     let specs = model.dynamics().params();
     let n = specs.len();
     if layout.n_params != n {
-        return Err(invalid(prefix, "layout.n_params", format!("expected {n} for {}, found {}", model.name(), layout.n_params)));
+        return Err(invalid(
+            prefix,
+            "layout.n_params",
+            format!("expected {n} for {}, found {}", model.name(), layout.n_params),
+        ));
     }
     if layout.command_unit != "A" && layout.command_unit != "V" {
-        return Err(invalid(prefix, "layout.command_unit", format!("expected \"A\" or \"V\", found \"{}\"", layout.command_unit)));
+        return Err(invalid(
+            prefix,
+            "layout.command_unit",
+            format!("expected \"A\" or \"V\", found \"{}\"", layout.command_unit),
+        ));
     }
     if let Some((k, s)) = layout.slots.iter().enumerate().find(|(_, s)| s.param >= n && s.param != usize::MAX) {
-        return Err(invalid(prefix, format_args!("layout.slots[{k}].param"), format!("expected a parameter index below {n} ({}), found {}", model.name(), s.param)));
+        return Err(invalid(
+            prefix,
+            format_args!("layout.slots[{k}].param"),
+            format!("expected a parameter index below {n} ({}), found {}", model.name(), s.param),
+        ));
     }
     if !known_layout(layout) {
         return Err(invalid(
             prefix,
             "layout.slots",
-            format!("not a layout mrlab writes for {}: one slot per parameter, a linear or quadratic command law for the dependent ones, and m_e last when layout.rig_mass is true", model.name()),
+            format!(
+                "not a layout mrlab writes for {}: one slot per parameter, a linear or quadratic command law for the \
+                    dependent ones, and m_e last when layout.rig_mass is true",
+                model.name()
+            ),
         ));
     }
     if id.theta.len() != layout.len() {
-        return Err(invalid(prefix, "theta", format!("expected {} values (one per layout slot), found {}", layout.len(), id.theta.len())));
+        return Err(invalid(
+            prefix,
+            "theta",
+            format!("expected {} values (one per layout slot), found {}", layout.len(), id.theta.len()),
+        ));
     }
     if let Some((k, v)) = id.theta.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(invalid(prefix, format_args!("theta[{k}]"), format!("expected a finite number ({}), found {v}", layout.slots[k].name)));
+        return Err(invalid(
+            prefix,
+            format_args!("theta[{k}]"),
+            format!("expected a finite number ({}), found {v}", layout.slots[k].name),
+        ));
     }
     if id.ranges.len() != n {
-        return Err(invalid(prefix, "ranges", format!("expected {n} ranges (one per parameter), found {}", id.ranges.len())));
+        return Err(invalid(
+            prefix,
+            "ranges",
+            format!("expected {n} ranges (one per parameter), found {}", id.ranges.len()),
+        ));
     }
     for (k, (lo, hi)) in id.ranges.iter().enumerate() {
         // NaN stands for an open end (JSON has no infinity)
-        if lo.is_infinite() && *lo > 0.0 || hi.is_infinite() && *hi < 0.0 || lo.is_finite() && hi.is_finite() && lo > hi {
-            return Err(invalid(prefix, format_args!("ranges[{k}]"), format!("expected lo ≤ hi ({}), found [{lo}, {hi}]", specs[k].name)));
+        if lo.is_infinite() && *lo > 0.0 || hi.is_infinite() && *hi < 0.0 || lo.is_finite() && hi.is_finite() && lo > hi
+        {
+            return Err(invalid(
+                prefix,
+                format_args!("ranges[{k}]"),
+                format!("expected lo ≤ hi ({}), found [{lo}, {hi}]", specs[k].name),
+            ));
         }
     }
     let sc = &id.scales;
-    for (name, v) in [("force_n", sc.force_n), ("velocity_m_s", sc.velocity_m_s), ("displacement_m", sc.displacement_m)] {
+    for (name, v) in [("force_n", sc.force_n), ("velocity_m_s", sc.velocity_m_s), ("displacement_m", sc.displacement_m)]
+    {
         if !(v.is_finite() && v > 0.0) {
-            return Err(invalid(prefix, format_args!("scales.{name}"), format!("expected a positive finite number, found {v}")));
+            return Err(invalid(
+                prefix,
+                format_args!("scales.{name}"),
+                format!("expected a positive finite number, found {v}"),
+            ));
         }
     }
     if let Some(eta) = id.eta_1_s
@@ -142,7 +195,8 @@ pub fn check_identified(id: &Identified, command_range: (f64, f64), prefix: &str
                     prefix,
                     "theta",
                     format!(
-                        "{} = {:.3e} {} at a command of {u} {}: more than {SCALE_LIMIT:e} times the data's scale ({:.3e}); not a fitted value",
+                        "{} = {:.3e} {} at a command of {u} {}: more than {SCALE_LIMIT:e} times the data's scale \
+                            ({:.3e}); not a fitted value",
                         spec.name,
                         p[k],
                         spec.unit,
@@ -159,7 +213,15 @@ pub fn check_identified(id: &Identified, command_range: (f64, f64), prefix: &str
         let m = layout.rig_mass(&id.theta);
         let a = sc.velocity_m_s * sc.velocity_m_s / sc.displacement_m;
         if (m * a).abs() > SCALE_LIMIT * sc.force_n {
-            return Err(invalid(prefix, "theta", format!("m_e = {m:.3e} kg: its inertia force {:.3e} N is more than {SCALE_LIMIT:e} times the data's force; not a fitted value", m * a)));
+            return Err(invalid(
+                prefix,
+                "theta",
+                format!(
+                    "m_e = {m:.3e} kg: its inertia force {:.3e} N is more than {SCALE_LIMIT:e} times the data's force; \
+                        not a fitted value",
+                    m * a
+                ),
+            ));
         }
     }
     check_scheme(prefix, id.scheme)

@@ -111,7 +111,13 @@ pub fn anova(fit: &Fit, x: &DMatrix<f64>, settings: &[Vec<f64>], ss_type: SsType
     let mse = fit.mse;
     let dfe = fit.df_resid as f64;
     let term_cols = |ti: usize| -> Vec<usize> { fit.ranges[ti].clone().collect() };
-    let base_terms: Vec<usize> = fit.terms.iter().enumerate().filter(|(_, t)| matches!(t, Term::Intercept | Term::Block)).map(|(i, _)| i).collect();
+    let base_terms: Vec<usize> = fit
+        .terms
+        .iter()
+        .enumerate()
+        .filter(|(_, t)| matches!(t, Term::Intercept | Term::Block))
+        .map(|(i, _)| i)
+        .collect();
     let model_terms: Vec<usize> = (0..fit.terms.len()).filter(|i| !base_terms.contains(i)).collect();
     let mut rows = Vec::new();
     let row = |source: String, ss: f64, df: f64| {
@@ -120,7 +126,8 @@ pub fn anova(fit: &Fit, x: &DMatrix<f64>, settings: &[Vec<f64>], ss_type: SsType
         AnovaRow { source, ss, df, ms, f, p: f_sf(f, df, dfe) }
     };
     // block row: blocks adjusted for the intercept only (entered first, as Design-Expert does)
-    let icols: Vec<usize> = fit.terms.iter().enumerate().filter(|(_, t)| **t == Term::Intercept).flat_map(|(i, _)| term_cols(i)).collect();
+    let icols: Vec<usize> =
+        fit.terms.iter().enumerate().filter(|(_, t)| **t == Term::Intercept).flat_map(|(i, _)| term_cols(i)).collect();
     let base_cols: Vec<usize> = base_terms.iter().flat_map(|&i| term_cols(i)).collect();
     let sse_base = sse_of(x, &base_cols, &y);
     if let Some(bi) = fit.terms.iter().position(|t| *t == Term::Block).filter(|&bi| !fit.ranges[bi].is_empty()) {
@@ -167,11 +174,32 @@ pub fn anova(fit: &Fit, x: &DMatrix<f64>, settings: &[Vec<f64>], ss_type: SsType
         let ms_lof = lof / df_lof as f64;
         let ms_pe = pe / df_pe as f64;
         let f = ms_lof / ms_pe;
-        rows.push(AnovaRow { source: "Lack of Fit".into(), ss: lof, df: df_lof as f64, ms: ms_lof, f, p: f_sf(f, df_lof as f64, df_pe as f64) });
-        rows.push(AnovaRow { source: "Pure Error".into(), ss: pe, df: df_pe as f64, ms: ms_pe, f: f64::NAN, p: f64::NAN });
+        rows.push(AnovaRow {
+            source: "Lack of Fit".into(),
+            ss: lof,
+            df: df_lof as f64,
+            ms: ms_lof,
+            f,
+            p: f_sf(f, df_lof as f64, df_pe as f64),
+        });
+        rows.push(AnovaRow {
+            source: "Pure Error".into(),
+            ss: pe,
+            df: df_pe as f64,
+            ms: ms_pe,
+            f: f64::NAN,
+            p: f64::NAN,
+        });
     }
     let cor_total_df = if fit.intercept { fit.n - 1 } else { fit.n } as f64;
-    rows.push(AnovaRow { source: "Cor Total".into(), ss: fit.sst, df: cor_total_df, ms: f64::NAN, f: f64::NAN, p: f64::NAN });
+    rows.push(AnovaRow {
+        source: "Cor Total".into(),
+        ss: fit.sst,
+        df: cor_total_df,
+        ms: f64::NAN,
+        f: f64::NAN,
+        p: f64::NAN,
+    });
     Ok(AnovaTable {
         ss_type,
         rows,
@@ -235,7 +263,16 @@ pub fn one_way(groups: &[f64], values: &[f64]) -> Result<OneWay> {
     let df_between = (labels.len() - 1) as f64;
     let df_within = n - labels.len() as f64;
     let f = (ss_between / df_between) / (ss_within / df_within);
-    Ok(OneWay { ss_between, ss_within, df_between, df_within, f, p: f_sf(f, df_between, df_within), r2: ss_between / (ss_between + ss_within), residual_sd: (ss_within / df_within).sqrt() })
+    Ok(OneWay {
+        ss_between,
+        ss_within,
+        df_between,
+        df_within,
+        f,
+        p: f_sf(f, df_between, df_within),
+        r2: ss_between / (ss_between + ss_within),
+        residual_sd: (ss_within / df_within).sqrt(),
+    })
 }
 
 /// The terms kept by [`backward_elimination`] and the terms removed with their p-values.
@@ -250,7 +287,13 @@ pub type Elimination = (Vec<Term>, Vec<(Term, f64)>);
 ///
 /// # Errors
 /// Errors of `refit`.
-pub fn backward_elimination(terms: &[Term], alpha_out: f64, hierarchical: bool, mut refit: impl FnMut(&[Term]) -> Result<(Fit, DMatrix<f64>)>, settings: &[Vec<f64>]) -> Result<Elimination> {
+pub fn backward_elimination(
+    terms: &[Term],
+    alpha_out: f64,
+    hierarchical: bool,
+    mut refit: impl FnMut(&[Term]) -> Result<(Fit, DMatrix<f64>)>,
+    settings: &[Vec<f64>],
+) -> Result<Elimination> {
     let mut current = terms.to_vec();
     let mut removed = Vec::new();
     loop {

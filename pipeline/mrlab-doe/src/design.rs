@@ -131,7 +131,10 @@ fn check_factors(factors: &[Factor], min: usize) -> Result<()> {
     }
     for f in factors {
         if !(f.low.is_finite() && f.high.is_finite()) {
-            return Err(DoeError::Design(format!("factor {}: expected finite low and high levels, found {} and {}", f.name, f.low, f.high)));
+            return Err(DoeError::Design(format!(
+                "factor {}: expected finite low and high levels, found {} and {}",
+                f.name, f.low, f.high
+            )));
         }
         if !(f.high > f.low) {
             return Err(DoeError::Design(format!("factor {}: high ({}) must exceed low ({})", f.name, f.high, f.low)));
@@ -145,7 +148,8 @@ pub fn full_factorial(factors: &[Factor]) -> Result<RunTable> {
     check_factors(factors, 1)?;
     let k = factors.len();
     check_runs(&format!("{k} factors full factorial"), 2f64.powi(k as i32), "use a fraction (generators)")?;
-    let coded: Vec<Vec<f64>> = (0..1usize << k).map(|i| (0..k).map(|j| if i >> j & 1 == 1 { 1.0 } else { -1.0 }).collect()).collect();
+    let coded: Vec<Vec<f64>> =
+        (0..1usize << k).map(|i| (0..k).map(|j| if i >> j & 1 == 1 { 1.0 } else { -1.0 }).collect()).collect();
     let n = coded.len();
     Ok(RunTable {
         name: format!("2^{k} full factorial"),
@@ -161,7 +165,13 @@ pub fn full_factorial(factors: &[Factor]) -> Result<RunTable> {
 
 /// Letters of a word as factor indices.
 fn word_indices(w: &str, k: usize) -> Result<Vec<usize>> {
-    w.chars().map(|c| (0..k).find(|&i| letter(i) == c.to_ascii_uppercase()).ok_or_else(|| DoeError::Design(format!("unknown factor letter '{c}' in '{w}'")))).collect()
+    w.chars()
+        .map(|c| {
+            (0..k)
+                .find(|&i| letter(i) == c.to_ascii_uppercase())
+                .ok_or_else(|| DoeError::Design(format!("unknown factor letter '{c}' in '{w}'")))
+        })
+        .collect()
 }
 
 /// 2^(k-p) fractional factorial from generators such as `["D=ABC", "E=AB"]` (factor letters A,
@@ -181,11 +191,15 @@ pub fn fractional_factorial(factors: &[Factor], generators: &[&str]) -> Result<R
     check_runs(&format!("2^({k}-{p}) fractional factorial"), 2f64.powi(base as i32), "use more generators")?;
     let mut gens: Vec<(usize, Vec<usize>)> = Vec::new();
     for g in generators {
-        let (lhs, rhs) = g.split_once('=').ok_or_else(|| DoeError::Design(format!("generator '{g}': expected e.g. D=ABC")))?;
+        let (lhs, rhs) =
+            g.split_once('=').ok_or_else(|| DoeError::Design(format!("generator '{g}': expected e.g. D=ABC")))?;
         let t = word_indices(lhs.trim(), k)?;
         let r = word_indices(rhs.trim(), k)?;
         if t.len() != 1 || t[0] < base || r.iter().any(|&i| i >= base) {
-            return Err(DoeError::Design(format!("generator '{g}': the left side must be one added factor (from {}), the right side base factors", letter(base))));
+            return Err(DoeError::Design(format!(
+                "generator '{g}': the left side must be one added factor (from {}), the right side base factors",
+                letter(base)
+            )));
         }
         gens.push((t[0], r));
     }
@@ -206,12 +220,16 @@ pub fn fractional_factorial(factors: &[Factor], generators: &[&str]) -> Result<R
         relation.push(w);
     }
     let resolution = relation.iter().map(|w| w.count_ones() as usize).min();
-    let mut rel_words: Vec<String> = relation.iter().map(|w| (0..k).filter(|i| w >> i & 1 == 1).map(letter).collect()).collect();
+    let mut rel_words: Vec<String> =
+        relation.iter().map(|w| (0..k).filter(|i| w >> i & 1 == 1).map(letter).collect()).collect();
     rel_words.sort_by(|a, b| a.len().cmp(&b.len()).then(a.cmp(b)));
     let n = coded.len();
     let roman = ["", "I", "II", "III", "IV", "V", "VI", "VII", "VIII"];
     Ok(RunTable {
-        name: format!("2^({k}-{p}) fractional factorial, resolution {}", resolution.map_or("?", |r| roman.get(r).copied().unwrap_or("?"))),
+        name: format!(
+            "2^({k}-{p}) fractional factorial, resolution {}",
+            resolution.map_or("?", |r| roman.get(r).copied().unwrap_or("?"))
+        ),
         factors: factors.to_vec(),
         coded,
         block: vec![1; n],
@@ -226,9 +244,14 @@ pub fn fractional_factorial(factors: &[Factor], generators: &[&str]) -> Result<R
 pub fn three_level_factorial(factors: &[Factor]) -> Result<RunTable> {
     check_factors(factors, 1)?;
     let k = factors.len();
-    check_runs(&format!("{k} factors three-level factorial"), 3f64.powi(k as i32), "use a central composite or Box-Behnken design")?;
+    check_runs(
+        &format!("{k} factors three-level factorial"),
+        3f64.powi(k as i32),
+        "use a central composite or Box-Behnken design",
+    )?;
     let n = 3usize.pow(k as u32);
-    let coded: Vec<Vec<f64>> = (0..n).map(|i| (0..k).map(|j| ((i / 3usize.pow(j as u32)) % 3) as f64 - 1.0).collect()).collect();
+    let coded: Vec<Vec<f64>> =
+        (0..n).map(|i| (0..k).map(|j| ((i / 3usize.pow(j as u32)) % 3) as f64 - 1.0).collect()).collect();
     let point = coded
         .iter()
         .map(|r| {
@@ -241,7 +264,16 @@ pub fn three_level_factorial(factors: &[Factor]) -> Result<RunTable> {
             }
         })
         .collect();
-    Ok(RunTable { name: format!("3^{k} full factorial"), factors: factors.to_vec(), coded, block: vec![1; n], point, resolution: None, defining_relation: Vec::new(), alpha: None })
+    Ok(RunTable {
+        name: format!("3^{k} full factorial"),
+        factors: factors.to_vec(),
+        coded,
+        block: vec![1; n],
+        point,
+        resolution: None,
+        defining_relation: Vec::new(),
+        alpha: None,
+    })
 }
 
 /// Axial distance of a central composite design.
@@ -267,12 +299,24 @@ pub enum Alpha {
 ///
 /// # Errors
 /// Invalid factors or generators.
-pub fn ccd(factors: &[Factor], alpha: Alpha, center_cube: usize, center_axial: usize, generators: &[&str], blocks: bool) -> Result<RunTable> {
-    let cube = if generators.is_empty() { full_factorial(factors)? } else { fractional_factorial(factors, generators)? };
+pub fn ccd(
+    factors: &[Factor],
+    alpha: Alpha,
+    center_cube: usize,
+    center_axial: usize,
+    generators: &[&str],
+    blocks: bool,
+) -> Result<RunTable> {
+    let cube =
+        if generators.is_empty() { full_factorial(factors)? } else { fractional_factorial(factors, generators)? };
     let k = factors.len();
     let f = cube.runs() as f64;
     let n0 = (center_cube + center_axial) as f64;
-    check_runs(&format!("{k} factors central composite"), f + 2.0 * k as f64 + n0, "use fewer center points or a fractional cube")?;
+    check_runs(
+        &format!("{k} factors central composite"),
+        f + 2.0 * k as f64 + n0,
+        "use fewer center points or a fractional cube",
+    )?;
     let a = match alpha {
         Alpha::Rotatable => f.powf(0.25),
         Alpha::Spherical => (k as f64).sqrt(),
@@ -360,7 +404,16 @@ pub fn box_behnken(factors: &[Factor], centers: usize) -> Result<RunTable> {
         point.push(PointType::Center);
     }
     let n = coded.len();
-    Ok(RunTable { name: format!("Box-Behnken, {n} runs"), factors: factors.to_vec(), coded, block: vec![1; n], point, resolution: None, defining_relation: Vec::new(), alpha: None })
+    Ok(RunTable {
+        name: format!("Box-Behnken, {n} runs"),
+        factors: factors.to_vec(),
+        coded,
+        block: vec![1; n],
+        point,
+        resolution: None,
+        defining_relation: Vec::new(),
+        alpha: None,
+    })
 }
 
 /// A Latin hypercube of `n` points in the box `[lo, hi]` (McKay, Beckman & Conover 1979): per
@@ -375,7 +428,9 @@ pub fn latin_hypercube<R: rand::Rng + ?Sized>(lo: &[f64], hi: &[f64], n: usize, 
             let s = rng.random_range(0..=i);
             strata.swap(i, s);
         }
-        cols.push(strata.iter().map(|&s| lo[j] + (hi[j] - lo[j]) * (s as f64 + rng.random::<f64>()) / n as f64).collect());
+        cols.push(
+            strata.iter().map(|&s| lo[j] + (hi[j] - lo[j]) * (s as f64 + rng.random::<f64>()) / n as f64).collect(),
+        );
     }
     (0..n).map(|i| (0..k).map(|j| cols[j][i]).collect()).collect()
 }
@@ -395,7 +450,12 @@ mod size_tests {
         assert!(e.contains("30 factors full factorial: 1.074e9 runs, limit 1e6; use a fraction"), "{e}");
         assert!(three_level_factorial(&factors(30)).unwrap_err().to_string().contains("2.059e14 runs"));
         assert!(full_factorial(&factors(200)).unwrap_err().to_string().contains("runs, limit"));
-        assert!(ccd(&factors(3), Alpha::Rotatable, 2_000_000, 0, &[], false).unwrap_err().to_string().contains("central composite"));
+        assert!(
+            ccd(&factors(3), Alpha::Rotatable, 2_000_000, 0, &[], false)
+                .unwrap_err()
+                .to_string()
+                .contains("central composite")
+        );
         // the largest allowed full factorial is built
         assert_eq!(full_factorial(&factors(19)).unwrap().runs(), 1 << 19);
         // an infinite bound gave rows of NaN/inf

@@ -75,7 +75,11 @@ fn find_fraction(coded_rows: &[Vec<f64>], k: usize) -> Option<Fraction> {
     if !(2..=16).contains(&k) {
         return None;
     }
-    let mut cube: Vec<Vec<i8>> = coded_rows.iter().filter(|r| r.iter().all(|v| (v.abs() - 1.0).abs() < 1e-9)).map(|r| r.iter().map(|v| if *v > 0.0 { 1 } else { -1 }).collect()).collect();
+    let mut cube: Vec<Vec<i8>> = coded_rows
+        .iter()
+        .filter(|r| r.iter().all(|v| (v.abs() - 1.0).abs() < 1e-9))
+        .map(|r| r.iter().map(|v| if *v > 0.0 { 1 } else { -1 }).collect())
+        .collect();
     cube.sort();
     cube.dedup();
     let n = cube.len();
@@ -100,14 +104,24 @@ fn find_fraction(coded_rows: &[Vec<f64>], k: usize) -> Option<Fraction> {
     let base = k - p;
     let mut generators = Vec::new();
     for j in base..k {
-        let w = words.iter().filter(|(m, _)| m & (1 << j) != 0 && m >> base == 1 << (j - base)).min_by_key(|(m, _)| m.count_ones())?;
+        let w = words
+            .iter()
+            .filter(|(m, _)| m & (1 << j) != 0 && m >> base == 1 << (j - base))
+            .min_by_key(|(m, _)| m.count_ones())?;
         let rhs = word(w.0 & !(1 << j));
         generators.push(format!("{} = {}{rhs}", letter(j), if w.1 < 0 { "−" } else { "" }));
     }
     let resolution = words.iter().map(|(m, _)| m.count_ones() as usize).min()?;
     let mut rel: Vec<(usize, i8)> = words;
     rel.sort_by_key(|(m, _)| (m.count_ones(), *m));
-    Some(Fraction { k, p, cube_runs: n, defining_relation: rel.iter().map(|(m, s)| format!("{}{}", if *s < 0 { "−" } else { "+" }, word(*m))).collect(), generators, resolution })
+    Some(Fraction {
+        k,
+        p,
+        cube_runs: n,
+        defining_relation: rel.iter().map(|(m, s)| format!("{}{}", if *s < 0 { "−" } else { "+" }, word(*m))).collect(),
+        generators,
+        resolution,
+    })
 }
 
 fn close(a: f64, b: f64) -> bool {
@@ -143,7 +157,8 @@ pub fn inspect(names: &[String], rows: &[Vec<f64>]) -> DesignReport {
         let equally_spaced = steps.iter().all(|s| close(*s, steps[0]));
         if lv.len() >= 3 && !equally_spaced && alpha.is_none() {
             notes.push(format!(
-                "factor {} has {} unequally spaced levels {:?}: in coded units they are {:?}, so a 'centre' at the middle level is not the centre of the range",
+                "factor {} has {} unequally spaced levels {:?}: in coded units they are {:?}, so a 'centre' at the \
+                    middle level is not the centre of the range",
                 names[j],
                 lv.len(),
                 lv,
@@ -158,21 +173,33 @@ pub fn inspect(names: &[String], rows: &[Vec<f64>]) -> DesignReport {
     // replicates and centre points
     let groups = crate::anova::replicate_groups(&coded_rows);
     let replicated_settings = groups.iter().filter(|g| g.len() > 1).count();
-    let middle: Vec<f64> = factors.iter().map(|f| if f.levels.len() % 2 == 1 { f.coded[f.levels.len() / 2] } else { f64::NAN }).collect();
+    let middle: Vec<f64> =
+        factors.iter().map(|f| if f.levels.len() % 2 == 1 { f.coded[f.levels.len() / 2] } else { f64::NAN }).collect();
     let center_points = coded_rows.iter().filter(|r| r.iter().zip(&middle).all(|(a, b)| close(*a, *b))).count();
     let distinct = groups.len();
     let nlev: Vec<usize> = factors.iter().map(|f| f.levels.len()).collect();
     let full_size: usize = nlev.iter().product();
     let design_type = if nlev.iter().all(|&l| l == 2) {
-        if distinct == 1 << k { format!("2^{k} full factorial") } else { format!("two-level design with {distinct} of {} combinations (fractional or irregular)", 1usize << k) }
+        if distinct == 1 << k {
+            format!("2^{k} full factorial")
+        } else {
+            format!("two-level design with {distinct} of {} combinations (fractional or irregular)", 1usize << k)
+        }
     } else if nlev.iter().all(|&l| l == 3) && distinct == full_size {
-        format!("3^{k} full factorial ({full_size} distinct settings{})", if n > distinct { format!(", {} replicated runs", n - distinct) } else { String::new() })
+        format!(
+            "3^{k} full factorial ({full_size} distinct settings{})",
+            if n > distinct { format!(", {} replicated runs", n - distinct) } else { String::new() }
+        )
     } else if let (Some(a), true) = (alpha, nlev.iter().all(|&l| l == 5)) {
         format!("central composite design, α = {a:.4} (coded)")
     } else if nlev.iter().all(|&l| l == 3) {
         let axial_like = coded_rows.iter().filter(|r| r.iter().filter(|v| v.abs() > 1e-9).count() == 1).count();
         let corner = coded_rows.iter().filter(|r| r.iter().all(|v| (v.abs() - 1.0).abs() < 1e-9)).count();
-        if corner == 1 << k && axial_like == 2 * k { "face-centred central composite design (α = 1)".into() } else { format!("three-level design with {distinct} of {full_size} combinations") }
+        if corner == 1 << k && axial_like == 2 * k {
+            "face-centred central composite design (α = 1)".into()
+        } else {
+            format!("three-level design with {distinct} of {full_size} combinations")
+        }
     } else {
         format!("irregular design: levels per factor {nlev:?}, {distinct} distinct settings")
     };
@@ -216,10 +243,36 @@ pub fn inspect(names: &[String], rows: &[Vec<f64>]) -> DesignReport {
     }
     let design_type = match (&fraction, alpha) {
         (Some(f), Some(a)) if nlev.iter().all(|&l| l == 5) => {
-            format!("central composite design on a 2^({}-{}) fraction (resolution {}, {}), α = {a:.4} (coded, mean over the factors)", f.k, f.p, f.resolution, f.generators.join(", "))
+            format!(
+                "central composite design on a 2^({}-{}) fraction (resolution {}, {}), α = {a:.4} (coded, mean over \
+                    the factors)",
+                f.k,
+                f.p,
+                f.resolution,
+                f.generators.join(", ")
+            )
         }
-        (Some(f), None) if nlev.iter().all(|&l| l == 2) => format!("2^({}-{}) fractional factorial, resolution {} ({})", f.k, f.p, f.resolution, f.generators.join(", ")),
+        (Some(f), None) if nlev.iter().all(|&l| l == 2) => format!(
+            "2^({}-{}) fractional factorial, resolution {} ({})",
+            f.k,
+            f.p,
+            f.resolution,
+            f.generators.join(", ")
+        ),
         _ => design_type,
     };
-    DesignReport { runs: n, factors, design_type, alpha, center_points, replicated_settings, max_abs_correlation, main_effects_orthogonal, vif, notes, alpha_per_factor, fraction }
+    DesignReport {
+        runs: n,
+        factors,
+        design_type,
+        alpha,
+        center_points,
+        replicated_settings,
+        max_abs_correlation,
+        main_effects_orthogonal,
+        vif,
+        notes,
+        alpha_per_factor,
+        fraction,
+    }
 }

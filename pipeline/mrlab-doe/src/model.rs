@@ -169,14 +169,27 @@ impl ModelSpec {
 /// the order of thesis Table 4.6), evaluated at `x`.
 pub fn quadratic_3(c: &[f64], x: &[f64]) -> f64 {
     let (a, b, d) = (x[0], x[1], x[2]);
-    c[0] + c[1] * a + c[2] * b + c[3] * d + c[4] * a * b + c[5] * a * d + c[6] * b * d + c[7] * a * a + c[8] * b * b + c[9] * d * d
+    c[0] + c[1] * a
+        + c[2] * b
+        + c[3] * d
+        + c[4] * a * b
+        + c[5] * a * d
+        + c[6] * b * d
+        + c[7] * a * a
+        + c[8] * b * b
+        + c[9] * d * d
 }
 
 /// Model matrix for `terms` on rows of variable values, with the column range of each term.
 ///
 /// # Errors
 /// A non-finite entry (e.g. `log` of a non-positive value) names the term and row.
-pub fn model_matrix(terms: &[Term], rows: &[Vec<f64>], blocks: Option<&[usize]>, names: &[String]) -> Result<(DMatrix<f64>, Vec<std::ops::Range<usize>>)> {
+pub fn model_matrix(
+    terms: &[Term],
+    rows: &[Vec<f64>],
+    blocks: Option<&[usize]>,
+    names: &[String],
+) -> Result<(DMatrix<f64>, Vec<std::ops::Range<usize>>)> {
     let n = rows.len();
     let mut block_levels: Vec<usize> = blocks.map(|b| b.to_vec()).unwrap_or_default();
     block_levels.sort_unstable();
@@ -196,7 +209,8 @@ pub fn model_matrix(terms: &[Term], rows: &[Vec<f64>], blocks: Option<&[usize]>,
         let r = ranges[ti].clone();
         match t {
             Term::Block => {
-                let b = blocks.ok_or_else(|| DoeError::Model("the model has a Block term but the runs have no blocks".into()))?;
+                let b = blocks
+                    .ok_or_else(|| DoeError::Model("the model has a Block term but the runs have no blocks".into()))?;
                 for i in 0..n {
                     if let Some(pos) = block_levels.iter().position(|l| *l == b[i])
                         && pos > 0
@@ -209,7 +223,11 @@ pub fn model_matrix(terms: &[Term], rows: &[Vec<f64>], blocks: Option<&[usize]>,
                 for i in 0..n {
                     let v = t.value(&rows[i]);
                     if !v.is_finite() {
-                        return Err(DoeError::Data(format!("term '{}' is not finite at row {} (log or sqrt of a non-positive value?)", t.name(names), i + 1)));
+                        return Err(DoeError::Data(format!(
+                            "term '{}' is not finite at row {} (log or sqrt of a non-positive value?)",
+                            t.name(names),
+                            i + 1
+                        )));
                     }
                     x[(i, r.start)] = v;
                 }
@@ -241,7 +259,13 @@ pub fn column_names(terms: &[Term], ranges: &[std::ops::Range<usize>], names: &[
 /// Unknown variable names or malformed terms.
 pub fn parse_terms(spec: &str, names: &[String]) -> Result<Vec<Term>> {
     let find = |n: &str| -> Result<usize> {
-        names.iter().position(|x| x == n.trim()).ok_or_else(|| DoeError::Model(format!("unknown variable '{}' in the term specification (columns: {})", n.trim(), names.join(", "))))
+        names.iter().position(|x| x == n.trim()).ok_or_else(|| {
+            DoeError::Model(format!(
+                "unknown variable '{}' in the term specification (columns: {})",
+                n.trim(),
+                names.join(", ")
+            ))
+        })
     };
     let parse_factor = |f: &str| -> Result<(usize, VarTransform, u32)> {
         let f = f.trim();
@@ -302,7 +326,8 @@ pub fn parse_terms(spec: &str, names: &[String]) -> Result<Vec<Term>> {
             continue;
         }
         if let Some(inner) = p.strip_prefix("poly(").and_then(|s| s.strip_suffix(')')) {
-            let (v, d) = inner.split_once(',').ok_or_else(|| DoeError::Model(format!("'{p}': expected poly(VAR, DEGREE)")))?;
+            let (v, d) =
+                inner.split_once(',').ok_or_else(|| DoeError::Model(format!("'{p}': expected poly(VAR, DEGREE)")))?;
             let i = find(v)?;
             let d: u32 = d.trim().parse().map_err(|_| DoeError::Model(format!("'{p}': bad degree")))?;
             for k in 1..=d {

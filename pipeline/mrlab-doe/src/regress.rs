@@ -169,7 +169,14 @@ fn qr_solve(x: &DMatrix<f64>, y: &DVector<f64>, names: &[String]) -> Result<QrSo
 ///
 /// # Errors
 /// [`DoeError::TooFewRuns`] when `n <= p`; [`DoeError::RankDeficient`] for aliased columns.
-pub fn fit(x: &DMatrix<f64>, y: &[f64], terms: &[Term], ranges: &[std::ops::Range<usize>], column_names: &[String], confidence: f64) -> Result<Fit> {
+pub fn fit(
+    x: &DMatrix<f64>,
+    y: &[f64],
+    terms: &[Term],
+    ranges: &[std::ops::Range<usize>],
+    column_names: &[String],
+    confidence: f64,
+) -> Result<Fit> {
     let (n, p) = x.shape();
     if y.len() != n {
         return Err(DoeError::Data(format!("{} responses for {n} runs", y.len())));
@@ -207,7 +214,15 @@ pub fn fit(x: &DMatrix<f64>, y: &[f64], terms: &[Term], ranges: &[std::ops::Rang
         .map(|j| {
             let se = (mse * xtx_inv[(j, j)]).sqrt();
             let tv = beta[j] / se;
-            Coef { name: column_names[j].clone(), estimate: beta[j], std_error: se, t: tv, p: t_p(tv, df_resid as f64), ci: (beta[j] - t * se, beta[j] + t * se), vif: vifs[j] }
+            Coef {
+                name: column_names[j].clone(),
+                estimate: beta[j],
+                std_error: se,
+                t: tv,
+                p: t_p(tv, df_resid as f64),
+                ci: (beta[j] - t * se, beta[j] + t * se),
+                vif: vifs[j],
+            }
         })
         .collect();
     // diagnostics: leverage from the thin Q
@@ -222,7 +237,16 @@ pub fn fit(x: &DMatrix<f64>, y: &[f64], terms: &[Term], ranges: &[std::ops::Rang
         let ext = e / (s2_i.max(0.0) * (1.0 - h)).sqrt();
         let cook = e * e * h / (p as f64 * mse * (1.0 - h).powi(2));
         press += (e / (1.0 - h)).powi(2);
-        cases.push(CaseDiagnostics { observed: y[i], fitted: fitted[i], residual: e, leverage: h, studentized: stud, ext_studentized: ext, cooks_d: cook, dffits: ext * (h / (1.0 - h)).sqrt() });
+        cases.push(CaseDiagnostics {
+            observed: y[i],
+            fitted: fitted[i],
+            residual: e,
+            leverage: h,
+            studentized: stud,
+            ext_studentized: ext,
+            cooks_d: cook,
+            dffits: ext * (h / (1.0 - h)).sqrt(),
+        });
     }
     Ok(Fit {
         terms: terms.to_vec(),
@@ -307,14 +331,16 @@ pub fn canonical(fit: &Fit, k: usize) -> Result<Canonical> {
     let mut bm = DMatrix::zeros(k, k);
     for i in 0..k {
         b[i] = find(&Term::var(i)).ok_or_else(|| DoeError::Model(format!("no linear term for factor {i}")))?;
-        bm[(i, i)] = find(&Term::square(i)).ok_or_else(|| DoeError::Model(format!("no quadratic term for factor {i}")))?;
+        bm[(i, i)] =
+            find(&Term::square(i)).ok_or_else(|| DoeError::Model(format!("no quadratic term for factor {i}")))?;
         for j in i + 1..k {
             let v = find(&Term::product(i, j)).unwrap_or(0.0) / 2.0;
             bm[(i, j)] = v;
             bm[(j, i)] = v;
         }
     }
-    let inv = bm.clone().try_inverse().ok_or_else(|| DoeError::Model("B is singular: no unique stationary point".into()))?;
+    let inv =
+        bm.clone().try_inverse().ok_or_else(|| DoeError::Model("B is singular: no unique stationary point".into()))?;
     let xs = -0.5 * &inv * &b;
     let b0 = find(&Term::Intercept).unwrap_or(0.0);
     let y_at_xs = b0 + 0.5 * b.dot(&xs);
@@ -352,8 +378,21 @@ pub struct FittedModel {
 
 impl FittedModel {
     /// Builds a model from a fit without block terms.
-    pub fn from_fit(response: &str, variables: &[String], coding: &[(f64, f64)], fit: &Fit, transform: crate::transform::Transform) -> Self {
-        Self { response: response.into(), variables: variables.to_vec(), coding: coding.to_vec(), terms: fit.terms.clone(), coefficients: fit.beta(), transform }
+    pub fn from_fit(
+        response: &str,
+        variables: &[String],
+        coding: &[(f64, f64)],
+        fit: &Fit,
+        transform: crate::transform::Transform,
+    ) -> Self {
+        Self {
+            response: response.into(),
+            variables: variables.to_vec(),
+            coding: coding.to_vec(),
+            terms: fit.terms.clone(),
+            coefficients: fit.beta(),
+            transform,
+        }
     }
 
     /// Prediction (back-transformed) at actual settings.

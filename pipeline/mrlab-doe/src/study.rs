@@ -124,7 +124,9 @@ pub fn detect_ccd(actual: &[Vec<f64>]) -> Option<(Vec<(f64, f64)>, f64)> {
         let near = |a: f64, b: f64| (a - b).abs() <= 1e-6 * b.abs().max(1.0);
         if z.iter().all(|&v| near(v.abs(), 1.0)) {
             cube += 1;
-        } else if z.iter().filter(|&&v| near(v.abs(), alpha)).count() == 1 && z.iter().filter(|&&v| near(v, 0.0)).count() == k - 1 {
+        } else if z.iter().filter(|&&v| near(v.abs(), alpha)).count() == 1
+            && z.iter().filter(|&&v| near(v, 0.0)).count() == k - 1
+        {
             axial += 1;
         } else if !z.iter().all(|&v| near(v, 0.0)) {
             return None;
@@ -159,20 +161,34 @@ pub fn run_study(actual: &[Vec<f64>], y_raw: &[f64], blocks: Option<&[usize]>, s
     if k == 0 {
         return Err(DoeError::Model("no factors given".into()));
     }
-    if actual.len() != y_raw.len() || actual.iter().any(|r| r.len() != k) || blocks.is_some_and(|b| b.len() != y_raw.len()) {
-        return Err(DoeError::Data(format!("{} runs of factors, {} responses{}", actual.len(), y_raw.len(), blocks.map_or(String::new(), |b| format!(", {} block labels", b.len())))));
+    if actual.len() != y_raw.len()
+        || actual.iter().any(|r| r.len() != k)
+        || blocks.is_some_and(|b| b.len() != y_raw.len())
+    {
+        return Err(DoeError::Data(format!(
+            "{} runs of factors, {} responses{}",
+            actual.len(),
+            y_raw.len(),
+            blocks.map_or(String::new(), |b| format!(", {} block labels", b.len()))
+        )));
     }
     let y = s.transform.apply(y_raw)?;
     let col = |j: usize| -> Vec<f64> { actual.iter().map(|r| r[j]).collect() };
     let mut notes = Vec::new();
-    let ccd = if s.coding == Coding::Data && !(0..k).all(|j| already_coded(&col(j))) { detect_ccd(actual) } else { None };
+    let ccd =
+        if s.coding == Coding::Data && !(0..k).all(|j| already_coded(&col(j))) { detect_ccd(actual) } else { None };
     let coding: Vec<(f64, f64)> = match &s.coding {
         Coding::Actual => vec![(0.0, 1.0); k],
         Coding::Data if ccd.is_some() => {
             let (c, alpha) = ccd.clone().unwrap_or_default();
             for (j, (m, h)) in c.iter().enumerate() {
                 let f = &s.factors[j];
-                notes.push(format!("{f}: ({f} − {}) / {} (central composite design: cube at ±1, axial points at ±{})", short_decimal(*m), short_decimal(*h), short_decimal(alpha)));
+                notes.push(format!(
+                    "{f}: ({f} − {}) / {} (central composite design: cube at ±1, axial points at ±{})",
+                    short_decimal(*m),
+                    short_decimal(*h),
+                    short_decimal(alpha)
+                ));
             }
             c
         }
@@ -186,7 +202,13 @@ pub fn run_study(actual: &[Vec<f64>], y_raw: &[f64], blocks: Option<&[usize]>, s
                 let lo = c.iter().copied().fold(f64::INFINITY, f64::min);
                 let hi = c.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                 let (m, h) = (0.5 * (lo + hi), 0.5 * (hi - lo));
-                notes.push(format!("{}: ({} − {}) / {}", s.factors[j], s.factors[j], short_decimal(m), short_decimal(h)));
+                notes.push(format!(
+                    "{}: ({} − {}) / {}",
+                    s.factors[j],
+                    s.factors[j],
+                    short_decimal(m),
+                    short_decimal(h)
+                ));
                 (m, h)
             })
             .collect(),
@@ -200,12 +222,14 @@ pub fn run_study(actual: &[Vec<f64>], y_raw: &[f64], blocks: Option<&[usize]>, s
     if coding.iter().any(|(_, h)| !(h.abs() > 0.0) || !h.is_finite()) {
         return Err(DoeError::Data("a factor has a single level: it cannot be coded".into()));
     }
-    let coded: Vec<Vec<f64>> = actual.iter().map(|r| r.iter().zip(&coding).map(|(x, (c, h))| (x - c) / h).collect()).collect();
+    let coded: Vec<Vec<f64>> =
+        actual.iter().map(|r| r.iter().zip(&coding).map(|(x, (c, h))| (x - c) / h).collect()).collect();
     // coded factors are lettered A, B, C ... as Design-Expert does, unless a factor is itself
     // called by a letter (a column `A` that is not the first factor would read as another
     // factor): then every term is labelled by the factor names
     let lettered: Vec<String> = (0..k).map(|i| char::from(b'A' + (i % 26) as u8).to_string()).collect();
-    let clash = k > 26 || s.factors.iter().any(|f| f.len() == 1 && f.chars().all(|c| c.is_ascii_uppercase())) && s.factors != lettered;
+    let clash = k > 26
+        || s.factors.iter().any(|f| f.len() == 1 && f.chars().all(|c| c.is_ascii_uppercase())) && s.factors != lettered;
     let letters: Vec<String> = if s.coding == Coding::Actual || clash { s.factors.clone() } else { lettered };
     let mut terms = s.model.terms(k);
     if blocks.is_some() {
@@ -241,8 +265,23 @@ pub fn run_study(actual: &[Vec<f64>], y_raw: &[f64], blocks: Option<&[usize]>, s
         None
     };
     let stationary = if s.model == ModelSpec::Quadratic { canonical(&f, k).ok() } else { None };
-    let model = if blocks.is_none() { Some(FittedModel::from_fit(&s.response, &letters, &coding, &f, s.transform)) } else { None };
-    Ok(Study { coding, coding_notes: notes, letters, terms, fit: f, anova: table, box_cox: bc, canonical: stationary, eliminated, model })
+    let model = if blocks.is_none() {
+        Some(FittedModel::from_fit(&s.response, &letters, &coding, &f, s.transform))
+    } else {
+        None
+    };
+    Ok(Study {
+        coding,
+        coding_notes: notes,
+        letters,
+        terms,
+        fit: f,
+        anova: table,
+        box_cox: bc,
+        canonical: stationary,
+        eliminated,
+        model,
+    })
 }
 
 #[cfg(test)]
@@ -263,13 +302,27 @@ mod tests {
     fn a_ccd_is_told_from_a_five_level_grid() {
         // rotatable CCD, 2 factors: 4 cube, 4 axial, 2 centre runs
         let a = std::f64::consts::SQRT_2;
-        let mut ccd: Vec<Vec<f64>> = vec![vec![-1.0, -1.0], vec![1.0, -1.0], vec![-1.0, 1.0], vec![1.0, 1.0], vec![-a, 0.0], vec![a, 0.0], vec![0.0, -a], vec![0.0, a], vec![0.0, 0.0], vec![0.0, 0.0]];
+        let mut ccd: Vec<Vec<f64>> = vec![
+            vec![-1.0, -1.0],
+            vec![1.0, -1.0],
+            vec![-1.0, 1.0],
+            vec![1.0, 1.0],
+            vec![-a, 0.0],
+            vec![a, 0.0],
+            vec![0.0, -a],
+            vec![0.0, a],
+            vec![0.0, 0.0],
+            vec![0.0, 0.0],
+        ];
         for r in &mut ccd {
             r[0] = 10.0 + 2.0 * r[0];
             r[1] = 300.0 + 50.0 * r[1];
         }
         let (c, alpha) = detect_ccd(&ccd).expect("a CCD");
-        assert!((alpha - a).abs() < 1e-12 && (c[0].0 - 10.0).abs() < 1e-12 && (c[1].1 - 50.0).abs() < 1e-9, "{c:?} {alpha}");
+        assert!(
+            (alpha - a).abs() < 1e-12 && (c[0].0 - 10.0).abs() < 1e-12 && (c[1].1 - 50.0).abs() < 1e-9,
+            "{c:?} {alpha}"
+        );
         // a 5 x 5 full grid has five levels too, but its runs are not cube/axial/centre points
         let grid: Vec<Vec<f64>> = (0..25).map(|i| vec![f64::from(i % 5), f64::from(i / 5)]).collect();
         assert!(detect_ccd(&grid).is_none());

@@ -130,19 +130,32 @@ pub fn box_cox(y: &[f64], df_resid: usize, mut sse_of: impl FnMut(&[f64]) -> Res
     let lambdas: Vec<f64> = (0..=120).map(|i| -3.0 + i as f64 * 0.05).collect();
     let mut sse = Vec::with_capacity(lambdas.len());
     for &l in &lambdas {
-        let z: Vec<f64> = if l.abs() < 1e-12 { y.iter().map(|v| gm * v.ln()).collect() } else { y.iter().map(|v| (v.powf(l) - 1.0) / (l * gm.powf(l - 1.0))).collect() };
+        let z: Vec<f64> = if l.abs() < 1e-12 {
+            y.iter().map(|v| gm * v.ln()).collect()
+        } else {
+            y.iter().map(|v| (v.powf(l) - 1.0) / (l * gm.powf(l - 1.0))).collect()
+        };
         sse.push(sse_of(&z)?);
     }
-    let (imin, &smin) = sse.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)).ok_or_else(|| DoeError::Data("empty grid".into()))?;
+    let (imin, &smin) =
+        sse.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)).ok_or_else(|| DoeError::Data("empty grid".into()))?;
     let t = t_q(0.95, df_resid as f64);
     let limit = smin * (1.0 + t * t / df_resid as f64);
     let inside: Vec<f64> = lambdas.iter().zip(&sse).filter(|(_, s)| **s <= limit).map(|(l, _)| *l).collect();
     let ci95 = (inside.first().copied().unwrap_or(f64::NAN), inside.last().copied().unwrap_or(f64::NAN));
     let best = lambdas[imin];
-    let suggested =
-        [1.0, 0.0, 0.5, -0.5, -1.0, 2.0].iter().copied().filter(|s| *s >= ci95.0 - 1e-9 && *s <= ci95.1 + 1e-9).min_by(|a, b| (a - best).abs().total_cmp(&(b - best).abs())).unwrap_or(best);
+    let suggested = [1.0, 0.0, 0.5, -0.5, -1.0, 2.0]
+        .iter()
+        .copied()
+        .filter(|s| *s >= ci95.0 - 1e-9 && *s <= ci95.1 + 1e-9)
+        .min_by(|a, b| (a - best).abs().total_cmp(&(b - best).abs()))
+        .unwrap_or(best);
     let (lo, hi) = (lambdas[0], lambdas[lambdas.len() - 1]);
-    let warning = (imin == 0 || imin + 1 == lambdas.len())
-        .then(|| format!("Box-Cox: the optimum λ = {best:.2} is on the edge of the searched range {lo}…{hi}; the response may need a transform outside it (or none helps): no transform suggested"));
+    let warning = (imin == 0 || imin + 1 == lambdas.len()).then(|| {
+        format!(
+            "Box-Cox: the optimum λ = {best:.2} is on the edge of the searched range {lo}…{hi}; the \
+            response may need a transform outside it (or none helps): no transform suggested"
+        )
+    });
     Ok(BoxCox { lambdas, ln_sse: sse.iter().map(|s| s.ln()).collect(), best, ci95, suggested, warning })
 }

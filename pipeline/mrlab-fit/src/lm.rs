@@ -63,7 +63,15 @@ pub struct LmSettings {
 impl LmSettings {
     /// Unbounded settings with tight tolerances.
     pub fn new(n_params: usize) -> Self {
-        Self { max_iter: 2000, ftol: 1e-15, xtol: 1e-15, gtol: 1e-15, lower: vec![f64::NEG_INFINITY; n_params], upper: vec![f64::INFINITY; n_params], confidence: 0.95 }
+        Self {
+            max_iter: 2000,
+            ftol: 1e-15,
+            xtol: 1e-15,
+            gtol: 1e-15,
+            lower: vec![f64::NEG_INFINITY; n_params],
+            upper: vec![f64::INFINITY; n_params],
+            confidence: 0.95,
+        }
     }
 
     /// Sets bounds.
@@ -147,11 +155,21 @@ fn ssq(r: &[f64]) -> f64 {
 /// # Errors
 /// [`FitError::Dimensions`] for inconsistent sizes, [`FitError::NonFinite`] when the residuals
 /// are not finite at the start, [`FitError::TooFewPoints`] when `m <= n`.
-pub fn levenberg_marquardt<P: Problem + ?Sized>(prob: &P, p0: &[f64], s: &LmSettings, obs: &mut dyn Observe) -> Result<FitReport> {
+pub fn levenberg_marquardt<P: Problem + ?Sized>(
+    prob: &P,
+    p0: &[f64],
+    s: &LmSettings,
+    obs: &mut dyn Observe,
+) -> Result<FitReport> {
     let n = prob.n_params();
     let m = prob.n_residuals();
     if p0.len() != n || s.lower.len() != n || s.upper.len() != n {
-        return Err(FitError::Dimensions(format!("{n} parameters, {} start values, {} / {} bounds", p0.len(), s.lower.len(), s.upper.len())));
+        return Err(FitError::Dimensions(format!(
+            "{n} parameters, {} start values, {} / {} bounds",
+            p0.len(),
+            s.lower.len(),
+            s.upper.len()
+        )));
     }
     if m <= n {
         return Err(FitError::TooFewPoints { points: m, params: n });
@@ -240,7 +258,14 @@ pub fn levenberg_marquardt<P: Problem + ?Sized>(prob: &P, p0: &[f64], s: &LmSett
             prob.jacobian(&p, &mut j);
             lambda *= (1.0 / 3.0f64).max(1.0 - (2.0 * rho - 1.0).powi(3));
             nu = 2.0;
-            obs.observe(&IterState { solver: "lm", iter, cost: f, best: &p, evaluations: iter + 1, detail: &[("lambda", lambda)] });
+            obs.observe(&IterState {
+                solver: "lm",
+                iter,
+                cost: f,
+                best: &p,
+                evaluations: iter + 1,
+                detail: &[("lambda", lambda)],
+            });
             if rel <= s.ftol && pred / f.max(f64::MIN_POSITIVE) <= s.ftol {
                 termination = Termination::SmallReduction;
                 break;
@@ -306,7 +331,15 @@ pub(crate) fn lstsq(a: &DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> 
     r.solve_upper_triangular(&qtb.rows(0, n).into_owned())
 }
 
-fn inference(p: &[f64], j: &DMatrix<f64>, ssr: f64, m: usize, s: &LmSettings, iterations: usize, termination: Termination) -> FitReport {
+fn inference(
+    p: &[f64],
+    j: &DMatrix<f64>,
+    ssr: f64,
+    m: usize,
+    s: &LmSettings,
+    iterations: usize,
+    termination: Termination,
+) -> FitReport {
     let n = p.len();
     let at_bound: Vec<bool> = (0..n).map(|k| p[k] <= s.lower[k] || p[k] >= s.upper[k]).collect();
     let free: Vec<usize> = (0..n).filter(|&k| !at_bound[k]).collect();
@@ -341,7 +374,23 @@ fn inference(p: &[f64], j: &DMatrix<f64>, ssr: f64, m: usize, s: &LmSettings, it
         }
     }
     let std_errors: Vec<f64> = (0..n).map(|k| cov[k][k].sqrt()).collect();
-    let t = if dof > 0 { StudentsT::new(0.0, 1.0, dof as f64).map(|d| d.inverse_cdf(0.5 + s.confidence / 2.0)).unwrap_or(f64::NAN) } else { f64::NAN };
+    let t = if dof > 0 {
+        StudentsT::new(0.0, 1.0, dof as f64).map(|d| d.inverse_cdf(0.5 + s.confidence / 2.0)).unwrap_or(f64::NAN)
+    } else {
+        f64::NAN
+    };
     let intervals = (0..n).map(|k| (p[k] - t * std_errors[k], p[k] + t * std_errors[k])).collect();
-    FitReport { params: p.to_vec(), std_errors, intervals, covariance: cov, ssr, dof, residual_sd: s2.sqrt(), at_bound, iterations, termination, confidence: s.confidence }
+    FitReport {
+        params: p.to_vec(),
+        std_errors,
+        intervals,
+        covariance: cov,
+        ssr,
+        dof,
+        residual_sd: s2.sqrt(),
+        at_bound,
+        iterations,
+        termination,
+        confidence: s.confidence,
+    }
 }

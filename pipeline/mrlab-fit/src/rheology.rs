@@ -247,12 +247,21 @@ fn start(model: FlowModel, g: &[f64], t: &[f64]) -> Vec<f64> {
 /// and a positive stress for relative residuals (readings below the torque resolution come out
 /// zero or negative).
 pub fn usable_points(rate: &[f64], stress: &[f64], residuals: Residuals) -> (Vec<f64>, Vec<f64>) {
-    rate.iter().zip(stress).filter(|(g, t)| g.is_finite() && t.is_finite() && (residuals == Residuals::Absolute || **t > 0.0)).map(|(g, t)| (*g, *t)).unzip()
+    rate.iter()
+        .zip(stress)
+        .filter(|(g, t)| g.is_finite() && t.is_finite() && (residuals == Residuals::Absolute || **t > 0.0))
+        .map(|(g, t)| (*g, *t))
+        .unzip()
 }
 
 /// Fits each model to one curve and ranks the fits by AICc (best first); models whose fit
 /// fails are returned with their error. `base` gives the residuals and the rate window.
-pub fn fit_ranked(rate: &[f64], stress: &[f64], models: &[FlowModel], base: &FlowFitSettings) -> (Vec<FlowFit>, Vec<(FlowModel, FitError)>) {
+pub fn fit_ranked(
+    rate: &[f64],
+    stress: &[f64],
+    models: &[FlowModel],
+    base: &FlowFitSettings,
+) -> (Vec<FlowFit>, Vec<(FlowModel, FitError)>) {
     let mut fits = Vec::new();
     let mut failed = Vec::new();
     for &m in models {
@@ -274,10 +283,20 @@ pub fn fit_flow_curve(rate: &[f64], stress: &[f64], s: &FlowFitSettings) -> Resu
     if rate.len() != stress.len() {
         return Err(FitError::Dimensions(format!("{} shear rates, {} stresses", rate.len(), stress.len())));
     }
-    let (g, t): (Vec<f64>, Vec<f64>) = rate.iter().zip(stress).filter(|(g, t)| g.is_finite() && t.is_finite() && **g >= s.rate_window.0 && **g <= s.rate_window.1).map(|(g, t)| (*g, *t)).unzip();
+    let (g, t): (Vec<f64>, Vec<f64>) = rate
+        .iter()
+        .zip(stress)
+        .filter(|(g, t)| g.is_finite() && t.is_finite() && **g >= s.rate_window.0 && **g <= s.rate_window.1)
+        .map(|(g, t)| (*g, *t))
+        .unzip();
     let k = s.model.params().len();
     if g.len() < k + 2 {
-        return Err(FitError::Data(format!("{} points in the shear-rate window {:?}, need at least {}", g.len(), s.rate_window, k + 2)));
+        return Err(FitError::Data(format!(
+            "{} points in the shear-rate window {:?}, need at least {}",
+            g.len(),
+            s.rate_window,
+            k + 2
+        )));
     }
     if s.residuals == Residuals::Relative && t.iter().any(|v| *v <= 0.0) {
         return Err(FitError::Data("relative residuals need positive shear stresses".into()));
@@ -310,7 +329,13 @@ pub fn fit_flow_curve(rate: &[f64], stress: &[f64], s: &FlowFitSettings) -> Resu
         .params()
         .iter()
         .enumerate()
-        .map(|(i, (name, unit))| Param { name: (*name).into(), unit: (*unit).into(), value: report.params[i], std_error: report.std_errors[i], ci95: report.intervals[i] })
+        .map(|(i, (name, unit))| Param {
+            name: (*name).into(),
+            unit: (*unit).into(),
+            value: report.params[i],
+            std_error: report.std_errors[i],
+            ci95: report.intervals[i],
+        })
         .collect();
     Ok(FlowFit { settings: *s, params, gof, report })
 }
@@ -396,7 +421,13 @@ pub fn fit_global(curves: &[(Vec<f64>, Vec<f64>)], s: &FlowFitSettings) -> Resul
         .map(|(g, t)| {
             g.iter()
                 .zip(t)
-                .filter(|(g, t)| g.is_finite() && t.is_finite() && **g >= s.rate_window.0 && **g <= s.rate_window.1 && (**t > 0.0 || s.residuals == Residuals::Absolute))
+                .filter(|(g, t)| {
+                    g.is_finite()
+                        && t.is_finite()
+                        && **g >= s.rate_window.0
+                        && **g <= s.rate_window.1
+                        && (**t > 0.0 || s.residuals == Residuals::Absolute)
+                })
                 .map(|(g, t)| (*g, *t))
                 .unzip()
         })
@@ -440,7 +471,13 @@ pub fn fit_global(curves: &[(Vec<f64>, Vec<f64>)], s: &FlowFitSettings) -> Resul
         }
     }
     let gof = GoodnessOfFit::new(&y, &yhat, report.ssr, nl + k - 1);
-    let mk = |i: usize, name: &str, unit: &str| Param { name: name.into(), unit: unit.into(), value: report.params[i], std_error: report.std_errors[i], ci95: report.intervals[i] };
+    let mk = |i: usize, name: &str, unit: &str| Param {
+        name: name.into(),
+        unit: unit.into(),
+        value: report.params[i],
+        std_error: report.std_errors[i],
+        ci95: report.intervals[i],
+    };
     let yield_stress = (0..nl).map(|l| mk(l, "tau_y", "Pa")).collect();
     let shared = (1..k).map(|sidx| mk(nl + sidx - 1, s.model.params()[sidx].0, s.model.params()[sidx].1)).collect();
     Ok(GlobalFlowFit { model: s.model, yield_stress, shared, gof, report })

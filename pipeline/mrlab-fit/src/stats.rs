@@ -36,7 +36,11 @@ impl GoodnessOfFit {
         let nf = n as f64;
         let kk = (k + 1) as f64;
         let ll_term = nf * (ssr / nf).max(f64::MIN_POSITIVE).ln();
-        let aicc = if nf - kk - 1.0 > 0.0 { ll_term + 2.0 * kk + 2.0 * kk * (kk + 1.0) / (nf - kk - 1.0) } else { f64::INFINITY };
+        let aicc = if nf - kk - 1.0 > 0.0 {
+            ll_term + 2.0 * kk + 2.0 * kk * (kk + 1.0) / (nf - kk - 1.0)
+        } else {
+            f64::INFINITY
+        };
         Self { n, k, ssr, rmse: (ss_res / nf).sqrt(), r2: 1.0 - ss_res / ss_tot, aicc, bic: ll_term + kk * nf.ln() }
     }
 }
@@ -57,7 +61,13 @@ pub fn t_quantile(confidence: f64, dof: usize) -> f64 {
 
 /// Confidence band of a fitted curve `f(x; p)` by the delta method: `f ± t sqrt(gᵀ C g)` with
 /// `g = ∂f/∂p` by central differences. Returns `(f, lo, hi)` at each `x`.
-pub fn confidence_band(f: impl Fn(f64, &[f64]) -> f64, p: &[f64], cov: &[Vec<f64>], t: f64, xs: &[f64]) -> Vec<(f64, f64, f64)> {
+pub fn confidence_band(
+    f: impl Fn(f64, &[f64]) -> f64,
+    p: &[f64],
+    cov: &[Vec<f64>],
+    t: f64,
+    xs: &[f64],
+) -> Vec<(f64, f64, f64)> {
     let n = p.len();
     xs.iter()
         .map(|&x| {

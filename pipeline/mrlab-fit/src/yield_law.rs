@@ -157,10 +157,16 @@ pub fn fit_yield_law(x: &[f64], y: &[f64], law: YieldLaw) -> Result<YieldFit> {
     let inf = f64::INFINITY;
     let (p0s, lo, hi): (Vec<Vec<f64>>, Vec<f64>, Vec<f64>) = match law {
         YieldLaw::Polynomial(_) => (vec![vec![0.0; n]], vec![-inf; n], vec![inf; n]),
-        YieldLaw::Tanh => ([0.25, 0.5, 1.0, 2.0].iter().map(|f| vec![ymin, (ymax - ymin).max(1e-9), f * xmax]).collect(), vec![-inf, 0.0, 1e-6 * xmax], vec![inf, inf, 100.0 * xmax]),
-        YieldLaw::TanhLinear => {
-            ([0.25, 0.5, 1.0, 2.0].iter().map(|f| vec![ymin, (ymax - ymin).max(1e-9), f * xmax, 0.0]).collect(), vec![-inf, 0.0, 1e-6 * xmax, -inf], vec![inf, inf, 100.0 * xmax, inf])
-        }
+        YieldLaw::Tanh => (
+            [0.25, 0.5, 1.0, 2.0].iter().map(|f| vec![ymin, (ymax - ymin).max(1e-9), f * xmax]).collect(),
+            vec![-inf, 0.0, 1e-6 * xmax],
+            vec![inf, inf, 100.0 * xmax],
+        ),
+        YieldLaw::TanhLinear => (
+            [0.25, 0.5, 1.0, 2.0].iter().map(|f| vec![ymin, (ymax - ymin).max(1e-9), f * xmax, 0.0]).collect(),
+            vec![-inf, 0.0, 1e-6 * xmax, -inf],
+            vec![inf, inf, 100.0 * xmax, inf],
+        ),
     };
     let settings = LmSettings::new(n).with_bounds(lo, hi);
     let mut best: Option<FitReport> = None;
@@ -194,8 +200,18 @@ pub fn fit_yield_law(x: &[f64], y: &[f64], law: YieldLaw) -> Result<YieldFit> {
             _ => ["Pa", "Pa", "A", "Pa/A"][k].into(),
         }
     };
-    let params =
-        law.param_names().into_iter().enumerate().map(|(k, name)| Param { name, unit: unit(k), value: report.params[k], std_error: report.std_errors[k], ci95: report.intervals[k] }).collect();
+    let params = law
+        .param_names()
+        .into_iter()
+        .enumerate()
+        .map(|(k, name)| Param {
+            name,
+            unit: unit(k),
+            value: report.params[k],
+            std_error: report.std_errors[k],
+            ci95: report.intervals[k],
+        })
+        .collect();
     Ok(YieldFit { law, params, gof, report })
 }
 

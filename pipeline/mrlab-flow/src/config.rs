@@ -104,7 +104,11 @@ pub const DEFAULT_PRE_YIELD_RATIO: f64 = 1000.0;
 pub fn parse(text: &str, file: &str) -> Result<Damper> {
     let raw: RawDamper = toml::from_str(text).map_err(|e| {
         let (line, col) = e.span().map_or((0, 0), |s| line_col(text, s.start));
-        FlowError::Config { file: if line > 0 { format!("{file}:{line}:{col}") } else { file.into() }, field: "(toml)".into(), message: e.message().to_owned() }
+        FlowError::Config {
+            file: if line > 0 { format!("{file}:{line}:{col}") } else { file.into() },
+            field: "(toml)".into(),
+            message: e.message().to_owned(),
+        }
     })?;
     let bad = |f: &str, m: String| FlowError::Config { file: file.into(), field: f.into(), message: m };
     let mode: Mode = raw.mode.parse().map_err(|m: String| bad("mode", m))?;
@@ -113,7 +117,12 @@ pub fn parse(text: &str, file: &str) -> Result<Damper> {
     let bore = match (g.bore_diameter_mm, mode) {
         (Some(b), _) => b,
         (None, Mode::Shear | Mode::Mixed) => g.piston_diameter_mm + 2.0 * g.gap_mm,
-        (None, Mode::Flow) => return Err(bad("geometry.bore_diameter_mm", "missing: a flow-mode damper needs the cylinder bore (the channel is inside the piston)".into())),
+        (None, Mode::Flow) => {
+            return Err(bad(
+                "geometry.bore_diameter_mm",
+                "missing: a flow-mode damper needs the cylinder bore (the channel is inside the piston)".into(),
+            ));
+        }
     };
     let geometry = DamperGeometry {
         bore_radius_m: 0.5 * bore * mm,
@@ -124,32 +133,63 @@ pub fn parse(text: &str, file: &str) -> Result<Damper> {
         rod_radius_m: 0.5 * g.rod_diameter_mm * mm,
     };
     let f = &raw.fluid;
-    let law_name = f.law.as_deref().ok_or_else(|| bad("fluid.law", "missing: an MR fluid needs a yield law (bingham, herschel-bulkley or bi-viscous)".into()))?;
+    let law_name = f.law.as_deref().ok_or_else(|| {
+        bad("fluid.law", "missing: an MR fluid needs a yield law (bingham, herschel-bulkley or bi-viscous)".into())
+    })?;
     let law = match law_name {
         "bingham" => Law::Bingham { yield_stress_pa: 0.0, plastic_viscosity_pa_s: f.viscosity_pa_s },
         "herschel-bulkley" => Law::HerschelBulkley {
             yield_stress_pa: 0.0,
             consistency_pa_sn: f.viscosity_pa_s,
-            flow_index: f
-                .flow_index
-                .ok_or_else(|| bad("fluid.flow_index", "missing: a herschel-bulkley fluid needs its flow index n (with n = 1 it is a Bingham fluid: write law = \"bingham\")".into()))?,
+            flow_index: f.flow_index.ok_or_else(|| {
+                bad(
+                    "fluid.flow_index",
+                    "missing: a herschel-bulkley fluid needs its flow index n (with \
+                    n = 1 it is a Bingham fluid: write law = \"bingham\")"
+                        .into(),
+                )
+            })?,
         },
         "bi-viscous" => Law::BiViscous {
             yield_stress_pa: 0.0,
             plastic_viscosity_pa_s: f.viscosity_pa_s,
             pre_yield_viscosity_pa_s: f.viscosity_pa_s * f.pre_yield_viscosity_ratio.unwrap_or(DEFAULT_PRE_YIELD_RATIO),
         },
-        other => return Err(bad("fluid.law", format!("unknown law '{other}' (expected bingham, herschel-bulkley or bi-viscous)"))),
+        other => {
+            return Err(bad(
+                "fluid.law",
+                format!(
+                    "unknown law '{other}' (expected bingham, herschel-bulkley or \
+            bi-viscous)"
+                ),
+            ));
+        }
     };
     if f.flow_index.is_some() && law_name != "herschel-bulkley" {
-        return Err(bad("fluid.flow_index", format!("only a herschel-bulkley fluid has a flow index (law is '{law_name}')")));
+        return Err(bad(
+            "fluid.flow_index",
+            format!("only a herschel-bulkley fluid has a flow index (law is '{law_name}')"),
+        ));
     }
     if f.pre_yield_viscosity_ratio.is_some() && law_name != "bi-viscous" {
-        return Err(bad("fluid.pre_yield_viscosity_ratio", format!("only a bi-viscous fluid has a pre-yield viscosity (law is '{law_name}')")));
+        return Err(bad(
+            "fluid.pre_yield_viscosity_ratio",
+            format!("only a bi-viscous fluid has a pre-yield viscosity (law is '{law_name}')"),
+        ));
     }
-    let field =
-        f.field.as_ref().ok_or_else(|| bad("fluid.field", "missing: the yield stress needs [fluid.field] with current_a and flux_density_t (and yield_polynomial_pa, default eq. 7.2)".into()))?;
-    let field = FieldYield { current_a: field.current_a.clone(), flux_density_t: field.flux_density_t.clone(), yield_poly_pa: field.yield_polynomial_pa.clone().unwrap_or_else(|| EQ_7_2_PA.to_vec()) };
+    let field = f.field.as_ref().ok_or_else(|| {
+        bad(
+            "fluid.field",
+            "missing: the yield stress needs [fluid.field] with \
+            current_a and flux_density_t (and yield_polynomial_pa, default eq. 7.2)"
+                .into(),
+        )
+    })?;
+    let field = FieldYield {
+        current_a: field.current_a.clone(),
+        flux_density_t: field.flux_density_t.clone(),
+        yield_poly_pa: field.yield_polynomial_pa.clone().unwrap_or_else(|| EQ_7_2_PA.to_vec()),
+    };
     let acc = raw.accumulator.as_ref();
     let accumulator = Accumulator {
         precharge_pa: acc.map_or(1.0, |a| a.precharge_mpa) * 1e6,
@@ -157,12 +197,20 @@ pub fn parse(text: &str, file: &str) -> Result<Damper> {
         polytropic_index: acc.and_then(|a| a.polytropic_index).unwrap_or(1.4),
     };
     let eff = raw.effects.as_ref();
-    let effects = Effects { inertia: eff.and_then(|e| e.inertia).unwrap_or(true), minor_loss_coefficient: eff.and_then(|e| e.minor_loss_coefficient).unwrap_or(1.5) };
+    let effects = Effects {
+        inertia: eff.and_then(|e| e.inertia).unwrap_or(true),
+        minor_loss_coefficient: eff.and_then(|e| e.minor_loss_coefficient).unwrap_or(1.5),
+    };
     let damper = Damper {
         name: raw.name.clone().unwrap_or_else(|| format!("{} mode damper", mode.name())),
         mode,
         geometry,
-        fluid: Fluid { name: f.name.clone().unwrap_or_else(|| "MR fluid".into()), density_kg_m3: f.density_kg_m3, law, field },
+        fluid: Fluid {
+            name: f.name.clone().unwrap_or_else(|| "MR fluid".into()),
+            density_kg_m3: f.density_kg_m3,
+            law,
+            field,
+        },
         accumulator,
         effects,
         ambient_pa: raw.ambient_mpa.unwrap_or(0.101_325) * 1e6,
@@ -176,7 +224,8 @@ pub fn parse(text: &str, file: &str) -> Result<Damper> {
 /// # Errors
 /// I/O or [`FlowError::Config`].
 pub fn read(path: &std::path::Path) -> Result<Damper> {
-    let text = std::fs::read_to_string(path).map_err(|source| FlowError::Io { path: path.display().to_string(), source })?;
+    let text =
+        std::fs::read_to_string(path).map_err(|source| FlowError::Io { path: path.display().to_string(), source })?;
     parse(&text, &path.display().to_string())
 }
 

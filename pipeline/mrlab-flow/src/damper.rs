@@ -273,11 +273,20 @@ impl Damper {
             ("geometry.active_length_mm", g.active_length_m),
         ] {
             if !(v.is_finite() && v > 0.0 && v <= 10.0) {
-                return bad(f, format!("expected a positive length of at most 10 m, found {} mm", v * 1e3 * if f.contains("diameter") { 2.0 } else { 1.0 }));
+                return bad(
+                    f,
+                    format!(
+                        "expected a positive length of at most 10 m, found {} mm",
+                        v * 1e3 * if f.contains("diameter") { 2.0 } else { 1.0 }
+                    ),
+                );
             }
         }
         if !(g.rod_radius_m.is_finite() && g.rod_radius_m >= 0.0) {
-            return bad("geometry.rod_diameter_mm", format!("expected a non-negative length, found {} mm", g.rod_radius_m * 2e3));
+            return bad(
+                "geometry.rod_diameter_mm",
+                format!("expected a non-negative length, found {} mm", g.rod_radius_m * 2e3),
+            );
         }
         let outer = g.gap_inner_radius_m + g.gap_m;
         match self.mode {
@@ -286,7 +295,8 @@ impl Damper {
                     return bad(
                         "geometry.gap_mm",
                         format!(
-                            "the gap between piston and cylinder must close the annulus: piston {} mm + 2 × gap {} mm = {} mm, bore {} mm",
+                            "the gap between piston and cylinder must close the annulus: piston {} mm + 2 × gap {} mm \
+                                = {} mm, bore {} mm",
                             g.gap_inner_radius_m * 2e3,
                             g.gap_m * 1e3,
                             outer * 2e3,
@@ -295,7 +305,14 @@ impl Damper {
                     );
                 }
                 if g.rod_radius_m >= g.gap_inner_radius_m {
-                    return bad("geometry.rod_diameter_mm", format!("the rod ({} mm) must be thinner than the piston ({} mm)", g.rod_radius_m * 2e3, g.gap_inner_radius_m * 2e3));
+                    return bad(
+                        "geometry.rod_diameter_mm",
+                        format!(
+                            "the rod ({} mm) must be thinner than the piston ({} mm)",
+                            g.rod_radius_m * 2e3,
+                            g.gap_inner_radius_m * 2e3
+                        ),
+                    );
                 }
             }
             Mode::Flow => {
@@ -303,7 +320,8 @@ impl Damper {
                     return bad(
                         "geometry.gap_mm",
                         format!(
-                            "the channel is wider than the annulus: core {} mm + 2 × gap {} mm = {} mm, not inside the {} mm bore",
+                            "the channel is wider than the annulus: core {} mm + 2 × gap {} mm = {} mm, not inside the \
+                                {} mm bore",
                             g.gap_inner_radius_m * 2e3,
                             g.gap_m * 1e3,
                             outer * 2e3,
@@ -317,10 +335,21 @@ impl Damper {
             }
         }
         if g.active_length_m > g.gap_length_m * (1.0 + 1e-12) {
-            return bad("geometry.active_length_mm", format!("the active length ({} mm) exceeds the gap length ({} mm)", g.active_length_m * 1e3, g.gap_length_m * 1e3));
+            return bad(
+                "geometry.active_length_mm",
+                format!(
+                    "the active length ({} mm) exceeds the gap length ({} mm)",
+                    g.active_length_m * 1e3,
+                    g.gap_length_m * 1e3
+                ),
+            );
         }
-        if !(self.fluid.density_kg_m3.is_finite() && self.fluid.density_kg_m3 > 0.0 && self.fluid.density_kg_m3 <= 1e5) {
-            return bad("fluid.density_kg_m3", format!("expected a positive density of at most 1e5 kg/m³, found {}", self.fluid.density_kg_m3));
+        if !(self.fluid.density_kg_m3.is_finite() && self.fluid.density_kg_m3 > 0.0 && self.fluid.density_kg_m3 <= 1e5)
+        {
+            return bad(
+                "fluid.density_kg_m3",
+                format!("expected a positive density of at most 1e5 kg/m³, found {}", self.fluid.density_kg_m3),
+            );
         }
         self.fluid.law.validate(file, "fluid")?;
         self.fluid.field.validate(file)?;
@@ -363,7 +392,9 @@ impl Damper {
     fn face_areas_m2(&self) -> (f64, f64) {
         let g = &self.geometry;
         let (top, bottom) = match self.mode {
-            Mode::Shear | Mode::Mixed => (PI * (g.gap_inner_radius_m.powi(2) - g.rod_radius_m.powi(2)), PI * g.gap_inner_radius_m.powi(2)),
+            Mode::Shear | Mode::Mixed => {
+                (PI * (g.gap_inner_radius_m.powi(2) - g.rod_radius_m.powi(2)), PI * g.gap_inner_radius_m.powi(2))
+            }
             Mode::Flow => {
                 let bottom = PI * g.bore_radius_m.powi(2) - self.gap_geometry().area_m2();
                 (bottom - self.rod_area_m2(), bottom)
@@ -375,9 +406,27 @@ impl Damper {
     fn gap_setup(&self, v: f64) -> GapSetup {
         let geometry = self.gap_geometry();
         match self.mode {
-            Mode::Flow => GapSetup { geometry, walls: Walls::default(), q_rel: -self.displaced_area_m2() * v, piston_walls: (true, true), pressure_driven: true },
-            Mode::Mixed => GapSetup { geometry, walls: Walls { inner_m_s: 0.0, outer_m_s: -v }, q_rel: -self.displaced_area_m2() * v, piston_walls: (true, false), pressure_driven: true },
-            Mode::Shear => GapSetup { geometry, walls: Walls { inner_m_s: 0.0, outer_m_s: -v }, q_rel: f64::NAN, piston_walls: (true, false), pressure_driven: false },
+            Mode::Flow => GapSetup {
+                geometry,
+                walls: Walls::default(),
+                q_rel: -self.displaced_area_m2() * v,
+                piston_walls: (true, true),
+                pressure_driven: true,
+            },
+            Mode::Mixed => GapSetup {
+                geometry,
+                walls: Walls { inner_m_s: 0.0, outer_m_s: -v },
+                q_rel: -self.displaced_area_m2() * v,
+                piston_walls: (true, false),
+                pressure_driven: true,
+            },
+            Mode::Shear => GapSetup {
+                geometry,
+                walls: Walls { inner_m_s: 0.0, outer_m_s: -v },
+                q_rel: f64::NAN,
+                piston_walls: (true, false),
+                pressure_driven: false,
+            },
         }
     }
 
@@ -397,7 +446,13 @@ impl Damper {
         let (law, _, _) = self.active_law(current_a);
         let off = self.fluid.law.off_state();
         let s = self.gap_setup(v);
-        let seg = |l: Law| if s.pressure_driven { solve_for_flow(s.geometry, l, s.q_rel, s.walls) } else { solve(s.geometry, l, 0.0, s.walls) };
+        let seg = |l: Law| {
+            if s.pressure_driven {
+                solve_for_flow(s.geometry, l, s.q_rel, s.walls)
+            } else {
+                solve(s.geometry, l, 0.0, s.walls)
+            }
+        };
         let active = seg(law)?;
         let inactive_len = self.geometry.gap_length_m - self.geometry.active_length_m;
         let inactive = if inactive_len > 1e-12 { Some(seg(off)?) } else { None };
@@ -480,7 +535,9 @@ impl Damper {
     pub fn viscosity_pa_s(&self) -> f64 {
         match self.fluid.law {
             Law::Newtonian { viscosity_pa_s } => viscosity_pa_s,
-            Law::Bingham { plastic_viscosity_pa_s, .. } | Law::BiViscous { plastic_viscosity_pa_s, .. } => plastic_viscosity_pa_s,
+            Law::Bingham { plastic_viscosity_pa_s, .. } | Law::BiViscous { plastic_viscosity_pa_s, .. } => {
+                plastic_viscosity_pa_s
+            }
             Law::HerschelBulkley { consistency_pa_sn, .. } => consistency_pa_sn,
         }
     }
@@ -496,7 +553,9 @@ impl Damper {
     /// [`FlowError::Config`] for a non-positive amplitude or frequency or a negative current;
     /// solver failures.
     pub fn simulate(&self, exc: &Excitation, settings: &SimSettings) -> Result<Simulation> {
-        let bad = |f: &str, m: &str| Err(FlowError::Config { file: "<excitation>".into(), field: f.into(), message: m.into() });
+        let bad = |f: &str, m: &str| {
+            Err(FlowError::Config { file: "<excitation>".into(), field: f.into(), message: m.into() })
+        };
         if !(exc.amplitude_m.is_finite() && exc.amplitude_m > 0.0) {
             return bad("amplitude", "expected a positive amplitude");
         }
@@ -521,7 +580,12 @@ impl Damper {
         let w = 2.0 * PI * exc.frequency_hz;
         let wo = self.womersley(exc.frequency_hz);
         if wo > 1.0 {
-            warnings.push(format!("Womersley number {} > 1 at {} Hz: the gap flow is no longer quasi-steady and this model underestimates inertia", fmt3(wo), exc.frequency_hz));
+            warnings.push(format!(
+                "Womersley number {} > 1 at {} Hz: the gap flow is no longer quasi-steady and this \
+                model underestimates inertia",
+                fmt3(wo),
+                exc.frequency_hz
+            ));
         }
         let (_, b, ty) = self.active_law(exc.current_a);
         let n = settings.cycles * settings.steps_per_cycle;
@@ -546,17 +610,24 @@ impl Damper {
         }
         let peak_rebound_n = last.iter().map(|s| s.force_n).fold(f64::NEG_INFINITY, f64::max);
         let peak_compression_n = -last.iter().map(|s| s.force_n).fold(f64::INFINITY, f64::min);
-        let min_pressure_pa = samples.iter().map(|s| s.p_compression_pa.min(s.p_rebound_pa)).fold(f64::INFINITY, f64::min);
+        let min_pressure_pa =
+            samples.iter().map(|s| s.p_compression_pa.min(s.p_rebound_pa)).fold(f64::INFINITY, f64::min);
         if min_pressure_pa < 0.0 {
             warnings.push(format!(
-                "a chamber would need {} kPa absolute: the fluid cavitates there (raise the accumulator precharge above the largest pressure drop); forces are computed as if it did not",
+                "a chamber would need {} kPa absolute: the fluid cavitates there (raise the accumulator precharge \
+                    above the largest pressure drop); forces are computed as if it did not",
                 fmt3(min_pressure_pa / 1e3)
             ));
         }
         let mu = self.viscosity_pa_s();
-        let reynolds_max = samples.iter().map(|s| self.fluid.density_kg_m3 * s.gap_velocity_m_s.abs() * 2.0 * self.geometry.gap_m / mu).fold(0.0, f64::max);
+        let reynolds_max = samples
+            .iter()
+            .map(|s| self.fluid.density_kg_m3 * s.gap_velocity_m_s.abs() * 2.0 * self.geometry.gap_m / mu)
+            .fold(0.0, f64::max);
         if reynolds_max > 2000.0 {
-            warnings.push(format!("gap Reynolds number up to {reynolds_max:.0}: beyond laminar flow, which this model assumes"));
+            warnings.push(format!(
+                "gap Reynolds number up to {reynolds_max:.0}: beyond laminar flow, which this model assumes"
+            ));
         }
         Ok(Simulation {
             mode: self.mode,

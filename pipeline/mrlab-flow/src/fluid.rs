@@ -72,7 +72,9 @@ impl Law {
     /// # Errors
     /// [`FlowError::Config`] naming the parameter.
     pub fn validate(&self, file: &str, field: &str) -> Result<()> {
-        let bad = |what: &str, msg: &str| Err(FlowError::Config { file: file.into(), field: format!("{field}.{what}"), message: msg.into() });
+        let bad = |what: &str, msg: &str| {
+            Err(FlowError::Config { file: file.into(), field: format!("{field}.{what}"), message: msg.into() })
+        };
         // physical ranges, not only signs: a viscosity of 1e308 Pa s is no fluid and overflows
         // the gap solvers (bitumen is about 1e8 Pa s at room temperature, glass far above)
         let pos = |v: f64| v.is_finite() && v > 0.0 && v <= MAX_VISCOSITY_PA_S;
@@ -109,8 +111,14 @@ impl Law {
                 if !pos(plastic_viscosity_pa_s) {
                     return bad("viscosity_pa_s", "expected a positive plastic viscosity of at most 1e6 Pa s");
                 }
-                if !(pre_yield_viscosity_pa_s.is_finite() && pre_yield_viscosity_pa_s > plastic_viscosity_pa_s && pre_yield_viscosity_pa_s <= 1e6 * MAX_VISCOSITY_PA_S) {
-                    return bad("pre_yield_viscosity_ratio", "expected a pre-yield viscosity above the plastic viscosity and at most 1e12 Pa s");
+                if !(pre_yield_viscosity_pa_s.is_finite()
+                    && pre_yield_viscosity_pa_s > plastic_viscosity_pa_s
+                    && pre_yield_viscosity_pa_s <= 1e6 * MAX_VISCOSITY_PA_S)
+                {
+                    return bad(
+                        "pre_yield_viscosity_ratio",
+                        "expected a pre-yield viscosity above the plastic viscosity and at most 1e12 Pa s",
+                    );
                 }
             }
         }
@@ -121,7 +129,9 @@ impl Law {
     pub fn yield_stress_pa(&self) -> f64 {
         match *self {
             Law::Newtonian { .. } => 0.0,
-            Law::Bingham { yield_stress_pa, .. } | Law::HerschelBulkley { yield_stress_pa, .. } | Law::BiViscous { yield_stress_pa, .. } => yield_stress_pa,
+            Law::Bingham { yield_stress_pa, .. }
+            | Law::HerschelBulkley { yield_stress_pa, .. }
+            | Law::BiViscous { yield_stress_pa, .. } => yield_stress_pa,
         }
     }
 
@@ -130,11 +140,7 @@ impl Law {
         match *self {
             Law::Newtonian { .. } => Vec::new(),
             Law::Bingham { yield_stress_pa, .. } | Law::HerschelBulkley { yield_stress_pa, .. } => {
-                if yield_stress_pa > 0.0 {
-                    vec![yield_stress_pa]
-                } else {
-                    Vec::new()
-                }
+                if yield_stress_pa > 0.0 { vec![yield_stress_pa] } else { Vec::new() }
             }
             Law::BiViscous { .. } => {
                 let tc = self.critical_stress_pa();
@@ -147,7 +153,9 @@ impl Law {
     /// Bingham and Herschel-Bulkley: τ_y.
     pub fn critical_stress_pa(&self) -> f64 {
         match *self {
-            Law::BiViscous { yield_stress_pa, plastic_viscosity_pa_s, pre_yield_viscosity_pa_s } => yield_stress_pa * pre_yield_viscosity_pa_s / (pre_yield_viscosity_pa_s - plastic_viscosity_pa_s),
+            Law::BiViscous { yield_stress_pa, plastic_viscosity_pa_s, pre_yield_viscosity_pa_s } => {
+                yield_stress_pa * pre_yield_viscosity_pa_s / (pre_yield_viscosity_pa_s - plastic_viscosity_pa_s)
+            }
             _ => self.yield_stress_pa(),
         }
     }
@@ -198,11 +206,19 @@ impl Law {
         }
         match *self {
             Law::Newtonian { viscosity_pa_s } => viscosity_pa_s * rate_1_s,
-            Law::Bingham { yield_stress_pa, plastic_viscosity_pa_s } => s * (yield_stress_pa + plastic_viscosity_pa_s * g),
-            Law::HerschelBulkley { yield_stress_pa, consistency_pa_sn, flow_index } => s * (yield_stress_pa + consistency_pa_sn * g.powf(flow_index)),
+            Law::Bingham { yield_stress_pa, plastic_viscosity_pa_s } => {
+                s * (yield_stress_pa + plastic_viscosity_pa_s * g)
+            }
+            Law::HerschelBulkley { yield_stress_pa, consistency_pa_sn, flow_index } => {
+                s * (yield_stress_pa + consistency_pa_sn * g.powf(flow_index))
+            }
             Law::BiViscous { yield_stress_pa, plastic_viscosity_pa_s, pre_yield_viscosity_pa_s } => {
                 let gc = yield_stress_pa / (pre_yield_viscosity_pa_s - plastic_viscosity_pa_s);
-                if g <= gc { pre_yield_viscosity_pa_s * rate_1_s } else { s * (yield_stress_pa + plastic_viscosity_pa_s * g) }
+                if g <= gc {
+                    pre_yield_viscosity_pa_s * rate_1_s
+                } else {
+                    s * (yield_stress_pa + plastic_viscosity_pa_s * g)
+                }
             }
         }
     }
@@ -212,9 +228,15 @@ impl Law {
     pub fn with_yield_stress(&self, tau_y_pa: f64) -> Law {
         match *self {
             Law::Newtonian { .. } => *self,
-            Law::Bingham { plastic_viscosity_pa_s, .. } => Law::Bingham { yield_stress_pa: tau_y_pa, plastic_viscosity_pa_s },
-            Law::HerschelBulkley { consistency_pa_sn, flow_index, .. } => Law::HerschelBulkley { yield_stress_pa: tau_y_pa, consistency_pa_sn, flow_index },
-            Law::BiViscous { plastic_viscosity_pa_s, pre_yield_viscosity_pa_s, .. } => Law::BiViscous { yield_stress_pa: tau_y_pa, plastic_viscosity_pa_s, pre_yield_viscosity_pa_s },
+            Law::Bingham { plastic_viscosity_pa_s, .. } => {
+                Law::Bingham { yield_stress_pa: tau_y_pa, plastic_viscosity_pa_s }
+            }
+            Law::HerschelBulkley { consistency_pa_sn, flow_index, .. } => {
+                Law::HerschelBulkley { yield_stress_pa: tau_y_pa, consistency_pa_sn, flow_index }
+            }
+            Law::BiViscous { plastic_viscosity_pa_s, pre_yield_viscosity_pa_s, .. } => {
+                Law::BiViscous { yield_stress_pa: tau_y_pa, plastic_viscosity_pa_s, pre_yield_viscosity_pa_s }
+            }
         }
     }
 
@@ -223,7 +245,9 @@ impl Law {
     pub fn off_state(&self) -> Law {
         match *self {
             Law::Newtonian { .. } => *self,
-            Law::Bingham { plastic_viscosity_pa_s, .. } | Law::BiViscous { plastic_viscosity_pa_s, .. } => Law::Newtonian { viscosity_pa_s: plastic_viscosity_pa_s },
+            Law::Bingham { plastic_viscosity_pa_s, .. } | Law::BiViscous { plastic_viscosity_pa_s, .. } => {
+                Law::Newtonian { viscosity_pa_s: plastic_viscosity_pa_s }
+            }
             Law::HerschelBulkley { consistency_pa_sn, flow_index, .. } => {
                 if (flow_index - 1.0).abs() < 1e-12 {
                     Law::Newtonian { viscosity_pa_s: consistency_pa_sn }
@@ -239,11 +263,16 @@ impl Law {
     /// law for the Newtonian and bi-viscous fluids (already regular).
     pub fn apparent_viscosity(&self, rate_abs_1_s: f64, m_s: f64) -> f64 {
         let g = rate_abs_1_s.max(0.0);
-        let yield_term = |ty: f64| if g * m_s < 1e-8 { ty * m_s * (1.0 - 0.5 * g * m_s) } else { ty * (1.0 - (-m_s * g).exp()) / g };
+        let yield_term =
+            |ty: f64| if g * m_s < 1e-8 { ty * m_s * (1.0 - 0.5 * g * m_s) } else { ty * (1.0 - (-m_s * g).exp()) / g };
         match *self {
             Law::Newtonian { viscosity_pa_s } => viscosity_pa_s,
-            Law::Bingham { yield_stress_pa, plastic_viscosity_pa_s } => plastic_viscosity_pa_s + yield_term(yield_stress_pa),
-            Law::HerschelBulkley { yield_stress_pa, consistency_pa_sn, flow_index } => consistency_pa_sn * g.max(1e-9).powf(flow_index - 1.0) + yield_term(yield_stress_pa),
+            Law::Bingham { yield_stress_pa, plastic_viscosity_pa_s } => {
+                plastic_viscosity_pa_s + yield_term(yield_stress_pa)
+            }
+            Law::HerschelBulkley { yield_stress_pa, consistency_pa_sn, flow_index } => {
+                consistency_pa_sn * g.max(1e-9).powf(flow_index - 1.0) + yield_term(yield_stress_pa)
+            }
             Law::BiViscous { pre_yield_viscosity_pa_s, .. } => {
                 if g == 0.0 {
                     pre_yield_viscosity_pa_s
@@ -260,8 +289,12 @@ impl Law {
         let dyield = |ty: f64| ty * m_s * (-m_s * g).exp();
         match *self {
             Law::Newtonian { viscosity_pa_s } => viscosity_pa_s,
-            Law::Bingham { yield_stress_pa, plastic_viscosity_pa_s } => plastic_viscosity_pa_s + dyield(yield_stress_pa),
-            Law::HerschelBulkley { yield_stress_pa, consistency_pa_sn, flow_index } => consistency_pa_sn * flow_index * g.max(1e-9).powf(flow_index - 1.0) + dyield(yield_stress_pa),
+            Law::Bingham { yield_stress_pa, plastic_viscosity_pa_s } => {
+                plastic_viscosity_pa_s + dyield(yield_stress_pa)
+            }
+            Law::HerschelBulkley { yield_stress_pa, consistency_pa_sn, flow_index } => {
+                consistency_pa_sn * flow_index * g.max(1e-9).powf(flow_index - 1.0) + dyield(yield_stress_pa)
+            }
             Law::BiViscous { yield_stress_pa, plastic_viscosity_pa_s, pre_yield_viscosity_pa_s } => {
                 let gc = yield_stress_pa / (pre_yield_viscosity_pa_s - plastic_viscosity_pa_s);
                 if g <= gc { pre_yield_viscosity_pa_s } else { plastic_viscosity_pa_s }
@@ -309,14 +342,25 @@ impl FieldYield {
     /// # Errors
     /// [`FlowError::Config`] naming the field.
     pub fn validate(&self, file: &str) -> Result<()> {
-        let bad = |f: &str, m: String| Err(FlowError::Config { file: file.into(), field: format!("fluid.field.{f}"), message: m });
+        let bad = |f: &str, m: String| {
+            Err(FlowError::Config { file: file.into(), field: format!("fluid.field.{f}"), message: m })
+        };
         if self.current_a.len() < 2 {
             return bad("current_a", format!("expected at least 2 currents, found {}", self.current_a.len()));
         }
         if self.current_a.len() != self.flux_density_t.len() {
-            return bad("flux_density_t", format!("expected {} values (one per current), found {}", self.current_a.len(), self.flux_density_t.len()));
+            return bad(
+                "flux_density_t",
+                format!(
+                    "expected {} values (one per current), found {}",
+                    self.current_a.len(),
+                    self.flux_density_t.len()
+                ),
+            );
         }
-        if self.current_a.windows(2).any(|w| !(w[1] > w[0])) || self.current_a.iter().any(|c| !c.is_finite() || *c < 0.0) {
+        if self.current_a.windows(2).any(|w| !(w[1] > w[0]))
+            || self.current_a.iter().any(|c| !c.is_finite() || *c < 0.0)
+        {
             return bad("current_a", "expected non-negative currents in increasing order".into());
         }
         if self.flux_density_t.iter().any(|b| !b.is_finite() || *b < 0.0) {

@@ -129,7 +129,13 @@ fn thomas(sub: &[f64], diag: &[f64], sup: &[f64], rhs: &[f64]) -> Option<Vec<f64
 ///
 /// # Errors
 /// [`FlowError::Solve`] for fewer than 2 cells, a degenerate gap or a Newton failure.
-pub fn solve(geometry: Geometry, law: Law, pressure_gradient_pa_m: f64, walls: Walls, settings: &FvSettings) -> Result<FvProfile> {
+pub fn solve(
+    geometry: Geometry,
+    law: Law,
+    pressure_gradient_pa_m: f64,
+    walls: Walls,
+    settings: &FvSettings,
+) -> Result<FvProfile> {
     let n = settings.cells;
     if n < 2 {
         return Err(FlowError::Solve("the finite-volume solver needs at least 2 cells".into()));
@@ -140,7 +146,8 @@ pub fn solve(geometry: Geometry, law: Law, pressure_gradient_pa_m: f64, walls: W
     }
     let d = discretise(&geometry, n);
     let g = pressure_gradient_pa_m;
-    let mut u: Vec<f64> = d.xc.iter().map(|&x| walls.inner_m_s + (walls.outer_m_s - walls.inner_m_s) * (x - lo) / (hi - lo)).collect();
+    let mut u: Vec<f64> =
+        d.xc.iter().map(|&x| walls.inner_m_s + (walls.outer_m_s - walls.inner_m_s) * (x - lo) / (hi - lo)).collect();
     // continuation in m: Newtonian-like start (m small), up to the target
     let target_m = settings.regularisation_s;
     let mut stages = Vec::new();
@@ -181,7 +188,8 @@ pub fn solve(geometry: Geometry, law: Law, pressure_gradient_pa_m: f64, walls: W
                 }
             }
             let neg: Vec<f64> = r.iter().map(|v| -v).collect();
-            let du = thomas(&sub, &diag, &sup, &neg).ok_or_else(|| FlowError::Solve("singular finite-volume Jacobian".into()))?;
+            let du = thomas(&sub, &diag, &sup, &neg)
+                .ok_or_else(|| FlowError::Solve("singular finite-volume Jacobian".into()))?;
             // a step at round-off level: converged to machine precision
             let umax = u.iter().chain([&walls.inner_m_s, &walls.outer_m_s]).fold(0.0f64, |a, v| a.max(v.abs()));
             if du.iter().fold(0.0f64, |a, v| a.max(v.abs())) <= 1e-13 * umax.max(1e-300) {
@@ -209,12 +217,17 @@ pub fn solve(geometry: Geometry, law: Law, pressure_gradient_pa_m: f64, walls: W
             }
         }
         if !converged {
-            return Err(FlowError::Solve(format!("Newton did not converge in {} iterations (m = {m} s, {n} cells)", settings.max_iterations)));
+            return Err(FlowError::Solve(format!(
+                "Newton did not converge in {} iterations (m = {m} s, {n} cells)",
+                settings.max_iterations
+            )));
         }
     }
     // flow rate: midpoint rule on the cells (second order)
     let q = match geometry {
-        Geometry::Annulus { .. } => 2.0 * std::f64::consts::PI * d.xc.iter().zip(&u).map(|(x, v)| x * v * d.dx).sum::<f64>(),
+        Geometry::Annulus { .. } => {
+            2.0 * std::f64::consts::PI * d.xc.iter().zip(&u).map(|(x, v)| x * v * d.dx).sum::<f64>()
+        }
         Geometry::Plates { width_m, .. } => width_m * u.iter().map(|v| v * d.dx).sum::<f64>(),
     };
     let (gr, _, _) = face_fluxes(&d, &law, target_m, &u, walls);

@@ -67,7 +67,9 @@ impl Geometry {
     /// Wetted perimeter of the inner and outer wall [m].
     pub fn wall_perimeters_m(&self) -> (f64, f64) {
         match *self {
-            Geometry::Annulus { r_in_m, r_out_m } => (2.0 * std::f64::consts::PI * r_in_m, 2.0 * std::f64::consts::PI * r_out_m),
+            Geometry::Annulus { r_in_m, r_out_m } => {
+                (2.0 * std::f64::consts::PI * r_in_m, 2.0 * std::f64::consts::PI * r_out_m)
+            }
             Geometry::Plates { width_m, .. } => (width_m, width_m),
         }
     }
@@ -212,7 +214,9 @@ fn segments(geom: &Geometry, law: &Law, g: f64, c: f64, u_in: f64, full: bool) -
                 }
             }
             Piece::Power { .. } => {
-                let scale = piece.rate(geom.stress(x0, g, c)).abs().max(piece.rate(geom.stress(x1, g, c)).abs()).max(1e-300) * (x1 - x0);
+                let scale =
+                    piece.rate(geom.stress(x0, g, c)).abs().max(piece.rate(geom.stress(x1, g, c)).abs()).max(1e-300)
+                        * (x1 - x0);
                 let tol = 1e-10 * scale;
                 // the yield surface is the end where the rate vanishes
                 let edge_a = piece.rate(geom.stress(x0, g, c)).abs() <= piece.rate(geom.stress(x1, g, c)).abs();
@@ -223,9 +227,21 @@ fn segments(geom: &Geometry, law: &Law, g: f64, c: f64, u_in: f64, full: bool) -
                     u += i0;
                     continue;
                 }
-                let iw = integrate_edge(&mut |x| geom.weights(x).0 * piece.rate(geom.stress(x, g, c)), x0, x1, tol * wmax.max(1e-300), edge_a);
+                let iw = integrate_edge(
+                    &mut |x| geom.weights(x).0 * piece.rate(geom.stress(x, g, c)),
+                    x0,
+                    x1,
+                    tol * wmax.max(1e-300),
+                    edge_a,
+                );
                 let tmax = geom.stress(x0, g, c).abs().max(geom.stress(x1, g, c).abs());
-                let id = integrate_edge(&mut |x| geom.stress(x, g, c) * geom.weights(x).1 * piece.rate(geom.stress(x, g, c)), x0, x1, tol * (tmax * mmax).max(1e-300), edge_a);
+                let id = integrate_edge(
+                    &mut |x| geom.stress(x, g, c) * geom.weights(x).1 * piece.rate(geom.stress(x, g, c)),
+                    x0,
+                    x1,
+                    tol * (tmax * mmax).max(1e-300),
+                    edge_a,
+                );
                 [i0, iw, id]
             }
         };
@@ -245,7 +261,9 @@ fn stress_scale(geom: &Geometry, law: &Law, g: f64, walls: Walls) -> f64 {
     let h = hi - lo;
     let mu = match *law {
         Law::Newtonian { viscosity_pa_s } => viscosity_pa_s,
-        Law::Bingham { plastic_viscosity_pa_s, .. } | Law::BiViscous { plastic_viscosity_pa_s, .. } => plastic_viscosity_pa_s,
+        Law::Bingham { plastic_viscosity_pa_s, .. } | Law::BiViscous { plastic_viscosity_pa_s, .. } => {
+            plastic_viscosity_pa_s
+        }
         Law::HerschelBulkley { consistency_pa_sn, .. } => consistency_pa_sn,
     };
     g.abs() * hi.max(h) + law.critical_stress_pa() + mu * (walls.outer_m_s - walls.inner_m_s).abs() / h + 1e-6
@@ -272,8 +290,9 @@ pub fn solve(geometry: Geometry, law: Law, pressure_gradient_pa_m: f64, walls: W
     };
     let scale = stress_scale(&geometry, &law, g, walls) * hi.max(1.0);
     let xtol = 1e-15 * (c0.abs() + scale);
-    let c =
-        solve_monotone(|c| delta_u(&geometry, &law, g, c) - target, c0, scale, xtol).ok_or_else(|| FlowError::Solve(format!("no stress constant for G = {g} Pa/m and wall velocities {walls:?}")))?;
+    let c = solve_monotone(|c| delta_u(&geometry, &law, g, c) - target, c0, scale, xtol).ok_or_else(|| {
+        FlowError::Solve(format!("no stress constant for G = {g} Pa/m and wall velocities {walls:?}"))
+    })?;
     let segs = segments(&geometry, &law, g, c, walls.inner_m_s, true);
     Ok(Profile { geometry, law, pressure_gradient_pa_m: g, walls, c, segs })
 }
@@ -291,15 +310,20 @@ pub fn solve_for_flow(geometry: Geometry, law: Law, q_m3_s: f64, walls: Walls) -
     let area = geometry.area_m2();
     let mu = match law {
         Law::Newtonian { viscosity_pa_s } => viscosity_pa_s,
-        Law::Bingham { plastic_viscosity_pa_s, .. } | Law::BiViscous { plastic_viscosity_pa_s, .. } => plastic_viscosity_pa_s,
+        Law::Bingham { plastic_viscosity_pa_s, .. } | Law::BiViscous { plastic_viscosity_pa_s, .. } => {
+            plastic_viscosity_pa_s
+        }
         Law::HerschelBulkley { consistency_pa_sn, .. } => consistency_pa_sn,
     };
     // plane-Poiseuille scale of the gradient plus the yield gradient
     let mean_u = q_m3_s / area;
-    let w0 = 12.0 * mu * (mean_u.abs() + walls.inner_m_s.abs() + walls.outer_m_s.abs()) / (h * h) + 4.0 * law.critical_stress_pa() / h + 1e-9;
+    let w0 = 12.0 * mu * (mean_u.abs() + walls.inner_m_s.abs() + walls.outer_m_s.abs()) / (h * h)
+        + 4.0 * law.critical_stress_pa() / h
+        + 1e-9;
     let flow = |g: f64| solve(geometry, law, g, walls).map(|p| p.flow_rate_m3_s()).unwrap_or(f64::NAN);
     // xtol: relative to the gradient scale
-    let g = solve_monotone(|g| flow(g) - q_m3_s, 0.0, w0, 1e-13 * w0).ok_or_else(|| FlowError::Solve(format!("no pressure gradient carries {q_m3_s} m³/s")))?;
+    let g = solve_monotone(|g| flow(g) - q_m3_s, 0.0, w0, 1e-13 * w0)
+        .ok_or_else(|| FlowError::Solve(format!("no pressure gradient carries {q_m3_s} m³/s")))?;
     solve(geometry, law, g, walls)
 }
 
@@ -324,13 +348,21 @@ impl Profile {
                 if a == 0.0 && b == 0.0 {
                     0.0
                 } else {
-                    self.geometry.affine_primitives(a, b, g, c, x)[0] - self.geometry.affine_primitives(a, b, g, c, s.x0)[0]
+                    self.geometry.affine_primitives(a, b, g, c, x)[0]
+                        - self.geometry.affine_primitives(a, b, g, c, s.x0)[0]
                 }
             }
             Piece::Power { .. } => {
                 let p = s.piece;
-                let edge_a = p.rate(self.geometry.stress(s.x0, g, c)).abs() <= p.rate(self.geometry.stress(s.x1, g, c)).abs();
-                integrate_edge(&mut |y| p.rate(self.geometry.stress(y, g, c)), s.x0, x, 1e-12 * (s.ints[0].abs() + 1e-300), edge_a)
+                let edge_a =
+                    p.rate(self.geometry.stress(s.x0, g, c)).abs() <= p.rate(self.geometry.stress(s.x1, g, c)).abs();
+                integrate_edge(
+                    &mut |y| p.rate(self.geometry.stress(y, g, c)),
+                    s.x0,
+                    x,
+                    1e-12 * (s.ints[0].abs() + 1e-300),
+                    edge_a,
+                )
             }
         };
         s.u0 + d
@@ -341,7 +373,9 @@ impl Profile {
         let iw: f64 = self.segs.iter().map(|s| s.ints[1]).sum();
         let (ui, uo) = (self.walls.inner_m_s, self.walls.outer_m_s);
         match self.geometry {
-            Geometry::Annulus { r_in_m, r_out_m } => std::f64::consts::PI * (r_out_m * r_out_m * uo - r_in_m * r_in_m * ui - iw),
+            Geometry::Annulus { r_in_m, r_out_m } => {
+                std::f64::consts::PI * (r_out_m * r_out_m * uo - r_in_m * r_in_m * ui - iw)
+            }
             Geometry::Plates { gap_m, width_m } => width_m * (gap_m * uo - iw),
         }
     }
@@ -370,7 +404,9 @@ impl Profile {
     /// Rigid plug regions (x ranges where |τ| ≤ τ_y; bi-viscous: the pre-yield regions).
     pub fn plugs(&self) -> Vec<(f64, f64)> {
         let rigid = |p: &Piece| match (p, self.law) {
-            (_, Law::BiViscous { pre_yield_viscosity_pa_s, .. }) => matches!(p, Piece::Affine { a, .. } if (*a - 1.0 / pre_yield_viscosity_pa_s).abs() < 1e-12 / pre_yield_viscosity_pa_s),
+            (_, Law::BiViscous { pre_yield_viscosity_pa_s, .. }) => {
+                matches!(p, Piece::Affine { a, .. } if (*a - 1.0 / pre_yield_viscosity_pa_s).abs() < 1e-12 / pre_yield_viscosity_pa_s)
+            }
             (Piece::Affine { a, b }, _) => *a == 0.0 && *b == 0.0,
             _ => false,
         };

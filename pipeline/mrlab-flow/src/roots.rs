@@ -29,8 +29,13 @@ pub(crate) fn brent(mut f: impl FnMut(f64) -> f64, mut a: f64, mut b: f64, xtol:
         if fb == 0.0 || (b - a).abs() <= xtol {
             return Some(b);
         }
-        let mut s =
-            if fa != fc && fb != fc { a * fb * fc / ((fa - fb) * (fa - fc)) + b * fa * fc / ((fb - fa) * (fb - fc)) + c * fa * fb / ((fc - fa) * (fc - fb)) } else { b - fb * (b - a) / (fb - fa) };
+        let mut s = if fa != fc && fb != fc {
+            a * fb * fc / ((fa - fb) * (fa - fc))
+                + b * fa * fc / ((fb - fa) * (fb - fc))
+                + c * fa * fb / ((fc - fa) * (fc - fb))
+        } else {
+            b - fb * (b - a) / (fb - fa)
+        };
         let q = (3.0 * a + b) / 4.0;
         let out = !((s > q.min(b)) && (s < q.max(b)));
         let slow1 = mflag && (s - b).abs() >= (b - c).abs() / 2.0;

@@ -103,7 +103,11 @@ pub fn parallel_plate(q: f64, w: f64, h: f64, l: f64, tau_y: f64, eta: f64) -> R
 }
 
 fn gap_flow(geometry: Geometry, q: f64, tau_y: f64, eta: f64) -> Result<crate::gap::Profile> {
-    let law = if tau_y > 0.0 { Law::Bingham { yield_stress_pa: tau_y, plastic_viscosity_pa_s: eta } } else { Law::Newtonian { viscosity_pa_s: eta } };
+    let law = if tau_y > 0.0 {
+        Law::Bingham { yield_stress_pa: tau_y, plastic_viscosity_pa_s: eta }
+    } else {
+        Law::Newtonian { viscosity_pa_s: eta }
+    };
     solve_for_flow(geometry, law, q, Walls::default())
 }
 
@@ -113,8 +117,13 @@ pub fn annular_flow_rate(g: f64, r_in: f64, r_out: f64, tau_y: f64, eta: f64) ->
     if !(g > 0.0 && r_out > r_in && r_in > 0.0 && eta > 0.0 && tau_y >= 0.0) {
         return 0.0;
     }
-    let law = if tau_y > 0.0 { Law::Bingham { yield_stress_pa: tau_y, plastic_viscosity_pa_s: eta } } else { Law::Newtonian { viscosity_pa_s: eta } };
-    solve(Geometry::Annulus { r_in_m: r_in, r_out_m: r_out }, law, g, Walls::default()).map_or(0.0, |p| p.flow_rate_m3_s().max(0.0))
+    let law = if tau_y > 0.0 {
+        Law::Bingham { yield_stress_pa: tau_y, plastic_viscosity_pa_s: eta }
+    } else {
+        Law::Newtonian { viscosity_pa_s: eta }
+    };
+    solve(Geometry::Annulus { r_in_m: r_in, r_out_m: r_out }, law, g, Walls::default())
+        .map_or(0.0, |p| p.flow_rate_m3_s().max(0.0))
 }
 
 /// Exact annular Bingham pressure drop [Pa] for flow `q` [m³/s] over length `l`, and the plug

@@ -30,7 +30,10 @@ fn fit_clock(t: &[f64]) -> (f64, f64) {
 
 /// The largest distance of a printed time from the clock `t0 + i dt`, and its row.
 fn worst(t: &[f64], t0: f64, dt: f64) -> (f64, usize) {
-    t.iter().enumerate().map(|(i, &v)| ((v - (t0 + dt * i as f64)).abs(), i)).fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a })
+    t.iter()
+        .enumerate()
+        .map(|(i, &v)| ((v - (t0 + dt * i as f64)).abs(), i))
+        .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a })
 }
 
 /// The printing resolution the steps reveal, when they are those of a rounded uniform clock:
@@ -79,7 +82,12 @@ pub(crate) fn regularise(path: &Path, test: &mut Test, rate_hz: Option<f64>) -> 
         }
         let rebuilt: Vec<f64> = (0..t.len()).map(|k| t0 + dt * k as f64).collect();
         col.values = rebuilt;
-        return Ok(Some(format!("{}: test {}: time rebuilt as t = t0 + i / {fs} Hz (the rate given); the printed times were within {w:.2e} s of it", path.display(), test.id)));
+        return Ok(Some(format!(
+            "{}: test {}: time rebuilt as t = t0 + i / {fs} Hz (the rate given); the printed times were within {w:.2e} \
+                s of it",
+            path.display(),
+            test.id
+        )));
     }
     let mut sorted = steps.clone();
     sorted.sort_by(f64::total_cmp);
@@ -172,7 +180,8 @@ mod tests {
         assert!(regularise(Path::new("r.csv"), &mut t, Some(3004.8)).unwrap().is_some());
         assert!((t.columns[0].values[999] - 999.0 / 3004.8).abs() < 1e-4);
         let mut t = rig(printed);
-        let e = regularise(Path::new("r.csv"), &mut t, Some(3000.0)).expect_err("a wrong rate drifts away from the printed times");
+        let e = regularise(Path::new("r.csv"), &mut t, Some(3000.0))
+            .expect_err("a wrong rate drifts away from the printed times");
         assert!(e.to_string().contains("the 3000 Hz clock"), "{e}");
     }
 }

@@ -94,7 +94,19 @@ pub(crate) struct Loc<'a> {
 }
 
 impl Loc<'_> {
-    pub fn err(&self, line: usize, column: usize, expected: impl Into<String>, found: impl Into<String>) -> IngestError {
-        IngestError::Parse { file: self.file.to_path_buf(), line, column, expected: expected.into(), found: found.into() }
+    pub fn err(
+        &self,
+        line: usize,
+        column: usize,
+        expected: impl Into<String>,
+        found: impl Into<String>,
+    ) -> IngestError {
+        IngestError::Parse {
+            file: self.file.to_path_buf(),
+            line,
+            column,
+            expected: expected.into(),
+            found: found.into(),
+        }
     }
 }

@@ -6,7 +6,10 @@
 //! the result is bit-identical to `str::parse::<f64>`. Anything else returns `None` and the
 //! caller falls back to a general parser.
 
-const POW10: [f64; 23] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22];
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20,
+    1e21, 1e22,
+];
 
 /// `10^k` for `k <= 22` (exact in f64), `None` beyond.
 #[inline]
@@ -78,7 +81,22 @@ mod tests {
 
     #[test]
     fn bit_identical_to_std_on_edge_cases() {
-        for s in ["0", "-0", "0.0", "1", "-2.9924", "0.0443", "980.665", "123456789012345", "0.000000000000001", "+3.5", "1.", ".5", "-.5", "9007199254740991"] {
+        for s in [
+            "0",
+            "-0",
+            "0.0",
+            "1",
+            "-2.9924",
+            "0.0443",
+            "980.665",
+            "123456789012345",
+            "0.000000000000001",
+            "+3.5",
+            "1.",
+            ".5",
+            "-.5",
+            "9007199254740991",
+        ] {
             if let Some(v) = parse_decimal(s.as_bytes()) {
                 assert_eq!(v.to_bits(), s.parse::<f64>().unwrap().to_bits(), "{s}");
             }

@@ -74,7 +74,12 @@ fn split_quoted(line: &str, d: u8) -> Vec<&str> {
 /// Checks the length of a line.
 pub(crate) fn check_line_len(loc: &Loc<'_>, line_no: usize, line: &str) -> Result<()> {
     if line.len() > MAX_LINE_BYTES {
-        return Err(loc.err(line_no, 1, format!("lines shorter than {} bytes", MAX_LINE_BYTES), format!("a line of {} bytes (missing line breaks, or not a text table?)", line.len())));
+        return Err(loc.err(
+            line_no,
+            1,
+            format!("lines shorter than {} bytes", MAX_LINE_BYTES),
+            format!("a line of {} bytes (missing line breaks, or not a text table?)", line.len()),
+        ));
     }
     Ok(())
 }
@@ -107,7 +112,10 @@ impl ColDef {
             // header says "force" but the unit is volts, etc.: keep it, under its own name
             quantity = Quantity::Other;
         }
-        if conv.si_unit == "1" && !matches!(quantity, Quantity::Strain | Quantity::PointNumber | Quantity::Other) && !unit.trim().is_empty() {
+        if conv.si_unit == "1"
+            && !matches!(quantity, Quantity::Strain | Quantity::PointNumber | Quantity::Other)
+            && !unit.trim().is_empty()
+        {
             quantity = Quantity::Other;
         }
         Ok(Self { source_name: name.trim().to_owned(), source_unit: unit.trim().to_owned(), quantity, conv })
@@ -136,22 +144,47 @@ impl ColDef {
             }
         }
         let name = canonical_name(self.quantity, &stem_source, &unit, taken);
-        Column { name, quantity: self.quantity, unit, source_name: self.source_name, source_unit: self.source_unit, scale: self.conv.factor, offset: self.conv.offset, values }
+        Column {
+            name,
+            quantity: self.quantity,
+            unit,
+            source_name: self.source_name,
+            source_unit: self.source_unit,
+            scale: self.conv.factor,
+            offset: self.conv.offset,
+            values,
+        }
     }
 }
 
 /// Parses one numeric field, converting the error into a located parse error.
-pub(crate) fn number(loc: &Loc<'_>, line: usize, column: usize, col_name: &str, raw: &str, fmt: NumberFormat, allow_empty: bool) -> Result<f64> {
+pub(crate) fn number(
+    loc: &Loc<'_>,
+    line: usize,
+    column: usize,
+    col_name: &str,
+    raw: &str,
+    fmt: NumberFormat,
+    allow_empty: bool,
+) -> Result<f64> {
     match parse_cell(raw, fmt) {
         Ok(Cell::Number(v)) => Ok(v),
         Ok(Cell::Empty) if allow_empty => Ok(f64::NAN),
-        Ok(Cell::Empty) => Err(loc.err(line, column, format!("a number in column {}", quote(col_name)), "an empty cell")),
+        Ok(Cell::Empty) => {
+            Err(loc.err(line, column, format!("a number in column {}", quote(col_name)), "an empty cell"))
+        }
         Err(expected) => Err(loc.err(line, column, format!("{expected} in column {}", quote(col_name)), quote(raw))),
     }
 }
 
 /// Checks that a time-like column strictly increases; names the first offending row.
-pub(crate) fn check_increasing(loc: &Loc<'_>, values: &[f64], line_of_row: impl Fn(usize) -> usize, column: usize, name: &str) -> Result<()> {
+pub(crate) fn check_increasing(
+    loc: &Loc<'_>,
+    values: &[f64],
+    line_of_row: impl Fn(usize) -> usize,
+    column: usize,
+    name: &str,
+) -> Result<()> {
     for i in 1..values.len() {
         let (a, b) = (values[i - 1], values[i]);
         if a.is_nan() || b.is_nan() {
@@ -159,7 +192,12 @@ pub(crate) fn check_increasing(loc: &Loc<'_>, values: &[f64], line_of_row: impl 
         }
         if b <= a {
             let what = if b == a { "duplicated" } else { "decreasing" };
-            return Err(loc.err(line_of_row(i), column, format!("strictly increasing {name} (previous row: {a})"), format!("{b} ({what} {name})")));
+            return Err(loc.err(
+                line_of_row(i),
+                column,
+                format!("strictly increasing {name} (previous row: {a})"),
+                format!("{b} ({what} {name})"),
+            ));
         }
     }
     Ok(())

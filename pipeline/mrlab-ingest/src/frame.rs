@@ -80,7 +80,12 @@ impl Frame {
 
     fn sorted(mut self, keys: &[&str]) -> Result<Self> {
         if !keys.is_empty() {
-            self.df.sort_in_place(keys.iter().map(|k| (*k).to_owned()).collect::<Vec<_>>(), SortMultipleOptions::default().with_maintain_order(true)).map_err(perr)?;
+            self.df
+                .sort_in_place(
+                    keys.iter().map(|k| (*k).to_owned()).collect::<Vec<_>>(),
+                    SortMultipleOptions::default().with_maintain_order(true),
+                )
+                .map_err(perr)?;
         }
         Ok(self)
     }
@@ -162,7 +167,12 @@ impl Frame {
     /// Unknown column.
     pub fn select(&self, names: &[&str]) -> Result<Self> {
         let df = self.df.select(names.iter().map(|n| (*n).to_owned()).collect::<Vec<_>>()).map_err(perr)?;
-        let units = self.units.iter().filter(|(k, _)| names.contains(&k.as_str())).map(|(k, v)| (k.clone(), v.clone())).collect();
+        let units = self
+            .units
+            .iter()
+            .filter(|(k, _)| names.contains(&k.as_str()))
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect();
         Ok(Self { df, units })
     }
 
@@ -204,11 +214,29 @@ impl Frame {
                 let c = c.cast(&DataType::Float64).map_err(perr)?;
                 let values: Vec<f64> = c.f64().map_err(perr)?.iter().map(|v| v.unwrap_or(f64::NAN)).collect();
                 let unit = self.unit(&name).to_owned();
-                columns.push(Column { name: name.clone(), quantity: Quantity::Other, unit: unit.clone(), source_name: name.clone(), source_unit: unit, scale: 1.0, offset: 0.0, values });
+                columns.push(Column {
+                    name: name.clone(),
+                    quantity: Quantity::Other,
+                    unit: unit.clone(),
+                    source_name: name.clone(),
+                    source_unit: unit,
+                    scale: 1.0,
+                    offset: 0.0,
+                    values,
+                });
             }
         }
         let n = self.height();
-        Ok(Test { id: id.to_owned(), kind: TestKind::Table, columns, text_columns, conditions: Default::default(), metadata: Vec::new(), scaling: Vec::new(), source_lines: (1, n) })
+        Ok(Test {
+            id: id.to_owned(),
+            kind: TestKind::Table,
+            columns,
+            text_columns,
+            conditions: Default::default(),
+            metadata: Vec::new(),
+            scaling: Vec::new(),
+            source_lines: (1, n),
+        })
     }
 
     /// Rows as JSON objects (numbers and texts), in order.
@@ -222,7 +250,10 @@ impl Frame {
                 }
             } else if let Ok(v) = self.num(name) {
                 for (r, x) in rows.iter_mut().zip(v) {
-                    r.insert(name.clone(), serde_json::Number::from_f64(x).map_or(serde_json::Value::Null, serde_json::Value::Number));
+                    r.insert(
+                        name.clone(),
+                        serde_json::Number::from_f64(x).map_or(serde_json::Value::Null, serde_json::Value::Number),
+                    );
                 }
             }
         }
@@ -238,7 +269,10 @@ mod tests {
     fn group_join_filter_are_ordered_and_exact() {
         let f = Frame::new(
             vec![("test".into(), vec!["b".into(), "a".into(), "a".into(), "b".into()])],
-            vec![("command".into(), "A".into(), vec![0.5, 0.0, 0.0, 0.5]), ("energy_j".into(), "J".into(), vec![3.0, 1.0, 2.0, 5.0])],
+            vec![
+                ("command".into(), "A".into(), vec![0.5, 0.0, 0.0, 0.5]),
+                ("energy_j".into(), "J".into(), vec![3.0, 1.0, 2.0, 5.0]),
+            ],
         )
         .expect("frame");
         let g = f.group_mean_sd(&["test", "command"], &["energy_j"]).expect("group");
@@ -248,7 +282,13 @@ mod tests {
         assert!((sd[0] - 0.5f64.sqrt()).abs() < 1e-15 && (sd[1] - 2.0f64.sqrt()).abs() < 1e-15);
         assert_eq!(g.num("n").expect("n"), vec![2.0, 2.0]);
         assert_eq!(g.unit("energy_j_mean"), "J");
-        let off = g.filter_eq("command", 0.0).expect("off").select(&["test", "energy_j_mean"]).expect("sel").rename("energy_j_mean", "off").expect("rn");
+        let off = g
+            .filter_eq("command", 0.0)
+            .expect("off")
+            .select(&["test", "energy_j_mean"])
+            .expect("sel")
+            .rename("energy_j_mean", "off")
+            .expect("rn");
         assert_eq!(off.height(), 1);
         let t = g.to_test("x").expect("test");
         assert_eq!(t.columns.len(), 4);

@@ -36,9 +36,16 @@ pub(crate) fn infer(test: &mut Test) {
     // a column counts when it holds a value (`Test::holds`)
     let has = |q| test.holds(q);
     // at least two values that differ (a column of NaN, `******` in RHEOPLUS, does not vary)
-    let varies = |q, tol| test.column(q).is_some_and(|c| c.values.iter().filter(|v| v.is_finite()).count() >= 2 && constant_value(&c.values, tol).is_none());
+    let varies = |q, tol| {
+        test.column(q).is_some_and(|c| {
+            c.values.iter().filter(|v| v.is_finite()).count() >= 2 && constant_value(&c.values, tol).is_none()
+        })
+    };
     if test.kind == TestKind::Table {
-        test.kind = if has(Quantity::RelaxationModulus) && !varies(Quantity::AngularFrequency, 1e-9) && !varies(Quantity::Frequency, 1e-9) {
+        test.kind = if has(Quantity::RelaxationModulus)
+            && !varies(Quantity::AngularFrequency, 1e-9)
+            && !varies(Quantity::Frequency, 1e-9)
+        {
             TestKind::Relaxation
         } else if has(Quantity::StorageModulus) {
             if varies(Quantity::AngularFrequency, 1e-9) || varies(Quantity::Frequency, 1e-9) {
@@ -48,7 +55,12 @@ pub(crate) fn infer(test: &mut Test) {
             } else {
                 TestKind::Oscillation
             }
-        } else if has(Quantity::ShearStress) && (varies(Quantity::Current, 1e-3) || varies(Quantity::FluxDensity, 1e-3) || varies(Quantity::FieldStrength, 1.0)) && !varies(Quantity::ShearRate, 1e-3) {
+        } else if has(Quantity::ShearStress)
+            && (varies(Quantity::Current, 1e-3)
+                || varies(Quantity::FluxDensity, 1e-3)
+                || varies(Quantity::FieldStrength, 1.0))
+            && !varies(Quantity::ShearRate, 1e-3)
+        {
             TestKind::CurrentSweep
         } else if has(Quantity::ShearStress) && varies(Quantity::ShearRate, 1e-6) {
             TestKind::FlowCurve
@@ -80,7 +92,8 @@ pub(crate) fn kind_from_result_name(test: &mut Test, result: &str) {
         Some(TestKind::Relaxation)
     } else if r.contains("amplitude") || r.contains("amplitud") {
         Some(TestKind::AmplitudeSweep)
-    } else if r.contains("frequency") || r.contains("frequenz") || r.contains("fréquence") || r.contains("frecuencia") {
+    } else if r.contains("frequency") || r.contains("frequenz") || r.contains("fréquence") || r.contains("frecuencia")
+    {
         Some(TestKind::FrequencySweep)
     } else {
         None
@@ -92,9 +105,23 @@ pub(crate) fn kind_from_result_name(test: &mut Test, result: &str) {
     }
     // a rotational result named as a flow or viscosity curve, whose columns hold stress and
     // rate but did not decide it (a rate that barely varies)
-    let flow_named =
-        ["flow curve", "viscosity curve", "courbe d'écoulement", "courbe de viscosité", "fließkurve", "viskositätskurve", "curva de flujo", "curva di flusso"].iter().any(|n| r.contains(n));
-    if flow_named && test.kind == TestKind::Table && test.holds(Quantity::ShearStress) && test.holds(Quantity::ShearRate) {
+    let flow_named = [
+        "flow curve",
+        "viscosity curve",
+        "courbe d'écoulement",
+        "courbe de viscosité",
+        "fließkurve",
+        "viskositätskurve",
+        "curva de flujo",
+        "curva di flusso",
+    ]
+    .iter()
+    .any(|n| r.contains(n));
+    if flow_named
+        && test.kind == TestKind::Table
+        && test.holds(Quantity::ShearStress)
+        && test.holds(Quantity::ShearRate)
+    {
         test.kind = TestKind::FlowCurve;
     }
 }

@@ -50,7 +50,10 @@ pub use model::{Column, Conditions, Quantity, Test, TestKind};
 pub use names::conditions_from_name;
 pub use parquet_io::{Provenance, StoredTest, read_test, write_test};
 pub use segment::{RestDetector, Segment};
-pub use settings::{CONDITIONS, ChannelScaling, Format, IngestSettings, SOURCE_FILTER_KEY, Segmentation, Sidecar, check_condition, check_rate};
+pub use settings::{
+    CONDITIONS, ChannelScaling, Format, IngestSettings, SOURCE_FILTER_KEY, Segmentation, Sidecar, check_condition,
+    check_rate,
+};
 pub use text::{Encoding, NumberFormat};
 
 use mrlab_core::Progress;
@@ -91,7 +94,11 @@ pub fn detect_format(path: &Path, text: &str) -> Format {
     }
     let header = text.lines().find(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#')).unwrap_or("");
     let d = Delimiter::guess(header).unwrap_or(Delimiter::Comma);
-    if formats::csv::header_has_units(header, d) || path.extension().is_some_and(|e| e == "txt") { Format::Csv } else { Format::Table }
+    if formats::csv::header_has_units(header, d) || path.extension().is_some_and(|e| e == "txt") {
+        Format::Csv
+    } else {
+        Format::Table
+    }
 }
 
 /// The sidecar of an input: the one given, else `NAME.toml` / `NAME.ext.toml` beside it, else
@@ -109,7 +116,8 @@ fn sidecar_for<'a>(path: &Path, given: Option<&'a Sidecar>) -> Result<std::borro
 /// Whether a file's first 64 KiB look like a DAQ export (UTF-16 text never is one).
 fn read_head_is_daq(file: &mut std::fs::File, path: &Path) -> Result<bool> {
     let head = read_head(file, path)?;
-    let text = std::str::from_utf8(&head).unwrap_or_else(|e| std::str::from_utf8(&head[..e.valid_up_to()]).unwrap_or(""));
+    let text =
+        std::str::from_utf8(&head).unwrap_or_else(|e| std::str::from_utf8(&head[..e.valid_up_to()]).unwrap_or(""));
     Ok(!head.starts_with(&[0xFF, 0xFE]) && !head.starts_with(&[0xFE, 0xFF]) && formats::daq::sniff(text))
 }
 
@@ -117,10 +125,19 @@ fn read_head_is_daq(file: &mut std::fs::File, path: &Path) -> Result<bool> {
 /// displacement, and the failure would come later ("no force column"). Names the channels and
 /// the two ways to scale them.
 fn unscaled_channels_warning(path: &Path, test: &Test) -> Option<String> {
-    let raw: Vec<&str> = test.columns.iter().filter(|c| c.quantity == model::Quantity::Other && c.unit == "V" && c.scale == 1.0).map(|c| c.source_name.as_str()).collect();
+    let raw: Vec<&str> = test
+        .columns
+        .iter()
+        .filter(|c| c.quantity == model::Quantity::Other && c.unit == "V" && c.scale == 1.0)
+        .map(|c| c.source_name.as_str())
+        .collect();
     let first = raw.first()?;
     // channels left raw beside a scaled force and displacement are the user's choice
-    let lacks: Vec<&str> = [(model::Quantity::Force, "force"), (model::Quantity::Displacement, "displacement")].into_iter().filter(|(q, _)| test.column(*q).is_none()).map(|(_, n)| n).collect();
+    let lacks: Vec<&str> = [(model::Quantity::Force, "force"), (model::Quantity::Displacement, "displacement")]
+        .into_iter()
+        .filter(|(q, _)| test.column(*q).is_none())
+        .map(|(_, n)| n)
+        .collect();
     if lacks.is_empty() {
         return None;
     }
@@ -149,7 +166,11 @@ fn read_text_bytes(mut file: std::fs::File, path: &Path) -> Result<Vec<u8>> {
         file: path.to_path_buf(),
         line: 0,
         column: 0,
-        expected: format!("a text export of at most {} MiB (DAQ records, recognised by their header, are streamed without this limit)", MAX_TEXT_BYTES >> 20),
+        expected: format!(
+            "a text export of at most {} MiB (DAQ records, recognised by their header, are streamed without this \
+                limit)",
+            MAX_TEXT_BYTES >> 20
+        ),
         found: format!("{n} bytes"),
     };
     let size = file.metadata().ok().filter(std::fs::Metadata::is_file).map(|m| m.len());
@@ -171,7 +192,9 @@ fn read_text_bytes(mut file: std::fs::File, path: &Path) -> Result<Vec<u8>> {
             return Err(too_big(buf.len() as u64 + k as u64));
         }
         buf.extend_from_slice(&chunk[..k]);
-        if buf.len() < 2 || *utf16.get_or_insert_with(|| buf.starts_with(&[0xFF, 0xFE]) || buf.starts_with(&[0xFE, 0xFF])) {
+        if buf.len() < 2
+            || *utf16.get_or_insert_with(|| buf.starts_with(&[0xFF, 0xFE]) || buf.starts_with(&[0xFE, 0xFF]))
+        {
             continue;
         }
         let fresh = &buf[checked..];
@@ -208,7 +231,12 @@ fn read_head(file: &mut std::fs::File, path: &Path) -> Result<Vec<u8>> {
 /// # Errors
 /// [`IngestError::Parse`] for malformed input, [`IngestError::Io`] when unreadable,
 /// [`IngestError::Settings`] for inconsistent sidecar settings.
-pub fn parse_file(path: &Path, format: Option<Format>, sidecar: Option<&Sidecar>, group_by: Option<&[String]>) -> Result<ParsedFile> {
+pub fn parse_file(
+    path: &Path,
+    format: Option<Format>,
+    sidecar: Option<&Sidecar>,
+    group_by: Option<&[String]>,
+) -> Result<ParsedFile> {
     let sidecar = &*sidecar_for(path, sidecar)?;
     // DAQ records can be gigabytes: they are streamed (bounded memory, hashing overlapped)
     let mut file = std::fs::File::open(path).map_err(|e| IngestError::io("reading", path, e))?;
@@ -221,9 +249,17 @@ pub fn parse_file(path: &Path, format: Option<Format>, sidecar: Option<&Sidecar>
         let tests = formats::daq::parse_reader(path, &mut reader, sidecar, size, Some(&mut hasher))?;
         let digest = sha2::Digest::finalize(hasher);
         let sha256 = digest.iter().map(|b| format!("{b:02x}")).collect();
-        let mut warnings: Vec<String> = sidecar.condition_warnings().into_iter().map(|w| format!("{}: {w}", path.display())).collect();
+        let mut warnings: Vec<String> =
+            sidecar.condition_warnings().into_iter().map(|w| format!("{}: {w}", path.display())).collect();
         warnings.extend(tests.iter().filter_map(|t| unscaled_channels_warning(path, t)).take(1));
-        return Ok(ParsedFile { path: path.to_path_buf(), sha256, format: Format::Daq, encoding: Encoding::Utf8, tests, warnings });
+        return Ok(ParsedFile {
+            path: path.to_path_buf(),
+            sha256,
+            format: Format::Daq,
+            encoding: Encoding::Utf8,
+            tests,
+            warnings,
+        });
     }
     std::io::Seek::rewind(&mut file).map_err(|e| IngestError::io("reading", path, e))?;
     let bytes = read_text_bytes(file, path)?;
@@ -233,7 +269,13 @@ pub fn parse_file(path: &Path, format: Option<Format>, sidecar: Option<&Sidecar>
         let parsed = (|| {
             let (text, encoding) = text::decode(&bytes, &error::Loc { file: path })?;
             if text.trim().is_empty() {
-                return Err(IngestError::Parse { file: path.to_path_buf(), line: 1, column: 1, expected: "data".into(), found: "an empty file".into() });
+                return Err(IngestError::Parse {
+                    file: path.to_path_buf(),
+                    line: 1,
+                    column: 1,
+                    expected: "data".into(),
+                    found: "an empty file".into(),
+                });
             }
             let format = format.unwrap_or_else(|| detect_format(path, &text));
             let (tests, warnings) = parse_text_warn(path, &text, format, sidecar, group_by)?;
@@ -249,25 +291,46 @@ pub fn parse_file(path: &Path, format: Option<Format>, sidecar: Option<&Sidecar>
 ///
 /// # Errors
 /// As [`parse_file`].
-pub fn parse_text(path: &Path, text: &str, format: Format, sidecar: &Sidecar, group_by: Option<&[String]>) -> Result<Vec<Test>> {
+pub fn parse_text(
+    path: &Path,
+    text: &str,
+    format: Format,
+    sidecar: &Sidecar,
+    group_by: Option<&[String]>,
+) -> Result<Vec<Test>> {
     parse_text_warn(path, text, format, sidecar, group_by).map(|(t, _)| t)
 }
 
-fn parse_text_warn(path: &Path, text: &str, format: Format, sidecar: &Sidecar, group_by: Option<&[String]>) -> Result<(Vec<Test>, Vec<String>)> {
+fn parse_text_warn(
+    path: &Path,
+    text: &str,
+    format: Format,
+    sidecar: &Sidecar,
+    group_by: Option<&[String]>,
+) -> Result<(Vec<Test>, Vec<String>)> {
     let mut warnings = Vec::new();
     let head = text.trim_start_matches('\u{feff}').trim_start();
-    if matches!(format, Format::Csv | Format::Table) && (head.starts_with('{') || head.starts_with('[')) && serde_json::from_str::<serde::de::IgnoredAny>(text).is_ok() {
+    if matches!(format, Format::Csv | Format::Table)
+        && (head.starts_with('{') || head.starts_with('['))
+        && serde_json::from_str::<serde::de::IgnoredAny>(text).is_ok()
+    {
         return Err(IngestError::Parse {
             file: path.to_path_buf(),
             line: 1,
             column: 1,
             expected: "a rheometer export or a delimited table (CSV, tab or semicolon separated)".into(),
-            found: "a JSON document (mrlab's own JSON files, such as saved models and results, are not instrument files)".into(),
+            found:
+                "a JSON document (mrlab's own JSON files, such as saved models and results, are not instrument files)"
+                    .into(),
         });
     }
     let mut tests = match format {
         Format::Rheocompass | Format::Rheoplus => {
-            let dialect = if format == Format::Rheoplus { formats::rheocompass::Dialect::Rheoplus } else { formats::rheocompass::Dialect::RheoCompass };
+            let dialect = if format == Format::Rheoplus {
+                formats::rheocompass::Dialect::Rheoplus
+            } else {
+                formats::rheocompass::Dialect::RheoCompass
+            };
             let (t, w) = formats::rheocompass::parse(path, text, dialect)?;
             warnings = w;
             t
@@ -292,13 +355,21 @@ fn parse_text_warn(path: &Path, text: &str, format: Format, sidecar: &Sidecar, g
                 if let (Some(a), Some(b)) = (was, now)
                     && a != b
                 {
-                    warnings.push(format!("{}: test {}: the given condition {name} = {b} replaces the file's {a}", path.display(), t.id));
+                    warnings.push(format!(
+                        "{}: test {}: the given condition {name} = {b} replaces the file's {a}",
+                        path.display(),
+                        t.id
+                    ));
                 }
             }
             if let (Some(a), Some(b)) = (&before.sample, &t.conditions.sample)
                 && a != b
             {
-                warnings.push(format!("{}: test {}: the given sample '{b}' replaces the file's '{a}'", path.display(), t.id));
+                warnings.push(format!(
+                    "{}: test {}: the given sample '{b}' replaces the file's '{a}'",
+                    path.display(),
+                    t.id
+                ));
             }
         }
     }
@@ -310,10 +381,14 @@ fn parse_text_warn(path: &Path, text: &str, format: Format, sidecar: &Sidecar, g
     }
     // the filter the source applied, kept with each rig record (in its canonical form)
     if let Some(f) = &sidecar.source_filter {
-        let f = mrlab_core::filter::LowPass::parse(f).map_err(|m| IngestError::Settings(format!("{}source_filter: {m}", sidecar.source_prefix())))?;
+        let f = mrlab_core::filter::LowPass::parse(f)
+            .map_err(|m| IngestError::Settings(format!("{}source_filter: {m}", sidecar.source_prefix())))?;
         let rigs: Vec<&mut Test> = tests.iter_mut().filter(|t| t.kind == TestKind::DamperRig).collect();
         if rigs.is_empty() {
-            warnings.push(format!("{}: a source filter was given but the file holds no rig record; ignored", path.display()));
+            warnings.push(format!(
+                "{}: a source filter was given but the file holds no rig record; ignored",
+                path.display()
+            ));
         }
         for t in rigs {
             t.metadata.retain(|(k, _)| k != settings::SOURCE_FILTER_KEY);
@@ -321,7 +396,10 @@ fn parse_text_warn(path: &Path, text: &str, format: Format, sidecar: &Sidecar, g
         }
     }
     if sidecar.rate_hz.is_some() && !tests.iter().any(|t| t.kind == TestKind::DamperRig) {
-        warnings.push(format!("{}: a rate was given but the file holds no rig record with a time column; ignored", path.display()));
+        warnings.push(format!(
+            "{}: a rate was given but the file holds no rig record with a time column; ignored",
+            path.display()
+        ));
     }
     // a damper-rig table (CSV with a header) takes the conditions it lacks from its file name
     // (`10mm1x5Hz0x2A.csv`), as the headerless rig format does
@@ -346,7 +424,13 @@ fn parse_text_warn(path: &Path, text: &str, format: Format, sidecar: &Sidecar, g
 pub fn parse_bytes(path: &Path, bytes: &[u8], format: Option<Format>) -> Result<Vec<Test>> {
     let (text, _) = text::decode(bytes, &error::Loc { file: path })?;
     if text.trim().is_empty() {
-        return Err(IngestError::Parse { file: path.to_path_buf(), line: 1, column: 1, expected: "data".into(), found: "an empty file".into() });
+        return Err(IngestError::Parse {
+            file: path.to_path_buf(),
+            line: 1,
+            column: 1,
+            expected: "data".into(),
+            found: "an empty file".into(),
+        });
     }
     let format = format.unwrap_or_else(|| detect_format(path, &text));
     parse_text(path, &text, format, &Sidecar::default(), None)
@@ -366,8 +450,24 @@ pub fn read_raw_table(path: &Path) -> Result<RawTable> {
         let n = t.n_rows();
         let mut names: Vec<String> = t.columns.iter().map(|c| c.name.clone()).collect();
         names.extend(t.text_columns.iter().map(|c| c.0.clone()));
-        let cells = (0..n).map(|r| t.columns.iter().map(|c| Some(c.values[r]).filter(|v| v.is_finite())).chain(t.text_columns.iter().map(|_| None)).collect()).collect();
-        let text = (0..n).map(|r| t.columns.iter().map(|c| c.values[r].to_string()).chain(t.text_columns.iter().map(|c| c.1[r].clone())).collect()).collect();
+        let cells = (0..n)
+            .map(|r| {
+                t.columns
+                    .iter()
+                    .map(|c| Some(c.values[r]).filter(|v| v.is_finite()))
+                    .chain(t.text_columns.iter().map(|_| None))
+                    .collect()
+            })
+            .collect();
+        let text = (0..n)
+            .map(|r| {
+                t.columns
+                    .iter()
+                    .map(|c| c.values[r].to_string())
+                    .chain(t.text_columns.iter().map(|c| c.1[r].clone()))
+                    .collect()
+            })
+            .collect();
         return Ok(RawTable { names, cells, text, lines: (1..=n).collect() });
     }
     let (text, _) = text::decode(&bytes, &error::Loc { file: path })?;
@@ -401,7 +501,12 @@ pub fn ingest(settings: &IngestSettings, progress: &mut dyn Progress) -> Result<
     for (i, p) in settings.inputs.iter().enumerate() {
         let key = std::fs::canonicalize(p).unwrap_or_else(|_| p.clone());
         if let Some((_, j)) = seen.iter().find(|(k, _)| *k == key) {
-            return Err(IngestError::Settings(format!("{}: given twice (inputs {} and {}); each file is one measurement, name it once", p.display(), j + 1, i + 1)));
+            return Err(IngestError::Settings(format!(
+                "{}: given twice (inputs {} and {}); each file is one measurement, name it once",
+                p.display(),
+                j + 1,
+                i + 1
+            )));
         }
         seen.push((key, i));
     }
@@ -414,9 +519,14 @@ pub fn ingest(settings: &IngestSettings, progress: &mut dyn Progress) -> Result<
         index.upsert([entry.clone()]);
         index.save(&settings.out_dir)?;
         let sidecar = sidecar_for(single, settings.sidecar.as_ref())?;
-        let mut warnings: Vec<String> = sidecar.condition_warnings().into_iter().map(|w| format!("{}: {w}", single.display())).collect();
+        let mut warnings: Vec<String> =
+            sidecar.condition_warnings().into_iter().map(|w| format!("{}: {w}", single.display())).collect();
         warnings.extend(unscaled);
-        return Ok(IngestOutcome { written: vec![entry], index_path: settings.out_dir.join(DatasetIndex::FILE), warnings });
+        return Ok(IngestOutcome {
+            written: vec![entry],
+            index_path: settings.out_dir.join(DatasetIndex::FILE),
+            warnings,
+        });
     }
     progress.start("parsing", Some(settings.inputs.len() as u64));
     let mut parsed = Vec::with_capacity(settings.inputs.len());
@@ -433,7 +543,11 @@ pub fn ingest(settings: &IngestSettings, progress: &mut dyn Progress) -> Result<
     // two names, one content (a copy): kept, since the user named both, but said
     for (i, f) in parsed.iter().enumerate() {
         if let Some(first) = parsed[..i].iter().find(|g| g.sha256 == f.sha256) {
-            warnings.push(format!("{}: the same bytes as {} (a copy?): both were ingested as separate tests", f.path.display(), first.path.display()));
+            warnings.push(format!(
+                "{}: the same bytes as {} (a copy?): both were ingested as separate tests",
+                f.path.display(),
+                first.path.display()
+            ));
         }
     }
     Ok(IngestOutcome { written, index_path: settings.out_dir.join(DatasetIndex::FILE), warnings })
@@ -479,8 +593,18 @@ fn ingest_daq_streaming(path: &Path, settings: &IngestSettings) -> Result<Option
             sc.spawn(move || parquet_io::encoder_loop(sh, &d));
         }
         drop(done_tx);
-        let mut sink = parquet_io::StreamSink::new(&dest, out.writer(), &shared, jobs, done_rx, conditions, settings.zstd_level, settings.row_group_rows);
-        let mut tests = formats::daq::parse_reader_into(path, &mut reader, sidecar, size, Some(&mut hasher), Some(&mut sink))?;
+        let mut sink = parquet_io::StreamSink::new(
+            &dest,
+            out.writer(),
+            &shared,
+            jobs,
+            done_rx,
+            conditions,
+            settings.zstd_level,
+            settings.row_group_rows,
+        );
+        let mut tests =
+            formats::daq::parse_reader_into(path, &mut reader, sidecar, size, Some(&mut hasher), Some(&mut sink))?;
         let test = tests.pop().ok_or_else(|| IngestError::Settings(format!("{}: no test", path.display())))?;
         let sha: String = sha2::Digest::finalize(hasher.clone()).iter().map(|b| format!("{b:02x}")).collect();
         let prov = Provenance {
@@ -522,7 +646,13 @@ fn ingest_daq_streaming(path: &Path, settings: &IngestSettings) -> Result<Option
 ///
 /// # Errors
 /// An I/O failure while writing.
-pub fn write_parsed(parsed: &mut [ParsedFile], out_dir: &Path, zstd_level: i32, row_group_rows: usize, progress: &mut dyn Progress) -> Result<Vec<IndexEntry>> {
+pub fn write_parsed(
+    parsed: &mut [ParsedFile],
+    out_dir: &Path,
+    zstd_level: i32,
+    row_group_rows: usize,
+    progress: &mut dyn Progress,
+) -> Result<Vec<IndexEntry>> {
     let mut ids: Vec<String> = Vec::new();
     for f in parsed.iter_mut() {
         for t in &mut f.tests {

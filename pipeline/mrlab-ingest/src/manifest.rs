@@ -41,7 +41,11 @@ pub struct Manifest {
 
 /// Selects the entries of an index that a filter accepts (all when none), sorted by id.
 pub fn select<'a>(index: &'a DatasetIndex, filter: Option<&Filter>) -> Vec<&'a IndexEntry> {
-    let mut v: Vec<&IndexEntry> = index.tests.iter().filter(|e| filter.is_none_or(|f| f.matches(&Subject { id: &e.id, kind: e.kind, conditions: &e.conditions }))).collect();
+    let mut v: Vec<&IndexEntry> = index
+        .tests
+        .iter()
+        .filter(|e| filter.is_none_or(|f| f.matches(&Subject { id: &e.id, kind: e.kind, conditions: &e.conditions })))
+        .collect();
     v.sort_by(|a, b| a.id.cmp(&b.id));
     v
 }
@@ -53,13 +57,25 @@ impl Manifest {
     /// A missing or malformed `index.json`.
     pub fn build(dir: &Path, filter: Option<&Filter>) -> Result<Self> {
         let index = load_index(dir)?;
-        let tests = select(&index, filter).into_iter().map(|e| ManifestEntry { id: e.id.clone(), file: e.file.clone(), source_sha256: e.source_sha256.clone() }).collect();
-        Ok(Self { format: MANIFEST_FORMAT.into(), dir: dir.to_path_buf(), filter: filter.map(|f| f.text().to_owned()), tests })
+        let tests = select(&index, filter)
+            .into_iter()
+            .map(|e| ManifestEntry { id: e.id.clone(), file: e.file.clone(), source_sha256: e.source_sha256.clone() })
+            .collect();
+        Ok(Self {
+            format: MANIFEST_FORMAT.into(),
+            dir: dir.to_path_buf(),
+            filter: filter.map(|f| f.text().to_owned()),
+            tests,
+        })
     }
 
     /// True when `path` looks like a manifest (a `.json` file whose `format` is ours).
     pub fn sniff(path: &Path) -> bool {
-        path.extension().is_some_and(|e| e == "json") && std::fs::read(path).ok().and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok()).is_some_and(|v| v["format"] == MANIFEST_FORMAT)
+        path.extension().is_some_and(|e| e == "json")
+            && std::fs::read(path)
+                .ok()
+                .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+                .is_some_and(|v| v["format"] == MANIFEST_FORMAT)
     }
 
     /// Reads a manifest.
@@ -76,7 +92,13 @@ impl Manifest {
             found: e.to_string(),
         })?;
         if m.format != MANIFEST_FORMAT {
-            return Err(IngestError::Parse { file: path.to_path_buf(), line: 1, column: 1, expected: format!("format \"{MANIFEST_FORMAT}\""), found: format!("\"{}\"", m.format) });
+            return Err(IngestError::Parse {
+                file: path.to_path_buf(),
+                line: 1,
+                column: 1,
+                expected: format!("format \"{MANIFEST_FORMAT}\""),
+                found: format!("\"{}\"", m.format),
+            });
         }
         Ok(m)
     }
@@ -89,10 +111,12 @@ impl Manifest {
     pub fn save(&self, path: &Path) -> Result<()> {
         let mut m = self.clone();
         if let (Ok(dir), Some(parent)) = (std::path::absolute(&self.dir), path.parent()) {
-            let parent = std::path::absolute(if parent.as_os_str().is_empty() { Path::new(".") } else { parent }).unwrap_or_default();
+            let parent = std::path::absolute(if parent.as_os_str().is_empty() { Path::new(".") } else { parent })
+                .unwrap_or_default();
             m.dir = relative_to(&dir, &parent).unwrap_or(dir);
         }
-        let text = serde_json::to_string_pretty(&m).map_err(|e| IngestError::Settings(format!("serialising the manifest: {e}")))?;
+        let text = serde_json::to_string_pretty(&m)
+            .map_err(|e| IngestError::Settings(format!("serialising the manifest: {e}")))?;
         Ok(mrlab_core::write_atomic(path, format!("{text}\n").as_bytes())?)
     }
 
@@ -102,14 +126,27 @@ impl Manifest {
     /// # Errors
     /// [`IngestError::Settings`] naming the stale test.
     pub fn files(&self, manifest_path: &Path) -> Result<Vec<PathBuf>> {
-        let dir = if self.dir.is_absolute() { self.dir.clone() } else { manifest_path.parent().unwrap_or(Path::new(".")).join(&self.dir) };
+        let dir = if self.dir.is_absolute() {
+            self.dir.clone()
+        } else {
+            manifest_path.parent().unwrap_or(Path::new(".")).join(&self.dir)
+        };
         let index = load_index(&dir)?;
         self.tests
             .iter()
             .map(|t| match index.tests.iter().find(|e| e.id == t.id) {
                 Some(e) if e.source_sha256 == t.source_sha256 => Ok(dir.join(&e.file)),
-                Some(_) => Err(IngestError::Settings(format!("{}: test '{}' was re-ingested from a changed source since the selection was made; select again", manifest_path.display(), t.id))),
-                None => Err(IngestError::Settings(format!("{}: test '{}' is no longer in {}; select again", manifest_path.display(), t.id, dir.display()))),
+                Some(_) => Err(IngestError::Settings(format!(
+                    "{}: test '{}' was re-ingested from a changed source since the selection was made; select again",
+                    manifest_path.display(),
+                    t.id
+                ))),
+                None => Err(IngestError::Settings(format!(
+                    "{}: test '{}' is no longer in {}; select again",
+                    manifest_path.display(),
+                    t.id,
+                    dir.display()
+                ))),
             })
             .collect()
     }
@@ -117,7 +154,11 @@ impl Manifest {
 
 fn load_index(dir: &Path) -> Result<DatasetIndex> {
     if !dir.join(DatasetIndex::FILE).is_file() {
-        return Err(IngestError::Settings(format!("{}: no {} (an `mrlab ingest --out` directory was expected)", dir.display(), DatasetIndex::FILE)));
+        return Err(IngestError::Settings(format!(
+            "{}: no {} (an `mrlab ingest --out` directory was expected)",
+            dir.display(),
+            DatasetIndex::FILE
+        )));
     }
     DatasetIndex::load(dir)
 }

@@ -187,13 +187,30 @@ impl Quantity {
             || has("modulo conservativo")
         {
             Self::StorageModulus
-        } else if has("loss modulus") || has("verlustmodul") || has("module de perte") || has("módulo de pérdida") || has("modulo di perdita") || has("modulo dissipativo") {
+        } else if has("loss modulus")
+            || has("verlustmodul")
+            || has("module de perte")
+            || has("módulo de pérdida")
+            || has("modulo di perdita")
+            || has("modulo dissipativo")
+        {
             Self::LossModulus
-        } else if has("relaxation modulus") || has("relaxationsmodul") || has("module de relaxation") || has("módulo de relajación") || has("modulo di rilassamento") {
+        } else if has("relaxation modulus")
+            || has("relaxationsmodul")
+            || has("module de relaxation")
+            || has("módulo de relajación")
+            || has("modulo di rilassamento")
+        {
             Self::RelaxationModulus
-        } else if has("angular frequency") || has("kreisfrequenz") || has("fréquence angulaire") || has("frecuencia angular") || has("frequenza angolare") {
+        } else if has("angular frequency")
+            || has("kreisfrequenz")
+            || has("fréquence angulaire")
+            || has("frecuencia angular")
+            || has("frequenza angolare")
+        {
             Self::AngularFrequency
-        } else if has("viscosity") || has("viskosität") || has("viscosité") || has("viscosidad") || has("viscosità") {
+        } else if has("viscosity") || has("viskosität") || has("viscosité") || has("viscosidad") || has("viscosità")
+        {
             Self::Viscosity
         } else if has("flux density") || has("flussdichte") || has("induction") {
             Self::FluxDensity
@@ -219,7 +236,8 @@ impl Quantity {
             Self::Force
         } else if has("frequency") || has("frequenz") || has("fréquence") || has("frecuencia") || has("frequenza") {
             Self::Frequency
-        } else if has("strain") || has("deformation") || has("déformation") || has("deformación") || has("deformazione") {
+        } else if has("strain") || has("deformation") || has("déformation") || has("deformación") || has("deformazione")
+        {
             Self::Strain
         } else if has("time") || has("zeit") || has("temps") || has("tiempo") || has("tempo") {
             Self::Time
@@ -310,7 +328,11 @@ pub struct Test {
 impl Test {
     /// Number of rows.
     pub fn n_rows(&self) -> usize {
-        self.columns.first().map(|c| c.values.len()).or_else(|| self.text_columns.first().map(|c| c.1.len())).unwrap_or(0)
+        self.columns
+            .first()
+            .map(|c| c.values.len())
+            .or_else(|| self.text_columns.first().map(|c| c.1.len()))
+            .unwrap_or(0)
     }
 
     /// The first column holding `q`.

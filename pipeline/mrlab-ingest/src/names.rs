@@ -16,7 +16,9 @@ pub fn conditions_from_name(stem: &str) -> Conditions {
     let b = stem.as_bytes();
     let mut i = 0;
     while i < b.len() {
-        if !b[i].is_ascii_digit() || (i > 0 && (b[i - 1].is_ascii_digit() || b[i - 1] == b'x' || b[i - 1] == b'.' || b[i - 1] == b'p')) {
+        if !b[i].is_ascii_digit()
+            || (i > 0 && (b[i - 1].is_ascii_digit() || b[i - 1] == b'x' || b[i - 1] == b'.' || b[i - 1] == b'p'))
+        {
             i += 1;
             continue;
         }
@@ -62,7 +64,11 @@ pub fn volume_fraction_from_text(s: &str) -> Option<f64> {
     let before = lower[..pos].trim_end();
     // The first byte after the last character that is not part of the number (a character, not
     // a byte: the name may hold any UTF-8 before the number).
-    let start = before.char_indices().rev().find(|&(_, c)| !(c.is_ascii_digit() || c == '.' || c == ',')).map_or(0, |(i, c)| i + c.len_utf8());
+    let start = before
+        .char_indices()
+        .rev()
+        .find(|&(_, c)| !(c.is_ascii_digit() || c == '.' || c == ','))
+        .map_or(0, |(i, c)| i + c.len_utf8());
     let num = before[start..].replace(',', ".");
     num.parse::<f64>().ok().filter(|v| *v > 0.0 && *v < 100.0).map(|v| v / 100.0)
 }
@@ -79,7 +85,10 @@ pub fn temperature_from_text(s: &str) -> Option<f64> {
             continue;
         }
         let start = i;
-        while i < c.len() && (c[i].is_ascii_digit() || ((c[i] == '.' || c[i] == ',') && c.get(i + 1).is_some_and(char::is_ascii_digit))) {
+        while i < c.len()
+            && (c[i].is_ascii_digit()
+                || ((c[i] == '.' || c[i] == ',') && c.get(i + 1).is_some_and(char::is_ascii_digit)))
+        {
             i += 1;
         }
         let num: String = c[start..i].iter().map(|&ch| if ch == ',' { '.' } else { ch }).collect();

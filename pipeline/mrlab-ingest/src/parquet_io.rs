@@ -84,7 +84,8 @@ fn schema_and_props(
     }
     let schema = Arc::new(Schema::new(fields));
     let cond_json = serde_json::to_string(conditions).map_err(|e| perr(dest, e))?;
-    let level = ZstdLevel::try_new(zstd_level).map_err(|e| IngestError::Settings(format!("zstd level {zstd_level}: {e}")))?;
+    let level =
+        ZstdLevel::try_new(zstd_level).map_err(|e| IngestError::Settings(format!("zstd level {zstd_level}: {e}")))?;
     let props = WriterProperties::builder()
         .set_compression(Compression::ZSTD(level))
         .set_statistics_enabled(EnabledStatistics::Page)
@@ -92,10 +93,15 @@ fn schema_and_props(
         // writer falls back to plain encoding
         .set_dictionary_enabled(false)
         .set_max_row_group_row_count(Some(row_group_rows.max(1)))
-        .set_key_value_metadata(Some(vec![KeyValue::new("mrlab.conditions".to_owned(), cond_json), KeyValue::new("mrlab.test_id".to_owned(), id.to_owned())]));
+        .set_key_value_metadata(Some(vec![
+            KeyValue::new("mrlab.conditions".to_owned(), cond_json),
+            KeyValue::new("mrlab.test_id".to_owned(), id.to_owned()),
+        ]));
     // measured floats: byte-stream split puts the sign/exponent bytes of all values together,
     // which zstd compresses better and faster than interleaved doubles
-    let props = columns.iter().fold(props, |b, c| b.set_column_encoding(ColumnPath::from(c.name.as_str()), Encoding::BYTE_STREAM_SPLIT));
+    let props = columns
+        .iter()
+        .fold(props, |b, c| b.set_column_encoding(ColumnPath::from(c.name.as_str()), Encoding::BYTE_STREAM_SPLIT));
     Ok((schema, props.build()))
 }
 
@@ -106,14 +112,25 @@ type Encoded = (usize, parquet::errors::Result<Chunks>, Vec<Vec<f64>>);
 
 /// Encodes one row group of float columns (owned values, no nulls) and hands the value
 /// buffers back for reuse.
-fn encode_owned(factory: &parquet::arrow::arrow_writer::ArrowRowGroupWriterFactory, schema: &Schema, g: usize, cols: Vec<Vec<f64>>) -> (parquet::errors::Result<Chunks>, Vec<Vec<f64>>) {
-    let arrays: Vec<ArrayRef> = cols.into_iter().map(|v| Arc::new(Float64Array::new(ScalarBuffer::from(v), None)) as ArrayRef).collect();
+fn encode_owned(
+    factory: &parquet::arrow::arrow_writer::ArrowRowGroupWriterFactory,
+    schema: &Schema,
+    g: usize,
+    cols: Vec<Vec<f64>>,
+) -> (parquet::errors::Result<Chunks>, Vec<Vec<f64>>) {
+    let arrays: Vec<ArrayRef> =
+        cols.into_iter().map(|v| Arc::new(Float64Array::new(ScalarBuffer::from(v), None)) as ArrayRef).collect();
     let r = encode_row_group(factory, schema, g, &arrays);
     (r, arrays.into_iter().filter_map(reclaim).collect())
 }
 
 /// Encodes the columns of row group `g`.
-fn encode_row_group(factory: &parquet::arrow::arrow_writer::ArrowRowGroupWriterFactory, schema: &Schema, g: usize, arrays: &[ArrayRef]) -> parquet::errors::Result<Chunks> {
+fn encode_row_group(
+    factory: &parquet::arrow::arrow_writer::ArrowRowGroupWriterFactory,
+    schema: &Schema,
+    g: usize,
+    arrays: &[ArrayRef],
+) -> parquet::errors::Result<Chunks> {
     let writers = factory.create_column_writers(g)?;
     let mut chunks = Vec::with_capacity(writers.len());
     for (mut w, (field, arr)) in writers.into_iter().zip(schema.fields().iter().zip(arrays)) {
@@ -184,7 +201,14 @@ pub(crate) type StreamQueues = (EncoderShared, std::sync::mpsc::SyncSender<(usiz
 /// most).
 pub(crate) fn stream_queues() -> StreamQueues {
     let (tx, rx) = std::sync::mpsc::sync_channel(2);
-    (EncoderShared { factory: std::sync::OnceLock::new(), schema: std::sync::OnceLock::new(), jobs: std::sync::Mutex::new(rx) }, tx)
+    (
+        EncoderShared {
+            factory: std::sync::OnceLock::new(),
+            schema: std::sync::OnceLock::new(),
+            jobs: std::sync::Mutex::new(rx),
+        },
+        tx,
+    )
 }
 
 impl<'a> StreamSink<'a> {
@@ -257,7 +281,11 @@ impl<'a> StreamSink<'a> {
         self.collect(true);
         let mut fw = self.fw.take().ok_or_else(|| perr(self.dest, "no rows were written"))?;
         for g in 0..self.groups {
-            let chunks = self.encoded.remove(&g).ok_or_else(|| perr(self.dest, "an encoder thread stopped"))?.map_err(|e| perr(self.dest, e))?;
+            let chunks = self
+                .encoded
+                .remove(&g)
+                .ok_or_else(|| perr(self.dest, "an encoder thread stopped"))?
+                .map_err(|e| perr(self.dest, e))?;
             let mut rg = fw.next_row_group().map_err(|e| perr(self.dest, e))?;
             for c in chunks {
                 c.append_to_row_group(&mut rg).map_err(|e| perr(self.dest, e))?;
@@ -274,7 +302,16 @@ impl<'a> StreamSink<'a> {
 impl crate::formats::daq::RowSink for StreamSink<'_> {
     fn start(&mut self, id: &str, columns: &[Column]) -> Result<()> {
         let nullable = vec![false; columns.len()];
-        let (schema, props) = schema_and_props(self.dest, columns, &nullable, &[], &self.conditions, id, self.zstd_level, self.row_group_rows)?;
+        let (schema, props) = schema_and_props(
+            self.dest,
+            columns,
+            &nullable,
+            &[],
+            &self.conditions,
+            id,
+            self.zstd_level,
+            self.row_group_rows,
+        )?;
         let out = self.out.take().ok_or_else(|| perr(self.dest, "stream started twice"))?;
         let w = ArrowWriter::try_new(out, schema.clone(), Some(props)).map_err(|e| perr(self.dest, e))?;
         let (fw, factory) = w.into_serialized_writer().map_err(|e| perr(self.dest, e))?;
@@ -303,7 +340,16 @@ impl crate::formats::daq::RowSink for StreamSink<'_> {
 pub fn write_test(dest: &Path, test: &Test, prov: &Provenance, zstd_level: i32, row_group_rows: usize) -> Result<()> {
     let nullable: Vec<bool> = test.columns.iter().map(|c| c.values.iter().any(|v| v.is_nan())).collect();
     let text: Vec<&str> = test.text_columns.iter().map(|(n, _)| n.as_str()).collect();
-    let (schema, props) = schema_and_props(dest, &test.columns, &nullable, &text, &prov.conditions, &test.id, zstd_level, row_group_rows)?;
+    let (schema, props) = schema_and_props(
+        dest,
+        &test.columns,
+        &nullable,
+        &text,
+        &prov.conditions,
+        &test.id,
+        zstd_level,
+        row_group_rows,
+    )?;
     let mut file = mrlab_core::AtomicFile::create(dest)?;
     {
         // ArrowWriter records the Arrow schema (with the unit metadata) in the file; its
@@ -319,37 +365,41 @@ pub fn write_test(dest: &Path, test: &Test, prov: &Provenance, zstd_level: i32, 
         // group is a fresh mmap, and page-faulting it in cost as much as the encoding).
         let workers = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get).min(groups);
         let next = std::sync::atomic::AtomicUsize::new(0);
-        let encoded: std::sync::Mutex<Vec<Option<parquet::errors::Result<Chunks>>>> = std::sync::Mutex::new((0..groups).map(|_| None).collect());
-        let encode = |g: usize, spare: &mut Vec<Vec<f64>>| -> parquet::errors::Result<Chunks> {
-            let start = g * step;
-            let len = step.min(n - start);
-            let arrays: Vec<ArrayRef> = test
-                .columns
-                .iter()
-                .zip(spare.iter_mut())
-                .map(|(c, buf)| {
-                    let v = &c.values[start..start + len];
-                    let a: ArrayRef = if schema.field_with_name(&c.name).is_ok_and(|f| f.is_nullable()) {
-                        Arc::new(v.iter().map(|x| (!x.is_nan()).then_some(*x)).collect::<Float64Array>())
-                    } else {
-                        let mut b = std::mem::take(buf);
-                        b.clear();
-                        b.extend_from_slice(v);
-                        Arc::new(Float64Array::new(ScalarBuffer::from(b), None))
-                    };
-                    a
-                })
-                .chain(test.text_columns.iter().map(|(_, vals)| Arc::new(StringArray::from(vals[start..start + len].to_vec())) as ArrayRef))
-                .collect();
-            let chunks = encode_row_group(&factory, &schema, g, &arrays)?;
-            // take the value buffers back
-            for (a, buf) in arrays.into_iter().zip(spare.iter_mut()) {
-                if let Some(v) = reclaim(a) {
-                    *buf = v;
+        let encoded: std::sync::Mutex<Vec<Option<parquet::errors::Result<Chunks>>>> =
+            std::sync::Mutex::new((0..groups).map(|_| None).collect());
+        let encode =
+            |g: usize, spare: &mut Vec<Vec<f64>>| -> parquet::errors::Result<Chunks> {
+                let start = g * step;
+                let len = step.min(n - start);
+                let arrays: Vec<ArrayRef> =
+                    test.columns
+                        .iter()
+                        .zip(spare.iter_mut())
+                        .map(|(c, buf)| {
+                            let v = &c.values[start..start + len];
+                            let a: ArrayRef = if schema.field_with_name(&c.name).is_ok_and(|f| f.is_nullable()) {
+                                Arc::new(v.iter().map(|x| (!x.is_nan()).then_some(*x)).collect::<Float64Array>())
+                            } else {
+                                let mut b = std::mem::take(buf);
+                                b.clear();
+                                b.extend_from_slice(v);
+                                Arc::new(Float64Array::new(ScalarBuffer::from(b), None))
+                            };
+                            a
+                        })
+                        .chain(test.text_columns.iter().map(|(_, vals)| {
+                            Arc::new(StringArray::from(vals[start..start + len].to_vec())) as ArrayRef
+                        }))
+                        .collect();
+                let chunks = encode_row_group(&factory, &schema, g, &arrays)?;
+                // take the value buffers back
+                for (a, buf) in arrays.into_iter().zip(spare.iter_mut()) {
+                    if let Some(v) = reclaim(a) {
+                        *buf = v;
+                    }
                 }
-            }
-            Ok(chunks)
-        };
+                Ok(chunks)
+            };
         std::thread::scope(|s| {
             for _ in 0..workers {
                 s.spawn(|| {
@@ -401,7 +451,11 @@ pub fn read_test(path: &Path) -> Result<StoredTest> {
     let file = std::fs::File::open(path).map_err(|e| IngestError::io("reading", path, e))?;
     let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| perr(path, e))?;
     let kv = builder.metadata().file_metadata().key_value_metadata().cloned().unwrap_or_default();
-    let prov_text = kv.iter().find(|k| k.key == "mrlab.provenance").and_then(|k| k.value.clone()).ok_or_else(|| perr(path, "no mrlab.provenance metadata (not written by mrlab ingest)"))?;
+    let prov_text = kv
+        .iter()
+        .find(|k| k.key == "mrlab.provenance")
+        .and_then(|k| k.value.clone())
+        .ok_or_else(|| perr(path, "no mrlab.provenance metadata (not written by mrlab ingest)"))?;
     let provenance: Provenance = serde_json::from_str(&prov_text).map_err(|e| perr(path, e))?;
     let schema = builder.schema().clone();
     let reader = builder.build().map_err(|e| perr(path, e))?;

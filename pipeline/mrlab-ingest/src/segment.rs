@@ -88,7 +88,11 @@ impl RestDetector {
             }
         }
         let min_active = (self.min_active_s / dt_s) as usize;
-        merged.into_iter().filter(|r| r.end - r.start >= min_active).map(|r| Segment { start: r.start.saturating_sub(half), end: (r.end + half + 1).min(n) }).collect()
+        merged
+            .into_iter()
+            .filter(|r| r.end - r.start >= min_active)
+            .map(|r| Segment { start: r.start.saturating_sub(half), end: (r.end + half + 1).min(n) })
+            .collect()
     }
 }
 

@@ -22,8 +22,20 @@ use crate::model::{Conditions, TestKind};
 use crate::{IngestError, Result};
 
 /// Numeric fields and how to read them from conditions.
-const NUMERIC: [&str; 12] =
-    ["current_a", "frequency_hz", "amplitude_m", "amplitude_mm", "gap_m", "gap_mm", "field", "shear_rate_1_s", "temperature_k", "temperature_c", "volume_fraction", "volume_pct"];
+const NUMERIC: [&str; 12] = [
+    "current_a",
+    "frequency_hz",
+    "amplitude_m",
+    "amplitude_mm",
+    "gap_m",
+    "gap_mm",
+    "field",
+    "shear_rate_1_s",
+    "temperature_k",
+    "temperature_c",
+    "volume_fraction",
+    "volume_pct",
+];
 /// Text fields.
 const TEXT: [&str; 3] = ["id", "kind", "sample"];
 
@@ -78,7 +90,11 @@ impl Filter {
     pub fn parse(text: &str) -> Result<Self> {
         let toks = lex(text)?;
         if toks.len() > MAX_TOKENS {
-            return Err(IngestError::Settings(format!("--where: expected at most {MAX_TOKENS} tokens (fields, values, operators), found {}; split the selection", toks.len())));
+            return Err(IngestError::Settings(format!(
+                "--where: expected at most {MAX_TOKENS} tokens (fields, values, operators), found {}; split the \
+                    selection",
+                toks.len()
+            )));
         }
         let mut p = Parser { toks: &toks, pos: 0, text, depth: 0 };
         let root = p.expr()?;
@@ -231,7 +247,11 @@ fn lex(text: &str) -> Result<Vec<(usize, Tok)>> {
             }
             c if c.is_ascii_digit() || c == '.' || c == '-' || c == '+' => {
                 let mut j = i + 1;
-                while j < b.len() && (b[j].is_ascii_alphanumeric() || b[j] == '.' || (matches!(b[j], '-' | '+') && matches!(b[j - 1], 'e' | 'E'))) {
+                while j < b.len()
+                    && (b[j].is_ascii_alphanumeric()
+                        || b[j] == '.'
+                        || (matches!(b[j], '-' | '+') && matches!(b[j - 1], 'e' | 'E')))
+                {
                     j += 1;
                 }
                 let s: String = b[i..j].iter().collect();
@@ -316,7 +336,10 @@ impl Parser<'_> {
         }
         self.depth += 1;
         if self.depth > MAX_DEPTH {
-            return Err(IngestError::Settings(format!("--where: at character {}: expected at most {MAX_DEPTH} nested '!' or '(', found more", self.at() + 1)));
+            return Err(IngestError::Settings(format!(
+                "--where: at character {}: expected at most {MAX_DEPTH} nested '!' or '(', found more",
+                self.at() + 1
+            )));
         }
         let r = self.not_inner();
         self.depth -= 1;
@@ -346,7 +369,12 @@ impl Parser<'_> {
         };
         let is_num = NUMERIC.contains(&field.as_str());
         if !is_num && !TEXT.contains(&field.as_str()) {
-            return Err(IngestError::Settings(format!("--where '{}': unknown field '{field}': expected one of {}, {}", self.text, NUMERIC.join(", "), TEXT.join(", "))));
+            return Err(IngestError::Settings(format!(
+                "--where '{}': unknown field '{field}': expected one of {}, {}",
+                self.text,
+                NUMERIC.join(", "),
+                TEXT.join(", ")
+            )));
         }
         self.pos += 1;
         let Some((_, Tok::Op(op))) = self.toks.get(self.pos).cloned() else {
@@ -369,7 +397,12 @@ mod tests {
     use super::*;
 
     fn cond(i: f64, f: f64, a_mm: f64) -> Conditions {
-        Conditions { current_a: Some(i), frequency_hz: Some(f), amplitude_m: Some(a_mm * 1e-3), ..Conditions::default() }
+        Conditions {
+            current_a: Some(i),
+            frequency_hz: Some(f),
+            amplitude_m: Some(a_mm * 1e-3),
+            ..Conditions::default()
+        }
     }
 
     #[test]
@@ -381,7 +414,9 @@ mod tests {
         assert!(Filter::parse(&nots).unwrap_err().to_string().contains("expected at most 4096 tokens"));
         // within the token budget, nesting is bounded on its own
         let nested = format!("{}current_a > 0{}", "(".repeat(100), ")".repeat(100));
-        assert!(Filter::parse(&nested).unwrap_err().to_string().contains("at character 65: expected at most 64 nested"));
+        assert!(
+            Filter::parse(&nested).unwrap_err().to_string().contains("at character 65: expected at most 64 nested")
+        );
         let long = vec!["current_a > 0"; 2000].join(" || ");
         assert!(Filter::parse(&long).unwrap_err().to_string().contains("at most 4096 tokens"));
         // the limits leave room for every real selection
@@ -404,7 +439,11 @@ mod tests {
         assert!(!g.matches(&Subject { id: "t", kind: TestKind::DamperRig, conditions: &cond(0.0, 1.0, 2.0) }));
         // 0.1 parsed from 0x1Hz matches within the relative tolerance
         let h = Filter::parse("frequency_hz == 0.1").expect("parse");
-        assert!(h.matches(&Subject { id: "t", kind: TestKind::DamperRig, conditions: &cond(0.0, 0.30000000000000004 / 3.0, 1.0) }));
+        assert!(h.matches(&Subject {
+            id: "t",
+            kind: TestKind::DamperRig,
+            conditions: &cond(0.0, 0.30000000000000004 / 3.0, 1.0)
+        }));
         // a missing condition never matches
         assert!(!h.matches(&Subject { id: "t", kind: TestKind::DamperRig, conditions: &Conditions::default() }));
     }

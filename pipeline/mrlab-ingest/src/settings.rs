@@ -68,7 +68,11 @@ impl ChannelScaling {
     /// [`IngestError::Settings`] with the expected form.
     pub fn parse_spec(spec: &str) -> Result<Self> {
         let p: Vec<&str> = spec.split(':').collect();
-        let bad = || IngestError::Settings(format!("channel scaling '{spec}': expected QUANTITY:UNIT:SCALE[:OFFSET], e.g. force:N:980.665"));
+        let bad = || {
+            IngestError::Settings(format!(
+                "channel scaling '{spec}': expected QUANTITY:UNIT:SCALE[:OFFSET], e.g. force:N:980.665"
+            ))
+        };
         if p.len() < 3 || p.len() > 4 {
             return Err(bad());
         }
@@ -80,7 +84,8 @@ impl ChannelScaling {
     }
 
     /// Quantities a channel may be scaled to.
-    pub const QUANTITIES: [&'static str; 8] = ["displacement", "force", "velocity", "current", "voltage", "time", "temperature", "other"];
+    pub const QUANTITIES: [&'static str; 8] =
+        ["displacement", "force", "velocity", "current", "voltage", "time", "temperature", "other"];
 
     /// Checks the quantity name and the unit (`what` names the setting in the message).
     ///
@@ -88,18 +93,31 @@ impl ChannelScaling {
     /// An unknown quantity (the message lists the valid ones) or unit.
     pub fn check(&self, what: &str) -> Result<()> {
         if !Self::QUANTITIES.contains(&self.quantity.as_str()) {
-            return Err(IngestError::Settings(format!("channel scaling '{what}': unknown quantity '{}'; expected one of {}", self.quantity, Self::QUANTITIES.join(", "))));
+            return Err(IngestError::Settings(format!(
+                "channel scaling '{what}': unknown quantity '{}'; expected one of {}",
+                self.quantity,
+                Self::QUANTITIES.join(", ")
+            )));
         }
-        let conv = mrlab_core::units::parse_unit(&self.unit).map_err(|e| IngestError::Settings(format!("channel scaling '{what}': {e}")))?;
+        let conv = mrlab_core::units::parse_unit(&self.unit)
+            .map_err(|e| IngestError::Settings(format!("channel scaling '{what}': {e}")))?;
         let q = self.quantity();
         if q != Quantity::Other && q.si_unit() != conv.si_unit {
-            return Err(IngestError::Settings(format!("channel scaling '{what}': unit '{}' is not a unit of {} (its SI unit is {})", self.unit, self.quantity, q.si_unit())));
+            return Err(IngestError::Settings(format!(
+                "channel scaling '{what}': unit '{}' is not a unit of {} (its SI unit is {})",
+                self.unit,
+                self.quantity,
+                q.si_unit()
+            )));
         }
         if !(self.scale.is_finite() && self.offset.is_finite()) {
             return Err(IngestError::Settings(format!("channel scaling '{what}': scale and offset must be finite")));
         }
         if self.scale == 0.0 {
-            return Err(IngestError::Settings(format!("channel scaling '{what}': a scale of 0 makes every value of the channel {}; expected a non-zero scale", self.offset)));
+            return Err(IngestError::Settings(format!(
+                "channel scaling '{what}': a scale of 0 makes every value of the channel {}; expected a non-zero scale",
+                self.offset
+            )));
         }
         Ok(())
     }
@@ -142,7 +160,11 @@ impl Segmentation {
     /// # Errors
     /// [`IngestError::Settings`] with the expected form.
     pub fn parse_spec(spec: &str) -> Result<Self> {
-        let bad = || IngestError::Settings(format!("levels '{spec}': expected current|frequency|amplitude=L1,L2,..., e.g. current=0,0.25,0.5"));
+        let bad = || {
+            IngestError::Settings(format!(
+                "levels '{spec}': expected current|frequency|amplitude=L1,L2,..., e.g. current=0,0.25,0.5"
+            ))
+        };
         let (by, list) = spec.split_once('=').ok_or_else(bad)?;
         let unit = match by {
             "current" => "A",
@@ -150,7 +172,11 @@ impl Segmentation {
             "amplitude" => "mm",
             _ => return Err(bad()),
         };
-        let labels = list.split(',').map(|s| s.trim().parse::<f64>().ok().filter(|v| v.is_finite())).collect::<Option<Vec<_>>>().ok_or_else(bad)?;
+        let labels = list
+            .split(',')
+            .map(|s| s.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
+            .collect::<Option<Vec<_>>>()
+            .ok_or_else(bad)?;
         if labels.is_empty() {
             return Err(bad());
         }
@@ -174,7 +200,12 @@ impl Segmentation {
         for (i, &l) in self.labels.iter().enumerate() {
             if !l.is_finite() || (self.by != "current" && l <= 0.0) {
                 let what = if self.by == "current" { "a finite current" } else { "a positive number" };
-                return Err(format!("label {} = {l} {}: expected {what} (a {} level cannot be {l})", i + 1, self.unit, self.by));
+                return Err(format!(
+                    "label {} = {l} {}: expected {what} (a {} level cannot be {l})",
+                    i + 1,
+                    self.unit,
+                    self.by
+                ));
             }
         }
         mrlab_core::units::parse_unit(&self.unit).map_err(|e| format!("unit '{}': {e}", self.unit))?;
@@ -188,7 +219,11 @@ impl Segmentation {
 
     pub(crate) fn detector(&self) -> RestDetector {
         let d = RestDetector::default();
-        RestDetector { window_s: self.window_s.unwrap_or(d.window_s), min_rest_s: self.min_rest_s.unwrap_or(d.min_rest_s), ..d }
+        RestDetector {
+            window_s: self.window_s.unwrap_or(d.window_s),
+            min_rest_s: self.min_rest_s.unwrap_or(d.min_rest_s),
+            ..d
+        }
     }
 }
 
@@ -238,7 +273,11 @@ pub(crate) fn value_text(v: &toml::Value) -> String {
 /// # Errors
 /// What was expected and found.
 pub fn check_rate(hz: f64) -> std::result::Result<(), String> {
-    if hz.is_finite() && hz > 0.0 && hz <= 1e9 { Ok(()) } else { Err(format!("expected a sampling rate in (0, 1e9] Hz, found {hz}")) }
+    if hz.is_finite() && hz > 0.0 && hz <= 1e9 {
+        Ok(())
+    } else {
+        Err(format!("expected a sampling rate in (0, 1e9] Hz, found {hz}"))
+    }
 }
 
 /// The conditions mrlab interprets (any other name is kept as a text label for `--where`).
@@ -285,18 +324,21 @@ impl Sidecar {
     /// I/O failure or invalid TOML (the message names the file and position).
     pub fn read(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| IngestError::io("reading", path, e))?;
-        let mut s: Self = toml::from_str(&text).map_err(|e| IngestError::Settings(format!("{}: {e}", path.display())))?;
+        let mut s: Self =
+            toml::from_str(&text).map_err(|e| IngestError::Settings(format!("{}: {e}", path.display())))?;
         for (name, c) in &s.channels {
             c.check(&format!("{} [channels.{name}]", path.display()))?;
         }
         for (k, v) in &s.conditions {
-            check_condition(k, v).map_err(|m| IngestError::Settings(format!("{}: [conditions] {k}: {m}", path.display())))?;
+            check_condition(k, v)
+                .map_err(|m| IngestError::Settings(format!("{}: [conditions] {k}: {m}", path.display())))?;
         }
         if let Some(r) = s.rate_hz {
             check_rate(r).map_err(|m| IngestError::Settings(format!("{}: rate_hz: {m}", path.display())))?;
         }
         if let Some(f) = &s.source_filter {
-            mrlab_core::filter::LowPass::parse(f).map_err(|m| IngestError::Settings(format!("{}: source_filter: {m}", path.display())))?;
+            mrlab_core::filter::LowPass::parse(f)
+                .map_err(|m| IngestError::Settings(format!("{}: source_filter: {m}", path.display())))?;
         }
         if let Some(seg) = &s.segments {
             seg.check().map_err(|m| IngestError::Settings(format!("{}: [segments] {m}", path.display())))?;
@@ -315,7 +357,13 @@ impl Sidecar {
         self.conditions
             .keys()
             .filter(|k| !CONDITIONS.contains(&k.as_str()))
-            .map(|k| format!("{}condition '{k}' is not one mrlab interprets ({}); kept as a label for --where", self.source_prefix(), CONDITIONS.join(", ")))
+            .map(|k| {
+                format!(
+                    "{}condition '{k}' is not one mrlab interprets ({}); kept as a label for --where",
+                    self.source_prefix(),
+                    CONDITIONS.join(", ")
+                )
+            })
             .collect()
     }
 
@@ -363,7 +411,8 @@ impl IngestSettings {
 /// `current_a`, `gap_mm`, `sample`; anything else is kept as an "other" condition).
 pub(crate) fn apply_conditions(c: &mut Conditions, sidecar: &Sidecar) -> Result<()> {
     for (k, v) in &sidecar.conditions {
-        check_condition(k, v).map_err(|m| IngestError::Settings(format!("{}condition '{k}': {m}", sidecar.source_prefix())))?;
+        check_condition(k, v)
+            .map_err(|m| IngestError::Settings(format!("{}condition '{k}': {m}", sidecar.source_prefix())))?;
         let num = v.as_float().or_else(|| v.as_integer().map(|i| i as f64)).unwrap_or(f64::NAN);
         let text = value_text(v);
         match k.as_str() {

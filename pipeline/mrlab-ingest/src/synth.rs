@@ -46,7 +46,11 @@ pub fn table_4_5(path: &std::path::Path) -> Result<Vec<PolyRow>, String> {
         if l.starts_with('#') || l.trim().is_empty() {
             continue;
         }
-        let f: Vec<f64> = l.split(',').map(|s| s.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|e| format!("{}:{}: {e}", path.display(), i + 1))?;
+        let f: Vec<f64> = l
+            .split(',')
+            .map(|s| s.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|e| format!("{}:{}: {e}", path.display(), i + 1))?;
         if f.len() != 7 {
             return Err(format!("{}:{}: expected 7 fields", path.display(), i + 1));
         }
@@ -66,7 +70,9 @@ pub fn reconstruction_rows(printed: &[PolyRow]) -> Vec<PolyRow> {
             && let Some(d) = &donor
         {
             r.a = d.a;
-            r.note = "printed a4 = 36830.635 gives τ_y(2 A) = 592 kPa; the row otherwise repeats 25 %/0.5 mm, whose polynomial is used".into();
+            r.note = "printed a4 = 36830.635 gives τ_y(2 A) = 592 kPa; the row otherwise repeats 25 %/0.5 mm, whose \
+                polynomial is used"
+                .into();
         }
     }
     out
@@ -104,18 +110,33 @@ pub fn export(row: &PolyRow, seed: u64) -> Vec<u8> {
     s.push_str("Measuring System:\tPP20/MRD/TI/P2; [d=20 mm]\r\n");
     s.push_str("Accessories:\tPS-MRD/70/1T\r\n");
     s.push_str("Test Type:\tRotational\r\n");
-    s.push_str(&format!("Reconstruction:\tseed {seed}; noise sd = 0.5 Pa + 1.5 % of tau{}\r\n", if row.note.is_empty() { String::new() } else { format!("; {}", row.note) }));
+    s.push_str(&format!(
+        "Reconstruction:\tseed {seed}; noise sd = 0.5 Pa + 1.5 % of tau{}\r\n",
+        if row.note.is_empty() { String::new() } else { format!("; {}", row.note) }
+    ));
     s.push_str("\r\n");
     let cur = currents();
     s.push_str(&format!("Interval and data points:\t1\t{}\r\n", cur.len()));
-    s.push_str("Interval data:\tPoint No.\tTime\tShear Rate\tShear Stress\tViscosity\tCurrent\tTorque\tGap\tTemperature\tStatus\r\n");
+    s.push_str(
+        "Interval data:\tPoint No.\tTime\tShear Rate\tShear \
+        Stress\tViscosity\tCurrent\tTorque\tGap\tTemperature\tStatus\r\n",
+    );
     s.push_str("\t\t[s]\t[1/s]\t[Pa]\t[Pa·s]\t[A]\t[µN·m]\t[mm]\t[°C]\t[]\r\n");
     for (k, &i) in cur.iter().enumerate() {
         let tau0 = row.eval(i);
         let noise = Normal::new(0.0, noise_sd(tau0)).map_or(0.0, |d| d.sample(&mut rng));
         let tau = tau0 + noise;
         let torque_unm = tau * std::f64::consts::PI * radius_m.powi(3) / 2.0 * 1e6;
-        s.push_str(&format!("\t{}\t{}\t1\t{:.2}\t{:.2}\t{:.3}\t{:.2}\t{}\t25\tDy_auto\r\n", k + 1, 10 * (k + 1), tau, tau, i, torque_unm, row.gap_mm));
+        s.push_str(&format!(
+            "\t{}\t{}\t1\t{:.2}\t{:.2}\t{:.3}\t{:.2}\t{}\t25\tDy_auto\r\n",
+            k + 1,
+            10 * (k + 1),
+            tau,
+            tau,
+            i,
+            torque_unm,
+            row.gap_mm
+        ));
     }
     let mut bytes = vec![0xFF, 0xFE];
     for u in s.encode_utf16() {

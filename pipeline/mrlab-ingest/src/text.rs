@@ -55,7 +55,11 @@ fn decode_inner<'a>(bytes: &'a [u8], loc: &Loc<'_>) -> Result<(Cow<'a, str>, Enc
                 line,
                 col,
                 "UTF-8 text or UTF-16 with a byte-order mark",
-                format!("byte 0x{:02X} at offset {} that is not valid UTF-8 (is the file Latin-1/Windows-1252 encoded, or binary?)", body[pos], pos),
+                format!(
+                    "byte 0x{:02X} at offset {} that is not valid UTF-8 (is the file Latin-1/Windows-1252 encoded, \
+                    or binary?)",
+                    body[pos], pos
+                ),
             ))
         }
         // UTF-8 is borrowed, not copied: inputs can be gigabytes
@@ -69,9 +73,16 @@ fn memchr0(b: &[u8]) -> Option<usize> {
 
 fn decode_utf16(rest: &[u8], le: bool, loc: &Loc<'_>) -> Result<String> {
     if !rest.len().is_multiple_of(2) {
-        return Err(loc.err(0, 0, "an even number of bytes in a UTF-16 file", format!("{} bytes after the BOM", rest.len())));
+        return Err(loc.err(
+            0,
+            0,
+            "an even number of bytes in a UTF-16 file",
+            format!("{} bytes after the BOM", rest.len()),
+        ));
     }
-    let units = rest.chunks_exact(2).map(|c| if le { u16::from_le_bytes([c[0], c[1]]) } else { u16::from_be_bytes([c[0], c[1]]) });
+    let units = rest
+        .chunks_exact(2)
+        .map(|c| if le { u16::from_le_bytes([c[0], c[1]]) } else { u16::from_be_bytes([c[0], c[1]]) });
     let mut out = String::with_capacity(rest.len() / 2);
     for (i, r) in char::decode_utf16(units).enumerate() {
         match r {
@@ -167,15 +178,21 @@ fn normalise_grouped(t: &str, fmt: NumberFormat) -> std::result::Result<Cell, St
         None => ("", int_part),
     };
     let groups: Vec<&str> = match fmt.group {
-        Some(g) => digits.split(|c: char| c == g || (fmt.decimal == ',' && (c == ' ' || c == '\u{a0}' || c == '\u{202f}'))).collect(),
+        Some(g) => digits
+            .split(|c: char| c == g || (fmt.decimal == ',' && (c == ' ' || c == '\u{a0}' || c == '\u{202f}')))
+            .collect(),
         None => vec![digits],
     };
-    let grouped_ok = groups.len() == 1 || (!groups[0].is_empty() && groups[0].len() <= 3 && groups[1..].iter().all(|g| g.len() == 3));
+    let grouped_ok = groups.len() == 1
+        || (!groups[0].is_empty() && groups[0].len() <= 3 && groups[1..].iter().all(|g| g.len() == 3));
     let all_digits = |s: &str| s.bytes().all(|b| b.is_ascii_digit());
     if !grouped_ok || !groups.iter().all(|g| all_digits(g)) || frac_part.is_some_and(|f| !all_digits(f)) {
         let other = if fmt.decimal == '.' { ',' } else { '.' };
         if t.contains(other) && frac_part.is_none() && fmt.group.is_none_or(|g| g != other) {
-            return Err(format!("a number with decimal separator '{}' (this file uses '{}'; mixed decimal separators?)", fmt.decimal, fmt.decimal));
+            return Err(format!(
+                "a number with decimal separator '{}' (this file uses '{}'; mixed decimal separators?)",
+                fmt.decimal, fmt.decimal
+            ));
         }
         return Err(format!("a number (decimal separator '{}')", fmt.decimal));
     }
@@ -202,18 +219,27 @@ fn normalise_grouped(t: &str, fmt: NumberFormat) -> std::result::Result<Cell, St
 /// other than exactly three digits is decimal-comma evidence, likewise for `.`. Returns the
 /// detected format, or an error naming the first cell contradicting the majority (mixed
 /// separators within one file).
-pub(crate) fn detect_number_format<'a>(cells: impl Iterator<Item = (usize, usize, &'a str)>, hint: NumberFormat, loc: &Loc<'_>) -> Result<NumberFormat> {
+pub(crate) fn detect_number_format<'a>(
+    cells: impl Iterator<Item = (usize, usize, &'a str)>,
+    hint: NumberFormat,
+    loc: &Loc<'_>,
+) -> Result<NumberFormat> {
     let mut votes: Vec<(usize, usize, char, &'a str)> = Vec::new();
     for (line, col, c) in cells {
         let t = c.trim();
-        if t.is_empty() || !t.bytes().any(|b| b.is_ascii_digit()) || t.bytes().any(|b| b.is_ascii_alphabetic() && b != b'e' && b != b'E') {
+        if t.is_empty()
+            || !t.bytes().any(|b| b.is_ascii_digit())
+            || t.bytes().any(|b| b.is_ascii_alphabetic() && b != b'e' && b != b'E')
+        {
             continue;
         }
         let last_dot = t.rfind('.');
         let last_comma = t.rfind(',');
         let mark = match (last_dot, last_comma) {
             (Some(d), Some(c)) => Some(if d > c { '.' } else { ',' }),
-            (Some(d), None) => (t.len() - d - 1 != 3 || t.matches('.').count() == 1 && t.contains(['e', 'E'])).then_some('.'),
+            (Some(d), None) => {
+                (t.len() - d - 1 != 3 || t.matches('.').count() == 1 && t.contains(['e', 'E'])).then_some('.')
+            }
             (None, Some(c)) => (t.len() - c - 1 != 3).then_some(','),
             (None, None) => None,
         };

@@ -11,13 +11,18 @@ use mrlab_damper::model::ModelKind;
 use mrlab_damper::rig::{GroupKey, groups, record_from_test};
 use mrlab_damper::saved::{Fitted, SavedModel};
 use mrlab_damper::study::{GlobalFit, StudyCache, run_study};
-use mrlab_fit::rheology::{FlowFitSettings, FlowModel, GlobalFlowFit, Residuals, fit_global, fit_ranked, usable_points};
+use mrlab_fit::rheology::{
+    FlowFitSettings, FlowModel, GlobalFlowFit, Residuals, fit_global, fit_ranked, usable_points,
+};
 use mrlab_fit::stats::akaike_weights;
 use mrlab_fit::yield_law::{YieldLaw, select_by_aicc};
 use mrlab_ingest::{Conditions, ParsedFile, Quantity, Test, TestKind};
 
 use crate::cache::Cache;
-use crate::results::{CeqLaws, CurrentSweep, DamperGlobal, Estimate, FitWarning, FlowCurve, FlowGlobal, FoundTest, InputFile, LabResults, ModelResult, Reuse, RigTest, opt};
+use crate::results::{
+    CeqLaws, CurrentSweep, DamperGlobal, Estimate, FitWarning, FlowCurve, FlowGlobal, FoundTest, InputFile, LabResults,
+    ModelResult, Reuse, RigTest, opt,
+};
 use crate::{LabSettings, MODELS_DIR, Result};
 
 fn kind_name(k: TestKind) -> String {
@@ -91,7 +96,18 @@ pub(crate) fn damper_result(id: &Identified) -> ModelResult {
         .estimates
         .iter()
         .map(|e| {
-            if e.fixed { Estimate { name: e.name.clone(), unit: e.unit.clone(), value: e.value, std_error: None, lo: None, hi: None } } else { est(&e.name, &e.unit, e.value, e.std_error, e.interval) }
+            if e.fixed {
+                Estimate {
+                    name: e.name.clone(),
+                    unit: e.unit.clone(),
+                    value: e.value,
+                    std_error: None,
+                    lo: None,
+                    hi: None,
+                }
+            } else {
+                est(&e.name, &e.unit, e.value, e.std_error, e.interval)
+            }
         })
         .collect();
     let median = mrlab_damper::metrics::median(id.per_record.iter().map(|p| p.1.nrmse));
@@ -123,9 +139,15 @@ struct Rig<'a> {
     key: String,
 }
 
-pub(crate) fn analyze(s: &LabSettings, files: &[ParsedFile], cache: &mut Cache, progress: &mut dyn Progress) -> Result<LabResults> {
+pub(crate) fn analyze(
+    s: &LabSettings,
+    files: &[ParsedFile],
+    cache: &mut Cache,
+    progress: &mut dyn Progress,
+) -> Result<LabResults> {
     let mut keys = Keys(BTreeMap::new());
-    let mut warnings: Vec<String> = files.iter().flat_map(|f| f.warnings.iter().map(move |w| format!("{}: {w}", f.path.display()))).collect();
+    let mut warnings: Vec<String> =
+        files.iter().flat_map(|f| f.warnings.iter().map(move |w| format!("{}: {w}", f.path.display()))).collect();
     let mut found = Vec::new();
     let mut flow_curves = Vec::new();
     let mut current_sweeps = Vec::new();
@@ -174,7 +196,9 @@ pub(crate) fn analyze(s: &LabSettings, files: &[ParsedFile], cache: &mut Cache, 
                         None => "not analysed: fewer than 5 points".to_owned(),
                     }
                 }
-                TestKind::DamperRig => match record_from_test(t, &source, &f.sha256).map(|r| r.preprocessed(s.preprocess)) {
+                TestKind::DamperRig => match record_from_test(t, &source, &f.sha256)
+                    .map(|r| r.preprocessed(s.preprocess))
+                {
                     Ok(record) => {
                         let analysis = mrlab_damper::analysis::analyze_for_fit(&record, &AnalysisSettings::default());
                         let key = keys.key("rig test", t);
@@ -194,10 +218,24 @@ pub(crate) fn analyze(s: &LabSettings, files: &[ParsedFile], cache: &mut Cache, 
                         format!("not analysed: {e}")
                     }
                 },
-                TestKind::Table => "not analysed: a generic table (DOE run tables are fitted with `mrlab doe fit`; the data are in tables/)".to_owned(),
-                k => format!("not analysed: the lab run has no model for {} tests yet (the data are in tables/)", kind_name(k).replace('_', " ")),
+                TestKind::Table => {
+                    "not analysed: a generic table (DOE run tables are fitted with `mrlab doe fit`; the \
+                    data are in tables/)"
+                        .to_owned()
+                }
+                k => format!(
+                    "not analysed: the lab run has no model for {} tests yet (the data are in tables/)",
+                    kind_name(k).replace('_', " ")
+                ),
             };
-            found.push(FoundTest { id: t.id.clone(), kind: kind_name(t.kind), source: source.clone(), rows: t.n_rows(), conditions: conditions_text(&t.conditions), analysis });
+            found.push(FoundTest {
+                id: t.id.clone(),
+                kind: kind_name(t.kind),
+                source: source.clone(),
+                rows: t.n_rows(),
+                conditions: conditions_text(&t.conditions),
+                analysis,
+            });
             progress.advance(1);
         }
     }
@@ -210,12 +248,22 @@ pub(crate) fn analyze(s: &LabSettings, files: &[ParsedFile], cache: &mut Cache, 
         if let Some(best) = c.fits.first() {
             for p in &best.params {
                 let w = match (p.lo, p.hi) {
-                    (Some(lo), Some(hi)) if hi - lo <= 1e-12 * p.value.abs().max(1e-300) => Some(format!("{} = {} {} has an interval of zero width", p.name, p.value, p.unit)),
-                    (None, _) | (_, None) => Some(format!("{} = {} {} has no interval (the fit does not determine it; a yield stress at 0 is on its bound)", p.name, p.value, p.unit)),
+                    (Some(lo), Some(hi)) if hi - lo <= 1e-12 * p.value.abs().max(1e-300) => {
+                        Some(format!("{} = {} {} has an interval of zero width", p.name, p.value, p.unit))
+                    }
+                    (None, _) | (_, None) => Some(format!(
+                        "{} = {} {} has no interval (the fit does not determine it; a yield stress at 0 is on its \
+                            bound)",
+                        p.name, p.value, p.unit
+                    )),
                     _ => None,
                 };
                 if let Some(w) = w {
-                    fit_warnings.push(FitWarning { test: c.test.clone(), fit: format!("flow curve {} (best by AICc)", best.model), warning: w });
+                    fit_warnings.push(FitWarning {
+                        test: c.test.clone(),
+                        fit: format!("flow curve {} (best by AICc)", best.model),
+                        warning: w,
+                    });
                 }
             }
         }
@@ -230,7 +278,13 @@ pub(crate) fn analyze(s: &LabSettings, files: &[ParsedFile], cache: &mut Cache, 
         settings_fingerprint: String::new(),
         files: files
             .iter()
-            .map(|f| InputFile { path: f.path.to_string_lossy().into_owned(), sha256: f.sha256.clone(), format: f.format.parser_name().to_owned(), tests: f.tests.len(), warnings: f.warnings.clone() })
+            .map(|f| InputFile {
+                path: f.path.to_string_lossy().into_owned(),
+                sha256: f.sha256.clone(),
+                format: f.format.parser_name().to_owned(),
+                tests: f.tests.len(),
+                warnings: f.warnings.clone(),
+            })
             .collect(),
         skipped: Vec::new(),
         ignored: Vec::new(),
@@ -282,7 +336,8 @@ fn flow_curve(t: &Test, source: &str, key: String) -> Option<FlowCurve> {
         .collect();
     let best = ranked.first();
     let (lo, hi) = g.iter().fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(*v), b.max(*v)));
-    let best_curve = best.map(|f| log_grid(lo, hi, 40).into_iter().map(|x| (x, f.predict(x))).collect()).unwrap_or_default();
+    let best_curve =
+        best.map(|f| log_grid(lo, hi, 40).into_iter().map(|x| (x, f.predict(x))).collect()).unwrap_or_default();
     Some(FlowCurve {
         test: t.id.clone(),
         key,
@@ -300,7 +355,8 @@ fn flow_curve(t: &Test, source: &str, key: String) -> Option<FlowCurve> {
 
 fn current_sweep(t: &Test, source: &str, key: String) -> Option<CurrentSweep> {
     let (i, tau) = (t.column(Quantity::Current)?, t.column(Quantity::ShearStress)?);
-    let (x, y): (Vec<f64>, Vec<f64>) = i.values.iter().zip(&tau.values).filter(|(a, b)| a.is_finite() && b.is_finite()).map(|(a, b)| (*a, *b)).unzip();
+    let (x, y): (Vec<f64>, Vec<f64>) =
+        i.values.iter().zip(&tau.values).filter(|(a, b)| a.is_finite() && b.is_finite()).map(|(a, b)| (*a, *b)).unzip();
     if x.len() < 5 {
         return None;
     }
@@ -318,13 +374,25 @@ fn current_sweep(t: &Test, source: &str, key: String) -> Option<CurrentSweep> {
             nrmse: None,
         })
         .collect();
-    Some(CurrentSweep { test: t.id.clone(), key, source: source.to_owned(), fits, data: x.into_iter().zip(y).collect() })
+    Some(CurrentSweep {
+        test: t.id.clone(),
+        key,
+        source: source.to_owned(),
+        fits,
+        data: x.into_iter().zip(y).collect(),
+    })
 }
 
-fn flow_globals(curves: &[FlowCurve], files: &[ParsedFile], cache: &mut Cache, warnings: &mut Vec<String>) -> Result<Vec<FlowGlobal>> {
+fn flow_globals(
+    curves: &[FlowCurve],
+    files: &[ParsedFile],
+    cache: &mut Cache,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<FlowGlobal>> {
     // the measured points of every curve, by test id (from the parsed files, not the summaries)
     let by_id: BTreeMap<&str, &Test> = files.iter().flat_map(|f| f.tests.iter()).map(|t| (t.id.as_str(), t)).collect();
-    let sha_of: BTreeMap<&str, &str> = files.iter().flat_map(|f| f.tests.iter().map(move |t| (t.id.as_str(), f.sha256.as_str()))).collect();
+    let sha_of: BTreeMap<&str, &str> =
+        files.iter().flat_map(|f| f.tests.iter().map(move |t| (t.id.as_str(), f.sha256.as_str()))).collect();
     let mut groups: BTreeMap<&str, Vec<&FlowCurve>> = BTreeMap::new();
     for c in curves {
         groups.entry(c.group.as_str()).or_default().push(c);
@@ -334,13 +402,15 @@ fn flow_globals(curves: &[FlowCurve], files: &[ParsedFile], cache: &mut Cache, w
         if cs.len() < 2 {
             continue;
         }
-        let members: Vec<String> = cs.iter().map(|c| format!("{}:{}", sha_of.get(c.test.as_str()).copied().unwrap_or(""), c.test)).collect();
+        let members: Vec<String> =
+            cs.iter().map(|c| format!("{}:{}", sha_of.get(c.test.as_str()).copied().unwrap_or(""), c.test)).collect();
         let ck = format!("flow-global|{group}|{}", members.join(","));
         if let Some(g) = cache.get::<Option<FlowGlobal>>("global flow fits", &ck) {
             out.extend(g);
             continue;
         }
-        let data: Vec<(Vec<f64>, Vec<f64>)> = cs.iter().filter_map(|c| by_id.get(c.test.as_str()).and_then(|t| flow_points(t))).collect();
+        let data: Vec<(Vec<f64>, Vec<f64>)> =
+            cs.iter().filter_map(|c| by_id.get(c.test.as_str()).and_then(|t| flow_points(t))).collect();
         let mut best: Option<(String, GlobalFlowFit)> = None;
         for m in FlowModel::ALL {
             match fit_global(&data, &FlowFitSettings::new(m)) {
@@ -356,7 +426,12 @@ fn flow_globals(curves: &[FlowCurve], files: &[ParsedFile], cache: &mut Cache, w
             group: group.to_owned(),
             model,
             shared: g.shared.iter().map(|p| est(&p.name, &p.unit, p.value, p.std_error, p.ci95)).collect(),
-            yield_stress: g.yield_stress.iter().zip(&cs).map(|(p, c)| (c.test.clone(), c.field, est(&p.name, &p.unit, p.value, p.std_error, p.ci95))).collect(),
+            yield_stress: g
+                .yield_stress
+                .iter()
+                .zip(&cs)
+                .map(|(p, c)| (c.test.clone(), c.field, est(&p.name, &p.unit, p.value, p.std_error, p.ci95)))
+                .collect(),
             aicc: opt(g.gof.aicc),
             rmse: opt(g.gof.rmse),
         });
@@ -379,7 +454,10 @@ fn cache_error(e: crate::LabError) -> mrlab_damper::study::CacheError {
 /// A cached fit is used only when it passes the checks of a saved model (a cache file edited or
 /// truncated by hand is a miss, recomputed).
 fn valid(id: &Identified, recs: &[&RigRecord]) -> bool {
-    let range = recs.iter().map(|r| r.command.range()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (c, d)| (a.min(c), b.max(d)));
+    let range = recs
+        .iter()
+        .map(|r| r.command.range())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (c, d)| (a.min(c), b.max(d)));
     mrlab_damper::validate::check_identified(id, range, "").is_ok()
 }
 
@@ -389,32 +467,69 @@ fn members(training: &[&RigRecord]) -> String {
 
 impl StudyCache for LabStudyCache<'_> {
     fn per_test(&mut self, model: ModelKind, rec: &RigRecord) -> Option<Identified> {
-        self.0.get_checked("per-test damper fits", &format!("damper|{}|{}|{}", model.name(), rec.sha256, rec.id), |id| valid(id, &[rec]))
+        self.0.get_checked(
+            "per-test damper fits",
+            &format!("damper|{}|{}|{}", model.name(), rec.sha256, rec.id),
+            |id| valid(id, &[rec]),
+        )
     }
-    fn put_per_test(&mut self, model: ModelKind, rec: &RigRecord, fit: &Identified) -> std::result::Result<(), mrlab_damper::study::CacheError> {
+    fn put_per_test(
+        &mut self,
+        model: ModelKind,
+        rec: &RigRecord,
+        fit: &Identified,
+    ) -> std::result::Result<(), mrlab_damper::study::CacheError> {
         self.0.put(&format!("damper|{}|{}|{}", model.name(), rec.sha256, rec.id), fit).map_err(cache_error)
     }
     fn global(&mut self, model: ModelKind, unit: &str, cv: bool, training: &[&RigRecord]) -> Option<GlobalFit> {
-        self.0.get_checked("global damper models", &format!("damper-global|{}|{unit}|cv {cv}|{}", model.name(), members(training)), |g: &GlobalFit| valid(&g.identified, training))
+        self.0.get_checked(
+            "global damper models",
+            &format!("damper-global|{}|{unit}|cv {cv}|{}", model.name(), members(training)),
+            |g: &GlobalFit| valid(&g.identified, training),
+        )
     }
-    fn put_global(&mut self, model: ModelKind, unit: &str, cv: bool, training: &[&RigRecord], fit: &GlobalFit) -> std::result::Result<(), mrlab_damper::study::CacheError> {
-        self.0.put(&format!("damper-global|{}|{unit}|cv {cv}|{}", model.name(), members(training)), fit).map_err(cache_error)
+    fn put_global(
+        &mut self,
+        model: ModelKind,
+        unit: &str,
+        cv: bool,
+        training: &[&RigRecord],
+        fit: &GlobalFit,
+    ) -> std::result::Result<(), mrlab_damper::study::CacheError> {
+        self.0
+            .put(&format!("damper-global|{}|{unit}|cv {cv}|{}", model.name(), members(training)), fit)
+            .map_err(cache_error)
     }
     fn warm_start(&mut self, model: ModelKind, unit: &str) -> Option<Identified> {
         // a warm start is refined on this run's records, so its own range is not known: check
         // its structure and magnitudes over the command range it will meet here (unknown: 0)
-        self.0.latest::<Identified>(&format!("global-{}-{unit}", model.name())).filter(|id| mrlab_damper::validate::check_identified(id, (0.0, 0.0), "").is_ok())
+        self.0
+            .latest::<Identified>(&format!("global-{}-{unit}", model.name()))
+            .filter(|id| mrlab_damper::validate::check_identified(id, (0.0, 0.0), "").is_ok())
     }
-    fn set_warm_start(&mut self, model: ModelKind, unit: &str, fit: &Identified) -> std::result::Result<(), mrlab_damper::study::CacheError> {
+    fn set_warm_start(
+        &mut self,
+        model: ModelKind,
+        unit: &str,
+        fit: &Identified,
+    ) -> std::result::Result<(), mrlab_damper::study::CacheError> {
         self.0.set_latest(&format!("global-{}-{unit}", model.name()), fit).map_err(cache_error)
     }
 }
 
-fn damper(s: &LabSettings, rigs: &[Rig<'_>], cache: &mut Cache, warnings: &mut Vec<String>, fit_warnings: &mut Vec<FitWarning>, progress: &mut dyn Progress) -> Result<DamperOut> {
+fn damper(
+    s: &LabSettings,
+    rigs: &[Rig<'_>],
+    cache: &mut Cache,
+    warnings: &mut Vec<String>,
+    fit_warnings: &mut Vec<FitWarning>,
+    progress: &mut dyn Progress,
+) -> Result<DamperOut> {
     if rigs.is_empty() {
         return Ok((Vec::new(), Vec::new(), Vec::new()));
     }
-    let pairs: Vec<(&RigRecord, Option<&TestAnalysis>)> = rigs.iter().map(|r| (&r.record, r.analysis.as_ref())).collect();
+    let pairs: Vec<(&RigRecord, Option<&TestAnalysis>)> =
+        rigs.iter().map(|r| (&r.record, r.analysis.as_ref())).collect();
     let settings = s.study();
     let study = run_study(&pairs, &settings, &mut LabStudyCache(cache), progress)?;
     warnings.extend(study.warnings.iter().cloned());
@@ -425,7 +540,11 @@ fn damper(s: &LabSettings, rigs: &[Rig<'_>], cache: &mut Cache, warnings: &mut V
         let models = study.per_test.iter().filter_map(|p| p.fits[k].as_ref().map(damper_result)).collect();
         for p in &study.per_test {
             for w in p.fits[k].iter().flat_map(|id| id.warnings.iter()) {
-                fit_warnings.push(FitWarning { test: r.test.id.clone(), fit: format!("damper {} per test", p.model.name()), warning: w.clone() });
+                fit_warnings.push(FitWarning {
+                    test: r.test.id.clone(),
+                    fit: format!("damper {} per test", p.model.name()),
+                    warning: w.clone(),
+                });
             }
         }
         rig_tests.push(RigTest {
@@ -440,11 +559,20 @@ fn damper(s: &LabSettings, rigs: &[Rig<'_>], cache: &mut Cache, warnings: &mut V
             frequency_hz: a.map(|a| a.excitation.frequency_hz),
             amplitude_m: a.map(|a| a.excitation.amplitude),
             cycles: a.map_or((0, 0), |a| (a.cycles.len(), a.cycles_found)),
-            metrics: a.map(|a| a.summary.iter().map(|(n, sp)| (n.clone(), sp.mean, sp.sd)).collect()).unwrap_or_default(),
+            metrics: a
+                .map(|a| a.summary.iter().map(|(n, sp)| (n.clone(), sp.mean, sp.sd)).collect())
+                .unwrap_or_default(),
             models,
-            note: a.is_none().then(|| "not a steady sinusoid (random or stepped excitation): no cycle metrics; models are fitted over the whole record".to_owned()),
+            note: a.is_none().then(|| {
+                "not a steady sinusoid (random or stepped excitation): no cycle metrics; models \
+                are fitted over the whole record"
+                    .to_owned()
+            }),
             preprocessing: {
-                let p = r.record.preprocessing.map_or_else(|| mrlab_damper::Preprocess::None.describe().to_owned(), |p| p.describe());
+                let p = r
+                    .record
+                    .preprocessing
+                    .map_or_else(|| mrlab_damper::Preprocess::None.describe().to_owned(), |p| p.describe());
                 r.record.low_pass.map_or(p.clone(), |l| format!("{}; {p}", l.describe()))
             },
         });
@@ -467,7 +595,12 @@ fn damper(s: &LabSettings, rigs: &[Rig<'_>], cache: &mut Cache, warnings: &mut V
         let sd: Vec<f64> = pts.iter().map(|p| p.2).collect();
         let Ok(fits) = fit_laws(&i, &c, Some(&sd)) else { continue };
         let (lo, hi) = i.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
-        let best_curve = fits.first().map(|f| (0..30).map(|k| lo + (hi - lo) * k as f64 / 29.0).map(|x| (x, f.law.eval(&f.fit.params, x))).collect()).unwrap_or_default();
+        let best_curve = fits
+            .first()
+            .map(|f| {
+                (0..30).map(|k| lo + (hi - lo) * k as f64 / 29.0).map(|x| (x, f.law.eval(&f.fit.params, x))).collect()
+            })
+            .unwrap_or_default();
         let results = fits
             .iter()
             .map(|f| ModelResult {
@@ -477,7 +610,15 @@ fn damper(s: &LabSettings, rigs: &[Rig<'_>], cache: &mut Cache, warnings: &mut V
                     .param_names()
                     .iter()
                     .enumerate()
-                    .map(|(j, n)| est(n, "", f.fit.params[j], f.fit.std_errors.get(j).copied().unwrap_or(f64::NAN), f.fit.intervals.get(j).copied().unwrap_or((f64::NAN, f64::NAN))))
+                    .map(|(j, n)| {
+                        est(
+                            n,
+                            "",
+                            f.fit.params[j],
+                            f.fit.std_errors.get(j).copied().unwrap_or(f64::NAN),
+                            f.fit.intervals.get(j).copied().unwrap_or((f64::NAN, f64::NAN)),
+                        )
+                    })
                     .collect(),
                 n: pts.len(),
                 rmse: opt(f.rmse),
@@ -496,31 +637,56 @@ fn damper(s: &LabSettings, rigs: &[Rig<'_>], cache: &mut Cache, warnings: &mut V
         return Ok((rig_tests, ceq_laws, damper_global));
     }
     let models_dir = s.out_dir.join(MODELS_DIR);
-    std::fs::create_dir_all(&models_dir).map_err(|e| crate::LabError::Io { op: "creating", path: models_dir.clone(), source: e })?;
+    std::fs::create_dir_all(&models_dir).map_err(|e| crate::LabError::Io {
+        op: "creating",
+        path: models_dir.clone(),
+        source: e,
+    })?;
     for (m, g) in &study.global {
         let file = format!("{}/{}_global.json", MODELS_DIR, m.name());
-        let saved = SavedModel::new("global", &refs, g.identified.per_record.clone(), Fitted::Parametric(Box::new(g.identified.clone())), &s.identify);
+        let saved = SavedModel::new(
+            "global",
+            &refs,
+            g.identified.per_record.clone(),
+            Fitted::Parametric(Box::new(g.identified.clone())),
+            &s.identify,
+        );
         saved.save(&s.out_dir.join(&file))?;
         // each training test predicted by the model as saved, over the same window as
         // `mrlab damper predict` (the fit itself works on fewer cycles)
-        let per_test_nrmse: Vec<(String, f64)> = study.training.iter().map(|&i| Ok((pairs[i].0.id.clone(), saved.predict(pairs[i].0, pairs[i].1)?.2.nrmse))).collect::<Result<_>>()?;
+        let per_test_nrmse: Vec<(String, f64)> = study
+            .training
+            .iter()
+            .map(|&i| Ok((pairs[i].0.id.clone(), saved.predict(pairs[i].0, pairs[i].1)?.2.nrmse)))
+            .collect::<Result<_>>()?;
         let scope = format!("global: {} tests", study.training.len());
         for w in &g.identified.warnings {
-            fit_warnings.push(FitWarning { test: scope.clone(), fit: format!("damper {} global", m.name()), warning: w.clone() });
+            fit_warnings.push(FitWarning {
+                test: scope.clone(),
+                fit: format!("damper {} global", m.name()),
+                warning: w.clone(),
+            });
         }
         for f in g.folds_by(s.cv_key) {
             if f.median_nrmse > HELD_OUT_NRMSE_WARN {
                 fit_warnings.push(FitWarning {
                     test: scope.clone(),
                     fit: format!("damper {} global, cross-validation", m.name()),
-                    warning: format!("held out {}: median NRMSE {:.3} (above {HELD_OUT_NRMSE_WARN}): the model does not carry to this group", f.label, f.median_nrmse),
+                    warning: format!(
+                        "held out {}: median NRMSE {:.3} (above {HELD_OUT_NRMSE_WARN}): the model does \
+                        not carry to this group",
+                        f.label, f.median_nrmse
+                    ),
                 });
             }
         }
         damper_global.push(DamperGlobal {
             model: m.name().to_owned(),
             training: study.training.iter().map(|&i| rigs[i].test.id.clone()).collect(),
-            fit: ModelResult { nrmse: opt(mrlab_damper::metrics::median(per_test_nrmse.iter().map(|p| p.1))), ..damper_result(&g.identified) },
+            fit: ModelResult {
+                nrmse: opt(mrlab_damper::metrics::median(per_test_nrmse.iter().map(|p| p.1))),
+                ..damper_result(&g.identified)
+            },
             per_test_nrmse,
             cross_validation: g.folds_by(s.cv_key).iter().map(|f| (f.label.clone(), f.median_nrmse)).collect(),
             model_file: file,

@@ -22,15 +22,27 @@ pub(crate) struct Cache {
 
 impl Cache {
     pub(crate) fn open(dir: &Path, fingerprint: &str) -> Result<Self> {
-        std::fs::create_dir_all(dir).map_err(|e| LabError::Io { op: "creating", path: dir.to_path_buf(), source: e })?;
-        Ok(Self { dir: dir.to_path_buf(), seed: None, fingerprint: fingerprint.to_owned(), used: BTreeSet::new(), computed: 0, reused: BTreeMap::new() })
+        std::fs::create_dir_all(dir).map_err(|e| LabError::Io {
+            op: "creating",
+            path: dir.to_path_buf(),
+            source: e,
+        })?;
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            seed: None,
+            fingerprint: fingerprint.to_owned(),
+            used: BTreeSet::new(),
+            computed: 0,
+            reused: BTreeMap::new(),
+        })
     }
 
     /// Entries missing here are looked up in `seed` (a baseline's cache folder; never written),
     /// checked as any entry is, and copied here, so that a run into a new folder reuses last
     /// week's work and the new folder still holds everything it used.
     pub(crate) fn seeded_from(mut self, seed: &Path) -> Self {
-        let same = std::fs::canonicalize(seed).ok().zip(std::fs::canonicalize(&self.dir).ok()).is_some_and(|(a, b)| a == b);
+        let same =
+            std::fs::canonicalize(seed).ok().zip(std::fs::canonicalize(&self.dir).ok()).is_some_and(|(a, b)| a == b);
         if seed.is_dir() && !same {
             self.seed = Some(seed.to_path_buf());
         }
@@ -62,7 +74,12 @@ impl Cache {
 
     /// The cached value of `key` when it passes `ok` (an entry that fails is a miss, recomputed
     /// and overwritten), counted as reused work of `stage`.
-    pub(crate) fn get_checked<T: DeserializeOwned>(&mut self, stage: &str, key: &str, ok: impl Fn(&T) -> bool) -> Option<T> {
+    pub(crate) fn get_checked<T: DeserializeOwned>(
+        &mut self,
+        stage: &str,
+        key: &str,
+        ok: impl Fn(&T) -> bool,
+    ) -> Option<T> {
         let f = self.file(key);
         let v = self.read(&f, ok)?;
         self.used.insert(f);
@@ -98,12 +115,20 @@ impl Cache {
     }
 
     pub(crate) fn reuse(&self) -> Reuse {
-        Reuse { computed: self.computed, reused: self.reused.values().sum(), reused_by_stage: self.reused.iter().map(|(k, v)| (k.clone(), *v)).collect() }
+        Reuse {
+            computed: self.computed,
+            reused: self.reused.values().sum(),
+            reused_by_stage: self.reused.iter().map(|(k, v)| (k.clone(), *v)).collect(),
+        }
     }
 
     /// Removes the entries this run did not touch (sources that are gone, older settings).
     pub(crate) fn prune(&self) -> Result<()> {
-        let rd = std::fs::read_dir(&self.dir).map_err(|e| LabError::Io { op: "listing", path: self.dir.clone(), source: e })?;
+        let rd = std::fs::read_dir(&self.dir).map_err(|e| LabError::Io {
+            op: "listing",
+            path: self.dir.clone(),
+            source: e,
+        })?;
         for e in rd.flatten() {
             let name = e.file_name().to_string_lossy().into_owned();
             if name.ends_with(".json") && !self.used.contains(&name) {

@@ -27,10 +27,23 @@ fn units(r: &LabResults) -> BTreeMap<String, (bool, Vec<ModelResult>)> {
         u.insert(d.key.clone(), (false, vec![d.fit.clone()]));
     }
     for g in &r.flow_global {
-        let mut m = ModelResult { model: g.model.clone(), params: g.shared.clone(), n: 0, rmse: g.rmse, r2: None, aicc: g.aicc, weight: None, nrmse: None };
+        let mut m = ModelResult {
+            model: g.model.clone(),
+            params: g.shared.clone(),
+            n: 0,
+            rmse: g.rmse,
+            r2: None,
+            aicc: g.aicc,
+            weight: None,
+            nrmse: None,
+        };
         for (test, field, e) in &g.yield_stress {
             let mut e = e.clone();
-            e.name = format!("{} ({})", e.name, field.map_or_else(|| test.clone(), |f| format!("H {}", mrlab_report::fmt_sig(f, 4))));
+            e.name = format!(
+                "{} ({})",
+                e.name,
+                field.map_or_else(|| test.clone(), |f| format!("H {}", mrlab_report::fmt_sig(f, 4)))
+            );
             m.params.push(e);
         }
         u.insert(format!("global flow fit: {}", g.group), (false, vec![m]));
@@ -39,7 +52,12 @@ fn units(r: &LabResults) -> BTreeMap<String, (bool, Vec<ModelResult>)> {
 }
 
 fn tests(r: &LabResults) -> BTreeSet<String> {
-    r.flow_curves.iter().map(|c| c.key.clone()).chain(r.current_sweeps.iter().map(|c| c.key.clone())).chain(r.rig_tests.iter().map(|t| t.key.clone())).collect()
+    r.flow_curves
+        .iter()
+        .map(|c| c.key.clone())
+        .chain(r.current_sweeps.iter().map(|c| c.key.clone()))
+        .chain(r.rig_tests.iter().map(|t| t.key.clone()))
+        .collect()
 }
 
 /// The best model of a unit: first by AICc where ranked, else lowest NRMSE.
@@ -47,7 +65,10 @@ fn best(ranked: bool, fits: &[ModelResult]) -> Option<String> {
     if ranked {
         return fits.first().map(|f| f.model.clone());
     }
-    fits.iter().filter(|f| f.nrmse.is_some()).min_by(|a, b| a.nrmse.unwrap_or(f64::INFINITY).total_cmp(&b.nrmse.unwrap_or(f64::INFINITY))).map(|f| f.model.clone())
+    fits.iter()
+        .filter(|f| f.nrmse.is_some())
+        .min_by(|a, b| a.nrmse.unwrap_or(f64::INFINITY).total_cmp(&b.nrmse.unwrap_or(f64::INFINITY)))
+        .map(|f| f.model.clone())
 }
 
 /// Compares `new` with `old`. A parameter "changed beyond its uncertainty" when the difference
@@ -78,9 +99,24 @@ pub(crate) fn compare(old: &LabResults, new: &LabResults, baseline: &str) -> Com
                     None if pn.value == po.value => "unchanged",
                     None => "no interval",
                 };
-                params.push(ParamChange { unit: key.clone(), model: fnw.model.clone(), param: pn.name.clone(), param_unit: pn.unit.clone(), old: po.value, new: pn.value, z, verdict: verdict.into() });
+                params.push(ParamChange {
+                    unit: key.clone(),
+                    model: fnw.model.clone(),
+                    param: pn.name.clone(),
+                    param_unit: pn.unit.clone(),
+                    old: po.value,
+                    new: pn.value,
+                    z,
+                    verdict: verdict.into(),
+                });
             }
         }
     }
-    Comparison { baseline: baseline.to_owned(), added: tn.difference(&to).cloned().collect(), removed: to.difference(&tn).cloned().collect(), params, rankings }
+    Comparison {
+        baseline: baseline.to_owned(),
+        added: tn.difference(&to).cloned().collect(),
+        removed: to.difference(&tn).cloned().collect(),
+        params,
+        rankings,
+    }
 }

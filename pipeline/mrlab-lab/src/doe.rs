@@ -78,10 +78,20 @@ pub(crate) fn read(dir: &Path) -> Result<Vec<DoeEntry>> {
             return Err(LabError::Settings(format!("{}: [[doe]] for {}: factors is empty", p.display(), d.file)));
         }
         if !matches!(d.model.as_str(), "linear" | "2fi" | "quadratic") {
-            return Err(LabError::Settings(format!("{}: [[doe]] for {}: model '{}' (expected linear, 2fi or quadratic)", p.display(), d.file, d.model)));
+            return Err(LabError::Settings(format!(
+                "{}: [[doe]] for {}: model '{}' (expected linear, 2fi or quadratic)",
+                p.display(),
+                d.file,
+                d.model
+            )));
         }
         if !matches!(d.coding.as_str(), "data" | "actual") {
-            return Err(LabError::Settings(format!("{}: [[doe]] for {}: coding '{}' (expected data or actual)", p.display(), d.file, d.coding)));
+            return Err(LabError::Settings(format!(
+                "{}: [[doe]] for {}: coding '{}' (expected data or actual)",
+                p.display(),
+                d.file,
+                d.coding
+            )));
         }
     }
     Ok(t.doe)
@@ -91,12 +101,19 @@ pub(crate) fn read(dir: &Path) -> Result<Vec<DoeEntry>> {
 pub(crate) fn study(dir: &Path, d: &DoeEntry) -> std::result::Result<DoeStudy, String> {
     let path = dir.join(&d.file);
     let t = mrlab_ingest::read_raw_table(&path).map_err(|e| e.to_string())?;
-    let cols: Vec<Vec<f64>> = d.factors.iter().map(|n| t.column(&path, n)).collect::<std::result::Result<_, _>>().map_err(|e| e.to_string())?;
+    let cols: Vec<Vec<f64>> = d
+        .factors
+        .iter()
+        .map(|n| t.column(&path, n))
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|e| e.to_string())?;
     let y = t.column(&path, &d.response).map_err(|e| e.to_string())?;
     let actual: Vec<Vec<f64>> = (0..y.len()).map(|i| cols.iter().map(|c| c[i]).collect()).collect();
     let blocks = match &d.block {
         Some(b) => {
-            let c = t.names.iter().position(|n| n == b).ok_or_else(|| format!("{}: no block column '{b}' (columns: {})", path.display(), t.names.join(", ")))?;
+            let c = t.names.iter().position(|n| n == b).ok_or_else(|| {
+                format!("{}: no block column '{b}' (columns: {})", path.display(), t.names.join(", "))
+            })?;
             Some(block_numbers(&t.text.iter().map(|r| r[c].clone()).collect::<Vec<_>>()))
         }
         None => None,
@@ -125,18 +142,42 @@ pub(crate) fn study(dir: &Path, d: &DoeEntry) -> std::result::Result<DoeStudy, S
     };
     let st = run_study(&actual, &y, blocks.as_deref(), &s).map_err(|e| format!("{}: {e}", path.display()))?;
     let f = &st.fit;
-    let params = f.coefficients.iter().map(|c| Estimate { name: c.name.clone(), unit: String::new(), value: c.estimate, std_error: opt(c.std_error), lo: opt(c.ci.0), hi: opt(c.ci.1) }).collect();
+    let params = f
+        .coefficients
+        .iter()
+        .map(|c| Estimate {
+            name: c.name.clone(),
+            unit: String::new(),
+            value: c.estimate,
+            std_error: opt(c.std_error),
+            lo: opt(c.ci.0),
+            hi: opt(c.ci.1),
+        })
+        .collect();
     Ok(DoeStudy {
         file: d.file.clone(),
         key: format!("DOE: {} ~ {}", d.response, d.file),
         response: d.response.clone(),
         factors: d.factors.iter().zip(&st.letters).map(|(f, l)| format!("{l} = {f}")).collect(),
         coding: st.coding_notes.clone(),
-        fit: ModelResult { model: d.model.clone(), params, n: f.coefficients.len(), rmse: opt(f.std_dev()), r2: opt(f.r2), aicc: None, weight: None, nrmse: None },
+        fit: ModelResult {
+            model: d.model.clone(),
+            params,
+            n: f.coefficients.len(),
+            rmse: opt(f.std_dev()),
+            r2: opt(f.r2),
+            aicc: None,
+            weight: None,
+            nrmse: None,
+        },
         p_values: f.coefficients.iter().map(|c| (c.name.clone(), c.p)).collect(),
         adj_r2: opt(f.adj_r2),
         pred_r2: opt(f.pred_r2()),
         df_resid: f.df_resid,
-        anova: st.anova.as_ref().map(|a| a.rows.iter().map(|r| (r.source.clone(), r.ss, r.df, opt(r.ms), opt(r.f), opt(r.p))).collect()).unwrap_or_default(),
+        anova: st
+            .anova
+            .as_ref()
+            .map(|a| a.rows.iter().map(|r| (r.source.clone(), r.ss, r.df, opt(r.ms), opt(r.f), opt(r.p))).collect())
+            .unwrap_or_default(),
     })
 }

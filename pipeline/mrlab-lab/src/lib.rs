@@ -86,7 +86,13 @@ impl LabSettings {
             out_dir,
             baseline: None,
             strict: false,
-            damper_per_test: vec![ModelKind::Bingham, ModelKind::Tanh, ModelKind::Polynomial, ModelKind::BoucWen, ModelKind::Spencer],
+            damper_per_test: vec![
+                ModelKind::Bingham,
+                ModelKind::Tanh,
+                ModelKind::Polynomial,
+                ModelKind::BoucWen,
+                ModelKind::Spencer,
+            ],
             damper_global: vec![ModelKind::Tanh, ModelKind::Polynomial, ModelKind::Spencer],
             cross_validated: vec![ModelKind::Tanh, ModelKind::Polynomial],
             cv_key: GroupKey::Condition,
@@ -101,25 +107,36 @@ impl LabSettings {
     /// [`LabError::Settings`] naming what is wrong.
     pub fn check(&self) -> Result<()> {
         if !self.input_dir.is_dir() {
-            return Err(LabError::Settings(format!("{}: not a folder (expected a folder of instrument files)", self.input_dir.display())));
+            return Err(LabError::Settings(format!(
+                "{}: not a folder (expected a folder of instrument files)",
+                self.input_dir.display()
+            )));
         }
         if let Some(b) = &self.baseline
             && !b.join("results.json").is_file()
         {
-            return Err(LabError::Settings(format!("--baseline {}: no results.json (expected the output folder of an earlier `mrlab lab` run)", b.display())));
+            return Err(LabError::Settings(format!(
+                "--baseline {}: no results.json (expected the output folder of an earlier `mrlab lab` run)",
+                b.display()
+            )));
         }
         // the damper stages fit together as the study requires (one check, the study's)
         self.study().check().map_err(|e| LabError::Settings(e.to_string()))?;
         // canonical paths (symlinks and `..` resolved); an output folder that does not exist yet
         // is resolved through its nearest existing parent
-        let inp = std::fs::canonicalize(&self.input_dir).unwrap_or_else(|_| std::path::absolute(&self.input_dir).unwrap_or_else(|_| self.input_dir.clone()));
+        let inp = std::fs::canonicalize(&self.input_dir)
+            .unwrap_or_else(|_| std::path::absolute(&self.input_dir).unwrap_or_else(|_| self.input_dir.clone()));
         let out = canonical_future(&self.out_dir);
         if inp == out || inp.starts_with(&out) {
-            return Err(LabError::Settings(format!("--out {} contains the input folder: pick an output folder outside it", self.out_dir.display())));
+            return Err(LabError::Settings(format!(
+                "--out {} contains the input folder: pick an output folder outside it",
+                self.out_dir.display()
+            )));
         }
         if out.starts_with(&inp) {
             return Err(LabError::Settings(format!(
-                "--out {} lies inside the input folder {}: a later run would read its own outputs as instrument files; pick an output folder outside it",
+                "--out {} lies inside the input folder {}: a later run would read its own outputs as instrument files; \
+                    pick an output folder outside it",
                 self.out_dir.display(),
                 self.input_dir.display()
             )));
@@ -146,7 +163,13 @@ impl LabSettings {
     /// (mrlab version, identification settings, cross-validation grouping, preprocessing). Which models run is
     /// not part of it: each cache key names its model, so adding a model reuses the others.
     pub fn fingerprint(&self) -> String {
-        let text = format!("mrlab {} | cache {CACHE_SCHEMA} | cv by {:?} | {:?} | preprocess {:?}", env!("CARGO_PKG_VERSION"), self.cv_key, self.identify, self.preprocess);
+        let text = format!(
+            "mrlab {} | cache {CACHE_SCHEMA} | cv by {:?} | {:?} | preprocess {:?}",
+            env!("CARGO_PKG_VERSION"),
+            self.cv_key,
+            self.identify,
+            self.preprocess
+        );
         mrlab_core::sha256_hex(text.as_bytes())[..16].to_owned()
     }
 }
@@ -193,7 +216,10 @@ fn discover(dir: &Path, out_dir: &Path) -> Result<(Vec<PathBuf>, Vec<PathBuf>)> 
     let mut seen: std::collections::BTreeSet<PathBuf> = std::fs::canonicalize(dir).into_iter().collect();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
-        let mut entries: Vec<PathBuf> = std::fs::read_dir(&d).map_err(|e| LabError::Io { op: "listing", path: d.clone(), source: e })?.filter_map(|e| e.ok().map(|e| e.path())).collect();
+        let mut entries: Vec<PathBuf> = std::fs::read_dir(&d)
+            .map_err(|e| LabError::Io { op: "listing", path: d.clone(), source: e })?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .collect();
         entries.sort();
         for p in entries.into_iter().rev() {
             let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
@@ -231,7 +257,12 @@ fn discover(dir: &Path, out_dir: &Path) -> Result<(Vec<PathBuf>, Vec<PathBuf>)> 
 
 /// `p` relative to `base`, with `/` separators.
 fn rel(p: &Path, base: &Path) -> String {
-    p.strip_prefix(base).unwrap_or(p).components().map(|c| c.as_os_str().to_string_lossy().into_owned()).collect::<Vec<_>>().join("/")
+    p.strip_prefix(base)
+        .unwrap_or(p)
+        .components()
+        .map(|c| c.as_os_str().to_string_lossy().into_owned())
+        .collect::<Vec<_>>()
+        .join("/")
 }
 
 /// Runs the lab analysis.
@@ -243,7 +274,10 @@ pub fn run(s: &LabSettings, progress: &mut dyn Progress) -> Result<LabOutcome> {
     let studies = doe::read(&s.input_dir)?;
     let (candidates, ignored) = discover(&s.input_dir, &s.out_dir)?;
     if candidates.is_empty() {
-        return Err(LabError::Settings(format!("{}: no instrument files found (searched recursively; sidecars and documentation are not data)", s.input_dir.display())));
+        return Err(LabError::Settings(format!(
+            "{}: no instrument files found (searched recursively; sidecars and documentation are not data)",
+            s.input_dir.display()
+        )));
     }
     // --- ingest every file; one that cannot be read is listed, not fatal
     progress.start("lab: reading files", Some(candidates.len() as u64));
@@ -257,7 +291,8 @@ pub fn run(s: &LabSettings, progress: &mut dyn Progress) -> Result<LabOutcome> {
                 f.path = PathBuf::from(rel(p, &s.input_dir));
                 parsed.push(f);
             }
-            Ok(_) => skipped.push(results::Skipped { path: rel(p, &s.input_dir), reason: "no tests found in the file".into() }),
+            Ok(_) => skipped
+                .push(results::Skipped { path: rel(p, &s.input_dir), reason: "no tests found in the file".into() }),
             Err(e) => {
                 if s.strict {
                     return Err(LabError::Strict(format!("{e} (--strict: no file may be skipped)")));
@@ -270,7 +305,11 @@ pub fn run(s: &LabSettings, progress: &mut dyn Progress) -> Result<LabOutcome> {
         progress.advance(1);
     }
     progress.finish();
-    std::fs::create_dir_all(&s.out_dir).map_err(|e| LabError::Io { op: "creating", path: s.out_dir.clone(), source: e })?;
+    std::fs::create_dir_all(&s.out_dir).map_err(|e| LabError::Io {
+        op: "creating",
+        path: s.out_dir.clone(),
+        source: e,
+    })?;
     let tables = s.out_dir.join(TABLES_DIR);
     std::fs::create_dir_all(&tables).map_err(|e| LabError::Io { op: "creating", path: tables.clone(), source: e })?;
     let entries = mrlab_ingest::write_parsed(&mut parsed, &tables, 3, 1 << 20, progress)?;
@@ -315,7 +354,8 @@ pub fn run(s: &LabSettings, progress: &mut dyn Progress) -> Result<LabOutcome> {
     }
     cache.prune()?;
     let results_file = s.out_dir.join("results.json");
-    let text = serde_json::to_string_pretty(&res).map_err(|e| LabError::Settings(format!("serialising the results: {e}")))?;
+    let text =
+        serde_json::to_string_pretty(&res).map_err(|e| LabError::Settings(format!("serialising the results: {e}")))?;
     mrlab_core::write_atomic(&results_file, format!("{text}\n").as_bytes())?;
     let mut page = report::page(&res, s)?;
     for (rel, png) in page.export_figures("figures")? {
@@ -332,9 +372,21 @@ pub fn run(s: &LabSettings, progress: &mut dyn Progress) -> Result<LabOutcome> {
 /// Unreadable or malformed file (with line and column), or another schema version.
 pub fn load_results(path: &Path) -> Result<LabResults> {
     let bytes = std::fs::read(path).map_err(|e| LabError::Io { op: "reading", path: path.to_path_buf(), source: e })?;
-    let r: LabResults = serde_json::from_slice(&bytes).map_err(|e| LabError::Settings(format!("{}:{}:{}: not the results.json of a `mrlab lab` run: {e}", path.display(), e.line(), e.column())))?;
+    let r: LabResults = serde_json::from_slice(&bytes).map_err(|e| {
+        LabError::Settings(format!(
+            "{}:{}:{}: not the results.json of a `mrlab lab` run: {e}",
+            path.display(),
+            e.line(),
+            e.column()
+        ))
+    })?;
     if r.format_version != results::FORMAT_VERSION {
-        return Err(LabError::Settings(format!("{}: results format {} (this mrlab reads {})", path.display(), r.format_version, results::FORMAT_VERSION)));
+        return Err(LabError::Settings(format!(
+            "{}: results format {} (this mrlab reads {})",
+            path.display(),
+            r.format_version,
+            results::FORMAT_VERSION
+        )));
     }
     Ok(r)
 }

@@ -30,9 +30,17 @@ fn opt_cell(v: Option<f64>, digits: usize) -> Cell {
 
 /// `A (0.71) > B (0.29)`, models with an Akaike weight below 0.005 folded into "others".
 fn ranking(fits: &[ModelResult]) -> String {
-    let shown: Vec<String> = fits.iter().filter(|f| f.weight.is_none_or(|w| w >= 0.005)).map(|f| format!("{}{}", f.model, f.weight.map_or(String::new(), |w| format!(" ({w:.2})")))).collect();
+    let shown: Vec<String> = fits
+        .iter()
+        .filter(|f| f.weight.is_none_or(|w| w >= 0.005))
+        .map(|f| format!("{}{}", f.model, f.weight.map_or(String::new(), |w| format!(" ({w:.2})"))))
+        .collect();
     let rest = fits.len() - shown.len();
-    if rest == 0 { shown.join(" > ") } else { format!("{}; {rest} other{} < 0.01", shown.join(" > "), if rest == 1 { "" } else { "s" }) }
+    if rest == 0 {
+        shown.join(" > ")
+    } else {
+        format!("{}; {rest} other{} < 0.01", shown.join(" > "), if rest == 1 { "" } else { "s" })
+    }
 }
 
 fn short(sha: &str) -> String {
@@ -52,9 +60,16 @@ fn summary(r: &LabResults) -> Section {
         r.current_sweeps.len(),
         r.rig_tests.len(),
         r.skipped.len(),
-        if r.skipped.is_empty() { String::new() } else { format!(" ({})", r.skipped.iter().map(|k| k.path.as_str()).collect::<Vec<_>>().join(", ")) }
+        if r.skipped.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", r.skipped.iter().map(|k| k.path.as_str()).collect::<Vec<_>>().join(", "))
+        }
     ))]];
-    items.push(vec![Inline::Text(format!("Work units computed: {}; reused from the cache: {}.", r.reuse.computed, r.reuse.reused))]);
+    items.push(vec![Inline::Text(format!(
+        "Work units computed: {}; reused from the cache: {}.",
+        r.reuse.computed, r.reuse.reused
+    ))]);
     if !r.flow_curves.is_empty() {
         let mut wins: BTreeMap<&str, usize> = BTreeMap::new();
         for c in &r.flow_curves {
@@ -62,7 +77,10 @@ fn summary(r: &LabResults) -> Section {
                 *wins.entry(b.model.as_str()).or_default() += 1;
             }
         }
-        items.push(vec![Inline::Text(format!("Flow curves, best model by AICc: {}.", wins.iter().map(|(m, n)| format!("{m} on {n}")).collect::<Vec<_>>().join(", ")))]);
+        items.push(vec![Inline::Text(format!(
+            "Flow curves, best model by AICc: {}.",
+            wins.iter().map(|(m, n)| format!("{m} on {n}")).collect::<Vec<_>>().join(", ")
+        ))]);
     }
     for g in &r.damper_global {
         items.push(vec![Inline::Text(format!(
@@ -70,14 +88,22 @@ fn summary(r: &LabResults) -> Section {
             g.model,
             g.training.len(),
             g.fit.nrmse.map_or("–".into(), |v| fmt_sig(v, 3)),
-            if g.cross_validation.is_empty() { String::new() } else { format!(", held-out groups {}", fmt_sig(mrlab_damper::metrics::median(g.cross_validation.iter().map(|c| c.1)), 3)) },
+            if g.cross_validation.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    ", held-out groups {}",
+                    fmt_sig(mrlab_damper::metrics::median(g.cross_validation.iter().map(|c| c.1)), 3)
+                )
+            },
             g.model_file
         ))]);
     }
     if let Some(c) = &r.comparison {
         let beyond = c.params.iter().filter(|p| p.verdict == "changed beyond its uncertainty").count();
         items.push(vec![Inline::Text(format!(
-            "Against the baseline {}: {} tests added, {} removed, {} of {} parameters changed beyond their uncertainty, {} rankings changed.",
+            "Against the baseline {}: {} tests added, {} removed, {} of {} parameters changed beyond their \
+                uncertainty, {} rankings changed.",
             c.baseline,
             c.added.len(),
             c.removed.len(),
@@ -89,7 +115,8 @@ fn summary(r: &LabResults) -> Section {
     if !r.warnings.is_empty() || !r.fit_warnings.is_empty() {
         let tests: std::collections::BTreeSet<&str> = r.fit_warnings.iter().map(|w| w.test.as_str()).collect();
         items.push(vec![Inline::Text(format!(
-            "{} warnings: {} from reading and analysing the files, {} from the fits (on {} tests or models); all listed at the end, the fits' grouped by test.",
+            "{} warnings: {} from reading and analysing the files, {} from the fits (on {} tests or models); all \
+                listed at the end, the fits' grouped by test.",
             r.warnings.len() + r.fit_warnings.len(),
             r.warnings.len(),
             r.fit_warnings.len(),
@@ -107,7 +134,8 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
     let n_tests = r.tests.len();
     let analysed = r.tests.iter().filter(|t| !t.analysis.starts_with("not analysed")).count();
     found.para(format!(
-        "{} files read ({} tests, {} of them analysed), {} skipped, {} ignored as documentation or sidecars. Work units computed in this run: {}; reused from the cache (same source sha256 and settings {}): {}{}.",
+        "{} files read ({} tests, {} of them analysed), {} skipped, {} ignored as documentation or sidecars. Work \
+            units computed in this run: {}; reused from the cache (same source sha256 and settings {}): {}{}.",
         r.files.len(),
         n_tests,
         analysed,
@@ -116,11 +144,27 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
         r.reuse.computed,
         r.settings_fingerprint,
         r.reuse.reused,
-        if r.reuse.reused_by_stage.is_empty() { String::new() } else { format!(" ({})", r.reuse.reused_by_stage.iter().map(|(k, v)| format!("{v} {k}")).collect::<Vec<_>>().join(", ")) }
+        if r.reuse.reused_by_stage.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " ({})",
+                r.reuse.reused_by_stage.iter().map(|(k, v)| format!("{v} {k}")).collect::<Vec<_>>().join(", ")
+            )
+        }
     ));
-    let mut ft = Table::new("Files read (sources relative to the input folder)", &["file", "format", "tests", "sha256 (first 12)", "parser warnings"]);
+    let mut ft = Table::new(
+        "Files read (sources relative to the input folder)",
+        &["file", "format", "tests", "sha256 (first 12)", "parser warnings"],
+    );
     for f in &r.files {
-        ft.row(vec![Cell::text(&f.path), Cell::text(&f.format), Cell::int(f.tests), Cell::text(short(&f.sha256)), Cell::text(f.warnings.join("; "))]);
+        ft.row(vec![
+            Cell::text(&f.path),
+            Cell::text(&f.format),
+            Cell::int(f.tests),
+            Cell::text(short(&f.sha256)),
+            Cell::text(f.warnings.join("; ")),
+        ]);
     }
     found.table(ft);
     let mut kinds: BTreeMap<&str, (usize, usize)> = BTreeMap::new();
@@ -136,13 +180,23 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
         kt.row(vec![Cell::text(k.replace('_', " ")), Cell::int(*n), Cell::int(*a)]);
     }
     found.table(kt);
-    let mut tt = Table::new("Every test, its conditions and what was run on it", &["test", "kind", "rows", "conditions", "analysis"]);
+    let mut tt = Table::new(
+        "Every test, its conditions and what was run on it",
+        &["test", "kind", "rows", "conditions", "analysis"],
+    );
     for t in &r.tests {
-        tt.row(vec![Cell::text(&t.id), Cell::text(t.kind.replace('_', " ")), Cell::int(t.rows), Cell::text(&t.conditions), Cell::text(&t.analysis)]);
+        tt.row(vec![
+            Cell::text(&t.id),
+            Cell::text(t.kind.replace('_', " ")),
+            Cell::int(t.rows),
+            Cell::text(&t.conditions),
+            Cell::text(&t.analysis),
+        ]);
     }
     found.table(tt);
     if !r.skipped.is_empty() {
-        let mut st = Table::new("Files that could not be read (skipped; `--strict` makes this an error)", &["file", "reason"]);
+        let mut st =
+            Table::new("Files that could not be read (skipped; `--strict` makes this an error)", &["file", "reason"]);
         for k in &r.skipped {
             st.row(vec![Cell::text(&k.path), Cell::class(&k.reason, "bad")]);
         }
@@ -156,15 +210,30 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
     // --- flow curves
     if !r.flow_curves.is_empty() {
         let mut fc = Section::new("flow-curves", "Flow curves");
-        fc.para("Each curve (points with positive stress) is fitted with the Bingham, Herschel-Bulkley, Casson and bi-viscous models by bounded Levenberg-Marquardt on relative residuals; models are ranked by AICc with Akaike weights in brackets. Intervals are 95 % from the Jacobian.");
+        fc.para(
+            "Each curve (points with positive stress) is fitted with the Bingham, Herschel-Bulkley, Casson and \
+            bi-viscous models by bounded Levenberg-Marquardt on relative residuals; models are ranked by AICc with \
+            Akaike weights in brackets. Intervals are 95 % from the Jacobian.",
+        );
         let mut t = Table::new(
             "Flow curves: best model by AICc and its yield stress (the full ranking of every curve is in results.json)",
-            &["test", "field", "T [°C]", "points", "best model (Akaike weight)", "τ_y [Pa]", "95 % interval", "RMSE [Pa]", "runner-up (weight)"],
+            &[
+                "test",
+                "field",
+                "T [°C]",
+                "points",
+                "best model (Akaike weight)",
+                "τ_y [Pa]",
+                "95 % interval",
+                "RMSE [Pa]",
+                "runner-up (weight)",
+            ],
         );
         for c in &r.flow_curves {
             let b = c.fits.first();
             let ty = b.and_then(|b| b.params.iter().find(|p| p.name.starts_with("tau_y")));
-            let named = |f: &ModelResult| format!("{}{}", f.model, f.weight.map_or(String::new(), |w| format!(" ({w:.2})")));
+            let named =
+                |f: &ModelResult| format!("{}{}", f.model, f.weight.map_or(String::new(), |w| format!(" ({w:.2})")));
             t.row(vec![
                 Cell::text(&c.test),
                 opt_cell(c.field, 4),
@@ -178,11 +247,18 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
             ]);
         }
         fc.table(t);
-        let mut every =
-            Table::new("Every parameter of each curve's best model (95 % intervals from the Jacobian; \"no interval\" where the estimate sits on a bound)", &["test", "model", "parameters"]);
+        let mut every = Table::new(
+            "Every parameter of each curve's best model (95 % intervals from the Jacobian; \"no interval\" where the \
+                estimate sits on a bound)",
+            &["test", "model", "parameters"],
+        );
         for c in &r.flow_curves {
             if let Some(b) = c.fits.first() {
-                every.row(vec![Cell::text(&c.test), Cell::text(&b.model), Cell::text(b.params.iter().map(est_text).collect::<Vec<_>>().join("; "))]);
+                every.row(vec![
+                    Cell::text(&c.test),
+                    Cell::text(&b.model),
+                    Cell::text(b.params.iter().map(est_text).collect::<Vec<_>>().join("; ")),
+                ]);
             }
         }
         fc.table(every);
@@ -192,7 +268,10 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
                 *wins.entry(b.model.as_str()).or_default() += 1;
             }
         }
-        fc.para(format!("Best model by AICc: {}.", wins.iter().map(|(m, n)| format!("{m} on {n}")).collect::<Vec<_>>().join(", ")));
+        fc.para(format!(
+            "Best model by AICc: {}.",
+            wins.iter().map(|(m, n)| format!("{m} on {n}")).collect::<Vec<_>>().join(", ")
+        ));
         let mut groups: BTreeMap<&str, Vec<usize>> = BTreeMap::new();
         for (i, c) in r.flow_curves.iter().enumerate() {
             groups.entry(c.group.as_str()).or_default().push(i);
@@ -210,7 +289,10 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
             fc.figure(
                 &format!("fig-flow-{gi}"),
                 p.render()?,
-                format!("{g}: measured points (circles) and the best model by AICc (line) of each curve{}.", if idx.len() > 8 { format!(", first 8 of {}", idx.len()) } else { String::new() }),
+                format!(
+                    "{g}: measured points (circles) and the best model by AICc (line) of each curve{}.",
+                    if idx.len() > 8 { format!(", first 8 of {}", idx.len()) } else { String::new() }
+                ),
             );
         }
         if !r.flow_global.is_empty() {
@@ -226,7 +308,13 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
                     Cell::text(
                         g.yield_stress
                             .iter()
-                            .map(|(test, f, e)| format!("{}: {}", f.map_or_else(|| test.clone(), |f| format!("H {}", fmt_sig(f, 4))), fmt_sig(e.value, 4)))
+                            .map(|(test, f, e)| {
+                                format!(
+                                    "{}: {}",
+                                    f.map_or_else(|| test.clone(), |f| format!("H {}", fmt_sig(f, 4))),
+                                    fmt_sig(e.value, 4)
+                                )
+                            })
                             .collect::<Vec<_>>()
                             .join("; "),
                     ),
@@ -235,18 +323,21 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
                 ]);
             }
             fc.table(t);
-            let with_field: Vec<_> = r.flow_global.iter().filter(|g| g.yield_stress.iter().all(|y| y.1.is_some())).collect();
+            let with_field: Vec<_> =
+                r.flow_global.iter().filter(|g| g.yield_stress.iter().all(|y| y.1.is_some())).collect();
             if !with_field.is_empty() {
                 let mut p = XyPlot::new("Yield stress against field (global fits)", "field", "yield stress [Pa]");
                 for (k, g) in with_field.iter().enumerate().take(10) {
-                    let mut pts: Vec<(f64, f64)> = g.yield_stress.iter().filter_map(|y| Some((y.1?, y.2.value))).collect();
+                    let mut pts: Vec<(f64, f64)> =
+                        g.yield_stress.iter().filter_map(|y| Some((y.1?, y.2.value))).collect();
                     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
                     p.add(g.group.clone(), pts, Style::LinePoints, k);
                 }
                 fc.figure(
                     "fig-yield-field",
                     p.render()?,
-                    "Yield stress of the global fit of each group against the field of its curves (the field unit is the source's: A/m, or a level code where the file gives no unit).",
+                    "Yield stress of the global fit of each group against the field of its curves (the field unit is \
+                        the source's: A/m, or a level code where the file gives no unit).",
                 );
             }
         }
@@ -256,8 +347,14 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
     // --- current sweeps
     if !r.current_sweeps.is_empty() {
         let mut cs = Section::new("current-sweeps", "Current sweeps");
-        cs.para("Shear stress against coil current, fitted with 3rd/4th-order polynomials (the thesis's eq. 4.3 form) and saturating laws, ranked by AICc.");
-        let mut t = Table::new("Current sweeps: laws ranked by AICc", &["test", "points", "best law", "parameters [95 % interval]", "RMSE [Pa]", "ranking (Akaike weight)"]);
+        cs.para(
+            "Shear stress against coil current, fitted with 3rd/4th-order polynomials (the thesis's eq. 4.3 form) \
+            and saturating laws, ranked by AICc.",
+        );
+        let mut t = Table::new(
+            "Current sweeps: laws ranked by AICc",
+            &["test", "points", "best law", "parameters [95 % interval]", "RMSE [Pa]", "ranking (Akaike weight)"],
+        );
         for c in &r.current_sweeps {
             let b = c.fits.first();
             t.row(vec![
@@ -276,13 +373,27 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
     // --- rig tests
     if !r.rig_tests.is_empty() {
         let mut rs = Section::new("rig", "Damper rig tests");
-        rs.para("Each sinusoid test is cut into cycles at the displacement's phase after a transient; metrics are means ± standard deviations over the steady cycles: peak tension and compression forces, dissipated energy per cycle, equivalent damping Ceq = E / (π ω X²) and dynamic stiffness.");
-        let mut t = Table::new("Cycle metrics per test", &["test", "command", "f [Hz]", "X [mm]", "cycles", "F_max+ [N]", "F_max− [N]", "E [J]", "Ceq [N·s/m]"]);
+        rs.para(
+            "Each sinusoid test is cut into cycles at the displacement's phase after a transient; metrics are \
+            means ± standard deviations over the steady cycles: peak tension and compression forces, dissipated energy \
+            per cycle, equivalent damping Ceq = E / (π ω X²) and dynamic stiffness.",
+        );
+        let mut t = Table::new(
+            "Cycle metrics per test",
+            &["test", "command", "f [Hz]", "X [mm]", "cycles", "F_max+ [N]", "F_max− [N]", "E [J]", "Ceq [N·s/m]"],
+        );
         for x in &r.rig_tests {
-            let m = |n: &str| x.metrics.iter().find(|m| m.0 == n).map_or_else(|| "–".to_owned(), |m| format!("{} ± {}", fmt_sig(m.1, 4), fmt_sig(m.2, 2)));
+            let m = |n: &str| {
+                x.metrics
+                    .iter()
+                    .find(|m| m.0 == n)
+                    .map_or_else(|| "–".to_owned(), |m| format!("{} ± {}", fmt_sig(m.1, 4), fmt_sig(m.2, 2)))
+            };
             t.row(vec![
                 Cell::text(&x.test),
-                Cell::text(x.command.map_or_else(|| "series".to_owned(), |c| format!("{} {}", fmt_sig(c, 3), x.command_unit))),
+                Cell::text(
+                    x.command.map_or_else(|| "series".to_owned(), |c| format!("{} {}", fmt_sig(c, 3), x.command_unit)),
+                ),
                 opt_cell(x.frequency_hz, 4),
                 opt_cell(x.amplitude_m.map(|a| a * 1e3), 4),
                 Cell::text(format!("{}/{}", x.cycles.0, x.cycles.1)),
@@ -293,7 +404,10 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
             ]);
         }
         rs.table(t);
-        let mut pt = Table::new("Preprocessing of each record before analysis and fits (mrlab_damper::Preprocess)", &["test", "source", "removed"]);
+        let mut pt = Table::new(
+            "Preprocessing of each record before analysis and fits (mrlab_damper::Preprocess)",
+            &["test", "source", "removed"],
+        );
         for x in &r.rig_tests {
             pt.row(vec![Cell::text(&x.test), Cell::text(&x.source), Cell::text(&x.preprocessing)]);
         }
@@ -303,8 +417,16 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
         }
         if !r.ceq_laws.is_empty() {
             let mut t = Table::new(
-                "Ceq against the command per amplitude and frequency, laws ranked by AICc (weighted by the cycle-to-cycle spread)",
-                &["group", "points", "best law", "parameters [95 % interval]", "RMSE [N·s/m]", "ranking (Akaike weight)"],
+                "Ceq against the command per amplitude and frequency, laws ranked by AICc (weighted by the \
+                    cycle-to-cycle spread)",
+                &[
+                    "group",
+                    "points",
+                    "best law",
+                    "parameters [95 % interval]",
+                    "RMSE [N·s/m]",
+                    "ranking (Akaike weight)",
+                ],
             );
             let mut p = XyPlot::new("Equivalent damping against the command", "command", "Ceq [N·s/m]");
             for (k, l) in r.ceq_laws.iter().enumerate() {
@@ -313,7 +435,9 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
                     Cell::text(&l.group),
                     Cell::int(l.points.len()),
                     Cell::text(b.map_or("–", |b| b.model.as_str())),
-                    Cell::text(b.map_or(String::new(), |b| b.params.iter().map(est_text).collect::<Vec<_>>().join("; "))),
+                    Cell::text(
+                        b.map_or(String::new(), |b| b.params.iter().map(est_text).collect::<Vec<_>>().join("; ")),
+                    ),
                     opt_cell(b.and_then(|b| b.rmse), 3),
                     Cell::text(ranking(&l.fits)),
                 ]);
@@ -323,10 +447,15 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
                 }
             }
             rs.table(t);
-            rs.figure("fig-ceq", p.render()?, "Ceq of each test (circles) and the best law of its amplitude-frequency group (line).");
+            rs.figure(
+                "fig-ceq",
+                p.render()?,
+                "Ceq of each test (circles) and the best law of its amplitude-frequency group (line).",
+            );
         }
         // per-test models
-        let models: Vec<&str> = r.rig_tests.first().map(|x| x.models.iter().map(|m| m.model.as_str()).collect()).unwrap_or_default();
+        let models: Vec<&str> =
+            r.rig_tests.first().map(|x| x.models.iter().map(|m| m.model.as_str()).collect()).unwrap_or_default();
         if !models.is_empty() {
             let mut header = vec!["test"];
             header.extend(models.iter().copied());
@@ -338,16 +467,35 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
             }
             let mut med = vec![Cell::text("median")];
             for k in 0..models.len() {
-                med.push(Cell::sig(mrlab_damper::metrics::median(r.rig_tests.iter().filter_map(|x| x.models.get(k).and_then(|m| m.nrmse))), 3));
+                med.push(Cell::sig(
+                    mrlab_damper::metrics::median(
+                        r.rig_tests.iter().filter_map(|x| x.models.get(k).and_then(|m| m.nrmse)),
+                    ),
+                    3,
+                ));
             }
             t.row(med);
-            rs.para("Every damper model is a forward model F(x, v, u, t) integrated over the record; parameters in which the force is linear are solved by least squares inside a seeded PSO search over the shape parameters, then refined by Levenberg-Marquardt (the same identification as chapter 5).");
+            rs.para(
+                "Every damper model is a forward model F(x, v, u, t) integrated over the record; parameters in \
+                which the force is linear are solved by least squares inside a seeded PSO search over the shape \
+                parameters, then refined by Levenberg-Marquardt (the same identification as chapter 5).",
+            );
             rs.table(t);
             for (k, m) in models.iter().enumerate() {
-                let mut pt = Table::new(format!("{m} per test: every parameter (95 % intervals; \"no interval\" where the estimate sits on a bound)"), &["test", "NRMSE", "parameters"]);
+                let mut pt = Table::new(
+                    format!(
+                        "{m} per test: every parameter (95 % intervals; \"no interval\" where the estimate sits on a \
+                            bound)"
+                    ),
+                    &["test", "NRMSE", "parameters"],
+                );
                 for x in &r.rig_tests {
                     if let Some(f) = x.models.get(k) {
-                        pt.row(vec![Cell::text(&x.test), opt_cell(f.nrmse, 3), Cell::text(f.params.iter().map(est_text).collect::<Vec<_>>().join("; "))]);
+                        pt.row(vec![
+                            Cell::text(&x.test),
+                            opt_cell(f.nrmse, 3),
+                            Cell::text(f.params.iter().map(est_text).collect::<Vec<_>>().join("; ")),
+                        ]);
                     }
                 }
                 rs.table(pt);
@@ -359,8 +507,23 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
     // --- global damper models
     if !r.damper_global.is_empty() {
         let mut gs = Section::new("global-damper", "Global damper models");
-        gs.para("One model over all rig tests: shape parameters shared, force parameters following the command by a quadratic law, plus a rig inertia term. Cross-validation refits without a group of tests (same amplitude and frequency) and predicts it. Saved models run in `mrlab damper predict --model FILE` and `mrlab simulate ... --damper-model FILE`.");
-        let mut t = Table::new("Global damper models", &["model", "tests", "median NRMSE (training)", "cross-validation: median NRMSE per held-out group", "how obtained", "model file"]);
+        gs.para(
+            "One model over all rig tests: shape parameters shared, force parameters following the command by a \
+            quadratic law, plus a rig inertia term. Cross-validation refits without a group of tests (same amplitude \
+            and frequency) and predicts it. Saved models run in `mrlab damper predict --model FILE` and `mrlab \
+            simulate ... --damper-model FILE`.",
+        );
+        let mut t = Table::new(
+            "Global damper models",
+            &[
+                "model",
+                "tests",
+                "median NRMSE (training)",
+                "cross-validation: median NRMSE per held-out group",
+                "how obtained",
+                "model file",
+            ],
+        );
         for g in &r.damper_global {
             t.row(vec![
                 Cell::text(&g.model),
@@ -369,7 +532,11 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
                 Cell::text(if g.cross_validation.is_empty() {
                     "not cross-validated (see settings)".to_owned()
                 } else {
-                    g.cross_validation.iter().map(|(l, v)| format!("{l}: {}", fmt_sig(*v, 3))).collect::<Vec<_>>().join("; ")
+                    g.cross_validation
+                        .iter()
+                        .map(|(l, v)| format!("{l}: {}", fmt_sig(*v, 3)))
+                        .collect::<Vec<_>>()
+                        .join("; ")
                 }),
                 Cell::text(match g.how.as_str() {
                     "search" => "candidate search + local fit",
@@ -381,7 +548,10 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
         }
         gs.table(t);
         for g in &r.damper_global {
-            let mut t = Table::new(format!("{} global model: parameters (95 % intervals)", g.model), &["parameter", "value", "unit", "95 % interval"]);
+            let mut t = Table::new(
+                format!("{} global model: parameters (95 % intervals)", g.model),
+                &["parameter", "value", "unit", "95 % interval"],
+            );
             for e in &g.fit.params {
                 t.row(vec![Cell::text(&e.name), Cell::sig(e.value, 5), Cell::text(&e.unit), Cell::text(interval(e))]);
             }
@@ -393,7 +563,10 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
     // --- DOE studies
     if !r.doe.is_empty() {
         let mut ds = Section::new("doe", "DOE run tables");
-        ds.para("Run tables named in lab.toml, fitted by QR least squares with the ANOVA on partial (type III) sums of squares, blocks entered first; the same computation as `mrlab doe anova`.");
+        ds.para(
+            "Run tables named in lab.toml, fitted by QR least squares with the ANOVA on partial (type III) sums of \
+            squares, blocks entered first; the same computation as `mrlab doe anova`.",
+        );
         for d in &r.doe {
             let mut t = Table::new(
                 format!(
@@ -410,12 +583,28 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
                 &["term", "estimate", "std error", "95 % interval", "p"],
             );
             for (e, (_, p)) in d.fit.params.iter().zip(&d.p_values) {
-                t.row(vec![Cell::text(&e.name), Cell::sig(e.value, 6), opt_cell(e.std_error, 4), Cell::text(interval(e)), Cell::sig(*p, 3)]);
+                t.row(vec![
+                    Cell::text(&e.name),
+                    Cell::sig(e.value, 6),
+                    opt_cell(e.std_error, 4),
+                    Cell::text(interval(e)),
+                    Cell::sig(*p, 3),
+                ]);
             }
             ds.table(t);
-            let mut a = Table::new(format!("ANOVA of {} (partial sums of squares)", d.response), &["source", "SS", "df", "MS", "F", "p"]);
+            let mut a = Table::new(
+                format!("ANOVA of {} (partial sums of squares)", d.response),
+                &["source", "SS", "df", "MS", "F", "p"],
+            );
             for (src, ss, df, ms, f, p) in &d.anova {
-                a.row(vec![Cell::text(src), Cell::sig(*ss, 5), Cell::int(df.round() as usize), opt_cell(*ms, 5), opt_cell(*f, 4), opt_cell(*p, 3)]);
+                a.row(vec![
+                    Cell::text(src),
+                    Cell::sig(*ss, 5),
+                    Cell::int(df.round() as usize),
+                    opt_cell(*ms, 5),
+                    opt_cell(*f, 4),
+                    opt_cell(*p, 3),
+                ]);
             }
             ds.table(a);
         }
@@ -427,7 +616,9 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
         let mut cs = Section::new("baseline", "Compared with the baseline");
         let beyond: Vec<_> = c.params.iter().filter(|p| p.verdict == "changed beyond its uncertainty").collect();
         cs.para(format!(
-            "Baseline: {}. Tests added: {}; removed: {}. {} parameters compared on the same conditions and model; {} changed beyond their uncertainty (|Δ| > 1.96 combined standard errors, independent estimates). {} rankings changed their best model.",
+            "Baseline: {}. Tests added: {}; removed: {}. {} parameters compared on the same conditions and model; {} \
+                changed beyond their uncertainty (|Δ| > 1.96 combined standard errors, independent estimates). {} \
+                rankings changed their best model.",
             c.baseline,
             c.added.len(),
             c.removed.len(),
@@ -435,13 +626,35 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
             beyond.len(),
             c.rankings.len()
         ));
-        cs.para("The combined standard error treats the two estimates as independent. They are not where the two runs share records: global models trained on n₁ and n₂ records of which k are shared give estimates correlated by about k/√(n₁n₂), and the standard error of their difference is then smaller than the combined one, so this test is conservative (a change it flags is beyond the uncertainty; a smaller real change can go unflagged). A per-test fit of an unchanged file is the same fit in both runs (Δ = 0).");
+        cs.para(
+            "The combined standard error treats the two estimates as independent. They are not where the two runs \
+            share records: global models trained on n₁ and n₂ records of which k are shared give estimates correlated \
+            by about k/√(n₁n₂), and the standard error of their difference is then smaller than the combined one, so \
+            this test is conservative (a change it flags is beyond the uncertainty; a smaller real change can go \
+            unflagged). A per-test fit of an unchanged file is the same fit in both runs (Δ = 0).",
+        );
         if !c.added.is_empty() || !c.removed.is_empty() {
-            cs.push(Block::List(c.added.iter().map(|a| vec![Inline::Text(format!("added: {a}"))]).chain(c.removed.iter().map(|a| vec![Inline::Text(format!("removed: {a}"))])).collect()));
+            cs.push(Block::List(
+                c.added
+                    .iter()
+                    .map(|a| vec![Inline::Text(format!("added: {a}"))])
+                    .chain(c.removed.iter().map(|a| vec![Inline::Text(format!("removed: {a}"))]))
+                    .collect(),
+            ));
         }
-        let mut t = Table::new("Parameters that changed beyond their uncertainty", &["unit", "model", "parameter", "baseline", "now", "z"]);
+        let mut t = Table::new(
+            "Parameters that changed beyond their uncertainty",
+            &["unit", "model", "parameter", "baseline", "now", "z"],
+        );
         for p in &beyond {
-            t.row(vec![Cell::text(&p.unit), Cell::text(&p.model), Cell::text(format!("{} [{}]", p.param, p.param_unit)), Cell::sig(p.old, 5), Cell::sig(p.new, 5), opt_cell(p.z, 3)]);
+            t.row(vec![
+                Cell::text(&p.unit),
+                Cell::text(&p.model),
+                Cell::text(format!("{} [{}]", p.param, p.param_unit)),
+                Cell::sig(p.old, 5),
+                Cell::sig(p.new, 5),
+                opt_cell(p.z, 3),
+            ]);
         }
         if !beyond.is_empty() {
             cs.table(t);
@@ -463,31 +676,55 @@ pub(crate) fn page(r: &LabResults, s: &LabSettings) -> Result<Page> {
             w.push(Block::List(r.warnings.iter().map(|x| vec![Inline::Text(x.clone())]).collect()));
         }
         if !r.fit_warnings.is_empty() {
-            let mut t = Table::new("What the fits warned about, by test (estimates at a bound, intervals of zero width or none, unphysical signs, held-out groups)", &["test", "fit", "warning"]);
+            let mut t = Table::new(
+                "What the fits warned about, by test (estimates at a bound, intervals of zero width or none, \
+                    unphysical signs, held-out groups)",
+                &["test", "fit", "warning"],
+            );
             let mut last = "";
             for x in &r.fit_warnings {
                 // the test named once per group of rows
-                t.row(vec![if x.test == last { Cell::class("", "muted") } else { Cell::text(&x.test) }, Cell::text(&x.fit), Cell::text(&x.warning)]);
+                t.row(vec![
+                    if x.test == last { Cell::class("", "muted") } else { Cell::text(&x.test) },
+                    Cell::text(&x.fit),
+                    Cell::text(&x.warning),
+                ]);
                 last = &x.test;
             }
             w.table(t);
         }
         sections.push(w);
     }
-    let datasets = r.files.iter().map(|f| DatasetRef { id: f.path.clone(), path: f.path.clone(), sha256: f.sha256.clone() }).collect();
+    let datasets = r
+        .files
+        .iter()
+        .map(|f| DatasetRef { id: f.path.clone(), path: f.path.clone(), sha256: f.sha256.clone() })
+        .collect();
     let parameters = vec![
         ("input folder".to_owned(), s.input_dir.display().to_string()),
-        ("damper models per test".to_owned(), s.damper_per_test.iter().map(|m| m.name()).collect::<Vec<_>>().join(", ")),
+        (
+            "damper models per test".to_owned(),
+            s.damper_per_test.iter().map(|m| m.name()).collect::<Vec<_>>().join(", "),
+        ),
         ("global damper models".to_owned(), s.damper_global.iter().map(|m| m.name()).collect::<Vec<_>>().join(", ")),
         ("cross-validated".to_owned(), s.cross_validated.iter().map(|m| m.name()).collect::<Vec<_>>().join(", ")),
         ("settings fingerprint".to_owned(), r.settings_fingerprint.clone()),
     ];
     Ok(Page {
         title: "mrlab lab run".into(),
-        subtitle: format!("{} files, {} tests, {} flow curves, {} rig tests", r.files.len(), r.tests.len(), r.flow_curves.len(), r.rig_tests.len()),
+        subtitle: format!(
+            "{} files, {} tests, {} flow curves, {} rig tests",
+            r.files.len(),
+            r.tests.len(),
+            r.flow_curves.len(),
+            r.rig_tests.len()
+        ),
         sections,
         datasets,
         parameters,
-        run: mrlab_core::RunInfo { mrlab_version: r.mrlab_version.clone(), git_commit: "not recorded (a lab run)".into() },
+        run: mrlab_core::RunInfo {
+            mrlab_version: r.mrlab_version.clone(),
+            git_commit: "not recorded (a lab run)".into(),
+        },
     })
 }

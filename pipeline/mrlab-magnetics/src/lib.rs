@@ -61,7 +61,9 @@ impl MagError {
     #[must_use]
     pub fn in_file(self, file: &str) -> Self {
         match self {
-            MagError::Config { file: f, field, message } if f.starts_with('<') => MagError::Config { file: file.into(), field, message },
+            MagError::Config { file: f, field, message } if f.starts_with('<') => {
+                MagError::Config { file: file.into(), field, message }
+            }
             other => other,
         }
     }

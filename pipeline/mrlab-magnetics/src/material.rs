@@ -23,7 +23,11 @@ impl BhCurve {
     pub fn new(b_t: &[f64], h_a_m: &[f64], name: &str) -> Result<Self> {
         let bad = |m: String| MagError::Config { file: name.into(), field: "B-H curve".into(), message: m };
         if b_t.len() != h_a_m.len() || b_t.len() < 2 {
-            return Err(bad(format!("expected at least 2 (B, H) pairs of equal length, found {} B and {} H", b_t.len(), h_a_m.len())));
+            return Err(bad(format!(
+                "expected at least 2 (B, H) pairs of equal length, found {} B and {} H",
+                b_t.len(),
+                h_a_m.len()
+            )));
         }
         let mut b = b_t.to_vec();
         let mut h = h_a_m.to_vec();
@@ -36,7 +40,10 @@ impl BhCurve {
                 return Err(bad(format!("point {k}: B and H must both increase (B = {}, H = {})", b[k], h[k])));
             }
             if let Some(m) = sub_vacuum(b[k], h[k]) {
-                return Err(bad(format!("point {k}: B = {} T at H = {} A/m is μ_r = {m:.4} < 1 (a ferromagnet or an MR fluid has B ≥ μ₀H)", b[k], h[k])));
+                return Err(bad(format!(
+                    "point {k}: B = {} T at H = {} A/m is μ_r = {m:.4} < 1 (a ferromagnet or an MR fluid has B ≥ μ₀H)",
+                    b[k], h[k]
+                )));
             }
         }
         // Fritsch-Carlson: secants, harmonic-mean slopes at interior points, limited
@@ -49,7 +56,8 @@ impl BhCurve {
             m[k] = if d[k - 1] * d[k] <= 0.0 {
                 0.0
             } else {
-                let (w1, w2) = (2.0 * (b[k + 1] - b[k]) + (b[k] - b[k - 1]), (b[k + 1] - b[k]) + 2.0 * (b[k] - b[k - 1]));
+                let (w1, w2) =
+                    (2.0 * (b[k + 1] - b[k]) + (b[k] - b[k - 1]), (b[k + 1] - b[k]) + 2.0 * (b[k] - b[k - 1]));
                 (w1 + w2) / (w1 / d[k - 1] + w2 / d[k])
             };
         }
@@ -70,7 +78,11 @@ impl BhCurve {
     /// A volume fraction outside (0, 0.6).
     pub fn carlson(phi: f64, h_max_a_m: f64, points: usize) -> Result<Self> {
         if !(phi > 0.0 && phi < 0.6) {
-            return Err(MagError::Config { file: "<built-in>".into(), field: "volume_fraction".into(), message: format!("expected 0 < φ < 0.6, found {phi}") });
+            return Err(MagError::Config {
+                file: "<built-in>".into(),
+                field: "volume_fraction".into(),
+                message: format!("expected 0 < φ < 0.6, found {phi}"),
+            });
         }
         let js = 1.91 * phi.powf(1.133);
         let (bs, hs): (Vec<f64>, Vec<f64>) = (1..=points.max(2))
@@ -107,35 +119,60 @@ impl BhCurve {
             if !numeric && !header_seen && b.is_empty() {
                 header_seen = true;
                 if cells.len() != 2 {
-                    return Err(bad(format!("{name}:{line}:1"), format!("expected a header of two columns (B [T], H [A/m]), found {} columns", cells.len())));
+                    return Err(bad(
+                        format!("{name}:{line}:1"),
+                        format!("expected a header of two columns (B [T], H [A/m]), found {} columns", cells.len()),
+                    ));
                 }
                 continue;
             }
             if cells.len() != 2 {
-                return Err(bad(format!("{name}:{line}:1"), format!("expected two columns, B [T] and H [A/m], found {}", cells.len())));
+                return Err(bad(
+                    format!("{name}:{line}:1"),
+                    format!("expected two columns, B [T] and H [A/m], found {}", cells.len()),
+                ));
             }
             let mut v = [0.0; 2];
             let mut col = 1;
             for (c, cell) in cells.iter().enumerate() {
-                v[c] = cell
-                    .trim()
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|x| x.is_finite())
-                    .ok_or_else(|| bad(format!("{name}:{line}:{col}"), format!("expected a finite number ({}), found '{}'", if c == 0 { "B in T" } else { "H in A/m" }, cell.trim())))?;
+                v[c] = cell.trim().parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| {
+                    bad(
+                        format!("{name}:{line}:{col}"),
+                        format!(
+                            "expected a finite number ({}), found '{}'",
+                            if c == 0 { "B in T" } else { "H in A/m" },
+                            cell.trim()
+                        ),
+                    )
+                })?;
                 col += cell.chars().count() + 1;
             }
             let (bv, hv) = (v[0], v[1]);
             if bv < 0.0 || hv < 0.0 {
-                return Err(bad(format!("{name}:{line}:1"), format!("expected B ≥ 0 and H ≥ 0 (the first quadrant of the curve), found B = {bv}, H = {hv}")));
+                return Err(bad(
+                    format!("{name}:{line}:1"),
+                    format!("expected B ≥ 0 and H ≥ 0 (the first quadrant of the curve), found B = {bv}, H = {hv}"),
+                ));
             }
             if let Some((pb, ph, pl)) = prev
                 && !(bv > pb && hv > ph)
             {
-                return Err(bad(format!("{name}:{line}:1"), format!("B and H must both increase: B = {bv} T, H = {hv} A/m after B = {pb} T, H = {ph} A/m on line {pl} (a B-H curve is monotonic)")));
+                return Err(bad(
+                    format!("{name}:{line}:1"),
+                    format!(
+                        "B and H must both increase: B = {bv} T, H = {hv} A/m after B = {pb} T, H = {ph} A/m on line \
+                            {pl} (a B-H curve is monotonic)"
+                    ),
+                ));
             }
             if let Some(m) = sub_vacuum(bv, hv) {
-                return Err(bad(format!("{name}:{line}:1"), format!("B = {bv} T at H = {hv} A/m is μ_r = {m:.4} < 1: not a magnetic material (a ferromagnet or an MR fluid has B ≥ μ₀H)")));
+                return Err(bad(
+                    format!("{name}:{line}:1"),
+                    format!(
+                        "B = {bv} T at H = {hv} A/m is μ_r = {m:.4} < 1: not a magnetic material (a ferromagnet or an \
+                            MR fluid has B ≥ μ₀H)"
+                    ),
+                ));
             }
             prev = Some((bv, hv, line));
             b.push(bv);
@@ -152,7 +189,8 @@ impl BhCurve {
     /// # Errors
     /// I/O, or as [`BhCurve::parse_csv`].
     pub fn read_csv(path: &std::path::Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|source| MagError::Io { path: path.display().to_string(), source })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| MagError::Io { path: path.display().to_string(), source })?;
         Self::parse_csv(&text, &path.display().to_string())
     }
 
@@ -195,9 +233,15 @@ impl BhCurve {
         let k = self.b.partition_point(|&x| x <= b).clamp(1, n - 1) - 1;
         let dx = self.b[k + 1] - self.b[k];
         let t = (b - self.b[k]) / dx;
-        let (h00, h10, h01, h11) = (2.0 * t.powi(3) - 3.0 * t * t + 1.0, t.powi(3) - 2.0 * t * t + t, -2.0 * t.powi(3) + 3.0 * t * t, t.powi(3) - t * t);
+        let (h00, h10, h01, h11) = (
+            2.0 * t.powi(3) - 3.0 * t * t + 1.0,
+            t.powi(3) - 2.0 * t * t + t,
+            -2.0 * t.powi(3) + 3.0 * t * t,
+            t.powi(3) - t * t,
+        );
         let h = h00 * self.h[k] + h10 * dx * self.m[k] + h01 * self.h[k + 1] + h11 * dx * self.m[k + 1];
-        let (d00, d10, d01, d11) = (6.0 * t * t - 6.0 * t, 3.0 * t * t - 4.0 * t + 1.0, -6.0 * t * t + 6.0 * t, 3.0 * t * t - 2.0 * t);
+        let (d00, d10, d01, d11) =
+            (6.0 * t * t - 6.0 * t, 3.0 * t * t - 4.0 * t + 1.0, -6.0 * t * t + 6.0 * t, 3.0 * t * t - 2.0 * t);
         let dh = (d00 * self.h[k] + d01 * self.h[k + 1]) / dx + d10 * self.m[k] + d11 * self.m[k + 1];
         (h, dh.max(1e-12))
     }
@@ -205,7 +249,12 @@ impl BhCurve {
     /// ∫ H db over the first fraction `t` of segment k of the Hermite interpolant.
     fn segment_energy(&self, k: usize, t: f64) -> f64 {
         let dx = self.b[k + 1] - self.b[k];
-        let (p00, p10, p01, p11) = (t.powi(4) / 2.0 - t.powi(3) + t, t.powi(4) / 4.0 - 2.0 * t.powi(3) / 3.0 + t * t / 2.0, -t.powi(4) / 2.0 + t.powi(3), t.powi(4) / 4.0 - t.powi(3) / 3.0);
+        let (p00, p10, p01, p11) = (
+            t.powi(4) / 2.0 - t.powi(3) + t,
+            t.powi(4) / 4.0 - 2.0 * t.powi(3) / 3.0 + t * t / 2.0,
+            -t.powi(4) / 2.0 + t.powi(3),
+            t.powi(4) / 4.0 - t.powi(3) / 3.0,
+        );
         dx * (p00 * self.h[k] + p10 * dx * self.m[k] + p01 * self.h[k + 1] + p11 * dx * self.m[k + 1])
     }
 

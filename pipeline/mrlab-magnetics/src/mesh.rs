@@ -151,10 +151,17 @@ impl Mesh {
     /// A degenerate domain or spacing.
     pub fn build(r_max: f64, z_min: f64, z_max: f64, rects: &[Rect], s: &MeshSettings) -> Result<Mesh> {
         if !(s.order == 1 || s.order == 2) {
-            return Err(MagError::Config { file: "<mesh>".into(), field: "order".into(), message: format!("expected element order 1 or 2, found {}", s.order) });
+            return Err(MagError::Config {
+                file: "<mesh>".into(),
+                field: "order".into(),
+                message: format!("expected element order 1 or 2, found {}", s.order),
+            });
         }
         if !(r_max > 0.0 && z_max > z_min && s.h_fine_m > 0.0 && s.h_coarse_m >= s.h_fine_m) {
-            return Err(MagError::Solve(format!("degenerate mesh request: r ≤ {r_max} m, z {z_min}..{z_max} m, spacing {} / {} m", s.h_fine_m, s.h_coarse_m)));
+            return Err(MagError::Solve(format!(
+                "degenerate mesh request: r ≤ {r_max} m, z {z_min}..{z_max} m, spacing {} / {} m",
+                s.h_fine_m, s.h_coarse_m
+            )));
         }
         let mut rb = vec![0.0, r_max];
         let mut zb = vec![z_min, z_max];
@@ -189,7 +196,11 @@ impl Mesh {
                 field: "h_mm".into(),
                 message: {
                     let n = (est_r * est_z).max(all_r * all_z);
-                    let count = if n.is_finite() { format!("about {:.1} million nodes", n / 1e6) } else { "more nodes than can be counted".to_owned() };
+                    let count = if n.is_finite() {
+                        format!("about {:.1} million nodes", n / 1e6)
+                    } else {
+                        "more nodes than can be counted".to_owned()
+                    };
                     format!(
                         "a refined region of {} mm × {} mm at an element size of {:.4} mm gives {count} (at most {:.1} million): \
                          use a coarser mesh, or check the geometry's dimensions (millimetres)",
@@ -217,12 +228,17 @@ impl Mesh {
         let (dz_min, z_at, dz_max) = spacing(&z);
         let aspect = (dr_max / dz_min).max(dz_max / dr_min);
         if !(aspect <= MAX_ASPECT) {
-            let (thin, at, long) = if dz_max / dr_min >= dr_max / dz_min { (dr_min, format!("r = {:.4} mm", r_at * 1e3), dz_max) } else { (dz_min, format!("z = {:.4} mm", z_at * 1e3), dr_max) };
+            let (thin, at, long) = if dz_max / dr_min >= dr_max / dz_min {
+                (dr_min, format!("r = {:.4} mm", r_at * 1e3), dz_max)
+            } else {
+                (dz_min, format!("z = {:.4} mm", z_at * 1e3), dr_max)
+            };
             return Err(MagError::Config {
                 file: "<mesh>".into(),
                 field: "mesh quality".into(),
                 message: format!(
-                    "cells {:.4} mm thin (at {at}) beside cells {:.3} mm long give an aspect ratio of {aspect:.0} (at most {MAX_ASPECT:.0}): two material interfaces {:.4} mm apart; thicken that layer or merge it",
+                    "cells {:.4} mm thin (at {at}) beside cells {:.3} mm long give an aspect ratio of {aspect:.0} (at \
+                        most {MAX_ASPECT:.0}): two material interfaces {:.4} mm apart; thicken that layer or merge it",
                     thin * 1e3,
                     long * 1e3,
                     thin * 1e3
@@ -257,7 +273,13 @@ impl Mesh {
                 if k == 2 {
                     // midpoints on the halved grid: bottom, right, top, left edges, centre
                     let (i2, j2) = (2 * i, 2 * j);
-                    let (bot, right, top, left, ctr) = (nid(i2 + 1, j2), nid(i2 + 2, j2 + 1), nid(i2 + 1, j2 + 2), nid(i2, j2 + 1), nid(i2 + 1, j2 + 1));
+                    let (bot, right, top, left, ctr) = (
+                        nid(i2 + 1, j2),
+                        nid(i2 + 2, j2 + 1),
+                        nid(i2 + 1, j2 + 2),
+                        nid(i2, j2 + 1),
+                        nid(i2 + 1, j2 + 1),
+                    );
                     if (i + j) % 2 == 0 {
                         mids.push([bot, right, ctr]); // a-b, b-c, c-a
                         mids.push([ctr, top, left]); // a-c, c-d, d-a
@@ -312,5 +334,9 @@ impl Mesh {
 /// runaway dimension).
 fn short_mm(m: f64) -> String {
     let mm = m * 1e3;
-    if mm.is_finite() && mm.abs() < 1e6 { format!("{:.4}", mm).trim_end_matches('0').trim_end_matches('.').to_owned() } else { format!("{mm:.3e}") }
+    if mm.is_finite() && mm.abs() < 1e6 {
+        format!("{:.4}", mm).trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        format!("{mm:.3e}")
+    }
 }

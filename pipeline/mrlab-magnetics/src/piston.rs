@@ -38,7 +38,13 @@ pub struct TableMaterial {
 impl std::fmt::Debug for TableMaterial {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         // the points' digest, not the points: a sweep's spec names the table compactly
-        write!(f, "TableMaterial({:?}, {} points, fnv1a {:016x})", self.source, self.curve.points().0.len(), self.curve.digest())
+        write!(
+            f,
+            "TableMaterial({:?}, {} points, fnv1a {:016x})",
+            self.source,
+            self.curve.points().0.len(),
+            self.curve.digest()
+        )
     }
 }
 
@@ -139,7 +145,11 @@ fn material(spec: &MaterialSpec, field: &str) -> Result<Material> {
             if m.is_finite() && *m >= 1.0 {
                 Ok(Material::Linear { relative_permeability: *m })
             } else {
-                Err(MagError::Config { file: "<geometry>".into(), field: field.into(), message: format!("expected a relative permeability ≥ 1, found {m}") })
+                Err(MagError::Config {
+                    file: "<geometry>".into(),
+                    field: field.into(),
+                    message: format!("expected a relative permeability ≥ 1, found {m}"),
+                })
             }
         }
         MaterialSpec::Table(t) => Ok(Material::Nonlinear(t.curve.clone())),
@@ -150,7 +160,10 @@ fn material(spec: &MaterialSpec, field: &str) -> Result<Material> {
             other => Err(MagError::Config {
                 file: "<geometry>".into(),
                 field: field.into(),
-                message: format!("unknown material '{other}' (expected sae1018, mrf132dg, air, aluminium, copper, stainless or a relative permeability)"),
+                message: format!(
+                    "unknown material '{other}' (expected sae1018, mrf132dg, air, aluminium, copper, stainless or a \
+                        relative permeability)"
+                ),
             }),
         },
     }
@@ -166,7 +179,9 @@ pub fn sae1018() -> Result<BhCurve> {
     let (mut b, mut h) = (Vec::new(), Vec::new());
     for l in text.lines().filter(|l| !l.starts_with('#')).skip(1) {
         let mut it = l.split(',');
-        if let (Some(x), Some(y)) = (it.next().and_then(|v| v.trim().parse::<f64>().ok()), it.next().and_then(|v| v.trim().parse::<f64>().ok())) {
+        if let (Some(x), Some(y)) =
+            (it.next().and_then(|v| v.trim().parse::<f64>().ok()), it.next().and_then(|v| v.trim().parse::<f64>().ok()))
+        {
             b.push(x);
             h.push(y);
         }
@@ -205,17 +220,26 @@ impl Piston {
             }
         }
         if self.core_radius_m >= self.piston_radius_m {
-            return bad("piston.core_diameter_mm", "the core must be narrower than the piston (the coil window lies between them)".into());
+            return bad(
+                "piston.core_diameter_mm",
+                "the core must be narrower than the piston (the coil window lies between them)".into(),
+            );
         }
         if self.coil_length_m >= self.piston_length_m {
-            return bad("piston.coil_length_mm", "the coil window must be shorter than the piston (the flanges close it)".into());
+            return bad(
+                "piston.coil_length_mm",
+                "the coil window must be shorter than the piston (the flanges close it)".into(),
+            );
         }
         if self.cylinder.is_empty() {
             return bad("cylinder.layers", "expected at least one cylinder layer".into());
         }
         for (k, (t, _)) in self.cylinder.iter().enumerate() {
             if !(t.is_finite() && *t > 0.0) {
-                return bad(&format!("cylinder.layers[{k}].thickness_mm"), format!("expected a positive thickness, found {} mm", t * 1e3));
+                return bad(
+                    &format!("cylinder.layers[{k}].thickness_mm"),
+                    format!("expected a positive thickness, found {} mm", t * 1e3),
+                );
             }
         }
         Ok(())
@@ -240,13 +264,17 @@ impl Piston {
     /// # Errors
     /// Unknown materials or a degenerate mesh.
     pub fn problem(&self, current_a: f64, mesh: &MeshSettings) -> Result<Problem> {
-        let (rp, rc, lp, lc, g) = (self.piston_radius_m, self.core_radius_m, self.piston_length_m, self.coil_length_m, self.gap_m);
+        let (rp, rc, lp, lc, g) =
+            (self.piston_radius_m, self.core_radius_m, self.piston_length_m, self.coil_length_m, self.gap_m);
         let rb = rp + g;
         let ro = self.outer_radius_m();
         let zc = lp / 2.0 + self.chamber_length_m;
         // the gap's centreline r = rp + g/2 is a mesh line (a fluid rectangle over the inner
         // half of the gap adds it), so the gap field is read along element edges
-        let mut rects = vec![Rect { r0: 0.0, r1: rb, z0: -zc, z1: zc, region: FLUID }, Rect { r0: rp, r1: rp + g / 2.0, z0: -zc, z1: zc, region: FLUID }];
+        let mut rects = vec![
+            Rect { r0: 0.0, r1: rb, z0: -zc, z1: zc, region: FLUID },
+            Rect { r0: rp, r1: rp + g / 2.0, z0: -zc, z1: zc, region: FLUID },
+        ];
         let mut r = rb;
         for (k, (t, _)) in self.cylinder.iter().enumerate() {
             rects.push(Rect { r0: r, r1: r + t, z0: -zc, z1: zc, region: WALL0 + k });
@@ -300,7 +328,10 @@ impl Piston {
         let mut prev: Option<(f64, Vec<f64>)> = None;
         for &i in currents_a {
             let p = self.problem(i, mesh)?;
-            let init = prev.as_ref().filter(|(i0, _)| *i0 != 0.0).map(|(i0, psi)| psi.iter().map(|v| v * i / i0).collect::<Vec<f64>>());
+            let init = prev
+                .as_ref()
+                .filter(|(i0, _)| *i0 != 0.0)
+                .map(|(i0, psi)| psi.iter().map(|v| v * i / i0).collect::<Vec<f64>>());
             let sol = p.solve_from(s, init.as_deref())?;
             out.push(self.read(&p, &sol, i));
             prev = Some((i, sol.psi));
@@ -314,7 +345,13 @@ impl Piston {
     ///
     /// # Errors
     /// As [`Piston::field`].
-    pub fn field_map(&self, current_a: f64, mesh: &MeshSettings, s: &SolveSettings, n: usize) -> Result<(Field, Vec<f64>, Vec<f64>, FieldGrid)> {
+    pub fn field_map(
+        &self,
+        current_a: f64,
+        mesh: &MeshSettings,
+        s: &SolveSettings,
+        n: usize,
+    ) -> Result<(Field, Vec<f64>, Vec<f64>, FieldGrid)> {
         let p = self.problem(current_a, mesh)?;
         let sol = p.solve(s)?;
         let f = self.read(&p, &sol, current_a);
@@ -343,9 +380,11 @@ impl Piston {
         // whose edge lies on the line, |B| at three Gauss points of the edge (exact for first
         // order, where B is constant per element), the two sides averaged (B_z jumps across the
         // line where the permeability would; B_r, the gap's field, is continuous)
-        let k = (1..m.r.len() - 1).min_by(|&a, &b| (m.r[a] - r_mid).abs().total_cmp(&(m.r[b] - r_mid).abs())).unwrap_or(1);
+        let k =
+            (1..m.r.len() - 1).min_by(|&a, &b| (m.r[a] - r_mid).abs().total_cmp(&(m.r[b] - r_mid).abs())).unwrap_or(1);
         let nr1 = m.r.len() - 1;
-        let gauss = [(0.5 - 0.5 * (0.6f64).sqrt(), 5.0 / 18.0), (0.5, 8.0 / 18.0), (0.5 + 0.5 * (0.6f64).sqrt(), 5.0 / 18.0)];
+        let gauss =
+            [(0.5 - 0.5 * (0.6f64).sqrt(), 5.0 / 18.0), (0.5, 8.0 / 18.0), (0.5 + 0.5 * (0.6f64).sqrt(), 5.0 / 18.0)];
         let babs = |e: usize, l: [f64; 3]| {
             let (br, bz) = p.field_at(&sol.psi, e, l);
             (br * br + bz * bz).sqrt()
@@ -360,8 +399,12 @@ impl Piston {
             // alternates with (i + j) as in Mesh::build
             let (il, ir) = (k - 1, k);
             let (cl, cr) = (j * nr1 + il, j * nr1 + ir);
-            let left = |s: f64| if (il + j) % 2 == 0 { babs(2 * cl, [0.0, 1.0 - s, s]) } else { babs(2 * cl + 1, [1.0 - s, s, 0.0]) };
-            let right = |s: f64| if (ir + j) % 2 == 0 { babs(2 * cr + 1, [1.0 - s, 0.0, s]) } else { babs(2 * cr, [1.0 - s, 0.0, s]) };
+            let left = |s: f64| {
+                if (il + j) % 2 == 0 { babs(2 * cl, [0.0, 1.0 - s, s]) } else { babs(2 * cl + 1, [1.0 - s, s, 0.0]) }
+            };
+            let right = |s: f64| {
+                if (ir + j) % 2 == 0 { babs(2 * cr + 1, [1.0 - s, 0.0, s]) } else { babs(2 * cr, [1.0 - s, 0.0, s]) }
+            };
             let b = gauss.iter().map(|&(s, w)| w * 0.5 * (left(s) + right(s))).sum::<f64>();
             profile.push((zc, b, m.z[j + 1] - m.z[j]));
         }
@@ -387,7 +430,8 @@ impl Piston {
         let outside = (two_pi * psi_at(self.outer_radius_m(), 0.0)).abs();
         // flux linkage: (N / A_coil) ∫_coil 2π ψ dA, from the source work: W_src = ½ I λ
         let inductance = if current_a != 0.0 { 2.0 * sol.source_work_j / (current_a * current_a) } else { f64::NAN };
-        let b_max = m.region.iter().enumerate().filter(|(_, r)| **r == CORE).map(|(e, _)| sol.b_abs(e)).fold(0.0, f64::max);
+        let b_max =
+            m.region.iter().enumerate().filter(|(_, r)| **r == CORE).map(|(e, _)| sol.b_abs(e)).fold(0.0, f64::max);
         Field {
             current_a,
             gap_profile: profile.iter().map(|p| (p.0, p.1)).collect(),
@@ -473,15 +517,25 @@ fn spec(v: &toml::Value, file: &str, field: &str) -> Result<MaterialSpec> {
         toml::Value::Table(t) => {
             let bad = |m: String| MagError::Config { file: file.into(), field: format!("{field}.bh_csv"), message: m };
             if let Some(k) = t.keys().find(|k| k.as_str() != "bh_csv") {
-                return Err(MagError::Config { file: file.into(), field: format!("{field}.{k}"), message: format!("unknown key: {expected}") });
+                return Err(MagError::Config {
+                    file: file.into(),
+                    field: format!("{field}.{k}"),
+                    message: format!("unknown key: {expected}"),
+                });
             }
-            let name = t.get("bh_csv").and_then(toml::Value::as_str).ok_or_else(|| bad("expected a file name (a CSV of B [T], H [A/m])".into()))?;
+            let name = t
+                .get("bh_csv")
+                .and_then(toml::Value::as_str)
+                .ok_or_else(|| bad("expected a file name (a CSV of B [T], H [A/m])".into()))?;
             // relative to the geometry file's folder
-            let path = std::path::Path::new(file).parent().map_or_else(|| std::path::PathBuf::from(name), |d| d.join(name));
+            let path =
+                std::path::Path::new(file).parent().map_or_else(|| std::path::PathBuf::from(name), |d| d.join(name));
             let curve = BhCurve::read_csv(&path).map_err(|e| match e {
                 MagError::Io { path, source } => bad(format!("cannot read {path}: {source}")),
                 // the table's own location (file:line:column), the geometry's field
-                MagError::Config { file: at, message, .. } => MagError::Config { file: at, field: format!("{field}.bh_csv"), message },
+                MagError::Config { file: at, message, .. } => {
+                    MagError::Config { file: at, field: format!("{field}.bh_csv"), message }
+                }
                 other => other,
             })?;
             Ok(MaterialSpec::Table(std::sync::Arc::new(TableMaterial { source: name.to_owned(), curve })))
@@ -495,7 +549,8 @@ fn spec(v: &toml::Value, file: &str, field: &str) -> Result<MaterialSpec> {
 /// # Errors
 /// I/O or [`MagError::Config`].
 pub fn read(path: &std::path::Path) -> Result<Piston> {
-    let text = std::fs::read_to_string(path).map_err(|source| MagError::Io { path: path.display().to_string(), source })?;
+    let text =
+        std::fs::read_to_string(path).map_err(|source| MagError::Io { path: path.display().to_string(), source })?;
     parse(&text, &path.display().to_string())
 }
 
@@ -525,12 +580,22 @@ pub fn parse(text: &str, file: &str) -> Result<Piston> {
             let before = &text[..s.start.min(text.len())];
             (before.matches('\n').count() + 1, before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1)
         });
-        MagError::Config { file: at.map_or(file.to_owned(), |(l, c)| format!("{file}:{l}:{c}")), field: "(toml)".into(), message: e.message().to_owned() }
+        MagError::Config {
+            file: at.map_or(file.to_owned(), |(l, c)| format!("{file}:{l}:{c}")),
+            field: "(toml)".into(),
+            message: e.message().to_owned(),
+        }
     })?;
     let mm = 1e-3;
     let p = &raw.piston;
     let mats = raw.materials.as_ref();
-    let cylinder = raw.cylinder.layers.iter().enumerate().map(|(k, l)| Ok((l.thickness_mm * mm, spec(&l.material, file, &format!("cylinder.layers[{k}].material"))?))).collect::<Result<Vec<_>>>()?;
+    let cylinder = raw
+        .cylinder
+        .layers
+        .iter()
+        .enumerate()
+        .map(|(k, l)| Ok((l.thickness_mm * mm, spec(&l.material, file, &format!("cylinder.layers[{k}].material"))?)))
+        .collect::<Result<Vec<_>>>()?;
     let piston = Piston {
         piston_radius_m: p.piston_diameter_mm * mm / 2.0,
         core_radius_m: p.core_diameter_mm * mm / 2.0,
@@ -540,8 +605,12 @@ pub fn parse(text: &str, file: &str) -> Result<Piston> {
         turns: p.turns,
         cylinder,
         chamber_length_m: raw.cylinder.chamber_length_mm.unwrap_or(30.0) * mm,
-        piston_material: mats.and_then(|m| m.piston.as_ref()).map_or(Ok(MaterialSpec::Named("sae1018".into())), |v| spec(v, file, "materials.piston"))?,
-        fluid_material: mats.and_then(|m| m.fluid.as_ref()).map_or(Ok(MaterialSpec::Named("mrf132dg".into())), |v| spec(v, file, "materials.fluid"))?,
+        piston_material: mats
+            .and_then(|m| m.piston.as_ref())
+            .map_or(Ok(MaterialSpec::Named("sae1018".into())), |v| spec(v, file, "materials.piston"))?,
+        fluid_material: mats
+            .and_then(|m| m.fluid.as_ref())
+            .map_or(Ok(MaterialSpec::Named("mrf132dg".into())), |v| spec(v, file, "materials.fluid"))?,
     };
     piston.validate(file)?;
     // materials resolve (unknown names are errors now, not at solve time)

@@ -91,7 +91,10 @@ fn rule(order: usize) -> Rule {
     // elements is of degree 2, and the 1/r weight is smooth inside an element)
     let (a1, b1, w1) = (0.445_948_490_915_965, 0.108_103_018_168_070, 0.223_381_589_678_011);
     let (a2, b2, w2) = (0.091_576_213_509_771, 0.816_847_572_980_459, 0.109_951_743_655_322);
-    Rule { points: vec![[a1, a1, b1], [a1, b1, a1], [b1, a1, a1], [a2, a2, b2], [a2, b2, a2], [b2, a2, a2]], weights: vec![w1, w1, w1, w2, w2, w2] }
+    Rule {
+        points: vec![[a1, a1, b1], [a1, b1, a1], [b1, a1, a1], [a2, a2, b2], [a2, b2, a2], [b2, a2, a2]],
+        weights: vec![w1, w1, w1, w2, w2, w2],
+    }
 }
 
 /// Gradients of the element's shape functions at barycentric point `l`, given the gradients
@@ -134,7 +137,11 @@ fn geometry(mesh: &Mesh, rule: &Rule) -> Vec<Geo> {
             let (p, area2, grad) = triangle(mesh, e);
             let rc = (p[0].0 + p[1].0 + p[2].0) / 3.0;
             // the one-point rule's point is the centroid itself
-            let rq = if rule.points.len() == 1 { vec![rc] } else { rule.points.iter().map(|l| l[0] * p[0].0 + l[1] * p[1].0 + l[2] * p[2].0).collect() };
+            let rq = if rule.points.len() == 1 {
+                vec![rc]
+            } else {
+                rule.points.iter().map(|l| l[0] * p[0].0 + l[1] * p[1].0 + l[2] * p[2].0).collect()
+            };
             Geo { area: 0.5 * area2.abs(), rc, grad, rq }
         })
         .collect()
@@ -151,17 +158,21 @@ struct Pattern {
 
 impl Pattern {
     fn new(n: usize, pairs: &[faer::sparse::Pair<usize, usize>]) -> Result<Self> {
-        let (symbolic, argsort) = faer::sparse::SymbolicSparseColMat::try_new_from_indices(n, n, pairs).map_err(|e| MagError::Solve(format!("sparse pattern: {e:?}")))?;
-        let llt = faer::sparse::linalg::solvers::SymbolicLlt::try_new(symbolic.as_ref(), faer::Side::Lower).map_err(|e| MagError::Solve(format!("symbolic Cholesky: {e:?}")))?;
+        let (symbolic, argsort) = faer::sparse::SymbolicSparseColMat::try_new_from_indices(n, n, pairs)
+            .map_err(|e| MagError::Solve(format!("sparse pattern: {e:?}")))?;
+        let llt = faer::sparse::linalg::solvers::SymbolicLlt::try_new(symbolic.as_ref(), faer::Side::Lower)
+            .map_err(|e| MagError::Solve(format!("symbolic Cholesky: {e:?}")))?;
         Ok(Self { symbolic, argsort, llt })
     }
 
     /// Factors the matrix with these values (in the order of the pairs) and solves for `b`.
     fn solve(&self, values: &[f64], b: &mut [f64]) -> Result<()> {
         use faer::linalg::solvers::SolveCore;
-        let a = faer::sparse::SparseColMat::new_from_argsort(self.symbolic.clone(), &self.argsort, values).map_err(|e| MagError::Solve(format!("sparse matrix: {e:?}")))?;
+        let a = faer::sparse::SparseColMat::new_from_argsort(self.symbolic.clone(), &self.argsort, values)
+            .map_err(|e| MagError::Solve(format!("sparse matrix: {e:?}")))?;
         let llt =
-            faer::sparse::linalg::solvers::Llt::try_new_with_symbolic(self.llt.clone(), a.as_ref(), faer::Side::Lower).map_err(|e| MagError::Solve(format!("matrix not positive definite ({e:?})")))?;
+            faer::sparse::linalg::solvers::Llt::try_new_with_symbolic(self.llt.clone(), a.as_ref(), faer::Side::Lower)
+                .map_err(|e| MagError::Solve(format!("matrix not positive definite ({e:?})")))?;
         let n = b.len();
         let mut rhs = faer::MatMut::from_column_major_slice_mut(b, n, 1);
         llt.solve_in_place_with_conj(faer::Conj::No, rhs.as_mut());
@@ -192,7 +203,12 @@ impl Problem {
     fn check(&self) -> Result<()> {
         let nreg = self.mesh.region.iter().copied().max().unwrap_or(0) + 1;
         if self.materials.len() < nreg || self.current_density_a_m2.len() < nreg {
-            return Err(MagError::Solve(format!("{} regions in the mesh, {} materials, {} current densities", nreg, self.materials.len(), self.current_density_a_m2.len())));
+            return Err(MagError::Solve(format!(
+                "{} regions in the mesh, {} materials, {} current densities",
+                nreg,
+                self.materials.len(),
+                self.current_density_a_m2.len()
+            )));
         }
         Ok(())
     }
@@ -293,8 +309,13 @@ impl Problem {
                 v
             })
             .collect();
-        let pairs: Vec<faer::sparse::Pair<usize, usize>> =
-            kept.iter().zip(&nodes).flat_map(|(k, nd)| k.iter().map(|&(a, b)| faer::sparse::Pair::new(map[nd[a as usize]], map[nd[b as usize]]))).collect();
+        let pairs: Vec<faer::sparse::Pair<usize, usize>> = kept
+            .iter()
+            .zip(&nodes)
+            .flat_map(|(k, nd)| {
+                k.iter().map(|&(a, b)| faer::sparse::Pair::new(map[nd[a as usize]], map[nd[b as usize]]))
+            })
+            .collect();
         let pattern = Pattern::new(nf, &pairs)?;
         drop(pairs);
         let grad_psi = |psi: &[f64], e: usize, k: usize| {
@@ -356,7 +377,11 @@ impl Problem {
                     }
                 }
                 // ke holds the lower triangle (b ≤ a)
-                vals.extend(kept[e].iter().map(|&(a, b)| if a >= b { ke[a as usize][b as usize] } else { ke[b as usize][a as usize] }));
+                vals.extend(
+                    kept[e]
+                        .iter()
+                        .map(|&(a, b)| if a >= b { ke[a as usize][b as usize] } else { ke[b as usize][a as usize] }),
+                );
             }
             (vals, r)
         };
@@ -372,7 +397,11 @@ impl Problem {
                 break;
             }
             if iterations >= s.max_iterations {
-                return Err(MagError::Solve(format!("Newton did not converge in {} iterations (residual {:.3e} of the source)", s.max_iterations, rn / fnorm)));
+                return Err(MagError::Solve(format!(
+                    "Newton did not converge in {} iterations (residual {:.3e} of the source)",
+                    s.max_iterations,
+                    rn / fnorm
+                )));
             }
             let mut d: Vec<f64> = r.iter().map(|v| -v).collect();
             pattern.solve(&vals, &mut d)?;
@@ -426,7 +455,8 @@ impl Problem {
         let mut gc = [(0.0, 0.0); 6];
         for e in 0..ne {
             shape_grads(order, &centre, &geo[e].grad, &mut gc[..nl]);
-            let (gr, gz) = (0..nl).fold((0.0, 0.0), |acc, a| (acc.0 + psi[nodes[e][a]] * gc[a].0, acc.1 + psi[nodes[e][a]] * gc[a].1));
+            let (gr, gz) = (0..nl)
+                .fold((0.0, 0.0), |acc, a| (acc.0 + psi[nodes[e][a]] * gc[a].0, acc.1 + psi[nodes[e][a]] * gc[a].1));
             let rc = geo[e].rc;
             b.push((-gz / rc, gr / rc));
             let m = &self.materials[mesh.region[e]];
@@ -453,7 +483,8 @@ impl Problem {
         let mut sg = [(0.0, 0.0); 6];
         shape_grads(m.order, &l, &g, &mut sg[..nl]);
         let nodes = m.element_nodes(e);
-        let (gr, gz) = (0..nl).fold((0.0, 0.0), |acc, a| (acc.0 + psi[nodes[a]] * sg[a].0, acc.1 + psi[nodes[a]] * sg[a].1));
+        let (gr, gz) =
+            (0..nl).fold((0.0, 0.0), |acc, a| (acc.0 + psi[nodes[a]] * sg[a].0, acc.1 + psi[nodes[a]] * sg[a].1));
         let r = l[0] * p[0].0 + l[1] * p[1].0 + l[2] * p[2].0;
         (-gz / r, gr / r)
     }

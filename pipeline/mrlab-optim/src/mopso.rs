@@ -33,7 +33,17 @@ impl MopsoSettings {
     /// Defaults: 100 particles, 500 iterations, archive 100, w 0.5 (damping 0.99), c1 1, c2 2,
     /// mutation 0.1.
     pub fn new(seed: u64) -> Self {
-        Self { particles: 100, iterations: 500, archive_size: 100, w: 0.5, w_damp: 0.99, c1: 1.0, c2: 2.0, mutation: 0.1, seed }
+        Self {
+            particles: 100,
+            iterations: 500,
+            archive_size: 100,
+            w: 0.5,
+            w_damp: 0.99,
+            c1: 1.0,
+            c2: 2.0,
+            mutation: 0.1,
+            seed,
+        }
     }
 }
 
@@ -91,14 +101,20 @@ fn insert(archive: &mut Vec<ParetoPoint>, p: ParetoPoint, max: usize) {
 ///
 /// # Errors
 /// Invalid settings.
-pub fn mopso(f: &dyn Fn(&[f64]) -> Vec<f64>, bounds: &Bounds, s: &MopsoSettings, obs: &mut dyn mrlab_core::Observe) -> Result<Vec<ParetoPoint>> {
+pub fn mopso(
+    f: &dyn Fn(&[f64]) -> Vec<f64>,
+    bounds: &Bounds,
+    s: &MopsoSettings,
+    obs: &mut dyn mrlab_core::Observe,
+) -> Result<Vec<ParetoPoint>> {
     if s.particles == 0 || s.iterations == 0 || s.archive_size == 0 {
         return Err(OptimError::Settings("particles, iterations and archive size must be positive".into()));
     }
     let n = bounds.dim();
     let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
     let range: Vec<f64> = (0..n).map(|k| bounds.hi[k] - bounds.lo[k]).collect();
-    let mut x: Vec<Vec<f64>> = (0..s.particles).map(|_| (0..n).map(|k| bounds.lo[k] + rng.random::<f64>() * range[k]).collect()).collect();
+    let mut x: Vec<Vec<f64>> =
+        (0..s.particles).map(|_| (0..n).map(|k| bounds.lo[k] + rng.random::<f64>() * range[k]).collect()).collect();
     let mut v = vec![vec![0.0; n]; s.particles];
     let mut fx: Vec<Vec<f64>> = x.iter().map(|p| f(p)).collect();
     let mut pbest = x.clone();
@@ -122,7 +138,8 @@ pub fn mopso(f: &dyn Fn(&[f64]) -> Vec<f64>, bounds: &Bounds, s: &MopsoSettings,
             for k in 0..n {
                 let r1: f64 = rng.random();
                 let r2: f64 = rng.random();
-                v[i][k] = w * v[i][k] + s.c1 * r1 * (pbest[i][k] - x[i][k]) + s.c2 * r2 * (archive[leader].x[k] - x[i][k]);
+                v[i][k] =
+                    w * v[i][k] + s.c1 * r1 * (pbest[i][k] - x[i][k]) + s.c2 * r2 * (archive[leader].x[k] - x[i][k]);
                 x[i][k] += v[i][k];
                 if x[i][k] < bounds.lo[k] || x[i][k] > bounds.hi[k] {
                     x[i][k] = x[i][k].clamp(bounds.lo[k], bounds.hi[k]);
@@ -148,7 +165,14 @@ pub fn mopso(f: &dyn Fn(&[f64]) -> Vec<f64>, bounds: &Bounds, s: &MopsoSettings,
             }
         }
         w *= s.w_damp;
-        obs.observe(&mrlab_core::IterState { solver: "mopso", iter: it, cost: f64::NAN, best: &[], evaluations: s.particles * (it + 1), detail: &[("archive", archive.len() as f64)] });
+        obs.observe(&mrlab_core::IterState {
+            solver: "mopso",
+            iter: it,
+            cost: f64::NAN,
+            best: &[],
+            evaluations: s.particles * (it + 1),
+            detail: &[("archive", archive.len() as f64)],
+        });
     }
     archive.sort_by(|a, b| a.f[0].total_cmp(&b.f[0]));
     Ok(archive)
@@ -163,7 +187,14 @@ pub fn compromise(front: &[ParetoPoint]) -> Option<usize> {
     front
         .iter()
         .enumerate()
-        .map(|(i, p)| (i, (0..m).map(|k| if hi[k] > lo[k] { ((p.f[k] - lo[k]) / (hi[k] - lo[k])).powi(2) } else { 0.0 }).sum::<f64>()))
+        .map(|(i, p)| {
+            (
+                i,
+                (0..m)
+                    .map(|k| if hi[k] > lo[k] { ((p.f[k] - lo[k]) / (hi[k] - lo[k])).powi(2) } else { 0.0 })
+                    .sum::<f64>(),
+            )
+        })
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .map(|x| x.0)
 }
@@ -176,7 +207,8 @@ pub fn knee(front: &[ParetoPoint]) -> Option<usize> {
     }
     let (f0lo, f0hi) = front.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| (a.0.min(p.f[0]), a.1.max(p.f[0])));
     let (f1lo, f1hi) = front.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| (a.0.min(p.f[1]), a.1.max(p.f[1])));
-    let norm = |p: &ParetoPoint| ((p.f[0] - f0lo) / (f0hi - f0lo).max(1e-300), (p.f[1] - f1lo) / (f1hi - f1lo).max(1e-300));
+    let norm =
+        |p: &ParetoPoint| ((p.f[0] - f0lo) / (f0hi - f0lo).max(1e-300), (p.f[1] - f1lo) / (f1hi - f1lo).max(1e-300));
     let a = norm(&front[0]);
     let b = norm(&front[front.len() - 1]);
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
@@ -196,5 +228,6 @@ pub fn knee(front: &[ParetoPoint]) -> Option<usize> {
 /// nearest point of `front` (objective space, unnormalised).
 pub fn igd(front: &[Vec<f64>], reference: &[Vec<f64>]) -> f64 {
     let d = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt();
-    reference.iter().map(|r| front.iter().map(|p| d(p, r)).fold(f64::INFINITY, f64::min)).sum::<f64>() / reference.len() as f64
+    reference.iter().map(|r| front.iter().map(|p| d(p, r)).fold(f64::INFINITY, f64::min)).sum::<f64>()
+        / reference.len() as f64
 }

@@ -33,7 +33,15 @@ pub struct Nsga2Settings {
 impl Nsga2Settings {
     /// The settings of the original paper: crossover 0.9, η_c = 20, mutation 1/n, η_m = 20.
     pub fn new(population: usize, generations: usize, seed: u64) -> Self {
-        Self { population, generations, crossover_probability: 0.9, eta_c: 20.0, mutation_probability: None, eta_m: 20.0, seed }
+        Self {
+            population,
+            generations,
+            crossover_probability: 0.9,
+            eta_c: 20.0,
+            mutation_probability: None,
+            eta_m: 20.0,
+            seed,
+        }
     }
 
     /// The generations that spend `evaluations` function evaluations with this population.
@@ -130,7 +138,11 @@ fn sbx(p1: &[f64], p2: &[f64], b: &Bounds, eta: f64, rng: &mut ChaCha8Rng) -> (V
         let u: f64 = rng.random();
         let child = |beta: f64| -> f64 {
             let alpha = 2.0 - beta.powf(-(eta + 1.0));
-            if u <= 1.0 / alpha { (u * alpha).powf(1.0 / (eta + 1.0)) } else { (1.0 / (2.0 - u * alpha)).powf(1.0 / (eta + 1.0)) }
+            if u <= 1.0 / alpha {
+                (u * alpha).powf(1.0 / (eta + 1.0))
+            } else {
+                (1.0 / (2.0 - u * alpha)).powf(1.0 / (eta + 1.0))
+            }
         };
         let bq1 = child(1.0 + 2.0 * (y1 - lo) / (y2 - y1));
         let bq2 = child(1.0 + 2.0 * (hi - y2) / (y2 - y1));
@@ -202,7 +214,9 @@ fn archive_insert(archive: &mut Vec<ParetoPoint>, m: &Member) {
 }
 
 fn sorted(mut v: Vec<ParetoPoint>) -> Vec<ParetoPoint> {
-    v.sort_by(|a, b| a.f[0].total_cmp(&b.f[0]).then(a.f[1..].partial_cmp(&b.f[1..]).unwrap_or(std::cmp::Ordering::Equal)));
+    v.sort_by(|a, b| {
+        a.f[0].total_cmp(&b.f[0]).then(a.f[1..].partial_cmp(&b.f[1..]).unwrap_or(std::cmp::Ordering::Equal))
+    });
     v.dedup_by(|a, b| a.f == b.f);
     v
 }
@@ -212,13 +226,25 @@ fn sorted(mut v: Vec<ParetoPoint>) -> Vec<ParetoPoint> {
 ///
 /// # Errors
 /// A population below 4 or odd, probabilities outside [0, 1], non-positive distribution indices.
-pub fn nsga2(f: &dyn Fn(&[f64]) -> Vec<f64>, constraints: Option<&Constraints<'_>>, bounds: &Bounds, s: &Nsga2Settings, obs: &mut dyn mrlab_core::Observe) -> Result<Nsga2Result> {
+pub fn nsga2(
+    f: &dyn Fn(&[f64]) -> Vec<f64>,
+    constraints: Option<&Constraints<'_>>,
+    bounds: &Bounds,
+    s: &Nsga2Settings,
+    obs: &mut dyn mrlab_core::Observe,
+) -> Result<Nsga2Result> {
     if s.population < 4 || !s.population.is_multiple_of(2) {
-        return Err(OptimError::Settings(format!("population {}: expected an even number of at least 4", s.population)));
+        return Err(OptimError::Settings(format!(
+            "population {}: expected an even number of at least 4",
+            s.population
+        )));
     }
     let pm = s.mutation_probability.unwrap_or(1.0 / bounds.dim() as f64);
-    if !((0.0..=1.0).contains(&s.crossover_probability) && (0.0..=1.0).contains(&pm) && s.eta_c > 0.0 && s.eta_m > 0.0) {
-        return Err(OptimError::Settings("crossover and mutation probabilities in [0, 1], distribution indices > 0".into()));
+    if !((0.0..=1.0).contains(&s.crossover_probability) && (0.0..=1.0).contains(&pm) && s.eta_c > 0.0 && s.eta_m > 0.0)
+    {
+        return Err(OptimError::Settings(
+            "crossover and mutation probabilities in [0, 1], distribution indices > 0".into(),
+        ));
     }
     let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
     let eval = |x: Vec<f64>| -> Member {
@@ -229,7 +255,9 @@ pub fn nsga2(f: &dyn Fn(&[f64]) -> Vec<f64>, constraints: Option<&Constraints<'_
         Member { x, f: fx, violation: v, rank: 0, crowd: 0.0 }
     };
     let n = bounds.dim();
-    let mut pop: Vec<Member> = (0..s.population).map(|_| eval((0..n).map(|k| bounds.lo[k] + rng.random::<f64>() * (bounds.hi[k] - bounds.lo[k])).collect())).collect();
+    let mut pop: Vec<Member> = (0..s.population)
+        .map(|_| eval((0..n).map(|k| bounds.lo[k] + rng.random::<f64>() * (bounds.hi[k] - bounds.lo[k])).collect()))
+        .collect();
     assign(&mut pop);
     let mut archive: Vec<ParetoPoint> = Vec::new();
     for m in &pop {
@@ -245,7 +273,11 @@ pub fn nsga2(f: &dyn Fn(&[f64]) -> Vec<f64>, constraints: Option<&Constraints<'_
                 if better(&pop[a], &pop[b]) { a } else { b }
             };
             let (i, j) = (pick(), pick());
-            let (mut c1, mut c2) = if rng.random::<f64>() < s.crossover_probability { sbx(&pop[i].x, &pop[j].x, bounds, s.eta_c, &mut rng) } else { (pop[i].x.clone(), pop[j].x.clone()) };
+            let (mut c1, mut c2) = if rng.random::<f64>() < s.crossover_probability {
+                sbx(&pop[i].x, &pop[j].x, bounds, s.eta_c, &mut rng)
+            } else {
+                (pop[i].x.clone(), pop[j].x.clone())
+            };
             mutate(&mut c1, bounds, pm, s.eta_m, &mut rng);
             mutate(&mut c2, bounds, pm, s.eta_m, &mut rng);
             kids.push(eval(c1));
@@ -273,9 +305,18 @@ pub fn nsga2(f: &dyn Fn(&[f64]) -> Vec<f64>, constraints: Option<&Constraints<'_
         pop = next;
         assign(&mut pop);
         let feasible = pop.iter().filter(|m| m.rank == 0 && m.violation == 0.0).count();
-        obs.observe(&mrlab_core::IterState { solver: "nsga2", iter: generation, cost: f64::NAN, best: &[], evaluations, detail: &[("first_front", feasible as f64)] });
+        obs.observe(&mrlab_core::IterState {
+            solver: "nsga2",
+            iter: generation,
+            cost: f64::NAN,
+            best: &[],
+            evaluations,
+            detail: &[("first_front", feasible as f64)],
+        });
     }
-    let front = sorted(pop.into_iter().filter(|m| m.rank == 0 && m.violation == 0.0).map(|m| ParetoPoint { x: m.x, f: m.f }).collect());
+    let front = sorted(
+        pop.into_iter().filter(|m| m.rank == 0 && m.violation == 0.0).map(|m| ParetoPoint { x: m.x, f: m.f }).collect(),
+    );
     Ok(Nsga2Result { front, archive: sorted(archive), evaluations })
 }
 
@@ -289,7 +330,8 @@ pub fn hypervolume_2d(front: &[Vec<f64>], reference: [f64; 2]) -> Result<f64> {
     if front.iter().any(|p| p.len() != 2) {
         return Err(OptimError::Settings("hypervolume_2d needs two objectives per point".into()));
     }
-    let mut pts: Vec<(f64, f64)> = front.iter().filter(|p| p[0] < reference[0] && p[1] < reference[1]).map(|p| (p[0], p[1])).collect();
+    let mut pts: Vec<(f64, f64)> =
+        front.iter().filter(|p| p[0] < reference[0] && p[1] < reference[1]).map(|p| (p[0], p[1])).collect();
     pts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
     let mut hv = 0.0;
     let mut best_f2 = reference[1];

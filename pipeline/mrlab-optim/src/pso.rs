@@ -47,7 +47,17 @@ impl PsoSettings {
     /// Appendix B: 100 particles, 1000 iterations, `w = 1`, `wdamp = 0.99`, `c1 = 2`, `c2 = 3`,
     /// clamped positions, no velocity clamp.
     pub fn appendix_b(seed: u64) -> Self {
-        Self { particles: 100, iterations: 1000, w: 1.0, w_damp: 0.99, c1: 2.0, c2: 3.0, velocity_clamp: None, boundary: Boundary::Clamp, seed }
+        Self {
+            particles: 100,
+            iterations: 1000,
+            w: 1.0,
+            w_damp: 0.99,
+            c1: 2.0,
+            c2: 3.0,
+            velocity_clamp: None,
+            boundary: Boundary::Clamp,
+            seed,
+        }
     }
 
     /// Table 4.3: 100 particles, 1000 iterations, `w = 1` (undamped), `c1 = 1.9`, `c2 = 2.5`.
@@ -85,7 +95,8 @@ pub fn pso(f: &dyn Cost, bounds: &Bounds, s: &PsoSettings, obs: &mut dyn Observe
     let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
     let range: Vec<f64> = (0..n).map(|k| bounds.hi[k] - bounds.lo[k]).collect();
     let vmax: Option<Vec<f64>> = s.velocity_clamp.map(|c| range.iter().map(|r| c * r).collect());
-    let mut x: Vec<Vec<f64>> = (0..s.particles).map(|_| (0..n).map(|k| bounds.lo[k] + rng.random::<f64>() * range[k]).collect()).collect();
+    let mut x: Vec<Vec<f64>> =
+        (0..s.particles).map(|_| (0..n).map(|k| bounds.lo[k] + rng.random::<f64>() * range[k]).collect()).collect();
     let mut v = vec![vec![0.0; n]; s.particles];
     let mut fx: Vec<f64> = x.iter().map(|p| nan_last(f.cost(p))).collect();
     let mut evaluations = s.particles;
@@ -144,7 +155,14 @@ pub fn pso(f: &dyn Cost, bounds: &Bounds, s: &PsoSettings, obs: &mut dyn Observe
             }
         }
         history.push(gbest_f);
-        obs.observe(&IterState { solver: "pso", iter: it, cost: gbest_f, best: &gbest, evaluations, detail: &[("inertia", w)] });
+        obs.observe(&IterState {
+            solver: "pso",
+            iter: it,
+            cost: gbest_f,
+            best: &gbest,
+            evaluations,
+            detail: &[("inertia", w)],
+        });
         w *= s.w_damp;
     }
     Ok(PsoResult { x: gbest, f: gbest_f, history, evaluations })

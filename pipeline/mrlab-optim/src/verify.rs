@@ -36,7 +36,13 @@ fn grid_points(bounds: &Bounds, m: usize) -> impl Iterator<Item = Vec<f64>> + '_
 }
 
 /// Nelder-Mead on the box (points clamped into it), standard coefficients (1, 2, 0.5, 0.5).
-pub fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, bounds: &Bounds, x0: &[f64], max_evals: usize, tol: f64) -> (Vec<f64>, f64) {
+pub fn nelder_mead(
+    f: &dyn Fn(&[f64]) -> f64,
+    bounds: &Bounds,
+    x0: &[f64],
+    max_evals: usize,
+    tol: f64,
+) -> (Vec<f64>, f64) {
     let n = x0.len();
     let clampv = |mut x: Vec<f64>| {
         bounds.clamp(&mut x);
@@ -87,7 +93,8 @@ pub fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, bounds: &Bounds, x0: &[f64], max_e
                 fs[n] = fc;
             } else {
                 for i in 1..=n {
-                    simplex[i] = clampv((0..n).map(|k| simplex[0][k] + 0.5 * (simplex[i][k] - simplex[0][k])).collect());
+                    simplex[i] =
+                        clampv((0..n).map(|k| simplex[0][k] + 0.5 * (simplex[i][k] - simplex[0][k])).collect());
                     fs[i] = f(&simplex[i]);
                     evals += 1;
                 }

@@ -68,10 +68,16 @@ impl Dataset {
         let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         let lines: Vec<&str> = text.lines().collect();
         // the data section starts after the last "Data:" line
-        let data_start = lines.iter().rposition(|l| l.trim_start().starts_with("Data:")).ok_or_else(|| RefError::Format { path: p.clone(), message: "no Data: section".into() })?;
+        let data_start = lines
+            .iter()
+            .rposition(|l| l.trim_start().starts_with("Data:"))
+            .ok_or_else(|| RefError::Format { path: p.clone(), message: "no Data: section".into() })?;
         let rows: Vec<Vec<f64>> = lines[data_start + 1..].iter().map(|l| nums(l)).filter(|v| !v.is_empty()).collect();
-        let raw_rows: Vec<Vec<String>> =
-            lines[data_start + 1..].iter().map(|l| l.split_whitespace().filter(|t| t.parse::<f64>().is_ok()).map(str::to_owned).collect::<Vec<_>>()).filter(|v| !v.is_empty()).collect();
+        let raw_rows: Vec<Vec<String>> = lines[data_start + 1..]
+            .iter()
+            .map(|l| l.split_whitespace().filter(|t| t.parse::<f64>().is_ok()).map(str::to_owned).collect::<Vec<_>>())
+            .filter(|v| !v.is_empty())
+            .collect();
         let mut params = Vec::new();
         let mut residual_sd = None;
         let mut r_squared = None;
@@ -82,10 +88,19 @@ impl Dataset {
             let t = l.trim();
             let first = t.split_whitespace().next().unwrap_or("");
             // nonlinear: "b1 =   500   250   2.38E+02  2.70E+00"
-            if first.len() >= 2 && first.starts_with('b') && first[1..].chars().all(|c| c.is_ascii_digit()) && t.contains('=') {
+            if first.len() >= 2
+                && first.starts_with('b')
+                && first[1..].chars().all(|c| c.is_ascii_digit())
+                && t.contains('=')
+            {
                 let v = nums(t.split_once('=').map_or("", |x| x.1));
                 if v.len() == 4 {
-                    params.push(CertifiedParam { name: first.into(), value: v[2], sd: v[3], starts: Some((v[0], v[1])) });
+                    params.push(CertifiedParam {
+                        name: first.into(),
+                        value: v[2],
+                        sd: v[3],
+                        starts: Some((v[0], v[1])),
+                    });
                 }
                 continue;
             }
@@ -110,7 +125,8 @@ impl Dataset {
                 r_squared = nums(rest).first().copied();
             } else if ["Regression", "Residual", "Between", "Within"].iter().any(|k| t.starts_with(k)) {
                 let v = nums(t);
-                let src: String = t.split_whitespace().take_while(|w| w.parse::<f64>().is_err()).collect::<Vec<_>>().join(" ");
+                let src: String =
+                    t.split_whitespace().take_while(|w| w.parse::<f64>().is_err()).collect::<Vec<_>>().join(" ");
                 if v.len() >= 3 {
                     anova.push(AnovaRow { source: src, df: v[0], ss: v[1], ms: v[2], f: v.get(3).copied() });
                 } else if v.len() == 2 && t.contains("Infinity") {

@@ -27,7 +27,10 @@ pub fn path(rel: &str, test: &str) -> Option<PathBuf> {
         return Some(p);
     }
     if required() {
-        panic!("{test}: {} is missing and {REQUIRE_ENV} is set (CI must not skip tests that need the shared data)", p.display());
+        panic!(
+            "{test}: {} is missing and {REQUIRE_ENV} is set (CI must not skip tests that need the shared data)",
+            p.display()
+        );
     }
     eprintln!("SKIP {test}: ../shared/data/{rel} is not present (a user's clone has no external datasets)");
     None

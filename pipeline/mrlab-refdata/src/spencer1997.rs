@@ -225,11 +225,19 @@ impl Excitation {
 
     /// Velocity at time `t` [m/s].
     pub fn velocity_m_s(&self, t: f64) -> f64 {
-        self.components.iter().map(|(f, a, p)| a * 2.0 * std::f64::consts::PI * f * (2.0 * std::f64::consts::PI * f * t + p).cos()).sum()
+        self.components
+            .iter()
+            .map(|(f, a, p)| a * 2.0 * std::f64::consts::PI * f * (2.0 * std::f64::consts::PI * f * t + p).cos())
+            .sum()
     }
 
     /// Acceleration at time `t` [m/s²].
     pub fn acceleration_m_s2(&self, t: f64) -> f64 {
-        self.components.iter().map(|(f, a, p)| -a * (2.0 * std::f64::consts::PI * f).powi(2) * (2.0 * std::f64::consts::PI * f * t + p).sin()).sum()
+        self.components
+            .iter()
+            .map(|(f, a, p)| {
+                -a * (2.0 * std::f64::consts::PI * f).powi(2) * (2.0 * std::f64::consts::PI * f * t + p).sin()
+            })
+            .sum()
     }
 }

@@ -166,7 +166,12 @@ pub struct Table {
 impl Table {
     /// A table with caption and header.
     pub fn new(caption: impl Into<String>, header: &[&str]) -> Self {
-        Self { caption: caption.into(), header: header.iter().map(|s| (*s).to_owned()).collect(), rows: Vec::new(), id: None }
+        Self {
+            caption: caption.into(),
+            header: header.iter().map(|s| (*s).to_owned()).collect(),
+            rows: Vec::new(),
+            id: None,
+        }
     }
     /// Appends a row.
     pub fn row(&mut self, cells: Vec<Cell>) -> &mut Self {
@@ -255,7 +260,12 @@ impl Section {
     /// PNG bytes.
     pub fn figure(&mut self, id: &str, fig: impl Into<crate::plot::Figure>, caption: impl Into<String>) -> &mut Self {
         let fig = fig.into();
-        self.blocks.push(Block::Figure { png: fig.png, source: fig.source, caption: caption.into(), id: id.to_owned() });
+        self.blocks.push(Block::Figure {
+            png: fig.png,
+            source: fig.source,
+            caption: caption.into(),
+            id: id.to_owned(),
+        });
         self
     }
     /// Appends any block.
@@ -318,7 +328,11 @@ fn render_inline(out: &mut String, pieces: &[Inline]) {
             Inline::Link { href, text } => {
                 // only relative links: anchors and sibling pages (no network fetches)
                 let safe = !href.contains(':') && !href.starts_with("//");
-                if safe { write!(out, "<a href=\"{}\">{}</a>", escape(href), escape(text)) } else { write!(out, "{}", escape(text)) }
+                if safe {
+                    write!(out, "<a href=\"{}\">{}</a>", escape(href), escape(text))
+                } else {
+                    write!(out, "{}", escape(text))
+                }
             }
         };
     }
@@ -377,7 +391,12 @@ fn render_table(out: &mut String, t: &Table) {
             let text = unsigned_zero(&c.text);
             match fold_point(&text).filter(|_| c.fold) {
                 Some(k) => {
-                    let _ = write!(out, "<details><summary>{} …</summary>{}</details>", escape(&text[..k]), escape(text[k..].trim_start()));
+                    let _ = write!(
+                        out,
+                        "<details><summary>{} …</summary>{}</details>",
+                        escape(&text[..k]),
+                        escape(text[k..].trim_start())
+                    );
                 }
                 None => out.push_str(&escape(&text)),
             }
@@ -408,7 +427,10 @@ impl Page {
         for s in &mut self.sections {
             for b in &mut s.blocks {
                 if let Block::Figure { png, source, caption, id } = b {
-                    let name: String = id.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.' { c } else { '_' }).collect();
+                    let name: String = id
+                        .chars()
+                        .map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.' { c } else { '_' })
+                        .collect();
                     jobs.push((caption, format!("{dir}/{name}"), source.as_deref(), png.as_slice()));
                 }
             }
@@ -423,7 +445,10 @@ impl Page {
                     sc.spawn(move || -> crate::Result<Vec<Files>> {
                         part.iter()
                             .map(|(_, stem, source, png)| match source {
-                                Some(p) => Ok(vec![(format!("{stem}.png"), p.print_png()?), (format!("{stem}.svg"), p.svg()?.into_bytes())]),
+                                Some(p) => Ok(vec![
+                                    (format!("{stem}.png"), p.print_png()?),
+                                    (format!("{stem}.svg"), p.svg()?.into_bytes()),
+                                ]),
                                 None => Ok(vec![(format!("{stem}.png"), png.to_vec())]),
                             })
                             .collect()
@@ -435,14 +460,26 @@ impl Page {
                 .flat_map(|h| match h.join() {
                     Ok(Ok(v)) => v.into_iter().map(Ok).collect::<Vec<_>>(),
                     Ok(Err(e)) => vec![Err(e)],
-                    Err(_) => vec![Err(crate::ReportError::Plot { figure: dir.to_owned(), message: "a figure thread panicked".into() })],
+                    Err(_) => vec![Err(crate::ReportError::Plot {
+                        figure: dir.to_owned(),
+                        message: "a figure thread panicked".into(),
+                    })],
                 })
                 .collect()
         });
         let mut out = Vec::new();
         for ((caption, _, _, _), files) in jobs.into_iter().zip(rendered) {
             let files = files?;
-            let names: Vec<String> = files.iter().map(|(rel, _)| if rel.ends_with(".png") && files.len() > 1 { format!("{rel} ({} dpi)", crate::plot::PRINT_DPI) } else { rel.clone() }).collect();
+            let names: Vec<String> = files
+                .iter()
+                .map(|(rel, _)| {
+                    if rel.ends_with(".png") && files.len() > 1 {
+                        format!("{rel} ({} dpi)", crate::plot::PRINT_DPI)
+                    } else {
+                        rel.clone()
+                    }
+                })
+                .collect();
             caption.push_str(&format!(" [File{}: {}]", if names.len() > 1 { "s" } else { "" }, names.join(", ")));
             out.extend(files);
         }
@@ -487,12 +524,24 @@ impl Page {
                         o.push_str("</ul>\n");
                     }
                     Block::Equation { text, label } => {
-                        let _ = writeln!(o, "<div class=\"eq\"><span>{}</span><span class=\"lab\">{}</span></div>", escape(text), escape(label));
+                        let _ = writeln!(
+                            o,
+                            "<div class=\"eq\"><span>{}</span><span class=\"lab\">{}</span></div>",
+                            escape(text),
+                            escape(label)
+                        );
                     }
                     Block::Table(t) => render_table(&mut o, t),
                     Block::Figure { png, caption, id, .. } => {
                         let b64 = base64::engine::general_purpose::STANDARD.encode(png);
-                        let _ = writeln!(o, "<figure id=\"{}\"><img alt=\"{}\" src=\"data:image/png;base64,{b64}\"><figcaption>{}</figcaption></figure>", escape(id), escape(caption), escape(caption));
+                        let _ = writeln!(
+                            o,
+                            "<figure id=\"{}\"><img alt=\"{}\" \
+                                src=\"data:image/png;base64,{b64}\"><figcaption>{}</figcaption></figure>",
+                            escape(id),
+                            escape(caption),
+                            escape(caption)
+                        );
                     }
                     Block::Pre(s) => {
                         let _ = writeln!(o, "<pre>{}</pre>", escape(s));
@@ -514,9 +563,15 @@ impl Page {
 
     fn render_footer(&self, o: &mut String) {
         o.push_str("<footer id=\"provenance\"><h3>Provenance</h3>");
-        let _ = write!(o, "<p>mrlab {} · git commit <code>{}</code></p>", escape(&self.run.mrlab_version), escape(&self.run.git_commit));
+        let _ = write!(
+            o,
+            "<p>mrlab {} · git commit <code>{}</code></p>",
+            escape(&self.run.mrlab_version),
+            escape(&self.run.git_commit)
+        );
         if !self.datasets.is_empty() {
-            let mut t = Table::new("Datasets used (full sha256 on hover, and in results/chN.json)", &["id", "file", "sha256"]);
+            let mut t =
+                Table::new("Datasets used (full sha256 on hover, and in results/chN.json)", &["id", "file", "sha256"]);
             for d in &self.datasets {
                 t.row(vec![Cell::text(&d.id), Cell::text(&d.path), Cell::hash(&d.sha256)]);
             }
@@ -535,7 +590,10 @@ impl Page {
 
 /// The "published vs reproduced" table for a list of rows.
 pub fn claims_table(caption: &str, rows: &[ResultRow]) -> Table {
-    let mut t = Table::new(caption, &["id", "quantity", "condition", "published", "reproduced", "deviation", "verdict", "how / why"]);
+    let mut t = Table::new(
+        caption,
+        &["id", "quantity", "condition", "published", "reproduced", "deviation", "verdict", "how / why"],
+    );
     for r in rows {
         let (vclass, vtext) = verdict_cell(r.verdict);
         t.row(vec![
@@ -543,8 +601,10 @@ pub fn claims_table(caption: &str, rows: &[ResultRow]) -> Table {
             Cell::text(&r.quantity),
             Cell::text(&r.condition),
             Cell::class(with_unit(&r.published_text, &r.unit), "num"),
-            r.reproduced.map_or_else(|| Cell::class("–", "muted"), |v| Cell::class(with_unit(&fmt_sig(v, 4), &r.unit), "num")),
-            r.deviation_rel.map_or_else(|| Cell::class("–", "muted"), |d| Cell::class(format!("{:+.1} %", d * 100.0), "num")),
+            r.reproduced
+                .map_or_else(|| Cell::class("–", "muted"), |v| Cell::class(with_unit(&fmt_sig(v, 4), &r.unit), "num")),
+            r.deviation_rel
+                .map_or_else(|| Cell::class("–", "muted"), |d| Cell::class(format!("{:+.1} %", d * 100.0), "num")),
             Cell::class(vtext, vclass),
             Cell::long(&r.reason),
         ]);
@@ -554,7 +614,12 @@ pub fn claims_table(caption: &str, rows: &[ResultRow]) -> Table {
 
 /// A list explaining every verdict class (legends of the chapter pages and the index).
 pub fn verdict_legend() -> Block {
-    Block::List(Verdict::ALL.iter().map(|v| vec![Inline::Strong(v.label().to_owned()), Inline::Text(format!(": {}", v.meaning()))]).collect())
+    Block::List(
+        Verdict::ALL
+            .iter()
+            .map(|v| vec![Inline::Strong(v.label().to_owned()), Inline::Text(format!(": {}", v.meaning()))])
+            .collect(),
+    )
 }
 
 /// `value unit`, without a unit for dimensionless quantities (`-`, `1`, empty).
@@ -592,7 +657,14 @@ mod tests {
         tab.row(vec![Cell::text("<img src=x onerror=alert(1)>")]);
         s.table(tab);
         s.rich(vec![Inline::Link { href: "https://evil.example/".into(), text: "t".into() }]);
-        let p = Page { title: "T".into(), subtitle: String::new(), sections: vec![s], datasets: vec![], parameters: vec![], run: RunInfo { mrlab_version: "0".into(), git_commit: "x".into() } };
+        let p = Page {
+            title: "T".into(),
+            subtitle: String::new(),
+            sections: vec![s],
+            datasets: vec![],
+            parameters: vec![],
+            run: RunInfo { mrlab_version: "0".into(), git_commit: "x".into() },
+        };
         let html = p.render();
         assert!(!html.contains("<script>") && !html.contains("<img src=x") && !html.contains("<b>"));
         assert!(html.contains("x &lt; y &amp; &quot;z&quot;"));

@@ -19,4 +19,6 @@ pub mod plot;
 pub mod scoreboard;
 
 pub use error::{ReportError, Result};
-pub use html::{Block, Cell, Inline, Page, Section, Table, claims_table, escape, fmt_num, fmt_sig, t, verdict_cell, verdict_legend};
+pub use html::{
+    Block, Cell, Inline, Page, Section, Table, claims_table, escape, fmt_num, fmt_sig, t, verdict_cell, verdict_legend,
+};

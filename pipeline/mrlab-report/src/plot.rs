@@ -99,7 +99,12 @@ impl Plot {
 
 /// Draws a figure of screen size `size` at `k` times that size into PNG bytes (a print copy,
 /// `k` > 1, records 300 dpi).
-fn raster(size: (u32, u32), k: u32, title: &str, paint: impl Fn(&DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>, u32) -> Result<()>) -> Result<Vec<u8>> {
+fn raster(
+    size: (u32, u32),
+    k: u32,
+    title: &str,
+    paint: impl Fn(&DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>, u32) -> Result<()>,
+) -> Result<Vec<u8>> {
     ensure_font();
     let k = k.max(1);
     let (w, h) = (size.0 * k, size.1 * k);
@@ -114,7 +119,10 @@ fn raster(size: (u32, u32), k: u32, title: &str, paint: impl Fn(&DrawingArea<Bit
 /// Draws a figure into an SVG document. plotters' SVG backend names the registered family
 /// (`sans-serif`); the embedded font's family is named first so that a viewer with DejaVu Sans
 /// shows what the PNG shows.
-fn vector(size: (u32, u32), paint: impl Fn(&DrawingArea<SVGBackend<'_>, plotters::coord::Shift>) -> Result<()>) -> Result<String> {
+fn vector(
+    size: (u32, u32),
+    paint: impl Fn(&DrawingArea<SVGBackend<'_>, plotters::coord::Shift>) -> Result<()>,
+) -> Result<String> {
     ensure_font();
     let mut out = String::new();
     {
@@ -125,8 +133,16 @@ fn vector(size: (u32, u32), paint: impl Fn(&DrawingArea<SVGBackend<'_>, plotters
 }
 
 /// Palette (colour-blind friendly, Okabe-Ito).
-pub const PALETTE: [RGBColor; 8] =
-    [RGBColor(0, 114, 178), RGBColor(213, 94, 0), RGBColor(0, 158, 115), RGBColor(204, 121, 167), RGBColor(230, 159, 0), RGBColor(86, 180, 233), RGBColor(120, 120, 120), RGBColor(0, 0, 0)];
+pub const PALETTE: [RGBColor; 8] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(120, 120, 120),
+    RGBColor(0, 0, 0),
+];
 
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -250,7 +266,11 @@ fn tick_label_ascii(v: f64) -> String {
     let e = a.log10().floor() as i32;
     let m = v / 10f64.powi(e);
     let m = (m * 1000.0).round() / 1000.0;
-    if (m.abs() - 10.0).abs() < 1e-9 { format!("{}e{}", m.signum(), e + 1) } else { format!("{}e{e}", format!("{m:.3}").trim_end_matches('0').trim_end_matches('.')) }
+    if (m.abs() - 10.0).abs() < 1e-9 {
+        format!("{}e{}", m.signum(), e + 1)
+    } else {
+        format!("{}e{e}", format!("{m:.3}").trim_end_matches('0').trim_end_matches('.'))
+    }
 }
 
 impl XyPlot {
@@ -303,7 +323,12 @@ impl XyPlot {
     fn clipped(&self) -> Vec<(usize, f64, f64)> {
         let (fx, fy) = self.fences();
         let out = |v: f64, f: Option<(f64, f64)>| f.is_some_and(|(lo, hi)| v < lo || v > hi);
-        self.series.iter().flat_map(|s| s.points.iter().filter(move |p| out(p.0, fx) || out(p.1, fy)).map(move |p| (s.color, p.0, p.1))).collect()
+        self.series
+            .iter()
+            .flat_map(|s| {
+                s.points.iter().filter(move |p| out(p.0, fx) || out(p.1, fy)).map(move |p| (s.color, p.0, p.1))
+            })
+            .collect()
     }
 
     /// Adds a series.
@@ -357,7 +382,13 @@ impl XyPlot {
     /// The legend's size as a fraction of the plotting area (width, height), estimated from the
     /// longest label at the legend font (DejaVu Sans averages about 0.55 em per character).
     fn legend_fraction(&self) -> (f64, f64) {
-        let names: Vec<&str> = self.series.iter().map(|s| s.name.as_str()).chain(self.bands.iter().map(|b| b.name.as_str())).filter(|n| !n.is_empty()).collect();
+        let names: Vec<&str> = self
+            .series
+            .iter()
+            .map(|s| s.name.as_str())
+            .chain(self.bands.iter().map(|b| b.name.as_str()))
+            .filter(|n| !n.is_empty())
+            .collect();
         if names.is_empty() {
             return (0.0, 0.0);
         }
@@ -378,11 +409,22 @@ impl XyPlot {
         if lw == 0.0 {
             return (Corner::UpperLeft, yr.1);
         }
-        let fx = |x: f64| if self.log_x { (x.ln() - xr.0.ln()) / (xr.1.ln() - xr.0.ln()) } else { (x - xr.0) / (xr.1 - xr.0) };
-        let fy = |y: f64| if self.log_y { (y.ln() - yr.0.ln()) / (yr.1.ln() - yr.0.ln()) } else { (y - yr.0) / (yr.1 - yr.0) };
+        let fx = |x: f64| {
+            if self.log_x { (x.ln() - xr.0.ln()) / (xr.1.ln() - xr.0.ln()) } else { (x - xr.0) / (xr.1 - xr.0) }
+        };
+        let fy = |y: f64| {
+            if self.log_y { (y.ln() - yr.0.ln()) / (yr.1.ln() - yr.0.ln()) } else { (y - yr.0) / (yr.1 - yr.0) }
+        };
         let mut pts: Vec<(f64, f64)> = Vec::new();
         for s in &self.series {
-            let f: Vec<(f64, f64)> = s.points.iter().filter(|(x, y)| x.is_finite() && y.is_finite() && (!self.log_x || *x > 0.0) && (!self.log_y || *y > 0.0)).map(|&(x, y)| (fx(x), fy(y))).collect();
+            let f: Vec<(f64, f64)> = s
+                .points
+                .iter()
+                .filter(|(x, y)| {
+                    x.is_finite() && y.is_finite() && (!self.log_x || *x > 0.0) && (!self.log_y || *y > 0.0)
+                })
+                .map(|&(x, y)| (fx(x), fy(y)))
+                .collect();
             pts.extend(&f);
             if s.style != Style::Points {
                 for w in f.windows(2) {
@@ -412,7 +454,11 @@ impl XyPlot {
             return (best, yr.1);
         }
         // no empty corner: make room above the data
-        let top = if self.log_y { (yr.0.ln() + (yr.1.ln() - yr.0.ln()) / (1.0 - bh)).exp() } else { yr.0 + (yr.1 - yr.0) / (1.0 - bh) };
+        let top = if self.log_y {
+            (yr.0.ln() + (yr.1.ln() - yr.0.ln()) / (1.0 - bh)).exp()
+        } else {
+            yr.0 + (yr.1 - yr.0) / (1.0 - bh)
+        };
         (Corner::UpperLeft, top)
     }
 
@@ -468,7 +514,15 @@ impl XyPlot {
     }
 
     #[allow(clippy::too_many_arguments)] // the two ranges and their spans, the legend, the scale
-    fn draw<DB, XR, YR>(&self, root: &DrawingArea<DB, plotters::coord::Shift>, xr: XR, yr: YR, spans: (f64, f64), legend_pos: SeriesLabelPosition, k: u32) -> std::result::Result<(), String>
+    fn draw<DB, XR, YR>(
+        &self,
+        root: &DrawingArea<DB, plotters::coord::Shift>,
+        xr: XR,
+        yr: YR,
+        spans: (f64, f64),
+        legend_pos: SeriesLabelPosition,
+        k: u32,
+    ) -> std::result::Result<(), String>
     where
         DB: DrawingBackend,
         XR: AsRangedCoord<Value = f64>,
@@ -478,8 +532,13 @@ impl XyPlot {
     {
         let e = |e: &dyn std::fmt::Display| e.to_string();
         let ki = i32::try_from(k).unwrap_or(1);
-        let mut chart =
-            ChartBuilder::on(root).caption(&self.title, ("sans-serif", 20 * k)).margin(12 * k).x_label_area_size(42 * k).y_label_area_size(72 * k).build_cartesian_2d(xr, yr).map_err(|x| e(&x))?;
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, ("sans-serif", 20 * k))
+            .margin(12 * k)
+            .x_label_area_size(42 * k)
+            .y_label_area_size(72 * k)
+            .build_cartesian_2d(xr, yr)
+            .map_err(|x| e(&x))?;
         chart
             .configure_mesh()
             .x_desc(self.x_label.as_str())
@@ -501,24 +560,41 @@ impl XyPlot {
             let s = chart.draw_series(std::iter::once(Polygon::new(poly, c.mix(0.18).filled()))).map_err(|x| e(&x))?;
             if !b.name.is_empty() {
                 any_legend = true;
-                s.label(b.name.as_str()).legend(move |(x, y)| Rectangle::new([(x, y - 5 * ki), (x + 18 * ki, y + 5 * ki)], c.mix(0.3).filled()));
+                s.label(b.name.as_str()).legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5 * ki), (x + 18 * ki, y + 5 * ki)], c.mix(0.3).filled())
+                });
             }
         }
         for &(y, ci) in &self.hlines {
             let c = PALETTE[ci % PALETTE.len()];
             let (xa, xb) = self.ranges().0;
-            chart.draw_series(DashedLineSeries::new(vec![(xa, y), (xb, y)], 6 * k, 4 * k, c.stroke_width(k))).map_err(|x| e(&x))?;
+            chart
+                .draw_series(DashedLineSeries::new(vec![(xa, y), (xb, y)], 6 * k, 4 * k, c.stroke_width(k)))
+                .map_err(|x| e(&x))?;
         }
         for s in &self.series {
             let c = PALETTE[s.color % PALETTE.len()];
-            let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite() && (!self.log_x || *x > 0.0) && (!self.log_y || *y > 0.0)).collect();
+            let pts: Vec<(f64, f64)> = s
+                .points
+                .iter()
+                .copied()
+                .filter(|(x, y)| {
+                    x.is_finite() && y.is_finite() && (!self.log_x || *x > 0.0) && (!self.log_y || *y > 0.0)
+                })
+                .collect();
             if s.style == Style::LinePoints {
                 chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3 * k, c.filled()))).map_err(|x| e(&x))?;
             }
             let anno = match s.style {
-                Style::Line | Style::LinePoints => chart.draw_series(LineSeries::new(pts.clone(), c.stroke_width(2 * k))).map_err(|x| e(&x))?,
-                Style::Dashed => chart.draw_series(DashedLineSeries::new(pts.clone(), 8 * k, 5 * k, c.stroke_width(2 * k))).map_err(|x| e(&x))?,
-                Style::Points => chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3 * k, c.filled()))).map_err(|x| e(&x))?,
+                Style::Line | Style::LinePoints => {
+                    chart.draw_series(LineSeries::new(pts.clone(), c.stroke_width(2 * k))).map_err(|x| e(&x))?
+                }
+                Style::Dashed => chart
+                    .draw_series(DashedLineSeries::new(pts.clone(), 8 * k, 5 * k, c.stroke_width(2 * k)))
+                    .map_err(|x| e(&x))?,
+                Style::Points => {
+                    chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3 * k, c.filled()))).map_err(|x| e(&x))?
+                }
             };
             if !s.name.is_empty() {
                 any_legend = true;
@@ -529,13 +605,21 @@ impl XyPlot {
                         a.legend(move |(x, y)| Rectangle::new([(x, y - ki), (x + 18 * ki, y + ki)], c.filled()));
                     }
                     Style::Dashed => {
-                        a.legend(move |(x, y)| EmptyElement::at((x, y)) + Rectangle::new([(0, -ki), (6 * ki, ki)], c.filled()) + Rectangle::new([(12 * ki, -ki), (18 * ki, ki)], c.filled()));
+                        a.legend(move |(x, y)| {
+                            EmptyElement::at((x, y))
+                                + Rectangle::new([(0, -ki), (6 * ki, ki)], c.filled())
+                                + Rectangle::new([(12 * ki, -ki), (18 * ki, ki)], c.filled())
+                        });
                     }
                     Style::Points => {
                         a.legend(move |(x, y)| Circle::new((x + 9 * ki, y), 3 * k, c.filled()));
                     }
                     Style::LinePoints => {
-                        a.legend(move |(x, y)| EmptyElement::at((x, y)) + Rectangle::new([(0, -ki), (18 * ki, ki)], c.filled()) + Circle::new((9 * ki, 0), 3 * k, c.filled()));
+                        a.legend(move |(x, y)| {
+                            EmptyElement::at((x, y))
+                                + Rectangle::new([(0, -ki), (18 * ki, ki)], c.filled())
+                                + Circle::new((9 * ki, 0), 3 * k, c.filled())
+                        });
                     }
                 }
             }
@@ -565,7 +649,9 @@ impl XyPlot {
                 let dy = if cy < yr.start + 0.5 * (yr.end - yr.start) { -22 * ki } else { 6 * ki };
                 chart
                     .draw_series(std::iter::once(
-                        EmptyElement::at((cx, cy)) + TriangleMarker::new((0, 0), 7 * k, c.filled()) + Text::new(label, (dx, dy), ("sans-serif", TICK_PX * k).into_font().color(&BLACK)),
+                        EmptyElement::at((cx, cy))
+                            + TriangleMarker::new((0, 0), 7 * k, c.filled())
+                            + Text::new(label, (dx, dy), ("sans-serif", TICK_PX * k).into_font().color(&BLACK)),
                     ))
                     .map_err(|x| e(&x))?;
             }
@@ -629,7 +715,8 @@ impl Heatmap {
 
 fn viridis(t: f64) -> RGBColor {
     // 5-stop approximation of viridis
-    const S: [(f64, f64, f64); 5] = [(68.0, 1.0, 84.0), (59.0, 82.0, 139.0), (33.0, 145.0, 140.0), (94.0, 201.0, 98.0), (253.0, 231.0, 37.0)];
+    const S: [(f64, f64, f64); 5] =
+        [(68.0, 1.0, 84.0), (59.0, 82.0, 139.0), (33.0, 145.0, 140.0), (94.0, 201.0, 98.0), (253.0, 231.0, 37.0)];
     let t = t.clamp(0.0, 1.0) * 4.0;
     let i = (t.floor() as usize).min(3);
     let f = t - i as f64;
@@ -720,12 +807,19 @@ impl Heatmap {
         for lv in 1..=levels {
             let lev = zmin + zspan * lv as f64 / (levels + 1) as f64;
             let segs = marching_squares(&self.xs, &self.ys, &self.z, lev);
-            chart.draw_series(segs.into_iter().map(|s| PathElement::new(vec![s.0, s.1], WHITE.mix(0.8).stroke_width(k)))).map_err(|x| e(&x))?;
+            chart
+                .draw_series(segs.into_iter().map(|s| PathElement::new(vec![s.0, s.1], WHITE.mix(0.8).stroke_width(k))))
+                .map_err(|x| e(&x))?;
         }
         chart.draw_series(self.overlay.iter().map(|&p| Circle::new(p, 4 * k, RED.filled()))).map_err(|x| e(&x))?;
         // colour bar
-        let mut cb =
-            ChartBuilder::on(&bar).margin_top(40 * k).margin_bottom(54 * k).margin_right(8 * k).y_label_area_size(56 * k).build_cartesian_2d(0.0..1.0, zmin..zmin + zspan).map_err(|x| e(&x))?;
+        let mut cb = ChartBuilder::on(&bar)
+            .margin_top(40 * k)
+            .margin_bottom(54 * k)
+            .margin_right(8 * k)
+            .y_label_area_size(56 * k)
+            .build_cartesian_2d(0.0..1.0, zmin..zmin + zspan)
+            .map_err(|x| e(&x))?;
         cb.configure_mesh()
             .disable_mesh()
             .disable_x_axis()
@@ -785,12 +879,17 @@ fn encode_png(rgb: &[u8], w: u32, h: u32, title: &str, print: bool) -> Result<Ve
     {
         let mut enc = png::Encoder::new(&mut out, w, h);
         if print {
-            enc.set_pixel_dims(Some(png::PixelDimensions { xppu: PRINT_PX_PER_M, yppu: PRINT_PX_PER_M, unit: png::Unit::Meter }));
+            enc.set_pixel_dims(Some(png::PixelDimensions {
+                xppu: PRINT_PX_PER_M,
+                yppu: PRINT_PX_PER_M,
+                unit: png::Unit::Meter,
+            }));
         }
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
         enc.set_compression(png::Compression::Balanced);
-        let mut wr = enc.write_header().map_err(|e| ReportError::Plot { figure: title.to_owned(), message: e.to_string() })?;
+        let mut wr =
+            enc.write_header().map_err(|e| ReportError::Plot { figure: title.to_owned(), message: e.to_string() })?;
         wr.write_image_data(rgb).map_err(|e| ReportError::Plot { figure: title.to_owned(), message: e.to_string() })?;
     }
     Ok(out)
@@ -839,7 +938,11 @@ mod tests {
             assert_eq!(bottom_row(".", px), bottom_row("1", px), "at {px} px");
         }
         // the odd size the figures used before shows the defect this guards against
-        assert_ne!(bottom_row(".", 13), bottom_row("1", 13), "13 px no longer misplaces the point: the guard may be dropped");
+        assert_ne!(
+            bottom_row(".", 13),
+            bottom_row("1", 13),
+            "13 px no longer misplaces the point: the guard may be dropped"
+        );
     }
 
     #[test]
@@ -887,8 +990,18 @@ mod tests {
     #[test]
     fn print_copy_scales_every_length_and_records_300_dpi() {
         let mut p = XyPlot::new("Damping force −0.5 to 0.5", "velocity [m/s]", "force [N]");
-        p.add("fit", (0..50).map(|i| (f64::from(i) * 0.02 - 0.5, (f64::from(i) * 0.3).sin())).collect(), Style::Dashed, 1);
-        p.add("data", (0..50).map(|i| (f64::from(i) * 0.02 - 0.5, (f64::from(i) * 0.3).cos())).collect(), Style::Points, 0);
+        p.add(
+            "fit",
+            (0..50).map(|i| (f64::from(i) * 0.02 - 0.5, (f64::from(i) * 0.3).sin())).collect(),
+            Style::Dashed,
+            1,
+        );
+        p.add(
+            "data",
+            (0..50).map(|i| (f64::from(i) * 0.02 - 0.5, (f64::from(i) * 0.3).cos())).collect(),
+            Style::Points,
+            0,
+        );
         let fig = p.render().expect("render");
         assert_eq!(fig.png, p.png().expect("png"), "the page embeds the screen PNG");
         let source = fig.source.expect("plot kept for the print copies");
@@ -917,7 +1030,12 @@ mod tests {
         // fonts stay even at the print scale (the decimal point on the baseline)
         for px in [TICK_PX, AXIS_PX, 12, 18, 20] {
             assert_eq!(px * PRINT_SCALE % 2, 0);
-            assert_eq!(bottom_row(".", px * PRINT_SCALE), bottom_row("1", px * PRINT_SCALE), "at {} px", px * PRINT_SCALE);
+            assert_eq!(
+                bottom_row(".", px * PRINT_SCALE),
+                bottom_row("1", px * PRINT_SCALE),
+                "at {} px",
+                px * PRINT_SCALE
+            );
         }
     }
 

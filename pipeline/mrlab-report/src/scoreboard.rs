@@ -25,21 +25,43 @@ pub fn scoreboard_rows(claims: &[Claim], chapters: &BTreeMap<u32, ChapterResults
         .map(|c| match chapters.get(&c.chapter) {
             Some(ch) => ch.rows.iter().find(|r| r.id == c.id).cloned().unwrap_or_else(|| ResultRow {
                 verdict: Verdict::NotYetReproduced,
-                ..ResultRow::not_reproducible(c, format!("chapter {} results do not contain this claim", c.chapter), &format!("ch{}.html", c.chapter))
+                ..ResultRow::not_reproducible(
+                    c,
+                    format!("chapter {} results do not contain this claim", c.chapter),
+                    &format!("ch{}.html", c.chapter),
+                )
             }),
-            None => ResultRow { verdict: Verdict::NotYetReproduced, ..ResultRow::not_reproducible(c, format!("chapter {} is not built yet", c.chapter), "") },
+            None => ResultRow {
+                verdict: Verdict::NotYetReproduced,
+                ..ResultRow::not_reproducible(c, format!("chapter {} is not built yet", c.chapter), "")
+            },
         })
         .collect()
 }
 
 /// Builds `index.html`.
-pub fn index_page(claims: &[Claim], chapters: &BTreeMap<u32, ChapterResults>, datasets: Vec<DatasetRef>, run: RunInfo) -> Page {
+pub fn index_page(
+    claims: &[Claim],
+    chapters: &BTreeMap<u32, ChapterResults>,
+    datasets: Vec<DatasetRef>,
+    run: RunInfo,
+) -> Page {
     let rows = scoreboard_rows(claims, chapters);
     let mut intro = Section::new("overview", "Overview");
     intro.rich(vec![
-        Inline::Text("mrlab reproduces, end to end, a PhD thesis on magnetorheological (MR) fluids, MR dampers and semi-active vehicle suspension, and re-runs the same analysis on new lab data. This page compares every headline number the thesis states (".into()),
+        Inline::Text(
+            "mrlab reproduces, end to end, a PhD thesis on magnetorheological (MR) fluids, MR dampers and \
+            semi-active vehicle suspension, and re-runs the same analysis on new lab data. This page compares every \
+            headline number the thesis states ("
+                .into(),
+        ),
         Inline::Code("published_claims.csv".into()),
-        Inline::Text(") with what the pipeline computes. A match within tolerance is one of three different statements, counted separately below: an independent reproduction, the thesis agreeing with itself, or a self-check of mrlab. Verdicts:".into()),
+        Inline::Text(
+            ") with what the pipeline computes. A match within tolerance is one of three different \
+            statements, counted separately below: an independent reproduction, the thesis agreeing with itself, or a \
+            self-check of mrlab. Verdicts:"
+                .into(),
+        ),
     ]);
     intro.push(verdict_legend());
     let tally = Tally::of(&rows);
@@ -53,7 +75,12 @@ pub fn index_page(claims: &[Claim], chapters: &BTreeMap<u32, ChapterResults>, da
         let t = Tally::of(mine.iter().copied());
         let built = chapters.get(&n);
         let cells = built.map_or(0, |c| c.rows.iter().filter(|r| !claims.iter().any(|cl| cl.id == r.id)).count());
-        let mut row = vec![Cell::int(n as usize), Cell::text(title), Cell::text(if built.is_some() { format!("ch{n}.html") } else { "not built yet".into() }), Cell::int(mine.len())];
+        let mut row = vec![
+            Cell::int(n as usize),
+            Cell::text(title),
+            Cell::text(if built.is_some() { format!("ch{n}.html") } else { "not built yet".into() }),
+            Cell::int(mine.len()),
+        ];
         for v in Verdict::ALL {
             let (class, _) = verdict_cell(v);
             row.push(if t.get(v) == 0 { Cell::class("0", "muted") } else { Cell::class(t.get(v).to_string(), class) });
@@ -72,7 +99,10 @@ pub fn index_page(claims: &[Claim], chapters: &BTreeMap<u32, ChapterResults>, da
         intro.push(Block::List(links));
     }
     let mut board = Section::new("scoreboard", "Scoreboard: published vs reproduced");
-    let mut t = Table::new("Every row of published_claims.csv", &["id", "ch.", "section", "quantity", "condition", "published", "reproduced", "deviation", "verdict", "reason"]);
+    let mut t = Table::new(
+        "Every row of published_claims.csv",
+        &["id", "ch.", "section", "quantity", "condition", "published", "reproduced", "deviation", "verdict", "reason"],
+    );
     t.id = Some("scoreboard-table".into());
     for r in &rows {
         let (cl, label) = verdict_cell(r.verdict);
@@ -83,15 +113,21 @@ pub fn index_page(claims: &[Claim], chapters: &BTreeMap<u32, ChapterResults>, da
             Cell::text(&r.quantity),
             Cell::text(&r.condition),
             Cell::class(with_unit(&r.published_text, &r.unit), "num"),
-            r.reproduced.map_or_else(|| Cell::class("–", "muted"), |v| Cell::class(with_unit(&fmt_sig(v, 4), &r.unit), "num")),
-            r.deviation_rel.map_or_else(|| Cell::class("–", "muted"), |d| Cell::class(format!("{:+.1} %", d * 100.0), "num")),
+            r.reproduced
+                .map_or_else(|| Cell::class("–", "muted"), |v| Cell::class(with_unit(&fmt_sig(v, 4), &r.unit), "num")),
+            r.deviation_rel
+                .map_or_else(|| Cell::class("–", "muted"), |d| Cell::class(format!("{:+.1} %", d * 100.0), "num")),
             Cell::class(label, cl),
             if r.link.is_empty() { Cell::long(&r.reason) } else { Cell::long(&r.reason).with_link("details", &r.link) },
         ]);
     }
     board.table(t);
     // links to the chapter sections, one per claim with a link
-    let linked: Vec<Vec<Inline>> = rows.iter().filter(|r| !r.link.is_empty()).map(|r| vec![Inline::Link { href: r.link.clone(), text: format!("{}: {}", r.id, r.quantity) }]).collect();
+    let linked: Vec<Vec<Inline>> = rows
+        .iter()
+        .filter(|r| !r.link.is_empty())
+        .map(|r| vec![Inline::Link { href: r.link.clone(), text: format!("{}: {}", r.id, r.quantity) }])
+        .collect();
     if !linked.is_empty() {
         board.para("Where each number is derived:");
         board.push(Block::List(linked));

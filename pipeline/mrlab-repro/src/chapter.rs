@@ -21,7 +21,17 @@ pub(crate) struct Chapter<'a> {
 
 impl<'a> Chapter<'a> {
     pub fn new(ctx: &'a Context, number: u32, claims: Vec<Claim>) -> Self {
-        Self { number, ctx, claims, rows: Vec::new(), sections: Vec::new(), datasets: Vec::new(), params: Vec::new(), warnings: Vec::new(), findings: Vec::new() }
+        Self {
+            number,
+            ctx,
+            claims,
+            rows: Vec::new(),
+            sections: Vec::new(),
+            datasets: Vec::new(),
+            params: Vec::new(),
+            warnings: Vec::new(),
+            findings: Vec::new(),
+        }
     }
 
     pub fn claim(&self, id: &str) -> Claim {
@@ -43,9 +53,24 @@ impl<'a> Chapter<'a> {
     }
 
     /// Adds a judged claim row whose match is the given kind of agreement.
-    pub fn claim_row_as(&mut self, agreement: Agreement, id: &str, reproduced: f64, tol: f64, reason: impl Into<String>, anchor: &str) {
+    pub fn claim_row_as(
+        &mut self,
+        agreement: Agreement,
+        id: &str,
+        reproduced: f64,
+        tol: f64,
+        reason: impl Into<String>,
+        anchor: &str,
+    ) {
         let c = self.claim(id);
-        self.rows.push(ResultRow::for_claim_as(agreement, &c, reproduced, tol, reason, &format!("ch{}.html#{anchor}", self.number)));
+        self.rows.push(ResultRow::for_claim_as(
+            agreement,
+            &c,
+            reproduced,
+            tol,
+            reason,
+            &format!("ch{}.html#{anchor}", self.number),
+        ));
     }
 
     /// Adds a table-cell row whose match is the given kind of agreement.
@@ -64,7 +89,20 @@ impl<'a> Chapter<'a> {
         reason: impl Into<String>,
         anchor: &str,
     ) {
-        self.rows.push(ResultRow::judged_as(agreement, id, self.number, section, quantity, unit, condition, published, reproduced, tol, reason, &format!("ch{}.html#{anchor}", self.number)));
+        self.rows.push(ResultRow::judged_as(
+            agreement,
+            id,
+            self.number,
+            section,
+            quantity,
+            unit,
+            condition,
+            published,
+            reproduced,
+            tol,
+            reason,
+            &format!("ch{}.html#{anchor}", self.number),
+        ));
     }
 
     /// The files of a catalogued dataset (a folder with a pattern), each recorded for the
@@ -106,8 +144,32 @@ impl<'a> Chapter<'a> {
 
     /// Adds a table-cell row.
     #[allow(clippy::too_many_arguments)]
-    pub fn cell(&mut self, id: &str, section: &str, quantity: &str, unit: &str, condition: &str, published: &str, reproduced: f64, tol: f64, reason: impl Into<String>, anchor: &str) {
-        self.rows.push(ResultRow::judged(id, self.number, section, quantity, unit, condition, published, reproduced, tol, reason, &format!("ch{}.html#{anchor}", self.number)));
+    pub fn cell(
+        &mut self,
+        id: &str,
+        section: &str,
+        quantity: &str,
+        unit: &str,
+        condition: &str,
+        published: &str,
+        reproduced: f64,
+        tol: f64,
+        reason: impl Into<String>,
+        anchor: &str,
+    ) {
+        self.rows.push(ResultRow::judged(
+            id,
+            self.number,
+            section,
+            quantity,
+            unit,
+            condition,
+            published,
+            reproduced,
+            tol,
+            reason,
+            &format!("ch{}.html#{anchor}", self.number),
+        ));
     }
 
     pub fn dataset(&mut self, id: &str) -> Result<std::path::PathBuf> {
@@ -124,7 +186,14 @@ impl<'a> Chapter<'a> {
 
     /// Assembles the page: overview with the claims table first, then the sections, all
     /// compared cells and warnings.
-    pub fn finish(mut self, results_title: &str, page_title: &str, subtitle: &str, intro: &str, cells_intro: &str) -> ChapterOutput {
+    pub fn finish(
+        mut self,
+        results_title: &str,
+        page_title: &str,
+        subtitle: &str,
+        intro: &str,
+        cells_intro: &str,
+    ) -> ChapterOutput {
         // order: claims first (in published_claims order), then table cells
         let order: Vec<String> = self.claims.iter().map(|c| c.id.clone()).collect();
         let mut claim_rows: Vec<ResultRow> = Vec::new();
@@ -141,12 +210,21 @@ impl<'a> Chapter<'a> {
         let tt = mrlab_core::results::Tally::of(&cells);
         let mut overview = Section::new("overview", "Overview: what reproduces");
         overview.rich(vec![Inline::Text(intro.into())]);
-        overview.rich(vec![Inline::Strong(format!("{} headline claims: {}. {} table cells compared: {}.", claim_rows.len(), tc.summary(), cells.len(), tt.summary()))]);
+        overview.rich(vec![Inline::Strong(format!(
+            "{} headline claims: {}. {} table cells compared: {}.",
+            claim_rows.len(),
+            tc.summary(),
+            cells.len(),
+            tt.summary()
+        ))]);
         overview.para("What the verdicts mean (a match is one of three different statements):");
         overview.push(mrlab_report::verdict_legend());
         overview.para("Key findings (each computed below, with the analysis that supports it):");
         overview.push(Block::List(self.findings.iter().map(|f| vec![Inline::Text(f.clone())]).collect()));
-        overview.table(claims_table(&format!("Published vs reproduced: headline claims of chapter {}", self.number), &claim_rows));
+        overview.table(claims_table(
+            &format!("Published vs reproduced: headline claims of chapter {}", self.number),
+            &claim_rows,
+        ));
         let mut sections = vec![overview];
         sections.append(&mut self.sections);
         let mut cells_sec = Section::new("all-cells", "All compared table cells");
@@ -160,8 +238,22 @@ impl<'a> Chapter<'a> {
         }
         self.params.sort();
         self.datasets.sort_by(|a, b| a.id.cmp(&b.id));
-        let results = ChapterResults { chapter: self.number, title: results_title.into(), rows, datasets: self.datasets.clone(), parameters: self.params.clone(), run: self.ctx.run.clone() };
-        let page = Page { title: page_title.into(), subtitle: subtitle.into(), sections, datasets: self.datasets, parameters: self.params, run: self.ctx.run.clone() };
+        let results = ChapterResults {
+            chapter: self.number,
+            title: results_title.into(),
+            rows,
+            datasets: self.datasets.clone(),
+            parameters: self.params.clone(),
+            run: self.ctx.run.clone(),
+        };
+        let page = Page {
+            title: page_title.into(),
+            subtitle: subtitle.into(),
+            sections,
+            datasets: self.datasets,
+            parameters: self.params,
+            run: self.ctx.run.clone(),
+        };
         ChapterOutput { page, results, extra_files: Vec::new() }
     }
 }

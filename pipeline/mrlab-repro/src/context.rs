@@ -31,7 +31,14 @@ impl Context {
     pub fn new(root: &Path, out_dir: &Path, work_dir: &Path) -> Result<Self> {
         let datasets_dir = root.join("datasets");
         let catalog = Catalog::load(&datasets_dir.join("catalog.toml"))?;
-        Ok(Self { root: root.to_path_buf(), datasets_dir, catalog, out_dir: out_dir.to_path_buf(), work_dir: work_dir.to_path_buf(), run: RunInfo::detect(root) })
+        Ok(Self {
+            root: root.to_path_buf(),
+            datasets_dir,
+            catalog,
+            out_dir: out_dir.to_path_buf(),
+            work_dir: work_dir.to_path_buf(),
+            run: RunInfo::detect(root),
+        })
     }
 
     /// Path of a catalogued dataset.

@@ -59,7 +59,9 @@ impl ReproError {
             Self::Core(e) => e.is_bad_input(),
             Self::Damper(e) => e.is_bad_input(),
             Self::Flow(e) => matches!(e, mrlab_flow::FlowError::Config { .. } | mrlab_flow::FlowError::Io { .. }),
-            Self::Magnetics(e) => matches!(e, mrlab_magnetics::MagError::Config { .. } | mrlab_magnetics::MagError::Io { .. }),
+            Self::Magnetics(e) => {
+                matches!(e, mrlab_magnetics::MagError::Config { .. } | mrlab_magnetics::MagError::Io { .. })
+            }
             _ => false,
         }
     }

@@ -53,7 +53,12 @@ pub fn build_chapter(ctx: &Context, chapter: u32, progress: &mut dyn mrlab_core:
 ///
 /// # Errors
 /// As [`build_chapter`].
-pub fn build_chapter_with_traces(ctx: &Context, chapter: u32, progress: &mut dyn mrlab_core::Progress, traces: &mut dyn mrlab_core::trace::TraceObserver) -> Result<ChapterOutput> {
+pub fn build_chapter_with_traces(
+    ctx: &Context,
+    chapter: u32,
+    progress: &mut dyn mrlab_core::Progress,
+    traces: &mut dyn mrlab_core::trace::TraceObserver,
+) -> Result<ChapterOutput> {
     match chapter {
         4 => ch4::build(ctx, progress),
         5 => ch5::build(ctx, progress),
@@ -81,7 +86,10 @@ pub fn write_chapter(ctx: &Context, chapter: u32, out: &ChapterOutput) -> Result
     for (rel, bytes) in &out.extra_files {
         mrlab_core::write_atomic(ctx.out_dir.join(rel), bytes)?;
     }
-    mrlab_core::write_atomic(ctx.out_dir.join("results").join(format!("ch{chapter}.json")), out.results.to_json().as_bytes())?;
+    mrlab_core::write_atomic(
+        ctx.out_dir.join("results").join(format!("ch{chapter}.json")),
+        out.results.to_json().as_bytes(),
+    )?;
     // every figure also as a PNG file a user can take into a paper; captions name the file
     // (the chapter's folder is emptied first, so a renamed figure leaves no stale file)
     let _ = std::fs::remove_dir_all(ctx.out_dir.join(format!("figures/ch{chapter}")));

@@ -109,7 +109,11 @@ pub struct ViewLayout {
 impl ViewLayout {
     /// Entity paths the view includes (its `+ /path` expressions, without the sign and slash).
     pub fn included(&self) -> Vec<&str> {
-        self.contents.iter().filter_map(|q| q.trim().strip_prefix('+')).map(|p| p.trim().trim_start_matches('/')).collect()
+        self.contents
+            .iter()
+            .filter_map(|q| q.trim().strip_prefix('+'))
+            .map(|p| p.trim().trim_start_matches('/'))
+            .collect()
     }
 }
 
@@ -141,7 +145,11 @@ pub fn views_of(entity: &str, series: &[(String, String)]) -> Vec<ViewSpec> {
         let path = format!("{entity}/{name}");
         match views.iter_mut().find(|v| v.name == title) {
             Some(v) => v.paths.push(path),
-            None => views.push(ViewSpec { name: title, origin: format!("{entity}/{group}").trim_end_matches('/').to_owned(), paths: vec![path] }),
+            None => views.push(ViewSpec {
+                name: title,
+                origin: format!("{entity}/{group}").trim_end_matches('/').to_owned(),
+                paths: vec![path],
+            }),
         }
     }
     views
@@ -205,17 +213,34 @@ mod imp {
                         Live::Connect(u) => u.clone(),
                         Live::Spawn => {
                             let opts = rerun::SpawnOptions::default();
-                            rerun::spawn(&opts).map_err(|e| werr(format!("cannot start a rerun viewer (is `rerun` on PATH? `cargo install rerun-cli --version 0.36.3`): {e}")))?;
+                            rerun::spawn(&opts).map_err(|e| {
+                                werr(format!(
+                                    "cannot start a rerun viewer (is `rerun` on \
+                                PATH? `cargo install rerun-cli --version 0.36.3`): {e}"
+                                ))
+                            })?;
                             format!("rerun+http://{}/proxy", opts.connect_addr())
                         }
                     };
-                    let uri: rerun::external::re_uri::ProxyUri =
-                        url.parse().map_err(|e| TraceError::Write { path: url.clone(), message: format!("not a rerun viewer URL (expected e.g. {DEFAULT_VIEWER_URL}): {e}") })?;
+                    let uri: rerun::external::re_uri::ProxyUri = url.parse().map_err(|e| TraceError::Write {
+                        path: url.clone(),
+                        message: format!("not a rerun viewer URL (expected e.g. {DEFAULT_VIEWER_URL}): {e}"),
+                    })?;
                     let file = rerun::sink::FileSink::new(&tmp).map_err(|e| werr(e.to_string()))?;
                     builder.set_sinks((file, rerun::sink::GrpcSink::new(uri))).map_err(|e| werr(e.to_string()))?
                 }
             };
-            Ok(Self { rec: Some(rec), tmp, dest: dest.to_path_buf(), layout: Vec::new(), error: None, decimate: decimate.max(1), live: live.is_some(), application_id: app, recording_id })
+            Ok(Self {
+                rec: Some(rec),
+                tmp,
+                dest: dest.to_path_buf(),
+                layout: Vec::new(),
+                error: None,
+                decimate: decimate.max(1),
+                live: live.is_some(),
+                application_id: app,
+                recording_id,
+            })
         }
 
         /// Writes one run.
@@ -223,13 +248,25 @@ mod imp {
         /// # Errors
         /// A rerun serialisation failure.
         pub fn write(&mut self, trace: &TraceSet) -> Result<()> {
-            let Some(rec) = &self.rec else { return Err(TraceError::Write { path: self.dest.display().to_string(), message: "recording already finished".into() }) };
+            let Some(rec) = &self.rec else {
+                return Err(TraceError::Write {
+                    path: self.dest.display().to_string(),
+                    message: "recording already finished".into(),
+                });
+            };
             let t = trace.decimated(self.decimate);
-            let werr = |e: &dyn std::fmt::Display| TraceError::Write { path: self.dest.display().to_string(), message: e.to_string() };
+            let werr = |e: &dyn std::fmt::Display| TraceError::Write {
+                path: self.dest.display().to_string(),
+                message: e.to_string(),
+            };
             for s in &t.series {
                 let path = format!("{}/{}", t.entity, s.name);
-                let times = rerun::TimeColumn::new_duration_secs("time", (0..s.values.len()).map(|k| t.t0_s + t.dt_s * k as f64));
-                let cols = rerun::Scalars::new(s.values.iter().copied()).columns_of_unit_batches().map_err(|e| werr(&e))?;
+                let times = rerun::TimeColumn::new_duration_secs(
+                    "time",
+                    (0..s.values.len()).map(|k| t.t0_s + t.dt_s * k as f64),
+                );
+                let cols =
+                    rerun::Scalars::new(s.values.iter().copied()).columns_of_unit_batches().map_err(|e| werr(&e))?;
                 rec.send_columns(path.as_str(), [times], cols).map_err(|e| werr(&e))?;
                 let label = format!("{} [{}]", s.name.rsplit('/').next().unwrap_or(&s.name), s.unit);
                 rec.log_static(path.as_str(), &rerun::SeriesLines::new().with_names([label])).map_err(|e| werr(&e))?;
@@ -248,15 +285,25 @@ mod imp {
                 return Err(e);
             }
             let dest = self.dest.clone();
-            let werr = |e: &dyn std::fmt::Display| TraceError::Write { path: dest.display().to_string(), message: e.to_string() };
+            let werr = |e: &dyn std::fmt::Display| TraceError::Write {
+                path: dest.display().to_string(),
+                message: e.to_string(),
+            };
             let Some(rec) = self.rec.take() else { return Err(werr(&"recording already finished")) };
             let blueprint = || {
                 let tabs: Vec<ContainerLike> = self
                     .layout
                     .iter()
                     .map(|(entity, specs)| {
-                        let views: Vec<ContainerLike> =
-                            specs.iter().map(|v| TimeSeriesView::new(v.name.clone()).with_origin(v.origin.clone()).with_contents(v.paths.iter().map(|p| format!("+ /{p}"))).into()).collect();
+                        let views: Vec<ContainerLike> = specs
+                            .iter()
+                            .map(|v| {
+                                TimeSeriesView::new(v.name.clone())
+                                    .with_origin(v.origin.clone())
+                                    .with_contents(v.paths.iter().map(|p| format!("+ /{p}")))
+                                    .into()
+                            })
+                            .collect();
                         // the tab is named after its run: vehicle / road / controller
                         Grid::new(views).with_name(entity.clone()).into()
                     })
@@ -285,7 +332,10 @@ mod imp {
             let bp_tmp = self.side_file("bp");
             let merged = self.side_file("merged");
             let result = (|| {
-                let bp = rerun::RecordingStreamBuilder::new(self.application_id.clone()).recording_id(self.recording_id.clone()).save(&bp_tmp).map_err(|e| werr(&e))?;
+                let bp = rerun::RecordingStreamBuilder::new(self.application_id.clone())
+                    .recording_id(self.recording_id.clone())
+                    .save(&bp_tmp)
+                    .map_err(|e| werr(&e))?;
                 blueprint().send(&bp, BlueprintActivation::default()).map_err(|e| werr(&e))?;
                 bp.flush_blocking().map_err(|e| werr(&e))?;
                 drop(bp);
@@ -312,11 +362,16 @@ mod imp {
         use std::io::Write as _;
         let open = |p: &Path| -> std::result::Result<_, String> {
             let f = std::fs::File::open(p).map_err(|e| format!("{}: {e}", p.display()))?;
-            re_log_encoding::Decoder::<rerun::log::LogMsg>::decode_eager(std::io::BufReader::new(f)).map_err(|e| format!("{}: {e}", p.display()))
+            re_log_encoding::Decoder::<rerun::log::LogMsg>::decode_eager(std::io::BufReader::new(f))
+                .map_err(|e| format!("{}: {e}", p.display()))
         };
         let file = std::fs::File::create(out).map_err(|e| format!("{}: {e}", out.display()))?;
-        let mut enc = re_log_encoding::Encoder::new_eager(rerun::external::re_build_info::CrateVersion::LOCAL, re_log_encoding::EncodingOptions::PROTOBUF_COMPRESSED, std::io::BufWriter::new(file))
-            .map_err(|e| e.to_string())?;
+        let mut enc = re_log_encoding::Encoder::new_eager(
+            rerun::external::re_build_info::CrateVersion::LOCAL,
+            re_log_encoding::EncodingOptions::PROTOBUF_COMPRESSED,
+            std::io::BufWriter::new(file),
+        )
+        .map_err(|e| e.to_string())?;
         for msg in open(blueprint)? {
             let msg = msg.map_err(|e| e.to_string())?;
             // the second stream announces the recording too: only its blueprint is taken
@@ -367,9 +422,11 @@ mod imp {
     /// # Errors
     /// Unreadable or undecodable file.
     pub fn read_summary(path: &Path) -> Result<RecordingSummary> {
-        let rerr = |e: &dyn std::fmt::Display| TraceError::Read { path: path.display().to_string(), message: e.to_string() };
+        let rerr =
+            |e: &dyn std::fmt::Display| TraceError::Read { path: path.display().to_string(), message: e.to_string() };
         let f = std::fs::File::open(path).map_err(|e| rerr(&e))?;
-        let dec = re_log_encoding::Decoder::<rerun::log::LogMsg>::decode_eager(std::io::BufReader::new(f)).map_err(|e| rerr(&e))?;
+        let dec = re_log_encoding::Decoder::<rerun::log::LogMsg>::decode_eager(std::io::BufReader::new(f))
+            .map_err(|e| rerr(&e))?;
         let mut out = RecordingSummary::default();
         let mut data_seen = false;
         let mut blueprint_after_data = false;
@@ -385,7 +442,9 @@ mod imp {
                 data_seen = true;
                 let chunk = rerun::log::Chunk::from_arrow_msg(arrow).map_err(|e| rerr(&e))?;
                 if chunk.timelines().keys().any(|k| k.as_str() == "time") {
-                    *out.samples.entry(chunk.entity_path().to_string().trim_start_matches('/').to_owned()).or_default() += chunk.num_rows();
+                    *out.samples
+                        .entry(chunk.entity_path().to_string().trim_start_matches('/').to_owned())
+                        .or_default() += chunk.num_rows();
                 }
             }
         }
@@ -420,9 +479,11 @@ mod imp {
     /// # Errors
     /// Unreadable or undecodable file, or a blueprint whose containers form no single root.
     pub fn read_layout(path: &Path) -> Result<RecordingLayout> {
-        let rerr = |e: &dyn std::fmt::Display| TraceError::Read { path: path.display().to_string(), message: e.to_string() };
+        let rerr =
+            |e: &dyn std::fmt::Display| TraceError::Read { path: path.display().to_string(), message: e.to_string() };
         let f = std::fs::File::open(path).map_err(|e| rerr(&e))?;
-        let dec = re_log_encoding::Decoder::<rerun::log::LogMsg>::decode_eager(std::io::BufReader::new(f)).map_err(|e| rerr(&e))?;
+        let dec = re_log_encoding::Decoder::<rerun::log::LogMsg>::decode_eager(std::io::BufReader::new(f))
+            .map_err(|e| rerr(&e))?;
         let mut out = RecordingLayout::default();
         // blueprint entity path → component → the strings of its latest row
         let mut bp: BTreeMap<String, BTreeMap<String, Vec<String>>> = BTreeMap::new();
@@ -452,7 +513,12 @@ mod imp {
         }
         let get = |e: &str, c: &str| bp.get(e).and_then(|m| m.get(c));
         let containers: Vec<&String> = bp.keys().filter(|k| k.starts_with("container/")).collect();
-        let referenced: std::collections::BTreeSet<String> = containers.iter().filter_map(|c| get(c, "ContainerBlueprint:contents")).flatten().map(|p| p.trim_start_matches('/').to_owned()).collect();
+        let referenced: std::collections::BTreeSet<String> = containers
+            .iter()
+            .filter_map(|c| get(c, "ContainerBlueprint:contents"))
+            .flatten()
+            .map(|p| p.trim_start_matches('/').to_owned())
+            .collect();
         let roots: Vec<&&String> = containers.iter().filter(|c| !referenced.contains(c.as_str())).collect();
         let [root] = roots.as_slice() else {
             return Err(rerr(&format!("blueprint has {} root containers, expected one", roots.len())));
@@ -545,7 +611,14 @@ mod tests {
     #[test]
     fn every_plot_holds_one_unit() {
         let s = |n: &str, u: &str| (n.to_owned(), u.to_owned());
-        let series = [s("body/acc", "m/s²"), s("body/disp", "m"), s("damper/force", "N"), s("damper/current", "A"), s("body/vel", "m/s"), s("body/acc_weighted", "m/s²")];
+        let series = [
+            s("body/acc", "m/s²"),
+            s("body/disp", "m"),
+            s("damper/force", "N"),
+            s("damper/current", "A"),
+            s("body/vel", "m/s"),
+            s("body/acc_weighted", "m/s²"),
+        ];
         let v = views_of("quarter_car/B_25ms/fuzzy", &series);
         let names: Vec<&str> = v.iter().map(|x| x.name.as_str()).collect();
         assert_eq!(names, ["body [m/s²]", "body [m]", "damper [N]", "damper [A]", "body [m/s]"]);

@@ -116,7 +116,10 @@ impl Biquad {
 pub fn weight(a: &[f64], fs: f64, w: Weighting) -> Result<Vec<f64>> {
     let (_, f2, ..) = w.params();
     if fs < 2.5 * f2 {
-        return Err(VehicleError::Settings(format!("sample rate {fs} Hz is too low for {w:?} (needs at least {} Hz for its {f2} Hz band limit)", 2.5 * f2)));
+        return Err(VehicleError::Settings(format!(
+            "sample rate {fs} Hz is too low for {w:?} (needs at least {} Hz for its {f2} Hz band limit)",
+            2.5 * f2
+        )));
     }
     let mut secs: Vec<Biquad> = w.sections().iter().map(|c| Biquad::bilinear(c, fs)).collect();
     Ok(a.iter().map(|&x| secs.iter_mut().fold(x, |v, s| s.step(v))).collect())
@@ -181,12 +184,21 @@ pub struct AccelerationRecord {
 pub fn read_acceleration_csv(path: &std::path::Path, column: Option<&str>) -> Result<AccelerationRecord> {
     let mut t = crate::csvin::read(path, &|c| if c == 0 { "s" } else { "m/s²" }, "time (s),acceleration (m/s²)", 8)?;
     let idx = match column {
-        Some(c) => t.names.iter().position(|n| n == c).ok_or_else(|| t.err_at(t.header_line, format!("no column '{c}' (columns: {})", t.names.join(", "))))?,
+        Some(c) => t
+            .names
+            .iter()
+            .position(|n| n == c)
+            .ok_or_else(|| t.err_at(t.header_line, format!("no column '{c}' (columns: {})", t.names.join(", "))))?,
         None => 1,
     };
     t.require_unit(0, "s", "a time unit (s, ms)")?;
     t.require_unit(idx, "m/s²", "an acceleration unit (m/s², g)")?;
     let dt_s = t.uniform_step(0, 1e-3)?;
-    let assumed_units = t.assumed.iter().filter(|(n, _)| *n == t.names[0] || *n == t.names[idx]).map(|(n, u)| format!("{n}: {u}")).collect();
+    let assumed_units = t
+        .assumed
+        .iter()
+        .filter(|(n, _)| *n == t.names[0] || *n == t.names[idx])
+        .map(|(n, u)| format!("{n}: {u}"))
+        .collect();
     Ok(AccelerationRecord { name: t.names[idx].clone(), dt_s, values: std::mem::take(&mut t.cols[idx]), assumed_units })
 }

@@ -56,8 +56,19 @@ pub enum ControllerKind {
 
 impl ControllerKind {
     /// All controllers in report order.
-    pub const ALL: [Self; 11] =
-        [Self::Passive, Self::PassiveSoft, Self::PassiveHard, Self::Fuzzy, Self::FuzzyClipped, Self::Pid, Self::SkyhookOnOff, Self::Skyhook, Self::Groundhook, Self::Hybrid, Self::ActiveSkyhook];
+    pub const ALL: [Self; 11] = [
+        Self::Passive,
+        Self::PassiveSoft,
+        Self::PassiveHard,
+        Self::Fuzzy,
+        Self::FuzzyClipped,
+        Self::Pid,
+        Self::SkyhookOnOff,
+        Self::Skyhook,
+        Self::Groundhook,
+        Self::Hybrid,
+        Self::ActiveSkyhook,
+    ];
 
     /// True for the controllers that use no MR damper (a linear passive or active force).
     pub fn is_linear(self) -> bool {

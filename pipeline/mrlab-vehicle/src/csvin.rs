@@ -34,7 +34,14 @@ impl UnitTable {
 
     /// Requires column `c` to have the SI unit `si` (`what` names the kind for the message).
     pub fn require_unit(&self, c: usize, si: &str, what: &str) -> Result<()> {
-        if self.si_units[c] == si { Ok(()) } else { Err(self.err_at(self.header_line, format!("column {} '{}': expected {what}, got {}", c + 1, self.names[c], self.si_units[c]))) }
+        if self.si_units[c] == si {
+            Ok(())
+        } else {
+            Err(self.err_at(
+                self.header_line,
+                format!("column {} '{}': expected {what}, got {}", c + 1, self.names[c], self.si_units[c]),
+            ))
+        }
     }
 
     /// The common step of column `c`, which must increase uniformly (relative tolerance `rel`).
@@ -45,7 +52,13 @@ impl UnitTable {
             return Err(self.err(format!("column {} '{}' must increase", c + 1, self.names[c])));
         }
         if let Some(k) = u.windows(2).position(|w| ((w[1] - w[0]) - step).abs() > rel * step) {
-            return Err(self.err(format!("column {} '{}' is not uniformly spaced (data row {}: step {}, mean step {step})", c + 1, self.names[c], k + 2, u[k + 1] - u[k])));
+            return Err(self.err(format!(
+                "column {} '{}' is not uniformly spaced (data row {}: step {}, mean step {step})",
+                c + 1,
+                self.names[c],
+                k + 2,
+                u[k + 1] - u[k]
+            )));
         }
         Ok(step)
     }
@@ -62,13 +75,25 @@ fn split_header_cell(cell: &str) -> (&str, &str) {
 
 /// Reads a comma-separated table; `default_unit(c)` is the unit of a header cell without one;
 /// `expected_header` is quoted when the file is empty. At least `min_rows` data rows.
-pub(crate) fn read(path: &std::path::Path, default_unit: &dyn Fn(usize) -> &'static str, expected_header: &str, min_rows: usize) -> Result<UnitTable> {
+pub(crate) fn read(
+    path: &std::path::Path,
+    default_unit: &dyn Fn(usize) -> &'static str,
+    expected_header: &str,
+    min_rows: usize,
+) -> Result<UnitTable> {
     let p = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| VehicleError::Io { path: p.clone(), source: e })?;
     let bad = |line: usize, m: String| VehicleError::Format { path: p.clone(), message: format!("line {line}: {m}") };
-    let mut rows = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim_end_matches('\r'))).filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
+    let mut rows = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim_end_matches('\r')))
+        .filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
     let Some((header_line, header)) = rows.next() else {
-        return Err(VehicleError::Format { path: p.clone(), message: format!("empty file: expected a header row '{expected_header}'") });
+        return Err(VehicleError::Format {
+            path: p.clone(),
+            message: format!("empty file: expected a header row '{expected_header}'"),
+        });
     };
     let mut names = Vec::new();
     let mut si_units = Vec::new();
@@ -79,7 +104,8 @@ pub(crate) fn read(path: &std::path::Path, default_unit: &dyn Fn(usize) -> &'sta
         if unit.is_empty() {
             assumed.push((name.to_owned(), default_unit(c)));
         }
-        let conv = parse_unit(if unit.is_empty() { default_unit(c) } else { unit }).map_err(|e| bad(header_line, format!("column {}: {e}", c + 1)))?;
+        let conv = parse_unit(if unit.is_empty() { default_unit(c) } else { unit })
+            .map_err(|e| bad(header_line, format!("column {}: {e}", c + 1)))?;
         names.push(name.to_owned());
         si_units.push(conv.si_unit);
         factors.push(conv);
@@ -94,7 +120,10 @@ pub(crate) fn read(path: &std::path::Path, default_unit: &dyn Fn(usize) -> &'sta
             return Err(bad(line, format!("expected {} cells, found {}", names.len(), cells.len())));
         }
         for (c, cell) in cells.iter().enumerate() {
-            let v: f64 = cell.trim().parse().map_err(|_| bad(line, format!("column {}: expected a number, found '{}'", c + 1, cell.trim())))?;
+            let v: f64 = cell
+                .trim()
+                .parse()
+                .map_err(|_| bad(line, format!("column {}: expected a number, found '{}'", c + 1, cell.trim())))?;
             if !v.is_finite() {
                 return Err(bad(line, format!("column {}: expected a finite number, found '{}'", c + 1, cell.trim())));
             }
@@ -102,7 +131,10 @@ pub(crate) fn read(path: &std::path::Path, default_unit: &dyn Fn(usize) -> &'sta
         }
     }
     if cols[0].len() < min_rows {
-        return Err(VehicleError::Format { path: p, message: format!("{} data rows: expected at least {min_rows}", cols[0].len()) });
+        return Err(VehicleError::Format {
+            path: p,
+            message: format!("{} data rows: expected at least {min_rows}", cols[0].len()),
+        });
     }
     Ok(UnitTable { path: p, header_line, names, si_units, assumed, cols })
 }

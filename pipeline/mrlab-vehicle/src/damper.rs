@@ -142,7 +142,14 @@ impl BinghamDamper {
     }
     /// The damper from the polynomial, the split's viscous part (`c_po = a / v_ref`, never
     /// negative) and the reference stroke velocity.
-    pub fn from_split(c: [f64; 4], split: &YieldSplit, v_ref_m_s: f64, v_smooth_m_s: f64, i_max_a: f64, tau_s: f64) -> Self {
+    pub fn from_split(
+        c: [f64; 4],
+        split: &YieldSplit,
+        v_ref_m_s: f64,
+        v_smooth_m_s: f64,
+        i_max_a: f64,
+        tau_s: f64,
+    ) -> Self {
         Self { c, c_po_n_s_m: (split.viscous_n / v_ref_m_s).max(0.0), v_ref_m_s, v_smooth_m_s, i_max_a, tau_s }
     }
 }
@@ -190,11 +197,18 @@ impl FittedDamper {
     /// # Errors
     /// A model with more states or parameters than the vehicle simulators carry, or an empty
     /// command range.
-    pub fn new(id: mrlab_damper::identify::Identified, command_range: (f64, f64), force_scale: f64, tau_s: f64, label: impl Into<String>) -> crate::Result<Self> {
+    pub fn new(
+        id: mrlab_damper::identify::Identified,
+        command_range: (f64, f64),
+        force_scale: f64,
+        tau_s: f64,
+        label: impl Into<String>,
+    ) -> crate::Result<Self> {
         let m = id.model.dynamics();
         if m.n_states() > MAX_DAMPER_STATES || id.layout.n_params > MAX_PARAMS {
             return Err(crate::VehicleError::Settings(format!(
-                "damper model {} has {} states and {} parameters; at most {MAX_DAMPER_STATES} and {MAX_PARAMS} are supported",
+                "damper model {} has {} states and {} parameters; at most {MAX_DAMPER_STATES} and {MAX_PARAMS} are \
+                    supported",
                 id.model.name(),
                 m.n_states(),
                 id.layout.n_params
@@ -203,7 +217,8 @@ impl FittedDamper {
         let (lo, hi) = (command_range.0.min(command_range.1), command_range.0.max(command_range.1));
         if !(lo.is_finite() && hi.is_finite() && force_scale.is_finite() && force_scale > 0.0 && tau_s > 0.0) {
             return Err(crate::VehicleError::Settings(format!(
-                "fitted damper: command range [{lo}, {hi}] must be finite, force scale > 0 and τ > 0 (a model fitted at one command is a passive damper: its range is that command)"
+                "fitted damper: command range [{lo}, {hi}] must be finite, force scale > 0 and τ > 0 (a model fitted \
+                    at one command is a passive damper: its range is that command)"
             )));
         }
         let mut d = Self { id, command_range: (lo, hi), force_scale, tau_s, static_force_n: 0.0, label: label.into() };
@@ -277,10 +292,20 @@ impl DamperModel {
     /// The same damper with every force multiplied by `k` (the force-scale study).
     pub fn scaled(&self, k: f64) -> Self {
         match self {
-            Self::TanhViscous(d) => Self::TanhViscous(PolyDamper { c: d.c.map(|c| c * k), viscous_n_s_m: d.viscous_n_s_m * k, ..*d }),
-            Self::Bingham(d) => Self::Bingham(BinghamDamper { c: d.c.map(|c| c * k), c_po_n_s_m: d.c_po_n_s_m * k, ..*d }),
-            Self::Viscous(d) => Self::Viscous(ViscousDamper { c_min_n_s_m: d.c_min_n_s_m * k, c_max_n_s_m: d.c_max_n_s_m * k, ..*d }),
-            Self::Fitted(d) => Self::Fitted(Box::new(FittedDamper { force_scale: d.force_scale * k, static_force_n: d.static_force_n * k, ..(**d).clone() })),
+            Self::TanhViscous(d) => {
+                Self::TanhViscous(PolyDamper { c: d.c.map(|c| c * k), viscous_n_s_m: d.viscous_n_s_m * k, ..*d })
+            }
+            Self::Bingham(d) => {
+                Self::Bingham(BinghamDamper { c: d.c.map(|c| c * k), c_po_n_s_m: d.c_po_n_s_m * k, ..*d })
+            }
+            Self::Viscous(d) => {
+                Self::Viscous(ViscousDamper { c_min_n_s_m: d.c_min_n_s_m * k, c_max_n_s_m: d.c_max_n_s_m * k, ..*d })
+            }
+            Self::Fitted(d) => Self::Fitted(Box::new(FittedDamper {
+                force_scale: d.force_scale * k,
+                static_force_n: d.static_force_n * k,
+                ..(**d).clone()
+            })),
             Self::Literal(d) => Self::Literal(LiteralForce { c: d.c.map(|c| c * k), ..*d }),
         }
     }
@@ -340,10 +365,13 @@ impl DamperModel {
         match self {
             Self::TanhViscous(d) => d.force(v_rel, i),
             Self::Bingham(d) => d.force(v_rel, i),
-            Self::Viscous(d) => (d.c_min_n_s_m + (d.c_max_n_s_m - d.c_min_n_s_m) * (i / d.i_max_a).clamp(0.0, 1.0)) * v_rel,
+            Self::Viscous(d) => {
+                (d.c_min_n_s_m + (d.c_max_n_s_m - d.c_min_n_s_m) * (i / d.i_max_a).clamp(0.0, 1.0)) * v_rel
+            }
             Self::Fitted(d) => {
                 let p = d.params(i);
-                d.force_scale * d.id.model.dynamics().force(&p[..d.id.layout.n_params], st, x_rel, v_rel, 0.0) - d.static_force_n
+                d.force_scale * d.id.model.dynamics().force(&p[..d.id.layout.n_params], st, x_rel, v_rel, 0.0)
+                    - d.static_force_n
             }
             Self::Literal(d) => {
                 let a = i.abs().min(d.i_max_a);
@@ -372,7 +400,8 @@ impl DamperModel {
             Self::Fitted(d) => {
                 let m = d.id.model.dynamics();
                 let n = d.id.layout.n_params;
-                m.rate_bound(&d.params(d.command_range.0)[..n], v_max).max(m.rate_bound(&d.params(d.command_range.1)[..n], v_max))
+                m.rate_bound(&d.params(d.command_range.0)[..n], v_max)
+                    .max(m.rate_bound(&d.params(d.command_range.1)[..n], v_max))
             }
             _ => 0.0,
         }
@@ -410,7 +439,14 @@ impl DamperModel {
 /// The damper alone on a rig stroke `x = X cos(2π f t)` (eq. 7.7) at constant current `i`:
 /// `(x, v, F)` at `per_cycle` samples of the last of `cycles` cycles (internal states
 /// integrated with sub-stepped RK4 from rest at `x = X`).
-pub fn sinusoid_response(d: &DamperModel, amplitude_m: f64, frequency_hz: f64, i: f64, cycles: usize, per_cycle: usize) -> Vec<(f64, f64, f64)> {
+pub fn sinusoid_response(
+    d: &DamperModel,
+    amplitude_m: f64,
+    frequency_hz: f64,
+    i: f64,
+    cycles: usize,
+    per_cycle: usize,
+) -> Vec<(f64, f64, f64)> {
     let w = std::f64::consts::TAU * frequency_hz;
     let ns = d.n_states();
     let mut st = [0.0; MAX_DAMPER_STATES];

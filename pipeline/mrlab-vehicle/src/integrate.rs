@@ -30,7 +30,15 @@ pub fn rk4_work(n: usize) -> [Vec<f64>; 5] {
 /// Integrates from `t0` to `t1` with adaptive Dormand-Prince 5(4) steps (error per component
 /// `atol + rtol |y|`, step control with safety 0.9), never stepping past `t1`. Returns the
 /// number of accepted steps.
-pub fn dopri45(f: &mut dyn FnMut(f64, &[f64], &mut [f64]), t0: f64, t1: f64, y: &mut [f64], rtol: f64, atol: f64, h0: f64) -> usize {
+pub fn dopri45(
+    f: &mut dyn FnMut(f64, &[f64], &mut [f64]),
+    t0: f64,
+    t1: f64,
+    y: &mut [f64],
+    rtol: f64,
+    atol: f64,
+    h0: f64,
+) -> usize {
     const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
     const A: [[f64; 6]; 7] = [
         [0.0; 6],
@@ -42,7 +50,8 @@ pub fn dopri45(f: &mut dyn FnMut(f64, &[f64], &mut [f64]), t0: f64, t1: f64, y: 
         [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
     ];
     const B5: [f64; 7] = [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0, 0.0];
-    const B4: [f64; 7] = [5179.0 / 57600.0, 0.0, 7571.0 / 16695.0, 393.0 / 640.0, -92097.0 / 339200.0, 187.0 / 2100.0, 1.0 / 40.0];
+    const B4: [f64; 7] =
+        [5179.0 / 57600.0, 0.0, 7571.0 / 16695.0, 393.0 / 640.0, -92097.0 / 339200.0, 187.0 / 2100.0, 1.0 / 40.0];
     let n = y.len();
     let mut k = vec![vec![0.0; n]; 7];
     let mut tmp = vec![0.0; n];

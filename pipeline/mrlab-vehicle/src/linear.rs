@@ -57,7 +57,10 @@ pub fn lyapunov(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>> {
     let id = DMatrix::<f64>::identity(n, n);
     let k = id.kronecker(a) + a.kronecker(&id);
     let rhs = DVector::from_iterator(n * n, q.iter().map(|v| -v));
-    let x = k.lu().solve(&rhs).ok_or_else(|| VehicleError::Settings("lyapunov: singular system (A is not stable)".into()))?;
+    let x = k
+        .lu()
+        .solve(&rhs)
+        .ok_or_else(|| VehicleError::Settings("lyapunov: singular system (A is not stable)".into()))?;
     let p = DMatrix::from_column_slice(n, n, x.as_slice());
     Ok((&p + p.transpose()) * 0.5)
 }
@@ -91,7 +94,17 @@ pub fn white_noise_rms(car: &QuarterCar, q: f64) -> Result<WhiteNoiseRms> {
 pub fn white_noise_rms_sky(car: &QuarterCar, c_sky: f64, q: f64) -> Result<WhiteNoiseRms> {
     let (a, b) = state_space_sky(car, c_sky);
     let p = lyapunov(&a, &(&b * b.transpose() * q))?;
-    let c = DVector::from_row_slice(&[-car.k_s_n_m / car.m_s_kg, 0.0, -(car.c_s_n_s_m + c_sky) / car.m_s_kg, car.c_s_n_s_m / car.m_s_kg]);
+    let c = DVector::from_row_slice(&[
+        -car.k_s_n_m / car.m_s_kg,
+        0.0,
+        -(car.c_s_n_s_m + c_sky) / car.m_s_kg,
+        car.c_s_n_s_m / car.m_s_kg,
+    ]);
     let var_a = (c.transpose() * &p * &c)[(0, 0)];
-    Ok(WhiteNoiseRms { travel_m: p[(0, 0)].sqrt(), road_holding_m: p[(1, 1)].sqrt(), body_velocity_m_s: p[(2, 2)].sqrt(), body_acc_m_s2: var_a.sqrt() })
+    Ok(WhiteNoiseRms {
+        travel_m: p[(0, 0)].sqrt(),
+        road_holding_m: p[(1, 1)].sqrt(),
+        body_velocity_m_s: p[(2, 2)].sqrt(),
+        body_acc_m_s2: var_a.sqrt(),
+    })
 }

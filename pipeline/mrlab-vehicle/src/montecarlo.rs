@@ -122,17 +122,28 @@ impl SweepSpec {
     /// # Errors
     /// Empty lists, non-positive times or speeds.
     pub fn check(&self) -> Result<()> {
-        if self.classes.is_empty() || self.speeds_m_s.is_empty() || self.controllers.is_empty() || self.realisations == 0 {
-            return Err(VehicleError::Settings("sweep needs at least one class, speed, controller and realisation".into()));
+        if self.classes.is_empty()
+            || self.speeds_m_s.is_empty()
+            || self.controllers.is_empty()
+            || self.realisations == 0
+        {
+            return Err(VehicleError::Settings(
+                "sweep needs at least one class, speed, controller and realisation".into(),
+            ));
         }
         if self.speeds_m_s.iter().any(|v| !(*v > 0.0 && v.is_finite())) {
             return Err(VehicleError::Settings("speeds must be positive".into()));
         }
         if !(self.dt_s > 0.0) || !(self.duration_s > self.warmup_s + 16.0 * self.dt_s) || self.warmup_s < 0.0 {
-            return Err(VehicleError::Settings(format!("need dt > 0 and duration ({} s) longer than the warm-up ({} s)", self.duration_s, self.warmup_s)));
+            return Err(VehicleError::Settings(format!(
+                "need dt > 0 and duration ({} s) longer than the warm-up ({} s)",
+                self.duration_s, self.warmup_s
+            )));
         }
         if matches!(self.vehicle, Vehicle::ThreeWheeler(_)) && self.road == RoadModel::FilteredWhiteNoise {
-            return Err(VehicleError::Settings("the three-wheeler needs spatially correlated tracks: use the harmonic road model".into()));
+            return Err(VehicleError::Settings(
+                "the three-wheeler needs spatially correlated tracks: use the harmonic road model".into(),
+            ));
         }
         Ok(())
     }
@@ -171,7 +182,13 @@ impl SweepSpec {
                 let length = job.speed_m_s * self.duration_s + delay + 1.0;
                 let dx = 0.05;
                 let tracks = road::correlated_tracks(job.class, length, dx, road::N00, 8.0, &ys, rho, job.seed);
-                let z_m = tracks.iter().enumerate().map(|(j, p)| p.to_time(job.speed_m_s, self.dt_s, n, if j == 0 && delay > 0.0 { delay } else { 0.0 }).0).collect();
+                let z_m = tracks
+                    .iter()
+                    .enumerate()
+                    .map(|(j, p)| {
+                        p.to_time(job.speed_m_s, self.dt_s, n, if j == 0 && delay > 0.0 { delay } else { 0.0 }).0
+                    })
+                    .collect();
                 RoadInput { dt_s: self.dt_s, z_m }
             }
             (Vehicle::ThreeWheeler(_), RoadModel::FilteredWhiteNoise) => RoadInput { dt_s: self.dt_s, z_m: Vec::new() },
@@ -187,7 +204,14 @@ impl SweepSpec {
         self.controllers
             .iter()
             .map(|&controller| {
-                let s = RunSettings { controller, control: self.control.clone(), damper: self.damper.clone(), integrator: self.integrator, warmup_s: self.warmup_s, tyre: self.tyre };
+                let s = RunSettings {
+                    controller,
+                    control: self.control.clone(),
+                    damper: self.damper.clone(),
+                    integrator: self.integrator,
+                    warmup_s: self.warmup_s,
+                    tyre: self.tyre,
+                };
                 match &self.vehicle {
                     Vehicle::QuarterCar(car) => {
                         let r = crate::quarter::simulate(car, &road, &s, "", &mut NullTrace)?;
@@ -209,10 +233,16 @@ impl SweepSpec {
 ///
 /// # Errors
 /// An invalid spec or a failing run.
-pub fn run(spec: &SweepSpec, shard: Shard, threads: usize, on_done: &mut dyn FnMut(usize, usize)) -> Result<SweepResult> {
+pub fn run(
+    spec: &SweepSpec,
+    shard: Shard,
+    threads: usize,
+    on_done: &mut dyn FnMut(usize, usize),
+) -> Result<SweepResult> {
     spec.check()?;
     let jobs: Vec<Job> = spec.jobs().into_iter().filter(|j| shard.holds(j.index)).collect();
-    let threads = if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads }.min(jobs.len().max(1));
+    let threads = if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads }
+        .min(jobs.len().max(1));
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let slots: Mutex<Vec<Option<Result<Vec<RunRecord>>>>> = Mutex::new((0..jobs.len()).map(|_| None).collect());
@@ -269,7 +299,9 @@ pub fn merge(parts: &[SweepResult]) -> Result<SweepResult> {
     let mut records = Vec::new();
     for p in parts {
         if p.spec != first.spec || p.shard_count != first.shard_count {
-            return Err(VehicleError::Settings("cannot merge results of different sweeps (spec or shard count differ)".into()));
+            return Err(VehicleError::Settings(
+                "cannot merge results of different sweeps (spec or shard count differ)".into(),
+            ));
         }
         for s in &p.shards {
             if shards.contains(s) {
@@ -353,11 +385,23 @@ pub struct Summary {
 /// controller lowers the metric), on the roads of `class` at one speed (`Some`) or every speed
 /// (`None`): `100 (f(run) / f(reference run) − 1)` per realisation, averaged with a Student-t
 /// 95 % interval. Pairing by realisation cancels the road-to-road spread.
-pub fn paired_change_pct(r: &SweepResult, class: RoadClass, speed: Option<f64>, controller: ControllerKind, reference: ControllerKind, f: &dyn Fn(&RunRecord) -> f64) -> Estimate {
+pub fn paired_change_pct(
+    r: &SweepResult,
+    class: RoadClass,
+    speed: Option<f64>,
+    controller: ControllerKind,
+    reference: ControllerKind,
+    f: &dyn Fn(&RunRecord) -> f64,
+) -> Estimate {
     let at = |x: &&RunRecord| x.job.class == class && speed.is_none_or(|s| x.job.speed_m_s == s);
     let base: Vec<&RunRecord> = r.records.iter().filter(at).filter(|x| x.controller == reference).collect();
-    let v: Vec<f64> =
-        r.records.iter().filter(at).filter(|x| x.controller == controller).filter_map(|x| base.iter().find(|b| b.job.index == x.job.index).map(|b| 100.0 * (f(x) / f(b) - 1.0))).collect();
+    let v: Vec<f64> = r
+        .records
+        .iter()
+        .filter(at)
+        .filter(|x| x.controller == controller)
+        .filter_map(|x| base.iter().find(|b| b.job.index == x.job.index).map(|b| 100.0 * (f(x) / f(b) - 1.0)))
+        .collect();
     Estimate::from(&v)
 }
 
@@ -365,10 +409,21 @@ pub fn paired_change_pct(r: &SweepResult, class: RoadClass, speed: Option<f64>, 
 /// controller lowers the metric), pooled over every speed and realisation of `class`:
 /// `100 (1 − f(run) / f(reference run))` per realisation, averaged with a Student-t 95 %
 /// interval.
-pub fn paired_reduction_pct(r: &SweepResult, class: RoadClass, controller: ControllerKind, reference: ControllerKind, f: &dyn Fn(&RunRecord) -> f64) -> Estimate {
-    let base: Vec<&RunRecord> = r.records.iter().filter(|x| x.job.class == class && x.controller == reference).collect();
-    let v: Vec<f64> =
-        r.records.iter().filter(|x| x.job.class == class && x.controller == controller).filter_map(|x| base.iter().find(|b| b.job.index == x.job.index).map(|b| 100.0 * (1.0 - f(x) / f(b)))).collect();
+pub fn paired_reduction_pct(
+    r: &SweepResult,
+    class: RoadClass,
+    controller: ControllerKind,
+    reference: ControllerKind,
+    f: &dyn Fn(&RunRecord) -> f64,
+) -> Estimate {
+    let base: Vec<&RunRecord> =
+        r.records.iter().filter(|x| x.job.class == class && x.controller == reference).collect();
+    let v: Vec<f64> = r
+        .records
+        .iter()
+        .filter(|x| x.job.class == class && x.controller == controller)
+        .filter_map(|x| base.iter().find(|b| b.job.index == x.job.index).map(|b| 100.0 * (1.0 - f(x) / f(b))))
+        .collect();
     Estimate::from(&v)
 }
 
@@ -379,16 +434,31 @@ pub fn summarize(result: &SweepResult, reference: ControllerKind) -> Vec<Summary
     let mut out = Vec::new();
     for &class in &spec.classes {
         for &speed in &spec.speeds_m_s {
-            let at = |c: ControllerKind| -> Vec<&RunRecord> { result.records.iter().filter(|r| r.job.class == class && r.job.speed_m_s == speed && r.controller == c).collect() };
+            let at = |c: ControllerKind| -> Vec<&RunRecord> {
+                result
+                    .records
+                    .iter()
+                    .filter(|r| r.job.class == class && r.job.speed_m_s == speed && r.controller == c)
+                    .collect()
+            };
             let base = at(reference);
             for &c in &spec.controllers {
                 let rs = at(c);
                 if rs.is_empty() {
                     continue;
                 }
-                let col = |f: &dyn Fn(&RideMetrics) -> f64| Estimate::from(&rs.iter().map(|r| f(&r.ride)).collect::<Vec<_>>());
+                let col = |f: &dyn Fn(&RideMetrics) -> f64| {
+                    Estimate::from(&rs.iter().map(|r| f(&r.ride)).collect::<Vec<_>>())
+                };
                 let paired = |f: &dyn Fn(&RideMetrics) -> f64| {
-                    let v: Vec<f64> = rs.iter().filter_map(|r| base.iter().find(|b| b.job.seed == r.job.seed).map(|b| 100.0 * (1.0 - f(&r.ride) / f(&b.ride)))).collect();
+                    let v: Vec<f64> = rs
+                        .iter()
+                        .filter_map(|r| {
+                            base.iter()
+                                .find(|b| b.job.seed == r.job.seed)
+                                .map(|b| 100.0 * (1.0 - f(&r.ride) / f(&b.ride)))
+                        })
+                        .collect();
                     Estimate::from(&v)
                 };
                 out.push(Summary {

@@ -41,7 +41,8 @@ pub struct QuarterCar {
 
 impl QuarterCar {
     /// Table 8.5 (Ansar et al. 2014).
-    pub const TABLE_8_5: Self = Self { m_s_kg: 535.0, m_u_kg: 40.0, k_s_n_m: 96000.0, k_t_n_m: 350000.0, c_s_n_s_m: 3002.3, c_t_n_s_m: 300.0 };
+    pub const TABLE_8_5: Self =
+        Self { m_s_kg: 535.0, m_u_kg: 40.0, k_s_n_m: 96000.0, k_t_n_m: 350000.0, c_s_n_s_m: 3002.3, c_t_n_s_m: 300.0 };
 
     /// Undamped body-bounce frequency of the two springs in series [Hz].
     pub fn body_frequency_hz(&self) -> f64 {
@@ -148,14 +149,20 @@ impl RoadInput {
         self.check(wheels)?;
         let warm = (warmup_s / self.dt_s).round() as usize;
         if warm + 16 > self.len() {
-            return Err(VehicleError::Settings(format!("warm-up of {warmup_s} s leaves fewer than 16 of {} samples", self.len())));
+            return Err(VehicleError::Settings(format!(
+                "warm-up of {warmup_s} s leaves fewer than 16 of {} samples",
+                self.len()
+            )));
         }
         Ok(warm)
     }
 
     fn check(&self, wheels: usize) -> Result<()> {
         if self.z_m.len() != wheels {
-            return Err(VehicleError::Settings(format!("road input has {} tracks, the model needs {wheels}", self.z_m.len())));
+            return Err(VehicleError::Settings(format!(
+                "road input has {} tracks, the model needs {wheels}",
+                self.z_m.len()
+            )));
         }
         if !(self.dt_s > 0.0) || self.len() < 3 {
             return Err(VehicleError::Settings("road input needs dt > 0 and at least 3 samples".into()));
@@ -247,12 +254,23 @@ pub(crate) fn psd_segment(n: usize, fs: f64) -> usize {
 /// Metrics of a sprung acceleration record plus travel, tyre force and road holding.
 // one argument per recorded signal and normalisation, shared by both vehicles
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn ride_metrics(acc: &[f64], travel: &[f64], tyre: &[f64], holding: &[f64], power: f64, static_load: f64, fs: f64, airborne: f64) -> RideMetrics {
+pub(crate) fn ride_metrics(
+    acc: &[f64],
+    travel: &[f64],
+    tyre: &[f64],
+    holding: &[f64],
+    power: f64,
+    static_load: f64,
+    fs: f64,
+    airborne: f64,
+) -> RideMetrics {
     // below 250 Hz the Wk band limit cannot be realised: the weighted metrics are then NaN,
     // never silently unweighted
     let cm = match crate::comfort::weight(acc, fs, crate::comfort::Weighting::Wk) {
         Ok(aw) => crate::comfort::metrics(&aw, fs),
-        Err(_) => crate::comfort::ComfortMetrics { aw_rms: f64::NAN, vdv: f64::NAN, crest_factor: f64::NAN, mtvv: f64::NAN },
+        Err(_) => {
+            crate::comfort::ComfortMetrics { aw_rms: f64::NAN, vdv: f64::NAN, crest_factor: f64::NAN, mtvv: f64::NAN }
+        }
     };
     let (f, p) = crate::signal::welch(acc, fs, psd_segment(acc.len(), fs));
     let (pk_f, pk_p) = crate::signal::peak_frequency(&f, &p, 0.3, 5.0).unwrap_or((f64::NAN, f64::NAN));
@@ -276,7 +294,13 @@ pub(crate) fn ride_metrics(acc: &[f64], travel: &[f64], tyre: &[f64], holding: &
 ///
 /// # Errors
 /// A road of the wrong shape or non-finite samples, or a warm-up longer than the record.
-pub fn simulate(car: &QuarterCar, road: &RoadInput, s: &RunSettings, entity: &str, obs: &mut dyn TraceObserver) -> Result<QuarterRun> {
+pub fn simulate(
+    car: &QuarterCar,
+    road: &RoadInput,
+    s: &RunSettings,
+    entity: &str,
+    obs: &mut dyn TraceObserver,
+) -> Result<QuarterRun> {
     let warm = road.check_with_warmup(1, s.warmup_s)?;
     let n = road.len();
     let dt = road.dt_s;
@@ -328,7 +352,11 @@ pub fn simulate(car: &QuarterCar, road: &RoadInput, s: &RunSettings, entity: &st
         let zk = z[k];
         let zdot = if k + 1 < n { (z[k + 1] - zk) / dt } else { (zk - z[k - 1]) / dt };
         // outputs at t_k
-        let fd = if passive { car.c_s_n_s_m * (y[2] - y[3]) + c_sky * y[2] } else { d.force(y[0] - y[1], y[2] - y[3], y[4], &y[5..]) };
+        let fd = if passive {
+            car.c_s_n_s_m * (y[2] - y[3]) + c_sky * y[2]
+        } else {
+            d.force(y[0] - y[1], y[2] - y[3], y[4], &y[5..])
+        };
         let (ft, off) = tyre.force(car.k_t_n_m * (y[1] - zk) + car.c_t_n_s_m * (y[3] - zdot), w);
         let fs_ = car.k_s_n_m * (y[0] - y[1]) + fd;
         tr.road_m.push(zk);
@@ -379,8 +407,16 @@ pub fn simulate(car: &QuarterCar, road: &RoadInput, s: &RunSettings, entity: &st
     }
     let fs = 1.0 / dt;
     let holding: Vec<f64> = tr.wheel_m[warm..].iter().zip(&tr.road_m[warm..]).map(|(a, b)| a - b).collect();
-    let metrics =
-        ride_metrics(&tr.body_acc_m_s2[warm..], &tr.travel_m[warm..], &tr.tyre_force_n[warm..], &holding, power / (n - warm) as f64, car.static_load_n(), fs, airborne as f64 / (n - warm) as f64);
+    let metrics = ride_metrics(
+        &tr.body_acc_m_s2[warm..],
+        &tr.travel_m[warm..],
+        &tr.tyre_force_n[warm..],
+        &holding,
+        power / (n - warm) as f64,
+        car.static_load_n(),
+        fs,
+        airborne as f64 / (n - warm) as f64,
+    );
     if obs.wants_traces() {
         obs.on_trace(&quarter_trace_set(entity, dt, &tr));
     }

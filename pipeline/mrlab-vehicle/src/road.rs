@@ -126,7 +126,16 @@ pub fn harmonic(class: RoadClass, length_m: f64, dx_m: f64, n_lo: f64, n_hi: f64
 /// tracks with the first one between them); otherwise it is lower than the model. Every track
 /// keeps the ISO PSD.
 #[allow(clippy::too_many_arguments)]
-pub fn correlated_tracks(class: RoadClass, length_m: f64, dx_m: f64, n_lo: f64, n_hi: f64, y_m: &[f64], rho: f64, seed: u64) -> Vec<Profile> {
+pub fn correlated_tracks(
+    class: RoadClass,
+    length_m: f64,
+    dx_m: f64,
+    n_lo: f64,
+    n_hi: f64,
+    y_m: &[f64],
+    rho: f64,
+    seed: u64,
+) -> Vec<Profile> {
     let n = ((length_m / dx_m).round() as usize).max(2).next_power_of_two();
     let big_l = n as f64 * dx_m;
     let dn = 1.0 / big_l;
@@ -137,7 +146,8 @@ pub fn correlated_tracks(class: RoadClass, length_m: f64, dx_m: f64, n_lo: f64, 
     // phases: common and per-track
     let kmax = n / 2;
     let common: Vec<f64> = (0..=kmax).map(|_| rng.random::<f64>() * std::f64::consts::TAU).collect();
-    let own: Vec<Vec<f64>> = y_m.iter().map(|_| (0..=kmax).map(|_| rng.random::<f64>() * std::f64::consts::TAU).collect()).collect();
+    let own: Vec<Vec<f64>> =
+        y_m.iter().map(|_| (0..=kmax).map(|_| rng.random::<f64>() * std::f64::consts::TAU).collect()).collect();
     y_m.iter()
         .enumerate()
         .map(|(t, y)| {
@@ -151,7 +161,9 @@ pub fn correlated_tracks(class: RoadClass, length_m: f64, dx_m: f64, n_lo: f64, 
                 let gamma = (-rho * nk * (y - y_m[0]).abs()).exp();
                 // z_k = amp [γ e^{iφc} + sqrt(1-γ²) e^{iφt}]: E|z_k|² = amp² (the cross term has zero
                 // mean over the random phases) and the coherence with the first track is γ
-                let c = (Complex::from_polar(gamma, common[k]) + Complex::from_polar((1.0 - gamma * gamma).max(0.0).sqrt(), own[t][k])) * amp;
+                let c = (Complex::from_polar(gamma, common[k])
+                    + Complex::from_polar((1.0 - gamma * gamma).max(0.0).sqrt(), own[t][k]))
+                    * amp;
                 // cos(2π n x + φ) = Re(e^{iφ} e^{i2πnx}): place half amplitude at ±k
                 spec[k] = c * 0.5;
                 spec[n - k] = c.conj() * 0.5;
@@ -217,7 +229,11 @@ impl CrgRoad {
         let nv = self.z_m.first().map_or(0, Vec::len);
         let k = ((v_m - self.v0_m) / self.dv_m).round();
         if k < 0.0 || k as usize >= nv {
-            return Err(VehicleError::Settings(format!("v = {v_m} m is outside the CRG road ({} .. {} m)", self.v0_m, self.v0_m + self.dv_m * (nv as f64 - 1.0))));
+            return Err(VehicleError::Settings(format!(
+                "v = {v_m} m is outside the CRG road ({} .. {} m)",
+                self.v0_m,
+                self.v0_m + self.dv_m * (nv as f64 - 1.0)
+            )));
         }
         let mut z: Vec<f64> = self.z_m.iter().map(|r| r[k as usize]).collect();
         fill_nan(&mut z);
@@ -351,7 +367,8 @@ pub fn write_profile_csv(path: &Path, tracks: &[(String, Profile)]) -> Result<()
         }
         out.push('\n');
     }
-    mrlab_core::write_atomic(path, out.as_bytes()).map_err(|e| VehicleError::Settings(format!("{}: {e}", path.display())))
+    mrlab_core::write_atomic(path, out.as_bytes())
+        .map_err(|e| VehicleError::Settings(format!("{}: {e}", path.display())))
 }
 
 /// Removes the linear trend of a measured profile.

@@ -11,7 +11,8 @@ use rustfft::num_complex::Complex;
 pub fn welch(x: &[f64], fs: f64, nseg: usize) -> (Vec<f64>, Vec<f64>) {
     let nseg = nseg.min(x.len()).max(8);
     let step = nseg / 2;
-    let window: Vec<f64> = (0..nseg).map(|i| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * i as f64 / nseg as f64).cos()).collect();
+    let window: Vec<f64> =
+        (0..nseg).map(|i| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * i as f64 / nseg as f64).cos()).collect();
     let u: f64 = window.iter().map(|w| w * w).sum();
     let mut planner = FftPlanner::<f64>::new();
     let fft = planner.plan_fft_forward(nseg);
@@ -83,7 +84,12 @@ pub fn interp(y: &[f64], dx: f64, x: f64) -> f64 {
 /// Least-squares slope of `log10 y` against `log10 x` over `[lo, hi]`, and the fitted value at
 /// `x_ref`: `(slope, y_at_ref)`.
 pub fn loglog_fit(x: &[f64], y: &[f64], lo: f64, hi: f64, x_ref: f64) -> Option<(f64, f64)> {
-    let pts: Vec<(f64, f64)> = x.iter().zip(y).filter(|(a, b)| **a >= lo && **a <= hi && **b > 0.0).map(|(a, b)| (a.log10(), b.log10())).collect();
+    let pts: Vec<(f64, f64)> = x
+        .iter()
+        .zip(y)
+        .filter(|(a, b)| **a >= lo && **a <= hi && **b > 0.0)
+        .map(|(a, b)| (a.log10(), b.log10()))
+        .collect();
     if pts.len() < 3 {
         return None;
     }

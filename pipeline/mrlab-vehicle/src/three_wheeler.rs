@@ -113,7 +113,8 @@ impl ThreeWheeler {
     pub fn modes(&self) -> Vec<(f64, &'static str)> {
         use nalgebra::{DMatrix, DVector};
         let g = self.geometry();
-        let masses = [self.m_s_kg, self.i_pitch_kg_m2, self.i_roll_kg_m2, self.m_u_kg[0], self.m_u_kg[1], self.m_u_kg[2]];
+        let masses =
+            [self.m_s_kg, self.i_pitch_kg_m2, self.i_roll_kg_m2, self.m_u_kg[0], self.m_u_kg[1], self.m_u_kg[2]];
         let mut k = DMatrix::<f64>::zeros(6, 6);
         for j in 0..3 {
             let mut e = DVector::<f64>::zeros(6);
@@ -145,7 +146,11 @@ impl ThreeWheeler {
         let [l3, l4] = self.l_long_m;
         let g = 9.80665;
         let ms = self.m_s_kg;
-        [(ms * l4 / (l3 + l4) + self.m_u_kg[0]) * g, (ms * l3 / (l3 + l4) / 2.0 + self.m_u_kg[1]) * g, (ms * l3 / (l3 + l4) / 2.0 + self.m_u_kg[2]) * g]
+        [
+            (ms * l4 / (l3 + l4) + self.m_u_kg[0]) * g,
+            (ms * l3 / (l3 + l4) / 2.0 + self.m_u_kg[1]) * g,
+            (ms * l3 / (l3 + l4) / 2.0 + self.m_u_kg[2]) * g,
+        ]
     }
 }
 
@@ -218,7 +223,13 @@ pub fn local_peak(f: &[f64], p: &[f64], lo: f64, hi: f64) -> f64 {
 ///
 /// # Errors
 /// A road of the wrong shape, or a warm-up longer than the record.
-pub fn simulate(car: &ThreeWheeler, road: &RoadInput, s: &RunSettings, entity: &str, obs: &mut dyn TraceObserver) -> Result<ThreeWheelerRun> {
+pub fn simulate(
+    car: &ThreeWheeler,
+    road: &RoadInput,
+    s: &RunSettings,
+    entity: &str,
+    obs: &mut dyn TraceObserver,
+) -> Result<ThreeWheelerRun> {
     let warm = road.check_with_warmup(3, s.warmup_s)?;
     let n = road.len();
     let dt = road.dt_s;
@@ -264,37 +275,43 @@ pub fn simulate(car: &ThreeWheeler, road: &RoadInput, s: &RunSettings, entity: &
         let gj = g[j];
         (gj[0] * x[0] + gj[1] * x[1] + gj[2] * x[2], gj[0] * x[6] + gj[1] * x[7] + gj[2] * x[8])
     };
-    let rhs = |x: &[f64], zr: &[f64; 3], zd: &[f64; 3], icmd: &[f64; 3], dx: &mut [f64], out: Option<&mut [[f64; 5]; 3]>| {
-        let mut fj = [0.0; 3];
-        let mut rec = [[0.0; 5]; 3];
-        for j in 0..3 {
-            let (zc, vc) = corner(x, j);
-            let vrel = vc - x[9 + j];
-            let xrel = zc - x[3 + j];
-            let sj = 15 + j * ns;
-            let fd = if passive { car.c_s_n_s_m[j] * vrel + c_sky * vc } else { d.force(xrel, vrel, x[12 + j], &x[sj..sj + ns]) };
-            if ns > 0 {
-                d.rhs(xrel, vrel, x[12 + j], &x[sj..sj + ns], &mut dx[sj..sj + ns]);
+    let rhs =
+        |x: &[f64], zr: &[f64; 3], zd: &[f64; 3], icmd: &[f64; 3], dx: &mut [f64], out: Option<&mut [[f64; 5]; 3]>| {
+            let mut fj = [0.0; 3];
+            let mut rec = [[0.0; 5]; 3];
+            for j in 0..3 {
+                let (zc, vc) = corner(x, j);
+                let vrel = vc - x[9 + j];
+                let xrel = zc - x[3 + j];
+                let sj = 15 + j * ns;
+                let fd = if passive {
+                    car.c_s_n_s_m[j] * vrel + c_sky * vc
+                } else {
+                    d.force(xrel, vrel, x[12 + j], &x[sj..sj + ns])
+                };
+                if ns > 0 {
+                    d.rhs(xrel, vrel, x[12 + j], &x[sj..sj + ns], &mut dx[sj..sj + ns]);
+                }
+                fj[j] = car.k_s_n_m[j] * (zc - x[3 + j]) + fd;
+                let (ft, off) =
+                    tyre.force(car.k_t_n_m[j] * (x[3 + j] - zr[j]) + car.c_t_n_s_m[j] * (x[9 + j] - zd[j]), loads[j]);
+                dx[3 + j] = x[9 + j];
+                dx[9 + j] = (fj[j] - ft) / car.m_u_kg[j];
+                dx[12 + j] = if passive { 0.0 } else { (icmd[j] - x[12 + j]) / tau };
+                rec[j] = [fd, ft, zc - x[3 + j], fd * vrel, if off { 1.0 } else { 0.0 }];
             }
-            fj[j] = car.k_s_n_m[j] * (zc - x[3 + j]) + fd;
-            let (ft, off) = tyre.force(car.k_t_n_m[j] * (x[3 + j] - zr[j]) + car.c_t_n_s_m[j] * (x[9 + j] - zd[j]), loads[j]);
-            dx[3 + j] = x[9 + j];
-            dx[9 + j] = (fj[j] - ft) / car.m_u_kg[j];
-            dx[12 + j] = if passive { 0.0 } else { (icmd[j] - x[12 + j]) / tau };
-            rec[j] = [fd, ft, zc - x[3 + j], fd * vrel, if off { 1.0 } else { 0.0 }];
-        }
-        let [l1, l2] = car.l_lat_m;
-        let [l3, l4] = car.l_long_m;
-        dx[0] = x[6];
-        dx[1] = x[7];
-        dx[2] = x[8];
-        dx[6] = -(fj[0] + fj[1] + fj[2]) / car.m_s_kg;
-        dx[7] = (l3 * fj[0] - l4 * (fj[1] + fj[2])) / car.i_pitch_kg_m2;
-        dx[8] = (-l1 * fj[1] + l2 * fj[2]) / car.i_roll_kg_m2;
-        if let Some(o) = out {
-            *o = rec;
-        }
-    };
+            let [l1, l2] = car.l_lat_m;
+            let [l3, l4] = car.l_long_m;
+            dx[0] = x[6];
+            dx[1] = x[7];
+            dx[2] = x[8];
+            dx[6] = -(fj[0] + fj[1] + fj[2]) / car.m_s_kg;
+            dx[7] = (l3 * fj[0] - l4 * (fj[1] + fj[2])) / car.i_pitch_kg_m2;
+            dx[8] = (-l1 * fj[1] + l2 * fj[2]) / car.i_roll_kg_m2;
+            if let Some(o) = out {
+                *o = rec;
+            }
+        };
     let mut dx = vec![0.0f64; dim];
     for k in 0..n {
         let mut zr = [0.0; 3];
@@ -343,7 +360,11 @@ pub fn simulate(car: &ThreeWheeler, road: &RoadInput, s: &RunSettings, entity: &
         };
         match s.integrator {
             Integrator::Rk4 => {
-                let sub = if ns > 0 { (0..3).map(|j| d.substeps(dt, corner(&y, j).1 - y[9 + j])).max().unwrap_or(1) } else { 1 };
+                let sub = if ns > 0 {
+                    (0..3).map(|j| d.substeps(dt, corner(&y, j).1 - y[9 + j])).max().unwrap_or(1)
+                } else {
+                    1
+                };
                 let h = dt / sub as f64;
                 for q in 0..sub {
                     rk4_step(&mut f, t0 + q as f64 * h, &mut y, h, &mut work);
@@ -355,8 +376,18 @@ pub fn simulate(car: &ThreeWheeler, road: &RoadInput, s: &RunSettings, entity: &
         }
     }
     let fs = 1.0 / dt;
-    let holding: Vec<Vec<f64>> = (0..3).map(|j| w_disp[j][warm..].iter().zip(&w_road[j][warm..]).map(|(a, b)| a - b).collect()).collect();
-    let ride = ride_metrics(&body_acc[0][warm..], &w_travel[0][warm..], &w_tyre[0][warm..], &holding[0], power / (n - warm) as f64, loads[0], fs, airborne as f64 / (3 * (n - warm)) as f64);
+    let holding: Vec<Vec<f64>> =
+        (0..3).map(|j| w_disp[j][warm..].iter().zip(&w_road[j][warm..]).map(|(a, b)| a - b).collect()).collect();
+    let ride = ride_metrics(
+        &body_acc[0][warm..],
+        &w_travel[0][warm..],
+        &w_tyre[0][warm..],
+        &holding[0],
+        power / (n - warm) as f64,
+        loads[0],
+        fs,
+        airborne as f64 / (3 * (n - warm)) as f64,
+    );
     let seg = crate::quarter::psd_segment(n - warm, fs);
     let modes = [0, 1, 2].map(|m| {
         let (f, pd) = crate::signal::welch(&body[m][warm..], fs, seg);

@@ -24,94 +24,121 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Read rheometer and damper-rig files into Parquet (one file per test) plus index.json.
-    #[command(
-        after_help = "Examples:\n  mrlab ingest ../shared/data/saberi-mr-flowcurves/flowcurves.csv --out build/ingest/saberi\n  mrlab ingest ../shared/data/quiroz-mr-damper/raw/ME5mm3Hz.txt --sidecar datasets/rig/ME5mm3Hz.toml --out build/ingest/rig\n  mrlab ingest raw.txt --channel CHANNEL0=displacement:mm:10 --channel CHANNEL1=force:N:980.665 --levels current=0,0.5,1 --out out/"
-    )]
+    #[command(after_help = "Examples:\n  mrlab ingest ../shared/data/saberi-mr-flowcurves/flowcurves.csv --out \
+            build/ingest/saberi\n  mrlab ingest ../shared/data/quiroz-mr-damper/raw/ME5mm3Hz.txt --sidecar \
+            datasets/rig/ME5mm3Hz.toml --out build/ingest/rig\n  mrlab ingest raw.txt --channel \
+            CHANNEL0=displacement:mm:10 --channel CHANNEL1=force:N:980.665 --levels current=0,0.5,1 --out out/")]
     Ingest(IngestArgs),
     /// Fit rheological models: flow curves (Bingham, Herschel-Bulkley, Casson, bi-viscous) or yield stress vs current.
     #[command(
         subcommand,
-        after_help = "Examples:\n  mrlab fit rheology --model all --input ../shared/data/saberi-mr-flowcurves/flowcurves.csv --json\n  mrlab fit yield-current --input datasets/reconstructed/cs_25pct_0p25mm.txt"
+        after_help = "Examples:\n  mrlab fit rheology --model all --input \
+            ../shared/data/saberi-mr-flowcurves/flowcurves.csv --json\n  mrlab fit yield-current --input \
+            datasets/reconstructed/cs_25pct_0p25mm.txt"
     )]
     Fit(FitCommand),
     /// Design of experiments: generate, inspect, fit response surfaces, ANOVA.
     #[command(
         subcommand,
-        after_help = "Examples:\n  mrlab doe design --type ccd --factors A:-:0:1,B:-:0:1 --json\n  mrlab doe inspect --input datasets/thesis/table_4_7_doe_fluid.csv --factors gap_mm,particle_pct,current_a"
+        after_help = "Examples:\n  mrlab doe design --type ccd --factors A:-:0:1,B:-:0:1 --json\n  mrlab doe inspect \
+            --input datasets/thesis/table_4_7_doe_fluid.csv --factors gap_mm,particle_pct,current_a"
     )]
     Doe(DoeCommand),
     /// Least-squares regression on any CSV with a term specification.
-    #[command(
-        after_help = "Examples:\n  mrlab regress --input datasets/thesis/table_4_7_doe_fluid.csv --response shear_stress_pa --terms \"gap_mm*current_a + particle_pct^2\"\n  mrlab regress --input data.csv --response y --terms \"poly(x,3) + log(t)\" --no-intercept --json"
-    )]
+    #[command(after_help = "Examples:\n  mrlab regress --input datasets/thesis/table_4_7_doe_fluid.csv --response \
+            shear_stress_pa --terms \"gap_mm*current_a + particle_pct^2\"\n  mrlab regress --input data.csv --response \
+            y --terms \"poly(x,3) + log(t)\" --no-intercept --json")]
     Regress(RegressArgs),
     /// Optimise a fitted model (or the thesis's Table 4.6 functions) with PSO or multi-objective PSO.
     #[command(
         subcommand,
-        after_help = "Examples:\n  mrlab optimize pso --objective thesis-shear --maximize --json\n  mrlab optimize mopso --objective thesis-shear --objective thesis-force --maximize"
+        after_help = "Examples:\n  mrlab optimize pso --objective thesis-shear --maximize --json\n  mrlab optimize \
+            mopso --objective thesis-shear --objective thesis-force --maximize"
     )]
     Optimize(OptimizeCommand),
     /// Generate reconstructed instrument files from published fits (labelled as such).
-    #[command(after_help = "Examples:\n  mrlab synth rheometer --out datasets/reconstructed\n  mrlab synth rig --out datasets/reconstructed/rig --seed 5")]
+    #[command(after_help = "Examples:\n  mrlab synth rheometer --out datasets/reconstructed\n  mrlab synth rig --out \
+            datasets/reconstructed/rig --seed 5")]
     Synth(SynthArgs),
     /// Damper-rig records: per-cycle analysis (peak forces, energy, Ceq, dynamic stiffness, dynamic range).
     #[command(
         subcommand,
-        after_help = "Examples:\n  mrlab rig analyze --input ../shared/data/quiroz-mr-damper/preprocessed --where 'frequency_hz == 1'\n  mrlab rig analyze --input build/ingest/rig --out build/rig-analysis --json"
+        after_help = "Examples:\n  mrlab rig analyze --input ../shared/data/quiroz-mr-damper/preprocessed --where \
+            'frequency_hz == 1'\n  mrlab rig analyze --input build/ingest/rig --out build/rig-analysis --json"
     )]
     Rig(RigCommand),
     /// Fitted damper models: predictions and metrics on any record.
-    #[command(subcommand, after_help = "Examples:\n  mrlab damper predict --model spencer.json --input ../shared/data/quiroz-mr-damper/preprocessed/5mm3Hz0x5A.txt")]
+    #[command(
+        subcommand,
+        after_help = "Examples:\n  mrlab damper predict --model spencer.json --input \
+            ../shared/data/quiroz-mr-damper/preprocessed/5mm3Hz0x5A.txt"
+    )]
     Damper(DamperCommand),
     /// Regenerate chapter reports (HTML, PNG, results JSON) and the index scoreboard.
     #[command(
-        after_help = "Examples:\n  mrlab report index --out reports\n  mrlab report ch4 --out reports\n  mrlab report ch8 --out reports            # also writes reports/ch8.rrd\n  mrlab report all --out /tmp/r --no-rrd"
+        after_help = "Examples:\n  mrlab report index --out reports\n  mrlab report ch4 --out reports\n  mrlab report \
+            ch8 --out reports            # also writes reports/ch8.rrd\n  mrlab report all --out /tmp/r --no-rrd"
     )]
     Report(ReportArgs),
     /// Random (ISO 8608) road profiles.
     #[command(
         subcommand,
-        after_help = "Examples:\n  mrlab road generate --class D --speed 20 --length 500 --seed 1 --out road.csv\n  mrlab road generate --class B --length 200 --tracks=0,0.575,-0.575 --rho 2 --json"
+        after_help = "Examples:\n  mrlab road generate --class D --speed 20 --length 500 --seed 1 --out road.csv\n  \
+            mrlab road generate --class B --length 200 --tracks=0,0.575,-0.575 --rho 2 --json"
     )]
     Road(RoadCommand),
     /// ISO 2631-1 weighted comfort metrics of an acceleration record (CSV: time, acceleration).
-    #[command(after_help = "Examples:\n  mrlab comfort --input seat.csv --weighting wk\n  mrlab comfort --input log.csv --column az --weighting wk --json")]
+    #[command(
+        after_help = "Examples:\n  mrlab comfort --input seat.csv --weighting wk\n  mrlab comfort --input log.csv \
+            --column az --weighting wk --json"
+    )]
     Comfort(ComfortArgs),
     /// Vehicle simulations (quarter car, three-wheeler), single runs or Monte Carlo sweeps.
     #[command(
         subcommand,
-        after_help = "Examples:\n  mrlab simulate quarter-car --controller fuzzy --class D --speed 20 --rrd run.rrd\n  mrlab simulate quarter-car --controller all --realisations 100 --shard 1/4 --out part1.json\n  mrlab simulate merge part1.json part2.json part3.json part4.json --json"
+        after_help = "Examples:\n  mrlab simulate quarter-car --controller fuzzy --class D --speed 20 --rrd run.rrd\n  \
+            mrlab simulate quarter-car --controller all --realisations 100 --shard 1/4 --out part1.json\n  mrlab \
+            simulate merge part1.json part2.json part3.json part4.json --json"
     )]
     Simulate(SimulateCommand),
     /// Open a rerun recording (.rrd) in the rerun viewer.
     #[command(after_help = "Examples:\n  mrlab view reports/ch8.rrd")]
     View(ViewArgs),
     /// Re-fit everything in a folder of instrument files: ingest, flow-curve and yield laws, rig analysis, damper models per test and global, one report.
-    #[command(
-        after_help = "Examples:\n  mrlab lab lab-data/2026-12-15 --out lab-out/2026-12-15\n  mrlab lab lab-data/2026-12-22 --out lab-out/2026-12-22 --baseline lab-out/2026-12-15\n  mrlab lab lab-data --out lab-out --strict --json\n\nExit codes: 0 every file was read; 3 the run completed but some files were skipped (listed in the report); 2 bad input (with --strict, the first unreadable file); 1 anything else."
-    )]
+    #[command(after_help = "Examples:\n  mrlab lab lab-data/2026-12-15 --out lab-out/2026-12-15\n  mrlab lab \
+            lab-data/2026-12-22 --out lab-out/2026-12-22 --baseline lab-out/2026-12-15\n  mrlab lab lab-data --out \
+            lab-out --strict --json\n\nExit codes: 0 every file was read; 3 the run completed but some files were \
+            skipped (listed in the report); 2 bad input (with --strict, the first unreadable file); 1 anything else.")]
     Lab(LabArgs),
     /// MR fluid flow in the damper gap (chapter 7): quasi-steady shear, flow and mixed-mode dampers under x = X cos ωt.
     #[command(
         subcommand,
-        after_help = "Examples:\n  mrlab flow simulate --damper mixed --current 0.4 --frequency 2\n  mrlab flow simulate --damper flow --current 0.1 --frequency 3 --amplitude-mm 5 --json\n  mrlab flow simulate --damper my-damper.toml --current 0.3 --frequency 1.5 --out trace.csv"
+        after_help = "Examples:\n  mrlab flow simulate --damper mixed --current 0.4 --frequency 2\n  mrlab flow \
+            simulate --damper flow --current 0.1 --frequency 3 --amplitude-mm 5 --json\n  mrlab flow simulate --damper \
+            my-damper.toml --current 0.3 --frequency 1.5 --out trace.csv"
     )]
     Flow(FlowCommand),
     /// Magnetostatics of the damper piston (2-D axisymmetric FEM, non-linear B-H): flux density in the gap, flux, leakage, inductance, field map.
     #[command(
         subcommand,
-        after_help = "Examples:\n  mrlab magnetics solve --geometry thesis-ch7 --current 0.1,0.3,0.5\n  mrlab magnetics solve --geometry datasets/params/ch7/piston.toml --current 0.4 --map field.png --json"
+        after_help = "Examples:\n  mrlab magnetics solve --geometry thesis-ch7 --current 0.1,0.3,0.5\n  mrlab \
+            magnetics solve --geometry datasets/params/ch7/piston.toml --current 0.4 --map field.png --json"
     )]
     Magnetics(MagneticsCommand),
     /// Merge the shard files of one sweep (per-test damper fits, magnetostatic design points) into one file, and optionally a CSV table.
     #[command(
-        after_help = "Examples:\n  mrlab fit damper --model spencer --input recs/ --shard 1/4 --out part-1.json   (one per job)\n  mrlab merge part-*.json --out fits.json --csv fits.csv\n  mrlab merge part-1.json part-3.json --out some.json --allow-partial\n\nThe parts must come from the same sweep (same kind, inputs, settings and shard count); a missing or repeated shard is an error (exit 2)."
+        after_help = "Examples:\n  mrlab fit damper --model spencer --input recs/ --shard 1/4 --out part-1.json   (one \
+            per job)\n  mrlab merge part-*.json --out fits.json --csv fits.csv\n  mrlab merge part-1.json part-3.json \
+            --out some.json --allow-partial\n\nThe parts must come from the same sweep (same kind, inputs, settings \
+            and shard count); a missing or repeated shard is an error (exit 2)."
     )]
     Merge(ShardMergeArgs),
     /// Ingested tests: list them with their conditions, select by condition (and save the selection for other commands).
     #[command(
         subcommand,
-        after_help = "Examples:\n  mrlab datasets list build/ingest/rig\n  mrlab datasets select build/ingest/rig --where 'current_a >= 0.5 && frequency_hz == 2' --manifest sel.json\n  mrlab fit damper --input sel.json --model spencer"
+        after_help = "Examples:\n  mrlab datasets list build/ingest/rig\n  mrlab datasets select build/ingest/rig \
+            --where 'current_a >= 0.5 && frequency_hz == 2' --manifest sel.json\n  mrlab fit damper --input sel.json \
+            --model spencer"
     )]
     Datasets(DatasetsCommand),
 }
@@ -162,11 +189,16 @@ pub struct LabArgs {
 #[derive(Debug, Subcommand)]
 pub enum DatasetsCommand {
     /// List the tests of an ingest output directory with their conditions and row counts.
-    #[command(after_help = "Examples:\n  mrlab datasets list build/ingest/rig\n  mrlab datasets list reports/lab/tables --where 'kind == \"flow_curve\" && field >= 400' --json")]
+    #[command(
+        after_help = "Examples:\n  mrlab datasets list build/ingest/rig\n  mrlab datasets list reports/lab/tables \
+            --where 'kind == \"flow_curve\" && field >= 400' --json"
+    )]
     List(DatasetsArgs),
     /// Select tests by condition; print them, or save the selection as a manifest other commands take as --input.
     #[command(
-        after_help = "Examples:\n  mrlab datasets select build/ingest/rig --where 'current_a >= 0.5 && frequency_hz == 2' --manifest sel.json\n  mrlab rig analyze --input sel.json\n  mrlab fit damper --input sel.json --model spencer --mode global"
+        after_help = "Examples:\n  mrlab datasets select build/ingest/rig --where 'current_a >= 0.5 && frequency_hz == \
+            2' --manifest sel.json\n  mrlab rig analyze --input sel.json\n  mrlab fit damper --input sel.json --model \
+            spencer --mode global"
     )]
     Select(DatasetsSelectArgs),
 }
@@ -193,7 +225,9 @@ pub struct DatasetsSelectArgs {
 pub enum RigCommand {
     /// Analyse sinusoid rig tests cycle by cycle (thesis section 5.2.1).
     #[command(
-        after_help = "Examples:\n  mrlab rig analyze --input ../shared/data/quiroz-mr-damper/preprocessed\n  mrlab rig analyze --input build/ingest/rig --where 'current_a >= 0.5 && frequency_hz == 1' --out build/rig\n  mrlab rig analyze --input datasets/reconstructed/rig --smooth 20 --json"
+        after_help = "Examples:\n  mrlab rig analyze --input ../shared/data/quiroz-mr-damper/preprocessed\n  mrlab rig \
+            analyze --input build/ingest/rig --where 'current_a >= 0.5 && frequency_hz == 1' --out build/rig\n  mrlab \
+            rig analyze --input datasets/reconstructed/rig --smooth 20 --json"
     )]
     Analyze(RigAnalyzeArgs),
 }
@@ -234,7 +268,8 @@ pub struct RigAnalyzeArgs {
 #[derive(Debug, Subcommand)]
 pub enum DamperCommand {
     /// Predict records with a saved model and report NRMSE, R², energy and peak-force errors.
-    #[command(after_help = "Examples:\n  mrlab damper predict --model spencer.json --input ../shared/data/quiroz-mr-damper/preprocessed --where 'amplitude_mm == 25'")]
+    #[command(after_help = "Examples:\n  mrlab damper predict --model spencer.json --input \
+            ../shared/data/quiroz-mr-damper/preprocessed --where 'amplitude_mm == 25'")]
     Predict(DamperPredictArgs),
 }
 
@@ -378,7 +413,10 @@ fn parse_preprocess(s: &str) -> Result<mrlab_damper::Preprocess, String> {
 pub enum RoadCommand {
     /// Generate an ISO 8608 road: harmonic superposition in space (any number of correlated
     /// tracks) or the eq. 8.4 filtered white noise in time at a given speed.
-    #[command(after_help = "Examples:\n  mrlab road generate --class D --speed 20 --length 500 --seed 1 --out road.csv\n  mrlab road generate --class C --model eq84 --speed 25 --length 1000 --json")]
+    #[command(
+        after_help = "Examples:\n  mrlab road generate --class D --speed 20 --length 500 --seed 1 --out road.csv\n  \
+            mrlab road generate --class C --model eq84 --speed 25 --length 1000 --json"
+    )]
     Generate(RoadGenerateArgs),
 }
 
@@ -441,13 +479,14 @@ pub struct ComfortArgs {
 pub enum SimulateCommand {
     /// Two-DOF quarter car (Table 8.5).
     #[command(
-        after_help = "Examples:\n  mrlab simulate quarter-car --controller fuzzy --class D --speed 20 --duration 30\n  mrlab simulate quarter-car --controller passive --road-csv road.csv --speed 10 --rrd qc.rrd\n  mrlab simulate quarter-car --controller all --realisations 200 --shard 2/8 --out part2.json"
+        after_help = "Examples:\n  mrlab simulate quarter-car --controller fuzzy --class D --speed 20 --duration 30\n  \
+            mrlab simulate quarter-car --controller passive --road-csv road.csv --speed 10 --rrd qc.rrd\n  mrlab \
+            simulate quarter-car --controller all --realisations 200 --shard 2/8 --out part2.json"
     )]
     QuarterCar(SimulateArgs),
     /// Six-DOF three-wheeler (Table 8.6).
-    #[command(
-        after_help = "Examples:\n  mrlab simulate three-wheeler --controller fuzzy --class B --speed 15 --rrd tw.rrd\n  mrlab simulate three-wheeler --controller passive,fuzzy --realisations 20 --json"
-    )]
+    #[command(after_help = "Examples:\n  mrlab simulate three-wheeler --controller fuzzy --class B --speed 15 --rrd \
+            tw.rrd\n  mrlab simulate three-wheeler --controller passive,fuzzy --realisations 20 --json")]
     ThreeWheeler(SimulateArgs),
     /// Merge shard results of one sweep and summarise them.
     #[command(after_help = "Examples:\n  mrlab simulate merge part*.json --out sweep.json")]
@@ -671,17 +710,19 @@ pub enum ResidualArg {
 #[derive(Debug, Subcommand)]
 pub enum FitCommand {
     /// Fit flow-curve models to every flow curve of an input (Parquet from ingest, an ingest directory, or any instrument file).
-    #[command(
-        after_help = "Examples:\n  mrlab fit rheology --model all --input ../shared/data/saberi-mr-flowcurves/flowcurves.csv\n  mrlab fit rheology --model herschel-bulkley --input build/ingest/saberi --rate-min 0.1 --global --json"
-    )]
+    #[command(after_help = "Examples:\n  mrlab fit rheology --model all --input \
+            ../shared/data/saberi-mr-flowcurves/flowcurves.csv\n  mrlab fit rheology --model herschel-bulkley --input \
+            build/ingest/saberi --rate-min 0.1 --global --json")]
     Rheology(FitRheologyArgs),
     /// Fit yield stress against current (polynomials and saturating laws, ranked by AICc) for every current sweep of an input.
     #[command(after_help = "Examples:\n  mrlab fit yield-current --input datasets/reconstructed/cs_35pct_0p25mm.txt")]
     YieldCurrent(FitYieldArgs),
     /// Fit damper models (Bingham, Bouc-Wen, Spencer, Dahl, LuGre, tanh, polynomial, SVR) to rig records: global search then least squares.
-    #[command(
-        after_help = "Examples:\n  mrlab fit damper --model spencer --input ../shared/data/quiroz-mr-damper/preprocessed/10mm1Hz0x5A.txt --save spencer.json\n  mrlab fit damper --model all --input ../shared/data/quiroz-mr-damper/preprocessed --where 'frequency_hz == 1'\n  mrlab fit damper --model bouc-wen --mode global --cv condition --input ../shared/data/quiroz-mr-damper/preprocessed --save bw.json"
-    )]
+    #[command(after_help = "Examples:\n  mrlab fit damper --model spencer --input \
+            ../shared/data/quiroz-mr-damper/preprocessed/10mm1Hz0x5A.txt --save spencer.json\n  mrlab fit damper \
+            --model all --input ../shared/data/quiroz-mr-damper/preprocessed --where 'frequency_hz == 1'\n  mrlab fit \
+            damper --model bouc-wen --mode global --cv condition --input ../shared/data/quiroz-mr-damper/preprocessed \
+            --save bw.json")]
     Damper(Box<FitDamperArgs>),
 }
 
@@ -734,22 +775,23 @@ pub struct FitYieldArgs {
 #[derive(Debug, Subcommand)]
 pub enum DoeCommand {
     /// Generate a design as a run table (actual and coded units).
-    #[command(
-        after_help = "Examples:\n  mrlab doe design --type ccd --alpha rotatable --factors gap:mm:0.25:1,P:%:25:35,C:A:0.5:2 --center 3,3\n  mrlab doe design --type fractional --factors A:-:0:1,B:-:0:1,C:-:0:1,D:-:0:1 --generators D=ABC --out design.csv"
-    )]
+    #[command(after_help = "Examples:\n  mrlab doe design --type ccd --alpha rotatable --factors \
+            gap:mm:0.25:1,P:%:25:35,C:A:0.5:2 --center 3,3\n  mrlab doe design --type fractional --factors \
+            A:-:0:1,B:-:0:1,C:-:0:1,D:-:0:1 --generators D=ABC --out design.csv")]
     Design(DoeDesignArgs),
     /// Report the structure a run table actually has (levels, type, alpha, centre points, orthogonality, VIFs).
-    #[command(after_help = "Examples:\n  mrlab doe inspect --input datasets/thesis/table_4_7_doe_fluid.csv --factors gap_mm,particle_pct,current_a")]
+    #[command(after_help = "Examples:\n  mrlab doe inspect --input datasets/thesis/table_4_7_doe_fluid.csv --factors \
+            gap_mm,particle_pct,current_a")]
     Inspect(DoeInspectArgs),
     /// Fit a response-surface model (coefficients, intervals, VIFs, fit statistics, Box-Cox, diagnostics).
-    #[command(
-        after_help = "Examples:\n  mrlab doe fit --input datasets/thesis/table_4_7_doe_fluid.csv --factors gap_mm,particle_pct,current_a --response shear_stress_pa --model quadratic --coding actual\n  mrlab doe fit ... --transform log10 --json > model.json"
-    )]
+    #[command(after_help = "Examples:\n  mrlab doe fit --input datasets/thesis/table_4_7_doe_fluid.csv --factors \
+            gap_mm,particle_pct,current_a --response shear_stress_pa --model quadratic --coding actual\n  mrlab doe \
+            fit ... --transform log10 --json > model.json")]
     Fit(DoeFitArgs),
     /// ANOVA of a response-surface model (sequential or partial SS, lack of fit, R², pred R², adequate precision).
-    #[command(
-        after_help = "Examples:\n  mrlab doe anova --input datasets/thesis/table_4_7_doe_fluid.csv --factors gap_mm,particle_pct,current_a --response shear_stress_pa --transform log10 --coding 0.25:1,25:35,0.5:2 --ss-type partial"
-    )]
+    #[command(after_help = "Examples:\n  mrlab doe anova --input datasets/thesis/table_4_7_doe_fluid.csv --factors \
+            gap_mm,particle_pct,current_a --response shear_stress_pa --transform log10 --coding 0.25:1,25:35,0.5:2 \
+            --ss-type partial")]
     Anova(DoeFitArgs),
 }
 
@@ -864,13 +906,21 @@ pub struct RegressArgs {
 #[derive(Debug, Subcommand)]
 pub enum OptimizeCommand {
     /// Single-objective PSO (Appendix B semantics), verified on a grid.
-    #[command(after_help = "Examples:\n  mrlab optimize pso --objective thesis-shear --maximize\n  mrlab optimize pso --model model.json --bounds 0.25:1,25:35,0.5:2 --maximize --seed 7 --json")]
+    #[command(
+        after_help = "Examples:\n  mrlab optimize pso --objective thesis-shear --maximize\n  mrlab optimize pso \
+            --model model.json --bounds 0.25:1,25:35,0.5:2 --maximize --seed 7 --json"
+    )]
     Pso(PsoArgs),
     /// Multi-objective PSO over two objectives (Pareto archive, knee and compromise).
-    #[command(after_help = "Examples:\n  mrlab optimize mopso --objective thesis-shear --objective thesis-force --maximize")]
+    #[command(
+        after_help = "Examples:\n  mrlab optimize mopso --objective thesis-shear --objective thesis-force --maximize"
+    )]
     Mopso(MopsoArgs),
     /// NSGA-II on a benchmark problem with a known front (ZDT1-3): the front, its hypervolume and the exact one.
-    #[command(after_help = "Examples:\n  mrlab optimize nsga2 --problem zdt1 --evaluations 25000 --seed 1\n  mrlab optimize nsga2 --problem zdt3 --evaluations 10000 --population 60 --json")]
+    #[command(
+        after_help = "Examples:\n  mrlab optimize nsga2 --problem zdt1 --evaluations 25000 --seed 1\n  mrlab optimize \
+            nsga2 --problem zdt3 --evaluations 10000 --population 60 --json"
+    )]
     Nsga2(Nsga2Args),
 }
 
@@ -962,7 +1012,11 @@ pub struct MopsoArgs {
 pub enum FlowCommand {
     /// Simulate a damper: force against time and displacement, energy per cycle, C_eq, chamber pressures, warnings.
     #[command(
-        after_help = "The damper is one of the thesis's three (Table 7.1: shear, flow, mixed) or a TOML file in the format of datasets/params/ch7/mixed.toml.\n\nExamples:\n  mrlab flow simulate --damper mixed --current 0.4 --frequency 3\n  mrlab flow simulate --damper shear --current 0.2 --frequency 1 --law bi-viscous --json\n  mrlab flow simulate --damper mixed --current 0.4 --frequency 2 --field-from datasets/params/ch7/piston.toml"
+        after_help = "The damper is one of the thesis's three (Table 7.1: shear, flow, mixed) or a TOML file in the \
+            format of datasets/params/ch7/mixed.toml.\n\nExamples:\n  mrlab flow simulate --damper mixed --current 0.4 \
+            --frequency 3\n  mrlab flow simulate --damper shear --current 0.2 --frequency 1 --law bi-viscous --json\n  \
+            mrlab flow simulate --damper mixed --current 0.4 --frequency 2 --field-from \
+            datasets/params/ch7/piston.toml"
     )]
     Simulate(FlowSimulateArgs),
 }
@@ -1010,17 +1064,29 @@ pub struct FlowSimulateArgs {
 pub enum MagneticsCommand {
     /// Solve the piston's field at one or more currents.
     #[command(
-        after_help = "The geometry is `thesis-ch7` (Table 7.1: 300 turns, SAE 1018 piston, MRF-132DG, steel cylinder of μr 2000) or a TOML file in the format of datasets/params/ch7/piston.toml.\n\nExamples:\n  mrlab magnetics solve --geometry thesis-ch7 --current 0.1,0.2,0.3,0.4,0.5 --json\n  mrlab magnetics solve --geometry piston.toml --current 0.5 --h-mm 0.125 --map b.png\n  mrlab magnetics solve --geometry thesis-ch7 --current 0.4 --h-mm 0.2 --order 2"
+        after_help = "The geometry is `thesis-ch7` (Table 7.1: 300 turns, SAE 1018 piston, MRF-132DG, steel cylinder \
+            of μr 2000) or a TOML file in the format of datasets/params/ch7/piston.toml.\n\nExamples:\n  mrlab \
+            magnetics solve --geometry thesis-ch7 --current 0.1,0.2,0.3,0.4,0.5 --json\n  mrlab magnetics solve \
+            --geometry piston.toml --current 0.5 --h-mm 0.125 --map b.png\n  mrlab magnetics solve --geometry \
+            thesis-ch7 --current 0.4 --h-mm 0.2 --order 2"
     )]
     Solve(MagneticsSolveArgs),
     /// Solve every point of a design (a DOE run table) on a piston: one solve per row, shardable for a job array.
     #[command(
-        after_help = "The design is a CSV whose columns name what each run changes, any of: turns, coil_length_mm, coil_depth_mm, gap_mm, flange_mm (the coil window, flanges and gap, as Piston::with_coil: piston radius kept, bore widened by the gap), and current_a (required). Other columns are carried into the output.\n\nExamples:\n  mrlab magnetics sweep --geometry datasets/params/ch6/model3.toml --design runs.csv --out field.json --csv field.csv\n  mrlab magnetics sweep --geometry piston.toml --design runs.csv --shard slurm --out part-$SLURM_ARRAY_TASK_ID.json\n  mrlab merge part-*.json --out field.json --csv field.csv"
+        after_help = "The design is a CSV whose columns name what each run changes, any of: turns, coil_length_mm, \
+            coil_depth_mm, gap_mm, flange_mm (the coil window, flanges and gap, as Piston::with_coil: piston radius \
+            kept, bore widened by the gap), and current_a (required). Other columns are carried into the \
+            output.\n\nExamples:\n  mrlab magnetics sweep --geometry datasets/params/ch6/model3.toml --design runs.csv \
+            --out field.json --csv field.csv\n  mrlab magnetics sweep --geometry piston.toml --design runs.csv --shard \
+            slurm --out part-$SLURM_ARRAY_TASK_ID.json\n  mrlab merge part-*.json --out field.json --csv field.csv"
     )]
     Sweep(MagneticsSweepArgs),
     /// Write a material's B-H curve as a dense table (CSV: B [T], H [A/m]) sampled from mrlab's monotone interpolant, for another FEM code or a geometry's `{ bh_csv = ... }`.
     #[command(
-        after_help = "The material is sae1018 (FEMM's 1018 steel), mrf132dg (Carlson's law at 32 % iron) or a B-H table CSV (checked: B and H increasing, B ≥ μ0 H).\n\nExamples:\n  mrlab magnetics bh-table --material sae1018 --b-max 3.0 --points 3000 --out sae1018_dense.csv\n  mrlab magnetics bh-table --material my_steel.csv --b-max 2.5 --out check.csv"
+        after_help = "The material is sae1018 (FEMM's 1018 steel), mrf132dg (Carlson's law at 32 % iron) or a B-H \
+            table CSV (checked: B and H increasing, B ≥ μ0 H).\n\nExamples:\n  mrlab magnetics bh-table --material \
+            sae1018 --b-max 3.0 --points 3000 --out sae1018_dense.csv\n  mrlab magnetics bh-table --material \
+            my_steel.csv --b-max 2.5 --out check.csv"
     )]
     BhTable(MagneticsBhTableArgs),
 }

@@ -29,10 +29,14 @@ fn is_bad_input(e: &anyhow::Error) -> bool {
             || c.downcast_ref::<mrlab_repro::ReproError>().is_some_and(mrlab_repro::ReproError::is_bad_input)
             || c.downcast_ref::<mrlab_core::CoreError>().is_some_and(mrlab_core::CoreError::is_bad_input)
             || c.downcast_ref::<mrlab_vehicle::VehicleError>().is_some()
-            || c.downcast_ref::<mrlab_trace::TraceError>().is_some_and(|e| matches!(e, mrlab_trace::TraceError::Read { .. }))
+            || c.downcast_ref::<mrlab_trace::TraceError>()
+                .is_some_and(|e| matches!(e, mrlab_trace::TraceError::Read { .. }))
             || c.downcast_ref::<mrlab_damper::DamperError>().is_some_and(mrlab_damper::DamperError::is_bad_input)
-            || c.downcast_ref::<mrlab_flow::FlowError>().is_some_and(|e| matches!(e, mrlab_flow::FlowError::Config { .. } | mrlab_flow::FlowError::Io { .. }))
-            || c.downcast_ref::<mrlab_magnetics::MagError>().is_some_and(|e| matches!(e, mrlab_magnetics::MagError::Config { .. } | mrlab_magnetics::MagError::Io { .. }))
+            || c.downcast_ref::<mrlab_flow::FlowError>()
+                .is_some_and(|e| matches!(e, mrlab_flow::FlowError::Config { .. } | mrlab_flow::FlowError::Io { .. }))
+            || c.downcast_ref::<mrlab_magnetics::MagError>().is_some_and(|e| {
+                matches!(e, mrlab_magnetics::MagError::Config { .. } | mrlab_magnetics::MagError::Io { .. })
+            })
             || c.downcast_ref::<BadInput>().is_some()
     })
 }

@@ -31,7 +31,8 @@ impl Progress for Bars {
             None => ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden()),
         };
         if self.visible {
-            let style = ProgressStyle::with_template("{spinner} {msg:<24} [{elapsed_precise}] {wide_bar} {pos}/{len}").unwrap_or_else(|_| ProgressStyle::default_bar());
+            let style = ProgressStyle::with_template("{spinner} {msg:<24} [{elapsed_precise}] {wide_bar} {pos}/{len}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar());
             bar.set_style(style);
             bar.set_message(label.to_owned());
             // show only after a second: short work never flashes a bar

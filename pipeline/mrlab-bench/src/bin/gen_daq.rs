@@ -24,7 +24,12 @@ fn main() {
         let f = 0.9 * v.signum() * (1.0 - (-v.abs() * 8.0).exp()) + 0.1 * v;
         let ms = (s - 1) % 1000;
         let secs = 23 + (s - 1) / 1000;
-        let _ = write!(buf, "{s:>10},   05/13/2022 05:{:02}:{:02}.{ms:03} PM, {x:.4}, {f:.4}\r\n", 4 + (secs / 60) % 60, secs % 60);
+        let _ = write!(
+            buf,
+            "{s:>10},   05/13/2022 05:{:02}:{:02}.{ms:03} PM, {x:.4}, {f:.4}\r\n",
+            4 + (secs / 60) % 60,
+            secs % 60
+        );
     };
     let mut probe = Vec::new();
     row(1234567, &mut probe);
@@ -32,7 +37,8 @@ fn main() {
     let n = target.div_ceil(probe.len() as u64 - 1);
     let _ = write!(
         w,
-        "Header Size:  7\r\nVersion:  2\r\nSampling Interval:  0.001\r\nSampling Rate:  1000\r\nSample Count:  {n}\r\nDevice Serial Number:  0\r\nSample Number, Date/Time, CHANNEL0, CHANNEL1, Events\r\n"
+        "Header Size:  7\r\nVersion:  2\r\nSampling Interval:  0.001\r\nSampling Rate:  1000\r\nSample Count:  \
+            {n}\r\nDevice Serial Number:  0\r\nSample Number, Date/Time, CHANNEL0, CHANNEL1, Events\r\n"
     );
     for s in 1..=n {
         row(s, &mut body);

@@ -43,7 +43,8 @@ pub enum ModelKind {
 
 impl ModelKind {
     /// Every parametric model, in report order.
-    pub const ALL: [Self; 7] = [Self::Bingham, Self::BoucWen, Self::Spencer, Self::Dahl, Self::LuGre, Self::Tanh, Self::Polynomial];
+    pub const ALL: [Self; 7] =
+        [Self::Bingham, Self::BoucWen, Self::Spencer, Self::Dahl, Self::LuGre, Self::Tanh, Self::Polynomial];
 
     /// Command-line / file name (`bouc-wen`).
     pub fn name(self) -> &'static str {
@@ -342,15 +343,35 @@ impl Layout {
     /// A layout with one number per parameter (per-test fits, constant command).
     pub fn per_test(model: ModelKind) -> Self {
         let specs = model.dynamics().params();
-        let slots = specs.iter().enumerate().map(|(k, p)| Slot { param: k, power: 0, name: p.name.to_owned(), unit: p.unit.to_owned(), rate: false }).collect();
+        let slots = specs
+            .iter()
+            .enumerate()
+            .map(|(k, p)| Slot { param: k, power: 0, name: p.name.to_owned(), unit: p.unit.to_owned(), rate: false })
+            .collect();
         Self { model, slots, n_params: specs.len(), rig_mass: false, command_unit: "A".into() }
     }
 
     /// A global layout: the model's default command-dependent parameters (or `dependent` by
     /// name, when given) follow `law`; the others are shared. `rig_mass` appends an inertia term.
-    pub fn global(model: ModelKind, law: CommandLaw, dependent: Option<&[String]>, rig_mass: bool, command_unit: &str) -> Self {
-        let laws: Vec<ParamLaw> =
-            model.dynamics().params().iter().map(|p| if dependent.map_or(p.dependent, |d| d.iter().any(|n| n == p.name)) { ParamLaw::of(law) } else { ParamLaw::Constant }).collect();
+    pub fn global(
+        model: ModelKind,
+        law: CommandLaw,
+        dependent: Option<&[String]>,
+        rig_mass: bool,
+        command_unit: &str,
+    ) -> Self {
+        let laws: Vec<ParamLaw> = model
+            .dynamics()
+            .params()
+            .iter()
+            .map(|p| {
+                if dependent.map_or(p.dependent, |d| d.iter().any(|n| n == p.name)) {
+                    ParamLaw::of(law)
+                } else {
+                    ParamLaw::Constant
+                }
+            })
+            .collect();
         Self::with_laws(model, &laws, rig_mass, command_unit)
     }
 
@@ -370,7 +391,9 @@ impl Layout {
                         slots.push(slot(2, format!("{}·u²", p.name), format!("{}/{command_unit}²", p.unit), false));
                     }
                 }
-                ParamLaw::Exponential => slots.push(slot(1, format!("{}·λ", p.name), format!("1/{command_unit}"), true)),
+                ParamLaw::Exponential => {
+                    slots.push(slot(1, format!("{}·λ", p.name), format!("1/{command_unit}"), true))
+                }
             }
         }
         if rig_mass {

@@ -7,7 +7,16 @@ const INF: f64 = f64::INFINITY;
 
 // a table row constructor: one argument per column of the parameter table below
 #[allow(clippy::too_many_arguments)]
-const fn p(name: &'static str, unit: &'static str, scale: Scale, lo: f64, hi: f64, log: bool, linear: bool, dependent: bool) -> ParamSpec {
+const fn p(
+    name: &'static str,
+    unit: &'static str,
+    scale: Scale,
+    lo: f64,
+    hi: f64,
+    log: bool,
+    linear: bool,
+    dependent: bool,
+) -> ParamSpec {
     ParamSpec { name, unit, scale, lo, hi, log, linear, dependent }
 }
 
@@ -53,7 +62,11 @@ impl Dynamics for Bingham {
         ModelKind::Bingham
     }
     fn params(&self) -> Vec<ParamSpec> {
-        vec![p("f_c", "N", Scale::Force, 0.0, 1.5, false, true, true), p("c0", "N·s/m", Scale::Damping, 0.0, 5.0, false, true, true), F0]
+        vec![
+            p("f_c", "N", Scale::Force, 0.0, 1.5, false, true, true),
+            p("c0", "N·s/m", Scale::Damping, 0.0, 5.0, false, true, true),
+            F0,
+        ]
     }
     fn n_states(&self) -> usize {
         0
@@ -298,7 +311,8 @@ pub struct Polynomial;
 /// Polynomial order of [`Polynomial`] (Choi et al. used 6).
 pub const POLY_ORDER: usize = 6;
 
-const POLY_NAMES: [&str; 14] = ["a0+", "a1+", "a2+", "a3+", "a4+", "a5+", "a6+", "a0-", "a1-", "a2-", "a3-", "a4-", "a5-", "a6-"];
+const POLY_NAMES: [&str; 14] =
+    ["a0+", "a1+", "a2+", "a3+", "a4+", "a5+", "a6+", "a0-", "a1-", "a2-", "a3-", "a4-", "a5-", "a6-"];
 const POLY_UNITS: [&str; 7] = ["N", "N·s/m", "N·s²/m²", "N·s³/m³", "N·s⁴/m⁴", "N·s⁵/m⁵", "N·s⁶/m⁶"];
 
 impl Dynamics for Polynomial {
@@ -306,7 +320,9 @@ impl Dynamics for Polynomial {
         ModelKind::Polynomial
     }
     fn params(&self) -> Vec<ParamSpec> {
-        (0..2 * (POLY_ORDER + 1)).map(|k| p(POLY_NAMES[k], POLY_UNITS[k % (POLY_ORDER + 1)], Scale::One, -INF, INF, false, true, true)).collect()
+        (0..2 * (POLY_ORDER + 1))
+            .map(|k| p(POLY_NAMES[k], POLY_UNITS[k % (POLY_ORDER + 1)], Scale::One, -INF, INF, false, true, true))
+            .collect()
     }
     fn n_states(&self) -> usize {
         0

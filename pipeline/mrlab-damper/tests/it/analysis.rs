@@ -13,7 +13,8 @@ fn bingham_loop_matches_closed_form() {
     let (t, x, v, _) = sine(xa, f, 4000.0, 6.0);
     let force: Vec<f64> = v.iter().map(|v| fc * v.signum() + c * v).collect();
     let rec = record("bingham", t, x, Some(v), force, 0.5);
-    let an = analyze(&rec, &AnalysisSettings { smoothing_cutoff_factor: None, ..AnalysisSettings::default() }).expect("analysis");
+    let an = analyze(&rec, &AnalysisSettings { smoothing_cutoff_factor: None, ..AnalysisSettings::default() })
+        .expect("analysis");
     let w = 2.0 * std::f64::consts::PI * f;
     let e = 4.0 * fc * xa + std::f64::consts::PI * c * w * xa * xa;
     let m = |n: &str| an.metric(n).expect("metric").mean;
@@ -40,20 +41,33 @@ fn ramped_start_is_dropped_and_offsets_removed() {
     let n = (8.0 * fs) as usize;
     let t: Vec<f64> = (0..n).map(|k| k as f64 / fs).collect();
     let env = |t: f64| (t / 2.0).min(1.0);
-    let x: Vec<f64> = t.iter().map(|t| 0.01 * env(*t) * (2.0 * std::f64::consts::PI * t).sin() + 3e-4 * t / 8.0).collect();
+    let x: Vec<f64> =
+        t.iter().map(|t| 0.01 * env(*t) * (2.0 * std::f64::consts::PI * t).sin() + 3e-4 * t / 8.0).collect();
     let f: Vec<f64> = t.iter().map(|t| 40.0 + 500.0 * env(*t) * (2.0 * std::f64::consts::PI * t).cos()).collect();
     let rec = record("ramp", t, x, None, f, 0.0);
     let an = analyze(&rec, &AnalysisSettings::default()).expect("analysis");
     // the ramp's cycles are either not complete cycles or dropped; the kept ones are steady, and
     // at least five of the six steady cycles are kept
-    assert!(an.cycles.iter().all(|c| (c.amplitude_m - 0.01).abs() < 1e-4), "steady cycles only: {:?}", an.cycles.iter().map(|c| c.amplitude_m).collect::<Vec<_>>());
+    assert!(
+        an.cycles.iter().all(|c| (c.amplitude_m - 0.01).abs() < 1e-4),
+        "steady cycles only: {:?}",
+        an.cycles.iter().map(|c| c.amplitude_m).collect::<Vec<_>>()
+    );
     assert!(an.cycles.len() >= 5, "{} kept, dropped {:?}", an.cycles.len(), an.dropped);
     assert!(an.cycles.iter().all(|c| c.t_start_s >= 1.9), "no ramp cycle kept");
     assert!((an.force_offset_n - 40.0).abs() < 1.0, "offset {}", an.force_offset_n);
 }
 
 fn raw(t: Vec<f64>, x: Vec<f64>, f: Option<Vec<f64>>) -> RawRig {
-    RawRig { id: "bad".into(), source: "bad.csv".into(), t_s: Some(t), x_m: Some(x), f_n: f, command: Some(Command::Constant { value: 0.5, kind: CommandKind::Current }), ..RawRig::default() }
+    RawRig {
+        id: "bad".into(),
+        source: "bad.csv".into(),
+        t_s: Some(t),
+        x_m: Some(x),
+        f_n: f,
+        command: Some(Command::Constant { value: 0.5, kind: CommandKind::Current }),
+        ..RawRig::default()
+    }
 }
 
 #[test]

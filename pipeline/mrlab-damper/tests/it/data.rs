@@ -44,8 +44,14 @@ pub fn quiroz(stem: &str) -> Option<RigRecord> {
 
 /// Every preprocessed Quiroz stem, sorted.
 pub fn quiroz_stems() -> Vec<String> {
-    let Some(dir) = mrlab_refdata::shared::path("quiroz-mr-damper/preprocessed", "quiroz records") else { return Vec::new() };
-    let mut v: Vec<String> = std::fs::read_dir(dir).expect("dir").filter_map(|e| e.ok()).filter_map(|e| e.path().file_stem().map(|s| s.to_string_lossy().into_owned())).collect();
+    let Some(dir) = mrlab_refdata::shared::path("quiroz-mr-damper/preprocessed", "quiroz records") else {
+        return Vec::new();
+    };
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .expect("dir")
+        .filter_map(|e| e.ok())
+        .filter_map(|e| e.path().file_stem().map(|s| s.to_string_lossy().into_owned()))
+        .collect();
     v.sort();
     v
 }

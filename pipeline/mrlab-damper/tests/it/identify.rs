@@ -21,8 +21,15 @@ fn bouc_wen_parameters_are_recovered() {
     let f = model_force(ModelKind::BoucWen, &truth, &x, &v, &a, 1e-3, Scheme::Rk4 { substeps: 8 });
     let rec = record("bw-known", t, x, Some(v), noisy(&f, 0.05), 0.5);
     let an = analyze(&rec, &AnalysisSettings::default()).expect("analysis");
-    let id = identify(ModelKind::BoucWen, Layout::per_test(ModelKind::BoucWen), &[(&rec, Some(&an))], &IdentifySettings { fit_samples_per_cycle: 0, ..IdentifySettings::default() }, None, &mut ())
-        .expect("fit");
+    let id = identify(
+        ModelKind::BoucWen,
+        Layout::per_test(ModelKind::BoucWen),
+        &[(&rec, Some(&an))],
+        &IdentifySettings { fit_samples_per_cycle: 0, ..IdentifySettings::default() },
+        None,
+        &mut (),
+    )
+    .expect("fit");
     // noise 0.05 N on a ~210 N loop: NRMSE at the noise floor (2.4e-4)
     assert!(id.median_nrmse() < 5e-4, "NRMSE {}", id.median_nrmse());
     for (k, (e, t)) in id.estimates.iter().zip(truth).enumerate() {
@@ -46,7 +53,9 @@ fn spencer_fit_on_one_record_predicts_another() {
     let rec = record("sp-train", t, x, Some(v), noisy(&f, 1e-3 * fmax), 0.5);
     let an = analyze(&rec, &AnalysisSettings::default()).expect("analysis");
     let s = IdentifySettings::default();
-    let id = identify(ModelKind::Spencer, Layout::per_test(ModelKind::Spencer), &[(&rec, Some(&an))], &s, None, &mut ()).expect("fit");
+    let id =
+        identify(ModelKind::Spencer, Layout::per_test(ModelKind::Spencer), &[(&rec, Some(&an))], &s, None, &mut ())
+            .expect("fit");
     assert!(id.median_nrmse() < 0.004, "training NRMSE {}", id.median_nrmse());
     let (t2, x2, v2, a2) = sine(0.005, 2.0, 1000.0, 6.0);
     let f2 = model_force(ModelKind::Spencer, &truth, &x2, &v2, &a2, 1e-3, Scheme::Rk4 { substeps: 8 });
@@ -74,7 +83,11 @@ fn inverse_gives_the_requested_force_and_clamps_outside_the_band() {
         ranges,
         scales: mrlab_damper::model::DataScales { force_n: 1.0, velocity_m_s: 1.0, displacement_m: 1.0 },
         scheme: Scheme::Auto,
-        step_check: mrlab_damper::integrate::StepCheck { scheme: Scheme::Auto, refined: Scheme::Auto, change_nrmse: 0.0 },
+        step_check: mrlab_damper::integrate::StepCheck {
+            scheme: Scheme::Auto,
+            refined: Scheme::Auto,
+            change_nrmse: 0.0,
+        },
         warnings: Vec::new(),
         evaluations: 0,
         residual_lag1: 0.0,
@@ -82,7 +95,9 @@ fn inverse_gives_the_requested_force_and_clamps_outside_the_band() {
     };
     let mut inv = InverseModel::new(&id, (0.0, 1.0));
     let mut checked = 0;
-    for &(z, y, x, v) in &[(0.5, 0.001, 0.004, 0.05), (-0.9, -0.002, -0.003, -0.08), (0.99, 0.0, 0.01, 0.0), (0.2, 0.0005, 0.0, 0.12)] {
+    for &(z, y, x, v) in
+        &[(0.5, 0.001, 0.004, 0.05), (-0.9, -0.002, -0.003, -0.08), (0.99, 0.0, 0.01, 0.0), (0.2, 0.0005, 0.0, 0.12)]
+    {
         let st = [z, y];
         let f0 = inv.force_at(0.0, &st, x, v, 0.0);
         let f1 = inv.force_at(1.0, &st, x, v, 0.0);

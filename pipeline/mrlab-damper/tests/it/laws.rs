@@ -19,14 +19,18 @@ fn an_exponential_law_evaluates_and_reads_back() {
     laws[2] = ParamLaw::Quadratic;
     let layout = Layout::with_laws(ModelKind::Spencer, &laws, true, "A");
     let names: Vec<&str> = layout.slots.iter().map(|s| s.name.as_str()).collect();
-    assert_eq!(names, ["alpha", "alpha·λ", "c0", "c0·u", "c1", "c1·u", "c1·u²", "k0", "k1", "A", "r", "n", "f0", "m_e"]);
+    assert_eq!(
+        names,
+        ["alpha", "alpha·λ", "c0", "c0·u", "c1", "c1·u", "c1·u²", "k0", "k1", "A", "r", "n", "f0", "m_e"]
+    );
     assert_eq!(layout.laws().unwrap(), laws);
     let theta = [200.0, 1.5, 10.0, 4.0, 100.0, 20.0, -5.0, 3.0, 2.0, 300.0, 0.1, 2.0, 1.0, 7.0];
     let mut p = vec![0.0; 9];
     let u = 0.6;
     layout.params_at(&theta, u, None, &mut p);
     // the laws by hand
-    let expect = [200.0 * (1.5f64 * u).exp(), 10.0 + 4.0 * u, 100.0 + 20.0 * u - 5.0 * u * u, 3.0, 2.0, 300.0, 0.1, 2.0, 1.0];
+    let expect =
+        [200.0 * (1.5f64 * u).exp(), 10.0 + 4.0 * u, 100.0 + 20.0 * u - 5.0 * u * u, 3.0, 2.0, 300.0, 0.1, 2.0, 1.0];
     for (k, (a, b)) in p.iter().zip(expect).enumerate() {
         assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "parameter {k}: {a} vs {b}");
     }
@@ -59,11 +63,24 @@ fn cross_validation_chooses_the_laws_the_records_follow() {
     let an: Vec<TestAnalysis> = recs.iter().map(|r| analyze(r, &AnalysisSettings::default()).unwrap()).collect();
     let pairs: Vec<_> = recs.iter().zip(&an).map(|(r, a)| (r, Some(a))).collect();
     let s = IdentifySettings { rig_mass: false, ..IdentifySettings::default() };
-    let per: Vec<Identified> = pairs.iter().map(|p| identify(ModelKind::Tanh, Layout::per_test(ModelKind::Tanh), &[*p], &s, None, &mut ()).unwrap()).collect();
+    let per: Vec<Identified> = pairs
+        .iter()
+        .map(|p| identify(ModelKind::Tanh, Layout::per_test(ModelKind::Tanh), &[*p], &s, None, &mut ()).unwrap())
+        .collect();
     let per_refs: Vec<&Identified> = per.iter().collect();
-    let sel = SelectSettings { key: GroupKey::Record, candidates: vec!["alpha".into(), "c".into()], laws: ParamLaw::ALL.to_vec(), min_gain: 0.01 };
+    let sel = SelectSettings {
+        key: GroupKey::Record,
+        candidates: vec!["alpha".into(), "c".into()],
+        laws: ParamLaw::ALL.to_vec(),
+        min_gain: 0.01,
+    };
     let out = select_laws(ModelKind::Tanh, &pairs, &per_refs, &s, &sel, "A", &mut mrlab_core::NullProgress).unwrap();
-    assert_eq!(out.laws, vec![("alpha".to_owned(), ParamLaw::Exponential), ("c".to_owned(), ParamLaw::Linear)], "trials: {:#?}", out.trials);
+    assert_eq!(
+        out.laws,
+        vec![("alpha".to_owned(), ParamLaw::Exponential), ("c".to_owned(), ParamLaw::Linear)],
+        "trials: {:#?}",
+        out.trials
+    );
     // one starting trial and three alternatives per candidate
     assert_eq!(out.trials.len(), 7);
     assert_eq!(out.folds.len(), recs.len());
@@ -77,7 +94,8 @@ fn cross_validation_chooses_the_laws_the_records_follow() {
     let layout = ss.global_layout(ModelKind::Tanh, "A");
     let id = mrlab_damper::identify::identify_global(ModelKind::Tanh, layout, &pairs, &per_refs, &ss, &mut ()).unwrap();
     let get = |n: &str| id.estimates.iter().find(|e| e.name == n).unwrap();
-    for (n, truth, tol) in [("alpha", 100.0, 0.02), ("alpha·λ", 2.0, 0.02), ("c", 500.0, 0.05), ("c·u", 1500.0, 0.02)] {
+    for (n, truth, tol) in [("alpha", 100.0, 0.02), ("alpha·λ", 2.0, 0.02), ("c", 500.0, 0.05), ("c·u", 1500.0, 0.02)]
+    {
         let e = get(n);
         assert!((e.value - truth).abs() <= tol * truth, "{n} = {} against {truth}", e.value);
     }
@@ -98,7 +116,12 @@ fn unknown_law_parameters_are_refused() {
     let s = IdentifySettings { laws: vec![("gamma".into(), ParamLaw::Linear)], ..IdentifySettings::default() };
     let e = s.check_laws(ModelKind::Spencer).unwrap_err().to_string();
     assert!(e.contains("gamma") && e.contains("alpha"), "{e}");
-    let sel = SelectSettings { key: GroupKey::Record, candidates: vec!["zeta".into()], laws: ParamLaw::ALL.to_vec(), min_gain: 0.01 };
+    let sel = SelectSettings {
+        key: GroupKey::Record,
+        candidates: vec!["zeta".into()],
+        laws: ParamLaw::ALL.to_vec(),
+        min_gain: 0.01,
+    };
     assert!(sel.check(ModelKind::Tanh).unwrap_err().to_string().contains("zeta"));
     let sel = SelectSettings { min_gain: 0.9, candidates: Vec::new(), ..sel };
     assert!(sel.check(ModelKind::Tanh).is_err());
@@ -115,14 +138,33 @@ fn physical_ranges_keep_a_stiffness_non_negative_and_warn_at_the_bound() {
     let f: Vec<f64> = tanh_force(800.0, 0.0, 300.0, 40.0, &x, &v).iter().zip(&a).map(|(f, a)| f + m * a).collect();
     let rec = record("mass", t, x, Some(v), f, 0.5);
     let an = analyze(&rec, &AnalysisSettings::default()).unwrap();
-    let fit = |ranges| identify(ModelKind::Tanh, Layout::per_test(ModelKind::Tanh), &[(&rec, Some(&an))], &IdentifySettings { ranges, ..IdentifySettings::default() }, None, &mut ()).unwrap();
+    let fit = |ranges| {
+        identify(
+            ModelKind::Tanh,
+            Layout::per_test(ModelKind::Tanh),
+            &[(&rec, Some(&an))],
+            &IdentifySettings { ranges, ..IdentifySettings::default() },
+            None,
+            &mut (),
+        )
+        .unwrap()
+    };
     let k_of = |id: &Identified| id.estimates.iter().find(|e| e.name == "k").unwrap().clone();
     let wide = fit(ParamRanges::Wide);
     let k_expect = -m * (2.0 * std::f64::consts::PI * 2.0f64).powi(2);
-    assert!((k_of(&wide).value - k_expect).abs() <= 0.01 * k_expect.abs(), "wide k = {} against −m ω² = {k_expect}", k_of(&wide).value);
+    assert!(
+        (k_of(&wide).value - k_expect).abs() <= 0.01 * k_expect.abs(),
+        "wide k = {} against −m ω² = {k_expect}",
+        k_of(&wide).value
+    );
     let phys = fit(ParamRanges::Physical);
     let k = k_of(&phys);
-    assert!(k.value.abs() <= 1e-6 * k_expect.abs() && k.at_bound, "physical k = {} (at bound: {})", k.value, k.at_bound);
+    assert!(
+        k.value.abs() <= 1e-6 * k_expect.abs() && k.at_bound,
+        "physical k = {} (at bound: {})",
+        k.value,
+        k.at_bound
+    );
     assert!(phys.warnings.iter().any(|w| w.starts_with("k ended on a bound")), "{:?}", phys.warnings);
     // the physical fit is worse in sample: the inertia is not in the tanh model
     assert!(phys.median_nrmse() > wide.median_nrmse());

@@ -15,7 +15,10 @@ fn filters_parse_with_their_unit_and_refuse_what_is_not_one() {
     assert_eq!(LowPass::parse("moving-average:34ms"), Ok(LowPass::MovingAverage { window_s: 0.034 }));
     assert_eq!(LowPass::parse(" MA:0.5s "), Ok(LowPass::MovingAverage { window_s: 0.5 }));
     assert_eq!(LowPass::MovingAverage { window_s: 0.034 }.name(), "moving-average:34ms");
-    assert_eq!(LowPass::parse(&LowPass::MovingAverage { window_s: 1.0 / 3.0 }.name()).map(|f| f.samples(1e-3)), Ok(333));
+    assert_eq!(
+        LowPass::parse(&LowPass::MovingAverage { window_s: 1.0 / 3.0 }.name()).map(|f| f.samples(1e-3)),
+        Ok(333)
+    );
     for (bad, why) in [
         ("moving-average:34", "has no unit"),
         ("moving-average", "expected moving-average:WINDOW"),
@@ -92,7 +95,8 @@ fn a_model_brings_a_raw_record_onto_its_training_records_footing() {
     as_file.low_pass = None;
     let as_file = as_file.declared_low_pass(filt).expect("no filter yet");
     let s = IdentifySettings::default();
-    let id = identify(ModelKind::BoucWen, Layout::per_test(ModelKind::BoucWen), &[(&as_file, None)], &s, None, &mut ()).expect("fit");
+    let id = identify(ModelKind::BoucWen, Layout::per_test(ModelKind::BoucWen), &[(&as_file, None)], &s, None, &mut ())
+        .expect("fit");
     let m = SavedModel::new("per-test", &[&as_file], id.per_record.clone(), Fitted::Parametric(Box::new(id)), &s);
     assert_eq!(m.low_pass, Some(filt));
     let prepared = m.prepare(raw.clone()).expect("prepare");
@@ -105,7 +109,10 @@ fn a_model_brings_a_raw_record_onto_its_training_records_footing() {
     let (_, _, m_lied, _) = m.predict(&lied, None).expect("finite");
     assert!(m_lied.nrmse > m_file.nrmse + 0.01, "unfiltered {} filtered {}", m_lied.nrmse, m_file.nrmse);
     // a record that carries another filter cannot be prepared; one prepared otherwise warns
-    let e = m.prepare(raw.clone().declared_low_pass(LowPass::MovingAverage { window_s: 0.02 }).expect("none")).expect_err("other filter").to_string();
+    let e = m
+        .prepare(raw.clone().declared_low_pass(LowPass::MovingAverage { window_s: 0.02 }).expect("none"))
+        .expect_err("other filter")
+        .to_string();
     assert!(e.contains("carried moving-average:60ms"), "{e}");
     let (_, _, _, w) = m.predict(&raw.preprocessed(Preprocess::Rig), None).expect("finite");
     assert!(w.iter().any(|w| w.contains("carried moving-average:60ms")), "{w:?}");

@@ -35,10 +35,13 @@ fn spencer_meets_the_per_test_and_held_out_targets() {
     }
     let recs: Vec<RigRecord> = stems.iter().filter_map(|s| super::data::quiroz(s)).collect();
     assert_eq!(recs.len(), 30, "the 30 Quiroz tests");
-    let ans: Vec<TestAnalysis> = recs.iter().map(|r| analyze(r, &AnalysisSettings::default()).expect("analysis")).collect();
+    let ans: Vec<TestAnalysis> =
+        recs.iter().map(|r| analyze(r, &AnalysisSettings::default()).expect("analysis")).collect();
     let pairs: Vec<(&RigRecord, Option<&TestAnalysis>)> = recs.iter().zip(&ans).map(|(r, a)| (r, Some(a))).collect();
     let s = IdentifySettings::default();
-    let per: Vec<Identified> = parallel(pairs.len(), |i| identify(ModelKind::Spencer, Layout::per_test(ModelKind::Spencer), &[pairs[i]], &s, None, &mut ()).expect("fit"));
+    let per: Vec<Identified> = parallel(pairs.len(), |i| {
+        identify(ModelKind::Spencer, Layout::per_test(ModelKind::Spencer), &[pairs[i]], &s, None, &mut ()).expect("fit")
+    });
     let nrmse: Vec<f64> = per.iter().map(|p| p.per_record[0].1.nrmse).collect();
     let (med, worst) = (median(nrmse.iter().copied()), nrmse.iter().copied().fold(0.0f64, f64::max));
     // targets of issue 14 (the data's authors: median 0.062, worst 0.100)
@@ -55,8 +58,11 @@ fn spencer_meets_the_per_test_and_held_out_targets() {
     }
     // a global model trained without the 10 mm / 1 Hz tests predicts them (inside the training
     // range of velocity and amplitude)
-    let held: Vec<usize> = recs.iter().enumerate().filter(|(_, r)| r.id.starts_with("10mm1Hz")).map(|(i, _)| i).collect();
+    let held: Vec<usize> =
+        recs.iter().enumerate().filter(|(_, r)| r.id.starts_with("10mm1Hz")).map(|(i, _)| i).collect();
     let per_refs: Vec<&Identified> = per.iter().collect();
-    let folds = cross_validate(ModelKind::Spencer, &pairs, &per_refs, &[("10 mm at 1 Hz".into(), held)], &s, "A", &mut ()).expect("cv");
+    let folds =
+        cross_validate(ModelKind::Spencer, &pairs, &per_refs, &[("10 mm at 1 Hz".into(), held)], &s, "A", &mut ())
+            .expect("cv");
     assert!(folds[0].median_nrmse <= 0.12, "held-out 10 mm / 1 Hz: {}", folds[0].median_nrmse);
 }

@@ -24,7 +24,9 @@ fn saved_model_round_trips_and_predicts_the_same() {
     let rec = record("rt", t, x, Some(v), f, 0.5);
     let an = analyze(&rec, &AnalysisSettings::default()).expect("analysis");
     let s = IdentifySettings::default();
-    let id = identify(ModelKind::BoucWen, Layout::per_test(ModelKind::BoucWen), &[(&rec, Some(&an))], &s, None, &mut ()).expect("fit");
+    let id =
+        identify(ModelKind::BoucWen, Layout::per_test(ModelKind::BoucWen), &[(&rec, Some(&an))], &s, None, &mut ())
+            .expect("fit");
     let m = SavedModel {
         format: FORMAT.into(),
         format_version: FORMAT_VERSION,
@@ -51,7 +53,14 @@ fn saved_model_round_trips_and_predicts_the_same() {
     assert_eq!(m1, m2);
     assert!(w1.is_empty());
     // a record at another current is flagged as extrapolation
-    let rec2 = record("other", rec.x_m.iter().enumerate().map(|(i, _)| i as f64 * rec.dt_s).collect(), rec.x_m.clone(), Some(rec.v_m_s.clone()), rec.f_n.clone(), 1.0);
+    let rec2 = record(
+        "other",
+        rec.x_m.iter().enumerate().map(|(i, _)| i as f64 * rec.dt_s).collect(),
+        rec.x_m.clone(),
+        Some(rec.v_m_s.clone()),
+        rec.f_n.clone(),
+        1.0,
+    );
     let (_, _, _, w) = back.predict(&rec2, Some(&an)).expect("finite");
     assert!(w.iter().any(|w| w.contains("outside the training range")), "{w:?}");
 }
@@ -90,9 +99,15 @@ fn spencer_file(dir: &std::path::Path) -> (serde_json::Value, Vec<mrlab_damper::
     let ans: Vec<_> = recs.iter().map(|r| analyze(r, &AnalysisSettings::default()).expect("analysis")).collect();
     let pairs: Vec<_> = recs.iter().zip(&ans).map(|(r, a)| (r, Some(a))).collect();
     let s = IdentifySettings::default();
-    let per: Vec<_> = pairs.iter().map(|p| identify(ModelKind::Spencer, Layout::per_test(ModelKind::Spencer), &[*p], &s, None, &mut ()).expect("fit")).collect();
+    let per: Vec<_> = pairs
+        .iter()
+        .map(|p| {
+            identify(ModelKind::Spencer, Layout::per_test(ModelKind::Spencer), &[*p], &s, None, &mut ()).expect("fit")
+        })
+        .collect();
     let layout = Layout::global(ModelKind::Spencer, s.law, None, true, "A");
-    let g = identify_global(ModelKind::Spencer, layout, &pairs, &per.iter().collect::<Vec<_>>(), &s, &mut ()).expect("global");
+    let g = identify_global(ModelKind::Spencer, layout, &pairs, &per.iter().collect::<Vec<_>>(), &s, &mut ())
+        .expect("global");
     let refs: Vec<_> = recs.iter().collect();
     let m = SavedModel::new("global", &refs, g.per_record.clone(), Fitted::Parametric(Box::new(g)), &s);
     let p = dir.join("spencer.json");
@@ -112,19 +127,43 @@ fn edited_model_files_are_refused_naming_the_field() {
     assert!(loaded.predict(&recs[0], None).expect("finite").2.nrmse < 0.05);
     type Edit = fn(&mut serde_json::Value);
     let cases: [(&str, Edit, &str); 13] = [
-        ("n_params 9 -> 10", |v| v["fitted"]["layout"]["n_params"] = 10.into(), "fitted.layout.n_params': expected 9 for spencer, found 10"),
+        (
+            "n_params 9 -> 10",
+            |v| v["fitted"]["layout"]["n_params"] = 10.into(),
+            "fitted.layout.n_params': expected 9 for spencer, found 10",
+        ),
         ("n_params 0", |v| v["fitted"]["layout"]["n_params"] = 0.into(), "fitted.layout.n_params"),
         ("n_params 1e9", |v| v["fitted"]["layout"]["n_params"] = 1_000_000_000u64.into(), "fitted.layout.n_params"),
-        ("theta shorter", |v| _ = v["fitted"]["theta"].as_array_mut().expect("theta").pop(), "fitted.theta': expected 16 values"),
+        (
+            "theta shorter",
+            |v| _ = v["fitted"]["theta"].as_array_mut().expect("theta").pop(),
+            "fitted.theta': expected 16 values",
+        ),
         ("theta empty", |v| v["fitted"]["theta"] = serde_json::json!([]), "fitted.theta': expected 16 values"),
-        ("slot beyond the parameters", |v| v["fitted"]["layout"]["slots"][3]["param"] = 12.into(), "fitted.layout.slots[3].param': expected a parameter index below 9"),
-        ("slot moved to another parameter", |v| v["fitted"]["layout"]["slots"][3]["param"] = 0.into(), "fitted.layout.slots': not a layout mrlab writes for spencer"),
-        ("command unit furlong", |v| v["fitted"]["layout"]["command_unit"] = "furlong".into(), "fitted.layout.command_unit': expected \"A\" or \"V\", found \"furlong\""),
+        (
+            "slot beyond the parameters",
+            |v| v["fitted"]["layout"]["slots"][3]["param"] = 12.into(),
+            "fitted.layout.slots[3].param': expected a parameter index below 9",
+        ),
+        (
+            "slot moved to another parameter",
+            |v| v["fitted"]["layout"]["slots"][3]["param"] = 0.into(),
+            "fitted.layout.slots': not a layout mrlab writes for spencer",
+        ),
+        (
+            "command unit furlong",
+            |v| v["fitted"]["layout"]["command_unit"] = "furlong".into(),
+            "fitted.layout.command_unit': expected \"A\" or \"V\", found \"furlong\"",
+        ),
         ("k1 = 1e308", |v| v["fitted"]["theta"][10] = 1e308.into(), "k1 = 1.000e308 N/m"),
         ("alpha = 1e15", |v| v["fitted"]["theta"][0] = 1e15.into(), "alpha = 1.000e15 N"),
         ("f0 = null", |v| v["fitted"]["theta"][14] = serde_json::Value::Null, "invalid type: null, expected f64"),
         ("rig mass 1e12 kg", |v| v["fitted"]["theta"][15] = 1e12.into(), "m_e = 1.000e12 kg"),
-        ("sub-steps 1e9", |v| v["fitted"]["scheme"] = serde_json::json!({"scheme": "rk4", "substeps": 1_000_000_000u64}), "fitted.scheme'"),
+        (
+            "sub-steps 1e9",
+            |v| v["fitted"]["scheme"] = serde_json::json!({"scheme": "rk4", "substeps": 1_000_000_000u64}),
+            "fitted.scheme'",
+        ),
     ];
     for (name, edit, expect) in cases {
         let mut e = v.clone();
@@ -139,9 +178,21 @@ fn edited_model_files_are_refused_naming_the_field() {
     // the top level: mode, command range, training records, settings
     let top: [(&str, Edit, &str); 7] = [
         ("mode", |v| v["mode"] = "weekly".into(), "field 'mode'"),
-        ("negative filter window", |v| v["low_pass"] = serde_json::json!({"kind": "moving_average", "window_s": -0.034}), "field 'low_pass'"),
-        ("filter window 1e9 s", |v| v["low_pass"] = serde_json::json!({"kind": "moving_average", "window_s": 1e9}), "at most 10 s"),
-        ("unknown filter", |v| v["low_pass"] = serde_json::json!({"kind": "butterworth", "window_s": 0.01}), "unknown variant `butterworth`"),
+        (
+            "negative filter window",
+            |v| v["low_pass"] = serde_json::json!({"kind": "moving_average", "window_s": -0.034}),
+            "field 'low_pass'",
+        ),
+        (
+            "filter window 1e9 s",
+            |v| v["low_pass"] = serde_json::json!({"kind": "moving_average", "window_s": 1e9}),
+            "at most 10 s",
+        ),
+        (
+            "unknown filter",
+            |v| v["low_pass"] = serde_json::json!({"kind": "butterworth", "window_s": 0.01}),
+            "unknown variant `butterworth`",
+        ),
         ("range", |v| v["command_range"] = serde_json::json!([1.0, 0.0]), "field 'command_range'"),
         ("training", |v| v["training"] = serde_json::json!([]), "field 'training'"),
         ("cycles", |v| v["settings"]["max_cycles"] = 0.into(), "field 'settings'"),
@@ -164,7 +215,8 @@ fn a_diverging_prediction_names_the_sample_and_time() {
     let f = model_force(ModelKind::Bingham, &[100.0, 800.0, 0.0], &x, &v, &a, 2e-3, Scheme::Rk4 { substeps: 1 });
     let rec = record("div", t, x, Some(v), f, 0.5);
     let s = IdentifySettings::default();
-    let mut id = identify(ModelKind::Bingham, Layout::per_test(ModelKind::Bingham), &[(&rec, None)], &s, None, &mut ()).expect("fit");
+    let mut id = identify(ModelKind::Bingham, Layout::per_test(ModelKind::Bingham), &[(&rec, None)], &s, None, &mut ())
+        .expect("fit");
     id.ranges = vec![(f64::NAN, f64::NAN); 3];
     id.theta = vec![100.0, f64::MAX, f64::MAX];
     let m = SavedModel::new("per-test", &[&rec], id.per_record.clone(), Fitted::Parametric(Box::new(id)), &s);

@@ -75,7 +75,12 @@ fn mrlab_spencer_with_the_published_parameters_is_the_papers_damper() {
     let rec = rig(&e, 0.0, 7);
     let peak_v = rec.v_m_s.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     assert!(peak_v > 0.1 && peak_v < 2.0, "peak velocity {peak_v} m/s");
-    let s = IdentifySettings { fixed: published_slots(), eta: Eta::Fixed { eta_1_s: 190.0 }, rig_mass: false, ..IdentifySettings::default() };
+    let s = IdentifySettings {
+        fixed: published_slots(),
+        eta: Eta::Fixed { eta_1_s: 190.0 },
+        rig_mass: false,
+        ..IdentifySettings::default()
+    };
     let id = identify(ModelKind::Spencer, layout(), &[(&rec, None)], &s, None, &mut ()).expect("evaluate");
     let m = &id.per_record[0].1;
     assert!(m.nrmse < 2e-3, "NRMSE {} of mrlab's model against the paper's equations", m.nrmse);
@@ -90,7 +95,15 @@ fn mrlab_spencer_with_the_published_parameters_is_the_papers_damper() {
     // and the command matters: the same force read as if the voltage were 0 V throughout
     let mut off = rec.clone();
     off.command = Command::Constant { value: 0.0, kind: CommandKind::Voltage };
-    let id0 = identify(ModelKind::Spencer, layout(), &[(&off, None)], &IdentifySettings { eta: Eta::None, ..s.clone() }, None, &mut ()).expect("evaluate");
+    let id0 = identify(
+        ModelKind::Spencer,
+        layout(),
+        &[(&off, None)],
+        &IdentifySettings { eta: Eta::None, ..s.clone() },
+        None,
+        &mut (),
+    )
+    .expect("evaluate");
     assert!(id0.per_record[0].1.nrmse > 0.1, "at 0 V: NRMSE {}", id0.per_record[0].1.nrmse);
     let z = d.normalised();
     assert!((z.z_scale_m - 6.439e-3).abs() < 1e-6 && (z.a_1_m - 46_745.0).abs() < 5.0 && z.r == 0.0, "{z:?}");
@@ -108,7 +121,13 @@ fn identification_recovers_the_papers_damper_from_a_random_test() {
     let noise = 10.0;
     let train = rig(&Excitation::random(FS_HZ, 4.0, 50.0, 0.015, 2.25, 11), noise, 11);
     let other = rig(&Excitation::random(FS_HZ, 4.0, 50.0, 0.015, 2.25, 12), noise, 12);
-    let s = IdentifySettings { eta: Eta::Fit, rig_mass: false, law: CommandLaw::Linear, fixed: vec![("n".into(), 2.0)], ..IdentifySettings::default() };
+    let s = IdentifySettings {
+        eta: Eta::Fit,
+        rig_mass: false,
+        law: CommandLaw::Linear,
+        fixed: vec![("n".into(), 2.0)],
+        ..IdentifySettings::default()
+    };
     let t0 = std::time::Instant::now();
     let id = identify(ModelKind::Spencer, layout(), &[(&train, None)], &s, None, &mut ()).expect("identify");
     eprintln!("identification: {:.1} s, {} evaluations", t0.elapsed().as_secs_f64(), id.evaluations);
@@ -117,7 +136,12 @@ fn identification_recovers_the_papers_damper_from_a_random_test() {
     for (name, value) in &truth {
         let e = id.estimates.iter().find(|e| &e.name == name).unwrap_or_else(|| panic!("no estimate {name}"));
         eprintln!("{name}: {} ± {} (published {value})", e.value, e.std_error);
-        assert!((e.value - value).abs() <= 3.0 * e.std_error, "{name}: {} ± {} against the published {value}", e.value, e.std_error);
+        assert!(
+            (e.value - value).abs() <= 3.0 * e.std_error,
+            "{name}: {} ± {} against the published {value}",
+            e.value,
+            e.std_error
+        );
     }
     let (_, _, m) = mrlab_damper::identify::predict(&id, &other, None, &s);
     assert!(m.rmse_n <= 1.1 * noise, "second record: RMSE {} N against noise {noise} N", m.rmse_n);

@@ -29,7 +29,14 @@ fn records() -> (Vec<RigRecord>, Vec<f64>) {
             let theta = [100.0 + 300.0 * i_a, 800.0 + 1500.0 * i_a, 0.0];
             let f = model_force(ModelKind::Bingham, &theta, &x, &v, &a, 2e-3, Scheme::Rk4 { substeps: 1 });
             peaks.push(f.iter().fold(0.0f64, |m, v| m.max(v.abs())));
-            let mut rec = record(&format!("b{f_hz}Hz{i_a}A"), t, x, Some(v), noisy(&f, NOISE_N, 77 + 10 * k as u64 + j as u64), i_a);
+            let mut rec = record(
+                &format!("b{f_hz}Hz{i_a}A"),
+                t,
+                x,
+                Some(v),
+                noisy(&f, NOISE_N, 77 + 10 * k as u64 + j as u64),
+                i_a,
+            );
             rec.nominal_frequency_hz = Some(f_hz);
             rec.nominal_amplitude_m = Some(0.01);
             out.push(rec);
@@ -69,7 +76,14 @@ impl StudyCache for Memory {
     fn global(&mut self, model: ModelKind, unit: &str, cv: bool, training: &[&RigRecord]) -> Option<GlobalFit> {
         self.global.get(&format!("{}|{unit}|{cv}|{}", model.name(), training.len())).cloned()
     }
-    fn put_global(&mut self, model: ModelKind, unit: &str, cv: bool, training: &[&RigRecord], fit: &GlobalFit) -> Result<(), CacheError> {
+    fn put_global(
+        &mut self,
+        model: ModelKind,
+        unit: &str,
+        cv: bool,
+        training: &[&RigRecord],
+        fit: &GlobalFit,
+    ) -> Result<(), CacheError> {
         self.stored += 1;
         self.global.insert(format!("{}|{unit}|{cv}|{}", model.name(), training.len()), fit.clone());
         Ok(())
@@ -79,8 +93,10 @@ impl StudyCache for Memory {
 #[test]
 fn study_recovers_a_known_command_dependent_damper_to_the_noise_floor() {
     let (recs, peaks) = records();
-    let analyses: Vec<TestAnalysis> = recs.iter().map(|r| analyze(r, &AnalysisSettings::default()).expect("analysis")).collect();
-    let pairs: Vec<(&RigRecord, Option<&TestAnalysis>)> = recs.iter().zip(&analyses).map(|(r, a)| (r, Some(a))).collect();
+    let analyses: Vec<TestAnalysis> =
+        recs.iter().map(|r| analyze(r, &AnalysisSettings::default()).expect("analysis")).collect();
+    let pairs: Vec<(&RigRecord, Option<&TestAnalysis>)> =
+        recs.iter().zip(&analyses).map(|(r, a)| (r, Some(a))).collect();
     let s = settings();
     let study = run_study(&pairs, &s, &mut NoCache, &mut mrlab_core::NullProgress).expect("study");
     // the noise floor of each record in NRMSE units (NRMSE = RMSE / max|F|): 0.5 N on loops
@@ -109,7 +125,16 @@ fn study_recovers_a_known_command_dependent_damper_to_the_noise_floor() {
     }
     // the folds, run in parallel one group each, equal the sequential run over all groups
     let per_refs: Vec<&Identified> = per.clone();
-    let sequential = cross_validate(ModelKind::Bingham, &pairs, &per_refs, &groups(&pairs, GroupKey::Frequency), &IdentifySettings::default(), "A", &mut ()).expect("folds");
+    let sequential = cross_validate(
+        ModelKind::Bingham,
+        &pairs,
+        &per_refs,
+        &groups(&pairs, GroupKey::Frequency),
+        &IdentifySettings::default(),
+        "A",
+        &mut (),
+    )
+    .expect("folds");
     assert_eq!(serde_json::to_string(&sequential).unwrap(), serde_json::to_string(folds).unwrap());
 }
 
@@ -151,7 +176,8 @@ fn inconsistent_stages_are_refused() {
 #[test]
 fn the_per_test_fit_table_holds_the_fits_as_data() {
     let (recs, _) = records();
-    let pairs: Vec<_> = recs.iter().map(|r| (r, Some(analyze(r, &AnalysisSettings::default()).expect("analysis")))).collect();
+    let pairs: Vec<_> =
+        recs.iter().map(|r| (r, Some(analyze(r, &AnalysisSettings::default()).expect("analysis")))).collect();
     let pairs: Vec<_> = pairs.iter().map(|(r, a)| (*r, a.as_ref())).collect();
     let s = StudySettings { global: Vec::new(), cross_validated: Vec::new(), cv: Vec::new(), ..settings() };
     let study = run_study(&pairs, &s, &mut NoCache, &mut mrlab_core::NullProgress).expect("study");
@@ -164,13 +190,18 @@ fn the_per_test_fit_table_holds_the_fits_as_data() {
         // within 0.5 % of the generating value: the sign switch sampled at 2 ms biases f_c by
         // about 0.1 N, more than its noise-only interval (±0.05 N)
         let (v, truth) = (r.value.expect("value"), 100.0 + 300.0 * i_a);
-        assert!((v - truth).abs() <= 5e-3 * truth && r.lo.zip(r.hi).is_some_and(|(lo, hi)| lo < v && v < hi), "{}: f_c {v} against {truth}", r.test);
+        assert!(
+            (v - truth).abs() <= 5e-3 * truth && r.lo.zip(r.hi).is_some_and(|(lo, hi)| lo < v && v < hi),
+            "{}: f_c {v} against {truth}",
+            r.test
+        );
         assert!(r.nrmse.is_some_and(|n| n < 0.05) && r.unit == "N" && !r.fixed);
     }
     let dir = std::env::temp_dir().join(format!("mrlab-damper-it-fit-rows-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     mrlab_damper::study::write_fit_rows(&dir.join("fits"), &rows).expect("write");
-    let back: Vec<mrlab_damper::study::FitRow> = serde_json::from_str(&std::fs::read_to_string(dir.join("fits.json")).expect("json")).expect("parse");
+    let back: Vec<mrlab_damper::study::FitRow> =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("fits.json")).expect("json")).expect("parse");
     assert_eq!(back, rows);
     let stored = mrlab_ingest::read_test(&dir.join("fits.parquet")).expect("parquet");
     let col = stored.test.columns.iter().find(|c| c.name.starts_with("value")).expect("value column");

@@ -31,7 +31,15 @@ pub fn record(id: &str, t: Vec<f64>, x: Vec<f64>, v: Option<Vec<f64>>, f: Vec<f6
 }
 
 /// The force of a model with parameters `theta` (per-test layout) on a sine.
-pub fn model_force(model: ModelKind, theta: &[f64], x: &[f64], v: &[f64], a: &[f64], dt: f64, scheme: Scheme) -> Vec<f64> {
+pub fn model_force(
+    model: ModelKind,
+    theta: &[f64],
+    x: &[f64],
+    v: &[f64],
+    a: &[f64],
+    dt: f64,
+    scheme: Scheme,
+) -> Vec<f64> {
     let layout = Layout::per_test(model);
     let ranges = vec![(f64::NEG_INFINITY, f64::INFINITY); layout.n_params];
     let pm = ParamMap { layout: &layout, theta, ranges: &ranges };

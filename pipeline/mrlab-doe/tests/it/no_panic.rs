@@ -26,7 +26,15 @@ fn analyse(rows: &[Vec<f64>], y: &[f64], blocks: Option<&[usize]>, spec: ModelSp
         (Coding::Ranges(vec![(-1.0, 1.0); k]), None, Some(0.05), Transform::Log10),
     ];
     for (coding, anova, eliminate, transform) in variants {
-        let s = StudySettings { factors: factors.clone(), response: "y".into(), model: spec, coding, transform, anova, eliminate };
+        let s = StudySettings {
+            factors: factors.clone(),
+            response: "y".into(),
+            model: spec,
+            coding,
+            transform,
+            anova,
+            eliminate,
+        };
         if let Ok(st) = run_study(rows, y, blocks, &s) {
             let _ = st.fit.pred_r2();
         }

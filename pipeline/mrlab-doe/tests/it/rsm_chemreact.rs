@@ -95,7 +95,11 @@ fn a_ccd_in_actual_units_is_coded_as_rsm_codes_it() {
     };
     let st = mrlab_doe::study::run_study(&rows, &y, Some(&blocks), &s).unwrap();
     assert_eq!(st.coding, vec![(85.0, 5.0), (175.0, 5.0)]);
-    assert!(st.coding_notes[0].contains("(Time − 85) / 5 (central composite design: cube at ±1, axial points at ±1.414)"), "{:?}", st.coding_notes);
+    assert!(
+        st.coding_notes[0].contains("(Time − 85) / 5 (central composite design: cube at ±1, axial points at ±1.414)"),
+        "{:?}",
+        st.coding_notes
+    );
     let want = [84.09543, -4.45753, 0.93254, 0.57771, 0.12500, -1.30856, -0.93344];
     for (c, w) in st.fit.coefficients.iter().zip(want) {
         near(c.estimate, w, 5e-6, &format!("coefficient {}", c.name));

@@ -46,15 +46,42 @@ fn check(d: &Dataset, prob: &impl Problem) {
     assert_eq!(d.params.len(), prob.n_params(), "{}: certified parameters parsed", d.name);
     assert!(d.rss.is_some() && d.residual_sd.is_some());
     for start in 0..2 {
-        let p0: Vec<f64> = d.params.iter().map(|c| if start == 0 { c.starts.unwrap().0 } else { c.starts.unwrap().1 }).collect();
+        let p0: Vec<f64> =
+            d.params.iter().map(|c| if start == 0 { c.starts.unwrap().0 } else { c.starts.unwrap().1 }).collect();
         let rep = levenberg_marquardt(prob, &p0, &LmSettings::new(p0.len()), &mut ()).expect("fit");
-        let min_lre = d.params.iter().enumerate().map(|(k, c)| lre(rep.params[k], c.value).min(lre(rep.std_errors[k], c.sd))).fold(15.0, f64::min);
-        eprintln!("{} start {}: minimum LRE over parameters and standard deviations {min_lre:.1} ({} iterations)", d.name, start + 1, rep.iterations);
+        let min_lre = d
+            .params
+            .iter()
+            .enumerate()
+            .map(|(k, c)| lre(rep.params[k], c.value).min(lre(rep.std_errors[k], c.sd)))
+            .fold(15.0, f64::min);
+        eprintln!(
+            "{} start {}: minimum LRE over parameters and standard deviations {min_lre:.1} ({} iterations)",
+            d.name,
+            start + 1,
+            rep.iterations
+        );
         for (k, c) in d.params.iter().enumerate() {
             let l = lre(rep.params[k], c.value);
-            assert!(l >= 6.0, "{} start {} {}: {} vs certified {} (LRE {l:.1})", d.name, start + 1, c.name, rep.params[k], c.value);
+            assert!(
+                l >= 6.0,
+                "{} start {} {}: {} vs certified {} (LRE {l:.1})",
+                d.name,
+                start + 1,
+                c.name,
+                rep.params[k],
+                c.value
+            );
             let l = lre(rep.std_errors[k], c.sd);
-            assert!(l >= 6.0, "{} start {} sd({}): {} vs certified {} (LRE {l:.1})", d.name, start + 1, c.name, rep.std_errors[k], c.sd);
+            assert!(
+                l >= 6.0,
+                "{} start {} sd({}): {} vs certified {} (LRE {l:.1})",
+                d.name,
+                start + 1,
+                c.name,
+                rep.std_errors[k],
+                c.sd
+            );
         }
         assert!(lre(rep.ssr, d.rss.unwrap()) >= 6.0, "{} RSS {} vs {}", d.name, rep.ssr, d.rss.unwrap());
         assert!(lre(rep.residual_sd, d.residual_sd.unwrap()) >= 6.0);
@@ -103,7 +130,9 @@ fn thurber() {
         y: d.column(0),
         x: d.column(1),
         n: 7,
-        f: |p: &[f64], x: f64| (p[0] + p[1] * x + p[2] * x * x + p[3] * x.powi(3)) / (1.0 + p[4] * x + p[5] * x * x + p[6] * x.powi(3)),
+        f: |p: &[f64], x: f64| {
+            (p[0] + p[1] * x + p[2] * x * x + p[3] * x.powi(3)) / (1.0 + p[4] * x + p[5] * x * x + p[6] * x.powi(3))
+        },
         df: |p: &[f64], x: f64, g: &mut [f64]| {
             let num = p[0] + p[1] * x + p[2] * x * x + p[3] * x.powi(3);
             let den = 1.0 + p[4] * x + p[5] * x * x + p[6] * x.powi(3);

@@ -11,8 +11,12 @@ fn rates() -> Vec<f64> {
 #[test]
 fn exact_data_give_the_generating_parameters() {
     let g = rates();
-    let cases: [(FlowModel, Vec<f64>); 4] =
-        [(FlowModel::Bingham, vec![1500.0, 0.8]), (FlowModel::HerschelBulkley, vec![1500.0, 5.0, 0.7]), (FlowModel::Casson, vec![1500.0, 0.5]), (FlowModel::Biviscous, vec![1500.0, 0.8, 5000.0])];
+    let cases: [(FlowModel, Vec<f64>); 4] = [
+        (FlowModel::Bingham, vec![1500.0, 0.8]),
+        (FlowModel::HerschelBulkley, vec![1500.0, 5.0, 0.7]),
+        (FlowModel::Casson, vec![1500.0, 0.5]),
+        (FlowModel::Biviscous, vec![1500.0, 0.8, 5000.0]),
+    ];
     for (model, p) in cases {
         let t: Vec<f64> = g.iter().map(|&x| model.stress(&p, x)).collect();
         for res in [Residuals::Absolute, Residuals::Relative] {
@@ -31,8 +35,13 @@ fn exact_data_give_the_generating_parameters() {
 fn window_and_global_fit() {
     let g = rates();
     let levels = [200.0, 900.0, 2500.0];
-    let curves: Vec<(Vec<f64>, Vec<f64>)> = levels.iter().map(|&ty| (g.clone(), g.iter().map(|&x| ty + 3.0 * x.powf(0.8)).collect())).collect();
-    let s = FlowFitSettings { model: FlowModel::HerschelBulkley, residuals: Residuals::Relative, rate_window: (0.1, 100.0) };
+    let curves: Vec<(Vec<f64>, Vec<f64>)> =
+        levels.iter().map(|&ty| (g.clone(), g.iter().map(|&x| ty + 3.0 * x.powf(0.8)).collect())).collect();
+    let s = FlowFitSettings {
+        model: FlowModel::HerschelBulkley,
+        residuals: Residuals::Relative,
+        rate_window: (0.1, 100.0),
+    };
     let gf = fit_global(&curves, &s).unwrap();
     for (l, ty) in levels.iter().enumerate() {
         assert!((gf.yield_stress[l].value / ty - 1.0).abs() < 1e-6);

@@ -39,7 +39,8 @@ fn bad_inputs_name_the_field() {
     // a fluid without a yield law
     let (f, _) = field_of(&base.replace("law = \"bingham\"\n", ""));
     assert_eq!(f, "fluid.law");
-    let no_field: String = base.split("[fluid.field]").next().unwrap().to_owned() + &base[base.find("[accumulator]").unwrap()..];
+    let no_field: String =
+        base.split("[fluid.field]").next().unwrap().to_owned() + &base[base.find("[accumulator]").unwrap()..];
     let (f, _) = field_of(&no_field);
     assert_eq!(f, "fluid.field");
     // unknown law and unknown field
@@ -49,7 +50,8 @@ fn bad_inputs_name_the_field() {
     assert_eq!(f, "(toml)");
     assert!(m.starts_with("d.toml:") && m.contains("gap_inches"), "{m}");
     // mismatched table
-    let (f, _) = field_of(&base.replace("flux_density_t = [0.094, 0.11, 0.126, 0.14, 0.155]", "flux_density_t = [0.094, 0.11]"));
+    let (f, _) =
+        field_of(&base.replace("flux_density_t = [0.094, 0.11, 0.126, 0.14, 0.155]", "flux_density_t = [0.094, 0.11]"));
     assert_eq!(f, "fluid.field.flux_density_t");
     // a negative ambient pressure
     let (f, _) = field_of(&format!("ambient_mpa = -0.1\n{base}"));

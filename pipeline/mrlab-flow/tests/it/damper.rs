@@ -21,9 +21,16 @@ fn cycle_energy_is_dissipation() {
     for m in Mode::ALL {
         let d = no_losses(preset(m).unwrap());
         for (f, i) in [(1.0, 0.1), (3.0, 0.4)] {
-            let s = d.simulate(&Excitation { amplitude_m: 0.005, frequency_hz: f, current_a: i }, &SimSettings::default()).unwrap();
+            let s = d
+                .simulate(&Excitation { amplitude_m: 0.005, frequency_hz: f, current_a: i }, &SimSettings::default())
+                .unwrap();
             let e = (s.energy_per_cycle_j - s.dissipated_per_cycle_j).abs() / s.dissipated_per_cycle_j;
-            assert!(e < 1e-4, "{m:?} {f} Hz {i} A: E = {} J, ∫D dt = {} J", s.energy_per_cycle_j, s.dissipated_per_cycle_j);
+            assert!(
+                e < 1e-4,
+                "{m:?} {f} Hz {i} A: E = {} J, ∫D dt = {} J",
+                s.energy_per_cycle_j,
+                s.dissipated_per_cycle_j
+            );
         }
     }
 }
@@ -40,7 +47,11 @@ fn instantaneous_power_balance() {
         for v in [-0.3, -0.05, 0.002, 0.12] {
             let s = d.instant(0.3, 0.001, v, 0.0).unwrap();
             let p = (s.force_n - s.gas_force_n) * v;
-            assert!((p - s.dissipation_w).abs() <= 1e-7 * s.dissipation_w.abs().max(1e-12), "{m:?} v = {v}: F v = {p} W, D = {} W", s.dissipation_w);
+            assert!(
+                (p - s.dissipation_w).abs() <= 1e-7 * s.dissipation_w.abs().max(1e-12),
+                "{m:?} v = {v}: F v = {p} W, D = {} W",
+                s.dissipation_w
+            );
         }
     }
 }
@@ -77,10 +88,19 @@ fn symmetric_without_gas() {
     let mut d = preset(Mode::Mixed).unwrap();
     d.accumulator.precharge_pa = d.ambient_pa;
     d.accumulator.gas_volume_m3 = 1.0;
-    let s = d.simulate(&Excitation { amplitude_m: 0.005, frequency_hz: 2.0, current_a: 0.4 }, &SimSettings::default()).unwrap();
-    assert!((s.peak_rebound_n - s.peak_compression_n).abs() < 1e-6 * s.peak_rebound_n, "{} vs {}", s.peak_rebound_n, s.peak_compression_n);
+    let s = d
+        .simulate(&Excitation { amplitude_m: 0.005, frequency_hz: 2.0, current_a: 0.4 }, &SimSettings::default())
+        .unwrap();
+    assert!(
+        (s.peak_rebound_n - s.peak_compression_n).abs() < 1e-6 * s.peak_rebound_n,
+        "{} vs {}",
+        s.peak_rebound_n,
+        s.peak_compression_n
+    );
     let g = preset(Mode::Mixed).unwrap();
-    let s2 = g.simulate(&Excitation { amplitude_m: 0.005, frequency_hz: 2.0, current_a: 0.4 }, &SimSettings::default()).unwrap();
+    let s2 = g
+        .simulate(&Excitation { amplitude_m: 0.005, frequency_hz: 2.0, current_a: 0.4 }, &SimSettings::default())
+        .unwrap();
     let gas = 2.0 * (g.accumulator.precharge_pa - g.ambient_pa) * g.rod_area_m2();
     // the polytropic pressure change over the stroke moves the difference by < 2 %
     assert!(((s2.peak_compression_n - s2.peak_rebound_n) / gas - 1.0).abs() < 0.02);
@@ -99,7 +119,8 @@ fn newtonian_flow_mode_closed_form() {
     let (ri, ro) = (g.gap_inner_radius_m, g.gap_inner_radius_m + g.gap_m);
     let q = d.displaced_area_m2() * v;
     let mu = d.viscosity_pa_s();
-    let dp = 8.0 * mu * g.gap_length_m * q / (PI * (ro.powi(4) - ri.powi(4) - (ro * ro - ri * ri).powi(2) / (ro / ri).ln()));
+    let dp =
+        8.0 * mu * g.gap_length_m * q / (PI * (ro.powi(4) - ri.powi(4) - (ro * ro - ri * ri).powi(2) / (ro / ri).ln()));
     assert!(((s.dp_pa - dp) / dp).abs() < 1e-9, "{} vs {dp}", s.dp_pa);
     // the channel walls' shear carries Δp on the channel area: F = Δp (A_bore − A_rod)
     let area = d.displaced_area_m2();

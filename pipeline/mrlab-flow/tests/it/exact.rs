@@ -14,7 +14,13 @@ fn rel(a: f64, b: f64) -> f64 {
 #[test]
 fn newtonian_annular_poiseuille() {
     let (ri, ro, mu, g) = (0.015, 0.016, 0.112, 1.0e7);
-    let p = solve(Geometry::Annulus { r_in_m: ri, r_out_m: ro }, Law::Newtonian { viscosity_pa_s: mu }, g, Walls::default()).unwrap();
+    let p = solve(
+        Geometry::Annulus { r_in_m: ri, r_out_m: ro },
+        Law::Newtonian { viscosity_pa_s: mu },
+        g,
+        Walls::default(),
+    )
+    .unwrap();
     let q = PI * g / (8.0 * mu) * (ro.powi(4) - ri.powi(4) - (ro * ro - ri * ri).powi(2) / (ro / ri).ln());
     // tolerance 1e-9: closed forms on both sides; the subtraction loses ~6 digits
     assert!(rel(p.flow_rate_m3_s(), q) < 1e-9, "{} vs {q}", p.flow_rate_m3_s());
@@ -31,7 +37,13 @@ fn newtonian_annular_poiseuille() {
 #[test]
 fn newtonian_annular_couette() {
     let (ri, ro, mu, u0) = (0.015, 0.016, 0.112, 0.2);
-    let p = solve(Geometry::Annulus { r_in_m: ri, r_out_m: ro }, Law::Newtonian { viscosity_pa_s: mu }, 0.0, Walls { inner_m_s: u0, outer_m_s: 0.0 }).unwrap();
+    let p = solve(
+        Geometry::Annulus { r_in_m: ri, r_out_m: ro },
+        Law::Newtonian { viscosity_pa_s: mu },
+        0.0,
+        Walls { inner_m_s: u0, outer_m_s: 0.0 },
+    )
+    .unwrap();
     let r = 0.0155;
     assert!(rel(p.velocity_m_s(r), u0 * (r / ro).ln() / (ri / ro).ln()) < 1e-10);
     let tau_in = mu * u0 / (ri * (ri / ro).ln());
@@ -68,7 +80,13 @@ fn bingham_slot_buckingham() {
 #[test]
 fn bingham_plane_couette() {
     let (h, mu, ty, u) = (1e-3, 0.112, 2012.0, 0.1);
-    let p = solve(Geometry::Plates { gap_m: h, width_m: 1.0 }, Law::Bingham { yield_stress_pa: ty, plastic_viscosity_pa_s: mu }, 0.0, Walls { inner_m_s: 0.0, outer_m_s: u }).unwrap();
+    let p = solve(
+        Geometry::Plates { gap_m: h, width_m: 1.0 },
+        Law::Bingham { yield_stress_pa: ty, plastic_viscosity_pa_s: mu },
+        0.0,
+        Walls { inner_m_s: 0.0, outer_m_s: u },
+    )
+    .unwrap();
     assert!(rel(p.wall_stresses_pa().1, ty + mu * u / h) < 1e-12);
     assert!(rel(p.velocity_m_s(0.3 * h), 0.3 * u) < 1e-10);
 }
@@ -81,10 +99,17 @@ fn herschel_bulkley_slot() {
     let (h, w, k, ty) = (1e-3, 0.05, 0.5, 1500.0);
     for n in [0.5, 0.8, 1.3] {
         let g = 1.0e7;
-        let p = solve(Geometry::Plates { gap_m: h, width_m: w }, Law::HerschelBulkley { yield_stress_pa: ty, consistency_pa_sn: k, flow_index: n }, g, Walls::default()).unwrap();
+        let p = solve(
+            Geometry::Plates { gap_m: h, width_m: w },
+            Law::HerschelBulkley { yield_stress_pa: ty, consistency_pa_sn: k, flow_index: n },
+            g,
+            Walls::default(),
+        )
+        .unwrap();
         let hh = h / 2.0;
         let l = hh - ty / g;
-        let q = 2.0 * w * (g / k).powf(1.0 / n) * n / (n + 1.0) * l.powf((n + 1.0) / n) * (hh - n * l / (2.0 * n + 1.0));
+        let q =
+            2.0 * w * (g / k).powf(1.0 / n) * n / (n + 1.0) * l.powf((n + 1.0) / n) * (hh - n * l / (2.0 * n + 1.0));
         // tolerance 1e-9: adaptive Gauss-Kronrod at 1e-13 relative per panel
         assert!(rel(p.flow_rate_m3_s(), q) < 1e-9, "n = {n}: {} vs {q}", p.flow_rate_m3_s());
     }
@@ -99,7 +124,8 @@ fn bingham_annulus_consistency() {
     let mut last = f64::INFINITY;
     for ri in [0.002, 0.006, 0.02] {
         let a = solve(Geometry::annulus(ri, h), law, g, Walls::default()).unwrap();
-        let s = solve(Geometry::Plates { gap_m: h, width_m: 2.0 * PI * (ri + h / 2.0) }, law, g, Walls::default()).unwrap();
+        let s =
+            solve(Geometry::Plates { gap_m: h, width_m: 2.0 * PI * (ri + h / 2.0) }, law, g, Walls::default()).unwrap();
         let e = rel(a.flow_rate_m3_s(), s.flow_rate_m3_s());
         assert!(e < last, "the slot limit should be approached as R grows: {e} after {last}");
         last = e;

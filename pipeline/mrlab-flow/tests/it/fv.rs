@@ -44,7 +44,14 @@ fn regularised_bingham_approaches_exact() {
     let q = exact.flow_rate_m3_s();
     let mut last = f64::INFINITY;
     for m in [0.01, 0.1, 1.0] {
-        let fv = fv_solve(geom, law, g, Walls::default(), &FvSettings { cells: 800, regularisation_s: m, ..FvSettings::default() }).unwrap();
+        let fv = fv_solve(
+            geom,
+            law,
+            g,
+            Walls::default(),
+            &FvSettings { cells: 800, regularisation_s: m, ..FvSettings::default() },
+        )
+        .unwrap();
         let e = ((fv.flow_rate_m3_s - q) / q).abs();
         assert!(e < last, "m = {m}: error {e} did not fall from {last}");
         last = e;
@@ -52,7 +59,14 @@ fn regularised_bingham_approaches_exact() {
     // tolerance 0.2 %: m = 1 s is m·τ_y/μ ≈ 3·10⁴ times the yield time scale
     assert!(last < 2e-3, "{last}");
     // wall stress too
-    let fv = fv_solve(geom, law, g, Walls::default(), &FvSettings { cells: 800, regularisation_s: 1.0, ..FvSettings::default() }).unwrap();
+    let fv = fv_solve(
+        geom,
+        law,
+        g,
+        Walls::default(),
+        &FvSettings { cells: 800, regularisation_s: 1.0, ..FvSettings::default() },
+    )
+    .unwrap();
     let (ti, _) = exact.wall_stresses_pa();
     assert!(((fv.wall_stresses_pa.0 - ti) / ti).abs() < 1e-2);
 }
@@ -66,7 +80,8 @@ fn herschel_bulkley_fv_matches_exact() {
     let walls = Walls { inner_m_s: 0.0, outer_m_s: -0.1 };
     let g = -3.0e7;
     let exact = solve(geom, law, g, walls).unwrap();
-    let fv = fv_solve(geom, law, g, walls, &FvSettings { cells: 800, regularisation_s: 3.0, ..FvSettings::default() }).unwrap();
+    let fv = fv_solve(geom, law, g, walls, &FvSettings { cells: 800, regularisation_s: 3.0, ..FvSettings::default() })
+        .unwrap();
     let e = ((fv.flow_rate_m3_s - exact.flow_rate_m3_s()) / exact.flow_rate_m3_s()).abs();
     assert!(e < 5e-3, "{e}");
 }

@@ -7,7 +7,8 @@ use mrlab_flow::valve::{FlowModeGeometry, annular, annular_flow_rate, eq46, para
 #[test]
 fn newtonian_annulus_matches_the_analytic_flow_rate() {
     let (r1, r2, eta, g): (f64, f64, f64, f64) = (0.015, 0.016, 0.1, 2.0e6);
-    let exact = std::f64::consts::PI * g / (8.0 * eta) * (r2.powi(4) - r1.powi(4) - (r2 * r2 - r1 * r1).powi(2) / (r2 / r1).ln());
+    let exact = std::f64::consts::PI * g / (8.0 * eta)
+        * (r2.powi(4) - r1.powi(4) - (r2 * r2 - r1 * r1).powi(2) / (r2 / r1).ln());
     let q = annular_flow_rate(g, r1, r2, 0.0, eta);
     assert!((q / exact - 1.0).abs() < 1e-10, "{q} vs {exact}");
 }
@@ -48,7 +49,8 @@ fn parallel_plate_limits() {
 /// τ_y = 0 the force is the Newtonian one.
 #[test]
 fn eq46_coefficient_bounds() {
-    let geom = FlowModeGeometry { cylinder_d_m: 0.032, piston_d_m: 0.030, gap_m: 0.0005, length_m: 0.028, rod_d_m: 0.005 };
+    let geom =
+        FlowModeGeometry { cylinder_d_m: 0.032, piston_d_m: 0.030, gap_m: 0.0005, length_m: 0.028, rod_d_m: 0.005 };
     for (tau, u) in [(1e5, 1e-4), (10.0, 1.0), (3000.0, 0.1)] {
         let e = eq46(&geom, tau, 0.3, u);
         assert!(e.c > 2.07 && e.c < 3.07 + 1e-12, "{e:?}");

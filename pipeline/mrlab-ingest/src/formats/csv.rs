@@ -45,12 +45,19 @@ pub(crate) fn parse(path: &Path, text: &str, mode: Mode, group_by: Option<&[Stri
     let loc = Loc { file: path };
     let lines = data_lines(&loc, text)?;
     let Some(&(hn, header)) = lines.first() else {
-        return Err(loc.err(1, 1, "a header row", if text.trim().is_empty() { "an empty file".into() } else { "only comment lines".to_owned() }));
+        return Err(loc.err(
+            1,
+            1,
+            "a header row",
+            if text.trim().is_empty() { "an empty file".into() } else { "only comment lines".to_owned() },
+        ));
     };
     let delim = Delimiter::guess(header).unwrap_or(Delimiter::Comma);
     let mut names: Vec<&str> = delim.split(header);
     // a delimiter at the end of every line (common in exported CSV) is no column
-    let trailing = names.len() > 1 && names.last().is_some_and(|n| n.trim().is_empty()) && names[..names.len() - 1].iter().all(|n| !n.trim().is_empty());
+    let trailing = names.len() > 1
+        && names.last().is_some_and(|n| n.trim().is_empty())
+        && names[..names.len() - 1].iter().all(|n| !n.trim().is_empty());
     if trailing {
         names.pop();
     }
@@ -73,7 +80,9 @@ pub(crate) fn parse(path: &Path, text: &str, mode: Mode, group_by: Option<&[Stri
         }
         if f.len() != width {
             let last = k + 1 == data.len() && !ends_with_newline;
-            let other = [Delimiter::Comma, Delimiter::Semicolon, Delimiter::Tab].into_iter().find(|d| *d != delim && d.split(l).len() == width);
+            let other = [Delimiter::Comma, Delimiter::Semicolon, Delimiter::Tab]
+                .into_iter()
+                .find(|d| *d != delim && d.split(l).len() == width);
             let hint = if last && f.len() < width {
                 " (truncated last line?)".to_owned()
             } else if let Some(o) = other {
@@ -81,7 +90,12 @@ pub(crate) fn parse(path: &Path, text: &str, mode: Mode, group_by: Option<&[Stri
             } else {
                 String::new()
             };
-            return Err(loc.err(n, f.len().min(width) + 1, format!("{width} fields separated by {}", delim.name()), format!("{} fields{hint}", f.len())));
+            return Err(loc.err(
+                n,
+                f.len().min(width) + 1,
+                format!("{width} fields separated by {}", delim.name()),
+                format!("{} fields{hint}", f.len()),
+            ));
         }
         rows.push((n, f));
     }
@@ -114,8 +128,13 @@ pub(crate) fn parse(path: &Path, text: &str, mode: Mode, group_by: Option<&[Stri
         // A real column of labels among numbers (Saberi's 'removed from the paper', 10 % of
         // its cells) stays text.
         if !numeric[c] && unit.as_deref() != Some("text") {
-            let kinds: Vec<(usize, bool)> =
-                rows.iter().filter(|(_, f)| !f[c].trim().is_empty()).map(|(n, f)| (*n, matches!(crate::text::parse_cell(f[c].trim(), fmt), Ok(crate::text::Cell::Number(_))))).collect();
+            let kinds: Vec<(usize, bool)> = rows
+                .iter()
+                .filter(|(_, f)| !f[c].trim().is_empty())
+                .map(|(n, f)| {
+                    (*n, matches!(crate::text::parse_cell(f[c].trim(), fmt), Ok(crate::text::Cell::Number(_))))
+                })
+                .collect();
             let n_num = kinds.iter().filter(|k| k.1).count();
             let n_text = kinds.len() - n_num;
             if n_num >= 3
@@ -127,13 +146,20 @@ pub(crate) fn parse(path: &Path, text: &str, mode: Mode, group_by: Option<&[Stri
                 return Err(loc.err(
                     ln,
                     c + 1,
-                    format!("a number in column '{}' ({n_num} of its {} cells are numbers; name it '{} (text)' if it holds text)", name.trim(), kinds.len(), name.trim()),
+                    format!(
+                        "a number in column '{}' ({n_num} of its {} cells are numbers; name it '{} (text)' if it \
+                        holds text)",
+                        name.trim(),
+                        kinds.len(),
+                        name.trim()
+                    ),
                     format!("'{raw}'"),
                 ));
             }
         }
         if numeric[c] {
-            let (name, unit_s) = if mode == Mode::Table && unit.is_none() { table_suffix_unit(&name) } else { (name, unit_s) };
+            let (name, unit_s) =
+                if mode == Mode::Table && unit.is_none() { table_suffix_unit(&name) } else { (name, unit_s) };
             defs.push(Some(ColDef::resolve(&loc, hn, c + 1, &name, &unit_s)?));
         } else {
             defs.push(None);
@@ -160,7 +186,13 @@ pub(crate) fn parse(path: &Path, text: &str, mode: Mode, group_by: Option<&[Stri
                 let found = names.iter().position(|n| n.trim() == g.trim() || split_header_unit(n).0 == g.trim());
                 match found {
                     Some(i) => idx.push(i),
-                    None => return Err(crate::IngestError::Settings(format!("{}: --group-by column '{g}' not found; columns are: {}", path.display(), names.join(", ")))),
+                    None => {
+                        return Err(crate::IngestError::Settings(format!(
+                            "{}: --group-by column '{g}' not found; columns are: {}",
+                            path.display(),
+                            names.join(", ")
+                        )));
+                    }
                 }
             }
             idx
@@ -168,7 +200,12 @@ pub(crate) fn parse(path: &Path, text: &str, mode: Mode, group_by: Option<&[Stri
         None if mode == Mode::Measurement => auto_condition_columns(&numeric, &num_vals, &text_vals, &defs),
         None => Vec::new(),
     };
-    let key = |r: usize| -> Vec<String> { cond_cols.iter().map(|&c| if numeric[c] { format!("{}", num_vals[c][r]) } else { text_vals[c][r].clone() }).collect() };
+    let key = |r: usize| -> Vec<String> {
+        cond_cols
+            .iter()
+            .map(|&c| if numeric[c] { format!("{}", num_vals[c][r]) } else { text_vals[c][r].clone() })
+            .collect()
+    };
     let mut groups: Vec<(usize, usize)> = Vec::new();
     let mut start = 0;
     for r in 1..=rows.len() {
@@ -177,7 +214,8 @@ pub(crate) fn parse(path: &Path, text: &str, mode: Mode, group_by: Option<&[Stri
             start = r;
         }
     }
-    let stem = crate::model::sanitize_id(&path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default());
+    let stem =
+        crate::model::sanitize_id(&path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default());
     let mut tests = Vec::with_capacity(groups.len());
     let mut used_ids: Vec<String> = Vec::new();
     for (g, &(a, b)) in groups.iter().enumerate() {
@@ -199,7 +237,10 @@ pub(crate) fn parse(path: &Path, text: &str, mode: Mode, group_by: Option<&[Stri
                 let v: Vec<f64> = num_vals[c][a..b].iter().map(|&x| conv.to_si(x)).collect();
                 let col = d.clone().into_column(v, &taken);
                 if !conv.is_identity() {
-                    scaling.push(format!("{} [{}] -> {} [{}]: x{}", col.source_name, col.source_unit, col.name, col.unit, conv.factor));
+                    scaling.push(format!(
+                        "{} [{}] -> {} [{}]: x{}",
+                        col.source_name, col.source_unit, col.name, col.unit, conv.factor
+                    ));
                 }
                 taken.push(col.name.clone());
                 columns.push(col);
@@ -214,7 +255,10 @@ pub(crate) fn parse(path: &Path, text: &str, mode: Mode, group_by: Option<&[Stri
             }
         }
         let mut id = if groups.len() > 1 {
-            let label: Vec<String> = cond_cols.iter().map(|&c| sanitize(&if numeric[c] { fmt_num(num_vals[c][a]) } else { text_vals[c][a].clone() })).collect();
+            let label: Vec<String> = cond_cols
+                .iter()
+                .map(|&c| sanitize(&if numeric[c] { fmt_num(num_vals[c][a]) } else { text_vals[c][a].clone() }))
+                .collect();
             format!("{stem}.{}", label.join("."))
         } else {
             stem.clone()
@@ -223,7 +267,16 @@ pub(crate) fn parse(path: &Path, text: &str, mode: Mode, group_by: Option<&[Stri
             id = format!("{id}.g{}", g + 1);
         }
         used_ids.push(id.clone());
-        let mut test = Test { id, kind: TestKind::Table, columns, text_columns, conditions, metadata: Vec::new(), scaling, source_lines: (rows[a].0, rows[b - 1].0) };
+        let mut test = Test {
+            id,
+            kind: TestKind::Table,
+            columns,
+            text_columns,
+            conditions,
+            metadata: Vec::new(),
+            scaling,
+            source_lines: (rows[a].0, rows[b - 1].0),
+        };
         if mode == Mode::Measurement {
             infer(&mut test);
         }
@@ -238,12 +291,22 @@ fn fmt_num(v: f64) -> String {
 
 /// Numeric columns that change value at most once every 5 rows on average and are not the
 /// measured quantities, plus every text column.
-fn auto_condition_columns(numeric: &[bool], num: &[Vec<f64>], text: &[Vec<String>], defs: &[Option<ColDef>]) -> Vec<usize> {
+fn auto_condition_columns(
+    numeric: &[bool],
+    num: &[Vec<f64>],
+    text: &[Vec<String>],
+    defs: &[Option<ColDef>],
+) -> Vec<usize> {
     let mut out = Vec::new();
     // one continuous record (its time increases over every row): a current or voltage column
     // that returns to a level it left is the command signal of that record (a voltage switching
     // between 0 and 2.25 V), not a condition that splits it into tests
-    let continuous = (0..numeric.len()).any(|c| numeric[c] && defs[c].as_ref().is_some_and(|d| d.quantity == Quantity::Time) && num[c].len() > 1 && num[c].windows(2).all(|w| w[1] > w[0]));
+    let continuous = (0..numeric.len()).any(|c| {
+        numeric[c]
+            && defs[c].as_ref().is_some_and(|d| d.quantity == Quantity::Time)
+            && num[c].len() > 1
+            && num[c].windows(2).all(|w| w[1] > w[0])
+    });
     let revisits = |v: &[f64]| {
         let mut seen: Vec<f64> = Vec::new();
         for (k, x) in v.iter().enumerate() {
@@ -258,17 +321,34 @@ fn auto_condition_columns(numeric: &[bool], num: &[Vec<f64>], text: &[Vec<String
         false
     };
     for c in 0..numeric.len() {
-        if continuous && numeric[c] && defs[c].as_ref().is_some_and(|d| matches!(d.quantity, Quantity::Current | Quantity::Voltage)) && revisits(&num[c]) {
+        if continuous
+            && numeric[c]
+            && defs[c].as_ref().is_some_and(|d| matches!(d.quantity, Quantity::Current | Quantity::Voltage))
+            && revisits(&num[c])
+        {
             continue;
         }
         let n = if numeric[c] { num[c].len() } else { text[c].len() };
         if n < 2 {
             continue;
         }
-        let changes = if numeric[c] { num[c].windows(2).filter(|w| w[0] != w[1]).count() } else { text[c].windows(2).filter(|w| w[0] != w[1]).count() };
-        let measured = defs[c]
-            .as_ref()
-            .is_some_and(|d| matches!(d.quantity, Quantity::ShearRate | Quantity::ShearStress | Quantity::Time | Quantity::Force | Quantity::Displacement | Quantity::Torque | Quantity::PointNumber));
+        let changes = if numeric[c] {
+            num[c].windows(2).filter(|w| w[0] != w[1]).count()
+        } else {
+            text[c].windows(2).filter(|w| w[0] != w[1]).count()
+        };
+        let measured = defs[c].as_ref().is_some_and(|d| {
+            matches!(
+                d.quantity,
+                Quantity::ShearRate
+                    | Quantity::ShearStress
+                    | Quantity::Time
+                    | Quantity::Force
+                    | Quantity::Displacement
+                    | Quantity::Torque
+                    | Quantity::PointNumber
+            )
+        });
         if !measured && changes > 0 && changes * 5 <= n {
             out.push(c);
         }
@@ -287,7 +367,11 @@ fn assign_condition(c: &mut Conditions, name: &str, def: Option<&ColDef>, num: O
         Some(Quantity::Temperature) => c.temperature_k = si,
         Some(Quantity::Frequency) => c.frequency_hz = si,
         _ if lname.contains("sample") && c.sample.is_none() && num.is_none() => c.sample = Some(text.to_owned()),
-        _ if (lname.contains("concentration") || lname.contains("fraction")) && def.is_some_and(|d| d.conv.si_unit == "1" && d.conv.factor == 0.01) => c.volume_fraction = si,
+        _ if (lname.contains("concentration") || lname.contains("fraction"))
+            && def.is_some_and(|d| d.conv.si_unit == "1" && d.conv.factor == 0.01) =>
+        {
+            c.volume_fraction = si
+        }
         _ => {
             c.other.insert(name.trim().to_owned(), text.to_owned());
         }
@@ -352,8 +436,27 @@ impl RawTable {
     /// Unknown column, or a non-numeric cell (named by line and column).
     pub fn column(&self, path: &Path, name: &str) -> Result<Vec<f64>> {
         let loc = Loc { file: path };
-        let c = self.names.iter().position(|n| n == name).ok_or_else(|| crate::IngestError::Settings(format!("{}: no column '{name}' (columns: {})", path.display(), self.names.join(", "))))?;
-        self.cells.iter().enumerate().map(|(r, row)| row[c].ok_or_else(|| loc.err(self.lines[r], c + 1, format!("a number in column '{name}'"), format!("'{}'", self.text[r][c])))).collect()
+        let c = self.names.iter().position(|n| n == name).ok_or_else(|| {
+            crate::IngestError::Settings(format!(
+                "{}: no column '{name}' (columns: {})",
+                path.display(),
+                self.names.join(", ")
+            ))
+        })?;
+        self.cells
+            .iter()
+            .enumerate()
+            .map(|(r, row)| {
+                row[c].ok_or_else(|| {
+                    loc.err(
+                        self.lines[r],
+                        c + 1,
+                        format!("a number in column '{name}'"),
+                        format!("'{}'", self.text[r][c]),
+                    )
+                })
+            })
+            .collect()
     }
 }
 
@@ -364,7 +467,16 @@ fn check_unique_names<'a>(loc: &Loc<'_>, line: usize, names: impl Iterator<Item 
     for (c, n) in names.enumerate() {
         let n = n.trim();
         if let Some(first) = seen.iter().position(|s| *s == n) {
-            return Err(loc.err(line, c + 1, format!("a column name not used before (column {} is already '{}'; rename one)", first + 1, seen[first]), quote(n)));
+            return Err(loc.err(
+                line,
+                c + 1,
+                format!(
+                    "a column name not used before (column {} is already '{}'; rename one)",
+                    first + 1,
+                    seen[first]
+                ),
+                quote(n),
+            ));
         }
         seen.push(n);
     }
@@ -376,7 +488,12 @@ pub(crate) fn read_raw(path: &Path, text: &str) -> Result<RawTable> {
     let loc = Loc { file: path };
     let lines = data_lines(&loc, text)?;
     let Some(&(hn, header)) = lines.first() else {
-        return Err(loc.err(1, 1, "a header row", if text.trim().is_empty() { "an empty file".into() } else { "only comment lines".to_owned() }));
+        return Err(loc.err(
+            1,
+            1,
+            "a header row",
+            if text.trim().is_empty() { "an empty file".into() } else { "only comment lines".to_owned() },
+        ));
     };
     let delim = Delimiter::guess(header).unwrap_or(Delimiter::Comma);
     let names: Vec<String> = delim.split(header).iter().map(|s| s.trim().to_owned()).collect();
@@ -386,7 +503,12 @@ pub(crate) fn read_raw(path: &Path, text: &str) -> Result<RawTable> {
     for &(n, l) in &lines[1..] {
         let f = delim.split(l);
         if f.len() != t.names.len() {
-            return Err(loc.err(n, f.len().min(t.names.len()) + 1, format!("{} fields separated by {}", t.names.len(), delim.name()), format!("{} fields", f.len())));
+            return Err(loc.err(
+                n,
+                f.len().min(t.names.len()) + 1,
+                format!("{} fields separated by {}", t.names.len(), delim.name()),
+                format!("{} fields", f.len()),
+            ));
         }
         t.cells.push(
             f.iter()

@@ -30,7 +30,8 @@ use crate::{IngestError, conditions_from_name};
 /// True when the text starts like a DAQ export.
 pub(crate) fn sniff(text: &str) -> bool {
     let mut lines = text.lines().take(20);
-    lines.next().is_some_and(|l| l.trim_start().starts_with("Header Size:")) || text.lines().take(20).any(|l| l.starts_with("Sample Number, Date/Time"))
+    lines.next().is_some_and(|l| l.trim_start().starts_with("Header Size:"))
+        || text.lines().take(20).any(|l| l.starts_with("Sample Number, Date/Time"))
 }
 
 struct Header {
@@ -50,7 +51,12 @@ fn parse_header(loc: &Loc<'_>, text: &str) -> Result<(Header, usize)> {
     for (i, raw) in text.split_inclusive('\n').enumerate() {
         let n = i + 1;
         if raw.len() > MAX_LINE_BYTES {
-            return Err(loc.err(n, 1, format!("lines shorter than {MAX_LINE_BYTES} bytes"), format!("a line of {} bytes", raw.len())));
+            return Err(loc.err(
+                n,
+                1,
+                format!("lines shorter than {MAX_LINE_BYTES} bytes"),
+                format!("a line of {} bytes", raw.len()),
+            ));
         }
         offset += raw.len();
         let line = raw.trim_end_matches(['\n', '\r']);
@@ -60,37 +66,56 @@ fn parse_header(loc: &Loc<'_>, text: &str) -> Result<(Header, usize)> {
                 return Err(loc.err(n, 2, "column header 'Sample Number, Date/Time, CHANNEL0, ...'", quote(line)));
             }
             let has_events = cols.last() == Some(&"Events");
-            let channels: Vec<String> = cols[2..cols.len() - usize::from(has_events)].iter().map(|s| (*s).to_owned()).collect();
+            let channels: Vec<String> =
+                cols[2..cols.len() - usize::from(has_events)].iter().map(|s| (*s).to_owned()).collect();
             if channels.is_empty() {
                 return Err(loc.err(n, 3, "at least one CHANNEL column", quote(line)));
             }
             if let Some(sz) = declared_size
                 && sz != n
             {
-                return Err(loc.err(n, 1, format!("the column header at line {sz} (Header Size)"), format!("it at line {n}")));
+                return Err(loc.err(
+                    n,
+                    1,
+                    format!("the column header at line {sz} (Header Size)"),
+                    format!("it at line {n}"),
+                ));
             }
             let get = |k: &str| meta.iter().find(|(a, _): &&(String, String)| a == k).map(|(_, v)| v.clone());
             let dt_s = match get("Sampling Interval") {
-                Some(v) => Some(v.parse::<f64>().ok().filter(|d| *d > 0.0 && d.is_finite()).ok_or_else(|| loc.err(0, 0, "a positive 'Sampling Interval' in seconds", quote(&v)))?),
+                Some(v) => Some(
+                    v.parse::<f64>()
+                        .ok()
+                        .filter(|d| *d > 0.0 && d.is_finite())
+                        .ok_or_else(|| loc.err(0, 0, "a positive 'Sampling Interval' in seconds", quote(&v)))?,
+                ),
                 None => None,
             };
             let sample_count = match sample_count {
                 Some((line, col, v)) => {
-                    Some(v.parse::<usize>().ok().filter(|c| (1..=1 << 40).contains(c)).ok_or_else(|| loc.err(line, col, "a 'Sample Count' of samples, a whole number from 1 to 2^40", quote(&v)))?)
+                    Some(v.parse::<usize>().ok().filter(|c| (1..=1 << 40).contains(c)).ok_or_else(|| {
+                        loc.err(line, col, "a 'Sample Count' of samples, a whole number from 1 to 2^40", quote(&v))
+                    })?)
                 }
                 None => None,
             };
             return Ok((Header { header_lines: n, dt_s, sample_count, channels, has_events, meta }, offset));
         }
         let Some((k, v)) = line.split_once(':') else {
-            return Err(loc.err(n, 1, "a 'Key: value' header line or the 'Sample Number, Date/Time, ...' column header", quote(line)));
+            return Err(loc.err(
+                n,
+                1,
+                "a 'Key: value' header line or the 'Sample Number, Date/Time, ...' column header",
+                quote(line),
+            ));
         };
         let (k, v) = (k.trim().to_owned(), v.trim().to_owned());
         if k == "Sample Count" {
             sample_count = Some((n, k.len() + 2, v.clone()));
         }
         if k == "Header Size" {
-            declared_size = Some(v.parse::<usize>().map_err(|_| loc.err(n, k.len() + 2, "an integer header size", quote(&v)))?);
+            declared_size =
+                Some(v.parse::<usize>().map_err(|_| loc.err(n, k.len() + 2, "an integer header size", quote(&v)))?);
         }
         meta.push((k, v));
         if n > 64 {
@@ -110,7 +135,15 @@ struct Body {
 
 /// Parses data lines of `body`, numbering from `first_line`. Works on bytes (memchr for line
 /// and field boundaries, lexical for numbers); errors are reported from the text of the line.
-fn parse_lines(loc: &Loc<'_>, b: &[u8], first_line: usize, names: &[String], has_events: bool, is_last_chunk: bool, out: &mut Body) -> Result<usize> {
+fn parse_lines(
+    loc: &Loc<'_>,
+    b: &[u8],
+    first_line: usize,
+    names: &[String],
+    has_events: bool,
+    is_last_chunk: bool,
+    out: &mut Body,
+) -> Result<usize> {
     let n_ch = names.len();
     let mut line_no = first_line;
     let mut pos = 0;
@@ -144,7 +177,12 @@ fn parse_lines(loc: &Loc<'_>, b: &[u8], first_line: usize, names: &[String], has
         let text = || std::str::from_utf8(line).unwrap_or("");
         pos = next;
         if line.len() > MAX_LINE_BYTES {
-            return Err(loc.err(line_no, 1, format!("lines shorter than {MAX_LINE_BYTES} bytes"), format!("a line of {} bytes", line.len())));
+            return Err(loc.err(
+                line_no,
+                1,
+                format!("lines shorter than {MAX_LINE_BYTES} bytes"),
+                format!("a line of {} bytes", line.len()),
+            ));
         }
         // sample number: leading spaces, digits, up to the first comma
         let Some(c1) = memchr::memchr(b',', line) else {
@@ -165,7 +203,14 @@ fn parse_lines(loc: &Loc<'_>, b: &[u8], first_line: usize, names: &[String], has
         // timestamp: kept only for the first row (provenance); not parsed
         let rest = &line[c1 + 1..];
         let Some(c2) = memchr::memchr(b',', rest) else {
-            return Err(short(loc, line_no, 1 + usize::from(!trim(rest).is_empty()), expected_min, terminated, last_line));
+            return Err(short(
+                loc,
+                line_no,
+                1 + usize::from(!trim(rest).is_empty()),
+                expected_min,
+                terminated,
+                last_line,
+            ));
         };
         if out.first_timestamp.is_none() {
             out.first_timestamp = Some(utf8_field(loc, line_no, 2, trim(&rest[..c2]))?);
@@ -191,12 +236,28 @@ fn parse_lines(loc: &Loc<'_>, b: &[u8], first_line: usize, names: &[String], has
                 Some(v) => v,
                 None => match lexical_core::parse::<f64>(t) {
                     Ok(v) if v.is_finite() => v,
-                    Ok(_) => return Err(loc.err(line_no, nf, "a finite number (NaN and infinity are not measurements)", quote(std::str::from_utf8(t).unwrap_or("?")))),
+                    Ok(_) => {
+                        return Err(loc.err(
+                            line_no,
+                            nf,
+                            "a finite number (NaN and infinity are not measurements)",
+                            quote(std::str::from_utf8(t).unwrap_or("?")),
+                        ));
+                    }
                     Err(_) => {
                         let ts = std::str::from_utf8(t).unwrap_or("?");
                         let hint = if ts.contains(';') || ts.contains('\t') { " (wrong delimiter?)" } else { "" };
-                        let what = if ts.is_empty() && !terminated && last_line { " (truncated last line?)".to_owned() } else { hint.to_owned() };
-                        return Err(loc.err(line_no, nf, format!("a number in channel {}", names[ch]), format!("{}{what}", quote(ts))));
+                        let what = if ts.is_empty() && !terminated && last_line {
+                            " (truncated last line?)".to_owned()
+                        } else {
+                            hint.to_owned()
+                        };
+                        return Err(loc.err(
+                            line_no,
+                            nf,
+                            format!("a number in channel {}", names[ch]),
+                            format!("{}{what}", quote(ts)),
+                        ));
                     }
                 },
             };
@@ -204,7 +265,12 @@ fn parse_lines(loc: &Loc<'_>, b: &[u8], first_line: usize, names: &[String], has
         }
         if more {
             if !has_events {
-                return Err(loc.err(line_no, nf + 1, format!("{expected_min} fields"), format!("an extra field in {}", quote(text()))));
+                return Err(loc.err(
+                    line_no,
+                    nf + 1,
+                    format!("{expected_min} fields"),
+                    format!("an extra field in {}", quote(text())),
+                ));
             }
             if memchr::memchr(b',', rest).is_some() {
                 return Err(loc.err(line_no, nf + 2, format!("at most {} fields", expected_min + 1), "more fields"));
@@ -301,7 +367,12 @@ fn break_first_timestamp(b: &[u8], pos: usize, out: &mut Body) {
 fn utf8_field(loc: &Loc<'_>, line: usize, column: usize, f: &[u8]) -> Result<String> {
     match std::str::from_utf8(f) {
         Ok(s) if !s.contains('\0') => Ok(s.to_owned()),
-        _ => Err(loc.err(line, column, "UTF-8 text", "bytes that are not UTF-8 text (binary data, or a Latin-1 export?)")),
+        _ => Err(loc.err(
+            line,
+            column,
+            "UTF-8 text",
+            "bytes that are not UTF-8 text (binary data, or a Latin-1 export?)",
+        )),
     }
 }
 
@@ -346,7 +417,13 @@ fn fill(reader: &mut dyn Read, buf: &mut [u8], filled: &mut usize, path: &Path) 
 /// (this thread), which hands the buffer back ([`READ_BUFFERS`] in flight): reading and hashing
 /// run beside parsing, with no wait at every step and no second read of the file. With three
 /// or more cores each step's lines are parsed in two halves on two threads.
-pub(crate) fn parse_reader(path: &Path, reader: &mut (dyn Read + Send), sidecar: &Sidecar, size_hint: Option<u64>, hasher: Option<&mut Sha256>) -> Result<Vec<Test>> {
+pub(crate) fn parse_reader(
+    path: &Path,
+    reader: &mut (dyn Read + Send),
+    sidecar: &Sidecar,
+    size_hint: Option<u64>,
+    hasher: Option<&mut Sha256>,
+) -> Result<Vec<Test>> {
     parse_reader_into(path, reader, sidecar, size_hint, hasher, None)
 }
 
@@ -363,7 +440,10 @@ pub(crate) fn parse_reader_into(
     mut sink: Option<&mut dyn RowSink>,
 ) -> Result<Vec<Test>> {
     if sink.is_some() && sidecar.segments.is_some() {
-        return Err(IngestError::Settings(format!("{}: a record split into levels cannot be streamed", path.display())));
+        return Err(IngestError::Settings(format!(
+            "{}: a record split into levels cannot be streamed",
+            path.display()
+        )));
     }
     let loc = Loc { file: path };
     let mut buf = vec![0u8; CHUNK_BYTES];
@@ -380,15 +460,28 @@ pub(crate) fn parse_reader_into(
     // size the columns once from the file size and the length of the first lines
     let first_lines = &buf[offset..filled.min(offset + (64 << 10))];
     let per_line = first_lines.len() / memchr::memchr_iter(b'\n', first_lines).count().max(1);
-    let rows_hint = if sink.is_some() { CHUNK_BYTES / per_line.max(1) + 16 } else { size_hint.map_or(0, |n| (n as usize).saturating_sub(offset) / per_line.max(1) + 16) };
+    let rows_hint = if sink.is_some() {
+        CHUNK_BYTES / per_line.max(1) + 16
+    } else {
+        size_hint.map_or(0, |n| (n as usize).saturating_sub(offset) / per_line.max(1) + 16)
+    };
     let mut stream = Streamed::default();
-    let mut data = Body { samples: Vec::with_capacity(rows_hint), channels: (0..h.channels.len()).map(|_| Vec::with_capacity(rows_hint)).collect(), events: Vec::new(), first_timestamp: None };
+    let mut data = Body {
+        samples: Vec::with_capacity(rows_hint),
+        channels: (0..h.channels.len()).map(|_| Vec::with_capacity(rows_hint)).collect(),
+        events: Vec::new(),
+        first_timestamp: None,
+    };
     let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
     // two parser threads only where a core is free for the second (the reader/hash takes one)
     let split = cores >= 3;
     let scratch_rows = if split { CHUNK_BYTES / 2 / per_line.max(1) + 16 } else { 0 };
-    let mut scratch =
-        Body { samples: Vec::with_capacity(scratch_rows), channels: (0..h.channels.len()).map(|_| Vec::with_capacity(scratch_rows)).collect(), events: Vec::new(), first_timestamp: None };
+    let mut scratch = Body {
+        samples: Vec::with_capacity(scratch_rows),
+        channels: (0..h.channels.len()).map(|_| Vec::with_capacity(scratch_rows)).collect(),
+        events: Vec::new(),
+        first_timestamp: None,
+    };
     let mut line_no = h.header_lines + 1;
     /// A filled buffer: its complete lines end at `region_end`, `filled` bytes read, last one.
     type Filled = Result<(Vec<u8>, usize, usize, bool)>;
@@ -414,7 +507,12 @@ pub(crate) fn parse_reader_into(
                         Some(p) => p + 1,
                         None => {
                             // line 0: the parser puts in the number of the line it is at
-                            let _ = to_parse.send(Err(loc.err(0, 1, format!("lines shorter than {MAX_LINE_BYTES} bytes"), format!("a line longer than {CHUNK_BYTES} bytes"))));
+                            let _ = to_parse.send(Err(loc.err(
+                                0,
+                                1,
+                                format!("lines shorter than {MAX_LINE_BYTES} bytes"),
+                                format!("a line longer than {CHUNK_BYTES} bytes"),
+                            )));
                             return;
                         }
                     }
@@ -457,14 +555,21 @@ pub(crate) fn parse_reader_into(
         let result = (|| -> Result<()> {
             for msg in parse_rx.iter() {
                 let (b, region_end, _filled, eof) = match msg {
-                    Err(IngestError::Parse { file, line: 0, column, expected, found }) => return Err(IngestError::Parse { file, line: line_no, column, expected, found }),
+                    Err(IngestError::Parse { file, line: 0, column, expected, found }) => {
+                        return Err(IngestError::Parse { file, line: line_no, column, expected, found });
+                    }
                     other => other?,
                 };
                 // no separate encoding pass over gigabytes: numeric fields are validated by the
                 // number parser, the text fields mrlab keeps (first timestamp, events) are
                 // checked as UTF-8
                 let region = &b[start..region_end];
-                let mid = if split && region.len() > (1 << 20) { memchr::memchr(b'\n', &region[region.len() / 2..]).map_or(region.len(), |p| region.len() / 2 + p + 1) } else { region.len() };
+                let mid = if split && region.len() > (1 << 20) {
+                    memchr::memchr(b'\n', &region[region.len() / 2..])
+                        .map_or(region.len(), |p| region.len() / 2 + p + 1)
+                } else {
+                    region.len()
+                };
                 let (first, second) = region.split_at(mid);
                 let lines_a;
                 let mut lines_b = 0;
@@ -488,7 +593,15 @@ pub(crate) fn parse_reader_into(
                     lines_a = ra?;
                     lines_b = match rb {
                         Ok(Ok(n)) => n,
-                        Ok(Err(IngestError::Parse { file, line, column, expected, found })) => return Err(IngestError::Parse { file, line: line + line_no + lines_a, column, expected, found }),
+                        Ok(Err(IngestError::Parse { file, line, column, expected, found })) => {
+                            return Err(IngestError::Parse {
+                                file,
+                                line: line + line_no + lines_a,
+                                column,
+                                expected,
+                                found,
+                            });
+                        }
                         Ok(Err(e)) => return Err(e),
                         Err(_) => return Err(IngestError::Settings("parser thread panicked".into())),
                     };
@@ -523,25 +636,48 @@ pub(crate) fn parse_reader_into(
     })?;
     let n = if sink.is_some() { stream.rows } else { data.samples.len() };
     if n == 0 {
-        return Err(loc.err(h.header_lines + 1, 1, "at least one data row after the column header", "end of file (header only)"));
+        return Err(loc.err(
+            h.header_lines + 1,
+            1,
+            "at least one data row after the column header",
+            "end of file (header only)",
+        ));
     }
     // sample numbers must increase by exactly one (a streaming parse checked them per buffer)
     for i in 1..data.samples.len() {
         if data.samples[i] != data.samples[i - 1] + 1 {
-            let what = if data.samples[i] <= data.samples[i - 1] { "a duplicated or decreasing sample number (non-monotonic time)" } else { "a gap in the sample numbers" };
-            return Err(loc.err(h.header_lines + 1 + i, 1, format!("sample number {} after {}", data.samples[i - 1] + 1, data.samples[i - 1]), format!("{} ({what})", data.samples[i])));
+            let what = if data.samples[i] <= data.samples[i - 1] {
+                "a duplicated or decreasing sample number (non-monotonic time)"
+            } else {
+                "a gap in the sample numbers"
+            };
+            return Err(loc.err(
+                h.header_lines + 1 + i,
+                1,
+                format!("sample number {} after {}", data.samples[i - 1] + 1, data.samples[i - 1]),
+                format!("{} ({what})", data.samples[i]),
+            ));
         }
     }
     if let Some(count) = h.sample_count
         && count != n
     {
-        return Err(loc.err(h.header_lines + n, 0, format!("{count} samples (Sample Count in the header)"), format!("{n} data rows (truncated file?)")));
+        return Err(loc.err(
+            h.header_lines + n,
+            0,
+            format!("{count} samples (Sample Count in the header)"),
+            format!("{n} data rows (truncated file?)"),
+        ));
     }
     let dt = h.dt_s.ok_or_else(|| loc.err(0, 0, "a 'Sampling Interval' header line", "none"))?;
     // columns
     let first_sample = stream.first_sample.unwrap_or_else(|| data.samples[0]);
     let (mut columns, transforms, scaling) = plan_columns(path, &h, sidecar, first_sample, dt)?;
-    let event_samples: Vec<u64> = if sink.is_some() { stream.events.iter().map(|(s, _)| *s).collect() } else { data.events.iter().map(|(r, _)| data.samples[*r]).collect() };
+    let event_samples: Vec<u64> = if sink.is_some() {
+        stream.events.iter().map(|(s, _)| *s).collect()
+    } else {
+        data.events.iter().map(|(r, _)| data.samples[*r]).collect()
+    };
     if sink.is_none() {
         let t0 = first_sample as f64;
         columns[0].values = data.samples.iter().map(|&s| (s as f64 - t0) * dt).collect();
@@ -556,7 +692,11 @@ pub(crate) fn parse_reader_into(
             col.values = values;
         }
     }
-    let events: Vec<String> = if sink.is_some() { stream.events.into_iter().map(|(_, e)| e).collect() } else { data.events.into_iter().map(|(_, e)| e).collect() };
+    let events: Vec<String> = if sink.is_some() {
+        stream.events.into_iter().map(|(_, e)| e).collect()
+    } else {
+        data.events.into_iter().map(|(_, e)| e).collect()
+    };
     let stem_raw = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let mut base = conditions_from_name(&stem_raw);
     crate::settings::apply_conditions(&mut base, sidecar)?;
@@ -568,26 +708,41 @@ pub(crate) fn parse_reader_into(
         meta.push((format!("Event at sample {sample}"), ev.clone()));
     }
     let stem = crate::model::sanitize_id(&stem_raw);
-    let whole =
-        Test { id: stem.clone(), kind: TestKind::DamperRig, columns, text_columns: Vec::new(), conditions: base, metadata: meta, scaling, source_lines: (h.header_lines + 1, h.header_lines + n) };
+    let whole = Test {
+        id: stem.clone(),
+        kind: TestKind::DamperRig,
+        columns,
+        text_columns: Vec::new(),
+        conditions: base,
+        metadata: meta,
+        scaling,
+        source_lines: (h.header_lines + 1, h.header_lines + n),
+    };
     let Some(seg) = &sidecar.segments else {
         return Ok(vec![whole]);
     };
     let Some(x) = whole.column(Quantity::Displacement) else {
-        return Err(IngestError::Settings(format!("{}: splitting into levels needs a displacement channel; give one with --channel NAME=displacement:mm:SCALE", path.display())));
+        return Err(IngestError::Settings(format!(
+            "{}: splitting into levels needs a displacement channel; give one with --channel \
+                NAME=displacement:mm:SCALE",
+            path.display()
+        )));
     };
     let segs = seg.detector().segments(&x.values, dt);
     if segs.len() != seg.labels.len() {
-        let spans: Vec<String> = segs.iter().map(|s| format!("{:.2}-{:.2} s", s.start as f64 * dt, s.end as f64 * dt)).collect();
+        let spans: Vec<String> =
+            segs.iter().map(|s| format!("{:.2}-{:.2} s", s.start as f64 * dt, s.end as f64 * dt)).collect();
         return Err(IngestError::Settings(format!(
-            "{}: {} level labels given but the rest detector found {} active segments ({}); adjust --levels or the sidecar's segments.window_s / min_rest_s",
+            "{}: {} level labels given but the rest detector found {} active segments ({}); adjust --levels or the \
+                sidecar's segments.window_s / min_rest_s",
             path.display(),
             seg.labels.len(),
             segs.len(),
             spans.join(", ")
         )));
     }
-    let conv = mrlab_core::units::parse_unit(&seg.unit).map_err(|e| IngestError::Settings(format!("segments.unit: {e}")))?;
+    let conv =
+        mrlab_core::units::parse_unit(&seg.unit).map_err(|e| IngestError::Settings(format!("segments.unit: {e}")))?;
     let mut out = Vec::with_capacity(segs.len());
     for (k, (s, &label)) in segs.iter().zip(&seg.labels).enumerate() {
         let mut c = whole.conditions.clone();
@@ -596,9 +751,17 @@ pub(crate) fn parse_reader_into(
             "current" => c.current_a = Some(v),
             "frequency" => c.frequency_hz = Some(v),
             "amplitude" => c.amplitude_m = Some(v),
-            other => return Err(IngestError::Settings(format!("segments.by = '{other}': expected current, frequency or amplitude"))),
+            other => {
+                return Err(IngestError::Settings(format!(
+                    "segments.by = '{other}': expected current, frequency or amplitude"
+                )));
+            }
         }
-        let columns = whole.columns.iter().map(|col| Column { values: col.values[s.start..s.end].to_vec(), ..col.clone() }).collect();
+        let columns = whole
+            .columns
+            .iter()
+            .map(|col| Column { values: col.values[s.start..s.end].to_vec(), ..col.clone() })
+            .collect();
         let mut scaling = whole.scaling.clone();
         scaling.push(format!(
             "level {} of {}: samples {}..{} ({:.3}-{:.3} s) by rest detection, labelled {} = {} {}",
@@ -634,7 +797,13 @@ type Transform = Option<(f64, f64)>;
 /// then each channel with its sidecar scaling (or in volts), their names, units and the
 /// scaling lines of the provenance. Used when the record is assembled after parsing and when a
 /// streaming writer needs the schema before the first row.
-fn plan_columns(path: &Path, h: &Header, sidecar: &Sidecar, first_sample: u64, dt: f64) -> Result<(Vec<Column>, Vec<Transform>, Vec<String>)> {
+fn plan_columns(
+    path: &Path,
+    h: &Header,
+    sidecar: &Sidecar,
+    first_sample: u64,
+    dt: f64,
+) -> Result<(Vec<Column>, Vec<Transform>, Vec<String>)> {
     let t0 = first_sample as f64;
     let mut scaling = vec![format!("time_s = (Sample Number - {first_sample}) x Sampling Interval {dt} s")];
     let mut columns = vec![Column {
@@ -651,26 +820,61 @@ fn plan_columns(path: &Path, h: &Header, sidecar: &Sidecar, first_sample: u64, d
     let mut taken = vec!["time_s".to_owned()];
     // a scaling for a channel the file does not have is a typo, not a no-op
     if let Some(missing) = sidecar.channels.keys().find(|k| !h.channels.contains(k)) {
-        return Err(IngestError::Settings(format!("{}: channel scaling for '{missing}', which is not in the file; its channels are {}", path.display(), h.channels.join(", "))));
+        return Err(IngestError::Settings(format!(
+            "{}: channel scaling for '{missing}', which is not in the file; its channels are {}",
+            path.display(),
+            h.channels.join(", ")
+        )));
     }
     for name in &h.channels {
         let (col, tr) = match sidecar.channels.get(name) {
             Some(sc) => {
-                let conv = mrlab_core::units::parse_unit(&sc.unit).map_err(|e| IngestError::Settings(format!("channel {name}: {e}")))?;
+                let conv = mrlab_core::units::parse_unit(&sc.unit)
+                    .map_err(|e| IngestError::Settings(format!("channel {name}: {e}")))?;
                 let q = sc.quantity();
                 if q != Quantity::Other && q.si_unit() != conv.si_unit {
-                    return Err(IngestError::Settings(format!("channel {name}: unit '{}' is not a unit of {}", sc.unit, sc.quantity)));
+                    return Err(IngestError::Settings(format!(
+                        "channel {name}: unit '{}' is not a unit of {}",
+                        sc.unit, sc.quantity
+                    )));
                 }
                 let f = sc.scale * conv.factor;
                 let o = sc.offset * conv.factor + conv.offset;
-                scaling.push(format!("{name}: {} [{}] = raw x {} + {}; to SI x{}", sc.quantity, sc.unit, sc.scale, sc.offset, conv.factor));
+                scaling.push(format!(
+                    "{name}: {} [{}] = raw x {} + {}; to SI x{}",
+                    sc.quantity, sc.unit, sc.scale, sc.offset, conv.factor
+                ));
                 let src = if q == Quantity::Other { sc.quantity.clone() } else { name.clone() };
                 let cname = canonical_name(q, &src, conv.si_unit, &taken);
-                (Column { name: cname, quantity: q, unit: conv.si_unit.into(), source_name: name.clone(), source_unit: "V".into(), scale: f, offset: o, values: Vec::new() }, Some((f, o)))
+                (
+                    Column {
+                        name: cname,
+                        quantity: q,
+                        unit: conv.si_unit.into(),
+                        source_name: name.clone(),
+                        source_unit: "V".into(),
+                        scale: f,
+                        offset: o,
+                        values: Vec::new(),
+                    },
+                    Some((f, o)),
+                )
             }
             None => {
                 let cname = canonical_name(Quantity::Other, &format!("{}_V", name.to_lowercase()), "1", &taken);
-                (Column { name: cname, quantity: Quantity::Other, unit: "V".into(), source_name: name.clone(), source_unit: "V".into(), scale: 1.0, offset: 0.0, values: Vec::new() }, None)
+                (
+                    Column {
+                        name: cname,
+                        quantity: Quantity::Other,
+                        unit: "V".into(),
+                        source_name: name.clone(),
+                        source_unit: "V".into(),
+                        scale: 1.0,
+                        offset: 0.0,
+                        values: Vec::new(),
+                    },
+                    None,
+                )
             }
         };
         taken.push(col.name.clone());
@@ -709,7 +913,15 @@ struct Streamed {
 
 impl Streamed {
     /// Checks a buffer's sample numbers, hands its rows to the sink and empties the body.
-    fn take(&mut self, loc: &Loc<'_>, path: &Path, h: &Header, sidecar: &Sidecar, data: &mut Body, sink: &mut dyn RowSink) -> Result<()> {
+    fn take(
+        &mut self,
+        loc: &Loc<'_>,
+        path: &Path,
+        h: &Header,
+        sidecar: &Sidecar,
+        data: &mut Body,
+        sink: &mut dyn RowSink,
+    ) -> Result<()> {
         if data.samples.is_empty() {
             return Ok(());
         }
@@ -728,8 +940,17 @@ impl Streamed {
             if let Some(p) = prev
                 && s != p + 1
             {
-                let what = if s <= p { "a duplicated or decreasing sample number (non-monotonic time)" } else { "a gap in the sample numbers" };
-                return Err(loc.err(h.header_lines + 1 + self.rows + i, 1, format!("sample number {} after {p}", p + 1), format!("{s} ({what})")));
+                let what = if s <= p {
+                    "a duplicated or decreasing sample number (non-monotonic time)"
+                } else {
+                    "a gap in the sample numbers"
+                };
+                return Err(loc.err(
+                    h.header_lines + 1 + self.rows + i,
+                    1,
+                    format!("sample number {} after {p}", p + 1),
+                    format!("{s} ({what})"),
+                ));
             }
             prev = Some(s);
         }

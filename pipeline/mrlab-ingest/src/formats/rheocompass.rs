@@ -44,7 +44,8 @@ const FULL_MARKERS: [(&str, NumberFormat); 5] = [
     ("Intervallo e punti dati:", NumberFormat::COMMA),
 ];
 /// Interval markers of the short RheoCompass layout and of RHEOPLUS: `label<TAB>interval`.
-const SHORT_MARKERS: [&str; 6] = ["Interval:", "Intervall:", "Intervalle:", "Intervalle :", "Intervalo:", "Intervallo:"];
+const SHORT_MARKERS: [&str; 6] =
+    ["Interval:", "Intervall:", "Intervalle:", "Intervalle :", "Intervalo:", "Intervallo:"];
 /// Point-count lines of RHEOPLUS (`Number of Data Points:<TAB><TAB><TAB>13`).
 const POINT_COUNT: [&str; 3] = ["Number of Data Points:", "Anzahl der Messpunkte:", "Nombre de points de mesure:"];
 /// Labels of the test and result names (RHEOPLUS names its data series with `Name:`).
@@ -66,14 +67,18 @@ fn marker(t: &str) -> Option<(&'static str, Option<NumberFormat>)> {
     if let Some((m, f)) = FULL_MARKERS.iter().find(|(m, _)| t.starts_with(m)) {
         return Some((m, Some(*f)));
     }
-    SHORT_MARKERS.iter().find(|m| t.starts_with(*m) && t[m.len()..].trim().chars().next().is_some_and(|c| c.is_ascii_digit())).map(|m| (*m, None))
+    SHORT_MARKERS
+        .iter()
+        .find(|m| t.starts_with(*m) && t[m.len()..].trim().chars().next().is_some_and(|c| c.is_ascii_digit()))
+        .map(|m| (*m, None))
 }
 
 /// True when the text is a RheoCompass export.
 pub(crate) fn sniff(text: &str) -> bool {
     let head: Vec<&str> = text.lines().take(300).collect();
     head.iter().any(|l| FULL_MARKERS.iter().any(|(m, _)| l.trim_start().starts_with(m)))
-        || (head.iter().any(|l| RESULT_LABELS.iter().any(|r| l.starts_with(&format!("{r}:")))) && head.iter().any(|l| marker(l.trim()).is_some()))
+        || (head.iter().any(|l| RESULT_LABELS.iter().any(|r| l.starts_with(&format!("{r}:"))))
+            && head.iter().any(|l| marker(l.trim()).is_some()))
 }
 
 /// True when the text is a RHEOPLUS/32 export.
@@ -136,7 +141,11 @@ fn meta_pair(l: &str) -> Option<(String, String)> {
 }
 
 fn starts_block(t: &str) -> bool {
-    BLOCK_STARTS.contains(&t) || TEST_LABELS.iter().chain(RESULT_LABELS.iter()).any(|k| t.starts_with(&format!("{k}:")) || t.starts_with(&format!("{k} :")))
+    BLOCK_STARTS.contains(&t)
+        || TEST_LABELS
+            .iter()
+            .chain(RESULT_LABELS.iter())
+            .any(|k| t.starts_with(&format!("{k}:")) || t.starts_with(&format!("{k} :")))
 }
 
 fn is_test_label(key: &str, dialect: Dialect) -> bool {
@@ -175,7 +184,10 @@ pub(crate) fn parse(path: &Path, text: &str, dialect: Dialect) -> Result<(Vec<Te
                 hint = f;
             }
             let rest: Vec<&str> = t[m.len()..].split('\t').map(str::trim).filter(|s| !s.is_empty()).collect();
-            let index = rest.first().and_then(|s| s.parse().ok()).ok_or_else(|| loc.err(n, 2, "an interval number after the marker", quote(t)))?;
+            let index = rest
+                .first()
+                .and_then(|s| s.parse().ok())
+                .ok_or_else(|| loc.err(n, 2, "an interval number after the marker", quote(t)))?;
             let mut declared_points = rest.get(1).and_then(|s| s.parse().ok());
             // the units row: the first all-bracket row before the next blank line that follows
             // the header, the next marker or block
@@ -209,13 +221,26 @@ pub(crate) fn parse(path: &Path, text: &str, dialect: Dialect) -> Result<(Vec<Te
                 return Err(match hdr {
                     Some(h) if non_empty(lines[h].1) > 1 => {
                         let (ln, ll) = lines.get(h + 1).copied().unwrap_or((lines[h].0 + 1, ""));
-                        loc.err(ln, 2, "a units row such as '[Pa]  [1/s]  [A]' after the header row", if ll.is_empty() { "end of interval".to_owned() } else { quote(ll.trim()) })
+                        loc.err(
+                            ln,
+                            2,
+                            "a units row such as '[Pa]  [1/s]  [A]' after the header row",
+                            if ll.is_empty() { "end of interval".to_owned() } else { quote(ll.trim()) },
+                        )
                     }
-                    _ => loc.err(n + 1, 1, "an 'Interval data:' header row after the interval marker", lines.get(i + 1).map_or("end of file".to_owned(), |x| quote(x.1))),
+                    _ => loc.err(
+                        n + 1,
+                        1,
+                        "an 'Interval data:' header row after the interval marker",
+                        lines.get(i + 1).map_or("end of file".to_owned(), |x| quote(x.1)),
+                    ),
                 });
             };
             // the header: the line between marker and units with the most names
-            let Some(h) = (i + 1..u).filter(|&k| non_empty(lines[k].1) > 1).max_by_key(|&k| (non_empty(lines[k].1), std::cmp::Reverse(k))) else {
+            let Some(h) = (i + 1..u)
+                .filter(|&k| non_empty(lines[k].1) > 1)
+                .max_by_key(|&k| (non_empty(lines[k].1), std::cmp::Reverse(k)))
+            else {
                 return Err(loc.err(lines[u].0, 1, "an 'Interval data:' header row", quote(lines[u].1)));
             };
             // interval settings (RHEOPLUS: point count, time setting, profile)
@@ -240,7 +265,18 @@ pub(crate) fn parse(path: &Path, text: &str, dialect: Dialect) -> Result<(Vec<Te
                 empty_intervals.push((lines[u].0, index));
                 warnings.push(format!("{}: interval {index} (line {n}) holds no values; skipped", path.display()));
             } else {
-                blocks.push(Block { index, declared_points, marker_line: n, header: lines[h], extra_header, units: lines[u], rows, meta, test: test.clone(), result: result.clone() });
+                blocks.push(Block {
+                    index,
+                    declared_points,
+                    marker_line: n,
+                    header: lines[h],
+                    extra_header,
+                    units: lines[u],
+                    rows,
+                    meta,
+                    test: test.clone(),
+                    result: result.clone(),
+                });
             }
             i = k;
             continue;
@@ -252,7 +288,11 @@ pub(crate) fn parse(path: &Path, text: &str, dialect: Dialect) -> Result<(Vec<Te
                 pending_meta.clear();
             } else if RESULT_LABELS.contains(&k.as_str()) {
                 result = Some(v);
-            } else if dialect == Dialect::RheoCompass && test.is_none() && blocks.is_empty() && empty_intervals.is_empty() {
+            } else if dialect == Dialect::RheoCompass
+                && test.is_none()
+                && blocks.is_empty()
+                && empty_intervals.is_empty()
+            {
                 global_meta.push((k, v));
             } else {
                 pending_meta.push((k, v));
@@ -267,9 +307,12 @@ pub(crate) fn parse(path: &Path, text: &str, dialect: Dialect) -> Result<(Vec<Te
         return Err(loc.err(0, 0, "at least one measuring interval", "no interval marker"));
     }
     // decimal separator: decided once per file from all data cells
-    let data_cells = blocks.iter().flat_map(|b| b.rows.iter()).flat_map(|&(n, l)| l.split('\t').enumerate().filter(|(_, s)| !is_placeholder(s)).map(move |(c, s)| (n, c + 1, s)));
+    let data_cells = blocks.iter().flat_map(|b| b.rows.iter()).flat_map(|&(n, l)| {
+        l.split('\t').enumerate().filter(|(_, s)| !is_placeholder(s)).map(move |(c, s)| (n, c + 1, s))
+    });
     let fmt = detect_number_format(data_cells, hint, &loc)?;
-    let stem = crate::model::sanitize_id(&path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default());
+    let stem =
+        crate::model::sanitize_id(&path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default());
     let ids = block_ids(&stem, &blocks);
     let mut tests = Vec::with_capacity(blocks.len());
     for (b, id) in blocks.into_iter().zip(ids) {
@@ -278,7 +321,12 @@ pub(crate) fn parse(path: &Path, text: &str, dialect: Dialect) -> Result<(Vec<Te
         tests.extend(t);
     }
     if tests.is_empty() {
-        return Err(loc.err(0, 0, "at least one interval with a valid point", "every point marked invalid by the instrument"));
+        return Err(loc.err(
+            0,
+            0,
+            "at least one interval with a valid point",
+            "every point marked invalid by the instrument",
+        ));
     }
     Ok((tests, warnings))
 }
@@ -286,7 +334,14 @@ pub(crate) fn parse(path: &Path, text: &str, dialect: Dialect) -> Result<(Vec<Te
 /// Most non-empty cells of the line are numbers (a data row).
 fn looks_numeric(l: &str) -> bool {
     let cs: Vec<&str> = l.split('\t').map(str::trim).filter(|c| !c.is_empty()).collect();
-    let num = cs.iter().filter(|c| is_placeholder(c) || crate::text::parse_cell(c, NumberFormat::DOT).is_ok() || crate::text::parse_cell(c, NumberFormat::COMMA).is_ok()).count();
+    let num = cs
+        .iter()
+        .filter(|c| {
+            is_placeholder(c)
+                || crate::text::parse_cell(c, NumberFormat::DOT).is_ok()
+                || crate::text::parse_cell(c, NumberFormat::COMMA).is_ok()
+        })
+        .count();
     cs.len() > 1 && 2 * num > cs.len()
 }
 
@@ -337,7 +392,13 @@ fn block_ids(stem: &str, blocks: &[Block<'_>]) -> Vec<String> {
     out
 }
 
-fn block_to_test(loc: &Loc<'_>, b: Block<'_>, fmt: NumberFormat, global: &[(String, String)], id: String) -> Result<(Option<Test>, Vec<String>)> {
+fn block_to_test(
+    loc: &Loc<'_>,
+    b: Block<'_>,
+    fmt: NumberFormat,
+    global: &[(String, String)],
+    id: String,
+) -> Result<(Option<Test>, Vec<String>)> {
     let mut warnings = Vec::new();
     let (hn, hl) = b.header;
     let (un, ul) = b.units;
@@ -345,7 +406,8 @@ fn block_to_test(loc: &Loc<'_>, b: Block<'_>, fmt: NumberFormat, global: &[(Stri
     let units = cells(ul);
     // a label cell (`Interval data:`) in the first column is not a column name
     let first = usize::from(names.first().is_some_and(|c| c.trim().ends_with(':')));
-    let cols: Vec<(usize, &str)> = names.iter().enumerate().skip(first).filter(|(_, s)| !s.trim().is_empty()).map(|(k, s)| (k, *s)).collect();
+    let cols: Vec<(usize, &str)> =
+        names.iter().enumerate().skip(first).filter(|(_, s)| !s.trim().is_empty()).map(|(k, s)| (k, *s)).collect();
     if cols.is_empty() {
         return Err(loc.err(hn, 2, "column names after the header label", "no column names"));
     }
@@ -355,17 +417,27 @@ fn block_to_test(loc: &Loc<'_>, b: Block<'_>, fmt: NumberFormat, global: &[(Stri
         let unit = units.get(k).copied().unwrap_or("").trim();
         defs.push(ColDef::resolve(loc, un, k + 1, name, unit)?);
     }
-    let subheader: Vec<String> = b.extra_header.iter().flat_map(|l| l.split('\t')).map(str::trim).filter(|s| !s.is_empty()).map(str::to_owned).collect();
+    let subheader: Vec<String> = b
+        .extra_header
+        .iter()
+        .flat_map(|l| l.split('\t'))
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(str::to_owned)
+        .collect();
     // waveform sub-rows: rows without a point number when the interval declares fewer points
-    let point_col = cols.iter().position(|&(_, n)| Quantity::from_header(n) == Quantity::PointNumber).map(|p| cols[p].0);
+    let point_col =
+        cols.iter().position(|&(_, n)| Quantity::from_header(n) == Quantity::PointNumber).map(|p| cols[p].0);
     let mut data: Vec<(usize, &str)> = b.rows.clone();
     if let (Some(declared), Some(pc)) = (b.declared_points, point_col)
         && data.len() > declared
     {
-        let kept: Vec<(usize, &str)> = data.iter().copied().filter(|&(_, l)| cells(l).get(pc).is_some_and(|c| !c.trim().is_empty())).collect();
+        let kept: Vec<(usize, &str)> =
+            data.iter().copied().filter(|&(_, l)| cells(l).get(pc).is_some_and(|c| !c.trim().is_empty())).collect();
         if kept.len() == declared {
             warnings.push(format!(
-                "{}: interval {} (line {}): {} rows without a point number (waveform sub-rows of an oscillation result) skipped",
+                "{}: interval {} (line {}): {} rows without a point number (waveform sub-rows of an oscillation \
+                    result) skipped",
                 loc.file.display(),
                 b.index,
                 b.marker_line,
@@ -378,18 +450,32 @@ fn block_to_test(loc: &Loc<'_>, b: Block<'_>, fmt: NumberFormat, global: &[(Stri
         && declared != data.len()
     {
         let last = data.last().map_or(un, |r| r.0);
-        return Err(loc.err(last, 0, format!("{declared} data points (declared at line {})", b.marker_line), format!("{} rows (truncated or padded interval?)", data.len())));
+        return Err(loc.err(
+            last,
+            0,
+            format!("{declared} data points (declared at line {})", b.marker_line),
+            format!("{} rows (truncated or padded interval?)", data.len()),
+        ));
     }
     // points the instrument marked invalid (`(invalid)`, `(invalide)`, `(ungültig)`, ... in the
     // point-number column, every value empty): they hold no measurement
     if let Some(pc) = point_col {
         let marker_of = |l: &str| -> Option<String> {
             let c = cells(l).get(pc).copied().unwrap_or("").trim();
-            (c.len() > 2 && c.starts_with('(') && c.ends_with(')') && !c[1..c.len() - 1].chars().any(|ch| ch.is_ascii_digit())).then(|| c.to_owned())
+            (c.len() > 2
+                && c.starts_with('(')
+                && c.ends_with(')')
+                && !c[1..c.len() - 1].chars().any(|ch| ch.is_ascii_digit()))
+            .then(|| c.to_owned())
         };
         let marked: Vec<(usize, String)> = data.iter().filter_map(|&(n, l)| marker_of(l).map(|m| (n, m))).collect();
         if !marked.is_empty() {
-            let with_values = data.iter().filter(|&&(_, l)| marker_of(l).is_some() && cells(l).iter().enumerate().any(|(k, c)| k != pc && !c.trim().is_empty())).count();
+            let with_values = data
+                .iter()
+                .filter(|&&(_, l)| {
+                    marker_of(l).is_some() && cells(l).iter().enumerate().any(|(k, c)| k != pc && !c.trim().is_empty())
+                })
+                .count();
             let mut kinds: Vec<&str> = marked.iter().map(|m| m.1.as_str()).collect();
             kinds.dedup();
             warnings.push(format!(
@@ -405,7 +491,12 @@ fn block_to_test(loc: &Loc<'_>, b: Block<'_>, fmt: NumberFormat, global: &[(Stri
             data.retain(|&(_, l)| marker_of(l).is_none());
         }
         if data.is_empty() {
-            warnings.push(format!("{}: interval {} (line {}): every point is marked invalid; no test written", loc.file.display(), b.index, b.marker_line));
+            warnings.push(format!(
+                "{}: interval {} (line {}): every point is marked invalid; no test written",
+                loc.file.display(),
+                b.index,
+                b.marker_line
+            ));
             return Ok((None, warnings));
         }
     }
@@ -414,7 +505,8 @@ fn block_to_test(loc: &Loc<'_>, b: Block<'_>, fmt: NumberFormat, global: &[(Stri
         let c = cells(l).get(k).copied().unwrap_or("").trim();
         if is_placeholder(c) { String::new() } else { c.to_owned() }
     };
-    let unitless: Vec<bool> = cols.iter().map(|&(k, _)| units.get(k).is_none_or(|u| matches!(u.trim(), "" | "[]" | "[-]"))).collect();
+    let unitless: Vec<bool> =
+        cols.iter().map(|&(k, _)| units.get(k).is_none_or(|u| matches!(u.trim(), "" | "[]" | "[-]"))).collect();
     let is_text: Vec<bool> = cols
         .iter()
         .enumerate()
@@ -431,7 +523,12 @@ fn block_to_test(loc: &Loc<'_>, b: Block<'_>, fmt: NumberFormat, global: &[(Stri
     for &(rn, rl) in &data {
         let cs = cells(rl);
         if cs.iter().skip(width).any(|c| !c.trim().is_empty()) {
-            return Err(loc.err(rn, width + 1, format!("at most {} values (one per column)", cols.len()), format!("{} non-empty cells", cs.iter().filter(|c| !c.trim().is_empty()).count())));
+            return Err(loc.err(
+                rn,
+                width + 1,
+                format!("at most {} values (one per column)", cols.len()),
+                format!("{} non-empty cells", cs.iter().filter(|c| !c.trim().is_empty()).count()),
+            ));
         }
         for (ci, &(k, name)) in cols.iter().enumerate() {
             let raw = cell(rl, k);
@@ -491,10 +588,20 @@ fn block_to_test(loc: &Loc<'_>, b: Block<'_>, fmt: NumberFormat, global: &[(Stri
         let kl = k.to_lowercase();
         if matches!(kl.as_str(), "sample" | "probe" | "échantillon" | "muestra" | "campione") && !v.is_empty() {
             conditions.sample = Some(v.clone());
-            conditions.volume_fraction = conditions.volume_fraction.or_else(|| crate::names::volume_fraction_from_text(v));
+            conditions.volume_fraction =
+                conditions.volume_fraction.or_else(|| crate::names::volume_fraction_from_text(v));
         }
     }
-    let mut test = Test { id, kind: TestKind::Table, columns, text_columns, conditions, metadata, scaling, source_lines: (first_line, data.last().map_or(first_line, |r| r.0)) };
+    let mut test = Test {
+        id,
+        kind: TestKind::Table,
+        columns,
+        text_columns,
+        conditions,
+        metadata,
+        scaling,
+        source_lines: (first_line, data.last().map_or(first_line, |r| r.0)),
+    };
     crate::infer::infer(&mut test);
     if test.conditions.temperature_k.is_none() {
         let named = [b.test.as_deref(), b.result.as_deref()];

@@ -12,7 +12,8 @@ use crate::settings::apply_conditions;
 use crate::text::{NumberFormat, numbered_lines};
 use crate::{IngestError, conditions_from_name};
 
-const DEFAULT_COLUMNS: [(&str, &str); 4] = [("time", "s"), ("displacement", "mm"), ("velocity", "mm/s"), ("force", "N")];
+const DEFAULT_COLUMNS: [(&str, &str); 4] =
+    [("time", "s"), ("displacement", "mm"), ("velocity", "mm/s"), ("force", "N")];
 
 /// True when the first non-empty line is whitespace-separated numbers only.
 pub(crate) fn sniff(text: &str) -> bool {
@@ -27,7 +28,11 @@ pub(crate) fn parse(path: &Path, text: &str, sidecar: &Sidecar) -> Result<Vec<Te
     let specs: Vec<(String, String)> = match &sidecar.columns {
         Some(cols) => cols
             .iter()
-            .map(|c| c.split_once(':').map(|(q, u)| (q.to_owned(), u.to_owned())).ok_or_else(|| IngestError::Settings(format!("sidecar columns entry '{c}': expected QUANTITY:UNIT, e.g. force:N"))))
+            .map(|c| {
+                c.split_once(':').map(|(q, u)| (q.to_owned(), u.to_owned())).ok_or_else(|| {
+                    IngestError::Settings(format!("sidecar columns entry '{c}': expected QUANTITY:UNIT, e.g. force:N"))
+                })
+            })
             .collect::<Result<_>>()?,
         None => DEFAULT_COLUMNS.iter().map(|(q, u)| ((*q).to_owned(), (*u).to_owned())).collect(),
     };
@@ -55,7 +60,12 @@ pub(crate) fn parse(path: &Path, text: &str, sidecar: &Sidecar) -> Result<Vec<Te
             } else {
                 ""
             };
-            return Err(loc.err(n, f.len().min(width) + 1, format!("{width} whitespace-separated numbers (t x v F)"), format!("{} fields{hint}", f.len())));
+            return Err(loc.err(
+                n,
+                f.len().min(width) + 1,
+                format!("{width} whitespace-separated numbers (t x v F)"),
+                format!("{} fields{hint}", f.len()),
+            ));
         }
         for (k, raw) in f.iter().enumerate() {
             values[k].push(number(&loc, n, k + 1, &specs[k].0, raw, NumberFormat::PLAIN, false)?);
@@ -63,7 +73,12 @@ pub(crate) fn parse(path: &Path, text: &str, sidecar: &Sidecar) -> Result<Vec<Te
         line_of_row.push(n);
     }
     if line_of_row.is_empty() {
-        return Err(loc.err(1, 1, "rows of whitespace-separated numbers", if text.trim().is_empty() { "an empty file".to_owned() } else { quote(text.lines().next().unwrap_or("")) }));
+        return Err(loc.err(
+            1,
+            1,
+            "rows of whitespace-separated numbers",
+            if text.trim().is_empty() { "an empty file".to_owned() } else { quote(text.lines().next().unwrap_or("")) },
+        ));
     }
     if let Some(k) = defs.iter().position(|d| d.quantity == crate::model::Quantity::Time) {
         check_increasing(&loc, &values[k], |r| line_of_row[r], k + 1, "time")?;
@@ -75,7 +90,10 @@ pub(crate) fn parse(path: &Path, text: &str, sidecar: &Sidecar) -> Result<Vec<Te
         let conv = d.conv;
         let col = d.into_column(v.into_iter().map(|x| conv.to_si(x)).collect(), &taken);
         if !conv.is_identity() {
-            scaling.push(format!("{} [{}] -> {} [{}]: x{}", col.source_name, col.source_unit, col.name, col.unit, conv.factor));
+            scaling.push(format!(
+                "{} [{}] -> {} [{}]: x{}",
+                col.source_name, col.source_unit, col.name, col.unit, conv.factor
+            ));
         }
         taken.push(col.name.clone());
         columns.push(col);

@@ -59,7 +59,10 @@ fn rheocompass_oscillation_and_relaxation_results() {
     assert_eq!(first(t, Quantity::Strain), 0.502, "50.2 % -> 0.502");
     let Some(f) = file("desdelgado__multiple_relaxation.csv") else { return };
     assert_eq!(f.tests.len(), 2);
-    assert_eq!(f.tests.iter().map(|t| (t.kind, t.n_rows())).collect::<Vec<_>>(), vec![(TestKind::Relaxation, 451), (TestKind::Relaxation, 155)]);
+    assert_eq!(
+        f.tests.iter().map(|t| (t.kind, t.n_rows())).collect::<Vec<_>>(),
+        vec![(TestKind::Relaxation, 451), (TestKind::Relaxation, 155)]
+    );
     assert_eq!(first(&f.tests[0], Quantity::RelaxationModulus), 2513.5);
     let Some(f) = file("desdelgado__shear_test.csv") else { return };
     let t = &f.tests[0];
@@ -96,7 +99,11 @@ fn rheoplus_data_series() {
     let Some(f) = file("bulkrheogui__testdatasw_diff_lenghts.txt") else { return };
     assert_eq!(f.format, Format::Rheoplus);
     assert_eq!(f.tests.len(), 13);
-    assert_eq!(f.tests.iter().map(mrlab_ingest::Test::n_rows).sum::<usize>(), 164, "the declared points of every series");
+    assert_eq!(
+        f.tests.iter().map(mrlab_ingest::Test::n_rows).sum::<usize>(),
+        164,
+        "the declared points of every series"
+    );
     let t = &f.tests[0];
     assert_eq!(t.kind, TestKind::AmplitudeSweep);
     assert_eq!(t.n_rows(), 13);

@@ -6,8 +6,10 @@ use mrlab_ingest::{Quantity, parse_file};
 
 /// A DAQ export of `n` samples; CHANNEL0 = (k mod 2000) / 1000 − 1, CHANNEL1 = k mod 7 (4 decimals).
 fn daq(n: usize) -> String {
-    let mut s =
-        format!("Header Size:  7\nVersion:  2\nSampling Interval:  0.001\nSampling Rate:  1000\nSample Count:  {n}\nDevice Serial Number:  0\nSample Number, Date/Time, CHANNEL0, CHANNEL1, Events\n");
+    let mut s = format!(
+        "Header Size:  7\nVersion:  2\nSampling Interval:  0.001\nSampling Rate:  1000\nSample Count:  {n}\nDevice \
+            Serial Number:  0\nSample Number, Date/Time, CHANNEL0, CHANNEL1, Events\n"
+    );
     for k in 1..=n {
         let c0 = (k % 2000) as f64 / 1000.0 - 1.0;
         let c1 = (k % 7) as f64;
@@ -47,7 +49,9 @@ fn a_record_over_several_buffers_parses_hashes_and_reports_its_defects_by_line()
     let streamed = mrlab_ingest::ingest(&s1, &mut mrlab_core::NullProgress).unwrap();
     let mut parsed = vec![f.clone()];
     std::fs::create_dir_all(dir.join("assembled")).unwrap();
-    let assembled = mrlab_ingest::write_parsed(&mut parsed, &dir.join("assembled"), 3, 300_000, &mut mrlab_core::NullProgress).unwrap();
+    let assembled =
+        mrlab_ingest::write_parsed(&mut parsed, &dir.join("assembled"), 3, 300_000, &mut mrlab_core::NullProgress)
+            .unwrap();
     assert_eq!(streamed.written, assembled);
     let a = std::fs::read(dir.join("streamed/big.parquet")).unwrap();
     let b = std::fs::read(dir.join("assembled/big.parquet")).unwrap();
@@ -57,23 +61,39 @@ fn a_record_over_several_buffers_parses_hashes_and_reports_its_defects_by_line()
     assert_eq!(back.provenance.source_sha256, f.sha256);
     // a defect deep in the third buffer is reported at its line (7 header lines)
     let k_bad = 1_500_003;
-    let bad = text.replacen(&format!("{k_bad:>10},   05/13/2022 05:04:23.000 PM, "), &format!("{k_bad:>10},   05/13/2022 05:04:23.000 PM, x"), 1);
+    let bad = text.replacen(
+        &format!("{k_bad:>10},   05/13/2022 05:04:23.000 PM, "),
+        &format!("{k_bad:>10},   05/13/2022 05:04:23.000 PM, x"),
+        1,
+    );
     let pb = dir.join("bad.txt");
     std::fs::write(&pb, &bad).unwrap();
     let e = parse_file(&pb, None, None, None).unwrap_err().to_string();
     assert!(e.contains(&format!(":{}:3", 7 + k_bad)), "{e}");
     // the streaming ingest reports it the same way and leaves nothing behind
     let out = dir.join("bad-out");
-    let e2 = mrlab_ingest::ingest(&mrlab_ingest::IngestSettings::new(vec![pb.clone()], out.clone()), &mut mrlab_core::NullProgress).unwrap_err().to_string();
+    let e2 = mrlab_ingest::ingest(
+        &mrlab_ingest::IngestSettings::new(vec![pb.clone()], out.clone()),
+        &mut mrlab_core::NullProgress,
+    )
+    .unwrap_err()
+    .to_string();
     assert_eq!(e2, e);
-    let left: Vec<_> = std::fs::read_dir(&out).map(|d| d.filter_map(std::result::Result::ok).map(|e| e.file_name()).collect()).unwrap_or_default();
+    let left: Vec<_> = std::fs::read_dir(&out)
+        .map(|d| d.filter_map(std::result::Result::ok).map(|e| e.file_name()).collect())
+        .unwrap_or_default();
     assert!(left.is_empty(), "{left:?}");
     // a gap in the sample numbers in the second buffer, found while streaming
     let k_gap = 700_001;
     let gap = text.replacen(&format!("\n{k_gap:>10},"), &format!("\n{:>10},", k_gap + 1), 1);
     let pg = dir.join("gap.txt");
     std::fs::write(&pg, &gap).unwrap();
-    let e = mrlab_ingest::ingest(&mrlab_ingest::IngestSettings::new(vec![pg.clone()], dir.join("gap-out")), &mut mrlab_core::NullProgress).unwrap_err().to_string();
+    let e = mrlab_ingest::ingest(
+        &mrlab_ingest::IngestSettings::new(vec![pg.clone()], dir.join("gap-out")),
+        &mut mrlab_core::NullProgress,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains(&format!(":{}:1", 7 + k_gap)) && e.contains("a gap in the sample numbers"), "{e}");
     assert_eq!(e, parse_file(&pg, None, None, None).unwrap_err().to_string(), "the same error as parsing first");
     // a line longer than a buffer after the first buffer

@@ -77,12 +77,15 @@ fn a_switching_command_is_a_signal_and_stepped_levels_are_tests() {
         s
     };
     let switching = rows(&|k| if (k / 100).is_multiple_of(2) { "0" } else { "2.25" }, "voltage (V)");
-    let tests = mrlab_ingest::parse_bytes(std::path::Path::new("switching.csv"), switching.as_bytes(), Some(Format::Csv)).expect("parse");
+    let tests =
+        mrlab_ingest::parse_bytes(std::path::Path::new("switching.csv"), switching.as_bytes(), Some(Format::Csv))
+            .expect("parse");
     assert_eq!(tests.len(), 1);
     let v = tests[0].column(Quantity::Voltage).expect("the voltage stays a column");
     assert_eq!(v.values.iter().filter(|x| **x == 2.25).count(), 300);
     let stepped = rows(&|k| ["0.1", "0.2", "0.3"][k / 200], "current (A)");
-    let tests = mrlab_ingest::parse_bytes(std::path::Path::new("stepped.csv"), stepped.as_bytes(), Some(Format::Csv)).expect("parse");
+    let tests = mrlab_ingest::parse_bytes(std::path::Path::new("stepped.csv"), stepped.as_bytes(), Some(Format::Csv))
+        .expect("parse");
     assert_eq!(tests.len(), 3);
     assert_eq!(tests.iter().map(|t| t.conditions.current_a).collect::<Vec<_>>(), vec![Some(0.1), Some(0.2), Some(0.3)]);
 }

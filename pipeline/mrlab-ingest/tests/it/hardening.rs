@@ -13,9 +13,15 @@ fn table(text: &str) -> mrlab_ingest::Test {
 
 #[test]
 fn unit_suffixes_in_names_use_the_header_grammar() {
-    let t =
-        table("displacement_cm,velocity_cm_s,voltage_v,force_kn,shear_rate_1_s,viscosity_pa_s,permeability_H_per_m,particle_pct,label_id\n2,3,1.5,2,10,0.2,1e-6,25,7\n4,6,2.5,3,20,0.3,2e-6,30,8\n");
-    let col = |n: &str| t.columns.iter().find(|c| c.name == n).unwrap_or_else(|| panic!("no column {n}: {:?}", t.columns.iter().map(|c| &c.name).collect::<Vec<_>>()));
+    let t = table(
+        "displacement_cm,velocity_cm_s,voltage_v,force_kn,shear_rate_1_s,viscosity_pa_s,permeability_H_per_m,particle_pct,label_id\n2,3,1.5,2,10,0.2,1e-6,25,7\n4,6,2.5,3,20,0.3,2e-6,30,8\n",
+    );
+    let col = |n: &str| {
+        t.columns
+            .iter()
+            .find(|c| c.name == n)
+            .unwrap_or_else(|| panic!("no column {n}: {:?}", t.columns.iter().map(|c| &c.name).collect::<Vec<_>>()))
+    };
     // each value as written times the unit's factor to SI
     assert_eq!((col("displacement_m").values[0], col("displacement_m").quantity), (0.02, Quantity::Displacement));
     assert_eq!(col("velocity_m_s").values[1], 0.06, "cm/s, not seconds");
@@ -28,7 +34,9 @@ fn unit_suffixes_in_names_use_the_header_grammar() {
     // no unit in `label_id`: a plain number, never a guessed unit
     assert_eq!(col("label_id").unit, "1");
     // the same units in a header
-    let f = parse_bytes(Path::new("h.csv"), b"Time (s),Velocity (cm/s),Force (kN)\n0,1,2\n0.1,2,3\n", Some(Format::Csv)).expect("header units");
+    let f =
+        parse_bytes(Path::new("h.csv"), b"Time (s),Velocity (cm/s),Force (kN)\n0,1,2\n0.1,2,3\n", Some(Format::Csv))
+            .expect("header units");
     let t = &f[0];
     assert_eq!(t.column(Quantity::Velocity).expect("v").values, vec![0.01, 0.02]);
     assert_eq!(t.column(Quantity::Force).expect("F").values, vec![2000.0, 3000.0]);
@@ -51,7 +59,10 @@ fn a_trailing_delimiter_is_no_column_and_a_stray_word_is_an_error() {
 #[test]
 fn channel_scalings_and_sidecars_are_checked() {
     let e = ChannelScaling::parse_spec("displacment:mm:1").expect_err("misspelled quantity");
-    assert!(e.to_string().contains("unknown quantity 'displacment'") && e.to_string().contains("displacement, force"), "{e}");
+    assert!(
+        e.to_string().contains("unknown quantity 'displacment'") && e.to_string().contains("displacement, force"),
+        "{e}"
+    );
     assert!(ChannelScaling::parse_spec("force:furlong:1").is_err());
     // a sidecar named like the record without its extension is found
     let d = tmp("sidecar");
@@ -65,16 +76,19 @@ fn channel_scalings_and_sidecars_are_checked() {
     // a scaling for a channel the record does not have
     let daq = d.join("rec.txt");
     let mut s = String::from(
-        "Header Size:  7\nVersion:  2\nSampling Interval:  0.001\nSampling Rate:  1000\nSample Count:  4\nDevice Serial Number:  0\nSample Number, Date/Time, CHANNEL0, CHANNEL1, Events\n",
+        "Header Size:  7\nVersion:  2\nSampling Interval:  0.001\nSampling Rate:  1000\nSample Count:  4\nDevice \
+            Serial Number:  0\nSample Number, Date/Time, CHANNEL0, CHANNEL1, Events\n",
     );
     for k in 1..=4 {
         s.push_str(&format!("{k}, 05/13/2022 05:04:23.00{k} PM, 0.{k}, 1.{k}\n"));
     }
     std::fs::write(&daq, s).expect("write");
-    std::fs::write(d.join("rec.toml"), "[channels.CHANNEL3]\nquantity = \"force\"\nunit = \"N\"\nscale = 1.0\n").expect("write");
+    std::fs::write(d.join("rec.toml"), "[channels.CHANNEL3]\nquantity = \"force\"\nunit = \"N\"\nscale = 1.0\n")
+        .expect("write");
     let e = mrlab_ingest::parse_file(&daq, None, None, None).expect_err("CHANNEL3 is not in the file");
     assert!(e.to_string().contains("CHANNEL3") && e.to_string().contains("CHANNEL0, CHANNEL1"), "{e}");
-    std::fs::write(d.join("rec.toml"), "[channels.CHANNEL1]\nquantity = \"force\"\nunit = \"N\"\nscale = 2.0\n").expect("write");
+    std::fs::write(d.join("rec.toml"), "[channels.CHANNEL1]\nquantity = \"force\"\nunit = \"N\"\nscale = 2.0\n")
+        .expect("write");
     let f = mrlab_ingest::parse_file(&daq, None, None, None).expect("sidecar beside the record");
     assert_eq!(f.tests[0].column(Quantity::Force).expect("scaled").values[0], 2.2);
 }

@@ -8,7 +8,15 @@ use proptest::prelude::*;
 
 use crate::root;
 
-const FORMATS: [Option<Format>; 7] = [None, Some(Format::Rheocompass), Some(Format::Rheoplus), Some(Format::Csv), Some(Format::Table), Some(Format::Daq), Some(Format::RigColumns)];
+const FORMATS: [Option<Format>; 7] = [
+    None,
+    Some(Format::Rheocompass),
+    Some(Format::Rheoplus),
+    Some(Format::Csv),
+    Some(Format::Table),
+    Some(Format::Daq),
+    Some(Format::RigColumns),
+];
 
 fn fixtures() -> Vec<Vec<u8>> {
     let dir = root().join("tests/corpus");
@@ -22,7 +30,11 @@ fn fixtures() -> Vec<Vec<u8>> {
     }
     // the genuine Anton Paar exports, when present, are mutated too
     if let Ok(rd) = std::fs::read_dir(root().join("../shared/data/rheocompass-exports")) {
-        let mut files: Vec<_> = rd.flatten().map(|e| e.path()).filter(|p| !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("LICENSE") || n == "README.md")).collect();
+        let mut files: Vec<_> = rd
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("LICENSE") || n == "README.md"))
+            .collect();
         files.sort();
         v.extend(files.into_iter().filter_map(|f| std::fs::read(f).ok()));
     }

@@ -48,7 +48,11 @@ fn output_is_deterministic() {
     for d in [&a, &b] {
         mrlab_ingest::ingest(&IngestSettings::new(vec![input.clone()], d.clone()), &mut NullProgress).unwrap();
     }
-    for f in ["rheocompass_en_utf16.CS_25_vol_0.5_mm.i1.parquet", "rheocompass_en_utf16.Flow_curve_0.5_A.i2.parquet", "index.json"] {
+    for f in [
+        "rheocompass_en_utf16.CS_25_vol_0.5_mm.i1.parquet",
+        "rheocompass_en_utf16.Flow_curve_0.5_A.i2.parquet",
+        "index.json",
+    ] {
         assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f} differs between runs");
     }
     std::fs::remove_dir_all(&a).unwrap();

@@ -21,7 +21,11 @@ fn saberi_flow_curves_split_into_samples_and_field_levels() {
     // first data row of the file: 1,2,100,0,0.01,0.71,...
     assert_eq!(first.column(Quantity::ShearRate).unwrap().values[0], 0.01);
     assert_eq!(first.column(Quantity::ShearStress).unwrap().values[0], 0.71);
-    let short = f.tests.iter().find(|t| t.conditions.sample.as_deref() == Some("sam.32") && t.conditions.field == Some(800.0)).unwrap();
+    let short = f
+        .tests
+        .iter()
+        .find(|t| t.conditions.sample.as_deref() == Some("sam.32") && t.conditions.field == Some(800.0))
+        .unwrap();
     assert_eq!(short.n_rows(), 13);
 }
 
@@ -79,13 +83,23 @@ fn raw_daq_record_segments_match_the_preprocessed_files() {
         assert_eq!(e.conditions.frequency_hz, Some(3.0));
         let t = read_test(&out.join(&e.file)).unwrap().test;
         let f = &t.column(Quantity::Force).unwrap().values;
-        let pre = std::fs::read_to_string(data.join(format!("quiroz-mr-damper/preprocessed/5mm3Hz{name}.txt"))).unwrap();
+        let pre =
+            std::fs::read_to_string(data.join(format!("quiroz-mr-damper/preprocessed/5mm3Hz{name}.txt"))).unwrap();
         let g: Vec<f64> = pre.lines().filter_map(|l| l.split_whitespace().nth(3)?.parse().ok()).collect();
-        assert!(f.len() >= g.len() && f.len() as f64 <= 1.05 * g.len() as f64, "{name}: segment {} vs preprocessed {}", f.len(), g.len());
-        let (best, lag) = (0..=f.len() - g.len()).map(|lag| (correlation(&f[lag..lag + g.len()], &g), lag)).fold((-1.0, 0), |a, b| if b.0 > a.0 { b } else { a });
+        assert!(
+            f.len() >= g.len() && f.len() as f64 <= 1.05 * g.len() as f64,
+            "{name}: segment {} vs preprocessed {}",
+            f.len(),
+            g.len()
+        );
+        let (best, lag) = (0..=f.len() - g.len())
+            .map(|lag| (correlation(&f[lag..lag + g.len()], &g), lag))
+            .fold((-1.0, 0), |a, b| if b.0 > a.0 { b } else { a });
         assert!(best >= 0.99, "{name}: correlation {best}");
         let seg = &f[lag..lag + g.len()];
-        let p2p = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max) - v.iter().copied().fold(f64::INFINITY, f64::min);
+        let p2p = |v: &[f64]| {
+            v.iter().copied().fold(f64::NEG_INFINITY, f64::max) - v.iter().copied().fold(f64::INFINITY, f64::min)
+        };
         let ratio = p2p(seg) / p2p(&g);
         assert!((1.0..=1.06).contains(&ratio), "{name}: p2p ratio {ratio}");
     }

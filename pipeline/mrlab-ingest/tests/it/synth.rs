@@ -12,7 +12,8 @@ fn committed_exports_are_regenerated_bit_for_bit() {
     let files = all_exports(&rows, 4501);
     assert_eq!(files.len(), 9);
     for (name, bytes) in &files {
-        let committed = std::fs::read(root().join("datasets/reconstructed").join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let committed =
+            std::fs::read(root().join("datasets/reconstructed").join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(&committed, bytes, "{name} differs from the generator (seeded, deterministic)");
     }
 }

@@ -21,9 +21,21 @@ fn pot_core_gap_against_reluctance_model() {
         Rect { r0: a, r1: ri, z0: -h / 2.0, z1: h / 2.0, region: 2 },
         Rect { r0: 0.0, r1: a, z0: -g / 2.0, z1: g / 2.0, region: 0 },
     ];
-    let mesh = Mesh::build(0.12, -0.12, 0.12, &rects, &MeshSettings { h_fine_m: 2.5e-4, h_coarse_m: 0.01, fine_box: (ro, -h / 2.0 - t, h / 2.0 + t), order: 1 }).unwrap();
+    let mesh = Mesh::build(
+        0.12,
+        -0.12,
+        0.12,
+        &rects,
+        &MeshSettings { h_fine_m: 2.5e-4, h_coarse_m: 0.01, fine_box: (ro, -h / 2.0 - t, h / 2.0 + t), order: 1 },
+    )
+    .unwrap();
     let j = ni / ((ri - a) * h);
-    let p = Problem { mesh, materials: vec![Material::VACUUM, Material::Linear { relative_permeability: 1e5 }, Material::VACUUM], current_density_a_m2: vec![0.0, 0.0, j], ends: Ends::Dirichlet };
+    let p = Problem {
+        mesh,
+        materials: vec![Material::VACUUM, Material::Linear { relative_permeability: 1e5 }, Material::VACUUM],
+        current_density_a_m2: vec![0.0, 0.0, j],
+        ends: Ends::Dirichlet,
+    };
     let s = p.solve(&SolveSettings::default()).unwrap();
     let m = &p.mesh;
     // mean B_z in the gap within r = 5 mm, from the flux through that circle at the gap's face
@@ -46,7 +58,11 @@ fn thesis_piston_field_is_physical() {
     for i in [0.1, 0.3, 0.5] {
         let f = p.field(i, &mesh, &SolveSettings::default()).unwrap();
         assert!(f.gap_b_poles_t > last, "{i} A: {} T", f.gap_b_poles_t);
-        assert!(f.gap_b_poles_t < ideal_gap_b_t(p.turns, i, p.gap_m, &p.fluid().unwrap()), "{i} A: {} T above the ideal circuit", f.gap_b_poles_t);
+        assert!(
+            f.gap_b_poles_t < ideal_gap_b_t(p.turns, i, p.gap_m, &p.fluid().unwrap()),
+            "{i} A: {} T above the ideal circuit",
+            f.gap_b_poles_t
+        );
         assert!(f.leakage > 0.0 && f.leakage < 1.0, "leakage {}", f.leakage);
         assert!(f.iterations >= 1 && f.iterations < 40);
         last = f.gap_b_poles_t;
@@ -64,7 +80,9 @@ fn geometry_reads_user_bh_tables() {
     std::fs::copy(femm, dir.join("steel.csv")).unwrap();
     let geo = |piston: &str| {
         format!(
-            "[piston]\npiston_diameter_mm = 30\ncore_diameter_mm = 16\npiston_length_mm = 30\ncoil_length_mm = 26\ngap_mm = 1\nturns = 300\n[cylinder]\nlayers = [{{ thickness_mm = 1, material = 2000 }}]\n[materials]\npiston = {piston}\nfluid = \"mrf132dg\"\n"
+            "[piston]\npiston_diameter_mm = 30\ncore_diameter_mm = 16\npiston_length_mm = 30\ncoil_length_mm = \
+                26\ngap_mm = 1\nturns = 300\n[cylinder]\nlayers = [{{ thickness_mm = 1, material = 2000 \
+                }}]\n[materials]\npiston = {piston}\nfluid = \"mrf132dg\"\n"
         )
     };
     let f = dir.join("g.toml");
@@ -116,7 +134,12 @@ fn second_order_piston_is_consistent_and_converges_faster() {
     m.order = 2;
     let pr = p.problem(0.4, &m).unwrap();
     let sol = pr.solve(&s).unwrap();
-    assert!(((sol.energy_j - sol.source_work_j) / sol.energy_j).abs() < 1e-9, "{} vs {}", sol.energy_j, sol.source_work_j);
+    assert!(
+        ((sol.energy_j - sol.source_work_j) / sol.energy_j).abs() < 1e-9,
+        "{} vs {}",
+        sol.energy_j,
+        sol.source_work_j
+    );
 }
 
 /// The share of the core flux returning outside the cylinder, checked by flux conservation
@@ -132,7 +155,11 @@ fn external_leakage_by_flux_conservation() {
     use mrlab_magnetics::piston::MaterialSpec;
     let s = SolveSettings::default();
     let mut shares = Vec::new();
-    for wall in [MaterialSpec::RelativePermeability(2000.0), MaterialSpec::Named("aluminium".into()), MaterialSpec::RelativePermeability(1.0)] {
+    for wall in [
+        MaterialSpec::RelativePermeability(2000.0),
+        MaterialSpec::Named("aluminium".into()),
+        MaterialSpec::RelativePermeability(1.0),
+    ] {
         let mut p = Piston::thesis_ch7();
         p.cylinder = vec![(0.001, wall)];
         let mut m = p.default_mesh();
@@ -173,7 +200,10 @@ fn winding_resistance_and_window_fill_follow_the_wire() {
     let w = Winding { ohm_per_m, wire_outer_diameter_m: 0.287e-3 };
     // 500 turns on a 10 mm mean radius: 31.4 m of wire
     let length_m = 500.0 * 2.0 * std::f64::consts::PI * 0.010;
-    assert!((w.resistance_ohm(500.0, 0.010) - 1.724e-8 * length_m / (std::f64::consts::PI * bare_m * bare_m / 4.0)).abs() < 1e-12);
+    assert!(
+        (w.resistance_ohm(500.0, 0.010) - 1.724e-8 * length_m / (std::f64::consts::PI * bare_m * bare_m / 4.0)).abs()
+            < 1e-12
+    );
     let d = w.wire_outer_diameter_m;
     assert!((w.window_fill(40.0 * 25.0, 40.0 * d, 25.0 * d) - 1.0).abs() < 1e-12);
     assert!(w.window_fill(40.0 * 25.0 + 1.0, 40.0 * d, 25.0 * d) > 1.0, "one turn more does not fit");

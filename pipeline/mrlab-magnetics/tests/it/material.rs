@@ -62,7 +62,9 @@ fn csv_tables_read_back_the_curve() {
     assert_eq!(c, sae1018().unwrap());
     let (b, h) = c.sample(3.0, 3000);
     assert_eq!((b.len(), b[0], h[0]), (3001, 0.0, 0.0));
-    let csv: String = std::iter::once("B_T,H_A_per_m\n".to_owned()).chain(b.iter().zip(&h).map(|(x, y)| format!("{x:.9e},{y:.12e}\n"))).collect();
+    let csv: String = std::iter::once("B_T,H_A_per_m\n".to_owned())
+        .chain(b.iter().zip(&h).map(|(x, y)| format!("{x:.9e},{y:.12e}\n")))
+        .collect();
     let d = BhCurve::parse_csv(&csv, "dense.csv").unwrap();
     for k in 1..600 {
         let x = 0.005 * f64::from(k) + 0.00037;

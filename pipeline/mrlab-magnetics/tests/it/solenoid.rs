@@ -12,7 +12,9 @@ use mrlab_magnetics::solve::{Ends, Problem, SolveSettings};
 fn exact_psi(r: f64, r1: f64, r2: f64, big_r: f64, mu0j: f64) -> f64 {
     // unknowns B_in, B_out: B_in − B_out = μ₀J(r2 − r1); total flux 0
     // flux = B_in r1²/2 + ∫_{r1}^{r2} (B_out + μ₀J(r2 − s)) s ds + B_out (R² − r2²)/2 = 0
-    let coil = |b_out: f64| b_out * (r2 * r2 - r1 * r1) / 2.0 + mu0j * (r2 * (r2 * r2 - r1 * r1) / 2.0 - (r2.powi(3) - r1.powi(3)) / 3.0);
+    let coil = |b_out: f64| {
+        b_out * (r2 * r2 - r1 * r1) / 2.0 + mu0j * (r2 * (r2 * r2 - r1 * r1) / 2.0 - (r2.powi(3) - r1.powi(3)) / 3.0)
+    };
     // linear in B_out: B_in = B_out + μ₀J w
     let w = r2 - r1;
     let a = r1 * r1 / 2.0 + (r2 * r2 - r1 * r1) / 2.0 + (big_r * big_r - r2 * r2) / 2.0;
@@ -22,7 +24,9 @@ fn exact_psi(r: f64, r1: f64, r2: f64, big_r: f64, mu0j: f64) -> f64 {
     if r <= r1 {
         b_in * r * r / 2.0
     } else if r <= r2 {
-        b_in * r1 * r1 / 2.0 + b_out * (r * r - r1 * r1) / 2.0 + mu0j * (r2 * (r * r - r1 * r1) / 2.0 - (r.powi(3) - r1.powi(3)) / 3.0)
+        b_in * r1 * r1 / 2.0
+            + b_out * (r * r - r1 * r1) / 2.0
+            + mu0j * (r2 * (r * r - r1 * r1) / 2.0 - (r.powi(3) - r1.powi(3)) / 3.0)
     } else {
         exact_psi(r2, r1, r2, big_r, mu0j) + b_out * (r * r - r2 * r2) / 2.0
     }
@@ -31,8 +35,20 @@ fn exact_psi(r: f64, r1: f64, r2: f64, big_r: f64, mu0j: f64) -> f64 {
 fn long_solenoid(h: f64, order: usize) -> (f64, f64) {
     let (r1, r2, big_r, j) = (0.01, 0.012, 0.04, 1.0e6);
     let rects = [Rect { r0: r1, r1: r2, z0: -1.0, z1: 1.0, region: 1 }];
-    let mesh = Mesh::build(big_r, -0.004, 0.004, &rects, &MeshSettings { h_fine_m: h, h_coarse_m: h, fine_box: (big_r, -0.004, 0.004), order }).unwrap();
-    let p = Problem { mesh, materials: vec![Material::VACUUM, Material::VACUUM], current_density_a_m2: vec![0.0, j], ends: Ends::Neumann };
+    let mesh = Mesh::build(
+        big_r,
+        -0.004,
+        0.004,
+        &rects,
+        &MeshSettings { h_fine_m: h, h_coarse_m: h, fine_box: (big_r, -0.004, 0.004), order },
+    )
+    .unwrap();
+    let p = Problem {
+        mesh,
+        materials: vec![Material::VACUUM, Material::VACUUM],
+        current_density_a_m2: vec![0.0, j],
+        ends: Ends::Neumann,
+    };
     let s = p.solve(&SolveSettings::default()).unwrap();
     let m = &p.mesh;
     let mut err: f64 = 0.0;
@@ -93,8 +109,20 @@ fn long_solenoid_second_order_elements_converge_at_third_order() {
 fn finite_solenoid_centre_field() {
     let (a1, a2, l, j) = (0.01, 0.015, 0.04, 2.0e6);
     let rects = [Rect { r0: a1, r1: a2, z0: -l / 2.0, z1: l / 2.0, region: 1 }];
-    let mesh = Mesh::build(0.3, -0.3, 0.3, &rects, &MeshSettings { h_fine_m: 5e-4, h_coarse_m: 0.02, fine_box: (0.02, -0.025, 0.025), order: 1 }).unwrap();
-    let p = Problem { mesh, materials: vec![Material::VACUUM, Material::VACUUM], current_density_a_m2: vec![0.0, j], ends: Ends::Dirichlet };
+    let mesh = Mesh::build(
+        0.3,
+        -0.3,
+        0.3,
+        &rects,
+        &MeshSettings { h_fine_m: 5e-4, h_coarse_m: 0.02, fine_box: (0.02, -0.025, 0.025), order: 1 },
+    )
+    .unwrap();
+    let p = Problem {
+        mesh,
+        materials: vec![Material::VACUUM, Material::VACUUM],
+        current_density_a_m2: vec![0.0, j],
+        ends: Ends::Dirichlet,
+    };
     let s = p.solve(&SolveSettings::default()).unwrap();
     let m = &p.mesh;
     let half = l / 2.0;

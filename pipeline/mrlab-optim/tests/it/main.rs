@@ -17,9 +17,22 @@ fn pso_finds_known_minima_and_is_reproducible() {
     let again = pso(&sphere, &b, &s, &mut ()).unwrap();
     assert_eq!(r, again, "same seed, same run");
     // Rosenbrock's curved valley needs the constriction coefficients of Clerc & Kennedy (2002)
-    let clerc = PsoSettings { w: 0.729_843_8, w_damp: 1.0, c1: 1.496_18, c2: 1.496_18, iterations: 3000, velocity_clamp: Some(0.2), ..s.clone() };
+    let clerc = PsoSettings {
+        w: 0.729_843_8,
+        w_damp: 1.0,
+        c1: 1.496_18,
+        c2: 1.496_18,
+        iterations: 3000,
+        velocity_clamp: Some(0.2),
+        ..s.clone()
+    };
     let r = pso(&rosenbrock, &b, &clerc, &mut ()).unwrap();
-    assert!(r.f < 1e-6 && r.x.iter().all(|v| (v - 1.0).abs() < 1e-2), "Rosenbrock minimum at (1,1,1): {:?} {}", r.x, r.f);
+    assert!(
+        r.f < 1e-6 && r.x.iter().all(|v| (v - 1.0).abs() < 1e-2),
+        "Rosenbrock minimum at (1,1,1): {:?} {}",
+        r.x,
+        r.f
+    );
     let rb = Bounds::new(vec![-5.12; 2], vec![5.12; 2]).unwrap();
     let r = pso(&rastrigin, &rb, &PsoSettings { boundary: Boundary::Reflect, ..s.clone() }, &mut ()).unwrap();
     assert!(r.f < 1e-9, "Rastrigin global minimum 0, got {}", r.f);
@@ -122,12 +135,17 @@ mod nsga2 {
         let front = nsga2(&f, Some(&g), &b, &Nsga2Settings::with_evaluations(100, 20_000, 3), &mut ()).unwrap().front;
         assert!(front.len() > 50);
         // distance to the analytic front in objectives scaled by its ranges (f1 0.61, f2 ~8)
-        let exact: Vec<(f64, f64)> =
-            (0..=20_000).map(|k| 7.0 / 18.0 + (1.0 - 7.0 / 18.0) * k as f64 / 20_000.0).map(|x1| (x1, if x1 < 2.0 / 3.0 { (7.0 - 9.0 * x1) / x1 } else { 1.0 / x1 })).collect();
+        let exact: Vec<(f64, f64)> = (0..=20_000)
+            .map(|k| 7.0 / 18.0 + (1.0 - 7.0 / 18.0) * k as f64 / 20_000.0)
+            .map(|x1| (x1, if x1 < 2.0 / 3.0 { (7.0 - 9.0 * x1) / x1 } else { 1.0 / x1 }))
+            .collect();
         let mut dist = Vec::new();
         for p in &front {
             assert!(g(&p.x).iter().all(|v| *v <= 0.0), "infeasible {:?}", p.x);
-            let d = exact.iter().map(|(a, b)| (((p.f[0] - a) / 0.61).powi(2) + ((p.f[1] - b) / 8.0).powi(2)).sqrt()).fold(f64::INFINITY, f64::min);
+            let d = exact
+                .iter()
+                .map(|(a, b)| (((p.f[0] - a) / 0.61).powi(2) + ((p.f[1] - b) / 8.0).powi(2)).sqrt())
+                .fold(f64::INFINITY, f64::min);
             dist.push(d);
         }
         dist.sort_by(f64::total_cmp);

@@ -12,8 +12,13 @@ use mrlab_ingest::synth::{reconstruction_rows, table_4_5};
 
 fn geometry(t: &CsvTable, gap_m: f64) -> Result<FlowModeGeometry> {
     let v = |sym: &str| -> Result<f64> {
-        let r = t.rows.iter().find(|r| r[1] == sym).ok_or_else(|| crate::ReproError::Dataset { id: t.path.clone(), message: format!("no row {sym}") })?;
-        r[2].parse::<f64>().map_err(|_| crate::ReproError::Dataset { id: t.path.clone(), message: format!("{sym}: not a number") })
+        let r = t
+            .rows
+            .iter()
+            .find(|r| r[1] == sym)
+            .ok_or_else(|| crate::ReproError::Dataset { id: t.path.clone(), message: format!("no row {sym}") })?;
+        r[2].parse::<f64>()
+            .map_err(|_| crate::ReproError::Dataset { id: t.path.clone(), message: format!("{sym}: not a number") })
     };
     Ok(FlowModeGeometry { cylinder_d_m: v("Dc")?, piston_d_m: v("Dp")?, gap_m, length_m: v("L")?, rod_d_m: v("d0")? })
 }
@@ -46,17 +51,41 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
     let t47 = CsvTable::read(&ch.dataset("thesis.table_4_7_doe_fluid")?)?;
     let mut sec = Section::new("damper-force", "Flow-mode damping force (eq. 4.6, Appendix A)");
     sec.rich(vec![Inline::Text(
-        "The flow-mode damper of Table 4.2 pushes fluid through an annular gap h of length L in the piston head. The thesis uses the Phillips/Wereley approximation (eq. 4.6):".into(),
+        "The flow-mode damper of Table 4.2 pushes fluid through an annular gap h of length L in the piston head. The \
+            thesis uses the Phillips/Wereley approximation (eq. 4.6):"
+            .into(),
     )]);
-    sec.equation("F = ΔP A_p,  ΔP = 12 η Q L / (w h³) + c τ_y L / h,  c = 2.07 + 12 Q η / (12 Q η + 0.4 w τ_y h²),  Q = A_p u", "(4.6)");
+    sec.equation(
+        "F = ΔP A_p,  ΔP = 12 η Q L / (w h³) + c τ_y L / h,  c = 2.07 + 12 Q η / (12 Q η + 0.4 w τ_y h²),  Q = A_p u",
+        "(4.6)",
+    );
     sec.equation("A_p = π/4 [D_p² − ((D_c + h)² − D_c²) − d_o²],   w = π (D_p + h)", "(4.6), legible part");
-    sec.rich(vec![Inline::Text("and compares it, in Appendix A, with the exact Bingham plug flow. mrlab computes both exact solutions: parallel plates (plug fraction δ from Q/w = G h³/(12η) (1 − δ)² (1 + δ/2)) and the annulus R₁ = D_p/2 < r < R₂ = R₁ + h (plug r₁ < r < r₂ with r₂ − r₁ = 2τ_y/G and velocity continuity; Fredrickson & Bird).".into())]);
-    sec.push(Block::Note(vec![Inline::Text("Choices where the printed equation is illegible: w = π(D_p + h) (the OCR reads '(D, + h)'); A_p as legible above. The thesis states neither the piston velocity nor the fluid viscosity used for Table 4.7; they are estimated below from the table itself.".into())]));
+    sec.rich(vec![Inline::Text(
+        "and compares it, in Appendix A, with the exact Bingham plug flow. mrlab computes both \
+        exact solutions: parallel plates (plug fraction δ from Q/w = G h³/(12η) (1 − δ)² (1 + δ/2)) and the annulus R₁ \
+        = D_p/2 < r < R₂ = R₁ + h (plug r₁ < r < r₂ with r₂ − r₁ = 2τ_y/G and velocity continuity; Fredrickson & \
+        Bird)."
+            .into(),
+    )]);
+    sec.push(Block::Note(vec![Inline::Text(
+        "Choices where the printed equation is illegible: w = π(D_p + h) (the OCR \
+        reads '(D, + h)'); A_p as legible above. The thesis states neither the piston velocity nor the fluid viscosity \
+        used for Table 4.7; they are estimated below from the table itself."
+            .into(),
+    )]));
     // comparison of the three models
     let gaps = [0.00025, 0.0005, 0.001];
     let (tau_y, eta) = (3000.0, 0.4);
-    let mut p = XyPlot::new(format!("Damping force vs piston velocity (τ_y = {tau_y} Pa, η = {eta} Pa·s)"), "piston velocity u [m/s]", "force F [N]");
-    let mut rel = XyPlot::new("Eq. 4.6 relative to the exact annular solution", "piston velocity u [m/s]", "F_eq4.6 / F_annulus − 1 [%]");
+    let mut p = XyPlot::new(
+        format!("Damping force vs piston velocity (τ_y = {tau_y} Pa, η = {eta} Pa·s)"),
+        "piston velocity u [m/s]",
+        "force F [N]",
+    );
+    let mut rel = XyPlot::new(
+        "Eq. 4.6 relative to the exact annular solution",
+        "piston velocity u [m/s]",
+        "F_eq4.6 / F_annulus − 1 [%]",
+    );
     let mut tab = Table::new(
         format!("Force at τ_y = {tau_y} Pa, η = {eta} Pa·s: eq. 4.6 vs exact solutions"),
         &["gap [mm]", "u [m/s]", "eq. 4.6 [N]", "c", "parallel plates [N]", "annulus [N]", "eq. 4.6 vs annulus"],
@@ -87,23 +116,42 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
             let e = eq46(&g, tau_y, eta, u);
             let fp = force_parallel_plate(&g, tau_y, eta, u)?;
             let fa = force_annular(&g, tau_y, eta, u)?;
-            tab.row(vec![Cell::num(h * 1e3), Cell::num(u), Cell::num(e.total_n), Cell::sig(e.c, 4), Cell::num(fp), Cell::num(fa), Cell::text(format!("{:+.2} %", 100.0 * (e.total_n / fa - 1.0)))]);
+            tab.row(vec![
+                Cell::num(h * 1e3),
+                Cell::num(u),
+                Cell::num(e.total_n),
+                Cell::sig(e.c, 4),
+                Cell::num(fp),
+                Cell::num(fa),
+                Cell::text(format!("{:+.2} %", 100.0 * (e.total_n / fa - 1.0))),
+            ]);
         }
     }
     p.log_y = true;
     sec.figure(
         "fig-damper-models",
         p.render()?,
-        "Damping force of the Table 4.2 damper against piston velocity for three gaps: eq. 4.6 (dashed), exact annular Bingham solution (solid) and exact parallel-plate solution (points).",
+        "Damping force of the Table 4.2 damper against piston velocity for three gaps: eq. 4.6 (dashed), exact annular \
+            Bingham solution (solid) and exact parallel-plate solution (points).",
     );
     sec.figure(
         "fig-damper-error",
         rel.render()?,
-        "Deviation of eq. 4.6 from the exact annular solution. It is largest at low velocity, where the plug fills most of the gap and the constant 2.07 of the Phillips coefficient dominates.",
+        "Deviation of eq. 4.6 from the exact annular solution. It is largest at low velocity, where the plug fills \
+            most of the gap and the constant 2.07 of the Phillips coefficient dominates.",
     );
     sec.table(tab);
-    sec.rich(vec![Inline::Text(format!("Over 0.005-0.3 m/s and the three gaps, eq. 4.6 stays within {:.1} % of the exact annular solution; the parallel-plate and annular exact solutions differ by less than the gap-to-radius ratio (h/R ≤ 6.7 %).", 100.0 * worst))]);
-    ch.findings.push(format!("Eq. 4.6 (Phillips/Wereley) is within {:.1} % of the exact annular Bingham solution for the Table 4.2 damper at 0.005-0.3 m/s.", 100.0 * worst));
+    sec.rich(vec![Inline::Text(format!(
+        "Over 0.005-0.3 m/s and the three gaps, eq. 4.6 stays within {:.1} % of the \
+        exact annular solution; the parallel-plate and annular exact solutions differ by less than the gap-to-radius \
+        ratio (h/R ≤ 6.7 %).",
+        100.0 * worst
+    ))]);
+    ch.findings.push(format!(
+        "Eq. 4.6 (Phillips/Wereley) is within {:.1} % of the exact annular Bingham solution for \
+        the Table 4.2 damper at 0.005-0.3 m/s.",
+        100.0 * worst
+    ));
     // Table 4.7 force column
     let h = t47.num("gap_mm")?;
     let pct = t47.num("particle_pct")?;
@@ -125,17 +173,28 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
     ch.param(
         "Table 4.7 force: estimated η·u",
         format!(
-            "η·u = {} Pa·m (95 % CI {}…{}), least squares on ln F excluding run 14; eq. 4.6 depends on η and u only through their product",
+            "η·u = {} Pa·m (95 % CI {}…{}), least squares on ln F excluding run 14; eq. 4.6 depends on η and u only \
+                through their product",
             fmt_sig(eta_u, 4),
             fmt_sig(fit.intervals[0].0, 3),
             fmt_sig(fit.intervals[0].1, 3)
         ),
     );
-    let printed = table_4_5(&ch.dataset("thesis.table_4_5_tau_polynomials")?).map_err(|m| ch.ctx.missing("thesis.table_4_5_tau_polynomials", m))?;
+    let printed = table_4_5(&ch.dataset("thesis.table_4_5_tau_polynomials")?)
+        .map_err(|m| ch.ctx.missing("thesis.table_4_5_tau_polynomials", m))?;
     let polys = reconstruction_rows(&printed);
     let mut t = Table::new(
         format!("Table 4.7 damping force: printed vs eq. 4.6 with the estimated η·u = {} Pa·m", fmt_sig(eta_u, 3)),
-        &["run", "h [mm]", "P [%]", "C [A]", "printed F [N]", "eq. 4.6 with printed τ [N]", "ratio", "eq. 4.6 with τ_y(I) of Table 4.5 [N]"],
+        &[
+            "run",
+            "h [mm]",
+            "P [%]",
+            "C [A]",
+            "printed F [N]",
+            "eq. 4.6 with printed τ [N]",
+            "ratio",
+            "eq. 4.6 with τ_y(I) of Table 4.5 [N]",
+        ],
     );
     let mut within = 0;
     for i in 0..runs.len() {
@@ -155,9 +214,12 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
             e,
             0.10,
             if runs[i] == 14.0 {
-                "printed value repeats run 9 (1.0 mm) although run 14 is at 0.25 mm; eq. 4.6 with the printed τ".to_owned()
+                "printed value repeats run 9 (1.0 mm) although run 14 is at 0.25 mm; eq. 4.6 with the printed τ"
+                    .to_owned()
             } else {
-                "eq. 4.6 with the printed τ and the viscous term η·u fitted to this same column (a consistency check, not a confirmation); tolerance 10 %".to_string()
+                "eq. 4.6 with the printed τ and the viscous term η·u fitted to this same column (a consistency check, \
+                    not a confirmation); tolerance 10 %"
+                    .to_string()
             },
             "damper-force",
         );
@@ -173,7 +235,13 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
         ]);
     }
     sec.rich(vec![Inline::Text(format!(
-        "The thesis computed Table 4.7's force column from eq. 4.6 without stating u or η. Eq. 4.6 depends on them only through their product (Q η = A_p u η in both terms), so only η·u can be estimated: least squares on ln F over 26 runs (run 14 excluded) gives η·u = {} Pa·m (95 % CI {}…{}; for example η = {} Pa·s at u = 0.05 m/s). It leaves a residual standard deviation of {:.0} % in F: only {within} of 27 printed forces are matched within 10 %. No single η·u reproduces the column; per-sample viscosities reduce but do not remove the scatter (the gap dependence of the printed forces is weaker than eq. 4.6's 1/h³), so the column is reported as not reproducible from the published information.",
+        "The thesis computed Table 4.7's force column from eq. 4.6 without stating u or η. Eq. 4.6 depends on them \
+            only through their product (Q η = A_p u η in both terms), so only η·u can be estimated: least squares on \
+            ln F over 26 runs (run 14 excluded) gives η·u = {} Pa·m (95 % CI {}…{}; for example η = {} Pa·s at u = \
+            0.05 m/s). It leaves a residual standard deviation of {:.0} % in F: only {within} of 27 printed forces are \
+            matched within 10 %. No single η·u reproduces the column; per-sample viscosities reduce but do not remove \
+            the scatter (the gap dependence of the printed forces is weaker than eq. 4.6's 1/h³), so the column is \
+            reported as not reproducible from the published information.",
         fmt_sig(eta_u, 3),
         fmt_sig(fit.intervals[0].0, 3),
         fmt_sig(fit.intervals[0].1, 3),
@@ -181,7 +249,12 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
         100.0 * (fit.residual_sd.exp() - 1.0)
     ))]);
     sec.table(t);
-    ch.findings.push(format!("Table 4.7's damping-force column cannot be regenerated from eq. 4.6: with the best single η·u = {} Pa·m (the only identifiable combination of viscosity and velocity) only {within}/27 forces match within 10 %; run 14's force (122.45 N at 0.25 mm) repeats run 9's (1.0 mm).", fmt_sig(eta_u, 3)));
+    ch.findings.push(format!(
+        "Table 4.7's damping-force column cannot be regenerated from eq. 4.6: with the best \
+        single η·u = {} Pa·m (the only identifiable combination of viscosity and velocity) only {within}/27 forces \
+        match within 10 %; run 14's force (122.45 N at 0.25 mm) repeats run 9's (1.0 mm).",
+        fmt_sig(eta_u, 3)
+    ));
     ch.sections.push(sec);
     Ok(())
 }

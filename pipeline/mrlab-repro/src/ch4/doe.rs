@@ -33,7 +33,12 @@ pub(super) struct Design {
 pub(super) fn load(ch: &mut Ch4<'_>) -> Result<Design> {
     let t = CsvTable::read(&ch.dataset("thesis.table_4_7_doe_fluid")?)?;
     let (h, p, c) = (t.num("gap_mm")?, t.num("particle_pct")?, t.num("current_a")?);
-    Ok(Design { runs: t.num("run")?, actual: (0..h.len()).map(|i| vec![h[i], p[i], c[i]]).collect(), shear: t.num("shear_stress_pa")?, force: t.num("damping_force_n")? })
+    Ok(Design {
+        runs: t.num("run")?,
+        actual: (0..h.len()).map(|i| vec![h[i], p[i], c[i]]).collect(),
+        shear: t.num("shear_stress_pa")?,
+        force: t.num("damping_force_n")?,
+    })
 }
 
 fn names() -> Vec<String> {
@@ -42,7 +47,12 @@ fn names() -> Vec<String> {
 
 /// Codes (h, P, C) on given ranges.
 fn code(actual: &[Vec<f64>], ranges: &[(f64, f64); 3]) -> Vec<Vec<f64>> {
-    actual.iter().map(|r| (0..3).map(|k| (r[k] - 0.5 * (ranges[k].0 + ranges[k].1)) / (0.5 * (ranges[k].1 - ranges[k].0))).collect()).collect()
+    actual
+        .iter()
+        .map(|r| {
+            (0..3).map(|k| (r[k] - 0.5 * (ranges[k].0 + ranges[k].1)) / (0.5 * (ranges[k].1 - ranges[k].0))).collect()
+        })
+        .collect()
 }
 
 fn quad_fit(rows: &[Vec<f64>], y: &[f64], vars: &[String]) -> Result<(Fit, DMatrix<f64>)> {
@@ -80,7 +90,10 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
     // ---------------- design inspection
     let mut sec = Section::new("design", "The design of Table 4.7");
     let rep = inspect(&vars_actual, &d.actual);
-    sec.rich(vec![Inline::Text("The thesis calls its 27-run design a central composite design (section 4.6). Inspecting the run table gives:".into())]);
+    sec.rich(vec![Inline::Text(
+        "The thesis calls its 27-run design a central composite design (section 4.6). Inspecting the run table gives:"
+            .into(),
+    )]);
     let mut t = Table::new("Structure of Table 4.7 (mrlab doe inspect)", &["property", "value"]);
     t.row(vec![Cell::text("design type"), Cell::text(&rep.design_type)]);
     for f in &rep.factors {
@@ -96,8 +109,14 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
     }
     t.row(vec![Cell::text("centre points"), Cell::int(rep.center_points)]);
     t.row(vec![Cell::text("replicated settings"), Cell::int(rep.replicated_settings)]);
-    t.row(vec![Cell::text("main effects orthogonal"), Cell::text(if rep.main_effects_orthogonal { "yes" } else { "no" })]);
-    t.row(vec![Cell::text("largest |correlation| between quadratic-model columns (coded)"), Cell::sig(rep.max_abs_correlation, 3)]);
+    t.row(vec![
+        Cell::text("main effects orthogonal"),
+        Cell::text(if rep.main_effects_orthogonal { "yes" } else { "no" }),
+    ]);
+    t.row(vec![
+        Cell::text("largest |correlation| between quadratic-model columns (coded)"),
+        Cell::sig(rep.max_abs_correlation, 3),
+    ]);
     for (n, v) in &rep.vif {
         t.row(vec![Cell::text(format!("VIF {n}")), Cell::sig(*v, 4)]);
     }
@@ -105,15 +124,36 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
     for n in &rep.notes {
         sec.note(n.clone());
     }
-    sec.rich(vec![Inline::Text(format!("So Table 4.7 is a {}: every combination of three gaps, three fractions and three currents once, with no replicated runs. It is not a CCD (no axial points at ±α, no replicated centre). With no replicates there is no pure error, so no lack-of-fit test is possible. Current and gap levels are unequally spaced, and the current levels (0.25, 1, 2 A) extend below the Table 4.4 range (0.5-2 A).", rep.design_type))]);
-    ch.findings.push(format!("Table 4.7 is a {} with unequally spaced gap and current levels and no replicates, not the central composite design the text describes.", rep.design_type));
+    sec.rich(vec![Inline::Text(format!(
+        "So Table 4.7 is a {}: every combination of three gaps, three fractions and \
+        three currents once, with no replicated runs. It is not a CCD (no axial points at ±α, no replicated centre). \
+        With no replicates there is no pure error, so no lack-of-fit test is possible. Current and gap levels are \
+        unequally spaced, and the current levels (0.25, 1, 2 A) extend below the Table 4.4 range (0.5-2 A).",
+        rep.design_type
+    ))]);
+    ch.findings.push(format!(
+        "Table 4.7 is a {} with unequally spaced gap and current levels and no replicates, not \
+        the central composite design the text describes.",
+        rep.design_type
+    ));
     ch.sections.push(sec);
     // ---------------- shear stress column vs Table 4.5
-    let printed = table_4_5(&ch.dataset("thesis.table_4_5_tau_polynomials")?).map_err(|m| ch.ctx.missing("thesis.table_4_5_tau_polynomials", m))?;
+    let printed = table_4_5(&ch.dataset("thesis.table_4_5_tau_polynomials")?)
+        .map_err(|m| ch.ctx.missing("thesis.table_4_5_tau_polynomials", m))?;
     let mut sec = Section::new("shear-column", "Table 4.7's shear-stress column against the Table 4.5 polynomials");
     let mut t = Table::new(
-        "Each run's shear stress against the polynomial of its labelled sample and gap, and the polynomial it actually equals",
-        &["run", "h [mm]", "P [%]", "C [A]", "printed τ [Pa]", "Table 4.5 at the labels [Pa]", "equals the polynomial of", "finding"],
+        "Each run's shear stress against the polynomial of its labelled sample and gap, and the polynomial it actually \
+            equals",
+        &[
+            "run",
+            "h [mm]",
+            "P [%]",
+            "C [A]",
+            "printed τ [Pa]",
+            "Table 4.5 at the labels [Pa]",
+            "equals the polynomial of",
+            "finding",
+        ],
     );
     let (mut exact, mut swapped, mut unmatched) = (0, 0, 0);
     for i in 0..d.runs.len() {
@@ -158,22 +198,45 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
             Cell::class(finding.clone(), if finding.starts_with("equals") { "good" } else { "warn" }),
         ]);
     }
-    sec.rich(vec![Inline::Text(format!("{exact} runs equal the polynomial of their own sample and gap to printed precision, {swapped} equal the polynomial of another sample (at 1 and 2 A the 25 % and 30 % labels are swapped; at 0.5 mm the 30 %-labelled runs carry the 25 % values), and {unmatched} match no polynomial (all 0.25 A runs, where the polynomials give 290-620 Pa but the table 660-1510 Pa; presumably measured values)."))]);
+    sec.rich(vec![Inline::Text(format!(
+        "{exact} runs equal the polynomial of their own sample and gap to printed \
+        precision, {swapped} equal the polynomial of another sample (at 1 and 2 A the 25 % and 30 % labels are \
+        swapped; at 0.5 mm the 30 %-labelled runs carry the 25 % values), and {unmatched} match no polynomial (all \
+        0.25 A runs, where the polynomials give 290-620 Pa but the table 660-1510 Pa; presumably measured values)."
+    ))]);
     sec.table(t);
-    ch.findings.push(format!("Table 4.7's shear stresses: {exact} runs equal their own Table 4.5 polynomial, {swapped} carry another sample's polynomial (25 % and 30 % labels swapped), {unmatched} (all at 0.25 A) match none."));
+    ch.findings.push(format!(
+        "Table 4.7's shear stresses: {exact} runs equal their own Table 4.5 polynomial, {swapped} \
+        carry another sample's polynomial (25 % and 30 % labels swapped), {unmatched} (all at 0.25 A) match none."
+    ));
     ch.sections.push(sec);
     // ---------------- Table 4.6 regressions
     let t46 = CsvTable::read(&ch.dataset("thesis.table_4_6_regression")?)?;
     let coef_cols = ["intercept", "h", "P", "C", "hP", "hC", "PC", "h2", "P2", "C2"];
     let mut sec = Section::new("regression", "Regression functions (Table 4.6)");
-    sec.equation("y = β₀ + β₁h + β₂P + β₃C + β₁₂hP + β₁₃hC + β₂₃PC + β₁₁h² + β₂₂P² + β₃₃C²   (h in mm, P in %, C in A)", "(Table 4.6)");
-    sec.rich(vec![Inline::Text("Fitted by Householder QR on the 27 runs of Table 4.7, raw responses, actual units:".into())]);
+    sec.equation(
+        "y = β₀ + β₁h + β₂P + β₃C + β₁₂hP + β₁₃hC + β₂₃PC + β₁₁h² + β₂₂P² + β₃₃C²   (h in mm, P in %, C in A)",
+        "(Table 4.6)",
+    );
+    sec.rich(vec![Inline::Text(
+        "Fitted by Householder QR on the 27 runs of Table 4.7, raw responses, actual units:".into(),
+    )]);
     let mut fits46 = Vec::new();
     let mut truncated = 0;
-    for (resp, y, row_name, id) in [("damping force", &d.force, "damping_force_N", "force"), ("shear stress", &d.shear, "shear_stress_Pa", "shear")] {
+    for (resp, y, row_name, id) in [
+        ("damping force", &d.force, "damping_force_N", "force"),
+        ("shear stress", &d.shear, "shear_stress_Pa", "shear"),
+    ] {
         let (f, _) = quad_fit(&d.actual, y, &vars_actual)?;
-        let r = t46.rows.iter().position(|r| r[0] == row_name).ok_or_else(|| ch.ctx.missing("thesis.table_4_6_regression", format!("no row {row_name}")))?;
-        let mut tab = Table::new(format!("Table 4.6, {resp}: published vs reproduced coefficients"), &["term", "published", "reproduced", "std error", "t", "p", "VIF (actual units)"]);
+        let r = t46
+            .rows
+            .iter()
+            .position(|r| r[0] == row_name)
+            .ok_or_else(|| ch.ctx.missing("thesis.table_4_6_regression", format!("no row {row_name}")))?;
+        let mut tab = Table::new(
+            format!("Table 4.6, {resp}: published vs reproduced coefficients"),
+            &["term", "published", "reproduced", "std error", "t", "p", "VIF (actual units)"],
+        );
         for (k, cname) in coef_cols.iter().enumerate() {
             let text = t46.rows[r][t46.col(cname)?].clone();
             let decimals = text.split('.').nth(1).map_or(0, str::len) as i32;
@@ -192,7 +255,23 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
             if how.starts_with("truncated") {
                 truncated += 1;
             }
-            ch.cell(&format!("t4.6.{id}.{cname}"), "Table 4.6", &format!("{resp} coefficient {cname}"), "", "actual units", &text, est, tol, format!("OLS of the raw Table 4.7 response on the full quadratic in actual units; the printed value is the estimate {how}; tolerance one unit of the last printed digit (printed values may be truncated)"), "regression");
+            ch.cell(
+                &format!("t4.6.{id}.{cname}"),
+                "Table 4.6",
+                &format!("{resp} coefficient {cname}"),
+                "",
+                "actual \
+                units",
+                &text,
+                est,
+                tol,
+                format!(
+                    "OLS of the raw Table 4.7 response on the full quadratic in actual \
+                    units; the printed value is the estimate {how}; tolerance one unit of the last printed digit \
+                    (printed values may be truncated)"
+                ),
+                "regression",
+            );
             tab.row(vec![
                 Cell::text(&f.coefficients[k].name),
                 Cell::text(text),
@@ -230,17 +309,36 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
             ),
             None => bc.warning.clone().unwrap_or_default(),
         };
-        sec.rich(vec![Inline::Text(format!("Box-Cox for {resp}: λ̂ = {:.2}, 95 % interval {:.2} … {:.2}; {advice}.", bc.best, bc.ci95.0, bc.ci95.1))]);
+        sec.rich(vec![Inline::Text(format!(
+            "Box-Cox for {resp}: λ̂ = {:.2}, 95 % interval {:.2} … {:.2}; {advice}.",
+            bc.best, bc.ci95.0, bc.ci95.1
+        ))]);
         let mut p = XyPlot::new(format!("Box-Cox plot, {resp}"), "λ", "ln(SSE)");
         p.add("ln SSE(λ)", bc.lambdas.iter().copied().zip(bc.ln_sse.iter().copied()).collect(), Style::Line, 0);
-        let lim = bc.ln_sse.iter().copied().fold(f64::INFINITY, f64::min) + (1.0 + mrlab_fit::stats::t_quantile(0.95, f.df_resid).powi(2) / f.df_resid as f64).ln();
+        let lim = bc.ln_sse.iter().copied().fold(f64::INFINITY, f64::min)
+            + (1.0 + mrlab_fit::stats::t_quantile(0.95, f.df_resid).powi(2) / f.df_resid as f64).ln();
         p.hlines.push((lim, 1));
-        sec.figure(&format!("fig-boxcox-{id}"), p.render()?, format!("Box-Cox plot for the {resp} model: the dashed line is the 95 % limit; λ̂ = {:.2}.", bc.best));
+        sec.figure(
+            &format!("fig-boxcox-{id}"),
+            p.render()?,
+            format!("Box-Cox plot for the {resp} model: the dashed line is the 95 % limit; λ̂ = {:.2}.", bc.best),
+        );
         ch.param(&format!("Box-Cox λ ({resp})"), format!("{:.2} ({:.2}…{:.2})", bc.best, bc.ci95.0, bc.ci95.1));
         fits46.push(f);
     }
-    sec.push(Block::Note(vec![Inline::Text(format!("Table 4.6 is reproduced by a plain least-squares fit of the untransformed responses (force R² = {:.3}, shear stress R² = {:.3}), including run 14's misprinted force. The ANOVA tables that follow in the thesis, however, are those of log10-transformed responses (next section): the functions optimised in Tables 4.10-4.11 are not the models whose ANOVA is reported.", fits46[0].r2, fits46[1].r2))]));
-    ch.findings.push(format!("Table 4.6 is reproduced to every printed digit by least squares of the raw Table 4.7 responses in actual units (force R² = {:.3}, shear stress R² = {:.3}); {truncated} of the 20 printed coefficients are truncated rather than rounded.", fits46[0].r2, fits46[1].r2));
+    sec.push(Block::Note(vec![Inline::Text(format!(
+        "Table 4.6 is reproduced by a plain least-squares fit of the \
+        untransformed responses (force R² = {:.3}, shear stress R² = {:.3}), including run 14's misprinted force. The \
+        ANOVA tables that follow in the thesis, however, are those of log10-transformed responses (next section): the \
+        functions optimised in Tables 4.10-4.11 are not the models whose ANOVA is reported.",
+        fits46[0].r2, fits46[1].r2
+    ))]));
+    ch.findings.push(format!(
+        "Table 4.6 is reproduced to every printed digit by least squares of the raw Table 4.7 \
+        responses in actual units (force R² = {:.3}, shear stress R² = {:.3}); {truncated} of the 20 printed \
+        coefficients are truncated rather than rounded.",
+        fits46[0].r2, fits46[1].r2
+    ));
     ch.sections.push(sec);
     anova_section(ch, &d)?;
     surfaces(ch, &d, &t46)?;
@@ -254,15 +352,25 @@ fn anova_section(ch: &mut Ch4<'_>, d: &Design) -> Result<()> {
     let hi = t44.num("upper")?;
     let ranges44 = [(lo[0], hi[0]), (lo[1], hi[1]), (lo[2], hi[2])];
     let ranges_data = [(0.25, 1.0), (25.0, 35.0), (0.25, 2.0)];
-    sec.rich(vec![Inline::Text("The printed sums of squares (model 2.27 and 11.83 with 9 df) cannot come from the raw responses (their total sums of squares are ~10⁸ Pa² and ~10⁸ N²). mrlab searched the analyses Design-Expert offers: response transform (none, ln, log10, Box-Cox), coding of the factors (on the data range or on the Table 4.4 range), and sum-of-squares type (sequential or partial). The analysis that reproduces Table 4.8 is: log10 response, factors coded on the Table 4.4 ranges (current 0.5-2 A, although the runs go down to 0.25 A), partial (type III) sums of squares.".into())]);
+    sec.rich(vec![Inline::Text(
+        "The printed sums of squares (model 2.27 and 11.83 with 9 df) cannot come from the raw \
+        responses (their total sums of squares are ~10⁸ Pa² and ~10⁸ N²). mrlab searched the analyses Design-Expert \
+        offers: response transform (none, ln, log10, Box-Cox), coding of the factors (on the data range or on the \
+        Table 4.4 range), and sum-of-squares type (sequential or partial). The analysis that reproduces Table 4.8 is: \
+        log10 response, factors coded on the Table 4.4 ranges (current 0.5-2 A, although the runs go down to 0.25 A), \
+        partial (type III) sums of squares."
+            .into(),
+    )]);
     let vars = names();
     let coded44 = code(&d.actual, &ranges44);
     let coded_data = code(&d.actual, &ranges_data);
     let log_s = Transform::Log10.apply(&d.shear)?;
     let log_f = Transform::Log10.apply(&d.force)?;
     // search table: for shear stress, model F and C's F under the variants
-    let mut search =
-        Table::new("Analyses tried for Table 4.8 (shear stress): model F and the F of each main effect", &["transform", "coding", "SS type", "model F", "F(A)", "F(B)", "F(C)", "F(AB)", "matches?"]);
+    let mut search = Table::new(
+        "Analyses tried for Table 4.8 (shear stress): model F and the F of each main effect",
+        &["transform", "coding", "SS type", "model F", "F(A)", "F(B)", "F(C)", "F(AB)", "matches?"],
+    );
     let printed48 = printed_anova(ch, "thesis.table_4_8_anova_shear")?;
     let pf = |src: &str| printed48.iter().find(|r| source_name(&r.0) == src).map_or(f64::NAN, |r| r.2);
     for (tname, y) in [("none", d.shear.clone()), ("ln", Transform::Ln.apply(&d.shear)?), ("log10", log_s.clone())] {
@@ -298,16 +406,37 @@ fn anova_section(ch: &mut Ch4<'_>, d: &Design) -> Result<()> {
         Cell::text(""),
     ]);
     sec.table(search);
-    ch.param("ANOVA coding (as the thesis)", format!("h {:?}, P {:?}, C {:?} (Table 4.4)", ranges44[0], ranges44[1], ranges44[2]));
+    ch.param(
+        "ANOVA coding (as the thesis)",
+        format!("h {:?}, P {:?}, C {:?} (Table 4.4)", ranges44[0], ranges44[1], ranges44[2]),
+    );
     // Table 4.8
     let (fs, xs) = quad_fit(&coded44, &log_s, &vars)?;
     let a48 = anova(&fs, &xs, &coded44, SsType::Partial)?;
-    anova_cells(ch, &mut sec, "t4.8", "Table 4.8", "shear stress", &printed48, &a48, "log10 shear stress, factors coded on Table 4.4 ranges, partial SS");
+    anova_cells(
+        ch,
+        &mut sec,
+        "t4.8",
+        "Table 4.8",
+        "shear stress",
+        &printed48,
+        &a48,
+        "log10 shear stress, factors coded on Table 4.4 ranges, partial SS",
+    );
     // Table 4.9: as printed, then with run 14 solved for
     let printed49 = printed_anova(ch, "thesis.table_4_9_anova_force")?;
     let (ff, xf) = quad_fit(&coded44, &log_f, &vars)?;
     let a49 = anova(&ff, &xf, &coded44, SsType::Partial)?;
-    anova_cells(ch, &mut sec, "t4.9", "Table 4.9", "damping force", &printed49, &a49, "log10 damping force with Table 4.7 as printed (run 14 = 122.45 N), coded on Table 4.4 ranges, partial SS");
+    anova_cells(
+        ch,
+        &mut sec,
+        "t4.9",
+        "Table 4.9",
+        "damping force",
+        &printed49,
+        &a49,
+        "log10 damping force with Table 4.7 as printed (run 14 = 122.45 N), coded on Table 4.4 ranges, partial SS",
+    );
     // which run-14 force reproduces the printed F values? 1-D search over 1000..8000 N
     let run14 = d.runs.iter().position(|r| *r == 14.0).unwrap_or(13);
     let mismatch = |v: f64| -> f64 {
@@ -316,7 +445,11 @@ fn anova_section(ch: &mut Ch4<'_>, d: &Design) -> Result<()> {
         let Ok(ly) = Transform::Log10.apply(&y) else { return f64::INFINITY };
         let Ok((f, x)) = quad_fit(&coded44, &ly, &vars) else { return f64::INFINITY };
         let Ok(a) = anova(&f, &x, &coded44, SsType::Partial) else { return f64::INFINITY };
-        printed49.iter().filter(|r| !source_name(&r.0).is_empty()).map(|r| a.row(source_name(&r.0)).map_or(1e3, |x| (x.f / r.2).ln().powi(2))).sum()
+        printed49
+            .iter()
+            .filter(|r| !source_name(&r.0).is_empty())
+            .map(|r| a.row(source_name(&r.0)).map_or(1e3, |x| (x.f / r.2).ln().powi(2)))
+            .sum()
     };
     let mut best = (f64::INFINITY, 0.0);
     for k in 0..=700 {
@@ -343,7 +476,10 @@ fn anova_section(ch: &mut Ch4<'_>, d: &Design) -> Result<()> {
     let (fc, xc) = quad_fit(&coded44, &Transform::Log10.apply(&yc)?, &vars)?;
     let a49c = anova(&fc, &xc, &coded44, SsType::Partial)?;
     sec.rich(vec![Inline::Text(format!(
-        "With Table 4.7 as printed the force model is poor (R² = {:.3}, model F = {:.1} against the printed 1199.4). Run 14's force (122.45 N at 0.25 mm) is a copy of run 9's (1.0 mm); the printed Table 4.9 is reproduced when run 14's force is {:.0} N, the value found by minimising the mismatch of the printed F values (R² then {:.4}, model F {:.1}). Both analyses are shown.",
+        "With Table 4.7 as printed the force model is poor (R² = {:.3}, model F = {:.1} against the printed 1199.4). \
+            Run 14's force (122.45 N at 0.25 mm) is a copy of run 9's (1.0 mm); the printed Table 4.9 is reproduced \
+            when run 14's force is {:.0} N, the value found by minimising the mismatch of the printed F values (R² \
+            then {:.4}, model F {:.1}). Both analyses are shown.",
         ff.r2,
         a49.row("Model").map_or(f64::NAN, |r| r.f),
         v14,
@@ -361,10 +497,19 @@ fn anova_section(ch: &mut Ch4<'_>, d: &Design) -> Result<()> {
         &format!("log10 damping force with run 14 = {v14:.0} N (solved for), coded on Table 4.4 ranges, partial SS"),
     );
     ch.param("Table 4.9: run-14 force that reproduces the printed ANOVA", format!("{v14:.1} N (printed 122.4525 N)"));
-    ch.findings.push(format!("Tables 4.8-4.9 are ANOVAs of log10 responses with factors coded on the Table 4.4 range (current 0.5-2 A) and partial sums of squares; Table 4.9 also needs run 14's force = {v14:.0} N, not the printed 122.45 N (a copy of run 9's value)."));
+    ch.findings.push(format!(
+        "Tables 4.8-4.9 are ANOVAs of log10 responses with factors coded on the Table 4.4 range \
+        (current 0.5-2 A) and partial sums of squares; Table 4.9 also needs run 14's force = {v14:.0} N, not the \
+        printed 122.45 N (a copy of run 9's value)."
+    ));
     // fit statistics
-    let mut st = Table::new("Fit statistics of the ANOVA models (Design-Expert style)", &["model", "std dev", "mean", "CV %", "R²", "adj R²", "pred R²", "adeq precision", "PRESS"]);
-    for (name, a) in [("log10 shear stress", &a48), ("log10 force, as printed", &a49), ("log10 force, run 14 corrected", &a49c)] {
+    let mut st = Table::new(
+        "Fit statistics of the ANOVA models (Design-Expert style)",
+        &["model", "std dev", "mean", "CV %", "R²", "adj R²", "pred R²", "adeq precision", "PRESS"],
+    );
+    for (name, a) in
+        [("log10 shear stress", &a48), ("log10 force, as printed", &a49), ("log10 force, run 14 corrected", &a49c)]
+    {
         st.row(vec![
             Cell::text(name),
             Cell::sig(a.std_dev, 4),
@@ -397,19 +542,37 @@ fn anova_section(ch: &mut Ch4<'_>, d: &Design) -> Result<()> {
     let rs = elim(&log_s)?;
     let rf = elim(&Transform::Log10.apply(&yc)?)?;
     sec.rich(vec![Inline::Text(format!(
-        "Backward elimination (partial p > 0.10 removed, hierarchy kept) drops {} from the shear-stress model and {} from the corrected force model; the thesis keeps all ten terms.",
+        "Backward elimination (partial p > 0.10 removed, hierarchy kept) drops {} from the shear-stress model and {} \
+            from the corrected force model; the thesis keeps all ten terms.",
         if rs.is_empty() { "nothing".into() } else { rs.join(", ") },
         if rf.is_empty() { "nothing".into() } else { rf.join(", ") }
     ))]);
     // diagnostics figures (Figures 4.7-4.9)
-    diagnostics(ch, &mut sec, &[("log10 shear stress", &fs), ("log10 force (run 14 corrected)", &fc), ("log10 force (as printed)", &ff)], &d.runs)?;
+    diagnostics(
+        ch,
+        &mut sec,
+        &[("log10 shear stress", &fs), ("log10 force (run 14 corrected)", &fc), ("log10 force (as printed)", &ff)],
+        &d.runs,
+    )?;
     ch.sections.push(sec);
     Ok(())
 }
 
 #[allow(clippy::too_many_arguments)]
-fn anova_cells(ch: &mut Ch4<'_>, sec: &mut Section, prefix: &str, table: &str, resp: &str, printed: &[(String, f64, f64)], a: &mrlab_doe::anova::AnovaTable, how: &str) {
-    let mut t = Table::new(format!("{table} ({resp}): published vs reproduced ({how})"), &["source", "SS published", "SS reproduced", "df", "F published", "F reproduced", "p reproduced"]);
+fn anova_cells(
+    ch: &mut Ch4<'_>,
+    sec: &mut Section,
+    prefix: &str,
+    table: &str,
+    resp: &str,
+    printed: &[(String, f64, f64)],
+    a: &mrlab_doe::anova::AnovaTable,
+    how: &str,
+) {
+    let mut t = Table::new(
+        format!("{table} ({resp}): published vs reproduced ({how})"),
+        &["source", "SS published", "SS reproduced", "df", "F published", "F reproduced", "p reproduced"],
+    );
     for (src, ss, f) in printed {
         let key = source_name(src);
         let Some(r) = a.row(key) else { continue };
@@ -418,7 +581,11 @@ fn anova_cells(ch: &mut Ch4<'_>, sec: &mut Section, prefix: &str, table: &str, r
         let ss_tol = (0.5 * 10f64.powi(-decimals) / ss.abs()).max(1e-6);
         // the corrected run-14 force is solved for by minimising the mismatch to these very
         // printed values: a match is the thesis agreeing with itself
-        let agreement = if prefix == "t4.9c" { mrlab_core::results::Agreement::Consistent } else { mrlab_core::results::Agreement::Reproduced };
+        let agreement = if prefix == "t4.9c" {
+            mrlab_core::results::Agreement::Consistent
+        } else {
+            mrlab_core::results::Agreement::Reproduced
+        };
         ch.cell_as(
             agreement,
             &format!("{prefix}.{}.ss", key.to_lowercase()),
@@ -445,11 +612,27 @@ fn anova_cells(ch: &mut Ch4<'_>, sec: &mut Section, prefix: &str, table: &str, r
             format!("{how}; tolerance 1 % for the printed precision of the inputs"),
             "anova",
         );
-        t.row(vec![Cell::text(src), Cell::num(*ss), Cell::sig(r.ss, 5), df_cell(r.df), Cell::num(*f), Cell::sig(r.f, 6), Cell::sig(r.p, 3)]);
+        t.row(vec![
+            Cell::text(src),
+            Cell::num(*ss),
+            Cell::sig(r.ss, 5),
+            df_cell(r.df),
+            Cell::num(*f),
+            Cell::sig(r.f, 6),
+            Cell::sig(r.p, 3),
+        ]);
     }
     for extra in ["Residual", "Cor Total"] {
         if let Some(r) = a.row(extra) {
-            t.row(vec![Cell::text(extra), Cell::text("–"), Cell::sig(r.ss, 5), df_cell(r.df), Cell::text("–"), Cell::text("–"), Cell::text("–")]);
+            t.row(vec![
+                Cell::text(extra),
+                Cell::text("–"),
+                Cell::sig(r.ss, 5),
+                df_cell(r.df),
+                Cell::text("–"),
+                Cell::text("–"),
+                Cell::text("–"),
+            ]);
         }
     }
     sec.table(t);
@@ -461,9 +644,18 @@ fn normal_quantile(p: f64) -> f64 {
 }
 
 fn diagnostics(ch: &mut Ch4<'_>, sec: &mut Section, fits: &[(&str, &Fit)], runs: &[f64]) -> Result<()> {
-    let mut npp = XyPlot::new("Figure 4.7: normal probability plot of externally studentized residuals", "externally studentized residual", "normal quantile");
-    let mut run = XyPlot::new("Figure 4.8: externally studentized residuals by run", "run", "externally studentized residual");
-    let mut rvp = XyPlot::new("Figure 4.9: externally studentized residuals vs predicted", "predicted (log10 units)", "externally studentized residual");
+    let mut npp = XyPlot::new(
+        "Figure 4.7: normal probability plot of externally studentized residuals",
+        "externally studentized residual",
+        "normal quantile",
+    );
+    let mut run =
+        XyPlot::new("Figure 4.8: externally studentized residuals by run", "run", "externally studentized residual");
+    let mut rvp = XyPlot::new(
+        "Figure 4.9: externally studentized residuals vs predicted",
+        "predicted (log10 units)",
+        "externally studentized residual",
+    );
     for p in [&mut npp, &mut run, &mut rvp] {
         p.clip_outliers = true;
     }
@@ -472,7 +664,12 @@ fn diagnostics(ch: &mut Ch4<'_>, sec: &mut Section, fits: &[(&str, &Fit)], runs:
         let n = f.n as f64;
         let mut r: Vec<f64> = f.cases.iter().map(|c| c.ext_studentized).collect();
         r.sort_by(f64::total_cmp);
-        npp.add(*name, r.iter().enumerate().map(|(i, v)| (*v, normal_quantile((i as f64 + 0.625) / (n + 0.25)))).collect(), Style::Points, ci);
+        npp.add(
+            *name,
+            r.iter().enumerate().map(|(i, v)| (*v, normal_quantile((i as f64 + 0.625) / (n + 0.25)))).collect(),
+            Style::Points,
+            ci,
+        );
         run.add(*name, f.cases.iter().zip(runs).map(|(c, k)| (*k, c.ext_studentized)).collect(), Style::LinePoints, ci);
         rvp.add(*name, f.cases.iter().map(|c| (c.fitted, c.ext_studentized)).collect(), Style::Points, ci);
         // outliers: Bonferroni-corrected t limit (Design-Expert's run-chart limits)
@@ -485,16 +682,32 @@ fn diagnostics(ch: &mut Ch4<'_>, sec: &mut Section, fits: &[(&str, &Fit)], runs:
         }
         for (c, k) in f.cases.iter().zip(runs) {
             if c.ext_studentized.abs() > lim || c.cooks_d > 1.0 {
-                flagged.push(format!("{name}: run {k} (R-student {:.2}, Cook's D {:.2}, leverage {:.2})", c.ext_studentized, c.cooks_d, c.leverage));
+                flagged.push(format!(
+                    "{name}: run {k} (R-student {:.2}, Cook's D {:.2}, leverage {:.2})",
+                    c.ext_studentized, c.cooks_d, c.leverage
+                ));
             }
         }
     }
-    sec.figure("fig-4-7", npp.render()?, "Normal probability plot of the externally studentized residuals (Figure 4.7). The axes fit the bulk of the residuals; a point beyond them is drawn at the edge as a triangle labelled with its coordinates.");
-    sec.figure("fig-4-8", run.render()?, "Run chart of externally studentized residuals with Bonferroni limits t(1 − 0.05/n, n − p − 1) (Figure 4.8). A point beyond the axis is drawn at its edge as a triangle labelled with its coordinates.");
+    sec.figure(
+        "fig-4-7",
+        npp.render()?,
+        "Normal probability plot of the externally studentized residuals (Figure \
+        4.7). The axes fit the bulk of the residuals; a point beyond them is drawn at the edge as a triangle labelled \
+        with its coordinates.",
+    );
+    sec.figure(
+        "fig-4-8",
+        run.render()?,
+        "Run chart of externally studentized residuals with Bonferroni limits t(1 − \
+        0.05/n, n − p − 1) (Figure 4.8). A point beyond the axis is drawn at its edge as a triangle labelled with its \
+        coordinates.",
+    );
     sec.figure(
         "fig-4-9",
         rvp.render()?,
-        "Externally studentized residuals against predicted values (Figure 4.9). A point beyond the axis is drawn at its edge as a triangle labelled with its coordinates.",
+        "Externally studentized residuals against predicted values (Figure 4.9). A point beyond the axis is drawn at \
+            its edge as a triangle labelled with its coordinates.",
     );
     if flagged.is_empty() {
         sec.para("No run exceeds the Bonferroni limit or Cook's distance 1.");
@@ -509,8 +722,15 @@ fn diagnostics(ch: &mut Ch4<'_>, sec: &mut Section, fits: &[(&str, &Fit)], runs:
 
 fn surfaces(ch: &mut Ch4<'_>, d: &Design, t46: &CsvTable) -> Result<()> {
     let coef = |row: &str| -> Result<Vec<f64>> {
-        let r = t46.rows.iter().position(|r| r[0] == row).ok_or_else(|| ch.ctx.missing("thesis.table_4_6_regression", format!("no row {row}")))?;
-        t46.rows[r][1..].iter().map(|s| s.parse::<f64>().map_err(|_| ch.ctx.missing("thesis.table_4_6_regression", "bad number"))).collect()
+        let r = t46
+            .rows
+            .iter()
+            .position(|r| r[0] == row)
+            .ok_or_else(|| ch.ctx.missing("thesis.table_4_6_regression", format!("no row {row}")))?;
+        t46.rows[r][1..]
+            .iter()
+            .map(|s| s.parse::<f64>().map_err(|_| ch.ctx.missing("thesis.table_4_6_regression", "bad number")))
+            .collect()
     };
     let force = coef("damping_force_N")?;
     let shear = coef("shear_stress_Pa")?;
@@ -518,17 +738,63 @@ fn surfaces(ch: &mut Ch4<'_>, d: &Design, t46: &CsvTable) -> Result<()> {
     // stationary P of the shear stress at the centre of the other factors: ∂S/∂P = 0
     let (hc, cc) = (0.625, 1.25);
     let p_star = -(shear[2] + shear[4] * hc + shear[6] * cc) / (2.0 * shear[8]);
-    sec.para(format!("The Table 4.6 functions over the Table 4.4 box for every factor pair, the third factor held at the centre of its range; red points are the Table 4.7 runs. The shear-stress function has a positive P² coefficient ({}), so at h = {hc} mm and C = {cc} A it has a minimum in P at {:.1} % inside the box: not physical for a yield stress that grows with particle fraction.", shear[8], p_star));
+    sec.para(format!(
+        "The Table 4.6 functions over the Table 4.4 box for every factor pair, the third factor held at \
+        the centre of its range; red points are the Table 4.7 runs. The shear-stress function has a positive P² \
+        coefficient ({}), so at h = {hc} mm and C = {cc} A it has a minimum in P at {:.1} % inside the box: not \
+        physical for a yield stress that grows with particle fraction.",
+        shear[8], p_star
+    ));
     let grid = |lo: f64, hi: f64| -> Vec<f64> { (0..=60).map(|k| lo + (hi - lo) * k as f64 / 60.0).collect() };
     // (figure id, caption, response coefficients, x factor, y factor, third factor's value, z label)
     type Case<'a> = (&'a str, &'a str, &'a Vec<f64>, usize, usize, f64, &'a str);
     let cases: [Case<'_>; 6] = [
-        ("fig-4-10", "Figure 4.10: damping force vs gap and particle fraction (C = 1.25 A)", &force, 0, 1, 1.25, "force [N]"),
+        (
+            "fig-4-10",
+            "Figure 4.10: damping force vs gap and particle fraction (C = 1.25 A)",
+            &force,
+            0,
+            1,
+            1.25,
+            "force [N]",
+        ),
         ("fig-4-11", "Figure 4.11: damping force vs gap and current (P = 30 %)", &force, 0, 2, 30.0, "force [N]"),
-        ("fig-force-pc", "Damping force vs particle fraction and current (h = 0.625 mm; not in the thesis)", &force, 1, 2, 0.625, "force [N]"),
-        ("fig-4-12", "Figure 4.12: shear stress vs gap and particle fraction (C = 1.25 A)", &shear, 0, 1, 1.25, "shear stress [Pa]"),
-        ("fig-4-13", "Figure 4.13: shear stress vs gap and current (P = 30 %)", &shear, 0, 2, 30.0, "shear stress [Pa]"),
-        ("fig-shear-pc", "Shear stress vs particle fraction and current (h = 0.625 mm; not in the thesis)", &shear, 1, 2, 0.625, "shear stress [Pa]"),
+        (
+            "fig-force-pc",
+            "Damping force vs particle fraction and current (h = 0.625 mm; not in the thesis)",
+            &force,
+            1,
+            2,
+            0.625,
+            "force [N]",
+        ),
+        (
+            "fig-4-12",
+            "Figure 4.12: shear stress vs gap and particle fraction (C = 1.25 A)",
+            &shear,
+            0,
+            1,
+            1.25,
+            "shear stress [Pa]",
+        ),
+        (
+            "fig-4-13",
+            "Figure 4.13: shear stress vs gap and current (P = 30 %)",
+            &shear,
+            0,
+            2,
+            30.0,
+            "shear stress [Pa]",
+        ),
+        (
+            "fig-shear-pc",
+            "Shear stress vs particle fraction and current (h = 0.625 mm; not in the thesis)",
+            &shear,
+            1,
+            2,
+            0.625,
+            "shear stress [Pa]",
+        ),
     ];
     let ranges = [(0.25, 1.0), (25.0, 35.0), (0.5, 2.0)];
     let labels = ["gap h [mm]", "particle fraction P [%]", "current C [A]"];
@@ -551,7 +817,17 @@ fn surfaces(ch: &mut Ch4<'_>, d: &Design, t46: &CsvTable) -> Result<()> {
             })
             .collect();
         let overlay = d.actual.iter().map(|r| (r[i], r[j])).collect();
-        let hm = Heatmap { title: title.into(), x_label: labels[i].into(), y_label: labels[j].into(), z_label: zl.into(), xs, ys, z, overlay, levels: 9 };
+        let hm = Heatmap {
+            title: title.into(),
+            x_label: labels[i].into(),
+            y_label: labels[j].into(),
+            z_label: zl.into(),
+            xs,
+            ys,
+            z,
+            overlay,
+            levels: 9,
+        };
         sec.figure(id, hm.render()?, title.to_owned());
     }
     ch.sections.push(sec);
@@ -561,5 +837,9 @@ fn surfaces(ch: &mut Ch4<'_>, d: &Design, t46: &CsvTable) -> Result<()> {
 /// Degrees of freedom are counts: printed as integers.
 /// Degrees of freedom as an integer cell (a fractional df, e.g. from a weighted fit, as a number).
 pub(crate) fn df_cell(df: f64) -> Cell {
-    if df.is_finite() && df >= 0.0 && (df - df.round()).abs() < 1e-9 { Cell::int(df.round() as usize) } else { Cell::num(df) }
+    if df.is_finite() && df >= 0.0 && (df - df.round()).abs() < 1e-9 {
+        Cell::int(df.round() as usize)
+    } else {
+        Cell::num(df)
+    }
 }

@@ -42,7 +42,11 @@ pub(crate) fn build(ctx: &Context, progress: &mut dyn Progress) -> Result<Chapte
         "MR fluid rheology, design of experiments and PSO",
         "Chapter 4: MR fluid rheology, design of experiments, regression/ANOVA and PSO",
         "Reproduction of thesis sections 4.4-4.8 and Appendices A-B, and the same analysis on real flow curves",
-        "Chapter 4 characterises three carbonyl-iron MR fluids (25, 30 and 35 vol%) in an MCR 302 rheometer with an MRD cell, turns the yield stress into the force of a flow-mode damper, designs a 27-run experiment over gap, particle fraction and current, fits quadratic response surfaces, and maximises them with PSO. mrlab recomputes every step from the published tables.",
-        "Every reproduced cell of Tables 4.5-4.11 with its published value, the reproduced value, the deviation and the verdict.",
+        "Chapter 4 characterises three carbonyl-iron MR fluids (25, 30 and 35 vol%) in an MCR 302 rheometer with an \
+            MRD cell, turns the yield stress into the force of a flow-mode damper, designs a 27-run experiment over \
+            gap, particle fraction and current, fits quadratic response surfaces, and maximises them with PSO. mrlab \
+            recomputes every step from the published tables.",
+        "Every reproduced cell of Tables 4.5-4.11 with its published value, the reproduced value, the deviation and \
+            the verdict.",
     ))
 }

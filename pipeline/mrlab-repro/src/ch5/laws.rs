@@ -40,11 +40,20 @@ fn laws_text(laws: &[(String, ParamLaw)]) -> String {
 
 /// Per-record NRMSE of a set of folds, in the records' order.
 fn by_record(folds: &[Fold], recs: &[RigRecord]) -> Vec<f64> {
-    recs.iter().map(|r| folds.iter().flat_map(|f| f.metrics.iter()).find(|(id, _)| id == &r.id).map_or(f64::NAN, |(_, m)| m.nrmse)).collect()
+    recs.iter()
+        .map(|r| {
+            folds.iter().flat_map(|f| f.metrics.iter()).find(|(id, _)| id == &r.id).map_or(f64::NAN, |(_, m)| m.nrmse)
+        })
+        .collect()
 }
 
 /// The raw levels predicted by a global model trained without the raw record's tests.
-fn raw_scores(data: &RealData, pairs: &[(&RigRecord, Option<&TestAnalysis>)], per: &[&Identified], s: &IdentifySettings) -> Result<Option<Vec<(f64, f64)>>> {
+fn raw_scores(
+    data: &RealData,
+    pairs: &[(&RigRecord, Option<&TestAnalysis>)],
+    per: &[&Identified],
+    s: &IdentifySettings,
+) -> Result<Option<Vec<(f64, f64)>>> {
     let Some(raw) = &data.raw else { return Ok(None) };
     let keep: Vec<usize> = (0..pairs.len()).filter(|&i| !pairs[i].0.id.starts_with(RAW_CONDITION)).collect();
     let tp: Vec<(&RigRecord, Option<&TestAnalysis>)> = keep.iter().map(|&i| pairs[i]).collect();
@@ -61,13 +70,28 @@ fn raw_scores(data: &RealData, pairs: &[(&RigRecord, Option<&TestAnalysis>)], pe
 }
 
 /// Section `command-laws`.
-pub(super) fn section(ch: &mut Ch5<'_>, data: &RealData, per_spencer: &[&Identified], s: &IdentifySettings, progress: &mut dyn mrlab_core::Progress) -> Result<()> {
-    let pairs: Vec<(&RigRecord, Option<&TestAnalysis>)> = data.recs.iter().zip(&data.analyses).map(|(r, a)| (r, Some(a))).collect();
-    let sel = SelectSettings { key: GroupKey::Condition, candidates: CANDIDATES.iter().map(|c| (*c).to_owned()).collect(), laws: ParamLaw::ALL.to_vec(), min_gain: MIN_GAIN };
+pub(super) fn section(
+    ch: &mut Ch5<'_>,
+    data: &RealData,
+    per_spencer: &[&Identified],
+    s: &IdentifySettings,
+    progress: &mut dyn mrlab_core::Progress,
+) -> Result<()> {
+    let pairs: Vec<(&RigRecord, Option<&TestAnalysis>)> =
+        data.recs.iter().zip(&data.analyses).map(|(r, a)| (r, Some(a))).collect();
+    let sel = SelectSettings {
+        key: GroupKey::Condition,
+        candidates: CANDIDATES.iter().map(|c| (*c).to_owned()).collect(),
+        laws: ParamLaw::ALL.to_vec(),
+        min_gain: MIN_GAIN,
+    };
     ch.param(
         "ch5 command laws",
         format!(
-            "Spencer's {} each constant, linear, quadratic or exponential in the current, chosen by leave-one-condition-out cross-validation (mean held-out NRMSE; a law with more coefficients kept when it gains more than {} %, one with fewer unless it loses more), one parameter at a time from the quadratic default",
+            "Spencer's {} each constant, linear, quadratic or exponential in the current, chosen by \
+                leave-one-condition-out cross-validation (mean held-out NRMSE; a law with more coefficients kept when \
+                it gains more than {} %, one with fewer unless it loses more), one parameter at a time from the \
+                quadratic default",
             CANDIDATES.join(", "),
             MIN_GAIN * 100.0
         ),
@@ -78,14 +102,25 @@ pub(super) fn section(ch: &mut Ch5<'_>, data: &RealData, per_spencer: &[&Identif
     progress.start("chapter 5: Spencer leave one record out", None);
     let s_chosen = chosen.settings(s);
     let loro_default = held_out_folds(ModelKind::Spencer, &pairs, per_spencer, GroupKey::Record, s, "A", progress)?;
-    let loro_chosen = held_out_folds(ModelKind::Spencer, &pairs, per_spencer, GroupKey::Record, &s_chosen, "A", progress)?;
+    let loro_chosen =
+        held_out_folds(ModelKind::Spencer, &pairs, per_spencer, GroupKey::Record, &s_chosen, "A", progress)?;
     let raw_default = raw_scores(data, &pairs, per_spencer, s)?;
     let raw_chosen = raw_scores(data, &pairs, per_spencer, &s_chosen)?;
     progress.finish();
 
-    let mut sec = Section::new("command-laws", "Command laws chosen by cross-validation, scored on records the model did not see");
+    let mut sec = Section::new(
+        "command-laws",
+        "Command laws chosen by cross-validation, scored on records the model did not see",
+    );
     sec.para(format!(
-        "A global model needs a law for each parameter that follows the current. A quadratic fits the training records at least as well as a line, so the training error cannot choose; prediction can. Each of Spencer's {} is given, one at a time, each of the laws constant, linear, quadratic and exponential (a·exp(λ·I)); the global model is refitted without each amplitude/frequency condition (five tests at once) and scored on the held-out tests, and a law with more coefficients is kept when it lowers the mean held-out NRMSE by more than {} %, one with fewer unless it raises it by more than that (the simpler law wins a tie). The data's authors (Quiroz et al.) use α quadratic, β = γ exponential (in mrlab's normalised Bouc-Wen, an exponential A with r = 0), c0 and c1 linear, with A = 300 and n = 2 fixed.",
+        "A global model needs a law for each parameter that follows the current. A quadratic fits the training records \
+            at least as well as a line, so the training error cannot choose; prediction can. Each of Spencer's {} is \
+            given, one at a time, each of the laws constant, linear, quadratic and exponential (a·exp(λ·I)); the \
+            global model is refitted without each amplitude/frequency condition (five tests at once) and scored on the \
+            held-out tests, and a law with more coefficients is kept when it lowers the mean held-out NRMSE by more \
+            than {} %, one with fewer unless it raises it by more than that (the simpler law wins a tie). The data's \
+            authors (Quiroz et al.) use α quadratic, β = γ exponential (in mrlab's normalised Bouc-Wen, an exponential \
+            A with r = 0), c0 and c1 linear, with A = 300 and n = 2 fixed.",
         CANDIDATES.join(", "),
         MIN_GAIN * 100.0
     ));
@@ -96,7 +131,11 @@ pub(super) fn section(ch: &mut Ch5<'_>, data: &RealData, per_spencer: &[&Identif
     for (k, tr) in chosen.trials.iter().enumerate() {
         t.row(vec![
             Cell::int(k),
-            Cell::text(tr.change.as_ref().map_or_else(|| "start (quadratic default)".to_owned(), |(n, l)| format!("{n} → {}", l.name()))),
+            Cell::text(
+                tr.change
+                    .as_ref()
+                    .map_or_else(|| "start (quadratic default)".to_owned(), |(n, l)| format!("{n} → {}", l.name())),
+            ),
             Cell::text(tr.laws.iter().map(|(_, l)| l.name()).collect::<Vec<_>>().join(", ")),
             Cell::sig(tr.mean_nrmse, 3),
             Cell::sig(tr.median_nrmse, 3),
@@ -108,7 +147,8 @@ pub(super) fn section(ch: &mut Ch5<'_>, data: &RealData, per_spencer: &[&Identif
     let first = &chosen.trials[0];
     let last = chosen.trials.iter().rfind(|t| t.kept).unwrap_or(first);
     sec.para(format!(
-        "Chosen: {}. Leave one condition out, the mean held-out NRMSE goes from {} (quadratic default) to {}, the median from {} to {}.",
+        "Chosen: {}. Leave one condition out, the mean held-out NRMSE goes from {} (quadratic default) to {}, the \
+            median from {} to {}.",
         laws_text(&chosen.laws),
         fmt_sig(first.mean_nrmse, 3),
         fmt_sig(last.mean_nrmse, 3),
@@ -120,7 +160,8 @@ pub(super) fn section(ch: &mut Ch5<'_>, data: &RealData, per_spencer: &[&Identif
     let dflt = by_record(&loro_default, &data.recs);
     let chos = by_record(&loro_chosen, &data.recs);
     let mut t = Table::new(
-        "Leave one record out: NRMSE of the global Spencer model on each test it was not trained on (and on the raw record, trained without the 5 mm / 3 Hz tests)",
+        "Leave one record out: NRMSE of the global Spencer model on each test it was not trained on (and on the raw \
+            record, trained without the 5 mm / 3 Hz tests)",
         &["record", "quadratic default", "chosen laws"],
     );
     let cls = |v: f64| if v <= TARGET.1 { "good" } else { "warn" };
@@ -131,21 +172,52 @@ pub(super) fn section(ch: &mut Ch5<'_>, data: &RealData, per_spencer: &[&Identif
     let mut all_c = chos.clone();
     if let (Some(rd), Some(rc)) = (&raw_default, &raw_chosen) {
         for ((i_a, a), (_, b)) in rd.iter().zip(rc) {
-            t.row(vec![Cell::text(format!("raw ME5mm3Hz, {i_a} A")), Cell::class(fmt_sig(*a, 3), cls(*a)), Cell::class(fmt_sig(*b, 3), cls(*b))]);
+            t.row(vec![
+                Cell::text(format!("raw ME5mm3Hz, {i_a} A")),
+                Cell::class(fmt_sig(*a, 3), cls(*a)),
+                Cell::class(fmt_sig(*b, 3), cls(*b)),
+            ]);
             all_d.push(*a);
             all_c.push(*b);
         }
     }
     let worst = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let (md, wd, mc, wc) = (median(all_d.iter().copied()), worst(&all_d), median(all_c.iter().copied()), worst(&all_c));
-    t.row(vec![Cell::text("median / worst, every row"), Cell::text(format!("{} / {}", fmt_sig(md, 3), fmt_sig(wd, 3))), Cell::text(format!("{} / {}", fmt_sig(mc, 3), fmt_sig(wc, 3)))]);
+    t.row(vec![
+        Cell::text("median / worst, every row"),
+        Cell::text(format!("{} / {}", fmt_sig(md, 3), fmt_sig(wd, 3))),
+        Cell::text(format!("{} / {}", fmt_sig(mc, 3), fmt_sig(wc, 3))),
+    ]);
     sec.table(t);
-    let mut a = Table::new("Beside the data's authors' global model (their numbers; their per-record values are not published)", &["model", "scored on", "median NRMSE", "worst NRMSE"]);
-    a.row(vec![Cell::text("Quiroz et al., 12 parameters (A = 300, n = 2)"), Cell::text("its 30 training tests (in sample)"), Cell::sig(AUTHORS_TRAINING.0, 3), Cell::sig(AUTHORS_TRAINING.1, 3)]);
-    a.row(vec![Cell::text("Quiroz et al."), Cell::text("the raw record's five levels (not trained on as such)"), Cell::sig(AUTHORS_RAW.0, 3), Cell::sig(AUTHORS_RAW.1, 3)]);
+    let mut a = Table::new(
+        "Beside the data's authors' global model (their numbers; their per-record values are not published)",
+        &["model", "scored on", "median NRMSE", "worst NRMSE"],
+    );
+    a.row(vec![
+        Cell::text("Quiroz et al., 12 parameters (A = 300, n = 2)"),
+        Cell::text("its 30 training tests (in sample)"),
+        Cell::sig(AUTHORS_TRAINING.0, 3),
+        Cell::sig(AUTHORS_TRAINING.1, 3),
+    ]);
+    a.row(vec![
+        Cell::text("Quiroz et al."),
+        Cell::text("the raw record's five levels (not trained on as such)"),
+        Cell::sig(AUTHORS_RAW.0, 3),
+        Cell::sig(AUTHORS_RAW.1, 3),
+    ]);
     let n_held = all_c.len();
-    a.row(vec![Cell::text("mrlab, quadratic default"), Cell::text(format!("{n_held} records, each held out")), Cell::sig(md, 3), Cell::sig(wd, 3)]);
-    a.row(vec![Cell::text(format!("mrlab, chosen laws ({})", laws_text(&chosen.laws))), Cell::text(format!("{n_held} records, each held out")), Cell::sig(mc, 3), Cell::sig(wc, 3)]);
+    a.row(vec![
+        Cell::text("mrlab, quadratic default"),
+        Cell::text(format!("{n_held} records, each held out")),
+        Cell::sig(md, 3),
+        Cell::sig(wd, 3),
+    ]);
+    a.row(vec![
+        Cell::text(format!("mrlab, chosen laws ({})", laws_text(&chosen.laws))),
+        Cell::text(format!("{n_held} records, each held out")),
+        Cell::sig(mc, 3),
+        Cell::sig(wc, 3),
+    ]);
     sec.table(a);
     let met = |m: f64, w: f64, one: bool| match (m <= TARGET.0 && w <= TARGET.1, one) {
         (true, true) => "meets",
@@ -154,7 +226,11 @@ pub(super) fn section(ch: &mut Ch5<'_>, data: &RealData, per_spencer: &[&Identif
         (false, false) => "do not meet",
     };
     sec.para(format!(
-        "Targets on records the model was not trained on: median ≤ {} and worst ≤ {}. The quadratic default {} them ({} / {}), the chosen laws {} them ({} / {}). The authors' in-sample numbers are an easier test than a held-out one; their raw-record numbers are the comparable pair. The laws were chosen on held-out conditions of the same 30 tests, so the leave-one-record-out scores of the chosen laws are not free of that choice (a nested cross-validation would be); the raw record's rows are the most independent check.",
+        "Targets on records the model was not trained on: median ≤ {} and worst ≤ {}. The quadratic default {} them \
+            ({} / {}), the chosen laws {} them ({} / {}). The authors' in-sample numbers are an easier test than a \
+            held-out one; their raw-record numbers are the comparable pair. The laws were chosen on held-out \
+            conditions of the same 30 tests, so the leave-one-record-out scores of the chosen laws are not free of \
+            that choice (a nested cross-validation would be); the raw record's rows are the most independent check.",
         TARGET.0,
         TARGET.1,
         met(md, wd, true),
@@ -165,7 +241,10 @@ pub(super) fn section(ch: &mut Ch5<'_>, data: &RealData, per_spencer: &[&Identif
         fmt_sig(wc, 3)
     ));
     ch.findings.push(format!(
-        "Command laws chosen by cross-validation for the global Spencer model: {}; on records it was not trained on (leave one record out, plus the raw record) it reaches a median NRMSE of {} and a worst of {} (quadratic default {} / {}; the authors' global model, in sample, 0.090 / 0.176, and 0.097 / 0.116 on the raw record).",
+        "Command laws chosen by cross-validation for the global Spencer model: {}; on records it was not trained on \
+            (leave one record out, plus the raw record) it reaches a median NRMSE of {} and a worst of {} (quadratic \
+            default {} / {}; the authors' global model, in sample, 0.090 / 0.176, and 0.097 / 0.116 on the raw \
+            record).",
         laws_text(&chosen.laws),
         fmt_sig(mc, 3),
         fmt_sig(wc, 3),

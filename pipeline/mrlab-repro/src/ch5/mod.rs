@@ -36,8 +36,13 @@ pub(crate) fn build(ctx: &Context, progress: &mut dyn Progress) -> Result<Chapte
     Ok(ch.finish(
         "Fabrication and characterisation of a monotube MR damper",
         "Chapter 5: the MR damper on the rig, and damper models fitted on real records",
-        "Reproduction of thesis sections 5.2-5.4 (reconstructed records), the same analysis on 30 real damper tests, and the damper model zoo",
-        "Chapter 5 builds a shear-mode monotube MR damper (Table 5.2), strokes it sinusoidally at 1, 1.5 and 2 Hz with 0.1-0.4 A in its coil, and reports peak forces, energy per cycle and an exponential law for the equivalent damping (eq. 5.8). Its records are not published: mrlab re-derives the printed numbers from records reconstructed from them, which tests whether those numbers are consistent with each other, and runs the same analysis, and the damper models a lab fits, on 30 real tests of another MR damper.",
+        "Reproduction of thesis sections 5.2-5.4 (reconstructed records), the same analysis on 30 real damper tests, \
+            and the damper model zoo",
+        "Chapter 5 builds a shear-mode monotube MR damper (Table 5.2), strokes it sinusoidally at 1, 1.5 and 2 Hz with \
+            0.1-0.4 A in its coil, and reports peak forces, energy per cycle and an exponential law for the equivalent \
+            damping (eq. 5.8). Its records are not published: mrlab re-derives the printed numbers from records \
+            reconstructed from them, which tests whether those numbers are consistent with each other, and runs the \
+            same analysis, and the damper models a lab fits, on 30 real tests of another MR damper.",
         "Every compared number of chapter 5 beyond the headline claims.",
     ))
 }

@@ -64,7 +64,12 @@ fn printed_anova(t: &CsvTable, model: &str) -> Vec<(String, String, String, Stri
                 Some((l, _)) if l.chars().count() == 1 => l.to_string(),
                 _ => src.clone(),
             };
-            (key, r.get(2).cloned().unwrap_or_default(), r.get(5).cloned().unwrap_or_default(), r.get(6).cloned().unwrap_or_default())
+            (
+                key,
+                r.get(2).cloned().unwrap_or_default(),
+                r.get(5).cloned().unwrap_or_default(),
+                r.get(6).cloned().unwrap_or_default(),
+            )
         })
         .collect()
 }
@@ -74,12 +79,24 @@ fn anova_table(caption: &str, st: &Study) -> Table {
     if let Some(a) = &st.anova {
         for r in &a.rows {
             let name = r.source.clone();
-            let factor = name.bytes().next().filter(|_| name.len() == 1).and_then(|b| b.checked_sub(b'A')).and_then(|i| FACTORS.get(i as usize));
+            let factor = name
+                .bytes()
+                .next()
+                .filter(|_| name.len() == 1)
+                .and_then(|b| b.checked_sub(b'A'))
+                .and_then(|i| FACTORS.get(i as usize));
             let label = match factor {
                 Some(f) => format!("{name}-{f}"),
                 None => name,
             };
-            t.row(vec![Cell::text(label), Cell::sig(r.ss, 4), df_cell(r.df), Cell::sig(r.ms, 4), if r.f.is_nan() { Cell::text("") } else { Cell::sig(r.f, 4) }, p_cell(r.p)]);
+            t.row(vec![
+                Cell::text(label),
+                Cell::sig(r.ss, 4),
+                df_cell(r.df),
+                Cell::sig(r.ms, 4),
+                if r.f.is_nan() { Cell::text("") } else { Cell::sig(r.f, 4) },
+                p_cell(r.p),
+            ]);
         }
     }
     t
@@ -114,7 +131,10 @@ fn coef_of(st: &Study, letter: &str) -> f64 {
 }
 
 fn anova_f(st: &Study, source: &str) -> (f64, f64) {
-    st.anova.as_ref().and_then(|a| a.rows.iter().find(|r| r.source == source)).map_or((f64::NAN, f64::NAN), |r| (r.f, r.p))
+    st.anova
+        .as_ref()
+        .and_then(|a| a.rows.iter().find(|r| r.source == source))
+        .map_or((f64::NAN, f64::NAN), |r| (r.f, r.p))
 }
 
 #[allow(clippy::too_many_lines)]
@@ -128,7 +148,8 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Surfaces> {
     let mut rows: Vec<Vec<f64>> = Vec::new();
     let mut flux_printed: Vec<(f64, String)> = Vec::new();
     for (i, r) in t65.rows.iter().enumerate() {
-        let v: Vec<f64> = cols.iter().map(|&c| r.get(c).and_then(|s| s.trim().parse::<f64>().ok()).unwrap_or(f64::NAN)).collect();
+        let v: Vec<f64> =
+            cols.iter().map(|&c| r.get(c).and_then(|s| s.trim().parse::<f64>().ok()).unwrap_or(f64::NAN)).collect();
         let y = r.get(cflux).cloned().unwrap_or_default();
         let yv = y.trim().parse::<f64>().map_err(|_| bad(format!("run {}: flux '{y}' is not a number", i + 1)))?;
         if v.iter().any(|x| !x.is_finite()) {
@@ -141,16 +162,25 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Surfaces> {
         return Err(bad(format!("expected the 27 runs of Table 6.5, found {}", rows.len())));
     }
     let names: Vec<String> = FACTORS.iter().map(|s| (*s).to_string()).collect();
-    let mut sec = Section::new("doe", "The design of experiments (Table 6.5): structure, solver runs and response surfaces (section 6.6.3)");
+    let mut sec = Section::new(
+        "doe",
+        "The design of experiments (Table 6.5): structure, solver runs and response surfaces (section 6.6.3)",
+    );
     // ------------------------------------------------------------ structure
     let rep = inspect(&names, &rows);
     let mut st = Table::new("Structure of Table 6.5 (mrlab doe inspect)", &["property", "value"]);
     st.row(vec![Cell::text("design type"), Cell::long(&rep.design_type)]);
     st.row(vec![Cell::text("runs"), Cell::int(rep.runs)]);
     st.row(vec![Cell::text("centre points"), Cell::int(rep.center_points)]);
-    st.row(vec![Cell::text("α per factor (axial over factorial half-range)"), Cell::text(rep.alpha_per_factor.iter().map(|a| format!("{a:.3}")).collect::<Vec<_>>().join(", "))]);
+    st.row(vec![
+        Cell::text("α per factor (axial over factorial half-range)"),
+        Cell::text(rep.alpha_per_factor.iter().map(|a| format!("{a:.3}")).collect::<Vec<_>>().join(", ")),
+    ]);
     if let Some(f) = &rep.fraction {
-        st.row(vec![Cell::text("cube"), Cell::text(format!("2^({}-{}) = {} runs, resolution {}", f.k, f.p, f.cube_runs, f.resolution))]);
+        st.row(vec![
+            Cell::text("cube"),
+            Cell::text(format!("2^({}-{}) = {} runs, resolution {}", f.k, f.p, f.cube_runs, f.resolution)),
+        ]);
         st.row(vec![Cell::text("generators"), Cell::text(f.generators.join(", "))]);
         st.row(vec![Cell::text("defining relation"), Cell::text(format!("I = {}", f.defining_relation.join(" = ")))]);
     }
@@ -172,7 +202,16 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Surfaces> {
         let (best, d) = gen_rows
             .iter()
             .enumerate()
-            .map(|(g, gr)| (g, gr.iter().zip(r).zip(&factors).map(|((a, b), f)| ((a - b) / (0.5 * (f.high - f.low))).abs()).fold(0.0, f64::max)))
+            .map(|(g, gr)| {
+                (
+                    g,
+                    gr.iter()
+                        .zip(r)
+                        .zip(&factors)
+                        .map(|((a, b), f)| ((a - b) / (0.5 * (f.high - f.low))).abs())
+                        .fold(0.0, f64::max),
+                )
+            })
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .unwrap_or((0, f64::INFINITY));
         matched[best] = true;
@@ -180,7 +219,13 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Surfaces> {
     }
     let all_matched = matched.iter().all(|m| *m);
     sec.para(format!(
-        "So Table 6.5 is a central composite design on a 2^({}-{}) fraction with generator {} (resolution {}: main effects and two-factor interactions are not aliased with each other), {} axial points at α ≈ {:.2} and {} centre point(s). A CCD built by mrlab's generator with that generator and α = {:.3} reproduces every printed run ({}; largest difference {:.3} coded units, the printed levels being rounded to two decimals). With α ≈ 3.5 the axial points lie far outside the factorial cube (a rotatable CCD on 16 points has α = 2): the quadratic terms are estimated almost only from the axial points, and the gap's axial levels (0.5 and 2.0 mm) span more than Table 6.4's range (0.5-1.5 mm).",
+        "So Table 6.5 is a central composite design on a 2^({}-{}) fraction with generator {} (resolution {}: main \
+            effects and two-factor interactions are not aliased with each other), {} axial points at α ≈ {:.2} and {} \
+            centre point(s). A CCD built by mrlab's generator with that generator and α = {:.3} reproduces every \
+            printed run ({}; largest difference {:.3} coded units, the printed levels being rounded to two decimals). \
+            With α ≈ 3.5 the axial points lie far outside the factorial cube (a rotatable CCD on 16 points has α = 2): \
+            the quadratic terms are estimated almost only from the axial points, and the gap's axial levels (0.5 and \
+            2.0 mm) span more than Table 6.4's range (0.5-1.5 mm).",
         fr.k,
         fr.p,
         fr.generators.join(", "),
@@ -202,23 +247,41 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Surfaces> {
         &format!("{alpha:.3}"),
         alpha,
         0.02,
-        format!("a rebuilt CCD (generator {}, α = {alpha:.3}) matches every printed run within {worst:.3} coded units", fr.generators.join(", ")),
+        format!(
+            "a rebuilt CCD (generator {}, α = {alpha:.3}) matches every printed run within {worst:.3} coded units",
+            fr.generators.join(", ")
+        ),
         "doe",
     );
     // blocks as Design-Expert splits a CCD: the axial points and centre (runs 1-11) and the cube
-    let blocks: Vec<usize> = rows.iter().map(|r| if r.iter().zip(&factors).all(|(x, f)| (x - f.low).abs() < 1e-6 || (x - f.high).abs() < 1e-6) { 2 } else { 1 }).collect();
+    let blocks: Vec<usize> = rows
+        .iter()
+        .map(|r| {
+            if r.iter().zip(&factors).all(|(x, f)| (x - f.low).abs() < 1e-6 || (x - f.high).abs() < 1e-6) {
+                2
+            } else {
+                1
+            }
+        })
+        .collect();
     // ------------------------------------------------------------ consistency: the printed data
     let yp: Vec<f64> = flux_printed.iter().map(|p| p.0).collect();
     let mut alt = Table::new(
-        "Table 6.5's printed flux (model 1) refitted: which model and blocking give Tables 6.6 and 6.8 (model 1: R² 0.993692, model df 15, F 105.02)",
+        "Table 6.5's printed flux (model 1) refitted: which model and blocking give Tables 6.6 and 6.8 (model 1: R² \
+            0.993692, model df 15, F 105.02)",
         &["model", "blocks", "model df", "residual df", "R²", "adj R²", "pred R²", "model F"],
     );
     let mut chosen: Option<Study> = None;
-    for (m, mname) in [(ModelSpec::Linear, "linear"), (ModelSpec::TwoFactorInteraction, "two-factor interactions"), (ModelSpec::Quadratic, "full second order")] {
+    for (m, mname) in [
+        (ModelSpec::Linear, "linear"),
+        (ModelSpec::TwoFactorInteraction, "two-factor interactions"),
+        (ModelSpec::Quadratic, "full second order"),
+    ] {
         for with_blocks in [true, false] {
             let s = run_study(&rows, &yp, if with_blocks { Some(&blocks) } else { None }, &settings(m))?;
             let (mf, _) = anova_f(&s, "Model");
-            let mdf = s.anova.as_ref().and_then(|a| a.rows.iter().find(|r| r.source == "Model")).map_or(f64::NAN, |r| r.df);
+            let mdf =
+                s.anova.as_ref().and_then(|a| a.rows.iter().find(|r| r.source == "Model")).map_or(f64::NAN, |r| r.df);
             alt.row(vec![
                 Cell::text(mname),
                 Cell::text(if with_blocks { "2 (axial, cube)" } else { "none" }),
@@ -235,15 +298,38 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Surfaces> {
         }
     }
     let s1p = chosen.ok_or_else(|| bad("no fit".into()))?;
-    sec.para("Consistency check: Table 6.6 reports a model with 15 degrees of freedom and a block, which over five factors is the two-factor-interaction model (5 main effects + 10 interactions), not the 'full second order polynomial' the text names (20 terms). Refitting Table 6.5's printed flux column with that model, factors coded from their axial extremes to ±1 (the coding under which Table 6.9's coefficients come out in the printed magnitudes), and the two CCD blocks:");
+    sec.para(
+        "Consistency check: Table 6.6 reports a model with 15 degrees of freedom and a block, which over five \
+        factors is the two-factor-interaction model (5 main effects + 10 interactions), not the 'full second order \
+        polynomial' the text names (20 terms). Refitting Table 6.5's printed flux column with that model, factors \
+        coded from their axial extremes to ±1 (the coding under which Table 6.9's coefficients come out in the printed \
+        magnitudes), and the two CCD blocks:",
+    );
     sec.table(alt);
-    sec.table(anova_table("Table 6.6 recomputed from Table 6.5's printed flux (model 1, two-factor interactions, blocks, partial sums of squares)", &s1p));
+    sec.table(anova_table(
+        "Table 6.6 recomputed from Table 6.5's printed flux (model 1, two-factor interactions, \
+        blocks, partial sums of squares)",
+        &s1p,
+    ));
     // cells: Table 6.8 / 6.9 model 1 and the F values of Table 6.6
-    let stat_rows: Vec<(String, String, String)> =
-        t68.rows.iter().map(|r| (r.first().cloned().unwrap_or_default(), r.get(1).cloned().unwrap_or_default(), r.get(2).cloned().unwrap_or_default())).collect();
-    let mut cmp = Table::new("Tables 6.8 and 6.9 (model 1) against the refit of Table 6.5's printed flux", &["statistic", "printed", "refit of the printed data"]);
+    let stat_rows: Vec<(String, String, String)> = t68
+        .rows
+        .iter()
+        .map(|r| {
+            (
+                r.first().cloned().unwrap_or_default(),
+                r.get(1).cloned().unwrap_or_default(),
+                r.get(2).cloned().unwrap_or_default(),
+            )
+        })
+        .collect();
+    let mut cmp = Table::new(
+        "Tables 6.8 and 6.9 (model 1) against the refit of Table 6.5's printed flux",
+        &["statistic", "printed", "refit of the printed data"],
+    );
     for (name, p1, _) in &stat_rows {
-        let v = if let Some(l) = name.strip_prefix("coef ") { coef_of(&s1p, &letter_of(l)) } else { stat_of(&s1p, name) };
+        let v =
+            if let Some(l) = name.strip_prefix("coef ") { coef_of(&s1p, &letter_of(l)) } else { stat_of(&s1p, name) };
         cmp.row(vec![Cell::text(name), Cell::text(p1), Cell::sig(v, 6)]);
         let id = format!("t6.8.m1.{}", stat_key(name));
         let tol = if name.starts_with("coef") { 0.05 } else { 0.01 };
@@ -257,7 +343,10 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Surfaces> {
             p1,
             v,
             tol,
-            format!("the thesis's printed response refitted (tolerance {} %: Table 6.5 prints the flux to 3 decimals)", tol * 100.0),
+            format!(
+                "the thesis's printed response refitted (tolerance {} %: Table 6.5 prints the flux to 3 decimals)",
+                tol * 100.0
+            ),
             "doe",
         );
     }
@@ -290,8 +379,20 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Surfaces> {
     let b1: Vec<f64> = solved[..27].iter().map(|f| f.gap_b_poles_t).collect();
     let b3: Vec<f64> = solved[27..].iter().map(|f| f.gap_b_poles_t).collect();
     let mut rt = Table::new(
-        "Table 6.5 run by mrlab's solver: mean |B| over the poles for models 1 and 3 (the thesis prints one flux column, read as model 1: its ANOVA is Table 6.6's)",
-        &["run", "current [A]", "turns", "coil height [mm]", "coil width [mm]", "gap [mm]", "printed [T]", "mrlab model 1 [T]", "mrlab / printed", "mrlab model 3 [T]"],
+        "Table 6.5 run by mrlab's solver: mean |B| over the poles for models 1 and 3 (the thesis prints one flux \
+            column, read as model 1: its ANOVA is Table 6.6's)",
+        &[
+            "run",
+            "current [A]",
+            "turns",
+            "coil height [mm]",
+            "coil width [mm]",
+            "gap [mm]",
+            "printed [T]",
+            "mrlab model 1 [T]",
+            "mrlab / printed",
+            "mrlab model 3 [T]",
+        ],
     );
     let mut ratios = Vec::new();
     for (i, r) in rows.iter().enumerate() {
@@ -319,7 +420,8 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Surfaces> {
             &flux_printed[i].1,
             b1[i],
             0.10,
-            "mrlab's FEM, mean |B| over the poles (tolerance 10 %: the B-H curves are FEMM's and Carlson's, Figure 6.2's dimensions are lost, and the thesis does not say where in the gap it reads the flux)",
+            "mrlab's FEM, mean |B| over the poles (tolerance 10 %: the B-H curves are FEMM's and Carlson's, Figure \
+                6.2's dimensions are lost, and the thesis does not say where in the gap it reads the flux)",
             "doe",
         );
     }
@@ -327,23 +429,39 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Surfaces> {
     let mut sorted = ratios.clone();
     sorted.sort_by(f64::total_cmp);
     sec.para(format!(
-        "mrlab's model-1 flux density is {}-{} times the printed value (median {}). The printed column varies little with the gap (0.188 T at 0.5 mm, 0.171 T at 2.0 mm), as a circuit closed through aluminium and air would: most of its reluctance lies outside the gap.",
+        "mrlab's model-1 flux density is {}-{} times the printed value (median {}). The printed column varies little \
+            with the gap (0.188 T at 0.5 mm, 0.171 T at 2.0 mm), as a circuit closed through aluminium and air would: \
+            most of its reluctance lies outside the gap.",
         fmt_sig(sorted[0], 3),
         fmt_sig(sorted[26], 3),
         fmt_sig(sorted[13], 3)
     ));
-    let mut scat = XyPlot::new("Table 6.5: mrlab's solver against the printed flux (model 1)", "printed flux density [T]", "mrlab, mean |B| over the poles [T]");
+    let mut scat = XyPlot::new(
+        "Table 6.5: mrlab's solver against the printed flux (model 1)",
+        "printed flux density [T]",
+        "mrlab, mean |B| over the poles [T]",
+    );
     scat.add("runs", yp.iter().zip(&b1).map(|(a, b)| (*a, *b)).collect(), Style::Points, 0);
     let hi = yp.iter().chain(&b1).copied().fold(0.0, f64::max) * 1.05;
     scat.add("equality", vec![(0.0, 0.0), (hi, hi)], Style::Dashed, 1);
-    sec.figure("fig-6-5-runs", scat.render()?, "Each of Table 6.5's 27 runs: mrlab's model-1 flux density (points) against the printed value; the dashed line is equality.");
+    sec.figure(
+        "fig-6-5-runs",
+        scat.render()?,
+        "Each of Table 6.5's 27 runs: mrlab's model-1 flux density (points) \
+        against the printed value; the dashed line is equality.",
+    );
     // ------------------------------------------------------------ mrlab's surfaces, thesis forms
     let s1 = run_study(&rows, &b1, Some(&blocks), &settings(ModelSpec::TwoFactorInteraction))?;
     let s3 = run_study(&rows, &b3, Some(&blocks), &settings(ModelSpec::Linear))?;
-    sec.table(anova_table("Table 6.6 (mrlab): model 1 on mrlab's solver data, two-factor interactions with blocks", &s1));
+    sec.table(anova_table(
+        "Table 6.6 (mrlab): model 1 on mrlab's solver data, two-factor interactions with blocks",
+        &s1,
+    ));
     sec.table(anova_table("Table 6.7 (mrlab): model 3 on mrlab's solver data, linear with blocks", &s3));
-    let mut sig =
-        Table::new("Significant terms (p < 0.05) among the main effects: thesis against mrlab's solver data", &["term", "thesis model 1", "mrlab model 1", "thesis model 3", "mrlab model 3"]);
+    let mut sig = Table::new(
+        "Significant terms (p < 0.05) among the main effects: thesis against mrlab's solver data",
+        &["term", "thesis model 1", "mrlab model 1", "thesis model 3", "mrlab model 3"],
+    );
     let pm1 = printed_anova(&t66, "1");
     let pm3 = printed_anova(&t66, "3");
     let printed_sig = |v: &[(String, String, String, String)], l: &str| {
@@ -358,12 +476,23 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Surfaces> {
         let (a, b) = (printed_sig(&pm1, l), yes(anova_f(&s1, l).1));
         let (c, d) = (printed_sig(&pm3, l), yes(anova_f(&s3, l).1));
         agree += usize::from(a == b) + usize::from(c == d);
-        sig.row(vec![Cell::text(format!("{l}-{}", FACTORS[k])), Cell::text(&a), Cell::text(b), Cell::text(&c), Cell::text(d)]);
+        sig.row(vec![
+            Cell::text(format!("{l}-{}", FACTORS[k])),
+            Cell::text(&a),
+            Cell::text(b),
+            Cell::text(&c),
+            Cell::text(d),
+        ]);
     }
     sec.table(sig);
-    let mut ct = Table::new("Tables 6.8 and 6.9 against the same models fitted to mrlab's solver data", &["statistic", "thesis model 1", "mrlab model 1", "thesis model 3", "mrlab model 3"]);
+    let mut ct = Table::new(
+        "Tables 6.8 and 6.9 against the same models fitted to mrlab's solver data",
+        &["statistic", "thesis model 1", "mrlab model 1", "thesis model 3", "mrlab model 3"],
+    );
     for (name, p1, p3) in &stat_rows {
-        let get = |s: &Study| if let Some(l) = name.strip_prefix("coef ") { coef_of(s, &letter_of(l)) } else { stat_of(s, name) };
+        let get = |s: &Study| {
+            if let Some(l) = name.strip_prefix("coef ") { coef_of(s, &letter_of(l)) } else { stat_of(s, name) }
+        };
         let (v1, v3) = (get(&s1), get(&s3));
         ct.row(vec![Cell::text(name), Cell::text(p1), Cell::sig(v1, 4), Cell::text(p3), Cell::sig(v3, 4)]);
         for (m, p, v) in [("m1", p1, v1), ("m3", p3, v3)] {
@@ -377,16 +506,35 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Surfaces> {
                 p,
                 v,
                 0.10,
-                "the thesis's model form fitted to mrlab's FEM at the 27 points, on mrlab's reading of the geometry (tolerance 10 %); a matching R² says the form fits mrlab's data as well as the thesis's, not that the surfaces agree (compare the coefficients)",
+                "the thesis's model form fitted to mrlab's FEM at the 27 points, on mrlab's reading of the geometry \
+                    (tolerance 10 %); a matching R² says the form fits mrlab's data as well as the thesis's, not that \
+                    the surfaces agree (compare the coefficients)",
                 "doe",
             );
         }
     }
     sec.table(ct);
-    let printed_significant = |v: &[(String, String, String, String)]| ["A", "B", "C", "D", "E"].iter().filter(|l| printed_sig(v, l) == "yes").map(|l| (*l).to_string()).collect::<Vec<_>>().join(", ");
-    let significant = |st: &Study| ["A", "B", "C", "D", "E"].iter().filter(|l| anova_f(st, l).1 < 0.05).map(|l| (*l).to_string()).collect::<Vec<_>>().join(", ");
+    let printed_significant = |v: &[(String, String, String, String)]| {
+        ["A", "B", "C", "D", "E"]
+            .iter()
+            .filter(|l| printed_sig(v, l) == "yes")
+            .map(|l| (*l).to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let significant = |st: &Study| {
+        ["A", "B", "C", "D", "E"]
+            .iter()
+            .filter(|l| anova_f(st, l).1 < 0.05)
+            .map(|l| (*l).to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     sec.para(format!(
-        "Of the ten main-effect significance calls, {agree} agree between the thesis and mrlab's solver data. mrlab's data make {} significant for model 1 and {} for model 3 (the thesis: {} for model 1; {} for model 3). A deterministic solver has no replication error: its 'residual' is the model's lack of fit, so these p-values rank the terms rather than test them.",
+        "Of the ten main-effect significance calls, {agree} agree between the thesis and mrlab's solver data. mrlab's \
+            data make {} significant for model 1 and {} for model 3 (the thesis: {} for model 1; {} for model 3). A \
+            deterministic solver has no replication error: its 'residual' is the model's lack of fit, so these \
+            p-values rank the terms rather than test them.",
         significant(&s1),
         significant(&s3),
         printed_significant(&pm1),
@@ -396,18 +544,34 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs) -> Result<Surfaces> {
     let q1 = run_study(&rows, &b1, None, &settings(ModelSpec::Quadratic))?;
     let q3 = run_study(&rows, &b3, None, &settings(ModelSpec::Quadratic))?;
     let mut qt = Table::new(
-        "The response surfaces searched in the optimisation: full second order, no blocks (a deterministic solver has no block effect)",
+        "The response surfaces searched in the optimisation: full second order, no blocks (a deterministic solver has \
+            no block effect)",
         &["model", "R²", "adj R²", "pred R²", "residual df"],
     );
     for (n, q) in [("model 1", &q1), ("model 3", &q3)] {
-        qt.row(vec![Cell::text(n), Cell::sig(q.fit.r2, 5), Cell::sig(q.fit.adj_r2, 5), Cell::sig(stat_of(q, "Pred R-squared"), 4), Cell::int(q.fit.df_resid)]);
+        qt.row(vec![
+            Cell::text(n),
+            Cell::sig(q.fit.r2, 5),
+            Cell::sig(q.fit.adj_r2, 5),
+            Cell::sig(stat_of(q, "Pred R-squared"), 4),
+            Cell::int(q.fit.df_resid),
+        ]);
     }
     sec.table(qt);
     let m1 = q1.model.clone().ok_or_else(|| bad("no prediction model".into()))?;
     let m3 = q3.model.clone().ok_or_else(|| bad("no prediction model".into()))?;
-    let doe_box: Vec<(f64, f64)> = (0..5).map(|j| (rows.iter().map(|r| r[j]).fold(f64::INFINITY, f64::min), rows.iter().map(|r| r[j]).fold(f64::NEG_INFINITY, f64::max))).collect();
+    let doe_box: Vec<(f64, f64)> = (0..5)
+        .map(|j| {
+            (
+                rows.iter().map(|r| r[j]).fold(f64::INFINITY, f64::min),
+                rows.iter().map(|r| r[j]).fold(f64::NEG_INFINITY, f64::max),
+            )
+        })
+        .collect();
     ch.findings.push(format!(
-        "Table 6.5 is a CCD on a 2^(5-1) fraction ({}) with α ≈ {:.2}; refitting its printed flux with two-factor interactions and blocks gives R² = {} (Table 6.8: 0.993692). mrlab's model-1 solver flux is {}× the printed one (median).",
+        "Table 6.5 is a CCD on a 2^(5-1) fraction ({}) with α ≈ {:.2}; refitting its printed flux with two-factor \
+            interactions and blocks gives R² = {} (Table 6.8: 0.993692). mrlab's model-1 solver flux is {}× the \
+            printed one (median).",
         fr.generators.join(", "),
         alpha,
         fmt_sig(s1p.fit.r2, 6),

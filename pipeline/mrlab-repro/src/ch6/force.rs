@@ -35,7 +35,11 @@ fn damper(inp: &Inputs, p: &Piston, currents: &[f64], flux_t: &[f64]) -> Damper 
             name: "MRF-132DG".into(),
             density_kg_m3: f.density_kg_m3,
             law: Law::Bingham { yield_stress_pa: 0.0, plastic_viscosity_pa_s: f.viscosity_pa_s },
-            field: FieldYield { current_a: currents.to_vec(), flux_density_t: flux_t.to_vec(), yield_poly_pa: EQ_7_2_PA.to_vec() },
+            field: FieldYield {
+                current_a: currents.to_vec(),
+                flux_density_t: flux_t.to_vec(),
+                yield_poly_pa: EQ_7_2_PA.to_vec(),
+            },
         },
         // constant velocity: no accumulator, inertia or entry-loss force enters the gap force
         accumulator: Accumulator { precharge_pa: 1.0e6, gas_volume_m3: 20e-6, polytropic_index: 1.4 },
@@ -54,10 +58,19 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs, base: &Base, best: &Be
     let fs = &inp.study.force;
     let mut sec = Section::new("force", "Damping force against velocity (section 6.6.2, Figures 6.7, 6.8 and 6.17)");
     sec.para(format!(
-        "The thesis's force equations (6.6-6.11, a flow-mode damper's controllable and viscous force after Xu et al. 2013) did not survive in its text. mrlab takes chapter 7's exact solution instead: fully developed Bingham flow in the annular gap, the sealed piston (rod {} mm) forcing the displaced fluid through it, τ_y from eq. 6.5 at the solver's mean flux density over the two poles, the off-state viscosity ({} Pa s, Table 6.3) along the coil. The force is the gap's (pressure on the piston faces and wall shear); at constant velocity nothing else acts.",
+        "The thesis's force equations (6.6-6.11, a flow-mode damper's controllable and viscous force after Xu et al. \
+            2013) did not survive in its text. mrlab takes chapter 7's exact solution instead: fully developed Bingham \
+            flow in the annular gap, the sealed piston (rod {} mm) forcing the displaced fluid through it, τ_y from \
+            eq. 6.5 at the solver's mean flux density over the two poles, the off-state viscosity ({} Pa s, Table 6.3) \
+            along the coil. The force is the gap's (pressure on the piston faces and wall shear); at constant velocity \
+            nothing else acts.",
         fs.rod_diameter_mm, fs.viscosity_pa_s
     ));
-    let mut fig = XyPlot::new("Figures 6.7 and 6.8 (mrlab): damping force against velocity", "piston velocity [mm/s]", "damping force [N]");
+    let mut fig = XyPlot::new(
+        "Figures 6.7 and 6.8 (mrlab): damping force against velocity",
+        "piston velocity [mm/s]",
+        "damping force [N]",
+    );
     let mut header = vec!["model".to_string(), "current [A]".into(), "B over the poles [T]".into(), "τ_y [kPa]".into()];
     header.extend(fs.velocities_mm_s.iter().map(|v| format!("{v} mm/s")));
     let hdr: Vec<&str> = header.iter().map(String::as_str).collect();
@@ -84,15 +97,26 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs, base: &Base, best: &Be
         }
     }
     sec.table(t);
-    sec.figure("fig-6-7", fig.render()?, "Damping force against piston velocity at 0.1-0.4 A: model 1 (aluminium cylinder, dashed) and model 3 (composite cylinder, lines with points). The yield force dominates: velocity adds little, current a lot, as section 6.6.2 observes.");
-    let why = "mrlab's exact Bingham gap flow (mixed mode) with the FEM flux density; the thesis's force equations are lost, so the tolerance is 15 %";
+    sec.figure(
+        "fig-6-7",
+        fig.render()?,
+        "Damping force against piston velocity at 0.1-0.4 A: model 1 (aluminium \
+        cylinder, dashed) and model 3 (composite cylinder, lines with points). The yield force dominates: velocity \
+        adds little, current a lot, as section 6.6.2 observes.",
+    );
+    let why = "mrlab's exact Bingham gap flow (mixed mode) with the FEM flux density; the thesis's force equations are \
+        lost, so the tolerance is 15 %";
     ch.claim_row("c6.force_model1", at[0], 0.15, format!("model 1 at 20 mm/s and 0.4 A: {why}"), "force");
     ch.claim_row("c6.force_model3", at[1], 0.15, format!("model 3 at 20 mm/s and 0.4 A: {why}"), "force");
     ch.claim_row(
         "c6.force_ratio_composite",
         at[1] / at[0],
         0.10,
-        format!("model 3 over model 1 at 20 mm/s and 0.4 A ({} N / {} N); the thesis's own 191 N / 75 N is 2.547", fmt_sig(at[1], 4), fmt_sig(at[0], 4)),
+        format!(
+            "model 3 over model 1 at 20 mm/s and 0.4 A ({} N / {} N); the thesis's own 191 N / 75 N is 2.547",
+            fmt_sig(at[1], 4),
+            fmt_sig(at[0], 4)
+        ),
         "force",
     );
     // the optimised designs: the thesis's (Tables 6.14/6.15, screening) and mrlab's
@@ -110,14 +134,30 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs, base: &Base, best: &Be
     })?;
     let mut ot = Table::new(
         "Optimised designs (Figure 6.17): force at the design's own current",
-        &["design", "gap [mm]", "turns", "current [A]", "coil height × width [mm]", "B over the poles [T]", "force at 20 mm/s [N]"],
+        &[
+            "design",
+            "gap [mm]",
+            "turns",
+            "current [A]",
+            "coil height × width [mm]",
+            "B over the poles [T]",
+            "force at 20 mm/s [N]",
+        ],
     );
-    let mut ofig = XyPlot::new("Figure 6.17 (mrlab): force against velocity of the optimised designs", "piston velocity [mm/s]", "damping force [N]");
+    let mut ofig = XyPlot::new(
+        "Figure 6.17 (mrlab): force against velocity of the optimised designs",
+        "piston velocity [mm/s]",
+        "damping force [N]",
+    );
     let mut f20 = Vec::new();
     for (k, ((name, m, p, _), b)) in designs.iter().zip(&fields).enumerate() {
         let pis = inp.piston_at(*m, p);
         let d = damper(inp, &pis, &[0.0, p.current_a], &[0.0, *b]);
-        let pts: Vec<(f64, f64)> = fs.velocities_mm_s.iter().map(|v| force_n(&d, p.current_a, v * 1e-3).map(|f| (*v, f))).collect::<Result<_>>()?;
+        let pts: Vec<(f64, f64)> = fs
+            .velocities_mm_s
+            .iter()
+            .map(|v| force_n(&d, p.current_a, v * 1e-3).map(|f| (*v, f)))
+            .collect::<Result<_>>()?;
         let f = pts.last().map_or(f64::NAN, |q| q.1);
         f20.push(f);
         ot.row(vec![
@@ -132,7 +172,13 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs, base: &Base, best: &Be
         ofig.add(name.clone(), pts, if *m == 0 { Style::Dashed } else { Style::LinePoints }, k);
     }
     sec.table(ot);
-    sec.figure("fig-6-17", ofig.render()?, "Force against velocity of the optimised designs of models 1 (dashed) and 3, the thesis's (Tables 6.14/6.15, screening row) and mrlab's (best screening candidate on the solver), each at its own current.");
+    sec.figure(
+        "fig-6-17",
+        ofig.render()?,
+        "Force against velocity of the optimised designs of models 1 (dashed) and \
+        3, the thesis's (Tables 6.14/6.15, screening row) and mrlab's (best screening candidate on the solver), each \
+        at its own current.",
+    );
     let ratio = |a: usize, b: usize| f20.get(b).zip(f20.get(a)).map_or(f64::NAN, |(x, y)| x / y);
     let thesis_pair = best.thesis.iter().all(Option::is_some);
     let (r_thesis, r_mrlab) = if thesis_pair { (ratio(0, 2), ratio(1, 3)) } else { (f64::NAN, ratio(0, 1)) };
@@ -142,7 +188,9 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs, base: &Base, best: &Be
         value,
         0.10,
         format!(
-            "force at 20 mm/s of the optimised model 3 over the optimised model 1: {} with the thesis's best designs (Tables 6.14/6.15, screening) solved by mrlab, {} with mrlab's own best designs (the interval spans both)",
+            "force at 20 mm/s of the optimised model 3 over the optimised model 1: {} with the thesis's best designs \
+                (Tables 6.14/6.15, screening) solved by mrlab, {} with mrlab's own best designs (the interval spans \
+                both)",
             fmt_sig(r_thesis, 3),
             fmt_sig(r_mrlab, 3)
         ),
@@ -151,7 +199,12 @@ pub(super) fn section(ch: &mut Chapter<'_>, inp: &Inputs, base: &Base, best: &Be
     if r_thesis.is_finite() && r_mrlab.is_finite() {
         ch.with_interval(r_thesis.min(r_mrlab), r_thesis.max(r_mrlab));
     }
-    ch.findings.push(format!("At 20 mm/s and 0.4 A mrlab's exact gap flow gives {} N for model 1 and {} N for model 3 (thesis: 75 N and 191 N).", fmt_sig(at[0], 3), fmt_sig(at[1], 3)));
+    ch.findings.push(format!(
+        "At 20 mm/s and 0.4 A mrlab's exact gap flow gives {} N for model 1 and {} N for model 3 \
+        (thesis: 75 N and 191 N).",
+        fmt_sig(at[0], 3),
+        fmt_sig(at[1], 3)
+    ));
     ch.sections.push(sec);
     Ok(())
 }

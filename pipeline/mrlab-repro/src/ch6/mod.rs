@@ -83,12 +83,19 @@ impl Point {
     /// From the thesis's factor letters (Tables 6.6-6.9): A turns, B coil height [mm], C coil
     /// width [mm], D gap [mm], E current [A].
     pub fn from_lettered(x: &[f64]) -> Self {
-        Point { turns: x[0], coil_height_m: x[1] * 1e-3, coil_width_m: x[2] * 1e-3, gap_m: x[3] * 1e-3, current_a: x[4] }
+        Point {
+            turns: x[0],
+            coil_height_m: x[1] * 1e-3,
+            coil_width_m: x[2] * 1e-3,
+            gap_m: x[3] * 1e-3,
+            current_a: x[4],
+        }
     }
 }
 
 /// Factor names in letter order.
-pub(crate) const FACTORS: [&str; 5] = ["No. of turns", "coil height [mm]", "coil width [mm]", "flow gap [mm]", "current [A]"];
+pub(crate) const FACTORS: [&str; 5] =
+    ["No. of turns", "coil height [mm]", "coil width [mm]", "flow gap [mm]", "current [A]"];
 
 /// The chapter's inputs: the three pistons and the study settings.
 pub(crate) struct Inputs {
@@ -101,7 +108,13 @@ impl Inputs {
     /// The piston of `model` (index 0-2) at a design point: the coil window `coil_height` long
     /// and `coil_width` deep, flanges of the rule's thickness, the gap widening the bore.
     pub fn piston_at(&self, model: usize, p: &Point) -> Piston {
-        self.models[model].with_coil(p.turns, p.coil_height_m, p.coil_width_m, p.gap_m, self.study.geometry.flange_mm * 1e-3)
+        self.models[model].with_coil(
+            p.turns,
+            p.coil_height_m,
+            p.coil_width_m,
+            p.gap_m,
+            self.study.geometry.flange_mm * 1e-3,
+        )
     }
 
     /// The mesh rule of study.toml for a piston.
@@ -120,7 +133,10 @@ impl Inputs {
 
     /// The coil's wire (study.toml `[coil]`).
     pub fn winding(&self) -> Winding {
-        Winding { ohm_per_m: self.study.coil.ohm_per_m, wire_outer_diameter_m: self.study.coil.wire_outer_diameter_mm * 1e-3 }
+        Winding {
+            ohm_per_m: self.study.coil.ohm_per_m,
+            wire_outer_diameter_m: self.study.coil.wire_outer_diameter_mm * 1e-3,
+        }
     }
 
     /// Coil resistance [Ω] of a design point (mean turn at the window's mid-radius).
@@ -145,13 +161,25 @@ fn inputs(ch: &mut Chapter<'_>) -> Result<Inputs> {
         models.push(mrlab_magnetics::piston::read(&f).map_err(ReproError::from)?);
     }
     let sf = find("study.toml").ok_or_else(|| ch.ctx.missing("params.ch6", "no study.toml"))?;
-    let text = std::fs::read_to_string(&sf).map_err(|e| ReproError::Dataset { id: "params.ch6".into(), message: format!("{}: {e}", sf.display()) })?;
-    let study: StudySettings = toml::from_str(&text).map_err(|e| ReproError::Dataset { id: "params.ch6".into(), message: format!("{}: {}", sf.display(), e.message()) })?;
+    let text = std::fs::read_to_string(&sf)
+        .map_err(|e| ReproError::Dataset { id: "params.ch6".into(), message: format!("{}: {e}", sf.display()) })?;
+    let study: StudySettings = toml::from_str(&text).map_err(|e| ReproError::Dataset {
+        id: "params.ch6".into(),
+        message: format!("{}: {}", sf.display(), e.message()),
+    })?;
     let g = &study.geometry;
     if !(g.flange_mm > 0.0 && g.mesh_gap_fraction > 0.0 && g.mesh_gap_fraction <= 0.5 && g.mesh_max_mm > 0.0) {
-        return Err(ReproError::Dataset { id: "params.ch6".into(), message: format!("{}: [geometry] needs flange_mm > 0, 0 < mesh_gap_fraction ≤ 0.5, mesh_max_mm > 0", sf.display()) });
+        return Err(ReproError::Dataset {
+            id: "params.ch6".into(),
+            message: format!(
+                "{}: [geometry] needs flange_mm > 0, 0 < mesh_gap_fraction ≤ 0.5, mesh_max_mm > 0",
+                sf.display()
+            ),
+        });
     }
-    let [m1, m2, m3]: [Piston; 3] = models.try_into().map_err(|_| ReproError::Dataset { id: "params.ch6".into(), message: "three models expected".into() })?;
+    let [m1, m2, m3]: [Piston; 3] = models
+        .try_into()
+        .map_err(|_| ReproError::Dataset { id: "params.ch6".into(), message: "three models expected".into() })?;
     Ok(Inputs { models: [m1, m2, m3], study })
 }
 
@@ -181,8 +209,15 @@ pub(crate) fn build(ctx: &Context, progress: &mut dyn Progress) -> Result<Chapte
     Ok(ch.finish(
         "Geometric optimisation of the MR damper",
         "Chapter 6: magnetostatics of the piston, design of experiments and optimisation",
-        "Reproduction of thesis sections 6.3-6.6 with mrlab's own axisymmetric FEM instead of ANSYS, Design-Expert and DesignXplorer",
-        "Chapter 6 computes the flux density in the gap of the chapter-5 damper for three cylinders (aluminium, SA1018, SA1018 + aluminium; Table 6.1), runs a 27-point central composite design over turns, coil height, coil width, gap and current (Table 6.5), fits response surfaces with ANOVA (Tables 6.6-6.9), searches them by screening and a multi-objective genetic algorithm (Tables 6.10-6.15), and computes the damping force against velocity. mrlab solves every point with its own finite-element solver, refits the thesis's printed run table as a consistency check, re-checks every optimised candidate (the thesis's and its own) on the solver, and computes the force with chapter 7's exact gap-flow solution.",
+        "Reproduction of thesis sections 6.3-6.6 with mrlab's own axisymmetric FEM instead of ANSYS, Design-Expert and \
+            DesignXplorer",
+        "Chapter 6 computes the flux density in the gap of the chapter-5 damper for three cylinders (aluminium, \
+            SA1018, SA1018 + aluminium; Table 6.1), runs a 27-point central composite design over turns, coil height, \
+            coil width, gap and current (Table 6.5), fits response surfaces with ANOVA (Tables 6.6-6.9), searches them \
+            by screening and a multi-objective genetic algorithm (Tables 6.10-6.15), and computes the damping force \
+            against velocity. mrlab solves every point with its own finite-element solver, refits the thesis's printed \
+            run table as a consistency check, re-checks every optimised candidate (the thesis's and its own) on the \
+            solver, and computes the force with chapter 7's exact gap-flow solution.",
         "Every compared number of chapter 6 beyond the headline claims.",
     ))
 }

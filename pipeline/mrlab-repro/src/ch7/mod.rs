@@ -42,8 +42,10 @@ pub(crate) fn dampers(ch: &mut Chapter<'_>) -> Result<Vec<Damper>> {
     let files = ch.dataset_files("params.ch7")?;
     let mut out = Vec::new();
     for m in Mode::ALL {
-        let f =
-            files.iter().find(|p| p.file_name().is_some_and(|n| n.to_string_lossy() == format!("{}.toml", m.name()))).ok_or_else(|| ch.ctx.missing("params.ch7", format!("no {}.toml", m.name())))?;
+        let f = files
+            .iter()
+            .find(|p| p.file_name().is_some_and(|n| n.to_string_lossy() == format!("{}.toml", m.name())))
+            .ok_or_else(|| ch.ctx.missing("params.ch7", format!("no {}.toml", m.name())))?;
         let d = mrlab_flow::config::read(f).map_err(flow_err)?;
         out.push(d);
     }
@@ -77,7 +79,12 @@ pub(crate) fn build(ctx: &Context, progress: &mut dyn Progress) -> Result<Chapte
         "Computational fluid dynamic analysis of MR dampers",
         "Chapter 7: MR fluid flow in the gap of shear, flow and mixed-mode dampers",
         "Reproduction of thesis sections 7.2-7.3 with an exact fully developed gap-flow solver instead of 3-D CFD",
-        "Chapter 7 couples a magnetostatic model (the flux density in the gap, Table 7.6) with a CFD model of the fluid in the damper (ANSYS CFX) to predict force against displacement and time, validates it against the chapter-5 rig at 1.5 and 2 Hz, and compares shear, flow and mixed-mode dampers (Table 7.1). mrlab solves the fully developed, quasi-steady gap flow exactly (Bingham plug flow in the annulus, with moving walls), checks its own finite-volume solver and an independent code against it, and recomputes every printed number from the thesis's inputs.",
+        "Chapter 7 couples a magnetostatic model (the flux density in the gap, Table 7.6) with a CFD model of the \
+            fluid in the damper (ANSYS CFX) to predict force against displacement and time, validates it against the \
+            chapter-5 rig at 1.5 and 2 Hz, and compares shear, flow and mixed-mode dampers (Table 7.1). mrlab solves \
+            the fully developed, quasi-steady gap flow exactly (Bingham plug flow in the annulus, with moving walls), \
+            checks its own finite-volume solver and an independent code against it, and recomputes every printed \
+            number from the thesis's inputs.",
         "Every compared number of chapter 7 beyond the headline claims.",
     ))
 }

@@ -192,8 +192,14 @@ pub(crate) fn read(ch: &mut Chapter<'_>) -> Result<(Inputs, Params)> {
     let id = "thesis.table_8_5_quarter_car";
     let t = CsvTable::read(&ch.dataset(id)?)?;
     let v = symbol_values(&t, id)?;
-    let car =
-        QuarterCar { m_s_kg: get(&v, id, "M1")?, m_u_kg: get(&v, id, "M2")?, k_s_n_m: get(&v, id, "K1")?, k_t_n_m: get(&v, id, "K2")?, c_s_n_s_m: get(&v, id, "C1")?, c_t_n_s_m: get(&v, id, "C2")? };
+    let car = QuarterCar {
+        m_s_kg: get(&v, id, "M1")?,
+        m_u_kg: get(&v, id, "M2")?,
+        k_s_n_m: get(&v, id, "K1")?,
+        k_t_n_m: get(&v, id, "K2")?,
+        c_s_n_s_m: get(&v, id, "C1")?,
+        c_t_n_s_m: get(&v, id, "C2")?,
+    };
 
     let id = "thesis.table_8_6_three_wheeler";
     let t = CsvTable::read(&ch.dataset(id)?)?;
@@ -231,10 +237,15 @@ pub(crate) fn read(ch: &mut Chapter<'_>) -> Result<(Inputs, Params)> {
     }
     for (i, r) in t.rows.iter().enumerate() {
         if term_index(&r[0]) != Some(i) {
-            return Err(bad(id, format!("row {} label '{}': expected {}", i + 1, r[0], mrlab_vehicle::fuzzy::TERMS[i])));
+            return Err(bad(
+                id,
+                format!("row {} label '{}': expected {}", i + 1, r[0], mrlab_vehicle::fuzzy::TERMS[i]),
+            ));
         }
         for j in 0..5 {
-            rules[i][j] = term_index(&r[j + 1]).ok_or_else(|| bad(id, format!("row {} column {}: '{}' is not one of NL NM S PM PL", i + 1, j + 2, r[j + 1])))?;
+            rules[i][j] = term_index(&r[j + 1]).ok_or_else(|| {
+                bad(id, format!("row {} column {}: '{}' is not one of NL NM S PM PL", i + 1, j + 2, r[j + 1]))
+            })?;
         }
     }
 
@@ -246,20 +257,36 @@ pub(crate) fn read(ch: &mut Chapter<'_>) -> Result<(Inputs, Params)> {
     let t = CsvTable::read(&ch.dataset(id)?)?;
     let cls = t.col("class")?;
     let gq = t.num("Gq_n0_1e-6_m3")?;
-    let classes = t.rows.iter().zip(gq).map(|(r, g)| Ok((RoadClass::parse(&r[cls])?, g * 1e-6))).collect::<Result<Vec<_>>>()?;
+    let classes =
+        t.rows.iter().zip(gq).map(|(r, g)| Ok((RoadClass::parse(&r[cls])?, g * 1e-6))).collect::<Result<Vec<_>>>()?;
 
     let id = "thesis.table_7_6_flux_yield";
     let t = CsvTable::read(&ch.dataset(id)?)?;
     let tau_y: Vec<(f64, f64)> = t.num("current_a")?.into_iter().zip(t.num("yield_stress_pa")?).collect();
-    let split = BinghamDamper::split(shear, &tau_y).ok_or_else(|| bad(id, "needs at least two currents with different yield stresses"))?;
-    let split_mixed = BinghamDamper::split(mixed, &tau_y).ok_or_else(|| bad(id, "needs at least two currents with different yield stresses"))?;
+    let split = BinghamDamper::split(shear, &tau_y)
+        .ok_or_else(|| bad(id, "needs at least two currents with different yield stresses"))?;
+    let split_mixed = BinghamDamper::split(mixed, &tau_y)
+        .ok_or_else(|| bad(id, "needs at least two currents with different yield stresses"))?;
     let dp = &p.damper;
     let bp = &dp.bingham;
     if !(bp.stroke_amplitude_m > 0.0 && bp.stroke_frequency_hz > 0.0 && bp.v_smooth_m_s > 0.0) {
         return Err(bad("params.ch8", "damper.bingham: stroke amplitude, frequency and v_smooth must be > 0"));
     }
-    let bingham = BinghamDamper::from_split(shear, &split, bp.v_ref(bp.stroke_frequency_hz), bp.v_smooth_m_s, dp.i_max_a, dp.tau_s);
-    let tanh = PolyDamper { c: shear, v_smooth_m_s: dp.tanh_viscous.v_smooth_m_s, viscous_n_s_m: dp.tanh_viscous.viscous_n_s_m, i_max_a: dp.i_max_a, tau_s: dp.tau_s };
+    let bingham = BinghamDamper::from_split(
+        shear,
+        &split,
+        bp.v_ref(bp.stroke_frequency_hz),
+        bp.v_smooth_m_s,
+        dp.i_max_a,
+        dp.tau_s,
+    );
+    let tanh = PolyDamper {
+        c: shear,
+        v_smooth_m_s: dp.tanh_viscous.v_smooth_m_s,
+        viscous_n_s_m: dp.tanh_viscous.viscous_n_s_m,
+        i_max_a: dp.i_max_a,
+        tau_s: dp.tau_s,
+    };
     let damper = match dp.model.as_str() {
         "bingham" => DamperModel::Bingham(bingham),
         "tanh-viscous" => DamperModel::TanhViscous(tanh),
@@ -275,13 +302,22 @@ pub(crate) fn read(ch: &mut Chapter<'_>) -> Result<(Inputs, Params)> {
                 let f = FittedDamper::new(*id, saved.command_range, 1.0, dp.tau_s, label.clone())?;
                 Some((DamperModel::Fitted(Box::new(f)), label))
             }
-            mrlab_damper::saved::Fitted::Svr(_) => return Err(bad("params.ch8", format!("{}: a support-vector model has no states to run in a vehicle; save a parametric model", mpath.display()))),
+            mrlab_damper::saved::Fitted::Svr(_) => {
+                return Err(bad(
+                    "params.ch8",
+                    format!(
+                        "{}: a support-vector model has no states to run in a vehicle; save a parametric model",
+                        mpath.display()
+                    ),
+                ));
+            }
         }
     } else {
         None
     };
     let control = ControlParams { fuzzy: Mamdani::table_8_3(rules), pid, c_sky: p.control.c_sky_n_s_m };
-    let sim_classes = p.simulation.classes.iter().map(|c| RoadClass::parse(c)).collect::<std::result::Result<Vec<_>, _>>()?;
+    let sim_classes =
+        p.simulation.classes.iter().map(|c| RoadClass::parse(c)).collect::<std::result::Result<Vec<_>, _>>()?;
     for (k, v) in [
         ("ch8.dt_s", p.simulation.dt_s.to_string()),
         ("ch8.duration_s", p.simulation.duration_s.to_string()),
@@ -296,11 +332,37 @@ pub(crate) fn read(ch: &mut Chapter<'_>) -> Result<(Inputs, Params)> {
         ("ch8.damper.tanh_viscous.viscous_n_s_m", p.damper.tanh_viscous.viscous_n_s_m.to_string()),
         ("ch8.damper.i_max_a", p.damper.i_max_a.to_string()),
         ("ch8.damper.tau_s", p.damper.tau_s.to_string()),
-        ("ch8.damper.fitted", if fitted.is_some() { p.damper.fitted.model_file.clone() } else { format!("{} (absent)", p.damper.fitted.model_file) }),
+        (
+            "ch8.damper.fitted",
+            if fitted.is_some() {
+                p.damper.fitted.model_file.clone()
+            } else {
+                format!("{} (absent)", p.damper.fitted.model_file)
+            },
+        ),
         ("ch8.c_sky_n_s_m", p.control.c_sky_n_s_m.to_string()),
         ("ch8.three_wheeler.zeta", format!("{:.4}", car.damping_ratio())),
     ] {
         ch.param(k, v);
     }
-    Ok((Inputs { car, tw, shear, mixed, rules, pid, classes, damper, bingham, split, split_mixed, tanh, fitted, control, sim_classes }, p))
+    Ok((
+        Inputs {
+            car,
+            tw,
+            shear,
+            mixed,
+            rules,
+            pid,
+            classes,
+            damper,
+            bingham,
+            split,
+            split_mixed,
+            tanh,
+            fitted,
+            control,
+            sim_classes,
+        },
+        p,
+    ))
 }

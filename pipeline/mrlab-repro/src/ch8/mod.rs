@@ -22,7 +22,11 @@ pub(crate) use inputs::{Inputs, Params};
 ///
 /// # Errors
 /// Missing or malformed shipped datasets or settings, or simulation failures.
-pub(crate) fn build(ctx: &Context, progress: &mut dyn Progress, traces: &mut dyn TraceObserver) -> Result<ChapterOutput> {
+pub(crate) fn build(
+    ctx: &Context,
+    progress: &mut dyn Progress,
+    traces: &mut dyn TraceObserver,
+) -> Result<ChapterOutput> {
     let claims = crate::chapter_claims(ctx, 8)?;
     let mut ch = Chapter::new(ctx, 8, claims);
     let (inp, p) = inputs::read(&mut ch)?;
@@ -45,8 +49,15 @@ pub(crate) fn build(ctx: &Context, progress: &mut dyn Progress, traces: &mut dyn
     Ok(ch.finish(
         "Semi-active vehicle suspension with the MR damper",
         "Chapter 8: semi-active suspension — quarter car and three-wheeler on random and measured roads",
-        "Reproduction of thesis sections 8.2-8.3 (Tables 8.1-8.6, Figures 8.2 and 8.7-8.13), with Monte Carlo confidence intervals, standard baselines and a measured road",
-        "Chapter 8 puts the MR damper (Table 8.1 force polynomial) into a quarter-car (Table 8.5) and a six-degree-of-freedom three-wheeler (Table 8.6) model, controls it with a 25-rule Mamdani fuzzy controller (Table 8.3) or PID (Table 8.4), and compares ride comfort and road holding with the passive suspension on ISO 8608 class B and D roads. mrlab rebuilds every model, makes the damper force dissipative, runs every controller on the same road realisations, and reports each headline number with its 95 % confidence interval.",
-        "Every reproduced table value of chapter 8 (road classes of Table 8.2) with its published value, the reproduced value, the deviation and the verdict.",
+        "Reproduction of thesis sections 8.2-8.3 (Tables 8.1-8.6, Figures 8.2 and 8.7-8.13), with Monte Carlo \
+            confidence intervals, standard baselines and a measured road",
+        "Chapter 8 puts the MR damper (Table 8.1 force polynomial) into a quarter-car (Table 8.5) and a \
+            six-degree-of-freedom three-wheeler (Table 8.6) model, controls it with a 25-rule Mamdani fuzzy controller \
+            (Table 8.3) or PID (Table 8.4), and compares ride comfort and road holding with the passive suspension on \
+            ISO 8608 class B and D roads. mrlab rebuilds every model, makes the damper force dissipative, runs every \
+            controller on the same road realisations, and reports each headline number with its 95 % confidence \
+            interval.",
+        "Every reproduced table value of chapter 8 (road classes of Table 8.2) with its published value, the \
+            reproduced value, the deviation and the verdict.",
     ))
 }

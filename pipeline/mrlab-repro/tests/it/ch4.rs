@@ -28,7 +28,11 @@ fn chapter_4_reproduces_what_the_tables_support() {
     // Table 4.6 (published) is reproduced by OLS of Table 4.7, every coefficient to its printed digit
     let t46: Vec<&ResultRow> = rows.iter().filter(|r| r.id.starts_with("t4.6.")).collect();
     assert_eq!(t46.len(), 20);
-    assert!(t46.iter().all(|r| r.verdict == Verdict::Reproduced), "{:?}", t46.iter().filter(|r| r.verdict != Verdict::Reproduced).map(|r| &r.id).collect::<Vec<_>>());
+    assert!(
+        t46.iter().all(|r| r.verdict == Verdict::Reproduced),
+        "{:?}",
+        t46.iter().filter(|r| r.verdict != Verdict::Reproduced).map(|r| &r.id).collect::<Vec<_>>()
+    );
     // Table 4.8 F values within 1 % (log10, Table 4.4 coding, partial SS)
     for src in ["model", "a", "b", "c", "ab", "ac", "bc"] {
         let r = row(&rows, &format!("t4.8.{src}.f"));
@@ -39,11 +43,19 @@ fn chapter_4_reproduces_what_the_tables_support() {
     assert_eq!(row(&rows, "t4.9.model.f").verdict, Verdict::Deviates);
     assert_eq!(row(&rows, "t4.9c.model.f").verdict, Verdict::Consistent);
     // refits of the reconstructed sweeps and the η·u-fitted force column are consistency checks
-    assert!(rows.iter().filter(|r| r.id.starts_with("t4.5.") || r.id.starts_with("t4.7.")).all(|r| matches!(r.verdict, Verdict::Consistent | Verdict::Deviates)));
+    assert!(
+        rows.iter()
+            .filter(|r| r.id.starts_with("t4.5.") || r.id.starts_with("t4.7."))
+            .all(|r| matches!(r.verdict, Verdict::Consistent | Verdict::Deviates))
+    );
     // the 1.92 gap ratio is judged at its printed precision: 1.887 deviates
     assert_eq!(row(&rows, "c4.gap_ratio_35").verdict, Verdict::Deviates);
     // PSO maximum of the Table 4.6 shear stress: the corner (0.25 mm, 35 %, 2 A), evaluated by hand
-    let s = 44468.49 + 2561.72 * 0.25 - 3026.73 * 35.0 + 108.92 * 2.0 - 116.71 * 0.25 * 35.0 - 1634.89 * 0.25 * 2.0 + 81.46 * 35.0 * 2.0 + 934.58 * 0.0625 + 51.41 * 1225.0 + 217.35 * 4.0;
+    let s = 44468.49 + 2561.72 * 0.25 - 3026.73 * 35.0 + 108.92 * 2.0 - 116.71 * 0.25 * 35.0 - 1634.89 * 0.25 * 2.0
+        + 81.46 * 35.0 * 2.0
+        + 934.58 * 0.0625
+        + 51.41 * 1225.0
+        + 217.35 * 4.0;
     let pso = row(&rows, "c4.pso_tau");
     assert!((pso.reproduced.unwrap() - s).abs() < 1e-6, "{:?} vs {s}", pso.reproduced);
     assert_eq!(pso.verdict, Verdict::Deviates);
@@ -68,6 +80,9 @@ fn chapter_4_is_deterministic() {
     let (_, a) = build("det1");
     let (_, b) = build("det2");
     for f in ["ch4.html", "results/ch4.json"] {
-        assert!(std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(), "{f} differs between two builds");
+        assert!(
+            std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(),
+            "{f} differs between two builds"
+        );
     }
 }

@@ -15,7 +15,8 @@ fn shipped_pistons_are_table_5_2_with_table_6_1s_cylinders() {
     let mm = |name: &str| t52.rows.iter().find(|r| r[0] == name).unwrap()[1].parse::<f64>().unwrap() * 1e-3;
     let walls = [vec!["aluminium"], vec!["sae1018"], vec!["sae1018", "aluminium"]];
     for (k, wall) in walls.iter().enumerate() {
-        let p = mrlab_magnetics::piston::read(&root().join(format!("datasets/params/ch6/model{}.toml", k + 1))).unwrap();
+        let p =
+            mrlab_magnetics::piston::read(&root().join(format!("datasets/params/ch6/model{}.toml", k + 1))).unwrap();
         assert!((p.piston_radius_m - mm("piston radius")).abs() < 1e-12);
         assert!((p.piston_radius_m - p.core_radius_m - mm("core depth")).abs() < 1e-12);
         assert!((p.piston_length_m - mm("piston length")).abs() < 1e-12);
@@ -25,7 +26,8 @@ fn shipped_pistons_are_table_5_2_with_table_6_1s_cylinders() {
         // the cylinder's outer radius is Table 5.2's for every model (model 3 splits the wall)
         assert!((p.outer_radius_m() - mm("cylinder outer radius")).abs() < 1e-12, "model {}", k + 1);
         assert_eq!(p.turns, 900.0, "section 6.3: 900 turns");
-        let names: Vec<&str> = p.cylinder.iter().map(|(_, m)| if let MaterialSpec::Named(n) = m { n.as_str() } else { "?" }).collect();
+        let names: Vec<&str> =
+            p.cylinder.iter().map(|(_, m)| if let MaterialSpec::Named(n) = m { n.as_str() } else { "?" }).collect();
         assert_eq!(&names, wall, "Table 6.1, model {}", k + 1);
     }
 }
@@ -66,7 +68,10 @@ fn chapter_6_builds_with_every_claim() {
     // piston's gap field within 0.1 %, its pole flux and energy within 0.2 %; the non-linear
     // piston's gap field within 0.2 % at 0.4 and 2 A; and the first-order gap fields at 2 A
     // within the two codes' own first-order errors
-    assert!(rows.iter().filter(|r| r.id.starts_with("t6.peer.getdp")).count() >= 18, "both cases, both orders, three quantities");
+    assert!(
+        rows.iter().filter(|r| r.id.starts_with("t6.peer.getdp")).count() >= 18,
+        "both cases, both orders, three quantities"
+    );
     for id in [
         "t6.peer.getdp.p2.400ma.gap_b",
         "t6.peer.getdp.p2.400ma.pole_flux",

@@ -15,7 +15,8 @@ fn shipped_dampers_are_the_printed_tables() {
     let t76 = CsvTable::read(&root().join("datasets/thesis/table_7_6_flux_yield.csv")).unwrap();
     let row = |name: &str| t71.rows.iter().find(|r| r[0] == name).unwrap().clone();
     let (px, len, gap) = (row("piston diameter"), row("piston length"), row("annular gap"));
-    let mut b: Vec<(f64, f64)> = t76.num("current_a").unwrap().into_iter().zip(t76.num("flux_density_t").unwrap()).collect();
+    let mut b: Vec<(f64, f64)> =
+        t76.num("current_a").unwrap().into_iter().zip(t76.num("flux_density_t").unwrap()).collect();
     b.sort_by(|x, y| x.0.total_cmp(&y.0));
     for (k, m) in [Mode::Shear, Mode::Flow, Mode::Mixed].into_iter().enumerate() {
         let d = mrlab_flow::config::read(&root().join(format!("datasets/params/ch7/{}.toml", m.name()))).unwrap();
@@ -23,7 +24,8 @@ fn shipped_dampers_are_the_printed_tables() {
         assert!((2.0 * d.geometry.gap_inner_radius_m - mm(&px[2 + k])).abs() < 1e-12, "{m:?} piston/core diameter");
         assert!((d.geometry.gap_length_m - mm(&len[2 + k])).abs() < 1e-12);
         assert!((d.geometry.gap_m - mm(&gap[2 + k])).abs() < 1e-12);
-        let from_toml: Vec<(f64, f64)> = d.fluid.field.current_a.iter().copied().zip(d.fluid.field.flux_density_t.iter().copied()).collect();
+        let from_toml: Vec<(f64, f64)> =
+            d.fluid.field.current_a.iter().copied().zip(d.fluid.field.flux_density_t.iter().copied()).collect();
         assert_eq!(from_toml, b, "{m:?}: Table 7.6's flux densities");
         assert_eq!(d.fluid.field.yield_poly_pa, mrlab_flow::fluid::EQ_7_2_PA.to_vec(), "eq. 7.2");
     }

@@ -10,7 +10,11 @@ fn run(entity: &str, n: usize) -> TraceSet {
         t0_s: 0.0,
         dt_s: 1e-3,
         series: vec![
-            Series { name: "body/acceleration".into(), unit: "m/s²", values: (0..n).map(|k| (k as f64 * 0.01).sin()).collect() },
+            Series {
+                name: "body/acceleration".into(),
+                unit: "m/s²",
+                values: (0..n).map(|k| (k as f64 * 0.01).sin()).collect(),
+            },
             Series { name: "damper/current".into(), unit: "A", values: vec![0.25; n] },
         ],
     }
@@ -41,7 +45,12 @@ fn recording_round_trips_entity_paths_and_sample_counts() {
         w.write(&run("x/y/z", 10)).expect("write");
     }
     assert!(!dest2.exists());
-    let leftovers: Vec<_> = std::fs::read_dir(&dir).expect("ls").filter_map(|e| e.ok()).map(|e| e.file_name()).filter(|n| n.to_string_lossy().ends_with(".tmp")).collect();
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .expect("ls")
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name())
+        .filter(|n| n.to_string_lossy().ends_with(".tmp"))
+        .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
     // garbage is refused with the file named
     let bad = dir.join("bad.rrd");

@@ -101,7 +101,10 @@ fn bingham_split_recovers_an_exactly_linear_yield_relation() {
     let f = |i: f64| ((SHEAR[0] * i + SHEAR[1]) * i + SHEAR[2]) * i + SHEAR[3];
     let tau: Vec<(f64, f64)> = [0.1, 0.2, 0.3, 0.4, 0.5].iter().map(|&i| (i, (f(i) - 250.0) / 0.06)).collect();
     let s = BinghamDamper::split(SHEAR, &tau).expect("split");
-    assert!((s.viscous_n - 250.0).abs() < 1e-9 && (s.slope_n_pa - 0.06).abs() < 1e-12 && s.rms_residual_n < 1e-9, "{s:?}");
+    assert!(
+        (s.viscous_n - 250.0).abs() < 1e-9 && (s.slope_n_pa - 0.06).abs() < 1e-12 && s.rms_residual_n < 1e-9,
+        "{s:?}"
+    );
     assert!(BinghamDamper::split(SHEAR, &tau[..1]).is_none(), "one current cannot split");
     // the damper built from it gives F(I) at the reference velocity (tanh(v_ref/v_s) = 1 − 2e-11)
     let v_ref = 0.12;
@@ -155,15 +158,22 @@ fn sinusoid_response_of_a_fitted_dahl_model_follows_the_closed_form() {
     let r = mrlab_vehicle::damper::sinusoid_response(&d, amp, f, 0.5, 4, 4000);
     // sample at x = 0 on the down-stroke (v < 0): the stroke has travelled X from the top,
     // where z started from +1 (saturated by the preceding up-stroke): z = −1 + 2 exp(−σ X)
-    let (k, _) = r.iter().enumerate().filter(|(_, p)| p.1 < 0.0).min_by(|a, b| a.1.0.abs().total_cmp(&b.1.0.abs())).expect("down-stroke");
+    let (k, _) = r
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.1 < 0.0)
+        .min_by(|a, b| a.1.0.abs().total_cmp(&b.1.0.abs()))
+        .expect("down-stroke");
     let (x, v, force) = r[k];
     let z = -1.0 + 2.0 * (-sigma * (amp - x)).exp();
     let want = c_x * v + f_d * z;
     assert!((force - want).abs() < 1e-6 * f_d, "force {force} vs closed form {want} at x = {x}");
     // an algebraic model: the Bingham reading at v_ref returns F(I)
     let s = BinghamDamper::split(SHEAR, &[(0.1, 2012.0), (0.3, 3033.0), (0.5, 4087.0)]).expect("split");
-    let b = DamperModel::Bingham(BinghamDamper::from_split(SHEAR, &s, std::f64::consts::TAU * f * amp, 0.002, 0.5, 0.01));
-    let peak = mrlab_vehicle::damper::sinusoid_response(&b, amp, f, 0.4, 1, 4000).iter().fold(0.0f64, |m, p| m.max(p.2.abs()));
+    let b =
+        DamperModel::Bingham(BinghamDamper::from_split(SHEAR, &s, std::f64::consts::TAU * f * amp, 0.002, 0.5, 0.01));
+    let peak =
+        mrlab_vehicle::damper::sinusoid_response(&b, amp, f, 0.4, 1, 4000).iter().fold(0.0f64, |m, p| m.max(p.2.abs()));
     let poly = ((SHEAR[0] * 0.4 + SHEAR[1]) * 0.4 + SHEAR[2]) * 0.4 + SHEAR[3];
     assert!((peak / poly - 1.0).abs() < 1e-6, "peak over the stroke {peak} vs F(0.4) {poly}");
 }

@@ -36,7 +36,8 @@ fn shards_merge_to_the_full_sweep_for_any_thread_count() {
     let full2 = montecarlo::run(&s, Shard::ALL, 2, &mut |_, _| {}).expect("2 threads");
     assert_eq!(full1.records, full2.records, "bit-identical across thread counts");
     assert_eq!(full1.records.len(), 2 * 2 * 3 * 3);
-    let parts: Vec<_> = (1..=3).map(|i| montecarlo::run(&s, Shard { index: i, count: 3 }, 2, &mut |_, _| {}).expect("shard")).collect();
+    let parts: Vec<_> =
+        (1..=3).map(|i| montecarlo::run(&s, Shard { index: i, count: 3 }, 2, &mut |_, _| {}).expect("shard")).collect();
     // merge in a scrambled order
     let merged = montecarlo::merge(&[parts[2].clone(), parts[0].clone(), parts[1].clone()]).expect("merge");
     assert!(merged.is_complete());
@@ -54,13 +55,19 @@ fn controllers_share_road_realisations_and_differences_are_paired() {
     let s = spec();
     let r = montecarlo::run(&s, Shard::ALL, 2, &mut |_, _| {}).expect("run");
     let sums = montecarlo::summarize(&r, ControllerKind::Passive);
-    let passive = sums.iter().find(|x| x.controller == ControllerKind::Passive && x.class == RoadClass::D && x.speed_m_s == 30.0).expect("row");
+    let passive = sums
+        .iter()
+        .find(|x| x.controller == ControllerKind::Passive && x.class == RoadClass::D && x.speed_m_s == 30.0)
+        .expect("row");
     // the reference against itself: exactly zero reduction with zero spread
     assert_eq!(passive.acc_reduction_pct.mean, 0.0);
     assert_eq!(passive.acc_reduction_pct.ci95, 0.0);
     // road class D has 16x the PSD of class B: for the linear passive car every RMS response
     // scales with sqrt(Gd), i.e. exactly 4x on the same (seeded) white-noise sequence
-    let b = sums.iter().find(|x| x.controller == ControllerKind::Passive && x.class == RoadClass::B && x.speed_m_s == 30.0).expect("row");
+    let b = sums
+        .iter()
+        .find(|x| x.controller == ControllerKind::Passive && x.class == RoadClass::B && x.speed_m_s == 30.0)
+        .expect("row");
     assert!((passive.rms_acc.mean / b.rms_acc.mean - 4.0).abs() < 1e-9, "{}", passive.rms_acc.mean / b.rms_acc.mean);
 }
 

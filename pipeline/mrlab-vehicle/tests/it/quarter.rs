@@ -21,7 +21,14 @@ fn harmonic_response_matches_the_exact_transmissibility() {
         let n = (t_end / dt) as usize;
         let amp = 0.01;
         let z: Vec<f64> = (0..n).map(|k| amp * (std::f64::consts::TAU * f * k as f64 * dt).sin()).collect();
-        let r = quarter::simulate(&CAR, &RoadInput { dt_s: dt, z_m: vec![z] }, &settings(ControllerKind::Passive, Integrator::Rk4, 0.0), "", &mut NullTrace).expect("runs");
+        let r = quarter::simulate(
+            &CAR,
+            &RoadInput { dt_s: dt, z_m: vec![z] },
+            &settings(ControllerKind::Passive, Integrator::Rk4, 0.0),
+            "",
+            &mut NullTrace,
+        )
+        .expect("runs");
         // steady state: the slowest mode decays with ζω ≈ 2.5 1/s, so the last quarter is
         // free of the start-up transient to < 1e-6
         let tail = &r.trace.body_m[3 * n / 4..];
@@ -55,13 +62,22 @@ fn white_noise_velocity_response_matches_the_lyapunov_solution() {
         let e: f64 = StandardNormal.sample(&mut rng);
         zk += sd * e * dt;
     }
-    let r = quarter::simulate(&CAR, &RoadInput { dt_s: dt, z_m: vec![z] }, &settings(ControllerKind::Passive, Integrator::Rk4, 5.0), "", &mut NullTrace).expect("runs");
+    let r = quarter::simulate(
+        &CAR,
+        &RoadInput { dt_s: dt, z_m: vec![z] },
+        &settings(ControllerKind::Passive, Integrator::Rk4, 5.0),
+        "",
+        &mut NullTrace,
+    )
+    .expect("runs");
     let exact = linear::white_noise_rms(&CAR, q).expect("stable");
     // the slowest correlation time is ~0.4 s, so 3000 s holds ~3500 independent samples:
     // the RMS estimates scatter by ~1.2 % (1σ); ±5 % is about 4σ
-    for (name, got, want) in
-        [("travel", r.metrics.rms_travel_m, exact.travel_m), ("road holding", r.metrics.rms_road_holding_m, exact.road_holding_m), ("body acceleration", r.metrics.rms_acc_m_s2, exact.body_acc_m_s2)]
-    {
+    for (name, got, want) in [
+        ("travel", r.metrics.rms_travel_m, exact.travel_m),
+        ("road holding", r.metrics.rms_road_holding_m, exact.road_holding_m),
+        ("body acceleration", r.metrics.rms_acc_m_s2, exact.body_acc_m_s2),
+    ] {
         assert!((got / want - 1.0).abs() < 0.05, "{name}: simulated {got} vs Lyapunov {want}");
     }
 }
@@ -84,7 +100,14 @@ fn rk4_and_dormand_prince_agree_on_the_semi_active_car() {
     let road = RoadInput { dt_s: dt, z_m: vec![z] };
     for c in [ControllerKind::Fuzzy, ControllerKind::SkyhookOnOff, ControllerKind::Pid] {
         let a = quarter::simulate(&CAR, &road, &settings(c, Integrator::Rk4, 1.0), "", &mut NullTrace).expect("rk4");
-        let b = quarter::simulate(&CAR, &road, &settings(c, Integrator::Dopri45 { rtol: 1e-9, atol: 1e-12 }, 1.0), "", &mut NullTrace).expect("dopri");
+        let b = quarter::simulate(
+            &CAR,
+            &road,
+            &settings(c, Integrator::Dopri45 { rtol: 1e-9, atol: 1e-12 }, 1.0),
+            "",
+            &mut NullTrace,
+        )
+        .expect("dopri");
         // both see the same zero-order-hold commands; RK4 at 1 ms has a local error of
         // (ω dt)^5 with ω up to 2π·16 Hz and the 10 ms coil lag: agreement to 0.5 %
         let rel = (a.metrics.rms_acc_m_s2 / b.metrics.rms_acc_m_s2 - 1.0).abs();
@@ -99,7 +122,9 @@ fn energy_balance_closes() {
     let dt = 5e-4;
     let (z, _) = mrlab_vehicle::road::filtered_white_noise(mrlab_vehicle::road::RoadClass::C, 20.0, dt, 40_000, 2);
     let road = RoadInput { dt_s: dt, z_m: vec![z.clone()] };
-    let r = quarter::simulate(&CAR, &road, &settings(ControllerKind::Passive, Integrator::Rk4, 0.0), "", &mut NullTrace).expect("runs");
+    let r =
+        quarter::simulate(&CAR, &road, &settings(ControllerKind::Passive, Integrator::Rk4, 0.0), "", &mut NullTrace)
+            .expect("runs");
     let t = &r.trace;
     let n = t.body_m.len();
     let v = |x: &[f64], k: usize| {
@@ -114,7 +139,10 @@ fn energy_balance_closes() {
     let energy = |k: usize| {
         let v1 = v(&t.body_m, k);
         let v2 = v(&t.wheel_m, k);
-        0.5 * CAR.m_s_kg * v1 * v1 + 0.5 * CAR.m_u_kg * v2 * v2 + 0.5 * CAR.k_s_n_m * t.travel_m[k].powi(2) + 0.5 * CAR.k_t_n_m * (t.wheel_m[k] - t.road_m[k]).powi(2)
+        0.5 * CAR.m_s_kg * v1 * v1
+            + 0.5 * CAR.m_u_kg * v2 * v2
+            + 0.5 * CAR.k_s_n_m * t.travel_m[k].powi(2)
+            + 0.5 * CAR.k_t_n_m * (t.wheel_m[k] - t.road_m[k]).powi(2)
     };
     // power into the system through the road: −F_tyre ż_r (the tyre pulls the road up when extended); out: damper F_d v_rel and tyre damper C2 (v2 - ż_r)²
     let mut net = 0.0;
@@ -129,7 +157,10 @@ fn energy_balance_closes() {
     }
     let stored = energy(n - 2) - energy(1);
     // central differences of the sampled trace: O(dt²) errors, ~1 % of the dissipated energy
-    assert!((net - stored).abs() < 0.02 * dissipated, "balance: net input {net} J, stored {stored} J, dissipated {dissipated} J");
+    assert!(
+        (net - stored).abs() < 0.02 * dissipated,
+        "balance: net input {net} J, stored {stored} J, dissipated {dissipated} J"
+    );
     assert!(dissipated > 0.0);
 }
 
@@ -142,9 +173,12 @@ fn a_fitted_viscous_dahl_model_in_the_loop_is_the_passive_car() {
     let dt = 1e-3;
     let (z, _) = mrlab_vehicle::road::filtered_white_noise(mrlab_vehicle::road::RoadClass::D, 25.0, dt, 8000, 4);
     let road = RoadInput { dt_s: dt, z_m: vec![z] };
-    let passive = quarter::simulate(&CAR, &road, &settings(ControllerKind::Passive, Integrator::Rk4, 0.0), "", &mut NullTrace).expect("passive");
+    let passive =
+        quarter::simulate(&CAR, &road, &settings(ControllerKind::Passive, Integrator::Rk4, 0.0), "", &mut NullTrace)
+            .expect("passive");
     let mut s = settings(ControllerKind::PassiveSoft, Integrator::Rk4, 0.0);
-    s.damper = crate::common::fitted(Layout::per_test(ModelKind::Dahl), vec![0.0, CAR.c_s_n_s_m, 0.0, 1.0, 80.0], (0.0, 1.0));
+    s.damper =
+        crate::common::fitted(Layout::per_test(ModelKind::Dahl), vec![0.0, CAR.c_s_n_s_m, 0.0, 1.0, 80.0], (0.0, 1.0));
     let fitted = quarter::simulate(&CAR, &road, &s, "", &mut NullTrace).expect("fitted");
     let scale = passive.trace.body_acc_m_s2.iter().fold(0.0f64, |m, a| m.max(a.abs()));
     for (k, (a, b)) in passive.trace.body_acc_m_s2.iter().zip(&fitted.trace.body_acc_m_s2).enumerate() {
@@ -202,9 +236,11 @@ fn active_skyhook_matches_its_lyapunov_solution() {
     let exact = linear::white_noise_rms_sky(&CAR, s.control.c_sky, q).expect("stable");
     let passive = linear::white_noise_rms(&CAR, q).expect("stable");
     assert!(exact.body_acc_m_s2 < passive.body_acc_m_s2, "the sky damper improves comfort");
-    for (name, got, want) in
-        [("travel", r.metrics.rms_travel_m, exact.travel_m), ("road holding", r.metrics.rms_road_holding_m, exact.road_holding_m), ("body acceleration", r.metrics.rms_acc_m_s2, exact.body_acc_m_s2)]
-    {
+    for (name, got, want) in [
+        ("travel", r.metrics.rms_travel_m, exact.travel_m),
+        ("road holding", r.metrics.rms_road_holding_m, exact.road_holding_m),
+        ("body acceleration", r.metrics.rms_acc_m_s2, exact.body_acc_m_s2),
+    ] {
         assert!((got / want - 1.0).abs() < 0.05, "{name}: simulated {got} vs Lyapunov {want}");
     }
 }
@@ -258,7 +294,8 @@ fn mr_damper_settings_keep_their_order_under_a_second_integrator() {
     let mut out = Vec::new();
     for c in [ControllerKind::PassiveSoft, ControllerKind::PassiveHard, ControllerKind::SkyhookOnOff] {
         let mut a = settings(c, Integrator::Rk4, 2.0);
-        a.damper = mrlab_vehicle::damper::DamperModel::Bingham(mrlab_vehicle::thesis::bingham(crate::common::SHEAR, 2.0));
+        a.damper =
+            mrlab_vehicle::damper::DamperModel::Bingham(mrlab_vehicle::thesis::bingham(crate::common::SHEAR, 2.0));
         a.tyre = TyreContact::Unilateral;
         let mut b = a.clone();
         b.integrator = Integrator::Dopri45 { rtol: 1e-9, atol: 1e-12 };
@@ -270,14 +307,22 @@ fn mr_damper_settings_keep_their_order_under_a_second_integrator() {
         out.push(ra);
     }
     assert!(out[1].rms_travel_m < out[0].rms_travel_m, "hard {} < soft {}", out[1].rms_travel_m, out[0].rms_travel_m);
-    assert!(out[2].rms_acc_m_s2 < out[0].rms_acc_m_s2, "skyhook {} < soft {}", out[2].rms_acc_m_s2, out[0].rms_acc_m_s2);
+    assert!(
+        out[2].rms_acc_m_s2 < out[0].rms_acc_m_s2,
+        "skyhook {} < soft {}",
+        out[2].rms_acc_m_s2,
+        out[0].rms_acc_m_s2
+    );
 }
 
 #[test]
 fn the_literal_reading_is_a_signed_force_without_c1() {
     use mrlab_vehicle::damper::{DamperModel, LiteralForce};
     let d = DamperModel::Literal(LiteralForce { c: crate::common::SHEAR, i_max_a: 0.5, tau_s: 0.01 });
-    let f = |i: f64| ((crate::common::SHEAR[0] * i + crate::common::SHEAR[1]) * i + crate::common::SHEAR[2]) * i + crate::common::SHEAR[3];
+    let f = |i: f64| {
+        ((crate::common::SHEAR[0] * i + crate::common::SHEAR[1]) * i + crate::common::SHEAR[2]) * i
+            + crate::common::SHEAR[3]
+    };
     assert_eq!(d.force(0.0, 0.3, 0.2, &[]), f(0.2));
     assert_eq!(d.force(0.0, 0.3, -0.2, &[]), -f(0.2), "a negative current pushes the other way, whatever the velocity");
     assert_eq!(d.force(0.0, 0.3, 0.0, &[]), 0.0);
@@ -287,8 +332,17 @@ fn the_literal_reading_is_a_signed_force_without_c1() {
     let mut s = settings(ControllerKind::Fuzzy, Integrator::Rk4, 1.0);
     s.damper = d;
     let r = quarter::simulate(&CAR, &RoadInput { dt_s: dt, z_m: vec![z] }, &s, "", &mut NullTrace).expect("runs");
-    assert!(r.trace.current_a.iter().any(|i| *i < -0.05) && r.trace.current_a.iter().any(|i| *i > 0.05), "the signed fuzzy current is applied");
+    assert!(
+        r.trace.current_a.iter().any(|i| *i < -0.05) && r.trace.current_a.iter().any(|i| *i > 0.05),
+        "the signed fuzzy current is applied"
+    );
     // the force element is not dissipative: it works against the relative motion at times
-    let against = r.trace.damper_force_n.iter().zip(r.trace.travel_m.windows(2)).filter(|(f, w)| **f * (w[1] - w[0]) < 0.0).count();
+    let against = r
+        .trace
+        .damper_force_n
+        .iter()
+        .zip(r.trace.travel_m.windows(2))
+        .filter(|(f, w)| **f * (w[1] - w[0]) < 0.0)
+        .count();
     assert!(against > 100, "{against} samples feeding energy in");
 }

@@ -70,7 +70,8 @@ fn correlated_tracks_keep_the_psd_and_have_the_coherence() {
         let fa = dft(&a[start..start + seg]);
         let fb = dft(&b[start..start + seg]);
         for k in 0..=seg / 2 {
-            sxy[k] = (sxy[k].0 + fa[k].0 * fb[k].0 + fa[k].1 * fb[k].1, sxy[k].1 + fa[k].1 * fb[k].0 - fa[k].0 * fb[k].1);
+            sxy[k] =
+                (sxy[k].0 + fa[k].0 * fb[k].0 + fa[k].1 * fb[k].1, sxy[k].1 + fa[k].1 * fb[k].0 - fa[k].0 * fb[k].1);
             sxx[k] += fa[k].0 * fa[k].0 + fa[k].1 * fa[k].1;
             syy[k] += fb[k].0 * fb[k].0 + fb[k].1 * fb[k].1;
         }
@@ -88,7 +89,8 @@ fn correlated_tracks_keep_the_psd_and_have_the_coherence() {
         let coh = (num.0 * num.0 + num.1 * num.1).sqrt() / den.sqrt();
         // Σ S_xy / Σ S_xx over the band: the PSD-weighted mean of γ(n) = exp(-ρ n Δy), G ∝ n⁻²
         let ns: Vec<f64> = ks.iter().map(|&k| k as f64 * fs / seg as f64).collect();
-        let expect = ns.iter().map(|n| (-rho * n * dy).exp() / (n * n)).sum::<f64>() / ns.iter().map(|n| 1.0 / (n * n)).sum::<f64>();
+        let expect = ns.iter().map(|n| (-rho * n * dy).exp() / (n * n)).sum::<f64>()
+            / ns.iter().map(|n| 1.0 / (n * n)).sum::<f64>();
         eprintln!("coherence {lo}-{hi}: {coh:.3} vs {expect:.3}");
         // ~160 segments: the coherency estimate's spread is ~0.02 here; ±0.05 absolute
         assert!((coh - expect).abs() < 0.05, "band {lo}-{hi}: {coh} vs {expect}");
@@ -106,7 +108,8 @@ fn correlated_tracks_keep_the_psd_and_have_the_coherence() {
 fn dft(x: &[f64]) -> Vec<(f64, f64)> {
     let n = x.len();
     let mean = x.iter().sum::<f64>() / n as f64;
-    let w: Vec<f64> = (0..n).map(|i| (x[i] - mean) * (0.5 - 0.5 * (std::f64::consts::TAU * i as f64 / n as f64).cos())).collect();
+    let w: Vec<f64> =
+        (0..n).map(|i| (x[i] - mean) * (0.5 - 0.5 * (std::f64::consts::TAU * i as f64 / n as f64).cos())).collect();
     (0..=n / 2)
         .map(|k| {
             let (mut re, mut im) = (0.0, 0.0);
@@ -122,7 +125,9 @@ fn dft(x: &[f64]) -> Vec<(f64, f64)> {
 
 #[test]
 fn opencrg_belgian_block_matches_the_published_sections() {
-    let (Some(crg), Some(csv)) = (shared("opencrg-belgian-block/belgian_block.crg"), shared("opencrg-belgian-block/tracks.csv")) else {
+    let (Some(crg), Some(csv)) =
+        (shared("opencrg-belgian-block/belgian_block.crg"), shared("opencrg-belgian-block/tracks.csv"))
+    else {
         return;
     };
     let road = road::read_crg(&crg).expect("reads");

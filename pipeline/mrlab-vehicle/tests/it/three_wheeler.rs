@@ -20,7 +20,14 @@ impl C {
 }
 
 /// Solves (K − ω²M + iωC) X = F by the real 12×12 block form.
-fn solve_harmonic(m: &DMatrix<f64>, c: &DMatrix<f64>, k: &DMatrix<f64>, f_re: &DVector<f64>, f_im: &DVector<f64>, w: f64) -> Vec<C> {
+fn solve_harmonic(
+    m: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    f_re: &DVector<f64>,
+    f_im: &DVector<f64>,
+    w: f64,
+) -> Vec<C> {
     let n = m.nrows();
     let a = k - m * (w * w);
     let b = c * w;
@@ -83,8 +90,22 @@ fn passive_response_matches_the_assembled_linear_model() {
         let ns = (t_end / dt) as usize;
         // the road is Z sin(ωt + φ); the phasor above is for cos, so compare amplitudes only
         let z_m = (0..3).map(|j| (0..ns).map(|i| amps[j] * (w * i as f64 * dt + phases[j]).sin()).collect()).collect();
-        let r = three_wheeler::simulate(&car, &RoadInput { dt_s: dt, z_m }, &settings(ControllerKind::Passive, Integrator::Rk4, 0.0), "", &mut NullTrace).expect("runs");
-        let names = ["body/bounce", "body/pitch", "body/roll", "front/wheel/displacement", "rear_left/wheel/displacement", "rear_right/wheel/displacement"];
+        let r = three_wheeler::simulate(
+            &car,
+            &RoadInput { dt_s: dt, z_m },
+            &settings(ControllerKind::Passive, Integrator::Rk4, 0.0),
+            "",
+            &mut NullTrace,
+        )
+        .expect("runs");
+        let names = [
+            "body/bounce",
+            "body/pitch",
+            "body/roll",
+            "front/wheel/displacement",
+            "rear_left/wheel/displacement",
+            "rear_right/wheel/displacement",
+        ];
         for (i, name) in names.iter().enumerate() {
             let s = r.trace.get(name).expect("series");
             let tail = &s[3 * ns / 4..];
@@ -104,9 +125,20 @@ fn identical_rear_tracks_excite_no_roll() {
     let (z, _) = mrlab_vehicle::road::filtered_white_noise(mrlab_vehicle::road::RoadClass::D, 20.0, dt, 8000, 1);
     let front: Vec<f64> = z.iter().skip(100).copied().chain(std::iter::repeat_n(z[z.len() - 1], 100)).collect();
     for ctl in [ControllerKind::Passive, ControllerKind::Fuzzy, ControllerKind::SkyhookOnOff] {
-        let r = three_wheeler::simulate(&car, &RoadInput { dt_s: dt, z_m: vec![front.clone(), z.clone(), z.clone()] }, &settings(ctl, Integrator::Rk4, 1.0), "", &mut NullTrace).expect("runs");
+        let r = three_wheeler::simulate(
+            &car,
+            &RoadInput { dt_s: dt, z_m: vec![front.clone(), z.clone(), z.clone()] },
+            &settings(ctl, Integrator::Rk4, 1.0),
+            "",
+            &mut NullTrace,
+        )
+        .expect("runs");
         let roll = r.trace.get("body/roll").expect("roll");
-        assert!(roll.iter().all(|a| a.abs() < 1e-12), "{ctl:?}: roll {}", roll.iter().fold(0.0f64, |m, v| m.max(v.abs())));
+        assert!(
+            roll.iter().all(|a| a.abs() < 1e-12),
+            "{ctl:?}: roll {}",
+            roll.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+        );
         assert!(r.metrics.modes[0].rms_disp > 1e-4, "bounce is excited");
         assert!(r.metrics.modes[1].rms_disp > 1e-5, "pitch is excited");
     }

@@ -10,7 +10,10 @@ use mrlab_damper::identify::{Identified, IdentifySettings, ParamRanges};
 use mrlab_damper::law::fit_laws;
 use mrlab_damper::ml::SvrSettings;
 use mrlab_damper::model::{CommandLaw, ModelKind, ParamLaw};
-use mrlab_damper::rig::{GroupKey, LoadedRecord, analyze_all, analyze_all_for_fit, cycle_tables, fit_per_test, groups, load_records, write_tables};
+use mrlab_damper::rig::{
+    GroupKey, LoadedRecord, analyze_all, analyze_all_for_fit, cycle_tables, fit_per_test, groups, load_records,
+    write_tables,
+};
 use mrlab_damper::saved::{Fitted, SavedModel};
 use mrlab_damper::study::{NoCache, StudySettings, run_study};
 use mrlab_ingest::select::Filter;
@@ -86,15 +89,33 @@ pub fn analyze(a: RigAnalyzeArgs, g: &mut Global) -> Result<(), Failure> {
     if let Some(out) = &a.out {
         std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
         write_tables(out, &tables).map_err(anyhow::Error::from)?;
-        let json = serde_json::json!({"analyses": analyses.iter().map(|(_, an)| an).collect::<Vec<_>>(), "ceq_laws": laws});
-        mrlab_core::write_atomic(out.join("analysis.json"), format!("{}\n", serde_json::to_string_pretty(&json).map_err(anyhow::Error::from)?).as_bytes())
-            .with_context(|| format!("writing {}", out.display()))?;
+        let json =
+            serde_json::json!({"analyses": analyses.iter().map(|(_, an)| an).collect::<Vec<_>>(), "ceq_laws": laws});
+        mrlab_core::write_atomic(
+            out.join("analysis.json"),
+            format!("{}\n", serde_json::to_string_pretty(&json).map_err(anyhow::Error::from)?).as_bytes(),
+        )
+        .with_context(|| format!("writing {}", out.display()))?;
     }
     if g.json {
-        print_json(&serde_json::json!({"analyses": analyses.iter().map(|(_, an)| an).collect::<Vec<_>>(), "by_test": tables.by_test_json(), "ceq_laws": laws}))?;
+        print_json(
+            &serde_json::json!({"analyses": analyses.iter().map(|(_, an)| an).collect::<Vec<_>>(), "by_test": tables.by_test_json(), "ceq_laws": laws}),
+        )?;
         return Ok(());
     }
-    println!("{:<22} {:>8} {:>7} {:>7} {:>6} {:>16} {:>16} {:>14} {:>16} {:>14}", "test", "command", "f [Hz]", "X [mm]", "cycles", "F_max+ [N]", "F_max- [N]", "E [J]", "Ceq [N·s/m]", "K_dyn [N/m]");
+    println!(
+        "{:<22} {:>8} {:>7} {:>7} {:>6} {:>16} {:>16} {:>14} {:>16} {:>14}",
+        "test",
+        "command",
+        "f [Hz]",
+        "X [mm]",
+        "cycles",
+        "F_max+ [N]",
+        "F_max- [N]",
+        "E [J]",
+        "Ceq [N·s/m]",
+        "K_dyn [N/m]"
+    );
     for (r, an) in &analyses {
         let m = |n: &str| an.metric(n).map_or("–".to_owned(), |s| format!("{}±{}", fmt(s.mean, 4), fmt(s.sd, 2)));
         let cmd = an.command.map_or("series".to_owned(), |c| format!("{} {}", fmt(c, 3), an.command_unit));
@@ -122,8 +143,22 @@ pub fn analyze(a: RigAnalyzeArgs, g: &mut Global) -> Result<(), Failure> {
         let crit = if fits.iter().all(|f| f.aicc.is_finite()) { "AICc" } else { "AIC (too few currents for AICc)" };
         println!("\nCeq(I) at {label}, ranked by {crit}:");
         for f in fits {
-            let p: Vec<String> = f.law.param_names().iter().zip(&f.fit.params).zip(&f.fit.intervals).map(|((n, v), iv)| format!("{n} = {} [{}, {}]", fmt(*v, 4), fmt(iv.0, 3), fmt(iv.1, 3))).collect();
-            println!("  {:<26} AIC {:>8} AICc {:>8}  RMSE {:>8}  {}", f.law.formula(), fmt(f.aic, 4), fmt(f.aicc, 4), fmt(f.rmse, 3), p.join(", "));
+            let p: Vec<String> = f
+                .law
+                .param_names()
+                .iter()
+                .zip(&f.fit.params)
+                .zip(&f.fit.intervals)
+                .map(|((n, v), iv)| format!("{n} = {} [{}, {}]", fmt(*v, 4), fmt(iv.0, 3), fmt(iv.1, 3)))
+                .collect();
+            println!(
+                "  {:<26} AIC {:>8} AICc {:>8}  RMSE {:>8}  {}",
+                f.law.formula(),
+                fmt(f.aic, 4),
+                fmt(f.aicc, 4),
+                fmt(f.rmse, 3),
+                p.join(", ")
+            );
         }
     }
     Ok(())
@@ -134,7 +169,12 @@ pub fn analyze(a: RigAnalyzeArgs, g: &mut Global) -> Result<(), Failure> {
 fn fit_analyses(refs: &[&RigRecord]) -> Result<Vec<Option<TestAnalysis>>, Failure> {
     let s = AnalysisSettings::default();
     let out = analyze_all_for_fit(refs, &s).map_err(anyhow::Error::from)?;
-    out.into_iter().zip(refs).map(|(r, rec)| r.map_err(|e| Failure::bad_input(anyhow::Error::from(e).context(format!("analysing {}", rec.id))))).collect()
+    out.into_iter()
+        .zip(refs)
+        .map(|(r, rec)| {
+            r.map_err(|e| Failure::bad_input(anyhow::Error::from(e).context(format!("analysing {}", rec.id))))
+        })
+        .collect()
 }
 
 fn parse_models(names: &[String]) -> Result<(Vec<ModelKind>, bool), Failure> {
@@ -149,7 +189,12 @@ fn parse_models(names: &[String]) -> Result<(Vec<ModelKind>, bool), Failure> {
             "svr" => svr = true,
             other => match ModelKind::parse(other) {
                 Some(m) => models.push(m),
-                None => return Err(bad(format!("unknown damper model '{other}': expected bingham, bouc-wen, spencer, dahl, lugre, tanh, polynomial, svr or all"))),
+                None => {
+                    return Err(bad(format!(
+                        "unknown damper model '{other}': expected bingham, bouc-wen, spencer, dahl, lugre, tanh, \
+                            polynomial, svr or all"
+                    )));
+                }
             },
         }
     }
@@ -162,7 +207,8 @@ fn parse_models(names: &[String]) -> Result<(Vec<ModelKind>, bool), Failure> {
 const MAX_SEARCH_EVALUATIONS: usize = 1_000_000;
 
 fn settings(a: &FitDamperArgs) -> Result<IdentifySettings, Failure> {
-    let law = CommandLaw::parse(&a.law).ok_or_else(|| bad(format!("--law '{}': expected linear or quadratic", a.law)))?;
+    let law =
+        CommandLaw::parse(&a.law).ok_or_else(|| bad(format!("--law '{}': expected linear or quadratic", a.law)))?;
     let mut fixed = Vec::new();
     for f in &a.fix {
         let (n, v) = f.split_once('=').ok_or_else(|| bad(format!("--fix '{f}': expected NAME=VALUE, e.g. n=2")))?;
@@ -174,11 +220,16 @@ fn settings(a: &FitDamperArgs) -> Result<IdentifySettings, Failure> {
     }
     let mut laws = Vec::new();
     for l in &a.param_law {
-        let (n, v) = l.split_once('=').ok_or_else(|| bad(format!("--param-law '{l}': expected NAME=LAW, e.g. A=exponential")))?;
-        let law = ParamLaw::parse(v).ok_or_else(|| bad(format!("--param-law '{l}': '{v}' is not a law: expected constant, linear, quadratic or exponential")))?;
+        let (n, v) = l
+            .split_once('=')
+            .ok_or_else(|| bad(format!("--param-law '{l}': expected NAME=LAW, e.g. A=exponential")))?;
+        let law = ParamLaw::parse(v).ok_or_else(|| {
+            bad(format!("--param-law '{l}': '{v}' is not a law: expected constant, linear, quadratic or exponential"))
+        })?;
         laws.push((n.trim().to_owned(), law));
     }
-    let ranges = ParamRanges::parse(&a.ranges).ok_or_else(|| bad(format!("--ranges '{}': expected physical or wide", a.ranges)))?;
+    let ranges = ParamRanges::parse(&a.ranges)
+        .ok_or_else(|| bad(format!("--ranges '{}': expected physical or wide", a.ranges)))?;
     if a.cycles == 0 {
         return Err(bad("--cycles must be at least 1"));
     }
@@ -194,7 +245,9 @@ fn settings(a: &FitDamperArgs) -> Result<IdentifySettings, Failure> {
     let particles = if a.particles == 0 { mrlab_damper::identify::default_particles(1) } else { a.particles };
     if particles.saturating_mul(a.search_iterations) > MAX_SEARCH_EVALUATIONS {
         return Err(bad(format!(
-            "--particles {} × --search-iterations {} is about {} model evaluations per fit (at least {particles} particles each iteration), more than the {MAX_SEARCH_EVALUATIONS} a run is allowed: hours to days on a rig record",
+            "--particles {} × --search-iterations {} is about {} model evaluations per fit (at least {particles} \
+                particles each iteration), more than the {MAX_SEARCH_EVALUATIONS} a run is allowed: hours to days on a \
+                rig record",
             a.particles,
             a.search_iterations,
             particles.saturating_mul(a.search_iterations)
@@ -221,7 +274,8 @@ fn settings(a: &FitDamperArgs) -> Result<IdentifySettings, Failure> {
 
 fn print_estimates(id: &Identified) {
     for e in &id.estimates {
-        let iv = if e.fixed { "fixed".to_owned() } else { format!("[{}, {}]", fmt(e.interval.0, 4), fmt(e.interval.1, 4)) };
+        let iv =
+            if e.fixed { "fixed".to_owned() } else { format!("[{}, {}]", fmt(e.interval.0, 4), fmt(e.interval.1, 4)) };
         println!("    {:<12} {:>12} {:<12} {}", e.name, fmt(e.value, 5), e.unit, iv);
     }
     for w in &id.warnings {
@@ -232,7 +286,14 @@ fn print_estimates(id: &Identified) {
 pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
     let (models, svr) = parse_models(&a.model)?;
     let s = settings(&a)?;
-    let cv_key = a.cv.as_deref().map(|k| GroupKey::parse(k).ok_or_else(|| bad(format!("--cv '{k}': expected condition, frequency, amplitude, current or record")))).transpose()?;
+    let cv_key = a
+        .cv
+        .as_deref()
+        .map(|k| {
+            GroupKey::parse(k)
+                .ok_or_else(|| bad(format!("--cv '{k}': expected condition, frequency, amplitude, current or record")))
+        })
+        .transpose()?;
     if !s.laws.is_empty() {
         if a.mode != FitModeArg::Global {
             return Err(bad("--param-law needs --mode global (a per-test model has no command law)"));
@@ -260,7 +321,11 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
         .collect::<Result<_, Failure>>()?;
     let refs: Vec<&RigRecord> = recs.iter().collect();
     if a.save.is_some() && a.mode == FitModeArg::PerTest && refs.len() != 1 {
-        return Err(bad(format!("--save with --mode per-test needs exactly one test, found {}; select one with --where or save a --mode global model", refs.len())));
+        return Err(bad(format!(
+            "--save with --mode per-test needs exactly one test, found {}; select one with --where or save a --mode \
+                global model",
+            refs.len()
+        )));
     }
     let kinds: Vec<_> = refs.iter().map(|r| r.command.kind()).collect();
     if kinds.windows(2).any(|w| w[0] != w[1]) {
@@ -268,7 +333,8 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
     }
     let unit = kinds[0].unit();
     let analyses = fit_analyses(&refs)?;
-    let pairs: Vec<(&RigRecord, Option<&TestAnalysis>)> = refs.iter().zip(&analyses).map(|(r, an)| (*r, an.as_ref())).collect();
+    let pairs: Vec<(&RigRecord, Option<&TestAnalysis>)> =
+        refs.iter().zip(&analyses).map(|(r, an)| (*r, an.as_ref())).collect();
     if a.shard.is_some() || a.out.is_some() {
         return fit_sharded(&a, &models, svr, &pairs, &s, g);
     }
@@ -315,7 +381,13 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
             if a.save.is_some()
                 && let Some(first) = fits.first()
             {
-                saved = Some(SavedModel::new(mode_name, &refs, first.per_record.clone(), Fitted::Parametric(Box::new((*first).clone())), &s));
+                saved = Some(SavedModel::new(
+                    mode_name,
+                    &refs,
+                    first.per_record.clone(),
+                    Fitted::Parametric(Box::new((*first).clone())),
+                    &s,
+                ));
             }
             continue;
         }
@@ -323,32 +395,68 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
         let (global_fit, folds) = (&gf.identified, cv_key.map_or(&[][..], |k| gf.folds_by(k)));
         if !g.json {
             let specs = m.dynamics().params();
-            let laws: Vec<String> = specs.iter().zip(s.param_laws(m)).filter(|(_, l)| *l != ParamLaw::Constant).map(|(p, l)| format!("{} {}", p.name, l.name())).collect();
+            let laws: Vec<String> = specs
+                .iter()
+                .zip(s.param_laws(m))
+                .filter(|(_, l)| *l != ParamLaw::Constant)
+                .map(|(p, l)| format!("{} {}", p.name, l.name()))
+                .collect();
             let laws = if laws.is_empty() { "no parameter".to_owned() } else { laws.join(", ") };
-            println!("{} ({}), one model over {} tests, laws in the {} ({laws}; the others shared):", m.title(), m.name(), refs.len(), if unit == "A" { "current" } else { "voltage" });
+            println!(
+                "{} ({}), one model over {} tests, laws in the {} ({laws}; the others shared):",
+                m.title(),
+                m.name(),
+                refs.len(),
+                if unit == "A" { "current" } else { "voltage" }
+            );
             println!("  median NRMSE {} over the training tests", fmt(global_fit.median_nrmse(), 3));
             print_estimates(global_fit);
             for f in folds {
                 println!("  held out {:<24} median NRMSE {}", f.label, fmt(f.median_nrmse, 3));
             }
         }
-        report.push(serde_json::json!({"model": m.name(), "mode": "global", "fit": global_fit, "cross_validation": folds}));
+        report.push(
+            serde_json::json!({"model": m.name(), "mode": "global", "fit": global_fit, "cross_validation": folds}),
+        );
         if a.save.is_some() {
-            saved = Some(SavedModel::new(mode_name, &refs, global_fit.per_record.clone(), Fitted::Parametric(Box::new(global_fit.clone())), &s));
+            saved = Some(SavedModel::new(
+                mode_name,
+                &refs,
+                global_fit.per_record.clone(),
+                Fitted::Parametric(Box::new(global_fit.clone())),
+                &s,
+            ));
         }
     }
     if let Some(fit) = &study.svr {
-        let folds: Vec<(String, f64)> = cv_key.map_or(&[][..], |k| fit.folds_by(k)).iter().map(|f| (f.label.clone(), f.median_nrmse)).collect();
+        let folds: Vec<(String, f64)> =
+            cv_key.map_or(&[][..], |k| fit.folds_by(k)).iter().map(|f| (f.label.clone(), f.median_nrmse)).collect();
         if !g.json {
-            println!("support-vector regression (linfa, Gaussian kernel) on (x, v, a, command), trained on {} points of {} tests:", fit.model.n_train, refs.len());
-            println!("  median NRMSE {} on the training tests", fmt(mrlab_damper::metrics::median(fit.metrics.iter().map(|m| m.1.nrmse)), 3));
+            println!(
+                "support-vector regression (linfa, Gaussian kernel) on (x, v, a, command), trained on {} points of {} \
+                    tests:",
+                fit.model.n_train,
+                refs.len()
+            );
+            println!(
+                "  median NRMSE {} on the training tests",
+                fmt(mrlab_damper::metrics::median(fit.metrics.iter().map(|m| m.1.nrmse)), 3)
+            );
             for (label, m) in &folds {
                 println!("  held out {label:<24} median NRMSE {}", fmt(*m, 3));
             }
         }
-        report.push(serde_json::json!({"model": "svr", "mode": mode_name, "metrics": fit.metrics, "cross_validation": folds}));
+        report.push(
+            serde_json::json!({"model": "svr", "mode": mode_name, "metrics": fit.metrics, "cross_validation": folds}),
+        );
         if a.save.is_some() {
-            saved = Some(SavedModel::new(mode_name, &refs, fit.metrics.clone(), Fitted::Svr(Box::new(fit.model.clone())), &s));
+            saved = Some(SavedModel::new(
+                mode_name,
+                &refs,
+                fit.metrics.clone(),
+                Fitted::Svr(Box::new(fit.model.clone())),
+                &s,
+            ));
         }
     }
     if let (Some(path), Some(m)) = (&a.save, &saved) {
@@ -378,14 +486,20 @@ pub fn predict(a: DamperPredictArgs, g: &mut Global) -> Result<(), Failure> {
         .collect::<Result<_, Failure>>()?;
     let refs: Vec<&RigRecord> = recs.iter().collect();
     let analyses = fit_analyses(&refs)?;
-    let commands: std::collections::BTreeMap<&str, (f64, f64)> = refs.iter().map(|r| (r.id.as_str(), r.command.range())).collect();
+    let commands: std::collections::BTreeMap<&str, (f64, f64)> =
+        refs.iter().map(|r| (r.id.as_str(), r.command.range())).collect();
     if let Some(out) = &a.out
         && !out.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv"))
     {
-        return Err(bad(format!("--out {}: expected a .csv file (the predicted force beside the measured one)", out.display())));
+        return Err(bad(format!(
+            "--out {}: expected a .csv file (the predicted force beside the measured one)",
+            out.display()
+        )));
     }
     let mut rows = Vec::new();
-    let mut table = String::from("test,sample,time_s,displacement_m,velocity_m_s,command,force_measured_n,force_predicted_n,scored\n");
+    let mut table = String::from(
+        "test,sample,time_s,displacement_m,velocity_m_s,command,force_measured_n,force_predicted_n,scored\n",
+    );
     for (r, an) in refs.iter().zip(&analyses) {
         let (f, w, m, warnings) = model.predict(r, an.as_ref()).map_err(anyhow::Error::from)?;
         if a.out.is_some() {
@@ -397,14 +511,30 @@ pub fn predict(a: DamperPredictArgs, g: &mut Global) -> Result<(), Failure> {
                     break;
                 }
                 let scored = u8::from(w.fit.contains(&i));
-                let _ = writeln!(table, "{},{},{},{},{},{},{},{},{scored}", r.id, i + 1, r.t0_s + i as f64 * r.dt_s, r.x_m[i], r.v_m_s[i], r.command.at(i), r.f_n[i], fp);
+                let _ = writeln!(
+                    table,
+                    "{},{},{},{},{},{},{},{},{scored}",
+                    r.id,
+                    i + 1,
+                    r.t0_s + i as f64 * r.dt_s,
+                    r.x_m[i],
+                    r.v_m_s[i],
+                    r.command.at(i),
+                    r.f_n[i],
+                    fp
+                );
             }
         }
         for w in &warnings {
             g.progress.warn(mrlab_core::Warning { stage: "damper".into(), message: w.clone() });
         }
-        let scored =
-            format!("samples {}-{} of {} scored ({})", w.fit.start + 1, w.fit.end, r.len(), if an.is_some() { "steady cycles after the warm-up" } else { "the whole record after the warm-up" });
+        let scored = format!(
+            "samples {}-{} of {} scored ({})",
+            w.fit.start + 1,
+            w.fit.end,
+            r.len(),
+            if an.is_some() { "steady cycles after the warm-up" } else { "the whole record after the warm-up" }
+        );
         let mut prep = r.preprocessing.map_or_else(|| model.preprocessing.describe().to_owned(), |p| p.describe());
         if let Some(l) = &r.low_pass {
             prep = format!("{}; {prep}", l.describe());
@@ -423,11 +553,22 @@ pub fn predict(a: DamperPredictArgs, g: &mut Global) -> Result<(), Failure> {
     println!("{} ({} model trained on {} tests)", a.model.display(), model.model_name(), model.training.len());
     println!("  preprocessing as the training records: {}", model.preprocessing.describe());
     if let Some(f) = &model.low_pass {
-        println!("  the training records carried {}: applied to every record that does not (--source-filter declares one that does)", f.name());
+        println!(
+            "  the training records carried {}: applied to every record that does not (--source-filter declares one \
+                that does)",
+            f.name()
+        );
     }
     println!("  {:<22} {:>8} {:>8} {:>10} {:>10}", "test", "NRMSE", "R²", "energy", "peak");
     for (id, m, ..) in &rows {
-        println!("  {:<22} {:>8} {:>8} {:>+9.1}% {:>+9.1}%", id, fmt(m.nrmse, 3), fmt(m.r2, 4), m.energy_error_rel * 100.0, m.peak_error_rel * 100.0);
+        println!(
+            "  {:<22} {:>8} {:>8} {:>+9.1}% {:>+9.1}%",
+            id,
+            fmt(m.nrmse, 3),
+            fmt(m.r2, 4),
+            m.energy_error_rel * 100.0,
+            m.peak_error_rel * 100.0
+        );
     }
     for (id, _, _, p, sc) in &rows {
         println!("  {id}: {sc}; {p}");
@@ -441,13 +582,26 @@ pub fn predict(a: DamperPredictArgs, g: &mut Global) -> Result<(), Failure> {
 /// The per-test fits as a sweep of (model, test) units, unit `k` = model `k / tests` on test
 /// `k % tests`: a shard fits the units it holds and writes them for `mrlab merge`. Each fit
 /// depends only on its test and the settings, so any split merges to the single-machine result.
-fn fit_sharded(a: &FitDamperArgs, models: &[ModelKind], svr: bool, pairs: &[(&RigRecord, Option<&TestAnalysis>)], s: &IdentifySettings, g: &mut Global) -> Result<(), Failure> {
+fn fit_sharded(
+    a: &FitDamperArgs,
+    models: &[ModelKind],
+    svr: bool,
+    pairs: &[(&RigRecord, Option<&TestAnalysis>)],
+    s: &IdentifySettings,
+    g: &mut Global,
+) -> Result<(), Failure> {
     use mrlab_core::shard::{ShardFile, ShardRecord};
     if a.mode != FitModeArg::PerTest {
-        return Err(bad("--shard/--out split the per-test fits; a global model is one unit of work (drop --shard/--out or use --mode per-test)"));
+        return Err(bad(
+            "--shard/--out split the per-test fits; a global model is one unit of work (drop --shard/--out or use \
+                --mode per-test)",
+        ));
     }
     if svr {
-        return Err(bad("svr trains one model over all tests: it is not a per-test unit of work; drop it from --model for --shard/--out"));
+        return Err(bad(
+            "svr trains one model over all tests: it is not a per-test unit of work; drop it from --model for \
+                --shard/--out",
+        ));
     }
     if a.save.is_some() {
         return Err(bad("--save writes one model; with --shard/--out every fit is in the shard file"));
@@ -455,7 +609,12 @@ fn fit_sharded(a: &FitDamperArgs, models: &[ModelKind], svr: bool, pairs: &[(&Ri
     let Some(out) = &a.out else { return Err(bad("--shard needs --out FILE (the shard file for mrlab merge)")) };
     if let Some((r, _)) = pairs.iter().find(|(r, _)| matches!(r.command, mrlab_damper::Command::Series { .. })) {
         let (lo, hi) = r.command.range();
-        return Err(bad(format!("{}: the command varies during the test ({lo}..{hi} {}); per-test fits would ignore it: fit it with --mode global", r.id, r.command.kind().unit())));
+        return Err(bad(format!(
+            "{}: the command varies during the test ({lo}..{hi} {}); per-test fits would ignore it: fit it with --mode \
+                global",
+            r.id,
+            r.command.kind().unit()
+        )));
     }
     let shard = super::shard_arg(a.shard.as_deref())?;
     let n = pairs.len();
@@ -470,9 +629,13 @@ fn fit_sharded(a: &FitDamperArgs, models: &[ModelKind], svr: bool, pairs: &[(&Ri
     let mut spec = spec;
     if let Some(f) = a.source_filter.or(a.low_pass) {
         // a filter is other data too (kept out of the spec when there is none: older shards merge)
-        spec["low_pass"] = serde_json::json!({"filter": f, "by": if a.source_filter.is_some() { "source" } else { "mrlab" }});
+        spec["low_pass"] =
+            serde_json::json!({"filter": f, "by": if a.source_filter.is_some() { "source" } else { "mrlab" }});
     }
-    let columns = ["model", "test", "nrmse", "r2", "rmse_n", "energy_error_rel", "peak_error_rel", "scheme", "evaluations"].map(String::from).to_vec();
+    let columns =
+        ["model", "test", "nrmse", "r2", "rmse_n", "energy_error_rel", "peak_error_rel", "scheme", "evaluations"]
+            .map(String::from)
+            .to_vec();
     let mut file = ShardFile::new("fit-damper-per-test", spec, models.len() * n, shard, columns);
     for (mi, &m) in models.iter().enumerate() {
         let mine: Vec<usize> = units.iter().filter(|&&u| u / n == mi).map(|&u| u % n).collect();
@@ -480,7 +643,10 @@ fn fit_sharded(a: &FitDamperArgs, models: &[ModelKind], svr: bool, pairs: &[(&Ri
             continue;
         }
         let subset: Vec<(&RigRecord, Option<&TestAnalysis>)> = mine.iter().map(|&t| pairs[t]).collect();
-        g.progress.start(&format!("{} per test (shard {}/{})", m.name(), shard.index, shard.count), Some(subset.len() as u64));
+        g.progress.start(
+            &format!("{} per test (shard {}/{})", m.name(), shard.index, shard.count),
+            Some(subset.len() as u64),
+        );
         let fits = fit_per_test(m, &subset, s, &mut g.progress).map_err(anyhow::Error::from)?;
         g.progress.finish();
         for (&t, id) in mine.iter().zip(fits) {
@@ -509,11 +675,24 @@ fn fit_sharded(a: &FitDamperArgs, models: &[ModelKind], svr: bool, pairs: &[(&Ri
     file.records.sort_by_key(|r| r.unit);
     super::merge::write(&file, out, None)?;
     if g.json {
-        print_json(&serde_json::json!({"out": out, "kind": file.kind, "shard": [shard.index, shard.count], "units": units, "records": file.records.len()}))?;
+        print_json(
+            &serde_json::json!({"out": out, "kind": file.kind, "shard": [shard.index, shard.count], "units": units, "records": file.records.len()}),
+        )?;
     } else {
-        println!("shard {}/{}: {} of {} fits ({} models × {} tests) → {}", shard.index, shard.count, file.records.len(), file.units, models.len(), n, out.display());
+        println!(
+            "shard {}/{}: {} of {} fits ({} models × {} tests) → {}",
+            shard.index,
+            shard.count,
+            file.records.len(),
+            file.units,
+            models.len(),
+            n,
+            out.display()
+        );
         for r in &file.records {
-            let f = |k: &str| r.row.get(k).and_then(serde_json::Value::as_f64).map_or_else(|| "-".to_owned(), |v| fmt(v, 3));
+            let f = |k: &str| {
+                r.row.get(k).and_then(serde_json::Value::as_f64).map_or_else(|| "-".to_owned(), |v| fmt(v, 3))
+            };
             let text = |k: &str| r.row.get(k).and_then(serde_json::Value::as_str).unwrap_or("");
             println!("  {:<10} {:<22} NRMSE {}", text("model"), text("test"), f("nrmse"));
         }

@@ -2,7 +2,9 @@ use std::path::Path;
 
 use anyhow::Context as _;
 use mrlab_doe::anova::SsType;
-use mrlab_doe::design::{Alpha, Factor, RunTable, box_behnken, ccd, fractional_factorial, full_factorial, three_level_factorial};
+use mrlab_doe::design::{
+    Alpha, Factor, RunTable, box_behnken, ccd, fractional_factorial, full_factorial, three_level_factorial,
+};
 use mrlab_doe::inspect::inspect;
 use mrlab_doe::model::ModelSpec;
 use mrlab_doe::study::{Coding, StudySettings, block_numbers, run_study};
@@ -43,7 +45,11 @@ fn parse_factors(specs: &[String]) -> Result<Vec<Factor>, Failure> {
 /// Parses `none`, `log10`, `ln`, `sqrt`, `inverse`, `power:L`, `boxcox:L`.
 pub fn parse_transform(s: &str) -> Result<Transform, Failure> {
     let (k, v) = s.split_once(':').map_or((s, None), |(a, b)| (a, Some(b)));
-    let num = || v.and_then(|x| x.parse::<f64>().ok()).filter(|x| x.is_finite()).ok_or_else(|| bad(format!("transform '{s}': expected a finite number after ':'")));
+    let num = || {
+        v.and_then(|x| x.parse::<f64>().ok())
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| bad(format!("transform '{s}': expected a finite number after ':'")))
+    };
     Ok(match k {
         "none" => Transform::None,
         "log10" | "log" => Transform::Log10,
@@ -52,7 +58,11 @@ pub fn parse_transform(s: &str) -> Result<Transform, Failure> {
         "inverse" => Transform::Inverse,
         "power" => Transform::Power(num()?),
         "boxcox" => Transform::BoxCox(num()?),
-        _ => return Err(bad(format!("unknown transform '{s}': expected none, log10, ln, sqrt, inverse, power:L or boxcox:L"))),
+        _ => {
+            return Err(bad(format!(
+                "unknown transform '{s}': expected none, log10, ln, sqrt, inverse, power:L or boxcox:L"
+            )));
+        }
     })
 }
 
@@ -65,7 +75,9 @@ fn design(a: DoeDesignArgs, g: &mut Global) -> Result<(), Failure> {
         "orthogonal" => Alpha::Orthogonal,
         "face-centred" | "face-centered" | "face" => Alpha::FaceCentred,
         "practical" => Alpha::Practical,
-        v => Alpha::Value(v.parse().map_err(|_| bad(format!("alpha '{v}': expected rotatable, spherical, orthogonal, face-centred, practical or a number")))?),
+        v => Alpha::Value(v.parse().map_err(|_| {
+            bad(format!("alpha '{v}': expected rotatable, spherical, orthogonal, face-centred, practical or a number"))
+        })?),
     };
     let c0 = a.center.first().copied().unwrap_or(0);
     let c1 = a.center.get(1).copied().unwrap_or(0);
@@ -94,7 +106,8 @@ fn design(a: DoeDesignArgs, g: &mut Global) -> Result<(), Failure> {
 
 fn read_columns(path: &Path, names: &[String]) -> Result<Vec<Vec<f64>>, Failure> {
     let t = mrlab_ingest::read_raw_table(path).map_err(Failure::bad_input)?;
-    let cols: Vec<Vec<f64>> = names.iter().map(|n| t.column(path, n)).collect::<Result<_, _>>().map_err(Failure::bad_input)?;
+    let cols: Vec<Vec<f64>> =
+        names.iter().map(|n| t.column(path, n)).collect::<Result<_, _>>().map_err(Failure::bad_input)?;
     let n = cols.first().map_or(0, Vec::len);
     Ok((0..n).map(|i| cols.iter().map(|c| c[i]).collect()).collect())
 }
@@ -122,7 +135,10 @@ fn do_inspect(a: DoeInspectArgs, g: &mut Global) -> Result<(), Failure> {
             println!("  alpha {al:.4}");
         }
         println!("  centre points {}, replicated settings {}", r.center_points, r.replicated_settings);
-        println!("  main effects orthogonal: {}; max |correlation| of quadratic-model columns {:.3}", r.main_effects_orthogonal, r.max_abs_correlation);
+        println!(
+            "  main effects orthogonal: {}; max |correlation| of quadratic-model columns {:.3}",
+            r.main_effects_orthogonal, r.max_abs_correlation
+        );
         for (n, v) in &r.vif {
             println!("  VIF {n}: {v:.3}");
         }
@@ -138,7 +154,8 @@ fn fit_or_anova(a: DoeFitArgs, g: &mut Global, with_anova: bool) -> Result<(), F
         return Err(bad("--factors: give the factor columns".into()));
     }
     let actual = read_columns(&a.input, &a.factors)?;
-    let y_raw = read_columns(&a.input, std::slice::from_ref(&a.response))?.into_iter().map(|r| r[0]).collect::<Vec<_>>();
+    let y_raw =
+        read_columns(&a.input, std::slice::from_ref(&a.response))?.into_iter().map(|r| r[0]).collect::<Vec<_>>();
     let blocks: Option<Vec<usize>> = match &a.block {
         Some(b) => {
             let t = mrlab_ingest::read_raw_table(&a.input).map_err(Failure::bad_input)?;
@@ -177,10 +194,20 @@ fn fit_or_anova(a: DoeFitArgs, g: &mut Global, with_anova: bool) -> Result<(), F
         SsArg::Partial => SsType::Partial,
         SsArg::Sequential => SsType::Sequential,
     };
-    let settings = StudySettings { factors: a.factors.clone(), response: a.response.clone(), model: spec, coding, transform, anova: with_anova.then_some(ss), eliminate: a.eliminate };
+    let settings = StudySettings {
+        factors: a.factors.clone(),
+        response: a.response.clone(),
+        model: spec,
+        coding,
+        transform,
+        anova: with_anova.then_some(ss),
+        eliminate: a.eliminate,
+    };
     let st = run_study(&actual, &y_raw, blocks.as_deref(), &settings).map_err(Failure::bad_input)?;
-    let (f, table, bc, stationary, model, coding, letters) = (&st.fit, &st.anova, &st.box_cox, &st.canonical, &st.model, &st.coding, &st.letters);
-    let removed: Vec<serde_json::Value> = st.eliminated.iter().map(|(t, p)| serde_json::json!({"term": t, "p": p})).collect();
+    let (f, table, bc, stationary, model, coding, letters) =
+        (&st.fit, &st.anova, &st.box_cox, &st.canonical, &st.model, &st.coding, &st.letters);
+    let removed: Vec<serde_json::Value> =
+        st.eliminated.iter().map(|(t, p)| serde_json::json!({"term": t, "p": p})).collect();
     if g.json {
         print_json(&serde_json::json!({
             "response": a.response, "factors": a.factors, "coding": coding, "coding_notes": st.coding_notes, "letters": letters,
@@ -190,30 +217,70 @@ fn fit_or_anova(a: DoeFitArgs, g: &mut Global, with_anova: bool) -> Result<(), F
         }))?;
         return Ok(());
     }
-    println!("{} on {} ({}), transform {}, coding {}", a.response, a.factors.join(", "), letters.join(", "), transform.name(), a.coding);
+    println!(
+        "{} on {} ({}), transform {}, coding {}",
+        a.response,
+        a.factors.join(", "),
+        letters.join(", "),
+        transform.name(),
+        a.coding
+    );
     if a.coding == "data" {
         println!("coding applied: {}", st.coding_notes.join("; "));
     }
-    println!("{:<14} {:>14} {:>12} {:>9} {:>10} {:>24} {:>8}", "term", "estimate", "std error", "t", "p", "95 % interval", "VIF");
+    println!(
+        "{:<14} {:>14} {:>12} {:>9} {:>10} {:>24} {:>8}",
+        "term", "estimate", "std error", "t", "p", "95 % interval", "VIF"
+    );
     for c in &f.coefficients {
-        println!("{:<14} {:>14.6} {:>12.5} {:>9.3} {:>10.4} {:>24} {:>8}", c.name, c.estimate, c.std_error, c.t, c.p, format!("[{:.4}, {:.4}]", c.ci.0, c.ci.1), crate::output::cell(c.vif, 3));
+        println!(
+            "{:<14} {:>14.6} {:>12.5} {:>9.3} {:>10.4} {:>24} {:>8}",
+            c.name,
+            c.estimate,
+            c.std_error,
+            c.t,
+            c.p,
+            format!("[{:.4}, {:.4}]", c.ci.0, c.ci.1),
+            crate::output::cell(c.vif, 3)
+        );
     }
-    println!("R² {:.5}  adj R² {:.5}  pred R² {:.5}  std dev {:.5}  CV {:.2} %  adeq precision {:.2}", f.r2, f.adj_r2, f.pred_r2(), f.std_dev(), f.cv_percent(), f.adequate_precision());
+    println!(
+        "R² {:.5}  adj R² {:.5}  pred R² {:.5}  std dev {:.5}  CV {:.2} %  adeq precision {:.2}",
+        f.r2,
+        f.adj_r2,
+        f.pred_r2(),
+        f.std_dev(),
+        f.cv_percent(),
+        f.adequate_precision()
+    );
     if let Some(t) = table {
         println!("\nANOVA ({:?} SS)", t.ss_type);
         println!("{:<14} {:>14} {:>5} {:>14} {:>12} {:>10}", "source", "SS", "df", "MS", "F", "p");
         for r in &t.rows {
-            println!("{:<14} {:>14.6} {:>5} {:>14} {:>12} {:>10}", r.source, r.ss, r.df, crate::output::cell(r.ms, 6), crate::output::cell(r.f, 4), crate::output::cell(r.p, 4));
+            println!(
+                "{:<14} {:>14.6} {:>5} {:>14} {:>12} {:>10}",
+                r.source,
+                r.ss,
+                r.df,
+                crate::output::cell(r.ms, 6),
+                crate::output::cell(r.f, 4),
+                crate::output::cell(r.p, 4)
+            );
         }
     }
     if let Some(b) = bc {
         match b.suggestion() {
-            Some(sug) => println!("Box-Cox: lambda {:.2} (95 % {:.2} .. {:.2}), suggested {}", b.best, b.ci95.0, b.ci95.1, sug),
+            Some(sug) => {
+                println!("Box-Cox: lambda {:.2} (95 % {:.2} .. {:.2}), suggested {}", b.best, b.ci95.0, b.ci95.1, sug)
+            }
             None => eprintln!("warning: {}", b.warning.as_deref().unwrap_or("Box-Cox: no transform suggested")),
         }
     }
     if let Some(s) = stationary {
-        println!("stationary point (model units) {:?}: {} , predicted {:.5}, eigenvalues {:?}", s.xs, s.nature, s.y_at_xs, s.eigenvalues);
+        println!(
+            "stationary point (model units) {:?}: {} , predicted {:.5}, eigenvalues {:?}",
+            s.xs, s.nature, s.y_at_xs, s.eigenvalues
+        );
     }
     let flagged: Vec<String> = f
         .cases

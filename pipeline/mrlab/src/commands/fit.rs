@@ -15,11 +15,15 @@ use crate::output::{BadInput, Failure, print_json};
 /// instrument file; with a filter, only the tests it accepts.
 pub fn load_tests(input: &Path, filter: Option<&str>) -> anyhow::Result<Vec<Test>> {
     let filter = filter.map(Filter::parse).transpose()?;
-    let keep = |t: &Test| filter.as_ref().is_none_or(|f| f.matches(&Subject { id: &t.id, kind: t.kind, conditions: &t.conditions }));
+    let keep = |t: &Test| {
+        filter.as_ref().is_none_or(|f| f.matches(&Subject { id: &t.id, kind: t.kind, conditions: &t.conditions }))
+    };
     if input.is_dir() {
         let idx = DatasetIndex::load(input)?;
         if idx.tests.is_empty() {
-            return Err(BadInput(format!("{}: no index.json with tests (run mrlab ingest first)", input.display())).into());
+            return Err(
+                BadInput(format!("{}: no index.json with tests (run mrlab ingest first)", input.display())).into()
+            );
         }
         let sel = mrlab_ingest::manifest::select(&idx, filter.as_ref());
         return sel.iter().map(|e| Ok(mrlab_ingest::read_test(&input.join(&e.file))?.test)).collect();
@@ -86,7 +90,10 @@ pub fn run(c: FitCommand, g: &mut Global) -> Result<(), Failure> {
 
 fn rheology(a: FitRheologyArgs, g: &mut Global) -> Result<(), Failure> {
     if !(a.rate_min >= 0.0 && a.rate_min < a.rate_max) {
-        return Err(Failure::bad_input(BadInput(format!("--rate-min {} --rate-max {}: expected 0 <= rate-min < rate-max (the window would hold no point)", a.rate_min, a.rate_max))));
+        return Err(Failure::bad_input(BadInput(format!(
+            "--rate-min {} --rate-max {}: expected 0 <= rate-min < rate-max (the window would hold no point)",
+            a.rate_min, a.rate_max
+        ))));
     }
     let tests = load_tests(&a.input, a.filter.as_deref()).with_context(|| format!("reading {}", a.input.display()))?;
     let has_both = |t: &Test| t.holds(Quantity::ShearRate) && t.holds(Quantity::ShearStress);
@@ -106,7 +113,11 @@ fn rheology(a: FitRheologyArgs, g: &mut Global) -> Result<(), Failure> {
                 if others.len() > 3 { ", ..." } else { "" }
             )
         };
-        return Err(Failure::bad_input(BadInput(format!("{}: no flow curves (shear stress vs shear rate) found; {}{hint}", a.input.display(), kinds_found(&tests)))));
+        return Err(Failure::bad_input(BadInput(format!(
+            "{}: no flow curves (shear stress vs shear rate) found; {}{hint}",
+            a.input.display(),
+            kinds_found(&tests)
+        ))));
     }
     let models: Vec<FlowModel> = match a.model {
         ModelArg::All => FlowModel::ALL.to_vec(),
@@ -125,19 +136,47 @@ fn rheology(a: FitRheologyArgs, g: &mut Global) -> Result<(), Failure> {
     let mut by_sample: BTreeMap<String, Vec<Curve>> = BTreeMap::new();
     mrlab_core::Progress::start(&mut g.progress, "fitting flow curves", Some(curves.len() as u64));
     for t in &curves {
-        let (Some(rate), Some(tau)) = (t.column(Quantity::ShearRate), t.column(Quantity::ShearStress)) else { continue };
+        let (Some(rate), Some(tau)) = (t.column(Quantity::ShearRate), t.column(Quantity::ShearStress)) else {
+            continue;
+        };
         let (gr, ta) = usable_points(&rate.values, &tau.values, residuals);
-        let (fits, failed) = fit_ranked(&gr, &ta, &models, &FlowFitSettings { model: FlowModel::Bingham, residuals, rate_window: (a.rate_min, a.rate_max) });
+        let (fits, failed) = fit_ranked(
+            &gr,
+            &ta,
+            &models,
+            &FlowFitSettings { model: FlowModel::Bingham, residuals, rate_window: (a.rate_min, a.rate_max) },
+        );
         for (m, e) in failed {
-            mrlab_core::Progress::warn(&mut g.progress, mrlab_core::Warning { stage: "fit".into(), message: format!("{}: {} fit failed: {e}", label(t), m.name()) });
+            mrlab_core::Progress::warn(
+                &mut g.progress,
+                mrlab_core::Warning {
+                    stage: "fit".into(),
+                    message: format!("{}: {} fit failed: {e}", label(t), m.name()),
+                },
+            );
         }
-        by_sample.entry(t.conditions.sample.clone().unwrap_or_else(|| t.id.clone())).or_default().push((gr, ta, label(t)));
+        by_sample.entry(t.conditions.sample.clone().unwrap_or_else(|| t.id.clone())).or_default().push((
+            gr,
+            ta,
+            label(t),
+        ));
         out.push(serde_json::json!({"test": t.id, "label": label(t), "conditions": t.conditions, "fits": fits}));
         if !g.json {
             println!("{}", label(t));
             for f in &fits {
-                let ps: Vec<String> = f.params.iter().map(|p| format!("{} = {:.5} ± {:.2e} {}", p.name, p.value, p.std_error, p.unit)).collect();
-                println!("  {:<17} {}  RMSE {:.4} Pa  R² {:.5}  AICc {:.2}", f.settings.model.name(), ps.join(", "), f.gof.rmse, f.gof.r2, f.gof.aicc);
+                let ps: Vec<String> = f
+                    .params
+                    .iter()
+                    .map(|p| format!("{} = {:.5} ± {:.2e} {}", p.name, p.value, p.std_error, p.unit))
+                    .collect();
+                println!(
+                    "  {:<17} {}  RMSE {:.4} Pa  R² {:.5}  AICc {:.2}",
+                    f.settings.model.name(),
+                    ps.join(", "),
+                    f.gof.rmse,
+                    f.gof.r2,
+                    f.gof.aicc
+                );
             }
         }
         mrlab_core::Progress::advance(&mut g.progress, 1);
@@ -146,7 +185,8 @@ fn rheology(a: FitRheologyArgs, g: &mut Global) -> Result<(), Failure> {
     // a run that fitted nothing is a failure, not a list of warnings with exit 0
     if out.iter().all(|c| c["fits"].as_array().is_none_or(Vec::is_empty)) {
         return Err(Failure::bad_input(BadInput(format!(
-            "{}: none of the {} flow curves could be fitted in the shear-rate window [{}, {}] 1/s (see the warnings above)",
+            "{}: none of the {} flow curves could be fitted in the shear-rate window [{}, {}] 1/s (see the warnings \
+                above)",
             a.input.display(),
             curves.len(),
             a.rate_min,
@@ -165,18 +205,33 @@ fn rheology(a: FitRheologyArgs, g: &mut Global) -> Result<(), Failure> {
                 match fit_global(&cv, &s) {
                     Ok(gf) => {
                         if !g.json {
-                            let ty: Vec<String> = gf.yield_stress.iter().zip(cs).map(|(p, c)| format!("{}: {:.3} Pa", c.2, p.value)).collect();
+                            let ty: Vec<String> = gf
+                                .yield_stress
+                                .iter()
+                                .zip(cs)
+                                .map(|(p, c)| format!("{}: {:.3} Pa", c.2, p.value))
+                                .collect();
                             println!(
                                 "global {} fit of {sample}: shared {}; AICc {:.2}\n  yield stress: {}",
                                 m.name(),
-                                gf.shared.iter().map(|p| format!("{} = {:.5}", p.name, p.value)).collect::<Vec<_>>().join(", "),
+                                gf.shared
+                                    .iter()
+                                    .map(|p| format!("{} = {:.5}", p.name, p.value))
+                                    .collect::<Vec<_>>()
+                                    .join(", "),
                                 gf.gof.aicc,
                                 ty.join("; ")
                             );
                         }
                         globals.push(serde_json::json!({"sample": sample, "fit": gf}));
                     }
-                    Err(e) => mrlab_core::Progress::warn(&mut g.progress, mrlab_core::Warning { stage: "fit".into(), message: format!("global {} fit of {sample} failed: {e}", m.name()) }),
+                    Err(e) => mrlab_core::Progress::warn(
+                        &mut g.progress,
+                        mrlab_core::Warning {
+                            stage: "fit".into(),
+                            message: format!("global {} fit of {sample} failed: {e}", m.name()),
+                        },
+                    ),
                 }
             }
         }
@@ -191,7 +246,10 @@ fn yield_current(a: FitYieldArgs, g: &mut Global) -> Result<(), Failure> {
     let tests = load_tests(&a.input, a.filter.as_deref()).with_context(|| format!("reading {}", a.input.display()))?;
     let sweeps: Vec<&Test> = tests.iter().filter(|t| t.kind == TestKind::CurrentSweep).collect();
     if sweeps.is_empty() {
-        return Err(Failure::bad_input(BadInput(format!("{}: no current sweeps (shear stress vs current) found", a.input.display()))));
+        return Err(Failure::bad_input(BadInput(format!(
+            "{}: no current sweeps (shear stress vs current) found",
+            a.input.display()
+        ))));
     }
     let mut out = Vec::new();
     for t in sweeps {
@@ -200,8 +258,19 @@ fn yield_current(a: FitYieldArgs, g: &mut Global) -> Result<(), Failure> {
         if !g.json {
             println!("{}", label(t));
             for (f, w) in &ranked {
-                let ps: Vec<String> = f.params.iter().map(|p| format!("{} = {:.4} [{:.4}, {:.4}]", p.name, p.value, p.ci95.0, p.ci95.1)).collect();
-                println!("  {:<26} AICc {:>9.2}  weight {:.3}  RMSE {:.2} Pa  {}", f.law.name(), f.gof.aicc, w, f.gof.rmse, ps.join(", "));
+                let ps: Vec<String> = f
+                    .params
+                    .iter()
+                    .map(|p| format!("{} = {:.4} [{:.4}, {:.4}]", p.name, p.value, p.ci95.0, p.ci95.1))
+                    .collect();
+                println!(
+                    "  {:<26} AICc {:>9.2}  weight {:.3}  RMSE {:.2} Pa  {}",
+                    f.law.name(),
+                    f.gof.aicc,
+                    w,
+                    f.gof.rmse,
+                    ps.join(", ")
+                );
             }
             if let Some((best, _)) = ranked.first() {
                 println!("  chosen by AICc: {}", best.law.name());

@@ -19,7 +19,10 @@ fn damper_of(a: &FlowSimulateArgs) -> Result<Damper, Failure> {
         Err(_) => {
             let p = std::path::Path::new(&a.damper);
             if !p.exists() {
-                return Err(bad(format!("--damper {}: neither shear, flow, mixed nor an existing TOML file", a.damper)));
+                return Err(bad(format!(
+                    "--damper {}: neither shear, flow, mixed nor an existing TOML file",
+                    a.damper
+                )));
             }
             mrlab_flow::config::read(p).map_err(anyhow::Error::from)?
         }
@@ -34,12 +37,17 @@ fn damper_of(a: &FlowSimulateArgs) -> Result<Damper, Failure> {
                     Law::HerschelBulkley { flow_index, .. } => Some(flow_index),
                     _ => None,
                 };
-                let n = a.flow_index.or(file_n).ok_or_else(|| bad("--law herschel-bulkley needs --flow-index N (with n = 1 it is --law bingham)"))?;
+                let n = a.flow_index.or(file_n).ok_or_else(|| {
+                    bad("--law herschel-bulkley needs --flow-index N (with n = 1 it is --law bingham)")
+                })?;
                 Law::HerschelBulkley { yield_stress_pa: 0.0, consistency_pa_sn: visc, flow_index: n }
             }
-            "bi-viscous" => {
-                Law::BiViscous { yield_stress_pa: 0.0, plastic_viscosity_pa_s: visc, pre_yield_viscosity_pa_s: visc * a.pre_yield_ratio.unwrap_or(mrlab_flow::config::DEFAULT_PRE_YIELD_RATIO) }
-            }
+            "bi-viscous" => Law::BiViscous {
+                yield_stress_pa: 0.0,
+                plastic_viscosity_pa_s: visc,
+                pre_yield_viscosity_pa_s: visc
+                    * a.pre_yield_ratio.unwrap_or(mrlab_flow::config::DEFAULT_PRE_YIELD_RATIO),
+            },
             other => return Err(bad(format!("--law {other}: expected bingham, herschel-bulkley or bi-viscous"))),
         };
     }
@@ -60,7 +68,10 @@ pub fn simulate(a: FlowSimulateArgs, g: &mut Global) -> Result<(), Failure> {
         ("--amplitude-mm", a.amplitude_mm, a.amplitude_mm.is_finite() && a.amplitude_mm > 0.0),
     ] {
         if !ok {
-            return Err(bad(format!("{name} {v}: expected a {} number", if name == "--current" { "non-negative" } else { "positive" })));
+            return Err(bad(format!(
+                "{name} {v}: expected a {} number",
+                if name == "--current" { "non-negative" } else { "positive" }
+            )));
         }
     }
     if a.cycles == 0 || a.cycles > 1000 {
@@ -71,7 +82,8 @@ pub fn simulate(a: FlowSimulateArgs, g: &mut Global) -> Result<(), Failure> {
     }
     if a.cycles * a.steps > 1_000_000 {
         return Err(bad(format!(
-            "--cycles {} × --steps {} = {} instants: at most 1 000 000 (each solves the gap flow; the model is quasi-steady, so every cycle is the same)",
+            "--cycles {} × --steps {} = {} instants: at most 1 000 000 (each solves the gap flow; the model is \
+                quasi-steady, so every cycle is the same)",
             a.cycles,
             a.steps,
             a.cycles * a.steps
@@ -82,7 +94,11 @@ pub fn simulate(a: FlowSimulateArgs, g: &mut Global) -> Result<(), Failure> {
     if let Some(gname) = &a.field_from {
         let piston = super::piston_arg("--field-from", gname)?;
         if (piston.gap_m - d.geometry.gap_m).abs() > 1e-9 {
-            eprintln!("warning: the geometry's gap ({} mm) differs from the damper's ({} mm)", piston.gap_m * 1e3, d.geometry.gap_m * 1e3);
+            eprintln!(
+                "warning: the geometry's gap ({} mm) differs from the damper's ({} mm)",
+                piston.gap_m * 1e3,
+                d.geometry.gap_m * 1e3
+            );
         }
         let mut currents = d.fluid.field.current_a.clone();
         if !currents.iter().any(|c| (c - a.current).abs() < 1e-12) {
@@ -90,19 +106,23 @@ pub fn simulate(a: FlowSimulateArgs, g: &mut Global) -> Result<(), Failure> {
         }
         currents.retain(|c| *c > 0.0);
         currents.sort_by(f64::total_cmp);
-        let fields = piston.fields(&currents, &piston.default_mesh(), &mrlab_magnetics::solve::SolveSettings::default()).map_err(anyhow::Error::from)?;
+        let fields = piston
+            .fields(&currents, &piston.default_mesh(), &mrlab_magnetics::solve::SolveSettings::default())
+            .map_err(anyhow::Error::from)?;
         d.fluid.field.current_a = currents;
         d.fluid.field.flux_density_t = fields.iter().map(|f| f.gap_b_poles_t).collect();
         d.geometry.active_length_m = (piston.piston_length_m - piston.coil_length_m).min(d.geometry.gap_length_m);
         field_note = Some(format!(
-            "flux density from the magnetostatic solver ({gname}): {} T at {} A over the poles; active length = the two poles, {} mm",
+            "flux density from the magnetostatic solver ({gname}): {} T at {} A over the poles; active length = the \
+                two poles, {} mm",
             mrlab_report::fmt_sig(d.fluid.field.flux_density_t(a.current), 4),
             a.current,
             mrlab_report::fmt_sig(d.geometry.active_length_m * 1e3, 3)
         ));
     }
     let exc = Excitation { amplitude_m: a.amplitude_mm * 1e-3, frequency_hz: a.frequency, current_a: a.current };
-    let sim = d.simulate(&exc, &SimSettings { cycles: a.cycles, steps_per_cycle: a.steps }).map_err(anyhow::Error::from)?;
+    let sim =
+        d.simulate(&exc, &SimSettings { cycles: a.cycles, steps_per_cycle: a.steps }).map_err(anyhow::Error::from)?;
     if let Some(out) = &a.out {
         let mut csv = String::from(
             "time_s,displacement_m,velocity_m_s,force_n,pressure_difference_pa,compression_pressure_pa,rebound_pressure_pa,gap_velocity_m_s,gap_force_n,inertia_force_n,minor_loss_force_n,gas_force_n,dissipation_w\n",
@@ -155,14 +175,31 @@ pub fn simulate(a: FlowSimulateArgs, g: &mut Global) -> Result<(), Failure> {
         print_json(&summary)?;
     } else {
         let f = |v: f64| mrlab_report::fmt_sig(v, 4);
-        println!("{} ({} mode), {} A, {} Hz, X = {} mm", d.name, d.mode.name(), sim.current_a, sim.frequency_hz, a.amplitude_mm);
-        println!("  flux density {} T, yield stress {} Pa ({})", f(sim.flux_density_t), f(sim.yield_stress_pa), d.fluid.name);
+        println!(
+            "{} ({} mode), {} A, {} Hz, X = {} mm",
+            d.name,
+            d.mode.name(),
+            sim.current_a,
+            sim.frequency_hz,
+            a.amplitude_mm
+        );
+        println!(
+            "  flux density {} T, yield stress {} Pa ({})",
+            f(sim.flux_density_t),
+            f(sim.yield_stress_pa),
+            d.fluid.name
+        );
         if let Some(n) = &field_note {
             println!("  {n}");
         }
         println!("  peak force: rebound {} N, compression {} N", f(sim.peak_rebound_n), f(sim.peak_compression_n));
         println!("  energy per cycle {} J, C_eq {} N·s/m", f(sim.energy_per_cycle_j), f(sim.ceq_n_s_m));
-        println!("  lowest chamber pressure {} kPa (absolute); gap Reynolds number ≤ {}, Womersley number {}", f(sim.min_pressure_pa / 1e3), f(sim.reynolds_max), f(sim.womersley));
+        println!(
+            "  lowest chamber pressure {} kPa (absolute); gap Reynolds number ≤ {}, Womersley number {}",
+            f(sim.min_pressure_pa / 1e3),
+            f(sim.reynolds_max),
+            f(sim.womersley)
+        );
         if let Some(o) = &a.out {
             println!("  time series: {}", o.display());
         }

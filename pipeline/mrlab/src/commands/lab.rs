@@ -22,7 +22,12 @@ fn models(names: &[String], what: &str) -> Result<Vec<ModelKind>, Failure> {
         if n.is_empty() || n == "none" {
             continue;
         }
-        let m = ModelKind::parse(n).ok_or_else(|| bad(format!("{what}: unknown damper model '{n}' (known: {})", ModelKind::ALL.iter().map(|m| m.name()).collect::<Vec<_>>().join(", "))))?;
+        let m = ModelKind::parse(n).ok_or_else(|| {
+            bad(format!(
+                "{what}: unknown damper model '{n}' (known: {})",
+                ModelKind::ALL.iter().map(|m| m.name()).collect::<Vec<_>>().join(", ")
+            ))
+        })?;
         if !out.contains(&m) {
             out.push(m);
         }
@@ -40,7 +45,8 @@ pub fn lab(a: LabArgs, g: &mut Global) -> Result<(), Failure> {
     s.damper_per_test = models(&a.damper_models, "--damper-models")?;
     s.damper_global = models(&a.global_models, "--global-models")?;
     s.cross_validated = models(&a.cv_models, "--cv-models")?;
-    s.cv_key = GroupKey::parse(&a.cv).ok_or_else(|| bad(format!("--cv '{}': expected condition, frequency, amplitude or current", a.cv)))?;
+    s.cv_key = GroupKey::parse(&a.cv)
+        .ok_or_else(|| bad(format!("--cv '{}': expected condition, frequency, amplitude or current", a.cv)))?;
     let t0 = std::time::Instant::now();
     let out = match mrlab_lab::run(&s, &mut g.progress) {
         Ok(o) => o,
@@ -57,8 +63,21 @@ pub fn lab(a: LabArgs, g: &mut Global) -> Result<(), Failure> {
             "seconds": secs
         }))?;
     } else {
-        println!("{} files, {} tests ({} flow curves, {} current sweeps, {} rig tests) in {:.1} s", r.files.len(), r.tests.len(), r.flow_curves.len(), r.current_sweeps.len(), r.rig_tests.len(), secs);
-        println!("work units: {} computed, {} reused from {}", r.reuse.computed, r.reuse.reused, a.out.join(mrlab_lab::CACHE_DIR).display());
+        println!(
+            "{} files, {} tests ({} flow curves, {} current sweeps, {} rig tests) in {:.1} s",
+            r.files.len(),
+            r.tests.len(),
+            r.flow_curves.len(),
+            r.current_sweeps.len(),
+            r.rig_tests.len(),
+            secs
+        );
+        println!(
+            "work units: {} computed, {} reused from {}",
+            r.reuse.computed,
+            r.reuse.reused,
+            a.out.join(mrlab_lab::CACHE_DIR).display()
+        );
         for gm in &r.damper_global {
             println!(
                 "global {} model: median NRMSE {} over {} tests ({}), saved as {}",
@@ -71,7 +90,8 @@ pub fn lab(a: LabArgs, g: &mut Global) -> Result<(), Failure> {
         }
         if let Some(c) = &r.comparison {
             println!(
-                "against {}: {} tests added, {} removed, {} parameters changed beyond their uncertainty, {} rankings changed",
+                "against {}: {} tests added, {} removed, {} parameters changed beyond their uncertainty, {} rankings \
+                    changed",
                 c.baseline,
                 c.added.len(),
                 c.removed.len(),
@@ -106,19 +126,31 @@ pub fn datasets(c: DatasetsCommand, g: &mut Global) -> Result<(), Failure> {
     };
     let DatasetsArgs { dir, filter } = a;
     if !dir.join(DatasetIndex::FILE).is_file() {
-        return Err(bad(format!("{}: no {} (expected an `mrlab ingest --out` directory, or the tables/ folder of a lab run)", dir.display(), DatasetIndex::FILE)));
+        return Err(bad(format!(
+            "{}: no {} (expected an `mrlab ingest --out` directory, or the tables/ folder of a lab run)",
+            dir.display(),
+            DatasetIndex::FILE
+        )));
     }
     let filter = filter.as_deref().map(Filter::parse).transpose().map_err(Failure::bad_input)?;
     let index = DatasetIndex::load(&dir).map_err(Failure::bad_input)?;
     let sel = mrlab_ingest::manifest::select(&index, filter.as_ref());
     if let Some(m) = &manifest {
         if sel.is_empty() {
-            return Err(bad(format!("no test matches --where '{}': nothing written", filter.as_ref().map_or("", |f| f.text()))));
+            return Err(bad(format!(
+                "no test matches --where '{}': nothing written",
+                filter.as_ref().map_or("", |f| f.text())
+            )));
         }
-        Manifest::build(&dir, filter.as_ref()).and_then(|mf| mf.save(m)).with_context(|| format!("writing {}", m.display())).map_err(Failure::bad_input)?;
+        Manifest::build(&dir, filter.as_ref())
+            .and_then(|mf| mf.save(m))
+            .with_context(|| format!("writing {}", m.display()))
+            .map_err(Failure::bad_input)?;
     }
     if g.json {
-        print_json(&serde_json::json!({"dir": dir, "where": filter.as_ref().map(Filter::text), "manifest": manifest, "tests": sel}))?;
+        print_json(
+            &serde_json::json!({"dir": dir, "where": filter.as_ref().map(Filter::text), "manifest": manifest, "tests": sel}),
+        )?;
         return Ok(());
     }
     println!("{:<40} {:<16} {:>8}  conditions", "test", "kind", "rows");
@@ -126,6 +158,11 @@ pub fn datasets(c: DatasetsCommand, g: &mut Global) -> Result<(), Failure> {
         let kind = serde_json::to_value(e.kind).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default();
         println!("{:<40} {:<16} {:>8}  {}", e.id, kind, e.n_rows, mrlab_lab::conditions_text(&e.conditions));
     }
-    println!("{} of {} tests{}", sel.len(), index.tests.len(), manifest.map_or(String::new(), |m| format!("; selection saved to {}", m.display())));
+    println!(
+        "{} of {} tests{}",
+        sel.len(),
+        index.tests.len(),
+        manifest.map_or(String::new(), |m| format!("; selection saved to {}", m.display()))
+    );
     Ok(())
 }

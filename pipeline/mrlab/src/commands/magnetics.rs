@@ -22,7 +22,10 @@ pub fn solve(a: MagneticsSolveArgs, g: &mut Global) -> Result<(), Failure> {
     let mut mesh = piston.default_mesh();
     if let Some(h) = a.h_mm {
         if !(h.is_finite() && h > 0.0 && h * 1e-3 <= piston.gap_m) {
-            return Err(bad(format!("--h-mm {h}: expected a positive size no larger than the gap ({} mm)", piston.gap_m * 1e3)));
+            return Err(bad(format!(
+                "--h-mm {h}: expected a positive size no larger than the gap ({} mm)",
+                piston.gap_m * 1e3
+            )));
         }
         mesh.h_fine_m = h * 1e-3;
     }
@@ -32,7 +35,8 @@ pub fn solve(a: MagneticsSolveArgs, g: &mut Global) -> Result<(), Failure> {
     let n = a.current.len();
     for (k, &i) in a.current.iter().enumerate() {
         let f = if k + 1 == n && a.map.is_some() {
-            let (f, rs, zs, z) = piston.field_map(i, &mesh, &s, 121).map_err(|e| anyhow::Error::from(e.in_file(&a.geometry)))?;
+            let (f, rs, zs, z) =
+                piston.field_map(i, &mesh, &s, 121).map_err(|e| anyhow::Error::from(e.in_file(&a.geometry)))?;
             let hm = mrlab_report::plot::Heatmap::field_map(&format!("|B| at {i} A"), &rs, &zs, z);
             let png = hm.png().map_err(anyhow::Error::from)?;
             if let Some(p) = &a.map {
@@ -66,11 +70,22 @@ pub fn solve(a: MagneticsSolveArgs, g: &mut Global) -> Result<(), Failure> {
                 })
             })
             .collect();
-        print_json(&serde_json::json!({"geometry": a.geometry, "results": rows, "map": a.map.as_ref().map(|p| p.display().to_string())}))?;
+        print_json(
+            &serde_json::json!({"geometry": a.geometry, "results": rows, "map": a.map.as_ref().map(|p| p.display().to_string())}),
+        )?;
     } else {
         let fm = |v: f64| mrlab_report::fmt_sig(v, 4);
-        println!("{}: {} turns, gap {} mm, {} elements", a.geometry, piston.turns, piston.gap_m * 1e3, out.first().map_or(0, |f| f.elements));
-        println!("{:>8} {:>12} {:>12} {:>12} {:>12} {:>9} {:>9} {:>12} {:>6}", "I [A]", "B poles [T]", "B piston [T]", "tau_y [Pa]", "flux [Wb]", "leakage", "outside", "L [H]", "Newton");
+        println!(
+            "{}: {} turns, gap {} mm, {} elements",
+            a.geometry,
+            piston.turns,
+            piston.gap_m * 1e3,
+            out.first().map_or(0, |f| f.elements)
+        );
+        println!(
+            "{:>8} {:>12} {:>12} {:>12} {:>12} {:>9} {:>9} {:>12} {:>6}",
+            "I [A]", "B poles [T]", "B piston [T]", "tau_y [Pa]", "flux [Wb]", "leakage", "outside", "L [H]", "Newton"
+        );
         for f in &out {
             println!(
                 "{:>8} {:>12} {:>12} {:>12} {:>12} {:>9} {:>9} {:>12} {:>6}",
@@ -103,7 +118,10 @@ pub fn sweep(a: crate::cli::MagneticsSweepArgs, g: &mut Global) -> Result<(), Fa
         return Err(bad("--mesh-gap-fraction must lie in (0, 1] and --mesh-max-mm be positive"));
     }
     if a.shard.is_some() && a.csv.is_some() {
-        return Err(bad("--csv needs the whole design: merge the shards first (mrlab merge part-*.json --out all.json --csv all.csv)"));
+        return Err(bad(
+            "--csv needs the whole design: merge the shards first (mrlab merge part-*.json --out all.json --csv \
+                all.csv)",
+        ));
     }
     // a missing or unreadable design is bad input (exit 2)
     let t = mrlab_ingest::read_raw_table(&a.design).map_err(Failure::bad_input)?;
@@ -119,17 +137,21 @@ pub fn sweep(a: crate::cli::MagneticsSweepArgs, g: &mut Global) -> Result<(), Fa
         let mut carried = std::collections::BTreeMap::new();
         for (c, name) in t.names.iter().enumerate() {
             if DESIGN_COLUMNS.contains(&name.as_str()) {
-                let v = row
-                    .get(c)
-                    .copied()
-                    .flatten()
-                    .filter(|v| v.is_finite())
-                    .ok_or_else(|| bad(format!("{d}:{line}:{}: {name}: expected a number, found '{}'", c + 1, t.text.get(r).and_then(|x| x.get(c)).map_or("", String::as_str))))?;
+                let v = row.get(c).copied().flatten().filter(|v| v.is_finite()).ok_or_else(|| {
+                    bad(format!(
+                        "{d}:{line}:{}: {name}: expected a number, found '{}'",
+                        c + 1,
+                        t.text.get(r).and_then(|x| x.get(c)).map_or("", String::as_str)
+                    ))
+                })?;
                 vals.insert(name.as_str(), v);
                 carried.insert(name.clone(), serde_json::json!(v));
             } else {
                 let text = t.text.get(r).and_then(|x| x.get(c)).cloned().unwrap_or_default();
-                carried.insert(name.clone(), row.get(c).copied().flatten().map_or(serde_json::json!(text), |v| serde_json::json!(v)));
+                carried.insert(
+                    name.clone(),
+                    row.get(c).copied().flatten().map_or(serde_json::json!(text), |v| serde_json::json!(v)),
+                );
             }
         }
         let get = |k: &str, default: f64| vals.get(k).copied().unwrap_or(default);
@@ -224,11 +246,27 @@ pub fn sweep(a: crate::cli::MagneticsSweepArgs, g: &mut Global) -> Result<(), Fa
     }
     super::merge::write(&file, &a.out, a.csv.as_deref())?;
     if g.json {
-        print_json(&serde_json::json!({"out": a.out, "csv": a.csv, "kind": file.kind, "shard": [shard.index, shard.count], "runs": runs.len(), "records": file.records.len()}))?;
+        print_json(
+            &serde_json::json!({"out": a.out, "csv": a.csv, "kind": file.kind, "shard": [shard.index, shard.count], "runs": runs.len(), "records": file.records.len()}),
+        )?;
     } else {
-        println!("shard {}/{}: {} of {} design runs solved → {}", shard.index, shard.count, file.records.len(), runs.len(), a.out.display());
+        println!(
+            "shard {}/{}: {} of {} design runs solved → {}",
+            shard.index,
+            shard.count,
+            file.records.len(),
+            runs.len(),
+            a.out.display()
+        );
         for r in &file.records {
-            println!("  run {:>3}: B poles {} T", r.unit + 1, r.row.get("gap_b_poles_t").and_then(serde_json::Value::as_f64).map_or_else(|| "-".into(), |v| mrlab_report::fmt_sig(v, 4)));
+            println!(
+                "  run {:>3}: B poles {} T",
+                r.unit + 1,
+                r.row
+                    .get("gap_b_poles_t")
+                    .and_then(serde_json::Value::as_f64)
+                    .map_or_else(|| "-".into(), |v| mrlab_report::fmt_sig(v, 4))
+            );
         }
     }
     Ok(())
@@ -244,27 +282,50 @@ pub fn bh_table(a: crate::cli::MagneticsBhTableArgs, g: &mut Global) -> Result<(
         return Err(bad(format!("--points {}: expected 2 to 1000000 intervals", a.points)));
     }
     let (curve, source) = match a.material.as_str() {
-        "sae1018" => (mrlab_magnetics::piston::sae1018().map_err(anyhow::Error::from)?, "FEMM 4.2 library, 1018 Steel (datasets/materials/sae1018_femm.csv)".to_owned()),
-        "mrf132dg" => (mrlab_magnetics::piston::mrf132dg().map_err(anyhow::Error::from)?, "Carlson's law, phi = 0.32 (mrlab's MRF-132DG)".to_owned()),
+        "sae1018" => (
+            mrlab_magnetics::piston::sae1018().map_err(anyhow::Error::from)?,
+            "FEMM 4.2 library, 1018 Steel (datasets/materials/sae1018_femm.csv)".to_owned(),
+        ),
+        "mrf132dg" => (
+            mrlab_magnetics::piston::mrf132dg().map_err(anyhow::Error::from)?,
+            "Carlson's law, phi = 0.32 (mrlab's MRF-132DG)".to_owned(),
+        ),
         path => {
             let p = std::path::Path::new(path);
             if !p.is_file() {
-                return Err(bad(format!("--material {path}: expected sae1018, mrf132dg or a B-H table CSV (no such file)")));
+                return Err(bad(format!(
+                    "--material {path}: expected sae1018, mrf132dg or a B-H table CSV (no such file)"
+                )));
             }
-            (BhCurve::read_csv(p).map_err(|e| Failure::bad_input(BadInput(e.to_string())))?, format!("B-H table {path}"))
+            (
+                BhCurve::read_csv(p).map_err(|e| Failure::bad_input(BadInput(e.to_string())))?,
+                format!("B-H table {path}"),
+            )
         }
     };
     let (b, h) = curve.sample(a.b_max, a.points);
-    let mut text =
-        format!("# {source}: H(B) by mrlab's monotone cubic Hermite interpolant (Fritsch-Carlson), saturated at mu0 beyond the last point; {} intervals to {} T\nB_T,H_A_per_m\n", a.points, a.b_max);
+    let mut text = format!(
+        "# {source}: H(B) by mrlab's monotone cubic Hermite interpolant (Fritsch-Carlson), saturated at mu0 beyond the \
+            last point; {} intervals to {} T\nB_T,H_A_per_m\n",
+        a.points, a.b_max
+    );
     for (x, y) in b.iter().zip(&h) {
         text.push_str(&format!("{x:.9e},{y:.12e}\n"));
     }
     mrlab_core::write_atomic(&a.out, text.as_bytes()).map_err(anyhow::Error::from)?;
     if g.json {
-        print_json(&serde_json::json!({"material": a.material, "out": a.out, "rows": b.len(), "b_max_t": a.b_max, "h_at_b_max_a_m": h.last()}))?;
+        print_json(
+            &serde_json::json!({"material": a.material, "out": a.out, "rows": b.len(), "b_max_t": a.b_max, "h_at_b_max_a_m": h.last()}),
+        )?;
     } else {
-        println!("{}: {} rows to {} T (H = {} A/m) → {}", a.material, b.len(), a.b_max, mrlab_report::fmt_sig(h.last().copied().unwrap_or(0.0), 4), a.out.display());
+        println!(
+            "{}: {} rows to {} T (H = {} A/m) → {}",
+            a.material,
+            b.len(),
+            a.b_max,
+            mrlab_report::fmt_sig(h.last().copied().unwrap_or(0.0), 4),
+            a.out.display()
+        );
     }
     Ok(())
 }

@@ -14,11 +14,15 @@ pub fn run(a: ShardMergeArgs, g: &mut Global) -> Result<(), Failure> {
     };
     for out in std::iter::once(a.out.as_path()).chain(a.csv.as_deref()) {
         if let Some(p) = a.parts.iter().find(|p| same(p, out)) {
-            return Err(Failure::bad_input(crate::output::BadInput(format!("{}: is one of the parts being merged; write the merged sweep to another file", p.display()))));
+            return Err(Failure::bad_input(crate::output::BadInput(format!(
+                "{}: is one of the parts being merged; write the merged sweep to another file",
+                p.display()
+            ))));
         }
     }
     // an unreadable or missing part is bad input (exit 2), as for every other input file
-    let parts: Vec<ShardFile> = a.parts.iter().map(|p| ShardFile::read(p)).collect::<Result<_, _>>().map_err(Failure::bad_input)?;
+    let parts: Vec<ShardFile> =
+        a.parts.iter().map(|p| ShardFile::read(p)).collect::<Result<_, _>>().map_err(Failure::bad_input)?;
     let m = merge(&parts, a.allow_partial).map_err(anyhow::Error::from)?;
     write(&m, &a.out, a.csv.as_deref())?;
     if g.json {
@@ -26,7 +30,16 @@ pub fn run(a: ShardMergeArgs, g: &mut Global) -> Result<(), Failure> {
             &serde_json::json!({"kind": m.kind, "units": m.units, "records": m.records.len(), "shards": m.shards, "shard_count": m.shard_count, "complete": m.is_complete(), "out": a.out, "csv": a.csv}),
         )?;
     } else {
-        println!("{}: {} of {} units from shards {:?} of {}{} → {}", m.kind, m.records.len(), m.units, m.shards, m.shard_count, if m.is_complete() { "" } else { " (partial)" }, a.out.display());
+        println!(
+            "{}: {} of {} units from shards {:?} of {}{} → {}",
+            m.kind,
+            m.records.len(),
+            m.units,
+            m.shards,
+            m.shard_count,
+            if m.is_complete() { "" } else { " (partial)" },
+            a.out.display()
+        );
     }
     Ok(())
 }

@@ -59,7 +59,9 @@ pub(crate) fn piston_arg(flag: &str, name: &str) -> Result<mrlab_magnetics::pist
     }
     let p = std::path::Path::new(name);
     if !p.exists() {
-        return Err(Failure::bad_input(crate::output::BadInput(format!("{flag} {name}: neither thesis-ch7 nor an existing geometry TOML file"))));
+        return Err(Failure::bad_input(crate::output::BadInput(format!(
+            "{flag} {name}: neither thesis-ch7 nor an existing geometry TOML file"
+        ))));
     }
     Ok(mrlab_magnetics::piston::read(p).map_err(anyhow::Error::from)?)
 }

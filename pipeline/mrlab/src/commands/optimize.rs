@@ -35,15 +35,21 @@ fn run_nsga2(a: Nsga2Args, g: &mut Global) -> Result<(), Failure> {
         return Err(Failure::bad_input(BadInput("--variables: ZDT problems need at least 2".into())));
     }
     if a.evaluations < 2 * a.population {
-        return Err(Failure::bad_input(BadInput(format!("--evaluations {} is less than two populations of {}", a.evaluations, a.population))));
+        return Err(Failure::bad_input(BadInput(format!(
+            "--evaluations {} is less than two populations of {}",
+            a.evaluations, a.population
+        ))));
     }
     let b = Bounds::new(vec![0.0; a.variables], vec![1.0; a.variables]).map_err(Failure::bad_input)?;
     let s = Nsga2Settings::with_evaluations(a.population, a.evaluations, a.seed);
     let obj = move |x: &[f64]| f(x).to_vec();
     let r = nsga2(&obj, None, &b, &s, &mut ()).map_err(Failure::bad_input)?;
-    let hv = |pts: &[mrlab_optim::mopso::ParetoPoint]| hypervolume_2d(&pts.iter().map(|p| p.f.clone()).collect::<Vec<_>>(), ZDT_REF);
+    let hv = |pts: &[mrlab_optim::mopso::ParetoPoint]| {
+        hypervolume_2d(&pts.iter().map(|p| p.f.clone()).collect::<Vec<_>>(), ZDT_REF)
+    };
     let (hv_pop, hv_arch) = (hv(&r.front).map_err(Failure::bad_input)?, hv(&r.archive).map_err(Failure::bad_input)?);
-    let exact = hypervolume_2d(&zdt_front(which, 200_001).iter().map(|p| p.to_vec()).collect::<Vec<_>>(), ZDT_REF).map_err(Failure::bad_input)?;
+    let exact = hypervolume_2d(&zdt_front(which, 200_001).iter().map(|p| p.to_vec()).collect::<Vec<_>>(), ZDT_REF)
+        .map_err(Failure::bad_input)?;
     if let Some(p) = &a.out {
         let mut csv: String = (1..=a.variables).map(|k| format!("x{k},")).collect();
         csv.push_str("f1,f2\n");
@@ -61,9 +67,26 @@ fn run_nsga2(a: Nsga2Args, g: &mut Global) -> Result<(), Failure> {
         }))?;
         return Ok(());
     }
-    println!("NSGA-II on {} ({} variables): {} evaluations, population {}, {} generations, seed {}", a.problem.to_uppercase(), a.variables, r.evaluations, a.population, s.generations, a.seed);
-    println!("hypervolume (reference {ZDT_REF:?}): final population {hv_pop:.6} ({} points), all evaluated points {hv_arch:.6} ({} points); exact front {exact:.6}", r.front.len(), r.archive.len());
-    println!("  shortfall: population {:.3} %, archive {:.3} %", (exact - hv_pop) / exact * 100.0, (exact - hv_arch) / exact * 100.0);
+    println!(
+        "NSGA-II on {} ({} variables): {} evaluations, population {}, {} generations, seed {}",
+        a.problem.to_uppercase(),
+        a.variables,
+        r.evaluations,
+        a.population,
+        s.generations,
+        a.seed
+    );
+    println!(
+        "hypervolume (reference {ZDT_REF:?}): final population {hv_pop:.6} ({} points), all evaluated points \
+            {hv_arch:.6} ({} points); exact front {exact:.6}",
+        r.front.len(),
+        r.archive.len()
+    );
+    println!(
+        "  shortfall: population {:.3} %, archive {:.3} %",
+        (exact - hv_pop) / exact * 100.0,
+        (exact - hv_arch) / exact * 100.0
+    );
     println!("{:>10} {:>10}", "f1", "f2");
     for p in &r.front {
         println!("{:>10.5} {:>10.5}", p.f[0], p.f[1]);
@@ -84,33 +107,52 @@ fn objective(spec: &str) -> Result<(Objective, Vec<String>, Option<Bounds>), Fai
         let row = match name {
             "shear" => "shear_stress_Pa",
             "force" => "damping_force_N",
-            _ => return Err(Failure::bad_input(BadInput(format!("unknown built-in objective '{spec}': expected thesis-shear or thesis-force")))),
+            _ => {
+                return Err(Failure::bad_input(BadInput(format!(
+                    "unknown built-in objective '{spec}': expected thesis-shear or thesis-force"
+                ))));
+            }
         };
         // the thesis's tables, compiled in: the built-in objectives work from any folder
         let t = CsvTable::parse(TABLE_4_6, "datasets/thesis/table_4_6_regression.csv").map_err(Failure::bad_input)?;
         let c = t.row_numbers(row).map_err(Failure::bad_input)?;
         let t44 = CsvTable::parse(TABLE_4_4, "datasets/thesis/table_4_4_doe_ranges.csv").map_err(Failure::bad_input)?;
-        let b = Bounds::new(t44.num("lower").map_err(Failure::bad_input)?, t44.num("upper").map_err(Failure::bad_input)?).map_err(Failure::bad_input)?;
+        let b =
+            Bounds::new(t44.num("lower").map_err(Failure::bad_input)?, t44.num("upper").map_err(Failure::bad_input)?)
+                .map_err(Failure::bad_input)?;
         let f = move |x: &[f64]| mrlab_doe::model::quadratic_3(&c, x);
         return Ok((Box::new(f), vec!["h_mm".into(), "P_pct".into(), "C_A".into()], Some(b)));
     }
     let text = std::fs::read_to_string(spec).with_context(|| format!("reading model {spec}"))?;
-    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| Failure::bad_input(BadInput(format!("{spec}: not JSON: {e}"))))?;
-    let m: FittedModel = serde_json::from_value(v.get("model").cloned().unwrap_or(v))
-        .map_err(|e| Failure::bad_input(BadInput(format!("{spec}: not a model written by mrlab doe fit --json / mrlab regress --json: {e}"))))?;
+    let v: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| Failure::bad_input(BadInput(format!("{spec}: not JSON: {e}"))))?;
+    let m: FittedModel = serde_json::from_value(v.get("model").cloned().unwrap_or(v)).map_err(|e| {
+        Failure::bad_input(BadInput(format!(
+            "{spec}: not a model written by mrlab doe fit --json / mrlab regress --json: {e}"
+        )))
+    })?;
     let vars = m.variables.clone();
     Ok((Box::new(move |x: &[f64]| m.predict(x)), vars, None))
 }
 
 fn parse_bounds(specs: &[String], default: Option<Bounds>, n: usize) -> Result<Bounds, Failure> {
     if specs.is_empty() {
-        return default.ok_or_else(|| Failure::bad_input(BadInput(format!("--bounds: give LO:HI for each of the {n} variables"))));
+        return default.ok_or_else(|| {
+            Failure::bad_input(BadInput(format!("--bounds: give LO:HI for each of the {n} variables")))
+        });
     }
     let mut lo = Vec::new();
     let mut hi = Vec::new();
     for s in specs {
-        let (a, b) = s.split_once(':').ok_or_else(|| Failure::bad_input(BadInput(format!("bound '{s}': expected LO:HI"))))?;
-        let finite = |x: &str| x.trim().parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| Failure::bad_input(BadInput(format!("bound '{s}': expected finite LO:HI"))));
+        let (a, b) =
+            s.split_once(':').ok_or_else(|| Failure::bad_input(BadInput(format!("bound '{s}': expected LO:HI"))))?;
+        let finite = |x: &str| {
+            x.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| Failure::bad_input(BadInput(format!("bound '{s}': expected finite LO:HI"))))
+        };
         lo.push(finite(a)?);
         hi.push(finite(b)?);
     }
@@ -121,12 +163,26 @@ fn parse_bounds(specs: &[String], default: Option<Bounds>, n: usize) -> Result<B
 }
 
 fn run_pso(a: PsoArgs, g: &mut Global) -> Result<(), Failure> {
-    let spec = a.objective.clone().or_else(|| a.model.as_ref().map(|p| p.display().to_string())).ok_or_else(|| Failure::bad_input(BadInput("give --objective or --model".into())))?;
+    let spec = a
+        .objective
+        .clone()
+        .or_else(|| a.model.as_ref().map(|p| p.display().to_string()))
+        .ok_or_else(|| Failure::bad_input(BadInput("give --objective or --model".into())))?;
     let (f, vars, def) = objective(&spec)?;
     let bounds = parse_bounds(&a.bounds, def, vars.len())?;
     let sign = if a.maximize { -1.0 } else { 1.0 };
     let obj = |x: &[f64]| sign * f(x);
-    let s = PsoSettings { particles: a.particles, iterations: a.iterations, w: a.w, w_damp: a.w_damp, c1: a.c1, c2: a.c2, velocity_clamp: a.velocity_clamp, boundary: Boundary::Clamp, seed: a.seed };
+    let s = PsoSettings {
+        particles: a.particles,
+        iterations: a.iterations,
+        w: a.w,
+        w_damp: a.w_damp,
+        c1: a.c1,
+        c2: a.c2,
+        velocity_clamp: a.velocity_clamp,
+        boundary: Boundary::Clamp,
+        seed: a.seed,
+    };
     mrlab_core::Progress::start(&mut g.progress, "PSO", Some(a.iterations as u64));
     let r = pso(&obj, &bounds, &s, &mut g.progress).map_err(Failure::bad_input)?;
     mrlab_core::Progress::finish(&mut g.progress);
@@ -144,7 +200,11 @@ fn run_pso(a: PsoArgs, g: &mut Global) -> Result<(), Failure> {
             &serde_json::json!({"variables": vars, "x": r.x, "value": sign * r.f, "evaluations": r.evaluations, "verification": {"grid_points": m, "grid_x": v.grid_x, "grid_value": sign * v.grid_f, "local_x": v.local_x, "local_value": sign * v.local_f, "confirmed": confirmed}, "settings": s}),
         )?;
     } else {
-        println!("PSO optimum {}: {}", vars.iter().zip(&r.x).map(|(n, x)| format!("{n} = {x:.6}")).collect::<Vec<_>>().join(", "), format_args!("value {:.6}", sign * r.f));
+        println!(
+            "PSO optimum {}: {}",
+            vars.iter().zip(&r.x).map(|(n, x)| format!("{n} = {x:.6}")).collect::<Vec<_>>().join(", "),
+            format_args!("value {:.6}", sign * r.f)
+        );
         println!(
             "check: {m}-point grid {:.6}, Nelder-Mead {:.6} at {:?} -> {}",
             sign * v.grid_f,
@@ -158,7 +218,10 @@ fn run_pso(a: PsoArgs, g: &mut Global) -> Result<(), Failure> {
 
 fn run_mopso(a: MopsoArgs, g: &mut Global) -> Result<(), Failure> {
     if a.objective.len() != 2 {
-        return Err(Failure::bad_input(BadInput(format!("give exactly two --objective flags, got {}", a.objective.len()))));
+        return Err(Failure::bad_input(BadInput(format!(
+            "give exactly two --objective flags, got {}",
+            a.objective.len()
+        ))));
     }
     let (f1, vars, def) = objective(&a.objective[0])?;
     let (f2, vars2, _) = objective(&a.objective[1])?;
@@ -176,7 +239,12 @@ fn run_mopso(a: MopsoArgs, g: &mut Global) -> Result<(), Failure> {
     if let Some(p) = &a.out {
         let mut csv = format!("{},f1,f2\n", vars.join(","));
         for q in &front {
-            csv.push_str(&format!("{},{},{}\n", q.x.iter().map(|v| format!("{v}")).collect::<Vec<_>>().join(","), sign * q.f[0], sign * q.f[1]));
+            csv.push_str(&format!(
+                "{},{},{}\n",
+                q.x.iter().map(|v| format!("{v}")).collect::<Vec<_>>().join(","),
+                sign * q.f[0],
+                sign * q.f[1]
+            ));
         }
         mrlab_core::write_atomic(p, csv.as_bytes()).with_context(|| format!("writing {}", p.display()))?;
     }
@@ -188,7 +256,12 @@ fn run_mopso(a: MopsoArgs, g: &mut Global) -> Result<(), Failure> {
         println!("{} Pareto points", front.len());
         for (name, i) in [("compromise", ci), ("knee", ki)] {
             let q = &front[i];
-            println!("{name}: {} -> f1 {:.6}, f2 {:.6}", vars.iter().zip(&q.x).map(|(n, x)| format!("{n} = {x:.5}")).collect::<Vec<_>>().join(", "), sign * q.f[0], sign * q.f[1]);
+            println!(
+                "{name}: {} -> f1 {:.6}, f2 {:.6}",
+                vars.iter().zip(&q.x).map(|(n, x)| format!("{n} = {x:.5}")).collect::<Vec<_>>().join(", "),
+                sign * q.f[0],
+                sign * q.f[1]
+            );
         }
     }
     Ok(())

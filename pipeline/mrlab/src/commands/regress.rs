@@ -11,9 +11,15 @@ pub fn run(a: RegressArgs, g: &mut Global) -> Result<(), Failure> {
     // variables: every numeric column other than the response, by header name
     let vars: Vec<String> = t.names.iter().filter(|n| **n != a.response).cloned().collect();
     let mut terms = parse_terms(&a.terms, &vars).map_err(Failure::bad_input)?;
-    let used: Vec<usize> = (0..vars.len()).filter(|i| terms.iter().any(|t| matches!(t, Term::Monomial(f) if f.iter().any(|x| x.0 == *i)))).collect();
-    let cols: Vec<Vec<f64>> =
-        vars.iter().enumerate().map(|(i, n)| if used.contains(&i) { t.column(&a.input, n) } else { Ok(vec![0.0; t.cells.len()]) }).collect::<Result<_, _>>().map_err(Failure::bad_input)?;
+    let used: Vec<usize> = (0..vars.len())
+        .filter(|i| terms.iter().any(|t| matches!(t, Term::Monomial(f) if f.iter().any(|x| x.0 == *i))))
+        .collect();
+    let cols: Vec<Vec<f64>> = vars
+        .iter()
+        .enumerate()
+        .map(|(i, n)| if used.contains(&i) { t.column(&a.input, n) } else { Ok(vec![0.0; t.cells.len()]) })
+        .collect::<Result<_, _>>()
+        .map_err(Failure::bad_input)?;
     let rows: Vec<Vec<f64>> = (0..t.cells.len()).map(|r| cols.iter().map(|c| c[r]).collect()).collect();
     if !a.no_intercept {
         terms.insert(0, Term::Intercept);
@@ -37,8 +43,23 @@ pub fn run(a: RegressArgs, g: &mut Global) -> Result<(), Failure> {
     println!("{} ~ {} ({} runs, transform {})", a.response, cn.join(" + "), f.n, transform.name());
     println!("{:<24} {:>16} {:>14} {:>9} {:>10} {:>8}", "term", "estimate", "std error", "t", "p", "VIF");
     for c in &f.coefficients {
-        println!("{:<24} {:>16.8} {:>14.6} {:>9.3} {:>10.4} {:>8}", c.name, c.estimate, c.std_error, c.t, c.p, crate::output::cell(c.vif, 3));
+        println!(
+            "{:<24} {:>16.8} {:>14.6} {:>9.3} {:>10.4} {:>8}",
+            c.name,
+            c.estimate,
+            c.std_error,
+            c.t,
+            c.p,
+            crate::output::cell(c.vif, 3)
+        );
     }
-    println!("R² {:.6}  adj R² {:.6}  pred R² {:.6}  residual sd {:.6}  df {}", f.r2, f.adj_r2, f.pred_r2(), f.std_dev(), f.df_resid);
+    println!(
+        "R² {:.6}  adj R² {:.6}  pred R² {:.6}  residual sd {:.6}  df {}",
+        f.r2,
+        f.adj_r2,
+        f.pred_r2(),
+        f.std_dev(),
+        f.df_resid
+    );
     Ok(())
 }

@@ -9,7 +9,10 @@ pub fn run(a: SynthArgs, g: &mut Global) -> Result<(), Failure> {
         return rig(&a, g);
     }
     if a.what != "rheometer" {
-        return Err(Failure::bad_input(BadInput(format!("unknown synth target '{}': expected rheometer or rig", a.what))));
+        return Err(Failure::bad_input(BadInput(format!(
+            "unknown synth target '{}': expected rheometer or rig",
+            a.what
+        ))));
     }
     let printed = mrlab_ingest::synth::table_4_5(&a.table).map_err(|m| Failure::bad_input(BadInput(m)))?;
     let rows = mrlab_ingest::synth::reconstruction_rows(&printed);
@@ -20,7 +23,12 @@ pub fn run(a: SynthArgs, g: &mut Global) -> Result<(), Failure> {
         for p in &written {
             println!("{}", p.display());
         }
-        println!("{} reconstructed RheoCompass exports (seeds {}..{}); labelled 'reconstructed from published fits'", written.len(), a.seed, a.seed + written.len() as u64 - 1);
+        println!(
+            "{} reconstructed RheoCompass exports (seeds {}..{}); labelled 'reconstructed from published fits'",
+            written.len(),
+            a.seed,
+            a.seed + written.len() as u64 - 1
+        );
     }
     Ok(())
 }
@@ -41,7 +49,9 @@ fn rig(a: &SynthArgs, g: &mut Global) -> Result<(), Failure> {
         }
         let m = cal.misses();
         println!(
-            "{} reconstructed rig records (seed {seed}); alpha(I) = {:.2} + {:.2} I N, c(I) = {:.1} + {:.1} I N s/m; misses of the printed numbers: peak 0.1 A {:+.2} %, peak 0.4 A {:+.2} %, 2/1 Hz ratio {:+.2} %, energy ratio {:+.2} %",
+            "{} reconstructed rig records (seed {seed}); alpha(I) = {:.2} + {:.2} I N, c(I) = {:.1} + {:.1} I N s/m; \
+                misses of the printed numbers: peak 0.1 A {:+.2} %, peak 0.4 A {:+.2} %, 2/1 Hz ratio {:+.2} %, energy \
+                ratio {:+.2} %",
             written.len(),
             cal.alpha.0,
             cal.alpha.1,

@@ -13,7 +13,9 @@ use mrlab_vehicle::three_wheeler::{self, ThreeWheeler};
 use mrlab_vehicle::{signal, thesis};
 
 use super::Global;
-use crate::cli::{ComfortArgs, MergeArgs, RoadCommand, RoadGenerateArgs, RoadModelArg, SimulateArgs, SimulateCommand, ViewArgs};
+use crate::cli::{
+    ComfortArgs, MergeArgs, RoadCommand, RoadGenerateArgs, RoadModelArg, SimulateArgs, SimulateCommand, ViewArgs,
+};
 use crate::output::{BadInput, Failure, print_json};
 
 fn bad(m: impl Into<String>) -> Failure {
@@ -38,7 +40,16 @@ fn road_generate(a: RoadGenerateArgs, g: &mut Global) -> Result<(), Failure> {
     }
     let tracks: Vec<(String, Profile)> = match a.model {
         RoadModelArg::Harmonic => {
-            let ps = road::correlated_tracks(class, a.length, a.dx, road::N00, (0.5 / a.dx).min(8.0), &a.tracks, a.rho, a.seed);
+            let ps = road::correlated_tracks(
+                class,
+                a.length,
+                a.dx,
+                road::N00,
+                (0.5 / a.dx).min(8.0),
+                &a.tracks,
+                a.rho,
+                a.seed,
+            );
             a.tracks.iter().zip(ps).map(|(y, p)| (format!("z_y{y:+}"), p)).collect()
         }
         RoadModelArg::Eq84 => {
@@ -100,7 +111,14 @@ pub fn comfort(a: ComfortArgs, g: &mut Global) -> Result<(), Failure> {
     if g.json {
         print_json(&res)?;
     } else {
-        println!("{} [{}], {} samples at {:.1} Hz, weighting {:?}", a.input.display(), rec.name, rec.values.len(), fs, w);
+        println!(
+            "{} [{}], {} samples at {:.1} Hz, weighting {:?}",
+            a.input.display(),
+            rec.name,
+            rec.values.len(),
+            fs,
+            w
+        );
         println!("  a_w (weighted RMS)  {:.4} m/s²   (unweighted RMS {:.4} m/s²)", m.aw_rms, unweighted);
         println!("  VDV                 {:.4} m/s^1.75", m.vdv);
         println!("  crest factor        {:.3}", m.crest_factor);
@@ -124,7 +142,16 @@ fn controllers(list: &[String]) -> Result<Vec<ControllerKind>, Failure> {
     if list.iter().any(|s| s == "all") {
         return Ok(ControllerKind::ALL.to_vec());
     }
-    list.iter().map(|s| ControllerKind::parse(s.trim()).ok_or_else(|| bad(format!("unknown controller '{s}': expected one of {} or all", ControllerKind::ALL.map(|k| k.name()).join(", "))))).collect()
+    list.iter()
+        .map(|s| {
+            ControllerKind::parse(s.trim()).ok_or_else(|| {
+                bad(format!(
+                    "unknown controller '{s}': expected one of {} or all",
+                    ControllerKind::ALL.map(|k| k.name()).join(", ")
+                ))
+            })
+        })
+        .collect()
 }
 
 struct Setup {
@@ -149,7 +176,11 @@ fn setup(a: &SimulateArgs) -> Result<Setup, Failure> {
     // states at every step
     let samples = a.duration / a.dt;
     if samples > MAX_SAMPLES_PER_RUN {
-        return Err(bad(format!("--duration {} s at --dt {} s: {samples:.3e} steps per run, limit {MAX_SAMPLES_PER_RUN:e}; shorten --duration or raise --dt", a.duration, a.dt)));
+        return Err(bad(format!(
+            "--duration {} s at --dt {} s: {samples:.3e} steps per run, limit {MAX_SAMPLES_PER_RUN:e}; shorten \
+                --duration or raise --dt",
+            a.duration, a.dt
+        )));
     }
     if a.speed.iter().any(|v| !(*v > 0.0 && *v <= MAX_SPEED_M_S)) {
         return Err(bad(format!("--speed: expected speeds in (0, {MAX_SPEED_M_S}] m/s, found {:?}", a.speed)));
@@ -182,10 +213,17 @@ fn setup(a: &SimulateArgs) -> Result<Setup, Failure> {
         match saved.fitted {
             mrlab_damper::saved::Fitted::Parametric(id) => {
                 let label = format!("{} ({})", id.model.name(), path.display());
-                DamperModel::Fitted(Box::new(FittedDamper::new(*id, saved.command_range, 1.0, a.tau, label).map_err(|e| bad(format!("{}: {e}", path.display())))?))
+                DamperModel::Fitted(Box::new(
+                    FittedDamper::new(*id, saved.command_range, 1.0, a.tau, label)
+                        .map_err(|e| bad(format!("{}: {e}", path.display())))?,
+                ))
             }
             mrlab_damper::saved::Fitted::Svr(_) => {
-                return Err(bad(format!("{}: a support-vector model has no states to simulate in a vehicle; save a parametric model (spencer, bouc-wen, ...)", path.display())));
+                return Err(bad(format!(
+                    "{}: a support-vector model has no states to simulate in a vehicle; save a parametric model \
+                        (spencer, bouc-wen, ...)",
+                    path.display()
+                )));
             }
         }
     } else {
@@ -194,8 +232,18 @@ fn setup(a: &SimulateArgs) -> Result<Setup, Failure> {
         b.tau_s = a.tau;
         match a.damper.as_str() {
             "bingham" => DamperModel::Bingham(b),
-            "tanh-viscous" => DamperModel::TanhViscous(PolyDamper { viscous_n_s_m: a.viscous, i_max_a: a.i_max, tau_s: a.tau, ..PolyDamper::table_8_1(c) }),
-            "viscous" => DamperModel::Viscous(ViscousDamper { c_min_n_s_m: b.peak_force(0.0) / b.v_ref_m_s, c_max_n_s_m: b.peak_force(a.i_max) / b.v_ref_m_s, i_max_a: a.i_max, tau_s: a.tau }),
+            "tanh-viscous" => DamperModel::TanhViscous(PolyDamper {
+                viscous_n_s_m: a.viscous,
+                i_max_a: a.i_max,
+                tau_s: a.tau,
+                ..PolyDamper::table_8_1(c)
+            }),
+            "viscous" => DamperModel::Viscous(ViscousDamper {
+                c_min_n_s_m: b.peak_force(0.0) / b.v_ref_m_s,
+                c_max_n_s_m: b.peak_force(a.i_max) / b.v_ref_m_s,
+                i_max_a: a.i_max,
+                tau_s: a.tau,
+            }),
             d => return Err(bad(format!("--damper '{d}': expected bingham, tanh-viscous or viscous"))),
         }
     };
@@ -253,14 +301,22 @@ fn measured_road(a: &SimulateArgs, three: bool, speed: f64) -> Result<Option<(St
     if n < 32 {
         return Err(bad(format!("the measured road gives only {n} samples at {speed} m/s and dt {} s", a.dt)));
     }
-    let z_m = profiles.iter().enumerate().map(|(j, p)| p.to_time(speed, a.dt, n, if three && j == 0 { delay } else { 0.0 }).0).collect();
+    let z_m = profiles
+        .iter()
+        .enumerate()
+        .map(|(j, p)| p.to_time(speed, a.dt, n, if three && j == 0 { delay } else { 0.0 }).0)
+        .collect();
     Ok(Some((format!("{name}_{}ms", speed), RoadInput { dt_s: a.dt, z_m })))
 }
 
 /// The sweep the arguments describe (random roads; the three-wheeler on correlated tracks).
 fn sweep_spec(a: &SimulateArgs, s: &Setup, three: bool) -> SweepSpec {
     SweepSpec {
-        vehicle: if three { Vehicle::ThreeWheeler(ThreeWheeler::table_8_6()) } else { Vehicle::QuarterCar(QuarterCar::TABLE_8_5) },
+        vehicle: if three {
+            Vehicle::ThreeWheeler(ThreeWheeler::table_8_6())
+        } else {
+            Vehicle::QuarterCar(QuarterCar::TABLE_8_5)
+        },
         road: if three { RoadModel::Harmonic { rho: 2.0 } } else { RoadModel::FilteredWhiteNoise },
         classes: s.classes.clone(),
         speeds_m_s: a.speed.clone(),
@@ -282,7 +338,9 @@ fn run_sim(a: SimulateArgs, three: bool, g: &mut Global) -> Result<(), Failure> 
     let sweep = a.realisations > 1 || a.shard.is_some() || a.out.is_some();
     if sweep {
         if a.road_csv.is_some() || a.road_crg.is_some() {
-            return Err(bad("Monte Carlo sweeps run on random roads; drop --road-csv/--road-crg or --realisations/--shard/--out"));
+            return Err(bad(
+                "Monte Carlo sweeps run on random roads; drop --road-csv/--road-crg or --realisations/--shard/--out",
+            ));
         }
         if a.rrd.is_some() || a.connect.is_some() || a.spawn {
             return Err(bad("--rrd, --connect and --spawn record single runs; drop them for sweeps"));
@@ -291,7 +349,13 @@ fn run_sim(a: SimulateArgs, three: bool, g: &mut Global) -> Result<(), Failure> 
         let spec = sweep_spec(&a, &s, three);
         let n_jobs = spec.jobs().iter().filter(|j| shard.holds(j.index)).count();
         if n_jobs == 0 {
-            return Err(bad(format!("shard {}/{} holds no jobs: the sweep has {} (classes × speeds × realisations); use at most that many shards", shard.index, shard.count, spec.jobs().len())));
+            return Err(bad(format!(
+                "shard {}/{} holds no jobs: the sweep has {} (classes × speeds × realisations); use at most that many \
+                    shards",
+                shard.index,
+                shard.count,
+                spec.jobs().len()
+            )));
         }
         g.progress.start("simulating", Some(n_jobs as u64));
         let mut last = 0;
@@ -314,8 +378,16 @@ fn run_sim(a: SimulateArgs, three: bool, g: &mut Global) -> Result<(), Failure> 
     let (road_name, road) = match measured_road(&a, three, speed)? {
         Some(r) => r,
         None => {
-            let spec = SweepSpec { classes: vec![class], speeds_m_s: vec![speed], realisations: 1, ..sweep_spec(&a, &s, three) };
-            (format!("{}_{}ms", class.letter(), speed), spec.road_input(&montecarlo::Job { index: 0, class, speed_m_s: speed, seed: a.seed }))
+            let spec = SweepSpec {
+                classes: vec![class],
+                speeds_m_s: vec![speed],
+                realisations: 1,
+                ..sweep_spec(&a, &s, three)
+            };
+            (
+                format!("{}_{}ms", class.letter(), speed),
+                spec.road_input(&montecarlo::Job { index: 0, class, speed_m_s: speed, seed: a.seed }),
+            )
         }
     };
     let warmup = if a.road_csv.is_some() || a.road_crg.is_some() { 0.0 } else { a.warmup };
@@ -328,12 +400,22 @@ fn run_sim(a: SimulateArgs, three: bool, g: &mut Global) -> Result<(), Failure> 
         return Err(bad("--connect and --spawn stream the recording that --rrd FILE writes: give --rrd too"));
     }
     let mut writer = match &a.rrd {
-        Some(p) => Some(mrlab_trace::RrdWriter::create_live(p, "mrlab_simulate", 1, live.as_ref()).map_err(|e| bad(e.to_string()))?),
+        Some(p) => Some(
+            mrlab_trace::RrdWriter::create_live(p, "mrlab_simulate", 1, live.as_ref())
+                .map_err(|e| bad(e.to_string()))?,
+        ),
         None => None,
     };
     let mut results = Vec::new();
     for k in &s.controllers {
-        let rs = RunSettings { controller: *k, control: s.control.clone(), damper: s.damper.clone(), integrator: s.integrator, warmup_s: warmup, tyre: s.tyre };
+        let rs = RunSettings {
+            controller: *k,
+            control: s.control.clone(),
+            damper: s.damper.clone(),
+            integrator: s.integrator,
+            warmup_s: warmup,
+            tyre: s.tyre,
+        };
         let obs: &mut dyn TraceObserver = match writer.as_mut() {
             Some(w) => w,
             None => &mut NullTrace,
@@ -355,8 +437,16 @@ fn run_sim(a: SimulateArgs, three: bool, g: &mut Global) -> Result<(), Failure> 
     if g.json {
         print_json(&res)?;
     } else {
-        println!("{} on {road_name}, {} samples at dt {} s", if three { "three-wheeler" } else { "quarter car" }, road.len(), a.dt);
-        println!("{:<16} {:>12} {:>12} {:>14} {:>14} {:>10}", "controller", "RMS acc", "Wk a_w", "RMS travel mm", "road hold. mm", "peak Hz");
+        println!(
+            "{} on {road_name}, {} samples at dt {} s",
+            if three { "three-wheeler" } else { "quarter car" },
+            road.len(),
+            a.dt
+        );
+        println!(
+            "{:<16} {:>12} {:>12} {:>14} {:>14} {:>10}",
+            "controller", "RMS acc", "Wk a_w", "RMS travel mm", "road hold. mm", "peak Hz"
+        );
         for r in &results {
             let m = if three { &r["metrics"]["ride"] } else { &r["metrics"] };
             let f = |k: &str| m[k].as_f64().unwrap_or(f64::NAN);
@@ -378,15 +468,28 @@ fn run_sim(a: SimulateArgs, three: bool, g: &mut Global) -> Result<(), Failure> 
 }
 
 fn report_sweep(r: &SweepResult, file: Option<&std::path::Path>, g: &mut Global) -> Result<(), Failure> {
-    let reference = if r.spec.controllers.contains(&ControllerKind::Passive) { ControllerKind::Passive } else { r.spec.controllers[0] };
+    let reference = if r.spec.controllers.contains(&ControllerKind::Passive) {
+        ControllerKind::Passive
+    } else {
+        r.spec.controllers[0]
+    };
     let sums = montecarlo::summarize(r, reference);
     if g.json {
         print_json(
             &serde_json::json!({"complete": r.is_complete(), "shards": r.shards, "shard_count": r.shard_count, "records": r.records.len(), "reference": reference.name(), "file": file, "summary": sums}),
         )?;
     } else {
-        println!("{} records from shard(s) {:?} of {}{}", r.records.len(), r.shards, r.shard_count, if r.is_complete() { "" } else { " (incomplete: merge the other shards for the full sweep)" });
-        println!("{:<6} {:>6} {:<16} {:>20} {:>22} {:>20}", "class", "speed", "controller", "RMS acc [m/s²]", "acc. red. vs ref [%]", "road-hold. red. [%]");
+        println!(
+            "{} records from shard(s) {:?} of {}{}",
+            r.records.len(),
+            r.shards,
+            r.shard_count,
+            if r.is_complete() { "" } else { " (incomplete: merge the other shards for the full sweep)" }
+        );
+        println!(
+            "{:<6} {:>6} {:<16} {:>20} {:>22} {:>20}",
+            "class", "speed", "controller", "RMS acc [m/s²]", "acc. red. vs ref [%]", "road-hold. red. [%]"
+        );
         for s in &sums {
             println!(
                 "{:<6} {:>6} {:<16} {:>20} {:>22} {:>20}",
@@ -410,15 +513,29 @@ fn pm(mean: f64, ci95: f64, digits: usize) -> String {
 fn merge(a: MergeArgs, g: &mut Global) -> Result<(), Failure> {
     let mut parts = Vec::new();
     for p in &a.parts {
-        let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display())).map_err(Failure::bad_input)?;
-        let r: SweepResult =
-            serde_json::from_str(&text).map_err(|e| bad(format!("{}: not a sweep result written by `mrlab simulate ... --out` (line {}, column {}: {e})", p.display(), e.line(), e.column())))?;
+        let text = std::fs::read_to_string(p)
+            .with_context(|| format!("reading {}", p.display()))
+            .map_err(Failure::bad_input)?;
+        let r: SweepResult = serde_json::from_str(&text).map_err(|e| {
+            bad(format!(
+                "{}: not a sweep result written by `mrlab simulate ... --out` (line {}, column {}: {e})",
+                p.display(),
+                e.line(),
+                e.column()
+            ))
+        })?;
         parts.push(r);
     }
     let m = montecarlo::merge(&parts)?;
     if !m.is_complete() && !a.allow_partial {
-        let missing: Vec<String> = (1..=m.shard_count).filter(|i| !m.shards.contains(i)).map(|i| format!("{i}/{}", m.shard_count)).collect();
-        return Err(bad(format!("the shards cover {} of {} parts of the sweep (missing {}); merge all of them, or pass --allow-partial", m.shards.len(), m.shard_count, missing.join(", "))));
+        let missing: Vec<String> =
+            (1..=m.shard_count).filter(|i| !m.shards.contains(i)).map(|i| format!("{i}/{}", m.shard_count)).collect();
+        return Err(bad(format!(
+            "the shards cover {} of {} parts of the sweep (missing {}); merge all of them, or pass --allow-partial",
+            m.shards.len(),
+            m.shard_count,
+            missing.join(", ")
+        )));
     }
     if let Some(out) = &a.out {
         let text = serde_json::to_string_pretty(&m).context("serialising")?;
@@ -435,10 +552,14 @@ pub fn view(a: ViewArgs, g: &mut Global) -> Result<(), Failure> {
     }
     // check it is a recording before handing it to the viewer
     let summary = mrlab_trace::read_summary(&a.file)?;
-    let viewer = std::env::var_os("PATH").and_then(|paths| std::env::split_paths(&paths).map(|d| d.join("rerun")).find(|p| p.is_file()));
+    let viewer = std::env::var_os("PATH")
+        .and_then(|paths| std::env::split_paths(&paths).map(|d| d.join("rerun")).find(|p| p.is_file()));
     match viewer {
         Some(bin) => {
-            let status = std::process::Command::new(&bin).arg(&a.file).status().with_context(|| format!("starting {}", bin.display()))?;
+            let status = std::process::Command::new(&bin)
+                .arg(&a.file)
+                .status()
+                .with_context(|| format!("starting {}", bin.display()))?;
             if !status.success() {
                 return Err(anyhow::anyhow!("the rerun viewer exited with {status}").into());
             }
@@ -449,7 +570,9 @@ pub fn view(a: ViewArgs, g: &mut Global) -> Result<(), Failure> {
                 print_json(&serde_json::json!({"file": a.file, "entities": summary.samples, "viewer": null}))?;
             }
             Err(anyhow::anyhow!(
-                "{} holds {} time series ({} samples); the rerun viewer is not installed. Install it with `pip install rerun-sdk==0.36.3` (or `cargo install rerun-cli --version 0.36.3 --locked`), then run `rerun {}` or `mrlab view {}` again.",
+                "{} holds {} time series ({} samples); the rerun viewer is not installed. Install it with `pip install \
+                    rerun-sdk==0.36.3` (or `cargo install rerun-cli --version 0.36.3 --locked`), then run `rerun {}` \
+                    or `mrlab view {}` again.",
                 a.file.display(),
                 summary.samples.len(),
                 summary.samples.values().sum::<usize>(),
