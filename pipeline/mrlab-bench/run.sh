@@ -2,8 +2,9 @@
 # `make bench`: every benchmark side by side with its Python peer, in one run, on this machine.
 # Prints a table and writes target/bench/results.json (figures quoted in the README).
 #
-# Needs: python3 with polars, pyarrow and pandas (ingest peers). The script installs missing peers with
-# pip into a private virtualenv under target/bench/venv.
+# Needs: python3 with polars, pyarrow and pandas (ingest peers), scipy, statsmodels, pyswarms and numba
+# (analysis peers). The script installs missing peers with pip into a private virtualenv under
+# target/bench/venv.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 TARGET="${CARGO_TARGET_DIR:-$PWD/target}"
@@ -14,7 +15,7 @@ VENV="$OUT/venv"
 if [ ! -x "$VENV/bin/python" ]; then
     python3 -m venv "$VENV"
 fi
-"$VENV/bin/python" -c "import pandas, polars, pyarrow, statsmodels, scipy, pyswarms" 2>/dev/null || "$VENV/bin/pip" install -q pandas polars pyarrow statsmodels scipy pyswarms
+"$VENV/bin/python" -c "import pandas, polars, pyarrow, statsmodels, scipy, pyswarms, numba" 2>/dev/null || "$VENV/bin/pip" install -q pandas polars pyarrow statsmodels scipy pyswarms numba
 PY="$VENV/bin/python"
 cargo build --release -p mrlab-bench >/dev/null
 
@@ -124,6 +125,29 @@ doe = rust.get("doe_27_points_model3")
 if doe:
     print(f"chapter 6 magnetostatics: Table 6.5's {doe['runs']} design points on model 3, one thread: {doe['median_s']:.1f} s, {doe.get('newton_iterations')} Newton iterations in all (the thesis: an ANSYS DesignXplorer run)")
     res["doe_27"] = doe
+json.dump(res, open(sys.argv[3], "w"), indent=1)
+PY
+
+echo
+echo "hard identification (issue 22): command-dependent Spencer, 11 parameters + eta, on a 37 000-sample random record"
+echo "at 3 kHz (Spencer et al. 1997's damper, 10 N noise), one core each; target <= 30 s at the noise floor"
+cargo bench -p mrlab-bench --bench identify 2>/dev/null | grep '^{' > "$OUT/identify_rust.jsonl"
+OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 NUMBA_NUM_THREADS=1 \
+    "$PY" pipeline/mrlab-bench/peers/spencer1997_identify.py "$PWD" | grep '^{' > "$OUT/identify_python.jsonl"
+"$PY" - "$OUT/identify_rust.jsonl" "$OUT/identify_python.jsonl" "$OUT/results.json" <<'PY'
+import json, sys
+r = json.loads(open(sys.argv[1]).readline())
+p = json.loads(open(sys.argv[2]).readline())
+print(f"{'':<44} {'wall s':>8} {'NRMSE':>8} {'2nd rec NRMSE':>14} {'2nd RMSE/noise':>15} {'evaluations':>12} "
+      f"{'1 sim ms':>9}")
+for name, j in [("mrlab identify (PSO + LM, variable projection)", r),
+                ("scipy differential_evolution + least_squares", p)]:
+    print(f"{name:<44} {j['median_s']:>8.1f} {j['nrmse']:>8.4f} {j['test_nrmse']:>14.4f} "
+          f"{j['test_rmse_over_noise']:>15.3f} {j['evaluations']:>12} {j['simulate_s'] * 1e3:>9.1f}")
+print(f"noise floor (the published model on the same record): NRMSE {r['published_nrmse']:.4f}")
+print(f"speed-up {p['median_s'] / r['median_s']:.1f}x; mrlab within the 30 s target: {r['median_s'] <= 30.0}")
+res = json.load(open(sys.argv[3]))
+res["identify_spencer1997"] = {"mrlab": r, "scipy": p, "speedup": p["median_s"] / r["median_s"]}
 json.dump(res, open(sys.argv[3], "w"), indent=1)
 PY
 

@@ -391,6 +391,21 @@ enum SlotRole {
     Fixed,
 }
 
+/// One coordinate of an identification's search box ([`IdProblem::search_box`]), in SI.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SearchRange {
+    /// Slot name (`alpha`, `alpha·u`, `eta`).
+    pub name: String,
+    /// Lower end.
+    pub lo: f64,
+    /// Upper end.
+    pub hi: f64,
+    /// Searched on a log scale.
+    pub log: bool,
+    /// Solved linearly (variable projection) rather than searched.
+    pub linear: bool,
+}
+
 /// The least-squares problem over a set of records.
 pub struct IdProblem<'a> {
     model: Box<dyn Dynamics>,
@@ -597,6 +612,25 @@ impl<'a> IdProblem<'a> {
 
     fn n_free(&self) -> usize {
         self.free().len() + usize::from(self.eta == Eta::Fit)
+    }
+
+    /// The box this problem is searched in, for a peer that must search the same one: every slot
+    /// not held fixed, in layout order (the linear ones, which the identification solves by
+    /// variable projection, with their parameter's range), then `eta` when it is fitted.
+    pub fn search_box(&self) -> Vec<SearchRange> {
+        let mut out: Vec<SearchRange> = (0..self.roles.len())
+            .filter(|&j| self.roles[j] != SlotRole::Fixed)
+            .map(|j| {
+                let (lo, hi, log) = self.slot_range(j);
+                let linear = self.roles[j] != SlotRole::Free;
+                SearchRange { name: self.layout.slots[j].name.clone(), lo, hi, log, linear }
+            })
+            .collect();
+        if self.eta == Eta::Fit {
+            let (lo, hi) = ETA_FIT_RANGE_1_S;
+            out.push(SearchRange { name: "eta".into(), lo, hi, log: true, linear: false });
+        }
+        out
     }
 
     /// Search range of slot `j` (and whether it is searched on a log scale).

@@ -363,14 +363,26 @@ impl Segment {
     }
 }
 
-/// Scratch space (no allocation per step).
+/// Scratch space (no allocation per step), with the parameters at the last command it was
+/// asked for: the stages of a step and a step's Newton iterations evaluate the model at the
+/// same command many times, and the parameters at a command are a function of it alone within
+/// one simulation, so they are computed once per distinct command value (bit for bit the same).
 struct Work {
     p: Vec<f64>,
+    u_bits: Option<u64>,
 }
 
 impl Work {
     fn new(n: usize) -> Self {
-        Self { p: vec![0.0; n] }
+        Self { p: vec![0.0; n], u_bits: None }
+    }
+    /// The parameters at command `u`.
+    fn params_at(&mut self, pm: &ParamMap<'_>, u: f64) -> &[f64] {
+        if self.u_bits != Some(u.to_bits()) {
+            pm.at(u, &mut self.p);
+            self.u_bits = Some(u.to_bits());
+        }
+        &self.p
     }
 }
 
@@ -389,8 +401,7 @@ fn eval(
     if seg.const_u {
         model.rhs(p_const, st, x, v, out);
     } else {
-        pm.at(u, &mut ws.p);
-        model.rhs(&ws.p, st, x, v, out);
+        model.rhs(ws.params_at(pm, u), st, x, v, out);
     }
 }
 

@@ -103,6 +103,27 @@ impl Spencer1997 {
         }
     }
 
+    /// The parameters in the normalised form as the slots of a command-dependent model with
+    /// linear laws, in SI, under the names mrlab's damper models give them: `alpha`, `alpha·u`,
+    /// `c0`, `c0·u`, `c1`, `c1·u`, `k0`, `k1`, `A`, `r`, `n`, `f0`.
+    pub fn normalised_slots(&self) -> Vec<(&'static str, f64)> {
+        let z = self.normalised();
+        vec![
+            ("alpha", z.alpha_a_n),
+            ("alpha·u", z.alpha_b_n_v),
+            ("c0", self.c0a_n_s_m),
+            ("c0·u", self.c0b_n_s_m_v),
+            ("c1", self.c1a_n_s_m),
+            ("c1·u", self.c1b_n_s_m_v),
+            ("k0", self.k0_n_m),
+            ("k1", self.k1_n_m),
+            ("A", z.a_1_m),
+            ("r", z.r),
+            ("n", self.n),
+            ("f0", z.f0_n),
+        ]
+    }
+
     /// State derivatives (z, y, u) at displacement `x`, velocity `v`, command `cmd`.
     fn rates(&self, st: [f64; 3], x: f64, v: f64, cmd: f64) -> ([f64; 3], f64) {
         let [z, y, u] = st;
@@ -162,6 +183,47 @@ pub struct Excitation {
 
 /// SplitMix64 (Steele, Lea & Flood 2014): a tiny seeded generator, so that the reference
 /// problem does not depend on any RNG crate's stream.
+/// A record of the paper's damper as a rig would give it: the excitation's displacement and
+/// velocity at the samples, its command, and the model's force with measurement noise.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Record {
+    /// Sample interval [s].
+    pub dt_s: f64,
+    /// Displacement [m].
+    pub x_m: Vec<f64>,
+    /// Velocity [m/s].
+    pub v_m_s: Vec<f64>,
+    /// Command [V].
+    pub command_v: Vec<f64>,
+    /// Force with noise [N].
+    pub f_n: Vec<f64>,
+}
+
+impl Spencer1997 {
+    /// The damper under `e` ([`Spencer1997::force`], 20 sub-steps) with force noise of
+    /// `noise_n` rms: each sample adds a sum of 12 uniforms from a linear congruential
+    /// generator seeded with `seed` (approximately Gaussian, deterministic).
+    pub fn record(&self, e: &Excitation, noise_n: f64, seed: u64) -> Record {
+        let mut f = self.force(e, 20);
+        let mut state = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+        let mut uniform = || {
+            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for v in &mut f {
+            *v += noise_n * ((0..12).map(|_| uniform()).sum::<f64>() - 6.0);
+        }
+        let t: Vec<f64> = (0..e.len()).map(|i| i as f64 * e.dt_s).collect();
+        Record {
+            dt_s: e.dt_s,
+            x_m: t.iter().map(|&t| e.displacement_m(t)).collect(),
+            v_m_s: t.iter().map(|&t| e.velocity_m_s(t)).collect(),
+            command_v: e.command_v.clone(),
+            f_n: f,
+        }
+    }
+}
+
 struct SplitMix(u64);
 
 impl SplitMix {

@@ -13,26 +13,15 @@ const FS_HZ: f64 = 3000.0;
 /// A rig record of the paper's damper under `e`, with Gaussian-like noise of `noise_n` rms on
 /// the force (a sum of 12 uniforms from a seeded generator).
 fn rig(e: &Excitation, noise_n: f64, seed: u64) -> RigRecord {
-    let d = Spencer1997::published();
-    let mut f = d.force(e, 20);
-    let mut state = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
-    let mut uniform = || {
-        state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
-    for v in &mut f {
-        *v += noise_n * ((0..12).map(|_| uniform()).sum::<f64>() - 6.0);
-    }
-    let t: Vec<f64> = (0..e.len()).map(|i| i as f64 * e.dt_s).collect();
+    let r = Spencer1997::published().record(e, noise_n, seed);
     RigRecord::new(RawRig {
         id: format!("spencer1997-{seed}"),
         source: format!("Spencer et al. 1997, seed {seed}"),
-        t_s: None,
-        dt_s: Some(e.dt_s),
-        x_m: Some(t.iter().map(|&t| e.displacement_m(t)).collect()),
-        v_m_s: Some(t.iter().map(|&t| e.velocity_m_s(t)).collect()),
-        f_n: Some(f),
-        command: Some(Command::Series { values: e.command_v.clone(), kind: CommandKind::Voltage }),
+        dt_s: Some(r.dt_s),
+        x_m: Some(r.x_m),
+        v_m_s: Some(r.v_m_s),
+        f_n: Some(r.f_n),
+        command: Some(Command::Series { values: r.command_v, kind: CommandKind::Voltage }),
         ..RawRig::default()
     })
     .expect("a valid record")
@@ -40,25 +29,19 @@ fn rig(e: &Excitation, noise_n: f64, seed: u64) -> RigRecord {
 
 /// The paper's parameters in mrlab's slot names (the normalised Bouc-Wen form, SI units).
 fn published_slots() -> Vec<(String, f64)> {
-    let d = Spencer1997::published();
-    let z = d.normalised();
-    [
-        ("alpha", z.alpha_a_n),
-        ("alpha·u", z.alpha_b_n_v),
-        ("c0", d.c0a_n_s_m),
-        ("c0·u", d.c0b_n_s_m_v),
-        ("c1", d.c1a_n_s_m),
-        ("c1·u", d.c1b_n_s_m_v),
-        ("k0", d.k0_n_m),
-        ("k1", d.k1_n_m),
-        ("A", z.a_1_m),
-        ("r", z.r),
-        ("n", d.n),
-        ("f0", z.f0_n),
-    ]
-    .into_iter()
-    .map(|(n, v)| (n.to_owned(), v))
-    .collect()
+    Spencer1997::published().normalised_slots().into_iter().map(|(n, v)| (n.to_owned(), v)).collect()
+}
+
+/// The identification of the paper's damper: η fitted, linear command laws, n fixed at 2 as the
+/// paper fixes it, no rig mass.
+fn identification_settings() -> IdentifySettings {
+    IdentifySettings {
+        eta: Eta::Fit,
+        rig_mass: false,
+        law: CommandLaw::Linear,
+        fixed: vec![("n".into(), 2.0)],
+        ..IdentifySettings::default()
+    }
 }
 
 fn layout() -> Layout {
@@ -121,13 +104,7 @@ fn identification_recovers_the_papers_damper_from_a_random_test() {
     let noise = 10.0;
     let train = rig(&Excitation::random(FS_HZ, 4.0, 50.0, 0.015, 2.25, 11), noise, 11);
     let other = rig(&Excitation::random(FS_HZ, 4.0, 50.0, 0.015, 2.25, 12), noise, 12);
-    let s = IdentifySettings {
-        eta: Eta::Fit,
-        rig_mass: false,
-        law: CommandLaw::Linear,
-        fixed: vec![("n".into(), 2.0)],
-        ..IdentifySettings::default()
-    };
+    let s = identification_settings();
     let t0 = std::time::Instant::now();
     let id = identify(ModelKind::Spencer, layout(), &[(&train, None)], &s, None, &mut ()).expect("identify");
     eprintln!("identification: {:.1} s, {} evaluations", t0.elapsed().as_secs_f64(), id.evaluations);
@@ -145,4 +122,34 @@ fn identification_recovers_the_papers_damper_from_a_random_test() {
     }
     let (_, _, m) = mrlab_damper::identify::predict(&id, &other, None, &s);
     assert!(m.rmse_n <= 1.1 * noise, "second record: RMSE {} N against noise {noise} N", m.rmse_n);
+}
+
+/// The box an identification searches (the one `make bench` hands its scipy peer) holds the
+/// paper's damper: every published parameter and η inside its range, the linear slots marked
+/// as solved by variable projection, the fixed `n` absent.
+#[test]
+fn the_search_box_holds_the_published_parameters() {
+    use mrlab_damper::identify::{IdProblem, prepare};
+    let rec = rig(&Excitation::random(FS_HZ, 2.0, 50.0, 0.015, 2.25, 11), 10.0, 11);
+    let s = identification_settings();
+    let recs = [(&rec, None)];
+    let prob = IdProblem::new(
+        ModelKind::Spencer,
+        layout(),
+        prepare(&recs, s.max_cycles, s.warmup_cycles, s.fit_samples_per_cycle),
+        &s,
+        None,
+    )
+    .expect("problem");
+    let bx = prob.search_box();
+    let mut truth: Vec<(String, f64)> = published_slots().into_iter().filter(|(n, _)| n != "n").collect();
+    truth.push(("eta".into(), 190.0));
+    let names: Vec<&str> = bx.iter().map(|b| b.name.as_str()).collect();
+    let want: Vec<&str> = truth.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, want);
+    for (b, (_, v)) in bx.iter().zip(&truth) {
+        assert!(b.lo < b.hi && b.lo <= *v && *v <= b.hi, "{}: {v} outside [{}, {}]", b.name, b.lo, b.hi);
+        assert!(!b.log || b.lo > 0.0, "{}: log range from {}", b.name, b.lo);
+        assert_eq!(b.linear, matches!(b.name.as_str(), "k1" | "f0"), "{}", b.name);
+    }
 }
