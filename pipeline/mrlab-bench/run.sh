@@ -145,7 +145,8 @@ for name, j in [("mrlab identify (PSO + LM, variable projection)", r),
     print(f"{name:<44} {j['median_s']:>8.1f} {j['nrmse']:>8.4f} {j['test_nrmse']:>14.4f} "
           f"{j['test_rmse_over_noise']:>15.3f} {j['evaluations']:>12} {j['simulate_s'] * 1e3:>9.1f}")
 print(f"noise floor (the published model on the same record): NRMSE {r['published_nrmse']:.4f}")
-print(f"speed-up {p['median_s'] / r['median_s']:.1f}x; mrlab within the 30 s target: {r['median_s'] <= 30.0}")
+print(f"speed-up {p['median_s'] / r['median_s']:.2f}x (scipy's time over mrlab's); mrlab within the 30 s target "
+      f"at the noise floor: {r['median_s'] <= 30.0 and r['nrmse'] <= 1.05 * r['published_nrmse']}")
 res = json.load(open(sys.argv[3]))
 res["identify_spencer1997"] = {"mrlab": r, "scipy": p, "speedup": p["median_s"] / r["median_s"]}
 json.dump(res, open(sys.argv[3], "w"), indent=1)
