@@ -230,21 +230,23 @@ fn where_expressions_with_errors_are_usage_errors() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("no damper-rig test matches"));
 }
 
-/// Issue 22's raw-record test: a global Spencer model trained without the 5 mm / 3 Hz tests
-/// predicts the raw DAQ record of those tests (its own channel scaling, a displacement mean of
-/// about −30 mm, a force offset of 33-50 N).
+/// Issue 22's raw-record test: a global model trained without the 5 mm / 3 Hz tests predicts
+/// the raw DAQ record of those tests (its own channel scaling, a displacement mean of about
+/// −30 mm, a force offset of 33-50 N) as it predicts the authors' preprocessed files of the same
+/// tests, with the commands a user would type (no flag naming a filter or a sidecar).
 ///
+/// - The dataset catalog names a sidecar for each of the two datasets: the raw export's channel
+///   scaling (datasets/rig/ME5mm3Hz.toml), and for the authors' files the moving average their
+///   1.6 % amplitude attenuation at 3 Hz implies (34 samples, chapter 5's raw-DAQ section) and
+///   their velocity column read as what it is (a one-sided difference, half a sample late, so the
+///   velocity is derived as for the raw record). The model records the filter, and `damper
+///   predict` applies it to the raw record.
 /// - mrlab's preprocessing (offsets removed, the rig analysis's smoothing) brings the raw levels
-///   onto the training records' footing: far better than the record as read (worst level
-///   0.24 against 0.33 here).
-/// - What remains between the raw record and the authors' files of the same tests is the
-///   authors' own low-pass: a moving average whose width their 1.6 % amplitude attenuation at
-///   3 Hz and 1 kHz implies (34 samples, chapter 5's raw-DAQ section). Declared at the fit
-///   (`--source-filter moving-average:34ms`), the model records it and `damper predict` applies
-///   it to the raw record: the raw levels then predict as the authors' files do, level by level,
-///   within the issue's 0.005 in NRMSE (both without a velocity column, so both velocities are
-///   derived alike; the authors' column is a one-sided difference, half a sample late, and
-///   moves the NRMSE by up to 0.008), and as an independent moving average written here does.
+///   onto the training records' footing: far better than the record as read.
+/// - The raw levels then predict as the authors' files do, level by level, within the issue's
+///   0.005 in NRMSE, for Spencer and tanh alike, and as an independent moving average written
+///   here does; without the catalog's declarations (`--catalog none`) the two differ by more
+///   than 0.02 (0.048 measured for tanh).
 #[test]
 fn a_raw_daq_record_predicts_like_the_authors_preprocessed_files() {
     let Some(pre) = shared_file("quiroz-mr-damper/preprocessed", "raw_record_prediction") else { return };
@@ -253,43 +255,28 @@ fn a_raw_daq_record_predicts_like_the_authors_preprocessed_files() {
     let model = t.path().join("spencer.json");
     let (pre_s, model_s) = (pre.to_str().unwrap(), model.to_str().unwrap());
     let train = "!(amplitude_mm == 5 && frequency_hz == 3)";
+    let held_out = "amplitude_mm == 5 && frequency_hz == 3";
     let ma34 = "moving-average:34ms";
-    ok(&mrlab(&[
-        "fit",
-        "damper",
-        "--model",
-        "spencer",
-        "--mode",
-        "global",
-        "--input",
-        pre_s,
-        "--where",
-        train,
-        "--source-filter",
-        ma34,
-        "--save",
-        model_s,
-        "--json",
-    ]));
+    let fit = |model: &str, out: &std::path::Path, extra: &[&str]| {
+        let out = out.to_str().unwrap();
+        let mut args = vec!["fit", "damper", "--model", model, "--mode", "global", "--input", pre_s, "--where", train];
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&["--save", out, "--json"]);
+        ok(&mrlab(&args))
+    };
+    fit("spencer", &model, &[]);
     let saved: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&model).unwrap()).unwrap();
     assert_eq!(saved["preprocessing"], "rig", "the model records its training records' preprocessing");
     assert_eq!(
         saved["low_pass"],
         serde_json::json!({"kind": "moving_average", "window_s": 0.034}),
-        "and the filter they carried"
+        "and the filter the catalog's sidecar declares for them"
     );
     assert_eq!(saved["training"].as_array().unwrap().len(), 25);
     let levels = t.path().join("raw");
-    let sidecar = repo_root().join("datasets/rig/ME5mm3Hz.toml");
-    ok(&mrlab(&[
-        "ingest",
-        raw.to_str().unwrap(),
-        "--sidecar",
-        sidecar.to_str().unwrap(),
-        "--out",
-        levels.to_str().unwrap(),
-        "--json",
-    ]));
+    let ingested = ok(&mrlab(&["ingest", raw.to_str().unwrap(), "--out", levels.to_str().unwrap(), "--json"]));
+    let said = ingested["sidecars"].to_string();
+    assert!(said.contains("ME5mm3Hz.toml") && said.contains("real.quiroz.raw_me5mm3hz"), "{said}");
     let by_current = |v: &serde_json::Value| -> Vec<(f64, f64, String)> {
         let mut rows: Vec<(f64, f64, String)> = v["predictions"]
             .as_array()
@@ -311,8 +298,7 @@ fn a_raw_daq_record_predicts_like_the_authors_preprocessed_files() {
         args.extend_from_slice(extra);
         by_current(&ok(&mrlab(&args)))
     };
-    let predict = |m: &str, input: &str| predict_with(m, input, &[]);
-    let r = predict(model_s, levels.to_str().unwrap());
+    let r = predict_with(model_s, levels.to_str().unwrap(), &[]);
     assert_eq!(r.len(), 5);
     for (i, _, prep) in &r {
         assert!(
@@ -323,41 +309,15 @@ fn a_raw_daq_record_predicts_like_the_authors_preprocessed_files() {
     }
     // the same records as read, by a model trained as read
     let asread = t.path().join("asread.json");
-    ok(&mrlab(&[
-        "fit",
-        "damper",
-        "--model",
-        "spencer",
-        "--mode",
-        "global",
-        "--input",
-        pre_s,
-        "--where",
-        train,
-        "--preprocess",
-        "none",
-        "--source-filter",
-        ma34,
-        "--save",
-        asread.to_str().unwrap(),
-        "--json",
-    ]));
-    let n = predict(asread.to_str().unwrap(), levels.to_str().unwrap());
+    fit("spencer", &asread, &["--preprocess", "none"]);
+    let n = predict_with(asread.to_str().unwrap(), levels.to_str().unwrap(), &[]);
     let worst = |v: &[(f64, f64, String)]| v.iter().map(|x| x.1).fold(0.0f64, f64::max);
     assert!(worst(&n) > worst(&r) + 0.05, "as read: worst {} against {} preprocessed", worst(&n), worst(&r));
-    // the authors' moving average on the raw levels, and the authors' files without their
-    // velocity column, as CSV (time, displacement, force, current)
+    // the authors' moving average on the raw levels, written independently here, as CSV
+    // (time, displacement, force, current): declared as filtered, it is not filtered again
     let w = 34usize;
-    let csv = |path: &std::path::Path, t: &[f64], x_mm: &[f64], f_n: &[f64], i_a: f64| {
-        let mut s = String::from("time (s),displacement (mm),force (N),current (A)\n");
-        for k in 0..t.len() {
-            s.push_str(&format!("{},{},{},{i_a}\n", t[k], x_mm[k], f_n[k]));
-        }
-        std::fs::write(path, s).unwrap();
-    };
-    let (ma_dir, pre_dir) = (t.path().join("ma"), t.path().join("pre"));
+    let ma_dir = t.path().join("ma");
     std::fs::create_dir_all(&ma_dir).unwrap();
-    std::fs::create_dir_all(&pre_dir).unwrap();
     for e in
         std::fs::read_dir(&levels).unwrap().flatten().filter(|e| e.path().extension().is_some_and(|x| x == "parquet"))
     {
@@ -370,32 +330,41 @@ fn a_raw_daq_record_predicts_like_the_authors_preprocessed_files() {
         );
         let ma =
             |v: &[f64]| -> Vec<f64> { (0..v.len() - w).map(|k| v[k..k + w].iter().sum::<f64>() / w as f64).collect() };
-        let xm: Vec<f64> = ma(&x).iter().map(|v| v * 1e3).collect();
-        csv(
-            &ma_dir.join(format!("{}.csv", st.test.id)),
-            &tt[w / 2..w / 2 + xm.len()],
-            &xm,
-            &ma(&f),
-            st.test.conditions.current_a.unwrap(),
-        );
+        let (xm, fm) = (ma(&x), ma(&f));
+        let mut s = String::from("time (s),displacement (mm),force (N),current (A)\n");
+        for k in 0..xm.len() {
+            s.push_str(&format!(
+                "{},{},{},{}\n",
+                tt[w / 2 + k],
+                xm[k] * 1e3,
+                fm[k],
+                st.test.conditions.current_a.unwrap()
+            ));
+        }
+        std::fs::write(ma_dir.join(format!("{}.csv", st.test.id)), s).unwrap();
     }
-    for e in
-        std::fs::read_dir(&pre).unwrap().flatten().filter(|e| e.file_name().to_string_lossy().starts_with("5mm3Hz"))
-    {
-        let rows: Vec<Vec<f64>> = std::fs::read_to_string(e.path())
-            .unwrap()
-            .lines()
-            .map(|l| l.split_whitespace().map(|c| c.parse().unwrap()).collect())
-            .collect();
-        let stem = e.path().file_stem().unwrap().to_string_lossy().into_owned();
-        let i_a: f64 = stem.trim_start_matches("5mm3Hz").trim_end_matches('A').replace('x', ".").parse().unwrap();
-        let col = |k: usize| rows.iter().map(|r| r[k]).collect::<Vec<f64>>();
-        csv(&pre_dir.join(format!("{stem}.csv")), &col(0), &col(1), &col(3), i_a);
-    }
-    // the same holds for a second model family (the tanh model: without the filter the raw
-    // record and the authors' files differ by up to 0.045 at 0 A)
     let tanh = t.path().join("tanh.json");
-    ok(&mrlab(&[
+    fit("tanh", &tanh, &[]);
+    for m_path in [model_s, tanh.to_str().unwrap()] {
+        let raw_levels = predict_with(m_path, levels.to_str().unwrap(), &[]);
+        let p = predict_with(m_path, pre_s, &["--where", held_out]);
+        let m = predict_with(m_path, ma_dir.to_str().unwrap(), &["--source-filter", ma34]);
+        assert_eq!((raw_levels.len(), p.len(), m.len()), (5, 5, 5));
+        for (((ir, nr, _), (ip, np, _)), (im, nm, _)) in raw_levels.iter().zip(&p).zip(&m) {
+            assert_eq!((ir, ir), (ip, im));
+            assert!(
+                (nr - np).abs() <= 0.005,
+                "{m_path}, {ir} A: the raw record {nr}, the authors' file {np} (tolerance 0.005)"
+            );
+            // the same filter written independently here (it trims one sample more): the
+            // windows scored differ by a sample, so the NRMSE by a few 1e-4
+            assert!((nr - nm).abs() <= 0.002, "{m_path}, {ir} A: mrlab's moving average {nr}, this test's {nm}");
+        }
+    }
+    // trained together, the raw levels (no filter) are low-passed with the filter the authors'
+    // files carry, and the fit says so (it was an error: records with different filters)
+    let both = t.path().join("tanh-both.json");
+    let o = mrlab(&[
         "fit",
         "damper",
         "--model",
@@ -404,36 +373,31 @@ fn a_raw_daq_record_predicts_like_the_authors_preprocessed_files() {
         "global",
         "--input",
         pre_s,
-        "--where",
-        train,
-        "--source-filter",
-        ma34,
+        levels.to_str().unwrap(),
         "--save",
-        tanh.to_str().unwrap(),
-        "--json",
-    ]));
-    for m_path in [model_s, tanh.to_str().unwrap()] {
-        let raw_levels = predict(m_path, levels.to_str().unwrap());
-        let p = predict_with(m_path, pre_dir.to_str().unwrap(), &["--source-filter", ma34]);
-        let m = predict_with(m_path, ma_dir.to_str().unwrap(), &["--source-filter", ma34]);
-        assert_eq!((raw_levels.len(), p.len(), m.len()), (5, 5, 5));
-        for (((ir, nr, _), (ip, np, _)), (im, nm, _)) in raw_levels.iter().zip(&p).zip(&m) {
-            assert_eq!((ir, ir), (ip, im));
-            assert!(
-                (nr - np).abs() <= 0.005,
-                "{m_path}, {ir} A: the raw record with the model's filter {nr}, the authors' file {np} (tolerance \
-                    0.005)"
-            );
-            // the same filter written independently here (it trims one sample more): the
-            // windows scored differ by a sample, so the NRMSE by a few 1e-4
-            assert!((nr - nm).abs() <= 0.002, "{m_path}, {ir} A: mrlab's moving average {nr}, this test's {nm}");
-        }
-        // and the filter is what closes the gap: the raw levels declared as filtered (so not
-        // filtered) differ from the authors' files by 0.04 at some level (0.0445 measured)
-        let unfiltered = predict_with(m_path, levels.to_str().unwrap(), &["--source-filter", ma34]);
-        let gap = unfiltered.iter().zip(&p).map(|(u, q)| (u.1 - q.1).abs()).fold(0.0f64, f64::max);
-        assert!(gap > 0.02, "{m_path}: without the filter the raw levels differ from the authors' files by only {gap}");
-    }
+        both.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("5 of the records carry no filter and were low-passed by mrlab with moving-average:34ms")
+            && err.contains("ME5mm3Hz.current1"),
+        "{err}"
+    );
+    let saved: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&both).unwrap()).unwrap();
+    assert_eq!(saved["training"].as_array().unwrap().len(), 35);
+    assert_eq!(saved["low_pass"], serde_json::json!({"kind": "moving_average", "window_s": 0.034}));
+    // the catalog's declarations are what close the gap: without them the model carries no
+    // filter and learns the authors' lagging velocity column
+    let bare = t.path().join("tanh-bare.json");
+    fit("tanh", &bare, &["--catalog", "none"]);
+    let bare_s = bare.to_str().unwrap();
+    let saved: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&bare).unwrap()).unwrap();
+    assert!(saved["low_pass"].is_null(), "{}", saved["low_pass"]);
+    let raw_levels = predict_with(bare_s, levels.to_str().unwrap(), &["--catalog", "none"]);
+    let p = predict_with(bare_s, pre_s, &["--where", held_out, "--catalog", "none"]);
+    let gap = raw_levels.iter().zip(&p).map(|(u, q)| (u.1 - q.1).abs()).fold(0.0f64, f64::max);
+    assert!(gap > 0.02, "without the catalog the raw levels differ from the authors' files by only {gap}");
     // a record that carries another filter cannot be brought onto the model's footing
     let o = mrlab(&[
         "damper",
@@ -441,7 +405,9 @@ fn a_raw_daq_record_predicts_like_the_authors_preprocessed_files() {
         "--model",
         model_s,
         "--input",
-        pre_dir.to_str().unwrap(),
+        pre_s,
+        "--catalog",
+        "none",
         "--source-filter",
         "moving-average:20ms",
     ]);

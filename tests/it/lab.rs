@@ -7,7 +7,7 @@
 
 use std::path::Path;
 
-use mrlab_e2e::{TempDir, mrlab};
+use mrlab_e2e::{TempDir, mrlab, repo_root};
 
 fn json(o: &std::process::Output, code: i32) -> serde_json::Value {
     assert_eq!(o.status.code(), Some(code), "stderr: {}", String::from_utf8_lossy(&o.stderr));
@@ -249,6 +249,38 @@ fn a_lab_folder_is_refitted_reused_and_compared() {
     let after: Vec<_> =
         std::fs::read_dir(baseline.join("cache")).expect("cache").flatten().map(|e| e.file_name()).collect();
     assert_eq!(before.len(), after.len(), "the baseline's cache is read, never written");
+
+    // a sidecar changes what a file's bytes mean: a folder sidecar that reads the rig files'
+    // force in kN recomputes their fits (never a stale one from the cache), and Bingham's
+    // parameters, linear in the force, scale by exactly 1000
+    std::fs::write(
+        input.join("rig.toml"),
+        "columns = [\"time:s\", \"displacement:mm\", \"velocity:mm/s\", \"force:kN\"]\n",
+    )
+    .expect("write");
+    let mut a = vec!["lab", input_s, "--out", out_s, "--json"];
+    a.extend(fast);
+    json(&mrlab(&a), 3);
+    let r4 = results(&out);
+    assert_ne!(r4["settings_fingerprint"], r2["settings_fingerprint"]);
+    let bingham = |r: &serde_json::Value| -> Vec<(String, f64)> {
+        r["rig_tests"][0]["models"]
+            .as_array()
+            .expect("models")
+            .iter()
+            .find(|m| m["model"] == "bingham")
+            .expect("bingham")["params"]
+            .as_array()
+            .expect("params")
+            .iter()
+            .map(|p| (p["name"].as_str().unwrap_or("").to_owned(), p["value"].as_f64().expect("value")))
+            .collect()
+    };
+    let (old, new) = (bingham(&r2), bingham(&r4));
+    assert_eq!(old.len(), new.len());
+    for ((n, o), (_, v)) in old.iter().zip(&new) {
+        assert!((v - 1000.0 * o).abs() <= 1e-6 * v.abs().max(1e-9), "{n}: {o} N-based, {v} kN-based");
+    }
 }
 
 fn copy_dir(from: &Path, to: &Path) {
@@ -397,4 +429,67 @@ fn a_run_table_named_in_lab_toml_is_fitted_as_statsmodels_does() {
             && t["analysis"].as_str().is_some_and(|a| a.starts_with("response-surface study"))),
         "{found:?}"
     );
+}
+
+/// A raw DAQ record beside its authors' moving-averaged files, declared as such by a folder
+/// sidecar: the lab low-passes the raw record with the declared filter (it says so), so that one
+/// model describes them all, and the raw levels' per-test fits then match the authors' files of
+/// the same tests (the same measurements: per-test tanh NRMSE within 0.002, 0.0006 measured).
+#[test]
+fn a_raw_record_beside_filtered_files_is_brought_onto_their_footing() {
+    let Some(pre) = mrlab_e2e::shared_file("quiroz-mr-damper/preprocessed", "lab_raw_beside_filtered") else {
+        return;
+    };
+    let Some(raw) = mrlab_e2e::shared_file("quiroz-mr-damper/raw/ME5mm3Hz.txt", "lab_raw_beside_filtered") else {
+        return;
+    };
+    let t = TempDir::new("lab-footing");
+    let input = t.path().join("in");
+    std::fs::create_dir_all(input.join("rig/raw")).expect("mkdir");
+    for c in ["0", "0x25", "0x5", "0x75", "1"] {
+        for cond in ["5mm3Hz", "10mm1Hz"] {
+            let f = format!("{cond}{c}A.txt");
+            std::fs::copy(pre.join(&f), input.join("rig").join(&f)).expect("copy");
+        }
+    }
+    // the folder's sidecar: the repository's declaration for these files
+    std::fs::copy(repo_root().join("datasets/rig/quiroz-preprocessed.toml"), input.join("rig.toml")).expect("copy");
+    std::fs::copy(&raw, input.join("rig/raw/ME5mm3Hz.txt")).expect("copy");
+    std::fs::copy(repo_root().join("datasets/rig/ME5mm3Hz.toml"), input.join("rig/raw/ME5mm3Hz.toml")).expect("copy");
+    let out = t.path().join("out");
+    let o = mrlab(&[
+        "lab",
+        input.to_str().expect("path"),
+        "--out",
+        out.to_str().expect("path"),
+        "--damper-models",
+        "bingham,tanh",
+        "--global-models",
+        "tanh",
+        "--cv-models",
+        "tanh",
+        "--json",
+    ]);
+    json(&o, 0);
+    let r = results(&out);
+    let said: Vec<&str> = r["warnings"].as_array().expect("warnings").iter().filter_map(|w| w.as_str()).collect();
+    assert!(
+        said.iter()
+            .any(|w| w.contains("5 rig records carry no filter and were low-passed by mrlab with moving-average:34ms")
+                && w.contains("ME5mm3Hz.current0p5")),
+        "{said:?}"
+    );
+    let tanh = |key: &str| -> f64 {
+        let t = r["rig_tests"].as_array().expect("rig tests").iter().find(|t| t["key"] == key).expect(key);
+        t["models"].as_array().expect("models").iter().find(|m| m["model"] == "tanh").expect("tanh")["nrmse"]
+            .as_f64()
+            .expect("nrmse")
+    };
+    for i in ["0", "0.25", "0.5", "0.75", "1"] {
+        let key = format!("rig test: I {i} A, f 3 Hz, X 5 mm");
+        let (authors, raw) = (tanh(&key), tanh(&format!("{key} #2")));
+        assert!((authors - raw).abs() <= 0.002, "{i} A: the authors' file {authors}, the raw record {raw}");
+    }
+    let page = std::fs::read_to_string(out.join("report.html")).expect("report");
+    assert!(page.contains("low-passed by mrlab (moving-average:34ms"), "the report says what each record got");
 }

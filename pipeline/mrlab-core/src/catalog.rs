@@ -84,6 +84,12 @@ pub struct DatasetEntry {
     /// Columns (for tabular files with a header; empty for binary or multi-block formats).
     #[serde(default)]
     pub columns: Vec<ColumnSpec>,
+    /// How to read the dataset's files, for files with no sidecar of their own: a sidecar TOML
+    /// shipped in `datasets/` (path relative to it), e.g. the channel scaling of a raw DAQ export or
+    /// the filter its source applied. mrlab applies it wherever it reads the files (`mrlab ingest`,
+    /// `fit damper`, `damper predict`, the lab) and says so.
+    #[serde(default)]
+    pub sidecar: Option<String>,
 }
 
 /// The whole catalog.
@@ -122,6 +128,16 @@ impl Catalog {
             return Err(err(format!("duplicate dataset id '{}'", w[0])));
         }
         for d in &self.datasets {
+            if let Some(sc) = &d.sidecar {
+                let p = self.root.join(sc);
+                if external_path(sc) || !p.is_file() {
+                    return Err(err(format!(
+                        "dataset '{}': sidecar {} is not a file shipped under datasets/",
+                        d.id,
+                        p.display()
+                    )));
+                }
+            }
             let file = self.resolve(d);
             if !file.exists() {
                 if d.is_external() {
@@ -157,6 +173,28 @@ impl Catalog {
     /// Absolute (or root-relative) path of a dataset's file.
     pub fn resolve(&self, d: &DatasetEntry) -> PathBuf {
         self.root.join(&d.file)
+    }
+
+    /// Path of a dataset's sidecar, when the catalog names one.
+    pub fn sidecar(&self, d: &DatasetEntry) -> Option<PathBuf> {
+        d.sidecar.as_ref().map(|s| self.root.join(s))
+    }
+
+    /// Whether `file` is one of the dataset's files: the dataset's file itself, or a file of its
+    /// directory whose name matches the pattern (paths compared after resolving links and `..`;
+    /// false when either cannot be resolved).
+    pub fn holds(&self, d: &DatasetEntry, file: &Path) -> bool {
+        let (Ok(root), Ok(f)) = (std::fs::canonicalize(self.resolve(d)), std::fs::canonicalize(file)) else {
+            return false;
+        };
+        match &d.pattern {
+            None => root == f,
+            Some(pat) => {
+                let (pre, suf) = pat.split_once('*').unwrap_or((pat.as_str(), ""));
+                f.parent() == Some(root.as_path())
+                    && f.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with(pre) && n.ends_with(suf))
+            }
+        }
     }
 
     /// Files of an entry: the file itself, or the directory's files matching `pattern`
@@ -200,8 +238,12 @@ impl Catalog {
 impl DatasetEntry {
     /// True for datasets read from `../shared` (not shipped in the repository).
     pub fn is_external(&self) -> bool {
-        self.file.starts_with("../")
+        external_path(&self.file)
     }
+}
+
+fn external_path(p: &str) -> bool {
+    p.starts_with("../")
 }
 
 #[cfg(test)]

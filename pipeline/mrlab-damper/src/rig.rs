@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 
 use mrlab_ingest::select::{Filter, Subject};
-use mrlab_ingest::{DatasetIndex, Quantity, Test, TestKind};
+use mrlab_ingest::{DatasetIndex, Quantity, SidecarDefaults, Test, TestKind};
 
 use crate::analysis::{AnalysisSettings, TestAnalysis};
 use crate::identify::{Identified, IdentifySettings};
@@ -101,11 +101,26 @@ fn subject<'a>(t: &'a Test) -> Subject<'a> {
 /// the given order; tests of a directory by id).
 ///
 /// An input is an ingested Parquet file, an ingest output directory (with `index.json`), a
-/// selection manifest (`mrlab datasets select --manifest`), or an instrument file, parsed with its sidecar (`NAME.toml` or `NAME.ext.toml`) when present.
+/// selection manifest (`mrlab datasets select --manifest`), or an instrument file, parsed with
+/// its sidecar when present (beside it, or its folder's; see [`load_records_with`] for the
+/// dataset catalog's).
 ///
 /// # Errors
 /// Unreadable inputs, malformed files, or records that fail validation.
 pub fn load_records(inputs: &[PathBuf], filter: Option<&Filter>) -> Result<Vec<LoadedRecord>> {
+    load_records_with(inputs, filter, &SidecarDefaults::default())
+}
+
+/// [`load_records`], with instrument files read with the sidecar `sidecars` locate (beside the
+/// file, its folder's, or the dataset catalog's for a shipped dataset).
+///
+/// # Errors
+/// As [`load_records`].
+pub fn load_records_with(
+    inputs: &[PathBuf],
+    filter: Option<&Filter>,
+    sidecars: &SidecarDefaults,
+) -> Result<Vec<LoadedRecord>> {
     let mut out = Vec::new();
     for input in inputs {
         if input.is_dir() && !input.join(DatasetIndex::FILE).exists() {
@@ -129,7 +144,7 @@ pub fn load_records(inputs: &[PathBuf], filter: Option<&Filter>) -> Result<Vec<L
                     message: "an empty folder: expected instrument files or an `mrlab ingest --out` directory".into(),
                 });
             }
-            out.extend(load_records(&files, filter)?);
+            out.extend(load_records_with(&files, filter, sidecars)?);
         } else if input.is_dir() {
             let index = DatasetIndex::load(input)?;
             if index.tests.is_empty() {
@@ -154,7 +169,7 @@ pub fn load_records(inputs: &[PathBuf], filter: Option<&Filter>) -> Result<Vec<L
         } else if mrlab_ingest::Manifest::sniff(input) {
             // a saved selection: its Parquet files, checked against the directory's index
             let files = mrlab_ingest::Manifest::load(input)?.files(input)?;
-            out.extend(load_records(&files, filter)?);
+            out.extend(load_records_with(&files, filter, sidecars)?);
         } else if input.extension().is_some_and(|e| e.eq_ignore_ascii_case("parquet")) {
             let stored = mrlab_ingest::read_test(input)?;
             if stored.test.kind != TestKind::DamperRig {
@@ -170,7 +185,7 @@ pub fn load_records(inputs: &[PathBuf], filter: Option<&Filter>) -> Result<Vec<L
                 record_from_test(&stored.test, &stored.provenance.source_path, &stored.provenance.source_sha256)?;
             out.push(LoadedRecord { record, conditions: stored.test.conditions.clone() });
         } else {
-            let sidecar = mrlab_ingest::Sidecar::beside(input).map(|p| mrlab_ingest::Sidecar::read(&p)).transpose()?;
+            let sidecar = sidecars.read_for(input)?;
             let parsed = mrlab_ingest::parse_file(input, None, sidecar.as_ref(), None)?;
             let rig: Vec<&Test> = parsed.tests.iter().filter(|t| t.kind == TestKind::DamperRig).collect();
             if rig.is_empty() {
@@ -200,6 +215,53 @@ pub fn load_records(inputs: &[PathBuf], filter: Option<&Filter>) -> Result<Vec<L
         }
     }
     Ok(out)
+}
+
+/// The filter records that carry none are brought onto: the one filter all the others carry
+/// (declared by their source or applied), when there is exactly one and some record carries
+/// none. `None` when every record carries the same filter or none does, or when the records
+/// carry different filters (which no filter can reconcile: one model cannot be trained on them).
+pub fn common_filter(filters: impl IntoIterator<Item = Option<crate::LowPass>>) -> Option<crate::LowPass> {
+    let mut one: Option<crate::LowPass> = None;
+    let mut unfiltered = false;
+    for f in filters {
+        match (f, one) {
+            (None, _) => unfiltered = true,
+            (Some(f), None) => one = Some(f),
+            (Some(f), Some(o)) if f != o => return None,
+            (Some(_), Some(_)) => {}
+        }
+    }
+    one.filter(|_| unfiltered)
+}
+
+/// The filter [`onto_common_filter`] applied and the ids of the records it low-passed.
+pub type Brought = (crate::LowPass, Vec<String>);
+
+/// Records that carry no filter, low-passed by [`common_filter`] of them all, as a model trained
+/// on the others applies it to a record it predicts: a raw DAQ record trained beside its
+/// authors' moving-averaged files reaches the model on their footing. Apply before
+/// [`RigRecord::preprocessed`]. Returns the records and, when some were filtered, the filter
+/// and their ids.
+///
+/// # Errors
+/// A record too short for the filter ([`RigRecord::low_passed`]).
+pub fn onto_common_filter(recs: Vec<RigRecord>) -> Result<(Vec<RigRecord>, Option<Brought>)> {
+    let Some(f) = common_filter(recs.iter().map(|r| r.low_pass.map(|l| l.filter))) else {
+        return Ok((recs, None));
+    };
+    let mut ids = Vec::new();
+    let recs = recs
+        .into_iter()
+        .map(|r| {
+            if r.low_pass.is_some() {
+                return Ok(r);
+            }
+            ids.push(r.id.clone());
+            r.low_passed(f)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok((recs, Some((f, ids))))
 }
 
 /// Analyses every record as a sinusoid test, in parallel, in input order (one result per

@@ -51,8 +51,8 @@ pub use names::conditions_from_name;
 pub use parquet_io::{Provenance, StoredTest, read_test, write_test};
 pub use segment::{RestDetector, Segment};
 pub use settings::{
-    CONDITIONS, ChannelScaling, Format, IngestSettings, SOURCE_FILTER_KEY, Segmentation, Sidecar, check_condition,
-    check_rate,
+    CONDITIONS, ChannelScaling, Format, IngestSettings, SOURCE_FILTER_KEY, Segmentation, Sidecar, SidecarDefaults,
+    SidecarFrom, check_condition, check_rate,
 };
 pub use text::{Encoding, NumberFormat};
 
@@ -101,15 +101,16 @@ pub fn detect_format(path: &Path, text: &str) -> Format {
     }
 }
 
-/// The sidecar of an input: the one given, else `NAME.toml` / `NAME.ext.toml` beside it, else
-/// none.
-fn sidecar_for<'a>(path: &Path, given: Option<&'a Sidecar>) -> Result<std::borrow::Cow<'a, Sidecar>> {
+/// The sidecar of an input: the one given, else the one `defaults` locate (beside the file,
+/// its folder's, the catalog's), else none.
+fn sidecar_for<'a>(
+    path: &Path,
+    given: Option<&'a Sidecar>,
+    defaults: &SidecarDefaults,
+) -> Result<std::borrow::Cow<'a, Sidecar>> {
     Ok(match given {
         Some(s) => std::borrow::Cow::Borrowed(s),
-        None => std::borrow::Cow::Owned(match Sidecar::beside(path) {
-            Some(p) => Sidecar::read(&p)?,
-            None => Sidecar::default(),
-        }),
+        None => std::borrow::Cow::Owned(defaults.read_for(path)?.unwrap_or_default()),
     })
 }
 
@@ -237,7 +238,7 @@ pub fn parse_file(
     sidecar: Option<&Sidecar>,
     group_by: Option<&[String]>,
 ) -> Result<ParsedFile> {
-    let sidecar = &*sidecar_for(path, sidecar)?;
+    let sidecar = &*sidecar_for(path, sidecar, &SidecarDefaults::default())?;
     // DAQ records can be gigabytes: they are streamed (bounded memory, hashing overlapped)
     let mut file = std::fs::File::open(path).map_err(|e| IngestError::io("reading", path, e))?;
     let is_daq = format.map_or_else(|| read_head_is_daq(&mut file, path), |f| Ok(f == Format::Daq))?;
@@ -483,6 +484,8 @@ pub struct IngestOutcome {
     pub index_path: PathBuf,
     /// Parser warnings of every input (skipped intervals, waveform sub-rows).
     pub warnings: Vec<String>,
+    /// The sidecar each input was read with when none was given (`FILE: SIDECAR (where from)`).
+    pub sidecars: Vec<String>,
 }
 
 /// Runs an ingest: parse every input, then write every test and update the index.
@@ -510,6 +513,20 @@ pub fn ingest(settings: &IngestSettings, progress: &mut dyn Progress) -> Result<
         }
         seen.push((key, i));
     }
+    let sidecars: Vec<String> = if settings.sidecar.is_some() {
+        Vec::new()
+    } else {
+        settings
+            .inputs
+            .iter()
+            .filter_map(|p| {
+                settings
+                    .sidecars
+                    .locate(p)
+                    .map(|(s, from)| format!("{}: sidecar {} ({from})", p.display(), s.display()))
+            })
+            .collect()
+    };
     // one large DAQ record: parsed and written at once (row groups encoded while later
     // buffers are parsed)
     if let [single] = settings.inputs.as_slice()
@@ -518,7 +535,7 @@ pub fn ingest(settings: &IngestSettings, progress: &mut dyn Progress) -> Result<
         let mut index = DatasetIndex::load(&settings.out_dir)?;
         index.upsert([entry.clone()]);
         index.save(&settings.out_dir)?;
-        let sidecar = sidecar_for(single, settings.sidecar.as_ref())?;
+        let sidecar = sidecar_for(single, settings.sidecar.as_ref(), &settings.sidecars)?;
         let mut warnings: Vec<String> =
             sidecar.condition_warnings().into_iter().map(|w| format!("{}: {w}", single.display())).collect();
         warnings.extend(unscaled);
@@ -526,12 +543,14 @@ pub fn ingest(settings: &IngestSettings, progress: &mut dyn Progress) -> Result<
             written: vec![entry],
             index_path: settings.out_dir.join(DatasetIndex::FILE),
             warnings,
+            sidecars,
         });
     }
     progress.start("parsing", Some(settings.inputs.len() as u64));
     let mut parsed = Vec::with_capacity(settings.inputs.len());
     for p in &settings.inputs {
-        parsed.push(parse_file(p, settings.format, settings.sidecar.as_ref(), settings.group_by.as_deref())?);
+        let sidecar = sidecar_for(p, settings.sidecar.as_ref(), &settings.sidecars)?;
+        parsed.push(parse_file(p, settings.format, Some(&sidecar), settings.group_by.as_deref())?);
         progress.advance(1);
     }
     progress.finish();
@@ -550,7 +569,7 @@ pub fn ingest(settings: &IngestSettings, progress: &mut dyn Progress) -> Result<
             ));
         }
     }
-    Ok(IngestOutcome { written, index_path: settings.out_dir.join(DatasetIndex::FILE), warnings })
+    Ok(IngestOutcome { written, index_path: settings.out_dir.join(DatasetIndex::FILE), warnings, sidecars })
 }
 
 /// Ingests one DAQ record by streaming: the reader thread reads and hashes, this thread parses,
@@ -563,7 +582,7 @@ fn ingest_daq_streaming(path: &Path, settings: &IngestSettings) -> Result<Option
     if settings.format.is_some_and(|f| f != Format::Daq) {
         return Ok(None);
     }
-    let sidecar = &*sidecar_for(path, settings.sidecar.as_ref())?;
+    let sidecar = &*sidecar_for(path, settings.sidecar.as_ref(), &settings.sidecars)?;
     if sidecar.segments.is_some() {
         return Ok(None);
     }

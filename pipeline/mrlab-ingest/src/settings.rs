@@ -381,6 +381,71 @@ impl Sidecar {
     }
 }
 
+/// Where the sidecar of a file comes from when none is given: beside the file (`NAME.toml`,
+/// `NAME.ext.toml`), else its folder's (`FOLDER.toml` beside the folder: one sidecar for every file
+/// of a folder, e.g. the filter a source applied to all its records), else the dataset catalog's
+/// (`sidecar` of a shipped dataset that holds the file, e.g. the channel scaling of a raw DAQ
+/// export). The first found is used whole; sidecars are not merged.
+#[derive(Debug, Clone, Default)]
+pub struct SidecarDefaults {
+    catalog: Option<mrlab_core::catalog::Catalog>,
+}
+
+impl SidecarDefaults {
+    /// Sidecars beside files and folders, and those `catalog` names for its datasets.
+    pub fn from_catalog(catalog: mrlab_core::catalog::Catalog) -> Self {
+        Self { catalog: Some(catalog) }
+    }
+
+    /// The sidecar file for `input`, if any (see the type's documentation for the order), with
+    /// where it was found.
+    pub fn locate(&self, input: &Path) -> Option<(std::path::PathBuf, SidecarFrom)> {
+        if let Some(p) = Sidecar::beside(input) {
+            return Some((p, SidecarFrom::Beside));
+        }
+        if let Some(dir) = input.parent().filter(|d| !d.as_os_str().is_empty() && d.parent().is_some()) {
+            let mut p = dir.as_os_str().to_owned();
+            p.push(".toml");
+            let p = std::path::PathBuf::from(p);
+            if p.is_file() {
+                return Some((p, SidecarFrom::Folder));
+            }
+        }
+        let c = self.catalog.as_ref()?;
+        let d = c.datasets.iter().find(|d| d.sidecar.is_some() && c.holds(d, input))?;
+        Some((c.sidecar(d)?, SidecarFrom::Catalog(d.id.clone())))
+    }
+
+    /// Reads the sidecar [`SidecarDefaults::locate`] finds for `input`.
+    ///
+    /// # Errors
+    /// As [`Sidecar::read`].
+    pub fn read_for(&self, input: &Path) -> Result<Option<Sidecar>> {
+        self.locate(input).map(|(p, _)| Sidecar::read(&p)).transpose()
+    }
+}
+
+/// Where [`SidecarDefaults::locate`] found a sidecar.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum SidecarFrom {
+    /// Beside the file.
+    Beside,
+    /// Beside the file's folder (`FOLDER.toml`).
+    Folder,
+    /// Named by the dataset catalog for the dataset (its id) that holds the file.
+    Catalog(String),
+}
+
+impl std::fmt::Display for SidecarFrom {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Beside => f.write_str("beside the file"),
+            Self::Folder => f.write_str("its folder's"),
+            Self::Catalog(id) => write!(f, "the dataset catalog's for {id}"),
+        }
+    }
+}
+
 /// Settings of one `mrlab ingest` invocation.
 #[derive(Debug, Clone, Default)]
 pub struct IngestSettings {
@@ -392,6 +457,8 @@ pub struct IngestSettings {
     pub format: Option<Format>,
     /// Sidecar applied to every input (overrides a `<file>.toml` next to the input).
     pub sidecar: Option<Sidecar>,
+    /// Where an input's sidecar is found when `sidecar` is none.
+    pub sidecars: SidecarDefaults,
     /// Columns to split generic CSV files by (overrides automatic detection).
     pub group_by: Option<Vec<String>>,
     /// Zstd level for Parquet (1-22).

@@ -153,6 +153,16 @@ pub(crate) fn analyze(
     let mut current_sweeps = Vec::new();
     let mut rigs: Vec<Rig<'_>> = Vec::new();
     let total: usize = files.iter().map(|f| f.tests.len()).sum();
+    // rig records without a filter beside records that carry one are low-passed to match
+    let common = mrlab_damper::rig::common_filter(
+        files.iter().flat_map(|f| &f.tests).filter(|t| t.kind == TestKind::DamperRig).map(|t| {
+            t.metadata
+                .iter()
+                .find(|(k, _)| k == mrlab_ingest::SOURCE_FILTER_KEY)
+                .and_then(|(_, v)| mrlab_damper::LowPass::parse(v).ok())
+        }),
+    );
+    let mut brought: Vec<String> = Vec::new();
     progress.start("lab: flow curves, sweeps, rig analysis", Some(total as u64));
     for f in files {
         let source = f.path.to_string_lossy().into_owned();
@@ -197,6 +207,15 @@ pub(crate) fn analyze(
                     }
                 }
                 TestKind::DamperRig => match record_from_test(t, &source, &f.sha256)
+                    .and_then(|r| match common {
+                        // onto the footing of the records that carry a filter (as a model
+                        // trained on them would predict this one)
+                        Some(lp) if r.low_pass.is_none() => {
+                            brought.push(t.id.clone());
+                            r.low_passed(lp)
+                        }
+                        _ => Ok(r),
+                    })
                     .map(|r| r.preprocessed(s.preprocess))
                 {
                     Ok(record) => {
@@ -240,6 +259,15 @@ pub(crate) fn analyze(
         }
     }
     progress.finish();
+    if let (Some(lp), false) = (common, brought.is_empty()) {
+        warnings.push(format!(
+            "{} rig records carry no filter and were low-passed by mrlab with {}, the filter the other rig records \
+                carry (declared by their sidecar), so that one model describes them all: {}",
+            brought.len(),
+            lp.name(),
+            brought.join(", ")
+        ));
+    }
     let flow_global = flow_globals(&flow_curves, files, cache, &mut warnings)?;
     let mut fit_warnings = Vec::new();
     let (rig_tests, ceq_laws, damper_global) = damper(s, &rigs, cache, &mut warnings, &mut fit_warnings, progress)?;
@@ -461,17 +489,24 @@ fn valid(id: &Identified, recs: &[&RigRecord]) -> bool {
     mrlab_damper::validate::check_identified(id, range, "").is_ok()
 }
 
+/// A record in a cache key: its source and id, and the filter it carries (a record low-passed to
+/// match the others is another record than the one read).
+fn record_key(r: &RigRecord, sep: char) -> String {
+    match r.low_pass {
+        Some(l) => format!("{}{sep}{}{sep}{} {:?}", r.sha256, r.id, l.filter.name(), l.by),
+        None => format!("{}{sep}{}", r.sha256, r.id),
+    }
+}
+
 fn members(training: &[&RigRecord]) -> String {
-    training.iter().map(|r| format!("{}:{}", r.sha256, r.id)).collect::<Vec<_>>().join(",")
+    training.iter().map(|r| record_key(r, ':')).collect::<Vec<_>>().join(",")
 }
 
 impl StudyCache for LabStudyCache<'_> {
     fn per_test(&mut self, model: ModelKind, rec: &RigRecord) -> Option<Identified> {
-        self.0.get_checked(
-            "per-test damper fits",
-            &format!("damper|{}|{}|{}", model.name(), rec.sha256, rec.id),
-            |id| valid(id, &[rec]),
-        )
+        self.0.get_checked("per-test damper fits", &format!("damper|{}|{}", model.name(), record_key(rec, '|')), |id| {
+            valid(id, &[rec])
+        })
     }
     fn put_per_test(
         &mut self,
@@ -479,7 +514,7 @@ impl StudyCache for LabStudyCache<'_> {
         rec: &RigRecord,
         fit: &Identified,
     ) -> std::result::Result<(), mrlab_damper::study::CacheError> {
-        self.0.put(&format!("damper|{}|{}|{}", model.name(), rec.sha256, rec.id), fit).map_err(cache_error)
+        self.0.put(&format!("damper|{}|{}", model.name(), record_key(rec, '|')), fit).map_err(cache_error)
     }
     fn global(&mut self, model: ModelKind, unit: &str, cv: bool, training: &[&RigRecord]) -> Option<GlobalFit> {
         self.0.get_checked(

@@ -74,6 +74,9 @@ pub struct LabSettings {
     /// Preprocessing of every rig record before it is analysed and fitted (raw and zero-mean
     /// records end up on the same footing; the report says what each record got).
     pub preprocess: mrlab_damper::Preprocess,
+    /// Where a file's sidecar is found when none is beside it (its folder's, the dataset
+    /// catalog's).
+    pub sidecars: mrlab_ingest::SidecarDefaults,
 }
 
 impl LabSettings {
@@ -98,6 +101,7 @@ impl LabSettings {
             cv_key: GroupKey::Condition,
             identify: IdentifySettings::default(),
             preprocess: mrlab_damper::Preprocess::default(),
+            sidecars: mrlab_ingest::SidecarDefaults::default(),
         }
     }
 
@@ -283,8 +287,16 @@ pub fn run(s: &LabSettings, progress: &mut dyn Progress) -> Result<LabOutcome> {
     progress.start("lab: reading files", Some(candidates.len() as u64));
     let mut parsed: Vec<ParsedFile> = Vec::new();
     let mut skipped = Vec::new();
+    let mut sidecar_digests: Vec<String> = Vec::new();
     for p in &candidates {
-        match mrlab_ingest::parse_file(p, None, None, None) {
+        let sidecar = s.sidecars.read_for(p);
+        // a sidecar changes what a file's bytes mean: the cache keys of a run depend on every
+        // sidecar applied (an edited sidecar recomputes, it never reuses a stale fit)
+        if let Ok(Some(sc)) = &sidecar {
+            let text = serde_json::to_string(sc).unwrap_or_default();
+            sidecar_digests.push(format!("{}={}", rel(p, &s.input_dir), mrlab_core::sha256_hex(text.as_bytes())));
+        }
+        match sidecar.and_then(|sc| mrlab_ingest::parse_file(p, None, sc.as_ref(), None)) {
             Ok(mut f) if !f.tests.is_empty() => {
                 // the source is recorded relative to the input folder: outputs do not depend
                 // on where the folder lives
@@ -325,7 +337,12 @@ pub fn run(s: &LabSettings, progress: &mut dyn Progress) -> Result<LabOutcome> {
             }
         }
     }
-    let fingerprint = s.fingerprint();
+    let fingerprint = if sidecar_digests.is_empty() {
+        s.fingerprint()
+    } else {
+        let text = format!("{} | sidecars {}", s.fingerprint(), sidecar_digests.join(" "));
+        mrlab_core::sha256_hex(text.as_bytes())[..16].to_owned()
+    };
     let mut cache = cache::Cache::open(&s.out_dir.join(CACHE_DIR), &fingerprint)?;
     // a baseline seeds the cache: a run into a new folder reuses its unchanged units
     if let Some(b) = &s.baseline {

@@ -15,6 +15,12 @@ pub struct Cli {
     /// No progress bars or warnings on stderr.
     #[arg(long, short, global = true)]
     pub quiet: bool,
+    /// The dataset catalog whose sidecars apply to the files of the datasets it ships (the
+    /// channel scaling of a raw DAQ export, the filter a source applied) when a file has no
+    /// sidecar of its own. Default: datasets/catalog.toml under the current folder, when present;
+    /// `none` for no catalog.
+    #[arg(long, global = true, value_name = "FILE")]
+    pub catalog: Option<PathBuf>,
     #[command(subcommand)]
     pub command: Command,
 }

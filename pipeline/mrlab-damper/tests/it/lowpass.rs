@@ -135,3 +135,17 @@ fn a_measured_velocity_can_be_derived_instead() {
     }
     assert_eq!(d.clone().with_derived_velocity(), d);
 }
+
+/// Records without a filter beside records that carry one are brought onto it; records that
+/// carry different filters, or none at all, are left as they are.
+#[test]
+fn the_common_filter_is_the_one_the_others_carry() {
+    use mrlab_damper::rig::common_filter;
+    let (a, b) = (LowPass::MovingAverage { window_s: 0.034 }, LowPass::MovingAverage { window_s: 0.020 });
+    assert_eq!(common_filter([Some(a), None, Some(a)]), Some(a));
+    assert_eq!(common_filter([None, Some(a)]), Some(a));
+    assert_eq!(common_filter([Some(a), Some(a)]), None, "all carry it: nothing to bring");
+    assert_eq!(common_filter([None, None]), None, "none carries one: nothing is added");
+    assert_eq!(common_filter([Some(a), None, Some(b)]), None, "two filters cannot be reconciled");
+    assert_eq!(common_filter(std::iter::empty()), None);
+}

@@ -8,6 +8,7 @@ mod hardening;
 mod no_panic;
 mod parquet_roundtrip;
 mod real_files;
+mod sidecars;
 mod synth;
 
 use std::path::{Path, PathBuf};

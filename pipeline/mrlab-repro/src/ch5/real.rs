@@ -12,7 +12,7 @@ use mrlab_report::{Cell, Inline, Section, Table, fmt_sig};
 
 use super::Ch5;
 use super::thesis::{law_params, law_params_or_degenerate};
-use crate::Result;
+use crate::{ReproError, Result};
 use mrlab_damper::rig::{GroupKey, analyze_all, cycle_tables, groups, load_records};
 
 /// The real records and their analyses (for the model sections).
@@ -242,7 +242,7 @@ fn raw_daq(ch: &mut Ch5<'_>) -> Result<Option<RawLevels>> {
         return Ok(None);
     }
     let raw = ch.dataset("real.quiroz.raw_me5mm3hz")?;
-    let sidecar_path = ch.ctx.datasets_dir.join("rig/ME5mm3Hz.toml");
+    let sidecar_path = catalog_sidecar(ch, "real.quiroz.raw_me5mm3hz")?;
     let sidecar = mrlab_ingest::Sidecar::read(&sidecar_path)?;
     let out = ch.ctx.work_dir.join("ingest/ch5-raw");
     let _ = std::fs::remove_dir_all(&out);
@@ -359,7 +359,40 @@ fn raw_daq(ch: &mut Ch5<'_>) -> Result<Option<RawLevels>> {
         max_peak * 100.0,
         -amp * 100.0
     ));
+    // the declaration every command reading the authors' files applies (the catalog's sidecar)
+    let estimate = mrlab_damper::LowPass::MovingAverage { window_s: window.round() / 1000.0 }.name();
+    let sidecar_path = catalog_sidecar(ch, "real.quiroz.preprocessed")?;
+    let declared = mrlab_ingest::Sidecar::read(&sidecar_path)?
+        .source_filter
+        .map(|f| mrlab_damper::LowPass::parse(&f).map(|l| l.name()))
+        .transpose()
+        .map_err(|m| ReproError::Dataset { id: "real.quiroz.preprocessed".into(), message: m })?;
+    let file = sidecar_path.strip_prefix(&ch.ctx.root).unwrap_or(&sidecar_path).display().to_string();
+    sec.para(match declared {
+        Some(d) if d == estimate => format!(
+            "The catalog's sidecar for the authors' files ({file}) declares {d}, the width this attenuation implies \
+            (verified self-check): mrlab fit damper, damper predict and the lab read the files with it, so that a \
+            model trained on them applies the same moving average to a raw record."
+        ),
+        Some(d) => format!(
+            "The catalog's sidecar for the authors' files ({file}) declares {d}, while this attenuation implies \
+            {estimate} (deviates): the commands that read the files apply the declaration, this chapter the estimate."
+        ),
+        None => format!(
+            "The catalog's sidecar for the authors' files ({file}) declares no filter, while this attenuation \
+            implies {estimate}: a model trained on them by mrlab fit damper does not filter a raw record."
+        ),
+    });
     ch.sections.push(sec);
     // whole samples at the record's 1 kHz (the rate the attenuation above is computed at)
     Ok(Some(RawLevels { levels, window_s: window.round() / 1000.0, window_samples: window }))
+}
+
+/// The sidecar the catalog names for a dataset.
+fn catalog_sidecar(ch: &Ch5<'_>, id: &str) -> Result<std::path::PathBuf> {
+    let cat = &ch.ctx.catalog;
+    cat.datasets.iter().find(|d| d.id == id).and_then(|d| cat.sidecar(d)).ok_or_else(|| ReproError::Dataset {
+        id: id.to_owned(),
+        message: "the catalog names no sidecar for this dataset".into(),
+    })
 }

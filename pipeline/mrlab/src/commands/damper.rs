@@ -11,8 +11,8 @@ use mrlab_damper::law::fit_laws;
 use mrlab_damper::ml::SvrSettings;
 use mrlab_damper::model::{CommandLaw, ModelKind, ParamLaw};
 use mrlab_damper::rig::{
-    GroupKey, LoadedRecord, analyze_all, analyze_all_for_fit, cycle_tables, fit_per_test, groups, load_records,
-    write_tables,
+    GroupKey, LoadedRecord, analyze_all, analyze_all_for_fit, cycle_tables, fit_per_test, groups, load_records_with,
+    onto_common_filter, write_tables,
 };
 use mrlab_damper::saved::{Fitted, SavedModel};
 use mrlab_damper::study::{NoCache, StudySettings, run_study};
@@ -26,14 +26,14 @@ fn bad(msg: impl Into<String>) -> Failure {
     Failure::bad_input(BadInput(msg.into()))
 }
 
-fn load(inputs: &RigInputs) -> Result<Vec<LoadedRecord>, Failure> {
+fn load(inputs: &RigInputs, sidecars: &mrlab_ingest::SidecarDefaults) -> Result<Vec<LoadedRecord>, Failure> {
     let filter = inputs.filter.as_deref().map(Filter::parse).transpose().map_err(Failure::bad_input)?;
     for p in &inputs.inputs {
         if !p.exists() {
             return Err(bad(format!("{}: no such file or directory", p.display())));
         }
     }
-    let recs = load_records(&inputs.inputs, filter.as_ref()).map_err(anyhow::Error::from)?;
+    let recs = load_records_with(&inputs.inputs, filter.as_ref(), sidecars).map_err(anyhow::Error::from)?;
     if recs.is_empty() {
         return Err(bad(match &inputs.filter {
             Some(f) => format!("no damper-rig test matches --where '{f}'"),
@@ -48,7 +48,7 @@ fn fmt(v: f64, digits: usize) -> String {
 }
 
 pub fn analyze(a: RigAnalyzeArgs, g: &mut Global) -> Result<(), Failure> {
-    let recs = load(&a.inputs)?;
+    let recs = load(&a.inputs, &g.sidecars)?;
     let settings = AnalysisSettings {
         smoothing_cutoff_factor: (a.smooth > 0.0).then_some(a.smooth),
         transient_cycles: a.transient_cycles,
@@ -308,17 +308,32 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
     if a.save.is_some() && models.len() + usize::from(svr) != 1 {
         return Err(bad("--save takes one model: give a single --model"));
     }
-    let recs: Vec<RigRecord> = load(&a.inputs)?
+    let recs: Vec<RigRecord> = load(&a.inputs, &g.sidecars)?
         .into_iter()
         .map(|l| {
-            let r = match (a.source_filter, a.low_pass) {
+            Ok(match (a.source_filter, a.low_pass) {
                 (Some(f), _) => l.record.declared_low_pass(f).map_err(Failure::bad_input)?,
                 (None, Some(f)) => l.record.low_passed(f).map_err(Failure::bad_input)?,
                 (None, None) => l.record,
-            };
-            Ok(r.preprocessed(a.preprocess))
+            })
         })
         .collect::<Result<_, Failure>>()?;
+    // records without a filter beside records that carry one: brought onto their footing, as
+    // the saved model does for a record it predicts
+    let (recs, matched) = onto_common_filter(recs).map_err(Failure::bad_input)?;
+    if let Some((f, ids)) = &matched {
+        g.progress.warn(mrlab_core::Warning {
+            stage: "damper".into(),
+            message: format!(
+                "{} of the records carry no filter and were low-passed by mrlab with {}, the filter the others \
+                    carry: {} (--low-pass or --source-filter to choose otherwise)",
+                ids.len(),
+                f.name(),
+                ids.join(", ")
+            ),
+        });
+    }
+    let recs: Vec<RigRecord> = recs.into_iter().map(|r| r.preprocessed(a.preprocess)).collect();
     let refs: Vec<&RigRecord> = recs.iter().collect();
     if a.save.is_some() && a.mode == FitModeArg::PerTest && refs.len() != 1 {
         return Err(bad(format!(
@@ -474,7 +489,7 @@ pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
 pub fn predict(a: DamperPredictArgs, g: &mut Global) -> Result<(), Failure> {
     let model = SavedModel::load(Path::new(&a.model)).map_err(Failure::bad_input)?;
     // every record preprocessed as the model's training records were
-    let recs: Vec<RigRecord> = load(&a.inputs)?
+    let recs: Vec<RigRecord> = load(&a.inputs, &g.sidecars)?
         .into_iter()
         .map(|l| {
             let r = match a.source_filter {

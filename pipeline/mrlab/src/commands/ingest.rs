@@ -6,7 +6,7 @@ use crate::cli::{FormatArg, IngestArgs};
 use crate::output::{BadInput, Failure, print_json};
 
 /// Resolves CLI flags and the optional sidecar into ingest settings.
-fn resolve(a: IngestArgs) -> Result<IngestSettings, Failure> {
+fn resolve(a: IngestArgs, sidecars: mrlab_ingest::SidecarDefaults) -> Result<IngestSettings, Failure> {
     if a.out.exists() && !a.out.is_dir() {
         return Err(Failure::bad_input(BadInput(format!(
             "--out {}: is a file; expected a folder for the Parquet files and index.json",
@@ -79,11 +79,12 @@ fn resolve(a: IngestArgs) -> Result<IngestSettings, Failure> {
         sc.source_filter = Some(f.clone());
     }
     s.sidecar = sidecar;
+    s.sidecars = sidecars;
     Ok(s)
 }
 
 pub fn run(a: IngestArgs, g: &mut Global) -> Result<(), Failure> {
-    let settings = resolve(a)?;
+    let settings = resolve(a, g.sidecars.clone())?;
     let t0 = std::time::Instant::now();
     let outcome = mrlab_ingest::ingest(&settings, &mut g.progress).context("ingest failed")?;
     let elapsed = t0.elapsed().as_secs_f64();
@@ -94,11 +95,15 @@ pub fn run(a: IngestArgs, g: &mut Global) -> Result<(), Failure> {
         let v = serde_json::json!({
             "index": outcome.index_path,
             "tests": outcome.written,
+            "sidecars": outcome.sidecars,
             "warnings": outcome.warnings,
             "elapsed_s": elapsed,
         });
         print_json(&v)?;
     } else {
+        for s in &outcome.sidecars {
+            println!("{s}");
+        }
         for e in &outcome.written {
             println!("{:<40} {:>9} rows  {:?}  {}", e.id, e.n_rows, e.kind, e.file);
         }

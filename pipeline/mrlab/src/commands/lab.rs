@@ -40,6 +40,7 @@ const SKIPPED_EXIT: u8 = 3;
 
 pub fn lab(a: LabArgs, g: &mut Global) -> Result<(), Failure> {
     let mut s = LabSettings::new(a.input.clone(), a.out.clone());
+    s.sidecars = g.sidecars.clone();
     s.baseline = a.baseline.clone();
     s.strict = a.strict;
     s.damper_per_test = models(&a.damper_models, "--damper-models")?;

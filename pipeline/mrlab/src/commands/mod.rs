@@ -22,10 +22,41 @@ use crate::progress::Bars;
 pub struct Global {
     pub json: bool,
     pub progress: Bars,
+    /// Where the sidecar of a file without one is found (its folder's, the catalog's).
+    pub sidecars: mrlab_ingest::SidecarDefaults,
+}
+
+/// The catalog's sidecars: `--catalog FILE` (an error when it cannot be read), `--catalog none`,
+/// or datasets/catalog.toml under the current folder when present (a warning when it cannot be
+/// read: a command on a user's own files does not depend on it).
+fn sidecars(catalog: Option<&std::path::Path>, quiet: bool) -> Result<mrlab_ingest::SidecarDefaults, Failure> {
+    use mrlab_core::catalog::Catalog;
+    match catalog {
+        Some(p) if p.as_os_str() == "none" => Ok(mrlab_ingest::SidecarDefaults::default()),
+        Some(p) => Catalog::load(p)
+            .map(mrlab_ingest::SidecarDefaults::from_catalog)
+            .map_err(|e| Failure::bad_input(crate::output::BadInput(format!("--catalog {}: {e}", p.display())))),
+        None => {
+            let p = std::path::Path::new("datasets/catalog.toml");
+            if !p.is_file() {
+                return Ok(mrlab_ingest::SidecarDefaults::default());
+            }
+            Ok(match Catalog::load(p) {
+                Ok(c) => mrlab_ingest::SidecarDefaults::from_catalog(c),
+                Err(e) => {
+                    if !quiet {
+                        eprintln!("warning: {e}: its datasets' sidecars are not used (--catalog FILE or none)");
+                    }
+                    mrlab_ingest::SidecarDefaults::default()
+                }
+            })
+        }
+    }
 }
 
 pub fn run(cli: Cli) -> Result<(), Failure> {
-    let mut g = Global { json: cli.json, progress: Bars::new(cli.quiet) };
+    let sidecars = sidecars(cli.catalog.as_deref(), cli.quiet)?;
+    let mut g = Global { json: cli.json, progress: Bars::new(cli.quiet), sidecars };
     match cli.command {
         Command::Ingest(a) => ingest::run(a, &mut g),
         Command::Report(a) => report::run(a, &mut g),
