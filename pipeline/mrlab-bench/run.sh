@@ -130,7 +130,8 @@ PY
 
 echo
 echo "hard identification (issue 22): command-dependent Spencer, 11 parameters + eta, on a 37 000-sample random record"
-echo "at 3 kHz (Spencer et al. 1997's damper, 10 N noise), one core each; target <= 30 s at the noise floor"
+echo "at 3 kHz (Spencer et al. 1997's damper, 10 N noise); mrlab searches on one core and simulates the local"
+echo "fit's Jacobian columns on every core, scipy runs on one core; target <= 30 s at the noise floor"
 cargo bench -p mrlab-bench --bench identify 2>/dev/null | grep '^{' > "$OUT/identify_rust.jsonl"
 OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 NUMBA_NUM_THREADS=1 \
     "$PY" pipeline/mrlab-bench/peers/spencer1997_identify.py "$PWD" | grep '^{' > "$OUT/identify_python.jsonl"

@@ -438,24 +438,47 @@ fn a_source_filter_travels_from_ingest_to_the_model() {
         "--json",
     ]));
     ok(&mrlab(&["ingest", b.to_str().unwrap(), "--out", fb.to_str().unwrap(), "--json"]));
-    // mixed: refused before any fit, naming both records and what each carries
-    let o = mrlab(&[
-        "fit",
-        "damper",
-        "--model",
-        "bingham",
-        "--mode",
-        "global",
-        "--input",
-        fa.to_str().unwrap(),
-        fb.to_str().unwrap(),
-    ]);
+    // one filtered, one not: the record without a filter is low-passed with the other's (as the
+    // saved model would do when predicting it), and the fit names it
+    let global_with_a = |other: &std::path::Path| {
+        mrlab(&[
+            "fit",
+            "damper",
+            "--model",
+            "bingham",
+            "--mode",
+            "global",
+            "--input",
+            fa.to_str().unwrap(),
+            other.to_str().unwrap(),
+        ])
+    };
+    let o = global_with_a(&fb);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("1 of the records carry no filter and were low-passed by mrlab with moving-average:20ms")
+            && err.contains("0x4A"),
+        "{err}"
+    );
+    // two different filters: refused before any fit, naming both records and what each carries
+    let fc = t.path().join("c10");
+    ok(&mrlab(&[
+        "ingest",
+        b.to_str().unwrap(),
+        "--source-filter",
+        "moving-average:10ms",
+        "--out",
+        fc.to_str().unwrap(),
+        "--json",
+    ]));
+    let o = global_with_a(&fc);
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         err.contains("different low-pass filters")
             && err.contains("moving-average:20ms, declared")
-            && err.contains("carries no filter"),
+            && err.contains("moving-average:10ms, declared"),
         "{err}"
     );
     // the same filter for both (a sidecar this time): one model, which records it

@@ -67,7 +67,10 @@ fn write_csv(rec: &RigRecord, path: &std::path::Path) {
 fn main() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/bench");
     std::fs::create_dir_all(&dir).expect("bench dir");
-    let (train, other) = (record(21), record(22));
+    // MRLAB_BENCH_SEED picks another pair of records (seed, seed + 1) for a check on records the
+    // defaults were not chosen on; the README's figures use 21 and 22
+    let seed = std::env::var("MRLAB_BENCH_SEED").ok().and_then(|v| v.parse::<u64>().ok()).unwrap_or(21);
+    let (train, other) = (record(seed), record(seed + 1));
     assert_eq!(train.len(), SAMPLES);
     write_csv(&train, &dir.join("spencer1997_train.csv"));
     write_csv(&other, &dir.join("spencer1997_test.csv"));
@@ -144,6 +147,7 @@ fn main() {
         })
         .collect();
     let (_, _, m) = predict(&id, &other, None, &s);
+    let (_, _, m_pub) = predict(&id_pub, &other, None, &published);
     println!(
         "{}",
         serde_json::json!({
@@ -153,6 +157,7 @@ fn main() {
             "test_nrmse": m.nrmse,
             "test_rmse_over_noise": m.rmse_n / NOISE_N,
             "published_nrmse": id_pub.median_nrmse(),
+            "published_test_nrmse": m_pub.nrmse,
             "simulate_s": sims[2],
             "simulate_scheme": id_pub.scheme.describe(),
             "evaluations": id.evaluations,

@@ -427,7 +427,7 @@ pub struct IdProblem<'a> {
     pub scales: DataScales,
     /// Command span over the records (for coefficient ranges).
     pub command_span: (f64, f64),
-    calls: std::cell::Cell<usize>,
+    calls: std::sync::atomic::AtomicUsize,
     /// Sign constraints on the linear slots (rows over the linear slots, in order).
     constraints: Vec<Vec<f64>>,
     /// Physical ranges ([`ParamRanges::Physical`]).
@@ -573,7 +573,7 @@ impl<'a> IdProblem<'a> {
             n_res,
             scales,
             command_span: (u_lo, u_hi),
-            calls: std::cell::Cell::new(0),
+            calls: std::sync::atomic::AtomicUsize::new(0),
             constraints,
             physical: s.ranges == ParamRanges::Physical,
         })
@@ -664,7 +664,7 @@ impl<'a> IdProblem<'a> {
     /// Simulates every record; with `solve_linear`, the linear slots are solved by weighted
     /// least squares first. Returns the residuals and the completed fit vector.
     pub fn evaluate(&self, theta_in: &[f64], eta: Option<f64>, solve_linear: bool, residuals: &mut [f64]) -> Vec<f64> {
-        self.calls.set(self.calls.get() + 1);
+        self.calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let mut theta = theta_in.to_vec();
         let lin: Vec<usize> = (0..self.roles.len()).filter(|&j| self.roles[j] == SlotRole::Linear).collect();
         let nl = lin.len();
@@ -903,6 +903,10 @@ impl Problem for VarPro<'_, '_> {
         let (th, eta) = self.prob.theta_from_free(p);
         self.prob.evaluate(&th, eta, true, r);
     }
+    // each column is two simulations of every record: on every core (the same matrix)
+    fn jacobian(&self, p: &[f64], j: &mut DMatrix<f64>) {
+        mrlab_fit::parallel_numeric_jacobian(self, p, j);
+    }
 }
 
 /// The full view: every non-fixed slot (and `η`) is a parameter (for the covariance).
@@ -926,6 +930,9 @@ impl Problem for Full<'_, '_> {
         }
         let eta = if self.prob.eta == Eta::Fit { p.last().copied() } else { self.prob.eta_value };
         self.prob.evaluate(&th, eta, false, r);
+    }
+    fn jacobian(&self, p: &[f64], j: &mut DMatrix<f64>) {
+        mrlab_fit::parallel_numeric_jacobian(self, p, j);
     }
 }
 
@@ -1057,7 +1064,7 @@ pub fn identify(
         let ps = pso_settings(particles, s.iterations, s.seed);
         let bounds = Bounds::new(vec![0.0; nf], vec![1.0; nf])?;
         let best = pso(&cost, &bounds, &ps, obs)?;
-        evaluations += sp.calls.get();
+        evaluations += sp.calls.load(std::sync::atomic::Ordering::Relaxed);
         x0 = to_nat(&best.x);
     }
     // local refinement of the free slots (variable projection), then convergence in the step:
@@ -1107,7 +1114,7 @@ pub fn identify(
         doublings += 1;
         let refined = IdentifySettings { scheme: Scheme::AutoRefined { doublings }, ..s.clone() };
         let start_theta = theta.clone();
-        evaluations += prob.calls.get();
+        evaluations += prob.calls.load(std::sync::atomic::Ordering::Relaxed);
         prob = IdProblem::new(
             model,
             layout.clone(),
@@ -1167,7 +1174,7 @@ pub fn identify(
         (theta.clone(), eta, r_vp)
     };
     theta = theta_final;
-    evaluations += prob.calls.get();
+    evaluations += prob.calls.load(std::sync::atomic::Ordering::Relaxed);
     let rho = lag1_autocorrelation(&residuals).clamp(-0.99, 0.99);
     let inflate = ((1.0 + rho) / (1.0 - rho)).max(1.0).sqrt();
     let tq = student_t(rep.dof);
@@ -1581,7 +1588,7 @@ pub fn predict(
     let u = command_series(rec, id.eta_1_s, sim.clone());
     let inp = sim_input(rec, sim.clone(), &u);
     let pm = ParamMap { layout: &id.layout, theta: &id.theta, ranges: &id.ranges };
-    let (f, _) = forces(model.as_ref(), &pm, &inp, id.scheme);
+    let f = forces_on_new_record(model.as_ref(), &pm, &inp, id.scheme);
     let fit = w.fit.start - sim.start..w.fit.end - sim.start;
     let m = compare(&rec.f_n[sim.clone()], &f, &rec.x_m[sim], fit);
     (f, w, m)
@@ -1594,7 +1601,26 @@ pub fn simulate_record(id: &Identified, rec: &RigRecord) -> Vec<f64> {
     let u = command_series(rec, id.eta_1_s, 0..rec.len());
     let inp = SimInput { dt: rec.dt_s, x: &rec.x_m, v: &rec.v_m_s, a: &rec.a_m_s2, u: &u };
     let pm = ParamMap { layout: &id.layout, theta: &id.theta, ranges: &id.ranges };
-    forces(model.as_ref(), &pm, &inp, scheme).0
+    forces_on_new_record(model.as_ref(), &pm, &inp, scheme)
+}
+
+/// The model force on a record it was not fitted on. An automatic scheme chooses its sub-steps
+/// from this record's rates; where that still diverges (a non-finite force: the implicit
+/// stage's iteration can fail on a stiff hysteresis whose asymmetry `r` is not 0), the sub-steps
+/// are doubled, up to `MAX_STEP_DOUBLINGS + 2` times, as the fit refines its own step. A fixed
+/// scheme is used as given.
+fn forces_on_new_record(model: &dyn Dynamics, pm: &ParamMap<'_>, inp: &SimInput<'_>, scheme: Scheme) -> Vec<f64> {
+    let (mut f, _) = forces(model, pm, inp, scheme);
+    let mut d = match scheme {
+        Scheme::Auto => 0,
+        Scheme::AutoRefined { doublings } => doublings,
+        _ => return f,
+    };
+    while f.iter().any(|v| !v.is_finite()) && d < MAX_STEP_DOUBLINGS + 2 {
+        d += 1;
+        f = forces(model, pm, inp, Scheme::AutoRefined { doublings: d }).0;
+    }
+    f
 }
 
 /// One cross-validation fold.

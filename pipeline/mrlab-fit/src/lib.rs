@@ -19,7 +19,10 @@ pub mod rheology;
 pub mod stats;
 pub mod yield_law;
 
-pub use lm::{FitReport, LmSettings, Problem, SumOfSquares, Termination, levenberg_marquardt, numeric_jacobian};
+pub use lm::{
+    FitReport, LmSettings, Problem, SumOfSquares, Termination, levenberg_marquardt, numeric_jacobian,
+    parallel_numeric_jacobian,
+};
 
 /// Errors raised by the fitters.
 #[derive(Debug, thiserror::Error)]

@@ -29,15 +29,51 @@ pub fn numeric_jacobian<P: Problem + ?Sized>(prob: &P, p: &[f64], j: &mut DMatri
     let mut rp = vec![0.0; m];
     let mut rm = vec![0.0; m];
     for k in 0..p.len() {
-        let h = f64::EPSILON.cbrt() * p[k].abs().max(1e-3);
-        pp[k] = p[k] + h;
-        prob.residuals(&pp, &mut rp);
-        pp[k] = p[k] - h;
-        prob.residuals(&pp, &mut rm);
-        pp[k] = p[k];
+        central_column(prob, &mut pp, k, &mut rp, &mut rm);
         for i in 0..m {
-            j[(i, k)] = (rp[i] - rm[i]) / (2.0 * h);
+            j[(i, k)] = rp[i];
         }
+    }
+}
+
+/// Column `k` of the central-difference Jacobian at `pp` (restored on return), left in `rp`.
+fn central_column<P: Problem + ?Sized>(prob: &P, pp: &mut [f64], k: usize, rp: &mut [f64], rm: &mut [f64]) {
+    let pk = pp[k];
+    let h = f64::EPSILON.cbrt() * pk.abs().max(1e-3);
+    pp[k] = pk + h;
+    prob.residuals(pp, rp);
+    pp[k] = pk - h;
+    prob.residuals(pp, rm);
+    pp[k] = pk;
+    for (a, b) in rp.iter_mut().zip(rm.iter()) {
+        *a = (*a - b) / (2.0 * h);
+    }
+}
+
+/// [`numeric_jacobian`] with its columns computed on every core: the same steps and arithmetic,
+/// so the same matrix bit for bit, in about 1 / cores of the time when a residual evaluation is
+/// expensive (a damper simulation). A worker that panics is re-run on the calling thread, so the
+/// panic surfaces there as it would serially.
+pub fn parallel_numeric_jacobian<P: Problem + Sync + ?Sized>(prob: &P, p: &[f64], j: &mut DMatrix<f64>) {
+    let m = prob.n_residuals();
+    let cols = mrlab_core::par::par_map(
+        p.len(),
+        |k| {
+            let (mut pp, mut rp, mut rm) = (p.to_vec(), vec![0.0; m], vec![0.0; m]);
+            central_column(prob, &mut pp, k, &mut rp, &mut rm);
+            rp
+        },
+        &mut mrlab_core::NullProgress,
+    );
+    match cols {
+        Ok(cols) => {
+            for (k, c) in cols.iter().enumerate() {
+                for i in 0..m {
+                    j[(i, k)] = c[i];
+                }
+            }
+        }
+        Err(_) => numeric_jacobian(prob, p, j),
     }
 }
 

@@ -153,3 +153,40 @@ fn the_search_box_holds_the_published_parameters() {
         assert_eq!(b.linear, matches!(b.name.as_str(), "k1" | "f0"), "{}", b.name);
     }
 }
+
+/// A model predicts a record it was not fitted on even where its automatic scheme, chosen from
+/// that record's rates, diverges: the paper's damper with a slight hysteresis asymmetry
+/// (r = 0.018, as an identification at the noise floor ended) makes the implicit stage fail at the
+/// third sample of this record, and the prediction doubles the sub-steps instead of returning
+/// NaN. Reference: the same model with eight RK4 sub-steps per sample (explicit, λh inside its
+/// stability region), which the prediction must equal within the fit's own step criterion (an RMS
+/// difference of 5 % of the noise floor's NRMSE, relative to the peak force).
+#[test]
+fn a_prediction_refines_its_step_where_the_automatic_scheme_diverges() {
+    use mrlab_damper::identify::{predict, simulate_record};
+    use mrlab_damper::integrate::Scheme;
+    let e = Excitation::random(FS_HZ, (37_000 - 1) as f64 / FS_HZ, 50.0, 0.015, 2.25, 32);
+    let rec = rig(&e, 10.0, 32);
+    let mut fixed: Vec<(String, f64)> = published_slots().into_iter().filter(|(n, _)| n != "r").collect();
+    fixed.push(("r".into(), 0.018));
+    let s = IdentifySettings {
+        fixed,
+        eta: Eta::Fixed { eta_1_s: 190.0 },
+        rig_mass: false,
+        law: CommandLaw::Linear,
+        ..IdentifySettings::default()
+    };
+    let short = rig(&Excitation::random(FS_HZ, 1.0, 50.0, 0.015, 2.25, 31), 10.0, 31);
+    let id = identify(ModelKind::Spencer, layout(), &[(&short, None)], &s, None, &mut ()).expect("evaluate");
+    let mut explicit = id.clone();
+    explicit.scheme = Scheme::Rk4 { substeps: 8 };
+    let reference = simulate_record(&explicit, &rec);
+    assert!(reference.iter().all(|v| v.is_finite()));
+    let f = simulate_record(&id, &rec);
+    let peak = reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let rms = (f.iter().zip(&reference).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / f.len() as f64).sqrt();
+    // the fit's own step criterion: 5 % (STEP_TOLERANCE) of the noise floor's NRMSE, 0.0035
+    assert!(rms / peak <= 0.05 * 0.0035, "RMS difference {rms} N of a peak {peak} N");
+    let (_, _, m) = predict(&id, &rec, None, &s);
+    assert!(m.nrmse.is_finite() && m.rmse_n < 2.0 * 10.0, "NRMSE {}, RMSE {} N", m.nrmse, m.rmse_n);
+}
