@@ -647,3 +647,50 @@ fn a_command_that_varies_is_never_ignored() {
     let est = fit[0]["fit"]["estimates"].as_array().unwrap().iter().find(|e| e["name"] == "f_c·u").cloned().unwrap();
     assert!(est["value"].as_f64().unwrap().abs() <= 2.0 * est["std_error"].as_f64().unwrap(), "{est}");
 }
+
+/// The reviewer's case: the same raw-record test on copies of the files in a folder of one's
+/// own, run from that folder. The catalog (found beside the binary's checkout) recognises the
+/// copies by their bytes, so the global tanh model predicts the raw levels as the authors' files
+/// of the same tests within the 0.005 in NRMSE (0.0023 measured; 0.048 without the
+/// catalog, as the test above shows for the files in place).
+#[test]
+fn copies_of_the_shipped_files_are_recognised_by_their_bytes() {
+    let Some(pre) = shared_file("quiroz-mr-damper/preprocessed", "raw_record_copies") else { return };
+    let Some(raw) = shared_file("quiroz-mr-damper/raw/ME5mm3Hz.txt", "raw_record_copies") else { return };
+    let t = TempDir::new("raw-copies");
+    std::fs::create_dir_all(t.path().join("pre")).unwrap();
+    std::fs::create_dir_all(t.path().join("raw")).unwrap();
+    for e in std::fs::read_dir(&pre).unwrap().flatten() {
+        std::fs::copy(e.path(), t.path().join("pre").join(e.file_name())).unwrap();
+    }
+    std::fs::copy(&raw, t.path().join("raw/ME5mm3Hz.txt")).unwrap();
+    let run = |args: &[&str]| {
+        let bin = std::fs::canonicalize(repo_root().join(mrlab_e2e::mrlab_bin())).unwrap();
+        let o = std::process::Command::new(bin).args(args).current_dir(t.path()).output().unwrap();
+        ok(&o)
+    };
+    let said = run(&["ingest", "raw/ME5mm3Hz.txt", "--out", "lv", "--json"])["sidecars"].to_string();
+    assert!(said.contains("real.quiroz.raw_me5mm3hz"), "{said}");
+    let train = "!(amplitude_mm == 5 && frequency_hz == 3)";
+    run(&[
+        "fit", "damper", "--model", "tanh", "--mode", "global", "--input", "pre", "--where", train, "--save", "t.json",
+        "--json",
+    ]);
+    let nrmse = |v: serde_json::Value| -> Vec<(f64, f64)> {
+        let mut r: Vec<(f64, f64)> = v["predictions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| (p["command"][0].as_f64().unwrap(), p["metrics"]["nrmse"].as_f64().unwrap()))
+            .collect();
+        r.sort_by(|a, b| a.0.total_cmp(&b.0));
+        r
+    };
+    let r = nrmse(run(&["damper", "predict", "--model", "t.json", "--input", "lv", "--json"]));
+    let held = "amplitude_mm == 5 && frequency_hz == 3";
+    let p = nrmse(run(&["damper", "predict", "--model", "t.json", "--input", "pre", "--where", held, "--json"]));
+    assert_eq!((r.len(), p.len()), (5, 5));
+    for ((i, a), (_, b)) in r.iter().zip(&p) {
+        assert!((a - b).abs() <= 0.005, "{i} A: the raw record {a}, the authors' file {b} (tolerance 0.005)");
+    }
+}

@@ -90,6 +90,10 @@ pub struct DatasetEntry {
     /// `fit damper`, `damper predict`, the lab) and says so.
     #[serde(default)]
     pub sidecar: Option<String>,
+    /// SHA-256 of the dataset's files, so that a copy of one elsewhere (a lab folder, a user's
+    /// clone without `../shared`) is recognised by its bytes and gets the dataset's sidecar.
+    #[serde(default)]
+    pub sha256: Vec<String>,
 }
 
 /// The whole catalog.
@@ -128,6 +132,9 @@ impl Catalog {
             return Err(err(format!("duplicate dataset id '{}'", w[0])));
         }
         for d in &self.datasets {
+            if let Some(h) = d.sha256.iter().find(|h| h.len() != 64 || !h.bytes().all(|b| b.is_ascii_hexdigit())) {
+                return Err(err(format!("dataset '{}': sha256 '{h}' is not 64 hexadecimal digits", d.id)));
+            }
             if let Some(sc) = &d.sidecar {
                 let p = self.root.join(sc);
                 if external_path(sc) || !p.is_file() {

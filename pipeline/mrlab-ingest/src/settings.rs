@@ -412,7 +412,16 @@ impl SidecarDefaults {
             }
         }
         let c = self.catalog.as_ref()?;
-        let d = c.datasets.iter().find(|d| d.sidecar.is_some() && c.holds(d, input))?;
+        let with_sidecar = || c.datasets.iter().filter(|d| d.sidecar.is_some());
+        let d = match with_sidecar().find(|d| c.holds(d, input)) {
+            Some(d) => d,
+            // a copy elsewhere: recognised by its bytes
+            None if with_sidecar().any(|d| !d.sha256.is_empty()) => {
+                let h = file_sha256(input)?;
+                with_sidecar().find(|d| d.sha256.iter().any(|k| k.eq_ignore_ascii_case(&h)))?
+            }
+            None => return None,
+        };
         Some((c.sidecar(d)?, SidecarFrom::Catalog(d.id.clone())))
     }
 
@@ -423,6 +432,15 @@ impl SidecarDefaults {
     pub fn read_for(&self, input: &Path) -> Result<Option<Sidecar>> {
         self.locate(input).map(|(p, _)| Sidecar::read(&p)).transpose()
     }
+}
+
+/// The SHA-256 of a file, streamed (none when it cannot be read: the reader reports that).
+fn file_sha256(path: &Path) -> Option<String> {
+    use sha2::Digest as _;
+    let mut f = std::fs::File::open(path).ok()?;
+    let mut h = sha2::Sha256::new();
+    std::io::copy(&mut f, &mut h).ok()?;
+    Some(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
 }
 
 /// Where [`SidecarDefaults::locate`] found a sidecar.

@@ -17,8 +17,9 @@ pub struct Cli {
     pub quiet: bool,
     /// The dataset catalog whose sidecars apply to the files of the datasets it ships (the
     /// channel scaling of a raw DAQ export, the filter a source applied) when a file has no
-    /// sidecar of its own. Default: datasets/catalog.toml under the current folder, when present;
-    /// `none` for no catalog.
+    /// sidecar of its own (a copy elsewhere is recognised by its bytes). Default:
+    /// datasets/catalog.toml under the current folder, else in the checkout that holds the binary,
+    /// when present; `none` for no catalog.
     #[arg(long, global = true, value_name = "FILE")]
     pub catalog: Option<PathBuf>,
     #[command(subcommand)]

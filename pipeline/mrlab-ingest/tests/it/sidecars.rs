@@ -100,3 +100,42 @@ fn every_sidecar_the_repository_catalog_names_reads() {
         }
     }
 }
+
+/// The hashes the repository's catalog lists are those of the files present (computed here), so
+/// that a copy is recognised; a malformed hash is refused where it is written.
+#[test]
+fn the_catalogs_hashes_are_those_of_its_files() {
+    let cat = Catalog::load(&root().join("datasets/catalog.toml")).expect("the repository's catalog");
+    let mut checked = 0;
+    for d in cat.datasets.iter().filter(|d| !d.sha256.is_empty()) {
+        let files = cat.files(d);
+        if files.is_empty() {
+            assert!(
+                !std::env::var("MRLAB_REQUIRE_SHARED").is_ok_and(|v| !v.is_empty() && v != "0"),
+                "{}: files missing and MRLAB_REQUIRE_SHARED is set",
+                d.id
+            );
+            continue;
+        }
+        let mut found: Vec<String> =
+            files.iter().map(|f| mrlab_core::sha256_hex(&std::fs::read(f).expect("read"))).collect();
+        let mut listed = d.sha256.clone();
+        found.sort();
+        listed.sort();
+        assert_eq!(found, listed, "{}", d.id);
+        checked += 1;
+    }
+    if std::env::var("MRLAB_REQUIRE_SHARED").is_ok_and(|v| !v.is_empty() && v != "0") {
+        assert_eq!(checked, 2);
+    }
+    let d = tmp("catalog-hash");
+    std::fs::write(d.join("f.txt"), "1 2\n").expect("write");
+    std::fs::write(
+        d.join("catalog.toml"),
+        "[[dataset]]\nid = \"x\"\nkind = \"damper_rig_record\"\nfile = \"f.txt\"\norigin = \"real_external\"\n\
+         source = \"t\"\nlicence = \"MIT\"\nsha256 = [\"abc\"]\n",
+    )
+    .expect("write");
+    let e = Catalog::load(&d.join("catalog.toml")).expect_err("short hash").to_string();
+    assert!(e.contains("sha256 'abc'"), "{e}");
+}

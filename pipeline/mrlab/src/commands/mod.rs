@@ -27,8 +27,9 @@ pub struct Global {
 }
 
 /// The catalog's sidecars: `--catalog FILE` (an error when it cannot be read), `--catalog none`,
-/// or datasets/catalog.toml under the current folder when present (a warning when it cannot be
-/// read: a command on a user's own files does not depend on it).
+/// or datasets/catalog.toml under the current folder, else in the checkout that holds the binary,
+/// when present (a warning when it cannot be read: a command on a user's own files does not
+/// depend on it).
 fn sidecars(catalog: Option<&std::path::Path>, quiet: bool) -> Result<mrlab_ingest::SidecarDefaults, Failure> {
     use mrlab_core::catalog::Catalog;
     match catalog {
@@ -37,10 +38,15 @@ fn sidecars(catalog: Option<&std::path::Path>, quiet: bool) -> Result<mrlab_inge
             .map(mrlab_ingest::SidecarDefaults::from_catalog)
             .map_err(|e| Failure::bad_input(crate::output::BadInput(format!("--catalog {}: {e}", p.display())))),
         None => {
-            let p = std::path::Path::new("datasets/catalog.toml");
-            if !p.is_file() {
+            // the current folder's, else the checkout the binary was built in (target/release/mrlab)
+            let here = std::path::PathBuf::from("datasets/catalog.toml");
+            let beside_exe = std::env::current_exe()
+                .ok()
+                .and_then(|e| e.ancestors().skip(1).map(|a| a.join("datasets/catalog.toml")).find(|p| p.is_file()));
+            let Some(p) = Some(here).filter(|p| p.is_file()).or(beside_exe) else {
                 return Ok(mrlab_ingest::SidecarDefaults::default());
-            }
+            };
+            let p = p.as_path();
             Ok(match Catalog::load(p) {
                 Ok(c) => mrlab_ingest::SidecarDefaults::from_catalog(c),
                 Err(e) => {
