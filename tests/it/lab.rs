@@ -251,13 +251,12 @@ fn a_lab_folder_is_refitted_reused_and_compared() {
     assert_eq!(before.len(), after.len(), "the baseline's cache is read, never written");
 
     // a sidecar changes what a file's bytes mean: a folder sidecar that reads the rig files'
-    // force in kN recomputes their fits (never a stale one from the cache), and Bingham's
-    // parameters, linear in the force, scale by exactly 1000
-    std::fs::write(
-        input.join("rig.toml"),
-        "columns = [\"time:s\", \"displacement:mm\", \"velocity:mm/s\", \"force:kN\"]\n",
-    )
-    .expect("write");
+    // force in kN (otherwise the catalog's sidecar these copies got by their bytes) recomputes
+    // their fits (never a stale one from the cache), and Bingham's parameters, linear in the
+    // force, scale by exactly 1000
+    let catalogs = std::fs::read_to_string(repo_root().join("datasets/rig/quiroz-preprocessed.toml")).expect("read");
+    assert!(catalogs.contains("\"force:N\""));
+    std::fs::write(input.join("rig.toml"), catalogs.replace("\"force:N\"", "\"force:kN\"")).expect("write");
     let mut a = vec!["lab", input_s, "--out", out_s, "--json"];
     a.extend(fast);
     json(&mrlab(&a), 3);

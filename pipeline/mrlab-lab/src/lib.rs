@@ -294,7 +294,8 @@ pub fn run(s: &LabSettings, progress: &mut dyn Progress) -> Result<LabOutcome> {
         // sidecar applied (an edited sidecar recomputes, it never reuses a stale fit)
         if let Ok(Some(sc)) = &sidecar {
             let text = serde_json::to_string(sc).unwrap_or_default();
-            sidecar_digests.push(format!("{}={}", rel(p, &s.input_dir), mrlab_core::sha256_hex(text.as_bytes())));
+            // the distinct sidecars, not per file: a new file read with a known sidecar reuses
+            sidecar_digests.push(mrlab_core::sha256_hex(text.as_bytes()));
         }
         match sidecar.and_then(|sc| mrlab_ingest::parse_file(p, None, sc.as_ref(), None)) {
             Ok(mut f) if !f.tests.is_empty() => {
@@ -337,6 +338,8 @@ pub fn run(s: &LabSettings, progress: &mut dyn Progress) -> Result<LabOutcome> {
             }
         }
     }
+    sidecar_digests.sort();
+    sidecar_digests.dedup();
     let fingerprint = if sidecar_digests.is_empty() {
         s.fingerprint()
     } else {
