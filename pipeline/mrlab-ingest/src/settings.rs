@@ -434,10 +434,22 @@ impl SidecarDefaults {
     }
 }
 
-/// The SHA-256 of a file, streamed (none when it cannot be read: the reader reports that).
+/// Files larger than this are not recognised as copies of a catalogued dataset by their bytes (the
+/// shipped datasets with a sidecar hold files of at most a few MiB; hashing a user's multi-GiB DAQ
+/// export to find out would cost seconds for nothing).
+pub const RECOGNISED_COPY_MAX_BYTES: u64 = 64 << 20;
+
+/// The SHA-256 of a regular file of at most [`RECOGNISED_COPY_MAX_BYTES`], streamed (none for a
+/// larger file, a device or a pipe, which are never catalogued, or one that cannot be read: the
+/// reader reports that).
 fn file_sha256(path: &Path) -> Option<String> {
     use sha2::Digest as _;
-    let mut f = std::fs::File::open(path).ok()?;
+    use std::io::Read as _;
+    let meta = std::fs::metadata(path).ok()?;
+    if !meta.is_file() || meta.len() > RECOGNISED_COPY_MAX_BYTES {
+        return None;
+    }
+    let mut f = std::fs::File::open(path).ok()?.take(RECOGNISED_COPY_MAX_BYTES + 1);
     let mut h = sha2::Sha256::new();
     std::io::copy(&mut f, &mut h).ok()?;
     Some(h.finalize().iter().map(|b| format!("{b:02x}")).collect())

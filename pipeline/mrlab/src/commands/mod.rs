@@ -28,7 +28,7 @@ pub struct Global {
 
 /// The catalog's sidecars: `--catalog FILE` (an error when it cannot be read), `--catalog none`,
 /// or datasets/catalog.toml under the current folder, else in the checkout that holds the binary,
-/// when present (a warning when it cannot be read: a command on a user's own files does not
+/// else in the checkout it was built from, when present (a warning when it cannot be read: a command on a user's own files does not
 /// depend on it).
 fn sidecars(catalog: Option<&std::path::Path>, quiet: bool) -> Result<mrlab_ingest::SidecarDefaults, Failure> {
     use mrlab_core::catalog::Catalog;
@@ -43,7 +43,11 @@ fn sidecars(catalog: Option<&std::path::Path>, quiet: bool) -> Result<mrlab_inge
             let beside_exe = std::env::current_exe()
                 .ok()
                 .and_then(|e| e.ancestors().skip(1).map(|a| a.join("datasets/catalog.toml")).find(|p| p.is_file()));
-            let Some(p) = Some(here).filter(|p| p.is_file()).or(beside_exe) else {
+            // a binary built into a target folder outside its checkout (CARGO_TARGET_DIR)
+            let built_from = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../datasets/catalog.toml");
+            let Some(p) =
+                Some(here).filter(|p| p.is_file()).or(beside_exe).or(Some(built_from).filter(|p| p.is_file()))
+            else {
                 return Ok(mrlab_ingest::SidecarDefaults::default());
             };
             let p = p.as_path();
