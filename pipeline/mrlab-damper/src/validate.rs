@@ -116,11 +116,13 @@ pub fn check_identified(id: &Identified, command_range: (f64, f64), prefix: &str
             format!("expected \"A\" or \"V\", found \"{}\"", layout.command_unit),
         ));
     }
-    if let Some((k, s)) = layout.slots.iter().enumerate().find(|(_, s)| s.param >= n && s.param != usize::MAX) {
+    if let Some((k, i)) =
+        layout.slots.iter().enumerate().find_map(|(k, s)| s.param.index().filter(|&i| i >= n).map(|i| (k, i)))
+    {
         return Err(invalid(
             prefix,
             format_args!("layout.slots[{k}].param"),
-            format!("expected a parameter index below {n} ({}), found {}", model.name(), s.param),
+            format!("expected a parameter index below {n} ({}), found {i}", model.name()),
         ));
     }
     if !known_layout(layout) {

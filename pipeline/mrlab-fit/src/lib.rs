@@ -9,16 +9,20 @@
 //! * [`rheology`] fits flow-curve models (Bingham, Herschel-Bulkley, Casson, bi-viscous /
 //!   regularised Bingham) to (shear rate, shear stress) data with absolute or relative residuals
 //!   and a shear-rate window, and compares them by RMSE, R², AICc and BIC.
+//! * [`linear`] solves weighted linear least squares with sign constraints `C θ ≥ 0` (normal
+//!   equations on unit-norm columns, SVD with a cut-off, an active-set QP when a constraint binds).
 //! * [`yield_law`] fits yield stress against coil current or field: 4th-order polynomial (as in
 //!   the thesis) and saturating physical laws, chosen by AICc.
 //!
 //! All quantities are SI (Pa, 1/s, Pa·s, m, m/s, N).
 
+pub mod linear;
 mod lm;
 pub mod rheology;
 pub mod stats;
 pub mod yield_law;
 
+pub use linear::{active_set_qp, weighted_lstsq_signed};
 pub use lm::{
     FitReport, LmSettings, Problem, SumOfSquares, Termination, levenberg_marquardt, numeric_jacobian,
     parallel_numeric_jacobian,

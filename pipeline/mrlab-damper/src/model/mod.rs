@@ -299,11 +299,58 @@ impl ParamLaw {
     }
 }
 
+/// What a slot of the fit vector sets: a model parameter, or the rig's moving mass `m_e` (an
+/// inertia term `m_e a` added to the model's force, not a parameter of the model).
+///
+/// Written to model files as the parameter's index, the rig mass as [`SlotParam::RIG_MASS_INDEX`]
+/// (the marker files written before the type existed carry).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SlotParam {
+    /// The model parameter of this index (in [`Dynamics::params`] order).
+    Model(usize),
+    /// The rig mass `m_e` [kg].
+    RigMass,
+}
+
+impl SlotParam {
+    /// The index model files give the rig mass.
+    pub const RIG_MASS_INDEX: u64 = u64::MAX;
+
+    /// The model parameter's index (`None` for the rig mass).
+    pub fn index(self) -> Option<usize> {
+        match self {
+            Self::Model(k) => Some(k),
+            Self::RigMass => None,
+        }
+    }
+}
+
+impl Serialize for SlotParam {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        match self {
+            Self::Model(k) => s.serialize_u64(*k as u64),
+            Self::RigMass => s.serialize_u64(Self::RIG_MASS_INDEX),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for SlotParam {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let v = u64::deserialize(d)?;
+        if v == Self::RIG_MASS_INDEX {
+            return Ok(Self::RigMass);
+        }
+        usize::try_from(v).map(Self::Model).map_err(|_| {
+            serde::de::Error::custom(format_args!("expected a parameter index or {}, found {v}", Self::RIG_MASS_INDEX))
+        })
+    }
+}
+
 /// One entry of a fit vector.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Slot {
-    /// Index of the model parameter.
-    pub param: usize,
+    /// The model parameter (or the rig mass) it sets.
+    pub param: SlotParam,
     /// Power of `u` it multiplies (0 for shared parameters and intercepts; 1 for the rate `λ`
     /// of an exponential law).
     pub power: u32,
@@ -346,7 +393,13 @@ impl Layout {
         let slots = specs
             .iter()
             .enumerate()
-            .map(|(k, p)| Slot { param: k, power: 0, name: p.name.to_owned(), unit: p.unit.to_owned(), rate: false })
+            .map(|(k, p)| Slot {
+                param: SlotParam::Model(k),
+                power: 0,
+                name: p.name.to_owned(),
+                unit: p.unit.to_owned(),
+                rate: false,
+            })
             .collect();
         Self { model, slots, n_params: specs.len(), rig_mass: false, command_unit: "A".into() }
     }
@@ -381,7 +434,13 @@ impl Layout {
         let specs = model.dynamics().params();
         let mut slots = Vec::new();
         for (k, p) in specs.iter().enumerate() {
-            let slot = |power: u32, name: String, unit: String, rate: bool| Slot { param: k, power, name, unit, rate };
+            let slot = |power: u32, name: String, unit: String, rate: bool| Slot {
+                param: SlotParam::Model(k),
+                power,
+                name,
+                unit,
+                rate,
+            };
             slots.push(slot(0, p.name.to_owned(), p.unit.to_owned(), false));
             match laws.get(k).copied().unwrap_or(ParamLaw::Constant) {
                 ParamLaw::Constant => {}
@@ -397,7 +456,13 @@ impl Layout {
             }
         }
         if rig_mass {
-            slots.push(Slot { param: usize::MAX, power: 0, name: "m_e".into(), unit: "kg".into(), rate: false });
+            slots.push(Slot {
+                param: SlotParam::RigMass,
+                power: 0,
+                name: "m_e".into(),
+                unit: "kg".into(),
+                rate: false,
+            });
         }
         Self { model, slots, n_params: specs.len(), rig_mass, command_unit: command_unit.into() }
     }
@@ -407,7 +472,7 @@ impl Layout {
     pub fn laws(&self) -> Option<Vec<ParamLaw>> {
         (0..self.n_params)
             .map(|k| {
-                let mine: Vec<&Slot> = self.slots.iter().filter(|s| s.param == k).collect();
+                let mine: Vec<&Slot> = self.slots.iter().filter(|s| s.param == SlotParam::Model(k)).collect();
                 let max_power = mine.iter().filter(|s| !s.rate).map(|s| s.power).max()?;
                 match (mine.iter().any(|s| s.rate), max_power) {
                     (true, 0) => Some(ParamLaw::Exponential),
@@ -432,7 +497,12 @@ impl Layout {
 
     /// The factor `exp(λ u)` of parameter `param` (1 without an exponential law).
     pub fn rate_factor(&self, theta: &[f64], param: usize, u: f64) -> f64 {
-        self.slots.iter().zip(theta).filter(|(s, _)| s.rate && s.param == param).map(|(_, th)| (th * u).exp()).product()
+        self.slots
+            .iter()
+            .zip(theta)
+            .filter(|(s, _)| s.rate && s.param == SlotParam::Model(param))
+            .map(|(_, th)| (th * u).exp())
+            .product()
     }
 
     /// True when any parameter depends on the command.
@@ -446,18 +516,23 @@ impl Layout {
         out.iter_mut().for_each(|v| *v = 0.0);
         let mut has_rate = false;
         for (s, th) in self.slots.iter().zip(theta) {
-            if s.param < self.n_params {
+            if let SlotParam::Model(k) = s.param
+                && k < self.n_params
+            {
                 if s.rate {
                     has_rate = true;
                 } else {
-                    out[s.param] += th * u.powi(s.power as i32);
+                    out[k] += th * u.powi(s.power as i32);
                 }
             }
         }
         if has_rate {
             for (s, th) in self.slots.iter().zip(theta) {
-                if s.rate && s.param < self.n_params {
-                    out[s.param] *= (th * u).exp();
+                if let SlotParam::Model(k) = s.param
+                    && s.rate
+                    && k < self.n_params
+                {
+                    out[k] *= (th * u).exp();
                 }
             }
         }

@@ -125,6 +125,12 @@ fn edited_model_files_are_refused_naming_the_field() {
     std::fs::write(&ok, serde_json::to_string(&v).expect("json")).expect("write");
     let loaded = SavedModel::load(&ok).expect("the unedited file loads");
     assert!(loaded.predict(&recs[0], None).expect("finite").2.nrmse < 0.05);
+    // the rig mass's slot is written with the marker index of files written before it was a
+    // type of its own, and reads back as the rig mass
+    let last = v["fitted"]["layout"]["slots"].as_array().and_then(|s| s.last()).expect("slots").clone();
+    assert_eq!((last["name"].as_str(), last["param"].as_u64()), (Some("m_e"), Some(u64::MAX)), "{last}");
+    let Fitted::Parametric(id) = &loaded.fitted else { panic!("a parametric model") };
+    assert_eq!(id.layout.slots.last().map(|s| s.param), Some(mrlab_damper::model::SlotParam::RigMass));
     type Edit = fn(&mut serde_json::Value);
     let cases: [(&str, Edit, &str); 13] = [
         (
