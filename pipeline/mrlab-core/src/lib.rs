@@ -7,8 +7,9 @@
 //! * [`AtomicFile`] / [`write_atomic`] write outputs through a temporary file that is renamed on
 //!   success, so a failing stage never leaves a partial or corrupted output behind.
 //! * [`sha256_file`] / [`sha256_hex`] give the content hashes used in provenance.
-//! * [`Observe`] / [`IterState`] / [`Cost`] are the one vocabulary of every fitter and optimiser
-//!   (a global search and a local fit of the same problem report to the same observer).
+//! * [`Observe`] / [`IterState`] / [`Cost`] / [`MultiCost`] are the one vocabulary of every fitter
+//!   and optimiser (a global search and a local fit of the same problem report to the same
+//!   observer; the multi-objective ones search a [`MultiCost`]).
 //! * [`Progress`] is the observer trait stages use to report progress and warnings; the binary
 //!   implements it with progress bars, tests use [`NullProgress`].
 //! * [`results`] holds the machine-readable "published vs reproduced" schema shared by the chapter
@@ -38,6 +39,6 @@ pub mod units;
 pub use atomic::{AtomicFile, temp_path, write_atomic};
 pub use error::{CoreError, Result};
 pub use hash::{sha256_file, sha256_hex};
-pub use observer::{Cost, CostHistory, IterState, NullProgress, Observe, Progress, Warning, WarningLog};
+pub use observer::{Cost, CostHistory, IterState, MultiCost, NullProgress, Observe, Progress, Warning, WarningLog};
 pub use provenance::RunInfo;
 pub use shard::Shard;

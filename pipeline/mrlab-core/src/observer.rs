@@ -105,3 +105,16 @@ impl<F: Fn(&[f64]) -> f64 + ?Sized> Cost for F {
         self(p)
     }
 }
+
+/// Several objectives to minimise together (multi-objective optimisers), or the values `g(x) ≤ 0`
+/// of constraints. Closures returning a vector implement it.
+pub trait MultiCost {
+    /// The objectives (or constraint values) at `p`.
+    fn costs(&self, p: &[f64]) -> Vec<f64>;
+}
+
+impl<F: Fn(&[f64]) -> Vec<f64> + ?Sized> MultiCost for F {
+    fn costs(&self, p: &[f64]) -> Vec<f64> {
+        self(p)
+    }
+}

@@ -219,6 +219,10 @@ pub fn levenberg_marquardt<P: Problem + ?Sized>(
     clamp(&mut p);
     let mut r = vec![0.0; m];
     prob.residuals(&p, &mut r);
+    // residual vectors evaluated outside the Jacobians, and Jacobians (a numerical one costs
+    // 2n residual vectors more; the observer is told both)
+    let mut evaluations = 1usize;
+    let mut jacobians = 1usize;
     if r.iter().any(|v| !v.is_finite()) {
         return Err(FitError::NonFinite { at: p.clone() });
     }
@@ -278,6 +282,7 @@ pub fn levenberg_marquardt<P: Problem + ?Sized>(
         clamp(&mut p_new);
         let step: Vec<f64> = (0..n).map(|k| p_new[k] - p[k]).collect();
         prob.residuals(&p_new, &mut r_new);
+        evaluations += 1;
         let f_new = if r_new.iter().all(|v| v.is_finite()) { ssq(&r_new) } else { f64::INFINITY };
         // predicted reduction of the linearised model for the (projected) step
         let sv = DVector::from_column_slice(&step);
@@ -292,6 +297,7 @@ pub fn levenberg_marquardt<P: Problem + ?Sized>(
             r.copy_from_slice(&r_new);
             f = f_new;
             prob.jacobian(&p, &mut j);
+            jacobians += 1;
             lambda *= (1.0 / 3.0f64).max(1.0 - (2.0 * rho - 1.0).powi(3));
             nu = 2.0;
             obs.observe(&IterState {
@@ -299,8 +305,8 @@ pub fn levenberg_marquardt<P: Problem + ?Sized>(
                 iter,
                 cost: f,
                 best: &p,
-                evaluations: iter + 1,
-                detail: &[("lambda", lambda)],
+                evaluations,
+                detail: &[("lambda", lambda), ("jacobians", jacobians as f64)],
             });
             if rel <= s.ftol && pred / f.max(f64::MIN_POSITIVE) <= s.ftol {
                 termination = Termination::SmallReduction;

@@ -10,7 +10,7 @@ use serde::Deserialize;
 
 use crate::material::{BhCurve, Material};
 use crate::mesh::{Mesh, MeshSettings, Rect};
-use crate::solve::{Ends, Problem, Solution, SolveSettings};
+use crate::solve::{Ends, FieldProblem, FieldSolution, SolveSettings};
 use crate::{MU0, MagError, Result};
 
 /// A material by name: `sae1018`, `mrf132dg`, `air`/`aluminium`/`copper`/`stainless`, a
@@ -263,7 +263,7 @@ impl Piston {
     ///
     /// # Errors
     /// Unknown materials or a degenerate mesh.
-    pub fn problem(&self, current_a: f64, mesh: &MeshSettings) -> Result<Problem> {
+    pub fn problem(&self, current_a: f64, mesh: &MeshSettings) -> Result<FieldProblem> {
         let (rp, rc, lp, lc, g) =
             (self.piston_radius_m, self.core_radius_m, self.piston_length_m, self.coil_length_m, self.gap_m);
         let rb = rp + g;
@@ -298,7 +298,7 @@ impl Piston {
         // fine spacing over the piston and 3 mm beyond its ends; the chambers and the air graded
         let zf = lp / 2.0 + 3e-3;
         let m = Mesh::build(r_air, -z_air, z_air, &rects, &MeshSettings { fine_box: (ro, -zf, zf), ..*mesh })?;
-        Ok(Problem { mesh: m, materials, current_density_a_m2: j, ends: Ends::Dirichlet })
+        Ok(FieldProblem { mesh: m, materials, current_density_a_m2: j, ends: Ends::Dirichlet })
     }
 
     /// Default mesh: at most gap/5 in the device (at least 5 elements across the gap, at most
@@ -371,7 +371,7 @@ impl Piston {
         Ok((f, rs, zs, z))
     }
 
-    fn read(&self, p: &Problem, sol: &Solution, current_a: f64) -> Field {
+    fn read(&self, p: &FieldProblem, sol: &FieldSolution, current_a: f64) -> Field {
         let m = &p.mesh;
         let (rp, lp, lc) = (self.piston_radius_m, self.piston_length_m, self.coil_length_m);
         let r_mid = rp + self.gap_m / 2.0;

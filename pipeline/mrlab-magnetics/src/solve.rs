@@ -26,7 +26,7 @@ pub enum Ends {
 
 /// A problem: the mesh, a material and an azimuthal current density [A/m²] per region.
 #[derive(Debug, Clone)]
-pub struct Problem {
+pub struct FieldProblem {
     /// The mesh.
     pub mesh: Mesh,
     /// Material of each region.
@@ -54,7 +54,7 @@ impl Default for SolveSettings {
 
 /// A solution.
 #[derive(Debug, Clone)]
-pub struct Solution {
+pub struct FieldSolution {
     /// ψ at the nodes [Wb/rad].
     pub psi: Vec<f64>,
     /// (B_r, B_z) per triangle [T].
@@ -188,7 +188,7 @@ fn energy_density(m: &Material, b: f64) -> f64 {
     }
 }
 
-impl Problem {
+impl FieldProblem {
     fn fixed(&self) -> Vec<bool> {
         let m = &self.mesh;
         (0..m.nodes())
@@ -217,7 +217,7 @@ impl Problem {
     ///
     /// # Errors
     /// Inconsistent regions, a singular matrix, or no convergence.
-    pub fn solve(&self, s: &SolveSettings) -> Result<Solution> {
+    pub fn solve(&self, s: &SolveSettings) -> Result<FieldSolution> {
         self.solve_from(s, None)
     }
 
@@ -225,8 +225,8 @@ impl Problem {
     /// a nearby current on the same mesh); boundary values are kept at zero.
     ///
     /// # Errors
-    /// As [`Problem::solve`]; an initial vector of the wrong length.
-    pub fn solve_from(&self, s: &SolveSettings, initial: Option<&[f64]>) -> Result<Solution> {
+    /// As [`FieldProblem::solve`]; an initial vector of the wrong length.
+    pub fn solve_from(&self, s: &SolveSettings, initial: Option<&[f64]>) -> Result<FieldSolution> {
         self.check()?;
         let mesh = &self.mesh;
         let order = mesh.order;
@@ -467,11 +467,11 @@ impl Problem {
             }
             work += 0.5 * two_pi * source(&psi, e);
         }
-        Ok(Solution { psi, b, iterations, energy_j: energy, source_work_j: work })
+        Ok(FieldSolution { psi, b, iterations, energy_j: energy, source_work_j: work })
     }
 }
 
-impl Problem {
+impl FieldProblem {
     /// (B_r, B_z) [T] of a solution `psi` inside triangle `e` at barycentric coordinates `l`
     /// (weights of the triangle's vertices in [`Mesh::tris`] order): the gradient of the
     /// element's shape functions there, divided by the radius. For first order this is the
@@ -490,7 +490,7 @@ impl Problem {
     }
 }
 
-impl Solution {
+impl FieldSolution {
     /// |B| in triangle `e`.
     pub fn b_abs(&self, e: usize) -> f64 {
         let (a, b) = self.b[e];

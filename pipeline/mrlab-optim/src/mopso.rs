@@ -102,7 +102,7 @@ fn insert(archive: &mut Vec<ParetoPoint>, p: ParetoPoint, max: usize) {
 /// # Errors
 /// Invalid settings.
 pub fn mopso(
-    f: &dyn Fn(&[f64]) -> Vec<f64>,
+    f: &dyn mrlab_core::MultiCost,
     bounds: &Bounds,
     s: &MopsoSettings,
     obs: &mut dyn mrlab_core::Observe,
@@ -116,7 +116,7 @@ pub fn mopso(
     let mut x: Vec<Vec<f64>> =
         (0..s.particles).map(|_| (0..n).map(|k| bounds.lo[k] + rng.random::<f64>() * range[k]).collect()).collect();
     let mut v = vec![vec![0.0; n]; s.particles];
-    let mut fx: Vec<Vec<f64>> = x.iter().map(|p| f(p)).collect();
+    let mut fx: Vec<Vec<f64>> = x.iter().map(|p| f.costs(p)).collect();
     let mut pbest = x.clone();
     let mut pbest_f = fx.clone();
     let mut archive: Vec<ParetoPoint> = Vec::new();
@@ -153,7 +153,7 @@ pub fn mopso(
                 let hi = (x[i][k] + span).min(bounds.hi[k]);
                 x[i][k] = lo + rng.random::<f64>() * (hi - lo);
             }
-            fx[i] = f(&x[i]);
+            fx[i] = f.costs(&x[i]);
             if dominates(&fx[i], &pbest_f[i]) || (!dominates(&pbest_f[i], &fx[i]) && rng.random::<f64>() < 0.5) {
                 pbest[i].copy_from_slice(&x[i]);
                 pbest_f[i].clone_from(&fx[i]);

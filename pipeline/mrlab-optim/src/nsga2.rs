@@ -190,7 +190,7 @@ fn violation(g: &[f64]) -> f64 {
 }
 
 /// Constraints `g(x) ≤ 0`, one value per constraint.
-pub type Constraints<'a> = dyn Fn(&[f64]) -> Vec<f64> + 'a;
+pub type Constraints<'a> = dyn mrlab_core::MultiCost + 'a;
 
 /// What NSGA-II found.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -227,7 +227,7 @@ fn sorted(mut v: Vec<ParetoPoint>) -> Vec<ParetoPoint> {
 /// # Errors
 /// A population below 4 or odd, probabilities outside [0, 1], non-positive distribution indices.
 pub fn nsga2(
-    f: &dyn Fn(&[f64]) -> Vec<f64>,
+    f: &dyn mrlab_core::MultiCost,
     constraints: Option<&Constraints<'_>>,
     bounds: &Bounds,
     s: &Nsga2Settings,
@@ -248,8 +248,8 @@ pub fn nsga2(
     }
     let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
     let eval = |x: Vec<f64>| -> Member {
-        let fx = f(&x);
-        let v = constraints.map_or(0.0, |g| violation(&g(&x)));
+        let fx = f.costs(&x);
+        let v = constraints.map_or(0.0, |g| violation(&g.costs(&x)));
         // a non-finite objective makes the point infeasible rather than poisoning the sort
         let v = if fx.iter().all(|y| y.is_finite()) { v } else { f64::INFINITY };
         Member { x, f: fx, violation: v, rank: 0, crowd: 0.0 }

@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use mrlab_core::{Cost, IterState, MultiCost, Observe};
+
 use crate::Bounds;
 use crate::mopso::{ParetoPoint, dominates};
 
@@ -35,13 +37,15 @@ fn grid_points(bounds: &Bounds, m: usize) -> impl Iterator<Item = Vec<f64>> + '_
     })
 }
 
-/// Nelder-Mead on the box (points clamped into it), standard coefficients (1, 2, 0.5, 0.5).
+/// Nelder-Mead on the box (points clamped into it), standard coefficients (1, 2, 0.5, 0.5); the
+/// best vertex after every iteration goes to `obs` (solver `nelder-mead`).
 pub fn nelder_mead(
-    f: &dyn Fn(&[f64]) -> f64,
+    f: &dyn Cost,
     bounds: &Bounds,
     x0: &[f64],
     max_evals: usize,
     tol: f64,
+    obs: &mut dyn Observe,
 ) -> (Vec<f64>, f64) {
     let n = x0.len();
     let clampv = |mut x: Vec<f64>| {
@@ -55,24 +59,37 @@ pub fn nelder_mead(
         p[k] = if p[k] + step <= bounds.hi[k] { p[k] + step } else { p[k] - step };
         simplex.push(clampv(p));
     }
-    let mut fs: Vec<f64> = simplex.iter().map(|p| f(p)).collect();
+    let mut fs: Vec<f64> = simplex.iter().map(|p| f.cost(p)).collect();
     let mut evals = n + 1;
+    let mut iter = 0;
     while evals < max_evals {
         let mut idx: Vec<usize> = (0..=n).collect();
         idx.sort_by(|&a, &b| fs[a].total_cmp(&fs[b]));
         simplex = idx.iter().map(|&i| simplex[i].clone()).collect();
         fs = idx.iter().map(|&i| fs[i]).collect();
+        if iter > 0 {
+            let state = IterState {
+                solver: "nelder-mead",
+                iter,
+                cost: fs[0],
+                best: &simplex[0],
+                evaluations: evals,
+                detail: &[],
+            };
+            obs.observe(&state);
+        }
+        iter += 1;
         if (fs[n] - fs[0]).abs() <= tol * (fs[0].abs() + tol) {
             break;
         }
         let centroid: Vec<f64> = (0..n).map(|k| simplex[..n].iter().map(|p| p[k]).sum::<f64>() / n as f64).collect();
         let along = |t: f64| clampv((0..n).map(|k| centroid[k] + t * (simplex[n][k] - centroid[k])).collect());
         let xr = along(-1.0);
-        let fr = f(&xr);
+        let fr = f.cost(&xr);
         evals += 1;
         if fr < fs[0] {
             let xe = along(-2.0);
-            let fe = f(&xe);
+            let fe = f.cost(&xe);
             evals += 1;
             if fe < fr {
                 simplex[n] = xe;
@@ -86,7 +103,7 @@ pub fn nelder_mead(
             fs[n] = fr;
         } else {
             let xc = if fr < fs[n] { along(-0.5) } else { along(0.5) };
-            let fc = f(&xc);
+            let fc = f.cost(&xc);
             evals += 1;
             if fc < fs[n].min(fr) {
                 simplex[n] = xc;
@@ -95,7 +112,7 @@ pub fn nelder_mead(
                 for i in 1..=n {
                     simplex[i] =
                         clampv((0..n).map(|k| simplex[0][k] + 0.5 * (simplex[i][k] - simplex[0][k])).collect());
-                    fs[i] = f(&simplex[i]);
+                    fs[i] = f.cost(&simplex[i]);
                     evals += 1;
                 }
             }
@@ -106,11 +123,11 @@ pub fn nelder_mead(
 }
 
 /// Verifies a minimum with an `m`-point-per-dimension grid and Nelder-Mead from the 10 best
-/// grid points.
-pub fn verify_minimum(f: &dyn Fn(&[f64]) -> f64, bounds: &Bounds, m: usize) -> Verified {
+/// grid points (each Nelder-Mead run reports to `obs`).
+pub fn verify_minimum(f: &dyn Cost, bounds: &Bounds, m: usize, obs: &mut dyn Observe) -> Verified {
     let mut best: Vec<(f64, Vec<f64>)> = Vec::new();
     for p in grid_points(bounds, m) {
-        let v = f(&p);
+        let v = f.cost(&p);
         if best.len() < 10 || v < best[best.len() - 1].0 {
             best.push((v, p));
             best.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -120,7 +137,7 @@ pub fn verify_minimum(f: &dyn Fn(&[f64]) -> f64, bounds: &Bounds, m: usize) -> V
     let (grid_f, grid_x) = best[0].clone();
     let mut local = (grid_x.clone(), grid_f);
     for (_, p) in &best {
-        let r = nelder_mead(f, bounds, p, 20_000, 1e-14);
+        let r = nelder_mead(f, bounds, p, 20_000, 1e-14, obs);
         if r.1 < local.1 {
             local = r;
         }
@@ -130,10 +147,10 @@ pub fn verify_minimum(f: &dyn Fn(&[f64]) -> f64, bounds: &Bounds, m: usize) -> V
 
 /// The non-dominated subset of objective vectors evaluated on an `m`-per-dimension grid: a
 /// reference Pareto front independent of any optimiser.
-pub fn grid_front(f: &dyn Fn(&[f64]) -> Vec<f64>, bounds: &Bounds, m: usize) -> Vec<ParetoPoint> {
+pub fn grid_front(f: &dyn MultiCost, bounds: &Bounds, m: usize) -> Vec<ParetoPoint> {
     let mut pts: Vec<ParetoPoint> = grid_points(bounds, m)
         .map(|x| {
-            let fx = f(&x);
+            let fx = f.costs(&x);
             ParetoPoint { x, f: fx }
         })
         .collect();

@@ -3,4 +3,5 @@
 
 mod linear;
 mod nist;
+mod observer;
 mod rheology;

@@ -5,7 +5,7 @@ use mrlab_magnetics::MU0;
 use mrlab_magnetics::material::Material;
 use mrlab_magnetics::mesh::{Mesh, MeshSettings, Rect};
 use mrlab_magnetics::piston::{Piston, ideal_gap_b_t};
-use mrlab_magnetics::solve::{Ends, Problem, SolveSettings};
+use mrlab_magnetics::solve::{Ends, FieldProblem, SolveSettings};
 
 /// A pot core (centre post radius a, shell, top and bottom plates, μ_r = 10⁵) with an air gap g
 /// across the centre post. The reluctance model with infinitely permeable iron gives
@@ -30,7 +30,7 @@ fn pot_core_gap_against_reluctance_model() {
     )
     .unwrap();
     let j = ni / ((ri - a) * h);
-    let p = Problem {
+    let p = FieldProblem {
         mesh,
         materials: vec![Material::VACUUM, Material::Linear { relative_permeability: 1e5 }, Material::VACUUM],
         current_density_a_m2: vec![0.0, 0.0, j],

@@ -3,7 +3,7 @@
 use mrlab_magnetics::MU0;
 use mrlab_magnetics::material::Material;
 use mrlab_magnetics::mesh::{Mesh, MeshSettings, Rect};
-use mrlab_magnetics::solve::{Ends, Problem, SolveSettings};
+use mrlab_magnetics::solve::{Ends, FieldProblem, SolveSettings};
 
 /// An infinitely long thick solenoid (r1 < r < r2, current density J) inside a domain of radius
 /// R with ψ = 0 on the axis and at R: the field is axial, B_in inside, B_in − μ₀ J (r − r1) in
@@ -43,7 +43,7 @@ fn long_solenoid(h: f64, order: usize) -> (f64, f64) {
         &MeshSettings { h_fine_m: h, h_coarse_m: h, fine_box: (big_r, -0.004, 0.004), order },
     )
     .unwrap();
-    let p = Problem {
+    let p = FieldProblem {
         mesh,
         materials: vec![Material::VACUUM, Material::VACUUM],
         current_density_a_m2: vec![0.0, j],
@@ -117,7 +117,7 @@ fn finite_solenoid_centre_field() {
         &MeshSettings { h_fine_m: 5e-4, h_coarse_m: 0.02, fine_box: (0.02, -0.025, 0.025), order: 1 },
     )
     .unwrap();
-    let p = Problem {
+    let p = FieldProblem {
         mesh,
         materials: vec![Material::VACUUM, Material::VACUUM],
         current_density_a_m2: vec![0.0, j],

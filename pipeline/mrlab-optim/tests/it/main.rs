@@ -4,7 +4,7 @@
 use mrlab_optim::Bounds;
 use mrlab_optim::mopso::{MopsoSettings, dominates, igd, knee, mopso};
 use mrlab_optim::pso::{Boundary, PsoSettings, pso};
-use mrlab_optim::verify::verify_minimum;
+use mrlab_optim::verify::{nelder_mead, verify_minimum};
 use mrlab_refdata::functions::{rastrigin, rosenbrock, sphere, zdt1};
 
 #[test]
@@ -48,8 +48,23 @@ fn a_bound_constrained_minimum_is_found_on_the_boundary() {
     let b = Bounds::new(vec![0.0, 0.0], vec![1.0, 1.0]).unwrap();
     let r = pso(&f, &b, &PsoSettings::appendix_b(1), &mut ()).unwrap();
     assert_eq!(r.x, vec![1.0, 0.0]);
-    let v = verify_minimum(&f, &b, 51);
+    let v = verify_minimum(&f, &b, 51, &mut ());
     assert!((v.grid_f - 5.0).abs() < 1e-12 && (v.local_f - 5.0).abs() < 1e-12);
+}
+
+#[test]
+fn nelder_mead_reaches_the_rosenbrock_minimum_and_reports_each_iteration() {
+    // Rosenbrock's minimum is 0 at (1, 1); from (-1.2, 1), the classic start, the simplex
+    // follows the curved valley. 1e-8 on the value is |x - 1| ~ 1e-4, far above the 1e-14
+    // stopping tolerance's spread.
+    let b = Bounds::new(vec![-5.0; 2], vec![5.0; 2]).unwrap();
+    let mut seen = mrlab_core::CostHistory::default();
+    let (x, f) = nelder_mead(&rosenbrock, &b, &[-1.2, 1.0], 20_000, 1e-14, &mut seen);
+    assert!(f < 1e-8 && x.iter().all(|v| (v - 1.0).abs() < 1e-3), "{x:?} {f}");
+    // one entry per iteration, all from this solver, best value never rising, ending at f
+    assert!(seen.entries.len() > 10 && seen.entries.iter().all(|e| e.0 == "nelder-mead"));
+    assert!(seen.entries.windows(2).all(|w| w[1].2 <= w[0].2 && w[1].1 == w[0].1 + 1));
+    assert!(seen.entries.last().unwrap().2 >= f);
 }
 
 #[test]

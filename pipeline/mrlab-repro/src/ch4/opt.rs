@@ -63,7 +63,7 @@ pub(super) fn section(ch: &mut Ch4<'_>) -> Result<()> {
         let f = |x: &[f64]| -table46(c, x);
         let a = pso(&f, &bounds, &PsoSettings::appendix_b(seed), &mut ())?;
         let b = pso(&f, &bounds, &PsoSettings::table_4_3(seed + 1), &mut ())?;
-        let v = verify_minimum(&f, &bounds, 101);
+        let v = verify_minimum(&f, &bounds, 101, &mut ());
         let mut hp = XyPlot::new(format!("PSO convergence: {name}"), "iteration", format!("best {name} [{unit}]"));
         hp.log_x = true;
         hp.add(

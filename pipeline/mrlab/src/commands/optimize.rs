@@ -193,7 +193,7 @@ fn run_pso(a: PsoArgs, g: &mut Global) -> Result<(), Failure> {
     } else {
         5
     };
-    let v = verify_minimum(&obj, &bounds, m);
+    let v = verify_minimum(&obj, &bounds, m, &mut ());
     let confirmed = (r.f - v.local_f).abs() <= 1e-6 * v.local_f.abs().max(1e-12);
     if g.json {
         print_json(
