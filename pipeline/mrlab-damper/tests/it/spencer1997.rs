@@ -178,6 +178,27 @@ fn a_prediction_refines_its_step_where_the_automatic_scheme_diverges() {
     };
     let short = rig(&Excitation::random(FS_HZ, 1.0, 50.0, 0.015, 2.25, 31), 10.0, 31);
     let id = identify(ModelKind::Spencer, layout(), &[(&short, None)], &s, None, &mut ()).expect("evaluate");
+    // the case the retry is for: the scheme the fit chose, run once on this record, diverges
+    {
+        use mrlab_damper::integrate::{ParamMap, SimInput, forces};
+        let Command::Series { values, .. } = &rec.command else { panic!("a varying command") };
+        // the command filter du/dt = -η (u - c), exact for a command held over each step
+        let g = (-190.0 * rec.dt_s).exp();
+        let mut u = values[0];
+        let filtered: Vec<f64> = values
+            .iter()
+            .map(|c| {
+                let out = u;
+                u = c + (u - c) * g;
+                out
+            })
+            .collect();
+        let inp = SimInput { dt: rec.dt_s, x: &rec.x_m, v: &rec.v_m_s, a: &rec.a_m_s2, u: &filtered };
+        let pm = ParamMap { layout: &id.layout, theta: &id.theta, ranges: &id.ranges };
+        let (once, _) = forces(ModelKind::Spencer.dynamics().as_ref(), &pm, &inp, id.scheme);
+        let first_bad = once.iter().position(|v| !v.is_finite());
+        assert!(first_bad.is_some(), "{:?} does not diverge on this record: the retry is not exercised", id.scheme);
+    }
     let mut explicit = id.clone();
     explicit.scheme = Scheme::Rk4 { substeps: 8 };
     let reference = simulate_record(&explicit, &rec);
