@@ -163,5 +163,5 @@ fn nsga2_from_the_cli_prints_the_zdt_front_and_its_hypervolume() {
     }
     let o = mrlab_e2e::mrlab(&["optimize", "nsga2", "--problem", "zdt9"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("expected zdt1, zdt2 or zdt3"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("[possible values: zdt1, zdt2, zdt3]"));
 }

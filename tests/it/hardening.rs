@@ -371,7 +371,7 @@ fn non_finite_and_impossible_option_values_are_refused_naming_the_option() {
     fails(
         &mrlab(&["fit", "damper", "--model", "bingham", "--input", rig, "--fix", "c0=NaN"]),
         2,
-        "--fix 'c0=NaN': expected a finite value",
+        "invalid value 'c0=NaN' for '--fix <NAME=VALUE>': expected a finite value",
     );
     fails(
         &mrlab(&["fit", "damper", "--model", "bingham", "--input", rig, "--fix", "c0=inf"]),
@@ -386,7 +386,12 @@ fn non_finite_and_impossible_option_values_are_refused_naming_the_option() {
         a.extend_from_slice(extra);
         mrlab(&a)
     };
-    fails(&global(&["--param-law", "c0=cubic"]), 2, "--param-law 'c0=cubic': 'cubic' is not a law");
+    fails(
+        &global(&["--param-law", "c0=cubic"]),
+        2,
+        "invalid value 'c0=cubic' for '--param-law <NAME=LAW>': 'cubic' is not a law: expected constant, linear, \
+            quadratic or exponential",
+    );
     fails(&global(&["--param-law", "zeta=linear"]), 2, "no parameter 'zeta' for a command law");
     fails(&global(&["--param-law", "c0"]), 2, "expected NAME=LAW");
     fails(
@@ -394,7 +399,9 @@ fn non_finite_and_impossible_option_values_are_refused_naming_the_option() {
         2,
         "--param-law needs --mode global",
     );
-    fails(&global(&["--ranges", "loose"]), 2, "--ranges 'loose': expected physical or wide");
+    // an unknown name is refused naming the option and listing the library's names
+    let e = fails(&global(&["--ranges", "loose"]), 2, "invalid value 'loose' for '--ranges <RANGES>'");
+    assert!(e.contains("[possible values: physical, wide]"), "{e}");
     fails(
         &mrlab(&["road", "generate", "--class", "C", "--length", "100", "--rho", "NaN", "--out", out]),
         2,

@@ -40,7 +40,7 @@ fn road_generate_writes_a_profile_with_the_class_level() {
     assert_eq!(text.lines().count(), 40_002, "header + 2000 m / 5 cm + 1 rows");
     let o = mrlab(&["road", "generate", "--class", "Q", "--length", "10"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("expected A to H"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("[possible values: A, B, C, D, E, F, G, H]"));
 }
 
 #[test]
@@ -317,7 +317,7 @@ fn a_fitted_damper_model_drives_the_quarter_car() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("bad.json"), "{}", String::from_utf8_lossy(&o.stderr));
     let o = mrlab(&["simulate", "quarter-car", "--damper", "coulomb", "--duration", "5"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("expected bingham, tanh-viscous or viscous"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("[possible values: bingham, tanh-viscous, viscous]"));
 }
 
 #[test]

@@ -20,10 +20,13 @@
 //! * [`table::CsvTable`] reads a CSV table as printed (the thesis tables).
 //! * [`trace::TraceSet`] / [`trace::TraceObserver`]: simulation traces as plain columns and the
 //!   observer simulators stream them to (the rerun writer in `mrlab-trace` is one).
+//! * [`Choice`]: an option picked by name from a fixed set (a command law, a road class), owned by
+//!   the library that uses it; the binary lists its names in `--help` and in its errors.
 //! * [`RunInfo`] captures mrlab version and git commit for provenance footers.
 
 mod atomic;
 pub mod catalog;
+mod choice;
 mod error;
 pub mod filter;
 mod hash;
@@ -37,6 +40,7 @@ pub mod trace;
 pub mod units;
 
 pub use atomic::{AtomicFile, temp_path, write_atomic};
+pub use choice::Choice;
 pub use error::{CoreError, Result};
 pub use hash::{sha256_file, sha256_hex};
 pub use observer::{Cost, CostHistory, IterState, MultiCost, NullProgress, Observe, Progress, Warning, WarningLog};

@@ -202,12 +202,7 @@ impl Preprocess {
 
     /// Parses `rig` / `offsets` / `none`.
     pub fn parse(s: &str) -> Option<Self> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "rig" => Some(Self::Rig),
-            "offsets" => Some(Self::Offsets),
-            "none" => Some(Self::None),
-            _ => None,
-        }
+        <Self as mrlab_core::Choice>::from_name(s)
     }
 
     /// One line for outputs.
@@ -222,6 +217,18 @@ impl Preprocess {
         }
     }
 }
+
+impl mrlab_core::Choice for Preprocess {
+    const ALL: &'static [Self] = &[Self::Rig, Self::Offsets, Self::None];
+    fn name(self) -> &'static str {
+        Preprocess::name(self)
+    }
+    fn about(self) -> &'static str {
+        self.describe()
+    }
+}
+
+mrlab_core::choice_display_from_str!(Preprocess);
 
 /// What preprocessing removed from one record.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -327,16 +327,36 @@ pub enum GroupKey {
 impl GroupKey {
     /// Parses `condition`, `frequency`, `amplitude`, `current` (or `command`), `record`.
     pub fn parse(s: &str) -> Option<Self> {
-        match s {
-            "condition" => Some(Self::Condition),
-            "frequency" => Some(Self::Frequency),
-            "amplitude" => Some(Self::Amplitude),
-            "current" | "command" | "voltage" => Some(Self::Command),
-            "record" => Some(Self::Record),
-            _ => None,
+        <Self as mrlab_core::Choice>::from_name(s)
+    }
+}
+
+impl mrlab_core::Choice for GroupKey {
+    const ALL: &'static [Self] = &[Self::Condition, Self::Frequency, Self::Amplitude, Self::Command, Self::Record];
+    fn name(self) -> &'static str {
+        match self {
+            Self::Condition => "condition",
+            Self::Frequency => "frequency",
+            Self::Amplitude => "amplitude",
+            Self::Command => "current",
+            Self::Record => "record",
+        }
+    }
+    fn aliases(self) -> &'static [&'static str] {
+        if self == Self::Command { &["command", "voltage"] } else { &[] }
+    }
+    fn about(self) -> &'static str {
+        match self {
+            Self::Condition => "hold out the records of one amplitude and frequency at a time",
+            Self::Frequency => "hold out one frequency at a time",
+            Self::Amplitude => "hold out one amplitude at a time",
+            Self::Command => "hold out one command level (current or voltage) at a time",
+            Self::Record => "hold out one record at a time",
         }
     }
 }
+
+mrlab_core::choice_display_from_str!(GroupKey);
 
 fn round3(v: f64) -> f64 {
     if v == 0.0 || !v.is_finite() {

@@ -17,6 +17,24 @@ pub enum SsType {
     Partial,
 }
 
+impl mrlab_core::Choice for SsType {
+    const ALL: &'static [Self] = &[Self::Partial, Self::Sequential];
+    fn name(self) -> &'static str {
+        match self {
+            Self::Partial => "partial",
+            Self::Sequential => "sequential",
+        }
+    }
+    fn about(self) -> &'static str {
+        match self {
+            Self::Partial => "each term adjusted for all others (type III)",
+            Self::Sequential => "each term adjusted for the terms before it (type I)",
+        }
+    }
+}
+
+mrlab_core::choice_display_from_str!(SsType);
+
 /// One row of an ANOVA table.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AnovaRow {

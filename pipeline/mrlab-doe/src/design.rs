@@ -294,6 +294,68 @@ pub enum Alpha {
     Value(f64),
 }
 
+impl std::str::FromStr for Alpha {
+    type Err = String;
+
+    /// Parses `rotatable`, `spherical`, `orthogonal`, `face-centred` (`face-centered`, `face`),
+    /// `practical` or a positive number.
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        Ok(match s.trim().to_ascii_lowercase().as_str() {
+            "rotatable" => Self::Rotatable,
+            "spherical" => Self::Spherical,
+            "orthogonal" => Self::Orthogonal,
+            "face-centred" | "face-centered" | "face" => Self::FaceCentred,
+            "practical" => Self::Practical,
+            v => Self::Value(v.parse().ok().filter(|a: &f64| a.is_finite() && *a > 0.0).ok_or_else(|| {
+                format!(
+                    "alpha '{}': expected rotatable, spherical, orthogonal, face-centred, practical or a positive \
+                        number",
+                    s.trim()
+                )
+            })?),
+        })
+    }
+}
+
+/// The kinds of design `mrlab doe design` generates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DesignKind {
+    /// Two-level full factorial ([`full_factorial`]).
+    Full,
+    /// Two-level fractional factorial from generators ([`fractional_factorial`]).
+    Fractional,
+    /// Three-level full factorial ([`three_level_factorial`]).
+    ThreeLevel,
+    /// Central composite design ([`ccd`]).
+    Ccd,
+    /// Box-Behnken design ([`box_behnken`]).
+    BoxBehnken,
+}
+
+impl mrlab_core::Choice for DesignKind {
+    const ALL: &'static [Self] = &[Self::Full, Self::Fractional, Self::ThreeLevel, Self::Ccd, Self::BoxBehnken];
+    fn name(self) -> &'static str {
+        match self {
+            Self::Full => "full",
+            Self::Fractional => "fractional",
+            Self::ThreeLevel => "three-level",
+            Self::Ccd => "ccd",
+            Self::BoxBehnken => "box-behnken",
+        }
+    }
+    fn about(self) -> &'static str {
+        match self {
+            Self::Full => "two-level full factorial",
+            Self::Fractional => "two-level fractional factorial (--generators)",
+            Self::ThreeLevel => "three-level full factorial",
+            Self::Ccd => "central composite design (--alpha, --center cube,axial)",
+            Self::BoxBehnken => "Box-Behnken design (--center N)",
+        }
+    }
+}
+
+mrlab_core::choice_display_from_str!(DesignKind);
+
 /// Central composite design: 2^k (or fractional) cube, 2k axial points at ±α, centre points in
 /// the cube and axial blocks. With `blocks` the cube and axial portions are blocks 1 and 2.
 ///

@@ -145,6 +145,26 @@ pub enum ModelSpec {
     Quadratic,
 }
 
+impl mrlab_core::Choice for ModelSpec {
+    const ALL: &'static [Self] = &[Self::Linear, Self::TwoFactorInteraction, Self::Quadratic];
+    fn name(self) -> &'static str {
+        match self {
+            Self::Linear => "linear",
+            Self::TwoFactorInteraction => "2fi",
+            Self::Quadratic => "quadratic",
+        }
+    }
+    fn about(self) -> &'static str {
+        match self {
+            Self::Linear => "intercept and main effects",
+            Self::TwoFactorInteraction => "linear plus every two-factor interaction",
+            Self::Quadratic => "two-factor interactions plus pure quadratics",
+        }
+    }
+}
+
+mrlab_core::choice_display_from_str!(ModelSpec);
+
 impl ModelSpec {
     /// Terms for `k` factors, in Design-Expert order: intercept, A, B, ..., AB, AC, ..., A², B², ...
     pub fn terms(self, k: usize) -> Vec<Term> {

@@ -46,6 +46,11 @@ pub struct CaseDiagnostics {
     pub dffits: f64,
 }
 
+/// Family-wise level of the outlier rule ([`Fit::outlier_limit`]).
+pub const OUTLIER_ALPHA: f64 = 0.05;
+/// Cook's distance above which a run is flagged as influential ([`Fit::outlier_runs`]).
+pub const COOKS_D_LIMIT: f64 = 1.0;
+
 /// A fitted linear model.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Fit {
@@ -88,6 +93,25 @@ pub struct Fit {
 }
 
 impl Fit {
+    /// The outlier limit of the externally studentized residuals (R-student): the Bonferroni
+    /// corrected quantile t(1 − [`OUTLIER_ALPHA`]/n two-sided, n − p − 1), Design-Expert's
+    /// run-chart limits. The one outlier rule of mrlab (chapter 4's diagnostics and `doe fit`).
+    pub fn outlier_limit(&self) -> f64 {
+        crate::t_q(1.0 - OUTLIER_ALPHA / self.n as f64, self.df_resid.saturating_sub(1) as f64)
+    }
+
+    /// The runs (indices into [`Fit::cases`]) whose R-student exceeds [`Fit::outlier_limit`]
+    /// or whose Cook's distance exceeds [`COOKS_D_LIMIT`].
+    pub fn outlier_runs(&self) -> Vec<usize> {
+        let lim = self.outlier_limit();
+        self.cases
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.ext_studentized.abs() > lim || c.cooks_d > COOKS_D_LIMIT)
+            .map(|(i, _)| i)
+            .collect()
+    }
+
     /// Predicted R² = 1 − PRESS / SST.
     pub fn pred_r2(&self) -> f64 {
         1.0 - self.press / self.sst

@@ -23,6 +23,47 @@ pub enum Coding {
     Ranges(Vec<(f64, f64)>),
 }
 
+impl std::fmt::Display for Coding {
+    /// As [`Coding`]'s `FromStr` reads it: `actual`, `data` or `LO:HI,LO:HI,...`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Actual => f.write_str("actual"),
+            Self::Data => f.write_str("data"),
+            Self::Ranges(r) => {
+                f.write_str(&r.iter().map(|(lo, hi)| format!("{lo}:{hi}")).collect::<Vec<_>>().join(","))
+            }
+        }
+    }
+}
+
+impl std::str::FromStr for Coding {
+    type Err = String;
+
+    /// Parses `actual`, `data` or `LO:HI,LO:HI,...` (one range per factor, LO below HI).
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "actual" => Ok(Self::Actual),
+            "data" => Ok(Self::Data),
+            spec => spec
+                .split(',')
+                .map(|r| {
+                    let (lo, hi) = r
+                        .split_once(':')
+                        .ok_or_else(|| format!("coding '{}': expected actual, data or LO:HI per factor", r.trim()))?;
+                    let num = |x: &str, what: &str| {
+                        x.trim().parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+                            format!("coding '{}': {what} '{}' is not a finite number", r.trim(), x.trim())
+                        })
+                    };
+                    let (lo, hi) = (num(lo, "LO")?, num(hi, "HI")?);
+                    if lo < hi { Ok((lo, hi)) } else { Err(format!("coding '{}': LO must be below HI", r.trim())) }
+                })
+                .collect::<std::result::Result<_, String>>()
+                .map(Self::Ranges),
+        }
+    }
+}
+
 /// What to fit.
 #[derive(Debug, Clone)]
 pub struct StudySettings {

@@ -24,6 +24,35 @@ pub enum Transform {
     BoxCox(f64),
 }
 
+impl std::str::FromStr for Transform {
+    type Err = String;
+
+    /// Parses `none`, `log10` (or `log`), `ln`, `sqrt`, `inverse`, `power:L`, `boxcox:L`.
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        let s = s.trim();
+        let (k, v) = s.split_once(':').map_or((s, None), |(a, b)| (a, Some(b)));
+        let num = || {
+            v.and_then(|x| x.trim().parse::<f64>().ok())
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| format!("transform '{s}': expected a finite number after ':'"))
+        };
+        Ok(match k.to_ascii_lowercase().as_str() {
+            "none" => Self::None,
+            "log10" | "log" => Self::Log10,
+            "ln" => Self::Ln,
+            "sqrt" => Self::Sqrt,
+            "inverse" => Self::Inverse,
+            "power" => Self::Power(num()?),
+            "boxcox" | "box-cox" => Self::BoxCox(num()?),
+            _ => {
+                return Err(format!(
+                    "unknown transform '{s}': expected none, log10, ln, sqrt, inverse, power:L or boxcox:L"
+                ));
+            }
+        })
+    }
+}
+
 impl Transform {
     /// Applies the transform.
     ///

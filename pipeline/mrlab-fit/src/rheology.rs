@@ -112,6 +112,26 @@ impl FlowModel {
     }
 }
 
+impl mrlab_core::Choice for FlowModel {
+    const ALL: &'static [Self] = &FlowModel::ALL;
+    /// The name a user types (`herschel-bulkley`); [`FlowModel::name`] is the one reports print.
+    fn name(self) -> &'static str {
+        match self {
+            Self::Bingham => "bingham",
+            Self::HerschelBulkley => "herschel-bulkley",
+            Self::Casson => "casson",
+            Self::Biviscous => "biviscous",
+        }
+    }
+    fn aliases(self) -> &'static [&'static str] {
+        match self {
+            Self::HerschelBulkley => &["hb"],
+            Self::Biviscous => &["bi-viscous"],
+            _ => &[],
+        }
+    }
+}
+
 /// Residual definition.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -121,6 +141,24 @@ pub enum Residuals {
     /// `(τ_model − τ)/τ` [-]: equal weight per decade, the usual choice for log-spaced flow curves.
     Relative,
 }
+
+impl mrlab_core::Choice for Residuals {
+    const ALL: &'static [Self] = &[Self::Relative, Self::Absolute];
+    fn name(self) -> &'static str {
+        match self {
+            Self::Relative => "relative",
+            Self::Absolute => "absolute",
+        }
+    }
+    fn about(self) -> &'static str {
+        match self {
+            Self::Relative => "(τ_model − τ)/τ: equal weight per decade",
+            Self::Absolute => "τ_model − τ [Pa]: weights large stresses",
+        }
+    }
+}
+
+mrlab_core::choice_display_from_str!(Residuals);
 
 /// Settings of a flow-curve fit.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -66,6 +66,45 @@ impl Piece {
     }
 }
 
+/// The yield-stress laws a user may put in place of a damper file's (`mrlab flow simulate
+/// --law`): the law's shape; its parameters come from the damper.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LawKind {
+    /// [`Law::Bingham`].
+    Bingham,
+    /// [`Law::HerschelBulkley`] (needs a flow index).
+    HerschelBulkley,
+    /// [`Law::BiViscous`] (a pre-yield viscosity ratio).
+    BiViscous,
+}
+
+impl mrlab_core::Choice for LawKind {
+    const ALL: &'static [Self] = &[Self::Bingham, Self::HerschelBulkley, Self::BiViscous];
+    fn name(self) -> &'static str {
+        match self {
+            Self::Bingham => "bingham",
+            Self::HerschelBulkley => "herschel-bulkley",
+            Self::BiViscous => "bi-viscous",
+        }
+    }
+    fn aliases(self) -> &'static [&'static str] {
+        match self {
+            Self::Bingham => &[],
+            Self::HerschelBulkley => &["hb"],
+            Self::BiViscous => &["biviscous"],
+        }
+    }
+    fn about(self) -> &'static str {
+        match self {
+            Self::Bingham => "τ = τ_y + μ_p γ̇",
+            Self::HerschelBulkley => "τ = τ_y + K γ̇ⁿ (with --flow-index)",
+            Self::BiViscous => "a pre-yield viscosity below τ_y (with --pre-yield-ratio)",
+        }
+    }
+}
+
+mrlab_core::choice_display_from_str!(LawKind);
+
 impl Law {
     /// Checks the parameters (finite, positive viscosities, non-negative yield stress).
     ///

@@ -41,6 +41,26 @@ impl Format {
     }
 }
 
+impl mrlab_core::Choice for Format {
+    const ALL: &'static [Self] =
+        &[Self::Rheocompass, Self::Rheoplus, Self::Csv, Self::Table, Self::Daq, Self::RigColumns];
+    fn name(self) -> &'static str {
+        self.parser_name()
+    }
+    fn about(self) -> &'static str {
+        match self {
+            Self::Rheocompass => "Anton Paar RheoCompass text export",
+            Self::Rheoplus => "Anton Paar RHEOPLUS/32 text export",
+            Self::Csv => "delimited rheometer or rig file with units in the header",
+            Self::Table => "plain table: header row, # comments, units as name suffixes",
+            Self::Daq => "DAQ export (Sample Number, Date/Time, CHANNEL0, ...)",
+            Self::RigColumns => "preprocessed rig columns t x v F without a header",
+        }
+    }
+}
+
+mrlab_core::choice_display_from_str!(Format);
+
 /// Scaling of one DAQ channel: `value[unit] = raw * scale + offset`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -24,6 +24,57 @@ pub fn zdt3(x: &[f64]) -> [f64; 2] {
     [f1, g * (1.0 - r.sqrt() - r * (10.0 * std::f64::consts::PI * f1).sin())]
 }
 
+/// The ZDT benchmark problems with a known two-objective front.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Zdt {
+    /// [`zdt1`]: convex front.
+    Zdt1,
+    /// [`zdt2`]: concave front.
+    Zdt2,
+    /// [`zdt3`]: disconnected front.
+    Zdt3,
+}
+
+impl Zdt {
+    /// The problem's number (1, 2, 3), as [`zdt_front`] takes it.
+    pub fn number(self) -> u8 {
+        match self {
+            Self::Zdt1 => 1,
+            Self::Zdt2 => 2,
+            Self::Zdt3 => 3,
+        }
+    }
+
+    /// The objectives.
+    pub fn objectives(self) -> fn(&[f64]) -> [f64; 2] {
+        match self {
+            Self::Zdt1 => zdt1,
+            Self::Zdt2 => zdt2,
+            Self::Zdt3 => zdt3,
+        }
+    }
+}
+
+impl mrlab_core::Choice for Zdt {
+    const ALL: &'static [Self] = &[Self::Zdt1, Self::Zdt2, Self::Zdt3];
+    fn name(self) -> &'static str {
+        match self {
+            Self::Zdt1 => "zdt1",
+            Self::Zdt2 => "zdt2",
+            Self::Zdt3 => "zdt3",
+        }
+    }
+    fn about(self) -> &'static str {
+        match self {
+            Self::Zdt1 => "convex front",
+            Self::Zdt2 => "concave front",
+            Self::Zdt3 => "disconnected front",
+        }
+    }
+}
+
+mrlab_core::choice_display_from_str!(Zdt);
+
 /// The Pareto front of a ZDT problem (`which` = 1, 2, 3) as `n` points: `f2(f1)` at `x[1..] = 0`
 /// on an even grid of `f1`, reduced to its non-dominated points (which removes the dominated
 /// arcs of ZDT3).

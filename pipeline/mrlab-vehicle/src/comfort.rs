@@ -23,18 +23,34 @@ pub enum Weighting {
     Wf,
 }
 
+impl mrlab_core::Choice for Weighting {
+    const ALL: &'static [Self] = &[Self::Wk, Self::Wd, Self::Wf];
+    fn name(self) -> &'static str {
+        match self {
+            Self::Wk => "wk",
+            Self::Wd => "wd",
+            Self::Wf => "wf",
+        }
+    }
+    fn about(self) -> &'static str {
+        match self {
+            Self::Wk => "vertical whole-body vibration",
+            Self::Wd => "horizontal whole-body vibration",
+            Self::Wf => "motion sickness",
+        }
+    }
+}
+
+mrlab_core::choice_display_from_str!(Weighting);
+
 impl Weighting {
     /// Parses `wk`, `wd`, `wf`.
     ///
     /// # Errors
     /// Any other name.
     pub fn parse(s: &str) -> Result<Self> {
-        match s.to_ascii_lowercase().as_str() {
-            "wk" => Ok(Self::Wk),
-            "wd" => Ok(Self::Wd),
-            "wf" => Ok(Self::Wf),
-            _ => Err(VehicleError::Settings(format!("weighting '{s}': expected wk, wd or wf"))),
-        }
+        <Self as mrlab_core::Choice>::from_name(s)
+            .ok_or_else(|| VehicleError::Settings(format!("weighting '{s}': expected wk, wd or wf")))
     }
 
     /// (f1, f2, f3, f4, Q4, upward step (f5, Q5, f6, Q6)) [Hz] from ISO 2631-1 Table A.2.

@@ -94,9 +94,18 @@ impl ControllerKind {
 
     /// Parses a CLI name.
     pub fn parse(s: &str) -> Option<Self> {
-        Self::ALL.iter().copied().find(|k| k.name() == s)
+        <Self as mrlab_core::Choice>::from_name(s)
     }
 }
+
+impl mrlab_core::Choice for ControllerKind {
+    const ALL: &'static [Self] = &ControllerKind::ALL;
+    fn name(self) -> &'static str {
+        ControllerKind::name(self)
+    }
+}
+
+mrlab_core::choice_display_from_str!(ControllerKind);
 
 /// Gains and tables the controllers need.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

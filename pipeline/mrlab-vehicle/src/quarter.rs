@@ -94,6 +94,45 @@ pub enum TyreContact {
     Bilateral,
 }
 
+impl Integrator {
+    /// Dormand-Prince 5(4) with the tolerances the CLI uses (rtol 1e-6, atol 1e-9).
+    pub const DOPRI45: Self = Self::Dopri45 { rtol: 1e-6, atol: 1e-9 };
+}
+
+impl mrlab_core::Choice for Integrator {
+    const ALL: &'static [Self] = &[Self::Rk4, Self::DOPRI45];
+    fn name(self) -> &'static str {
+        match self {
+            Self::Rk4 => "rk4",
+            Self::Dopri45 { .. } => "dopri45",
+        }
+    }
+    fn about(self) -> &'static str {
+        match self {
+            Self::Rk4 => "classical RK4, one step per road and control sample",
+            Self::Dopri45 { .. } => "adaptive Dormand-Prince 5(4) in each control interval (rtol 1e-6, atol 1e-9)",
+        }
+    }
+}
+
+impl mrlab_core::Choice for TyreContact {
+    const ALL: &'static [Self] = &[Self::Unilateral, Self::Bilateral];
+    fn name(self) -> &'static str {
+        match self {
+            Self::Unilateral => "unilateral",
+            Self::Bilateral => "bilateral",
+        }
+    }
+    fn about(self) -> &'static str {
+        match self {
+            Self::Unilateral => "the wheel can leave the road",
+            Self::Bilateral => "a linear spring that can pull (the textbook model)",
+        }
+    }
+}
+
+mrlab_core::choice_display_from_str!(Integrator, TyreContact);
+
 impl TyreContact {
     /// The dynamic tyre force `K2 δ + C2 δ̇` limited by the contact, and whether the wheel is
     /// off the road.

@@ -39,23 +39,23 @@ pub enum RoadClass {
     H,
 }
 
+impl mrlab_core::Choice for RoadClass {
+    const ALL: &'static [Self] = &[Self::A, Self::B, Self::C, Self::D, Self::E, Self::F, Self::G, Self::H];
+    fn name(self) -> &'static str {
+        ["A", "B", "C", "D", "E", "F", "G", "H"][self as usize]
+    }
+}
+
+mrlab_core::choice_display_from_str!(RoadClass);
+
 impl RoadClass {
     /// Parses `A`…`H`.
     ///
     /// # Errors
     /// Any other letter.
     pub fn parse(s: &str) -> Result<Self> {
-        Ok(match s.trim().to_ascii_uppercase().as_str() {
-            "A" => Self::A,
-            "B" => Self::B,
-            "C" => Self::C,
-            "D" => Self::D,
-            "E" => Self::E,
-            "F" => Self::F,
-            "G" => Self::G,
-            "H" => Self::H,
-            _ => return Err(VehicleError::Settings(format!("road class '{s}': expected A to H"))),
-        })
+        <Self as mrlab_core::Choice>::from_name(s)
+            .ok_or_else(|| VehicleError::Settings(format!("road class '{s}': expected A to H")))
     }
 
     /// Gd(n0) [m³] (ISO 8608 geometric mean; each class is 4x the previous).

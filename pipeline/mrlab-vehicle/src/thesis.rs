@@ -29,3 +29,123 @@ pub fn bingham(c: [f64; 4], f_hz: f64) -> crate::damper::BinghamDamper {
     let split = crate::damper::BinghamDamper::split(c, &YIELD_7_6).expect("Table 7.6 has five distinct yield stresses");
     crate::damper::BinghamDamper::from_split(c, &split, std::f64::consts::TAU * f_hz * STROKE_7_3.0, 0.01, 0.5, 0.010)
 }
+
+/// The damper mode of Table 8.1 whose coefficients an in-loop damper takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DamperMode {
+    /// The shear-mode column.
+    #[default]
+    Shear,
+    /// The mixed-mode column.
+    Mixed,
+}
+
+impl DamperMode {
+    /// C1…C4 of eq. 8.2 for this mode (Table 8.1).
+    pub fn table_8_1(self) -> [f64; 4] {
+        match self {
+            Self::Shear => SHEAR_8_1,
+            Self::Mixed => MIXED_8_1,
+        }
+    }
+}
+
+/// How eq. 8.2's force becomes a damper in the loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DamperKind {
+    /// Eq. 8.2 read as the peak force of the chapter-7 stroke, split into yield and viscous
+    /// parts by Table 7.6 ([`crate::damper::BinghamDamper`]).
+    #[default]
+    Bingham,
+    /// `F(I) tanh(v/v_s) + c_v v` ([`crate::damper::PolyDamper`]).
+    TanhViscous,
+    /// `c(I) = F(I)/v_ref`, no yield force ([`crate::damper::ViscousDamper`]).
+    Viscous,
+}
+
+impl mrlab_core::Choice for DamperMode {
+    const ALL: &'static [Self] = &[Self::Shear, Self::Mixed];
+    fn name(self) -> &'static str {
+        match self {
+            Self::Shear => "shear",
+            Self::Mixed => "mixed",
+        }
+    }
+}
+
+impl mrlab_core::Choice for DamperKind {
+    const ALL: &'static [Self] = &[Self::Bingham, Self::TanhViscous, Self::Viscous];
+    fn name(self) -> &'static str {
+        match self {
+            Self::Bingham => "bingham",
+            Self::TanhViscous => "tanh-viscous",
+            Self::Viscous => "viscous",
+        }
+    }
+    fn about(self) -> &'static str {
+        match self {
+            Self::Bingham => "eq. 8.2 as the peak force of the chapter-7 stroke, split by Table 7.6",
+            Self::TanhViscous => "F(I) tanh(v/v_s) + c_v v",
+            Self::Viscous => "c(I) = F(I)/v_ref, no yield force",
+        }
+    }
+}
+
+mrlab_core::choice_display_from_str!(DamperMode, DamperKind);
+
+/// An in-loop damper built from Table 8.1: what the simulate commands run without a fitted
+/// model. The defaults are the thesis's (section 7.3.2's 2 Hz stroke, I_max = 0.5 A, τ = 10 ms).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InLoopDamper {
+    /// The reading of eq. 8.2.
+    pub kind: DamperKind,
+    /// The Table 8.1 column.
+    pub mode: DamperMode,
+    /// Stroke frequency at which eq. 8.2 gives the peak force (bingham, viscous) [Hz].
+    pub stroke_frequency_hz: f64,
+    /// Off-state viscous damping of the tanh-viscous damper [N·s/m].
+    pub viscous_n_s_m: f64,
+    /// Maximum coil current [A].
+    pub i_max_a: f64,
+    /// Coil time constant [s].
+    pub tau_s: f64,
+}
+
+impl Default for InLoopDamper {
+    fn default() -> Self {
+        Self {
+            kind: DamperKind::default(),
+            mode: DamperMode::default(),
+            stroke_frequency_hz: STROKE_7_3.1,
+            viscous_n_s_m: 1000.0,
+            i_max_a: 0.5,
+            tau_s: 0.010,
+        }
+    }
+}
+
+impl InLoopDamper {
+    /// The damper model.
+    pub fn build(&self) -> crate::damper::DamperModel {
+        use crate::damper::{DamperModel, PolyDamper, ViscousDamper};
+        let c = self.mode.table_8_1();
+        let mut b = bingham(c, self.stroke_frequency_hz);
+        b.i_max_a = self.i_max_a;
+        b.tau_s = self.tau_s;
+        match self.kind {
+            DamperKind::Bingham => DamperModel::Bingham(b),
+            DamperKind::TanhViscous => DamperModel::TanhViscous(PolyDamper {
+                viscous_n_s_m: self.viscous_n_s_m,
+                i_max_a: self.i_max_a,
+                tau_s: self.tau_s,
+                ..PolyDamper::table_8_1(c)
+            }),
+            DamperKind::Viscous => DamperModel::Viscous(ViscousDamper {
+                c_min_n_s_m: b.peak_force(0.0) / b.v_ref_m_s,
+                c_max_n_s_m: b.peak_force(self.i_max_a) / b.v_ref_m_s,
+                i_max_a: self.i_max_a,
+                tau_s: self.tau_s,
+            }),
+        }
+    }
+}

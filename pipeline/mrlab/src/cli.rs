@@ -1,8 +1,162 @@
 //! Command-line definitions (clap types only; no logic).
 
 use std::path::PathBuf;
+use std::sync::LazyLock;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use mrlab_core::Choice;
+use mrlab_damper::Preprocess;
+use mrlab_damper::identify::IdentifySettings;
+use mrlab_damper::identify::ParamRanges;
+use mrlab_damper::model::{CommandLaw, ModelKind, ParamLaw};
+use mrlab_damper::rig::GroupKey;
+use mrlab_doe::anova::SsType;
+use mrlab_doe::design::{Alpha, DesignKind};
+use mrlab_doe::model::ModelSpec;
+use mrlab_doe::study::Coding;
+use mrlab_doe::transform::Transform;
+use mrlab_fit::rheology::{FlowModel, Residuals};
+use mrlab_vehicle::comfort::Weighting;
+use mrlab_vehicle::control::ControllerKind;
+use mrlab_vehicle::quarter::{Integrator, TyreContact};
+use mrlab_vehicle::road::RoadClass;
+use mrlab_vehicle::thesis::{DamperKind, DamperMode};
+
+/// The value parser of a library's [`Choice`] type: `--help` and the error for an unknown name
+/// list the type's own names (with their one-line help), so they are written once, in the library.
+#[derive(Clone, Copy)]
+pub struct ChoiceParser<T>(std::marker::PhantomData<T>);
+
+/// [`ChoiceParser`] for `T`.
+pub fn choice<T: Choice>() -> ChoiceParser<T> {
+    ChoiceParser(std::marker::PhantomData)
+}
+
+impl<T: Choice> clap::builder::TypedValueParser for ChoiceParser<T> {
+    type Value = T;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<T, clap::Error> {
+        use clap::error::{ContextKind, ContextValue, ErrorKind};
+        let s = value.to_string_lossy();
+        T::from_name(&s).ok_or_else(|| {
+            let mut e = clap::Error::new(ErrorKind::InvalidValue).with_cmd(cmd);
+            let arg = arg.map_or_else(|| "...".to_owned(), |a| a.to_string());
+            e.insert(ContextKind::InvalidArg, ContextValue::String(arg));
+            if let Some(c) = T::suggest(&s) {
+                e.insert(ContextKind::SuggestedValue, ContextValue::String(c.name().to_owned()));
+            }
+            e.insert(ContextKind::InvalidValue, ContextValue::String(s.into_owned()));
+            e.insert(
+                ContextKind::ValidValue,
+                ContextValue::Strings(T::ALL.iter().map(|c| c.name().to_owned()).collect()),
+            );
+            e
+        })
+    }
+
+    fn possible_values(&self) -> Option<Box<dyn Iterator<Item = clap::builder::PossibleValue> + '_>> {
+        Some(Box::new(T::ALL.iter().map(|c| possible_value(*c))))
+    }
+}
+
+/// A value as `--help` lists it: its name, hidden aliases and its line of help.
+fn possible_value<T: Choice>(c: T) -> clap::builder::PossibleValue {
+    let p = clap::builder::PossibleValue::new(c.name()).aliases(c.aliases().iter().copied());
+    if c.about().is_empty() { p } else { p.help(c.about()) }
+}
+
+/// A value of a [`Choice`] type, or `all` of them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OneOrAll<T> {
+    /// One value.
+    One(T),
+    /// Every value of [`Choice::ALL`].
+    All,
+}
+
+impl<T: Choice> OneOrAll<T> {
+    /// The values named, in [`Choice::ALL`]'s order for `all`, without repeats.
+    pub fn resolve(list: &[Self]) -> Vec<T> {
+        if list.contains(&Self::All) {
+            return T::ALL.to_vec();
+        }
+        let mut out = Vec::new();
+        for v in list {
+            if let Self::One(t) = v
+                && !out.contains(t)
+            {
+                out.push(*t);
+            }
+        }
+        out
+    }
+}
+
+impl<T: Choice> std::fmt::Display for OneOrAll<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::One(t) => f.write_str(t.name()),
+            Self::All => f.write_str("all"),
+        }
+    }
+}
+
+/// [`ChoiceParser`] that also takes `all`.
+#[derive(Clone, Copy)]
+pub struct OneOrAllParser<T>(std::marker::PhantomData<T>);
+
+/// [`OneOrAllParser`] for `T`.
+pub fn one_or_all<T: Choice>() -> OneOrAllParser<T> {
+    OneOrAllParser(std::marker::PhantomData)
+}
+
+impl<T: Choice> clap::builder::TypedValueParser for OneOrAllParser<T> {
+    type Value = OneOrAll<T>;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<OneOrAll<T>, clap::Error> {
+        if value.to_string_lossy().trim().eq_ignore_ascii_case("all") {
+            return Ok(OneOrAll::All);
+        }
+        choice::<T>().parse_ref(cmd, arg, value).map(OneOrAll::One).map_err(|mut e| {
+            use clap::error::{ContextKind, ContextValue};
+            let mut valid: Vec<String> = T::ALL.iter().map(|c| c.name().to_owned()).collect();
+            valid.push("all".into());
+            e.insert(ContextKind::ValidValue, ContextValue::Strings(valid));
+            e
+        })
+    }
+
+    fn possible_values(&self) -> Option<Box<dyn Iterator<Item = clap::builder::PossibleValue> + '_>> {
+        let all = clap::builder::PossibleValue::new("all").help("every one of them");
+        Some(Box::new(T::ALL.iter().map(|c| possible_value(*c)).chain(std::iter::once(all))))
+    }
+}
+
+/// Defaults taken from the libraries' own (`Default`, `LabSettings::new`), never restated here.
+static IDENTIFY: LazyLock<IdentifySettings> = LazyLock::new(IdentifySettings::default);
+/// Appendix B's PSO, with the seed `mrlab optimize` uses unless told.
+static PSO: LazyLock<mrlab_optim::pso::PsoSettings> = LazyLock::new(|| mrlab_optim::pso::PsoSettings::appendix_b(2026));
+static LAB: LazyLock<mrlab_lab::LabSettings> =
+    LazyLock::new(|| mrlab_lab::LabSettings::new(PathBuf::new(), PathBuf::new()));
+static SIMULATE: LazyLock<mrlab_vehicle::thesis::InLoopDamper> =
+    LazyLock::new(mrlab_vehicle::thesis::InLoopDamper::default);
+
+fn model_list(models: &[ModelKind]) -> String {
+    models.iter().map(|m| m.name()).collect::<Vec<_>>().join(",")
+}
+static LAB_PER_TEST: LazyLock<String> = LazyLock::new(|| model_list(&LAB.damper_per_test));
+static LAB_GLOBAL: LazyLock<String> = LazyLock::new(|| model_list(&LAB.damper_global));
+static LAB_CV: LazyLock<String> = LazyLock::new(|| model_list(&LAB.cross_validated));
 
 /// mrlab: reproduce the MR fluid / MR damper / semi-active suspension thesis and re-run its
 /// analyses on new lab data.
@@ -179,18 +333,18 @@ pub struct LabArgs {
     /// Fail on the first file that cannot be read (default: skip it and list it in the report, exit 3).
     #[arg(long)]
     pub strict: bool,
-    /// Damper models fitted per rig test (comma separated): bingham, bouc-wen, spencer, dahl, lugre, tanh, polynomial.
-    #[arg(long, value_delimiter = ',', default_value = "bingham,tanh,polynomial,bouc-wen,spencer")]
+    /// Damper models fitted per rig test (comma separated, `all` or `none`; see `mrlab fit damper --help`).
+    #[arg(long, value_delimiter = ',', default_value = LAB_PER_TEST.as_str())]
     pub damper_models: Vec<String>,
     /// Damper models fitted globally over all rig tests (each also among --damper-models).
-    #[arg(long, value_delimiter = ',', default_value = "tanh,polynomial,spencer")]
+    #[arg(long, value_delimiter = ',', default_value = LAB_GLOBAL.as_str())]
     pub global_models: Vec<String>,
     /// Global models that are cross-validated (`none` for none).
-    #[arg(long, value_delimiter = ',', default_value = "tanh,polynomial")]
+    #[arg(long, value_delimiter = ',', default_value = LAB_CV.as_str())]
     pub cv_models: Vec<String>,
-    /// Cross-validation groups: condition (amplitude and frequency), frequency, amplitude or current.
-    #[arg(long, default_value = "condition")]
-    pub cv: String,
+    /// Cross-validation groups: the records held out together.
+    #[arg(long, value_parser = choice::<GroupKey>(), default_value_t = LAB.cv_key)]
+    pub cv: GroupKey,
 }
 
 #[derive(Debug, Subcommand)]
@@ -316,46 +470,43 @@ pub struct FitDamperArgs {
     /// Per test, or one global model whose force parameters depend on the command.
     #[arg(long, value_enum, default_value_t = FitModeArg::PerTest)]
     pub mode: FitModeArg,
-    /// Command law of the dependent parameters in a global model: linear or quadratic.
-    #[arg(long, default_value = "quadratic")]
-    pub law: String,
-    /// Command law of one parameter in a global model, over --law: constant, linear, quadratic
-    /// or exponential (a·exp(λ·u)), e.g. --param-law A=exponential --param-law k0=constant.
-    #[arg(long = "param-law", value_name = "NAME=LAW")]
-    pub param_law: Vec<String>,
+    /// Command law of the dependent parameters in a global model.
+    #[arg(long, value_parser = choice::<CommandLaw>(), default_value_t = IDENTIFY.law)]
+    pub law: CommandLaw,
+    /// Command law of one parameter in a global model, over --law: --law's laws, `constant` or
+    /// `exponential` (a·exp(λ·u)), e.g. --param-law A=exponential --param-law k0=constant.
+    #[arg(long = "param-law", value_name = "NAME=LAW", value_parser = parse_param_law)]
+    pub param_law: Vec<(String, ParamLaw)>,
     /// Hold a parameter fixed, e.g. --fix n=2 --fix A=300 (SI units).
-    #[arg(long = "fix", value_name = "NAME=VALUE")]
-    pub fix: Vec<String>,
-    /// Parameter ranges: physical (stiffnesses and the rig mass ≥ 0, the Bouc-Wen exponent
-    /// n ≤ 3) or wide (the models' search ranges: a negative stiffness may stand in for the
-    /// moving mass, n up to 4).
-    #[arg(long, value_name = "physical|wide", default_value = "physical")]
-    pub ranges: String,
-    /// Cross-validate the global model holding out whole groups: condition (amplitude and
-    /// frequency), frequency, amplitude, current or record (one at a time).
-    #[arg(long, value_name = "KEY")]
-    pub cv: Option<String>,
+    #[arg(long = "fix", value_name = "NAME=VALUE", value_parser = parse_fix)]
+    pub fix: Vec<(String, f64)>,
+    /// Parameter ranges.
+    #[arg(long, value_parser = choice::<ParamRanges>(), default_value_t = IDENTIFY.ranges)]
+    pub ranges: ParamRanges,
+    /// Cross-validate the global model holding out whole groups.
+    #[arg(long, value_name = "KEY", value_parser = choice::<GroupKey>())]
+    pub cv: Option<GroupKey>,
     /// No rig inertia term m_e·a in global models.
     #[arg(long)]
     pub no_rig_mass: bool,
     /// Steady cycles per test in the local fit.
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = IDENTIFY.max_cycles)]
     pub cycles: usize,
     /// Seed of the global search.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = IDENTIFY.seed)]
     pub seed: u64,
     /// Spencer's command filter du/dt = −η (u − command): `none` (the command as recorded), a
     /// value in 1/s, or `fit` (needs a record whose command varies in time).
-    #[arg(long, value_name = "none|fit|1/s", default_value = "none", value_parser = parse_eta)]
+    #[arg(long, value_name = "none|fit|1/s", default_value_t = IDENTIFY.eta, value_parser = parse_eta)]
     pub eta: mrlab_damper::identify::Eta,
     /// Iterations of the global search (PSO).
-    #[arg(long, value_name = "N", default_value_t = mrlab_damper::identify::IdentifySettings::default().iterations)]
+    #[arg(long, value_name = "N", default_value_t = IDENTIFY.iterations)]
     pub search_iterations: usize,
     /// Particles of the global search (0: 10 + 3 per free parameter).
-    #[arg(long, value_name = "N", default_value_t = 0)]
+    #[arg(long, value_name = "N", default_value_t = IDENTIFY.particles)]
     pub particles: usize,
     /// Iteration limit of the local least-squares fit (Levenberg-Marquardt).
-    #[arg(long, value_name = "N", default_value_t = mrlab_damper::identify::IdentifySettings::default().lm_max_iter)]
+    #[arg(long, value_name = "N", default_value_t = IDENTIFY.lm_max_iter)]
     pub lm_max_iter: usize,
     /// Save the fitted model (one model; one test, or --mode global) as JSON.
     #[arg(long)]
@@ -367,13 +518,10 @@ pub struct FitDamperArgs {
     /// Write the per-test fits as a shard file (JSON) for `mrlab merge`.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Preprocessing of every record before fitting: `rig` removes the displacement offset and
-    /// drift and the mean force and smooths force and displacement as `rig analyze` does (raw
-    /// DAQ records then fit like filtered zero-mean files), `offsets` only removes the offsets,
-    /// `none` fits the records as read. A saved model records it; `damper predict` applies the
-    /// same.
-    #[arg(long, value_name = "rig|offsets|none", default_value = "rig", value_parser = parse_preprocess)]
-    pub preprocess: mrlab_damper::Preprocess,
+    /// Preprocessing of every record before fitting (raw DAQ records then fit like filtered
+    /// zero-mean files). A saved model records it; `damper predict` applies the same.
+    #[arg(long, value_parser = choice::<Preprocess>(), default_value_t = Preprocess::default())]
+    pub preprocess: Preprocess,
     /// The low-pass filter the records already carry from their source, e.g. the Quiroz files'
     /// moving average: `--source-filter moving-average:34ms`. Nothing is filtered; a saved model
     /// records it and `damper predict` applies it to records that do not carry it (a raw DAQ
@@ -412,8 +560,24 @@ fn parse_low_pass(s: &str) -> Result<mrlab_damper::LowPass, String> {
     mrlab_damper::LowPass::parse(s)
 }
 
-fn parse_preprocess(s: &str) -> Result<mrlab_damper::Preprocess, String> {
-    mrlab_damper::Preprocess::parse(s).ok_or_else(|| format!("expected rig, offsets or none, found '{s}'"))
+/// `NAME=LAW` of `--param-law`.
+fn parse_param_law(s: &str) -> Result<(String, ParamLaw), String> {
+    let (n, v) = s.split_once('=').ok_or_else(|| "expected NAME=LAW, e.g. A=exponential".to_owned())?;
+    let law = ParamLaw::from_name(v).ok_or_else(|| {
+        let hint = ParamLaw::suggest(v).map_or_else(String::new, |l| format!(" (did you mean '{l}'?)"));
+        format!("'{}' is not a law: expected {}{hint}", v.trim(), ParamLaw::expected())
+    })?;
+    Ok((n.trim().to_owned(), law))
+}
+
+/// `NAME=VALUE` of `--fix` (a finite value in SI units).
+fn parse_fix(s: &str) -> Result<(String, f64), String> {
+    let (n, v) = s.split_once('=').ok_or_else(|| "expected NAME=VALUE, e.g. n=2".to_owned())?;
+    let v: f64 = v.trim().parse().map_err(|_| format!("'{}' is not a number", v.trim()))?;
+    if !v.is_finite() {
+        return Err(format!("expected a finite value, found {v}"));
+    }
+    Ok((n.trim().to_owned(), v))
 }
 
 #[derive(Debug, Subcommand)]
@@ -437,9 +601,9 @@ pub enum RoadModelArg {
 
 #[derive(Debug, Args)]
 pub struct RoadGenerateArgs {
-    /// ISO 8608 class A..H.
-    #[arg(long)]
-    pub class: String,
+    /// ISO 8608 class.
+    #[arg(long, value_parser = choice::<RoadClass>())]
+    pub class: RoadClass,
     /// Vehicle speed [m/s] (eq84: sets the time step's distance; harmonic: reported only).
     #[arg(value_parser = finite_f64, long, default_value_t = 20.0)]
     pub speed: f64,
@@ -477,9 +641,9 @@ pub struct ComfortArgs {
     /// Acceleration column (default: the second column).
     #[arg(long)]
     pub column: Option<String>,
-    /// ISO 2631-1 weighting: wk (vertical), wd (horizontal), wf (motion sickness).
-    #[arg(long, default_value = "wk")]
-    pub weighting: String,
+    /// ISO 2631-1 weighting.
+    #[arg(long, value_parser = choice::<Weighting>(), default_value_t = Weighting::Wk)]
+    pub weighting: Weighting,
 }
 
 #[derive(Debug, Subcommand)]
@@ -502,13 +666,12 @@ pub enum SimulateCommand {
 
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
-    /// Controllers (comma separated, or `all`): passive, passive-soft, passive-hard, fuzzy,
-    /// fuzzy-clipped, pid, skyhook-on-off, skyhook, groundhook, hybrid.
-    #[arg(long, value_delimiter = ',', default_value = "fuzzy")]
-    pub controller: Vec<String>,
-    /// ISO 8608 road class (random roads).
-    #[arg(long, value_delimiter = ',', default_value = "D")]
-    pub class: Vec<String>,
+    /// Controllers (comma separated, or `all`).
+    #[arg(long, value_delimiter = ',', default_value = "fuzzy", value_parser = one_or_all::<ControllerKind>())]
+    pub controller: Vec<OneOrAll<ControllerKind>>,
+    /// ISO 8608 road classes (random roads; comma separated).
+    #[arg(long, value_delimiter = ',', default_value = "D", value_parser = choice::<RoadClass>())]
+    pub class: Vec<RoadClass>,
     /// Speed [m/s] (comma separated for sweeps).
     #[arg(value_parser = finite_f64, long, value_delimiter = ',', default_value = "20")]
     pub speed: Vec<f64>,
@@ -545,37 +708,34 @@ pub struct SimulateArgs {
     /// Measured road from an OpenCRG file (tracks at the vehicle's wheel positions).
     #[arg(long)]
     pub road_crg: Option<PathBuf>,
-    /// In-loop damper: bingham (eq. 8.2 read as the peak force of the chapter-7 stroke, split
-    /// into yield and viscous parts by Table 7.6), tanh-viscous (F(I) tanh(v/v_s) + c_v v) or
-    /// viscous (c(I) = F(I)/v_ref, no yield force).
-    #[arg(long, default_value = "bingham")]
-    pub damper: String,
+    /// In-loop damper: how eq. 8.2's force becomes a damper.
+    #[arg(long, value_parser = choice::<DamperKind>(), default_value_t = SIMULATE.kind)]
+    pub damper: DamperKind,
     /// A damper model fitted on rig records (`mrlab fit damper --save`), used instead of
     /// --damper; the command spans its training range.
     #[arg(long, value_name = "MODEL.json")]
     pub damper_model: Option<PathBuf>,
     /// Damper mode of Table 8.1.
-    #[arg(long, default_value = "shear")]
-    pub damper_mode: String,
+    #[arg(long, value_parser = choice::<DamperMode>(), default_value_t = SIMULATE.mode)]
+    pub damper_mode: DamperMode,
     /// Stroke frequency at which eq. 8.2 gives the peak force (bingham, viscous) [Hz].
-    #[arg(value_parser = finite_f64, long, default_value_t = 2.0)]
+    #[arg(value_parser = finite_f64, long, default_value_t = SIMULATE.stroke_frequency_hz)]
     pub stroke_frequency: f64,
     /// Off-state viscous damping of the tanh-viscous damper [N·s/m].
-    #[arg(value_parser = finite_f64, long, default_value_t = 1000.0)]
+    #[arg(value_parser = finite_f64, long, default_value_t = SIMULATE.viscous_n_s_m)]
     pub viscous: f64,
     /// Maximum coil current [A].
-    #[arg(value_parser = finite_f64, long, default_value_t = 0.5)]
+    #[arg(value_parser = finite_f64, long, default_value_t = SIMULATE.i_max_a)]
     pub i_max: f64,
     /// Coil time constant [s].
-    #[arg(value_parser = finite_f64, long, default_value_t = 0.010)]
+    #[arg(value_parser = finite_f64, long, default_value_t = SIMULATE.tau_s)]
     pub tau: f64,
-    /// Integrator: rk4 or dopri45.
-    #[arg(long, default_value = "rk4")]
-    pub integrator: String,
-    /// Tyre contact: unilateral (the wheel can leave the road) or bilateral (linear spring
-    /// that can pull, the textbook model).
-    #[arg(long, default_value = "unilateral")]
-    pub tyre: String,
+    /// Integrator.
+    #[arg(long, value_parser = choice::<Integrator>(), default_value_t = Integrator::Rk4)]
+    pub integrator: Integrator,
+    /// Tyre contact.
+    #[arg(long, value_parser = choice::<TyreContact>(), default_value_t = TyreContact::default())]
+    pub tyre: TyreContact,
     /// Stream traces to this rerun recording (single runs).
     #[arg(long)]
     pub rrd: Option<PathBuf>,
@@ -610,16 +770,6 @@ pub struct ViewArgs {
     pub file: PathBuf,
 }
 
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum FormatArg {
-    Rheocompass,
-    Rheoplus,
-    Csv,
-    Table,
-    Daq,
-    RigColumns,
-}
-
 #[derive(Debug, Args)]
 pub struct IngestArgs {
     /// Input files (format detected from content).
@@ -629,8 +779,8 @@ pub struct IngestArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// Force the input format.
-    #[arg(long, value_enum)]
-    pub format: Option<FormatArg>,
+    #[arg(long, value_parser = choice::<mrlab_ingest::Format>())]
+    pub format: Option<mrlab_ingest::Format>,
     /// Sidecar TOML with channel scaling, level labels and conditions (default: FILE.toml next to each input).
     #[arg(long)]
     pub sidecar: Option<PathBuf>,
@@ -699,21 +849,6 @@ pub struct SynthArgs {
     pub unconstrained: bool,
 }
 
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum ModelArg {
-    Bingham,
-    HerschelBulkley,
-    Casson,
-    Biviscous,
-    All,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum ResidualArg {
-    Relative,
-    Absolute,
-}
-
 #[derive(Debug, Subcommand)]
 pub enum FitCommand {
     /// Fit flow-curve models to every flow curve of an input (Parquet from ingest, an ingest directory, or any instrument file).
@@ -736,15 +871,15 @@ pub enum FitCommand {
 #[derive(Debug, Args)]
 pub struct FitRheologyArgs {
     /// Model to fit (`all` fits the four and ranks them by AICc).
-    #[arg(long, value_enum, default_value = "all")]
-    pub model: ModelArg,
+    #[arg(long, value_parser = one_or_all::<FlowModel>(), default_value = "all")]
+    pub model: OneOrAll<FlowModel>,
     /// Input: a .parquet test, an ingest output directory (index.json), a selection manifest
     /// (`mrlab datasets select --manifest`), or an instrument file.
     #[arg(long)]
     pub input: PathBuf,
     /// Residual definition.
-    #[arg(long, value_enum, default_value = "relative")]
-    pub residuals: ResidualArg,
+    #[arg(long, value_parser = choice::<Residuals>(), default_value_t = Residuals::Relative)]
+    pub residuals: Residuals,
     /// Lowest shear rate used [1/s].
     #[arg(value_parser = finite_f64, long, default_value_t = 0.0)]
     pub rate_min: f64,
@@ -802,26 +937,17 @@ pub enum DoeCommand {
     Anova(DoeFitArgs),
 }
 
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum DesignType {
-    Full,
-    Fractional,
-    ThreeLevel,
-    Ccd,
-    BoxBehnken,
-}
-
 #[derive(Debug, Args)]
 pub struct DoeDesignArgs {
     /// Design type.
-    #[arg(long = "type", value_enum)]
-    pub kind: DesignType,
+    #[arg(long = "type", value_parser = choice::<DesignKind>())]
+    pub kind: DesignKind,
     /// Factors NAME:UNIT:LOW:HIGH, comma separated.
     #[arg(long, value_delimiter = ',')]
     pub factors: Vec<String>,
     /// CCD alpha: rotatable, spherical, orthogonal, face-centred, practical, or a number.
     #[arg(long, default_value = "rotatable")]
-    pub alpha: String,
+    pub alpha: Alpha,
     /// Centre points (CCD: cube,axial; Box-Behnken: one number).
     #[arg(long, value_delimiter = ',', default_value = "3,3")]
     pub center: Vec<usize>,
@@ -846,20 +972,6 @@ pub struct DoeInspectArgs {
     pub factors: Vec<String>,
 }
 
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum ModelSpecArg {
-    Linear,
-    #[value(name = "2fi")]
-    TwoFi,
-    Quadratic,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum SsArg {
-    Partial,
-    Sequential,
-}
-
 #[derive(Debug, Args)]
 pub struct DoeFitArgs {
     /// Run table CSV.
@@ -872,20 +984,20 @@ pub struct DoeFitArgs {
     #[arg(long)]
     pub response: String,
     /// Polynomial model.
-    #[arg(long, value_enum, default_value = "quadratic")]
-    pub model: ModelSpecArg,
+    #[arg(long, value_parser = choice::<ModelSpec>(), default_value_t = ModelSpec::Quadratic)]
+    pub model: ModelSpec,
     /// Response transform: none, log10, ln, sqrt, inverse, power:L, boxcox:L.
     #[arg(long, default_value = "none")]
-    pub transform: String,
+    pub transform: Transform,
     /// Factor coding: `data` (min..max of each factor to -1..1), `actual` (uncoded), or LO:HI,LO:HI,...
     #[arg(long, default_value = "data")]
-    pub coding: String,
+    pub coding: Coding,
     /// Block column (optional).
     #[arg(long)]
     pub block: Option<String>,
     /// Sum-of-squares type for ANOVA.
-    #[arg(long, value_enum, default_value = "partial")]
-    pub ss_type: SsArg,
+    #[arg(long, value_parser = choice::<SsType>(), default_value_t = SsType::Partial)]
+    pub ss_type: SsType,
     /// Backward elimination: drop terms with partial p above this (hierarchy kept).
     #[arg(value_parser = finite_f64, long)]
     pub eliminate: Option<f64>,
@@ -907,7 +1019,7 @@ pub struct RegressArgs {
     pub no_intercept: bool,
     /// Response transform: none, log10, ln, sqrt, inverse, power:L, boxcox:L.
     #[arg(long, default_value = "none")]
-    pub transform: String,
+    pub transform: Transform,
 }
 
 #[derive(Debug, Subcommand)]
@@ -933,9 +1045,9 @@ pub enum OptimizeCommand {
 
 #[derive(Debug, Args)]
 pub struct Nsga2Args {
-    /// Benchmark problem: zdt1 (convex front), zdt2 (concave), zdt3 (disconnected).
-    #[arg(long)]
-    pub problem: String,
+    /// Benchmark problem.
+    #[arg(long, value_parser = choice::<mrlab_refdata::functions::Zdt>())]
+    pub problem: mrlab_refdata::functions::Zdt,
     /// Decision variables (ZDT: 30 in the original suite).
     #[arg(long, default_value_t = 30)]
     pub variables: usize,
@@ -968,28 +1080,28 @@ pub struct PsoArgs {
     #[arg(long)]
     pub maximize: bool,
     /// Particles.
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = PSO.particles)]
     pub particles: usize,
     /// Iterations.
-    #[arg(long, default_value_t = 1000)]
+    #[arg(long, default_value_t = PSO.iterations)]
     pub iterations: usize,
     /// Inertia w.
-    #[arg(value_parser = finite_f64, long, default_value_t = 1.0)]
+    #[arg(value_parser = finite_f64, long, default_value_t = PSO.w)]
     pub w: f64,
     /// Inertia damping per iteration.
-    #[arg(value_parser = finite_f64, long, default_value_t = 0.99)]
+    #[arg(value_parser = finite_f64, long, default_value_t = PSO.w_damp)]
     pub w_damp: f64,
     /// Cognitive coefficient c1.
-    #[arg(value_parser = finite_f64, long, default_value_t = 2.0)]
+    #[arg(value_parser = finite_f64, long, default_value_t = PSO.c1)]
     pub c1: f64,
     /// Social coefficient c2.
-    #[arg(value_parser = finite_f64, long, default_value_t = 3.0)]
+    #[arg(value_parser = finite_f64, long, default_value_t = PSO.c2)]
     pub c2: f64,
     /// Velocity clamp as a fraction of each range (none by default, as Appendix B).
     #[arg(value_parser = finite_f64, long)]
     pub velocity_clamp: Option<f64>,
     /// RNG seed.
-    #[arg(long, default_value_t = 2026)]
+    #[arg(long, default_value_t = PSO.seed)]
     pub seed: u64,
 }
 
@@ -1048,9 +1160,9 @@ pub struct FlowSimulateArgs {
     /// Samples per cycle.
     #[arg(long, default_value_t = 400)]
     pub steps: usize,
-    /// Replace the fluid law: bingham, herschel-bulkley (with --flow-index), bi-viscous (with --pre-yield-ratio).
-    #[arg(long)]
-    pub law: Option<String>,
+    /// Replace the fluid law.
+    #[arg(long, value_parser = choice::<mrlab_flow::fluid::LawKind>())]
+    pub law: Option<mrlab_flow::fluid::LawKind>,
     /// Herschel-Bulkley flow index n (with --law herschel-bulkley).
     #[arg(value_parser = finite_f64, long)]
     pub flow_index: Option<f64>,

@@ -50,6 +50,17 @@ pub(super) fn pso_settings(particles: usize, iterations: usize, seed: u64) -> Ps
     }
 }
 
+impl std::fmt::Display for Eta {
+    /// As [`Eta::parse`] reads it: `none`, `fit` or the rate in 1/s.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::None => f.write_str("none"),
+            Self::Fit => f.write_str("fit"),
+            Self::Fixed { eta_1_s } => write!(f, "{eta_1_s}"),
+        }
+    }
+}
+
 /// Largest command-filter rate [1/s] (a filter faster than any rig's sampling is no filter).
 pub const MAX_ETA_1_S: f64 = 1e6;
 
@@ -155,7 +166,7 @@ impl ParamRanges {
 
     /// Parses a [`Self::name`].
     pub fn parse(s: &str) -> Option<Self> {
-        [Self::Physical, Self::Wide].into_iter().find(|r| r.name() == s.trim().to_ascii_lowercase())
+        <Self as mrlab_core::Choice>::from_name(s)
     }
 
     /// The model's parameter table under these ranges.
@@ -243,3 +254,20 @@ impl IdentifySettings {
         Ok(())
     }
 }
+
+impl mrlab_core::Choice for ParamRanges {
+    const ALL: &'static [Self] = &[Self::Physical, Self::Wide];
+    fn name(self) -> &'static str {
+        ParamRanges::name(self)
+    }
+    fn about(self) -> &'static str {
+        match self {
+            Self::Physical => "stiffnesses and the rig mass at least 0, the Bouc-Wen exponent n at most 3",
+            Self::Wide => {
+                "the models' search ranges (a negative stiffness may stand in for the moving mass, n up to 4)"
+            }
+        }
+    }
+}
+
+mrlab_core::choice_display_from_str!(ParamRanges);

@@ -14,6 +14,7 @@
 
 mod zoo;
 
+use mrlab_core::Choice;
 use serde::{Deserialize, Serialize};
 
 pub use zoo::{Bingham, BoucWen, Dahl, LuGre, POLY_ORDER, Polynomial, Spencer, Tanh};
@@ -72,18 +73,9 @@ impl ModelKind {
         }
     }
 
-    /// Parses a name (`bouc-wen`, `boucwen`, `bw`, `spencer`, ...).
+    /// Parses a name (`bouc-wen`, `boucwen`, `bw`, `spencer`, ...; see [`Choice`]).
     pub fn parse(s: &str) -> Option<Self> {
-        match s.trim().to_ascii_lowercase().replace(['_', ' '], "-").as_str() {
-            "bingham" => Some(Self::Bingham),
-            "bouc-wen" | "boucwen" | "bw" => Some(Self::BoucWen),
-            "spencer" | "modified-bouc-wen" | "mbw" => Some(Self::Spencer),
-            "dahl" | "viscous-dahl" => Some(Self::Dahl),
-            "lugre" => Some(Self::LuGre),
-            "tanh" | "kwok" | "hyperbolic-tangent" => Some(Self::Tanh),
-            "polynomial" | "poly" | "choi" => Some(Self::Polynomial),
-            _ => None,
-        }
+        <Self as Choice>::from_name(s)
     }
 
     /// The model's dynamics.
@@ -227,11 +219,7 @@ impl CommandLaw {
     }
     /// Parses `linear` / `quadratic`.
     pub fn parse(s: &str) -> Option<Self> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "linear" => Some(Self::Linear),
-            "quadratic" => Some(Self::Quadratic),
-            _ => None,
-        }
+        <Self as Choice>::from_name(s)
     }
 }
 
@@ -278,7 +266,7 @@ impl ParamLaw {
 
     /// Parses a [`Self::name`].
     pub fn parse(s: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|l| l.name() == s.trim().to_ascii_lowercase())
+        <Self as Choice>::from_name(s)
     }
 
     /// Coefficients per parameter (constant 1, linear and exponential 2, quadratic 3).
@@ -551,5 +539,110 @@ impl Layout {
     /// The rig mass in `theta`, if the layout has one.
     pub fn rig_mass(&self, theta: &[f64]) -> f64 {
         if self.rig_mass { theta.last().copied().unwrap_or(0.0) } else { 0.0 }
+    }
+}
+
+impl Choice for ModelKind {
+    const ALL: &'static [Self] = &ModelKind::ALL;
+    fn name(self) -> &'static str {
+        ModelKind::name(self)
+    }
+    fn aliases(self) -> &'static [&'static str] {
+        match self {
+            Self::Bingham | Self::LuGre => &[],
+            Self::BoucWen => &["boucwen", "bw"],
+            Self::Spencer => &["modified-bouc-wen", "mbw"],
+            Self::Dahl => &["viscous-dahl"],
+            Self::Tanh => &["kwok", "hyperbolic-tangent"],
+            Self::Polynomial => &["poly", "choi"],
+        }
+    }
+    fn about(self) -> &'static str {
+        self.title()
+    }
+}
+
+impl Choice for CommandLaw {
+    const ALL: &'static [Self] = &[Self::Linear, Self::Quadratic];
+    fn name(self) -> &'static str {
+        match self {
+            Self::Linear => "linear",
+            Self::Quadratic => "quadratic",
+        }
+    }
+    fn about(self) -> &'static str {
+        match self {
+            Self::Linear => "p(u) = a + b·u",
+            Self::Quadratic => "p(u) = a + b·u + c·u²",
+        }
+    }
+}
+
+impl Choice for ParamLaw {
+    const ALL: &'static [Self] = &ParamLaw::ALL;
+    fn name(self) -> &'static str {
+        ParamLaw::name(self)
+    }
+    fn about(self) -> &'static str {
+        self.formula()
+    }
+}
+
+mrlab_core::choice_display_from_str!(ModelKind, CommandLaw, ParamLaw);
+
+/// Damper models named in a list, as every command and the lab read one: model names
+/// ([`ModelKind`]'s and their aliases), `svr` (the data-driven model), `all` (every model the
+/// command fits) and `none` (nothing), comma separated or repeated; duplicates are dropped and
+/// the order is kept.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct ModelSelection {
+    /// The parametric models, in the order named.
+    pub models: Vec<ModelKind>,
+    /// The support-vector model was named.
+    pub svr: bool,
+    /// `all` was named.
+    pub all: bool,
+}
+
+impl ModelSelection {
+    /// The words a list may hold besides [`ModelKind`]'s names.
+    pub const WORDS: [&'static str; 3] = ["svr", "all", "none"];
+
+    /// Reads a list of names (each may itself be comma separated).
+    ///
+    /// # Errors
+    /// A name that is none of [`ModelKind`]'s and not `svr`, `all` or `none`.
+    pub fn parse<S: AsRef<str>>(names: &[S]) -> std::result::Result<Self, String> {
+        let mut out = Self::default();
+        for n in names.iter().flat_map(|n| n.as_ref().split(',')) {
+            let n = n.trim();
+            match n.to_ascii_lowercase().as_str() {
+                "" | "none" => {}
+                "all" => {
+                    out.all = true;
+                    out.svr = true;
+                    for m in ModelKind::ALL {
+                        if !out.models.contains(&m) {
+                            out.models.push(m);
+                        }
+                    }
+                }
+                "svr" => out.svr = true,
+                _ => {
+                    let m = ModelKind::parse(n).ok_or_else(|| {
+                        format!("unknown damper model '{n}': expected {}, svr, all or none", ModelKind::expected())
+                    })?;
+                    if !out.models.contains(&m) {
+                        out.models.push(m);
+                    }
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// Nothing was named (an empty list or `none`).
+    pub fn is_empty(&self) -> bool {
+        self.models.is_empty() && !self.svr
     }
 }

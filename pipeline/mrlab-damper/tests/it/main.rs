@@ -10,6 +10,7 @@ mod identify;
 mod integrate;
 mod laws;
 mod lowpass;
+mod names;
 mod real;
 mod saved;
 mod spencer1997;

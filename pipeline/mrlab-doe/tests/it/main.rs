@@ -6,6 +6,7 @@ mod designs;
 mod nist_anova;
 mod nist_linear;
 mod no_panic;
+mod options;
 mod rsm_chemreact;
 
 use std::path::PathBuf;

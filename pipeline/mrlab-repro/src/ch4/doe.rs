@@ -673,20 +673,19 @@ fn diagnostics(ch: &mut Ch4<'_>, sec: &mut Section, fits: &[(&str, &Fit)], runs:
         run.add(*name, f.cases.iter().zip(runs).map(|(c, k)| (*k, c.ext_studentized)).collect(), Style::LinePoints, ci);
         rvp.add(*name, f.cases.iter().map(|c| (c.fitted, c.ext_studentized)).collect(), Style::Points, ci);
         // outliers: Bonferroni-corrected t limit (Design-Expert's run-chart limits)
-        let lim = mrlab_fit::stats::t_quantile(1.0 - 0.05 / n, f.df_resid - 1);
+        let lim = f.outlier_limit();
         if ci == 0 {
             run.hlines.push((lim, 6));
             run.hlines.push((-lim, 6));
             rvp.hlines.push((lim, 6));
             rvp.hlines.push((-lim, 6));
         }
-        for (c, k) in f.cases.iter().zip(runs) {
-            if c.ext_studentized.abs() > lim || c.cooks_d > 1.0 {
-                flagged.push(format!(
-                    "{name}: run {k} (R-student {:.2}, Cook's D {:.2}, leverage {:.2})",
-                    c.ext_studentized, c.cooks_d, c.leverage
-                ));
-            }
+        for i in f.outlier_runs() {
+            let (c, k) = (&f.cases[i], runs[i]);
+            flagged.push(format!(
+                "{name}: run {k} (R-student {:.2}, Cook's D {:.2}, leverage {:.2})",
+                c.ext_studentized, c.cooks_d, c.leverage
+            ));
         }
     }
     sec.figure(

@@ -6,10 +6,10 @@ use anyhow::Context as _;
 use mrlab_core::Progress as _;
 use mrlab_damper::RigRecord;
 use mrlab_damper::analysis::{AnalysisSettings, TestAnalysis};
-use mrlab_damper::identify::{Identified, IdentifySettings, ParamRanges};
+use mrlab_damper::identify::{Identified, IdentifySettings};
 use mrlab_damper::law::fit_laws;
 use mrlab_damper::ml::SvrSettings;
-use mrlab_damper::model::{CommandLaw, ModelKind, ParamLaw};
+use mrlab_damper::model::{ModelKind, ModelSelection, ParamLaw};
 use mrlab_damper::rig::{
     GroupKey, LoadedRecord, analyze_all, analyze_all_for_fit, cycle_tables, fit_per_test, groups, load_records_with,
     onto_common_filter, write_tables,
@@ -178,28 +178,11 @@ fn fit_analyses(refs: &[&RigRecord]) -> Result<Vec<Option<TestAnalysis>>, Failur
 }
 
 fn parse_models(names: &[String]) -> Result<(Vec<ModelKind>, bool), Failure> {
-    let mut models = Vec::new();
-    let mut svr = false;
-    for n in names {
-        match n.trim() {
-            "all" => {
-                models.extend(ModelKind::ALL);
-                svr = true;
-            }
-            "svr" => svr = true,
-            other => match ModelKind::parse(other) {
-                Some(m) => models.push(m),
-                None => {
-                    return Err(bad(format!(
-                        "unknown damper model '{other}': expected bingham, bouc-wen, spencer, dahl, lugre, tanh, \
-                            polynomial, svr or all"
-                    )));
-                }
-            },
-        }
+    let sel = ModelSelection::parse(names).map_err(|e| bad(format!("--model: {e}")))?;
+    if sel.is_empty() {
+        return Err(bad("--model: no model named (none names no model)"));
     }
-    models.dedup();
-    Ok((models, svr))
+    Ok((sel.models, sel.svr))
 }
 
 /// Most evaluations one global search may take (the default is about 1 700; a million is hours
@@ -207,29 +190,6 @@ fn parse_models(names: &[String]) -> Result<(Vec<ModelKind>, bool), Failure> {
 const MAX_SEARCH_EVALUATIONS: usize = 1_000_000;
 
 fn settings(a: &FitDamperArgs) -> Result<IdentifySettings, Failure> {
-    let law =
-        CommandLaw::parse(&a.law).ok_or_else(|| bad(format!("--law '{}': expected linear or quadratic", a.law)))?;
-    let mut fixed = Vec::new();
-    for f in &a.fix {
-        let (n, v) = f.split_once('=').ok_or_else(|| bad(format!("--fix '{f}': expected NAME=VALUE, e.g. n=2")))?;
-        let v: f64 = v.trim().parse().map_err(|_| bad(format!("--fix '{f}': '{v}' is not a number")))?;
-        if !v.is_finite() {
-            return Err(bad(format!("--fix '{f}': expected a finite value, found {v}")));
-        }
-        fixed.push((n.trim().to_owned(), v));
-    }
-    let mut laws = Vec::new();
-    for l in &a.param_law {
-        let (n, v) = l
-            .split_once('=')
-            .ok_or_else(|| bad(format!("--param-law '{l}': expected NAME=LAW, e.g. A=exponential")))?;
-        let law = ParamLaw::parse(v).ok_or_else(|| {
-            bad(format!("--param-law '{l}': '{v}' is not a law: expected constant, linear, quadratic or exponential"))
-        })?;
-        laws.push((n.trim().to_owned(), law));
-    }
-    let ranges = ParamRanges::parse(&a.ranges)
-        .ok_or_else(|| bad(format!("--ranges '{}': expected physical or wide", a.ranges)))?;
     if a.cycles == 0 {
         return Err(bad("--cycles must be at least 1"));
     }
@@ -257,10 +217,10 @@ fn settings(a: &FitDamperArgs) -> Result<IdentifySettings, Failure> {
         return Err(bad(format!("--lm-max-iter {}: expected 1 to 100000", a.lm_max_iter)));
     }
     Ok(IdentifySettings {
-        law,
-        laws,
-        ranges,
-        fixed,
+        law: a.law,
+        laws: a.param_law.clone(),
+        ranges: a.ranges,
+        fixed: a.fix.clone(),
         rig_mass: !a.no_rig_mass,
         max_cycles: a.cycles,
         seed: a.seed,
@@ -286,14 +246,7 @@ fn print_estimates(id: &Identified) {
 pub fn fit(a: FitDamperArgs, g: &mut Global) -> Result<(), Failure> {
     let (models, svr) = parse_models(&a.model)?;
     let s = settings(&a)?;
-    let cv_key = a
-        .cv
-        .as_deref()
-        .map(|k| {
-            GroupKey::parse(k)
-                .ok_or_else(|| bad(format!("--cv '{k}': expected condition, frequency, amplitude, current or record")))
-        })
-        .transpose()?;
+    let cv_key = a.cv;
     if !s.laws.is_empty() {
         if a.mode != FitModeArg::Global {
             return Err(bad("--param-law needs --mode global (a per-test model has no command law)"));

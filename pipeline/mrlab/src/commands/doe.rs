@@ -1,17 +1,14 @@
 use std::path::Path;
 
 use anyhow::Context as _;
-use mrlab_doe::anova::SsType;
 use mrlab_doe::design::{
-    Alpha, Factor, RunTable, box_behnken, ccd, fractional_factorial, full_factorial, three_level_factorial,
+    DesignKind, Factor, RunTable, box_behnken, ccd, fractional_factorial, full_factorial, three_level_factorial,
 };
 use mrlab_doe::inspect::inspect;
-use mrlab_doe::model::ModelSpec;
 use mrlab_doe::study::{Coding, StudySettings, block_numbers, run_study};
-use mrlab_doe::transform::Transform;
 
 use super::Global;
-use crate::cli::{DesignType, DoeCommand, DoeDesignArgs, DoeFitArgs, DoeInspectArgs, ModelSpecArg, SsArg};
+use crate::cli::{DoeCommand, DoeDesignArgs, DoeFitArgs, DoeInspectArgs};
 use crate::output::{BadInput, Failure, print_json};
 
 pub fn run(c: DoeCommand, g: &mut Global) -> Result<(), Failure> {
@@ -42,51 +39,18 @@ fn parse_factors(specs: &[String]) -> Result<Vec<Factor>, Failure> {
         .collect()
 }
 
-/// Parses `none`, `log10`, `ln`, `sqrt`, `inverse`, `power:L`, `boxcox:L`.
-pub fn parse_transform(s: &str) -> Result<Transform, Failure> {
-    let (k, v) = s.split_once(':').map_or((s, None), |(a, b)| (a, Some(b)));
-    let num = || {
-        v.and_then(|x| x.parse::<f64>().ok())
-            .filter(|x| x.is_finite())
-            .ok_or_else(|| bad(format!("transform '{s}': expected a finite number after ':'")))
-    };
-    Ok(match k {
-        "none" => Transform::None,
-        "log10" | "log" => Transform::Log10,
-        "ln" => Transform::Ln,
-        "sqrt" => Transform::Sqrt,
-        "inverse" => Transform::Inverse,
-        "power" => Transform::Power(num()?),
-        "boxcox" => Transform::BoxCox(num()?),
-        _ => {
-            return Err(bad(format!(
-                "unknown transform '{s}': expected none, log10, ln, sqrt, inverse, power:L or boxcox:L"
-            )));
-        }
-    })
-}
-
 fn design(a: DoeDesignArgs, g: &mut Global) -> Result<(), Failure> {
     let f = parse_factors(&a.factors)?;
     let gens: Vec<&str> = a.generators.iter().map(String::as_str).collect();
-    let alpha = match a.alpha.as_str() {
-        "rotatable" => Alpha::Rotatable,
-        "spherical" => Alpha::Spherical,
-        "orthogonal" => Alpha::Orthogonal,
-        "face-centred" | "face-centered" | "face" => Alpha::FaceCentred,
-        "practical" => Alpha::Practical,
-        v => Alpha::Value(v.parse().map_err(|_| {
-            bad(format!("alpha '{v}': expected rotatable, spherical, orthogonal, face-centred, practical or a number"))
-        })?),
-    };
+    let alpha = a.alpha;
     let c0 = a.center.first().copied().unwrap_or(0);
     let c1 = a.center.get(1).copied().unwrap_or(0);
     let d: RunTable = match a.kind {
-        DesignType::Full => full_factorial(&f),
-        DesignType::Fractional => fractional_factorial(&f, &gens),
-        DesignType::ThreeLevel => three_level_factorial(&f),
-        DesignType::Ccd => ccd(&f, alpha, c0, c1, &gens, a.blocks),
-        DesignType::BoxBehnken => box_behnken(&f, c0),
+        DesignKind::Full => full_factorial(&f),
+        DesignKind::Fractional => fractional_factorial(&f, &gens),
+        DesignKind::ThreeLevel => three_level_factorial(&f),
+        DesignKind::Ccd => ccd(&f, alpha, c0, c1, &gens, a.blocks),
+        DesignKind::BoxBehnken => box_behnken(&f, c0),
     }
     .map_err(Failure::bad_input)?;
     if let Some(p) = &a.out {
@@ -165,35 +129,15 @@ fn fit_or_anova(a: DoeFitArgs, g: &mut Global, with_anova: bool) -> Result<(), F
         }
         None => None,
     };
-    let transform = parse_transform(&a.transform)?;
-    let coding = match a.coding.as_str() {
-        "actual" => Coding::Actual,
-        "data" => Coding::Data,
-        spec => Coding::Ranges(
-            spec.split(',')
-                .map(|r| {
-                    let (lo, hi) = r.split_once(':').ok_or_else(|| bad(format!("coding '{r}': expected LO:HI")))?;
-                    let lo: f64 = lo.parse().map_err(|_| bad(format!("coding '{r}': LO")))?;
-                    let hi: f64 = hi.parse().map_err(|_| bad(format!("coding '{r}': HI")))?;
-                    Ok((lo, hi))
-                })
-                .collect::<Result<_, Failure>>()?,
-        ),
-    };
+    let transform = a.transform;
+    let coding = a.coding.clone();
     if let Coding::Ranges(r) = &coding
         && r.len() != a.factors.len()
     {
         return Err(bad(format!("--coding gives {} ranges for {} factors", r.len(), a.factors.len())));
     }
-    let spec = match a.model {
-        ModelSpecArg::Linear => ModelSpec::Linear,
-        ModelSpecArg::TwoFi => ModelSpec::TwoFactorInteraction,
-        ModelSpecArg::Quadratic => ModelSpec::Quadratic,
-    };
-    let ss = match a.ss_type {
-        SsArg::Partial => SsType::Partial,
-        SsArg::Sequential => SsType::Sequential,
-    };
+    let spec = a.model;
+    let ss = a.ss_type;
     let settings = StudySettings {
         factors: a.factors.clone(),
         response: a.response.clone(),
@@ -225,7 +169,7 @@ fn fit_or_anova(a: DoeFitArgs, g: &mut Global, with_anova: bool) -> Result<(), F
         transform.name(),
         a.coding
     );
-    if a.coding == "data" {
+    if a.coding == Coding::Data {
         println!("coding applied: {}", st.coding_notes.join("; "));
     }
     println!(
@@ -283,14 +227,19 @@ fn fit_or_anova(a: DoeFitArgs, g: &mut Global, with_anova: bool) -> Result<(), F
         );
     }
     let flagged: Vec<String> = f
-        .cases
-        .iter()
-        .enumerate()
-        .filter(|(_, c)| c.cooks_d > 1.0 || c.ext_studentized.abs() > 3.5)
-        .map(|(i, c)| format!("run {} (R-student {:.2}, Cook's D {:.2})", i + 1, c.ext_studentized, c.cooks_d))
+        .outlier_runs()
+        .into_iter()
+        .map(|i| {
+            let c = &f.cases[i];
+            format!("run {} (R-student {:.2}, Cook's D {:.2})", i + 1, c.ext_studentized, c.cooks_d)
+        })
         .collect();
     if !flagged.is_empty() {
-        println!("possible outliers: {}", flagged.join(", "));
+        println!(
+            "possible outliers (|R-student| above the Bonferroni limit {:.2} or Cook's D above 1): {}",
+            f.outlier_limit(),
+            flagged.join(", ")
+        );
     }
     for r in removed {
         println!("eliminated {r}");

@@ -2,13 +2,13 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use anyhow::Context as _;
-use mrlab_fit::rheology::{FlowFitSettings, FlowModel, Residuals, fit_global, fit_ranked, usable_points};
+use mrlab_fit::rheology::{FlowFitSettings, FlowModel, fit_global, fit_ranked, usable_points};
 use mrlab_fit::yield_law::{YieldLaw, select_by_aicc};
 use mrlab_ingest::select::{Filter, Subject};
 use mrlab_ingest::{DatasetIndex, Manifest, Quantity, Test, TestKind};
 
 use super::Global;
-use crate::cli::{FitCommand, FitRheologyArgs, FitYieldArgs, ModelArg, ResidualArg};
+use crate::cli::{FitCommand, FitRheologyArgs, FitYieldArgs};
 use crate::output::{BadInput, Failure, print_json};
 
 /// Tests of an input: an ingest directory, a selection manifest, a Parquet test, or any
@@ -119,17 +119,8 @@ fn rheology(a: FitRheologyArgs, g: &mut Global) -> Result<(), Failure> {
             kinds_found(&tests)
         ))));
     }
-    let models: Vec<FlowModel> = match a.model {
-        ModelArg::All => FlowModel::ALL.to_vec(),
-        ModelArg::Bingham => vec![FlowModel::Bingham],
-        ModelArg::HerschelBulkley => vec![FlowModel::HerschelBulkley],
-        ModelArg::Casson => vec![FlowModel::Casson],
-        ModelArg::Biviscous => vec![FlowModel::Biviscous],
-    };
-    let residuals = match a.residuals {
-        ResidualArg::Relative => Residuals::Relative,
-        ResidualArg::Absolute => Residuals::Absolute,
-    };
+    let models: Vec<FlowModel> = crate::cli::OneOrAll::resolve(&[a.model]);
+    let residuals = a.residuals;
     let mut out = Vec::new();
     // (shear rates, stresses, label) of every curve of a sample
     type Curve = (Vec<f64>, Vec<f64>, String);

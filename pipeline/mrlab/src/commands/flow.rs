@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 
 use mrlab_flow::damper::{Damper, Excitation, Mode, SimSettings};
-use mrlab_flow::fluid::Law;
+use mrlab_flow::fluid::{Law, LawKind};
 
 use super::Global;
 use crate::cli::FlowSimulateArgs;
@@ -28,10 +28,10 @@ fn damper_of(a: &FlowSimulateArgs) -> Result<Damper, Failure> {
         }
     };
     let visc = d.viscosity_pa_s();
-    if let Some(l) = &a.law {
-        d.fluid.law = match l.as_str() {
-            "bingham" => Law::Bingham { yield_stress_pa: 0.0, plastic_viscosity_pa_s: visc },
-            "herschel-bulkley" => {
+    if let Some(l) = a.law {
+        d.fluid.law = match l {
+            LawKind::Bingham => Law::Bingham { yield_stress_pa: 0.0, plastic_viscosity_pa_s: visc },
+            LawKind::HerschelBulkley => {
                 // the damper file's own index, when it already is a Herschel-Bulkley fluid
                 let file_n = match d.fluid.law {
                     Law::HerschelBulkley { flow_index, .. } => Some(flow_index),
@@ -42,13 +42,12 @@ fn damper_of(a: &FlowSimulateArgs) -> Result<Damper, Failure> {
                 })?;
                 Law::HerschelBulkley { yield_stress_pa: 0.0, consistency_pa_sn: visc, flow_index: n }
             }
-            "bi-viscous" => Law::BiViscous {
+            LawKind::BiViscous => Law::BiViscous {
                 yield_stress_pa: 0.0,
                 plastic_viscosity_pa_s: visc,
                 pre_yield_viscosity_pa_s: visc
                     * a.pre_yield_ratio.unwrap_or(mrlab_flow::config::DEFAULT_PRE_YIELD_RATIO),
             },
-            other => return Err(bad(format!("--law {other}: expected bingham, herschel-bulkley or bi-viscous"))),
         };
     }
     if a.flow_index.is_some() && !matches!(d.fluid.law, Law::HerschelBulkley { .. }) {

@@ -1,8 +1,8 @@
 use anyhow::Context as _;
-use mrlab_ingest::{ChannelScaling, Format, IngestSettings, Segmentation, Sidecar};
+use mrlab_ingest::{ChannelScaling, IngestSettings, Segmentation, Sidecar};
 
 use super::Global;
-use crate::cli::{FormatArg, IngestArgs};
+use crate::cli::IngestArgs;
 use crate::output::{BadInput, Failure, print_json};
 
 /// Resolves CLI flags and the optional sidecar into ingest settings.
@@ -16,14 +16,7 @@ fn resolve(a: IngestArgs, sidecars: mrlab_ingest::SidecarDefaults) -> Result<Ing
     let mut s = IngestSettings::new(a.files, a.out);
     s.zstd_level = a.zstd_level;
     s.group_by = a.group_by;
-    s.format = a.format.map(|f| match f {
-        FormatArg::Rheocompass => Format::Rheocompass,
-        FormatArg::Rheoplus => Format::Rheoplus,
-        FormatArg::Csv => Format::Csv,
-        FormatArg::Table => Format::Table,
-        FormatArg::Daq => Format::Daq,
-        FormatArg::RigColumns => Format::RigColumns,
-    });
+    s.format = a.format;
     let flags_given = !a.channels.is_empty()
         || a.levels.is_some()
         || !a.conditions.is_empty()

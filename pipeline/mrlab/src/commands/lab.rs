@@ -1,8 +1,7 @@
 //! `mrlab lab` and `mrlab datasets list|select`.
 
 use anyhow::Context as _;
-use mrlab_damper::model::ModelKind;
-use mrlab_damper::rig::GroupKey;
+use mrlab_damper::model::{ModelKind, ModelSelection};
 use mrlab_ingest::select::Filter;
 use mrlab_ingest::{DatasetIndex, Manifest};
 use mrlab_lab::LabSettings;
@@ -15,24 +14,16 @@ fn bad(msg: impl Into<String>) -> Failure {
     Failure::bad_input(BadInput(msg.into()))
 }
 
+/// The models a lab list names (as `fit damper --model` reads them); the lab fits no
+/// support-vector model, so `svr` is refused unless it came with `all`.
 fn models(names: &[String], what: &str) -> Result<Vec<ModelKind>, Failure> {
-    let mut out = Vec::new();
-    for n in names {
-        let n = n.trim();
-        if n.is_empty() || n == "none" {
-            continue;
-        }
-        let m = ModelKind::parse(n).ok_or_else(|| {
-            bad(format!(
-                "{what}: unknown damper model '{n}' (known: {})",
-                ModelKind::ALL.iter().map(|m| m.name()).collect::<Vec<_>>().join(", ")
-            ))
-        })?;
-        if !out.contains(&m) {
-            out.push(m);
-        }
+    let sel = ModelSelection::parse(names).map_err(|e| bad(format!("{what}: {e}")))?;
+    if sel.svr && !sel.all {
+        return Err(bad(format!(
+            "{what}: the lab fits no support-vector model (svr); `mrlab fit damper --model svr` trains one"
+        )));
     }
-    Ok(out)
+    Ok(sel.models)
 }
 
 /// Exit code of a completed run that skipped files.
@@ -46,8 +37,7 @@ pub fn lab(a: LabArgs, g: &mut Global) -> Result<(), Failure> {
     s.damper_per_test = models(&a.damper_models, "--damper-models")?;
     s.damper_global = models(&a.global_models, "--global-models")?;
     s.cross_validated = models(&a.cv_models, "--cv-models")?;
-    s.cv_key = GroupKey::parse(&a.cv)
-        .ok_or_else(|| bad(format!("--cv '{}': expected condition, frequency, amplitude or current", a.cv)))?;
+    s.cv_key = a.cv;
     let t0 = std::time::Instant::now();
     let out = match mrlab_lab::run(&s, &mut g.progress) {
         Ok(o) => o,

@@ -23,14 +23,8 @@ const ZDT_REF: [f64; 2] = [1.1, 1.1];
 
 fn run_nsga2(a: Nsga2Args, g: &mut Global) -> Result<(), Failure> {
     use mrlab_optim::nsga2::{Nsga2Settings, hypervolume_2d, nsga2};
-    use mrlab_refdata::functions::{zdt_front, zdt1, zdt2, zdt3};
-    type Zdt = fn(&[f64]) -> [f64; 2];
-    let (which, f): (u8, Zdt) = match a.problem.as_str() {
-        "zdt1" => (1, zdt1),
-        "zdt2" => (2, zdt2),
-        "zdt3" => (3, zdt3),
-        p => return Err(Failure::bad_input(BadInput(format!("--problem '{p}': expected zdt1, zdt2 or zdt3")))),
-    };
+    use mrlab_refdata::functions::zdt_front;
+    let (which, f) = (a.problem.number(), a.problem.objectives());
     if a.variables < 2 {
         return Err(Failure::bad_input(BadInput("--variables: ZDT problems need at least 2".into())));
     }
@@ -61,7 +55,7 @@ fn run_nsga2(a: Nsga2Args, g: &mut Global) -> Result<(), Failure> {
     }
     if g.json {
         print_json(&serde_json::json!({
-            "problem": a.problem, "variables": a.variables, "evaluations": r.evaluations, "population": a.population, "generations": s.generations, "seed": a.seed,
+            "problem": a.problem.to_string(), "variables": a.variables, "evaluations": r.evaluations, "population": a.population, "generations": s.generations, "seed": a.seed,
             "reference_point": ZDT_REF, "hypervolume": hv_pop, "hypervolume_archive": hv_arch, "hypervolume_exact": exact,
             "front": r.front.iter().map(|p| &p.f).collect::<Vec<_>>(), "archive": r.archive.iter().map(|p| &p.f).collect::<Vec<_>>(),
         }))?;
@@ -69,7 +63,7 @@ fn run_nsga2(a: Nsga2Args, g: &mut Global) -> Result<(), Failure> {
     }
     println!(
         "NSGA-II on {} ({} variables): {} evaluations, population {}, {} generations, seed {}",
-        a.problem.to_uppercase(),
+        a.problem.to_string().to_uppercase(),
         a.variables,
         r.evaluations,
         a.population,

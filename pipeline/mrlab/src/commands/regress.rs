@@ -2,7 +2,6 @@ use mrlab_doe::model::{Term, model_matrix, parse_terms};
 use mrlab_doe::regress::{FittedModel, fit};
 
 use super::Global;
-use super::doe::parse_transform;
 use crate::cli::RegressArgs;
 use crate::output::{BadInput, Failure, print_json};
 
@@ -25,7 +24,7 @@ pub fn run(a: RegressArgs, g: &mut Global) -> Result<(), Failure> {
         terms.insert(0, Term::Intercept);
     }
     let y_raw = t.column(&a.input, &a.response).map_err(Failure::bad_input)?;
-    let transform = parse_transform(&a.transform)?;
+    let transform = a.transform;
     let y = transform.apply(&y_raw).map_err(Failure::bad_input)?;
     let (x, ranges) = model_matrix(&terms, &rows, None, &vars).map_err(Failure::bad_input)?;
     let cn = mrlab_doe::model::column_names(&terms, &ranges, &vars);

@@ -3,9 +3,9 @@
 use anyhow::Context as _;
 use mrlab_core::Progress as _;
 use mrlab_core::trace::{NullTrace, TraceObserver, path_segment};
-use mrlab_vehicle::comfort::{self, Weighting};
+use mrlab_vehicle::comfort;
 use mrlab_vehicle::control::{ControlParams, ControllerKind};
-use mrlab_vehicle::damper::{DamperModel, FittedDamper, PolyDamper, ViscousDamper};
+use mrlab_vehicle::damper::{DamperModel, FittedDamper};
 use mrlab_vehicle::montecarlo::{self, RoadModel, SweepResult, SweepSpec, Vehicle};
 use mrlab_vehicle::quarter::{self, Integrator, QuarterCar, RoadInput, RunSettings, TyreContact};
 use mrlab_vehicle::road::{self, Profile, RoadClass};
@@ -31,7 +31,7 @@ pub fn road(c: RoadCommand, g: &mut Global) -> Result<(), Failure> {
 }
 
 fn road_generate(a: RoadGenerateArgs, g: &mut Global) -> Result<(), Failure> {
-    let class = RoadClass::parse(&a.class)?;
+    let class = a.class;
     if !(a.length > 0.0 && a.length.is_finite() && a.speed > 0.0 && a.dx > 0.0 && a.dt > 0.0) {
         return Err(bad("--length, --speed, --dx and --dt must be positive"));
     }
@@ -98,13 +98,13 @@ fn road_generate(a: RoadGenerateArgs, g: &mut Global) -> Result<(), Failure> {
 // --------------------------------------------------------------------------------------- comfort
 
 pub fn comfort(a: ComfortArgs, g: &mut Global) -> Result<(), Failure> {
-    let w = Weighting::parse(&a.weighting)?;
+    let w = a.weighting;
     let rec = comfort::read_acceleration_csv(&a.input, a.column.as_deref())?;
     let fs = 1.0 / rec.dt_s;
     let aw = comfort::weight(&rec.values, fs, w)?;
     let m = comfort::metrics(&aw, fs);
     let unweighted = signal::rms(&rec.values);
-    let res = serde_json::json!({"file": a.input, "column": rec.name, "weighting": a.weighting.to_lowercase(), "samples": rec.values.len(), "sample_rate_hz": fs, "duration_s": rec.dt_s * rec.values.len() as f64, "rms_unweighted_m_s2": unweighted, "assumed_units": rec.assumed_units, "metrics": m});
+    let res = serde_json::json!({"file": a.input, "column": rec.name, "weighting": w.to_string(), "samples": rec.values.len(), "sample_rate_hz": fs, "duration_s": rec.dt_s * rec.values.len() as f64, "rms_unweighted_m_s2": unweighted, "assumed_units": rec.assumed_units, "metrics": m});
     for u in &rec.assumed_units {
         eprintln!("warning: {}: no unit in the header, assumed {u}", a.input.display());
     }
@@ -138,22 +138,6 @@ const MAX_SPEED_M_S: f64 = 200.0;
 /// raises it (the CLI's default).
 pub(crate) const DEFAULT_MAX_RUNS: f64 = 1e7;
 
-fn controllers(list: &[String]) -> Result<Vec<ControllerKind>, Failure> {
-    if list.iter().any(|s| s == "all") {
-        return Ok(ControllerKind::ALL.to_vec());
-    }
-    list.iter()
-        .map(|s| {
-            ControllerKind::parse(s.trim()).ok_or_else(|| {
-                bad(format!(
-                    "unknown controller '{s}': expected one of {} or all",
-                    ControllerKind::ALL.map(|k| k.name()).join(", ")
-                ))
-            })
-        })
-        .collect()
-}
-
 struct Setup {
     controllers: Vec<ControllerKind>,
     classes: Vec<RoadClass>,
@@ -164,11 +148,6 @@ struct Setup {
 }
 
 fn setup(a: &SimulateArgs) -> Result<Setup, Failure> {
-    let c = match a.damper_mode.as_str() {
-        "shear" => thesis::SHEAR_8_1,
-        "mixed" => thesis::MIXED_8_1,
-        m => return Err(bad(format!("--damper-mode '{m}': expected shear or mixed"))),
-    };
     if !(a.dt > 0.0) || !(a.duration > a.warmup + 16.0 * a.dt) || a.warmup < 0.0 || !a.duration.is_finite() {
         return Err(bad("need --dt > 0 and a finite --duration longer than --warmup"));
     }
@@ -197,11 +176,6 @@ fn setup(a: &SimulateArgs) -> Result<Setup, Failure> {
             runs * 64.0 / 1e9
         )));
     }
-    let integrator = match a.integrator.as_str() {
-        "rk4" => Integrator::Rk4,
-        "dopri45" => Integrator::Dopri45 { rtol: 1e-6, atol: 1e-9 },
-        i => return Err(bad(format!("--integrator '{i}': expected rk4 or dopri45"))),
-    };
     if a.realisations == 0 {
         return Err(bad("--realisations must be at least 1"));
     }
@@ -227,38 +201,23 @@ fn setup(a: &SimulateArgs) -> Result<Setup, Failure> {
             }
         }
     } else {
-        let mut b = thesis::bingham(c, a.stroke_frequency);
-        b.i_max_a = a.i_max;
-        b.tau_s = a.tau;
-        match a.damper.as_str() {
-            "bingham" => DamperModel::Bingham(b),
-            "tanh-viscous" => DamperModel::TanhViscous(PolyDamper {
-                viscous_n_s_m: a.viscous,
-                i_max_a: a.i_max,
-                tau_s: a.tau,
-                ..PolyDamper::table_8_1(c)
-            }),
-            "viscous" => DamperModel::Viscous(ViscousDamper {
-                c_min_n_s_m: b.peak_force(0.0) / b.v_ref_m_s,
-                c_max_n_s_m: b.peak_force(a.i_max) / b.v_ref_m_s,
-                i_max_a: a.i_max,
-                tau_s: a.tau,
-            }),
-            d => return Err(bad(format!("--damper '{d}': expected bingham, tanh-viscous or viscous"))),
+        thesis::InLoopDamper {
+            kind: a.damper,
+            mode: a.damper_mode,
+            stroke_frequency_hz: a.stroke_frequency,
+            viscous_n_s_m: a.viscous,
+            i_max_a: a.i_max,
+            tau_s: a.tau,
         }
-    };
-    let tyre = match a.tyre.as_str() {
-        "unilateral" => TyreContact::Unilateral,
-        "bilateral" => TyreContact::Bilateral,
-        t => return Err(bad(format!("--tyre '{t}': expected unilateral or bilateral"))),
+        .build()
     };
     Ok(Setup {
-        tyre,
-        controllers: controllers(&a.controller)?,
-        classes: a.class.iter().map(|c| RoadClass::parse(c)).collect::<Result<Vec<_>, _>>()?,
+        tyre: a.tyre,
+        controllers: crate::cli::OneOrAll::resolve(&a.controller),
+        classes: a.class.clone(),
         damper,
         control: ControlParams::thesis(thesis::RULES_8_3, thesis::PID_8_4),
-        integrator,
+        integrator: a.integrator,
     })
 }
 
