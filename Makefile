@@ -69,8 +69,17 @@ index: $(REPORTS)/index.html
 $(REPORTS)/index.html: $(BIN) $(CLAIMS) $(CATALOG) $(CHAPTER_RESULTS)
 	$(BIN) report index --out $(REPORTS) --work $(WORK)
 
+# every test that skips (no ../shared/data, no Chromium) appends a line to SKIP_LOG; the count is
+# printed after the run, since the harness hides the notices of passing tests
+SKIP_LOG := $(CARGO_TARGET_DIR)/skipped-tests.txt
 test: $(BIN)
-	MRLAB_BIN=$(BIN) $(CARGO) test --release --locked --workspace --no-fail-fast
+	@rm -f $(SKIP_LOG)
+	@MRLAB_BIN=$(BIN) MRLAB_SKIP_LOG=$(SKIP_LOG) $(CARGO) test --release --locked --workspace --no-fail-fast; \
+	status=$$?; \
+	if [ -s $(SKIP_LOG) ]; then \
+	  echo "make test: $$(cut -f1 $(SKIP_LOG) | sort -u | wc -l) tests skipped (no ../shared/data or no Chromium; listed with the reason in $(SKIP_LOG))"; \
+	else echo "make test: no test skipped"; fi; \
+	exit $$status
 
 # `make lab DATA=folder [BASELINE=earlier-output] [LAB_OUT=folder]`: one command from a folder
 # of instrument files to re-fitted models and a report (exit 3: some files were skipped, see the

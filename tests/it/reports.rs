@@ -49,9 +49,9 @@ fn index_renders_in_headless_chromium_without_network() {
             std::env::var("MRLAB_REQUIRE_BROWSER").is_err(),
             "MRLAB_REQUIRE_BROWSER is set but no Chromium was found"
         );
-        eprintln!(
-            "SKIP index_renders_in_headless_chromium_without_network: no chromium (install Debian's chromium; .ci/run \
-                does)"
+        mrlab_refdata::shared::skip(
+            "index_renders_in_headless_chromium_without_network",
+            "no chromium (install Debian's chromium; .ci/run does)",
         );
         return;
     };

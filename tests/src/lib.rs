@@ -35,7 +35,10 @@ pub fn shared_file(rel: &str, test: &str) -> Option<PathBuf> {
         "{test}: {} is missing and MRLAB_REQUIRE_SHARED is set (CI must not skip)",
         p.display()
     );
-    eprintln!("SKIP {test}: ../shared/data/{rel} is not present (a user's clone has no external datasets)");
+    mrlab_refdata::shared::skip(
+        test,
+        &format!("../shared/data/{rel} is not present (a user's clone has no external datasets)"),
+    );
     None
 }
 
@@ -90,7 +93,7 @@ impl Drop for TempDir {
 /// Prints a skip notice (shows with `--nocapture`) and returns true when the shared data are absent.
 pub fn skip_without_shared(test: &str) -> bool {
     if shared_data().is_none() {
-        eprintln!("SKIP {test}: ../shared/data is not present (a user's clone has no external datasets)");
+        mrlab_refdata::shared::skip(test, "../shared/data is not present (a user's clone has no external datasets)");
         return true;
     }
     false
