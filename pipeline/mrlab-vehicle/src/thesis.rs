@@ -23,11 +23,23 @@ pub const YIELD_7_6: [(f64, f64); 5] = [(0.5, 4087.0), (0.4, 3528.0), (0.3, 3033
 /// which eq. 8.2's forces are read as peak forces.
 pub const STROKE_7_3: (f64, f64) = (0.010, 2.0);
 
+/// The largest coil current of the chapter-8 dampers [A].
+pub const I_MAX_A: f64 = 0.5;
+/// The coil time constant of the chapter-8 dampers [s].
+pub const COIL_TAU_S: f64 = 0.010;
+
 /// The Bingham reading of a Table 8.1 column (see [`crate::damper::BinghamDamper`]) with
-/// v_s = 0.01 m/s, I_max = 0.5 A and τ = 10 ms, at the stroke frequency `f_hz`.
+/// v_s = 0.01 m/s, I_max = [`I_MAX_A`] and τ = [`COIL_TAU_S`], at the stroke frequency `f_hz`.
 pub fn bingham(c: [f64; 4], f_hz: f64) -> crate::damper::BinghamDamper {
     let split = crate::damper::BinghamDamper::split(c, &YIELD_7_6).expect("Table 7.6 has five distinct yield stresses");
-    crate::damper::BinghamDamper::from_split(c, &split, std::f64::consts::TAU * f_hz * STROKE_7_3.0, 0.01, 0.5, 0.010)
+    crate::damper::BinghamDamper::from_split(
+        c,
+        &split,
+        std::f64::consts::TAU * f_hz * STROKE_7_3.0,
+        0.01,
+        I_MAX_A,
+        COIL_TAU_S,
+    )
 }
 
 /// The damper mode of Table 8.1 whose coefficients an in-loop damper takes.
@@ -118,8 +130,8 @@ impl Default for InLoopDamper {
             mode: DamperMode::default(),
             stroke_frequency_hz: STROKE_7_3.1,
             viscous_n_s_m: 1000.0,
-            i_max_a: 0.5,
-            tau_s: 0.010,
+            i_max_a: I_MAX_A,
+            tau_s: COIL_TAU_S,
         }
     }
 }

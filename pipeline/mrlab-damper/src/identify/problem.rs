@@ -8,7 +8,7 @@ use mrlab_fit::{Problem, weighted_lstsq_signed};
 
 use super::settings::{ETA_FIT_RANGE_1_S, ETA_FIT_START_1_S, Eta, IdentifySettings, ParamRanges};
 use super::window::{FitRecord, command_series, data_scales, sim_input};
-use crate::integrate::{ParamMap, Scheme, forces, simulate};
+use crate::integrate::{ParamMap, Scheme, SimInput, forces, simulate};
 use crate::model::{DataScales, Dynamics, Layout, ModelKind, ParamSpec, SlotParam};
 use crate::{Command, DamperError, Result, RigRecord};
 
@@ -304,6 +304,16 @@ impl<'a> IdProblem<'a> {
         (th, eta)
     }
 
+    /// Calls `f(record index, record, its simulation input)` for every record, with the command as
+    /// the filter `eta` makes it; the simulation starts at the record's `window.sim.start`.
+    fn each_record(&self, eta: Option<f64>, mut f: impl FnMut(usize, &FitRecord<'a>, &SimInput<'_>)) {
+        for (r, fr) in self.recs.iter().enumerate() {
+            let sim = fr.window.sim.clone();
+            let u = command_series(&fr.rec, eta, sim.clone());
+            f(r, fr, &sim_input(&fr.rec, sim, &u));
+        }
+    }
+
     /// Simulates every record; with `solve_linear`, the linear slots are solved by weighted
     /// least squares first. Returns the residuals and the completed fit vector.
     pub fn evaluate(&self, theta_in: &[f64], eta: Option<f64>, solve_linear: bool, residuals: &mut [f64]) -> Vec<f64> {
@@ -339,19 +349,19 @@ impl<'a> IdProblem<'a> {
             let mut target: Vec<f64> = Vec::with_capacity(self.n_res);
             let mut wrow: Vec<f64> = Vec::with_capacity(self.n_res);
             let mut phi = vec![0.0; nb.max(1)];
-            for (r, fr) in self.recs.iter().enumerate() {
+            let pm = ParamMap { layout: &self.layout, theta: &theta, ranges: &self.ranges };
+            self.each_record(eta, |r, fr, inp| {
                 let rec: &RigRecord = &fr.rec;
                 let sim = fr.window.sim.clone();
-                let u = command_series(rec, eta, sim.clone());
-                let inp = sim_input(rec, sim.clone(), &u);
-                let pm = ParamMap { layout: &self.layout, theta: &theta, ranges: &self.ranges };
                 let fit = fr.window.fit.start - sim.start..fr.window.fit.end - sim.start;
-                let stats = simulate(self.model.as_ref(), &pm, &inp, self.scheme, |i, p, st| {
+                // after a divergence the rows hold NaN, which the solve rejects: the statistics
+                // of the run are not needed
+                let _stats = simulate(self.model.as_ref(), &pm, inp, self.scheme, |i, p, st| {
                     if !fit.contains(&i) {
                         return;
                     }
                     let rest = self.model.basis(p, st, inp.x[i], inp.v[i], inp.a[i], &mut phi);
-                    let ui = if u.len() == 1 { u[0] } else { u[i] };
+                    let ui = if inp.u.len() == 1 { inp.u[0] } else { inp.u[i] };
                     for &j in &lin {
                         let slot = &self.layout.slots[j];
                         let col = match slot.param {
@@ -367,9 +377,7 @@ impl<'a> IdProblem<'a> {
                     target.push(rec.f_n[sim.start + i] - rest);
                     wrow.push(self.weights[r]);
                 });
-                // after a divergence the rows hold NaN, which the solve rejects
-                let _ = stats;
-            }
+            });
             let Some(sol) = weighted_lstsq_signed(&rows, &target, &wrow, nl, &self.constraints) else {
                 residuals.iter_mut().for_each(|v| *v = 1e6);
                 return theta;
@@ -387,19 +395,15 @@ impl<'a> IdProblem<'a> {
         }
         // residuals with the completed theta
         let mut k = 0;
-        for (r, fr) in self.recs.iter().enumerate() {
-            let rec: &RigRecord = &fr.rec;
-            let sim = fr.window.sim.clone();
-            let u = command_series(rec, eta, sim.clone());
-            let inp = sim_input(rec, sim.clone(), &u);
-            let pm = ParamMap { layout: &self.layout, theta: &theta, ranges: &self.ranges };
-            let (f, _) = forces(self.model.as_ref(), &pm, &inp, self.scheme);
+        let pm = ParamMap { layout: &self.layout, theta: &theta, ranges: &self.ranges };
+        self.each_record(eta, |r, fr, inp| {
+            let (f, _) = forces(self.model.as_ref(), &pm, inp, self.scheme);
             for i in fr.window.fit.clone() {
-                let e = f[i - sim.start] - rec.f_n[i];
+                let e = f[i - fr.window.sim.start] - fr.rec.f_n[i];
                 residuals[k] = if e.is_finite() { self.weights[r] * e } else { 1e6 };
                 k += 1;
             }
-        }
+        });
         theta
     }
 }
