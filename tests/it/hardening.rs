@@ -296,6 +296,34 @@ fn deep_selections_link_loops_and_outputs_over_inputs_are_refused() {
 /// (each of these allocated tens of gigabytes or aborted), in well under a second.
 #[test]
 fn work_beyond_the_machine_is_refused_with_its_estimate() {
+    // a swarm of 10¹¹ particles aborted on a 2.4 TB allocation, a negative velocity clamp panicked
+    let pso = ["optimize", "pso", "--objective", "thesis-shear"];
+    fails(&mrlab(&[&pso[..], &["--particles", "100000000000"]].concat()), 2, "particles: at most 1000000");
+    fails(&mrlab(&[&pso[..], &["--velocity-clamp=-0.5"]].concat()), 2, "velocity clamp -0.5");
+    fails(
+        &mrlab(&[
+            "optimize",
+            "mopso",
+            "--objective",
+            "thesis-shear",
+            "--objective",
+            "thesis-force",
+            "--iterations",
+            "100000000000",
+        ]),
+        2,
+        "objective evaluations",
+    );
+    fails(
+        &mrlab(&["optimize", "nsga2", "--problem", "zdt1", "--evaluations", "100000000000000"]),
+        2,
+        "objective evaluations",
+    );
+    fails(
+        &mrlab(&["optimize", "nsga2", "--problem", "zdt1", "--variables", "1000000000000"]),
+        2,
+        "--variables 1000000000000: ZDT problems need 2 to 1000000",
+    );
     let t = TempDir::new("limits");
     let factors: Vec<String> = (0..30).map(|i| format!("x{i}:1:0:1")).collect();
     let out = t.path().join("d.csv");

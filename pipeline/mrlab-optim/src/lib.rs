@@ -35,6 +35,40 @@ pub enum OptimError {
 /// Result alias.
 pub type Result<T> = std::result::Result<T, OptimError>;
 
+/// Most objective evaluations (particles × iterations, population × generations) one run of a
+/// population-based optimiser may ask for: 10⁹, about
+/// 20 s of a cheap polynomial objective and hours of a model simulation; more is a mistyped
+/// number.
+pub const MAX_SWARM_EVALUATIONS: f64 = 1e9;
+/// Most members a swarm or population may hold: each keeps a position, a velocity and a best
+/// position (or a parent and a child).
+pub const MAX_PARTICLES: usize = 1_000_000;
+
+/// Most decision variables a problem may have.
+pub const MAX_VARIABLES: usize = 1_000_000;
+
+/// Checks the size of a population-based run (`members` particles or individuals, `iterations`
+/// iterations or generations) before anything is allocated.
+pub(crate) fn check_swarm(members: usize, what: &str, iterations: usize, dim: usize) -> Result<()> {
+    if members > MAX_PARTICLES {
+        return Err(OptimError::Settings(format!(
+            "{members} {what}: at most {MAX_PARTICLES} (about {:.1} GB for {dim} variables)",
+            members as f64 * dim.max(1) as f64 * 24.0 / 1e9
+        )));
+    }
+    if dim > MAX_VARIABLES {
+        return Err(OptimError::Settings(format!("{dim} variables: at most {MAX_VARIABLES}")));
+    }
+    let evaluations = members as f64 * iterations as f64;
+    if evaluations > MAX_SWARM_EVALUATIONS {
+        return Err(OptimError::Settings(format!(
+            "{members} {what} × {iterations} iterations is {evaluations:.3e} objective evaluations, more than the \
+                {MAX_SWARM_EVALUATIONS:e} a run is allowed"
+        )));
+    }
+    Ok(())
+}
+
 /// A box `[lo, hi]` in `n` dimensions.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Bounds {

@@ -111,6 +111,7 @@ pub fn mopso(
         return Err(OptimError::Settings("particles, iterations and archive size must be positive".into()));
     }
     let n = bounds.dim();
+    crate::check_swarm(s.particles, "particles", s.iterations, n)?;
     let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
     let range: Vec<f64> = (0..n).map(|k| bounds.hi[k] - bounds.lo[k]).collect();
     let mut x: Vec<Vec<f64>> =

@@ -239,6 +239,7 @@ pub fn nsga2(
             s.population
         )));
     }
+    crate::check_swarm(s.population, "population", s.generations.saturating_add(1), bounds.dim())?;
     let pm = s.mutation_probability.unwrap_or(1.0 / bounds.dim() as f64);
     if !((0.0..=1.0).contains(&s.crossover_probability) && (0.0..=1.0).contains(&pm) && s.eta_c > 0.0 && s.eta_m > 0.0)
     {

@@ -86,12 +86,25 @@ pub struct PsoResult {
 /// updated immediately (asynchronous); then `w ← w · wdamp`.
 ///
 /// # Errors
-/// Zero particles or iterations.
+/// Zero particles or iterations, a run beyond [`crate::MAX_PARTICLES`] or
+/// [`crate::MAX_SWARM_EVALUATIONS`], a non-finite coefficient, or a velocity clamp that is not a
+/// positive finite fraction.
 pub fn pso(f: &dyn Cost, bounds: &Bounds, s: &PsoSettings, obs: &mut dyn Observe) -> Result<PsoResult> {
     if s.particles == 0 || s.iterations == 0 {
         return Err(OptimError::Settings("particles and iterations must be positive".into()));
     }
+    if ![s.w, s.w_damp, s.c1, s.c2].iter().all(|v| v.is_finite()) {
+        return Err(OptimError::Settings("w, w_damp, c1 and c2 must be finite".into()));
+    }
+    if let Some(c) = s.velocity_clamp
+        && !(c > 0.0 && c.is_finite())
+    {
+        return Err(OptimError::Settings(format!(
+            "velocity clamp {c}: expected a positive fraction of each variable's range"
+        )));
+    }
     let n = bounds.dim();
+    crate::check_swarm(s.particles, "particles", s.iterations, n)?;
     let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
     let range: Vec<f64> = (0..n).map(|k| bounds.hi[k] - bounds.lo[k]).collect();
     let vmax: Option<Vec<f64>> = s.velocity_clamp.map(|c| range.iter().map(|r| c * r).collect());

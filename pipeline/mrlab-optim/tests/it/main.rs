@@ -42,6 +42,36 @@ fn pso_finds_known_minima_and_is_reproducible() {
 }
 
 #[test]
+fn swarm_settings_that_would_panic_or_exhaust_the_machine_are_errors() {
+    let f = |x: &[f64]| x[0] * x[0];
+    let b = Bounds::new(vec![-1.0], vec![1.0]).unwrap();
+    // a velocity clamp of −0.5 made `clamp(0.5·range, −0.5·range)` panic (min > max)
+    for c in [-0.5, 0.0, f64::NAN, f64::INFINITY] {
+        let s = PsoSettings { velocity_clamp: Some(c), ..PsoSettings::appendix_b(1) };
+        let e = pso(&f, &b, &s, &mut ()).unwrap_err().to_string();
+        assert!(e.contains("velocity clamp"), "{c}: {e}");
+    }
+    let s = PsoSettings { w: f64::NAN, ..PsoSettings::appendix_b(1) };
+    assert!(pso(&f, &b, &s, &mut ()).is_err());
+    // 10¹¹ particles asked for 2.4 TB and aborted; refused before allocating, with the estimate
+    let s = PsoSettings { particles: 100_000_000_000, ..PsoSettings::appendix_b(1) };
+    let e = pso(&f, &b, &s, &mut ()).unwrap_err().to_string();
+    assert!(e.contains("100000000000 particles: at most 1000000"), "{e}");
+    let s = PsoSettings { particles: 1000, iterations: 10_000_000, ..PsoSettings::appendix_b(1) };
+    let e = pso(&f, &b, &s, &mut ()).unwrap_err().to_string();
+    assert!(e.contains("1.000e10 objective evaluations"), "{e}");
+    let mut m = MopsoSettings::new(1);
+    m.iterations = usize::MAX;
+    let two = |x: &[f64]| vec![x[0], 1.0 - x[0]];
+    assert!(mopso(&two, &b, &m, &mut ()).unwrap_err().to_string().contains("objective evaluations"));
+    let big = mrlab_optim::nsga2::Nsga2Settings::with_evaluations(100, usize::MAX, 1);
+    let e = mrlab_optim::nsga2::nsga2(&two, None, &b, &big, &mut ()).unwrap_err().to_string();
+    assert!(e.contains("100 population ×") && e.contains("objective evaluations"), "{e}");
+    // the limits leave the thesis's runs alone: Appendix B's 100 × 1000 runs
+    assert!(pso(&f, &b, &PsoSettings::appendix_b(1), &mut ()).is_ok());
+}
+
+#[test]
 fn a_bound_constrained_minimum_is_found_on_the_boundary() {
     // min (x - 3)² + (y + 1)² on [0,1]x[0,1]: at (1, 0), value 5
     let f = |x: &[f64]| (x[0] - 3.0).powi(2) + (x[1] + 1.0).powi(2);

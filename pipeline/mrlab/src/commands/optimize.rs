@@ -25,8 +25,12 @@ fn run_nsga2(a: Nsga2Args, g: &mut Global) -> Result<(), Failure> {
     use mrlab_optim::nsga2::{Nsga2Settings, hypervolume_2d, nsga2};
     use mrlab_refdata::functions::zdt_front;
     let (which, f) = (a.problem.number(), a.problem.objectives());
-    if a.variables < 2 {
-        return Err(Failure::bad_input(BadInput("--variables: ZDT problems need at least 2".into())));
+    if !(2..=mrlab_optim::MAX_VARIABLES).contains(&a.variables) {
+        return Err(Failure::bad_input(BadInput(format!(
+            "--variables {}: ZDT problems need 2 to {}",
+            a.variables,
+            mrlab_optim::MAX_VARIABLES
+        ))));
     }
     if a.evaluations < 2 * a.population {
         return Err(Failure::bad_input(BadInput(format!(
